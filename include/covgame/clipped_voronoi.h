@@ -1,0 +1,42 @@
+// Voronoi partition of the domain by the agent positions, clipped to the
+// domain (paper, eq. Voronoi, with f(r) = r^2 from eq. f):
+//   V_i = { q in Omega : |q - p_i| <= |q - p_k| for all k != i }.
+#pragma once
+
+#include <vector>
+
+#include "covgame/domain.h"
+#include "covgame/types.h"
+
+namespace covgame {
+
+// Label of a cell edge that lies on the domain boundary.
+inline constexpr int kDomainBoundary = -1;
+
+// One clipped Voronoi cell: a convex polygon.
+struct VoronoiCell {
+  // Counter-clockwise vertices. Edge k joins vertices[k] and vertices[k+1 mod n].
+  Points vertices;
+  // edge_neighbor[k] is the index of the agent on the other side of edge k, or
+  // kDomainBoundary when edge k lies on the boundary of Omega.
+  std::vector<int> edge_neighbor;
+  // For boundary edges, the index of the domain edge it lies on; -1 otherwise.
+  std::vector<int> edge_domain_side;
+};
+
+// Computes the clipped Voronoi cells of `sites` (one cell per site, same
+// order) in `domain`.
+//
+// Preconditions: every site lies in the closed domain (checked; throws
+// std::invalid_argument otherwise). Two sites closer than
+// kCoincidentSiteTolerance * domain.diameter() are coincident: the partition
+// is then undefined and std::invalid_argument names both indices.
+// Cost: O(M log M) expected, with nearest neighbours from a k-d tree and
+// security-radius clipping.
+std::vector<VoronoiCell> ComputeClippedVoronoi(const ConvexPolygon& domain, const Points& sites);
+
+// Relative distance (times the domain diameter) below which two sites count as
+// coincident.
+inline constexpr double kCoincidentSiteTolerance = 1e-12;
+
+}  // namespace covgame

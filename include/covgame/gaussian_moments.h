@@ -1,0 +1,50 @@
+// Exact moments of an isotropic Gaussian over a convex polygon and along a
+// segment (paper, eq. phij with Sigma = sigma^2 I).
+//
+//   phi(q) = exp(-|q - s|^2 / (2 sigma^2)) / (2 pi sigma^2).
+//
+// All moments are central about the Gaussian centre s:
+//   polygon:  M_alpha = \int_V (q - s)^alpha phi(q) dq,   |alpha| <= 3,
+//   segment:  L_alpha = \int_{[a,b]} (q - s)^alpha phi(q) dl, |alpha| <= 2.
+// The computation is closed-form (Owen's T function, erf, exp); no grid, no
+// fixed-order cubature. See docs/derivations.md, "Gaussian moments".
+#pragma once
+
+#include <Eigen/Core>
+
+#include "covgame/types.h"
+
+namespace covgame {
+
+struct PolygonMoments {
+  double m0 = 0.0;                           // \int_V phi
+  Vec2 m1 = Vec2::Zero();                    // \int_V (q-s) phi
+  Eigen::Matrix2d m2 = Eigen::Matrix2d::Zero();  // \int_V (q-s)(q-s)^T phi
+  // \int_V (q-s)_x^a (q-s)_y^b phi for (a,b) = (3,0), (2,1), (1,2), (0,3).
+  Eigen::Vector4d m3 = Eigen::Vector4d::Zero();
+};
+
+// Moments of orders 0..3 of phi over the convex polygon `polygon` (CCW or CW
+// vertices; the result is for the unsigned region). sigma > 0.
+// Accuracy: relative error of order 1e-14 for well-conditioned cells, see the
+// header of gaussian_moments.cc for the condition bound; values that
+// underflow are returned as 0 with absolute error below 1e-300.
+PolygonMoments GaussianPolygonMoments(const Points& polygon, const Vec2& s, double sigma);
+
+// Upper bound on m0 = \int_V phi for the polygon, from the distance d between s
+// and the polygon: m0 <= exp(-d^2 / (2 sigma^2)) / 2 (half-plane bound).
+// Used to skip negligible (cell, adversary) pairs.
+double GaussianMassUpperBound(const Points& polygon, const Vec2& s, double sigma);
+
+struct SegmentIntegrals {
+  double l0 = 0.0;                               // \int phi dl
+  Vec2 l1 = Vec2::Zero();                        // \int (q-s) phi dl
+  Eigen::Matrix2d l2 = Eigen::Matrix2d::Zero();  // \int (q-s)(q-s)^T phi dl
+};
+
+// Line integrals of (q - s)^alpha phi(q) along the segment from a to b, with
+// dl the arc length (so the result does not depend on the direction).
+SegmentIntegrals GaussianSegmentIntegrals(const Vec2& a, const Vec2& b, const Vec2& s,
+                                          double sigma);
+
+}  // namespace covgame
