@@ -1,0 +1,172 @@
+#include "covgame/simulation.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <stdexcept>
+#include <string>
+
+#include "covgame/ode_integrator.h"
+
+namespace covgame {
+namespace {
+
+// A single self-overwriting progress line on stderr,
+//   "\r[=============>                ] 42% t=126.0/300",
+// shown only when requested, when stderr is a terminal, and once the run has
+// lasted kShowAfter (short runs stay silent); redrawn at most every
+// kMinRedrawInterval (10 updates per second); erased by Clear().
+class ProgressLine {
+ public:
+  using Clock = std::chrono::steady_clock;
+  static constexpr auto kShowAfter = std::chrono::milliseconds(500);
+  static constexpr auto kMinRedrawInterval = std::chrono::milliseconds(100);
+  static constexpr int kBarWidth = 30;
+
+  ProgressLine(bool requested, double t_start, double t_end)
+      : enabled_(requested && isatty(STDERR_FILENO) == 1),
+        t_start_(t_start),
+        t_end_(t_end),
+        started_(Clock::now()) {}
+  ProgressLine(const ProgressLine&) = delete;
+  ProgressLine& operator=(const ProgressLine&) = delete;
+  ~ProgressLine() { Clear(); }
+
+  void Update(double t) {
+    if (!enabled_) return;
+    const Clock::time_point now = Clock::now();
+    if (now - started_ < kShowAfter) return;
+    if (shown_ && now - last_redraw_ < kMinRedrawInterval) return;
+    last_redraw_ = now;
+
+    const double fraction =
+        std::clamp((t - t_start_) / (t_end_ - t_start_), 0.0, 1.0);
+    const int filled = static_cast<int>(fraction * kBarWidth);
+    std::string bar(kBarWidth, ' ');
+    std::fill(bar.begin(), bar.begin() + filled, '=');
+    if (filled < kBarWidth) bar[filled] = '>';
+    char line[128];
+    const int length =
+        std::snprintf(line, sizeof(line), "\r[%s] %3d%% t=%.1f/%g", bar.c_str(),
+                      static_cast<int>(fraction * 100.0), t, t_end_);
+    std::fputs(line, stderr);
+    std::fflush(stderr);
+    shown_ = true;
+    width_ = std::max(width_, length - 1);  // without the '\r'
+  }
+
+  void Clear() {
+    if (!shown_) return;
+    std::fprintf(stderr, "\r%*s\r", width_, "");
+    std::fflush(stderr);
+    shown_ = false;
+  }
+
+ private:
+  bool enabled_;
+  double t_start_;
+  double t_end_;
+  Clock::time_point started_;
+  Clock::time_point last_redraw_{};
+  bool shown_ = false;
+  int width_ = 0;
+};
+
+SimulationStatus FromOdeStatus(OdeStatus status) {
+  switch (status) {
+    case OdeStatus::kConverged:
+      return SimulationStatus::kConverged;
+    case OdeStatus::kTEnd:
+      return SimulationStatus::kTEnd;
+    case OdeStatus::kFailed:
+      return SimulationStatus::kFailed;
+    case OdeStatus::kInterrupted:
+      return SimulationStatus::kInterrupted;
+  }
+  return SimulationStatus::kFailed;
+}
+
+Eigen::VectorXd ToEigen(const OdeVector& x) {
+  return Eigen::Map<const Eigen::VectorXd>(x.data(),
+                                           static_cast<Eigen::Index>(x.size()));
+}
+
+}  // namespace
+
+const char* ToString(SimulationStatus status) {
+  switch (status) {
+    case SimulationStatus::kConverged:
+      return "converged";
+    case SimulationStatus::kTEnd:
+      return "t_end";
+    case SimulationStatus::kFailed:
+      return "failed";
+    case SimulationStatus::kInterrupted:
+      return "interrupted";
+  }
+  return "unknown";
+}
+
+SimulationResult Simulate(const GameParameters& params, const GameState& initial,
+                          const SimulationOptions& options,
+                          const std::function<bool()>& cancel) {
+  const int M = initial.M();
+  const int N = initial.N();
+  const Eigen::VectorXd x0 = initial.Flatten();
+
+  OdeOptions ode_options;
+  ode_options.t_start = 0.0;
+  ode_options.t_end = options.t_end;
+  ode_options.output_dt = options.output_dt;
+  ode_options.rtol = options.rtol;
+  ode_options.atol = options.atol;
+  ode_options.convergence_tol = options.convergence_tol;
+
+  // x' = f(x) = [k_p (C^p - P); k_s (C^s - S)] (eqs. up, us); autonomous.
+  const OdeField field = [&](double /*t*/, const OdeVector& x,
+                             OdeVector& dxdt) {
+    const Eigen::VectorXd f =
+        GameField(params, GameState::Unflatten(ToEigen(x), M, N));
+    if (f.size() != static_cast<Eigen::Index>(dxdt.size())) {
+      throw std::logic_error("GameField returned a vector of size " +
+                             std::to_string(f.size()) + " for a state of size " +
+                             std::to_string(dxdt.size()));
+    }
+    std::copy(f.data(), f.data() + f.size(), dxdt.begin());
+  };
+
+  SimulationResult result;
+  const OdeSampleObserver on_sample = [&](double t, const OdeVector& x) {
+    TrajectorySample sample;
+    sample.t = t;
+    sample.x = ToEigen(x);
+    const GameEvaluation evaluation =
+        EvaluateGame(params, GameState::Unflatten(sample.x, M, N));
+    sample.H = evaluation.H;
+    sample.lyapunov_ratio = evaluation.lyapunov_ratio;
+    result.samples.push_back(std::move(sample));
+  };
+
+  ProgressLine progress(options.progress, ode_options.t_start, options.t_end);
+  const OdeStepObserver on_step = [&](double t) {
+    progress.Update(t);
+    return cancel && cancel();
+  };
+
+  const OdeSummary summary = IntegrateDormandPrince(
+      field, OdeVector(x0.data(), x0.data() + x0.size()), ode_options,
+      on_sample, on_step);
+  progress.Clear();
+
+  result.status = FromOdeStatus(summary.status);
+  result.reason = summary.reason;
+  result.t_final = summary.t_final;
+  result.final_state = GameState::Unflatten(ToEigen(summary.x_final), M, N);
+  result.field_evaluations = summary.field_evaluations;
+  result.steps_accepted = summary.steps_accepted;
+  return result;
+}
+
+}  // namespace covgame
