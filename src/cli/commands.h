@@ -1,0 +1,48 @@
+// Subcommands of the `covgame` executable. Each subcommand lives in its own
+// file src/cli/<name>_command.cc and defines one Add<Name>Command function
+// that registers the subcommand, its options and its callback on the
+// top-level app. main.cc calls every Add function; to add a subcommand,
+// declare its Add function here and call it from main.cc.
+//
+// Error handling is central (main.cc): a callback throws
+//   - covgame::ScenarioError, covgame::OutputError or cli::UserError for a
+//     mistake in what the user typed  -> "covgame: error: <what>", exit 2;
+//   - anything else                   -> "covgame: error: <what>", exit 1.
+// A callback that finishes normally but wants a non-zero exit status (e.g.
+// 130 after SIGINT) sets it with SetExitCode.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "covgame/scenario.h"
+
+namespace covgame::cli {
+
+// A mistake in a command-line argument; printed as one line, exit code 2.
+class UserError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Exit status reported by main after a successful callback (default 0).
+void SetExitCode(int code);
+
+// Splits each "--set KEY=VALUE" argument at its first '='. Throws
+// ScenarioError naming "--set ARG" when there is no '=' or KEY is empty.
+ScenarioOverrides ParseSetArguments(const std::vector<std::string>& arguments);
+
+// Adds the repeatable "--set KEY=VALUE" option to `command`.
+void AddSetOption(CLI::App& command, std::vector<std::string>& arguments);
+
+// `covgame eval SCENARIO [--set K=V ...]` (eval_command.cc).
+void AddEvalCommand(CLI::App& app);
+
+// `covgame simulate SCENARIO --out DIR [--set K=V ...] [--quiet]`
+// (simulate_command.cc).
+void AddSimulateCommand(CLI::App& app);
+
+}  // namespace covgame::cli

@@ -1,0 +1,105 @@
+// covgame: command-line front end. Wires the subcommands (commands.h) and
+// turns every error into one line on stderr with a documented exit code:
+//   0 success, 1 internal error, 2 user error (scenario, flags, output path),
+//   3 simulation failed (outputs written), 130 interrupted by SIGINT.
+#include <exception>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "commands.h"
+#include "covgame/io.h"
+#include "covgame/scenario.h"
+
+namespace covgame::cli {
+namespace {
+
+int exit_code = 0;
+
+// Exit status for a user error (README, "Exit codes").
+constexpr int kUserErrorExit = 2;
+constexpr int kInternalErrorExit = 1;
+
+int ReportError(const std::string& what, int code) {
+  std::string line = what;
+  for (char& c : line) {
+    if (c == '\n' || c == '\r') c = ' ';
+  }
+  std::cerr << "covgame: error: " << line << std::endl;
+  return code;
+}
+
+}  // namespace
+
+void SetExitCode(int code) { exit_code = code; }
+
+ScenarioOverrides ParseSetArguments(const std::vector<std::string>& arguments) {
+  ScenarioOverrides overrides;
+  for (const std::string& argument : arguments) {
+    const std::size_t eq = argument.find('=');
+    if (eq == std::string::npos || eq == 0) {
+      throw ScenarioError("--set " + argument + ": expected KEY=VALUE; write e.g. --set adversaries.sigma=60");
+    }
+    overrides.emplace_back(argument.substr(0, eq), argument.substr(eq + 1));
+  }
+  return overrides;
+}
+
+void AddSetOption(CLI::App& command, std::vector<std::string>& arguments) {
+  command
+      .add_option("--set", arguments,
+                  "Override a scalar scenario key, e.g. --set adversaries.sigma=60 "
+                  "(repeatable; keys: agents.gain, adversaries.gain, adversaries.sigma, "
+                  "simulation.t_end, simulation.output_dt, simulation.rtol, simulation.atol, "
+                  "simulation.converge_tol)")
+      ->type_name("KEY=VALUE")
+      ->allow_extra_args(false);
+}
+
+int Main(int argc, char** argv) {
+  CLI::App app{"covgame: adversarial area-coverage game toolkit", "covgame"};
+  app.require_subcommand(1);
+  app.footer("Run `covgame <command> --help` for the options and an example of each command.");
+  AddEvalCommand(app);
+  AddSimulateCommand(app);
+  try {
+    // CLI11 reports an unknown command as "A subcommand is required"; name it.
+    if (argc >= 2 && argv[1][0] != '-') {
+      std::string names;
+      bool known = false;
+      for (CLI::App* command : app.get_subcommands({})) {
+        names += (names.empty() ? "" : ", ") + command->get_name();
+        known = known || command->check_name(argv[1]);
+      }
+      if (!known) {
+        throw UserError(std::string("unknown command '") + argv[1] + "'; the commands are " +
+                        names +
+                        " (run covgame --help)");
+      }
+    }
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& error) {
+    if (error.get_exit_code() == static_cast<int>(CLI::ExitCodes::Success)) {
+      return app.exit(error);  // --help
+    }
+    return ReportError(error.what() + std::string(" (run with --help for usage)"),
+                       kUserErrorExit);
+  } catch (const ScenarioError& error) {
+    return ReportError(error.what(), kUserErrorExit);
+  } catch (const OutputError& error) {
+    return ReportError(error.what(), kUserErrorExit);
+  } catch (const UserError& error) {
+    return ReportError(error.what(), kUserErrorExit);
+  } catch (const std::exception& error) {
+    return ReportError(std::string("internal error: ") + error.what(), kInternalErrorExit);
+  } catch (...) {
+    return ReportError("internal error: unknown exception", kInternalErrorExit);
+  }
+  return exit_code;
+}
+
+}  // namespace covgame::cli
+
+int main(int argc, char** argv) { return covgame::cli::Main(argc, argv); }

@@ -1,0 +1,134 @@
+// `covgame simulate`: integrates the game dynamics from the scenario's initial
+// state and writes DIR/trajectory.csv and DIR/summary.json (formats:
+// covgame/io.h). SIGINT stops the integration through Simulate's cancel
+// callback; the outputs are still written, with status "interrupted", and the
+// exit status is 130. A second SIGINT kills the process.
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "commands.h"
+#include "covgame/game.h"
+#include "covgame/io.h"
+#include "covgame/scenario.h"
+#include "covgame/simulation.h"
+
+namespace covgame::cli {
+namespace {
+
+// Conventional exit statuses: 128 + SIGINT after an interrupt; 3 when the
+// integration failed (outputs written, reason in summary.json).
+constexpr int kInterruptedExit = 130;
+constexpr int kSimulationFailedExit = 3;
+
+volatile std::sig_atomic_t interrupt_requested = 0;
+
+extern "C" void OnInterrupt(int /*signal*/) {
+  interrupt_requested = 1;
+  std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C terminates immediately
+}
+
+// Installs OnInterrupt for SIGINT for the lifetime of the object.
+class InterruptGuard {
+ public:
+  InterruptGuard() {
+    interrupt_requested = 0;
+    previous_ = std::signal(SIGINT, OnInterrupt);
+  }
+  ~InterruptGuard() { std::signal(SIGINT, previous_ == SIG_ERR ? SIG_DFL : previous_); }
+  InterruptGuard(const InterruptGuard&) = delete;
+  InterruptGuard& operator=(const InterruptGuard&) = delete;
+
+ private:
+  void (*previous_)(int) = SIG_DFL;
+};
+
+struct SimulateArguments {
+  std::string scenario_path;
+  std::string out_dir;
+  std::vector<std::string> set;
+  bool quiet = false;
+};
+
+void PrintSummary(const SimulateArguments& arguments, const SimulationResult& result,
+                  const GameEvaluation* final_evaluation, double wall_seconds) {
+  std::printf("status:      %s\n", ToString(result.status));
+  if (!result.reason.empty()) std::printf("reason:      %s\n", result.reason.c_str());
+  std::printf("t_final:     %.10g\n", result.t_final);
+  if (final_evaluation != nullptr) {
+    std::printf("final H:     %.10g\n", final_evaluation->H);
+  } else {
+    std::printf("final H:     (not defined at the final state)\n");
+  }
+  std::printf("steps:       %ld accepted, %ld field evaluations\n", result.steps_accepted,
+              result.field_evaluations);
+  std::printf("wall time:   %.3f s\n", wall_seconds);
+  std::printf("outputs:     %s/trajectory.csv, %s/summary.json\n", arguments.out_dir.c_str(),
+              arguments.out_dir.c_str());
+  std::fflush(stdout);
+}
+
+void RunSimulate(const SimulateArguments& arguments) {
+  const Scenario scenario =
+      LoadScenario(arguments.scenario_path, ParseSetArguments(arguments.set));
+  if (arguments.out_dir.empty()) throw UserError("--out: empty directory name; give --out DIR");
+
+  SimulationOptions options = scenario.simulation;
+  options.progress = !arguments.quiet && isatty(STDERR_FILENO) == 1;
+
+  const auto start = std::chrono::steady_clock::now();
+  SimulationResult result;
+  {
+    InterruptGuard guard;
+    result = Simulate(scenario.params, scenario.initial, options,
+                      [] { return interrupt_requested != 0; });
+  }
+  const double wall_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  // The final state may have no evaluation (e.g. the integration failed
+  // because an agent left the domain); then summary.json has "final": null.
+  std::optional<GameEvaluation> final_evaluation;
+  try {
+    final_evaluation = EvaluateGame(scenario.params, result.final_state);
+  } catch (const std::invalid_argument&) {
+    final_evaluation.reset();
+  }
+  const GameEvaluation* final_pointer = final_evaluation ? &*final_evaluation : nullptr;
+
+  WriteSimulationOutputs(arguments.out_dir, scenario, result, final_pointer);
+  if (!arguments.quiet) PrintSummary(arguments, result, final_pointer, wall_seconds);
+
+  if (result.status == SimulationStatus::kInterrupted) SetExitCode(kInterruptedExit);
+  if (result.status == SimulationStatus::kFailed) SetExitCode(kSimulationFailedExit);
+}
+
+}  // namespace
+
+void AddSimulateCommand(CLI::App& app) {
+  auto arguments = std::make_shared<SimulateArguments>();
+  CLI::App* command = app.add_subcommand(
+      "simulate",
+      "Integrate the gradient descent-ascent dynamics; write DIR/trajectory.csv and "
+      "DIR/summary.json. Exit status: 0 converged or t_end, 3 failed, 130 interrupted");
+  command->add_option("SCENARIO", arguments->scenario_path, "Scenario file (TOML)")->required();
+  command->add_option("--out", arguments->out_dir, "Output directory (created if missing)")
+      ->required()
+      ->type_name("DIR");
+  AddSetOption(*command, arguments->set);
+  command->add_flag("-q,--quiet", arguments->quiet, "No progress indicator and no summary");
+  command->footer(
+      "Example:\n"
+      "  covgame simulate examples/paper_3v3_gamma3.toml --out out/paper_3v3_gamma3 \\\n"
+      "      --set simulation.t_end=50");
+  command->callback([arguments] { RunSimulate(*arguments); });
+}
+
+}  // namespace covgame::cli

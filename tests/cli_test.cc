@@ -1,0 +1,350 @@
+// End-to-end tests of the `covgame` executable (src/cli): output formats,
+// exit codes, one-line errors, --help, SIGINT handling.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// Values that the CLI writes and then copies are compared after a JSON round
+// trip, which is exact for doubles; arithmetic identities (velocity = gain *
+// (centroid - position)) hold to rounding of numbers of size ~150.
+constexpr double kRoundTrip = 0.0;
+constexpr double kRounding = 1e-9;
+
+struct RunResult {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+};
+
+std::string ReadFile(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+std::vector<std::string> Lines(const std::string& text) {
+  std::vector<std::string> lines;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+std::vector<std::string> SplitCsv(const std::string& line) {
+  std::vector<std::string> fields;
+  std::istringstream in(line);
+  for (std::string field; std::getline(in, field, ',');) fields.push_back(field);
+  return fields;
+}
+
+std::string Example(const std::string& name) {
+  return std::string(COVGAME_SOURCE_DIR) + "/examples/" + name;
+}
+
+// A scratch directory per test, removed afterwards.
+class CliTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    scratch_ = fs::temp_directory_path() /
+               ("covgame_cli_test_" + std::to_string(getpid()) + "_" + info->name());
+    fs::remove_all(scratch_);
+    fs::create_directories(scratch_);
+  }
+  void TearDown() override { fs::remove_all(scratch_); }
+
+  // Runs `covgame ARGS` through the shell; ARGS must be shell-safe.
+  RunResult Run(const std::string& args) const {
+    const fs::path out = scratch_ / "stdout.txt";
+    const fs::path err = scratch_ / "stderr.txt";
+    const std::string command = std::string("'") + COVGAME_CLI_PATH + "' " + args + " >'" +
+                                out.string() + "' 2>'" + err.string() + "'";
+    const int status = std::system(command.c_str());
+    RunResult result;
+    result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    result.out = ReadFile(out);
+    result.err = ReadFile(err);
+    fs::remove(out);
+    fs::remove(err);
+    return result;
+  }
+
+  fs::path WriteScenario(const std::string& name, const std::string& text) const {
+    const fs::path path = scratch_ / name;
+    std::ofstream(path) << text;
+    return path;
+  }
+
+  fs::path scratch_;
+};
+
+::testing::AssertionResult IsOneErrorLine(const RunResult& result) {
+  const std::vector<std::string> lines = Lines(result.err);
+  if (lines.size() != 1) {
+    return ::testing::AssertionFailure() << lines.size() << " stderr lines: " << result.err;
+  }
+  if (lines[0].rfind("covgame: error: ", 0) != 0) {
+    return ::testing::AssertionFailure() << "no 'covgame: error: ' prefix: " << lines[0];
+  }
+  return ::testing::AssertionSuccess();
+}
+
+void ExpectPoint(const nlohmann::json& value) {
+  ASSERT_TRUE(value.is_array());
+  ASSERT_EQ(value.size(), 2u);
+  EXPECT_TRUE(value[0].is_number());
+  EXPECT_TRUE(value[1].is_number());
+}
+
+// Checks the EvalToJson layout and the identities that tie its fields
+// together: u^p_i = k_p (c^p_i - p_i), u^s_j = k_s (c^s_j - s_j).
+void ExpectEvalJson(const nlohmann::json& eval, std::size_t M, std::size_t N, double k_p,
+                    double k_s) {
+  ASSERT_TRUE(eval.is_object());
+  ASSERT_TRUE(eval.contains("H"));
+  EXPECT_TRUE(eval["H"].is_number());
+  EXPECT_GT(eval["H"].get<double>(), 0.0);
+  ASSERT_TRUE(eval.contains("lyapunov_ratio"));
+  EXPECT_TRUE(eval["lyapunov_ratio"].is_number() || eval["lyapunov_ratio"].is_null());
+  ASSERT_TRUE(eval["agents"].is_array());
+  ASSERT_TRUE(eval["adversaries"].is_array());
+  ASSERT_EQ(eval["agents"].size(), M);
+  ASSERT_EQ(eval["adversaries"].size(), N);
+  double total_mass = 0.0;
+  for (const auto& agent : eval["agents"]) {
+    for (const char* key : {"position", "centroid", "velocity"}) {
+      SCOPED_TRACE(key);
+      ExpectPoint(agent[key]);
+    }
+    ASSERT_TRUE(agent["mass"].is_number());
+    EXPECT_GE(agent["mass"].get<double>(), 0.0);
+    total_mass += agent["mass"].get<double>();
+    for (int axis = 0; axis < 2; ++axis) {
+      const double expected =
+          k_p * (agent["centroid"][axis].get<double>() - agent["position"][axis].get<double>());
+      EXPECT_NEAR(agent["velocity"][axis].get<double>(), expected,
+                  kRounding * (1.0 + std::abs(expected)));
+    }
+  }
+  // The masses add up to the density's integral over the domain, which is at
+  // most N (each Gaussian integrates to 1 over the plane) and positive.
+  EXPECT_GT(total_mass, 0.0);
+  EXPECT_LE(total_mass, static_cast<double>(N) * (1.0 + kRounding));
+  for (const auto& adversary : eval["adversaries"]) {
+    for (const char* key : {"position", "centroid", "velocity"}) {
+      SCOPED_TRACE(key);
+      ExpectPoint(adversary[key]);
+    }
+    ASSERT_TRUE(adversary["weighted_mass"].is_number());
+    EXPECT_GT(adversary["weighted_mass"].get<double>(), 0.0);
+    for (int axis = 0; axis < 2; ++axis) {
+      const double expected = k_s * (adversary["centroid"][axis].get<double>() -
+                                     adversary["position"][axis].get<double>());
+      EXPECT_NEAR(adversary["velocity"][axis].get<double>(), expected,
+                  kRounding * (1.0 + std::abs(expected)));
+    }
+  }
+}
+
+TEST_F(CliTest, EvalPrintsJsonForTheInitialState) {
+  const RunResult result = Run("eval '" + Example("paper_3v3_gamma3.toml") + "'");
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  EXPECT_EQ(result.err, "");
+  const nlohmann::json eval = nlohmann::json::parse(result.out);
+  ExpectEvalJson(eval, 3, 3, /*k_p=*/3.0, /*k_s=*/1.0);
+  // Positions are echoed exactly.
+  EXPECT_NEAR(eval["agents"][1]["position"][0].get<double>(), 45.0, kRoundTrip);
+  EXPECT_NEAR(eval["adversaries"][2]["position"][1].get<double>(), 89.0, kRoundTrip);
+}
+
+TEST_F(CliTest, EvalAppliesSetOverrides) {
+  const RunResult result = Run("eval '" + Example("paper_3v3_gamma3.toml") +
+                               "' --set agents.gain=1 --set adversaries.gain=2");
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  ExpectEvalJson(nlohmann::json::parse(result.out), 3, 3, /*k_p=*/1.0, /*k_s=*/2.0);
+}
+
+TEST_F(CliTest, EvalOneAdversary) {
+  const RunResult result = Run("eval '" + Example("paper_3v1_sigma60.toml") + "'");
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  ExpectEvalJson(nlohmann::json::parse(result.out), 3, 1, 3.0, 1.0);
+}
+
+TEST_F(CliTest, SimulateWritesTrajectoryAndSummary) {
+  const fs::path out_dir = scratch_ / "run" / "nested";
+  const RunResult result =
+      Run("simulate '" + Example("paper_3v3_gamma3.toml") + "' --out '" + out_dir.string() +
+          "' --quiet --set simulation.t_end=5 --set simulation.output_dt=0.5");
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  EXPECT_EQ(result.out, "");  // --quiet
+
+  const std::vector<std::string> rows = Lines(ReadFile(out_dir / "trajectory.csv"));
+  ASSERT_GT(rows.size(), 2u);
+  EXPECT_EQ(rows[0], "t,H,lyapunov_ratio,p1x,p1y,p2x,p2y,p3x,p3y,s1x,s1y,s2x,s2y,s3x,s3y");
+  double previous_t = -1.0;
+  for (std::size_t k = 1; k < rows.size(); ++k) {
+    const std::vector<std::string> fields = SplitCsv(rows[k]);
+    ASSERT_EQ(fields.size(), 15u) << rows[k];
+    const double t = std::stod(fields[0]);
+    EXPECT_GT(t, previous_t) << rows[k];
+    previous_t = t;
+  }
+  // The first sample is the initial state.
+  const std::vector<std::string> first = SplitCsv(rows[1]);
+  EXPECT_EQ(std::stod(first[0]), 0.0);
+  EXPECT_EQ(std::stod(first[3]), 33.0);
+  EXPECT_EQ(std::stod(first[14]), 89.0);
+
+  const nlohmann::json summary = nlohmann::json::parse(ReadFile(out_dir / "summary.json"));
+  const std::set<std::string> statuses = {"converged", "t_end", "failed", "interrupted"};
+  ASSERT_TRUE(summary["status"].is_string());
+  EXPECT_TRUE(statuses.count(summary["status"].get<std::string>()) > 0) << summary["status"];
+  EXPECT_NE(summary["status"], "interrupted");
+  EXPECT_TRUE(summary["reason"].is_string());
+  EXPECT_TRUE(summary["t_final"].is_number());
+  EXPECT_LE(summary["t_final"].get<double>(), 5.0 * (1.0 + kRounding));
+  EXPECT_NEAR(summary["t_final"].get<double>(), previous_t, kRounding * 5.0);
+  EXPECT_GT(summary["field_evaluations"].get<long>(), 0);
+  ExpectEvalJson(summary["final"], 3, 3, 3.0, 1.0);
+  EXPECT_EQ(summary["scenario"]["simulation"]["t_end"].get<double>(), 5.0);
+  EXPECT_EQ(summary["scenario"]["agents"]["gain"].get<double>(), 3.0);
+  EXPECT_EQ(summary["scenario"]["adversaries"]["sigma"].size(), 3u);
+
+  // No temporaries left behind.
+  for (const auto& entry : fs::directory_iterator(out_dir)) {
+    EXPECT_NE(entry.path().filename().string()[0], '.') << entry.path();
+  }
+}
+
+TEST_F(CliTest, SimulatePrintsHumanSummary) {
+  const RunResult result = Run("simulate '" + Example("paper_3v3_gamma3.toml") + "' --out '" +
+                               (scratch_ / "out").string() + "' --set simulation.t_end=1");
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  for (const char* field : {"status:", "t_final:", "final H:", "steps:", "wall time:"}) {
+    EXPECT_NE(result.out.find(field), std::string::npos) << field << " in\n" << result.out;
+  }
+}
+
+TEST_F(CliTest, BadScenarioExitsWithTwoAndWritesNothing) {
+  const fs::path bad = WriteScenario("bad.toml", ReadFile(Example("paper_3v3_gamma3.toml"))
+                                                     .replace(0, 0, "[solver]\nx = 1\n"));
+  const fs::path out_dir = scratch_ / "out";
+  for (const std::string command : {"eval", "simulate"}) {
+    SCOPED_TRACE(command);
+    const RunResult result =
+        Run(command + " '" + bad.string() + "'" +
+            (command == "simulate" ? " --out '" + out_dir.string() + "'" : ""));
+    EXPECT_EQ(result.exit_code, 2);
+    EXPECT_TRUE(IsOneErrorLine(result));
+    EXPECT_NE(result.err.find("bad.toml"), std::string::npos) << result.err;
+    EXPECT_NE(result.err.find("solver"), std::string::npos) << result.err;
+    EXPECT_EQ(result.out, "");
+    EXPECT_FALSE(fs::exists(out_dir));
+  }
+}
+
+TEST_F(CliTest, MalformedTomlExitsWithTwo) {
+  const fs::path bad = WriteScenario("broken.toml", "[domain]\nvertices = [[0, 0], [1,");
+  const RunResult result = Run("eval '" + bad.string() + "'");
+  EXPECT_EQ(result.exit_code, 2);
+  EXPECT_TRUE(IsOneErrorLine(result));
+  EXPECT_NE(result.err.find("line 2"), std::string::npos) << result.err;
+}
+
+TEST_F(CliTest, MissingFileExitsWithTwo) {
+  const RunResult result = Run("eval '" + (scratch_ / "missing.toml").string() + "'");
+  EXPECT_EQ(result.exit_code, 2);
+  EXPECT_TRUE(IsOneErrorLine(result));
+  EXPECT_NE(result.err.find("missing.toml"), std::string::npos) << result.err;
+}
+
+TEST_F(CliTest, BadSetExitsWithTwo) {
+  for (const std::string set : {"agents.speed=1", "adversaries.sigma=sixty", "agents.gain",
+                                "adversaries.sigma=-5"}) {
+    SCOPED_TRACE(set);
+    const RunResult result = Run("eval '" + Example("paper_3v3_gamma3.toml") + "' --set " + set);
+    EXPECT_EQ(result.exit_code, 2);
+    EXPECT_TRUE(IsOneErrorLine(result));
+    EXPECT_NE(result.err.find("--set"), std::string::npos) << result.err;
+  }
+}
+
+TEST_F(CliTest, UnwritableOutputExitsWithTwo) {
+  const fs::path file = WriteScenario("a_file", "not a directory");
+  const RunResult result = Run("simulate '" + Example("paper_3v3_gamma3.toml") + "' --out '" +
+                               (file / "sub").string() + "' --quiet --set simulation.t_end=1");
+  EXPECT_EQ(result.exit_code, 2);
+  EXPECT_TRUE(IsOneErrorLine(result));
+}
+
+TEST_F(CliTest, UsageErrorsExitWithTwo) {
+  const std::vector<std::string> usage_errors = {
+      "", "bogus", "simulate '" + Example("paper_3v3_gamma3.toml") + "'",  // no --out
+      "eval", "eval --frobnicate x"};
+  for (const std::string& args : usage_errors) {
+    SCOPED_TRACE(args);
+    const RunResult result = Run(args);
+    EXPECT_EQ(result.exit_code, 2);
+    EXPECT_TRUE(IsOneErrorLine(result));
+  }
+}
+
+TEST_F(CliTest, HelpWorksForEveryCommand) {
+  const RunResult top = Run("--help");
+  EXPECT_EQ(top.exit_code, 0);
+  EXPECT_NE(top.out.find("eval"), std::string::npos);
+  EXPECT_NE(top.out.find("simulate"), std::string::npos);
+  for (const std::string command : {"eval", "simulate"}) {
+    SCOPED_TRACE(command);
+    const RunResult result = Run(command + " --help");
+    EXPECT_EQ(result.exit_code, 0) << result.err;
+    EXPECT_NE(result.out.find("Example"), std::string::npos) << result.out;
+    EXPECT_NE(result.out.find("covgame " + command + " "), std::string::npos) << result.out;
+    EXPECT_NE(result.out.find("--set"), std::string::npos) << result.out;
+  }
+}
+
+TEST_F(CliTest, SigintWritesOutputsAndExits130) {
+  const fs::path out_dir = scratch_ / "interrupted";
+  const std::string scenario = Example("paper_3v3_gamma1.toml");
+  const std::string out_arg = out_dir.string();
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    // Long enough that it cannot finish before the signal.
+    std::freopen("/dev/null", "w", stdout);
+    execl(COVGAME_CLI_PATH, COVGAME_CLI_PATH, "simulate", scenario.c_str(), "--out",
+          out_arg.c_str(), "--quiet", "--set", "simulation.t_end=1e7", "--set",
+          "simulation.converge_tol=0", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  ASSERT_EQ(kill(child, SIGINT), 0);
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << WTERMSIG(status);
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  const nlohmann::json summary = nlohmann::json::parse(ReadFile(out_dir / "summary.json"));
+  EXPECT_EQ(summary["status"], "interrupted");
+  EXPECT_GT(Lines(ReadFile(out_dir / "trajectory.csv")).size(), 1u);
+}
+
+}  // namespace
