@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# Installs the Debian packages covgame needs (only those missing) and builds
+# everything into build/ with CMake + Ninja.
+#
+# Usage: bash scripts/setup.sh
+# Environment: BUILD_TYPE (default Release), JOBS (default 2).
+# Installing packages needs root; when all packages are present it does not.
+set -euo pipefail
+
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+
+packages=(
+  cmake ninja-build g++
+  libeigen3-dev libboost-dev libboost-math-dev
+  libtomlplusplus-dev nlohmann-json3-dev libcli11-dev libnanoflann-dev
+  libgtest-dev libbenchmark-dev
+)
+
+missing=()
+for package in "${packages[@]}"; do
+  if ! dpkg -s "$package" >/dev/null 2>&1; then
+    missing+=("$package")
+  fi
+done
+
+if ((${#missing[@]} > 0)); then
+  echo "setup: installing ${missing[*]}"
+  if [[ $(id -u) -ne 0 ]]; then
+    echo "setup: error: packages missing (${missing[*]}); run as root to install them" >&2
+    exit 1
+  fi
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update
+  apt-get install -y --no-install-recommends "${missing[@]}"
+fi
+
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE="${BUILD_TYPE:-Release}"
+cmake --build build -j"${JOBS:-2}"
