@@ -39,4 +39,31 @@ std::vector<VoronoiCell> ComputeClippedVoronoi(const ConvexPolygon& domain, cons
 // coincident.
 inline constexpr double kCoincidentSiteTolerance = 1e-12;
 
+// Relative distance (times the domain diameter) a site may lie outside the
+// domain and still count as inside: absorbs rounding of sites placed on the
+// boundary by computation.
+inline constexpr double kSiteOutsideTolerance = 1e-9;
+
+namespace internal {
+
+// How ComputeClippedVoronoi finds the candidate neighbours of each site.
+enum class NeighborSearch {
+  kAuto,        // brute force for few sites, k-d tree otherwise
+  kBruteForce,  // all other sites by increasing distance: O(M^2 log M)
+  kKdTree,      // k nearest neighbours from a k-d tree, doubled on demand
+};
+
+struct VoronoiOptions {
+  NeighborSearch search = NeighborSearch::kAuto;
+  // Worker threads over cells; 0 picks a count from the hardware for large M.
+  // The result does not depend on this value.
+  int num_threads = 0;
+};
+
+// ComputeClippedVoronoi with an explicit strategy; for tests and benchmarks.
+std::vector<VoronoiCell> ComputeClippedVoronoi(const ConvexPolygon& domain, const Points& sites,
+                                               const VoronoiOptions& options);
+
+}  // namespace internal
+
 }  // namespace covgame

@@ -1,0 +1,70 @@
+// Clipped Voronoi partition of uniform random sites in a 1000 x 1000 square.
+#include <random>
+
+#include <benchmark/benchmark.h>
+
+#include "covgame/clipped_voronoi.h"
+#include "covgame/domain.h"
+
+namespace covgame {
+namespace {
+
+Points RandomSites(int m, double side, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, side);
+  Points sites(static_cast<std::size_t>(m));
+  for (Vec2& p : sites) p = Vec2(u(rng), u(rng));
+  return sites;
+}
+
+void RunVoronoi(benchmark::State& state, internal::VoronoiOptions options) {
+  constexpr double kSide = 1000.0;
+  const ConvexPolygon domain({{0, 0}, {kSide, 0}, {kSide, kSide}, {0, kSide}});
+  const int m = static_cast<int>(state.range(0));
+  const Points sites = RandomSites(m, kSide, 42);
+  for (auto _ : state) {
+    auto cells = internal::ComputeClippedVoronoi(domain, sites, options);
+    benchmark::DoNotOptimize(cells.data());
+  }
+  state.SetItemsProcessed(state.iterations() * m);
+  state.SetComplexityN(m);
+}
+
+// Default strategy (k-d tree above 16 sites, threads for large M).
+void BM_ClippedVoronoi(benchmark::State& state) { RunVoronoi(state, {}); }
+BENCHMARK(BM_ClippedVoronoi)
+    ->Arg(100)
+    ->Arg(1000)
+    ->Arg(10000)
+    ->Arg(100000)
+    ->Unit(benchmark::kMillisecond)
+    ->Complexity();
+
+// One thread, to show the per-core cost.
+void BM_ClippedVoronoiOneThread(benchmark::State& state) {
+  internal::VoronoiOptions options;
+  options.search = internal::NeighborSearch::kKdTree;
+  options.num_threads = 1;
+  RunVoronoi(state, options);
+}
+BENCHMARK(BM_ClippedVoronoiOneThread)
+    ->Arg(100)
+    ->Arg(1000)
+    ->Arg(10000)
+    ->Arg(100000)
+    ->Unit(benchmark::kMillisecond)
+    ->Complexity();
+
+// Brute-force neighbour order, for comparison at small M.
+void BM_ClippedVoronoiBruteForce(benchmark::State& state) {
+  internal::VoronoiOptions options;
+  options.search = internal::NeighborSearch::kBruteForce;
+  options.num_threads = 1;
+  RunVoronoi(state, options);
+}
+BENCHMARK(BM_ClippedVoronoiBruteForce)->Arg(16)->Arg(100)->Arg(1000)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace covgame
+
+BENCHMARK_MAIN();
