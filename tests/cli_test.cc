@@ -295,6 +295,24 @@ TEST_F(CliTest, UnwritableOutputExitsWithTwo) {
   EXPECT_TRUE(IsOneErrorLine(result));
 }
 
+TEST_F(CliTest, FailedWriteLeavesNoPartialOutput) {
+  // A directory in the way of summary.json makes its rename fail after
+  // trajectory.csv is in place; the writer must then remove trajectory.csv
+  // and both temporaries.
+  const fs::path out_dir = scratch_ / "blocked";
+  fs::create_directories(out_dir / "summary.json");
+  const RunResult result = Run("simulate '" + Example("paper_3v3_gamma3.toml") + "' --out '" +
+                               out_dir.string() + "' --quiet --set simulation.t_end=1");
+  EXPECT_EQ(result.exit_code, 2);
+  EXPECT_TRUE(IsOneErrorLine(result));
+  EXPECT_NE(result.err.find("summary.json"), std::string::npos) << result.err;
+  std::vector<std::string> left;
+  for (const auto& entry : fs::directory_iterator(out_dir)) {
+    left.push_back(entry.path().filename().string());
+  }
+  EXPECT_EQ(left, std::vector<std::string>{"summary.json"});
+}
+
 TEST_F(CliTest, UsageErrorsExitWithTwo) {
   const std::vector<std::string> usage_errors = {
       "", "bogus", "simulate '" + Example("paper_3v3_gamma3.toml") + "'",  // no --out
