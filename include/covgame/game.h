@@ -33,14 +33,30 @@ struct GameState {
   static GameState Unflatten(const Eigen::VectorXd& x, int M, int N);
 };
 
+// Pairs whose contribution is provably below this fraction of both totals
+// they enter (m_i and sum_i m_hat_ij) are skipped.
+inline constexpr double kPairSkipRatio = 1e-16;
+
+// Integrals of one (cell i, adversary j) pair.
+struct PairQuantities {
+  int i = 0;
+  int j = 0;
+  double m = 0.0;          // m_ij = \int_{V_i} phi_j
+  double m_hat = 0.0;      // m_hat_ij = \int_{V_i} f(r_i) phi_j, f(r) = r^2 (eq. f)
+  Vec2 c_hat = Vec2::Zero();  // c_hat_ij = \int_{V_i} q f(r_i) phi_j / m_hat_ij
+};
+
 // Everything the game defines at one state.
 struct GameEvaluation {
   std::vector<VoronoiCell> cells;  // V_i (eq. Voronoi)
   double H = 0.0;                  // eq. H
   std::vector<double> mass_p;      // m_i = \int_{V_i} phibar
   Points centroid_p;               // c^p_i = \int_{V_i} q phibar / m_i
-  Eigen::MatrixXd m_hat;           // m_hat(i, j) = \int_{V_i} f(r_i) phi_j
-  std::vector<Points> c_hat;       // c_hat[i][j] = \int_{V_i} q f(r_i) phi_j / m_hat(i,j)
+  // The (cell i, adversary j) pairs that were integrated, ordered by i then j.
+  // Pairs not listed are provably negligible: their mass and weighted mass are
+  // below kPairSkipRatio times the cell's mass m_i and below kPairSkipRatio
+  // times the adversary's weighted mass sum_i m_hat_ij (see game.cc).
+  std::vector<PairQuantities> pairs;
   std::vector<double> weighted_mass_s;  // sum_i m_hat(i, j)
   Points centroid_s;               // c^s_j (eq. csj)
   Points velocity_p;               // u^p_i = k_p (c^p_i - p_i)          (eq. up)
@@ -58,6 +74,9 @@ struct GameEvaluation {
   // +inf when the agents are exactly centroidal and the adversaries are not;
   // NaN-free: 0 when both sums vanish.
   double lyapunov_ratio = 0.0;
+  // Cells whose mass underflowed to 0 (every adversary farther than about
+  // 38 sigma): their centroid is set to the site and their velocity to 0.
+  int underflow_cells = 0;
 };
 
 // Evaluates the game. Throws std::invalid_argument for a state that has no

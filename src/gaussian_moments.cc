@@ -1,0 +1,449 @@
+// Exact moments of an isotropic Gaussian over a convex polygon.
+//
+// Everything is computed in the standardised frame z = (q - s) / sigma, where
+// the density is the standard bivariate normal psi2(z) = exp(-|z|^2/2) / (2 pi)
+// and dq phi(q) = dz psi2(z). With K_alpha = \int_{V'} z^alpha psi2 dz the
+// central moments are M_alpha = sigma^{|alpha|} K_alpha.
+//
+// Mass K_0 (docs/derivations.md, "Gaussian moments over a polygon").
+//   Fan the polygon from the origin into signed triangles (O, A_e, B_e), one
+//   per edge e. In the frame of edge e, the foot of the perpendicular from O is
+//   at distance h_e and the endpoints at arc positions tau_A < tau_B, so the
+//   triangle is a difference of two right triangles with a vertex at O,
+//     tri_e = V(h, tau_B / h) - V(h, tau_A / h),
+//   with V(h, a) = mass of the triangle (0,0), (h,0), (h, a h)
+//                = atan(a) / (2 pi) - T(h, a)              (Owen's T).
+//   * near regime (origin inside the polygon, or within kFarDistance of it):
+//     K_0 = sum_e sign(h_e) tri_e. Inside, every term is positive.
+//   * far regime: the atan parts add up to the winding number (0), so
+//     K_0 = -sum_e sign(h_e) B_e, where B_e = T(h, tau_B/h) - T(h, tau_A/h)
+//     is the mass beyond edge e inside its wedge. B_e is a positive integral,
+//       B = (1/2pi) \int_{tau_A}^{tau_B} h exp(-(h^2+tau^2)/2) / (h^2+tau^2) dtau,
+//     evaluated from T values when that loses at most a factor 2 to
+//     cancellation, and otherwise by adaptive Gauss-Kronrod quadrature of the
+//     positive integrand (error-controlled, relative 1e-15).
+// Higher moments (divergence theorem with grad psi2 = -z psi2):
+//   K_a   = -sum_e n_a E0_e,
+//   K_ab  = delta_ab K_0 - sum_e n_b E1_{e,a},
+//   K_abc = delta_ac K_b + delta_bc K_a - sum_e n_c E2_{e,ab},
+//   E0 = \int_e psi2 dl, E1 = \int_e z psi2 dl, E2 = \int_e z z^T psi2 dl
+//   (closed forms in erf and exp; see SegmentGaussianIntegrals).
+// Small polygons (every vertex within kTaylorRadius of the origin): the
+//   identities above subtract O(K_0) terms to get O(R^2 K_0) moments, so
+//   instead psi2 is replaced by its Taylor series in |z|^2 (truncation error
+//   below 1e-17 relative) and the polynomial moments are integrated exactly
+//   over the fan triangles.
+//
+// Condition: away from the small-polygon regime the relative error is a few
+// eps times kappa, with kappa ~ 1 for a centre inside the cell and
+// kappa ~ 1 / (d w) for a cell of width w at distance d >= 1 (both in sigma
+// units). Cells thinner than ~1e-3 sigma at a distance of a few sigma lose
+// accuracy accordingly.
+
+#include "covgame/gaussian_moments.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include <boost/math/constants/constants.hpp>
+#include <boost/math/policies/policy.hpp>
+#include <boost/math/quadrature/gauss_kronrod.hpp>
+#include <boost/math/special_functions/erf.hpp>
+#include <boost/math/special_functions/owens_t.hpp>
+
+namespace covgame {
+namespace {
+
+// Double precision throughout: Boost's default promotes double to long
+// double, which is about 5x slower and not needed at the accuracy we target.
+using NoPromote =
+    boost::math::policies::policy<boost::math::policies::promote_double<false>>;
+
+constexpr double kPi = boost::math::constants::pi<double>();
+constexpr double kTwoPi = 2.0 * kPi;
+constexpr double kSqrt2 = boost::math::constants::root_two<double>();
+constexpr double kSqrtHalfPi = 1.2533141373155002512;  // sqrt(pi / 2)
+
+// Distance (sigma units) beyond which the far-regime formula is used for the
+// mass. At d >= 1 the fan triangles' O(angle) masses would cancel down to an
+// O(exp(-d^2/2)) result; the beyond-edge masses do not.
+constexpr double kFarDistance = 1.0;
+// Polygons whose vertices all lie within this radius (sigma units) of the
+// centre use the Taylor regime. With R = 0.25, (R^2/2)^9 / 9! < 1e-19, so
+// kTaylorTerms terms leave a truncation error far below double rounding.
+constexpr double kTaylorRadius = 0.25;
+constexpr int kTaylorTerms = 9;
+// x = h^2/2 below which V(h, a) (|a| <= 1) uses its incomplete-gamma series;
+// above it atan(a)/2pi - T(h,a) loses at most 1/(1 - exp(-x)) ~ 2.5x.
+constexpr double kVSeriesMaxX = 0.5;
+
+double OwensT(double h, double a) { return boost::math::owens_t(h, a, NoPromote()); }
+double Erf(double x) { return boost::math::erf(x, NoPromote()); }
+double Erfc(double x) { return boost::math::erfc(x, NoPromote()); }
+
+double Cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+// V(h, a) for h > 0, |a| <= 1 and x = h^2/2 small: Owen's series
+//   V = (1/2pi) sum_j (-1)^j a^{2j+1} / (2j+1) P(j+1, x),
+// with P the regularised lower incomplete gamma function, computed top-down
+// (P(j, x) = P(j+1, x) + e^{-x} x^j / j!, a sum of positive terms).
+double VSeries(double h, double a) {
+  constexpr int kTerms = 22;  // x <= 0.5: x^22/22! ~ 2e-28, below rounding
+  const double x = 0.5 * h * h;
+  const double ex = std::exp(-x);
+  // Poisson weights w_k = e^{-x} x^k / k!, k = 0..kTerms.
+  std::array<double, kTerms + 2> w{};
+  w[0] = ex;
+  for (int k = 1; k <= kTerms + 1; ++k) w[k] = w[k - 1] * x / k;
+  // P(kTerms+1, x) ~ tail sum starting at w[kTerms+1]; the remainder beyond
+  // is below w[kTerms+1] * x / (kTerms + 2), negligible.
+  std::array<double, kTerms + 1> p{};  // p[j] = P(j+1, x)
+  double tail = w[kTerms + 1] * (1.0 + x / (kTerms + 2));
+  for (int j = kTerms; j >= 0; --j) {
+    p[j] = tail;
+    tail += w[j];
+  }
+  // For j = 0 use -expm1(-x) directly for full accuracy at tiny x.
+  p[0] = -std::expm1(-x);
+  const double a2 = a * a;
+  double apow = a;
+  double sum = 0.0;
+  for (int j = 0; j <= kTerms; ++j) {
+    const double term = apow * p[j] / (2 * j + 1);
+    sum += (j % 2 == 0) ? term : -term;
+    apow *= a2;
+  }
+  return sum / kTwoPi;
+}
+
+// V(h, a): standard-normal mass of the right triangle (0,0), (h,0), (h, a h),
+// for h >= 0 (odd in a).
+double RightTriangleMass(double h, double a) {
+  if (h == 0.0 || a == 0.0) return 0.0;
+  if (a < 0.0) return -RightTriangleMass(h, -a);
+  if (a > 1.0) {
+    // Rectangle [0,h] x [0,t] minus the triangle (0,0), (0,t), (h,t), which is
+    // V(t, 1/a) after reflection; t = a h.
+    const double t = a * h;
+    if (!std::isfinite(t)) {
+      // a h overflowed: the triangle is the half-strip 0 < x < h, y > 0.
+      return 0.25 * Erf(h / kSqrt2);
+    }
+    return 0.25 * Erf(h / kSqrt2) * Erf(t / kSqrt2) - RightTriangleMass(t, 1.0 / a);
+  }
+  if (0.5 * h * h < kVSeriesMaxX) return VSeries(h, a);
+  return std::atan(a) / kTwoPi - OwensT(h, a);
+}
+
+// Signed mass of triangle (O, F + tau_a u, F + tau_b u) with |F| = h >= 0.
+double FanTriangleMass(double h, double tau_a, double tau_b) {
+  if (h == 0.0) return 0.0;
+  return RightTriangleMass(h, tau_b / h) - RightTriangleMass(h, tau_a / h);
+}
+
+// B(h, tau_a, tau_b) = T(h, tau_b/h) - T(h, tau_a/h), h > 0, tau_a < tau_b.
+double BeyondEdgeMass(double h, double tau_a, double tau_b) {
+  if (h == 0.0) return 0.0;
+  if (tau_a < 0.0 && tau_b > 0.0) {
+    return OwensT(h, tau_b / h) + OwensT(h, -tau_a / h);
+  }
+  // Same sign: mirror to 0 <= lo < hi.
+  double lo = tau_a, hi = tau_b;
+  if (tau_b <= 0.0) {
+    lo = -tau_b;
+    hi = -tau_a;
+  }
+  const double t_hi = OwensT(h, hi / h);
+  const double t_lo = OwensT(h, lo / h);
+  if (t_lo <= 0.5 * t_hi) return t_hi - t_lo;  // cancellation loses <= 2x
+  // Adaptive quadrature of the positive integrand, scaled by its value at lo
+  // so that intermediate values stay O(1) even when B underflows.
+  const double c = h * h + lo * lo;
+  const double scale = h * std::exp(-0.5 * c) / kTwoPi;
+  if (scale == 0.0) return 0.0;
+  // Beyond tau = lo + 40 / max(lo, 1) the integrand is below e^{-40} of its
+  // value at lo (exponent -(tau^2 - lo^2)/2 <= -lo (tau - lo)... and the
+  // quadratic term); cap the interval there.
+  const double cap = lo + 40.0 / std::max(lo, 1.0) + 10.0;
+  const double upper = std::min(hi, cap);
+  auto integrand = [&](double tau) {
+    const double d2 = (tau - lo) * (tau + lo);  // tau^2 - lo^2, accurate
+    return std::exp(-0.5 * d2) / (c + d2);
+  };
+  double error = 0.0;
+  const double integral = boost::math::quadrature::gauss_kronrod<double, 31>::integrate(
+      integrand, lo, upper, 15, 1e-15, &error);
+  return scale * integral;
+}
+
+// \int_{ta}^{tb} tau^k exp(-tau^2/2) dtau for k = 0, 1, 2.
+struct TauIntegrals {
+  double g0, g1, g2;
+};
+
+TauIntegrals GaussTauIntegrals(double ta, double tb) {
+  TauIntegrals g{};
+  if (ta >= 0.0) {
+    g.g0 = kSqrtHalfPi * (Erfc(ta / kSqrt2) - Erfc(tb / kSqrt2));
+  } else if (tb <= 0.0) {
+    g.g0 = kSqrtHalfPi * (Erfc(-tb / kSqrt2) - Erfc(-ta / kSqrt2));
+  } else {
+    g.g0 = kSqrtHalfPi * (Erf(tb / kSqrt2) + Erf(-ta / kSqrt2));
+  }
+  // g1 = e^{-ta^2/2} - e^{-tb^2/2}, with the difference of squares formed as
+  // a product to avoid cancellation.
+  const double diff_sq = (tb - ta) * (tb + ta);  // tb^2 - ta^2
+  if (diff_sq >= 0.0) {
+    g.g1 = std::exp(-0.5 * ta * ta) * -std::expm1(-0.5 * diff_sq);
+  } else {
+    g.g1 = -std::exp(-0.5 * tb * tb) * -std::expm1(0.5 * diff_sq);
+  }
+  g.g2 = ta * std::exp(-0.5 * ta * ta) - tb * std::exp(-0.5 * tb * tb) + g.g0;
+  return g;
+}
+
+// Standardised edge integrals E0, E1, E2 of psi2 along the segment a -> b
+// (standardised coordinates, arc length dl).
+struct EdgeIntegrals {
+  double e0 = 0.0;
+  Vec2 e1 = Vec2::Zero();
+  Eigen::Matrix2d e2 = Eigen::Matrix2d::Zero();
+};
+
+EdgeIntegrals StandardEdgeIntegrals(const Vec2& a, const Vec2& b) {
+  EdgeIntegrals out;
+  const Vec2 d = b - a;
+  const double length = d.norm();
+  if (length == 0.0) return out;
+  const Vec2 u = d / length;
+  const double ta = u.dot(a);
+  const double tb = ta + length;
+  const Vec2 foot = a - ta * u;  // projection of the origin on the line
+  const double h2 = foot.squaredNorm();
+  const double pref = std::exp(-0.5 * h2) / kTwoPi;
+  if (pref == 0.0) return out;
+  const TauIntegrals g = GaussTauIntegrals(ta, tb);
+  out.e0 = pref * g.g0;
+  out.e1 = pref * (foot * g.g0 + u * g.g1);
+  out.e2 = pref * (foot * foot.transpose() * g.g0 +
+                   (foot * u.transpose() + u * foot.transpose()) * g.g1 +
+                   u * u.transpose() * g.g2);
+  return out;
+}
+
+// ---- Taylor regime -------------------------------------------------------
+
+// Homogeneous bivariate polynomial in (u, v) of degree n: c[i] multiplies
+// u^{n-i} v^i.
+using HomPoly = std::vector<double>;
+
+HomPoly Multiply(const HomPoly& p, const HomPoly& q) {
+  HomPoly r(p.size() + q.size() - 1, 0.0);
+  for (size_t i = 0; i < p.size(); ++i) {
+    for (size_t j = 0; j < q.size(); ++j) r[i + j] += p[i] * q[j];
+  }
+  return r;
+}
+
+// \int over the simplex {u, v >= 0, u + v <= 1} of the polynomial:
+// \int u^m v^k = m! k! / (m + k + 2)!.
+double SimplexIntegral(const HomPoly& p) {
+  const int n = static_cast<int>(p.size()) - 1;
+  double total = 0.0;
+  for (int i = 0; i <= n; ++i) {
+    // m = n - i, k = i: m! k! / (n+2)! = 1 / ((n+2)(n+1) C(n, i))
+    double binom = 1.0;
+    for (int t = 1; t <= i; ++t) binom = binom * (n - i + t) / t;
+    total += p[i] / (binom * (n + 1) * (n + 2));
+  }
+  return total;
+}
+
+// Standardised moments K_alpha (alpha = 0; x, y; xx, xy, yy; xxx, xxy, xyy,
+// yyy) by the Taylor series of psi2 in |z|^2, integrated exactly over the fan
+// triangles (O, A, B), z = u A + v B.
+std::array<double, 10> TaylorMoments(const Points& z) {
+  std::array<double, 10> k{};
+  const int n = static_cast<int>(z.size());
+  for (int e = 0; e < n; ++e) {
+    const Vec2& a = z[e];
+    const Vec2& b = z[(e + 1) % n];
+    const double jac = Cross(a, b);  // 2 * signed area of (O, A, B)
+    if (jac == 0.0) continue;
+    const HomPoly x{a.x(), b.x()};
+    const HomPoly y{a.y(), b.y()};
+    const HomPoly r2{a.squaredNorm(), 2.0 * a.dot(b), b.squaredNorm()};
+    const HomPoly one{1.0};
+    const std::array<HomPoly, 10> mono = {one,
+                                          x,
+                                          y,
+                                          Multiply(x, x),
+                                          Multiply(x, y),
+                                          Multiply(y, y),
+                                          Multiply(Multiply(x, x), x),
+                                          Multiply(Multiply(x, x), y),
+                                          Multiply(Multiply(x, y), y),
+                                          Multiply(Multiply(y, y), y)};
+    HomPoly r2n = one;  // |z|^{2m}
+    double coef = 1.0;  // (-1/2)^m / m!
+    std::array<double, 10> edge{};
+    for (int m = 0; m < kTaylorTerms; ++m) {
+      for (int alpha = 0; alpha < 10; ++alpha) {
+        edge[alpha] += coef * SimplexIntegral(Multiply(mono[alpha], r2n));
+      }
+      r2n = Multiply(r2n, r2);
+      coef *= -0.5 / (m + 1);
+    }
+    for (int alpha = 0; alpha < 10; ++alpha) k[alpha] += jac * edge[alpha];
+  }
+  for (double& value : k) value /= kTwoPi;
+  return k;
+}
+
+}  // namespace
+
+PolygonMoments GaussianPolygonMoments(const Points& polygon, const Vec2& s, double sigma) {
+  if (!(sigma > 0.0) || !std::isfinite(sigma)) {
+    throw std::invalid_argument("GaussianPolygonMoments: sigma must be positive and finite");
+  }
+  const int n = static_cast<int>(polygon.size());
+  PolygonMoments out;
+  if (n < 3) return out;
+
+  // Standardised, counter-clockwise vertices.
+  Points z(n);
+  for (int k = 0; k < n; ++k) z[k] = (polygon[k] - s) / sigma;
+  double twice_area = 0.0;
+  for (int k = 0; k < n; ++k) twice_area += Cross(z[k], z[(k + 1) % n]);
+  if (twice_area < 0.0) std::reverse(z.begin(), z.end());
+  if (twice_area == 0.0) return out;
+
+  double r_max = 0.0;
+  for (const Vec2& v : z) r_max = std::max(r_max, v.norm());
+
+  std::array<double, 10> k{};  // K_0; K_x, K_y; K_xx, K_xy, K_yy; K_xxx, ...
+  if (r_max <= kTaylorRadius) {
+    k = TaylorMoments(z);
+  } else {
+    // Edge geometry: outward normal n_e, signed distance h_e = n_e . A_e
+    // (positive when the origin is on the inner side), arc positions.
+    struct Edge {
+      Vec2 normal;
+      double h, ta, tb;
+    };
+    std::vector<Edge> edges(n);
+    bool inside = true;
+    for (int e = 0; e < n; ++e) {
+      const Vec2& a = z[e];
+      const Vec2& b = z[(e + 1) % n];
+      const Vec2 d = b - a;
+      const double length = d.norm();
+      Edge& ed = edges[e];
+      if (length == 0.0) {
+        ed = {Vec2::Zero(), 0.0, 0.0, 0.0};
+        continue;
+      }
+      const Vec2 u = d / length;
+      ed.normal = Vec2(u.y(), -u.x());
+      ed.h = ed.normal.dot(a);
+      ed.ta = u.dot(a);
+      ed.tb = ed.ta + length;
+      if (ed.h < 0.0) inside = false;
+    }
+    // Distance from the origin to the polygon (0 when inside).
+    double dist = 0.0;
+    if (!inside) {
+      dist = std::numeric_limits<double>::infinity();
+      for (const Edge& ed : edges) {
+        const double t = std::clamp(0.0, ed.ta, ed.tb);
+        dist = std::min(dist, std::hypot(ed.h, t));
+      }
+    }
+    double mass = 0.0;
+    if (dist < kFarDistance) {
+      for (const Edge& ed : edges) {
+        const double sign = ed.h >= 0.0 ? 1.0 : -1.0;
+        mass += sign * FanTriangleMass(std::abs(ed.h), ed.ta, ed.tb);
+      }
+    } else {
+      for (const Edge& ed : edges) {
+        const double sign = ed.h >= 0.0 ? 1.0 : -1.0;
+        mass -= sign * BeyondEdgeMass(std::abs(ed.h), ed.ta, ed.tb);
+      }
+    }
+    mass = std::max(mass, 0.0);  // a positive quantity; rounding may dip below 0
+    k[0] = mass;
+    Vec2 first = Vec2::Zero();
+    Eigen::Matrix2d second = mass * Eigen::Matrix2d::Identity();
+    // third[c](a, b) accumulates -sum_e n_c E2_ab.
+    std::array<Eigen::Matrix2d, 2> third = {Eigen::Matrix2d::Zero(), Eigen::Matrix2d::Zero()};
+    for (int e = 0; e < n; ++e) {
+      const EdgeIntegrals ei = StandardEdgeIntegrals(z[e], z[(e + 1) % n]);
+      const Vec2& nv = edges[e].normal;
+      first -= nv * ei.e0;
+      second -= ei.e1 * nv.transpose();  // (a, b): -E1_a n_b
+      third[0] -= nv.x() * ei.e2;
+      third[1] -= nv.y() * ei.e2;
+    }
+    k[1] = first.x();
+    k[2] = first.y();
+    k[3] = second(0, 0);
+    k[4] = 0.5 * (second(0, 1) + second(1, 0));
+    k[5] = second(1, 1);
+    // K_abc = delta_ac K_b + delta_bc K_a + third[c](a, b).
+    k[6] = 2.0 * first.x() + third[0](0, 0);  // xxx: a=b=c=x
+    k[7] = third[1](0, 0);                    // xxy: a=b=x, c=y
+    k[8] = first.x() + third[1](0, 1);        // xyy: a=x, b=y, c=y -> delta_bc K_a
+    k[9] = 2.0 * first.y() + third[1](1, 1);  // yyy
+  }
+
+  const double s1 = sigma, s2 = sigma * sigma, s3 = s2 * sigma;
+  out.m0 = k[0];
+  out.m1 = Vec2(s1 * k[1], s1 * k[2]);
+  out.m2 << s2 * k[3], s2 * k[4], s2 * k[4], s2 * k[5];
+  out.m3 << s3 * k[6], s3 * k[7], s3 * k[8], s3 * k[9];
+  return out;
+}
+
+double GaussianMassUpperBound(const Points& polygon, const Vec2& s, double sigma) {
+  const int n = static_cast<int>(polygon.size());
+  if (n < 3) return 0.0;
+  double twice_area = 0.0;
+  for (int k = 0; k < n; ++k) twice_area += Cross(polygon[k], polygon[(k + 1) % n]);
+  const double orient = twice_area >= 0.0 ? 1.0 : -1.0;
+  // Inside -> bound 1. Otherwise the polygon lies beyond a supporting line at
+  // distance >= d (the distance to the polygon), whose half-plane has mass
+  // Q(d) = erfc(d / sqrt2) / 2.
+  bool inside = true;
+  double dist = std::numeric_limits<double>::infinity();
+  for (int e = 0; e < n; ++e) {
+    const Vec2& a = polygon[e];
+    const Vec2& b = polygon[(e + 1) % n];
+    const Vec2 d = b - a;
+    if (orient * Cross(d, s - a) < 0.0) inside = false;
+    const double len2 = d.squaredNorm();
+    const double t = len2 > 0.0 ? std::clamp((s - a).dot(d) / len2, 0.0, 1.0) : 0.0;
+    dist = std::min(dist, (a + t * d - s).norm());
+  }
+  if (inside) return 1.0;
+  return 0.5 * Erfc(dist / (sigma * kSqrt2));
+}
+
+SegmentIntegrals GaussianSegmentIntegrals(const Vec2& a, const Vec2& b, const Vec2& s,
+                                          double sigma) {
+  if (!(sigma > 0.0) || !std::isfinite(sigma)) {
+    throw std::invalid_argument("GaussianSegmentIntegrals: sigma must be positive and finite");
+  }
+  // With z = (q - s)/sigma: phi dl = psi2(z) sigma dl_z / sigma^2.
+  const EdgeIntegrals ei = StandardEdgeIntegrals((a - s) / sigma, (b - s) / sigma);
+  SegmentIntegrals out;
+  out.l0 = ei.e0 / sigma;
+  out.l1 = ei.e1;                  // sigma * E1 / sigma
+  out.l2 = ei.e2 * sigma;          // sigma^2 * E2 / sigma
+  return out;
+}
+
+}  // namespace covgame

@@ -1,0 +1,78 @@
+// Shared test helpers: matrix comparison with named tolerances and a
+// reusable central finite-difference checker.
+#pragma once
+
+#include <cmath>
+#include <functional>
+#include <sstream>
+#include <string>
+
+#include <Eigen/Core>
+#include <gtest/gtest.h>
+
+namespace covgame::testing {
+
+// Tolerances used across the suite, each with its reason.
+// kExact: closed-form results against an independent reference computed in
+//   extended precision; a few hundred ulps of double covers the rounding of
+//   the closed forms and their cancellation in well-conditioned cases.
+inline constexpr double kExact = 1e-12;
+// kFiniteDifference: central differences with step h ~ eps^(1/3) x scale have
+//   truncation + rounding error ~ eps^(2/3) ~ 4e-11 relative, amplified by
+//   curvature; 1e-6 leaves margin while still catching any wrong term.
+inline constexpr double kFiniteDifference = 1e-6;
+
+enum class Mode { kRelative, kAbsolute };
+
+// |a - b| <= tol * (mode == kRelative ? max(1, max|b|) ... ) element-wise.
+// Relative mode scales by the largest magnitude of the expected matrix (so
+// components that vanish by symmetry are compared at the tensor's scale).
+inline ::testing::AssertionResult CompareMatrices(const Eigen::MatrixXd& actual,
+                                                  const Eigen::MatrixXd& expected, double tol,
+                                                  Mode mode = Mode::kRelative,
+                                                  double floor = 0.0) {
+  if (actual.rows() != expected.rows() || actual.cols() != expected.cols()) {
+    return ::testing::AssertionFailure() << "size mismatch " << actual.rows() << "x"
+                                         << actual.cols() << " vs " << expected.rows() << "x"
+                                         << expected.cols();
+  }
+  const double scale = mode == Mode::kRelative ? expected.cwiseAbs().maxCoeff() : 1.0;
+  for (int r = 0; r < actual.rows(); ++r) {
+    for (int c = 0; c < actual.cols(); ++c) {
+      const double a = actual(r, c), e = expected(r, c);
+      if (std::isnan(a) != std::isnan(e)) {
+        return ::testing::AssertionFailure() << "NaN mismatch at (" << r << "," << c << ")";
+      }
+      if (std::isnan(a)) continue;
+      const double err = std::abs(a - e);
+      if (err > tol * scale && err > floor) {
+        std::ostringstream os;
+        os.precision(17);
+        os << "entry (" << r << "," << c << "): actual " << a << " expected " << e
+           << " error " << err << " > " << tol << " x scale " << scale << "\nactual:\n"
+           << actual << "\nexpected:\n"
+           << expected;
+        return ::testing::AssertionFailure() << os.str();
+      }
+    }
+  }
+  return ::testing::AssertionSuccess();
+}
+
+// Central finite-difference Jacobian of f at x, step h_j = step * max(1, |x_j|).
+inline Eigen::MatrixXd FiniteDifferenceJacobian(
+    const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& f, const Eigen::VectorXd& x,
+    double step) {
+  const Eigen::VectorXd f0 = f(x);
+  Eigen::MatrixXd jac(f0.size(), x.size());
+  for (int k = 0; k < x.size(); ++k) {
+    const double h = step * std::max(1.0, std::abs(x[k]));
+    Eigen::VectorXd xp = x, xm = x;
+    xp[k] += h;
+    xm[k] -= h;
+    jac.col(k) = (f(xp) - f(xm)) / (2.0 * h);
+  }
+  return jac;
+}
+
+}  // namespace covgame::testing
