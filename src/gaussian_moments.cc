@@ -72,10 +72,13 @@ constexpr double kSqrtHalfPi = 1.2533141373155002512;  // sqrt(pi / 2)
 // O(exp(-d^2/2)) result; the beyond-edge masses do not.
 constexpr double kFarDistance = 1.0;
 // Polygons whose vertices all lie within this radius (sigma units) of the
-// centre use the Taylor regime. With R = 0.25, (R^2/2)^9 / 9! < 1e-19, so
-// kTaylorTerms terms leave a truncation error far below double rounding.
-constexpr double kTaylorRadius = 0.25;
-constexpr int kTaylorTerms = 9;
+// centre use the Taylor regime. With R = 0.6 the m-th term is bounded by
+// (R^2/2)^m / m!, and (0.18)^15 / 15! < 1e-23, so kTaylorTerms terms leave a
+// truncation error far below double rounding. The radius is that large
+// because the divergence-theorem route loses ~1/R^2 digits for third
+// moments of a small polygon (measured: 1e-11 relative at R ~ 0.5).
+constexpr double kTaylorRadius = 0.6;
+constexpr int kTaylorTerms = 15;
 // x = h^2/2 below which V(h, a) (|a| <= 1) uses its incomplete-gamma series;
 // above it atan(a)/2pi - T(h,a) loses at most 1/(1 - exp(-x)) ~ 2.5x.
 constexpr double kVSeriesMaxX = 0.5;
@@ -184,7 +187,52 @@ struct TauIntegrals {
   double g0, g1, g2;
 };
 
+// Short intervals: with tau = c + t, t in [-w, w],
+//   exp(-(c+t)^2/2) = exp(-c^2/2) sum_n (-1)^n He_n(c) t^n / n!
+// (probabilists' Hermite polynomials), integrated term by term. Used when
+// w <= kShortHalfWidth and |c| w <= kShortHalfWidth, where the closed forms
+// below would cancel (g2 ~ w^3 from O(w) terms). The n-th term is bounded by
+// (|c| + sqrt(n))^n w^n / n! (He_n bound), so 40 terms reach 1e-17 relative
+// for w <= 1/4; the loop stops once a term is below 1e-17 of the sum.
+constexpr double kShortHalfWidth = 0.25;
+
+TauIntegrals ShortTauIntegrals(double c, double w) {
+  // i[m] = \int_{-w}^{w} t^m exp(-ct - t^2/2) dt / 1  (times exp(-c^2/2) later)
+  double i0 = 0.0, i1 = 0.0, i2 = 0.0;
+  double he_prev = 0.0, he = 1.0;  // He_{n-1}, He_n (He_{-1} enters times 0)
+  double inv_fact = 1.0;            // 1 / n!
+  double w_pow = w;                 // w^{n+1}
+  int quiet = 0;
+  for (int n = 0; n < 60; ++n) {
+    const double coef = ((n % 2 == 0) ? 1.0 : -1.0) * he * inv_fact;
+    // \int t^{n+m} over [-w, w] = 2 w^{n+m+1} / (n+m+1) when n+m is even.
+    if (n % 2 == 0) {
+      i0 += coef * 2.0 * w_pow / (n + 1);
+      i2 += coef * 2.0 * w_pow * w * w / (n + 3);
+    } else {
+      i1 += coef * 2.0 * w_pow * w / (n + 2);
+    }
+    // Stop after three consecutive negligible terms: He_n(c) alone can be
+    // small (He_odd(0) = 0), but consecutive ones have no common root.
+    quiet = (std::abs(coef) * w_pow < 1e-17 * std::abs(i0)) ? quiet + 1 : 0;
+    if (n > 4 && quiet >= 3) break;
+    const double next = c * he - n * he_prev;  // He_{n+1} = c He_n - n He_{n-1}
+    he_prev = he;
+    he = next;
+    inv_fact /= (n + 1);
+    w_pow *= w;
+  }
+  const double e = std::exp(-0.5 * c * c);
+  TauIntegrals g{};
+  g.g0 = e * i0;
+  g.g1 = e * (c * i0 + i1);
+  g.g2 = e * (c * c * i0 + 2.0 * c * i1 + i2);
+  return g;
+}
+
 TauIntegrals GaussTauIntegrals(double ta, double tb) {
+  const double c = 0.5 * (ta + tb), w = 0.5 * (tb - ta);
+  if (w <= kShortHalfWidth && std::abs(c) * w <= kShortHalfWidth) return ShortTauIntegrals(c, w);
   TauIntegrals g{};
   if (ta >= 0.0) {
     g.g0 = kSqrtHalfPi * (Erfc(ta / kSqrt2) - Erfc(tb / kSqrt2));

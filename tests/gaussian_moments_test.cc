@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include <boost/math/quadrature/gauss.hpp>
 #include <boost/math/quadrature/gauss_kronrod.hpp>
 #include <gtest/gtest.h>
 
@@ -29,7 +30,7 @@ Real Integrate1D(const std::function<Real(Real)>& f, Real a, Real b, std::vector
   for (size_t k = 0; k + 1 < breaks.size(); ++k) {
     const Real lo = std::max(a, breaks[k]), hi = std::min(b, breaks[k + 1]);
     if (!(hi > lo)) continue;
-    total += boost::math::quadrature::gauss_kronrod<Real, 31>::integrate(f, lo, hi, 25, 1e-17L);
+    total += boost::math::quadrature::gauss_kronrod<Real, 31>::integrate(f, lo, hi, 12, 1e-15L);
   }
   return total;
 }
@@ -44,13 +45,36 @@ std::vector<Real> GaussianBreaks(Real c, Real sigma) {
   return out;
 }
 
-// Reference \int_V g(x, y) phi(x, y) over a convex CCW polygon, iterated
-// integral in x then y between the lower and upper boundary chains.
-Real ReferencePolygonIntegral(const Points& poly, const Vec2& s, double sigma,
-                              const std::function<Real(Real, Real)>& g) {
-  const Real sig = sigma;
+// \int_a^b t^k e^{-t^2/2} dt for k = 0..3 in long double. J0 uses erfc on
+// the side of the tail so that a far-tail interval keeps its relative
+// precision; J1..J3 follow from integration by parts.
+std::array<Real, 4> TruncatedGaussianMoments(Real a, Real b) {
+  const Real rt2 = std::sqrt(Real(2));
+  const Real half_sqrt_pi_2 = std::sqrt(boost::math::constants::pi<Real>() / 2);
+  Real j0;
+  if (a >= 0) {
+    j0 = half_sqrt_pi_2 * (std::erfc(a / rt2) - std::erfc(b / rt2));
+  } else if (b <= 0) {
+    j0 = half_sqrt_pi_2 * (std::erfc(-b / rt2) - std::erfc(-a / rt2));
+  } else {
+    j0 = half_sqrt_pi_2 * (std::erf(b / rt2) - std::erf(a / rt2));
+  }
+  const Real ea = std::exp(-a * a / 2), eb = std::exp(-b * b / 2);
+  const Real j1 = ea - eb;
+  return {j0, j1, a * ea - b * eb + j0, a * a * ea - b * b * eb + 2 * j1};
+}
+
+// Reference central moments C[a][b] = \int_V u^a v^b phi, (u, v) = q - s,
+// a + b <= 3, over a convex polygon. Iterated integral: the inner integral in
+// v between the polygon's lower and upper chains is closed-form (above); the
+// outer one in u is adaptive Gauss-Kronrod split at every vertex abscissa and
+// at s +- k sigma. This is a different route from the library's (Owen's T
+// triangles plus divergence theorem), so agreement checks both.
+using CentralTable = std::array<std::array<Real, 4>, 4>;
+CentralTable ReferenceCentralMoments(const Points& poly, const Vec2& s, double sigma) {
+  const Real sig = sigma, sx = s.x(), sy = s.y();
   Real xmin = poly[0].x(), xmax = poly[0].x();
-  std::vector<Real> xbreaks = GaussianBreaks(s.x(), sig);
+  std::vector<Real> xbreaks = GaussianBreaks(sx, sig);
   for (const Vec2& v : poly) {
     xmin = std::min<Real>(xmin, v.x());
     xmax = std::max<Real>(xmax, v.x());
@@ -65,31 +89,46 @@ Real ReferencePolygonIntegral(const Points& poly, const Vec2& s, double sigma,
       const Vec2& b = poly[(e + 1) % n];
       const Real xa = a.x(), xb = b.x();
       if ((x < std::min(xa, xb)) || (x > std::max(xa, xb))) continue;
-      Real y;
       if (xa == xb) {
         lo = std::min<Real>(lo, std::min<Real>(a.y(), b.y()));
         hi = std::max<Real>(hi, std::max<Real>(a.y(), b.y()));
         continue;
       }
       const Real t = (x - xa) / (xb - xa);
-      y = a.y() + t * (Real(b.y()) - a.y());
+      const Real y = a.y() + t * (Real(b.y()) - a.y());
       lo = std::min(lo, y);
       hi = std::max(hi, y);
     }
   };
   const Real norm = 1.0L / (2.0L * boost::math::constants::pi<Real>() * sig * sig);
-  auto outer = [&](Real x) -> Real {
-    Real lo, hi;
-    y_range(x, lo, hi);
-    if (!(hi > lo)) return 0;
-    const Real ex = std::exp(-(x - s.x()) * (x - s.x()) / (2 * sig * sig));
-    if (ex == 0) return 0;
-    auto inner = [&](Real y) -> Real {
-      return g(x, y) * std::exp(-(y - s.y()) * (y - s.y()) / (2 * sig * sig));
-    };
-    return ex * Integrate1D(inner, lo, hi, GaussianBreaks(s.y(), sig));
-  };
-  return norm * Integrate1D(outer, xmin, xmax, xbreaks);
+  CentralTable out{};
+  for (int pa = 0; pa <= 3; ++pa) {
+    for (int pb = 0; pa + pb <= 3; ++pb) {
+      auto outer = [&](Real x) -> Real {
+        Real lo, hi;
+        y_range(x, lo, hi);
+        if (!(hi > lo)) return 0;
+        const Real u = x - sx;
+        const Real ex = std::exp(-u * u / (2 * sig * sig));
+        if (ex == 0) return 0;
+        const Real a = (lo - sy) / sig, b = (hi - sy) / sig;
+        Real jb;
+        if (b - a < 1) {
+          // Short interval: the closed forms cancel (J2 ~ (b-a)^3 from O(b-a)
+          // terms). The integrand is entire, so 20-point Gauss-Legendre on a
+          // standardised interval of length < 1 has error below
+          // (b-a)^41 max|f^(40)| / (41 (40!)^3 / (40!)...) ~ 1e-40: exact here.
+          jb = boost::math::quadrature::gauss<Real, 20>::integrate(
+              [&](Real t) { return std::pow(t, pb) * std::exp(-t * t / 2); }, a, b);
+        } else {
+          jb = TruncatedGaussianMoments(a, b)[pb];
+        }
+        return std::pow(u, pa) * ex * std::pow(sig, pb + 1) * jb;
+      };
+      out[pa][pb] = norm * Integrate1D(outer, xmin, xmax, xbreaks);
+    }
+  }
+  return out;
 }
 
 // The four pair integrals of the game for an agent at p.
@@ -112,18 +151,21 @@ PairValues FromMoments(const PolygonMoments& m, const Vec2& s, const Vec2& p) {
   return v;
 }
 
+// The four pair integrals from the reference central moments, combined in
+// long double: with w = q - s and r = p - s, |q - p|^2 = |w|^2 - 2 r.w + |r|^2.
 PairValues Reference(const Points& poly, const Vec2& s, double sigma, const Vec2& p) {
+  const CentralTable c = ReferenceCentralMoments(poly, s, sigma);
+  const Real sx = s.x(), sy = s.y(), rx = Real(p.x()) - sx, ry = Real(p.y()) - sy;
+  const Real r2 = rx * rx + ry * ry;
+  const Real mass = c[0][0];
+  const Real w = c[2][0] + c[0][2] - 2 * (rx * c[1][0] + ry * c[0][1]) + r2 * mass;
+  const Real about_x = c[3][0] + c[1][2] - 2 * (c[2][0] * rx + c[1][1] * ry) + r2 * c[1][0];
+  const Real about_y = c[2][1] + c[0][3] - 2 * (c[1][1] * rx + c[0][2] * ry) + r2 * c[0][1];
   PairValues v;
-  const Real px = p.x(), py = p.y();
-  auto f = [&](Real x, Real y) { return (x - px) * (x - px) + (y - py) * (y - py); };
-  v.mass = static_cast<double>(ReferencePolygonIntegral(poly, s, sigma, [](Real, Real) { return 1.0L; }));
-  v.first.x() = static_cast<double>(ReferencePolygonIntegral(poly, s, sigma, [](Real x, Real) { return x; }));
-  v.first.y() = static_cast<double>(ReferencePolygonIntegral(poly, s, sigma, [](Real, Real y) { return y; }));
-  v.weighted = static_cast<double>(ReferencePolygonIntegral(poly, s, sigma, f));
-  v.weighted_first.x() = static_cast<double>(
-      ReferencePolygonIntegral(poly, s, sigma, [&](Real x, Real y) { return x * f(x, y); }));
-  v.weighted_first.y() = static_cast<double>(
-      ReferencePolygonIntegral(poly, s, sigma, [&](Real x, Real y) { return y * f(x, y); }));
+  v.mass = static_cast<double>(mass);
+  v.first = Vec2(static_cast<double>(sx * mass + c[1][0]), static_cast<double>(sy * mass + c[0][1]));
+  v.weighted = static_cast<double>(w);
+  v.weighted_first = Vec2(static_cast<double>(sx * w + about_x), static_cast<double>(sy * w + about_y));
   return v;
 }
 
@@ -206,22 +248,19 @@ TEST(PolygonMoments, CentralMomentsMatchReference) {
     for (const CentreCase& c : Centres()) {
       SCOPED_TRACE(c.name + " sigma=" + std::to_string(sigma));
       const PolygonMoments m = GaussianPolygonMoments(poly, c.s, sigma);
-      const Real sx = c.s.x(), sy = c.s.y();
-      auto ref = [&](const std::function<Real(Real, Real)>& g) {
-        return static_cast<double>(ReferencePolygonIntegral(poly, c.s, sigma, g));
-      };
+      const CentralTable r = ReferenceCentralMoments(poly, c.s, sigma);
       Eigen::Matrix2d m2;
-      m2(0, 0) = ref([&](Real x, Real) { return (x - sx) * (x - sx); });
-      m2(0, 1) = m2(1, 0) = ref([&](Real x, Real y) { return (x - sx) * (y - sy); });
-      m2(1, 1) = ref([&](Real, Real y) { return (y - sy) * (y - sy); });
-      Eigen::Vector4d m3;
-      m3(0) = ref([&](Real x, Real) { return (x - sx) * (x - sx) * (x - sx); });
-      m3(1) = ref([&](Real x, Real y) { return (x - sx) * (x - sx) * (y - sy); });
-      m3(2) = ref([&](Real x, Real y) { return (x - sx) * (y - sy) * (y - sy); });
-      m3(3) = ref([&](Real, Real y) { return (y - sy) * (y - sy) * (y - sy); });
+      auto d = [](Real x) { return static_cast<double>(x); };
+      m2 << d(r[2][0]), d(r[1][1]), d(r[1][1]), d(r[0][2]);
+      const Eigen::Vector4d m3{d(r[3][0]), d(r[2][1]), d(r[1][2]), d(r[0][3])};
       if (m2.cwiseAbs().maxCoeff() < kUnderflow) continue;
       EXPECT_TRUE(testing::CompareMatrices(m.m2, m2, kExact));
-      EXPECT_TRUE(testing::CompareMatrices(m.m3, m3, kExact));
+      // Third moments can vanish by symmetry, so they are compared at a
+      // scale that cannot: (tr M2)^{3/2} / sqrt(M0), a lower bound (Hoelder)
+      // on the absolute moment \int |q - s|^3 phi that bounds every entry.
+      const double scale3 = std::pow(m2.trace(), 1.5) / std::sqrt(m.m0);
+      EXPECT_LE((m.m3 - m3).cwiseAbs().maxCoeff(), kExact * scale3)
+          << "m3 " << m.m3.transpose() << " vs " << m3.transpose();
     }
   }
 }
@@ -291,7 +330,11 @@ TEST(SegmentIntegrals, MatchAdaptiveReference) {
       const double l0 = along([](Real, Real) { return 1.0L; });
       EXPECT_TRUE(Close(got.l0, l0, kExact, "l0"));
       const Vec2 l1(along([](Real x, Real) { return x; }), along([](Real, Real y) { return y; }));
-      EXPECT_TRUE(CloseVec(got.l1, l1, kExact, "l1"));
+      // l1 is compared at its natural scale l0 * max|q - s| (it vanishes by
+      // symmetry for the segment through the centre).
+      const double reach = std::max((a - s).norm(), (b - s).norm());
+      EXPECT_LE((got.l1 - l1).norm(), kExact * l0 * reach) << "l1 " << got.l1.transpose()
+                                                             << " vs " << l1.transpose();
       Eigen::Matrix2d l2;
       l2(0, 0) = along([](Real x, Real) { return x * x; });
       l2(0, 1) = l2(1, 0) = along([](Real x, Real y) { return x * y; });
