@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -16,6 +17,21 @@ namespace {
 namespace odeint = boost::numeric::odeint;
 
 using Dopri5 = odeint::runge_kutta_dopri5<OdeVector>;
+
+// The real stability interval of DOPRI5 is [-3.307, 0] (stability function
+// R(z) = sum_{k<=5} z^k/k! + z^6/600); along rays up to 100 degrees from the
+// negative real axis the stability radius stays above 2.9.
+constexpr double kDopri5StabilityRadius = 3.3;
+// The step cap keeps h * L at this fraction of the stability radius, where
+// |R(z)| <= 0.3 on the real axis and <= 0.8 on rays up to 100 degrees: the
+// fastest mode is damped by every step instead of being held at the
+// tolerance level.
+constexpr double kStableStepFraction = 0.8;
+// Per-step decay of the remembered Lipschitz estimate: the cap follows a
+// Jacobian that shrinks along the trajectory, but slowly enough (a factor 10
+// takes ~230 steps) that it does not release the fast mode between two
+// steps that see it.
+constexpr double kLipschitzMemory = 0.99;
 
 // Grows the trial landing step by this factor before comparing with t_end:
 // a step that would leave less than 1% of itself before t_end is stretched to
@@ -159,6 +175,51 @@ double StartingStep(CountingSystem system, double t0, const OdeVector& x0,
   return std::isfinite(h) && h > 0.0 ? h : kStartTinyStep;
 }
 
+// odeint's default step adjuster (step factor 0.9 err^{-1/5}, limited to
+// [1/5, 5]) with a mutable upper bound, the stability cap. A trial step above
+// the cap is refused before any evaluation (check_step_size_limit) and
+// retried at the cap, and no increase goes past it. The cap is owned by
+// IntegrateDormandPrince and updated after each accepted step.
+class StabilityCappedStepAdjuster
+    : public odeint::default_step_adjuster<double, double> {
+ public:
+  using Base = odeint::default_step_adjuster<double, double>;
+  explicit StabilityCappedStepAdjuster(const double* cap = nullptr)
+      : cap_(cap) {}
+
+  double decrease_step(double dt, double error, int error_order) const {
+    return std::min(Base::decrease_step(dt, error, error_order), Cap());
+  }
+  double increase_step(double dt, double error, int stepper_order) const {
+    return std::min(Base::increase_step(dt, error, stepper_order), Cap());
+  }
+  // The landing step onto t_end may exceed the cap by kLandingStretch.
+  bool check_step_size_limit(double dt) const {
+    return dt <= kLandingStretch * Cap();
+  }
+  double get_max_dt() const { return Cap(); }
+
+ private:
+  double Cap() const {
+    return cap_ != nullptr ? *cap_ : std::numeric_limits<double>::infinity();
+  }
+  const double* cap_;
+};
+
+using ErrorChecker =
+    odeint::default_error_checker<Dopri5::value_type, Dopri5::algebra_type,
+                                  Dopri5::operations_type>;
+using ControlledDopri5 =
+    odeint::controlled_runge_kutta<Dopri5, ErrorChecker,
+                                   StabilityCappedStepAdjuster>;
+using DenseDopri5 = odeint::dense_output_runge_kutta<ControlledDopri5>;
+
+double Distance(const OdeVector& a, const OdeVector& b) {
+  double sum = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) sum += (a[i] - b[i]) * (a[i] - b[i]);
+  return std::sqrt(sum);
+}
+
 }  // namespace
 
 const char* ToString(OdeStatus status) {
@@ -262,9 +323,15 @@ OdeSummary IntegrateDormandPrince(const OdeField& field, const OdeVector& x0,
   }
 
   // ---- Stepper ----
-  // make_dense_output(atol, rtol, stepper): controlled_runge_kutta with
-  // odeint's default error checker, wrapped for dense output (FSAL variant).
-  auto stepper = odeint::make_dense_output(options.atol, options.rtol, Dopri5());
+  // What make_dense_output(atol, rtol, Dopri5()) builds -- odeint's default
+  // error checker around the 5(4) pair, wrapped for dense output (FSAL
+  // variant) -- with the stability-capped step adjuster in place of the
+  // default one (make_dense_output cannot take a custom adjuster).
+  double step_cap = std::numeric_limits<double>::infinity();
+  double lipschitz_estimate = 0.0;
+  DenseDopri5 stepper(ControlledDopri5(
+      ErrorChecker(options.atol, options.rtol),
+      StabilityCappedStepAdjuster(options.stability_cap ? &step_cap : nullptr)));
   double dt0 = options.initial_dt;
   if (dt0 == 0.0) {
     try {
@@ -279,6 +346,7 @@ OdeSummary IntegrateDormandPrince(const OdeField& field, const OdeVector& x0,
 
   double t_prev = t_start;
   OdeVector x_prev = x0;
+  OdeVector f_prev = f0;
   OdeVector x_dense(x0.size());
   while (true) {
     // Land the last step on t_end (re-initializing costs one evaluation, once
@@ -288,7 +356,8 @@ OdeSummary IntegrateDormandPrince(const OdeField& field, const OdeVector& x0,
       finish(OdeStatus::kTEnd, t_end, x_prev);
       return counters();
     }
-    if (t + kLandingStretch * stepper.current_time_step() >= t_end) {
+    if (t + kLandingStretch * std::min(stepper.current_time_step(), step_cap) >=
+        t_end) {
       stepper.initialize(x_prev, t, t_end - t);
     }
 
@@ -347,21 +416,37 @@ OdeSummary IntegrateDormandPrince(const OdeField& field, const OdeVector& x0,
       return counters();
     }
 
-    // 3. Convergence (reusing the FSAL evaluation at x_n).
-    if (options.convergence_tol > 0.0) {
-      try {
-        if (MaxNorm(FieldAt(system, stepper.current_time(), x_n)) <
-            options.convergence_tol) {
-          finish(OdeStatus::kConverged, t_n, x_n);
-          return counters();
-        }
-      } catch (const std::invalid_argument& e) {
-        finish(OdeStatus::kFailed, t_n, x_n,
-               "the field is undefined at t = " + FormatTime(t_n) + ": " +
-                   e.what());
-        return counters();
+    // f(t_n, x_n) is the FSAL stage of the accepted step: free.
+    OdeVector f_n;
+    try {
+      f_n = FieldAt(system, stepper.current_time(), x_n);
+    } catch (const std::invalid_argument& e) {
+      finish(OdeStatus::kFailed, t_n, x_n,
+             "the field is undefined at t = " + FormatTime(t_n) + ": " +
+                 e.what());
+      return counters();
+    }
+    // 3. Convergence.
+    if (options.convergence_tol > 0.0 &&
+        MaxNorm(f_n) < options.convergence_tol) {
+      finish(OdeStatus::kConverged, t_n, x_n);
+      return counters();
+    }
+    // Stability cap from the secant Lipschitz estimate
+    // L_n = |f_n - f_{n-1}| / |x_n - x_{n-1}| (a lower bound of |J| that
+    // picks up the mode that moves the state; once a fast mode starts to be
+    // amplified it dominates the secant).
+    if (options.stability_cap) {
+      const double dx = Distance(x_n, x_prev);
+      const double secant = dx > 0.0 ? Distance(f_n, f_prev) / dx : 0.0;
+      lipschitz_estimate =
+          std::max(secant, kLipschitzMemory * lipschitz_estimate);
+      if (std::isfinite(lipschitz_estimate) && lipschitz_estimate > 0.0) {
+        step_cap = kStableStepFraction * kDopri5StabilityRadius /
+                   lipschitz_estimate;
       }
     }
+    if (std::getenv("COVGAME_ODE_DEBUG")) std::fprintf(stderr, "DBG t=%.6g h=%.4g L=%.4g cap=%.4g |f|=%.3g\n", t_n, h, lipschitz_estimate, step_cap, MaxNorm(f_prev));
     // 4. End time.
     if (landed) {
       finish(OdeStatus::kTEnd, t_end, x_n);
@@ -374,6 +459,7 @@ OdeSummary IntegrateDormandPrince(const OdeField& field, const OdeVector& x0,
     }
     t_prev = t_n;
     x_prev = x_n;
+    f_prev = std::move(f_n);
   }
 }
 

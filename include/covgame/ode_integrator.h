@@ -60,6 +60,13 @@ struct OdeOptions {
   // First trial step; 0 selects it from f(t_start, x0) (Hairer-Norsett-Wanner
   // II.4 starting-step heuristic). The controller shrinks it if it is too big.
   double initial_dt = 0.0;
+  // Cap the step at 0.8 of DOPRI5's stability radius over a running estimate
+  // of the field's Lipschitz constant (see IntegrateDormandPrince). Without
+  // it, near a stable equilibrium the accuracy controller lets the step grow
+  // to the stability boundary and the solution hovers at the tolerance level
+  // (|x - x*| ~ atol + rtol |x|) instead of converging, so a convergence_tol
+  // below that level is never met. Off only for tests of that effect.
+  bool stability_cap = true;
 };
 
 struct OdeSummary {
@@ -80,6 +87,16 @@ const char* ToString(OdeStatus status);
 // atol + rtol (|x_n| + h |x'_n|) componentwise, in the max-norm) and its dense
 // output (the order-4 continuous extension of Dormand-Prince, built from the
 // stages of the step; Hairer-Norsett-Wanner I, II.6).
+//
+// Step-size cap: after each accepted step the secant estimate
+// L_n = |f(x_n) - f(x_{n-1})|_2 / |x_n - x_{n-1}|_2 of the Lipschitz constant
+// updates L = max(L_n, 0.99 L), and the next steps satisfy h L <= 0.8 * 3.3
+// (3.3: the real stability interval of DOPRI5). On non-stiff transients the
+// accuracy controller is the binding limit and the cap is inactive; it binds
+// only when the step is limited by stability, typically close to a stable
+// equilibrium (cf. Hairer-Wanner II, Sec. IV.2, and G. Hall, "Equilibrium
+// states of Runge-Kutta schemes", ACM TOMS 11 (1985)). The cap costs no
+// field evaluations.
 //
 // Output: `on_sample` is called at t_k = t_start + k output_dt for every
 // t_k <= t_final, each state obtained by dense output (calc_state) inside the
