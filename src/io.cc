@@ -21,7 +21,9 @@ nlohmann::json Number(double value) {
   return value;
 }
 
-nlohmann::json Point(const Vec2& q) { return nlohmann::json::array({Number(q.x()), Number(q.y())}); }
+nlohmann::json Point(const Vec2& q) {
+  return nlohmann::json::array({Number(q.x()), Number(q.y())});
+}
 
 nlohmann::json PointList(const Points& points) {
   nlohmann::json list = nlohmann::json::array();
@@ -128,9 +130,9 @@ std::string TrajectoryCsv(const std::vector<TrajectorySample>& samples, int M, i
   const Eigen::Index state_size = 2 * (M + N);
   for (const TrajectorySample& sample : samples) {
     if (sample.x.size() != state_size) {
-      throw std::invalid_argument("TrajectoryCsv: sample at t = " + FormatFull(sample.t) +
-                                  " has " + std::to_string(sample.x.size()) +
-                                  " state entries, expected " + std::to_string(state_size));
+      throw std::invalid_argument("TrajectoryCsv: sample at t = " + FormatFull(sample.t) + " has " +
+                                  std::to_string(sample.x.size()) + " state entries, expected " +
+                                  std::to_string(state_size));
     }
     csv += FormatFull(sample.t);
     csv += ',' + FormatFull(sample.H);
@@ -141,7 +143,8 @@ std::string TrajectoryCsv(const std::vector<TrajectorySample>& samples, int M, i
   return csv;
 }
 
-nlohmann::json SummaryToJson(const Scenario& scenario, const SimulationResult& result,
+nlohmann::json SummaryToJson(const Scenario& scenario,
+                             const SimulationResult& result,
                              const GameEvaluation* final_evaluation) {
   return {{"status", ToString(result.status)},
           {"reason", result.reason},
@@ -149,9 +152,9 @@ nlohmann::json SummaryToJson(const Scenario& scenario, const SimulationResult& r
           {"field_evaluations", result.field_evaluations},
           {"steps_accepted", result.steps_accepted},
           {"samples", result.samples.size()},
-          {"final", final_evaluation != nullptr
-                        ? EvalToJson(result.final_state, *final_evaluation)
-                        : nlohmann::json(nullptr)},
+          {"final",
+           final_evaluation != nullptr ? EvalToJson(result.final_state, *final_evaluation)
+                                       : nlohmann::json(nullptr)},
           {"scenario", ScenarioToJson(scenario)}};
 }
 
@@ -192,8 +195,7 @@ void WriteFilesAtomically(const std::string& directory,
     for (const fs::path& path : renamed) fs::remove(path, ignored);
     if (!first_created.empty()) {
       // Removes only empty directories, innermost first.
-      for (fs::path path = fs::absolute(dir, ignored); !path.empty();
-           path = path.parent_path()) {
+      for (fs::path path = fs::absolute(dir, ignored); !path.empty(); path = path.parent_path()) {
         if (!fs::remove(path, ignored)) break;  // not empty, or error: stop
         if (path == first_created) break;
       }
@@ -217,14 +219,16 @@ void WriteFilesAtomically(const std::string& directory,
   }
 }
 
-void WriteSimulationOutputs(const std::string& directory, const Scenario& scenario,
+void WriteSimulationOutputs(const std::string& directory,
+                            const Scenario& scenario,
                             const SimulationResult& result,
                             const GameEvaluation* final_evaluation) {
   const int M = scenario.initial.M();
   const int N = scenario.initial.N();
   WriteFilesAtomically(
-      directory, {{"trajectory.csv", TrajectoryCsv(result.samples, M, N)},
-                  {"summary.json", SummaryToJson(scenario, result, final_evaluation).dump(2) + "\n"}});
+      directory,
+      {{"trajectory.csv", TrajectoryCsv(result.samples, M, N)},
+       {"summary.json", SummaryToJson(scenario, result, final_evaluation).dump(2) + "\n"}});
 }
 
 }  // namespace covgame

@@ -8,6 +8,8 @@
 // "--set KEY" for a malformed command-line override.
 #include "covgame/scenario.h"
 
+#include <toml++/toml.h>
+
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -21,8 +23,6 @@
 #include <string_view>
 #include <system_error>
 #include <vector>
-
-#include <toml++/toml.h>
 
 #include "covgame/clipped_voronoi.h"
 #include "covgame/domain.h"
@@ -66,8 +66,14 @@ const std::map<std::string, std::vector<KeySpec>>& Schema() {
 // Scalar keys that --set may override.
 const std::set<std::string>& OverridableKeys() {
   static const std::set<std::string> keys = {
-      "agents.gain",       "adversaries.gain",     "adversaries.sigma", "simulation.t_end",
-      "simulation.output_dt", "simulation.rtol",   "simulation.atol",   "simulation.converge_tol",
+      "agents.gain",
+      "adversaries.gain",
+      "adversaries.sigma",
+      "simulation.t_end",
+      "simulation.output_dt",
+      "simulation.rtol",
+      "simulation.atol",
+      "simulation.converge_tol",
   };
   return keys;
 }
@@ -100,16 +106,26 @@ std::string FormatNumber(double value) {
 
 std::string TypeName(const toml::node& node) {
   switch (node.type()) {
-    case toml::node_type::table: return "a table";
-    case toml::node_type::array: return "an array";
-    case toml::node_type::string: return "a string";
-    case toml::node_type::integer: return "an integer";
-    case toml::node_type::floating_point: return "a float";
-    case toml::node_type::boolean: return "a boolean";
-    case toml::node_type::date: return "a date";
-    case toml::node_type::time: return "a time";
-    case toml::node_type::date_time: return "a date-time";
-    default: return "nothing";
+    case toml::node_type::table:
+      return "a table";
+    case toml::node_type::array:
+      return "an array";
+    case toml::node_type::string:
+      return "a string";
+    case toml::node_type::integer:
+      return "an integer";
+    case toml::node_type::floating_point:
+      return "a float";
+    case toml::node_type::boolean:
+      return "a boolean";
+    case toml::node_type::date:
+      return "a date";
+    case toml::node_type::time:
+      return "a time";
+    case toml::node_type::date_time:
+      return "a date-time";
+    default:
+      return "nothing";
   }
 }
 
@@ -119,7 +135,8 @@ class Validator {
   Validator(const std::string& source, std::set<std::string> overridden)
       : source_(source), overridden_(std::move(overridden)) {}
 
-  [[noreturn]] void Fail(const std::string& key, const std::string& what,
+  [[noreturn]] void Fail(const std::string& key,
+                         const std::string& what,
                          const std::string& fix) const {
     std::string shown_key = key;
     const std::string base = key.substr(0, key.find('['));
@@ -136,11 +153,13 @@ class Validator {
       const std::string name(key.str());
       const auto it = schema.find(name);
       if (it == schema.end()) {
-        Fail(name, "unknown " + std::string(node.is_table() ? "table" : "key"),
+        Fail(name,
+             "unknown " + std::string(node.is_table() ? "table" : "key"),
              "a scenario has only the tables " + Join(tables));
       }
       if (!node.is_table()) {
-        Fail(name, "expected a table, got " + TypeName(node),
+        Fail(name,
+             "expected a table, got " + TypeName(node),
              "write it as a [" + name + "] section");
       }
       std::vector<std::string> allowed;
@@ -159,8 +178,10 @@ class Validator {
   }
 
   // The node at table.key, or nullptr when absent (then required keys fail).
-  const toml::node* Find(const toml::table& root, const std::string& table,
-                         const std::string& key, bool required) const {
+  const toml::node* Find(const toml::table& root,
+                         const std::string& table,
+                         const std::string& key,
+                         bool required) const {
     const toml::node* section = root.get(table);
     const toml::node* node = section != nullptr ? section->as_table()->get(key) : nullptr;
     if (node == nullptr && required) {
@@ -168,7 +189,8 @@ class Validator {
       for (const KeySpec& spec : Schema().at(table)) {
         if (key == spec.name) meaning = spec.meaning;
       }
-      Fail(table + "." + key, "missing",
+      Fail(table + "." + key,
+           "missing",
            "add `" + key + " = ...` (" + meaning + ") to the [" + table + "] table");
     }
     return node;
@@ -196,19 +218,21 @@ class Validator {
     const toml::array* pair = node.as_array();
     if (pair == nullptr || pair->size() != 2) {
       Fail(key,
-           pair == nullptr ? "expected a point [x, y], got " + TypeName(node)
-                           : "expected a point [x, y], got " + std::to_string(pair->size()) +
-                                 " numbers",
+           pair == nullptr
+               ? "expected a point [x, y], got " + TypeName(node)
+               : "expected a point [x, y], got " + std::to_string(pair->size()) + " numbers",
            "write each point as [x, y]");
     }
     return Vec2(Number(*pair->get(0), key + "[0]"), Number(*pair->get(1), key + "[1]"));
   }
 
-  Points PointList(const toml::node& node, const std::string& key,
+  Points PointList(const toml::node& node,
+                   const std::string& key,
                    const std::string& what_for) const {
     const toml::array* list = node.as_array();
     if (list == nullptr) {
-      Fail(key, "expected a list of points, got " + TypeName(node),
+      Fail(key,
+           "expected a list of points, got " + TypeName(node),
            "write " + what_for + " as [[x1, y1], [x2, y2], ...]");
     }
     Points points;
@@ -218,7 +242,9 @@ class Validator {
     return points;
   }
 
-  Points Team(const toml::table& root, const std::string& table, const ConvexPolygon& domain,
+  Points Team(const toml::table& root,
+              const std::string& table,
+              const ConvexPolygon& domain,
               bool distinct) const {
     const std::string key = table + ".positions";
     Points team = PointList(*Find(root, table, "positions", true), key, table + " positions");
@@ -277,8 +303,9 @@ class Validator {
       const std::string key = std::string("simulation.") + name;
       const double value = Number(*node, key);
       if (allow_zero ? value < 0.0 : !(value > 0.0)) {
-        Fail(key, std::string("must be ") + (allow_zero ? ">= 0" : "> 0") + ", got " +
-                      FormatNumber(value),
+        Fail(key,
+             std::string("must be ") + (allow_zero ? ">= 0" : "> 0") + ", got " +
+                 FormatNumber(value),
              fix);
       }
       field = value;
@@ -287,12 +314,14 @@ class Validator {
     read("output_dt", options.output_dt, false, "give a sample interval output_dt > 0");
     read("rtol", options.rtol, false, "give a relative tolerance > 0, e.g. 1e-8");
     read("atol", options.atol, false, "give an absolute tolerance > 0, e.g. 1e-8");
-    read("converge_tol", options.convergence_tol, true,
+    read("converge_tol",
+         options.convergence_tol,
+         true,
          "give a threshold >= 0 (0 disables the convergence test)");
     if (options.output_dt > options.t_end) {
       Fail("simulation.output_dt",
-           "is " + FormatNumber(options.output_dt) + ", larger than t_end = " +
-               FormatNumber(options.t_end),
+           "is " + FormatNumber(options.output_dt) +
+               ", larger than t_end = " + FormatNumber(options.t_end),
            "choose output_dt <= t_end");
     }
     return options;
@@ -330,8 +359,10 @@ class Validator {
         Positive(*Find(root, "adversaries", "gain", true), "adversaries.gain", gain_fix);
     std::vector<double> sigma = Sigma(*Find(root, "adversaries", "sigma", true), initial.s.size());
     SimulationOptions simulation = Simulation(root);
-    return Scenario{source_, GameParameters{std::move(domain), k_p, k_s, std::move(sigma)},
-                    std::move(initial), simulation};
+    return Scenario{source_,
+                    GameParameters{std::move(domain), k_p, k_s, std::move(sigma)},
+                    std::move(initial),
+                    simulation};
   }
 
  private:
@@ -361,7 +392,8 @@ bool ParseOverrideValue(const std::string& text, double& value) {
   return true;
 }
 
-void ApplyOverrides(toml::table& root, const ScenarioOverrides& overrides,
+void ApplyOverrides(toml::table& root,
+                    const ScenarioOverrides& overrides,
                     const std::string& source) {
   const auto& keys = OverridableKeys();
   for (const auto& [key, text] : overrides) {
@@ -399,7 +431,8 @@ std::string ParseErrorMessage(const std::string& source, const toml::parse_error
 
 }  // namespace
 
-Scenario ParseScenario(const std::string& toml_text, const std::string& source,
+Scenario ParseScenario(const std::string& toml_text,
+                       const std::string& source,
                        const ScenarioOverrides& overrides) {
   toml::table root;
 #if TOML_EXCEPTIONS
@@ -423,9 +456,9 @@ Scenario LoadScenario(const std::string& path, const ScenarioOverrides& override
   std::error_code status_error;
   const auto status = std::filesystem::status(path, status_error);
   if (status_error || !std::filesystem::exists(status)) {
-    throw ScenarioError(path + ": cannot read file: " +
-                        (status_error ? status_error.message() : "no such file") +
-                        "; check the path");
+    throw ScenarioError(
+        path + ": cannot read file: " + (status_error ? status_error.message() : "no such file") +
+        "; check the path");
   }
   if (std::filesystem::is_directory(status)) {
     throw ScenarioError(path + ": cannot read file: is a directory; give a .toml scenario file");

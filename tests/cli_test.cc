@@ -1,5 +1,6 @@
 // End-to-end tests of the `covgame` executable (src/cli): output formats,
 // exit codes, one-line errors, --help, SIGINT handling.
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -9,14 +10,12 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
-
-#include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
 namespace {
 
@@ -116,8 +115,8 @@ void ExpectPoint(const nlohmann::json& value) {
 
 // Checks the EvalToJson layout and the identities that tie its fields
 // together: u^p_i = k_p (c^p_i - p_i), u^s_j = k_s (c^s_j - s_j).
-void ExpectEvalJson(const nlohmann::json& eval, std::size_t M, std::size_t N, double k_p,
-                    double k_s) {
+void ExpectEvalJson(
+    const nlohmann::json& eval, std::size_t M, std::size_t N, double k_p, double k_s) {
   ASSERT_TRUE(eval.is_object());
   ASSERT_TRUE(eval.contains("H"));
   EXPECT_TRUE(eval["H"].is_number());
@@ -140,8 +139,8 @@ void ExpectEvalJson(const nlohmann::json& eval, std::size_t M, std::size_t N, do
     for (int axis = 0; axis < 2; ++axis) {
       const double expected =
           k_p * (agent["centroid"][axis].get<double>() - agent["position"][axis].get<double>());
-      EXPECT_NEAR(agent["velocity"][axis].get<double>(), expected,
-                  kRounding * (1.0 + std::abs(expected)));
+      EXPECT_NEAR(
+          agent["velocity"][axis].get<double>(), expected, kRounding * (1.0 + std::abs(expected)));
     }
   }
   // The masses add up to the density's integral over the domain, which is at
@@ -158,7 +157,8 @@ void ExpectEvalJson(const nlohmann::json& eval, std::size_t M, std::size_t N, do
     for (int axis = 0; axis < 2; ++axis) {
       const double expected = k_s * (adversary["centroid"][axis].get<double>() -
                                      adversary["position"][axis].get<double>());
-      EXPECT_NEAR(adversary["velocity"][axis].get<double>(), expected,
+      EXPECT_NEAR(adversary["velocity"][axis].get<double>(),
+                  expected,
                   kRounding * (1.0 + std::abs(expected)));
     }
   }
@@ -244,8 +244,8 @@ TEST_F(CliTest, SimulatePrintsHumanSummary) {
 }
 
 TEST_F(CliTest, BadScenarioExitsWithTwoAndWritesNothing) {
-  const fs::path bad = WriteScenario("bad.toml", ReadFile(Example("paper_3v3_gamma3.toml"))
-                                                     .replace(0, 0, "[solver]\nx = 1\n"));
+  const fs::path bad = WriteScenario(
+      "bad.toml", ReadFile(Example("paper_3v3_gamma3.toml")).replace(0, 0, "[solver]\nx = 1\n"));
   const fs::path out_dir = scratch_ / "out";
   for (const std::string command : {"eval", "simulate"}) {
     SCOPED_TRACE(command);
@@ -277,8 +277,8 @@ TEST_F(CliTest, MissingFileExitsWithTwo) {
 }
 
 TEST_F(CliTest, BadSetExitsWithTwo) {
-  for (const std::string set : {"agents.speed=1", "adversaries.sigma=sixty", "agents.gain",
-                                "adversaries.sigma=-5"}) {
+  for (const std::string set :
+       {"agents.speed=1", "adversaries.sigma=sixty", "agents.gain", "adversaries.sigma=-5"}) {
     SCOPED_TRACE(set);
     const RunResult result = Run("eval '" + Example("paper_3v3_gamma3.toml") + "' --set " + set);
     EXPECT_EQ(result.exit_code, 2);
@@ -315,8 +315,11 @@ TEST_F(CliTest, FailedWriteLeavesNoPartialOutput) {
 
 TEST_F(CliTest, UsageErrorsExitWithTwo) {
   const std::vector<std::string> usage_errors = {
-      "", "bogus", "simulate '" + Example("paper_3v3_gamma3.toml") + "'",  // no --out
-      "eval", "eval --frobnicate x"};
+      "",
+      "bogus",
+      "simulate '" + Example("paper_3v3_gamma3.toml") + "'",  // no --out
+      "eval",
+      "eval --frobnicate x"};
   for (const std::string& args : usage_errors) {
     SCOPED_TRACE(args);
     const RunResult result = Run(args);
@@ -349,9 +352,18 @@ TEST_F(CliTest, SigintWritesOutputsAndExits130) {
   if (child == 0) {
     // Long enough that it cannot finish before the signal.
     std::freopen("/dev/null", "w", stdout);
-    execl(COVGAME_CLI_PATH, COVGAME_CLI_PATH, "simulate", scenario.c_str(), "--out",
-          out_arg.c_str(), "--quiet", "--set", "simulation.t_end=1e7", "--set",
-          "simulation.converge_tol=0", static_cast<char*>(nullptr));
+    execl(COVGAME_CLI_PATH,
+          COVGAME_CLI_PATH,
+          "simulate",
+          scenario.c_str(),
+          "--out",
+          out_arg.c_str(),
+          "--quiet",
+          "--set",
+          "simulation.t_end=1e7",
+          "--set",
+          "simulation.converge_tol=0",
+          static_cast<char*>(nullptr));
     _exit(127);
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));

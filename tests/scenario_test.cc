@@ -4,12 +4,12 @@
 // shipped examples; and --set overrides.
 #include "covgame/scenario.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <string>
-
-#include <gtest/gtest.h>
 
 namespace covgame {
 namespace {
@@ -49,7 +49,8 @@ std::string Replace(const std::string& from, const std::string& to) {
 }
 
 // Checks that `error` is one line "<source>: ...<key>...: ...; ...".
-::testing::AssertionResult IsGoodMessage(const std::string& message, const std::string& source,
+::testing::AssertionResult IsGoodMessage(const std::string& message,
+                                         const std::string& source,
                                          const std::string& key) {
   if (message.rfind(source + ": ", 0) != 0) {
     return ::testing::AssertionFailure() << "does not start with '" << source << ": ': " << message;
@@ -66,7 +67,8 @@ std::string Replace(const std::string& from, const std::string& to) {
   return ::testing::AssertionSuccess();
 }
 
-::testing::AssertionResult RejectsText(const std::string& text, const std::string& key,
+::testing::AssertionResult RejectsText(const std::string& text,
+                                       const std::string& key,
                                        const ScenarioOverrides& overrides = {}) {
   try {
     ParseScenario(text, kSource, overrides);
@@ -101,8 +103,10 @@ TEST(ScenarioTest, ParsesValidText) {
 }
 
 TEST(ScenarioTest, ParsesEveryExample) {
-  for (const char* name : {"paper_3v3_gamma1.toml", "paper_3v3_gamma3.toml",
-                           "paper_3v1_sigma20.toml", "paper_3v1_sigma60.toml"}) {
+  for (const char* name : {"paper_3v3_gamma1.toml",
+                           "paper_3v3_gamma3.toml",
+                           "paper_3v1_sigma20.toml",
+                           "paper_3v1_sigma60.toml"}) {
     SCOPED_TRACE(name);
     const Scenario scenario = LoadScenario(ExamplePath(name));
     EXPECT_EQ(scenario.initial.M(), 3);
@@ -123,8 +127,7 @@ TEST(ScenarioTest, ParsesEveryExample) {
 }
 
 TEST(ScenarioTest, AcceptsIntegersForFloats) {
-  const Scenario scenario =
-      ParseScenario(Replace("gain = 3.0", "gain = 3"), kSource);
+  const Scenario scenario = ParseScenario(Replace("gain = 3.0", "gain = 3"), kSource);
   EXPECT_EQ(scenario.params.k_p, 3.0);
   const Scenario integer_points = ParseScenario(
       Replace("[[33.0, 17.0], [45.0, 35.0], [54.0, 10.0]]", "[[33, 17], [45, 35], [54, 10]]"),
@@ -141,7 +144,8 @@ TEST(ScenarioTest, SimulationTableIsOptional) {
 }
 
 TEST(ScenarioTest, SigmaListGivesOnePerAdversary) {
-  const Scenario scenario = ParseScenario(Replace("sigma = 20.0", "sigma = [10, 20.5, 30]"), kSource);
+  const Scenario scenario =
+      ParseScenario(Replace("sigma = 20.0", "sigma = [10, 20.5, 30]"), kSource);
   EXPECT_EQ(scenario.params.sigma, (std::vector<double>{10.0, 20.5, 30.0}));
 }
 
@@ -193,9 +197,9 @@ TEST(ScenarioTest, RejectsPointWithThreeCoordinates) {
 }
 
 TEST(ScenarioTest, RejectsPositionsThatAreNotAList) {
-  EXPECT_TRUE(RejectsText(Replace("positions = [[100.0, 32.0], [45.0, 33.0], [69.0, 89.0]]",
-                                  "positions = 4.0"),
-                          "adversaries.positions"));
+  EXPECT_TRUE(RejectsText(
+      Replace("positions = [[100.0, 32.0], [45.0, 33.0], [69.0, 89.0]]", "positions = 4.0"),
+      "adversaries.positions"));
 }
 
 TEST(ScenarioTest, RejectsZeroSigma) {
@@ -203,8 +207,8 @@ TEST(ScenarioTest, RejectsZeroSigma) {
 }
 
 TEST(ScenarioTest, RejectsNegativeSigmaInList) {
-  EXPECT_TRUE(RejectsText(Replace("sigma = 20.0", "sigma = [20.0, -1.0, 20.0]"),
-                          "adversaries.sigma[1]"));
+  EXPECT_TRUE(
+      RejectsText(Replace("sigma = 20.0", "sigma = [20.0, -1.0, 20.0]"), "adversaries.sigma[1]"));
 }
 
 TEST(ScenarioTest, RejectsSigmaListOfWrongLength) {
@@ -261,20 +265,20 @@ TEST(ScenarioTest, RejectsCoincidentAgents) {
 }
 
 TEST(ScenarioTest, RejectsEmptyAgentTeam) {
-  EXPECT_TRUE(RejectsText(Replace("positions = [[33.0, 17.0], [45.0, 35.0], [54.0, 10.0]]",
-                                  "positions = []"),
-                          "agents.positions"));
+  EXPECT_TRUE(RejectsText(
+      Replace("positions = [[33.0, 17.0], [45.0, 35.0], [54.0, 10.0]]", "positions = []"),
+      "agents.positions"));
 }
 
 TEST(ScenarioTest, RejectsEmptyAdversaryTeam) {
-  EXPECT_TRUE(RejectsText(Replace("positions = [[100.0, 32.0], [45.0, 33.0], [69.0, 89.0]]",
-                                  "positions = []"),
-                          "adversaries.positions"));
+  EXPECT_TRUE(RejectsText(
+      Replace("positions = [[100.0, 32.0], [45.0, 33.0], [69.0, 89.0]]", "positions = []"),
+      "adversaries.positions"));
 }
 
 TEST(ScenarioTest, RejectsMissingAgentsTable) {
-  const std::string text = Replace(
-      "[agents]\npositions = [[33.0, 17.0], [45.0, 35.0], [54.0, 10.0]]\ngain = 3.0\n", "");
+  const std::string text =
+      Replace("[agents]\npositions = [[33.0, 17.0], [45.0, 35.0], [54.0, 10.0]]\ngain = 3.0\n", "");
   EXPECT_TRUE(RejectsText(text, "agents.positions"));
 }
 
@@ -358,10 +362,13 @@ TEST(ScenarioTest, RejectsUnreadableFile) {
 // ---- --set overrides ----
 
 TEST(ScenarioTest, SetOverridesScalars) {
-  const Scenario scenario = ParseScenario(
-      kValid, kSource,
-      {{"agents.gain", "1"}, {"adversaries.gain", "2.5"}, {"simulation.t_end", "50"},
-       {"simulation.output_dt", "0.25"}, {"simulation.converge_tol", "0"}});
+  const Scenario scenario = ParseScenario(kValid,
+                                          kSource,
+                                          {{"agents.gain", "1"},
+                                           {"adversaries.gain", "2.5"},
+                                           {"simulation.t_end", "50"},
+                                           {"simulation.output_dt", "0.25"},
+                                           {"simulation.converge_tol", "0"}});
   EXPECT_EQ(scenario.params.k_p, 1.0);
   EXPECT_EQ(scenario.params.k_s, 2.5);
   EXPECT_EQ(scenario.simulation.t_end, 50.0);

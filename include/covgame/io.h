@@ -8,12 +8,11 @@
 // null lyapunov_ratio means +inf. In CSV it is written as "inf".
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "covgame/game.h"
 #include "covgame/scenario.h"
@@ -54,7 +53,8 @@ std::string TrajectoryCsv(const std::vector<TrajectorySample>& samples, int M, i
 //  "final": EvalToJson at result.final_state, or null when `final_evaluation`
 //           is null (the final state has no evaluation, e.g. after a failure),
 //  "scenario": ScenarioToJson(scenario)}.
-nlohmann::json SummaryToJson(const Scenario& scenario, const SimulationResult& result,
+nlohmann::json SummaryToJson(const Scenario& scenario,
+                             const SimulationResult& result,
                              const GameEvaluation* final_evaluation);
 
 // Writes every (file name, contents) pair into `directory`, creating it (and
@@ -67,7 +67,8 @@ void WriteFilesAtomically(const std::string& directory,
                           const std::vector<std::pair<std::string, std::string>>& files);
 
 // Writes DIR/trajectory.csv and DIR/summary.json atomically (see above).
-void WriteSimulationOutputs(const std::string& directory, const Scenario& scenario,
+void WriteSimulationOutputs(const std::string& directory,
+                            const Scenario& scenario,
                             const SimulationResult& result,
                             const GameEvaluation* final_evaluation);
 

@@ -19,8 +19,7 @@ struct EvalArguments {
 };
 
 void RunEval(const EvalArguments& arguments) {
-  const Scenario scenario =
-      LoadScenario(arguments.scenario_path, ParseSetArguments(arguments.set));
+  const Scenario scenario = LoadScenario(arguments.scenario_path, ParseSetArguments(arguments.set));
   const GameEvaluation evaluation = EvaluateGame(scenario.params, scenario.initial);
   std::cout << EvalToJson(scenario.initial, evaluation).dump(2) << std::endl;
 }
@@ -29,9 +28,10 @@ void RunEval(const EvalArguments& arguments) {
 
 void AddEvalCommand(CLI::App& app) {
   auto arguments = std::make_shared<EvalArguments>();
-  CLI::App* command = app.add_subcommand(
-      "eval", "Evaluate H, masses, centroids, velocities and the Lyapunov ratio at the "
-              "initial state; prints JSON (lyapunov_ratio null means +inf)");
+  CLI::App* command =
+      app.add_subcommand("eval",
+                         "Evaluate H, masses, centroids, velocities and the Lyapunov ratio at the "
+                         "initial state; prints JSON (lyapunov_ratio null means +inf)");
   command->add_option("SCENARIO", arguments->scenario_path, "Scenario file (TOML)")->required();
   AddSetOption(*command, arguments->set);
   command->footer(

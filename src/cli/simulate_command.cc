@@ -57,8 +57,10 @@ struct SimulateArguments {
   bool quiet = false;
 };
 
-void PrintSummary(const SimulateArguments& arguments, const SimulationResult& result,
-                  const GameEvaluation* final_evaluation, double wall_seconds) {
+void PrintSummary(const SimulateArguments& arguments,
+                  const SimulationResult& result,
+                  const GameEvaluation* final_evaluation,
+                  double wall_seconds) {
   std::printf("status:      %s\n", ToString(result.status));
   if (!result.reason.empty()) std::printf("reason:      %s\n", result.reason.c_str());
   std::printf("t_final:     %.10g\n", result.t_final);
@@ -67,17 +69,18 @@ void PrintSummary(const SimulateArguments& arguments, const SimulationResult& re
   } else {
     std::printf("final H:     (not defined at the final state)\n");
   }
-  std::printf("steps:       %ld accepted, %ld field evaluations\n", result.steps_accepted,
+  std::printf("steps:       %ld accepted, %ld field evaluations\n",
+              result.steps_accepted,
               result.field_evaluations);
   std::printf("wall time:   %.3f s\n", wall_seconds);
-  std::printf("outputs:     %s/trajectory.csv, %s/summary.json\n", arguments.out_dir.c_str(),
+  std::printf("outputs:     %s/trajectory.csv, %s/summary.json\n",
+              arguments.out_dir.c_str(),
               arguments.out_dir.c_str());
   std::fflush(stdout);
 }
 
 void RunSimulate(const SimulateArguments& arguments) {
-  const Scenario scenario =
-      LoadScenario(arguments.scenario_path, ParseSetArguments(arguments.set));
+  const Scenario scenario = LoadScenario(arguments.scenario_path, ParseSetArguments(arguments.set));
   if (arguments.out_dir.empty()) throw UserError("--out: empty directory name; give --out DIR");
 
   SimulationOptions options = scenario.simulation;
@@ -87,8 +90,8 @@ void RunSimulate(const SimulateArguments& arguments) {
   SimulationResult result;
   {
     InterruptGuard guard;
-    result = Simulate(scenario.params, scenario.initial, options,
-                      [] { return interrupt_requested != 0; });
+    result = Simulate(
+        scenario.params, scenario.initial, options, [] { return interrupt_requested != 0; });
   }
   const double wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
