@@ -12,11 +12,10 @@
 // 130 after SIGINT) sets it with SetExitCode.
 #pragma once
 
+#include <CLI/CLI.hpp>
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include <CLI/CLI.hpp>
 
 #include "covgame/scenario.h"
 
@@ -44,5 +43,11 @@ void AddEvalCommand(CLI::App& app);
 // `covgame simulate SCENARIO --out DIR [--set K=V ...] [--quiet]`
 // (simulate_command.cc).
 void AddSimulateCommand(CLI::App& app);
+
+// `covgame plot RUN_DIR`, `covgame animate RUN_DIR`, `covgame view RUN_DIR`
+// (plot_command.cc, animate_command.cc, view_command.cc).
+void AddPlotCommand(CLI::App& app);
+void AddAnimateCommand(CLI::App& app);
+void AddViewCommand(CLI::App& app);
 
 }  // namespace covgame::cli

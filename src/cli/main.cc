@@ -2,12 +2,11 @@
 // turns every error into one line on stderr with a documented exit code:
 //   0 success, 1 internal error, 2 user error (scenario, flags, output path),
 //   3 simulation failed (outputs written), 130 interrupted by SIGINT.
+#include <CLI/CLI.hpp>
 #include <exception>
 #include <iostream>
 #include <memory>
 #include <string>
-
-#include <CLI/CLI.hpp>
 
 #include "commands.h"
 #include "covgame/io.h"
@@ -40,7 +39,8 @@ ScenarioOverrides ParseSetArguments(const std::vector<std::string>& arguments) {
   for (const std::string& argument : arguments) {
     const std::size_t eq = argument.find('=');
     if (eq == std::string::npos || eq == 0) {
-      throw ScenarioError("--set " + argument + ": expected KEY=VALUE; write e.g. --set adversaries.sigma=60");
+      throw ScenarioError("--set " + argument +
+                          ": expected KEY=VALUE; write e.g. --set adversaries.sigma=60");
     }
     overrides.emplace_back(argument.substr(0, eq), argument.substr(eq + 1));
   }
@@ -49,7 +49,8 @@ ScenarioOverrides ParseSetArguments(const std::vector<std::string>& arguments) {
 
 void AddSetOption(CLI::App& command, std::vector<std::string>& arguments) {
   command
-      .add_option("--set", arguments,
+      .add_option("--set",
+                  arguments,
                   "Override a scalar scenario key, e.g. --set adversaries.sigma=60 "
                   "(repeatable; keys: agents.gain, adversaries.gain, adversaries.sigma, "
                   "simulation.t_end, simulation.output_dt, simulation.rtol, simulation.atol, "
@@ -64,6 +65,9 @@ int Main(int argc, char** argv) {
   app.footer("Run `covgame <command> --help` for the options and an example of each command.");
   AddEvalCommand(app);
   AddSimulateCommand(app);
+  AddPlotCommand(app);
+  AddAnimateCommand(app);
+  AddViewCommand(app);
   try {
     // CLI11 reports an unknown command as "A subcommand is required"; name it.
     if (argc >= 2 && argv[1][0] != '-') {
@@ -75,8 +79,7 @@ int Main(int argc, char** argv) {
       }
       if (!known) {
         throw UserError(std::string("unknown command '") + argv[1] + "'; the commands are " +
-                        names +
-                        " (run covgame --help)");
+                        names + " (run covgame --help)");
       }
     }
     app.parse(argc, argv);
@@ -84,8 +87,7 @@ int Main(int argc, char** argv) {
     if (error.get_exit_code() == static_cast<int>(CLI::ExitCodes::Success)) {
       return app.exit(error);  // --help
     }
-    return ReportError(error.what() + std::string(" (run with --help for usage)"),
-                       kUserErrorExit);
+    return ReportError(error.what() + std::string(" (run with --help for usage)"), kUserErrorExit);
   } catch (const ScenarioError& error) {
     return ReportError(error.what(), kUserErrorExit);
   } catch (const OutputError& error) {

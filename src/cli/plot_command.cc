@@ -1,0 +1,56 @@
+// `covgame plot RUN_DIR`: the static figures of a run (paper, Section 5) as
+// PNG and SVG with their gnuplot scripts and data (covgame/figures.h).
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "commands.h"
+#include "covgame/figures.h"
+
+namespace covgame::cli {
+namespace {
+
+struct PlotArguments {
+  std::string run_dir;
+  std::string out_dir;
+  int max_samples = 2000;
+};
+
+void RunPlot(const PlotArguments& arguments) {
+  if (arguments.max_samples < 2) throw UserError("--max-samples: must be at least 2");
+  try {
+    const RunData run = LoadRunDir(arguments.run_dir);
+    PlotOptions options;
+    options.out_dir = arguments.out_dir;
+    options.max_distance_samples = arguments.max_samples;
+    for (const auto& image : WritePlots(run, options)) std::cout << image.string() << '\n';
+  } catch (const RunDirError& error) {
+    throw UserError(error.what());
+  } catch (const ExternalToolError& error) {
+    throw UserError(error.what());
+  }
+}
+
+}  // namespace
+
+void AddPlotCommand(CLI::App& app) {
+  auto arguments = std::make_shared<PlotArguments>();
+  CLI::App* command = app.add_subcommand(
+      "plot",
+      "Draw the figures of a simulate output directory with gnuplot: trajectories, distance "
+      "to centroids, payoff H(t), Lyapunov ratio (PNG + SVG, with .gp scripts and .dat data)");
+  command->add_option("RUN_DIR", arguments->run_dir, "Directory written by `covgame simulate --out`")
+      ->required();
+  command->add_option("--out", arguments->out_dir, "Output directory (default RUN_DIR/figures)")
+      ->type_name("DIR");
+  command->add_option("--max-samples", arguments->max_samples,
+                      "Samples at which centroids are evaluated for the distance figure")
+      ->capture_default_str();
+  command->footer(
+      "Example:\n"
+      "  covgame simulate examples/paper_3v3_gamma1.toml --out out/gamma1\n"
+      "  covgame plot out/gamma1        # writes out/gamma1/figures/*.png, *.svg, *.gp, *.dat");
+  command->callback([arguments] { RunPlot(*arguments); });
+}
+
+}  // namespace covgame::cli
