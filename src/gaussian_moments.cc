@@ -21,7 +21,7 @@
 //       B = (1/2pi) \int_{tau_A}^{tau_B} h exp(-(h^2+tau^2)/2) / (h^2+tau^2) dtau,
 //     evaluated from T values when that loses at most a factor 2 to
 //     cancellation, and otherwise by adaptive Gauss-Kronrod quadrature of the
-//     positive integrand (error-controlled, relative 1e-15).
+//     positive integrand (error-controlled, estimate below 1e-12 relative).
 // Higher moments (divergence theorem with grad psi2 = -z psi2):
 //   K_a   = -sum_e n_a E0_e,
 //   K_ab  = delta_ab K_0 - sum_e n_b E1_{e,a},
@@ -176,9 +176,15 @@ double BeyondEdgeMass(double h, double tau_a, double tau_b) {
     const double d2 = (tau - lo) * (tau + lo);  // tau^2 - lo^2, accurate
     return std::exp(-0.5 * d2) / (c + d2);
   };
+  // Tolerance 1e-12 relative (the integrand is positive, so the L1 norm is
+  // the integral). Boost's error estimate follows QUADPACK's pessimistic
+  // rule and has a floor near 1e-13 relative per panel (measured: a single
+  // GK31 panel on an interval of width 0.01 reports 1.07e-13 while it agrees
+  // with a 2^15-panel result to 4e-16). A tolerance under the floor is never
+  // met and the routine bisects to max_depth (2e6 evaluations for one edge).
   double error = 0.0;
   const double integral = boost::math::quadrature::gauss_kronrod<double, 31>::integrate(
-      integrand, lo, upper, 15, 1e-15, &error);
+      integrand, lo, upper, 15, 1e-12, &error);
   return scale * integral;
 }
 
