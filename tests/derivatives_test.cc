@@ -229,8 +229,11 @@ TEST(DerivativesTest, PaperThreeVersusThreeNonEquilibrium) {
   const GameEvaluation ev = EvaluateGame(c.params, c.state);
   const Eigen::MatrixXd J_pp = jac.topLeftCorner(6, 6) / c.params.k_p;  // dC/dP - I
   Eigen::MatrixXd paper_pp(6, 6);
-  for (int i = 0; i < 3; ++i) paper_pp.middleRows(2 * i, 2) = -2.0 * ev.mass_p[i] * J_pp.middleRows(2 * i, 2);
+  for (int i = 0; i < 3; ++i) {
+    paper_pp.middleRows(2 * i, 2) = -2.0 * ev.mass_p[i] * J_pp.middleRows(2 * i, 2);
+  }
   EXPECT_FALSE(CompareMatrices(paper_pp, hess.topLeftCorner(6, 6), 1e-3));
+  EXPECT_FALSE(CompareMatrices(paper_pp, paper_pp.transpose(), 1e-3));
 }
 
 // The FD checker itself, on a function with a known Jacobian and Hessian.
