@@ -236,6 +236,37 @@ TEST(DerivativesTest, PaperThreeVersusThreeNonEquilibrium) {
   EXPECT_FALSE(CompareMatrices(paper_pp, paper_pp.transpose(), 1e-3));
 }
 
+// One agent, one adversary, a domain so large (12 sigma from s to every edge)
+// that the Gaussian tail beyond it (< exp(-11.5^2 / 2) ~ 1e-29) is below
+// rounding. Then, with r = p - s and D = 2 sigma^2 + |r|^2,
+//   H = D,  c^p = s,  c^s - s = -2 sigma^2 r / D  (whole-plane moments),
+// so H_pp = 2I, H_ps = -2I, H_ss = 2I (the last one checks the fourth
+// moments: Q = \int w w^T |w - r|^2 phi), and with
+// dgamma/dr = -2 sigma^2 (I / D - 2 r r^T / D^2):
+//   J_pp = -k_p I, J_ps = k_p I, J_sp = k_s dgamma/dr, J_ss = -k_s dgamma/dr.
+TEST(DerivativesTest, SingleAgentWholePlaneClosedForms) {
+  constexpr double kSigma = 10.0;
+  const Vec2 s(5.0, -3.0);
+  const Vec2 r(0.3 * kSigma, -0.2 * kSigma);
+  const double half = 12.0 * kSigma;
+  Case c{GameParameters{ConvexPolygon({s + Vec2(-half, -half), s + Vec2(half, -half),
+                                       s + Vec2(half, half), s + Vec2(-half, half)}),
+                        1.3, 0.7, {kSigma}},
+         GameState{{s + r}, {s}}};
+  const Eigen::Matrix2d I = Eigen::Matrix2d::Identity();
+  Eigen::MatrixXd hess_expected(4, 4);
+  hess_expected << 2.0 * I, -2.0 * I, -2.0 * I, 2.0 * I;
+  EXPECT_TRUE(CompareMatrices(HessianH(c.params, c.state), hess_expected, covgame::testing::kExact));
+  const double D = 2.0 * kSigma * kSigma + r.squaredNorm();
+  const Eigen::Matrix2d dgamma =
+      -2.0 * kSigma * kSigma * (I / D - 2.0 * r * r.transpose() / (D * D));
+  Eigen::MatrixXd jac_expected(4, 4);
+  jac_expected << -c.params.k_p * I, c.params.k_p * I, c.params.k_s * dgamma,
+      -c.params.k_s * dgamma;
+  EXPECT_TRUE(CompareMatrices(FieldJacobian(c.params, c.state), jac_expected,
+                              covgame::testing::kExact));
+}
+
 // The FD checker itself, on a function with a known Jacobian and Hessian.
 TEST(FiniteDifferenceTest, ExactOnPolynomialsAndSmoothFunctions) {
   const auto g = [](const Eigen::VectorXd& x) {
