@@ -14,6 +14,7 @@ packages=(
   libeigen3-dev libboost-dev libboost-math-dev
   libtomlplusplus-dev nlohmann-json3-dev libcli11-dev libnanoflann-dev
   libgtest-dev libbenchmark-dev
+  gnuplot-nox ffmpeg chromium nodejs
 )
 
 missing=()
@@ -22,6 +23,11 @@ for package in "${packages[@]}"; do
     missing+=("$package")
   fi
 done
+# npm: Debian's package, unless npm is already there (the NodeSource nodejs
+# package bundles npm and conflicts with Debian's).
+if ! command -v npm >/dev/null 2>&1 && ! dpkg -s npm >/dev/null 2>&1; then
+  missing+=(npm)
+fi
 
 if ((${#missing[@]} > 0)); then
   echo "setup: installing ${missing[*]}"
@@ -32,6 +38,12 @@ if ((${#missing[@]} > 0)); then
   export DEBIAN_FRONTEND=noninteractive
   apt-get update
   apt-get install -y --no-install-recommends "${missing[@]}"
+fi
+
+# playwright-core for the browser test of `covgame view` (tests/browser).
+if [[ ! -d tests/browser/node_modules ]]; then
+  echo "setup: npm ci in tests/browser"
+  (cd tests/browser && npm ci --no-audit --no-fund)
 fi
 
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE="${BUILD_TYPE:-Release}"

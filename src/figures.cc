@@ -285,40 +285,85 @@ const std::vector<std::string> kAdversaryShades = {"#1a9850", "#66bd63", "#00683
 constexpr const char* kDensityPalette =
     "set palette defined (0 '#ffffff', 1 '#deebf7', 2 '#9ecae1', 3 '#4292c6', 4 '#08519c')\n";
 
-// Common header of the static figure scripts: PNG at 3.5in x 2.6in, 300 dpi.
-std::string FigureHeader(const std::string& name, const std::string& what) {
+// A tick step of 1, 2, 2.5 or 5 times a power of ten that gives about
+// `target` intervals over `span` (keeps tick labels of a paper-width figure
+// from running into each other).
+double NiceStep(double span, int target) {
+  if (!(span > 0.0)) return 1.0;
+  const double raw = span / target;
+  const double magnitude = std::pow(10.0, std::floor(std::log10(raw)));
+  for (double multiple : {1.0, 2.0, 2.5, 5.0}) {
+    if (multiple * magnitude >= raw) return multiple * magnitude;
+  }
+  return 10.0 * magnitude;
+}
+
+// Smallest and largest positive finite values of a series (lo > hi if none).
+std::pair<double, double> PositiveRange(const std::vector<double>& series) {
+  double lo = std::numeric_limits<double>::infinity();
+  double hi = 0.0;
+  for (double v : series) {
+    if (!std::isfinite(v) || v <= 0.0) continue;
+    lo = std::min(lo, v);
+    hi = std::max(hi, v);
+  }
+  return {lo, hi};
+}
+
+// A series worth a log axis: its positive values span more than two decades
+// and none is negative (zeros are dropped as missing points).
+bool WantsLogScale(const std::vector<double>& series) {
+  for (double v : series) {
+    if (std::isfinite(v) && v < 0.0) return false;
+  }
+  const auto [lo, hi] = PositiveRange(series);
+  return hi > 0.0 && hi / lo > 100.0;
+}
+
+// Log-axis settings for positive values in [lo, hi]: a range padded by 15%
+// and tick labels at 1, 2, 5 x 10^k (1, 2, 3, 5, 7 x 10^k when the range is
+// under a decade, as H(t) often is), so every log axis has labelled ticks.
+std::string LogAxisSettings(char axis, double lo, double hi) {
   std::ostringstream gp;
-  gp << "# covgame plot: " << what << ".\n"
-     << "# Edit freely and run `gnuplot " << name << ".gp` in this directory to rebuild\n"
-     << "# " << name << ".png (1050x780 px = 3.5in x 2.6in at 300 dpi) and " << name << ".svg.\n"
-     << "set encoding utf8\n"
-     << "set datafile missing 'NaN'\n"
-     << "set border lw 1.5\n"
-     << "set tics out nomirror\n"
-     << "set grid lc rgb '#dddddd' lw 1\n"
-     << "set key samplen 2.5 spacing 1.1\n";
+  gp << "set logscale " << axis << "\n";
+  if (!(hi > 0.0) || !(lo <= hi)) return gp.str();
+  const double range_lo = lo / 1.15;
+  const double range_hi = hi * 1.15;
+  gp << "set " << axis << "range [" << Num(range_lo) << ":" << Num(range_hi) << "]\n";
+  if (range_hi / range_lo > 1e4) {
+    gp << "set format " << axis << " '10^{%T}'\n";
+    return gp.str();
+  }
+  std::vector<double> ticks;
+  for (int exponent = static_cast<int>(std::floor(std::log10(range_lo)));
+       exponent <= static_cast<int>(std::ceil(std::log10(range_hi))); ++exponent) {
+    const std::vector<double> multiples =
+        range_hi / range_lo < 10.0 ? std::vector<double>{1, 2, 3, 5, 7} : std::vector<double>{1, 2, 5};
+    for (double multiple : multiples) {
+      const double tick = multiple * std::pow(10.0, exponent);
+      if (tick >= range_lo && tick <= range_hi) ticks.push_back(tick);
+    }
+  }
+  gp << "set format " << axis << " '%g'\n";
+  if (ticks.size() >= 2) {
+    gp << "set " << axis << "tics (";
+    for (size_t k = 0; k < ticks.size(); ++k) gp << (k ? ", " : "") << Num(ticks[k]);
+    gp << ")\n";
+  }
+  gp << "set m" << axis << "tics 10\n";
   return gp.str();
 }
 
-// The plot command is emitted twice: once per terminal.
-std::string RenderBothTerminals(const std::string& name, const std::string& settings,
-                                const std::string& plot_command) {
-  std::ostringstream gp;
-  gp << settings << "\n"
-     << "set terminal pngcairo size " << kFigureWidthPx << "," << kFigureHeightPx
-     << " enhanced font 'DejaVu Sans,22' linewidth 2\n"
-     << "set output '" << name << ".png'\n"
-     << plot_command << "\n"
-     << "set terminal svg size 700,520 enhanced font 'DejaVu Sans,15' linewidth 1.4 background '#ffffff'\n"
-     << "set output '" << name << ".svg'\n"
-     << "replot\n"
-     << "set output\n";
-  return gp.str();
+std::string TimeAxisSettings(const RunData& run) {
+  const double t0 = run.t.front();
+  const double t1 = run.t.back() > t0 ? run.t.back() : t0 + 1.0;
+  return "set xrange [" + Num(t0) + ":" + Num(t1) + "]\nset xlabel '{/:Italic t}'\n";
 }
 
-std::string WriteTrajectoriesFigure(const RunData& run, const PlotOptions& options,
-                                    const fs::path& dir) {
-  const std::string name = "trajectories";
+GnuplotFigure TrajectoriesFigure(const RunData& run, const PlotOptions& options) {
+  GnuplotFigure figure;
+  figure.name = "trajectories";
+  const std::string& name = figure.name;
   const ConvexPolygon& domain = run.params.domain;
   const GameState& final_state = run.states.back();
   const int M = run.M();
@@ -327,11 +372,12 @@ std::string WriteTrajectoriesFigure(const RunData& run, const PlotOptions& optio
   // Final partition and density (the figure shows where the run ended).
   std::ostringstream cells;
   for (const VoronoiCell& cell : CellsOrEmpty(domain, final_state.p)) AppendPolygon(cells, cell.vertices);
-  WriteTextFile(dir / (name + "_cells.dat"), "# x y: final clipped Voronoi cells, one block each\n" + cells.str());
+  figure.data_files.emplace_back(name + "_cells.dat",
+                                 "# x y: final clipped Voronoi cells, one block each\n" + cells.str());
 
   std::ostringstream boundary;
   AppendPolygon(boundary, domain.vertices());
-  WriteTextFile(dir / (name + "_domain.dat"), "# x y: domain boundary\n" + boundary.str());
+  figure.data_files.emplace_back(name + "_domain.dat", "# x y: domain boundary\n" + boundary.str());
 
   const DensityGrid grid = RiskDensityGrid(run.params, final_state.s, options.density_grid, options.density_grid);
   std::ostringstream density;
@@ -346,11 +392,11 @@ std::string WriteTrajectoriesFigure(const RunData& run, const PlotOptions& optio
     }
     density << '\n';
   }
-  WriteTextFile(dir / (name + "_density.dat"), density.str());
+  figure.data_files.emplace_back(name + "_density.dat", density.str());
 
   // Trajectories, one index block per agent / adversary.
   const std::vector<int> rows = SubsampleIndices(run.size(), 20000);
-  auto write_paths = [&](const std::string& file, int count, bool agents) {
+  auto paths = [&](int count, bool agents) {
     std::ostringstream out;
     out << "# t x y: one block (index) per " << (agents ? "agent p_i" : "adversary s_j") << "\n";
     for (int k = 0; k < count; ++k) {
@@ -361,10 +407,10 @@ std::string WriteTrajectoriesFigure(const RunData& run, const PlotOptions& optio
       }
       out << "\n\n";
     }
-    WriteTextFile(dir / file, out.str());
+    return out.str();
   };
-  write_paths(name + "_agents.dat", M, true);
-  write_paths(name + "_adversaries.dat", N, false);
+  figure.data_files.emplace_back(name + "_agents.dat", paths(M, true));
+  figure.data_files.emplace_back(name + "_adversaries.dat", paths(N, false));
 
   std::ostringstream markers;
   markers << "# x y: index 0 agent starts, 1 agent ends, 2 adversary starts, 3 adversary ends\n";
@@ -372,57 +418,73 @@ std::string WriteTrajectoriesFigure(const RunData& run, const PlotOptions& optio
     for (const Vec2& q : *points) markers << Num(q.x()) << ' ' << Num(q.y()) << '\n';
     markers << "\n\n";
   }
-  WriteTextFile(dir / (name + "_markers.dat"), markers.str());
+  figure.data_files.emplace_back(name + "_markers.dat", markers.str());
 
+  // The heat map is labelled in units of 10^e with e the decade of its
+  // maximum, so the colour-box tick labels stay short ("0", "2", "4").
+  const double density_top = density_max > 0.0 ? density_max : 1.0;
+  const int density_exponent = static_cast<int>(std::floor(std::log10(density_top)));
+  const double density_unit = std::pow(10.0, density_exponent);
   const Box box = BoundingBox(domain);
-  const double pad = 0.02 * std::max(box.x_max - box.x_min, box.y_max - box.y_min);
+  const double span = std::max(box.x_max - box.x_min, box.y_max - box.y_min);
   std::ostringstream settings;
-  settings << FigureHeader(name, "trajectories over the final Voronoi partition and risk density")
-           << "M = " << M << "   # agents\nN = " << N << "   # adversaries\n"
+  settings << "M = " << M << "   # agents\nN = " << N << "   # adversaries\n"
            << "agent_color = '" << kAgentColor << "'\nadversary_color = '" << kAdversaryColor << "'\n"
-           << "set xrange [" << Num(box.x_min - pad) << ":" << Num(box.x_max + pad) << "]\n"
-           << "set yrange [" << Num(box.y_min - pad) << ":" << Num(box.y_max + pad) << "]\n"
+           << "density_unit = " << Num(density_unit) << "   # colour box is labelled in these units\n"
+           << "set xrange [" << Num(box.x_min) << ":" << Num(box.x_max) << "]\n"
+           << "set yrange [" << Num(box.y_min) << ":" << Num(box.y_max) << "]\n"
+           << "set xtics " << Num(NiceStep(span, 3)) << "\nset ytics " << Num(NiceStep(span, 3)) << "\n"
            << "set size ratio -1\n"
            << "unset grid\n"
-           << "set xlabel 'x'\nset ylabel 'y'\n"
-           << kDensityPalette << "set cbrange [0:" << Num(density_max > 0 ? density_max : 1.0) << "]\n"
-           << "set cblabel '{/:Italic φ̄}(q)' offset -0.5,0\n"
-           << "set format cb '%.0e'\nset cbtics " << Num(density_max > 0 ? density_max / 2 : 0.5) << "\n"
-           << "set colorbox user origin graph 1.03, graph 0 size character 1.2, graph 0.45\n"
-           << "set key outside right top Left reverse width -2\n"
-           << "set rmargin at screen 0.62\n";
+           << "set xlabel '{/:Italic x}' offset 0,0.4\nset ylabel '{/:Italic y}' offset 0.8,0\n"
+           << kDensityPalette << "set cbrange [0:" << Num(density_top / density_unit) << "]\n"
+           << "set cbtics " << Num(NiceStep(density_top / density_unit, 2)) << "\n"
+           << "set format cb '%g'\n"
+           << "set colorbox user origin graph 1.04, graph 0 size character 1.2, graph 0.36\n"
+           << "set label 10 '{/:Italic φ̄} [10^{" << density_exponent << "}]' at graph 1.02, graph 0.43 left\n"
+           << "set key outside right top Left reverse width -1 samplen 1.8\n"
+           << "set rmargin at screen 0.64\n";
   std::ostringstream plot;
-  plot << "plot '" << name << "_density.dat' using 1:2:3 with image notitle, \\\n"
+  plot << "plot '" << name << "_density.dat' using 1:2:($3/density_unit) with image notitle, \\\n"
        << "     '" << name << "_cells.dat' using 1:2 with lines lc rgb '#303030' lw 1 notitle, \\\n"
        << "     '" << name << "_domain.dat' using 1:2 with lines lc rgb 'black' lw 1.5 notitle, \\\n"
        << "     for [i=0:M-1] '" << name << "_agents.dat' index i using 2:3 with lines lc rgb agent_color"
-       << " lw 1.5 dt solid title (i == 0 ? 'agents {/:Italic p}_i' : ''), \\\n"
+       << " lw 1.5 dt solid title (i == 0 ? 'agents {/:Italic p}_{/:Italic i}' : ''), \\\n"
        << "     for [j=0:N-1] '" << name << "_adversaries.dat' index j using 2:3 with lines"
-       << " lc rgb adversary_color lw 1.5 dt (6,4) title (j == 0 ? 'adversaries {/:Italic s}_j' : ''), \\\n"
-       << "     '" << name << "_markers.dat' index 0 using 1:2 with points pt 8 ps 1.6 lc rgb agent_color title 'start', \\\n"
-       << "     '" << name << "_markers.dat' index 1 using 1:2 with points pt 9 ps 1.6 lc rgb agent_color title 'end', \\\n"
-       << "     '" << name << "_markers.dat' index 2 using 1:2 with points pt 6 ps 1.6 lc rgb adversary_color notitle, \\\n"
-       << "     '" << name << "_markers.dat' index 3 using 1:2 with points pt 7 ps 1.6 lc rgb adversary_color notitle";
-  const std::string script = RenderBothTerminals(name, settings.str(), plot.str());
-  WriteTextFile(dir / (name + ".gp"), script);
-  return name;
+       << " lc rgb adversary_color lw 1.5 dt (5,3) title (j == 0 ? 'adversaries {/:Italic s}_{/:Italic j}' : ''), \\\n"
+       << "     '" << name << "_markers.dat' index 0 using 1:2 with points pt 8 ps 1.6 lc rgb agent_color title '{/:Italic p}_{/:Italic i} start', \\\n"
+       << "     '" << name << "_markers.dat' index 1 using 1:2 with points pt 9 ps 1.8 lc rgb agent_color title '{/:Italic p}_{/:Italic i} end', \\\n"
+       << "     '" << name << "_markers.dat' index 2 using 1:2 with points pt 6 ps 1.4 lc rgb adversary_color title '{/:Italic s}_{/:Italic j} start', \\\n"
+       << "     '" << name << "_markers.dat' index 3 using 1:2 with points pt 7 ps 1.0 lc rgb adversary_color title '{/:Italic s}_{/:Italic j} end'";
+  figure.script = GnuplotFigureScript(name, "trajectories over the final Voronoi partition and risk density",
+                                      settings.str(), plot.str());
+  return figure;
 }
 
-std::string WriteDistanceFigure(const RunData& run, const PlotOptions& options, const fs::path& dir) {
-  const std::string name = "distance";
+GnuplotFigure DistanceFigure(const RunData& run, const PlotOptions& options) {
+  GnuplotFigure figure;
+  figure.name = "distance";
+  const std::string& name = figure.name;
   const CentroidDistances distances = ComputeCentroidDistances(run, options.max_distance_samples);
   const int M = run.M();
   const int N = run.N();
   std::ostringstream data;
   data << "# t |c^p_1-p_1| ... |c^p_M-p_M| |c^s_1-s_1| ... |c^s_N-s_N|  (M = " << M << ", N = " << N
        << ")\n";
+  std::vector<double> all;
   for (size_t k = 0; k < distances.t.size(); ++k) {
     data << Num(distances.t[k]);
-    for (int i = 0; i < M; ++i) data << ' ' << Num(distances.agent[static_cast<size_t>(i)][k]);
-    for (int j = 0; j < N; ++j) data << ' ' << Num(distances.adversary[static_cast<size_t>(j)][k]);
+    for (int i = 0; i < M; ++i) {
+      data << ' ' << Num(distances.agent[static_cast<size_t>(i)][k]);
+      all.push_back(distances.agent[static_cast<size_t>(i)][k]);
+    }
+    for (int j = 0; j < N; ++j) {
+      data << ' ' << Num(distances.adversary[static_cast<size_t>(j)][k]);
+      all.push_back(distances.adversary[static_cast<size_t>(j)][k]);
+    }
     data << '\n';
   }
-  WriteTextFile(dir / (name + ".dat"), data.str());
+  figure.data_files.emplace_back(name + ".dat", data.str());
 
   auto shade_array = [](const std::string& array_name, const std::vector<std::string>& shades) {
     std::ostringstream out;
@@ -431,43 +493,32 @@ std::string WriteDistanceFigure(const RunData& run, const PlotOptions& options, 
     out << "]\n";
     return out.str();
   };
+  // Converging runs fall by many decades within a few time units; a log axis
+  // shows the whole approach, a linear one only the first moments.
+  const bool log_scale = WantsLogScale(all);
+  const auto [lo, hi] = PositiveRange(all);
   std::ostringstream settings;
-  settings << FigureHeader(name, "distances of agents and adversaries to their centroids")
-           << "M = " << M << "   # agents: columns 2..M+1\nN = " << N
+  settings << "M = " << M << "   # agents: columns 2..M+1\nN = " << N
            << "   # adversaries: columns M+2..M+N+1\n"
            << shade_array("agent_shade", kAgentShades) << shade_array("adversary_shade", kAdversaryShades)
-           << "set xlabel '{/:Italic t}'\n"
-           << "set ylabel 'distance to centroid'\n"
-           << "set key top right\n"
-           << "set yrange [0:*]\n";
-  if (distances.t.empty()) settings << "set xrange [0:1]\n";
+           << TimeAxisSettings(run) << "set ylabel 'distance to centroid'\n"
+           << "set key top right opaque box lc rgb '#cccccc'\n"
+           << (log_scale ? LogAxisSettings('y', lo, hi) : "set yrange [0:*]\n");
   std::ostringstream plot;
   plot << "plot for [i=1:M] '" << name << ".dat' using 1:(column(i+1)) with lines lw 1.5 dt solid"
        << " lc rgb agent_shade[(i-1)%|agent_shade|+1]"
-       << " title (i == 1 ? '‖{/:Italic c}@^p_i − {/:Italic p}_i‖' : ''), \\\n"
-       << "     for [j=1:N] '" << name << ".dat' using 1:(column(M+j+1)) with lines lw 1.5 dt (6,4)"
+       << " title (i == 1 ? '‖{/:Italic c}@^{p}_{/:Italic i} − {/:Italic p}_{/:Italic i}‖' : ''), \\\n"
+       << "     for [j=1:N] '" << name << ".dat' using 1:(column(M+j+1)) with lines lw 1.5 dt (5,3)"
        << " lc rgb adversary_shade[(j-1)%|adversary_shade|+1]"
-       << " title (j == 1 ? '‖{/:Italic c}@^s_j − {/:Italic s}_j‖' : '')";
+       << " title (j == 1 ? '‖{/:Italic c}@^{s}_{/:Italic j} − {/:Italic s}_{/:Italic j}‖' : '')";
   if (distances.t.empty()) plot.str("plot 0 notitle");
-  WriteTextFile(dir / (name + ".gp"), RenderBothTerminals(name, settings.str(), plot.str()));
-  return name;
+  figure.script = GnuplotFigureScript(name, "distances of agents and adversaries to their centroids (paper, Fig. distance)",
+                                      settings.str(), plot.str());
+  return figure;
 }
 
-// A positive, finite series worth a log axis: spans more than two decades.
-bool WantsLogScale(const std::vector<double>& series) {
-  double lo = std::numeric_limits<double>::infinity();
-  double hi = 0.0;
-  for (double v : series) {
-    if (!std::isfinite(v)) continue;
-    if (v <= 0.0) return false;
-    lo = std::min(lo, v);
-    hi = std::max(hi, v);
-  }
-  return hi > 0.0 && hi / lo > 100.0;
-}
-
-std::string WriteSeriesData(const RunData& run, const std::vector<double>& series, const fs::path& file,
-                            const std::string& column_name, bool positive_only) {
+std::string SeriesData(const RunData& run, const std::vector<double>& series, const std::string& column_name,
+                       bool positive_only) {
   std::ostringstream data;
   data << "# t " << column_name << "\n";
   for (int k = 0; k < run.size(); ++k) {
@@ -475,47 +526,61 @@ std::string WriteSeriesData(const RunData& run, const std::vector<double>& serie
     data << Num(run.t[static_cast<size_t>(k)]) << ' ' << ((positive_only && !(v > 0.0)) ? "NaN" : Num(v))
          << '\n';
   }
-  WriteTextFile(file, data.str());
-  return file.filename().string();
+  return data.str();
 }
 
-std::string WritePayoffFigure(const RunData& run, const fs::path& dir) {
-  const std::string name = "payoff";
-  WriteSeriesData(run, run.H, dir / (name + ".dat"), "H", true);
+GnuplotFigure PayoffFigure(const RunData& run) {
+  GnuplotFigure figure;
+  figure.name = "payoff";
+  figure.data_files.emplace_back("payoff.dat", SeriesData(run, run.H, "H", true));
+  const auto [lo, hi] = PositiveRange(run.H);
   std::ostringstream settings;
-  settings << FigureHeader(name, "game payoff H(t) on a logarithmic axis (paper, Fig. H)")
-           << "set logscale y\n"
-           << "set format y '%g'\n"
-           << "set mytics 10\n"
-           << "set xlabel '{/:Italic t}'\n"
-           << "set ylabel '{/:Italic H}'\n"
+  settings << TimeAxisSettings(run) << LogAxisSettings('y', lo, hi) << "set ylabel '{/:Italic H}'\n"
            << "set key top right\n";
-  const std::string plot = "plot '" + name + ".dat' using 1:2 with lines lc rgb '#2c3e91' lw 1.5 title '{/:Italic H}({/:Italic t})'";
-  WriteTextFile(dir / (name + ".gp"), RenderBothTerminals(name, settings.str(), plot));
-  return name;
+  const std::string plot =
+      "plot 'payoff.dat' using 1:2 with lines lc rgb '#2c3e91' lw 1.5 title '{/:Italic H}({/:Italic t})'";
+  figure.script = GnuplotFigureScript(figure.name, "game payoff H(t) on a logarithmic axis (paper, Fig. H)",
+                                      settings.str(), plot);
+  return figure;
 }
 
-std::string WriteLyapunovFigure(const RunData& run, const fs::path& dir) {
-  const std::string name = "lyapunov_ratio";
-  WriteSeriesData(run, run.lyapunov_ratio, dir / (name + ".dat"), "lyapunov_ratio (inf written as NaN)",
-                  false);
+GnuplotFigure LyapunovFigure(const RunData& run) {
+  GnuplotFigure figure;
+  figure.name = "lyapunov_ratio";
+  figure.data_files.emplace_back("lyapunov_ratio.dat",
+                                 SeriesData(run, run.lyapunov_ratio, "lyapunov_ratio (inf written as NaN)", false));
   const double gamma = run.params.k_p / run.params.k_s;
+  std::vector<double> with_gamma = run.lyapunov_ratio;
+  with_gamma.push_back(gamma);
+  const auto [lo, hi] = PositiveRange(with_gamma);
   std::ostringstream settings;
-  settings << FigureHeader(name, "Lyapunov ratio: the gain ratio at which dH/dt = 0 (H falls when gamma is above it)")
-           << "gamma = " << Num(gamma) << "   # k_p / k_s of this run\n"
-           << (WantsLogScale(run.lyapunov_ratio) ? "set logscale y\nset format y '%g'\n" : "")
-           << "set xlabel '{/:Italic t}'\n"
-           << "set ylabel 'Lyapunov ratio'\n"
-           << "set key top right\n";
-  const std::string plot = "plot '" + name +
-                           ".dat' using 1:2 with lines lc rgb '#2c3e91' lw 1.5 title 'ratio', \\\n"
-                           "     gamma with lines lc rgb '#888888' dt (4,4) lw 1.5 title '{/:Italic γ} = {/:Italic k}_p/{/:Italic k}_s'";
-  WriteTextFile(dir / (name + ".gp"), RenderBothTerminals(name, settings.str(), plot));
-  return name;
+  settings << "gamma = " << Num(gamma) << "   # k_p / k_s of this run\n"
+           << TimeAxisSettings(run)
+           << (WantsLogScale(with_gamma) ? LogAxisSettings('y', lo, hi) : "set yrange [0:*]\n")
+           << "set ylabel '{/:Italic γ}_c'\n"
+           << "set key bottom right opaque box lc rgb '#cccccc'\n";
+  const std::string plot =
+      "plot 'lyapunov_ratio.dat' using 1:2 with lines lc rgb '#2c3e91' lw 1.5"
+      " title 'Lyapunov ratio {/:Italic γ}_c({/:Italic t})', \\\n"
+      "     gamma with lines lc rgb '#888888' dt (4,4) lw 1.5"
+      " title '{/:Italic γ} = {/:Italic k}_p/{/:Italic k}_s'";
+  figure.script = GnuplotFigureScript(
+      figure.name, "Lyapunov ratio gamma_c(t): dH/dt < 0 exactly when gamma = k_p/k_s is above it",
+      settings.str(), plot);
+  return figure;
 }
 
 // ---------------------------------------------------------------------------
 // Animation.
+
+// Indents every line of a gnuplot snippet by two spaces (for a do-for body).
+std::string Indented(const std::string& text) {
+  std::string out;
+  std::istringstream lines(text);
+  for (std::string line; std::getline(lines, line);) out += "  " + line + "\n";
+  return out;
+}
+
 
 // Removes a directory tree when it goes out of scope.
 class TempDir {
@@ -838,20 +903,85 @@ CentroidDistances ComputeCentroidDistances(const RunData& run, int max_samples) 
   return distances;
 }
 
-std::vector<fs::path> WritePlots(const RunData& run, const PlotOptions& options) {
+std::string GnuplotFigureScript(const std::string& name, const std::string& description,
+                                const std::string& settings, const std::string& plot_command) {
+  std::ostringstream gp;
+  gp << "# covgame plot: " << description << ".\n"
+     << "# Edit freely and run `gnuplot " << name << ".gp` in this directory to rebuild\n"
+     << "# " << name << ".png (" << kFigureWidthPx << "x" << kFigureHeightPx
+     << " px = 3.5in x 2.6in at 300 dpi) and " << name << ".svg.\n"
+     << "set encoding utf8\n"
+     << "set datafile missing 'NaN'\n"
+     << "set border lw 1.5\n"
+     << "set tics out nomirror\n"
+     << "set grid lc rgb '#dddddd' lw 1\n"
+     << "set key samplen 2.5 spacing 1.1\n"
+     << settings << "\n"
+     // The plot command is emitted once and replayed on the second terminal.
+     << "set terminal pngcairo size " << kFigureWidthPx << "," << kFigureHeightPx
+     << " enhanced font 'DejaVu Sans,22' linewidth 2\n"
+     << "set output '" << name << ".png'\n"
+     << plot_command << "\n"
+     << "set terminal svg size 700,520 enhanced font 'DejaVu Sans,15' linewidth 1.4 background '#ffffff'\n"
+     << "set output '" << name << ".svg'\n"
+     << "replot\n"
+     << "set output\n";
+  return gp.str();
+}
+
+std::vector<fs::path> RenderGnuplotFigures(const std::vector<GnuplotFigure>& figures, const fs::path& out_dir) {
   const fs::path gnuplot = RequireProgram("gnuplot", "gnuplot-nox");
-  const fs::path dir = options.out_dir.empty() ? run.run_dir / "figures" : options.out_dir;
-  fs::create_directories(dir);
-  std::vector<std::string> names = {WriteTrajectoriesFigure(run, options, dir),
-                                    WriteDistanceFigure(run, options, dir), WritePayoffFigure(run, dir),
-                                    WriteLyapunovFigure(run, dir)};
+  fs::create_directories(fs::absolute(out_dir).parent_path());
+  // Everything is produced in a hidden sibling directory first, so that a
+  // failing script leaves out_dir as it was; the files are then renamed in
+  // (same file system, so each rename is atomic).
+  const fs::path staging = TempSibling(fs::absolute(out_dir) / "covgame-plot");
+  fs::remove_all(staging);
+  fs::create_directories(staging);
+  struct RemoveOnExit {
+    fs::path path;
+    ~RemoveOnExit() {
+      std::error_code ignored;
+      fs::remove_all(path, ignored);
+    }
+  } cleanup{staging};
+
+  std::vector<std::string> produced;
+  for (const GnuplotFigure& figure : figures) {
+    for (const auto& [file_name, contents] : figure.data_files) {
+      WriteTextFile(staging / file_name, contents);
+      produced.push_back(file_name);
+    }
+    WriteTextFile(staging / (figure.name + ".gp"), figure.script);
+    produced.push_back(figure.name + ".gp");
+    RunGnuplot(gnuplot, staging / (figure.name + ".gp"), staging);
+    for (const char* extension : {".png", ".svg"}) {
+      const std::string image = figure.name + extension;
+      std::error_code error;
+      if (!fs::is_regular_file(staging / image, error) || fs::file_size(staging / image, error) == 0) {
+        throw ExternalToolError("gnuplot did not write " + image + " from " + figure.name + ".gp");
+      }
+      produced.push_back(image);
+    }
+  }
+  fs::create_directories(out_dir);
   std::vector<fs::path> images;
-  for (const std::string& name : names) {
-    RunGnuplot(gnuplot, dir / (name + ".gp"), dir);
-    images.push_back(dir / (name + ".png"));
-    images.push_back(dir / (name + ".svg"));
+  for (const std::string& file_name : produced) {
+    fs::rename(staging / file_name, out_dir / file_name);
+    const std::string extension = fs::path(file_name).extension().string();
+    if (extension == ".png" || extension == ".svg") images.push_back(out_dir / file_name);
   }
   return images;
+}
+
+std::vector<GnuplotFigure> RunFigures(const RunData& run, const PlotOptions& options) {
+  return {TrajectoriesFigure(run, options), DistanceFigure(run, options), PayoffFigure(run),
+          LyapunovFigure(run)};
+}
+
+std::vector<fs::path> WritePlots(const RunData& run, const PlotOptions& options) {
+  const fs::path dir = options.out_dir.empty() ? run.run_dir / "figures" : options.out_dir;
+  return RenderGnuplotFigures(RunFigures(run, options), dir);
 }
 
 AnimationResult WriteAnimation(const RunData& run, const AnimationOptions& options) {
@@ -943,7 +1073,7 @@ AnimationResult WriteAnimation(const RunData& run, const AnimationOptions& optio
 
   // One script per worker; each renders every W-th frame and prints a line per frame.
   const Box box = BoundingBox(domain);
-  const double pad = 0.02 * std::max(box.x_max - box.x_min, box.y_max - box.y_min);
+  const double tick_step = NiceStep(std::max(box.x_max - box.x_min, box.y_max - box.y_min), 4);
   const DensityGrid shape = RiskDensityGrid(run.params, {}, options.density_grid, options.density_grid);
   const unsigned hardware = std::max(1u, std::thread::hardware_concurrency());
   const int workers = static_cast<int>(std::min<unsigned>({hardware, 4u, static_cast<unsigned>(frames)}));
@@ -968,9 +1098,11 @@ AnimationResult WriteAnimation(const RunData& run, const AnimationOptions& optio
        // Main panel: the square domain on the left.
        << "  set origin 0,0\n  set size 0.6,1\n  set lmargin 8\n  set rmargin 2\n  set tmargin 1.5\n  set bmargin 3\n"
        << "  unset logscale\n  unset colorbox\n  set size ratio -1\n  unset key\n  unset grid\n"
-       << "  set xrange [" << Num(box.x_min - pad) << ":" << Num(box.x_max + pad) << "]\n"
-       << "  set yrange [" << Num(box.y_min - pad) << ":" << Num(box.y_max + pad) << "]\n"
-       << "  set xlabel 'x' offset 0,0.5\n  set ylabel 'y' offset 1,0\n  set tics out nomirror\n"
+       << "  set xrange [" << Num(box.x_min) << ":" << Num(box.x_max) << "]\n"
+       << "  set yrange [" << Num(box.y_min) << ":" << Num(box.y_max) << "]\n"
+       << "  set xtics " << Num(tick_step) << "\n  set ytics " << Num(tick_step) << "\n"
+       << "  set mxtics default\n  set mytics default\n  set format y '%g'\n"
+       << "  set xlabel '{/:Italic x}' offset 0,0.5\n  set ylabel '{/:Italic y}' offset 1,0\n  set tics out nomirror\n"
        << "  plot sprintf('density_%05d.bin', f) binary array=(" << shape.nx << "," << shape.ny
        << ") format='%float32' origin=(" << Num(shape.x_min + 0.5 * shape.dx) << "," << Num(shape.y_min + 0.5 * shape.dy)
        << ") dx=" << Num(shape.dx) << " dy=" << Num(shape.dy) << " with image, \\\n"
@@ -978,13 +1110,13 @@ AnimationResult WriteAnimation(const RunData& run, const AnimationOptions& optio
        << "       'domain.dat' using 1:2 with lines lc rgb 'black' lw 1.5, \\\n"
        << "       for [i=0:M-1] 'agent_trails.dat' index i every ::0::f using 1:2 with lines lc rgb '" << agent_color << "' lw 1.5, \\\n"
        << "       for [j=0:N-1] 'adversary_trails.dat' index j every ::0::f using 1:2 with lines lc rgb '" << adversary_color << "' lw 1.5 dt (6,4), \\\n"
-       << "       'agents_now.dat' index f using 1:2 with points pt 9 ps 2.2 lc rgb '" << agent_color << "', \\\n"
-       << "       'adversaries_now.dat' index f using 1:2 with points pt 7 ps 2.2 lc rgb '" << adversary_color << "'\n"
+       << "       'agents_now.dat' index f using 1:2 with points pt 9 ps 2.6 lc rgb '" << agent_color << "', \\\n"
+       << "       'adversaries_now.dat' index f using 1:2 with points pt 7 ps 1.5 lc rgb '" << adversary_color << "'\n"
        // Side panel: time readout and H(t) with the current time marked.
        << "  set origin 0.6,0.12\n  set size 0.4,0.62\n  set size noratio\n  set lmargin 10\n  set rmargin 3\n"
        << "  set grid lc rgb '#dddddd'\n  set xrange [" << Num(t0) << ":" << Num(t1 > t0 ? t1 : t0 + 1) << "]\n"
-       << "  set autoscale y\n"
-       << (have_H ? "  set logscale y\n" : "") << "  set format y '%g'\n"
+       << "  set xtics autofreq\n"
+       << (have_H ? Indented(LogAxisSettings('y', H_min, H_max)) : "  set autoscale y\n  set ytics autofreq\n")
        << "  set xlabel '{/:Italic t}'\n  set ylabel '{/:Italic H}' offset 1,0\n"
        << "  set label 1 sprintf('{/:Italic t} = %.2f', T[f+1]) at screen 0.64, screen 0.92 font ',22'\n"
        << "  set label 2 sprintf('{/:Italic H} = %.5g', HF[f+1]) at screen 0.64, screen 0.85 font ',18'\n"

@@ -20,3 +20,17 @@ foreach(test_file ${COVGAME_TESTS})
   get_filename_component(test_name ${test_file} NAME_WE)
   covgame_test(${test_name})
 endforeach()
+
+# The page written by `covgame view`, in a real headless Chromium driven by
+# playwright-core (tests/browser; scripts/setup.sh installs both). Never
+# skipped: without node the test fails and says what to install.
+find_program(COVGAME_NODE node NO_CACHE)
+if(COVGAME_NODE)
+  add_test(NAME viewer_browser_test
+           COMMAND ${COVGAME_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/browser/viewer_test.mjs
+                   --covgame $<TARGET_FILE:covgame_cli> --source-dir ${PROJECT_SOURCE_DIR})
+else()
+  add_test(NAME viewer_browser_test
+           COMMAND sh -c "echo 'viewer_browser_test: FAIL: node not found; run scripts/setup.sh or apt-get install nodejs npm' >&2; exit 1")
+endif()
+set_tests_properties(viewer_browser_test PROPERTIES TIMEOUT 300)

@@ -3,11 +3,13 @@
 //
 // The run directories are written with the real writer (io.h) from a short
 // simulation of the paper's 3v3 scenario, so the reader is tested against the
-// format `covgame simulate` produces. Tests that need gnuplot, ffmpeg or
-// ffprobe are skipped, with a message, when the program is not installed.
+// format `covgame simulate` produces. gnuplot, ffmpeg and ffprobe are
+// required (scripts/setup.sh installs them): a test that needs a missing one
+// fails with a message saying what to install; nothing is skipped.
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -68,7 +70,13 @@ class ScratchDir {
   fs::path path_;
 };
 
-bool HaveProgram(const char* name) { return !FindProgram(name).empty(); }
+// Fails the calling test (ASSERT-style, via the returned result) when a
+// program the figures need is not on PATH.
+::testing::AssertionResult Installed(const char* program, const char* debian_package) {
+  if (!FindProgram(program).empty()) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << program << " not found on PATH: run scripts/setup.sh or `apt-get install "
+                                       << debian_package << "`";
+}
 
 // Simulates kScenario and writes DIR/trajectory.csv and DIR/summary.json.
 void WriteRunDir(const fs::path& dir, const char* scenario_text = kScenario) {
@@ -254,7 +262,7 @@ TEST(CentroidDistancesTest, DistancesShrinkTowardsTheCentroidsWhenAgentsDominate
 // Static figures.
 
 TEST(WritePlotsTest, WritesPngSvgScriptsAndData) {
-  if (!HaveProgram("gnuplot")) GTEST_SKIP() << "gnuplot not installed (apt-get install gnuplot-nox)";
+  ASSERT_TRUE(Installed("gnuplot", "gnuplot-nox"));
   ScratchDir scratch;
   const RunData run = LoadRunDir(SharedRunDir());
   PlotOptions options;
@@ -330,9 +338,9 @@ json Probe(const fs::path& video) {
 }
 
 TEST(WriteAnimationTest, EncodesTheRequestedFramesAndCleansUp) {
-  if (!HaveProgram("gnuplot") || !HaveProgram("ffmpeg") || !HaveProgram("ffprobe")) {
-    GTEST_SKIP() << "gnuplot / ffmpeg / ffprobe not installed (apt-get install gnuplot-nox ffmpeg)";
-  }
+  ASSERT_TRUE(Installed("gnuplot", "gnuplot-nox"));
+  ASSERT_TRUE(Installed("ffmpeg", "ffmpeg"));
+  ASSERT_TRUE(Installed("ffprobe", "ffmpeg"));
   ScratchDir scratch;
   // Frames go to TMPDIR; point it at an empty directory to check the cleanup.
   const fs::path tmp = scratch.path() / "tmp";
@@ -444,39 +452,108 @@ TEST(HtmlViewerTest, SelfContainedWithCellsPerFrame) {
 // ---------------------------------------------------------------------------
 // The subcommands, end to end through the executable.
 
+// Every regular file under `dir`, as paths relative to it.
+std::vector<std::string> FilesUnder(const fs::path& dir) {
+  std::vector<std::string> files;
+  std::error_code error;
+  for (auto it = fs::recursive_directory_iterator(dir, error); it != fs::recursive_directory_iterator(); ++it) {
+    if (it->is_regular_file()) files.push_back(fs::relative(it->path(), dir).string());
+  }
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
 TEST(CommandsTest, PlotViewAnimateFromARunDir) {
   const fs::path cli = COVGAME_CLI_PATH;
-  if (!fs::exists(cli)) GTEST_SKIP() << "covgame executable not built";
-  const CommandResult help = RunShell(Quoted(cli) + " --help");
-  if (help.output.find("plot") == std::string::npos) GTEST_SKIP() << "plot/view/animate not wired into main.cc yet";
+  ASSERT_TRUE(fs::exists(cli)) << "covgame executable not built: " << cli;
+  ASSERT_TRUE(Installed("gnuplot", "gnuplot-nox"));
+  ASSERT_TRUE(Installed("ffmpeg", "ffmpeg"));
 
   ScratchDir scratch;
   const fs::path run = scratch.path() / "run";
   fs::copy(SharedRunDir(), run);
 
   const CommandResult view = RunShell(Quoted(cli) + " view " + Quoted(run));
-  EXPECT_EQ(view.exit_code, 0) << view.output;
-  EXPECT_TRUE(fs::exists(run / "viewer.html"));
+  ASSERT_EQ(view.exit_code, 0) << view.output;
+  ASSERT_TRUE(fs::exists(run / "viewer.html"));
+  EXPECT_GT(fs::file_size(run / "viewer.html"), 30u * 1024u);
 
-  if (HaveProgram("gnuplot")) {
-    const CommandResult plot = RunShell(Quoted(cli) + " plot " + Quoted(run));
-    EXPECT_EQ(plot.exit_code, 0) << plot.output;
-    for (const char* file : {"trajectories.png", "distance.svg", "payoff.png", "lyapunov_ratio.svg"}) {
-      EXPECT_TRUE(fs::exists(run / "figures" / file)) << file;
+  const CommandResult plot = RunShell(Quoted(cli) + " plot " + Quoted(run));
+  ASSERT_EQ(plot.exit_code, 0) << plot.output;
+  for (const char* name : {"trajectories", "distance", "payoff", "lyapunov_ratio"}) {
+    SCOPED_TRACE(name);
+    const fs::path png = run / "figures" / (std::string(name) + ".png");
+    const fs::path svg = run / "figures" / (std::string(name) + ".svg");
+    ASSERT_TRUE(fs::exists(png));
+    ASSERT_TRUE(fs::exists(svg));
+    ASSERT_TRUE(fs::exists(run / "figures" / (std::string(name) + ".gp")));
+    EXPECT_EQ(PngSize(png), (std::array<int, 2>{kFigureWidthPx, kFigureHeightPx}));
+    EXPECT_GT(fs::file_size(png), 15u * 1024u);  // a blank 1050x780 PNG is ~5 KB
+    EXPECT_GT(fs::file_size(svg), 5u * 1024u);
+    EXPECT_NE(plot.output.find(png.string()), std::string::npos) << "plot should print the paths it wrote";
+  }
+  // No staging directory is left behind.
+  for (const auto& entry : fs::directory_iterator(run)) {
+    EXPECT_NE(entry.path().filename().string().front(), '.') << entry.path();
+  }
+
+  const CommandResult animate =
+      RunShell(Quoted(cli) + " animate " + Quoted(run) + " --fps 5 --duration 1 --gif -q");
+  ASSERT_EQ(animate.exit_code, 0) << animate.output;
+  ASSERT_TRUE(fs::exists(run / "animation.mp4"));
+  ASSERT_TRUE(fs::exists(run / "animation.gif"));
+  EXPECT_GT(fs::file_size(run / "animation.mp4"), 10u * 1024u);
+  EXPECT_EQ(ReadFile(run / "animation.gif").substr(0, 4), "GIF8");
+}
+
+// A user mistake in the run directory is one line on stderr naming the file,
+// exit status 2, and nothing written.
+TEST(CommandsTest, BadRunDirIsOneLineExitTwoAndNoOutput) {
+  const fs::path cli = COVGAME_CLI_PATH;
+  ASSERT_TRUE(fs::exists(cli)) << "covgame executable not built: " << cli;
+  ScratchDir scratch;
+
+  auto expect_user_error = [&](const fs::path& run, const std::string& names) {
+    for (const char* command : {"plot", "animate", "view"}) {
+      SCOPED_TRACE(std::string(command) + " " + run.string());
+      const std::vector<std::string> before = FilesUnder(scratch.path());
+      const CommandResult reported = RunShell(Quoted(cli) + " " + command + " " + Quoted(run));
+      EXPECT_EQ(reported.exit_code, 2) << reported.output;
+      EXPECT_NE(reported.output.find(names), std::string::npos) << reported.output;
+      EXPECT_EQ(std::count(reported.output.begin(), reported.output.end(), '\n'), 1) << reported.output;
+      EXPECT_EQ(reported.output.rfind("covgame: error: ", 0), 0u) << reported.output;
+      EXPECT_EQ(FilesUnder(scratch.path()), before) << "a failed " << command << " wrote files";
     }
-  }
-  if (HaveProgram("gnuplot") && HaveProgram("ffmpeg")) {
-    const CommandResult animate = RunShell(Quoted(cli) + " animate " + Quoted(run) + " --fps 5 --duration 1 -q");
-    EXPECT_EQ(animate.exit_code, 0) << animate.output;
-    EXPECT_TRUE(fs::exists(run / "animation.mp4"));
-  }
+  };
 
-  // A user mistake is one line on stderr and exit status 2.
-  const CommandResult missing = RunShell(Quoted(cli) + " plot " + Quoted(scratch.path() / "nope"));
-  EXPECT_EQ(missing.exit_code, 2) << missing.output;
-  EXPECT_NE(missing.output.find("not a directory"), std::string::npos) << missing.output;
-  const CommandResult bad_fps = RunShell(Quoted(cli) + " animate " + Quoted(run) + " --fps 0");
+  expect_user_error(scratch.path() / "nope", "not a directory");
+
+  const fs::path no_csv = scratch.path() / "no_csv";
+  fs::create_directories(no_csv);
+  fs::copy_file(SharedRunDir() / "summary.json", no_csv / "summary.json");
+  expect_user_error(no_csv, (no_csv / "trajectory.csv").string());
+
+  const fs::path bad_csv = scratch.path() / "bad_csv";
+  fs::create_directories(bad_csv);
+  fs::copy_file(SharedRunDir() / "summary.json", bad_csv / "summary.json");
+  {
+    std::ofstream csv(bad_csv / "trajectory.csv");
+    csv << ReadFile(SharedRunDir() / "trajectory.csv").substr(0, 2000) << "\n1.5,abc\n";
+  }
+  expect_user_error(bad_csv, (bad_csv / "trajectory.csv").string() + ":");
+
+  const fs::path bad_json = scratch.path() / "bad_json";
+  fs::create_directories(bad_json);
+  fs::copy_file(SharedRunDir() / "trajectory.csv", bad_json / "trajectory.csv");
+  {
+    std::ofstream json_file(bad_json / "summary.json");
+    json_file << "{\"scenario\": ";
+  }
+  expect_user_error(bad_json, (bad_json / "summary.json").string());
+
+  const CommandResult bad_fps = RunShell(Quoted(cli) + " animate " + Quoted(SharedRunDir()) + " --fps 0");
   EXPECT_EQ(bad_fps.exit_code, 2) << bad_fps.output;
+  EXPECT_NE(bad_fps.output.find("--fps"), std::string::npos) << bad_fps.output;
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "covgame/game.h"
@@ -97,11 +98,39 @@ struct PlotOptions {
   int density_grid = 200;            // heat-map resolution per side
 };
 
-// Writes, for each figure NAME in {trajectories, distance, payoff,
-// lyapunov_ratio}: NAME.gp (gnuplot script, paths relative to out_dir),
-// NAME*.dat (its data) and NAME.png (1050x780 px, 3.5in x 2.6in at 300 dpi)
-// and NAME.svg, by running gnuplot in out_dir. Returns the image paths.
-// Throws ExternalToolError when gnuplot is missing or fails.
+// One gnuplot figure before rendering: a script and the data files it reads,
+// all named relative to the output directory (no absolute paths, so a user
+// can move the directory and re-run `gnuplot NAME.gp`). The script must write
+// NAME.png and NAME.svg. Figures of other inputs (e.g. analysis CSVs) are
+// added by building more of these and passing them to RenderGnuplotFigures.
+struct GnuplotFigure {
+  std::string name;  // NAME.gp, NAME.png, NAME.svg
+  std::string script;
+  std::vector<std::pair<std::string, std::string>> data_files;  // (file name, contents)
+};
+
+// The house style around a plot command: a comment naming the figure, common
+// settings (UTF-8, "NaN" as missing data, outward tics, light grid), then
+// `settings`, then `plot_command` rendered to NAME.png (pngcairo,
+// kFigureWidthPx x kFigureHeightPx, i.e. 3.5in x 2.6in at 300 dpi) and
+// replotted to NAME.svg.
+std::string GnuplotFigureScript(const std::string& name, const std::string& description,
+                                const std::string& settings, const std::string& plot_command);
+
+// Writes each figure's data and script, runs gnuplot on it and returns the
+// NAME.png and NAME.svg paths. All files are produced in a temporary sibling
+// of out_dir and renamed into out_dir only after every figure has rendered,
+// so a failure leaves no partial output. Throws ExternalToolError when
+// gnuplot is missing, fails, or writes no image.
+std::vector<std::filesystem::path> RenderGnuplotFigures(const std::vector<GnuplotFigure>& figures,
+                                                        const std::filesystem::path& out_dir);
+
+// The figures of a simulate run: trajectories (a), distance (b), payoff (c)
+// and lyapunov_ratio (d), each with its NAME*.dat data.
+std::vector<GnuplotFigure> RunFigures(const RunData& run, const PlotOptions& options);
+
+// RenderGnuplotFigures(RunFigures(run, options), out_dir), with out_dir
+// defaulting to RUN_DIR/figures.
 std::vector<std::filesystem::path> WritePlots(const RunData& run, const PlotOptions& options);
 
 // Pixel size of the PNG figures.

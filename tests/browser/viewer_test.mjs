@@ -1,0 +1,179 @@
+// Browser test of the page written by `covgame view`: a real headless
+// Chromium (Debian's `chromium`), driven by playwright-core.
+//
+// Usage: node viewer_test.mjs --covgame PATH/TO/covgame --source-dir REPO
+// (ctest runs it as viewer_browser_test). Exits 0 when every check passes,
+// 1 with one line per failed check otherwise. It never skips: a missing
+// Chromium, playwright-core or covgame executable is a failure with a message
+// that says what to install.
+//
+// Checks:
+//   - the page loads from file:// with no console errors, no uncaught
+//     exceptions and no network requests (the page must be self-contained);
+//   - moving the time slider changes the frame and the drawn canvas pixels;
+//   - the density toggle changes the drawn pixels;
+//   - hovering over an agent shows its readout (position, mass);
+//   - play advances the frame;
+//   - a screenshot of the page is not blank (many distinct colours).
+import { createHash } from "node:crypto";
+import { execFileSync } from "node:child_process";
+import { accessSync, constants, mkdtempSync, readFileSync, rmSync, statSync } from "node:fs";
+import { tmpdir } from "node:os";
+import path from "node:path";
+import { pathToFileURL } from "node:url";
+
+const failures = [];
+function check(condition, message) {
+  if (!condition) failures.push(message);
+  return condition;
+}
+function die(message) {
+  console.error(`viewer_browser_test: FAIL: ${message}`);
+  process.exit(1);
+}
+
+function argument(name) {
+  const at = process.argv.indexOf(name);
+  return at >= 0 && at + 1 < process.argv.length ? process.argv[at + 1] : undefined;
+}
+
+function findExecutable(names) {
+  for (const name of names) {
+    if (name.includes("/")) {
+      try { accessSync(name, constants.X_OK); return name; } catch { continue; }
+    }
+    for (const dir of (process.env.PATH || "").split(":")) {
+      const candidate = path.join(dir || ".", name);
+      try { accessSync(candidate, constants.X_OK); if (statSync(candidate).isFile()) return candidate; } catch { /* next */ }
+    }
+  }
+  return undefined;
+}
+
+const covgame = argument("--covgame");
+const sourceDir = argument("--source-dir");
+if (!covgame || !sourceDir) die("usage: node viewer_test.mjs --covgame PATH --source-dir REPO");
+if (!findExecutable([covgame])) die(`covgame executable not found at ${covgame}; build the covgame_cli target first`);
+const chromiumPath = findExecutable([process.env.CHROMIUM, "chromium", "chromium-browser"].filter(Boolean));
+if (!chromiumPath) die("chromium not found on PATH: run scripts/setup.sh or `apt-get install chromium` (or set CHROMIUM=/path/to/chromium)");
+
+let chromium;
+try {
+  ({ chromium } = await import("playwright-core"));
+} catch {
+  die("playwright-core is not installed: run `npm ci` in tests/browser (scripts/setup.sh does this)");
+}
+
+const scratch = mkdtempSync(path.join(tmpdir(), "covgame-browser-test-"));
+let browser;
+try {
+  // A short run of the paper's 3v3 gamma = 1 scenario: enough motion for the
+  // frames to differ.
+  const runDir = path.join(scratch, "run");
+  execFileSync(covgame, ["simulate", path.join(sourceDir, "examples", "paper_3v3_gamma1.toml"), "--out", runDir,
+                         "--set", "simulation.t_end=40", "-q"], { stdio: ["ignore", "ignore", "inherit"] });
+  const viewer = path.join(scratch, "viewer.html");
+  execFileSync(covgame, ["view", runDir, "--out", viewer], { stdio: ["ignore", "ignore", "inherit"] });
+
+  browser = await chromium.launch({
+    executablePath: chromiumPath,
+    headless: true,
+    // --no-sandbox: CI containers run as root, where Chromium's sandbox refuses to start.
+    args: ["--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage"],
+  });
+  const page = await browser.newPage({ viewport: { width: 1280, height: 900 }, deviceScaleFactor: 1 });
+  const consoleErrors = [];
+  const externalRequests = [];
+  page.on("console", (message) => { if (message.type() === "error") consoleErrors.push(message.text()); });
+  page.on("pageerror", (error) => consoleErrors.push(`uncaught: ${error.message}`));
+  await page.route("**/*", (route) => {
+    const url = route.request().url();
+    if (url.startsWith("file:") || url.startsWith("data:")) return route.continue();
+    externalRequests.push(url);
+    return route.abort();
+  });
+
+  await page.goto(pathToFileURL(viewer).href, { waitUntil: "load" });
+  await page.waitForFunction(() => window.covgameViewer && window.covgameViewer.frames > 1, null, { timeout: 10000 });
+  const frames = await page.evaluate(() => window.covgameViewer.frames);
+  const canvasHash = async () => createHash("sha256")
+    .update(await page.evaluate(() => document.getElementById("map").toDataURL("image/png")))
+    .digest("hex");
+
+  // Slider: focus it and press End, as a user would with the keyboard.
+  const first = await canvasHash();
+  await page.locator("#slider").focus();
+  await page.keyboard.press("End");
+  const frameAfterSlider = await page.evaluate(() => window.covgameViewer.frame);
+  check(frameAfterSlider === frames - 1, `slider End: frame ${frameAfterSlider}, expected ${frames - 1}`);
+  const last = await canvasHash();
+  check(first !== last, "moving the slider from the first to the last frame did not change the canvas pixels");
+  const readout = await page.locator("#readout").textContent();
+  check(/^t\s+\S+/.test(readout) && readout.includes("H "), `readout does not show t and H: ${JSON.stringify(readout)}`);
+
+  // Density toggle.
+  await page.locator("#show-density").uncheck();
+  check((await canvasHash()) !== last, "unchecking 'density' did not change the canvas pixels");
+  await page.locator("#show-density").check();
+  check((await canvasHash()) === last, "re-checking 'density' did not restore the frame");
+
+  // Hover over agent p1 at the current frame.
+  const target = await page.evaluate(() => {
+    const map = document.getElementById("map"), rect = map.getBoundingClientRect();
+    const data = JSON.parse(document.getElementById("covgame-data").textContent);
+    const f = window.covgameViewer.frame;
+    let x0 = Infinity, x1 = -Infinity, y0 = Infinity, y1 = -Infinity;
+    for (const [x, y] of data.domain) { x0 = Math.min(x0, x); x1 = Math.max(x1, x); y0 = Math.min(y0, y); y1 = Math.max(y1, y); }
+    const pad = 0.03 * Math.max(x1 - x0, y1 - y0);
+    const scale = Math.min(map.clientWidth / (x1 - x0 + 2 * pad), map.clientHeight / (y1 - y0 + 2 * pad));
+    const ox = (map.clientWidth - scale * (x1 - x0)) / 2, oy = (map.clientHeight - scale * (y1 - y0)) / 2;
+    return { x: rect.left + ox + (data.p[f][0] - x0) * scale, y: rect.top + map.clientHeight - oy - (data.p[f][1] - y0) * scale };
+  });
+  await page.mouse.move(target.x, target.y);
+  const tooltip = page.locator("#tooltip");
+  check(await tooltip.isVisible(), "hovering over agent p1 shows no tooltip");
+  const tip = (await tooltip.textContent()) || "";
+  check(tip.includes("agent p1") && tip.includes("position") && tip.includes("mass"),
+        `hover readout of agent p1 lacks position or mass: ${JSON.stringify(tip)}`);
+  await page.mouse.move(1, 1);
+
+  // Play from the start advances the frame.
+  await page.evaluate(() => window.covgameViewer.setFrame(0));
+  await page.locator("#play").click();
+  await page.waitForTimeout(800);
+  const frameAfterPlay = await page.evaluate(() => window.covgameViewer.frame);
+  check(frameAfterPlay > 0, "play did not advance the frame within 0.8 s");
+  await page.locator("#play").click();
+
+  // Screenshot: decode it in the page and count distinct colours; a blank or
+  // single-colour page has a handful, the drawn map has hundreds.
+  const screenshotPath = path.join(scratch, "viewer.png");
+  const png = await page.screenshot({ path: screenshotPath, fullPage: true });
+  check(png.length > 20000, `screenshot is only ${png.length} bytes`);
+  const colours = await page.evaluate(async (base64) => {
+    const image = new Image();
+    image.src = "data:image/png;base64," + base64;
+    await image.decode();
+    const canvas = document.createElement("canvas");
+    canvas.width = image.width; canvas.height = image.height;
+    const ctx = canvas.getContext("2d");
+    ctx.drawImage(image, 0, 0);
+    const pixels = ctx.getImageData(0, 0, canvas.width, canvas.height).data, seen = new Set();
+    for (let k = 0; k < pixels.length; k += 4) seen.add((pixels[k] << 16) | (pixels[k + 1] << 8) | pixels[k + 2]);
+    return seen.size;
+  }, png.toString("base64"));
+  check(colours > 200, `screenshot looks blank: ${colours} distinct colours`);
+
+  check(consoleErrors.length === 0, `console errors: ${consoleErrors.join(" | ")}`);
+  check(externalRequests.length === 0, `page requested the network: ${externalRequests.join(", ")}`);
+  console.log(`viewer_browser_test: ${frames} frames, screenshot ${png.length} bytes with ${colours} colours, ` +
+              `${failures.length} failed check(s) (Chromium at ${chromiumPath})`);
+} catch (error) {
+  failures.push(`unexpected error: ${error && error.message ? error.message.split("\n")[0] : error}`);
+} finally {
+  if (browser) await browser.close();
+  rmSync(scratch, { recursive: true, force: true });
+}
+
+for (const failure of failures) console.error(`viewer_browser_test: FAIL: ${failure}`);
+process.exit(failures.length === 0 ? 0 : 1);
