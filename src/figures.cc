@@ -1048,15 +1048,20 @@ AnimationResult WriteAnimation(const RunData& run, const AnimationOptions& optio
   WriteTextFile(dir / "adversaries_now.dat", adversaries_now.str());
   AppendPolygon(boundary, domain.vertices());
   WriteTextFile(dir / "domain.dat", boundary.str());
+  // Trails from every stored sample (t x y), not only the frame states, so
+  // that a short video still shows the curved paths; the trail at frame f is
+  // the samples with t <= T[f] (the marker sits at the interpolated position).
   std::ostringstream agent_trails, adversary_trails, payoff;
-  for (int i = 0; i < M; ++i) {
-    for (const GameState& state : frame_state) agent_trails << Num(state.p[static_cast<size_t>(i)].x()) << ' ' << Num(state.p[static_cast<size_t>(i)].y()) << '\n';
-    agent_trails << "\n\n";
-  }
-  for (int j = 0; j < N; ++j) {
-    for (const GameState& state : frame_state) adversary_trails << Num(state.s[static_cast<size_t>(j)].x()) << ' ' << Num(state.s[static_cast<size_t>(j)].y()) << '\n';
-    adversary_trails << "\n\n";
-  }
+  auto trail = [&](std::ostringstream& out, bool agents, size_t index) {
+    for (int k = 0; k < run.size(); ++k) {
+      const GameState& state = run.states[static_cast<size_t>(k)];
+      const Vec2& q = agents ? state.p[index] : state.s[index];
+      out << Num(run.t[static_cast<size_t>(k)]) << ' ' << Num(q.x()) << ' ' << Num(q.y()) << '\n';
+    }
+    out << "\n\n";
+  };
+  for (int i = 0; i < M; ++i) trail(agent_trails, true, static_cast<size_t>(i));
+  for (int j = 0; j < N; ++j) trail(adversary_trails, false, static_cast<size_t>(j));
   WriteTextFile(dir / "agent_trails.dat", agent_trails.str());
   WriteTextFile(dir / "adversary_trails.dat", adversary_trails.str());
   double H_min = std::numeric_limits<double>::infinity(), H_max = 0.0;
@@ -1108,8 +1113,8 @@ AnimationResult WriteAnimation(const RunData& run, const AnimationOptions& optio
        << ") dx=" << Num(shape.dx) << " dy=" << Num(shape.dy) << " with image, \\\n"
        << "       'cells.dat' index f using 1:2 with lines lc rgb '#303030' lw 1, \\\n"
        << "       'domain.dat' using 1:2 with lines lc rgb 'black' lw 1.5, \\\n"
-       << "       for [i=0:M-1] 'agent_trails.dat' index i every ::0::f using 1:2 with lines lc rgb '" << agent_color << "' lw 1.5, \\\n"
-       << "       for [j=0:N-1] 'adversary_trails.dat' index j every ::0::f using 1:2 with lines lc rgb '" << adversary_color << "' lw 1.5 dt (6,4), \\\n"
+       << "       for [i=0:M-1] 'agent_trails.dat' index i using ($1 <= T[f+1] ? $2 : NaN):3 with lines lc rgb '" << agent_color << "' lw 1.5, \\\n"
+       << "       for [j=0:N-1] 'adversary_trails.dat' index j using ($1 <= T[f+1] ? $2 : NaN):3 with lines lc rgb '" << adversary_color << "' lw 1.5 dt (6,4), \\\n"
        << "       'agents_now.dat' index f using 1:2 with points pt 9 ps 2.6 lc rgb '" << agent_color << "', \\\n"
        << "       'adversaries_now.dat' index f using 1:2 with points pt 7 ps 1.5 lc rgb '" << adversary_color << "'\n"
        // Side panel: time readout and H(t) with the current time marked.

@@ -226,8 +226,10 @@ R"covgame_html(<!DOCTYPE html>
     ctx.fillStyle = "#fff"; ctx.fillRect(0, 0, w, h);
     ctx.strokeStyle = "#999"; ctx.lineWidth = 1; ctx.strokeRect(chartPad.l, chartPad.t, w - chartPad.l - chartPad.r, h - chartPad.t - chartPad.b);
     ctx.fillStyle = "#444"; ctx.font = "11px system-ui, sans-serif"; ctx.textAlign = "right";
-    ctx.fillText(fmt(Math.pow(10, logHmax), 3), chartPad.l - 4, chartPad.t + 9);
-    ctx.fillText(fmt(Math.pow(10, logHmin), 3), chartPad.l - 4, h - chartPad.b);
+    // Three significant digits without exponent notation, so "7660" fits the margin.
+    const axisLabel = (v) => String(Number(v.toPrecision(3)));
+    ctx.fillText(axisLabel(Math.pow(10, logHmax)), chartPad.l - 4, chartPad.t + 9);
+    ctx.fillText(axisLabel(Math.pow(10, logHmin)), chartPad.l - 4, h - chartPad.b);
     ctx.textAlign = "center";
     ctx.fillText("t = " + fmt(D.t[0], 3), chartPad.l + 24, h - 6); ctx.fillText(fmt(D.t[F - 1], 4), w - chartPad.r - 14, h - 6);
     if (!positiveH.length) return;
@@ -246,7 +248,8 @@ R"covgame_html(<!DOCTYPE html>
     const lines = [
       "t               " + fmt(D.t[frame], 6) + "   (frame " + (frame + 1) + "/" + F + ")",
       "H               " + fmt(D.H[frame], 8),
-      "Lyapunov ratio  " + (D.ratio[frame] === null ? "inf" : fmt(D.ratio[frame], 5)) + "   (gamma = k_p/k_s = " + fmt(D.k_p / D.k_s, 4) + ")",
+      "Lyapunov ratio  " + (D.ratio[frame] === null ? "inf" : fmt(D.ratio[frame], 5)),
+      "gamma = k_p/k_s " + fmt(D.k_p / D.k_s, 4),
     ];
     if (hover) lines.push("", hover.text);
     $("readout").textContent = lines.join("\n");
