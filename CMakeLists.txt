@@ -38,6 +38,13 @@ file(GLOB COVGAME_LIB_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cc)
 add_library(covgame ${COVGAME_LIB_SOURCES})
 add_library(covgame::covgame ALIAS covgame)
 target_compile_features(covgame PUBLIC cxx_std_20)
+# Boost.Math evaluates double special functions in long double by default;
+# Owen's T calls erf without forwarding the caller's policy, so a per-call
+# policy cannot turn that off (measured: 40% of a 1000 x 100 evaluation was
+# long-double erf/exp). The library targets double precision, checked by
+# tests/gaussian_moments_test.cc at 1e-12, so promotion is off library-wide.
+# PRIVATE: no public header includes Boost.Math.
+target_compile_definitions(covgame PRIVATE BOOST_MATH_PROMOTE_DOUBLE_POLICY=false)
 target_include_directories(covgame PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
@@ -45,6 +52,17 @@ target_link_libraries(covgame
   PUBLIC Eigen3::Eigen Boost::headers
   PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json nanoflann::nanoflann Threads::Threads)
 covgame_warnings(covgame)
+
+# ---- optional MPI: `mpirun -np K covgame sweep ...` (src/sweep_mpi.cc) ----
+find_package(MPI COMPONENTS CXX QUIET)
+option(COVGAME_MPI "Distributed sweeps over MPI (default: on when MPI is found)" ${MPI_CXX_FOUND})
+if(COVGAME_MPI)
+  if(NOT MPI_CXX_FOUND)
+    message(FATAL_ERROR "COVGAME_MPI is ON but no MPI was found; install libopenmpi-dev or pass -DCOVGAME_MPI=OFF")
+  endif()
+  target_link_libraries(covgame PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(covgame PRIVATE COVGAME_HAVE_MPI)
+endif()
 
 # ---- executable: thin CLI, one file per subcommand in src/cli ----
 file(GLOB COVGAME_CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/cli/*.cc)

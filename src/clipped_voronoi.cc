@@ -483,7 +483,8 @@ Frame MakeFrame(const ConvexPolygon& domain, const Points& sites) {
 int ThreadCount(const internal::VoronoiOptions& options, std::size_t m) {
   if (options.num_threads > 0) return std::max(1, static_cast<int>(std::min<std::size_t>(
                                                       static_cast<std::size_t>(options.num_threads), m)));
-  const std::size_t hardware = std::max(1u, std::thread::hardware_concurrency());
+  // Queried once: hardware_concurrency() reads sysfs on every call.
+  static const std::size_t hardware = std::max(1u, std::thread::hardware_concurrency());
   return static_cast<int>(std::max<std::size_t>(1, std::min(hardware, m / kMinSitesPerThread)));
 }
 

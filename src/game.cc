@@ -91,7 +91,10 @@ double TailCutoff(double y) {
 int ThreadCount(int work_items) {
   // Threads pay off only for many cells. COVGAME_THREADS overrides.
   constexpr int kMinCellsPerThread = 128;
-  int threads = static_cast<int>(std::thread::hardware_concurrency());
+  // hardware_concurrency() reads sysfs on every call (measured: a third of a
+  // 3-vs-3 evaluation), so it is queried once.
+  static const int hardware = static_cast<int>(std::thread::hardware_concurrency());
+  int threads = hardware;
   if (const char* env = std::getenv("COVGAME_THREADS")) threads = std::atoi(env);
   threads = std::max(1, threads);
   return std::max(1, std::min(threads, work_items / kMinCellsPerThread));
@@ -184,13 +187,15 @@ GameEvaluation EvaluateGame(const GameParameters& params, const GameState& state
   agent_tree.buildIndex();
   std::vector<double> weighted_lower(N, 0.0);
   std::vector<int> owner(N, 0);
+  std::vector<PairIntegrals> owner_pair(N);  // reused in pass 2
   for (int j = 0; j < N; ++j) {
     size_t idx = 0;
     double d2 = 0.0;
     agent_tree.knnSearch(state.s[j].data(), 1, &idx, &d2);
     owner[j] = static_cast<int>(idx);
-    weighted_lower[j] =
-        IntegratePair(ev.cells[idx].vertices, state.p[idx], state.s[j], params.sigma[j], j).m_hat;
+    owner_pair[j] =
+        IntegratePair(ev.cells[idx].vertices, state.p[idx], state.s[j], params.sigma[j], j);
+    weighted_lower[j] = owner_pair[j].m_hat;
   }
   double weighted_lower_min = *std::min_element(weighted_lower.begin(), weighted_lower.end());
 
@@ -207,7 +212,9 @@ GameEvaluation EvaluateGame(const GameParameters& params, const GameState& state
     double d2 = 0.0;
     adversary_tree.knnSearch(p.data(), 1, &nearest, &d2);
     const PairIntegrals first =
-        IntegratePair(cell, p, state.s[nearest], params.sigma[nearest], static_cast<int>(nearest));
+        owner[nearest] == i ? owner_pair[nearest]
+                            : IntegratePair(cell, p, state.s[nearest], params.sigma[nearest],
+                                            static_cast<int>(nearest));
     const double cell_lower = first.m;
     // Every pair beyond this radius is provably negligible for both totals.
     const double r2 = std::max(reach[i] * reach[i], 1e-300);
@@ -225,7 +232,8 @@ GameEvaluation EvaluateGame(const GameParameters& params, const GameState& state
       const bool negligible_for_adversary =
           reach[i] * reach[i] * bound < kPairSkipRatio * weighted_lower[j];
       if (negligible_for_cell && negligible_for_adversary) return;
-      out.push_back(IntegratePair(cell, p, state.s[j], params.sigma[j], j));
+      out.push_back(owner[j] == i ? owner_pair[j]
+                                  : IntegratePair(cell, p, state.s[j], params.sigma[j], j));
     };
     if (!std::isfinite(radius) || N <= 8) {
       for (int j = 0; j < N; ++j) consider(j);

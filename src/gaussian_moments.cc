@@ -20,8 +20,8 @@
 //     is the mass beyond edge e inside its wedge. B_e is a positive integral,
 //       B = (1/2pi) \int_{tau_A}^{tau_B} h exp(-(h^2+tau^2)/2) / (h^2+tau^2) dtau,
 //     evaluated from T values when that loses at most a factor 2 to
-//     cancellation, and otherwise by adaptive Gauss-Kronrod quadrature of the
-//     positive integrand (error-controlled, estimate below 1e-12 relative).
+//     cancellation, and otherwise by adaptive Gauss-Legendre quadrature of the
+//     positive integrand (error-controlled, 1e-14 relative per panel).
 // Higher moments (divergence theorem with grad psi2 = -z psi2):
 //   K_a   = -sum_e n_a E0_e,
 //   K_ab  = delta_ab K_0 - sum_e n_b E1_{e,a},
@@ -50,7 +50,7 @@
 
 #include <boost/math/constants/constants.hpp>
 #include <boost/math/policies/policy.hpp>
-#include <boost/math/quadrature/gauss_kronrod.hpp>
+#include <boost/math/quadrature/gauss.hpp>
 #include <boost/math/special_functions/erf.hpp>
 #include <boost/math/special_functions/owens_t.hpp>
 
@@ -147,6 +147,30 @@ double FanTriangleMass(double h, double tau_a, double tau_b) {
   return RightTriangleMass(h, tau_b / h) - RightTriangleMass(h, tau_a / h);
 }
 
+// \int_a^b f for a smooth positive f, by bisection until 15- and 30-point
+// Gauss-Legendre agree to kQuadratureTolerance relative on every panel.
+// Boost's adaptive Gauss-Kronrod is not used here: its QUADPACK error
+// estimate has a floor near 1e-13 relative per panel (measured), so any
+// tighter tolerance bisects to max depth (2e6 evaluations for one edge).
+// For a positive integrand the Gauss-Legendre sums carry only ~1e-16
+// relative rounding, so the 1e-14 test is attainable, and G30 on a panel
+// where G15 already agrees to 1e-14 is accurate far beyond it (its error is
+// O(w^60) against G15's O(w^30) for panel width w).
+constexpr double kQuadratureTolerance = 1e-14;
+constexpr int kQuadratureMaxDepth = 30;
+
+template <class F>
+double AdaptiveGaussLegendre(const F& f, double a, double b, int depth = 0) {
+  const double coarse = boost::math::quadrature::gauss<double, 15>::integrate(f, a, b);
+  const double fine = boost::math::quadrature::gauss<double, 30>::integrate(f, a, b);
+  if (std::abs(fine - coarse) <= kQuadratureTolerance * std::abs(fine) ||
+      depth >= kQuadratureMaxDepth) {
+    return fine;
+  }
+  const double mid = 0.5 * (a + b);
+  return AdaptiveGaussLegendre(f, a, mid, depth + 1) + AdaptiveGaussLegendre(f, mid, b, depth + 1);
+}
+
 // B(h, tau_a, tau_b) = T(h, tau_b/h) - T(h, tau_a/h), h > 0, tau_a < tau_b.
 double BeyondEdgeMass(double h, double tau_a, double tau_b) {
   if (h == 0.0) return 0.0;
@@ -167,25 +191,17 @@ double BeyondEdgeMass(double h, double tau_a, double tau_b) {
   const double c = h * h + lo * lo;
   const double scale = h * std::exp(-0.5 * c) / kTwoPi;
   if (scale == 0.0) return 0.0;
-  // Beyond tau = lo + 40 / max(lo, 1) the integrand is below e^{-40} of its
-  // value at lo (exponent -(tau^2 - lo^2)/2 <= -lo (tau - lo)... and the
-  // quadratic term); cap the interval there.
-  const double cap = lo + 40.0 / std::max(lo, 1.0) + 10.0;
-  const double upper = std::min(hi, cap);
+  // The integrand below is exp(-(tau^2 - lo^2)/2) / (c + tau^2 - lo^2), and
+  // tau^2 - lo^2 >= max(2 lo d, d^2) for d = tau - lo, so beyond
+  // d = min(40 / lo, 9) it is below e^{-40} of its value at lo: the interval
+  // is capped there (the cut-off part is < 1e-17 of the total).
+  const double reach = lo > 40.0 / 9.0 ? 40.0 / lo : 9.0;
+  const double upper = std::min(hi, lo + reach);
   auto integrand = [&](double tau) {
     const double d2 = (tau - lo) * (tau + lo);  // tau^2 - lo^2, accurate
     return std::exp(-0.5 * d2) / (c + d2);
   };
-  // Tolerance 1e-12 relative (the integrand is positive, so the L1 norm is
-  // the integral). Boost's error estimate follows QUADPACK's pessimistic
-  // rule and has a floor near 1e-13 relative per panel (measured: a single
-  // GK31 panel on an interval of width 0.01 reports 1.07e-13 while it agrees
-  // with a 2^15-panel result to 4e-16). A tolerance under the floor is never
-  // met and the routine bisects to max_depth (2e6 evaluations for one edge).
-  double error = 0.0;
-  const double integral = boost::math::quadrature::gauss_kronrod<double, 31>::integrate(
-      integrand, lo, upper, 15, 1e-12, &error);
-  return scale * integral;
+  return scale * AdaptiveGaussLegendre(integrand, lo, upper);
 }
 
 // \int_{ta}^{tb} tau^k exp(-tau^2/2) dtau for k = 0, 1, 2.

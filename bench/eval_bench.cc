@@ -1,0 +1,90 @@
+// Game evaluation and simulation: the core engine's speed targets (issue 2).
+//   BM_EvaluatePaper3v3        target <= 20 us
+//   BM_EvaluateLarge/1000/100  target <= 5 ms
+//   BM_EvaluateLarge/10000/1000 target <= 100 ms, peak RSS <= 200 MB
+//   BM_SimulatePaper3v3Gamma3  target <= 0.5 s (t = 0 .. 300)
+// Large cases: uniform random agents and adversaries in the 150 x 150 square
+// (seed 42), sigma = 20 sqrt(3 / N), so that N sigma^2 (the total area the
+// adversaries' densities cover) is the paper's 3 x 20^2.
+#include <sys/resource.h>
+
+#include <cmath>
+#include <random>
+
+#include <benchmark/benchmark.h>
+
+#include "covgame/game.h"
+#include "covgame/simulation.h"
+
+namespace covgame {
+namespace {
+
+GameParameters SquareParams(int N, double sigma, double k_p = 3.0) {
+  GameParameters params{ConvexPolygon({Vec2(0, 0), Vec2(150, 0), Vec2(150, 150), Vec2(0, 150)})};
+  params.k_p = k_p;
+  params.k_s = 1.0;
+  params.sigma.assign(N, sigma);
+  return params;
+}
+
+GameState PaperState() {
+  GameState st;
+  st.p = {Vec2(33, 17), Vec2(45, 35), Vec2(54, 10)};
+  st.s = {Vec2(100, 32), Vec2(45, 33), Vec2(69, 89)};
+  return st;
+}
+
+double PeakRssMegabytes() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_maxrss / 1024.0;  // Linux reports kilobytes
+}
+
+void BM_EvaluatePaper3v3(benchmark::State& state) {
+  const GameParameters params = SquareParams(3, 20.0);
+  const GameState st = PaperState();
+  for (auto _ : state) {
+    GameEvaluation ev = EvaluateGame(params, st);
+    benchmark::DoNotOptimize(ev.H);
+  }
+}
+BENCHMARK(BM_EvaluatePaper3v3)->Unit(benchmark::kMicrosecond);
+
+void BM_EvaluateLarge(benchmark::State& state) {
+  const int M = static_cast<int>(state.range(0)), N = static_cast<int>(state.range(1));
+  const GameParameters params = SquareParams(N, 20.0 * std::sqrt(3.0 / N));
+  std::mt19937 rng(42);
+  std::uniform_real_distribution<double> u(0.0, 150.0);
+  GameState st;
+  for (int i = 0; i < M; ++i) st.p.emplace_back(u(rng), u(rng));
+  for (int j = 0; j < N; ++j) st.s.emplace_back(u(rng), u(rng));
+  std::size_t pairs = 0;
+  for (auto _ : state) {
+    GameEvaluation ev = EvaluateGame(params, st);
+    pairs = ev.pairs.size();
+    benchmark::DoNotOptimize(ev.H);
+  }
+  state.counters["pairs"] = static_cast<double>(pairs);
+  state.counters["peak_rss_MB"] = PeakRssMegabytes();
+}
+BENCHMARK(BM_EvaluateLarge)->Args({1000, 100})->Args({10000, 1000})->Unit(benchmark::kMillisecond);
+
+void BM_SimulatePaper3v3Gamma3(benchmark::State& state) {
+  const GameParameters params = SquareParams(3, 20.0, 3.0);
+  SimulationOptions options;
+  options.t_end = 300.0;
+  options.output_dt = 0.5;
+  long evaluations = 0;
+  for (auto _ : state) {
+    SimulationResult result = Simulate(params, PaperState(), options);
+    evaluations = result.field_evaluations;
+    benchmark::DoNotOptimize(result.t_final);
+  }
+  state.counters["field_evaluations"] = static_cast<double>(evaluations);
+}
+BENCHMARK(BM_SimulatePaper3v3Gamma3)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace covgame
+
+BENCHMARK_MAIN();
