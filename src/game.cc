@@ -30,7 +30,6 @@
 #include <string>
 #include <thread>
 
-#include <boost/math/special_functions/erf.hpp>
 #include <nanoflann.hpp>
 
 #include "covgame/gaussian_moments.h"
@@ -77,8 +76,6 @@ struct PointCloud {
 };
 using KdTree = nanoflann::KDTreeSingleIndexAdaptor<
     nanoflann::L2_Simple_Adaptor<double, PointCloud>, PointCloud, 2, size_t>;
-
-double UpperTail(double x) { return 0.5 * boost::math::erfc(x / std::sqrt(2.0)); }
 
 // Largest x with exp(-x^2/2)/2 >= y, i.e. the distance (sigma units) beyond
 // which Q(x) <= exp(-x^2/2)/2 < y.
