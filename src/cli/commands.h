@@ -50,4 +50,11 @@ void AddPlotCommand(CLI::App& app);
 void AddAnimateCommand(CLI::App& app);
 void AddViewCommand(CLI::App& app);
 
+// `covgame analyze SCENARIO [--out DIR] [--gamma-range LO:HI] [--from-state FILE]`
+// (analyze_command.cc).
+void AddAnalyzeCommand(CLI::App& app);
+
+// `covgame reduced --interval A B --sigma S [--gamma G]` (reduced_command.cc).
+void AddReducedCommand(CLI::App& app);
+
 }  // namespace covgame::cli

@@ -68,6 +68,8 @@ int Main(int argc, char** argv) {
   AddPlotCommand(app);
   AddAnimateCommand(app);
   AddViewCommand(app);
+  AddAnalyzeCommand(app);
+  AddReducedCommand(app);
   try {
     // CLI11 reports an unknown command as "A subcommand is required"; name it.
     if (argc >= 2 && argv[1][0] != '-') {

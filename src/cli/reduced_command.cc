@@ -1,0 +1,123 @@
+// `covgame reduced`: closed-form analysis of the reduced 1-D game at its
+// midpoint fixed point (covgame/reduced_game.h), optionally a simulation of
+// the 1-D dynamics (covgame/reduced_game_simulation.h); JSON on stdout.
+#include <cmath>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "commands.h"
+#include "covgame/ode_integrator.h"
+#include "covgame/reduced_game.h"
+#include "covgame/reduced_game_simulation.h"
+
+namespace covgame::cli {
+namespace {
+
+struct ReducedArguments {
+  std::vector<double> interval;
+  double sigma = 0.0;
+  std::optional<double> gamma;
+  std::optional<double> k_p;
+  double k_s = 1.0;
+  std::vector<double> simulate_from;  // P0 S0
+  double t_end = 1000.0;
+};
+
+nlohmann::json MatrixJson(const Eigen::Matrix2d& m) {
+  return {{m(0, 0), m(0, 1)}, {m(1, 0), m(1, 1)}};
+}
+
+void RunReduced(const ReducedArguments& arguments) {
+  if (arguments.interval.size() != 2 || !(arguments.interval[0] < arguments.interval[1])) {
+    throw UserError("--interval: give two numbers A B with A < B, e.g. --interval 0 100");
+  }
+  if (!(arguments.sigma > 0.0) || !std::isfinite(arguments.sigma)) {
+    throw UserError("--sigma: must be a positive number");
+  }
+  if (arguments.gamma && arguments.k_p) {
+    throw UserError("--gamma and --kp both set the agent's gain; give one of them");
+  }
+  if (!(arguments.k_s > 0.0) || !std::isfinite(arguments.k_s)) {
+    throw UserError("--ks: must be a positive number");
+  }
+  const double gamma = arguments.gamma.value_or(1.0);
+  const double k_p = arguments.k_p ? *arguments.k_p : gamma * arguments.k_s;
+  if (!(k_p > 0.0) || !std::isfinite(k_p)) {
+    throw UserError("--gamma / --kp: the agent's gain must be a positive number");
+  }
+  const double a = arguments.interval[0];
+  const double b = arguments.interval[1];
+  const ReducedGameMidpoint midpoint = AnalyzeReducedGame(a, b, arguments.sigma, k_p, arguments.k_s);
+
+  nlohmann::json out = {
+      {"interval", {a, b}},
+      {"sigma", arguments.sigma},
+      {"k_p", k_p},
+      {"k_s", arguments.k_s},
+      {"gamma", midpoint.gamma},
+      {"epsilon", midpoint.epsilon},
+      {"mu", {{"0", midpoint.mu0}, {"2", midpoint.mu2}, {"4", midpoint.mu4}}},
+      {"epsilon_c", midpoint.epsilon_c},
+      {"gamma_hopf", midpoint.gamma_hopf},
+      {"hopf_omega", midpoint.hopf_angular_frequency ? nlohmann::json(*midpoint.hopf_angular_frequency)
+                                                     : nlohmann::json(nullptr)},
+      {"hessian", MatrixJson(midpoint.hessian)},
+      {"det_hessian", midpoint.det_hessian},
+      {"jacobian", MatrixJson(midpoint.jacobian)},
+      {"trace", midpoint.trace},
+      {"det", midpoint.det},
+      {"stable", midpoint.trace < 0.0 && midpoint.det > 0.0},
+      {"local_nash", midpoint.local_nash}};
+
+  if (!arguments.simulate_from.empty()) {
+    if (arguments.simulate_from.size() != 2) {
+      throw UserError("--simulate-from: give two numbers P0 S0");
+    }
+    if (!(arguments.t_end > 0.0)) throw UserError("--t-end: must be positive");
+    ReducedSimulationOptions options;
+    options.t_end = arguments.t_end;
+    const ReducedSimulationResult run = SimulateReducedGame(
+        {a, b, arguments.sigma, k_p, arguments.k_s}, arguments.simulate_from[0],
+        arguments.simulate_from[1], options);
+    out["simulation"] = {{"status", ToString(run.status)},
+                         {"reason", run.reason},
+                         {"t_final", run.t_final},
+                         {"final", {run.p.back(), run.s.back()}},
+                         {"tail_amplitude", {run.tail_amplitude_p, run.tail_amplitude_s}}};
+  }
+  std::cout << out.dump(2) << std::endl;
+}
+
+}  // namespace
+
+void AddReducedCommand(CLI::App& app) {
+  auto arguments = std::make_shared<ReducedArguments>();
+  CLI::App* command = app.add_subcommand(
+      "reduced",
+      "Closed-form analysis of the 1-D game (one agent, one adversary on [A, B]) at its midpoint "
+      "fixed point: mu_k, epsilon_c, gamma_hopf, Hessian, Jacobian, Nash test; prints JSON");
+  command->add_option("--interval", arguments->interval, "Domain [A, B]")
+      ->expected(2)
+      ->required()
+      ->type_name("A B");
+  command->add_option("--sigma", arguments->sigma, "Adversary's Gaussian width")->required();
+  command->add_option("--gamma", arguments->gamma, "Gain ratio k_p/k_s (default 1)");
+  command->add_option("--kp", arguments->k_p, "Agent's gain (instead of --gamma)");
+  command->add_option("--ks", arguments->k_s, "Adversary's gain (default 1)");
+  command->add_option("--simulate-from", arguments->simulate_from,
+                      "Also integrate the 1-D dynamics from (P0, S0) and report the outcome")
+      ->expected(2)
+      ->type_name("P0 S0");
+  command->add_option("--t-end", arguments->t_end, "End time of --simulate-from (default 1000)");
+  command->footer(
+      "Example:\n"
+      "  covgame reduced --interval 0 100 --sigma 20 --gamma 0.5 --simulate-from 40 60");
+  command->callback([arguments] { RunReduced(*arguments); });
+}
+
+}  // namespace covgame::cli
