@@ -20,11 +20,8 @@ namespace covgame {
 namespace {
 
 GameParameters SquareParams(int N, double sigma, double k_p = 3.0) {
-  GameParameters params{ConvexPolygon({Vec2(0, 0), Vec2(150, 0), Vec2(150, 150), Vec2(0, 150)})};
-  params.k_p = k_p;
-  params.k_s = 1.0;
-  params.sigma.assign(N, sigma);
-  return params;
+  return GameParameters{ConvexPolygon({Vec2(0, 0), Vec2(150, 0), Vec2(150, 150), Vec2(0, 150)}),
+                        k_p, 1.0, std::vector<double>(N, sigma)};
 }
 
 GameState PaperState() {

@@ -21,12 +21,9 @@ using Real = long double;
 
 GameParameters Square(double side, std::vector<double> sigma, double k_p = 3.0,
                       double k_s = 1.0) {
-  GameParameters params{
-      ConvexPolygon({Vec2(0, 0), Vec2(side, 0), Vec2(side, side), Vec2(0, side)})};
-  params.k_p = k_p;
-  params.k_s = k_s;
-  params.sigma = std::move(sigma);
-  return params;
+  return GameParameters{
+      ConvexPolygon({Vec2(0, 0), Vec2(side, 0), Vec2(side, side), Vec2(0, side)}), k_p, k_s,
+      std::move(sigma)};
 }
 
 // The paper's 3-vs-3 initial state (Section 5.1), sigma = 20.
