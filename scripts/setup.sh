@@ -15,6 +15,7 @@ packages=(
   libtomlplusplus-dev nlohmann-json3-dev libcli11-dev libnanoflann-dev
   libgtest-dev libbenchmark-dev
   gnuplot-nox ffmpeg chromium nodejs
+  libopenmpi-dev openmpi-bin
 )
 
 missing=()

@@ -143,10 +143,35 @@ std::string TrajectoryCsv(const std::vector<TrajectorySample>& samples, int M, i
   return csv;
 }
 
+nlohmann::json CycleToJson(const PeriodicOrbit& orbit) {
+  nlohmann::json amplitude = nlohmann::json::array();
+  for (Eigen::Index k = 0; k < orbit.amplitude.size(); ++k) {
+    amplitude.push_back(Number(orbit.amplitude[k]));
+  }
+  nlohmann::json section_point = nlohmann::json::array();
+  for (Eigen::Index k = 0; k < orbit.section_point.size(); ++k) {
+    section_point.push_back(Number(orbit.section_point[k]));
+  }
+  return {{"period", Number(orbit.period)},
+          {"multiplicity", orbit.multiplicity},
+          {"amplitude", amplitude},
+          {"H_min", Number(orbit.H_min)},
+          {"H_max", Number(orbit.H_max)},
+          {"section_coordinate", orbit.coordinate},
+          {"section_level", Number(orbit.level)},
+          {"t_section", Number(orbit.t_section)},
+          {"section_point", section_point},
+          {"return_residual", Number(orbit.return_residual)},
+          {"period_residual", Number(orbit.period_residual)},
+          {"crossings", orbit.crossings}};
+}
+
 nlohmann::json SummaryToJson(const Scenario& scenario,
                              const SimulationResult& result,
                              const GameEvaluation* final_evaluation) {
   return {{"status", ToString(result.status)},
+          {"period", result.cycle ? Number(result.cycle->period) : nlohmann::json(nullptr)},
+          {"cycle", result.cycle ? CycleToJson(*result.cycle) : nlohmann::json(nullptr)},
           {"reason", result.reason},
           {"t_final", Number(result.t_final)},
           {"field_evaluations", result.field_evaluations},

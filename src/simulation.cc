@@ -105,6 +105,8 @@ const char* ToString(SimulationStatus status) {
       return "failed";
     case SimulationStatus::kInterrupted:
       return "interrupted";
+    case SimulationStatus::kPeriodic:
+      return "periodic";
   }
   return "unknown";
 }
@@ -138,6 +140,8 @@ SimulationResult Simulate(const GameParameters& params, const GameState& initial
   };
 
   SimulationResult result;
+  CycleDetector cycle_detector(options.cycle);
+  bool cycle_confirmed = false;
   const OdeSampleObserver on_sample = [&](double t, const OdeVector& x) {
     TrajectorySample sample;
     sample.t = t;
@@ -146,13 +150,16 @@ SimulationResult Simulate(const GameParameters& params, const GameState& initial
         EvaluateGame(params, GameState::Unflatten(sample.x, M, N));
     sample.H = evaluation.H;
     sample.lyapunov_ratio = evaluation.lyapunov_ratio;
+    if (options.detect_cycles && !cycle_confirmed) {
+      cycle_confirmed = cycle_detector.Add(sample.t, sample.x, sample.H);
+    }
     result.samples.push_back(std::move(sample));
   };
 
   ProgressLine progress(options.progress, ode_options.t_start, options.t_end);
   const OdeStepObserver on_step = [&](double t) {
     progress.Update(t);
-    return cancel && cancel();
+    return cycle_confirmed || (cancel && cancel());
   };
 
   const OdeSummary summary = IntegrateDormandPrince(
@@ -161,6 +168,14 @@ SimulationResult Simulate(const GameParameters& params, const GameState& initial
   progress.Clear();
 
   result.status = FromOdeStatus(summary.status);
+  if (cycle_confirmed &&
+      (summary.status == OdeStatus::kInterrupted || summary.status == OdeStatus::kTEnd)) {
+    // The step observer stopped the run because the detector confirmed a
+    // cycle (a cancel request in the same step counts as the cycle), or the
+    // confirming sample came with the last step.
+    result.status = SimulationStatus::kPeriodic;
+    result.cycle = cycle_detector.orbit();
+  }
   result.reason = summary.reason;
   result.t_final = summary.t_final;
   result.final_state = GameState::Unflatten(ToEigen(summary.x_final), M, N);

@@ -21,6 +21,16 @@ foreach(test_file ${COVGAME_TESTS})
   covgame_test(${test_name})
 endforeach()
 
+# A 2-rank MPI sweep on localhost must write the same results.csv as the
+# threaded sweep (tests/sweep_mpi_test.sh).
+if(COVGAME_MPI)
+  add_test(NAME sweep_mpi_matches_threads
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sweep_mpi_test.sh
+                   $<TARGET_FILE:covgame_cli> ${MPIEXEC_EXECUTABLE}
+                   ${CMAKE_CURRENT_SOURCE_DIR}/data/sweep_small.toml)
+  set_tests_properties(sweep_mpi_matches_threads PROPERTIES TIMEOUT 600)
+endif()
+
 # The page written by `covgame view`, in a real headless Chromium driven by
 # playwright-core (tests/browser; scripts/setup.sh installs both). Never
 # skipped: without node the test fails and says what to install.

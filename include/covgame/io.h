@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "covgame/game.h"
+#include "covgame/periodic.h"
 #include "covgame/scenario.h"
 #include "covgame/simulation.h"
 
@@ -47,8 +48,15 @@ nlohmann::json ScenarioToJson(const Scenario& scenario);
 // std::invalid_argument when a sample's state size is not 2(M + N).
 std::string TrajectoryCsv(const std::vector<TrajectorySample>& samples, int M, int N);
 
+// The detected cycle: {"period", "multiplicity", "amplitude": [one per state
+// coordinate, half peak-to-peak], "H_min", "H_max", "section_coordinate",
+// "section_level", "t_section", "section_point", "return_residual",
+// "period_residual", "crossings"} (fields of PeriodicOrbit, periodic.h).
+nlohmann::json CycleToJson(const PeriodicOrbit& orbit);
+
 // summary.json:
-// {"status": "converged" | "t_end" | "failed" | "interrupted", "reason",
+// {"status": "converged" | "t_end" | "failed" | "interrupted" | "periodic",
+//  "period": T or null (not periodic), "cycle": CycleToJson or null, "reason",
 //  "t_final", "field_evaluations", "steps_accepted", "samples",
 //  "final": EvalToJson at result.final_state, or null when `final_evaluation`
 //           is null (the final state has no evaluation, e.g. after a failure),

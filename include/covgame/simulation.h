@@ -3,12 +3,14 @@
 #pragma once
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "covgame/game.h"
+#include "covgame/periodic.h"
 
 namespace covgame {
 
@@ -17,9 +19,10 @@ enum class SimulationStatus {
   kTEnd,       // reached t_end
   kFailed,     // integration could not continue (reason says why)
   kInterrupted,  // stopped by the caller's cancel flag (e.g. SIGINT)
+  kPeriodic,     // converged to a periodic orbit (detect_cycles; see periodic.h)
 };
 
-// "converged", "t_end", "failed", "interrupted".
+// "converged", "t_end", "failed", "interrupted", "periodic".
 const char* ToString(SimulationStatus status);
 
 struct SimulationOptions {
@@ -31,6 +34,11 @@ struct SimulationOptions {
   // (length / time units). 0 disables the test.
   double convergence_tol = 1e-9;
   bool progress = false;       // progress indicator on stderr
+  // Feed the output samples to a CycleDetector (periodic.h) and stop with
+  // kPeriodic once a cycle is confirmed. Off by default in the library; the
+  // CLI turns it on.
+  bool detect_cycles = false;
+  CycleDetectorOptions cycle;
 };
 
 // One output sample.
@@ -49,6 +57,9 @@ struct SimulationResult {
   GameState final_state;
   long field_evaluations = 0;
   long steps_accepted = 0;
+  // Set when status is kPeriodic: the detected orbit (period, amplitudes,
+  // H range over the last period).
+  std::optional<PeriodicOrbit> cycle;
 };
 
 // Integrates from `initial` under `params`. Never throws for an outcome of the

@@ -50,6 +50,9 @@ void AddPlotCommand(CLI::App& app);
 void AddAnimateCommand(CLI::App& app);
 void AddViewCommand(CLI::App& app);
 
+// `covgame sweep SWEEP.toml --out DIR [--resume] [--threads N]` (sweep_command.cc).
+void AddSweepCommand(CLI::App& app);
+
 // `covgame analyze SCENARIO [--out DIR] [--gamma-range LO:HI] [--from-state FILE]`
 // (analyze_command.cc).
 void AddAnalyzeCommand(CLI::App& app);

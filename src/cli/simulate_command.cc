@@ -55,6 +55,7 @@ struct SimulateArguments {
   std::string out_dir;
   std::vector<std::string> set;
   bool quiet = false;
+  bool no_detect_cycles = false;
 };
 
 void PrintSummary(const SimulateArguments& arguments,
@@ -64,6 +65,12 @@ void PrintSummary(const SimulateArguments& arguments,
   std::printf("status:      %s\n", ToString(result.status));
   if (!result.reason.empty()) std::printf("reason:      %s\n", result.reason.c_str());
   std::printf("t_final:     %.10g\n", result.t_final);
+  if (result.cycle) {
+    std::printf("period:      %.10g (H in [%.10g, %.10g])\n",
+                result.cycle->period,
+                result.cycle->H_min,
+                result.cycle->H_max);
+  }
   if (final_evaluation != nullptr) {
     std::printf("final H:     %.10g\n", final_evaluation->H);
   } else {
@@ -85,6 +92,7 @@ void RunSimulate(const SimulateArguments& arguments) {
 
   SimulationOptions options = scenario.simulation;
   options.progress = !arguments.quiet && isatty(STDERR_FILENO) == 1;
+  options.detect_cycles = !arguments.no_detect_cycles;
 
   const auto start = std::chrono::steady_clock::now();
   SimulationResult result;
@@ -120,13 +128,17 @@ void AddSimulateCommand(CLI::App& app) {
   CLI::App* command = app.add_subcommand(
       "simulate",
       "Integrate the gradient descent-ascent dynamics; write DIR/trajectory.csv and "
-      "DIR/summary.json. Exit status: 0 converged or t_end, 3 failed, 130 interrupted");
+      "DIR/summary.json. Exit status: 0 converged, periodic or t_end, 3 failed, 130 interrupted");
   command->add_option("SCENARIO", arguments->scenario_path, "Scenario file (TOML)")->required();
   command->add_option("--out", arguments->out_dir, "Output directory (created if missing)")
       ->required()
       ->type_name("DIR");
   AddSetOption(*command, arguments->set);
   command->add_flag("-q,--quiet", arguments->quiet, "No progress indicator and no summary");
+  command->add_flag("--no-detect-cycles",
+                    arguments->no_detect_cycles,
+                    "Do not stop with status periodic when the run settles on a limit cycle "
+                    "(Poincare-section detection, on by default)");
   command->footer(
       "Example:\n"
       "  covgame simulate examples/paper_3v3_gamma3.toml --out out/paper_3v3_gamma3 \\\n"

@@ -1,0 +1,103 @@
+// `covgame sweep SWEEP.toml --out DIR [--resume] [--threads N]`: runs every
+// run of a sweep file (format: docs/sweeps.md) and writes DIR/results.csv
+// (covgame/sweep.h). Under mpirun (with an MPI build) the runs are spread
+// over the ranks instead of threads. SIGINT stops handing out runs; finished
+// rows stay in results.csv, and `--resume` continues. Exit status 130 after
+// an interrupt.
+#include <unistd.h>
+
+#include <csignal>
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "commands.h"
+#include "covgame/sweep.h"
+
+namespace covgame::cli {
+namespace {
+
+constexpr int kInterruptedExit = 130;
+
+volatile std::sig_atomic_t sweep_interrupt_requested = 0;
+
+extern "C" void OnSweepInterrupt(int /*signal*/) {
+  sweep_interrupt_requested = 1;
+  std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C terminates immediately
+}
+
+struct SweepArguments {
+  std::string sweep_path;
+  std::string out_dir;
+  bool resume = false;
+  int threads = 0;
+  bool quiet = false;
+};
+
+void RunSweepCommand(const SweepArguments& arguments) {
+  if (arguments.out_dir.empty()) throw UserError("--out: empty directory name; give --out DIR");
+  if (arguments.threads < 0) throw UserError("--threads: must be >= 0 (0: all cores)");
+  const SweepSpec spec = LoadSweep(arguments.sweep_path);
+
+  SweepOptions options;
+  options.threads = arguments.threads;
+  options.resume = arguments.resume;
+  options.progress = !arguments.quiet;
+  options.cancel = [] { return sweep_interrupt_requested != 0; };
+
+  sweep_interrupt_requested = 0;
+  const auto previous = std::signal(SIGINT, OnSweepInterrupt);
+  SweepSummary summary;
+  bool writer = true;
+  if (LaunchedUnderMpi() && SweepMpiAvailable()) {
+    summary = RunSweepMpi(spec, arguments.out_dir, options, &writer);
+  } else {
+    summary = RunSweep(spec, arguments.out_dir, options);
+  }
+  std::signal(SIGINT, previous == SIG_ERR ? SIG_DFL : previous);
+  if (!writer) return;
+
+  if (!arguments.quiet) {
+    std::printf("runs:        %d total, %d already done, %d run now\n",
+                summary.total,
+                summary.skipped,
+                summary.completed);
+    std::printf("wall time:   %.3f s (%.3f runs/s)\n",
+                summary.wall_seconds,
+                summary.wall_seconds > 0 ? summary.completed / summary.wall_seconds : 0.0);
+    std::printf("results:     %s/results.csv (%s)\n",
+                arguments.out_dir.c_str(),
+                summary.sorted ? "complete, sorted by index"
+                               : "incomplete, completion order; rerun with --resume");
+    std::fflush(stdout);
+  }
+  if (summary.interrupted || sweep_interrupt_requested != 0) SetExitCode(kInterruptedExit);
+}
+
+}  // namespace
+
+void AddSweepCommand(CLI::App& app) {
+  auto arguments = std::make_shared<SweepArguments>();
+  CLI::App* command = app.add_subcommand(
+      "sweep",
+      "Run a grid or list of scenario variants; write DIR/results.csv, one row per run "
+      "(runs in parallel; under mpirun, over the ranks). Exit status: 0 done, 130 interrupted");
+  command->add_option("SWEEP", arguments->sweep_path, "Sweep file (TOML, see docs/sweeps.md)")
+      ->required();
+  command->add_option("--out", arguments->out_dir, "Output directory (created if missing)")
+      ->required()
+      ->type_name("DIR");
+  command->add_flag("--resume",
+                    arguments->resume,
+                    "Continue a sweep: keep DIR/results.csv's rows, run only the missing ones");
+  command->add_option("--threads", arguments->threads, "Worker threads (default 0: all cores)")
+      ->type_name("N");
+  command->add_flag("-q,--quiet", arguments->quiet, "No progress bar and no summary");
+  command->footer(
+      "Example:\n"
+      "  covgame sweep examples/sweep_3v3_gamma_sigma.toml --out out/sweep --threads 2\n"
+      "  mpirun -np 4 covgame sweep examples/sweep_3v3_gamma_sigma.toml --out out/sweep");
+  command->callback([arguments] { RunSweepCommand(*arguments); });
+}
+
+}  // namespace covgame::cli

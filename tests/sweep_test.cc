@@ -1,0 +1,205 @@
+// Tests of sweeps (sweep.h): the grid/list expansion, seeded random teams,
+// thread-count independence, and resume after a kill.
+#include "covgame/sweep.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <string>
+
+#include "covgame/io.h"
+
+namespace covgame {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kExamples = std::string(COVGAME_SOURCE_DIR) + "/examples";
+
+// Short runs of the paper's 3v3 case: t_end = 2 keeps a run at ~0.1 s.
+const char* kSweepText = R"(
+base = "paper_3v3_gamma3.toml"
+seed = 11
+[set]
+simulation.t_end = 2.0
+[grid]
+agents.gain = [1.0, 2.0, 3.0]
+adversaries.sigma = { from = 20.0, to = 30.0, count = 2 }
+agents.count = [2, 3]
+)";
+
+std::string ReadFile(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+void WriteFile(const fs::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << text;
+}
+
+class SweepDirTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() /
+           ("covgame_sweep_test_" + std::string(info->name()) + "_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+};
+
+TEST(SweepParseTest, GridIsCartesianProductLastKeyFastest) {
+  const SweepSpec spec = ParseSweep(kSweepText, "test.toml", kExamples);
+  ASSERT_EQ(spec.size(), 3 * 2 * 2);
+  // Keys in sorted order.
+  ASSERT_EQ(spec.keys, (std::vector<std::string>{"adversaries.sigma", "agents.count", "agents.gain"}));
+  EXPECT_EQ(spec.values[0], (std::vector<std::string>{"20", "2", "1"}));
+  EXPECT_EQ(spec.values[1], (std::vector<std::string>{"20", "2", "2"}));
+  EXPECT_EQ(spec.values[3], (std::vector<std::string>{"20", "3", "1"}));
+  EXPECT_EQ(spec.values[11], (std::vector<std::string>{"30", "3", "3"}));
+  std::set<std::vector<std::string>> distinct(spec.values.begin(), spec.values.end());
+  EXPECT_EQ(distinct.size(), 12u);
+}
+
+TEST(SweepParseTest, ListOfRunsAndFixedOverrides) {
+  const SweepSpec spec = ParseSweep(R"(
+base = "paper_3v3_gamma3.toml"
+[set]
+"simulation.t_end" = 5
+[[runs]]
+agents.gain = 1.5
+[[runs]]
+agents.gain = 2.5
+)",
+                                    "test.toml", kExamples);
+  ASSERT_EQ(spec.size(), 2);
+  const Scenario run1 = BuildRunScenario(spec, 1);
+  EXPECT_EQ(run1.params.k_p, 2.5);
+  EXPECT_EQ(run1.simulation.t_end, 5.0);
+  // No count key: the base positions are kept.
+  EXPECT_EQ(run1.initial.M(), 3);
+  EXPECT_EQ(run1.initial.p[0], Vec2(33.0, 17.0));
+}
+
+TEST(SweepParseTest, RejectsBadFilesWithScenarioError) {
+  const std::string base = "base = \"paper_3v3_gamma3.toml\"\n";
+  EXPECT_THROW(ParseSweep(base, "t.toml", kExamples), ScenarioError);  // no runs
+  EXPECT_THROW(ParseSweep(base + "bogus = 1\n[grid]\nagents.gain = [1]\n", "t.toml", kExamples),
+               ScenarioError);
+  EXPECT_THROW(ParseSweep(base + "[grid]\nagents.gain = [1, -2]\n", "t.toml", kExamples),
+               ScenarioError);  // run 1 invalid
+  EXPECT_THROW(ParseSweep(base + "[grid]\nagents.positions = [1]\n", "t.toml", kExamples),
+               ScenarioError);  // not a scalar key
+  EXPECT_THROW(ParseSweep(base + "[grid]\nagents.count = [0]\n", "t.toml", kExamples),
+               ScenarioError);
+  EXPECT_THROW(ParseSweep(base + "task = \"analyze\"\n[grid]\nagents.gain = [1]\n", "t.toml",
+                          kExamples),
+               ScenarioError);
+  EXPECT_THROW(ParseSweep("base = \"missing.toml\"\n[grid]\nagents.gain = [1]\n", "t.toml",
+                          kExamples),
+               ScenarioError);
+}
+
+TEST(SweepParseTest, RandomTeamsAreSeededPerRunAndInsideTheDomain) {
+  const SweepSpec spec = ParseSweep(kSweepText, "test.toml", kExamples);
+  const Scenario a = BuildRunScenario(spec, 3);
+  const Scenario b = BuildRunScenario(spec, 3);
+  ASSERT_EQ(a.initial.M(), 3);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(a.initial.p[i], b.initial.p[i]);  // same run, same draw
+    EXPECT_TRUE(a.params.domain.Contains(a.initial.p[i]));
+  }
+  // Runs 3 and 9 differ only in sigma, yet get independent draws.
+  const Scenario c = BuildRunScenario(spec, 9);
+  EXPECT_NE(a.initial.p[0], c.initial.p[0]);
+  // Adversaries are not swept: the base positions.
+  EXPECT_EQ(a.initial.s[0], Vec2(100.0, 32.0));
+}
+
+TEST_F(SweepDirTest, ResultsIndependentOfThreadCount) {
+  const SweepSpec spec = ParseSweep(kSweepText, "test.toml", kExamples);
+  SweepOptions options;
+  options.threads = 1;
+  const SweepSummary one = RunSweep(spec, (dir_ / "t1").string(), options);
+  options.threads = 2;
+  const SweepSummary two = RunSweep(spec, (dir_ / "t2").string(), options);
+  EXPECT_TRUE(one.sorted);
+  EXPECT_TRUE(two.sorted);
+  EXPECT_EQ(one.completed, 12);
+  const std::string a = ReadFile(dir_ / "t1" / "results.csv");
+  const std::string b = ReadFile(dir_ / "t2" / "results.csv");
+  EXPECT_EQ(a, b);
+  // Header + 12 rows, every row a finished run.
+  EXPECT_EQ(std::count(a.begin(), a.end(), '\n'), 13);
+  EXPECT_EQ(a.find(",failed,"), std::string::npos) << a;
+}
+
+TEST_F(SweepDirTest, ResumeAfterKillMidLineNeitherRedoesNorLosesRows) {
+  const SweepSpec spec = ParseSweep(kSweepText, "test.toml", kExamples);
+  SweepOptions options;
+  options.threads = 2;
+  RunSweep(spec, (dir_ / "full").string(), options);
+  const std::string full = ReadFile(dir_ / "full" / "results.csv");
+
+  // A killed sweep: the header, rows 7, 2, 10 (completion order) and half of
+  // row 5 without its newline.
+  std::vector<std::string> lines;
+  std::istringstream in(full);
+  for (std::string line; std::getline(in, line);) lines.push_back(line + "\n");
+  ASSERT_EQ(lines.size(), 13u);
+  const std::string killed = lines[0] + lines[1 + 7] + lines[1 + 2] + lines[1 + 10] +
+                             lines[1 + 5].substr(0, lines[1 + 5].size() / 2);
+  fs::create_directories(dir_ / "killed");
+  WriteFile(dir_ / "killed" / "results.csv", killed);
+
+  // Without --resume the existing file is refused.
+  EXPECT_THROW(RunSweep(spec, (dir_ / "killed").string(), options), OutputError);
+
+  options.resume = true;
+  const SweepSummary resumed = RunSweep(spec, (dir_ / "killed").string(), options);
+  EXPECT_EQ(resumed.skipped, 3);
+  EXPECT_EQ(resumed.completed, 9);  // 12 - 3: row 5 (truncated) is redone
+  EXPECT_TRUE(resumed.sorted);
+  EXPECT_EQ(ReadFile(dir_ / "killed" / "results.csv"), full);
+
+  // Resuming a complete sweep runs nothing and keeps the file.
+  const SweepSummary again = RunSweep(spec, (dir_ / "killed").string(), options);
+  EXPECT_EQ(again.completed, 0);
+  EXPECT_EQ(ReadFile(dir_ / "killed" / "results.csv"), full);
+}
+
+TEST_F(SweepDirTest, ResumeRefusesAFileFromAChangedSweep) {
+  const SweepSpec spec = ParseSweep(kSweepText, "test.toml", kExamples);
+  SweepOptions options;
+  RunSweep(spec, dir_.string(), options);
+  std::string changed_text = kSweepText;
+  changed_text.replace(changed_text.find("[1.0, 2.0, 3.0]"), 15, "[1.0, 2.5, 3.0]");
+  const SweepSpec changed = ParseSweep(changed_text, "test.toml", kExamples);
+  options.resume = true;
+  EXPECT_THROW(RunSweep(changed, dir_.string(), options), ScenarioError);
+}
+
+TEST_F(SweepDirTest, CancelledSweepKeepsOnlyFinishedRows) {
+  const SweepSpec spec = ParseSweep(kSweepText, "test.toml", kExamples);
+  SweepOptions options;
+  options.threads = 1;
+  int polls = 0;
+  // Cancel after a few polls: some runs finish, the rest are not recorded.
+  options.cancel = [&polls] { return ++polls > 200; };
+  const SweepSummary partial = RunSweep(spec, dir_.string(), options);
+  EXPECT_FALSE(partial.sorted);
+  EXPECT_LT(partial.completed, 12);
+  const std::string text = ReadFile(dir_ / "results.csv");
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 1 + partial.completed);
+  EXPECT_EQ(text.find("interrupted"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace covgame
