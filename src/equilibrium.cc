@@ -58,10 +58,11 @@ constexpr int kMaxRefineDepth = 40;
 
 class CrossingLocator {
  public:
-  CrossingLocator(const Eigen::MatrixXd& D, int M, double k_s) : D_(D), M_(M), k_s_(k_s) {}
+  CrossingLocator(const Eigen::MatrixXd& D, int agent_coordinates, double k_s)
+      : D_(D), agent_coordinates_(agent_coordinates), k_s_(k_s) {}
 
   Eigen::VectorXcd Eigenvalues(double gamma) const {
-    return JacobianEigenvaluesAtGamma(D_, M_, gamma, k_s_);
+    return JacobianEigenvaluesAtGamma(D_, agent_coordinates_, gamma, k_s_);
   }
 
   // Finds the crossings in [lo, hi] given the unstable counts at both ends.
@@ -120,7 +121,7 @@ class CrossingLocator {
   }
 
   const Eigen::MatrixXd& D_;
-  int M_;
+  int agent_coordinates_;
   double k_s_;
 };
 
@@ -277,10 +278,14 @@ Eigen::MatrixXd CentroidOffsetJacobian(const GameParameters& params, const GameS
   return FieldJacobian(unit, state);
 }
 
-Eigen::VectorXcd JacobianEigenvaluesAtGamma(const Eigen::MatrixXd& D, int M, double gamma,
-                                            double k_s) {
+Eigen::VectorXcd JacobianEigenvaluesAtGamma(const Eigen::MatrixXd& D, int agent_coordinates,
+                                            double gamma, double k_s) {
+  if (D.rows() != D.cols() || agent_coordinates < 0 || agent_coordinates > D.rows()) {
+    throw std::invalid_argument("JacobianEigenvaluesAtGamma: D must be square with at least "
+                                "agent_coordinates rows");
+  }
   Eigen::MatrixXd J = k_s * D;
-  J.topRows(2 * M) *= gamma;
+  J.topRows(agent_coordinates) *= gamma;
   Eigen::VectorXcd lambda =
       Eigen::EigenSolver<Eigen::MatrixXd>(J, /*computeEigenvectors=*/false).eigenvalues();
   std::sort(lambda.data(), lambda.data() + lambda.size(),
@@ -307,14 +312,14 @@ std::vector<double> LogGammaGrid(double lo, double hi, int points) {
   return grid;
 }
 
-GammaScan ScanGamma(const Eigen::MatrixXd& D, int M, double k_s,
+GammaScan ScanGamma(const Eigen::MatrixXd& D, int agent_coordinates, double k_s,
                     const std::vector<double>& gamma_grid) {
   for (std::size_t k = 0; k < gamma_grid.size(); ++k) {
     if (!(gamma_grid[k] > 0.0) || (k > 0 && !(gamma_grid[k] > gamma_grid[k - 1]))) {
       throw std::invalid_argument("ScanGamma: the gamma grid must be positive and increasing");
     }
   }
-  const CrossingLocator locator(D, M, k_s);
+  const CrossingLocator locator(D, agent_coordinates, k_s);
   GammaScan scan;
   scan.loci.reserve(gamma_grid.size());
   for (double gamma : gamma_grid) scan.loci.push_back({gamma, locator.Eigenvalues(gamma)});
@@ -404,9 +409,9 @@ AnalysisResult AnalyzeGame(const GameParameters& params, const GameState& initia
   result.evaluation = EvaluateGame(params, equilibrium);
   result.nash = ClassifyNash(params, equilibrium);
   const Eigen::MatrixXd D = CentroidOffsetJacobian(params, equilibrium);
-  result.eigenvalues = JacobianEigenvaluesAtGamma(D, equilibrium.M(), result.gamma, params.k_s);
+  result.eigenvalues = JacobianEigenvaluesAtGamma(D, 2 * equilibrium.M(), result.gamma, params.k_s);
   result.stable = result.eigenvalues.real().maxCoeff() < 0.0;
-  result.scan = ScanGamma(D, equilibrium.M(), params.k_s, grid);
+  result.scan = ScanGamma(D, 2 * equilibrium.M(), params.k_s, grid);
   return result;
 }
 

@@ -127,10 +127,14 @@ NashClassification ClassifyNash(const GameParameters& params, const GameState& s
 //   J(k_p, k_s) = diag(k_p I_{2M}, k_s I_{2N}) D.
 Eigen::MatrixXd CentroidOffsetJacobian(const GameParameters& params, const GameState& state);
 
-// Eigenvalues of J(gamma) = k_s diag(gamma I_{2M}, I_{2N}) D (units 1/time for
-// the given k_s), ordered by decreasing real part, then decreasing imaginary part.
-Eigen::VectorXcd JacobianEigenvaluesAtGamma(const Eigen::MatrixXd& D, int M, double gamma,
-                                            double k_s);
+// Eigenvalues of J(gamma) = k_s diag(gamma I_n, I) D (units 1/time for the
+// given k_s), n = agent_coordinates (the agents' rows of D: 2M in the plane,
+// 1 for the 1-D game), ordered by decreasing real part, then decreasing
+// imaginary part. Scaling: the scan holds k_s fixed and sets k_p = gamma k_s,
+// so with k_s = 1 (all paper scenarios) the eigenvalues are those of
+// diag(gamma I, I) D; for another k_s they are k_s times those.
+Eigen::VectorXcd JacobianEigenvaluesAtGamma(const Eigen::MatrixXd& D, int agent_coordinates,
+                                            double gamma, double k_s);
 
 // One sample of the eigenvalue loci.
 struct EigenvalueLociPoint {
@@ -182,10 +186,10 @@ struct GammaScan {
 // part is r_k there: a complex pair (Hopf candidate, omega = |Im|) or a real
 // eigenvalue. A change by more than 2 inside one grid interval (two crossings
 // closer than the grid spacing) is split by refining the interval.
-// Note det J(gamma) = gamma^{2M} k_s^{2M+2N} det D never changes sign for
+// Note det J(gamma) = gamma^n k_s^{dim} det D never changes sign for
 // gamma > 0, so a real eigenvalue can only cross when det D = 0.
 // Throws std::invalid_argument for a grid that is not increasing or not > 0.
-GammaScan ScanGamma(const Eigen::MatrixXd& D, int M, double k_s,
+GammaScan ScanGamma(const Eigen::MatrixXd& D, int agent_coordinates, double k_s,
                     const std::vector<double>& gamma_grid);
 
 // gamma_points values log-spaced over [lo, hi] (0 < lo < hi, points >= 2).
