@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <string>
 
+#include <boost/math/policies/policy.hpp>
 #include <boost/math/special_functions/gamma.hpp>
 #include <boost/math/tools/roots.hpp>
 #include <boost/math/tools/toms748_solve.hpp>
@@ -55,6 +56,14 @@ void ValidateGame(double a, double b, double sigma, double k_p, double k_s) {
   }
 }
 
+// The reduced game's closed forms are cheap (a few calls per query), so
+// they keep Boost's long-double evaluation for double arguments, which the
+// library otherwise turns off (CMakeLists.txt): the 1-D checks compare
+// cancelling determinant forms at a few ulp.
+using Promote = boost::math::policies::policy<boost::math::policies::promote_double<true>>;
+double GammaP(double a, double x) { return boost::math::gamma_p(a, x, Promote()); }
+double GammaQ(double a, double x) { return boost::math::gamma_q(a, x, Promote()); }
+
 // \int_alpha^beta z^k psi(z) dz for 0 <= alpha <= beta: a difference of either
 // lower (P) or upper (Q) regularized incomplete gamma functions, whichever has
 // the smaller minuend, so the subtraction loses at most
@@ -63,18 +72,18 @@ double NonNegativeIntervalMoment(int k, double alpha, double beta) {
   const double shape = 0.5 * (k + 1);
   const double x_alpha = 0.5 * alpha * alpha;
   const double x_beta = 0.5 * beta * beta;
-  const double p_beta = boost::math::gamma_p(shape, x_beta);
-  const double q_alpha = boost::math::gamma_q(shape, x_alpha);
+  const double p_beta = GammaP(shape, x_beta);
+  const double q_alpha = GammaQ(shape, x_alpha);
   const double normalized = (p_beta <= q_alpha)
-                                ? p_beta - boost::math::gamma_p(shape, x_alpha)
-                                : q_alpha - boost::math::gamma_q(shape, x_beta);
+                                ? p_beta - GammaP(shape, x_alpha)
+                                : q_alpha - GammaQ(shape, x_beta);
   return kHalfLineMoment[static_cast<std::size_t>(k)] * normalized;
 }
 
 // \int_0^t z^k psi(z) dz for t >= 0.
 double HalfIntervalMoment(int k, double t) {
   return kHalfLineMoment[static_cast<std::size_t>(k)] *
-         boost::math::gamma_p(0.5 * (k + 1), 0.5 * t * t);
+         GammaP(0.5 * (k + 1), 0.5 * t * t);
 }
 
 // I_k = \int_alpha^beta z^k psi(z) dz for alpha <= beta and 0 <= k <= 4.
@@ -128,7 +137,7 @@ double TruncatedNormalMoment(int k, double epsilon) {
   }
   if (k % 2 == 1) return 0.0;  // odd integrand on a symmetric interval
   return kEvenFullLineMoment[static_cast<std::size_t>(k / 2)] *
-         boost::math::gamma_p(0.5 * (k + 1), 0.5 * epsilon * epsilon);
+         GammaP(0.5 * (k + 1), 0.5 * epsilon * epsilon);
 }
 
 double MidpointHessianSS(double epsilon) {

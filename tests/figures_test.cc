@@ -342,6 +342,9 @@ TEST(WriteAnimationTest, EncodesTheRequestedFramesAndCleansUp) {
   ASSERT_TRUE(Installed("ffmpeg", "ffmpeg"));
   ASSERT_TRUE(Installed("ffprobe", "ffmpeg"));
   ScratchDir scratch;
+  // Load the shared run before TMPDIR moves: under ctest each test is its own
+  // process, so this call creates the shared run directory (under TMPDIR).
+  const RunData run = LoadRunDir(SharedRunDir());
   // Frames go to TMPDIR; point it at an empty directory to check the cleanup.
   const fs::path tmp = scratch.path() / "tmp";
   fs::create_directories(tmp);
@@ -349,7 +352,6 @@ TEST(WriteAnimationTest, EncodesTheRequestedFramesAndCleansUp) {
   const std::string saved_tmp = saved ? saved : "";
   setenv("TMPDIR", tmp.c_str(), 1);
 
-  const RunData run = LoadRunDir(SharedRunDir());
   AnimationOptions options;
   options.out_file = scratch.path() / "out" / "movie.mp4";
   options.fps = 10;
@@ -378,7 +380,7 @@ TEST(WriteAnimationTest, EncodesTheRequestedFramesAndCleansUp) {
   EXPECT_TRUE(fs::exists(result.gif));
   EXPECT_EQ(ReadFile(result.gif).substr(0, 4), "GIF8");
   // No temporaries left: neither the frame directory nor partial outputs.
-  EXPECT_TRUE(fs::is_empty(tmp));
+  for (const auto& entry : fs::directory_iterator(tmp)) ADD_FAILURE() << "left behind: " << entry.path();
   for (const auto& entry : fs::directory_iterator(scratch.path() / "out")) {
     EXPECT_NE(entry.path().filename().string().front(), '.') << entry.path();
   }
