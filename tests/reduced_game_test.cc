@@ -112,14 +112,15 @@ Big ReferenceMoment(int k, double epsilon_double) {
 }
 
 // mu_k by adaptive Gauss-Kronrod quadrature in long double (relative
-// tolerance 1e-17, ~100 long-double ulp, three orders below kReference).
+// tolerance 1e-15: above the ~5e-17 floor of Boost's error estimate in long
+// double, which a 1e-17 request never met, bisecting to max depth).
 double QuadratureMoment(int k, double epsilon) {
   auto integrand = [k](long double z) {
     return std::pow(z, static_cast<long double>(k)) * std::exp(-z * z / 2) /
            std::sqrt(2 * boost::math::constants::pi<long double>());
   };
   const long double half = boost::math::quadrature::gauss_kronrod<long double, 61>::integrate(
-      integrand, 0.0L, static_cast<long double>(epsilon), 15, 1e-17L);
+      integrand, 0.0L, static_cast<long double>(epsilon), 15, 1e-15L);
   return static_cast<double>(2 * half);  // even k: the integrand is even
 }
 
@@ -276,8 +277,14 @@ TEST(MidpointHessianSS, ShapeClaimedByThePaper) {
 // General (p, s): closed forms vs the defining integrals, FD of derivatives
 // ===========================================================================
 
+// Adaptive Gauss-Kronrod in long double. The tolerance must stay above the
+// floor of Boost's QUADPACK-style error estimate (~500 ulp per panel,
+// measured ~1e-13 in double): below it the routine bisects to max depth.
+// 1e-15 in long double (~1e4 ulp) is attainable and 1000x below kExact.
 double Integrate(const std::function<double(double)>& f, double a, double b) {
-  return boost::math::quadrature::gauss_kronrod<double, 61>::integrate(f, a, b, 20, 1e-15);
+  const auto g = [&](long double x) { return static_cast<long double>(f(static_cast<double>(x))); };
+  return static_cast<double>(boost::math::quadrature::gauss_kronrod<long double, 61>::integrate(
+      g, static_cast<long double>(a), static_cast<long double>(b), 12, 1e-15L));
 }
 
 std::vector<Eigen::Vector2d> SamplePoints(const Domain& domain, int count, unsigned seed) {
