@@ -21,7 +21,10 @@ namespace {
 using testing::kExact;
 using Real = long double;
 
-// Adaptive GK on [a, b] split at the given interior breakpoints.
+// Adaptive GK on [a, b] split at the given interior breakpoints, in long
+// double to 1e-14 relative per piece: 100x below kExact, and far above the
+// floor of Boost's error estimate (~500 ulp), which a tighter request would
+// never meet (it would bisect to max depth).
 Real Integrate1D(const std::function<Real(Real)>& f, Real a, Real b, std::vector<Real> breaks) {
   breaks.push_back(a);
   breaks.push_back(b);
@@ -30,7 +33,7 @@ Real Integrate1D(const std::function<Real(Real)>& f, Real a, Real b, std::vector
   for (size_t k = 0; k + 1 < breaks.size(); ++k) {
     const Real lo = std::max(a, breaks[k]), hi = std::min(b, breaks[k + 1]);
     if (!(hi > lo)) continue;
-    total += boost::math::quadrature::gauss_kronrod<Real, 31>::integrate(f, lo, hi, 12, 1e-15L);
+    total += boost::math::quadrature::gauss_kronrod<Real, 31>::integrate(f, lo, hi, 12, 1e-14L);
   }
   return total;
 }
