@@ -341,22 +341,19 @@ TEST(ScenarioTest, RejectsDirectoryAsFile) {
 }
 
 TEST(ScenarioTest, RejectsUnreadableFile) {
-  // Root can read files without permission bits; skip then.
+  // A path that exists but cannot be read as a file: a directory. (Removing
+  // permission bits would not do: CI runs as root, which ignores them.)
   const std::filesystem::path path =
       std::filesystem::temp_directory_path() / "covgame_scenario_test_unreadable.toml";
-  { std::ofstream(path) << kValid; }
-  std::filesystem::permissions(path, std::filesystem::perms::none);
-  if (std::ifstream(path).good()) {
-    std::filesystem::remove(path);
-    GTEST_SKIP() << "running with privileges that ignore file permissions";
-  }
+  std::filesystem::remove_all(path);
+  std::filesystem::create_directory(path);
   try {
     LoadScenario(path.string());
-    ADD_FAILURE() << "accepted an unreadable file";
+    ADD_FAILURE() << "accepted a directory as a scenario file";
   } catch (const ScenarioError& error) {
     EXPECT_TRUE(IsGoodMessage(error.what(), path.string(), "cannot read"));
   }
-  std::filesystem::remove(path);
+  std::filesystem::remove_all(path);
 }
 
 // ---- --set overrides ----
