@@ -1,7 +1,7 @@
 // Sweep throughput (runs per second) for the paper's 3v3 case on 1 and 2
 // worker threads: a 2 x 4 grid over gamma = k_p / k_s and sigma, each run
-// simulated to t = 20 with cycle detection on (a full t_end = 300 run costs
-// about 15x more). items_per_second is runs/s.
+// simulated to the paper's t_end = 300 (or until it converges or cycles)
+// with cycle detection on. items_per_second is runs/s.
 #include <unistd.h>
 
 #include <filesystem>
@@ -17,7 +17,7 @@ namespace {
 const char* kSweepText = R"(
 base = "paper_3v3_gamma1.toml"
 [set]
-simulation.t_end = 20.0
+simulation.t_end = 300.0
 [grid]
 agents.gain = [1.0, 3.0]
 adversaries.sigma = [15.0, 20.0, 25.0, 30.0]
