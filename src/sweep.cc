@@ -27,6 +27,7 @@
 #include <thread>
 
 #include "covgame/clipped_voronoi.h"
+#include "covgame/equilibrium.h"
 #include "covgame/io.h"
 #include "covgame/simulation.h"
 
@@ -37,6 +38,7 @@ namespace {
 constexpr const char* kAgentsCount = "agents.count";
 constexpr const char* kAdversariesCount = "adversaries.count";
 constexpr const char* kResultsName = "results.csv";
+constexpr const char* kSweepCopyName = "sweep.toml";
 // Largest sweep accepted: a grid this large is almost certainly a typo
 // (and its value table would not fit comfortably in memory).
 constexpr long kMaxRuns = 10'000'000;
@@ -275,6 +277,38 @@ void FsyncDirectory(const std::string& directory) {
   }
 }
 
+// DIR/sweep.toml: the sweep file with `base` made absolute, so that the copy
+// loads from DIR (`covgame phase` reads it for keys that are not columns).
+// Written to a temporary and renamed.
+void WriteSweepCopy(const std::string& directory, const SweepSpec& spec) {
+  if (spec.text.empty()) return;
+  toml::table root;
+  try {
+    root = toml::parse(spec.text, spec.source);
+  } catch (const toml::parse_error&) {
+    return;  // cannot happen for a spec that ParseSweep accepted
+  }
+  root.insert_or_assign("base", fs::absolute(spec.base_path).lexically_normal().string());
+  std::ostringstream text;
+  text << "# Copy of " << spec.source << " written by covgame sweep (base made absolute).\n"
+       << root << "\n";
+  const fs::path target = fs::path(directory) / kSweepCopyName;
+  const std::string temporary = (fs::path(directory) / ("." + std::string(kSweepCopyName) + ".tmp")).string();
+  const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0 || !WriteAll(fd, text.str()) || ::fsync(fd) != 0) {
+    const int saved = errno;
+    if (fd >= 0) ::close(fd);
+    ::unlink(temporary.c_str());
+    throw OutputError(temporary + ": cannot write: " + SystemError(saved));
+  }
+  ::close(fd);
+  if (::rename(temporary.c_str(), target.c_str()) != 0) {
+    const int saved = errno;
+    ::unlink(temporary.c_str());
+    throw OutputError(target.string() + ": cannot replace: " + SystemError(saved));
+  }
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------- parsing --
@@ -299,6 +333,7 @@ SweepSpec ParseSweep(const std::string& toml_text, const std::string& source,
 
   SweepSpec spec;
   spec.source = source;
+  spec.text = toml_text;
   const toml::node* base = root.get("base");
   if (base == nullptr || !base->is_string()) {
     Fail(source, "base", "missing or not a string",
@@ -314,7 +349,7 @@ SweepSpec ParseSweep(const std::string& toml_text, const std::string& source,
     if (name == "simulate") {
       spec.task = SweepTask::kSimulate;
     } else if (name == "analyze") {
-      Fail(source, "task", "\"analyze\" is not available yet", "use task = \"simulate\"");
+      spec.task = SweepTask::kAnalyze;
     } else {
       Fail(source, "task", "must be \"simulate\" or \"analyze\"", "write task = \"simulate\"");
     }
@@ -466,6 +501,66 @@ Scenario BuildRunScenario(const SweepSpec& spec, int index) {
 
 // ------------------------------------------------------------------- runs --
 
+namespace {
+
+// Fraction of the trajectory's samples, at its end, averaged into the Newton
+// start of a run that did not converge: the last quarter holds several
+// periods of a cycle on the paper's cases, so the average sits near the
+// cycle's centre, i.e. near the (unstable) equilibrium it surrounds.
+constexpr double kTailFraction = 0.25;
+
+std::optional<GameState> TailMean(const SimulationResult& run, int M, int N) {
+  const std::size_t count = run.samples.size();
+  if (count == 0) return std::nullopt;
+  const std::size_t tail = std::max<std::size_t>(
+      1, static_cast<std::size_t>(kTailFraction * static_cast<double>(count)));
+  Eigen::VectorXd sum = Eigen::VectorXd::Zero(run.final_state.Flatten().size());
+  for (std::size_t k = count - tail; k < count; ++k) sum += run.samples[k].x;
+  return GameState::Unflatten(sum / static_cast<double>(tail), M, N);
+}
+
+// Task "analyze": the equilibrium the run points at, its Nash class and the
+// first Hopf crossing of the gamma scan (equilibrium.h). The Newton start is
+// the final state of a converged run; otherwise the tail mean of the
+// trajectory, then the final state. The gamma scan uses AnalysisOptions'
+// default range. An equilibrium that Newton does not find leaves nash_class
+// and hopf_gamma empty and says why in `reason`.
+void AnalyzeRun(const Scenario& scenario, const SimulationResult& run, SweepRunResult& result) {
+  const int M = scenario.initial.M();
+  const int N = scenario.initial.N();
+  std::vector<GameState> starts;
+  if (run.status != SimulationStatus::kConverged) {
+    if (std::optional<GameState> mean = TailMean(run, M, N)) starts.push_back(*mean);
+  }
+  starts.push_back(run.final_state);
+  AnalysisResult analysis;
+  try {
+    for (const GameState& start : starts) {
+      analysis = AnalyzeGame(scenario.params, scenario.initial, scenario.simulation, start);
+      if (analysis.newton.status == NewtonStatus::kConverged) break;
+    }
+  } catch (const std::invalid_argument& error) {  // e.g. a start without a partition
+    const std::string why = std::string("analysis: ") + error.what();
+    result.reason = result.reason.empty() ? why : result.reason + "; " + why;
+    return;
+  }
+  if (analysis.newton.status != NewtonStatus::kConverged || !analysis.nash) {
+    const std::string why = std::string("analysis: Newton ") + ToString(analysis.newton.status) +
+                            (analysis.newton.reason.empty() ? "" : ": " + analysis.newton.reason);
+    result.reason = result.reason.empty() ? why : result.reason + "; " + why;
+    return;
+  }
+  result.nash_class = ToString(analysis.nash->nash);
+  for (const Bifurcation& crossing : analysis.scan.bifurcations) {
+    if (crossing.type == "hopf") {
+      result.hopf_gamma = crossing.gamma;
+      break;
+    }
+  }
+}
+
+}  // namespace
+
 std::optional<SweepRunResult> RunSweepRun(const SweepSpec& spec, int index,
                                           const std::function<bool()>& cancel) {
   SweepRunResult result;
@@ -477,15 +572,6 @@ std::optional<SweepRunResult> RunSweepRun(const SweepSpec& spec, int index,
     result.status = "invalid";
     result.reason = error.what();
     return result;
-  }
-  switch (spec.task) {
-    case SweepTask::kSimulate:
-      break;
-    case SweepTask::kAnalyze:
-      // Hook for the analysis task: fill nash_class and hopf_gamma here.
-      result.status = "invalid";
-      result.reason = "task analyze is not available yet";
-      return result;
   }
   const Scenario& scenario = *built;
   SimulationOptions options = scenario.simulation;
@@ -508,6 +594,7 @@ std::optional<SweepRunResult> RunSweepRun(const SweepSpec& spec, int index,
   } catch (const std::invalid_argument&) {
     result.final_H.reset();  // e.g. the state left the domain (status failed)
   }
+  if (spec.task == SweepTask::kAnalyze) AnalyzeRun(scenario, run, result);
   return result;
 }
 
@@ -613,6 +700,7 @@ SweepResultsFile::SweepResultsFile(const std::string& directory, const SweepSpec
     fd_ = -1;
     throw OutputError(path_ + ": cannot write: " + SystemError(saved));
   }
+  WriteSweepCopy(directory, spec);
   FsyncDirectory(directory);
 }
 

@@ -99,7 +99,7 @@ TEST(SweepParseTest, RejectsBadFilesWithScenarioError) {
                ScenarioError);  // not a scalar key
   EXPECT_THROW(ParseSweep(base + "[grid]\nagents.count = [0]\n", "t.toml", kExamples),
                ScenarioError);
-  EXPECT_THROW(ParseSweep(base + "task = \"analyze\"\n[grid]\nagents.gain = [1]\n", "t.toml",
+  EXPECT_THROW(ParseSweep(base + "task = \"optimise\"\n[grid]\nagents.gain = [1]\n", "t.toml",
                           kExamples),
                ScenarioError);
   EXPECT_THROW(ParseSweep("base = \"missing.toml\"\n[grid]\nagents.gain = [1]\n", "t.toml",
@@ -199,6 +199,61 @@ TEST_F(SweepDirTest, CancelledSweepKeepsOnlyFinishedRows) {
   const std::string text = ReadFile(dir_ / "results.csv");
   EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 1 + partial.completed);
   EXPECT_EQ(text.find("interrupted"), std::string::npos);
+}
+
+// Task analyze on the paper's 3v3 base (fixed positions), sigma = 20, at
+// three gains. The equilibrium x* solves C(x) = X, which does not involve
+// k_p or k_s, so every run that finds the same x* must report the same Nash
+// class and the same Hopf gamma whatever its own gain; and a run that
+// converged at gamma must have a stable equilibrium there, i.e. lie on the
+// stable side of the (first) Hopf crossing.
+TEST_F(SweepDirTest, AnalyzeTaskFillsNashAndHopfColumnsConsistently) {
+  const char* text = R"(
+base = "paper_3v3_gamma3.toml"
+task = "analyze"
+[set]
+simulation.t_end = 60.0
+[grid]
+agents.gain = [0.5, 3.0, 6.0]
+)";
+  const SweepSpec spec = ParseSweep(text, "test.toml", kExamples);
+  ASSERT_EQ(spec.task, SweepTask::kAnalyze);
+  std::vector<SweepRunResult> rows;
+  for (int i = 0; i < spec.size(); ++i) rows.push_back(*RunSweepRun(spec, i));
+  for (const SweepRunResult& row : rows) {
+    SCOPED_TRACE("run " + std::to_string(row.index) + " status " + row.status + " " + row.reason);
+    ASSERT_FALSE(row.nash_class.empty());
+    EXPECT_TRUE(row.nash_class == "local_nash" || row.nash_class == "not_nash" ||
+                row.nash_class == "degenerate");
+    ASSERT_TRUE(row.hopf_gamma.has_value());
+  }
+  // Relative agreement of the gamma-independent columns between runs: the
+  // Hopf gamma is located to kBifurcationGammaTolerance (1e-10 absolute) at
+  // equilibria that agree to Newton's 1e-10 residual; 1e-6 leaves margin for
+  // the conditioning of the crossing.
+  constexpr double kSameEquilibrium = 1e-6;
+  for (const SweepRunResult& row : rows) {
+    EXPECT_EQ(row.nash_class, rows[0].nash_class);
+    EXPECT_NEAR(*row.hopf_gamma, *rows[0].hopf_gamma, kSameEquilibrium * *rows[0].hopf_gamma);
+  }
+  // gamma = 6 converges (k_p dominant), so the stable side is gamma > gamma_H.
+  EXPECT_EQ(rows[2].status, "converged");
+  EXPECT_LT(*rows[2].hopf_gamma, 6.0);
+  // gamma = 0.5 lies on the unstable side: it cannot have converged.
+  EXPECT_NE(rows[0].status, "converged");
+
+  // Thread-count independence and the sweep copy, as for simulate.
+  SweepOptions options;
+  options.threads = 1;
+  RunSweep(spec, (dir_ / "t1").string(), options);
+  options.threads = 2;
+  RunSweep(spec, (dir_ / "t2").string(), options);
+  EXPECT_EQ(ReadFile(dir_ / "t1" / "results.csv"), ReadFile(dir_ / "t2" / "results.csv"));
+  const SweepSpec copy = LoadSweep((dir_ / "t1" / "sweep.toml").string());
+  EXPECT_EQ(copy.keys, spec.keys);
+  EXPECT_EQ(copy.values, spec.values);
+  EXPECT_EQ(copy.task, SweepTask::kAnalyze);
+  EXPECT_EQ(copy.fixed, spec.fixed);
 }
 
 }  // namespace

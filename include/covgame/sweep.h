@@ -30,7 +30,8 @@ namespace covgame {
 
 enum class SweepTask {
   kSimulate,  // integrate each run (Simulate, cycle detection as configured)
-  kAnalyze,   // reserved: equilibrium / Nash / Hopf analysis, not available yet
+  kAnalyze,   // simulate, then Newton, Nash class and gamma scan (equilibrium.h):
+              // fills nash_class and hopf_gamma (see RunSweepRun)
 };
 
 // A parsed, validated sweep file.
@@ -47,6 +48,7 @@ struct SweepSpec {
   std::vector<std::string> keys;
   std::vector<std::vector<std::string>> values;
   std::string base_text;       // contents of the base scenario file
+  std::string text;            // contents of the sweep file (for DIR/sweep.toml)
 
   int size() const { return static_cast<int>(values.size()); }
 };
@@ -74,7 +76,12 @@ struct SweepRunResult {
   std::optional<double> H_min, H_max;   // over the cycle
   std::optional<double> final_H;
   long field_evaluations = 0;
-  // Analysis columns (task = analyze); empty until that task exists.
+  // Analysis columns (task = analyze; empty for simulate): the Nash class
+  // (ToString(NashClass)) of the equilibrium found by Newton from the run's
+  // final state (converged) or its tail mean (otherwise), and the first
+  // gamma of AnalysisOptions' default scan where a complex pair crosses the
+  // imaginary axis (empty when there is none). No equilibrium: both empty,
+  // `reason` says why.
   std::string nash_class;
   std::optional<double> hopf_gamma;
 };
@@ -92,7 +99,9 @@ std::string SweepCsvHeader(const SweepSpec& spec);
 // CSV-quoted.
 std::string SweepCsvRow(const SweepSpec& spec, const SweepRunResult& result);
 
-// The append-only result file DIR/results.csv.
+// The append-only result file DIR/results.csv. The constructor also writes
+// DIR/sweep.toml, the sweep file with its `base` made absolute (so it loads
+// from DIR; `covgame phase` reads fixed key values from it).
 class SweepResultsFile {
  public:
   // Creates DIR and the file with its header. With resume, an existing file
