@@ -53,6 +53,9 @@ void AddViewCommand(CLI::App& app);
 // `covgame sweep SWEEP.toml --out DIR [--resume] [--threads N]` (sweep_command.cc).
 void AddSweepCommand(CLI::App& app);
 
+// `covgame phase SWEEP_DIR [--out DIR] [--x KEY] [--y KEY]` (phase_command.cc).
+void AddPhaseCommand(CLI::App& app);
+
 // `covgame analyze SCENARIO [--out DIR] [--gamma-range LO:HI] [--from-state FILE]`
 // (analyze_command.cc).
 void AddAnalyzeCommand(CLI::App& app);

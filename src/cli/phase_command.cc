@@ -1,0 +1,66 @@
+// `covgame phase SWEEP_DIR [--out DIR] [--x KEY] [--y KEY]`: the phase
+// diagram of a finished sweep, coloured by regime (covgame/phase.h).
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "commands.h"
+#include "covgame/figures.h"
+#include "covgame/phase.h"
+
+namespace covgame::cli {
+namespace {
+
+struct PhaseArguments {
+  std::string sweep_dir;
+  std::string out_dir;
+  std::string x_key = kGammaKey;
+  std::string y_key = "adversaries.sigma";
+};
+
+void RunPhase(const PhaseArguments& arguments) {
+  const std::filesystem::path sweep_dir = arguments.sweep_dir;
+  const std::filesystem::path out_dir =
+      arguments.out_dir.empty() ? sweep_dir / "phase" : std::filesystem::path(arguments.out_dir);
+  try {
+    const PhaseData data = LoadPhaseData(sweep_dir, arguments.x_key, arguments.y_key);
+    for (const auto& image : WritePhaseDiagram(data, out_dir)) std::cout << image.string() << '\n';
+    for (int r = 0; r < kPhaseRegimeCount; ++r) {
+      std::cout << ToString(static_cast<PhaseRegime>(r)) << ": " << data.count[r] << " runs\n";
+    }
+  } catch (const RunDirError& error) {
+    throw UserError(error.what());
+  } catch (const ExternalToolError& error) {
+    throw UserError(error.what());
+  }
+}
+
+}  // namespace
+
+void AddPhaseCommand(CLI::App& app) {
+  auto arguments = std::make_shared<PhaseArguments>();
+  CLI::App* command = app.add_subcommand(
+      "phase",
+      "Draw the phase diagram of a sweep: each run in the (gamma, sigma) plane (or --x/--y), "
+      "coloured by regime: converged and local Nash, converged and not Nash, periodic, other "
+      "(PNG + SVG, with phase.gp and phase.dat)");
+  command->add_option("SWEEP_DIR", arguments->sweep_dir, "Directory written by `covgame sweep --out`")
+      ->required();
+  command->add_option("--out", arguments->out_dir, "Output directory (default SWEEP_DIR/phase)")
+      ->type_name("DIR");
+  command->add_option("--x", arguments->x_key,
+                      "Horizontal axis: a column of results.csv, or gamma (agents.gain / adversaries.gain)")
+      ->type_name("KEY")
+      ->capture_default_str();
+  command->add_option("--y", arguments->y_key, "Vertical axis (same choices as --x)")
+      ->type_name("KEY")
+      ->capture_default_str();
+  command->footer(
+      "Example:\n"
+      "  covgame sweep examples/phase_3v3.toml --out out/phase_3v3\n"
+      "  covgame phase out/phase_3v3     # writes out/phase_3v3/phase/phase.png, .svg, .gp, .dat");
+  command->callback([arguments] { RunPhase(*arguments); });
+}
+
+}  // namespace covgame::cli
