@@ -1,11 +1,13 @@
 // Output writers: JSON, CSV and atomic multi-file writes.
 #include "covgame/io.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 #include <fstream>
 #include <stdexcept>
 #include <system_error>
@@ -166,6 +168,16 @@ nlohmann::json CycleToJson(const PeriodicOrbit& orbit) {
           {"crossings", orbit.crossings}};
 }
 
+double LyapunovRatioMaxTail(const std::vector<TrajectorySample>& samples) {
+  if (samples.empty()) return std::numeric_limits<double>::quiet_NaN();
+  const std::size_t n = samples.size();
+  const std::size_t tail = std::max<std::size_t>(
+      1, static_cast<std::size_t>(std::ceil(kLyapunovTailFraction * static_cast<double>(n))));
+  double sup = -std::numeric_limits<double>::infinity();
+  for (std::size_t k = n - tail; k < n; ++k) sup = std::max(sup, samples[k].lyapunov_ratio);
+  return sup;
+}
+
 nlohmann::json SummaryToJson(const Scenario& scenario,
                              const SimulationResult& result,
                              const GameEvaluation* final_evaluation) {
@@ -177,6 +189,9 @@ nlohmann::json SummaryToJson(const Scenario& scenario,
           {"field_evaluations", result.field_evaluations},
           {"steps_accepted", result.steps_accepted},
           {"samples", result.samples.size()},
+          {"lyapunov_ratio_max_tail", result.samples.empty()
+                                          ? nlohmann::json(nullptr)
+                                          : Number(LyapunovRatioMaxTail(result.samples))},
           {"final",
            final_evaluation != nullptr ? EvalToJson(result.final_state, *final_evaluation)
                                        : nlohmann::json(nullptr)},

@@ -58,9 +58,21 @@ nlohmann::json CycleToJson(const PeriodicOrbit& orbit);
 // {"status": "converged" | "t_end" | "failed" | "interrupted" | "periodic",
 //  "period": T or null (not periodic), "cycle": CycleToJson or null, "reason",
 //  "t_final", "field_evaluations", "steps_accepted", "samples",
+//  "lyapunov_ratio_max_tail": LyapunovRatioMaxTail(samples) (null = +inf, or
+//           no samples),
 //  "final": EvalToJson at result.final_state, or null when `final_evaluation`
 //           is null (the final state has no evaluation, e.g. after a failure),
 //  "scenario": ScenarioToJson(scenario)}.
+// The tail of a trajectory for lyapunov_ratio_max_tail: the last
+// kLyapunovTailFraction of the output samples (rounded up, at least one).
+// With the uniform output grid this is the last 10% of the simulated time, long
+// after the transient for the runs that converge or cycle.
+inline constexpr double kLyapunovTailFraction = 0.1;
+
+// sup of lyapunov_ratio (eq. gammac; GameEvaluation::lyapunov_ratio) over the
+// tail samples; +inf if any tail sample has +inf; NaN for no samples.
+double LyapunovRatioMaxTail(const std::vector<TrajectorySample>& samples);
+
 nlohmann::json SummaryToJson(const Scenario& scenario,
                              const SimulationResult& result,
                              const GameEvaluation* final_evaluation);
