@@ -171,8 +171,7 @@ nlohmann::json CycleToJson(const PeriodicOrbit& orbit) {
 double LyapunovRatioMaxTail(const std::vector<TrajectorySample>& samples) {
   if (samples.empty()) return std::numeric_limits<double>::quiet_NaN();
   const std::size_t n = samples.size();
-  const std::size_t tail = std::max<std::size_t>(
-      1, static_cast<std::size_t>(std::ceil(kLyapunovTailFraction * static_cast<double>(n))));
+  const std::size_t tail = (n + kLyapunovTailDivisor - 1) / kLyapunovTailDivisor;  // >= 1
   double sup = -std::numeric_limits<double>::infinity();
   for (std::size_t k = n - tail; k < n; ++k) sup = std::max(sup, samples[k].lyapunov_ratio);
   return sup;

@@ -38,6 +38,10 @@ TEST(LyapunovRatioMaxTail, RoundsTheTailUpAndKeepsInfinity) {
   EXPECT_EQ(LyapunovRatioMaxTail(SamplesWithRatios(eleven)), 6.0);
   const double inf = std::numeric_limits<double>::infinity();
   EXPECT_EQ(LyapunovRatioMaxTail(SamplesWithRatios({1.0, inf})), inf);
+  // 30 samples: exactly 3 (0.1 * 30 rounds above 3 in floating point).
+  std::vector<double> thirty(30, 0.5);
+  thirty[26] = 6.0;
+  EXPECT_EQ(LyapunovRatioMaxTail(SamplesWithRatios(thirty)), 0.5);
   EXPECT_TRUE(std::isnan(LyapunovRatioMaxTail({})));
 }
 

@@ -64,10 +64,11 @@ nlohmann::json CycleToJson(const PeriodicOrbit& orbit);
 //           is null (the final state has no evaluation, e.g. after a failure),
 //  "scenario": ScenarioToJson(scenario)}.
 // The tail of a trajectory for lyapunov_ratio_max_tail: the last
-// kLyapunovTailFraction of the output samples (rounded up, at least one).
-// With the uniform output grid this is the last 10% of the simulated time, long
-// after the transient for the runs that converge or cycle.
-inline constexpr double kLyapunovTailFraction = 0.1;
+// ceil(n / kLyapunovTailDivisor) of the n output samples (the last 10%, at
+// least one; integer arithmetic, so 30 samples give exactly 3). With the
+// uniform output grid this is the last 10% of the simulated time, long after
+// the transient for the runs that converge or cycle.
+inline constexpr std::size_t kLyapunovTailDivisor = 10;
 
 // sup of lyapunov_ratio (eq. gammac; GameEvaluation::lyapunov_ratio) over the
 // tail samples; +inf if any tail sample has +inf; NaN for no samples.
