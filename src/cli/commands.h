@@ -63,4 +63,7 @@ void AddAnalyzeCommand(CLI::App& app);
 // `covgame reduced --interval A B --sigma S [--gamma G]` (reduced_command.cc).
 void AddReducedCommand(CLI::App& app);
 
+// `covgame reproduce [--out DIR] [--examples DIR]` (reproduce_command.cc).
+void AddReproduceCommand(CLI::App& app);
+
 }  // namespace covgame::cli

@@ -71,6 +71,7 @@ int Main(int argc, char** argv) {
   AddAnalyzeCommand(app);
   AddReducedCommand(app);
   AddSweepCommand(app);
+  AddReproduceCommand(app);
   AddPhaseCommand(app);
   try {
     // CLI11 reports an unknown command as "A subcommand is required"; name it.

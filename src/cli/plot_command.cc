@@ -1,10 +1,14 @@
 // `covgame plot RUN_DIR`: the static figures of a run (paper, Section 5) as
 // PNG and SVG with their gnuplot scripts and data (covgame/figures.h).
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "commands.h"
+#include "covgame/analysis_figures.h"
 #include "covgame/figures.h"
 
 namespace covgame::cli {
@@ -19,11 +23,20 @@ struct PlotArguments {
 void RunPlot(const PlotArguments& arguments) {
   if (arguments.max_samples < 2) throw UserError("--max-samples: must be at least 2");
   try {
-    const RunData run = LoadRunDir(arguments.run_dir);
+    // A simulate output has trajectory.csv; an analyze output has
+    // analysis.json + loci.csv; a directory may hold both.
+    const std::filesystem::path run_dir = arguments.run_dir;
+    const bool has_analysis = IsAnalysisDir(run_dir);
+    const bool has_run = std::filesystem::exists(run_dir / "trajectory.csv") || !has_analysis;
     PlotOptions options;
-    options.out_dir = arguments.out_dir;
+    options.out_dir = arguments.out_dir.empty() ? run_dir / "figures" : std::filesystem::path(arguments.out_dir);
     options.max_distance_samples = arguments.max_samples;
-    for (const auto& image : WritePlots(run, options)) std::cout << image.string() << '\n';
+    std::vector<GnuplotFigure> figures;
+    if (has_run) figures = RunFigures(LoadRunDir(run_dir), options);
+    if (has_analysis) {
+      for (GnuplotFigure& figure : AnalysisFigures(LoadAnalysisDir(run_dir))) figures.push_back(std::move(figure));
+    }
+    for (const auto& image : RenderGnuplotFigures(figures, options.out_dir)) std::cout << image.string() << '\n';
   } catch (const RunDirError& error) {
     throw UserError(error.what());
   } catch (const ExternalToolError& error) {
@@ -38,8 +51,9 @@ void AddPlotCommand(CLI::App& app) {
   CLI::App* command = app.add_subcommand(
       "plot",
       "Draw the figures of a simulate output directory with gnuplot: trajectories, distance "
-      "to centroids, payoff H(t), Lyapunov ratio (PNG + SVG, with .gp scripts and .dat data)");
-  command->add_option("RUN_DIR", arguments->run_dir, "Directory written by `covgame simulate --out`")
+      "to centroids, payoff H(t), Lyapunov ratio; of an analyze output: eigenvalue loci over "
+      "gamma and Hessian-block eigenvalues (PNG + SVG, with .gp scripts and .dat data)");
+  command->add_option("RUN_DIR", arguments->run_dir, "Directory written by `covgame simulate --out` or `covgame analyze --out`")
       ->required();
   command->add_option("--out", arguments->out_dir, "Output directory (default RUN_DIR/figures)")
       ->type_name("DIR");
@@ -49,7 +63,9 @@ void AddPlotCommand(CLI::App& app) {
   command->footer(
       "Example:\n"
       "  covgame simulate examples/paper_3v3_gamma1.toml --out out/gamma1\n"
-      "  covgame plot out/gamma1        # writes out/gamma1/figures/*.png, *.svg, *.gp, *.dat");
+      "  covgame plot out/gamma1        # writes out/gamma1/figures/*.png, *.svg, *.gp, *.dat\n"
+      "  covgame analyze examples/paper_3v3_gamma3.toml --out out/an3 --gamma-range 0.5:3\n"
+      "  covgame plot out/an3           # eigenvalue_loci.png, hessian_blocks.png");
   command->callback([arguments] { RunPlot(*arguments); });
 }
 
