@@ -1,8 +1,10 @@
 // First Lyapunov coefficient at a Hopf point; see include/covgame/hopf.h.
 #include "covgame/hopf.h"
 
+#include <algorithm>
 #include <cmath>
 #include <complex>
+#include <numbers>
 #include <limits>
 #include <stdexcept>
 
@@ -169,6 +171,126 @@ Eigen::VectorXd PredictedAmplitude(const HopfAnalysis& analysis, double gamma_ho
   }
   const double radius = analysis.radius_coefficient * std::sqrt(std::abs(offset));
   return 2.0 * radius * analysis.q.cwiseAbs();
+}
+
+Eigen::MatrixXd JacobianGammaDerivative(const SystemFamily& family, const Eigen::VectorXd& x,
+                                        double gamma) {
+  const double h = 1e-4 * std::max(1.0, std::abs(gamma));
+  return (family(gamma + h).jacobian(x) - family(gamma - h).jacobian(x)) / (2.0 * h);
+}
+
+namespace {
+
+Eigen::VectorXcd SortedEigenvalues(const Eigen::MatrixXd& J) {
+  const Eigen::VectorXcd lambdas = Eigen::EigenSolver<Eigen::MatrixXd>(J, false).eigenvalues();
+  std::vector<Complex> sorted(lambdas.data(), lambdas.data() + lambdas.size());
+  std::sort(sorted.begin(), sorted.end(), [](Complex lhs, Complex rhs) {
+    return lhs.real() != rhs.real() ? lhs.real() > rhs.real() : lhs.imag() > rhs.imag();
+  });
+  return Eigen::Map<Eigen::VectorXcd>(sorted.data(), lambdas.size());
+}
+
+int UnstableCount(const Eigen::VectorXcd& lambdas) {
+  return static_cast<int>((lambdas.real().array() > 0.0).count());
+}
+
+}  // namespace
+
+BifurcationDiagram ComputeBifurcationDiagram(const SystemFamily& family,
+                                             const Eigen::VectorXd& x_eq, double gamma_lo,
+                                             double gamma_hi, const BifurcationOptions& options) {
+  if (!(gamma_lo > 0.0) || !(gamma_hi > gamma_lo) || !std::isfinite(gamma_hi)) {
+    throw std::invalid_argument("ComputeBifurcationDiagram: need 0 < gamma_lo < gamma_hi");
+  }
+  if (options.gamma_points < 2 || options.cycle_steps < 1) {
+    throw std::invalid_argument("ComputeBifurcationDiagram: gamma_points >= 2, cycle_steps >= 1");
+  }
+  BifurcationDiagram diagram;
+  diagram.equilibrium = x_eq;
+  const auto eigenvalues_at = [&](double gamma) {
+    return SortedEigenvalues(family(gamma).jacobian(x_eq));
+  };
+  // Equilibrium branch, from hi down to lo (the direction in which the games
+  // lose stability), log-spaced.
+  for (int k = 0; k < options.gamma_points; ++k) {
+    const double fraction = static_cast<double>(k) / (options.gamma_points - 1);
+    const double gamma = gamma_hi * std::pow(gamma_lo / gamma_hi, fraction);
+    EquilibriumBranchPoint point;
+    point.gamma = gamma;
+    point.eigenvalues = eigenvalues_at(gamma);
+    point.unstable = UnstableCount(point.eigenvalues);
+    diagram.equilibrium_branch.push_back(point);
+  }
+  // Hopf points: bisect every change of the unstable count that a complex
+  // pair makes (a real crossing changes it by one with a real eigenvalue at 0).
+  for (std::size_t k = 0; k + 1 < diagram.equilibrium_branch.size(); ++k) {
+    const EquilibriumBranchPoint& upper = diagram.equilibrium_branch[k];
+    const EquilibriumBranchPoint& lower = diagram.equilibrium_branch[k + 1];
+    if (upper.unstable == lower.unstable) continue;
+    double hi = upper.gamma, lo = lower.gamma;
+    const int count_hi = upper.unstable;
+    while (hi - lo > options.hopf_gamma_rtol * hi) {
+      const double mid = 0.5 * (lo + hi);
+      (UnstableCount(eigenvalues_at(mid)) == count_hi ? hi : lo) = mid;
+    }
+    const double gamma = 0.5 * (lo + hi);
+    const AutonomousSystem system = family(gamma);
+    try {
+      HopfPoint hopf;
+      hopf.gamma = gamma;
+      hopf.analysis = AnalyzeHopfPoint(system, x_eq, JacobianGammaDerivative(family, x_eq, gamma),
+                                       options.lyapunov);
+      // A real eigenvalue crossing has no complex pair near the axis.
+      const double radius = eigenvalues_at(gamma).cwiseAbs().maxCoeff();
+      if (std::abs(hopf.analysis.real_part) > 1e-6 * radius) continue;
+      diagram.hopf_points.push_back(hopf);
+    } catch (const std::invalid_argument&) {
+      continue;  // not a Hopf point (real crossing or degenerate)
+    }
+  }
+  // Cycle branches.
+  for (int h = 0; h < static_cast<int>(diagram.hopf_points.size()) && h < options.max_cycle_branches;
+       ++h) {
+    const HopfPoint& hopf = diagram.hopf_points[static_cast<std::size_t>(h)];
+    CycleBranch branch;
+    branch.hopf_index = h;
+    const int side = hopf.analysis.cycle_side;
+    if (side == 0 || !std::isfinite(hopf.analysis.radius_coefficient)) {
+      branch.stop_reason = "degenerate Hopf point (l1 or alpha' is zero)";
+      diagram.cycle_branches.push_back(branch);
+      continue;
+    }
+    const double end = side > 0 ? std::min(gamma_hi, hopf.gamma * (1 + options.cycle_relative_span))
+                                : std::max(gamma_lo, hopf.gamma * (1 - options.cycle_relative_span));
+    const double span = std::abs(end - hopf.gamma);
+    Eigen::VectorXd x_guess;
+    double T_guess = 2.0 * std::numbers::pi / hopf.analysis.omega;
+    for (int k = 1; k <= options.cycle_steps; ++k) {
+      const double step = static_cast<double>(k) / options.cycle_steps;
+      const double gamma = hopf.gamma + side * step * step * span;
+      if (k == 1) {
+        const double radius = hopf.analysis.radius_coefficient * std::sqrt(std::abs(gamma - hopf.gamma));
+        x_guess = x_eq + 2.0 * radius * hopf.analysis.q.real();
+      }
+      PeriodicOrbitSolution orbit = SolvePeriodicOrbit(family(gamma), x_guess, T_guess, options.shooting);
+      if (orbit.status != ShootingStatus::kConverged) {
+        branch.stop_reason = "gamma = " + std::to_string(gamma) + ": " + ToString(orbit.status) +
+                             " (" + orbit.reason + ")";
+        break;
+      }
+      x_guess = orbit.x0;
+      T_guess = orbit.period;
+      CyclePoint point;
+      point.gamma = gamma;
+      point.predicted_amplitude = PredictedAmplitude(hopf.analysis, hopf.gamma, gamma);
+      orbit.orbit.clear();  // keep the summary only
+      point.orbit = std::move(orbit);
+      branch.points.push_back(std::move(point));
+    }
+    if (branch.stop_reason.empty()) branch.stop_reason = "reached the end of the gamma range";
+    diagram.cycle_branches.push_back(std::move(branch));
+  }
+  return diagram;
 }
 
 }  // namespace covgame

@@ -36,7 +36,9 @@
 // along unit directions scaled by `length_scale` (see LyapunovOptions).
 #pragma once
 
+#include <functional>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -96,5 +98,77 @@ HopfAnalysis AnalyzeHopfPoint(const AutonomousSystem& system, const Eigen::Vecto
 // Predicted half peak-to-peak range of each coordinate at gamma (zero on the
 // side without a cycle).
 Eigen::VectorXd PredictedAmplitude(const HopfAnalysis& analysis, double gamma_hopf, double gamma);
+
+// ------------------------------------------------ bifurcation diagram ------
+
+// The field at gain ratio gamma (for the games: k_p = gamma k_s).
+using SystemFamily = std::function<AutonomousSystem(double gamma)>;
+
+// dDF(x)/dgamma by a central difference of the family's Jacobian. For the
+// games DF = diag(k_p I, k_s I) D(x) is affine in gamma, so the difference is
+// exact up to rounding for any step; 1e-4 relative keeps rounding ~1e-12.
+Eigen::MatrixXd JacobianGammaDerivative(const SystemFamily& family, const Eigen::VectorXd& x,
+                                        double gamma);
+
+struct EquilibriumBranchPoint {
+  double gamma = 0.0;
+  Eigen::VectorXcd eigenvalues;  // of DF(x_eq; gamma), decreasing real part
+  int unstable = 0;              // eigenvalues with Re > 0
+};
+
+struct HopfPoint {
+  double gamma = 0.0;
+  HopfAnalysis analysis;
+};
+
+struct CyclePoint {
+  double gamma = 0.0;
+  PeriodicOrbitSolution orbit;
+  Eigen::VectorXd predicted_amplitude;  // PredictedAmplitude at gamma
+};
+
+struct CycleBranch {
+  int hopf_index = 0;             // into BifurcationDiagram::hopf_points
+  std::vector<CyclePoint> points; // converged orbits, moving away from gamma_H
+  std::string stop_reason;        // why the continuation ended
+};
+
+struct BifurcationOptions {
+  int gamma_points = 200;  // equilibrium-branch samples, log-spaced on [lo, hi]
+  // Hopf gammas are bisected on the count of unstable eigenvalues to this
+  // relative width (each step is one n x n eigenproblem).
+  double hopf_gamma_rtol = 1e-12;
+  LyapunovOptions lyapunov;
+  // Cycle continuation: steps from gamma_H towards the end of [lo, hi] on
+  // the side where the cycle exists, at gamma_k = gamma_H + side (k/steps)^2
+  // * cycle_span (quadratic spacing: the amplitude grows like sqrt).
+  int cycle_steps = 12;
+  // |gamma - gamma_H| covered by the cycle branch, relative to gamma_H
+  // (clipped to [lo, hi]).
+  double cycle_relative_span = 0.5;
+  // Only the first max_cycle_branches Hopf points in decreasing gamma get a
+  // continued cycle branch; the others are listed only.
+  int max_cycle_branches = 1;
+  ShootingOptions shooting;
+};
+
+struct BifurcationDiagram {
+  Eigen::VectorXd equilibrium;
+  std::vector<EquilibriumBranchPoint> equilibrium_branch;
+  std::vector<HopfPoint> hopf_points;  // decreasing gamma
+  std::vector<CycleBranch> cycle_branches;
+};
+
+// Equilibrium branch, Hopf points with l1, and cycle branches continued from
+// the Hopf points by natural-parameter continuation in gamma (each orbit is
+// the Newton start of the next; the first is x_eq + 2 |z| Re q at the
+// predicted radius |z|, period 2 pi / omega).
+// Precondition: x_eq is an equilibrium for every gamma in [lo, hi] (true for
+// the games, whose equilibria C(x) = x do not depend on the gains).
+// Throws std::invalid_argument for 0 < lo < hi violated or bad options.
+BifurcationDiagram ComputeBifurcationDiagram(const SystemFamily& family,
+                                             const Eigen::VectorXd& x_eq, double gamma_lo,
+                                             double gamma_hi,
+                                             const BifurcationOptions& options = {});
 
 }  // namespace covgame

@@ -66,4 +66,7 @@ void AddReducedCommand(CLI::App& app);
 // `covgame reproduce [--out DIR] [--examples DIR]` (reproduce_command.cc).
 void AddReproduceCommand(CLI::App& app);
 
+// `covgame bifurcate SCENARIO|--reduced ... --gamma LO:HI [--out DIR]` (bifurcate_command.cc).
+void AddBifurcateCommand(CLI::App& app);
+
 }  // namespace covgame::cli

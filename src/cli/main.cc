@@ -73,6 +73,7 @@ int Main(int argc, char** argv) {
   AddSweepCommand(app);
   AddReproduceCommand(app);
   AddPhaseCommand(app);
+  AddBifurcateCommand(app);
   try {
     // CLI11 reports an unknown command as "A subcommand is required"; name it.
     if (argc >= 2 && argv[1][0] != '-') {

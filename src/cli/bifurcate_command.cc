@@ -1,0 +1,282 @@
+// `covgame bifurcate`: bifurcation diagram against gamma = k_p / k_s for a
+// 2-D scenario or the reduced 1-D game (library: covgame/hopf.h,
+// ComputeBifurcationDiagram; covgame/equilibrium.h for the 2-D equilibrium).
+// Writes DIR/equilibrium_branch.csv, DIR/hopf_points.csv,
+// DIR/cycle_branch.csv and gnuplot figures; docs/bifurcation.md documents
+// the columns.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "commands.h"
+#include "covgame/equilibrium.h"
+#include "covgame/figures.h"
+#include "covgame/hopf.h"
+#include "covgame/io.h"
+#include "covgame/periodic_orbit.h"
+#include "covgame/reduced_game.h"
+#include "covgame/scenario.h"
+
+namespace covgame::cli {
+namespace {
+
+struct BifurcateArguments {
+  std::string scenario_path;
+  bool reduced = false;
+  std::vector<double> interval;
+  double sigma = 0.0;
+  double k_s = 1.0;
+  std::string gamma_range;
+  std::string out_dir = "bifurcation";
+  int gamma_points = 200;
+  int cycle_steps = 12;
+  double cycle_span = 0.5;
+  bool no_plots = false;
+  std::vector<std::string> set;
+};
+
+std::pair<double, double> ParseRange(const std::string& text) {
+  const std::string hint = "--gamma " + text + ": expected LO:HI with 0 < LO < HI, e.g. 0.3:3";
+  const std::size_t colon = text.find(':');
+  if (colon == std::string::npos) throw UserError(hint);
+  try {
+    std::size_t used_lo = 0, used_hi = 0;
+    const std::string lo_text = text.substr(0, colon), hi_text = text.substr(colon + 1);
+    const double lo = std::stod(lo_text, &used_lo), hi = std::stod(hi_text, &used_hi);
+    if (used_lo != lo_text.size() || used_hi != hi_text.size() || !(lo > 0.0) || !(hi > lo) ||
+        !std::isfinite(hi)) {
+      throw UserError(hint);
+    }
+    return {lo, hi};
+  } catch (const std::logic_error&) {
+    throw UserError(hint);
+  }
+}
+
+std::string Format(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.17g", value);
+  return buffer;
+}
+
+std::string EquilibriumCsv(const BifurcationDiagram& d) {
+  std::ostringstream out;
+  out << "gamma,max_re,unstable,stable,eigenvalues_re_im\n";
+  for (const EquilibriumBranchPoint& p : d.equilibrium_branch) {
+    out << Format(p.gamma) << ',' << Format(p.eigenvalues[0].real()) << ',' << p.unstable << ','
+        << (p.unstable == 0 ? 1 : 0) << ',';
+    for (Eigen::Index k = 0; k < p.eigenvalues.size(); ++k) {
+      out << (k ? " " : "") << Format(p.eigenvalues[k].real()) << ' '
+          << Format(p.eigenvalues[k].imag());
+    }
+    out << '\n';
+  }
+  return out.str();
+}
+
+std::string HopfCsv(const BifurcationDiagram& d) {
+  std::ostringstream out;
+  out << "index,gamma,omega,period_at_hopf,l1,criticality,alpha_prime,cycle_side,"
+         "radius_coefficient\n";
+  for (std::size_t k = 0; k < d.hopf_points.size(); ++k) {
+    const HopfPoint& h = d.hopf_points[k];
+    out << k << ',' << Format(h.gamma) << ',' << Format(h.analysis.omega) << ','
+        << Format(2 * M_PI / h.analysis.omega) << ',' << Format(h.analysis.l1) << ','
+        << CriticalityName(h.analysis) << ',' << Format(h.analysis.alpha_prime) << ','
+        << h.analysis.cycle_side << ',' << Format(h.analysis.radius_coefficient) << '\n';
+  }
+  return out.str();
+}
+
+std::string CycleCsv(const BifurcationDiagram& d) {
+  std::ostringstream out;
+  out << "hopf_index,gamma,period,amplitude_max,predicted_amplitude_max,trivial_multiplier_error,"
+         "max_nontrivial_multiplier,stable,newton_iterations,multipliers_re_im\n";
+  for (const CycleBranch& branch : d.cycle_branches) {
+    for (const CyclePoint& p : branch.points) {
+      const PeriodicOrbitSolution& o = p.orbit;
+      out << branch.hopf_index << ',' << Format(p.gamma) << ',' << Format(o.period) << ','
+          << Format(o.amplitude.maxCoeff()) << ',' << Format(p.predicted_amplitude.maxCoeff())
+          << ',' << Format(o.trivial_multiplier_error) << ',' << Format(o.max_nontrivial_modulus)
+          << ',' << (o.orbitally_stable ? 1 : 0) << ',' << o.iterations << ',';
+      for (Eigen::Index k = 0; k < o.multipliers.size(); ++k) {
+        out << (k ? " " : "") << Format(o.multipliers[k].real()) << ' '
+            << Format(o.multipliers[k].imag());
+      }
+      out << '\n';
+    }
+  }
+  return out.str();
+}
+
+std::vector<GnuplotFigure> DiagramFigures(
+    const BifurcationDiagram& d, const std::vector<std::pair<std::string, std::string>>& csvs) {
+  // gnuplot reads the CSVs directly (comma separator, header skipped).
+  const std::string csv = "set datafile separator ','\nset key top left\nset xlabel 'gamma = k_p / k_s'\n";
+  std::vector<GnuplotFigure> figures;
+  std::string hopf_lines;
+  for (const HopfPoint& h : d.hopf_points) {
+    hopf_lines += "set arrow from " + Format(h.gamma) + ", graph 0 to " + Format(h.gamma) +
+                  ", graph 1 nohead dt 2 lc rgb '#888888'\n";
+  }
+  figures.push_back(
+      {"equilibrium_branch",
+       GnuplotFigureScript("equilibrium_branch", "max Re lambda of J(gamma) at the equilibrium",
+                           csv + hopf_lines + "set ylabel 'max Re {/Symbol l}'\nset logscale x\n",
+                           "plot 'equilibrium_branch.csv' every ::1 using 1:($4==1?$2:NaN) w l lw 2 "
+                           "lc rgb '#1f77b4' t 'stable', '' every ::1 using 1:($4==0?$2:NaN) w l "
+                           "lw 2 dt 2 lc rgb '#d62728' t 'unstable', 0 w l lc rgb 'black' notitle"),
+       {}});
+  figures.push_back(
+      {"cycle_amplitude",
+       GnuplotFigureScript("cycle_amplitude", "cycle amplitude against gamma",
+                           csv + hopf_lines + "set ylabel 'amplitude (max over coordinates)'\n",
+                           "plot 'cycle_branch.csv' every ::1 using 2:($8==1?$4:NaN) w lp pt 7 "
+                           "lc rgb '#1f77b4' t 'stable cycle', '' every ::1 using 2:($8==0?$4:NaN) "
+                           "w lp pt 6 lc rgb '#d62728' t 'unstable cycle', '' every ::1 using 2:5 "
+                           "w l dt 2 lc rgb '#555555' t 'Hopf prediction'"),
+       {}});
+  figures.push_back(
+      {"cycle_period",
+       GnuplotFigureScript("cycle_period", "cycle period against gamma",
+                           csv + hopf_lines + "set ylabel 'period T'\n",
+                           "plot 'cycle_branch.csv' every ::1 using 2:3 w lp pt 7 lc rgb "
+                           "'#1f77b4' t 'period', 'hopf_points.csv' every ::1 using 2:4 w p pt 2 "
+                           "ps 2 lc rgb 'black' t '2{/Symbol p}/{/Symbol w} at Hopf'"),
+       {}});
+  // The figures are rendered in one staging directory; the first carries the
+  // CSVs all of them read (a data file may be listed only once).
+  figures.front().data_files = csvs;
+  return figures;
+}
+
+void Run(const BifurcateArguments& args) {
+  const auto [gamma_lo, gamma_hi] = ParseRange(args.gamma_range);
+  BifurcationOptions options;
+  options.gamma_points = args.gamma_points;
+  options.cycle_steps = args.cycle_steps;
+  options.cycle_relative_span = args.cycle_span;
+  if (args.gamma_points < 2) throw UserError("--points must be >= 2");
+  if (args.cycle_steps < 1) throw UserError("--cycle-steps must be >= 1");
+  if (!(args.cycle_span > 0.0 && args.cycle_span < 1.0)) {
+    throw UserError("--cycle-span must be in (0, 1)");
+  }
+  SystemFamily family;
+  Eigen::VectorXd x_eq;
+  std::optional<double> closed_form_hopf;
+  if (args.reduced) {
+    if (!args.scenario_path.empty()) throw UserError("--reduced takes no SCENARIO file");
+    if (args.interval.size() != 2 || !(args.interval[0] < args.interval[1])) {
+      throw UserError("--reduced needs --interval A B with A < B");
+    }
+    if (!(args.sigma > 0.0) || !(args.k_s > 0.0)) {
+      throw UserError("--reduced needs --sigma S > 0 (and --ks > 0)");
+    }
+    const double a = args.interval[0], b = args.interval[1], sigma = args.sigma, k_s = args.k_s;
+    family = [=](double gamma) { return MakeReducedGameSystem(a, b, sigma, gamma * k_s, k_s); };
+    x_eq = Eigen::Vector2d::Constant(0.5 * (a + b));
+    options.lyapunov.length_scale = sigma;
+    const ReducedGameMidpoint midpoint = AnalyzeReducedGame(a, b, sigma, k_s, k_s);
+    std::cout << "game:        reduced 1-D on [" << a << ", " << b << "], sigma = " << sigma
+              << ", epsilon = " << midpoint.epsilon << " (epsilon_c = " << midpoint.epsilon_c
+              << ")\n";
+    if (midpoint.gamma_hopf > 0.0) closed_form_hopf = midpoint.gamma_hopf;
+  } else {
+    if (args.scenario_path.empty()) throw UserError("give a SCENARIO file, or --reduced");
+    const Scenario scenario = LoadScenario(args.scenario_path, ParseSetArguments(args.set));
+    AnalysisOptions analysis_options;
+    analysis_options.gamma_lo = gamma_lo;
+    analysis_options.gamma_hi = gamma_hi;
+    const AnalysisResult analysis = AnalyzeGame(scenario.params, scenario.initial,
+                                                scenario.simulation, std::nullopt, analysis_options);
+    if (analysis.newton.status != NewtonStatus::kConverged) {
+      throw UserError(args.scenario_path + ": no equilibrium found (" + analysis.start_description +
+                      "; Newton " + ToString(analysis.newton.status) + ": " +
+                      analysis.newton.reason + ")");
+    }
+    const GameParameters params = scenario.params;
+    const int M = scenario.initial.M(), N = scenario.initial.N();
+    family = [=](double gamma) {
+      GameParameters scaled = params;
+      scaled.k_p = gamma * params.k_s;
+      return MakeGameSystem(scaled, M, N);
+    };
+    x_eq = analysis.newton.state.Flatten();
+    options.lyapunov.length_scale = *std::min_element(params.sigma.begin(), params.sigma.end());
+    std::cout << "game:        " << args.scenario_path << " (M = " << M << ", N = " << N
+              << "), equilibrium by Newton, residual " << analysis.newton.residual << "\n";
+  }
+  const BifurcationDiagram diagram =
+      ComputeBifurcationDiagram(family, x_eq, gamma_lo, gamma_hi, options);
+
+  std::cout << "hopf points: " << diagram.hopf_points.size() << " in [" << gamma_lo << ", "
+            << gamma_hi << "]\n";
+  for (const HopfPoint& h : diagram.hopf_points) {
+    std::printf("  gamma_H = %.10f  omega = %.6g  T = %.6g  l1 = %.6g (%s)\n", h.gamma,
+                h.analysis.omega, 2 * M_PI / h.analysis.omega, h.analysis.l1,
+                CriticalityName(h.analysis));
+  }
+  if (closed_form_hopf) std::printf("  closed form gamma_hopf = mu4/mu2 - 1 = %.10f\n", *closed_form_hopf);
+  for (const CycleBranch& branch : diagram.cycle_branches) {
+    std::cout << "cycle branch from Hopf " << branch.hopf_index << ": " << branch.points.size()
+              << " orbits; " << branch.stop_reason << "\n";
+    for (const CyclePoint& p : branch.points) {
+      std::printf("  gamma = %.6f  T = %.8g  amplitude = %.6g (predicted %.6g)  max|mu| = %.6g  "
+                  "|mu_1 - 1| = %.1e  %s\n",
+                  p.gamma, p.orbit.period, p.orbit.amplitude.maxCoeff(),
+                  p.predicted_amplitude.maxCoeff(), p.orbit.max_nontrivial_modulus,
+                  p.orbit.trivial_multiplier_error, p.orbit.orbitally_stable ? "stable" : "unstable");
+    }
+  }
+  const std::vector<std::pair<std::string, std::string>> csvs = {
+      {"equilibrium_branch.csv", EquilibriumCsv(diagram)},
+      {"hopf_points.csv", HopfCsv(diagram)},
+      {"cycle_branch.csv", CycleCsv(diagram)}};
+  WriteFilesAtomically(args.out_dir, csvs);
+  std::cout << "outputs:     " << args.out_dir
+            << "/{equilibrium_branch,hopf_points,cycle_branch}.csv\n";
+  if (!args.no_plots) {
+    try {
+      RenderGnuplotFigures(DiagramFigures(diagram, csvs), args.out_dir);
+      std::cout << "figures:     " << args.out_dir
+                << "/{equilibrium_branch,cycle_amplitude,cycle_period}.{png,svg}\n";
+    } catch (const ExternalToolError& error) {
+      throw UserError(std::string("figures not written: ") + error.what() +
+                      " (the CSVs are written; use --no-plots to skip figures)");
+    }
+  }
+}
+
+}  // namespace
+
+void AddBifurcateCommand(CLI::App& app) {
+  auto args = std::make_shared<BifurcateArguments>();
+  CLI::App* command = app.add_subcommand(
+      "bifurcate", "Bifurcation diagram against gamma: equilibrium stability, Hopf points with "
+                   "l1, cycle branch with period, amplitude and Floquet multipliers");
+  command->add_option("SCENARIO", args->scenario_path, "Scenario file (2-D game)");
+  command->add_flag("--reduced", args->reduced, "The reduced 1-D game instead of a scenario");
+  command->add_option("--interval", args->interval, "Interval [A, B] of the 1-D game")
+      ->expected(2);
+  command->add_option("--sigma", args->sigma, "Gaussian width of the 1-D game");
+  command->add_option("--ks", args->k_s, "Adversary gain k_s of the 1-D game (default 1)");
+  command->add_option("--gamma", args->gamma_range, "gamma range LO:HI")->required();
+  command->add_option("--out", args->out_dir, "Output directory (default: bifurcation)");
+  command->add_option("--points", args->gamma_points, "Equilibrium-branch samples (default 200)");
+  command->add_option("--cycle-steps", args->cycle_steps, "Cycle continuation steps (default 12)");
+  command->add_option("--cycle-span", args->cycle_span,
+                      "Cycle branch extent |gamma - gamma_H| / gamma_H (default 0.5)");
+  command->add_flag("--no-plots", args->no_plots, "Write the CSVs only");
+  AddSetOption(*command, args->set);
+  command->footer(
+      "Examples:\n  covgame bifurcate --reduced --interval -1 1 --sigma 0.5 --gamma 0.3:2 --out bif1d\n"
+      "  covgame bifurcate examples/paper_3v3_gamma3.toml --gamma 0.8:3 --out bif3v3");
+  command->callback([args]() { Run(*args); });
+}
+
+}  // namespace covgame::cli
