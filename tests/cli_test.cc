@@ -363,6 +363,7 @@ TEST_F(CliTest, SigintWritesOutputsAndExits130) {
           "simulation.t_end=1e7",
           "--set",
           "simulation.converge_tol=0",
+          "--no-detect-cycles",  // the gamma = 1 cycle would end the run at t ~ 400
           static_cast<char*>(nullptr));
     _exit(127);
   }
