@@ -209,7 +209,7 @@ GnuplotFigure EigenvalueLociFigure(const std::string& name, const std::vector<Ei
            << "set colorbox user origin graph 1.03, graph 0 size character 1.2, graph 1\n"
            << "set rmargin at screen 0.80\n"
            << "set arrow 1 from 0, graph 0 to 0, graph 1 nohead lc rgb '#555555' dt (6,4) lw 1\n"
-           << "set key top left opaque box lc rgb '#cccccc' samplen 1\n";
+           << "set key below samplen 1\n";
   std::ostringstream plot;
   plot << "plot '" << name << ".dat' using 2:3:1 with points pt 7 ps 0.35 lc palette notitle, \\\n"
        << "     '" << name << "_crossings.dat' index 0 using 2:3 with points pt 6 ps 2.2 lw 1.5 lc rgb '#d7191c'"

@@ -107,7 +107,8 @@ Scenario LoadExample(const ReproduceOptions& options, const std::string& file) {
 }
 
 RunData ToRunData(const Scenario& scenario, const SimulationResult& result) {
-  RunData run{.run_dir = {}, .status = ToString(result.status), .reason = result.reason, .params = scenario.params};
+  RunData run{.run_dir = {}, .status = ToString(result.status), .reason = result.reason, .params = scenario.params,
+              .t = {}, .H = {}, .lyapunov_ratio = {}, .states = {}};
   for (const TrajectorySample& sample : result.samples) {
     run.t.push_back(sample.t);
     run.H.push_back(sample.H);
@@ -164,16 +165,14 @@ std::string EigenRange(const Eigen::VectorXd& eigenvalues) {
   return "eig in [" + Fmt(eigenvalues.minCoeff()) + ", " + Fmt(eigenvalues.maxCoeff()) + "]";
 }
 
-// Residual of the paper's printed state: max |c^p_i - p_i| and max |c^s_j -
-// s_j| under our game. A printed equilibrium should give at most the
-// rounding's effect (~0.05 times the centroid map's gain).
-std::string PrintedStateResidual(const GameParameters& params, const GameState& printed) {
+// Residual of the paper's printed state under our game: max |c^p_i - p_i|
+// and max |c^s_j - s_j|. Rounding to one decimal moves these by ~0.05.
+std::pair<double, double> PrintedStateResidual(const GameParameters& params, const GameState& printed) {
   const GameEvaluation evaluation = EvaluateGame(params, printed);
   double agents = 0.0, adversaries = 0.0;
   for (int i = 0; i < printed.M(); ++i) agents = std::max(agents, (evaluation.centroid_p[static_cast<size_t>(i)] - printed.p[static_cast<size_t>(i)]).norm());
   for (int j = 0; j < printed.N(); ++j) adversaries = std::max(adversaries, (evaluation.centroid_s[static_cast<size_t>(j)] - printed.s[static_cast<size_t>(j)]).norm());
-  return "at the paper's printed state our centroids are off by max|c^p-p| = " + Fmt(agents, 3) +
-         ", max|c^s-s| = " + Fmt(adversaries, 3);
+  return {agents, adversaries};
 }
 
 // Renames a figure built for one name (data files "NAME_*.dat" / "NAME.dat",
@@ -263,6 +262,19 @@ GnuplotFigure DistanceFigureBoth(const RunData& run1, const RunData& run3) {
   return figure;
 }
 
+// Labelled log-axis ticks at 1, 2, 3, 5, 7 x 10^k in [lo, hi] (H spans less
+// than a decade, where gnuplot's default log ticks carry no label).
+std::string LogTics(double lo, double hi) {
+  std::string tics;
+  for (int e = static_cast<int>(std::floor(std::log10(lo))); e <= static_cast<int>(std::ceil(std::log10(hi))); ++e) {
+    for (double multiple : {1.0, 2.0, 3.0, 5.0, 7.0}) {
+      const double tick = multiple * std::pow(10.0, e);
+      if (tick >= lo && tick <= hi) tics += (tics.empty() ? "" : ", ") + Num17(tick);
+    }
+  }
+  return tics.empty() ? "" : "set ytics (" + tics + ")\nset mytics 10\n";
+}
+
 // Payoff H(t) for both gamma on one log axis (paper, Fig. H).
 GnuplotFigure PayoffFigureBoth(const RunData& run1, const RunData& run3) {
   GnuplotFigure figure;
@@ -283,7 +295,7 @@ GnuplotFigure PayoffFigureBoth(const RunData& run1, const RunData& run3) {
   const double t_end = std::max(run1.t.back(), run3.t.back());
   std::ostringstream settings;
   settings << "set xrange [0:" << Num17(t_end) << "]\nset xlabel '{/:Italic t}' offset 0,0.4\n"
-           << "set logscale y\nset format y '%g'\nset mytics 10\n"
+           << "set logscale y\nset format y '%g'\n" << LogTics(lo / 1.15, hi * 1.15)
            << "set yrange [" << Num17(lo / 1.15) << ":" << Num17(hi * 1.15) << "]\n"
            << "set ylabel '{/:Italic H}' offset 0.8,0\n"
            << "set key top right opaque box lc rgb '#cccccc'\n";
@@ -604,7 +616,14 @@ ReproduceResult Reproduce(const ReproduceOptions& options) {
     const double agent_error = MatchedMaxDistance(*c.paper_agents, x.p);
     const double adversary_error = (x.s.front() - kPaperAdversary).norm();
     const GameState printed{*c.paper_agents, {kPaperAdversary}};
-    const std::string residual = PrintedStateResidual(scenario.params, printed);
+    const auto [printed_p, printed_s] = PrintedStateResidual(scenario.params, printed);
+    const bool printed_is_equilibrium = std::max(printed_p, printed_s) <= kPositionTolerance;
+    const std::string residual =
+        "At the paper's printed state our centroids are off by max|c^p−p| = " + Fmt(printed_p, 3) +
+        ", max|c^s−s| = " + Fmt(printed_s, 3) +
+        (printed_is_equilibrium ? " (≤ 0.1: the printed state is an equilibrium of covgame's game to printed precision; "
+                                  "our run from the assumed start reached a different one)"
+                                : " (> 0.1: the printed state is not an equilibrium of covgame's game)");
     rows.push_back(Row("3v1_" + c.tag + "_agents", "5.2", where + "agents' converged positions", PointList(*c.paper_agents, 1),
                        PointList(MatchedOrder(*c.paper_agents, x.p)) + " (max distance " + Fmt(agent_error, 3) + ")",
                        "each within 0.1 (one unit of the last printed digit), best matching order",
@@ -612,9 +631,7 @@ ReproduceResult Reproduce(const ReproduceOptions& options) {
                        agent_error <= kPositionTolerance
                            ? residual + "."
                            : "Initial positions and gains of this figure are not in the paper (examples/" + c.file +
-                                 " states what was assumed); " + residual +
-                                 ", so the printed state is not an equilibrium of this game (the printed adversary "
-                                 "is the σ = 20 one, see the adversary row)."));
+                                 " states what was assumed). " + residual + "."));
     const bool symmetric_agents = std::abs((*c.paper_agents)[0].y() - (*c.paper_agents)[2].y()) < 1e-9 &&
                                   std::abs((*c.paper_agents)[0].x() + (*c.paper_agents)[2].x() - 150.0) < 0.2;
     rows.push_back(Row("3v1_" + c.tag + "_adversary", "5.2", where + "adversary's converged position", Point(kPaperAdversary, 1),
@@ -635,11 +652,42 @@ ReproduceResult Reproduce(const ReproduceOptions& options) {
                        pp + " (" + EigenRange(nash.pp_eigenvalues) + ")", "same definiteness (zero: |λ| ≤ 1e-8 max|λ|)",
                        pp == c.paper_pp));
     rows.push_back(Row("3v1_" + c.tag + "_hss", "5.2", where + "H_ss at the fixed point", c.paper_ss,
-                       ss + " (" + EigenRange(nash.ss_eigenvalues) + ")", "same definiteness", ss == c.paper_ss));
+                       ss + " (" + EigenRange(nash.ss_eigenvalues) + ")", "same definiteness", ss == c.paper_ss,
+                       ss == c.paper_ss || polished ? ""
+                                                    : "Evaluated at covgame's run end state, which is a different configuration "
+                                                      "from the paper's (agents row); at the paper's state Newton does not converge."));
     const bool is_nash = nash.nash == NashClass::kLocalNash;
     rows.push_back(Row("3v1_" + c.tag + "_nash", "5.2", where + "local Nash equilibrium?", c.paper_nash ? "local Nash" : "not Nash",
                        std::string(ToString(nash.nash)) + (polished ? (analysis.stable ? ", dynamically stable" : ", dynamically unstable") : " (at the simulation's end state)"),
                        "same classification", is_nash == c.paper_nash));
+    {
+      // The paper's own printed configuration, polished by Newton and classified.
+      const NewtonResult from_printed = SolveEquilibrium(scenario.params, printed);
+      std::string value = std::string("Newton from the printed state: ") + ToString(from_printed.status);
+      bool agrees_printed = false;
+      if (from_printed.status == NewtonStatus::kConverged) {
+        const NashClassification printed_nash = ClassifyNash(scenario.params, from_printed.state);
+        const double moved = std::max(MatchedMaxDistance(printed.p, from_printed.state.p),
+                                      (from_printed.state.s.front() - printed.s.front()).norm());
+        value += " at " + PointList(MatchedOrder(printed.p, from_printed.state.p)) + "; " +
+                 Point(from_printed.state.s.front()) + " (moved " + Fmt(moved, 3) + "); " + ToString(printed_nash.nash) +
+                 ", H_pp " + Definiteness(printed_nash.pp_eigenvalues, printed_nash.pp_tolerance) + ", H_ss " +
+                 Definiteness(printed_nash.ss_eigenvalues, printed_nash.ss_tolerance);
+        agrees_printed = moved <= kPositionTolerance && (printed_nash.nash == NashClass::kLocalNash) == c.paper_nash;
+      }
+      rows.push_back(Row("3v1_" + c.tag + "_printed", "5.2",
+                         where + "the paper's printed configuration is an equilibrium with the stated Nash class",
+                         std::string(c.paper_nash ? "local Nash" : "not Nash") + " at the printed state", value,
+                         "Newton moves it ≤ 0.1 and the class matches", agrees_printed,
+                         agrees_printed ? "Independent of the unstated initial positions."
+                         : from_printed.status == NewtonStatus::kConverged
+                             ? "Newton from the paper's own printed state lands on covgame's equilibrium of the rows above, "
+                               "so the difference is not caused by the assumed initial positions: the printed state is "
+                               "off by more than rounding."
+                             : "Newton stalls here as it does from covgame's own run: the equilibria of this case are "
+                               "nearly degenerate (the field decays like a creep); the printed state's centroid residual is "
+                               "at rounding level (see the agents row)."));
+    }
     const std::string verdict = is_nash ? "local Nash" : nash.nash == NashClass::kNotNash ? "not Nash" : "degenerate";
     hessian_series.push_back({"σ = " + sigma, nash.pp_eigenvalues, nash.ss_eigenvalues});
     nash_titles.push_back("σ = " + sigma + ": " + verdict + " (H_{pp} " + pp + ")");
