@@ -132,6 +132,12 @@ std::vector<GnuplotFigure> DiagramFigures(
                            "lc rgb '#1f77b4' t 'stable', '' every ::1 using 1:($4==0?$2:NaN) w l "
                            "lw 2 dt 2 lc rgb '#d62728' t 'unstable', 0 w l lc rgb 'black' notitle"),
        {}});
+  bool any_cycle = false;
+  for (const CycleBranch& branch : d.cycle_branches) any_cycle = any_cycle || !branch.points.empty();
+  if (!any_cycle) {  // gnuplot cannot draw an empty branch
+    figures.front().data_files = csvs;
+    return figures;
+  }
   figures.push_back(
       {"cycle_amplitude",
        GnuplotFigureScript("cycle_amplitude", "cycle amplitude against gamma",
