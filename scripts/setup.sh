@@ -14,7 +14,7 @@ packages=(
   libeigen3-dev libboost-dev libboost-math-dev
   libtomlplusplus-dev nlohmann-json3-dev libcli11-dev libnanoflann-dev
   libgtest-dev libbenchmark-dev
-  gnuplot-nox ffmpeg chromium nodejs
+  gnuplot-nox ffmpeg chromium nodejs auto-07p
   libopenmpi-dev openmpi-bin
 )
 
