@@ -282,8 +282,8 @@ GnuplotFigure PhaseFigure(const PhaseData& data) {
            << "set xrange [" << Num(*x_lo - half_width) << ":" << Num(*x_hi + half_width) << "]\n"
            << "set yrange [" << Num(*y_lo - half_height) << ":" << Num(*y_hi + half_height) << "]\n"
            << "set style fill solid 1.0 noborder\n"
-           << "set key outside right top font ',16'\n"
-           << "set rmargin 14\n"
+           << "set key outside below center horizontal font ',16' samplen 1.5 width 1\n"
+           << "set bmargin 7\n"
            << "unset grid\n";
   std::string plot = "plot";
   bool first = true;
