@@ -398,8 +398,8 @@ AnalysisResult AnalyzeGame(const GameParameters& params, const GameState& initia
         }
       }
     }
-    run.samples.clear();
-    run.samples.shrink_to_fit();
+    // The samples are kept: `covgame analyze` writes them as trajectory.csv
+    // so that plot, animate and view work on an analyze directory.
     result.simulation = std::move(run);
   }
   result.gamma = params.k_p / params.k_s;

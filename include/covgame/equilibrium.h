@@ -225,7 +225,7 @@ struct AnalysisResult {
   StartKind start_kind = StartKind::kGivenState;
   std::string start_description;  // one line for the summary
   GameState start;                // the Newton start actually used
-  std::optional<SimulationResult> simulation;  // samples dropped (only status etc.)
+  std::optional<SimulationResult> simulation;  // the pre-simulation, with its samples
   NewtonResult newton;
   // Set iff newton.status == kConverged.
   std::optional<GameEvaluation> evaluation;

@@ -10,6 +10,7 @@
 #include <memory>
 #include <optional>
 #include <sstream>
+#include <stdexcept>
 #include <tuple>
 #include <string>
 #include <vector>
@@ -217,6 +218,18 @@ void RunAnalyze(const AnalyzeArguments& arguments) {
     files.emplace_back(kLociFileName, LociCsv(result.scan.loci));
   }
   WriteFilesAtomically(arguments.out_dir, files);
+  // The pre-simulation as a run directory (trajectory.csv, summary.json), so
+  // that plot, animate and view also work on an analyze output.
+  if (result.simulation.has_value() && !result.simulation->samples.empty()) {
+    std::optional<GameEvaluation> final_eval;
+    try {
+      final_eval = EvaluateGame(scenario.params, result.simulation->final_state);
+    } catch (const std::invalid_argument&) {
+      // A failed run's last state may have no partition: summary "final" is null.
+    }
+    WriteSimulationOutputs(arguments.out_dir, scenario, *result.simulation,
+                           final_eval ? &*final_eval : nullptr);
+  }
   if (!arguments.quiet) PrintSummary(result, arguments.out_dir, wall_seconds);
 }
 
