@@ -188,6 +188,40 @@ TEST_F(CliTest, EvalOneAdversary) {
   ExpectEvalJson(nlohmann::json::parse(result.out), 3, 1, 3.0, 1.0);
 }
 
+// analyze end to end: the equilibrium is polished (residual at Newton's
+// level), the Hopf crossing is reported, and the directory is also a run
+// directory that plot and view accept.
+TEST_F(CliTest, AnalyzeWritesAnalysisLociAndARunDirectory) {
+  const fs::path out_dir = scratch_ / "analyze";
+  const RunResult result =
+      Run("analyze '" + Example("paper_3v3_gamma3.toml") + "' --out '" + out_dir.string() + "'");
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  const nlohmann::json analysis = nlohmann::json::parse(ReadFile(out_dir / "analysis.json"));
+  EXPECT_LT(analysis["residual"].get<double>(), 1e-9);
+  EXPECT_TRUE(analysis["nash"] == "local_nash" || analysis["nash"] == "not_nash" ||
+              analysis["nash"] == "degenerate");
+  ASSERT_FALSE(analysis["bifurcations"].empty());
+  EXPECT_TRUE(fs::exists(out_dir / "loci.csv"));
+  EXPECT_TRUE(fs::exists(out_dir / "trajectory.csv"));
+  EXPECT_TRUE(fs::exists(out_dir / "summary.json"));
+  const RunResult view = Run("view '" + out_dir.string() + "'");
+  EXPECT_EQ(view.exit_code, 0) << view.err;
+  EXPECT_TRUE(fs::exists(out_dir / "viewer.html"));
+}
+
+// reduced prints the closed forms; epsilon_c is the paper's ~1.37.
+TEST_F(CliTest, ReducedPrintsClosedForms) {
+  const RunResult result = Run("reduced --interval -1 1 --sigma 0.5");
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  const nlohmann::json j = nlohmann::json::parse(result.out);
+  EXPECT_NEAR(j["epsilon"].get<double>(), 2.0, 1e-15);
+  EXPECT_NEAR(j["epsilon_c"].get<double>(), 1.37, 0.005);
+  const double mu2 = j["mu"]["2"].get<double>(), mu4 = j["mu"]["4"].get<double>();
+  EXPECT_NEAR(j["gamma_hopf"].get<double>(), mu4 / mu2 - 1.0, 1e-14);
+  const RunResult bad = Run("reduced --interval 1 -1 --sigma 0.5");
+  EXPECT_EQ(bad.exit_code, 2);
+}
+
 TEST_F(CliTest, SimulateWritesTrajectoryAndSummary) {
   const fs::path out_dir = scratch_ / "run" / "nested";
   const RunResult result =
