@@ -18,8 +18,6 @@ namespace covgame {
 namespace fs = std::filesystem;
 namespace {
 
-constexpr const char* kResultsName = "results.csv";
-constexpr const char* kSweepCopyName = "sweep.toml";
 constexpr const char* kAgentsGain = "agents.gain";
 constexpr const char* kAdversariesGain = "adversaries.gain";
 constexpr const char* kAdversariesSigma = "adversaries.sigma";
@@ -165,7 +163,7 @@ PhaseRegime ClassifyRegime(const std::string& status, const std::string& nash_cl
 
 PhaseData LoadPhaseData(const fs::path& sweep_dir, const std::string& x_key,
                         const std::string& y_key) {
-  const fs::path results = sweep_dir / kResultsName;
+  const fs::path results = sweep_dir / kSweepResultsName;
   std::ifstream in(results, std::ios::binary);
   if (!in) {
     throw RunDirError(results.string() + ": cannot read; give the --out directory of a "

@@ -37,8 +37,6 @@ namespace {
 
 constexpr const char* kAgentsCount = "agents.count";
 constexpr const char* kAdversariesCount = "adversaries.count";
-constexpr const char* kResultsName = "results.csv";
-constexpr const char* kSweepCopyName = "sweep.toml";
 // Largest sweep accepted: a grid this large is almost certainly a typo
 // (and its value table would not fit comfortably in memory).
 constexpr long kMaxRuns = 10'000'000;
@@ -635,7 +633,7 @@ SweepResultsFile::SweepResultsFile(const std::string& directory, const SweepSpec
   std::error_code error;
   fs::create_directories(directory, error);
   if (error) throw OutputError(directory + ": cannot create directory: " + error.message());
-  path_ = (fs::path(directory) / kResultsName).string();
+  path_ = (fs::path(directory) / kSweepResultsName).string();
   rows_.assign(static_cast<std::size_t>(spec.size()), std::string());
 
   std::string existing;
@@ -789,6 +787,14 @@ void SweepProgress::Clear() {
   shown_ = false;
 }
 
+std::vector<int> SweepResultsFile::Pending() const {
+  std::vector<int> pending;
+  for (std::size_t i = 0; i < done_.size(); ++i) {
+    if (!done_[i]) pending.push_back(static_cast<int>(i));
+  }
+  return pending;
+}
+
 // ------------------------------------------------------------ thread pool --
 
 SweepSummary RunSweep(const SweepSpec& spec, const std::string& directory,
@@ -798,10 +804,7 @@ SweepSummary RunSweep(const SweepSpec& spec, const std::string& directory,
   SweepSummary summary;
   summary.total = spec.size();
   summary.skipped = file.done_count();
-  std::vector<int> pending;
-  for (int i = 0; i < spec.size(); ++i) {
-    if (!file.done()[static_cast<std::size_t>(i)]) pending.push_back(i);
-  }
+  const std::vector<int> pending = file.Pending();
   int threads = options.threads > 0 ? options.threads
                                     : static_cast<int>(std::thread::hardware_concurrency());
   threads = std::clamp(threads, 1, std::max(1, static_cast<int>(pending.size())));

@@ -77,10 +77,7 @@ SweepSummary Master(const SweepSpec& spec, const std::string& directory,
   SweepSummary summary;
   summary.total = spec.size();
   summary.skipped = file.done_count();
-  std::vector<int> pending;
-  for (int i = 0; i < spec.size(); ++i) {
-    if (!file.done()[static_cast<std::size_t>(i)]) pending.push_back(i);
-  }
+  const std::vector<int> pending = file.Pending();
   std::size_t next = 0;
   int active_workers = world_size - 1;
   bool cancelled = false;

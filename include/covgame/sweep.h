@@ -99,6 +99,11 @@ std::string SweepCsvHeader(const SweepSpec& spec);
 // CSV-quoted.
 std::string SweepCsvRow(const SweepSpec& spec, const SweepRunResult& result);
 
+// File names inside a sweep directory: the results table and the copy of
+// the sweep file (with `base` made absolute) that `covgame phase` reads.
+inline constexpr const char* kSweepResultsName = "results.csv";
+inline constexpr const char* kSweepCopyName = "sweep.toml";
+
 // The append-only result file DIR/results.csv. The constructor also writes
 // DIR/sweep.toml, the sweep file with its `base` made absolute (so it loads
 // from DIR; `covgame phase` reads fixed key values from it).
@@ -115,6 +120,8 @@ class SweepResultsFile {
   SweepResultsFile& operator=(const SweepResultsFile&) = delete;
 
   const std::vector<bool>& done() const { return done_; }
+  // The indices not done yet, in increasing order.
+  std::vector<int> Pending() const;
   int done_count() const { return done_count_; }
   // Appends one row with one write() and fsync()s. Not thread-safe: callers
   // serialise. Throws OutputError. A row whose index is already done is
