@@ -1,11 +1,14 @@
 // Game evaluation and simulation: the core engine's speed targets (issue 2).
 //   BM_EvaluatePaper3v3        target <= 20 us
-//   BM_EvaluateLarge/1000/100  target <= 5 ms
-//   BM_EvaluateLarge/10000/1000 target <= 100 ms, peak RSS <= 200 MB
-//   BM_SimulatePaper3v3Gamma3  target <= 0.5 s (t = 0 .. 300)
-// Large cases: uniform random agents and adversaries in the 150 x 150 square
-// (seed 42), sigma = 20 sqrt(3 / N), so that N sigma^2 (the total area the
-// adversaries' densities cover) is the paper's 3 x 20^2.
+//   BM_EvaluateRandom/100/10      report only
+//   BM_EvaluateRandom/1000/100    target <= 5 ms
+//   BM_EvaluateRandom/10000/1000  target <= 100 ms, peak RSS <= 200 MB
+//   BM_SimulatePaper3v3Gamma3     target <= 0.5 s (t = 0 .. 300)
+// Random cases (the issue's): uniform random agents and adversaries in the
+// 1000 x 1000 square (seed 42), sigma = 10 for every adversary.
+// BM_EvaluateDense/M/N is an extra, harder case that is not a target: the same
+// teams packed into the paper's 150 x 150 square with sigma = 20 sqrt(3 / N), so
+// that N sigma^2 is the paper's 3 x 20^2 and every Gaussian overlaps many cells.
 #include <sys/resource.h>
 
 #include <cmath>
@@ -19,9 +22,10 @@
 namespace covgame {
 namespace {
 
-GameParameters SquareParams(int N, double sigma, double k_p = 3.0) {
-  return GameParameters{ConvexPolygon({Vec2(0, 0), Vec2(150, 0), Vec2(150, 150), Vec2(0, 150)}),
-                        k_p, 1.0, std::vector<double>(N, sigma)};
+GameParameters SquareParams(int N, double sigma, double k_p = 3.0, double side = 150.0) {
+  return GameParameters{
+      ConvexPolygon({Vec2(0, 0), Vec2(side, 0), Vec2(side, side), Vec2(0, side)}), k_p, 1.0,
+      std::vector<double>(N, sigma)};
 }
 
 GameState PaperState() {
@@ -47,11 +51,12 @@ void BM_EvaluatePaper3v3(benchmark::State& state) {
 }
 BENCHMARK(BM_EvaluatePaper3v3)->Unit(benchmark::kMicrosecond);
 
-void BM_EvaluateLarge(benchmark::State& state) {
+// Uniform random teams in a side x side square, seed 42.
+void EvaluateRandomTeams(benchmark::State& state, double side, double sigma) {
   const int M = static_cast<int>(state.range(0)), N = static_cast<int>(state.range(1));
-  const GameParameters params = SquareParams(N, 20.0 * std::sqrt(3.0 / N));
+  const GameParameters params = SquareParams(N, sigma, 3.0, side);
   std::mt19937 rng(42);
-  std::uniform_real_distribution<double> u(0.0, 150.0);
+  std::uniform_real_distribution<double> u(0.0, side);
   GameState st;
   for (int i = 0; i < M; ++i) st.p.emplace_back(u(rng), u(rng));
   for (int j = 0; j < N; ++j) st.s.emplace_back(u(rng), u(rng));
@@ -64,7 +69,18 @@ void BM_EvaluateLarge(benchmark::State& state) {
   state.counters["pairs"] = static_cast<double>(pairs);
   state.counters["peak_rss_MB"] = PeakRssMegabytes();
 }
-BENCHMARK(BM_EvaluateLarge)->Args({1000, 100})->Args({10000, 1000})->Unit(benchmark::kMillisecond);
+
+void BM_EvaluateRandom(benchmark::State& state) { EvaluateRandomTeams(state, 1000.0, 10.0); }
+BENCHMARK(BM_EvaluateRandom)
+    ->Args({100, 10})
+    ->Args({1000, 100})
+    ->Args({10000, 1000})
+    ->Unit(benchmark::kMillisecond);
+
+void BM_EvaluateDense(benchmark::State& state) {
+  EvaluateRandomTeams(state, 150.0, 20.0 * std::sqrt(3.0 / static_cast<double>(state.range(1))));
+}
+BENCHMARK(BM_EvaluateDense)->Args({1000, 100})->Args({10000, 1000})->Unit(benchmark::kMillisecond);
 
 void BM_SimulatePaper3v3Gamma3(benchmark::State& state) {
   const GameParameters params = SquareParams(3, 20.0, 3.0);
