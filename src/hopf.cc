@@ -179,6 +179,36 @@ Eigen::MatrixXd JacobianGammaDerivative(const SystemFamily& family, const Eigen:
   return (family(gamma + h).jacobian(x) - family(gamma - h).jacobian(x)) / (2.0 * h);
 }
 
+OrbitBranch ContinueCycleFromHopf(const SystemFamily& family, const Eigen::VectorXd& x_eq,
+                                  double gamma_hopf, const HopfAnalysis& analysis,
+                                  double start_amplitude,
+                                  const OrbitContinuationOptions& options) {
+  const Eigen::Index n = x_eq.size();
+  if (analysis.q.size() != n || !(analysis.omega > 0.0) || !(start_amplitude > 0.0)) {
+    throw std::invalid_argument("ContinueCycleFromHopf: bad Hopf analysis or start amplitude");
+  }
+  const Eigen::VectorXd q_re = analysis.q.real();
+  const double q_max = analysis.q.cwiseAbs().maxCoeff();
+  // Direction (Re q, 0, 0) in the scaled variables D z.
+  Eigen::VectorXd direction = Eigen::VectorXd::Zero(n + 2);
+  direction.head(n) = q_re / options.state_scale;
+  const double period = 2.0 * std::numbers::pi / analysis.omega;
+  OrbitBranch branch;
+  double radius = start_amplitude / (2.0 * q_max);
+  for (int attempt = 0; attempt < 4; ++attempt, radius *= 0.25) {
+    double gamma_guess = gamma_hopf;
+    if (analysis.cycle_side != 0 && std::isfinite(analysis.radius_coefficient) &&
+        analysis.radius_coefficient > 0.0) {
+      const double offset = std::pow(radius / analysis.radius_coefficient, 2);
+      gamma_guess += analysis.cycle_side * std::min(offset, 0.1 * options.parameter_scale);
+    }
+    const Eigen::VectorXd seed = x_eq + 2.0 * radius * q_re;
+    branch = ContinuePeriodicOrbits(family, seed, period, gamma_guess, direction, options);
+    if (branch.status != ContinuationStatus::kStartFailed) break;
+  }
+  return branch;
+}
+
 namespace {
 
 Eigen::VectorXcd SortedEigenvalues(const Eigen::MatrixXd& J) {
@@ -202,8 +232,12 @@ BifurcationDiagram ComputeBifurcationDiagram(const SystemFamily& family,
   if (!(gamma_lo > 0.0) || !(gamma_hi > gamma_lo) || !std::isfinite(gamma_hi)) {
     throw std::invalid_argument("ComputeBifurcationDiagram: need 0 < gamma_lo < gamma_hi");
   }
-  if (options.gamma_points < 2 || options.cycle_steps < 1) {
-    throw std::invalid_argument("ComputeBifurcationDiagram: gamma_points >= 2, cycle_steps >= 1");
+  if (options.gamma_points < 2 || options.cycle_points < 1 ||
+      !(options.cycle_relative_span > 0.0) || !(options.cycle_start_amplitude > 0.0) ||
+      !(options.cycle_max_period_factor > 1.0)) {
+    throw std::invalid_argument(
+        "ComputeBifurcationDiagram: need gamma_points >= 2, cycle_points >= 1, positive span "
+        "and start amplitude, period factor > 1");
   }
   BifurcationDiagram diagram;
   diagram.equilibrium = x_eq;
@@ -254,40 +288,31 @@ BifurcationDiagram ComputeBifurcationDiagram(const SystemFamily& family,
     const HopfPoint& hopf = diagram.hopf_points[static_cast<std::size_t>(h)];
     CycleBranch branch;
     branch.hopf_index = h;
-    const int side = hopf.analysis.cycle_side;
-    if (side == 0 || !std::isfinite(hopf.analysis.radius_coefficient)) {
-      branch.stop_reason = "degenerate Hopf point (l1 or alpha' is zero)";
-      diagram.cycle_branches.push_back(branch);
-      continue;
+    const double period_hopf = 2.0 * std::numbers::pi / hopf.analysis.omega;
+    OrbitContinuationOptions continuation = options.continuation;
+    continuation.state_scale = options.lyapunov.length_scale;
+    continuation.period_scale = period_hopf;
+    continuation.parameter_scale = hopf.gamma;
+    continuation.max_points = options.cycle_points;
+    continuation.gamma_min = std::max(gamma_lo, hopf.gamma * (1 - options.cycle_relative_span));
+    continuation.gamma_max = std::min(gamma_hi, hopf.gamma * (1 + options.cycle_relative_span));
+    continuation.max_period = options.cycle_max_period_factor * period_hopf;
+    continuation.collapse_amplitude =
+        std::min(continuation.collapse_amplitude,
+                 1e-3 * options.cycle_start_amplitude * options.lyapunov.length_scale);
+    OrbitBranch orbits = ContinueCycleFromHopf(
+        family, x_eq, hopf.gamma, hopf.analysis,
+        options.cycle_start_amplitude * options.lyapunov.length_scale, continuation);
+    branch.status = orbits.status;
+    branch.stop_reason = std::string(ToString(orbits.status)) + ": " + orbits.reason;
+    branch.folds = orbits.folds;
+    branch.stability_changes = orbits.stability_changes;
+    for (ContinuationPoint& point : orbits.points) {
+      CyclePoint cycle;
+      static_cast<ContinuationPoint&>(cycle) = std::move(point);
+      cycle.predicted_amplitude = PredictedAmplitude(hopf.analysis, hopf.gamma, cycle.gamma);
+      branch.points.push_back(std::move(cycle));
     }
-    const double end = side > 0 ? std::min(gamma_hi, hopf.gamma * (1 + options.cycle_relative_span))
-                                : std::max(gamma_lo, hopf.gamma * (1 - options.cycle_relative_span));
-    const double span = std::abs(end - hopf.gamma);
-    Eigen::VectorXd x_guess;
-    double T_guess = 2.0 * std::numbers::pi / hopf.analysis.omega;
-    for (int k = 1; k <= options.cycle_steps; ++k) {
-      const double step = static_cast<double>(k) / options.cycle_steps;
-      const double gamma = hopf.gamma + side * step * step * span;
-      if (k == 1) {
-        const double radius = hopf.analysis.radius_coefficient * std::sqrt(std::abs(gamma - hopf.gamma));
-        x_guess = x_eq + 2.0 * radius * hopf.analysis.q.real();
-      }
-      PeriodicOrbitSolution orbit = SolvePeriodicOrbit(family(gamma), x_guess, T_guess, options.shooting);
-      if (orbit.status != ShootingStatus::kConverged) {
-        branch.stop_reason = "gamma = " + std::to_string(gamma) + ": " + ToString(orbit.status) +
-                             " (" + orbit.reason + ")";
-        break;
-      }
-      x_guess = orbit.x0;
-      T_guess = orbit.period;
-      CyclePoint point;
-      point.gamma = gamma;
-      point.predicted_amplitude = PredictedAmplitude(hopf.analysis, hopf.gamma, gamma);
-      orbit.orbit.clear();  // keep the summary only
-      point.orbit = std::move(orbit);
-      branch.points.push_back(std::move(point));
-    }
-    if (branch.stop_reason.empty()) branch.stop_reason = "reached the end of the gamma range";
     diagram.cycle_branches.push_back(std::move(branch));
   }
   return diagram;

@@ -101,8 +101,8 @@ Eigen::VectorXd PredictedAmplitude(const HopfAnalysis& analysis, double gamma_ho
 
 // ------------------------------------------------ bifurcation diagram ------
 
-// The field at gain ratio gamma (for the games: k_p = gamma k_s).
-using SystemFamily = std::function<AutonomousSystem(double gamma)>;
+// SystemFamily (periodic_orbit.h): the field at gain ratio gamma (for the
+// games: k_p = gamma k_s, GameGammaFamily / ReducedGameGammaFamily).
 
 // dDF(x)/dgamma by a central difference of the family's Jacobian. For the
 // games DF = diag(k_p I, k_s I) D(x) is affine in gamma, so the difference is
@@ -121,16 +121,34 @@ struct HopfPoint {
   HopfAnalysis analysis;
 };
 
-struct CyclePoint {
-  double gamma = 0.0;
-  PeriodicOrbitSolution orbit;
+// Pseudo-arclength continuation (periodic_orbit.h) of the cycle born at the
+// Hopf point (gamma_H, x_eq). The first orbit solves (4) with
+// z_pred = (x_eq + 2 r0 Re q, 2 pi / omega, gamma_pred) and the hyperplane
+// normal to (Re q, 0, 0): an orbit whose projection on Re q is that of the
+// seed, with gamma and T free. r0 = start_amplitude / (2 max_k |q_k|) makes
+// the seed's largest coordinate half-range start_amplitude; gamma_pred =
+// gamma_H + side (r0 / radius_coefficient)^2 from l1 (kept within
+// 0.1 parameter_scale of gamma_H; it is only Newton's start). On a start
+// failure r0 is divided by 4, at most 3 times. The branch then runs in the
+// sense of growing amplitude.
+// options.state_scale etc. are used as given (ComputeBifurcationDiagram sets
+// l = the Lyapunov length scale, T_s = 2 pi / omega, gamma_s = gamma_H).
+OrbitBranch ContinueCycleFromHopf(const SystemFamily& family, const Eigen::VectorXd& x_eq,
+                                  double gamma_hopf, const HopfAnalysis& analysis,
+                                  double start_amplitude,
+                                  const OrbitContinuationOptions& options);
+
+struct CyclePoint : ContinuationPoint {
   Eigen::VectorXd predicted_amplitude;  // PredictedAmplitude at gamma
 };
 
 struct CycleBranch {
-  int hopf_index = 0;             // into BifurcationDiagram::hopf_points
-  std::vector<CyclePoint> points; // converged orbits, moving away from gamma_H
-  std::string stop_reason;        // why the continuation ended
+  int hopf_index = 0;              // into BifurcationDiagram::hopf_points
+  std::vector<CyclePoint> points;  // in arclength order from the Hopf point
+  ContinuationStatus status = ContinuationStatus::kStartFailed;
+  std::string stop_reason;         // why the continuation ended
+  std::vector<int> folds;              // indices of located folds (points[i].fold)
+  std::vector<int> stability_changes;  // indices where the stability changed
 };
 
 struct BifurcationOptions {
@@ -139,17 +157,22 @@ struct BifurcationOptions {
   // relative width (each step is one n x n eigenproblem).
   double hopf_gamma_rtol = 1e-12;
   LyapunovOptions lyapunov;
-  // Cycle continuation: steps from gamma_H towards the end of [lo, hi] on
-  // the side where the cycle exists, at gamma_k = gamma_H + side (k/steps)^2
-  // * cycle_span (quadratic spacing: the amplitude grows like sqrt).
-  int cycle_steps = 12;
-  // |gamma - gamma_H| covered by the cycle branch, relative to gamma_H
-  // (clipped to [lo, hi]).
+  // Cycle branch by pseudo-arclength continuation from the Hopf point
+  // (ContinueCycleFromHopf): at most cycle_points branch points; stopped
+  // where gamma leaves [lo, hi] or |gamma - gamma_H| > cycle_relative_span
+  // gamma_H, or T > cycle_max_period_factor 2 pi / omega.
+  int cycle_points = 60;
   double cycle_relative_span = 0.5;
+  double cycle_max_period_factor = 20.0;
+  // Half-range of the first orbit's largest coordinate, relative to
+  // lyapunov.length_scale (0.05: small enough for the Hopf seed to be in
+  // Newton's basin, large enough that the radial multiplier is not 1).
+  double cycle_start_amplitude = 0.05;
+  // Steps, tolerances, flow; the scales and bounds are set per Hopf point.
+  OrbitContinuationOptions continuation;
   // Only the first max_cycle_branches Hopf points in decreasing gamma get a
   // continued cycle branch; the others are listed only.
   int max_cycle_branches = 1;
-  ShootingOptions shooting;
 };
 
 struct BifurcationDiagram {
@@ -160,9 +183,8 @@ struct BifurcationDiagram {
 };
 
 // Equilibrium branch, Hopf points with l1, and cycle branches continued from
-// the Hopf points by natural-parameter continuation in gamma (each orbit is
-// the Newton start of the next; the first is x_eq + 2 |z| Re q at the
-// predicted radius |z|, period 2 pi / omega).
+// the Hopf points by pseudo-arclength continuation (ContinueCycleFromHopf),
+// through folds, with Floquet multipliers and stability changes.
 // Precondition: x_eq is an equilibrium for every gamma in [lo, hi] (true for
 // the games, whose equilibria C(x) = x do not depend on the gains).
 // Throws std::invalid_argument for 0 < lo < hi violated or bad options.

@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
+#include <limits>
 #include <iostream>
 #include <optional>
 #include <sstream>
@@ -16,6 +18,7 @@
 #include "commands.h"
 #include "covgame/equilibrium.h"
 #include "covgame/figures.h"
+#include "covgame/game.h"
 #include "covgame/hopf.h"
 #include "covgame/io.h"
 #include "covgame/periodic_orbit.h"
@@ -34,7 +37,7 @@ struct BifurcateArguments {
   std::string gamma_range;
   std::string out_dir = "bifurcation";
   int gamma_points = 200;
-  int cycle_steps = 12;
+  int cycle_steps = 60;
   double cycle_span = 0.5;
   bool no_plots = false;
   std::vector<std::string> set;
@@ -93,17 +96,41 @@ std::string HopfCsv(const BifurcationDiagram& d) {
   return out.str();
 }
 
-std::string CycleCsv(const BifurcationDiagram& d) {
+// H over the orbit samples of a cycle (the payoff is gain-independent).
+using Payoff = std::function<double(const Eigen::VectorXd&)>;
+
+std::pair<double, double> PayoffRange(const Payoff& payoff, const PeriodicOrbitSolution& orbit) {
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  try {
+    for (const Eigen::VectorXd& x : orbit.orbit) {
+      const double H = payoff(x);
+      lo = std::min(lo, H);
+      hi = std::max(hi, H);
+    }
+  } catch (const std::exception&) {
+    return {std::nan(""), std::nan("")};
+  }
+  if (orbit.orbit.empty()) return {std::nan(""), std::nan("")};
+  return {lo, hi};
+}
+
+std::string CycleCsv(const BifurcationDiagram& d, const Payoff& payoff) {
   std::ostringstream out;
-  out << "hopf_index,gamma,period,amplitude_max,predicted_amplitude_max,trivial_multiplier_error,"
-         "max_nontrivial_multiplier,stable,newton_iterations,multipliers_re_im\n";
+  out << "hopf_index,gamma,period,amplitude_max,predicted_amplitude_max,H_min,H_max,"
+         "trivial_multiplier_error,max_nontrivial_multiplier,stable,unstable_multipliers,fold,"
+         "stability_change,arclength,tangent_gamma,newton_iterations,multipliers_re_im\n";
   for (const CycleBranch& branch : d.cycle_branches) {
     for (const CyclePoint& p : branch.points) {
       const PeriodicOrbitSolution& o = p.orbit;
+      const auto [H_min, H_max] = PayoffRange(payoff, o);
       out << branch.hopf_index << ',' << Format(p.gamma) << ',' << Format(o.period) << ','
           << Format(o.amplitude.maxCoeff()) << ',' << Format(p.predicted_amplitude.maxCoeff())
-          << ',' << Format(o.trivial_multiplier_error) << ',' << Format(o.max_nontrivial_modulus)
-          << ',' << (o.orbitally_stable ? 1 : 0) << ',' << o.iterations << ',';
+          << ',' << Format(H_min) << ',' << Format(H_max) << ','
+          << Format(o.trivial_multiplier_error) << ',' << Format(o.max_nontrivial_modulus) << ','
+          << (o.orbitally_stable ? 1 : 0) << ',' << p.unstable_multipliers << ','
+          << (p.fold ? 1 : 0) << ',' << ToString(p.stability_change) << ','
+          << Format(p.arclength) << ',' << Format(p.tangent[p.tangent.size() - 1]) << ','
+          << o.iterations << ',';
       for (Eigen::Index k = 0; k < o.multipliers.size(); ++k) {
         out << (k ? " " : "") << Format(o.multipliers[k].real()) << ' '
             << Format(o.multipliers[k].imag());
@@ -138,22 +165,50 @@ std::vector<GnuplotFigure> DiagramFigures(
     figures.front().data_files = csvs;
     return figures;
   }
+  // Stable (solid) and unstable (dashed) parts; a row where the stability
+  // changed belongs to both so the curve is continuous; folds as diamonds.
+  const auto branch_plot = [](int column, const std::string& what) {
+    const std::string c = std::to_string(column);
+    return "plot 'cycle_branch.csv' every ::1 using 2:(($10==1 || strcol(13) ne 'none') ? $" + c +
+           " : NaN) w l lw 2 lc rgb '#1f77b4' t 'stable " + what +
+           "', '' every ::1 using 2:(($10==0 || strcol(13) ne 'none') ? $" + c +
+           " : NaN) w l lw 2 dt 2 lc rgb '#d62728' t 'unstable " + what +
+           "', '' every ::1 using 2:($12==1 ? $" + c +
+           " : NaN) w p pt 13 ps 1.8 lc rgb 'black' t 'fold (saddle-node of cycles)'";
+  };
+  // The leading-order Hopf amplitude as a curve, drawn up to the branch's
+  // largest amplitude (it is only meaningful near gamma_H).
+  std::string prediction;
+  double largest = 0.0;
+  for (const CycleBranch& branch : d.cycle_branches) {
+    for (const CyclePoint& p : branch.points) largest = std::max(largest, p.orbit.amplitude.maxCoeff());
+  }
+  for (const CycleBranch& branch : d.cycle_branches) {
+    const HopfAnalysis& a = d.hopf_points[static_cast<std::size_t>(branch.hopf_index)].analysis;
+    if (a.cycle_side == 0 || !std::isfinite(a.radius_coefficient)) continue;
+    const double coefficient = 2.0 * a.radius_coefficient * a.q.cwiseAbs().maxCoeff();
+    const std::string gamma_h = Format(d.hopf_points[static_cast<std::size_t>(branch.hopf_index)].gamma);
+    const std::string side = std::to_string(a.cycle_side);
+    prediction = "pred(x) = (" + side + "*(x-" + gamma_h + ") > 0 && " + Format(coefficient) +
+                 "*sqrt(" + side + "*(x-" + gamma_h + ")) <= " + Format(1.05 * largest) + ") ? " +
+                 Format(coefficient) + "*sqrt(" + side + "*(x-" + gamma_h + ")) : NaN\n";
+    break;
+  }
   figures.push_back(
       {"cycle_amplitude",
-       GnuplotFigureScript("cycle_amplitude", "cycle amplitude against gamma",
-                           csv + hopf_lines + "set ylabel 'amplitude (max over coordinates)'\n",
-                           "plot 'cycle_branch.csv' every ::1 using 2:($8==1?$4:NaN) w lp pt 7 "
-                           "lc rgb '#1f77b4' t 'stable cycle', '' every ::1 using 2:($8==0?$4:NaN) "
-                           "w lp pt 6 lc rgb '#d62728' t 'unstable cycle', '' every ::1 using 2:5 "
-                           "w l dt 2 lc rgb '#555555' t 'Hopf prediction'"),
+       GnuplotFigureScript(
+           "cycle_amplitude", "cycle amplitude against gamma (pseudo-arclength branch)",
+           csv + hopf_lines + prediction + "set samples 400\nset ylabel 'amplitude (max over coordinates)'\n",
+           branch_plot(4, "cycle") +
+               (prediction.empty() ? "" : ", pred(x) w l dt 3 lc rgb '#555555' t 'Hopf prediction'")),
        {}});
   figures.push_back(
       {"cycle_period",
        GnuplotFigureScript("cycle_period", "cycle period against gamma",
                            csv + hopf_lines + "set ylabel 'period T'\n",
-                           "plot 'cycle_branch.csv' every ::1 using 2:3 w lp pt 7 lc rgb "
-                           "'#1f77b4' t 'period', 'hopf_points.csv' every ::1 using 2:4 w p pt 2 "
-                           "ps 2 lc rgb 'black' t '2{/Symbol p}/{/Symbol w} at Hopf'"),
+                           branch_plot(3, "cycle") +
+                               ", 'hopf_points.csv' every ::1 using 2:4 w p pt 2 ps 2 lc rgb "
+                               "'black' t '2{/Symbol p}/{/Symbol w} at Hopf'"),
        {}});
   // The figures are rendered in one staging directory; the first carries the
   // CSVs all of them read (a data file may be listed only once).
@@ -165,7 +220,7 @@ void Run(const BifurcateArguments& args) {
   const auto [gamma_lo, gamma_hi] = ParseRange(args.gamma_range);
   BifurcationOptions options;
   options.gamma_points = args.gamma_points;
-  options.cycle_steps = args.cycle_steps;
+  options.cycle_points = args.cycle_steps;
   options.cycle_relative_span = args.cycle_span;
   if (args.gamma_points < 2) throw UserError("--points must be >= 2");
   if (args.cycle_steps < 1) throw UserError("--cycle-steps must be >= 1");
@@ -173,6 +228,7 @@ void Run(const BifurcateArguments& args) {
     throw UserError("--cycle-span must be in (0, 1)");
   }
   SystemFamily family;
+  Payoff payoff;
   Eigen::VectorXd x_eq;
   std::optional<double> closed_form_hopf;
   if (args.reduced) {
@@ -184,7 +240,10 @@ void Run(const BifurcateArguments& args) {
       throw UserError("--reduced needs --sigma S > 0 (and --ks > 0)");
     }
     const double a = args.interval[0], b = args.interval[1], sigma = args.sigma, k_s = args.k_s;
-    family = [=](double gamma) { return MakeReducedGameSystem(a, b, sigma, gamma * k_s, k_s); };
+    family = ReducedGameGammaFamily(a, b, sigma, k_s);
+    payoff = [=](const Eigen::VectorXd& x) {
+      return EvaluateReducedGame(a, b, sigma, k_s, k_s, x[0], x[1]).H;
+    };
     x_eq = Eigen::Vector2d::Constant(0.5 * (a + b));
     options.lyapunov.length_scale = sigma;
     const ReducedGameMidpoint midpoint = AnalyzeReducedGame(a, b, sigma, k_s, k_s);
@@ -207,10 +266,9 @@ void Run(const BifurcateArguments& args) {
     }
     const GameParameters params = scenario.params;
     const int M = scenario.initial.M(), N = scenario.initial.N();
-    family = [=](double gamma) {
-      GameParameters scaled = params;
-      scaled.k_p = gamma * params.k_s;
-      return MakeGameSystem(scaled, M, N);
+    family = GameGammaFamily(params, M, N);
+    payoff = [=](const Eigen::VectorXd& x) {
+      return EvaluateGame(params, GameState::Unflatten(x, M, N)).H;
     };
     x_eq = analysis.newton.state.Flatten();
     options.lyapunov.length_scale = *std::min_element(params.sigma.begin(), params.sigma.end());
@@ -229,20 +287,26 @@ void Run(const BifurcateArguments& args) {
   }
   if (closed_form_hopf) std::printf("  closed form gamma_hopf = mu4/mu2 - 1 = %.10f\n", *closed_form_hopf);
   for (const CycleBranch& branch : diagram.cycle_branches) {
-    std::cout << "cycle branch from Hopf " << branch.hopf_index << ": " << branch.points.size()
-              << " orbits; " << branch.stop_reason << "\n";
+    std::cout << "cycle branch from Hopf " << branch.hopf_index
+              << " (pseudo-arclength): " << branch.points.size() << " orbits, "
+              << branch.folds.size() << " fold(s); stop " << branch.stop_reason << "\n";
     for (const CyclePoint& p : branch.points) {
-      std::printf("  gamma = %.6f  T = %.8g  amplitude = %.6g (predicted %.6g)  max|mu| = %.6g  "
-                  "|mu_1 - 1| = %.1e  %s\n",
+      std::printf("  gamma = %.8f  T = %.8g  amplitude = %.6g (predicted %.6g)  max|mu| = %.6g  "
+                  "|mu_1 - 1| = %.1e  %s%s%s\n",
                   p.gamma, p.orbit.period, p.orbit.amplitude.maxCoeff(),
                   p.predicted_amplitude.maxCoeff(), p.orbit.max_nontrivial_modulus,
-                  p.orbit.trivial_multiplier_error, p.orbit.orbitally_stable ? "stable" : "unstable");
+                  p.orbit.trivial_multiplier_error, p.orbit.orbitally_stable ? "stable" : "unstable",
+                  p.fold ? "  FOLD" : "",
+                  p.stability_change != StabilityChange::kNone
+                      ? (std::string("  stability change (multiplier through ") +
+                         ToString(p.stability_change) + ")").c_str()
+                      : "");
     }
   }
   const std::vector<std::pair<std::string, std::string>> csvs = {
       {"equilibrium_branch.csv", EquilibriumCsv(diagram)},
       {"hopf_points.csv", HopfCsv(diagram)},
-      {"cycle_branch.csv", CycleCsv(diagram)}};
+      {"cycle_branch.csv", CycleCsv(diagram, payoff)}};
   WriteFilesAtomically(args.out_dir, csvs);
   std::cout << "outputs:     " << args.out_dir
             << "/{equilibrium_branch,hopf_points,cycle_branch}.csv\n";
@@ -274,9 +338,12 @@ void AddBifurcateCommand(CLI::App& app) {
   command->add_option("--gamma", args->gamma_range, "gamma range LO:HI")->required();
   command->add_option("--out", args->out_dir, "Output directory (default: bifurcation)");
   command->add_option("--points", args->gamma_points, "Equilibrium-branch samples (default 200)");
-  command->add_option("--cycle-steps", args->cycle_steps, "Cycle continuation steps (default 12)");
+  command->add_option("--cycle-steps", args->cycle_steps,
+                      "Max cycle-branch points (pseudo-arclength steps, folds included; "
+                      "default 60)");
   command->add_option("--cycle-span", args->cycle_span,
-                      "Cycle branch extent |gamma - gamma_H| / gamma_H (default 0.5)");
+                      "The cycle branch stops where |gamma - gamma_H| / gamma_H exceeds this "
+                      "(default 0.5)");
   command->add_flag("--no-plots", args->no_plots, "Write the CSVs only");
   AddSetOption(*command, args->set);
   command->footer(
