@@ -23,6 +23,7 @@
 #include "covgame/game.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
@@ -46,9 +47,9 @@ struct PairIntegrals {
   Vec2 first_s_hat = Vec2::Zero();  // \int (q - s_j) |q - p_i|^2 phi_j
 };
 
-PairIntegrals IntegratePair(const Points& cell, const Vec2& p, const Vec2& s, double sigma,
-                            int j) {
-  const PolygonMoments mom = GaussianPolygonMoments(cell, s, sigma);
+PairIntegrals IntegratePair(const Points& cell, const Vec2& p, const Vec2& s, double sigma, int j,
+                            internal::EdgeTermSource& source) {
+  const PolygonMoments mom = internal::GaussianPolygonMoments(cell, s, sigma, source);
   // With w = q - s and r = p - s:
   //   \int (q - p) phi        = M1 - r M0
   //   \int |q - p|^2 phi      = tr M2 - 2 r.M1 + |r|^2 M0
@@ -77,6 +78,120 @@ struct PointCloud {
 using KdTree = nanoflann::KDTreeSingleIndexAdaptor<
     nanoflann::L2_Simple_Adaptor<double, PointCloud>, PointCloud, 2, size_t>;
 
+// Shared edges. Two neighbouring cells list their common edge with bitwise
+// identical end points (ComputeClippedVoronoi computes each vertex once), so
+// for one adversary the terms of that edge are the same in both cells up to
+// orientation (internal::GaussianEdgeTerms). Cell edges are numbered
+// globally, offset[i] + e; twin[g] is the global number of the same edge in
+// the neighbouring cell, or -1 (boundary edge, or end points that differ).
+struct EdgeTable {
+  std::vector<int> offset;
+  std::vector<int> twin;
+};
+
+EdgeTable BuildEdgeTable(const std::vector<VoronoiCell>& cells) {
+  EdgeTable table;
+  const int M = static_cast<int>(cells.size());
+  table.offset.assign(M + 1, 0);
+  for (int i = 0; i < M; ++i) {
+    table.offset[i + 1] = table.offset[i] + static_cast<int>(cells[i].vertices.size());
+  }
+  table.twin.assign(table.offset[M], -1);
+  for (int i = 0; i < M; ++i) {
+    const VoronoiCell& cell = cells[i];
+    const int n = static_cast<int>(cell.vertices.size());
+    for (int e = 0; e < n; ++e) {
+      const int k = cell.edge_neighbor[e];
+      if (k < i) continue;  // boundary, or already paired from cell k
+      const VoronoiCell& other = cells[k];
+      const int m = static_cast<int>(other.vertices.size());
+      for (int f = 0; f < m; ++f) {
+        if (other.edge_neighbor[f] != i) continue;
+        if (other.vertices[f] == cell.vertices[(e + 1) % n] &&
+            other.vertices[(f + 1) % m] == cell.vertices[e]) {
+          table.twin[table.offset[i] + e] = table.offset[k] + f;
+          table.twin[table.offset[k] + f] = table.offset[i] + e;
+        }
+        break;
+      }
+    }
+  }
+  return table;
+}
+
+// Edge terms of one adversary's pairs, cached per shared edge. A shared edge
+// is always computed in the orientation of its lower-numbered copy, so the
+// value does not depend on which cell asks first: results are the same for
+// any processing order and thread count.
+class SharedEdgeCache : public internal::EdgeTermSource {
+ public:
+  explicit SharedEdgeCache(const EdgeTable& table)
+      : table_(table), stamp_(table.twin.size(), -1), slot_of_(table.twin.size(), 0) {}
+
+  struct Slot {
+    std::array<internal::GaussianEdgeTerms, 2> terms;  // by MassFormula
+    std::array<bool, 2> has = {false, false};
+  };
+  // Cached edges of one adversary, as (canonical global edge, terms).
+  using Saved = std::vector<std::pair<int, Slot>>;
+
+  // Starts the pairs of adversary j with the edges saved earlier for it (the
+  // cache forgets every other edge).
+  void BeginAdversary(int j, const Saved& saved = {}) {
+    adversary_ = j;
+    slots_.clear();
+    edge_of_.clear();
+    for (const auto& [canonical, slot] : saved) {
+      stamp_[canonical] = j;
+      slot_of_[canonical] = static_cast<int>(slots_.size());
+      slots_.push_back(slot);
+      edge_of_.push_back(canonical);
+    }
+  }
+  // The edges cached since BeginAdversary.
+  Saved Save() const {
+    Saved saved;
+    saved.reserve(slots_.size());
+    for (std::size_t k = 0; k < slots_.size(); ++k) saved.emplace_back(edge_of_[k], slots_[k]);
+    return saved;
+  }
+  void BeginCell(int i) { cell_ = i; }
+
+  internal::GaussianEdgeTerms Terms(int e, const Vec2& za, const Vec2& zb,
+                                    internal::MassFormula formula) override {
+    const int g = table_.offset[cell_] + e;
+    const int twin = table_.twin[g];
+    if (twin < 0) return internal::ComputeGaussianEdgeTerms(za, zb, formula);
+    const int canonical = std::min(g, twin);
+    const bool reversed = canonical != g;
+    if (stamp_[canonical] != adversary_) {
+      stamp_[canonical] = adversary_;
+      slot_of_[canonical] = static_cast<int>(slots_.size());
+      slots_.emplace_back();
+      edge_of_.push_back(canonical);
+    }
+    Slot& slot = slots_[slot_of_[canonical]];
+    const int f = static_cast<int>(formula);
+    if (!slot.has[f]) {
+      slot.terms[f] = reversed ? internal::ComputeGaussianEdgeTerms(zb, za, formula)
+                               : internal::ComputeGaussianEdgeTerms(za, zb, formula);
+      slot.has[f] = true;
+    }
+    internal::GaussianEdgeTerms out = slot.terms[f];
+    if (reversed) out.mass_term = -out.mass_term;
+    return out;
+  }
+
+ private:
+  const EdgeTable& table_;
+  std::vector<int> stamp_;    // adversary whose slot is valid, per global edge
+  std::vector<int> slot_of_;  // index into slots_, per global edge
+  std::vector<Slot> slots_;
+  std::vector<int> edge_of_;  // canonical global edge of each slot
+  int adversary_ = -1;
+  int cell_ = 0;
+};
+
 // Largest x with exp(-x^2/2)/2 >= y, i.e. the distance (sigma units) beyond
 // which Q(x) <= exp(-x^2/2)/2 < y.
 double TailCutoff(double y) {
@@ -97,18 +212,19 @@ int ThreadCount(int work_items) {
   return std::max(1, std::min(threads, work_items / kMinCellsPerThread));
 }
 
+// Runs fn(item, thread) for item = 0..n-1 on `threads` workers (item t,
+// t + threads, ... on worker t).
 template <class Fn>
-void ParallelFor(int n, const Fn& fn) {
-  const int threads = ThreadCount(n);
+void ParallelFor(int n, int threads, const Fn& fn) {
   if (threads <= 1) {
-    for (int i = 0; i < n; ++i) fn(i);
+    for (int i = 0; i < n; ++i) fn(i, 0);
     return;
   }
   std::vector<std::thread> pool;
   pool.reserve(threads);
   for (int t = 0; t < threads; ++t) {
     pool.emplace_back([&, t] {
-      for (int i = t; i < n; i += threads) fn(i);
+      for (int i = t; i < n; i += threads) fn(i, t);
     });
   }
   for (auto& th : pool) th.join();
@@ -177,41 +293,69 @@ GameEvaluation EvaluateGame(const GameParameters& params, const GameState& state
     }
   }
 
-  // Pass 1: the cell that contains each adversary (its nearest agent) gives
-  // the lower bound Lhat_j of the adversary's weighted mass.
+  // Pass 1: the nearest adversary of every cell and the nearest agent (the
+  // owner cell) of every adversary. The exact pairs of these give the lower
+  // bounds L_i = m_{i, nearest(i)} and Lhat_j = m_hat_{owner(j), j}.
   PointCloud agent_cloud{&state.p};
   KdTree agent_tree(2, agent_cloud, nanoflann::KDTreeSingleIndexAdaptorParams(10));
   agent_tree.buildIndex();
-  std::vector<double> weighted_lower(N, 0.0);
-  std::vector<int> owner(N, 0);
-  std::vector<PairIntegrals> owner_pair(N);  // reused in pass 2
+  PointCloud adversary_cloud{&state.s};
+  KdTree adversary_tree(2, adversary_cloud, nanoflann::KDTreeSingleIndexAdaptorParams(10));
+  adversary_tree.buildIndex();
+  std::vector<int> owner(N, 0), nearest(M, 0);
   for (int j = 0; j < N; ++j) {
     size_t idx = 0;
     double d2 = 0.0;
     agent_tree.knnSearch(state.s[j].data(), 1, &idx, &d2);
     owner[j] = static_cast<int>(idx);
-    owner_pair[j] =
-        IntegratePair(ev.cells[idx].vertices, state.p[idx], state.s[j], params.sigma[j], j);
-    weighted_lower[j] = owner_pair[j].m_hat;
   }
+  for (int i = 0; i < M; ++i) {
+    size_t idx = 0;
+    double d2 = 0.0;
+    adversary_tree.knnSearch(state.p[i].data(), 1, &idx, &d2);
+    nearest[i] = static_cast<int>(idx);
+  }
+  // The first pairs, grouped by adversary and integrated with shared edges;
+  // each adversary's cached edges are kept for pass 3.
+  std::vector<std::vector<int>> first_cells(N);  // sorted cell indices
+  for (int i = 0; i < M; ++i) first_cells[nearest[i]].push_back(i);
+  for (int j = 0; j < N; ++j) {
+    std::vector<int>& cells = first_cells[j];
+    if (!std::binary_search(cells.begin(), cells.end(), owner[j])) {
+      cells.insert(std::upper_bound(cells.begin(), cells.end(), owner[j]), owner[j]);
+    }
+  }
+  const int threads = ThreadCount(M);
+  const EdgeTable edge_table = BuildEdgeTable(ev.cells);
+  std::vector<SharedEdgeCache> caches(threads, SharedEdgeCache(edge_table));
+  std::vector<SharedEdgeCache::Saved> saved_edges(N);
+  std::vector<PairIntegrals> first_pair(M);  // (i, nearest(i))
+  std::vector<PairIntegrals> owner_pair(N);  // (owner(j), j)
+  ParallelFor(N, threads, [&](int j, int t) {
+    SharedEdgeCache& cache = caches[t];
+    cache.BeginAdversary(j);
+    for (int i : first_cells[j]) {
+      cache.BeginCell(i);
+      const PairIntegrals pr =
+          IntegratePair(ev.cells[i].vertices, state.p[i], state.s[j], params.sigma[j], j, cache);
+      if (nearest[i] == j) first_pair[i] = pr;
+      if (owner[j] == i) owner_pair[j] = pr;
+    }
+    saved_edges[j] = cache.Save();
+  });
+  std::vector<double> weighted_lower(N, 0.0);
+  for (int j = 0; j < N; ++j) weighted_lower[j] = owner_pair[j].m_hat;
   double weighted_lower_min = *std::min_element(weighted_lower.begin(), weighted_lower.end());
 
-  // Pass 2: per cell, the pairs within the provable cut-off radius.
-  PointCloud adversary_cloud{&state.s};
-  KdTree adversary_tree(2, adversary_cloud, nanoflann::KDTreeSingleIndexAdaptorParams(10));
-  adversary_tree.buildIndex();
+  // Pass 2, per cell: the pairs that are not provably negligible, sorted by
+  // j. Pairs already integrated (nearest, owner) are stored; the others are
+  // marked for pass 3.
   std::vector<std::vector<PairIntegrals>> per_cell(M);
-  ParallelFor(M, [&](int i) {
+  constexpr int kPending = -1;  // PairIntegrals::j of a pair still to integrate
+  ParallelFor(M, threads, [&](int i, int) {
     const Points& cell = ev.cells[i].vertices;
     const Vec2& p = state.p[i];
-    // Nearest adversary first: its exact mass is L_i.
-    size_t nearest = 0;
-    double d2 = 0.0;
-    adversary_tree.knnSearch(p.data(), 1, &nearest, &d2);
-    const PairIntegrals first =
-        owner[nearest] == i ? owner_pair[nearest]
-                            : IntegratePair(cell, p, state.s[nearest], params.sigma[nearest],
-                                            static_cast<int>(nearest));
+    const PairIntegrals& first = first_pair[i];
     const double cell_lower = first.m;
     // Every pair beyond this radius is provably negligible for both totals.
     const double r2 = std::max(reach[i] * reach[i], 1e-300);
@@ -219,18 +363,23 @@ GameEvaluation EvaluateGame(const GameParameters& params, const GameState& state
     const double radius = reach[i] + sigma_max * TailCutoff(need);
     std::vector<PairIntegrals>& out = per_cell[i];
     auto consider = [&](int j) {
-      if (j == static_cast<int>(nearest)) {
+      if (j == nearest[i]) {
         out.push_back(first);
         return;
       }
-      const double bound =
-          owner[j] == i ? 1.0 : GaussianMassUpperBound(cell, state.s[j], params.sigma[j]);
+      if (owner[j] == i) {
+        out.push_back(owner_pair[j]);
+        return;
+      }
+      const double bound = GaussianMassUpperBound(cell, state.s[j], params.sigma[j]);
       const bool negligible_for_cell = bound < kPairSkipRatio * cell_lower;
       const bool negligible_for_adversary =
           reach[i] * reach[i] * bound < kPairSkipRatio * weighted_lower[j];
       if (negligible_for_cell && negligible_for_adversary) return;
-      out.push_back(owner[j] == i ? owner_pair[j]
-                                  : IntegratePair(cell, p, state.s[j], params.sigma[j], j));
+      PairIntegrals pending;
+      pending.j = kPending;
+      pending.m = static_cast<double>(j);  // the adversary, until integrated
+      out.push_back(pending);
     };
     if (!std::isfinite(radius) || N <= 8) {
       for (int j = 0; j < N; ++j) consider(j);
@@ -242,12 +391,32 @@ GameEvaluation EvaluateGame(const GameParameters& params, const GameState& state
       std::vector<int> candidates;
       candidates.reserve(matches.size() + 1);
       for (const auto& match : matches) candidates.push_back(static_cast<int>(match.first));
-      if (std::find(candidates.begin(), candidates.end(), static_cast<int>(nearest)) ==
-          candidates.end()) {
-        candidates.push_back(static_cast<int>(nearest));
+      if (std::find(candidates.begin(), candidates.end(), nearest[i]) == candidates.end()) {
+        candidates.push_back(nearest[i]);
       }
       std::sort(candidates.begin(), candidates.end());
       for (int j : candidates) consider(j);
+    }
+  });
+
+  // Pass 3, per adversary: the listed pairs, cells in increasing order, with
+  // the terms of each shared edge computed once (SharedEdgeCache, seeded with
+  // the edges of the adversary's first pairs).
+  std::vector<std::vector<std::pair<int, int>>> by_adversary(N);  // (cell, slot)
+  for (int i = 0; i < M; ++i) {
+    for (int slot = 0; slot < static_cast<int>(per_cell[i].size()); ++slot) {
+      const PairIntegrals& pr = per_cell[i][slot];
+      if (pr.j == kPending) by_adversary[static_cast<int>(pr.m)].emplace_back(i, slot);
+    }
+  }
+  ParallelFor(N, threads, [&](int j, int t) {
+    if (by_adversary[j].empty()) return;
+    SharedEdgeCache& cache = caches[t];
+    cache.BeginAdversary(j, saved_edges[j]);
+    for (const auto& [i, slot] : by_adversary[j]) {
+      cache.BeginCell(i);
+      per_cell[i][slot] =
+          IntegratePair(ev.cells[i].vertices, state.p[i], state.s[j], params.sigma[j], j, cache);
     }
   });
 

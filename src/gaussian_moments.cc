@@ -20,7 +20,7 @@
 //     is the mass beyond edge e inside its wedge. B_e is a positive integral,
 //       B = (1/2pi) \int_{tau_A}^{tau_B} h exp(-(h^2+tau^2)/2) / (h^2+tau^2) dtau,
 //     evaluated from T values when that loses at most a factor 2 to
-//     cancellation, and otherwise by adaptive Gauss-Legendre quadrature of the
+//     cancellation, and otherwise by adaptive Gauss-Kronrod quadrature of the
 //     positive integrand (error-controlled, 1e-14 relative per panel).
 // Higher moments (divergence theorem with grad psi2 = -z psi2):
 //   K_a   = -sum_e n_a E0_e,
@@ -48,9 +48,11 @@
 #include <limits>
 #include <stdexcept>
 
+#include <boost/container/small_vector.hpp>
 #include <boost/math/constants/constants.hpp>
 #include <boost/math/policies/policy.hpp>
 #include <boost/math/quadrature/gauss.hpp>
+#include <boost/math/quadrature/gauss_kronrod.hpp>
 #include <boost/math/special_functions/erf.hpp>
 #include <boost/math/special_functions/owens_t.hpp>
 
@@ -82,10 +84,15 @@ constexpr int kTaylorTerms = 15;
 // x = h^2/2 below which V(h, a) (|a| <= 1) uses its incomplete-gamma series;
 // above it atan(a)/2pi - T(h,a) loses at most 1/(1 - exp(-x)) ~ 2.5x.
 constexpr double kVSeriesMaxX = 0.5;
+// Polygons with up to this many vertices keep their scratch arrays on the
+// stack (Voronoi cells have about 6 on average).
+constexpr std::size_t kInlineVertices = 16;
 
 double OwensT(double h, double a) { return boost::math::owens_t(h, a, NoPromote()); }
-double Erf(double x) { return boost::math::erf(x, NoPromote()); }
-double Erfc(double x) { return boost::math::erfc(x, NoPromote()); }
+// The C library's erf and erfc (glibc: within a few ulp, and twice as fast
+// as Boost's, measured); the accuracy test of this file covers them.
+double Erf(double x) { return std::erf(x); }
+double Erfc(double x) { return std::erfc(x); }
 
 double Cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
 
@@ -147,28 +154,49 @@ double FanTriangleMass(double h, double tau_a, double tau_b) {
   return RightTriangleMass(h, tau_b / h) - RightTriangleMass(h, tau_a / h);
 }
 
-// \int_a^b f for a smooth positive f, by bisection until 15- and 30-point
-// Gauss-Legendre agree to kQuadratureTolerance relative on every panel.
-// Boost's adaptive Gauss-Kronrod is not used here: its QUADPACK error
-// estimate has a floor near 1e-13 relative per panel (measured), so any
-// tighter tolerance bisects to max depth (2e6 evaluations for one edge).
-// For a positive integrand the Gauss-Legendre sums carry only ~1e-16
-// relative rounding, so the 1e-14 test is attainable, and G30 on a panel
-// where G15 already agrees to 1e-14 is accurate far beyond it (its error is
-// O(w^60) against G15's O(w^30) for panel width w).
+// \int_a^b f for a smooth positive f, by bisection until the 31-point
+// Gauss-Kronrod rule and its embedded 15-point Gauss rule agree to
+// kQuadratureTolerance relative on every panel; the Kronrod value is kept.
+// Boost's own adaptive driver is not used: a tight relative tolerance made it
+// bisect to the maximum depth (measured: 2e6 evaluations for one edge). For a positive integrand the
+// sums carry only ~1e-16 relative rounding, so the 1e-14 test is attainable,
+// and |K31 - G15| estimates the error of G15; K31 (exact for degree 46
+// against G15's 29) is accurate far beyond it on such a panel.
 constexpr double kQuadratureTolerance = 1e-14;
 constexpr int kQuadratureMaxDepth = 30;
 
+// One panel: the 31-point Kronrod value, and |K31 - G15| as the error. The
+// Gauss nodes are the even-indexed Kronrod nodes (node 0 is the centre).
+// (Boost's integrate() is not used for the panel either: in Boost 1.74 its
+// error estimate is for the rule on [-1, 1], not scaled to [a, b].)
 template <class F>
-double AdaptiveGaussLegendre(const F& f, double a, double b, int depth = 0) {
-  const double coarse = boost::math::quadrature::gauss<double, 15>::integrate(f, a, b);
-  const double fine = boost::math::quadrature::gauss<double, 30>::integrate(f, a, b);
-  if (std::abs(fine - coarse) <= kQuadratureTolerance * std::abs(fine) ||
-      depth >= kQuadratureMaxDepth) {
-    return fine;
+double KronrodPanel(const F& f, double a, double b, double* error) {
+  using Kronrod = boost::math::quadrature::gauss_kronrod<double, 31>;
+  using Gauss = boost::math::quadrature::gauss<double, 15>;
+  const auto& x = Kronrod::abscissa();
+  const auto& wk = Kronrod::weights();
+  const auto& wg = Gauss::weights();
+  const double mid = 0.5 * (a + b), half = 0.5 * (b - a);
+  const double f0 = f(mid);
+  double kronrod = f0 * wk[0], gauss = f0 * wg[0];
+  for (std::size_t i = 1; i < x.size(); ++i) {
+    const double pair = f(mid + half * x[i]) + f(mid - half * x[i]);
+    kronrod += pair * wk[i];
+    if (i % 2 == 0) gauss += pair * wg[i / 2];
+  }
+  *error = half * std::abs(kronrod - gauss);
+  return half * kronrod;
+}
+
+template <class F>
+double AdaptiveGaussKronrod(const F& f, double a, double b, int depth = 0) {
+  double error = 0.0;
+  const double value = KronrodPanel(f, a, b, &error);
+  if (error <= kQuadratureTolerance * std::abs(value) || depth >= kQuadratureMaxDepth) {
+    return value;
   }
   const double mid = 0.5 * (a + b);
-  return AdaptiveGaussLegendre(f, a, mid, depth + 1) + AdaptiveGaussLegendre(f, mid, b, depth + 1);
+  return AdaptiveGaussKronrod(f, a, mid, depth + 1) + AdaptiveGaussKronrod(f, mid, b, depth + 1);
 }
 
 // B(h, tau_a, tau_b) = T(h, tau_b/h) - T(h, tau_a/h), h > 0, tau_a < tau_b.
@@ -201,7 +229,7 @@ double BeyondEdgeMass(double h, double tau_a, double tau_b) {
     const double d2 = (tau - lo) * (tau + lo);  // tau^2 - lo^2, accurate
     return std::exp(-0.5 * d2) / (c + d2);
   };
-  return scale * AdaptiveGaussLegendre(integrand, lo, upper);
+  return scale * AdaptiveGaussKronrod(integrand, lo, upper);
 }
 
 // \int_{ta}^{tb} tau^k exp(-tau^2/2) dtau for k = 0, 1, 2.
@@ -375,7 +403,32 @@ std::array<double, 10> TaylorMoments(const Points& z) {
 
 }  // namespace
 
-PolygonMoments GaussianPolygonMoments(const Points& polygon, const Vec2& s, double sigma) {
+namespace internal {
+
+GaussianEdgeTerms ComputeGaussianEdgeTerms(const Vec2& za, const Vec2& zb, MassFormula formula) {
+  GaussianEdgeTerms out;
+  const Vec2 d = zb - za;
+  const double length = d.norm();
+  if (length == 0.0) return out;
+  const Vec2 u = d / length;
+  const Vec2 normal(u.y(), -u.x());  // outward for a counter-clockwise polygon
+  const double h = normal.dot(za);   // > 0: the origin is on the inner side
+  const double ta = u.dot(za);
+  const double tb = ta + length;
+  // Mass share: the fan triangle (O, A, B) or minus the mass beyond the edge,
+  // each signed by the side of the edge line the origin is on.
+  const double sign = h >= 0.0 ? 1.0 : -1.0;
+  out.mass_term = formula == MassFormula::kFan ? sign * FanTriangleMass(std::abs(h), ta, tb)
+                                               : -sign * BeyondEdgeMass(std::abs(h), ta, tb);
+  const EdgeIntegrals ei = StandardEdgeIntegrals(za, zb);
+  out.e0 = ei.e0;
+  out.e1 = ei.e1;
+  out.e2 = ei.e2;
+  return out;
+}
+
+PolygonMoments GaussianPolygonMoments(const Points& polygon, const Vec2& s, double sigma,
+                                      EdgeTermSource& source) {
   if (!(sigma > 0.0) || !std::isfinite(sigma)) {
     throw std::invalid_argument("GaussianPolygonMoments: sigma must be positive and finite");
   }
@@ -383,81 +436,60 @@ PolygonMoments GaussianPolygonMoments(const Points& polygon, const Vec2& s, doub
   PolygonMoments out;
   if (n < 3) return out;
 
-  // Standardised, counter-clockwise vertices.
-  Points z(n);
+  // Standardised, counter-clockwise vertices (on the stack for usual cells).
+  boost::container::small_vector<Vec2, kInlineVertices> z(polygon.size());
   for (int k = 0; k < n; ++k) z[k] = (polygon[k] - s) / sigma;
   double twice_area = 0.0;
   for (int k = 0; k < n; ++k) twice_area += Cross(z[k], z[(k + 1) % n]);
-  if (twice_area < 0.0) std::reverse(z.begin(), z.end());
   if (twice_area == 0.0) return out;
+  EdgeTermSource plain;
+  EdgeTermSource& edge_source = twice_area < 0.0 ? plain : source;
+  if (twice_area < 0.0) std::reverse(z.begin(), z.end());
 
   double r_max = 0.0;
   for (const Vec2& v : z) r_max = std::max(r_max, v.norm());
 
   std::array<double, 10> k{};  // K_0; K_x, K_y; K_xx, K_xy, K_yy; K_xxx, ...
   if (r_max <= kTaylorRadius) {
-    k = TaylorMoments(z);
+    k = TaylorMoments(Points(z.begin(), z.end()));
   } else {
-    // Edge geometry: outward normal n_e, signed distance h_e = n_e . A_e
-    // (positive when the origin is on the inner side), arc positions.
-    struct Edge {
-      Vec2 normal;
-      double h, ta, tb;
-    };
-    std::vector<Edge> edges(n);
+    // Outward normals n_e and the distance from the origin to the polygon
+    // (0 when inside), which selects the mass formula.
+    boost::container::small_vector<Vec2, kInlineVertices> normals(polygon.size(), Vec2::Zero());
     bool inside = true;
+    double dist = std::numeric_limits<double>::infinity();
     for (int e = 0; e < n; ++e) {
       const Vec2& a = z[e];
-      const Vec2& b = z[(e + 1) % n];
-      const Vec2 d = b - a;
+      const Vec2 d = z[(e + 1) % n] - a;
       const double length = d.norm();
-      Edge& ed = edges[e];
-      if (length == 0.0) {
-        ed = {Vec2::Zero(), 0.0, 0.0, 0.0};
-        continue;
-      }
+      if (length == 0.0) continue;
       const Vec2 u = d / length;
-      ed.normal = Vec2(u.y(), -u.x());
-      ed.h = ed.normal.dot(a);
-      ed.ta = u.dot(a);
-      ed.tb = ed.ta + length;
-      if (ed.h < 0.0) inside = false;
+      normals[e] = Vec2(u.y(), -u.x());
+      const double h = normals[e].dot(a);
+      if (h < 0.0) inside = false;
+      const double ta = u.dot(a);
+      dist = std::min(dist, std::hypot(h, std::clamp(0.0, ta, ta + length)));
     }
-    // Distance from the origin to the polygon (0 when inside).
-    double dist = 0.0;
-    if (!inside) {
-      dist = std::numeric_limits<double>::infinity();
-      for (const Edge& ed : edges) {
-        const double t = std::clamp(0.0, ed.ta, ed.tb);
-        dist = std::min(dist, std::hypot(ed.h, t));
-      }
-    }
+    if (inside) dist = 0.0;
+    const MassFormula formula = dist < kFarDistance ? MassFormula::kFan : MassFormula::kBeyondEdge;
+
     double mass = 0.0;
-    if (dist < kFarDistance) {
-      for (const Edge& ed : edges) {
-        const double sign = ed.h >= 0.0 ? 1.0 : -1.0;
-        mass += sign * FanTriangleMass(std::abs(ed.h), ed.ta, ed.tb);
-      }
-    } else {
-      for (const Edge& ed : edges) {
-        const double sign = ed.h >= 0.0 ? 1.0 : -1.0;
-        mass -= sign * BeyondEdgeMass(std::abs(ed.h), ed.ta, ed.tb);
-      }
-    }
-    mass = std::max(mass, 0.0);  // a positive quantity; rounding may dip below 0
-    k[0] = mass;
     Vec2 first = Vec2::Zero();
-    Eigen::Matrix2d second = mass * Eigen::Matrix2d::Identity();
+    Eigen::Matrix2d second_edges = Eigen::Matrix2d::Zero();  // -sum_e E1 n^T
     // third[c](a, b) accumulates -sum_e n_c E2_ab.
     std::array<Eigen::Matrix2d, 2> third = {Eigen::Matrix2d::Zero(), Eigen::Matrix2d::Zero()};
     for (int e = 0; e < n; ++e) {
-      const EdgeIntegrals ei = StandardEdgeIntegrals(z[e], z[(e + 1) % n]);
-      const Vec2& nv = edges[e].normal;
-      first -= nv * ei.e0;
-      second -= ei.e1 * nv.transpose();  // (a, b): -E1_a n_b
-      third[0] -= nv.x() * ei.e2;
-      third[1] -= nv.y() * ei.e2;
+      const GaussianEdgeTerms t = edge_source.Terms(e, z[e], z[(e + 1) % n], formula);
+      const Vec2& nv = normals[e];
+      mass += t.mass_term;
+      first -= nv * t.e0;
+      second_edges -= t.e1 * nv.transpose();  // (a, b): -E1_a n_b
+      third[0] -= nv.x() * t.e2;
+      third[1] -= nv.y() * t.e2;
     }
+    mass = std::max(mass, 0.0);  // a positive quantity; rounding may dip below 0
+    const Eigen::Matrix2d second = mass * Eigen::Matrix2d::Identity() + second_edges;
+    k[0] = mass;
     k[1] = first.x();
     k[2] = first.y();
     k[3] = second(0, 0);
@@ -476,6 +508,13 @@ PolygonMoments GaussianPolygonMoments(const Points& polygon, const Vec2& s, doub
   out.m2 << s2 * k[3], s2 * k[4], s2 * k[4], s2 * k[5];
   out.m3 << s3 * k[6], s3 * k[7], s3 * k[8], s3 * k[9];
   return out;
+}
+
+}  // namespace internal
+
+PolygonMoments GaussianPolygonMoments(const Points& polygon, const Vec2& s, double sigma) {
+  internal::EdgeTermSource plain;
+  return internal::GaussianPolygonMoments(polygon, s, sigma, plain);
 }
 
 double GaussianMassUpperBound(const Points& polygon, const Vec2& s, double sigma) {

@@ -222,6 +222,37 @@ TEST_P(RandomPartition, RandomConvexDomain) {
   }
 }
 
+// Neighbouring cells list their common edge with bitwise identical end points
+// (each vertex is computed once). EvaluateGame relies on this to integrate a
+// shared edge once per adversary; an edge that failed it would only be
+// integrated twice, so this guards speed, not correctness.
+TEST(ClippedVoronoi, SharedEdgesHaveIdenticalEndPoints) {
+  const ConvexPolygon domain = Square(1000.0);
+  const Points sites = RandomSites(domain, 2000, 31);
+  const std::vector<VoronoiCell> cells = ComputeClippedVoronoi(domain, sites);
+  int interior = 0, identical = 0;
+  for (int i = 0; i < static_cast<int>(cells.size()); ++i) {
+    const VoronoiCell& cell = cells[i];
+    const int n = static_cast<int>(cell.vertices.size());
+    for (int e = 0; e < n; ++e) {
+      const int k = cell.edge_neighbor[e];
+      if (k < 0) continue;
+      ++interior;
+      const VoronoiCell& other = cells[k];
+      const int no = static_cast<int>(other.vertices.size());
+      for (int f = 0; f < no; ++f) {
+        if (other.edge_neighbor[f] == i && other.vertices[f] == cell.vertices[(e + 1) % n] &&
+            other.vertices[(f + 1) % no] == cell.vertices[e]) {
+          ++identical;
+          break;
+        }
+      }
+    }
+  }
+  ASSERT_GT(interior, 5000);
+  EXPECT_EQ(identical, interior);
+}
+
 INSTANTIATE_TEST_SUITE_P(SiteCounts, RandomPartition, ::testing::Values(1, 2, 3, 10, 100, 1000));
 
 TEST(ClippedVoronoi, SingleSiteCellIsTheDomain) {

@@ -235,6 +235,32 @@ TEST(EvaluateGame, PairSkippingIsBelowBound) {
   for (int j = 0; j < N; ++j) EXPECT_NEAR(ev.weighted_mass_s[j], w[j], 1e-13 * w[j]) << j;
 }
 
+// Pairs integrated with shared edges (the terms of an edge between two cells
+// computed once per adversary) equal the moments of each cell on its own:
+// only the rounding of the reversed edge differs. The bounds are those of the
+// rounding, not of the values: m is bounded relative to m and to the cell's
+// total m_i (a far pair's m carries the far-regime formula's condition
+// number), and m_hat = tr M2 - 2 r.M1 + |r|^2 M0 relative to the size of the
+// terms it cancels (a ratio of about (|r| / cell size)^2 for a far cell).
+TEST(EvaluateGame, SharedEdgePairsMatchPerCellMoments) {
+  std::mt19937 rng(11);
+  const int M = 400, N = 8;
+  const GameParameters params = Square(150.0, {3.0, 5.0, 8.0, 12.0, 4.0, 6.0, 20.0, 2.0});
+  const GameState st = RandomState(M, N, 150.0, rng);
+  const GameEvaluation ev = EvaluateGame(params, st);
+  ASSERT_GT(ev.pairs.size(), static_cast<std::size_t>(2 * M)) << "too few pairs to share edges";
+  for (const PairQuantities& q : ev.pairs) {
+    const PolygonMoments mo =
+        GaussianPolygonMoments(ev.cells[q.i].vertices, st.s[q.j], params.sigma[q.j]);
+    const Vec2 r = st.p[q.i] - st.s[q.j];
+    const double m_hat = mo.m2.trace() - 2.0 * r.dot(mo.m1) + r.squaredNorm() * mo.m0;
+    const double scale = ev.mass_p[q.i];
+    ASSERT_NEAR(q.m, mo.m0, 1e-13 * mo.m0 + 1e-15 * scale) << q.i << " " << q.j;
+    const double terms = mo.m2.trace() + 2.0 * r.norm() * mo.m1.norm() + r.squaredNorm() * mo.m0;
+    ASSERT_NEAR(q.m_hat, m_hat, 1e-13 * terms) << q.i << " " << q.j;
+  }
+}
+
 // Mirror symmetry: reflecting the state in x = 75 reflects every velocity.
 TEST(EvaluateGame, MirrorSymmetry) {
   const GameParameters params = PaperParams();

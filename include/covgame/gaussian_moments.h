@@ -47,4 +47,48 @@ struct SegmentIntegrals {
 SegmentIntegrals GaussianSegmentIntegrals(const Vec2& a, const Vec2& b, const Vec2& s,
                                           double sigma);
 
+namespace internal {
+
+// Edge-level pieces of GaussianPolygonMoments, exposed so that a caller
+// holding many polygons that share edges (a Voronoi partition) can compute the
+// terms of a shared edge once. Everything is in the standardised frame
+// z = (q - s) / sigma of one Gaussian.
+
+// How the polygon's mass K_0 is split over its edges (see gaussian_moments.cc):
+// kFan sums the signed fan triangles (O, A, B), kBeyondEdge minus the signed
+// masses beyond each edge inside its wedge.
+enum class MassFormula { kFan, kBeyondEdge };
+
+// Terms of the edge A -> B. Reversing the edge (B -> A) negates mass_term and
+// leaves e0, e1, e2 (arc-length integrals) unchanged.
+struct GaussianEdgeTerms {
+  double mass_term = 0.0;                        // the edge's signed share of K_0
+  double e0 = 0.0;                               // \int_e psi2 dl
+  Vec2 e1 = Vec2::Zero();                        // \int_e z psi2 dl
+  Eigen::Matrix2d e2 = Eigen::Matrix2d::Zero();  // \int_e z z^T psi2 dl
+};
+
+GaussianEdgeTerms ComputeGaussianEdgeTerms(const Vec2& za, const Vec2& zb, MassFormula formula);
+
+// Supplies the terms of edge e (from z[e] to z[e+1 mod n] of the standardised
+// counter-clockwise polygon). The default computes them; a caching source must
+// return exactly what ComputeGaussianEdgeTerms(za, zb, formula) would.
+class EdgeTermSource {
+ public:
+  virtual ~EdgeTermSource() = default;
+  virtual GaussianEdgeTerms Terms(int e, const Vec2& za, const Vec2& zb, MassFormula formula) {
+    (void)e;
+    return ComputeGaussianEdgeTerms(za, zb, formula);
+  }
+};
+
+// GaussianPolygonMoments with the edge terms taken from `source`. The edge
+// indices passed to the source are those of `polygon` when it is counter-
+// clockwise; for a clockwise polygon the source is bypassed (the vertex order
+// is reversed internally, so indices would not match).
+PolygonMoments GaussianPolygonMoments(const Points& polygon, const Vec2& s, double sigma,
+                                      EdgeTermSource& source);
+
+}  // namespace internal
+
 }  // namespace covgame
