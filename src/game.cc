@@ -126,7 +126,10 @@ EdgeTable BuildEdgeTable(const std::vector<VoronoiCell>& cells) {
 class SharedEdgeCache : public internal::EdgeTermSource {
  public:
   explicit SharedEdgeCache(const EdgeTable& table)
-      : table_(table), stamp_(table.twin.size(), -1), slot_of_(table.twin.size(), 0) {}
+      : table_(table), slot_of_(table.twin.size(), 0) {
+    slots_.reserve(256);
+    edge_of_.reserve(256);
+  }
 
   struct Slot {
     std::array<internal::GaussianEdgeTerms, 2> terms;  // by MassFormula
@@ -135,14 +138,12 @@ class SharedEdgeCache : public internal::EdgeTermSource {
   // Cached edges of one adversary, as (canonical global edge, terms).
   using Saved = std::vector<std::pair<int, Slot>>;
 
-  // Starts the pairs of adversary j with the edges saved earlier for it (the
-  // cache forgets every other edge).
-  void BeginAdversary(int j, const Saved& saved = {}) {
-    adversary_ = j;
+  // Starts the pairs of a new adversary with the edges saved earlier for it
+  // (the cache forgets every other edge).
+  void BeginAdversary(const Saved& saved = {}) {
     slots_.clear();
     edge_of_.clear();
     for (const auto& [canonical, slot] : saved) {
-      stamp_[canonical] = j;
       slot_of_[canonical] = static_cast<int>(slots_.size());
       slots_.push_back(slot);
       edge_of_.push_back(canonical);
@@ -164,8 +165,8 @@ class SharedEdgeCache : public internal::EdgeTermSource {
     if (twin < 0) return internal::ComputeGaussianEdgeTerms(za, zb, formula);
     const int canonical = std::min(g, twin);
     const bool reversed = canonical != g;
-    if (stamp_[canonical] != adversary_) {
-      stamp_[canonical] = adversary_;
+    const int known = slot_of_[canonical];
+    if (known >= static_cast<int>(slots_.size()) || edge_of_[known] != canonical) {
       slot_of_[canonical] = static_cast<int>(slots_.size());
       slots_.emplace_back();
       edge_of_.push_back(canonical);
@@ -184,11 +185,10 @@ class SharedEdgeCache : public internal::EdgeTermSource {
 
  private:
   const EdgeTable& table_;
-  std::vector<int> stamp_;    // adversary whose slot is valid, per global edge
-  std::vector<int> slot_of_;  // index into slots_, per global edge
+  // Index into slots_ per global edge; valid only if edge_of_ points back.
+  std::vector<int> slot_of_;
   std::vector<Slot> slots_;
   std::vector<int> edge_of_;  // canonical global edge of each slot
-  int adversary_ = -1;
   int cell_ = 0;
 };
 
@@ -333,7 +333,7 @@ GameEvaluation EvaluateGame(const GameParameters& params, const GameState& state
   std::vector<PairIntegrals> owner_pair(N);  // (owner(j), j)
   ParallelFor(N, threads, [&](int j, int t) {
     SharedEdgeCache& cache = caches[t];
-    cache.BeginAdversary(j);
+    cache.BeginAdversary();
     for (int i : first_cells[j]) {
       cache.BeginCell(i);
       const PairIntegrals pr =
@@ -412,7 +412,7 @@ GameEvaluation EvaluateGame(const GameParameters& params, const GameState& state
   ParallelFor(N, threads, [&](int j, int t) {
     if (by_adversary[j].empty()) return;
     SharedEdgeCache& cache = caches[t];
-    cache.BeginAdversary(j, saved_edges[j]);
+    cache.BeginAdversary(saved_edges[j]);
     for (const auto& [i, slot] : by_adversary[j]) {
       cache.BeginCell(i);
       per_cell[i][slot] =
