@@ -11,6 +11,9 @@
 #include <optional>
 #include <sstream>
 
+#include <toml++/toml.h>
+
+#include "covgame/reduced_game.h"
 #include "covgame/scenario.h"
 #include "covgame/sweep.h"
 
@@ -117,6 +120,7 @@ class FixedValues {
 std::string AxisLabel(const std::string& key) {
   if (key == kGammaKey) return "{/:Italic γ} = {/:Italic k_p} / {/:Italic k_s}";
   if (key == kAdversariesSigma) return "{/:Italic σ}";
+  if (key == kEpsilonKey) return "{/:Italic ε} = ({/:Italic b} − {/:Italic a}) / (2{/:Italic σ})";
   if (key == kAgentsGain) return "{/:Italic k_p}";
   if (key == kAdversariesGain) return "{/:Italic k_s}";
   std::string escaped;  // enhanced text: '_' would start a subscript
@@ -140,6 +144,110 @@ double HalfSpacing(std::vector<double> values) {
   return magnitude > 0.0 ? kSingleValueFraction * magnitude : 0.5;
 }
 
+// Whether DIR/sweep.toml says task = "reduced" (false when there is no
+// copy, e.g. a results.csv written by hand).
+bool SweepCopyIsReduced(const fs::path& sweep_copy) {
+  std::error_code error;
+  if (!fs::is_regular_file(sweep_copy, error)) return false;
+  try {
+    const toml::table root = toml::parse_file(sweep_copy.string());
+    return root["task"].value_or(std::string()) == ToString(SweepTask::kReduced);
+  } catch (const toml::parse_error& parse) {
+    throw RunDirError(sweep_copy.string() + ": not a sweep file (" +
+                      std::string(parse.description()) + "); rerun the sweep");
+  }
+}
+
+// A reduced sweep: every key is a column of results.csv or a parameter of
+// the run, from BuildReducedRun on DIR/sweep.toml (whose runs must match the
+// rows' key columns).
+PhaseData LoadReducedPhaseData(const fs::path& sweep_dir, const fs::path& results,
+                               std::ifstream& in, const std::vector<std::string>& header,
+                               std::map<std::string, std::size_t>& column,
+                               const std::string& x_key, const std::string& y_key) {
+  const fs::path copy = sweep_dir / kSweepCopyName;
+  SweepSpec spec;
+  try {
+    spec = LoadSweep(copy.string());
+  } catch (const ScenarioError& error) {
+    throw RunDirError(copy.string() + ": cannot read the sweep copy: " + error.what());
+  }
+  for (const std::string& key : {x_key, y_key}) {
+    const bool known = key == kGammaKey || key == kEpsilonKey ||
+                       std::find(kReducedSweepKeys.begin(), kReducedSweepKeys.end(), key) !=
+                           kReducedSweepKeys.end();
+    if (column.count(key) == 0 && !known) {
+      throw RunDirError(results.string() + ": no column '" + key +
+                        "'; give --x/--y a column of this file, gamma, epsilon or a key of the "
+                        "reduced game");
+    }
+  }
+  const auto derived = [](const ReducedRun& run, const std::string& key) {
+    if (key == kGammaKey) return run.gamma();
+    if (key == kEpsilonKey) return run.epsilon();
+    if (key == "domain.a") return run.params.a;
+    if (key == "domain.b") return run.params.b;
+    if (key == kAdversariesSigma) return run.params.sigma;
+    if (key == kAgentsGain) return run.params.k_p;
+    if (key == kAdversariesGain) return run.params.k_s;
+    if (key == "agents.position") return run.p0;
+    if (key == "adversaries.position") return run.s0;
+    if (key == "simulation.t_end") return run.simulation.t_end;
+    if (key == "simulation.output_dt") return run.simulation.output_dt;
+    if (key == "simulation.rtol") return run.simulation.rtol;
+    if (key == "simulation.atol") return run.simulation.atol;
+    return run.simulation.convergence_tol;  // simulation.converge_tol
+  };
+
+  PhaseData data;
+  data.x_key = x_key;
+  data.y_key = y_key;
+  data.reduced = true;
+  std::vector<std::string> fields;
+  std::string line;
+  int line_number = 1;
+  while (std::getline(in, line)) {
+    ++line_number;
+    if (line.empty()) continue;
+    const std::string where = results.string() + ": line " + std::to_string(line_number);
+    if (!SplitCsvLine(line, fields) || fields.size() != header.size()) {
+      throw RunDirError(where + " has " + std::to_string(fields.size()) + " fields, the header " +
+                        std::to_string(header.size()) + " (truncated? finish it with --resume)");
+    }
+    const std::optional<double> index = ParseNumber(fields[0]);
+    if (!index || *index < 0 || *index >= spec.size()) {
+      throw RunDirError(where + ": index '" + fields[0] + "' is not a run of " + copy.string());
+    }
+    PhasePoint point;
+    point.index = static_cast<int>(*index);
+    for (std::size_t k = 0; k < spec.keys.size(); ++k) {
+      const auto it = column.find(spec.keys[k]);
+      if (it == column.end() ||
+          fields[it->second] != spec.values[static_cast<std::size_t>(point.index)][k]) {
+        throw RunDirError(where + ": " + spec.keys[k] + " differs from run " + fields[0] + " of " +
+                          copy.string() + "; the two files are from different sweeps");
+      }
+    }
+    const ReducedRun run = BuildReducedRun(spec, point.index);
+    const auto value = [&](const std::string& key) {
+      const auto it = column.find(key);
+      if (it == column.end()) return derived(run, key);
+      const std::optional<double> v = ParseNumber(fields[it->second]);
+      if (!v) throw RunDirError(where + ": " + key + " = '" + fields[it->second] + "' is not a number");
+      return *v;
+    };
+    point.x = value(x_key);
+    point.y = value(y_key);
+    point.regime = ClassifyRegime(fields[column["status"]], fields[column["nash_class"]]);
+    ++data.count[static_cast<int>(point.regime)];
+    data.points.push_back(point);
+  }
+  if (data.points.empty()) throw RunDirError(results.string() + ": no result rows");
+  std::sort(data.points.begin(), data.points.end(),
+            [](const PhasePoint& a, const PhasePoint& b) { return a.index < b.index; });
+  return data;
+}
+
 }  // namespace
 
 const char* ToString(PhaseRegime regime) {
@@ -161,9 +269,13 @@ PhaseRegime ClassifyRegime(const std::string& status, const std::string& nash_cl
   return PhaseRegime::kConvergedUnknown;
 }
 
-PhaseData LoadPhaseData(const fs::path& sweep_dir, const std::string& x_key,
-                        const std::string& y_key) {
+PhaseData LoadPhaseData(const fs::path& sweep_dir, const std::string& x_key_in,
+                        const std::string& y_key_in) {
   const fs::path results = sweep_dir / kSweepResultsName;
+  const bool reduced = SweepCopyIsReduced(sweep_dir / kSweepCopyName);
+  const std::string x_key = !x_key_in.empty() ? x_key_in : (reduced ? kEpsilonKey : kGammaKey);
+  const std::string y_key =
+      !y_key_in.empty() ? y_key_in : (reduced ? kGammaKey : kAdversariesSigma);
   std::ifstream in(results, std::ios::binary);
   if (!in) {
     throw RunDirError(results.string() + ": cannot read; give the --out directory of a "
@@ -181,6 +293,8 @@ PhaseData LoadPhaseData(const fs::path& sweep_dir, const std::string& x_key,
       throw RunDirError(results.string() + ": no '" + required + "' column; not a sweep results file");
     }
   }
+
+  if (reduced) return LoadReducedPhaseData(sweep_dir, results, in, header, column, x_key, y_key);
 
   FixedValues fixed(sweep_dir / kSweepCopyName);
   // Per key: a column index, or a fixed value for every row.
@@ -296,6 +410,46 @@ GnuplotFigure PhaseFigure(const PhaseData& data) {
   GnuplotFigure figure;
   figure.name = "phase";
   figure.data_files.emplace_back("phase.dat", dat.str());
+  // The 1-D game's analytic curves, in the (epsilon, gamma) plane.
+  const bool eps_x = data.x_key == kEpsilonKey && data.y_key == kGammaKey;
+  const bool eps_y = data.x_key == kGammaKey && data.y_key == kEpsilonKey;
+  if (data.reduced && (eps_x || eps_y)) {
+    const double eps_lo = eps_x ? *x_lo - half_width : *y_lo - half_height;
+    const double eps_hi = eps_x ? *x_hi + half_width : *y_hi + half_height;
+    const double gamma_lo = eps_x ? *y_lo - half_height : *x_lo - half_width;
+    const double gamma_hi = eps_x ? *y_hi + half_height : *x_hi + half_width;
+    const double eps_c = EpsilonCritical();
+    std::ostringstream overlay;
+    overlay << "# 1-D game (reduced_game.h): block 0 the Hopf curve gamma_H(epsilon) = mu4/mu2 - 1\n"
+            << "# (AnalyzeReducedGame), block 1 the line epsilon = epsilon_c = " << Num(eps_c) << "\n"
+            << "# epsilon gamma\n";
+    std::string overlay_plot;
+    const std::string columns = eps_x ? "1:2" : "2:1";
+    if (eps_hi > eps_c) {
+      const double from = std::max(eps_c, eps_lo);
+      for (int k = 0; k < kPhaseOverlaySamples; ++k) {
+        const double eps = from + (eps_hi - from) * k / (kPhaseOverlaySamples - 1.0);
+        // The midpoint analysis depends on epsilon only: [-eps, eps], sigma = 1.
+        const double gamma_h = AnalyzeReducedGame(-eps, eps, 1.0, 1.0, 1.0).gamma_hopf;
+        overlay << Num(eps) << ' ' << Num(gamma_h) << '\n';
+      }
+      overlay_plot += ", \\\n     'phase_overlay.dat' index 0 using " + columns +
+                      " with lines lw 3 lc rgb '#000000' title '{/:Italic γ_H}({/:Italic ε}) = "
+                      "{/:Italic μ}_4/{/:Italic μ}_2 − 1'";
+    } else {
+      overlay << "# (epsilon range below epsilon_c: no Hopf curve)\n" << Num(eps_lo) << " NaN\n";
+    }
+    overlay << "\n\n";
+    overlay << Num(eps_c) << ' ' << Num(gamma_lo) << '\n' << Num(eps_c) << ' ' << Num(gamma_hi) << '\n';
+    if (eps_c > eps_lo && eps_c < eps_hi) {
+      char label[64];
+      std::snprintf(label, sizeof(label), "%.4f", eps_c);
+      overlay_plot += ", \\\n     'phase_overlay.dat' index 1 using " + columns +
+                      " with lines lw 3 dt 2 lc rgb '#000000' title '{/:Italic ε_c} = " + label + "'";
+    }
+    figure.data_files.emplace_back("phase_overlay.dat", overlay.str());
+    plot += overlay_plot;
+  }
   figure.script = GnuplotFigureScript(figure.name, "phase diagram of a sweep, coloured by regime",
                                       settings.str(), plot);
   return figure;

@@ -24,11 +24,16 @@
 #include <mutex>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 #include <thread>
 
 #include "covgame/clipped_voronoi.h"
 #include "covgame/equilibrium.h"
 #include "covgame/io.h"
+#include "covgame/ode_integrator.h"
+#include "covgame/periodic.h"
+#include "covgame/reduced_game.h"
+#include "covgame/reduced_game_simulation.h"
 #include "covgame/simulation.h"
 
 namespace covgame {
@@ -286,7 +291,9 @@ void WriteSweepCopy(const std::string& directory, const SweepSpec& spec) {
   } catch (const toml::parse_error&) {
     return;  // cannot happen for a spec that ParseSweep accepted
   }
-  root.insert_or_assign("base", fs::absolute(spec.base_path).lexically_normal().string());
+  if (!spec.base_path.empty()) {
+    root.insert_or_assign("base", fs::absolute(spec.base_path).lexically_normal().string());
+  }
   std::ostringstream text;
   text << "# Copy of " << spec.source << " written by covgame sweep (base made absolute).\n"
        << root << "\n";
@@ -332,25 +339,36 @@ SweepSpec ParseSweep(const std::string& toml_text, const std::string& source,
   SweepSpec spec;
   spec.source = source;
   spec.text = toml_text;
-  const toml::node* base = root.get("base");
-  if (base == nullptr || !base->is_string()) {
-    Fail(source, "base", "missing or not a string",
-         "add base = \"scenario.toml\" (path relative to the sweep file)");
-  }
-  fs::path base_path(*base->value<std::string>());
-  if (base_path.is_relative()) base_path = fs::path(directory) / base_path;
-  spec.base_path = base_path.lexically_normal().string();
-  spec.base_text = ReadText(spec.base_path, "base scenario");
-
   if (const toml::node* task = root.get("task")) {
     const std::string name = task->value<std::string>().value_or("");
     if (name == "simulate") {
       spec.task = SweepTask::kSimulate;
     } else if (name == "analyze") {
       spec.task = SweepTask::kAnalyze;
+    } else if (name == "reduced") {
+      spec.task = SweepTask::kReduced;
     } else {
-      Fail(source, "task", "must be \"simulate\" or \"analyze\"", "write task = \"simulate\"");
+      Fail(source, "task", "must be \"simulate\", \"analyze\" or \"reduced\"",
+           "write task = \"simulate\"");
     }
+  }
+  const bool reduced = spec.task == SweepTask::kReduced;
+  const toml::node* base = root.get("base");
+  if (reduced) {
+    if (base != nullptr) {
+      Fail(source, "base", "task = \"reduced\" runs the 1-D game and has no base scenario",
+           "remove base; set domain.a, domain.b, epsilon (or adversaries.sigma), gamma in "
+           "[set] or [grid]");
+    }
+  } else {
+    if (base == nullptr || !base->is_string()) {
+      Fail(source, "base", "missing or not a string",
+           "add base = \"scenario.toml\" (path relative to the sweep file)");
+    }
+    fs::path base_path(*base->value<std::string>());
+    if (base_path.is_relative()) base_path = fs::path(directory) / base_path;
+    spec.base_path = base_path.lexically_normal().string();
+    spec.base_text = ReadText(spec.base_path, "base scenario");
   }
   if (const toml::node* detect = root.get("detect_cycles")) {
     if (!detect->is_boolean()) Fail(source, "detect_cycles", "not a boolean", "write true or false");
@@ -438,11 +456,28 @@ SweepSpec ParseSweep(const std::string& toml_text, const std::string& source,
       }
     }
   }
+  if (reduced) {
+    // Unknown keys are reported once, by name, before the per-run checks.
+    const auto check_key = [&](const std::string& key, const std::string& where) {
+      if (std::find(kReducedSweepKeys.begin(), kReducedSweepKeys.end(), key) ==
+          kReducedSweepKeys.end()) {
+        std::string known;
+        for (const std::string& k : kReducedSweepKeys) known += (known.empty() ? "" : ", ") + k;
+        Fail(source, where + key, "not a key of task = \"reduced\"", "use one of " + known);
+      }
+    };
+    for (const auto& [key, value] : spec.fixed) check_key(key, "set.");
+    for (const std::string& key : spec.keys) check_key(key, grid != nullptr ? "grid." : "runs.");
+  }
   // Every run must give a valid scenario: report a bad value now, naming the
   // run, rather than as a failed row later.
   for (int i = 0; i < spec.size(); ++i) {
     try {
-      BuildRunScenario(spec, i);
+      if (reduced) {
+        BuildReducedRun(spec, i);
+      } else {
+        BuildRunScenario(spec, i);
+      }
     } catch (const ScenarioError& error) {
       throw ScenarioError(source + ": run " + std::to_string(i) + ": " + error.what());
     }
@@ -461,6 +496,10 @@ Scenario BuildRunScenario(const SweepSpec& spec, int index) {
   if (index < 0 || index >= spec.size()) {
     throw std::out_of_range("BuildRunScenario: run " + std::to_string(index) + " of " +
                             std::to_string(spec.size()));
+  }
+  if (spec.task == SweepTask::kReduced) {
+    throw ScenarioError(spec.source + ": task = \"reduced\" runs the 1-D game, which has no "
+                        "planar scenario");
   }
   ScenarioOverrides overrides = spec.fixed;
   int agents = 0;
@@ -495,6 +534,95 @@ Scenario BuildRunScenario(const SweepSpec& spec, int index) {
         RandomTeam(domain, adversaries, RunSeed(spec.seed, index, 1), false, kAdversariesCount);
   }
   return scenario;
+}
+
+// ---------------------------------------------------------------- reduced --
+
+const std::vector<std::string> kReducedSweepKeys = {
+    "domain.a",          "domain.b",           "epsilon",
+    "adversaries.sigma", "gamma",              "agents.gain",
+    "adversaries.gain",  "agents.position",    "adversaries.position",
+    "simulation.t_end",  "simulation.output_dt", "simulation.rtol",
+    "simulation.atol",   "simulation.converge_tol"};
+
+const char* ToString(SweepTask task) {
+  switch (task) {
+    case SweepTask::kSimulate: return "simulate";
+    case SweepTask::kAnalyze: return "analyze";
+    case SweepTask::kReduced: return "reduced";
+  }
+  return "simulate";
+}
+
+ReducedRun BuildReducedRun(const SweepSpec& spec, int index) {
+  if (spec.task != SweepTask::kReduced) {
+    throw std::logic_error("BuildReducedRun: the sweep's task is not reduced");
+  }
+  if (index < 0 || index >= spec.size()) {
+    throw std::out_of_range("BuildReducedRun: run " + std::to_string(index) + " of " +
+                            std::to_string(spec.size()));
+  }
+  // Fixed values first, then the swept ones (a swept key overrides [set]).
+  std::map<std::string, double> value;
+  const auto put = [&](const std::string& key, const std::string& text) {
+    double v = 0.0;
+    const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), v);
+    if (error != std::errc() || end != text.data() + text.size() || !std::isfinite(v)) {
+      throw ScenarioError(key + ": '" + text + "' is not a finite number; write a number");
+    }
+    value[key] = v;
+  };
+  for (const auto& [key, text] : spec.fixed) put(key, text);
+  for (std::size_t k = 0; k < spec.keys.size(); ++k) {
+    put(spec.keys[k], spec.values[static_cast<std::size_t>(index)][k]);
+  }
+  const auto get = [&](const char* key, double fallback) {
+    const auto it = value.find(key);
+    return it == value.end() ? fallback : it->second;
+  };
+  const auto positive = [&](const char* key, double v) {
+    if (!(v > 0.0)) throw ScenarioError(std::string(key) + ": must be > 0; give a positive number");
+    return v;
+  };
+
+  ReducedRun run;
+  run.params.a = get("domain.a", -1.0);
+  run.params.b = get("domain.b", 1.0);
+  if (!(run.params.a < run.params.b)) {
+    throw ScenarioError("domain.a, domain.b: need a < b; give an interval with domain.a < domain.b");
+  }
+  const double length = run.params.b - run.params.a;
+  const bool has_epsilon = value.count("epsilon") != 0;
+  const bool has_sigma = value.count("adversaries.sigma") != 0;
+  if (has_epsilon == has_sigma) {
+    throw ScenarioError(std::string("epsilon, adversaries.sigma: ") +
+                        (has_epsilon ? "both given" : "neither given") +
+                        "; give exactly one of them (epsilon = (b - a) / (2 sigma))");
+  }
+  run.params.sigma = has_sigma ? positive("adversaries.sigma", value["adversaries.sigma"])
+                               : length / (2.0 * positive("epsilon", value["epsilon"]));
+  run.params.k_s = positive("adversaries.gain", get("adversaries.gain", 1.0));
+  if (value.count("gamma") != 0 && value.count("agents.gain") != 0) {
+    throw ScenarioError("gamma, agents.gain: both given; give one of them (gamma = k_p / k_s)");
+  }
+  run.params.k_p = value.count("agents.gain") != 0
+                       ? positive("agents.gain", value["agents.gain"])
+                       : positive("gamma", get("gamma", 1.0)) * run.params.k_s;
+  if (!std::isfinite(run.params.sigma) || !std::isfinite(run.params.k_p)) {
+    throw ScenarioError("epsilon / gamma: the derived sigma or k_p is not finite; use moderate values");
+  }
+  run.p0 = get("agents.position", run.params.a + 0.4 * length);
+  run.s0 = get("adversaries.position", run.params.a + 0.6 * length);
+  ReducedSimulationOptions& sim = run.simulation;
+  sim.t_end = positive("simulation.t_end", get("simulation.t_end", sim.t_end));
+  sim.output_dt = positive("simulation.output_dt", get("simulation.output_dt", sim.output_dt));
+  sim.rtol = positive("simulation.rtol", get("simulation.rtol", sim.rtol));
+  sim.atol = positive("simulation.atol", get("simulation.atol", sim.atol));
+  sim.convergence_tol = get("simulation.converge_tol", sim.convergence_tol);
+  if (!(sim.convergence_tol >= 0.0)) {
+    throw ScenarioError("simulation.converge_tol: must be >= 0 (0 disables the test)");
+  }
+  return run;
 }
 
 // ------------------------------------------------------------------- runs --
@@ -557,10 +685,120 @@ void AnalyzeRun(const Scenario& scenario, const SimulationResult& run, SweepRunR
   }
 }
 
+// A converged reduced run farther than this fraction of the interval from
+// the midpoint has found another equilibrium than the one nash_class and
+// hopf_gamma describe; `reason` says so. (At converge_tol 1e-9 the distance
+// is ~1e-8; this only catches a different fixed point.)
+constexpr double kMidpointDistanceFraction = 1e-3;
+
+void AppendReason(SweepRunResult& result, const std::string& why) {
+  result.reason = result.reason.empty() ? why : result.reason + "; " + why;
+}
+
+// Task "reduced": the 1-D game integrated by Dormand-Prince (the same
+// integrator and stopping rules as SimulateReducedGame and Simulate) with the
+// samples fed to a CycleDetector, as Simulate does with detect_cycles; then
+// the closed-form midpoint analysis (AnalyzeReducedGame).
+std::optional<SweepRunResult> RunReducedRun(const SweepSpec& spec, int index,
+                                            const std::function<bool()>& cancel) {
+  SweepRunResult result;
+  result.index = index;
+  ReducedRun run;
+  try {
+    run = BuildReducedRun(spec, index);
+  } catch (const ScenarioError& error) {
+    result.status = "invalid";
+    result.reason = error.what();
+    return result;
+  }
+  const ReducedGameParameters& params = run.params;
+  OdeOptions ode;
+  ode.t_start = 0.0;
+  ode.t_end = run.simulation.t_end;
+  ode.output_dt = run.simulation.output_dt;
+  ode.rtol = run.simulation.rtol;
+  ode.atol = run.simulation.atol;
+  ode.convergence_tol = run.simulation.convergence_tol;
+  const OdeField field = [&params](double /*t*/, const OdeVector& x, OdeVector& dxdt) {
+    Eigen::Vector2d f;
+    try {
+      f = ReducedGameField(params, x[0], x[1]);
+    } catch (const std::domain_error& error) {  // mass underflow: s far outside [a, b]
+      throw std::invalid_argument(error.what());
+    }
+    dxdt[0] = f[0];
+    dxdt[1] = f[1];
+  };
+  const auto payoff = [&params](double p, double s) {
+    return EvaluateReducedGame(params.a, params.b, params.sigma, params.k_p, params.k_s, p, s).H;
+  };
+  CycleDetector detector;
+  bool cycle_confirmed = false;
+  const OdeSampleObserver on_sample = [&](double t, const OdeVector& x) {
+    if (!spec.detect_cycles || cycle_confirmed) return;
+    double H = 0.0;
+    try {
+      H = payoff(x[0], x[1]);
+    } catch (const std::domain_error& error) {
+      throw std::invalid_argument(error.what());
+    }
+    cycle_confirmed = detector.Add(t, Eigen::Vector2d(x[0], x[1]), H);
+  };
+  const OdeStepObserver on_step = [&](double /*t*/) {
+    return cycle_confirmed || (cancel && cancel());
+  };
+  const OdeSummary summary =
+      IntegrateDormandPrince(field, OdeVector{run.p0, run.s0}, ode, on_sample, on_step);
+  SimulationStatus status = SimulationStatus::kFailed;
+  switch (summary.status) {
+    case OdeStatus::kConverged: status = SimulationStatus::kConverged; break;
+    case OdeStatus::kTEnd: status = SimulationStatus::kTEnd; break;
+    case OdeStatus::kFailed: status = SimulationStatus::kFailed; break;
+    case OdeStatus::kInterrupted: status = SimulationStatus::kInterrupted; break;
+  }
+  if (cycle_confirmed &&
+      (summary.status == OdeStatus::kInterrupted || summary.status == OdeStatus::kTEnd)) {
+    status = SimulationStatus::kPeriodic;  // as in Simulate
+  }
+  if (status == SimulationStatus::kInterrupted) return std::nullopt;
+  result.status = ToString(status);
+  result.reason = summary.reason;
+  result.t_final = summary.t_final;
+  result.field_evaluations = summary.field_evaluations;
+  if (status == SimulationStatus::kPeriodic) {
+    const PeriodicOrbit& orbit = *detector.orbit();
+    result.period = orbit.period;
+    result.amplitude_max = orbit.amplitude.maxCoeff();
+    result.H_min = orbit.H_min;
+    result.H_max = orbit.H_max;
+  }
+  const double p = summary.x_final.at(0);
+  const double s = summary.x_final.at(1);
+  try {
+    result.final_H = payoff(p, s);
+  } catch (const std::exception&) {
+    result.final_H.reset();  // the Gaussian mass in [a, b] underflowed (status failed)
+  }
+  const ReducedGameMidpoint midpoint =
+      AnalyzeReducedGame(params.a, params.b, params.sigma, params.k_p, params.k_s);
+  const double h_ss = midpoint.hessian(1, 1);
+  result.nash_class = h_ss < 0.0 ? "local_nash" : (h_ss > 0.0 ? "not_nash" : "degenerate");
+  if (midpoint.gamma_hopf > 0.0) result.hopf_gamma = midpoint.gamma_hopf;
+  const double middle = 0.5 * (params.a + params.b);
+  const double distance = std::max(std::abs(p - middle), std::abs(s - middle));
+  if (status == SimulationStatus::kConverged &&
+      distance > kMidpointDistanceFraction * (params.b - params.a)) {
+    AppendReason(result, "converged at (" + FormatNumber(p) + ", " + FormatNumber(s) +
+                             "), not at the midpoint that nash_class and hopf_gamma describe");
+  }
+  return result;
+}
+
 }  // namespace
 
 std::optional<SweepRunResult> RunSweepRun(const SweepSpec& spec, int index,
                                           const std::function<bool()>& cancel) {
+  if (spec.task == SweepTask::kReduced) return RunReducedRun(spec, index, cancel);
   SweepRunResult result;
   result.index = index;
   std::optional<Scenario> built;

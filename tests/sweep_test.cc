@@ -11,6 +11,7 @@
 #include <string>
 
 #include "covgame/io.h"
+#include "covgame/reduced_game.h"
 
 namespace covgame {
 namespace {
@@ -257,6 +258,143 @@ agents.gain = [0.5, 3.0, 6.0]
   EXPECT_EQ(copy.values, spec.values);
   EXPECT_EQ(copy.task, SweepTask::kAnalyze);
   EXPECT_EQ(copy.fixed, spec.fixed);
+}
+
+// ------------------------------------------------------ task = "reduced" --
+
+// The 1-D game on [-1, 1]: at epsilon = 2 the Hopf threshold is
+// gamma_H = mu4/mu2 - 1 = 0.8303 (docs/bifurcation.md, AUTO-07p agrees to
+// 1e-9) and the bifurcation is supercritical (l1 < 0): stable cycles for
+// gamma < gamma_H, a stable midpoint above. At epsilon = 1 < epsilon_c the
+// midpoint is a local Nash equilibrium, stable for every gamma.
+const char* kReducedText = R"(
+task = "reduced"
+[set]
+simulation.t_end = 400.0
+[grid]
+epsilon = [1.0, 2.0, 3.0]
+gamma = [0.3, 0.6, 1.2, 2.0]
+)";
+
+TEST(SweepReducedTest, ParsesKeysDefaultsAndDerivedSigma) {
+  const SweepSpec spec = ParseSweep(kReducedText, "reduced.toml", kExamples);
+  ASSERT_EQ(spec.task, SweepTask::kReduced);
+  ASSERT_EQ(spec.size(), 12);
+  EXPECT_TRUE(spec.base_path.empty());
+  EXPECT_EQ(spec.keys, (std::vector<std::string>{"epsilon", "gamma"}));
+  const ReducedRun run = BuildReducedRun(spec, 5);  // epsilon 2, gamma 0.6
+  EXPECT_EQ(run.params.a, -1.0);
+  EXPECT_EQ(run.params.b, 1.0);
+  EXPECT_DOUBLE_EQ(run.params.sigma, 0.5);
+  EXPECT_DOUBLE_EQ(run.epsilon(), 2.0);
+  EXPECT_DOUBLE_EQ(run.params.k_p, 0.6);
+  EXPECT_EQ(run.params.k_s, 1.0);
+  EXPECT_DOUBLE_EQ(run.p0, -0.2);
+  EXPECT_DOUBLE_EQ(run.s0, 0.2);
+  EXPECT_EQ(run.simulation.t_end, 400.0);
+  EXPECT_THROW(BuildRunScenario(spec, 0), ScenarioError);
+
+  // sigma instead of epsilon, agents.gain instead of gamma, another interval.
+  const SweepSpec other = ParseSweep(R"(
+task = "reduced"
+[set]
+domain.a = 0.0
+domain.b = 100.0
+adversaries.gain = 2.0
+[[runs]]
+adversaries.sigma = 25.0
+agents.gain = 1.0
+)",
+                                     "reduced.toml", kExamples);
+  const ReducedRun r = BuildReducedRun(other, 0);
+  EXPECT_DOUBLE_EQ(r.epsilon(), 2.0);
+  EXPECT_DOUBLE_EQ(r.gamma(), 0.5);
+  EXPECT_DOUBLE_EQ(r.p0, 40.0);
+  EXPECT_DOUBLE_EQ(r.s0, 60.0);
+}
+
+TEST(SweepReducedTest, RejectsBadReducedFiles) {
+  const std::string head = "task = \"reduced\"\n";
+  // No epsilon or sigma; both; a base; a planar key; a bad interval; gamma <= 0.
+  EXPECT_THROW(ParseSweep(head + "[grid]\ngamma = [1]\n", "t.toml", kExamples), ScenarioError);
+  EXPECT_THROW(ParseSweep(head + "[set]\nadversaries.sigma = 1\n[grid]\nepsilon = [1]\n", "t.toml",
+                          kExamples),
+               ScenarioError);
+  EXPECT_THROW(ParseSweep("base = \"paper_3v3_gamma3.toml\"\n" + head + "[grid]\nepsilon = [1]\n",
+                          "t.toml", kExamples),
+               ScenarioError);
+  EXPECT_THROW(ParseSweep(head + "[grid]\nepsilon = [1]\nagents.count = [2]\n", "t.toml", kExamples),
+               ScenarioError);
+  EXPECT_THROW(ParseSweep(head + "[set]\ndomain.a = 2\n[grid]\nepsilon = [1]\n", "t.toml", kExamples),
+               ScenarioError);
+  EXPECT_THROW(ParseSweep(head + "[grid]\nepsilon = [1]\ngamma = [1, 0]\n", "t.toml", kExamples),
+               ScenarioError);
+  try {
+    ParseSweep(head + "[grid]\nepsilon = [1]\nsimulation.bogus = [1]\n", "t.toml", kExamples);
+    FAIL() << "no error";
+  } catch (const ScenarioError& error) {
+    EXPECT_NE(std::string(error.what()).find("simulation.bogus"), std::string::npos) << error.what();
+  }
+}
+
+TEST_F(SweepDirTest, ReducedRunsMatchTheClosedFormRegimes) {
+  const SweepSpec spec = ParseSweep(kReducedText, "reduced.toml", kExamples);
+  std::vector<SweepRunResult> rows;
+  for (int i = 0; i < spec.size(); ++i) rows.push_back(*RunSweepRun(spec, i));
+  const double eps_c = EpsilonCritical();
+  for (const SweepRunResult& row : rows) {
+    const ReducedRun run = BuildReducedRun(spec, row.index);
+    const ReducedGameMidpoint mid =
+        AnalyzeReducedGame(run.params.a, run.params.b, run.params.sigma, run.params.k_p, run.params.k_s);
+    SCOPED_TRACE("epsilon " + std::to_string(run.epsilon()) + " gamma " + std::to_string(run.gamma()) +
+                 ": " + row.status + " " + row.reason);
+    EXPECT_TRUE(row.reason.empty());
+    EXPECT_GT(row.field_evaluations, 0);
+    ASSERT_TRUE(row.final_H.has_value());
+    if (run.epsilon() < eps_c) {
+      // Below epsilon_c: local Nash, no Hopf point, converges for every gamma.
+      EXPECT_EQ(row.nash_class, "local_nash");
+      EXPECT_FALSE(row.hopf_gamma.has_value());
+      EXPECT_EQ(row.status, "converged");
+    } else {
+      EXPECT_EQ(row.nash_class, "not_nash");
+      ASSERT_TRUE(row.hopf_gamma.has_value());
+      EXPECT_EQ(*row.hopf_gamma, mid.gamma_hopf);
+      if (run.gamma() > 1.2 * mid.gamma_hopf) {
+        EXPECT_EQ(row.status, "converged");  // clearly above gamma_H: stable midpoint
+        EXPECT_FALSE(row.period.has_value());
+      } else if (run.gamma() < 0.8 * mid.gamma_hopf) {
+        EXPECT_EQ(row.status, "periodic");  // clearly below: the stable cycle
+        ASSERT_TRUE(row.period.has_value());
+        ASSERT_TRUE(row.amplitude_max.has_value());
+        EXPECT_GT(*row.amplitude_max, 0.01);
+        EXPECT_LE(*row.H_min, *row.H_max);
+      }
+    }
+  }
+  // epsilon = 2, gamma = 0.6 lies below gamma_H = 0.8303: a cycle whose
+  // period is that of the shooting solution near there (docs/bifurcation.md:
+  // T = 9.4749 at gamma = 0.6396, 8.35 at 0.7953; T grows as gamma falls).
+  const SweepRunResult& cycle = rows[5];
+  ASSERT_EQ(cycle.status, "periodic");
+  EXPECT_GT(*cycle.period, 9.4749);
+  EXPECT_LT(*cycle.period, 12.2);
+
+  SweepOptions options;
+  options.threads = 1;
+  RunSweep(spec, (dir_ / "t1").string(), options);
+  options.threads = 2;
+  RunSweep(spec, (dir_ / "t2").string(), options);
+  const std::string one = ReadFile(dir_ / "t1" / "results.csv");
+  EXPECT_EQ(one, ReadFile(dir_ / "t2" / "results.csv"));
+  EXPECT_EQ(one.substr(0, one.find('\n')),
+            "index,epsilon,gamma,status,t_final,period,amplitude_max,H_min,H_max,final_H,"
+            "field_evaluations,nash_class,hopf_gamma,reason");
+  // The sweep copy loads (no base) and gives the same runs.
+  const SweepSpec copy = LoadSweep((dir_ / "t1" / "sweep.toml").string());
+  EXPECT_EQ(copy.task, SweepTask::kReduced);
+  EXPECT_EQ(copy.values, spec.values);
+  EXPECT_TRUE(copy.base_path.empty());
 }
 
 }  // namespace

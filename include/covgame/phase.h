@@ -37,6 +37,8 @@ PhaseRegime ClassifyRegime(const std::string& status, const std::string& nash_cl
 
 // The special axis key "gamma": agents.gain / adversaries.gain.
 inline constexpr const char* kGammaKey = "gamma";
+// The axis key "epsilon" of a reduced (1-D game) sweep: (b - a) / (2 sigma).
+inline constexpr const char* kEpsilonKey = "epsilon";
 
 struct PhasePoint {
   int index = 0;  // run index
@@ -47,6 +49,8 @@ struct PhasePoint {
 
 struct PhaseData {
   std::string x_key, y_key;
+  // The sweep ran the reduced 1-D game (task = "reduced" in SWEEP_DIR/sweep.toml).
+  bool reduced = false;
   std::vector<PhasePoint> points;  // by run index
   int count[kPhaseRegimeCount] = {};  // runs per regime
 };
@@ -55,6 +59,11 @@ struct PhaseData {
 // a column of results.csv, "gamma", or a scalar scenario key that the sweep
 // did not vary (agents.gain, adversaries.gain, adversaries.sigma with one
 // sigma), read from the scenario of run 0 of SWEEP_DIR/sweep.toml.
+// Reduced sweeps (task = "reduced"): a key is a column or any key of
+// kReducedSweepKeys (sweep.h), "gamma" and "epsilon" included, derived per
+// row from BuildReducedRun of SWEEP_DIR/sweep.toml.
+// An empty key takes the default: x = gamma, y = adversaries.sigma; for a
+// reduced sweep x = epsilon, y = gamma.
 // Throws RunDirError (message names the file: missing, malformed, unknown
 // key, non-numeric value, no rows).
 PhaseData LoadPhaseData(const std::filesystem::path& sweep_dir, const std::string& x_key,
@@ -64,6 +73,15 @@ PhaseData LoadPhaseData(const std::filesystem::path& sweep_dir, const std::strin
 // smallest spacing of the distinct x (y) values wide (high), one colour per
 // regime present, with the run counts in the legend. Data file phase.dat:
 // "x y regime_index half_width half_height index".
+//
+// 1-D overlay: for a reduced sweep drawn in the (epsilon, gamma) plane
+// (either orientation), the Hopf curve gamma_H(epsilon) = mu4/mu2 - 1 of
+// AnalyzeReducedGame for epsilon from epsilon_c to the end of the epsilon
+// range (kPhaseOverlaySamples points), and the line epsilon = epsilon_c
+// (EpsilonCritical()), both from reduced_game.h's closed forms. Data file
+// phase_overlay.dat: block 0 "epsilon gamma_hopf", block 1 the two end
+// points "epsilon_c gamma" of the line (gnuplot `index 0` / `index 1`).
+inline constexpr int kPhaseOverlaySamples = 400;
 GnuplotFigure PhaseFigure(const PhaseData& data);
 
 // RenderGnuplotFigures({PhaseFigure(data)}, out_dir): phase.{png,svg,gp,dat}.

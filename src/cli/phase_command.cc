@@ -15,8 +15,8 @@ namespace {
 struct PhaseArguments {
   std::string sweep_dir;
   std::string out_dir;
-  std::string x_key = kGammaKey;
-  std::string y_key = "adversaries.sigma";
+  std::string x_key;  // empty: the default of LoadPhaseData
+  std::string y_key;
 };
 
 void RunPhase(const PhaseArguments& arguments) {
@@ -44,22 +44,26 @@ void AddPhaseCommand(CLI::App& app) {
       "phase",
       "Draw the phase diagram of a sweep: each run in the (gamma, sigma) plane (or --x/--y), "
       "coloured by regime: converged and local Nash, converged and not Nash, periodic, other "
-      "(PNG + SVG, with phase.gp and phase.dat)");
+      "(PNG + SVG, with phase.gp and phase.dat); a 1-D (task = reduced) sweep in the "
+      "(epsilon, gamma) plane with the analytic Hopf curve and epsilon_c");
   command->add_option("SWEEP_DIR", arguments->sweep_dir, "Directory written by `covgame sweep --out`")
       ->required();
   command->add_option("--out", arguments->out_dir, "Output directory (default SWEEP_DIR/phase)")
       ->type_name("DIR");
   command->add_option("--x", arguments->x_key,
-                      "Horizontal axis: a column of results.csv, or gamma (agents.gain / adversaries.gain)")
-      ->type_name("KEY")
-      ->capture_default_str();
-  command->add_option("--y", arguments->y_key, "Vertical axis (same choices as --x)")
-      ->type_name("KEY")
-      ->capture_default_str();
+                      "Horizontal axis: a column of results.csv, or gamma (agents.gain / "
+                      "adversaries.gain); default gamma, or epsilon for a task = \"reduced\" sweep")
+      ->type_name("KEY");
+  command->add_option("--y", arguments->y_key,
+                      "Vertical axis (same choices as --x); default adversaries.sigma, or gamma for "
+                      "a reduced sweep")
+      ->type_name("KEY");
   command->footer(
       "Example:\n"
       "  covgame sweep examples/phase_3v3.toml --out out/phase_3v3\n"
-      "  covgame phase out/phase_3v3     # writes out/phase_3v3/phase/phase.png, .svg, .gp, .dat");
+      "  covgame phase out/phase_3v3     # writes out/phase_3v3/phase/phase.png, .svg, .gp, .dat\n"
+      "  covgame sweep examples/sweep_reduced_gamma_eps.toml --out out/reduced\n"
+      "  covgame phase out/reduced       # (epsilon, gamma) with gamma_H(epsilon) and epsilon_c");
   command->callback([arguments] { RunPhase(*arguments); });
 }
 
