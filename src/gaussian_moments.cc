@@ -211,9 +211,14 @@ double BeyondEdgeMass(double h, double tau_a, double tau_b) {
     lo = -tau_b;
     hi = -tau_a;
   }
-  const double t_hi = OwensT(h, hi / h);
-  const double t_lo = OwensT(h, lo / h);
-  if (t_lo <= 0.5 * t_hi) return t_hi - t_lo;  // cancellation loses <= 2x
+  // The integrand g below is decreasing in tau >= 0, so for hi - lo <= lo
+  // the part on [lo, hi] is at most the part on [0, lo]: the T difference
+  // would cancel by 2x or more, and the T values are not even computed.
+  if (hi > 2.0 * lo) {
+    const double t_hi = OwensT(h, hi / h);
+    const double t_lo = OwensT(h, lo / h);
+    if (t_lo <= 0.5 * t_hi) return t_hi - t_lo;  // cancellation loses <= 2x
+  }
   // Adaptive quadrature of the positive integrand, scaled by its value at lo
   // so that intermediate values stay O(1) even when B underflows.
   const double c = h * h + lo * lo;

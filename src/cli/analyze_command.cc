@@ -180,11 +180,15 @@ void PrintSummary(const AnalysisResult& result, const std::string& out_dir, doub
       std::printf("crossing:    %s at gamma = %.10f, omega = %.6g (%s)\n", b.type.c_str(), b.gamma,
                   b.omega, b.direction.c_str());
     }
-    std::printf("outputs:     %s/analysis.json, %s/%s\n", out_dir.c_str(), out_dir.c_str(),
+    std::printf("outputs:     %s/analysis.json, %s/%s", out_dir.c_str(), out_dir.c_str(),
                 kLociFileName);
   } else {
-    std::printf("outputs:     %s/analysis.json (no equilibrium found)\n", out_dir.c_str());
+    std::printf("outputs:     %s/analysis.json (no equilibrium found)", out_dir.c_str());
   }
+  if (result.simulation.has_value() && !result.simulation->samples.empty()) {
+    std::printf(", %s/trajectory.csv, %s/summary.json", out_dir.c_str(), out_dir.c_str());
+  }
+  std::printf("\n");
   std::printf("wall time:   %.3f s\n", wall_seconds);
   std::fflush(stdout);
 }
