@@ -156,11 +156,11 @@ class SharedEdgeCache : public internal::EdgeTermSource {
     for (std::size_t k = 0; k < slots_.size(); ++k) saved.emplace_back(edge_of_[k], slots_[k]);
     return saved;
   }
-  void BeginCell(int i) { cell_ = i; }
+  void BeginCell(int i) { first_edge_ = table_.offset[i]; }
 
   internal::GaussianEdgeTerms Terms(int e, const Vec2& za, const Vec2& zb,
                                     internal::MassFormula formula) override {
-    const int g = table_.offset[cell_] + e;
+    const int g = first_edge_ + e;
     const int twin = table_.twin[g];
     if (twin < 0) return internal::ComputeGaussianEdgeTerms(za, zb, formula);
     const int canonical = std::min(g, twin);
@@ -189,7 +189,7 @@ class SharedEdgeCache : public internal::EdgeTermSource {
   std::vector<int> slot_of_;
   std::vector<Slot> slots_;
   std::vector<int> edge_of_;  // canonical global edge of each slot
-  int cell_ = 0;
+  int first_edge_ = 0;  // global number of the current cell's edge 0
 };
 
 // Largest x with exp(-x^2/2)/2 >= y, i.e. the distance (sigma units) beyond
@@ -395,6 +395,7 @@ GameEvaluation EvaluateGame(const GameParameters& params, const GameState& state
         candidates.push_back(nearest[i]);
       }
       std::sort(candidates.begin(), candidates.end());
+      out.reserve(candidates.size());
       for (int j : candidates) consider(j);
     }
   });
@@ -421,6 +422,9 @@ GameEvaluation EvaluateGame(const GameParameters& params, const GameState& state
   });
 
   // Reductions in a fixed order (results do not depend on the thread count).
+  std::size_t total_pairs = 0;
+  for (const auto& pairs : per_cell) total_pairs += pairs.size();
+  ev.pairs.reserve(total_pairs);
   ev.mass_p.assign(M, 0.0);
   ev.centroid_p.assign(M, Vec2::Zero());
   ev.velocity_p.assign(M, Vec2::Zero());

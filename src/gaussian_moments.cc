@@ -462,7 +462,7 @@ PolygonMoments GaussianPolygonMoments(const Points& polygon, const Vec2& s, doub
     // (0 when inside), which selects the mass formula.
     boost::container::small_vector<Vec2, kInlineVertices> normals(polygon.size(), Vec2::Zero());
     bool inside = true;
-    double dist = std::numeric_limits<double>::infinity();
+    double dist2 = std::numeric_limits<double>::infinity();  // squared distance
     for (int e = 0; e < n; ++e) {
       const Vec2& a = z[e];
       const Vec2 d = z[(e + 1) % n] - a;
@@ -473,10 +473,12 @@ PolygonMoments GaussianPolygonMoments(const Points& polygon, const Vec2& s, doub
       const double h = normals[e].dot(a);
       if (h < 0.0) inside = false;
       const double ta = u.dot(a);
-      dist = std::min(dist, std::hypot(h, std::clamp(0.0, ta, ta + length)));
+      const double t = std::clamp(0.0, ta, ta + length);
+      dist2 = std::min(dist2, h * h + t * t);  // overflow to inf still reads as far
     }
-    if (inside) dist = 0.0;
-    const MassFormula formula = dist < kFarDistance ? MassFormula::kFan : MassFormula::kBeyondEdge;
+    if (inside) dist2 = 0.0;
+    const MassFormula formula =
+        dist2 < kFarDistance * kFarDistance ? MassFormula::kFan : MassFormula::kBeyondEdge;
 
     double mass = 0.0;
     Vec2 first = Vec2::Zero();
