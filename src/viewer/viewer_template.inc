@@ -29,7 +29,7 @@ R"covgame_html(<!DOCTYPE html>
   button { font: inherit; padding: 4px 12px; border: 1px solid #aaa; border-radius: 4px; background: #fff; cursor: pointer; }
   button:hover { background: #eef; }
   label { user-select: none; }
-  #readout { font-family: ui-monospace, "DejaVu Sans Mono", monospace; font-size: 13px; white-space: pre; }
+  #readout { font-family: ui-monospace, "DejaVu Sans Mono", monospace; font-size: 13px; white-space: pre; overflow-x: auto; }
   #chart { width: 100%; height: 170px; display: block; background: #fff; border: 1px solid #ddd; cursor: pointer; }
   .legend span { display: inline-flex; align-items: center; gap: 4px; margin-right: 12px; }
   .swatch { width: 18px; height: 0; border-top: 3px solid; display: inline-block; }

@@ -96,6 +96,9 @@ try {
   await page.goto(pathToFileURL(viewer).href, { waitUntil: "load" });
   await page.waitForFunction(() => window.covgameViewer && window.covgameViewer.frames > 1, null, { timeout: 10000 });
   const frames = await page.evaluate(() => window.covgameViewer.frames);
+  // The layout fits a 1280-px window: no horizontal scrolling.
+  const widths = await page.evaluate(() => [document.documentElement.scrollWidth, window.innerWidth]);
+  check(widths[0] <= widths[1], `page is ${widths[0]} px wide in a ${widths[1]} px window (horizontal scrollbar)`);
   const canvasHash = async () => createHash("sha256")
     .update(await page.evaluate(() => document.getElementById("map").toDataURL("image/png")))
     .digest("hex");
