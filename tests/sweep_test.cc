@@ -12,6 +12,7 @@
 
 #include "covgame/io.h"
 #include "covgame/reduced_game.h"
+#include "covgame/simulation.h"
 
 namespace covgame {
 namespace {
@@ -258,6 +259,50 @@ agents.gain = [0.5, 3.0, 6.0]
   EXPECT_EQ(copy.values, spec.values);
   EXPECT_EQ(copy.task, SweepTask::kAnalyze);
   EXPECT_EQ(copy.fixed, spec.fixed);
+}
+
+// The sweep integrates with its own copy of Simulate's loop that skips the
+// payoff of every output sample (sweep.cc, SimulateForSweep). Its rows must
+// equal what Simulate() gives: a periodic run (H_min/H_max come from the
+// recomputed orbit), a converged one and one that ends at t_end.
+TEST(SweepRunTest, RowsEqualThoseOfSimulate) {
+  const SweepSpec spec = ParseSweep(R"(
+base = "paper_3v3_gamma1.toml"
+[set]
+simulation.converge_tol = 1e-6
+[[runs]]
+agents.gain = 1.0
+adversaries.sigma = 20.0
+[[runs]]
+agents.gain = 3.0
+adversaries.sigma = 20.0
+[[runs]]
+agents.gain = 2.0
+adversaries.sigma = 12.0
+)",
+                                    "test.toml", kExamples);
+  std::set<std::string> statuses;
+  for (int i = 0; i < spec.size(); ++i) {
+    const SweepRunResult row = *RunSweepRun(spec, i);
+    const Scenario scenario = BuildRunScenario(spec, i);
+    SimulationOptions options = scenario.simulation;
+    options.detect_cycles = true;
+    const SimulationResult run = Simulate(scenario.params, scenario.initial, options);
+    SCOPED_TRACE("run " + std::to_string(i) + " " + row.status);
+    statuses.insert(row.status);
+    EXPECT_EQ(row.status, ToString(run.status));
+    EXPECT_EQ(row.t_final, run.t_final);
+    EXPECT_EQ(row.field_evaluations, run.field_evaluations);
+    EXPECT_EQ(*row.final_H, run.samples.back().H);
+    ASSERT_EQ(row.period.has_value(), run.cycle.has_value());
+    if (run.cycle) {
+      EXPECT_EQ(*row.period, run.cycle->period);
+      EXPECT_EQ(*row.amplitude_max, run.cycle->amplitude.maxCoeff());
+      EXPECT_EQ(*row.H_min, run.cycle->H_min);
+      EXPECT_EQ(*row.H_max, run.cycle->H_max);
+    }
+  }
+  EXPECT_EQ(statuses, (std::set<std::string>{"periodic", "converged", "t_end"}));
 }
 
 // ------------------------------------------------------ task = "reduced" --
