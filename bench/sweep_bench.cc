@@ -7,8 +7,9 @@
 //   detection on.
 // BM_Sweep3v3Analyze: the settings of examples/phase_3v3.toml (task analyze,
 //   t_end = 600, converge_tol = 1e-6) on a 4 x 4 subgrid of its 12 x 12
-//   (gamma, sigma) grid, which has the same mix of converged, periodic and
-//   t_end runs as the full grid; this is the rate behind the 64 x 64 phase
+//   (gamma, sigma) grid (11 t_end, 3 periodic, 2 converged runs), whose mean
+//   cost, 5692 field evaluations per run, is that of the 12 x 12 grid (5877)
+//   and of the 64 x 64 one (5575); this is the rate behind the 64 x 64 phase
 //   diagram target.
 // BM_RunSimulate / BM_RunSweepRun: one run of each status (periodic,
 //   converged, t_end) of the analyze settings, through Simulate() (payoff H
