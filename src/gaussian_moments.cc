@@ -20,8 +20,8 @@
 //     is the mass beyond edge e inside its wedge. B_e is a positive integral,
 //       B = (1/2pi) \int_{tau_A}^{tau_B} h exp(-(h^2+tau^2)/2) / (h^2+tau^2) dtau,
 //     evaluated from T values when that loses at most a factor 2 to
-//     cancellation, and otherwise by adaptive Gauss-Kronrod quadrature of the
-//     positive integrand (error-controlled, 1e-14 relative per panel).
+//     cancellation, and otherwise by Gauss-Legendre panels of the positive
+//     integrand with an a priori error bound (1e-15 relative per panel).
 // Higher moments (divergence theorem with grad psi2 = -z psi2):
 //   K_a   = -sum_e n_a E0_e,
 //   K_ab  = delta_ab K_0 - sum_e n_b E1_{e,a},
@@ -52,7 +52,6 @@
 #include <boost/math/constants/constants.hpp>
 #include <boost/math/policies/policy.hpp>
 #include <boost/math/quadrature/gauss.hpp>
-#include <boost/math/quadrature/gauss_kronrod.hpp>
 #include <boost/math/special_functions/erf.hpp>
 #include <boost/math/special_functions/owens_t.hpp>
 
@@ -154,49 +153,66 @@ double FanTriangleMass(double h, double tau_a, double tau_b) {
   return RightTriangleMass(h, tau_b / h) - RightTriangleMass(h, tau_a / h);
 }
 
-// \int_a^b f for a smooth positive f, by bisection until the 31-point
-// Gauss-Kronrod rule and its embedded 15-point Gauss rule agree to
-// kQuadratureTolerance relative on every panel; the Kronrod value is kept.
-// Boost's own adaptive driver is not used: a tight relative tolerance made it
-// bisect to the maximum depth (measured: 2e6 evaluations for one edge). For a positive integrand the
-// sums carry only ~1e-16 relative rounding, so the 1e-14 test is attainable,
-// and |K31 - G15| estimates the error of G15; K31 (exact for degree 46
-// against G15's 29) is accurate far beyond it on such a panel.
-constexpr double kQuadratureTolerance = 1e-14;
-constexpr int kQuadratureMaxDepth = 30;
+// Quadrature of the beyond-edge integrand (see BeyondEdgeMass)
+//   g(tau) = exp(-(tau^2 - lo^2)/2) / (h^2 + tau^2),   tau in [lo, upper],
+// by 15-point Gauss-Legendre panels with an a priori error bound, bisecting
+// a panel until the bound is below kQuadratureTolerance of its value.
+// Bound (Trefethen, Approximation Theory and Approximation Practice, Thm
+// 19.3): if g is analytic in the Bernstein ellipse E_rho of the panel
+// [m - w, m + w] and |g| <= M there, the n-point Gauss error is at most
+//   w (64/15) M rho^(-2n) / (rho^2 - 1).
+// On E_rho, tau = X + iY with |X - m| <= w a, |Y| <= w b (a, b the semi-axes
+// (rho +- 1/rho)/2), so with X0 the smallest |X| in that range
+//   |exp(-(tau^2 - lo^2)/2)| <= exp(-(X0^2 - (wb)^2 - lo^2)/2),
+//   |h^2 + tau^2| >= h^2 + X0^2 - (wb)^2   (when positive: the poles +-ih
+//                                            stay outside the ellipse),
+// which gives M. A few rho are tried, and the first that meets the
+// tolerance accepts the panel.
+constexpr double kQuadratureTolerance = 1e-15;
+// A safety net, not a working limit: panels are accepted unchecked once an
+// integral has used this many. Measured on the M = 10^4 benchmark: 99.4 % of
+// the 7e5 integrals take one panel, none more than 8.
+constexpr int kQuadraturePanelBudget = 2048;
 
-// One panel: the 31-point Kronrod value, and |K31 - G15| as the error. The
-// Gauss nodes are the even-indexed Kronrod nodes (node 0 is the centre).
-// (Boost's integrate() is not used for the panel either: in Boost 1.74 its
-// error estimate is for the rule on [-1, 1], not scaled to [a, b].)
-template <class F>
-double KronrodPanel(const F& f, double a, double b, double* error) {
-  using Kronrod = boost::math::quadrature::gauss_kronrod<double, 31>;
+double BeyondEdgeQuadrature(double h2, double lo, double a, double b, int& panels) {
   using Gauss = boost::math::quadrature::gauss<double, 15>;
-  const auto& x = Kronrod::abscissa();
-  const auto& wk = Kronrod::weights();
-  const auto& wg = Gauss::weights();
-  const double mid = 0.5 * (a + b), half = 0.5 * (b - a);
-  const double f0 = f(mid);
-  double kronrod = f0 * wk[0], gauss = f0 * wg[0];
-  for (std::size_t i = 1; i < x.size(); ++i) {
-    const double pair = f(mid + half * x[i]) + f(mid - half * x[i]);
-    kronrod += pair * wk[i];
-    if (i % 2 == 0) gauss += pair * wg[i / 2];
+  const auto& x = Gauss::abscissa();
+  const auto& wt = Gauss::weights();
+  const double m = 0.5 * (a + b), w = 0.5 * (b - a);
+  const double lo2 = lo * lo;
+  auto g = [&](double tau) {
+    const double d2 = (tau - lo) * (tau + lo);  // tau^2 - lo^2, accurate
+    return std::exp(-0.5 * d2) / (h2 + lo2 + d2);
+  };
+  double value = g(m) * wt[0];
+  for (std::size_t i = 1; i < x.size(); ++i) value += (g(m + w * x[i]) + g(m - w * x[i])) * wt[i];
+  value *= w;
+  // Ellipses from the widest down; the first that certifies the panel wins.
+  // Each row: semi-axes a, b and (64/15) rho^(-30) / (rho^2 - 1).
+  struct Ellipse {
+    double semi_a, semi_b, factor;
+  };
+  static const std::array<Ellipse, 6> kEllipses = [] {
+    std::array<Ellipse, 6> table{};
+    const double rhos[6] = {10.0, 6.0, 4.0, 3.0, 2.0, 1.5};
+    for (int k = 0; k < 6; ++k) {
+      const double rho = rhos[k];
+      table[k] = {0.5 * (rho + 1.0 / rho), 0.5 * (rho - 1.0 / rho),
+                  (64.0 / 15.0) * std::pow(rho, -30.0) / (rho * rho - 1.0)};
+    }
+    return table;
+  }();
+  if (++panels >= kQuadraturePanelBudget) return value;
+  for (const Ellipse& e : kEllipses) {
+    const double x_lo = m - w * e.semi_a;
+    const double x0 = x_lo > 0.0 ? x_lo : 0.0;  // m + w a > 0 always
+    const double y2 = (w * e.semi_b) * (w * e.semi_b);
+    const double denominator = h2 + x0 * x0 - y2;
+    if (!(denominator > 0.0)) continue;  // a pole +-ih may be inside
+    const double max_g = std::exp(-0.5 * ((x0 - lo) * (x0 + lo) - y2)) / denominator;
+    if (w * e.factor * max_g <= kQuadratureTolerance * value) return value;
   }
-  *error = half * std::abs(kronrod - gauss);
-  return half * kronrod;
-}
-
-template <class F>
-double AdaptiveGaussKronrod(const F& f, double a, double b, int depth = 0) {
-  double error = 0.0;
-  const double value = KronrodPanel(f, a, b, &error);
-  if (error <= kQuadratureTolerance * std::abs(value) || depth >= kQuadratureMaxDepth) {
-    return value;
-  }
-  const double mid = 0.5 * (a + b);
-  return AdaptiveGaussKronrod(f, a, mid, depth + 1) + AdaptiveGaussKronrod(f, mid, b, depth + 1);
+  return BeyondEdgeQuadrature(h2, lo, a, m, panels) + BeyondEdgeQuadrature(h2, lo, m, b, panels);
 }
 
 // B(h, tau_a, tau_b) = T(h, tau_b/h) - T(h, tau_a/h), h > 0, tau_a < tau_b.
@@ -219,22 +235,19 @@ double BeyondEdgeMass(double h, double tau_a, double tau_b) {
     const double t_lo = OwensT(h, lo / h);
     if (t_lo <= 0.5 * t_hi) return t_hi - t_lo;  // cancellation loses <= 2x
   }
-  // Adaptive quadrature of the positive integrand, scaled by its value at lo
-  // so that intermediate values stay O(1) even when B underflows.
-  const double c = h * h + lo * lo;
-  const double scale = h * std::exp(-0.5 * c) / kTwoPi;
+  // Quadrature of the positive integrand, scaled by its value at lo so that
+  // intermediate values stay O(1) even when B underflows:
+  //   B = h exp(-(h^2 + lo^2)/2) / (2 pi) \int_lo^hi g,
+  //   g(tau) = exp(-(tau^2 - lo^2)/2) / (h^2 + tau^2).
+  const double scale = h * std::exp(-0.5 * (h * h + lo * lo)) / kTwoPi;
   if (scale == 0.0) return 0.0;
-  // The integrand below is exp(-(tau^2 - lo^2)/2) / (c + tau^2 - lo^2), and
   // tau^2 - lo^2 >= max(2 lo d, d^2) for d = tau - lo, so beyond
-  // d = min(40 / lo, 9) it is below e^{-40} of its value at lo: the interval
+  // d = min(40 / lo, 9) g is below e^{-40} of its value at lo: the interval
   // is capped there (the cut-off part is < 1e-17 of the total).
   const double reach = lo > 40.0 / 9.0 ? 40.0 / lo : 9.0;
   const double upper = std::min(hi, lo + reach);
-  auto integrand = [&](double tau) {
-    const double d2 = (tau - lo) * (tau + lo);  // tau^2 - lo^2, accurate
-    return std::exp(-0.5 * d2) / (c + d2);
-  };
-  return scale * AdaptiveGaussKronrod(integrand, lo, upper);
+  int panels = 0;
+  return scale * BeyondEdgeQuadrature(h * h, lo, lo, upper, panels);
 }
 
 // \int_{ta}^{tb} tau^k exp(-tau^2/2) dtau for k = 0, 1, 2.
