@@ -4,7 +4,9 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -93,6 +95,59 @@ Eigen::VectorXd ToEigen(const OdeVector& x) {
                                            static_cast<Eigen::Index>(x.size()));
 }
 
+// Without sample_payoff the samples reach the cycle detector with H = 0: its
+// decision (crossings, return-map convergence) never reads H, only the orbit's
+// H range does. So when it confirms a cycle the orbit is recomputed by
+// DetectCycle on the same history, with the true H on the samples it reads
+// (the crossings' interpolation stencils and the last period), and the rows
+// equal those of a run with sample_payoff (tests/sweep_test.cc checks this).
+constexpr double kUnsetPayoff = std::numeric_limits<double>::quiet_NaN();
+
+// The orbit confirmed by the detector when it had received the first
+// `added` samples, with H evaluated where DetectCycle uses it.
+std::optional<PeriodicOrbit> OrbitWithPayoff(const GameParameters& params,
+                                             const SimulationResult& run, std::size_t added,
+                                             const PeriodicOrbit& placeholder,
+                                             const CycleDetectorOptions& options, int M, int N) {
+  // The detector's history when it confirmed: CycleDetector::Add keeps the
+  // last 2 kMaxWindowSamples samples, cutting back to kMaxWindowSamples.
+  std::size_t first = 0;
+  std::size_t size = 0;
+  constexpr std::size_t kWindow = CycleDetector::kMaxWindowSamples;
+  for (std::size_t k = 0; k < added; ++k) {
+    if (++size > 2 * kWindow) {
+      first += size - kWindow;
+      size = kWindow;
+    }
+  }
+  std::vector<double> t;
+  std::vector<Eigen::VectorXd> x;
+  for (std::size_t k = first; k < added; ++k) {
+    t.push_back(run.samples[k].t);
+    x.push_back(run.samples[k].x);
+  }
+  // H on the samples of the last period [t_section - period, t_section] and
+  // three before it (the cubic stencil of the opening crossing and the
+  // parabola of an extremum at its first sample).
+  const double t_open = placeholder.t_section - placeholder.period;
+  const std::size_t j_open =
+      static_cast<std::size_t>(std::upper_bound(t.begin(), t.end(), t_open) - t.begin());
+  std::vector<double> H(t.size(), kUnsetPayoff);
+  const auto payoff_from = [&](std::size_t from) {
+    for (std::size_t j = from; j < t.size(); ++j) {
+      if (std::isnan(H[j])) H[j] = EvaluateGame(params, GameState::Unflatten(x[j], M, N)).H;
+    }
+  };
+  payoff_from(j_open >= 3 ? j_open - 3 : 0);
+  std::optional<PeriodicOrbit> orbit = DetectCycle(t, x, H, options);
+  if (!orbit || !std::isfinite(orbit->H_min) || !std::isfinite(orbit->H_max) ||
+      orbit->period != placeholder.period) {
+    payoff_from(0);  // cannot happen by the reasoning above; stay correct anyway
+    orbit = DetectCycle(t, x, H, options);
+  }
+  return orbit;
+}
+
 }  // namespace
 
 const char* ToString(SimulationStatus status) {
@@ -142,16 +197,23 @@ SimulationResult Simulate(const GameParameters& params, const GameState& initial
   SimulationResult result;
   CycleDetector cycle_detector(options.cycle);
   bool cycle_confirmed = false;
+  std::size_t confirmed_after = 0;  // samples the detector had when it confirmed
   const OdeSampleObserver on_sample = [&](double t, const OdeVector& x) {
     TrajectorySample sample;
     sample.t = t;
     sample.x = ToEigen(x);
-    const GameEvaluation evaluation =
-        EvaluateGame(params, GameState::Unflatten(sample.x, M, N));
-    sample.H = evaluation.H;
-    sample.lyapunov_ratio = evaluation.lyapunov_ratio;
+    if (options.sample_payoff) {
+      const GameEvaluation evaluation =
+          EvaluateGame(params, GameState::Unflatten(sample.x, M, N));
+      sample.H = evaluation.H;
+      sample.lyapunov_ratio = evaluation.lyapunov_ratio;
+    } else {
+      sample.H = kUnsetPayoff;
+    }
     if (options.detect_cycles && !cycle_confirmed) {
-      cycle_confirmed = cycle_detector.Add(sample.t, sample.x, sample.H);
+      cycle_confirmed =
+          cycle_detector.Add(sample.t, sample.x, options.sample_payoff ? sample.H : 0.0);
+      if (cycle_confirmed) confirmed_after = result.samples.size() + 1;
     }
     result.samples.push_back(std::move(sample));
   };
@@ -174,7 +236,10 @@ SimulationResult Simulate(const GameParameters& params, const GameState& initial
     // cycle (a cancel request in the same step counts as the cycle), or the
     // confirming sample came with the last step.
     result.status = SimulationStatus::kPeriodic;
-    result.cycle = cycle_detector.orbit();
+    result.cycle = options.sample_payoff
+                       ? cycle_detector.orbit()
+                       : OrbitWithPayoff(params, result, confirmed_after,
+                                         *cycle_detector.orbit(), options.cycle, M, N);
   }
   result.reason = summary.reason;
   result.t_final = summary.t_final;

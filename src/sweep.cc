@@ -646,131 +646,6 @@ std::optional<GameState> TailMean(const SimulationResult& run, int M, int N) {
   return GameState::Unflatten(sum / static_cast<double>(tail), M, N);
 }
 
-// Simulate() (simulation.cc) for a sweep run, minus the payoff H of every
-// output sample. Simulate evaluates the whole game (EvaluateGame) at each
-// sample for H; a sweep row needs H only where the cycle detector reads it
-// (the crossings' interpolation stencils and the last period's range,
-// periodic.cc), and the detector's decision never looks at H. So the samples
-// go to the detector with H = 0, and when it confirms a cycle the orbit is
-// recomputed by DetectCycle on the same history with the true H on the
-// samples it reads. Everything else -- integrator options, field, stopping
-// rules, the status mapping, the confirming sample -- is Simulate's, so a
-// row is identical to one computed with Simulate (tests/sweep_test.cc checks
-// this). The samples carry t and x only (H and lyapunov_ratio are NaN/0).
-// This saves one game evaluation per output sample: ~12% of the
-// evaluations of the phase_3v3 runs (more for runs that converge or end at
-// t_end, whose samples are 25-35% of their evaluations).
-constexpr double kUnsetPayoff = std::numeric_limits<double>::quiet_NaN();
-
-Eigen::VectorXd ToEigen(const OdeVector& x) {
-  return Eigen::Map<const Eigen::VectorXd>(x.data(), static_cast<Eigen::Index>(x.size()));
-}
-
-// The orbit confirmed by the detector when it had received the first
-// `added` samples, with H evaluated where DetectCycle uses it.
-std::optional<PeriodicOrbit> OrbitWithPayoff(const GameParameters& params,
-                                             const SimulationResult& run, std::size_t added,
-                                             const PeriodicOrbit& placeholder,
-                                             const CycleDetectorOptions& options, int M, int N) {
-  // The detector's history when it confirmed: CycleDetector::Add keeps the
-  // last 2 kMaxWindowSamples samples, cutting back to kMaxWindowSamples.
-  std::size_t first = 0;
-  std::size_t size = 0;
-  constexpr std::size_t kWindow = CycleDetector::kMaxWindowSamples;
-  for (std::size_t k = 0; k < added; ++k) {
-    if (++size > 2 * kWindow) {
-      first += size - kWindow;
-      size = kWindow;
-    }
-  }
-  std::vector<double> t;
-  std::vector<Eigen::VectorXd> x;
-  for (std::size_t k = first; k < added; ++k) {
-    t.push_back(run.samples[k].t);
-    x.push_back(run.samples[k].x);
-  }
-  // H on the samples of the last period [t_section - period, t_section] and
-  // three before it (the cubic stencil of the opening crossing and the
-  // parabola of an extremum at its first sample).
-  const double t_open = placeholder.t_section - placeholder.period;
-  const std::size_t j_open =
-      static_cast<std::size_t>(std::upper_bound(t.begin(), t.end(), t_open) - t.begin());
-  std::vector<double> H(t.size(), kUnsetPayoff);
-  const auto payoff_from = [&](std::size_t from) {
-    for (std::size_t j = from; j < t.size(); ++j) {
-      if (std::isnan(H[j])) H[j] = EvaluateGame(params, GameState::Unflatten(x[j], M, N)).H;
-    }
-  };
-  payoff_from(j_open >= 3 ? j_open - 3 : 0);
-  std::optional<PeriodicOrbit> orbit = DetectCycle(t, x, H, options);
-  if (!orbit || !std::isfinite(orbit->H_min) || !std::isfinite(orbit->H_max) ||
-      orbit->period != placeholder.period) {
-    payoff_from(0);  // cannot happen by the reasoning above; stay correct anyway
-    orbit = DetectCycle(t, x, H, options);
-  }
-  return orbit;
-}
-
-SimulationResult SimulateForSweep(const GameParameters& params, const GameState& initial,
-                                  const SimulationOptions& options,
-                                  const std::function<bool()>& cancel) {
-  const int M = initial.M();
-  const int N = initial.N();
-  const Eigen::VectorXd x0 = initial.Flatten();
-  OdeOptions ode_options;
-  ode_options.t_start = 0.0;
-  ode_options.t_end = options.t_end;
-  ode_options.output_dt = options.output_dt;
-  ode_options.rtol = options.rtol;
-  ode_options.atol = options.atol;
-  ode_options.convergence_tol = options.convergence_tol;
-  const OdeField field = [&](double /*t*/, const OdeVector& x, OdeVector& dxdt) {
-    const Eigen::VectorXd f = GameField(params, GameState::Unflatten(ToEigen(x), M, N));
-    if (f.size() != static_cast<Eigen::Index>(dxdt.size())) {
-      throw std::logic_error("GameField returned a vector of the wrong size");
-    }
-    std::copy(f.data(), f.data() + f.size(), dxdt.begin());
-  };
-  SimulationResult result;
-  CycleDetector cycle_detector(options.cycle);
-  bool cycle_confirmed = false;
-  std::size_t confirmed_after = 0;
-  const OdeSampleObserver on_sample = [&](double t, const OdeVector& x) {
-    TrajectorySample sample;
-    sample.t = t;
-    sample.x = ToEigen(x);
-    sample.H = kUnsetPayoff;
-    if (options.detect_cycles && !cycle_confirmed) {
-      cycle_confirmed = cycle_detector.Add(sample.t, sample.x, 0.0);
-      if (cycle_confirmed) confirmed_after = result.samples.size() + 1;
-    }
-    result.samples.push_back(std::move(sample));
-  };
-  const OdeStepObserver on_step = [&](double /*t*/) {
-    return cycle_confirmed || (cancel && cancel());
-  };
-  const OdeSummary summary = IntegrateDormandPrince(
-      field, OdeVector(x0.data(), x0.data() + x0.size()), ode_options, on_sample, on_step);
-  switch (summary.status) {
-    case OdeStatus::kConverged: result.status = SimulationStatus::kConverged; break;
-    case OdeStatus::kTEnd: result.status = SimulationStatus::kTEnd; break;
-    case OdeStatus::kFailed: result.status = SimulationStatus::kFailed; break;
-    case OdeStatus::kInterrupted: result.status = SimulationStatus::kInterrupted; break;
-  }
-  if (cycle_confirmed &&
-      (summary.status == OdeStatus::kInterrupted || summary.status == OdeStatus::kTEnd)) {
-    result.status = SimulationStatus::kPeriodic;
-    result.cycle = OrbitWithPayoff(params, result, confirmed_after, *cycle_detector.orbit(),
-                                   options.cycle, M, N);
-  }
-  result.reason = summary.reason;
-  result.t_final = summary.t_final;
-  result.final_state = GameState::Unflatten(ToEigen(summary.x_final), M, N);
-  result.field_evaluations = summary.field_evaluations;
-  result.steps_accepted = summary.steps_accepted;
-  return result;
-}
-
 // Task "analyze": the equilibrium the run points at, its Nash class and the
 // first Hopf crossing of the gamma scan (equilibrium.h). The Newton start is
 // the final state of a converged run; otherwise the tail mean of the
@@ -939,7 +814,8 @@ std::optional<SweepRunResult> RunSweepRun(const SweepSpec& spec, int index,
   SimulationOptions options = scenario.simulation;
   options.progress = false;
   options.detect_cycles = spec.detect_cycles;
-  const SimulationResult run = SimulateForSweep(scenario.params, scenario.initial, options, cancel);
+  options.sample_payoff = false;  // rows need H only on a detected cycle
+  const SimulationResult run = Simulate(scenario.params, scenario.initial, options, cancel);
   if (run.status == SimulationStatus::kInterrupted) return std::nullopt;
   result.status = ToString(run.status);
   result.reason = run.reason;

@@ -261,9 +261,9 @@ agents.gain = [0.5, 3.0, 6.0]
   EXPECT_EQ(copy.fixed, spec.fixed);
 }
 
-// The sweep integrates with its own copy of Simulate's loop that skips the
-// payoff of every output sample (sweep.cc, SimulateForSweep). Its rows must
-// equal what Simulate() gives: a periodic run (H_min/H_max come from the
+// The sweep integrates with SimulationOptions::sample_payoff = false, which
+// skips the payoff of every output sample. Its rows must equal what
+// Simulate() with the payoff gives: a periodic run (H_min/H_max come from the
 // recomputed orbit), a converged one and one that ends at t_end.
 TEST(SweepRunTest, RowsEqualThoseOfSimulate) {
   const SweepSpec spec = ParseSweep(R"(

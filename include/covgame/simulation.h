@@ -39,6 +39,12 @@ struct SimulationOptions {
   // CLI turns it on.
   bool detect_cycles = false;
   CycleDetectorOptions cycle;
+  // Evaluate the payoff H and lyapunov_ratio at every output sample. When
+  // false, samples carry t and x only (H = NaN, lyapunov_ratio = 0), which
+  // saves one game evaluation per sample; a detected cycle still gets its H
+  // range, from H evaluated on the samples the detector reads. Everything
+  // else (trajectory, status, period) is the same either way.
+  bool sample_payoff = true;
 };
 
 // One output sample.
