@@ -715,7 +715,8 @@ StabilityChange ClassifyChange(const PeriodicOrbitSolution& orbit) {
   return mu.real() > 0 ? StabilityChange::kThroughPlusOne : StabilityChange::kThroughMinusOne;
 }
 
-void Append(OrbitBranch& branch, ContinuationPoint point) {
+void Append(OrbitBranch& branch, ContinuationPoint point,
+            const OrbitContinuationOptions& options) {
   if (!branch.points.empty() &&
       point.unstable_multipliers != branch.points.back().unstable_multipliers) {
     point.stability_change = ClassifyChange(point.orbit);
@@ -723,6 +724,7 @@ void Append(OrbitBranch& branch, ContinuationPoint point) {
   }
   if (point.fold) branch.folds.push_back(static_cast<int>(branch.points.size()));
   branch.points.push_back(std::move(point));
+  if (options.on_point) options.on_point(branch.points.back());
 }
 
 }  // namespace
@@ -777,7 +779,7 @@ OrbitBranch ContinuePeriodicOrbits(const SystemFamily& family, const Eigen::Vect
       branch.reason = "first orbit: the corrector converged to the equilibrium";
       return branch;
     }
-    Append(branch, std::move(point));
+    Append(branch, std::move(point), options);
   }
 
   double ds = options.initial_step;
@@ -824,7 +826,7 @@ OrbitBranch ContinuePeriodicOrbits(const SystemFamily& family, const Eigen::Vect
         if (c.converged && MakePoint(c, last.tangent, scaling, options, end, end_reason)) {
           end.step = theta * point.step;
           end.arclength = last.arclength + end.step;
-          Append(branch, std::move(end));
+          Append(branch, std::move(end), options);
         } else {
           branch.reason += " (the orbit on the bound did not converge: " + end_reason + ")";
         }
@@ -840,7 +842,7 @@ OrbitBranch ContinuePeriodicOrbits(const SystemFamily& family, const Eigen::Vect
       branch.status = ContinuationStatus::kCollapsed;
       branch.reason = "the orbit shrank onto an equilibrium near gamma = " +
                       std::to_string(point.gamma) + " (a Hopf point)";
-      Append(branch, std::move(point));
+      Append(branch, std::move(point), options);
       break;
     }
     // Approaching a zero of the amplitude (a Hopf point) from the cycle
@@ -856,12 +858,12 @@ OrbitBranch ContinuePeriodicOrbits(const SystemFamily& family, const Eigen::Vect
         last.tangent[g] != 0.0 && point.tangent[g] != 0.0) {
       if (std::optional<ContinuationPoint> fold =
               LocateFold(family, last, point, scaling, options)) {
-        Append(branch, std::move(*fold));
+        Append(branch, std::move(*fold), options);
       }
     }
     const bool easy = point.corrector_iterations <= options.easy_iterations;
     const double period = point.orbit.period;
-    Append(branch, std::move(point));
+    Append(branch, std::move(point), options);
     if (period > options.max_period) {
       branch.status = ContinuationStatus::kPeriodBound;
       branch.reason = "T = " + std::to_string(period) + " > " +

@@ -4,6 +4,7 @@
 // the 1-D game against cycles computed by shooting.
 #include "covgame/hopf.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -215,12 +216,14 @@ TEST(HopfTest, DiagramFollowsTheSubcriticalBranchRoundTheFold) {
   const CycleBranch& branch = d.cycle_branches[0];
   ASSERT_GE(branch.points.size(), 5u) << branch.stop_reason;
   // Closed forms along the whole branch (tolerances as in periodic_orbit_test:
-  // shooting to 1e-9, multipliers to 1e-5 relative, compared as logarithms).
+  // shooting to 1e-9, log multipliers to 1e-5 max(1, |log mu|)).
   for (const CyclePoint& p : branch.points) {
     const double r = p.orbit.x0.norm(), mu = p.gamma - 1.5;
     EXPECT_NEAR(mu, r * r * r * r - 2 * r * r, 1e-7) << "r " << r;
     EXPECT_NEAR(p.orbit.period, T, 1e-7 * T);
-    EXPECT_NEAR(std::log(p.orbit.max_nontrivial_modulus), 4 * T * r * r * (1 - r * r), 1e-5);
+    const double log_mu = 4 * T * r * r * (1 - r * r);
+    EXPECT_NEAR(std::log(p.orbit.max_nontrivial_modulus), log_mu,
+                1e-5 * std::max(1.0, std::abs(log_mu)));
   }
   // Starts small and unstable next to the Hopf point ...
   const CyclePoint& first = branch.points.front();

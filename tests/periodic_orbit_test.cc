@@ -2,6 +2,7 @@
 // answers (include/covgame/periodic_orbit.h).
 #include "covgame/periodic_orbit.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -239,10 +240,10 @@ TEST(PeriodicOrbitTest, ParameterSensitivityMatchesFiniteDifferences) {
 //   from the iteration; the shooting error 1e-9 dominates: mu to 1e-8,
 //   r to 1e-6 (the r error enters mu only quadratically).
 // - multipliers: log mu against the closed form 4 T r^2 (1 - r^2) at the
-//   computed r, to 1e-5 absolute (1e-5 relative in mu). The contracting
-//   multipliers reach 1e-22 on the large cycles, so an absolute bound on mu
-//   would say nothing there; the variational equation is integrated under
-//   relative error control, which keeps mu's relative error ~1e-6.
+//   computed r, to 1e-5 max(1, |log mu|). Near the fold (|log mu| < 1) that
+//   is 1e-5 relative in mu; the contracting multipliers of the large cycles
+//   reach e^-34 .. e^-50, below the flow's atol 1e-11, where only the
+//   exponent is meaningful (measured: 2e-5 absolute at log mu = -34).
 void CheckFoldBranch(const OrbitBranch& branch, double omega) {
   ASSERT_GE(branch.points.size(), 5u) << branch.reason;
   const double T = 2 * std::numbers::pi / omega;
@@ -252,7 +253,9 @@ void CheckFoldBranch(const OrbitBranch& branch, double omega) {
     EXPECT_NEAR(p.orbit.period, T, kOrbit * T);
     EXPECT_NEAR(p.orbit.amplitude.maxCoeff(), r, kSampled);
     EXPECT_LT(p.orbit.trivial_multiplier_error, kOrbit);
-    EXPECT_NEAR(std::log(p.orbit.max_nontrivial_modulus), 4 * T * r * r * (1 - r * r), 1e-5)
+    const double log_mu = 4 * T * r * r * (1 - r * r);
+    EXPECT_NEAR(std::log(p.orbit.max_nontrivial_modulus), log_mu,
+                1e-5 * std::max(1.0, std::abs(log_mu)))
         << "r " << r;
     if (!p.fold) {
       EXPECT_EQ(p.orbit.orbitally_stable, r > 1) << "r " << r;

@@ -163,7 +163,7 @@ struct BifurcationOptions {
   // gamma_H, or T > cycle_max_period_factor 2 pi / omega.
   int cycle_points = 60;
   double cycle_relative_span = 0.5;
-  double cycle_max_period_factor = 20.0;
+  double cycle_max_period_factor = 3.0;
   // Half-range of the first orbit's largest coordinate, relative to
   // lyapunov.length_scale (0.05: small enough for the Hopf seed to be in
   // Newton's basin, large enough that the radial multiplier is not 1).

@@ -200,6 +200,8 @@ int UnstableMultiplierCount(const PeriodicOrbitSolution& solution);
 
 // ------------------------------------------- pseudo-arclength continuation --
 
+struct ContinuationPoint;
+
 struct OrbitContinuationOptions {
   FlowOptions flow;
   // The scales l, T_s, gamma_s of D in (4)-(5) (all > 0).
@@ -215,7 +217,7 @@ struct OrbitContinuationOptions {
   double min_step = 1e-5;
   double max_step = 0.25;
   double step_growth = 1.5;
-  int easy_iterations = 3;
+  int easy_iterations = 4;
   // A step is rejected when the new tangent makes an angle with the old one
   // whose cosine is below this (guards against jumping between branches).
   double min_tangent_cosine = 0.95;
@@ -251,6 +253,8 @@ struct OrbitContinuationOptions {
   bool locate_folds = true;
   double fold_tangent_tol = 1e-7;
   int max_fold_iterations = 12;
+  // Called with each point as it joins the branch (progress reports).
+  std::function<void(const ContinuationPoint&)> on_point;
 };
 
 enum class ContinuationStatus {

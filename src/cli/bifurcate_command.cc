@@ -5,6 +5,7 @@
 // DIR/cycle_branch.csv and gnuplot figures; docs/bifurcation.md documents
 // the columns.
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -24,6 +25,7 @@
 #include "covgame/periodic_orbit.h"
 #include "covgame/reduced_game.h"
 #include "covgame/scenario.h"
+#include "covgame/simulation.h"
 
 namespace covgame::cli {
 namespace {
@@ -39,6 +41,10 @@ struct BifurcateArguments {
   int gamma_points = 200;
   int cycle_steps = 60;
   double cycle_span = 0.5;
+  double cycle_max_period = 3.0;
+  double seed_gamma = 0.0;  // 0: no branch from a simulated cycle
+  int seed_points = 30;
+  double cycle_rtol = 1e-9;  // 2-D scenarios only
   bool no_plots = false;
   std::vector<std::string> set;
 };
@@ -114,35 +120,51 @@ std::pair<double, double> PayoffRange(const Payoff& payoff, const PeriodicOrbitS
   return {lo, hi};
 }
 
+constexpr const char* kCycleHeader =
+    "hopf_index,gamma,period,amplitude_max,predicted_amplitude_max,H_min,H_max,"
+    "trivial_multiplier_error,max_nontrivial_multiplier,stable,unstable_multipliers,fold,"
+    "stability_change,arclength,tangent_gamma,newton_iterations,multipliers_re_im\n";
+
+void CycleRow(std::ostream& out, int index, const ContinuationPoint& p, double predicted,
+              const Payoff& payoff) {
+  const PeriodicOrbitSolution& o = p.orbit;
+  const auto [H_min, H_max] = PayoffRange(payoff, o);
+  out << index << ',' << Format(p.gamma) << ',' << Format(o.period) << ','
+      << Format(o.amplitude.maxCoeff()) << ',' << Format(predicted) << ',' << Format(H_min) << ','
+      << Format(H_max) << ',' << Format(o.trivial_multiplier_error) << ','
+      << Format(o.max_nontrivial_modulus) << ',' << (o.orbitally_stable ? 1 : 0) << ','
+      << p.unstable_multipliers << ',' << (p.fold ? 1 : 0) << ',' << ToString(p.stability_change)
+      << ',' << Format(p.arclength) << ',' << Format(p.tangent[p.tangent.size() - 1]) << ','
+      << o.iterations << ',';
+  for (Eigen::Index k = 0; k < o.multipliers.size(); ++k) {
+    out << (k ? " " : "") << Format(o.multipliers[k].real()) << ' '
+        << Format(o.multipliers[k].imag());
+  }
+  out << '\n';
+}
+
 std::string CycleCsv(const BifurcationDiagram& d, const Payoff& payoff) {
   std::ostringstream out;
-  out << "hopf_index,gamma,period,amplitude_max,predicted_amplitude_max,H_min,H_max,"
-         "trivial_multiplier_error,max_nontrivial_multiplier,stable,unstable_multipliers,fold,"
-         "stability_change,arclength,tangent_gamma,newton_iterations,multipliers_re_im\n";
+  out << kCycleHeader;
   for (const CycleBranch& branch : d.cycle_branches) {
     for (const CyclePoint& p : branch.points) {
-      const PeriodicOrbitSolution& o = p.orbit;
-      const auto [H_min, H_max] = PayoffRange(payoff, o);
-      out << branch.hopf_index << ',' << Format(p.gamma) << ',' << Format(o.period) << ','
-          << Format(o.amplitude.maxCoeff()) << ',' << Format(p.predicted_amplitude.maxCoeff())
-          << ',' << Format(H_min) << ',' << Format(H_max) << ','
-          << Format(o.trivial_multiplier_error) << ',' << Format(o.max_nontrivial_modulus) << ','
-          << (o.orbitally_stable ? 1 : 0) << ',' << p.unstable_multipliers << ','
-          << (p.fold ? 1 : 0) << ',' << ToString(p.stability_change) << ','
-          << Format(p.arclength) << ',' << Format(p.tangent[p.tangent.size() - 1]) << ','
-          << o.iterations << ',';
-      for (Eigen::Index k = 0; k < o.multipliers.size(); ++k) {
-        out << (k ? " " : "") << Format(o.multipliers[k].real()) << ' '
-            << Format(o.multipliers[k].imag());
-      }
-      out << '\n';
+      CycleRow(out, branch.hopf_index, p, p.predicted_amplitude.maxCoeff(), payoff);
     }
   }
   return out.str();
 }
 
+// The branch continued from a simulated cycle (--seed-gamma), index -1.
+std::string SeedCsv(const std::vector<ContinuationPoint>& points, const Payoff& payoff) {
+  std::ostringstream out;
+  out << kCycleHeader;
+  for (const ContinuationPoint& p : points) CycleRow(out, -1, p, std::nan(""), payoff);
+  return out.str();
+}
+
 std::vector<GnuplotFigure> DiagramFigures(
-    const BifurcationDiagram& d, const std::vector<std::pair<std::string, std::string>>& csvs) {
+    const BifurcationDiagram& d, const std::vector<std::pair<std::string, std::string>>& csvs,
+    bool seed_branch) {
   // gnuplot reads the CSVs directly (comma separator, header skipped).
   const std::string csv = "set datafile separator ','\nset key top left\nset xlabel 'gamma = k_p / k_s'\n";
   std::vector<GnuplotFigure> figures;
@@ -159,7 +181,7 @@ std::vector<GnuplotFigure> DiagramFigures(
                            "lc rgb '#1f77b4' t 'stable', '' every ::1 using 1:($4==0?$2:NaN) w l "
                            "lw 2 dt 2 lc rgb '#d62728' t 'unstable', 0 w l lc rgb 'black' notitle"),
        {}});
-  bool any_cycle = false;
+  bool any_cycle = seed_branch;
   for (const CycleBranch& branch : d.cycle_branches) any_cycle = any_cycle || !branch.points.empty();
   if (!any_cycle) {  // gnuplot cannot draw an empty branch
     figures.front().data_files = csvs;
@@ -167,14 +189,30 @@ std::vector<GnuplotFigure> DiagramFigures(
   }
   // Stable (solid) and unstable (dashed) parts; a row where the stability
   // changed belongs to both so the curve is continuous; folds as diamonds.
-  const auto branch_plot = [](int column, const std::string& what) {
+  const bool hopf_branch = !d.cycle_branches.empty() && !d.cycle_branches[0].points.empty();
+  const auto one_branch = [](const std::string& file, const std::string& c, const std::string& what,
+                             const std::string& stable_colour, const std::string& unstable_colour,
+                             bool fold_title) {
+    return "'" + file + "' every ::1 using 2:(($10==1 || strcol(13) ne 'none') ? $" + c +
+           " : NaN) w l lw 2 lc rgb '" + stable_colour + "' t 'stable " + what + "', '" + file +
+           "' every ::1 using 2:(($10==0 || strcol(13) ne 'none') ? $" + c +
+           " : NaN) w l lw 2 dt 2 lc rgb '" + unstable_colour + "' t 'unstable " + what + "', '" +
+           file + "' every ::1 using 2:($12==1 ? $" + c +
+           " : NaN) w p pt 13 ps 1.8 lc rgb 'black' " +
+           (fold_title ? "t 'fold (saddle-node of cycles)'" : "notitle");
+  };
+  const auto branch_plot = [&](int column, const std::string&) {
     const std::string c = std::to_string(column);
-    return "plot 'cycle_branch.csv' every ::1 using 2:(($10==1 || strcol(13) ne 'none') ? $" + c +
-           " : NaN) w l lw 2 lc rgb '#1f77b4' t 'stable " + what +
-           "', '' every ::1 using 2:(($10==0 || strcol(13) ne 'none') ? $" + c +
-           " : NaN) w l lw 2 dt 2 lc rgb '#d62728' t 'unstable " + what +
-           "', '' every ::1 using 2:($12==1 ? $" + c +
-           " : NaN) w p pt 13 ps 1.8 lc rgb 'black' t 'fold (saddle-node of cycles)'";
+    std::string plot = "plot ";
+    if (hopf_branch) {
+      plot += one_branch("cycle_branch.csv", c, "(from Hopf)", "#1f77b4", "#d62728", true);
+    }
+    if (seed_branch) {
+      plot += std::string(hopf_branch ? ", " : "") +
+              one_branch("seed_branch.csv", c, "(from simulation)", "#2ca02c", "#ff7f0e",
+                         !hopf_branch);
+    }
+    return plot;
   };
   // The leading-order Hopf amplitude as a curve, drawn up to the branch's
   // largest amplitude (it is only meaningful near gamma_H).
@@ -200,7 +238,9 @@ std::vector<GnuplotFigure> DiagramFigures(
            "cycle_amplitude", "cycle amplitude against gamma (pseudo-arclength branch)",
            csv + hopf_lines + prediction + "set samples 400\nset ylabel 'amplitude (max over coordinates)'\n",
            branch_plot(4, "cycle") +
-               (prediction.empty() ? "" : ", pred(x) w l dt 3 lc rgb '#555555' t 'Hopf prediction'")),
+               (prediction.empty() || !hopf_branch
+                    ? ""
+                    : ", pred(x) w l dt 3 lc rgb '#555555' t 'Hopf prediction'")),
        {}});
   figures.push_back(
       {"cycle_period",
@@ -221,6 +261,9 @@ void Run(const BifurcateArguments& args) {
   BifurcationOptions options;
   options.gamma_points = args.gamma_points;
   options.cycle_points = args.cycle_steps;
+  options.cycle_max_period_factor = args.cycle_max_period;
+  if (!(args.cycle_max_period > 1.0)) throw UserError("--cycle-max-period must be > 1");
+  if (args.seed_points < 1) throw UserError("--seed-points must be >= 1");
   options.cycle_relative_span = args.cycle_span;
   if (args.gamma_points < 2) throw UserError("--points must be >= 2");
   if (args.cycle_steps < 1) throw UserError("--cycle-steps must be >= 1");
@@ -229,10 +272,12 @@ void Run(const BifurcateArguments& args) {
   }
   SystemFamily family;
   Payoff payoff;
+  std::function<SimulationResult()> seed_simulation;
   Eigen::VectorXd x_eq;
   std::optional<double> closed_form_hopf;
   if (args.reduced) {
     if (!args.scenario_path.empty()) throw UserError("--reduced takes no SCENARIO file");
+    if (args.seed_gamma > 0.0) throw UserError("--seed-gamma needs a 2-D scenario");
     if (args.interval.size() != 2 || !(args.interval[0] < args.interval[1])) {
       throw UserError("--reduced needs --interval A B with A < B");
     }
@@ -271,12 +316,83 @@ void Run(const BifurcateArguments& args) {
       return EvaluateGame(params, GameState::Unflatten(x, M, N)).H;
     };
     x_eq = analysis.newton.state.Flatten();
+    // The 2-D shooting integrates n + n^2 + n = 168 components (3v3): at
+    // rtol 1e-9 instead of 1e-11 it takes ~2.5x fewer steps; periods and
+    // multipliers then carry ~1e-7, and the corrector tolerances follow.
+    if (!(args.cycle_rtol > 0.0 && args.cycle_rtol < 1e-4)) {
+      throw UserError("--cycle-rtol must be in (0, 1e-4)");
+    }
+    options.continuation.flow.rtol = options.continuation.flow.atol = args.cycle_rtol;
+    options.continuation.residual_tol = std::max(1e-9, 10 * args.cycle_rtol);
+    options.continuation.step_tol = std::max(1e-8, 10 * args.cycle_rtol);
+    if (args.seed_gamma > 0.0) {
+      SimulationOptions simulation = scenario.simulation;
+      simulation.detect_cycles = true;
+      simulation.t_end = std::max(simulation.t_end, 1000.0);
+      GameParameters seeded = params;
+      seeded.k_p = args.seed_gamma * params.k_s;
+      const GameState initial = scenario.initial;
+      seed_simulation = [seeded, initial, simulation]() {
+        return Simulate(seeded, initial, simulation);
+      };
+    }
     options.lyapunov.length_scale = *std::min_element(params.sigma.begin(), params.sigma.end());
     std::cout << "game:        " << args.scenario_path << " (M = " << M << ", N = " << N
               << "), equilibrium by Newton, residual " << analysis.newton.residual << "\n";
   }
+  // Progress on stderr: a 2-D cycle branch takes minutes.
+  const auto started = std::chrono::steady_clock::now();
+  options.continuation.on_point = [started](const ContinuationPoint& p) {
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    std::fprintf(stderr, "  [%6.1f s] cycle: gamma = %.6f  T = %.6g  amplitude = %.4g  %s%s\n",
+                 elapsed, p.gamma, p.orbit.period, p.orbit.amplitude.maxCoeff(),
+                 p.orbit.orbitally_stable ? "stable" : "unstable", p.fold ? "  FOLD" : "");
+  };
   const BifurcationDiagram diagram =
       ComputeBifurcationDiagram(family, x_eq, gamma_lo, gamma_hi, options);
+  // A second branch continued both ways from a cycle found by simulation.
+  std::vector<ContinuationPoint> seed_points;
+  if (seed_simulation) {
+    const SimulationResult run = seed_simulation();
+    if (!run.cycle) {
+      std::printf("seed:        no cycle detected by simulation at gamma = %g (%s)\n",
+                  args.seed_gamma, ToString(run.status));
+    } else {
+      std::printf("seed:        simulated cycle at gamma = %g: T = %.6g\n", args.seed_gamma,
+                  run.cycle->period);
+      OrbitContinuationOptions c = options.continuation;
+      c.state_scale = options.lyapunov.length_scale;
+      c.period_scale = run.cycle->period;
+      c.parameter_scale = args.seed_gamma;
+      c.gamma_min = gamma_lo;
+      c.gamma_max = gamma_hi;
+      c.max_period = args.cycle_max_period * run.cycle->period;
+      c.max_points = args.seed_points;
+      Eigen::VectorXd direction = Eigen::VectorXd::Zero(x_eq.size() + 2);
+      direction[x_eq.size() + 1] = -1.0;
+      const OrbitBranch down = ContinuePeriodicOrbits(family, run.cycle->section_point,
+                                                      run.cycle->period, args.seed_gamma,
+                                                      direction, c);
+      direction[x_eq.size() + 1] = 1.0;
+      const OrbitBranch up = ContinuePeriodicOrbits(family, run.cycle->section_point,
+                                                    run.cycle->period, args.seed_gamma,
+                                                    direction, c);
+      for (auto it = down.points.rbegin(); it != down.points.rend(); ++it) {
+        seed_points.push_back(*it);
+        seed_points.back().arclength = -it->arclength;
+      }
+      for (std::size_t k = down.points.empty() ? 0 : 1; k < up.points.size(); ++k) {
+        seed_points.push_back(up.points[k]);
+      }
+      std::printf("seed branch: towards lower gamma %zu orbits, stop %s: %s\n", down.points.size(),
+                  ToString(down.status), down.reason.c_str());
+      std::printf("             towards higher gamma %zu orbits, stop %s: %s\n", up.points.size(),
+                  ToString(up.status), up.reason.c_str());
+    }
+  }
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
 
   std::cout << "hopf points: " << diagram.hopf_points.size() << " in [" << gamma_lo << ", "
             << gamma_hi << "]\n";
@@ -303,16 +419,19 @@ void Run(const BifurcateArguments& args) {
                       : "");
     }
   }
+  std::printf("time:        %.1f s (equilibrium branch, Hopf points, cycle continuation)\n",
+              seconds);
   const std::vector<std::pair<std::string, std::string>> csvs = {
       {"equilibrium_branch.csv", EquilibriumCsv(diagram)},
       {"hopf_points.csv", HopfCsv(diagram)},
-      {"cycle_branch.csv", CycleCsv(diagram, payoff)}};
+      {"cycle_branch.csv", CycleCsv(diagram, payoff)},
+      {"seed_branch.csv", SeedCsv(seed_points, payoff)}};
   WriteFilesAtomically(args.out_dir, csvs);
   std::cout << "outputs:     " << args.out_dir
-            << "/{equilibrium_branch,hopf_points,cycle_branch}.csv\n";
+            << "/{equilibrium_branch,hopf_points,cycle_branch,seed_branch}.csv\n";
   if (!args.no_plots) {
     try {
-      RenderGnuplotFigures(DiagramFigures(diagram, csvs), args.out_dir);
+      RenderGnuplotFigures(DiagramFigures(diagram, csvs, !seed_points.empty()), args.out_dir);
       std::cout << "figures:     " << args.out_dir
                 << "/{equilibrium_branch,cycle_amplitude,cycle_period}.{png,svg}\n";
     } catch (const ExternalToolError& error) {
@@ -344,6 +463,17 @@ void AddBifurcateCommand(CLI::App& app) {
   command->add_option("--cycle-span", args->cycle_span,
                       "The cycle branch stops where |gamma - gamma_H| / gamma_H exceeds this "
                       "(default 0.5)");
+  command->add_option("--cycle-max-period", args->cycle_max_period,
+                      "Stop a cycle branch where T exceeds this multiple of its starting "
+                      "period (2 pi / omega at the Hopf point; default 3)");
+  command->add_option("--seed-gamma", args->seed_gamma,
+                      "Also continue, both ways in gamma, the cycle that a simulation of the "
+                      "scenario at this gamma settles on (2-D only; seed_branch.csv)");
+  command->add_option("--seed-points", args->seed_points,
+                      "Max points of the seeded branch in each direction (default 30)");
+  command->add_option("--cycle-rtol", args->cycle_rtol,
+                      "Flow tolerance (rtol = atol) of the cycle shooting for a 2-D scenario "
+                      "(default 1e-9; the 1-D game always uses 1e-11)");
   command->add_flag("--no-plots", args->no_plots, "Write the CSVs only");
   AddSetOption(*command, args->set);
   command->footer(
