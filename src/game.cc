@@ -45,6 +45,7 @@ struct PairIntegrals {
   Vec2 first_p = Vec2::Zero();  // \int (q - p_i) phi_j
   double m_hat = 0.0;         // \int |q - p_i|^2 phi_j
   Vec2 first_s_hat = Vec2::Zero();  // \int (q - s_j) |q - p_i|^2 phi_j
+  bool integrated = true;           // false: listed, to be integrated in pass 3
 };
 
 PairIntegrals IntegratePair(const Points& cell, const Vec2& p, const Vec2& s, double sigma, int j,
@@ -351,7 +352,6 @@ GameEvaluation EvaluateGame(const GameParameters& params, const GameState& state
   // j. Pairs already integrated (nearest, owner) are stored; the others are
   // marked for pass 3.
   std::vector<std::vector<PairIntegrals>> per_cell(M);
-  constexpr int kPending = -1;  // PairIntegrals::j of a pair still to integrate
   ParallelFor(M, threads, [&](int i, int) {
     const Points& cell = ev.cells[i].vertices;
     const Vec2& p = state.p[i];
@@ -377,8 +377,8 @@ GameEvaluation EvaluateGame(const GameParameters& params, const GameState& state
           reach[i] * reach[i] * bound < kPairSkipRatio * weighted_lower[j];
       if (negligible_for_cell && negligible_for_adversary) return;
       PairIntegrals pending;
-      pending.j = kPending;
-      pending.m = static_cast<double>(j);  // the adversary, until integrated
+      pending.j = j;
+      pending.integrated = false;
       out.push_back(pending);
     };
     if (!std::isfinite(radius) || N <= 8) {
@@ -407,7 +407,7 @@ GameEvaluation EvaluateGame(const GameParameters& params, const GameState& state
   for (int i = 0; i < M; ++i) {
     for (int slot = 0; slot < static_cast<int>(per_cell[i].size()); ++slot) {
       const PairIntegrals& pr = per_cell[i][slot];
-      if (pr.j == kPending) by_adversary[static_cast<int>(pr.m)].emplace_back(i, slot);
+      if (!pr.integrated) by_adversary[pr.j].emplace_back(i, slot);
     }
   }
   ParallelFor(N, threads, [&](int j, int t) {
