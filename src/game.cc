@@ -371,11 +371,17 @@ GameEvaluation EvaluateGame(const GameParameters& params, const GameState& state
         out.push_back(owner_pair[j]);
         return;
       }
-      const double bound = GaussianMassUpperBound(cell, state.s[j], params.sigma[j]);
-      const bool negligible_for_cell = bound < kPairSkipRatio * cell_lower;
-      const bool negligible_for_adversary =
-          reach[i] * reach[i] * bound < kPairSkipRatio * weighted_lower[j];
-      if (negligible_for_cell && negligible_for_adversary) return;
+      const auto negligible = [&](double bound) {
+        return bound < kPairSkipRatio * cell_lower &&
+               reach[i] * reach[i] * bound < kPairSkipRatio * weighted_lower[j];
+      };
+      // Cheap test first: V_i lies in the disc of radius R_i about p_i, so
+      // dist(s_j, V_i) >= |s_j - p_i| - R_i and the mass bound is at most
+      // exp(-x^2/2)/2 for x = (|s_j - p_i| - R_i)/sigma_j. A pair this
+      // rejects is rejected by the polygon bound as well.
+      const double x = ((state.s[j] - p).norm() - reach[i]) / params.sigma[j];
+      if (x > 0.0 && negligible(0.5 * std::exp(-0.5 * x * x))) return;
+      if (negligible(GaussianMassUpperBound(cell, state.s[j], params.sigma[j]))) return;
       PairIntegrals pending;
       pending.j = j;
       pending.integrated = false;
