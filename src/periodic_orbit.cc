@@ -194,6 +194,22 @@ FlowResult Integrate(const AutonomousSystem& system, const Eigen::VectorXd& x0, 
   return result;
 }
 
+// Stores the samples of one period (the last repeats the first) with the
+// amplitude (half the peak-to-peak range, x included) and the time average of
+// each coordinate.
+void SetOrbitSamples(const std::vector<Eigen::VectorXd>& samples, const Eigen::VectorXd& x,
+                     PeriodicOrbitSolution& orbit) {
+  orbit.orbit = samples;
+  Eigen::VectorXd lo = x, hi = x, sum = Eigen::VectorXd::Zero(x.size());
+  for (std::size_t k = 0; k + 1 < samples.size(); ++k) {  // last = first
+    lo = lo.cwiseMin(samples[k]);
+    hi = hi.cwiseMax(samples[k]);
+    sum += samples[k];
+  }
+  orbit.amplitude = 0.5 * (hi - lo);
+  orbit.mean = sum / static_cast<double>(samples.size() - 1);
+}
+
 }  // namespace
 
 FlowResult IntegrateWithMonodromy(const AutonomousSystem& system, const Eigen::VectorXd& x0,
@@ -355,15 +371,7 @@ PeriodicOrbitSolution SolvePeriodicOrbit(const AutonomousSystem& system,
     solution.reason = sampled.reason;
     return solution;
   }
-  solution.orbit = sampled.samples;
-  Eigen::VectorXd lo = x, hi = x, sum = Eigen::VectorXd::Zero(n);
-  for (std::size_t k = 0; k + 1 < sampled.samples.size(); ++k) {  // last = first
-    lo = lo.cwiseMin(sampled.samples[k]);
-    hi = hi.cwiseMax(sampled.samples[k]);
-    sum += sampled.samples[k];
-  }
-  solution.amplitude = 0.5 * (hi - lo);
-  solution.mean = sum / static_cast<double>(sampled.samples.size() - 1);
+  SetOrbitSamples(sampled.samples, x, solution);
   if (solution.amplitude.maxCoeff() < kCollapsedRelativeSize * scale()) {
     solution.status = ShootingStatus::kCollapsed;
     solution.reason = "the orbit shrank onto an equilibrium";
@@ -608,15 +616,7 @@ bool MakePoint(const Corrected& c, const Eigen::VectorXd& t_previous, const Scal
     reason = "sampling the orbit: " + sampled.reason;
     return false;
   }
-  orbit.orbit = sampled.samples;
-  Eigen::VectorXd lo = x, hi = x, sum = Eigen::VectorXd::Zero(n);
-  for (std::size_t k = 0; k + 1 < sampled.samples.size(); ++k) {  // last = first
-    lo = lo.cwiseMin(sampled.samples[k]);
-    hi = hi.cwiseMax(sampled.samples[k]);
-    sum += sampled.samples[k];
-  }
-  orbit.amplitude = 0.5 * (hi - lo);
-  orbit.mean = sum / static_cast<double>(sampled.samples.size() - 1);
+  SetOrbitSamples(sampled.samples, x, orbit);
   return true;
 }
 

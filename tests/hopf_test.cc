@@ -10,6 +10,8 @@
 
 #include <gtest/gtest.h>
 
+#include "fold_normal_form.h"
+
 #include "covgame/periodic_orbit.h"
 #include "covgame/reduced_game.h"
 
@@ -172,30 +174,13 @@ TEST(HopfTest, ReducedGameIsSupercriticalAndMatchesShootingAmplitudes) {
   }
 }
 
-// The subcritical normal form with a fold of cycles (periodic_orbit_test.cc)
+// The subcritical normal form with a fold of cycles (fold_normal_form.h)
 // as a family in gamma = mu + 1.5: Hopf at gamma = 1.5 (l1 = 4 / omega > 0:
 // the coefficient of r^3 is +2), cycles mu = r^4 - 2 r^2 for mu in [-1, 0)
 // (small, unstable) and mu >= -1 (large, stable), fold at gamma = 0.5, r = 1.
 // No parameter derivative: the continuation's difference fallback.
 SystemFamily FoldFamily(double omega) {
-  return [omega](double gamma) {
-    const double mu = gamma - 1.5;
-    AutonomousSystem system;
-    system.field = [=](const Eigen::VectorXd& v) {
-      const double r2 = v.squaredNorm(), g = mu + 2 * r2 - r2 * r2;
-      Eigen::VectorXd f(2);
-      f << v[0] * g - omega * v[1], v[1] * g + omega * v[0];
-      return f;
-    };
-    system.jacobian = [=](const Eigen::VectorXd& v) {
-      const double r2 = v.squaredNorm(), g = mu + 2 * r2 - r2 * r2;
-      const double gx = 4 * v[0] * (1 - r2), gy = 4 * v[1] * (1 - r2);
-      Eigen::MatrixXd J(2, 2);
-      J << g + v[0] * gx, -omega + v[0] * gy, omega + v[1] * gx, g + v[1] * gy;
-      return J;
-    };
-    return system;
-  };
+  return [omega](double gamma) { return testing::FoldNormalForm(gamma - 1.5, omega, false); };
 }
 
 TEST(HopfTest, DiagramFollowsTheSubcriticalBranchRoundTheFold) {
