@@ -33,8 +33,15 @@ function(covgame_warnings target)
   endif()
 endfunction()
 
-# ---- library: one .cc per concept in src/, public headers in include/covgame ----
-file(GLOB COVGAME_LIB_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/*.cc)
+# ---- library: src/<group>/*.cc, public headers in include/covgame/<group> ----
+# The groups, upstream to downstream (docs/architecture.md); src/internal
+# holds helpers that are not installed, src/cli the executable.
+set(COVGAME_GROUPS geometry integrals game dynamics analysis io render experiments)
+set(COVGAME_LIB_SOURCES)
+foreach(group ${COVGAME_GROUPS} internal)
+  file(GLOB group_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/${group}/*.cc)
+  list(APPEND COVGAME_LIB_SOURCES ${group_sources})
+endforeach()
 add_library(covgame ${COVGAME_LIB_SOURCES})
 add_library(covgame::covgame ALIAS covgame)
 target_compile_features(covgame PUBLIC cxx_std_20)
@@ -42,7 +49,7 @@ target_compile_features(covgame PUBLIC cxx_std_20)
 # Owen's T calls erf without forwarding the caller's policy, so a per-call
 # policy cannot turn that off (measured: 40% of a 1000 x 100 evaluation was
 # long-double erf/exp). The library targets double precision, checked by
-# tests/gaussian_moments_test.cc at 1e-12, so promotion is off library-wide.
+# tests/integrals/gaussian_moments_test.cc at 1e-12, so promotion is off library-wide.
 # PRIVATE: no public header includes Boost.Math.
 target_compile_definitions(covgame PRIVATE BOOST_MATH_PROMOTE_DOUBLE_POLICY=false)
 target_include_directories(covgame PUBLIC
@@ -53,7 +60,7 @@ target_link_libraries(covgame
   PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json nanoflann::nanoflann Threads::Threads)
 covgame_warnings(covgame)
 
-# ---- optional MPI: `mpirun -np K covgame sweep ...` (src/sweep_mpi.cc) ----
+# ---- optional MPI: `mpirun -np K covgame sweep ...` (src/experiments/sweep_mpi.cc) ----
 find_package(MPI COMPONENTS CXX QUIET)
 option(COVGAME_MPI "Distributed sweeps over MPI (default: on when MPI is found)" ${MPI_CXX_FOUND})
 if(COVGAME_MPI)

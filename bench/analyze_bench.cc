@@ -6,8 +6,8 @@
 
 #include <string>
 
-#include "covgame/equilibrium.h"
-#include "covgame/scenario.h"
+#include "covgame/analysis/equilibrium.h"
+#include "covgame/io/scenario.h"
 
 namespace covgame {
 namespace {

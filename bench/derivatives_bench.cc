@@ -7,9 +7,9 @@
 // Richardson FD Jacobian costs 4 (2M + 2N) + 1 = 25 field evaluations.
 #include <benchmark/benchmark.h>
 
-#include "covgame/derivatives.h"
-#include "covgame/finite_difference.h"
-#include "covgame/game.h"
+#include "covgame/game/derivatives.h"
+#include "covgame/analysis/finite_difference.h"
+#include "covgame/game/game.h"
 
 namespace covgame {
 namespace {

@@ -16,8 +16,8 @@
 
 #include <benchmark/benchmark.h>
 
-#include "covgame/game.h"
-#include "covgame/simulation.h"
+#include "covgame/game/game.h"
+#include "covgame/dynamics/simulation.h"
 
 namespace covgame {
 namespace {

@@ -23,8 +23,8 @@
 
 #include <benchmark/benchmark.h>
 
-#include "covgame/simulation.h"
-#include "covgame/sweep.h"
+#include "covgame/dynamics/simulation.h"
+#include "covgame/experiments/sweep.h"
 
 namespace covgame {
 namespace {

@@ -3,8 +3,8 @@
 
 #include <benchmark/benchmark.h>
 
-#include "covgame/clipped_voronoi.h"
-#include "covgame/domain.h"
+#include "covgame/geometry/clipped_voronoi.h"
+#include "covgame/geometry/convex_polygon.h"
 
 namespace covgame {
 namespace {

@@ -1,9 +1,9 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# One line per module test: covgame_test(name) builds tests/name.cc.
-function(covgame_test name)
-  add_executable(${name} ${name}.cc)
+# One line per module test: covgame_test(name file) builds tests/<group>/name.cc.
+function(covgame_test name file)
+  add_executable(${name} ${file})
   target_link_libraries(${name} PRIVATE covgame::covgame GTest::gtest GTest::gtest_main
                         nlohmann_json::nlohmann_json)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -14,18 +14,18 @@ function(covgame_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
-# Every tests/*_test.cc is a module test.
-file(GLOB COVGAME_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+# Every tests/<group>/*_test.cc is a module test; tests/<group> mirrors src/<group>.
+file(GLOB COVGAME_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/*_test.cc)
 foreach(test_file ${COVGAME_TESTS})
   get_filename_component(test_name ${test_file} NAME_WE)
-  covgame_test(${test_name})
+  covgame_test(${test_name} ${test_file})
 endforeach()
 
 # A 2-rank MPI sweep on localhost must write the same results.csv as the
-# threaded sweep (tests/sweep_mpi_test.sh).
+# threaded sweep (tests/experiments/sweep_mpi_test.sh).
 if(COVGAME_MPI)
   add_test(NAME sweep_mpi_matches_threads
-           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sweep_mpi_test.sh
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/experiments/sweep_mpi_test.sh
                    $<TARGET_FILE:covgame_cli> ${MPIEXEC_EXECUTABLE}
                    ${CMAKE_CURRENT_SOURCE_DIR}/data/sweep_small.toml)
   set_tests_properties(sweep_mpi_matches_threads PROPERTIES TIMEOUT 600)

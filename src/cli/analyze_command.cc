@@ -1,5 +1,5 @@
 // `covgame analyze`: equilibrium, local Nash test and stability versus gamma
-// for a scenario (library: covgame/equilibrium.h, AnalyzeGame). Prints a
+// for a scenario (library: covgame/analysis/equilibrium.h, AnalyzeGame). Prints a
 // readable summary and writes DIR/analysis.json and DIR/loci.csv; the format
 // is documented in docs/analysis.md.
 #include <chrono>
@@ -18,9 +18,9 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
-#include "covgame/equilibrium.h"
-#include "covgame/io.h"
-#include "covgame/scenario.h"
+#include "covgame/analysis/equilibrium.h"
+#include "covgame/io/run_directory.h"
+#include "covgame/io/scenario.h"
 
 namespace covgame::cli {
 namespace {

@@ -1,5 +1,5 @@
 // `covgame animate RUN_DIR`: an MP4 (and optionally a GIF) of the run, frames
-// by gnuplot, encoding by ffmpeg (covgame/figures.h).
+// by gnuplot, encoding by ffmpeg (covgame/render/figures.h).
 #include <unistd.h>
 
 #include <iostream>
@@ -8,7 +8,7 @@
 #include <string>
 
 #include "commands.h"
-#include "covgame/figures.h"
+#include "covgame/render/figures.h"
 
 namespace covgame::cli {
 namespace {

@@ -1,6 +1,6 @@
 // `covgame bifurcate`: bifurcation diagram against gamma = k_p / k_s for a
-// 2-D scenario or the reduced 1-D game (library: covgame/hopf.h,
-// ComputeBifurcationDiagram; covgame/equilibrium.h for the 2-D equilibrium).
+// 2-D scenario or the reduced 1-D game (library: covgame/analysis/hopf.h,
+// ComputeBifurcationDiagram; covgame/analysis/equilibrium.h for the 2-D equilibrium).
 // Writes DIR/equilibrium_branch.csv, DIR/hopf_points.csv,
 // DIR/cycle_branch.csv and gnuplot figures; docs/bifurcation.md documents
 // the columns.
@@ -17,15 +17,15 @@
 #include <vector>
 
 #include "commands.h"
-#include "covgame/equilibrium.h"
-#include "covgame/figures.h"
-#include "covgame/game.h"
-#include "covgame/hopf.h"
-#include "covgame/io.h"
-#include "covgame/periodic_orbit.h"
-#include "covgame/reduced_game.h"
-#include "covgame/scenario.h"
-#include "covgame/simulation.h"
+#include "covgame/analysis/equilibrium.h"
+#include "covgame/render/figures.h"
+#include "covgame/game/game.h"
+#include "covgame/analysis/hopf.h"
+#include "covgame/io/run_directory.h"
+#include "covgame/analysis/periodic_orbit.h"
+#include "covgame/game/reduced_game.h"
+#include "covgame/io/scenario.h"
+#include "covgame/dynamics/simulation.h"
 
 namespace covgame::cli {
 namespace {

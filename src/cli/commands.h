@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "covgame/scenario.h"
+#include "covgame/io/scenario.h"
 
 namespace covgame::cli {
 

@@ -1,14 +1,14 @@
 // `covgame eval`: the game quantities at the scenario's initial state, as JSON
-// on stdout (format: covgame/io.h, EvalToJson).
+// on stdout (format: covgame/io/run_directory.h, EvalToJson).
 #include <iostream>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "commands.h"
-#include "covgame/game.h"
-#include "covgame/io.h"
-#include "covgame/scenario.h"
+#include "covgame/game/game.h"
+#include "covgame/io/run_directory.h"
+#include "covgame/io/scenario.h"
 
 namespace covgame::cli {
 namespace {

@@ -9,8 +9,8 @@
 #include <string>
 
 #include "commands.h"
-#include "covgame/io.h"
-#include "covgame/scenario.h"
+#include "covgame/io/run_directory.h"
+#include "covgame/io/scenario.h"
 
 namespace covgame::cli {
 namespace {

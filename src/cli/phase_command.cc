@@ -1,13 +1,13 @@
 // `covgame phase SWEEP_DIR [--out DIR] [--x KEY] [--y KEY]`: the phase
-// diagram of a finished sweep, coloured by regime (covgame/phase.h).
+// diagram of a finished sweep, coloured by regime (covgame/render/phase_figure.h).
 #include <filesystem>
 #include <iostream>
 #include <memory>
 #include <string>
 
 #include "commands.h"
-#include "covgame/figures.h"
-#include "covgame/phase.h"
+#include "covgame/render/figures.h"
+#include "covgame/render/phase_figure.h"
 
 namespace covgame::cli {
 namespace {

@@ -1,5 +1,5 @@
 // `covgame plot RUN_DIR`: the static figures of a run (paper, Section 5) as
-// PNG and SVG with their gnuplot scripts and data (covgame/figures.h).
+// PNG and SVG with their gnuplot scripts and data (covgame/render/figures.h).
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "commands.h"
-#include "covgame/analysis_figures.h"
-#include "covgame/figures.h"
+#include "covgame/render/analysis_figures.h"
+#include "covgame/render/figures.h"
 
 namespace covgame::cli {
 namespace {

@@ -1,6 +1,6 @@
 // `covgame reduced`: closed-form analysis of the reduced 1-D game at its
-// midpoint fixed point (covgame/reduced_game.h), optionally a simulation of
-// the 1-D dynamics (covgame/reduced_game_simulation.h); JSON on stdout.
+// midpoint fixed point (covgame/game/reduced_game.h), optionally a simulation of
+// the 1-D dynamics (covgame/dynamics/reduced_game_simulation.h); JSON on stdout.
 #include <cmath>
 #include <iostream>
 #include <memory>
@@ -11,9 +11,9 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
-#include "covgame/ode_integrator.h"
-#include "covgame/reduced_game.h"
-#include "covgame/reduced_game_simulation.h"
+#include "covgame/dynamics/ode_integrator.h"
+#include "covgame/game/reduced_game.h"
+#include "covgame/dynamics/reduced_game_simulation.h"
 
 namespace covgame::cli {
 namespace {

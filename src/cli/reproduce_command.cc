@@ -1,13 +1,13 @@
 // `covgame reproduce [--out DIR]`: the paper's Section 5 figures and the
-// claims table report.md (library: covgame/reproduce.h).
+// claims table report.md (library: covgame/experiments/reproduce.h).
 #include <cstdio>
 #include <iostream>
 #include <memory>
 #include <string>
 
 #include "commands.h"
-#include "covgame/figures.h"
-#include "covgame/reproduce.h"
+#include "covgame/render/figures.h"
+#include "covgame/experiments/reproduce.h"
 
 namespace covgame::cli {
 namespace {

@@ -1,6 +1,6 @@
 // `covgame simulate`: integrates the game dynamics from the scenario's initial
 // state and writes DIR/trajectory.csv and DIR/summary.json (formats:
-// covgame/io.h). SIGINT stops the integration through Simulate's cancel
+// covgame/io/run_directory.h). SIGINT stops the integration through Simulate's cancel
 // callback; the outputs are still written, with status "interrupted", and the
 // exit status is 130. A second SIGINT kills the process.
 #include <unistd.h>
@@ -15,10 +15,10 @@
 #include <vector>
 
 #include "commands.h"
-#include "covgame/game.h"
-#include "covgame/io.h"
-#include "covgame/scenario.h"
-#include "covgame/simulation.h"
+#include "covgame/game/game.h"
+#include "covgame/io/run_directory.h"
+#include "covgame/io/scenario.h"
+#include "covgame/dynamics/simulation.h"
 
 namespace covgame::cli {
 namespace {

@@ -1,6 +1,6 @@
 // `covgame sweep SWEEP.toml --out DIR [--resume] [--threads N]`: runs every
 // run of a sweep file (format: docs/sweeps.md) and writes DIR/results.csv
-// (covgame/sweep.h). Under mpirun (with an MPI build) the runs are spread
+// (covgame/experiments/sweep.h). Under mpirun (with an MPI build) the runs are spread
 // over the ranks instead of threads. SIGINT stops handing out runs; finished
 // rows stay in results.csv, and `--resume` continues. Exit status 130 after
 // an interrupt.
@@ -12,7 +12,7 @@
 #include <string>
 
 #include "commands.h"
-#include "covgame/sweep.h"
+#include "covgame/experiments/sweep.h"
 
 namespace covgame::cli {
 namespace {

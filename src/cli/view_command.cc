@@ -1,12 +1,12 @@
 // `covgame view RUN_DIR`: a self-contained interactive HTML page of the run
-// (covgame/html_viewer.h).
+// (covgame/render/html_viewer.h).
 #include <iostream>
 #include <memory>
 #include <string>
 
 #include "commands.h"
-#include "covgame/figures.h"
-#include "covgame/html_viewer.h"
+#include "covgame/render/figures.h"
+#include "covgame/render/html_viewer.h"
 
 namespace covgame::cli {
 namespace {

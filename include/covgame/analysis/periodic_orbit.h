@@ -1,0 +1,317 @@
+// Periodic orbits of an autonomous ODE x' = F(x), F: R^n -> R^n, by single
+// shooting with Newton on (x0, T), and their Floquet multipliers from the
+// monodromy matrix of the variational equation.
+//
+// Shooting. With phi(x0, t) the flow and X(t) = d phi / d x0 the solution of
+// the variational equation
+//   X' = DF(phi(x0, t)) X,   X(0) = I,                                  (1)
+// the monodromy matrix is X(T). The orbit through x0 with period T solves
+//   r(x0, T) = [ phi(x0, T) - x0           ]  = 0,                       (2)
+//              [ <x0 - x_ref, F(x_ref)>    ]
+// where the phase condition (second row) removes the translation of x0 along
+// the orbit; x_ref is the current Newton iterate, so each step solves the
+// bordered system
+//   [ X(T) - I    F(phi(x0,T)) ] [dx]   [ -(phi(x0,T) - x0) ]
+//   [ F(x0)^T     0            ] [dT] = [  0                ].           (3)
+// Near a hyperbolic orbit the bordered matrix is regular and Newton converges
+// quadratically (Seydel, "Practical Bifurcation and Stability Analysis",
+// Sec. 7.3; Kuznetsov, "Elements of Applied Bifurcation Theory", Sec. 10.3).
+//
+// Floquet multipliers are the eigenvalues of X(T). One of them is exactly 1
+// (the trivial multiplier, eigenvector F(x0)); |mu_trivial - 1| measures the
+// accuracy of the computed monodromy. The orbit is orbitally (asymptotically)
+// stable iff every other multiplier has |mu| < 1.
+//
+// Integration: Boost.Odeint runge_kutta_dopri5 under step-size control on the
+// augmented state [x; vec(X)] (n + n^2 components), so the variational
+// equation is integrated with the same steps and error control as x.
+//
+// Continuation (second half of this header). For a one-parameter family
+// x' = F(x, gamma), pseudo-arclength continuation follows the curve of
+// periodic orbits z = (x0, T, gamma) in R^{n+2} through folds, where
+// natural-parameter continuation in gamma breaks down. At step k, from the
+// point z_k with unit tangent t_k, predict z_pred = z_k + ds t_k and solve
+//   G(z) = [ phi(x0, T; gamma) - x0          ]  (n)
+//          [ <x0 - x_k, F(x_k; gamma_k)>     ]  (phase: fixed hyperplane)
+//          [ <D (z - z_pred), t_k>           ]  (arclength)       = 0   (4)
+// by Newton with the (n+2) x (n+2) Jacobian
+//   [ X(T) - I        F(phi)   w(T) ]
+//   [ F(x_k)^T        0        0    ]
+//   [ (D t_k)_x^T     (D t_k)_T (D t_k)_gamma ],                        (5)
+// where w = d phi / d gamma solves the parameter-sensitivity equation
+//   w' = DF(x) w + dF/dgamma(x),   w(0) = 0,                          (6)
+// integrated with x and X (n + n^2 + n components). D = diag(1/l, ..., 1/l,
+// 1/T_s, 1/gamma_s) scales the unknowns so that the arclength norm
+// |D dz| weighs a state change of l, a period change of T_s and a parameter
+// change of gamma_s alike. The tangent at a converged point is the null
+// vector of the first n + 1 rows of (5) (phase row F(x0)^T at the point
+// itself), oriented by <D t_new, D t_old> > 0 and normalised in the scaled
+// norm. At a fold of the branch (a saddle-node of cycles) the gamma
+// component of the tangent changes sign while (5) stays regular (Keller;
+// Seydel Sec. 4.5, 7.6; Kuznetsov Sec. 10.2).
+#pragma once
+
+#include <functional>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "covgame/game/game.h"
+
+namespace covgame {
+
+// An autonomous vector field and its Jacobian. `field` and `jacobian` may
+// throw std::invalid_argument or std::domain_error for a state outside their
+// domain; the solvers below turn that into a status.
+struct AutonomousSystem {
+  std::function<Eigen::VectorXd(const Eigen::VectorXd&)> field;     // F(x)
+  std::function<Eigen::MatrixXd(const Eigen::VectorXd&)> jacobian;  // DF(x)
+  // Optional, for a member of a one-parameter family F(x, gamma) (used by
+  // IntegrateWithSensitivities and the continuation): dF/dgamma at x, given
+  // x and f = F(x) (so a field linear in a gain can reuse f). Empty: the
+  // continuation falls back to a central difference of the family in gamma.
+  std::function<Eigen::VectorXd(const Eigen::VectorXd& x, const Eigen::VectorXd& f)>
+      parameter_derivative;
+};
+
+// A one-parameter family of fields, gamma -> F(., gamma).
+using SystemFamily = std::function<AutonomousSystem(double gamma)>;
+
+// The 2-D game at fixed parameters, in GameState::Flatten() layout:
+// F = GameField, DF = FieldJacobian (analytic, derivatives.h).
+AutonomousSystem MakeGameSystem(const GameParameters& params, int M, int N);
+
+// The reduced 1-D game on [a, b] (reduced_game.h), state (p, s):
+// F = EvaluateReducedGame(...).field, DF = its exact Jacobian.
+AutonomousSystem MakeReducedGameSystem(double a, double b, double sigma, double k_p,
+                                       double k_s);
+
+// The games as families in the gain ratio gamma = k_p / k_s at fixed k_s
+// (params.k_s, resp. k_s): F(x, gamma) = [gamma k_s (C^p - P); k_s (C^s - S)],
+// so dF/dgamma = [k_s (C^p - P); 0] = [F_p / gamma; 0] exactly (the agents'
+// block of the field divided by gamma); each member carries that
+// parameter_derivative. params.k_p is ignored.
+SystemFamily GameGammaFamily(const GameParameters& params, int M, int N);
+SystemFamily ReducedGameGammaFamily(double a, double b, double sigma, double k_s);
+
+struct FlowOptions {
+  // Tolerances of the 5(4) pair on the augmented state. 1e-11 relative gives
+  // periods and multipliers to ~1e-9 on the test oscillators at a few
+  // thousand steps per period; tighter buys little (rounding ~1e-13 per
+  // period).
+  double rtol = 1e-11;
+  double atol = 1e-11;
+  // Accepted-plus-rejected step attempts allowed per integration.
+  long max_steps = 200000;
+};
+
+enum class FlowStatus { kOk, kFailed };
+
+struct FlowResult {
+  FlowStatus status = FlowStatus::kFailed;
+  std::string reason;          // empty when kOk
+  Eigen::VectorXd x_end;       // phi(x0, T)
+  Eigen::MatrixXd monodromy;   // X(T) from (1)
+  Eigen::VectorXd parameter_sensitivity;  // w(T) from (6), IntegrateWithSensitivities only
+  // phi(x0, k T / samples) for k = 0..samples (samples + 1 states).
+  std::vector<Eigen::VectorXd> samples;
+  long steps = 0;
+};
+
+// Integrates x and (1) from 0 to T > 0. `samples` >= 1 output intervals.
+// Field failures and step-count overruns are a kFailed status.
+// Throws std::invalid_argument for T <= 0, samples < 1 or an empty x0.
+FlowResult IntegrateWithMonodromy(const AutonomousSystem& system, const Eigen::VectorXd& x0,
+                                  double T, int samples, const FlowOptions& options = {});
+
+// As IntegrateWithMonodromy, and also (6): FlowResult::parameter_sensitivity
+// = w(T) = d phi(x0, T; gamma) / d gamma. Throws std::invalid_argument when
+// system.parameter_derivative is empty.
+FlowResult IntegrateWithSensitivities(const AutonomousSystem& system, const Eigen::VectorXd& x0,
+                                      double T, int samples, const FlowOptions& options = {});
+
+// x only (no variational equation; FlowResult::monodromy stays empty): for
+// sampling a known orbit.
+FlowResult IntegrateFlow(const AutonomousSystem& system, const Eigen::VectorXd& x0, double T,
+                         int samples, const FlowOptions& options = {});
+
+struct ShootingOptions {
+  FlowOptions flow;
+  // Converged when ||phi(x0,T) - x0||_inf <= residual_tol * max(1, ||x0||_inf)
+  // and the last Newton correction |dx|_inf <= step_tol * max(1, ||x0||_inf).
+  // 1e-9: two to three digits above what the flow at rtol 1e-11 resolves.
+  double residual_tol = 1e-9;
+  double step_tol = 1e-8;
+  int max_iterations = 25;
+  // A Newton step whose residual is larger than the current one is halved
+  // at most this many times (damped Newton for poor initial guesses).
+  int max_halvings = 8;
+  // Samples of the converged orbit used for its amplitude and extrema.
+  int orbit_samples = 256;
+};
+
+enum class ShootingStatus {
+  kConverged,
+  kMaxIterations,
+  kSingular,           // the bordered matrix (3) is numerically singular
+  kIntegrationFailed,  // the flow left the field's domain or ran out of steps
+  kCollapsed,          // the orbit shrank to an equilibrium (size < 1e-9 of |x|)
+};
+
+// "converged", "max_iterations", "singular", "integration_failed", "collapsed".
+const char* ToString(ShootingStatus status);
+
+struct PeriodicOrbitSolution {
+  ShootingStatus status = ShootingStatus::kMaxIterations;
+  std::string reason;
+  Eigen::VectorXd x0;       // a point on the orbit
+  double period = 0.0;      // T
+  int iterations = 0;
+  double residual = 0.0;    // ||phi(x0,T) - x0||_inf at the returned x0, T
+  Eigen::MatrixXd monodromy;
+  // Eigenvalues of the monodromy, sorted by decreasing modulus.
+  Eigen::VectorXcd multipliers;
+  int trivial_index = -1;             // the multiplier closest to 1
+  double trivial_multiplier_error = 0.0;  // |mu_trivial - 1|
+  double max_nontrivial_modulus = 0.0;    // max |mu| over the others (0 if n = 1)
+  bool orbitally_stable = false;          // max_nontrivial_modulus < 1
+  // Over orbit_samples + 1 equally spaced points of one period:
+  Eigen::VectorXd amplitude;  // half the peak-to-peak range of each coordinate
+  Eigen::VectorXd mean;       // time average of each coordinate
+  std::vector<Eigen::VectorXd> orbit;  // the samples themselves
+};
+
+// Newton on (2) from the guess (x_guess, T_guess), e.g. a point and period of
+// a cycle detected by simulation (periodic.h). Outcomes are statuses.
+// Throws std::invalid_argument for T_guess <= 0 or an empty x_guess.
+PeriodicOrbitSolution SolvePeriodicOrbit(const AutonomousSystem& system,
+                                         const Eigen::VectorXd& x_guess, double T_guess,
+                                         const ShootingOptions& options = {});
+
+// Multipliers, trivial index and stability of a monodromy matrix (used by
+// SolvePeriodicOrbit; exposed for tests).
+void AnalyzeMonodromy(const Eigen::MatrixXd& monodromy, PeriodicOrbitSolution& solution);
+
+// Number of nontrivial multipliers with |mu| > 1 (the trivial one excluded),
+// from a solution analysed by AnalyzeMonodromy.
+int UnstableMultiplierCount(const PeriodicOrbitSolution& solution);
+
+// ------------------------------------------- pseudo-arclength continuation --
+
+struct ContinuationPoint;
+
+struct OrbitContinuationOptions {
+  FlowOptions flow;
+  // The scales l, T_s, gamma_s of D in (4)-(5) (all > 0).
+  double state_scale = 1.0;
+  double period_scale = 1.0;
+  double parameter_scale = 1.0;
+  // Arclength steps ds in the scaled norm: start, bounds. A step whose
+  // corrector fails (or turns the tangent too far) is halved and retried;
+  // below min_step the continuation stops (kStepTooSmall). After a corrector
+  // that converged in <= easy_iterations Newton steps the next ds grows by
+  // step_growth (capped at max_step).
+  double initial_step = 0.02;
+  double min_step = 1e-5;
+  double max_step = 0.25;
+  double step_growth = 1.5;
+  int easy_iterations = 4;
+  // A step is rejected when the new tangent makes an angle with the old one
+  // whose cosine is below this (guards against jumping between branches).
+  double min_tangent_cosine = 0.95;
+  // Branch points computed (the start and located folds included).
+  int max_points = 60;
+  // Newton corrector on (4): converged when ||phi - x0||_inf <= residual_tol
+  // max(1, ||x0||_inf) and the last correction is below step_tol times
+  // max(1, |.|) in x (inf-norm), T and gamma; a residual that grows twice
+  // in a row is divergence.
+  int max_corrector_iterations = 10;
+  double residual_tol = 1e-9;
+  double step_tol = 1e-8;
+  // Stop when gamma leaves [gamma_min, gamma_max] (kParameterBound; the
+  // last point is then solved on the bound itself), when T > max_period
+  // (kPeriodBound: e.g. a homoclinic orbit is near), or when the amplitude
+  // (max over coordinates of half the peak-to-peak range) drops below
+  // max(collapse_amplitude, collapse_fraction * its largest value so far)
+  // (kCollapsed: the branch has reached a Hopf point). While the amplitude
+  // decreases, a step is at most half its linear extrapolation to zero.
+  double gamma_min = -std::numeric_limits<double>::infinity();
+  double gamma_max = std::numeric_limits<double>::infinity();
+  double max_period = std::numeric_limits<double>::infinity();
+  double collapse_amplitude = 1e-7;
+  double collapse_fraction = 1e-3;
+  int orbit_samples = 256;
+  // Folds (sign change of the gamma component of the tangent between two
+  // points) are located by an Illinois (modified regula falsi) iteration on
+  // the arclength until |t_gamma| <= fold_tangent_tol (scaled, unit tangent)
+  // or max_fold_iterations correctors, and inserted as a point with
+  // fold = true. With t_gamma ~ c s near the fold, gamma - gamma_fold ~
+  // t_gamma^2 / (2 c): 1e-7 puts the located gamma within ~1e-14 / c of the
+  // fold, far below the shooting accuracy.
+  bool locate_folds = true;
+  double fold_tangent_tol = 1e-7;
+  int max_fold_iterations = 12;
+  // Called with each point as it joins the branch (progress reports).
+  std::function<void(const ContinuationPoint&)> on_point;
+};
+
+enum class ContinuationStatus {
+  kParameterBound,  // gamma left [gamma_min, gamma_max]
+  kMaxPoints,       // max_points reached
+  kStepTooSmall,    // the corrector failed even at min_step
+  kPeriodBound,     // T > max_period
+  kCollapsed,       // the orbit shrank onto an equilibrium
+  kStartFailed,     // the first orbit did not converge
+};
+// "parameter_bound", "max_points", "step_too_small", "period_bound",
+// "collapsed", "start_failed".
+const char* ToString(ContinuationStatus status);
+
+// How the stability of the orbit changed from the previous branch point:
+// the nontrivial multiplier nearest the unit circle at the new point is
+// real > 0 (through +1: a fold or a branch point of cycles), real < 0
+// (through -1: period doubling) or complex (a pair: Neimark-Sacker / torus).
+enum class StabilityChange { kNone, kThroughPlusOne, kThroughMinusOne, kComplexPair };
+// "none", "+1", "-1", "complex_pair".
+const char* ToString(StabilityChange change);
+
+struct ContinuationPoint {
+  double gamma = 0.0;
+  // x0 (on the phase hyperplane), period, multipliers, amplitude, samples.
+  PeriodicOrbitSolution orbit;
+  double arclength = 0.0;    // cumulative scaled arclength from the start
+  double step = 0.0;         // the ds that produced this point (0 at the start)
+  // Unit tangent (dx0, dT, dgamma)/ds in scaled variables (D dz), oriented
+  // along the continuation; tangent[n + 1] is the gamma component.
+  Eigen::VectorXd tangent;
+  int corrector_iterations = 0;
+  int unstable_multipliers = 0;  // UnstableMultiplierCount(orbit)
+  bool fold = false;             // a located fold: tangent[n + 1] ~ 0
+  StabilityChange stability_change = StabilityChange::kNone;  // vs. the previous point
+};
+
+struct OrbitBranch {
+  std::vector<ContinuationPoint> points;  // in arclength order
+  ContinuationStatus status = ContinuationStatus::kStartFailed;
+  std::string reason;                     // details of the stop
+  std::vector<int> folds;                 // indices into points of located folds
+  std::vector<int> stability_changes;     // indices of points whose stability differs
+                                          // from the previous point
+};
+
+// Pseudo-arclength continuation of periodic orbits of `family`. The first
+// point solves (4) with z_pred = (x_guess, T_guess, gamma_guess), tangent
+// `direction` (n + 2 components in scaled variables, normalised here) and
+// phase reference x_guess; e.g. direction = e_gamma gives the orbit at fixed
+// gamma = gamma_guess, and (q, 0, 0) the orbit of given projection on q.
+// The branch then proceeds in the sense with <t, direction> > 0.
+// Outcomes are statuses; throws std::invalid_argument for bad arguments
+// (sizes, T_guess <= 0, non-positive scales or steps).
+OrbitBranch ContinuePeriodicOrbits(const SystemFamily& family, const Eigen::VectorXd& x_guess,
+                                   double T_guess, double gamma_guess,
+                                   const Eigen::VectorXd& direction,
+                                   const OrbitContinuationOptions& options = {});
+
+}  // namespace covgame

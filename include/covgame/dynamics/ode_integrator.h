@@ -1,0 +1,141 @@
+// A generic adaptive integrator for autonomous or non-autonomous ODEs
+// x' = f(t, x): the embedded Dormand-Prince 5(4) pair (Boost.Odeint's
+// runge_kutta_dopri5) under step-size control, with dense output on a fixed
+// sampling grid and the stopping rules of covgame's simulations.
+//
+// This file knows nothing about the game; Simulate() (simulation.h) is built
+// on it, and tests/dynamics/simulation_test.cc checks its order on ODEs with known
+// solutions.
+//
+// References: J. R. Dormand, P. J. Prince, "A family of embedded Runge-Kutta
+// formulae", J. Comput. Appl. Math. 6 (1980) 19-26; E. Hairer, S. P. Norsett,
+// G. Wanner, Solving Ordinary Differential Equations I, Sec. II.4-II.6
+// (step-size control, dense output).
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace covgame {
+
+// The state vector handed to Boost.Odeint (std::vector works with odeint's
+// default range algebra without adaptors).
+using OdeVector = std::vector<double>;
+
+// The right-hand side: writes dxdt = f(t, x). dxdt has x's size on entry.
+// Throwing std::invalid_argument means "x is outside the field's domain of
+// definition" (for the game: an agent left Omega, coincident agents); the
+// integration then ends with OdeStatus::kFailed. Any other exception
+// propagates to the caller.
+using OdeField =
+    std::function<void(double t, const OdeVector& x, OdeVector& dxdt)>;
+
+// Called at each output time, in increasing order, with the dense-output
+// state there. May throw std::invalid_argument with the same meaning as the
+// field.
+using OdeSampleObserver = std::function<void(double t, const OdeVector& x)>;
+
+// Called after each accepted step with the step's end time. Returning true
+// interrupts the run (OdeStatus::kInterrupted).
+using OdeStepObserver = std::function<bool(double t)>;
+
+enum class OdeStatus {
+  kConverged,    // ||f(t_n, x_n)||_inf < convergence_tol after an accepted step
+  kTEnd,         // reached t_end
+  kFailed,       // the field threw, the state became non-finite, or the step
+                 // size underflowed; OdeSummary::reason says which
+  kInterrupted,  // the step observer returned true
+};
+
+struct OdeOptions {
+  double t_start = 0.0;
+  double t_end = 1.0;       // > t_start
+  double output_dt = 0.1;   // > 0; samples at t_start + k output_dt
+  double rtol = 1e-8;       // > 0, relative tolerance of the 5(4) pair
+  double atol = 1e-8;       // > 0, absolute tolerance (units of x)
+  // Stop with kConverged when ||f||_inf falls below this after an accepted
+  // step. 0 disables the test.
+  double convergence_tol = 0.0;
+  // First trial step; 0 selects it from f(t_start, x0) (Hairer-Norsett-Wanner
+  // II.4 starting-step heuristic). The controller shrinks it if it is too big.
+  double initial_dt = 0.0;
+  // Cap the step at 0.8 of DOPRI5's stability radius over a running estimate
+  // of the field's Lipschitz constant (see IntegrateDormandPrince). Without
+  // it, near a stable equilibrium the accuracy controller lets the step grow
+  // to the stability boundary and the solution hovers at the tolerance level
+  // (|x - x*| ~ atol + rtol |x|) instead of converging, so a convergence_tol
+  // below that level is never met. Off only for tests of that effect.
+  bool stability_cap = true;
+};
+
+struct OdeSummary {
+  OdeStatus status = OdeStatus::kFailed;
+  std::string reason;       // empty unless kFailed
+  double t_final = 0.0;     // time of the last valid state
+  OdeVector x_final;        // state at t_final
+  long field_evaluations = 0;
+  long steps_accepted = 0;
+};
+
+// "converged", "t_end", "failed", "interrupted".
+const char* ToString(OdeStatus status);
+
+// Integrates x' = f(t, x), x(t_start) = x0, with runge_kutta_dopri5 under
+// odeint's step-size controller (make_dense_output(atol, rtol, ...): the local
+// error estimate of the 5(4) pair is measured against
+// atol + rtol (|x_n| + h |x'_n|) componentwise, in the max-norm) and its dense
+// output (the order-4 continuous extension of Dormand-Prince, built from the
+// stages of the step; Hairer-Norsett-Wanner I, II.6).
+//
+// Step-size cap: after each accepted step the secant estimate
+// L_n = |f(x_n) - f(x_{n-1})|_2 / |x_n - x_{n-1}|_2 of the Lipschitz constant
+// updates L = max(L_n, 0.99 L), and the next steps satisfy h L <= 0.8 * 3.3
+// (3.3: the real stability interval of DOPRI5). On non-stiff transients the
+// accuracy controller is the binding limit and the cap is inactive; it binds
+// only when the step is limited by stability, typically close to a stable
+// equilibrium (cf. Hairer-Wanner II, Sec. IV.2, and G. Hall, "Equilibrium
+// states of Runge-Kutta schemes", ACM TOMS 11 (1985)). The cap costs no
+// field evaluations.
+//
+// Output: `on_sample` is called at t_k = t_start + k output_dt for every
+// t_k <= t_final, each state obtained by dense output (calc_state) inside the
+// step that contains t_k -- the step size is not limited by output_dt -- and
+// once more at t_final if t_final is not on the grid. So the samples are
+// t_start, t_start + output_dt, ..., t_final.
+//
+// Stopping rules, checked in this order after each accepted step (t_n, x_n):
+//   1. x_n not finite                -> kFailed (t_final = t_{n-1});
+//   2. t_n - t_{n-1} below kStepUnderflowUlps ulps of max(|t_n|, |t_end|)
+//                                    -> kFailed;
+//   3. convergence_tol > 0 and ||f(t_n, x_n)||_inf < convergence_tol
+//                                    -> kConverged (t_final = t_n); the test
+//      reuses the FSAL stage f(t_n, x_n), so it costs no evaluation;
+//   4. t_n = t_end                   -> kTEnd (the last step is shortened to
+//      land on t_end; the field is never evaluated beyond t_end);
+//   5. on_step(t_n) returns true     -> kInterrupted (t_final = t_n).
+// The convergence test is also applied to x0 (t_final = t_start).
+// A std::invalid_argument thrown by `field` or `on_sample`, or odeint giving
+// up on finding a step size, ends the run with kFailed; the reason names the
+// time and the message. Samples already delivered stay delivered.
+//
+// Throws std::invalid_argument for invalid options (non-finite or
+// non-positive tolerances or output_dt, t_end <= t_start, empty x0).
+OdeSummary IntegrateDormandPrince(const OdeField& field, const OdeVector& x0,
+                                  const OdeOptions& options,
+                                  const OdeSampleObserver& on_sample,
+                                  const OdeStepObserver& on_step = nullptr);
+
+// n_steps fixed steps of size h with the Dormand-Prince 5th-order solution
+// (no error control, no dense output), starting from (t0, x0); returns
+// x(t0 + n_steps h). For convergence-order tests. Exceptions from `field`
+// propagate.
+OdeVector IntegrateDormandPrinceFixedStep(const OdeField& field, OdeVector x0,
+                                          double t0, double h, int n_steps);
+
+// A step shorter than this many ulps of the time scale counts as step-size
+// underflow: t_n + h would no longer be distinguishable from t_n to within
+// a few roundings.
+inline constexpr double kStepUnderflowUlps = 16.0;
+
+}  // namespace covgame

@@ -1,0 +1,91 @@
+// The adversarial coverage game at one state (P, S): Voronoi cells, the
+// payoff H, masses and centroids, the gradient descent-ascent field and the
+// Lyapunov decomposition of dH/dt (paper, Sections 2-3).
+#pragma once
+
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "covgame/geometry/clipped_voronoi.h"
+#include "covgame/geometry/convex_polygon.h"
+#include "covgame/geometry/types.h"
+
+namespace covgame {
+
+// Parameters of the game that do not change along a trajectory.
+struct GameParameters {
+  ConvexPolygon domain;
+  double k_p = 1.0;           // agents' gain (eq. up)
+  double k_s = 1.0;           // adversaries' gain (eq. us)
+  std::vector<double> sigma;  // sigma_j, Sigma_j = sigma_j^2 I; one per adversary
+};
+
+// State x = [P; S].
+struct GameState {
+  Points p;  // p_i, i = 1..M
+  Points s;  // s_j, j = 1..N
+
+  int M() const { return static_cast<int>(p.size()); }
+  int N() const { return static_cast<int>(s.size()); }
+  // Flat layout [p1x, p1y, ..., pMx, pMy, s1x, s1y, ..., sNx, sNy].
+  Eigen::VectorXd Flatten() const;
+  static GameState Unflatten(const Eigen::VectorXd& x, int M, int N);
+};
+
+// Pairs whose contribution is provably below this fraction of both totals
+// they enter (m_i and sum_i m_hat_ij) are skipped.
+inline constexpr double kPairSkipRatio = 1e-16;
+
+// Integrals of one (cell i, adversary j) pair.
+struct PairQuantities {
+  int i = 0;
+  int j = 0;
+  double m = 0.0;          // m_ij = \int_{V_i} phi_j
+  double m_hat = 0.0;      // m_hat_ij = \int_{V_i} f(r_i) phi_j, f(r) = r^2 (eq. f)
+  Vec2 c_hat = Vec2::Zero();  // c_hat_ij = \int_{V_i} q f(r_i) phi_j / m_hat_ij
+};
+
+// Everything the game defines at one state.
+struct GameEvaluation {
+  std::vector<VoronoiCell> cells;  // V_i (eq. Voronoi)
+  double H = 0.0;                  // eq. H
+  std::vector<double> mass_p;      // m_i = \int_{V_i} phibar
+  Points centroid_p;               // c^p_i = \int_{V_i} q phibar / m_i
+  // The (cell i, adversary j) pairs that were integrated, ordered by i then j.
+  // Pairs not listed are provably negligible: their mass and weighted mass are
+  // below kPairSkipRatio times the cell's mass m_i and below kPairSkipRatio
+  // times the adversary's weighted mass sum_i m_hat_ij (see game.cc).
+  std::vector<PairQuantities> pairs;
+  std::vector<double> weighted_mass_s;  // sum_i m_hat(i, j)
+  Points centroid_s;               // c^s_j (eq. csj)
+  Points velocity_p;               // u^p_i = k_p (c^p_i - p_i)          (eq. up)
+  Points velocity_s;               // u^s_j = k_s (c^s_j - s_j)          (eq. us)
+  Points grad_H_p;                 // dH/dp_i = -2 m_i (c^p_i - p_i)     (eq. gradH)
+  Points grad_H_s;                 // dH/ds_j = sum_i m_hat_ij (c^s_j - s_j) / sigma_j^2 (eq. gradHs3)
+  // dH/dt = dHdt_agents + dHdt_adversaries along the field (eq. Hdots1):
+  //   dHdt_agents      = -2 k_p sum_i m_i |c^p_i - p_i|^2,
+  //   dHdt_adversaries =  k_s sum_j (sum_i m_hat_ij) |c^s_j - s_j|^2 / sigma_j^2.
+  double dHdt_agents = 0.0;
+  double dHdt_adversaries = 0.0;
+  // The gain ratio gamma = k_p / k_s at which dH/dt = 0 at this state:
+  //   sum_j (sum_i m_hat_ij)|c^s_j - s_j|^2/sigma_j^2 / (2 sum_i m_i |c^p_i - p_i|^2).
+  // (eq. gammac of the paper without its missing factor 2; docs/derivations.md.)
+  // +inf when the agents are exactly centroidal and the adversaries are not;
+  // NaN-free: 0 when both sums vanish.
+  double lyapunov_ratio = 0.0;
+  // Cells whose mass underflowed to 0 (every adversary farther than about
+  // 38 sigma): their centroid is set to the site and their velocity to 0.
+  int underflow_cells = 0;
+};
+
+// Evaluates the game. Throws std::invalid_argument for a state that has no
+// partition (an agent outside the domain, coincident agents) or mismatched
+// sizes (sigma.size() != N).
+GameEvaluation EvaluateGame(const GameParameters& params, const GameState& state);
+
+// The closed-loop field f(x) = [k_p (C^p - P); k_s (C^s - S)] in the flat
+// layout of GameState::Flatten(). Same errors as EvaluateGame.
+Eigen::VectorXd GameField(const GameParameters& params, const GameState& state);
+
+}  // namespace covgame

@@ -1,0 +1,149 @@
+// The reduced one-dimensional game of the paper's Section 4 ("Nash Equilibria
+// and Bifurcation Analysis"): one agent p and one adversary s on [a, b],
+//
+//   H(p, s) = \int_a^b (x - p)^2 phi(x; s) dx,                    (eq. H2d)
+//   phi(x; s) = exp(-(x - s)^2 / (2 sigma^2)) / (sqrt(2 pi) sigma),
+//
+// with the gradient dynamics                                        (eq. 2d)
+//
+//   pdot = k_p (c^p(s) - p),      c^p = \int x phi / \int phi,
+//   sdot = k_s (c^s(p, s) - s),   c^s = \int x (x-p)^2 phi / \int (x-p)^2 phi.
+//
+// Everything here is closed form: Gaussian moments over an interval are
+// regularized incomplete gamma functions (erf for order 0), so there is no
+// quadrature and no grid. The derivations, how each formula was checked, and
+// where the paper's formulas are wrong are in docs/reduced_game.md.
+//
+// Symbols (paper -> code): epsilon = (b - a) / (2 sigma) -> epsilon;
+// mu_k (eq. muk) -> TruncatedNormalMoment(k, epsilon); m -> mass;
+// c^p -> centroid_p; \hat m -> mass_hat; c^s -> centroid_s;
+// gamma = k_p / k_s -> gamma; the Hopf threshold mu_4/mu_2 - 1 (the paper
+// reuses the name gamma_c of eq. gammac for it) -> gamma_hopf.
+#pragma once
+
+#include <optional>
+
+#include <Eigen/Core>
+
+namespace covgame {
+
+// Largest moment order k accepted by TruncatedNormalMoment (the tested range).
+inline constexpr int kMaxTruncatedMomentOrder = 8;
+
+// The truncated moment of the standard normal density psi (eq. muk):
+//
+//   mu_k(epsilon) = \int_{-epsilon}^{epsilon} z^k psi(z) dz,
+//   psi(z) = exp(-z^2/2) / sqrt(2 pi).
+//
+// Odd k gives exactly 0. Even k uses
+//   mu_k(epsilon) = (k-1)!! P((k+1)/2, epsilon^2/2),
+// P the regularized lower incomplete gamma function, which keeps full
+// relative accuracy for small epsilon, where the integration-by-parts
+// recurrence mu_k = (k-1) mu_{k-2} - 2 epsilon^{k-1} psi(epsilon) (eq. mu)
+// cancels catastrophically. Relative error below 1e-14 for epsilon in
+// [1e-4, 40] (tests/game/reduced_game_test.cc, against a 100-digit reference).
+// Throws std::invalid_argument unless 0 <= k <= kMaxTruncatedMomentOrder and
+// epsilon is finite and >= 0.
+double TruncatedNormalMoment(int k, double epsilon);
+
+// The standard normal density psi(z) = exp(-z^2/2) / sqrt(2 pi).
+double StandardNormalDensity(double z);
+
+// epsilon_c: the unique positive root of H_ss(epsilon) = mu_4 - mu_2 (paper,
+// remark after the local-Nash proposition, "epsilon_c ~ 1.37"). Computed once
+// by TOMS 748 on the bracket [1, 2] (H_ss(1) < 0 < H_ss(2)) to an interval of
+// relative width ~1e-15. For 0 < epsilon < epsilon_c, H_ss < 0 (local Nash);
+// for epsilon > epsilon_c, H_ss > 0 and a Hopf bifurcation exists.
+double EpsilonCritical();
+
+// H_ss at the midpoint as a function of epsilon: mu_4(epsilon) - mu_2(epsilon)
+// (eq. HessianH2, lower-right entry). Its derivative is
+// 2 epsilon^2 (epsilon^2 - 1) psi(epsilon).
+double MidpointHessianSS(double epsilon);
+
+// Analysis of the reduced game at its symmetric fixed point
+// p = s = (a + b)/2 (eq. "2d fixed point"). All matrices are ordered (p, s).
+struct ReducedGameMidpoint {
+  double epsilon = 0.0;  // (b - a) / (2 sigma), dimensionless
+  double mu0 = 0.0, mu2 = 0.0, mu4 = 0.0;  // eq. muk at epsilon
+  double epsilon_c = 0.0;                  // EpsilonCritical()
+  double gamma = 0.0;                      // k_p / k_s
+  // mu_4/mu_2 - 1 = dc^s/ds - 1: tr J = 0 at gamma = gamma_hopf (eq. trJ).
+  // Positive iff epsilon > epsilon_c. (The paper's "mu_4/mu_0 - 1" is a typo.)
+  double gamma_hopf = 0.0;
+  // Hessian of H (eq. HessianH2, verified):
+  //   [[2 mu0, -2 mu2], [-2 mu2, mu4 - mu2]]   (dimensionless).
+  Eigen::Matrix2d hessian = Eigen::Matrix2d::Zero();
+  // det of `hessian`, in the cancellation-free form
+  //   2 mu0 (mu4 - mu2) - 4 mu2^2 = -4 epsilon psi(epsilon) (epsilon^2 mu0 - 2 mu2)
+  // (eq. detH), which is < 0 for all epsilon > 0 and -> 0^- as epsilon -> inf.
+  double det_hessian = 0.0;
+  // Jacobian of the field (eq. Jacobian2, verified), units 1/time:
+  //   [[-k_p, k_p mu2/mu0], [-2 k_s, k_s (mu4/mu2 - 1)]].
+  Eigen::Matrix2d jacobian = Eigen::Matrix2d::Zero();
+  double trace = 0.0;  // tr J = k_s (gamma_hopf - gamma)   (eq. trJ)
+  // det J = k_p k_s det_factor (eq. detJ, eq. detJrewrite), with
+  //   det_factor = 1 + 2 mu2/mu0 - mu4/mu2
+  //              = 2 epsilon psi(epsilon) (epsilon^2 mu0 - 2 mu2) / (mu0 mu2),
+  // evaluated in the second (cancellation-free) form. It is > 0 for every
+  // epsilon > 0 but decays like exp(-epsilon^2/2): ~1.5e-19 at epsilon = 10
+  // and it underflows to 0 in double precision for epsilon > ~38.
+  double det_factor = 0.0;
+  double det = 0.0;
+  // Strict second-order local Nash condition (eq. "Nash condition" with strict
+  // inequalities): H_pp = 2 mu0 > 0 and H_ss = mu4 - mu2 < 0, which holds
+  // iff epsilon < epsilon_c.
+  bool local_nash = false;
+  // Angular frequency omega = sqrt(det J) of the eigenvalues +-i omega at
+  // gamma = gamma_hopf, i.e. k_s sqrt(gamma_hopf det_factor). Present iff
+  // gamma_hopf > 0 (epsilon > epsilon_c); for epsilon <= epsilon_c there is no
+  // positive gamma with tr J = 0 and the fixed point is stable for all gamma.
+  std::optional<double> hopf_angular_frequency;
+};
+
+// Closed-form analysis of the midpoint for the game on [a, b] with Gaussian
+// width sigma and gains k_p, k_s (units 1/time).
+// Throws std::invalid_argument unless a < b (both finite), sigma > 0,
+// k_p > 0, k_s > 0 (all finite).
+ReducedGameMidpoint AnalyzeReducedGame(double a, double b, double sigma, double k_p,
+                                       double k_s);
+
+// All game quantities at an arbitrary (p, s) (p and s may also lie outside
+// [a, b]; the integration domain is always [a, b]). Ordering is (p, s).
+struct ReducedGameEvaluation {
+  double H = 0.0;           // \int (x-p)^2 phi                 (eq. H2d)
+  double mass = 0.0;        // m = \int phi
+  double centroid_p = 0.0;  // c^p = \int x phi / m
+  double mass_hat = 0.0;    // \hat m = \int (x-p)^2 phi  (= H)
+  double centroid_s = 0.0;  // c^s = \int x (x-p)^2 phi / \hat m
+  // (H_p, H_s) = (-2 m (c^p - p), \hat m (c^s - s) / sigma^2)  (eq. gradH2d1)
+  Eigen::Vector2d gradient = Eigen::Vector2d::Zero();
+  // (pdot, sdot) = (k_p (c^p - p), k_s (c^s - s))                 (eq. 2d)
+  Eigen::Vector2d field = Eigen::Vector2d::Zero();
+  // Centroid derivatives (eq. gradients1; valid for every (p, s)):
+  //   dc^p/dp = 0, dc^p/ds = Var_phi(x)/sigma^2,
+  //   dc^s/ds = Var_{\hat phi}(x)/sigma^2,
+  //   dc^s/dp = 2 (M1 M3 - \hat m^2) / \hat m^2, M_j = \int (x-p)^j phi.
+  double dcp_dp = 0.0, dcp_ds = 0.0, dcs_dp = 0.0, dcs_ds = 0.0;
+  // d(field)/d(p, s) = [[-k_p, k_p dcp_ds], [k_s dcs_dp, k_s (dcs_ds - 1)]]
+  // (eq. Jacobian1, exact for every (p, s)).
+  Eigen::Matrix2d jacobian = Eigen::Matrix2d::Zero();
+  // Hessian of H, exact for every (p, s):
+  //   H_pp = 2 m,
+  //   H_ps = -(2/sigma^2) \int (x-p)(x-s) phi,
+  //   H_ss = (1/sigma^2) \int (x-p)^2 ((x-s)^2/sigma^2 - 1) phi.
+  // (The paper's eq. HessianH equals this only where c^p = p and c^s = s.)
+  Eigen::Matrix2d hessian = Eigen::Matrix2d::Zero();
+};
+
+// Evaluates ReducedGameEvaluation at (p, s).
+// Throws std::invalid_argument for a >= b, sigma <= 0, k_p <= 0, k_s <= 0 or
+// non-finite input, and std::domain_error if the Gaussian mass in [a, b]
+// underflows (|s - [a,b]| > ~37 sigma), where the centroids are undefined.
+// Accuracy: ~1e-15 relative for the midpoint-like configurations; when s lies
+// many sigma outside [a, b] the variances dc/ds lose digits to cancellation
+// (about log10((distance/sigma)^2) of them).
+ReducedGameEvaluation EvaluateReducedGame(double a, double b, double sigma, double k_p,
+                                          double k_s, double p, double s);
+
+}  // namespace covgame

@@ -1,0 +1,69 @@
+// Voronoi partition of the domain by the agent positions, clipped to the
+// domain (paper, eq. Voronoi, with f(r) = r^2 from eq. f):
+//   V_i = { q in Omega : |q - p_i| <= |q - p_k| for all k != i }.
+#pragma once
+
+#include <vector>
+
+#include "covgame/geometry/convex_polygon.h"
+#include "covgame/geometry/types.h"
+
+namespace covgame {
+
+// Label of a cell edge that lies on the domain boundary.
+inline constexpr int kDomainBoundary = -1;
+
+// One clipped Voronoi cell: a convex polygon.
+struct VoronoiCell {
+  // Counter-clockwise vertices. Edge k joins vertices[k] and vertices[k+1 mod n].
+  Points vertices;
+  // edge_neighbor[k] is the index of the agent on the other side of edge k, or
+  // kDomainBoundary when edge k lies on the boundary of Omega.
+  std::vector<int> edge_neighbor;
+  // For boundary edges, the index of the domain edge it lies on; -1 otherwise.
+  std::vector<int> edge_domain_side;
+};
+
+// Computes the clipped Voronoi cells of `sites` (one cell per site, same
+// order) in `domain`.
+//
+// Preconditions: every site lies in the closed domain (checked; throws
+// std::invalid_argument otherwise). Two sites closer than
+// kCoincidentSiteTolerance * domain.diameter() are coincident: the partition
+// is then undefined and std::invalid_argument names both indices.
+// Cost: O(M log M) expected, with nearest neighbours from a k-d tree and
+// security-radius clipping.
+std::vector<VoronoiCell> ComputeClippedVoronoi(const ConvexPolygon& domain, const Points& sites);
+
+// Relative distance (times the domain diameter) below which two sites count as
+// coincident.
+inline constexpr double kCoincidentSiteTolerance = 1e-12;
+
+// Relative distance (times the domain diameter) a site may lie outside the
+// domain and still count as inside: absorbs rounding of sites placed on the
+// boundary by computation.
+inline constexpr double kSiteOutsideTolerance = 1e-9;
+
+namespace internal {
+
+// How ComputeClippedVoronoi finds the candidate neighbours of each site.
+enum class NeighborSearch {
+  kAuto,        // brute force for few sites, k-d tree otherwise
+  kBruteForce,  // all other sites by increasing distance: O(M^2 log M)
+  kKdTree,      // k nearest neighbours from a k-d tree, doubled on demand
+};
+
+struct VoronoiOptions {
+  NeighborSearch search = NeighborSearch::kAuto;
+  // Worker threads over cells; 0 picks a count from the hardware for large M.
+  // The result does not depend on this value.
+  int num_threads = 0;
+};
+
+// ComputeClippedVoronoi with an explicit strategy; for tests and benchmarks.
+std::vector<VoronoiCell> ComputeClippedVoronoi(const ConvexPolygon& domain, const Points& sites,
+                                               const VoronoiOptions& options);
+
+}  // namespace internal
+
+}  // namespace covgame

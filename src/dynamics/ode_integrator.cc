@@ -1,0 +1,483 @@
+#include "covgame/dynamics/ode_integrator.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+#include <boost/numeric/odeint.hpp>
+
+namespace covgame {
+namespace {
+
+namespace odeint = boost::numeric::odeint;
+
+using Dopri5 = odeint::runge_kutta_dopri5<OdeVector>;
+
+// The real stability interval of DOPRI5 is [-3.307, 0] (stability function
+// R(z) = sum_{k<=5} z^k/k! + z^6/600); along rays up to 100 degrees from the
+// negative real axis the stability radius stays above 2.9.
+constexpr double kDopri5StabilityRadius = 3.3;
+// The step cap keeps h * L at this fraction of the stability radius, where
+// |R(z)| <= 0.3 on the real axis and <= 0.8 on rays up to 100 degrees: the
+// fastest mode is damped by every step instead of being held at the
+// tolerance level.
+constexpr double kStableStepFraction = 0.8;
+// Per-step decay of the remembered Lipschitz estimate: the cap follows a
+// Jacobian that shrinks along the trajectory, but slowly enough (a factor 10
+// takes ~230 steps) that it does not release the fast mode between two
+// steps that see it.
+constexpr double kLipschitzMemory = 0.99;
+
+// Grows the trial landing step by this factor before comparing with t_end:
+// a step that would leave less than 1% of itself before t_end is stretched to
+// land on t_end instead of leaving a sliver step behind.
+constexpr double kLandingStretch = 1.01;
+
+// Constants of the starting-step heuristic, Hairer-Norsett-Wanner I, II.4,
+// algorithm (a)-(f): when the scaled state or field is tiny (below
+// kStartNormFloor) take the fixed guess kStartTinyStep; otherwise
+// h0 = kStartFraction * |x0| / |f0|, refined by the second-derivative
+// estimate so that h^5 * max(|f0|, |f'|) ~ kStartFraction, and never more
+// than kStartGrowthCap * h0.
+constexpr double kStartNormFloor = 1e-5;
+constexpr double kStartTinyStep = 1e-6;
+constexpr double kStartFraction = 0.01;
+constexpr double kStartGrowthCap = 100.0;
+
+std::string FormatTime(double t) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof(buffer), "%.10g", t);
+  return buffer;
+}
+
+double MaxNorm(const OdeVector& v) {
+  double norm = 0.0;
+  for (double value : v) norm = std::max(norm, std::abs(value));
+  return norm;
+}
+
+bool AllFinite(const OdeVector& v) {
+  return std::all_of(v.begin(), v.end(),
+                     [](double value) { return std::isfinite(value); });
+}
+
+// Root-mean-square norm of v scaled componentwise by atol + rtol |x0|
+// (Hairer-Norsett-Wanner I, eq. (4.11)).
+double ScaledRmsNorm(const OdeVector& v, const OdeVector& x0, double atol,
+                     double rtol) {
+  double sum = 0.0;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const double scale = atol + rtol * std::abs(x0[i]);
+    sum += (v[i] / scale) * (v[i] / scale);
+  }
+  return std::sqrt(sum / static_cast<double>(v.size()));
+}
+
+void ValidateOptions(const OdeOptions& options, const OdeVector& x0) {
+  auto positive_finite = [](double value) {
+    return std::isfinite(value) && value > 0.0;
+  };
+  if (x0.empty()) {
+    throw std::invalid_argument("ODE integration: the initial state is empty");
+  }
+  if (!std::isfinite(options.t_start) || !std::isfinite(options.t_end) ||
+      !(options.t_end > options.t_start)) {
+    throw std::invalid_argument(
+        "ODE integration: t_end (" + FormatTime(options.t_end) +
+        ") must be finite and greater than t_start (" +
+        FormatTime(options.t_start) + ")");
+  }
+  if (!positive_finite(options.output_dt)) {
+    throw std::invalid_argument(
+        "ODE integration: output_dt must be positive and finite, got " +
+        FormatTime(options.output_dt));
+  }
+  if (!positive_finite(options.rtol) || !positive_finite(options.atol)) {
+    throw std::invalid_argument(
+        "ODE integration: rtol and atol must be positive and finite, got "
+        "rtol = " +
+        FormatTime(options.rtol) + ", atol = " + FormatTime(options.atol));
+  }
+  if (!std::isfinite(options.convergence_tol) ||
+      options.convergence_tol < 0.0) {
+    throw std::invalid_argument(
+        "ODE integration: convergence_tol must be finite and >= 0, got " +
+        FormatTime(options.convergence_tol));
+  }
+  if (!std::isfinite(options.initial_dt) || options.initial_dt < 0.0) {
+    throw std::invalid_argument(
+        "ODE integration: initial_dt must be finite and >= 0, got " +
+        FormatTime(options.initial_dt));
+  }
+}
+
+// The field as odeint wants it, counting evaluations and remembering the
+// last (x, f(x)) pair: Dormand-Prince is FSAL, so after an accepted step the
+// last evaluation is f(t_n, x_n) and the convergence test can reuse it.
+// odeint copies the system object around, so the bookkeeping lives in a
+// separate struct the functor points to.
+struct FieldRecord {
+  const OdeField* field = nullptr;
+  long evaluations = 0;
+  double last_t = 0.0;
+  OdeVector last_x;
+  OdeVector last_f;
+};
+
+struct CountingSystem {
+  FieldRecord* record;
+  void operator()(const OdeVector& x, OdeVector& dxdt, double t) const {
+    ++record->evaluations;
+    record->last_t = t;
+    (*record->field)(t, x, dxdt);
+    record->last_x = x;
+    record->last_f = dxdt;
+  }
+};
+
+// f(t, x), reusing the recorded evaluation when it is exactly at (t, x).
+const OdeVector& FieldAt(CountingSystem system, double t, const OdeVector& x) {
+  FieldRecord& record = *system.record;
+  if (record.last_t != t || record.last_x != x) {
+    OdeVector dxdt(x.size());
+    system(x, dxdt, t);
+  }
+  return record.last_f;
+}
+
+// Hairer-Norsett-Wanner I, II.4, starting step size algorithm. Costs one
+// field evaluation (the Euler predictor).
+double StartingStep(CountingSystem system, double t0, const OdeVector& x0,
+                    const OdeVector& f0, const OdeOptions& options) {
+  constexpr int kOrder = 5;
+  const double d0 = ScaledRmsNorm(x0, x0, options.atol, options.rtol);
+  const double d1 = ScaledRmsNorm(f0, x0, options.atol, options.rtol);
+  const double h0 = (d0 < kStartNormFloor || d1 < kStartNormFloor)
+                        ? kStartTinyStep
+                        : kStartFraction * d0 / d1;
+  OdeVector x1(x0.size());
+  for (std::size_t i = 0; i < x0.size(); ++i) x1[i] = x0[i] + h0 * f0[i];
+  OdeVector f1(x0.size());
+  system(x1, f1, t0 + h0);
+  OdeVector df(x0.size());
+  for (std::size_t i = 0; i < x0.size(); ++i) df[i] = f1[i] - f0[i];
+  const double d2 = ScaledRmsNorm(df, x0, options.atol, options.rtol) / h0;
+  const double d_max = std::max(d1, d2);
+  const double h1 = d_max <= 1e-15
+                        ? std::max(kStartTinyStep, h0 * 1e-3)
+                        : std::pow(kStartFraction / d_max, 1.0 / kOrder);
+  const double h = std::min(kStartGrowthCap * h0, h1);
+  return std::isfinite(h) && h > 0.0 ? h : kStartTinyStep;
+}
+
+// odeint's default step adjuster (step factor 0.9 err^{-1/5}, limited to
+// [1/5, 5]) with a mutable upper bound, the stability cap. A trial step above
+// the cap is refused before any evaluation (check_step_size_limit) and
+// retried at the cap, and no increase goes past it. The cap is owned by
+// IntegrateDormandPrince and updated after each accepted step.
+class StabilityCappedStepAdjuster
+    : public odeint::default_step_adjuster<double, double> {
+ public:
+  using Base = odeint::default_step_adjuster<double, double>;
+  explicit StabilityCappedStepAdjuster(const double* cap = nullptr)
+      : cap_(cap) {}
+
+  double decrease_step(double dt, double error, int error_order) const {
+    return std::min(Base::decrease_step(dt, error, error_order), Cap());
+  }
+  double increase_step(double dt, double error, int stepper_order) const {
+    return std::min(Base::increase_step(dt, error, stepper_order), Cap());
+  }
+  // The landing step onto t_end may exceed the cap by kLandingStretch.
+  bool check_step_size_limit(double dt) const {
+    return dt <= kLandingStretch * Cap();
+  }
+  double get_max_dt() const { return Cap(); }
+
+ private:
+  double Cap() const {
+    return cap_ != nullptr ? *cap_ : std::numeric_limits<double>::infinity();
+  }
+  const double* cap_;
+};
+
+using ErrorChecker =
+    odeint::default_error_checker<Dopri5::value_type, Dopri5::algebra_type,
+                                  Dopri5::operations_type>;
+using ControlledDopri5 =
+    odeint::controlled_runge_kutta<Dopri5, ErrorChecker,
+                                   StabilityCappedStepAdjuster>;
+using DenseDopri5 = odeint::dense_output_runge_kutta<ControlledDopri5>;
+
+double Distance(const OdeVector& a, const OdeVector& b) {
+  double sum = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) sum += (a[i] - b[i]) * (a[i] - b[i]);
+  return std::sqrt(sum);
+}
+
+}  // namespace
+
+const char* ToString(OdeStatus status) {
+  switch (status) {
+    case OdeStatus::kConverged:
+      return "converged";
+    case OdeStatus::kTEnd:
+      return "t_end";
+    case OdeStatus::kFailed:
+      return "failed";
+    case OdeStatus::kInterrupted:
+      return "interrupted";
+  }
+  return "unknown";
+}
+
+OdeSummary IntegrateDormandPrince(const OdeField& field, const OdeVector& x0,
+                                  const OdeOptions& options,
+                                  const OdeSampleObserver& on_sample,
+                                  const OdeStepObserver& on_step) {
+  ValidateOptions(options, x0);
+  const double t_start = options.t_start;
+  const double t_end = options.t_end;
+
+  FieldRecord record;
+  record.field = &field;
+  const CountingSystem system{&record};
+
+  OdeSummary summary;
+  summary.t_final = t_start;
+  summary.x_final = x0;
+
+  // Times closer than this are the same time: kStepUnderflowUlps roundings of
+  // the largest time of the run.
+  const double time_tolerance =
+      kStepUnderflowUlps * std::numeric_limits<double>::epsilon() *
+      std::max(std::abs(t_start), std::abs(t_end));
+
+  // ---- Output bookkeeping ----
+  long next_sample = 0;  // index k of the next grid time t_start + k output_dt
+  bool have_sample = false;
+  double last_sample_t = t_start;
+  OdeVector last_sample_x;
+  auto grid_time = [&](long k) {
+    return t_start + static_cast<double>(k) * options.output_dt;
+  };
+  auto deliver = [&](double t, const OdeVector& x) {
+    if (on_sample) on_sample(t, x);
+    have_sample = true;
+    last_sample_t = t;
+    last_sample_x = x;
+  };
+  // Ends the run at (t, x) and delivers the closing sample at t unless the
+  // grid already did. If that sample cannot be evaluated the run has failed
+  // and ends at the last delivered sample.
+  auto finish = [&](OdeStatus status, double t, const OdeVector& x,
+                    std::string reason = {}) {
+    summary.status = status;
+    summary.reason = std::move(reason);
+    summary.t_final = t;
+    summary.x_final = x;
+    if (have_sample && last_sample_t == t) return;
+    try {
+      deliver(t, x);
+    } catch (const std::invalid_argument& e) {
+      const std::string why = "output sample at t = " + FormatTime(t) +
+                              " could not be evaluated: " + e.what();
+      summary.reason = summary.status == OdeStatus::kFailed
+                           ? summary.reason + "; " + why
+                           : why;
+      summary.status = OdeStatus::kFailed;
+      if (have_sample) {
+        summary.t_final = last_sample_t;
+        summary.x_final = last_sample_x;
+      }
+    }
+  };
+  auto counters = [&]() {
+    summary.field_evaluations = record.evaluations;
+    return summary;
+  };
+
+  // ---- Initial state ----
+  if (!AllFinite(x0)) {
+    summary.reason = "the initial state is not finite";
+    return counters();
+  }
+  OdeVector f0(x0.size());
+  try {
+    system(x0, f0, t_start);
+    deliver(t_start, x0);
+    ++next_sample;
+  } catch (const std::invalid_argument& e) {
+    summary.reason = "the field is undefined at the initial state (t = " +
+                     FormatTime(t_start) + "): " + e.what();
+    return counters();
+  }
+  if (options.convergence_tol > 0.0 && MaxNorm(f0) < options.convergence_tol) {
+    finish(OdeStatus::kConverged, t_start, x0);
+    return counters();
+  }
+
+  // ---- Stepper ----
+  // What make_dense_output(atol, rtol, Dopri5()) builds -- odeint's default
+  // error checker around the 5(4) pair, wrapped for dense output (FSAL
+  // variant) -- with the stability-capped step adjuster in place of the
+  // default one (make_dense_output cannot take a custom adjuster).
+  double step_cap = std::numeric_limits<double>::infinity();
+  double lipschitz_estimate = 0.0;
+  DenseDopri5 stepper(ControlledDopri5(
+      ErrorChecker(options.atol, options.rtol),
+      StabilityCappedStepAdjuster(options.stability_cap ? &step_cap : nullptr)));
+  double dt0 = options.initial_dt;
+  if (dt0 == 0.0) {
+    try {
+      dt0 = StartingStep(system, t_start, x0, f0, options);
+    } catch (const std::invalid_argument&) {
+      // The Euler predictor left the field's domain: fall back to a small
+      // step and let the controller (and the failure handling) deal with it.
+      dt0 = kStartTinyStep * (t_end - t_start);
+    }
+  }
+  stepper.initialize(x0, t_start, std::min(dt0, t_end - t_start));
+
+  double t_prev = t_start;
+  OdeVector x_prev = x0;
+  OdeVector f_prev = f0;
+  OdeVector x_dense(x0.size());
+  while (true) {
+    // Land the last step on t_end (re-initializing costs one evaluation, once
+    // per run, and keeps the field from being evaluated beyond t_end).
+    const double t = stepper.current_time();
+    if (t_end - t <= time_tolerance) {
+      finish(OdeStatus::kTEnd, t_end, x_prev);
+      return counters();
+    }
+    if (t + kLandingStretch * std::min(stepper.current_time_step(), step_cap) >=
+        t_end) {
+      stepper.initialize(x_prev, t, t_end - t);
+    }
+
+    try {
+      stepper.do_step(system);
+    } catch (const std::invalid_argument& e) {
+      finish(OdeStatus::kFailed, t_prev, x_prev,
+             "the field is undefined at t = " + FormatTime(record.last_t) +
+                 " (in the step from t = " + FormatTime(t_prev) +
+                 "): " + e.what());
+      return counters();
+    } catch (const odeint::step_adjustment_error& e) {
+      finish(OdeStatus::kFailed, t_prev, x_prev,
+             "step size adjustment failed at t = " + FormatTime(t_prev) +
+                 ": " + e.what());
+      return counters();
+    }
+    ++summary.steps_accepted;
+
+    const OdeVector& x_n = stepper.current_state();
+    const bool landed = std::abs(stepper.current_time() - t_end) <= time_tolerance;
+    const double t_n = landed ? t_end : stepper.current_time();
+
+    // 1. Non-finite state.
+    if (!AllFinite(x_n)) {
+      finish(OdeStatus::kFailed, t_prev, x_prev,
+             "the state became non-finite in the step from t = " +
+                 FormatTime(t_prev) + " to t = " + FormatTime(t_n));
+      return counters();
+    }
+    // 2. Step size underflow.
+    const double h = t_n - t_prev;
+    if (!(h > time_tolerance)) {
+      finish(OdeStatus::kFailed, t_prev, x_prev,
+             "step size underflow at t = " + FormatTime(t_prev) + " (h = " +
+                 FormatTime(h) + ")");
+      return counters();
+    }
+
+    // Dense output for the grid times inside (t_prev, t_n].
+    try {
+      for (double t_k = grid_time(next_sample); t_k <= t_n + time_tolerance;
+           t_k = grid_time(++next_sample)) {
+        const double t_eval = std::min(t_k, t_n);
+        stepper.calc_state(t_eval, x_dense);
+        deliver(t_eval, x_dense);
+      }
+    } catch (const std::invalid_argument& e) {
+      // Samples before the failing one were delivered; end at the last one.
+      summary.status = OdeStatus::kFailed;
+      summary.reason = "output sample at t = " +
+                       FormatTime(grid_time(next_sample)) +
+                       " could not be evaluated: " + e.what();
+      summary.t_final = last_sample_t;
+      summary.x_final = last_sample_x;
+      return counters();
+    }
+
+    // f(t_n, x_n) is the FSAL stage of the accepted step: free.
+    OdeVector f_n;
+    try {
+      f_n = FieldAt(system, stepper.current_time(), x_n);
+    } catch (const std::invalid_argument& e) {
+      finish(OdeStatus::kFailed, t_n, x_n,
+             "the field is undefined at t = " + FormatTime(t_n) + ": " +
+                 e.what());
+      return counters();
+    }
+    // 3. Convergence.
+    if (options.convergence_tol > 0.0 &&
+        MaxNorm(f_n) < options.convergence_tol) {
+      finish(OdeStatus::kConverged, t_n, x_n);
+      return counters();
+    }
+    // Stability cap from the secant Lipschitz estimate
+    // L_n = |f_n - f_{n-1}| / |x_n - x_{n-1}| (a lower bound of |J| that
+    // picks up the mode that moves the state; once a fast mode starts to be
+    // amplified it dominates the secant).
+    if (options.stability_cap) {
+      const double dx = Distance(x_n, x_prev);
+      const double secant = dx > 0.0 ? Distance(f_n, f_prev) / dx : 0.0;
+      lipschitz_estimate =
+          std::max(secant, kLipschitzMemory * lipschitz_estimate);
+      if (std::isfinite(lipschitz_estimate) && lipschitz_estimate > 0.0) {
+        step_cap = kStableStepFraction * kDopri5StabilityRadius /
+                   lipschitz_estimate;
+      }
+    }
+    if (std::getenv("COVGAME_ODE_DEBUG")) std::fprintf(stderr, "DBG t=%.6g h=%.4g L=%.4g cap=%.4g |f|=%.3g\n", t_n, h, lipschitz_estimate, step_cap, MaxNorm(f_prev));
+    // 4. End time.
+    if (landed) {
+      finish(OdeStatus::kTEnd, t_end, x_n);
+      return counters();
+    }
+    // 5. Caller's cancel.
+    if (on_step && on_step(t_n)) {
+      finish(OdeStatus::kInterrupted, t_n, x_n);
+      return counters();
+    }
+    t_prev = t_n;
+    x_prev = x_n;
+    f_prev = std::move(f_n);
+  }
+}
+
+OdeVector IntegrateDormandPrinceFixedStep(const OdeField& field, OdeVector x0,
+                                          double t0, double h, int n_steps) {
+  if (!(std::isfinite(h) && h > 0.0) || n_steps < 0) {
+    throw std::invalid_argument(
+        "fixed-step integration: need h > 0 and n_steps >= 0");
+  }
+  Dopri5 stepper;
+  auto system = [&field](const OdeVector& x, OdeVector& dxdt, double t) {
+    field(t, x, dxdt);
+  };
+  for (int n = 0; n < n_steps; ++n) {
+    // t_n = t0 + n h (multiplied, not accumulated, so no drift in t).
+    stepper.do_step(system, x0, t0 + n * h, h);
+  }
+  return x0;
+}
+
+}  // namespace covgame

@@ -1,0 +1,252 @@
+#include "covgame/dynamics/simulation.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include "covgame/dynamics/ode_integrator.h"
+
+namespace covgame {
+namespace {
+
+// A single self-overwriting progress line on stderr,
+//   "\r[=============>                ] 42% t=126.0/300",
+// shown only when requested, when stderr is a terminal, and once the run has
+// lasted kShowAfter (short runs stay silent); redrawn at most every
+// kMinRedrawInterval (10 updates per second); erased by Clear().
+class ProgressLine {
+ public:
+  using Clock = std::chrono::steady_clock;
+  static constexpr auto kShowAfter = std::chrono::milliseconds(500);
+  static constexpr auto kMinRedrawInterval = std::chrono::milliseconds(100);
+  static constexpr int kBarWidth = 30;
+
+  ProgressLine(bool requested, double t_start, double t_end)
+      : enabled_(requested && isatty(STDERR_FILENO) == 1),
+        t_start_(t_start),
+        t_end_(t_end),
+        started_(Clock::now()) {}
+  ProgressLine(const ProgressLine&) = delete;
+  ProgressLine& operator=(const ProgressLine&) = delete;
+  ~ProgressLine() { Clear(); }
+
+  void Update(double t) {
+    if (!enabled_) return;
+    const Clock::time_point now = Clock::now();
+    if (now - started_ < kShowAfter) return;
+    if (shown_ && now - last_redraw_ < kMinRedrawInterval) return;
+    last_redraw_ = now;
+
+    const double fraction =
+        std::clamp((t - t_start_) / (t_end_ - t_start_), 0.0, 1.0);
+    const int filled = static_cast<int>(fraction * kBarWidth);
+    std::string bar(kBarWidth, ' ');
+    std::fill(bar.begin(), bar.begin() + filled, '=');
+    if (filled < kBarWidth) bar[filled] = '>';
+    char line[128];
+    const int length =
+        std::snprintf(line, sizeof(line), "\r[%s] %3d%% t=%.1f/%g", bar.c_str(),
+                      static_cast<int>(fraction * 100.0), t, t_end_);
+    std::fputs(line, stderr);
+    std::fflush(stderr);
+    shown_ = true;
+    width_ = std::max(width_, length - 1);  // without the '\r'
+  }
+
+  void Clear() {
+    if (!shown_) return;
+    std::fprintf(stderr, "\r%*s\r", width_, "");
+    std::fflush(stderr);
+    shown_ = false;
+  }
+
+ private:
+  bool enabled_;
+  double t_start_;
+  double t_end_;
+  Clock::time_point started_;
+  Clock::time_point last_redraw_{};
+  bool shown_ = false;
+  int width_ = 0;
+};
+
+SimulationStatus FromOdeStatus(OdeStatus status) {
+  switch (status) {
+    case OdeStatus::kConverged:
+      return SimulationStatus::kConverged;
+    case OdeStatus::kTEnd:
+      return SimulationStatus::kTEnd;
+    case OdeStatus::kFailed:
+      return SimulationStatus::kFailed;
+    case OdeStatus::kInterrupted:
+      return SimulationStatus::kInterrupted;
+  }
+  return SimulationStatus::kFailed;
+}
+
+Eigen::VectorXd ToEigen(const OdeVector& x) {
+  return Eigen::Map<const Eigen::VectorXd>(x.data(),
+                                           static_cast<Eigen::Index>(x.size()));
+}
+
+// Without sample_payoff the samples reach the cycle detector with H = 0: its
+// decision (crossings, return-map convergence) never reads H, only the orbit's
+// H range does. So when it confirms a cycle the orbit is recomputed by
+// DetectCycle on the same history, with the true H on the samples it reads
+// (the crossings' interpolation stencils and the last period), and the rows
+// equal those of a run with sample_payoff (tests/experiments/sweep_test.cc checks this).
+constexpr double kUnsetPayoff = std::numeric_limits<double>::quiet_NaN();
+
+// The orbit confirmed by the detector when it had received the first
+// `added` samples, with H evaluated where DetectCycle uses it.
+std::optional<PeriodicOrbit> OrbitWithPayoff(const GameParameters& params,
+                                             const SimulationResult& run, std::size_t added,
+                                             const PeriodicOrbit& placeholder,
+                                             const CycleDetectorOptions& options, int M, int N) {
+  // The detector's history when it confirmed: CycleDetector::Add keeps the
+  // last 2 kMaxWindowSamples samples, cutting back to kMaxWindowSamples.
+  std::size_t first = 0;
+  std::size_t size = 0;
+  constexpr std::size_t kWindow = CycleDetector::kMaxWindowSamples;
+  for (std::size_t k = 0; k < added; ++k) {
+    if (++size > 2 * kWindow) {
+      first += size - kWindow;
+      size = kWindow;
+    }
+  }
+  std::vector<double> t;
+  std::vector<Eigen::VectorXd> x;
+  for (std::size_t k = first; k < added; ++k) {
+    t.push_back(run.samples[k].t);
+    x.push_back(run.samples[k].x);
+  }
+  // H on the samples of the last period [t_section - period, t_section] and
+  // three before it (the cubic stencil of the opening crossing and the
+  // parabola of an extremum at its first sample).
+  const double t_open = placeholder.t_section - placeholder.period;
+  const std::size_t j_open =
+      static_cast<std::size_t>(std::upper_bound(t.begin(), t.end(), t_open) - t.begin());
+  std::vector<double> H(t.size(), kUnsetPayoff);
+  const auto payoff_from = [&](std::size_t from) {
+    for (std::size_t j = from; j < t.size(); ++j) {
+      if (std::isnan(H[j])) H[j] = EvaluateGame(params, GameState::Unflatten(x[j], M, N)).H;
+    }
+  };
+  payoff_from(j_open >= 3 ? j_open - 3 : 0);
+  std::optional<PeriodicOrbit> orbit = DetectCycle(t, x, H, options);
+  if (!orbit || !std::isfinite(orbit->H_min) || !std::isfinite(orbit->H_max) ||
+      orbit->period != placeholder.period) {
+    payoff_from(0);  // cannot happen by the reasoning above; stay correct anyway
+    orbit = DetectCycle(t, x, H, options);
+  }
+  return orbit;
+}
+
+}  // namespace
+
+const char* ToString(SimulationStatus status) {
+  switch (status) {
+    case SimulationStatus::kConverged:
+      return "converged";
+    case SimulationStatus::kTEnd:
+      return "t_end";
+    case SimulationStatus::kFailed:
+      return "failed";
+    case SimulationStatus::kInterrupted:
+      return "interrupted";
+    case SimulationStatus::kPeriodic:
+      return "periodic";
+  }
+  return "unknown";
+}
+
+SimulationResult Simulate(const GameParameters& params, const GameState& initial,
+                          const SimulationOptions& options,
+                          const std::function<bool()>& cancel) {
+  const int M = initial.M();
+  const int N = initial.N();
+  const Eigen::VectorXd x0 = initial.Flatten();
+
+  OdeOptions ode_options;
+  ode_options.t_start = 0.0;
+  ode_options.t_end = options.t_end;
+  ode_options.output_dt = options.output_dt;
+  ode_options.rtol = options.rtol;
+  ode_options.atol = options.atol;
+  ode_options.convergence_tol = options.convergence_tol;
+
+  // x' = f(x) = [k_p (C^p - P); k_s (C^s - S)] (eqs. up, us); autonomous.
+  const OdeField field = [&](double /*t*/, const OdeVector& x,
+                             OdeVector& dxdt) {
+    const Eigen::VectorXd f =
+        GameField(params, GameState::Unflatten(ToEigen(x), M, N));
+    if (f.size() != static_cast<Eigen::Index>(dxdt.size())) {
+      throw std::logic_error("GameField returned a vector of size " +
+                             std::to_string(f.size()) + " for a state of size " +
+                             std::to_string(dxdt.size()));
+    }
+    std::copy(f.data(), f.data() + f.size(), dxdt.begin());
+  };
+
+  SimulationResult result;
+  CycleDetector cycle_detector(options.cycle);
+  bool cycle_confirmed = false;
+  std::size_t confirmed_after = 0;  // samples the detector had when it confirmed
+  const OdeSampleObserver on_sample = [&](double t, const OdeVector& x) {
+    TrajectorySample sample;
+    sample.t = t;
+    sample.x = ToEigen(x);
+    if (options.sample_payoff) {
+      const GameEvaluation evaluation =
+          EvaluateGame(params, GameState::Unflatten(sample.x, M, N));
+      sample.H = evaluation.H;
+      sample.lyapunov_ratio = evaluation.lyapunov_ratio;
+    } else {
+      sample.H = kUnsetPayoff;
+    }
+    if (options.detect_cycles && !cycle_confirmed) {
+      cycle_confirmed =
+          cycle_detector.Add(sample.t, sample.x, options.sample_payoff ? sample.H : 0.0);
+      if (cycle_confirmed) confirmed_after = result.samples.size() + 1;
+    }
+    result.samples.push_back(std::move(sample));
+  };
+
+  ProgressLine progress(options.progress, ode_options.t_start, options.t_end);
+  const OdeStepObserver on_step = [&](double t) {
+    progress.Update(t);
+    return cycle_confirmed || (cancel && cancel());
+  };
+
+  const OdeSummary summary = IntegrateDormandPrince(
+      field, OdeVector(x0.data(), x0.data() + x0.size()), ode_options,
+      on_sample, on_step);
+  progress.Clear();
+
+  result.status = FromOdeStatus(summary.status);
+  if (cycle_confirmed &&
+      (summary.status == OdeStatus::kInterrupted || summary.status == OdeStatus::kTEnd)) {
+    // The step observer stopped the run because the detector confirmed a
+    // cycle (a cancel request in the same step counts as the cycle), or the
+    // confirming sample came with the last step.
+    result.status = SimulationStatus::kPeriodic;
+    result.cycle = options.sample_payoff
+                       ? cycle_detector.orbit()
+                       : OrbitWithPayoff(params, result, confirmed_after,
+                                         *cycle_detector.orbit(), options.cycle, M, N);
+  }
+  result.reason = summary.reason;
+  result.t_final = summary.t_final;
+  result.final_state = GameState::Unflatten(ToEigen(summary.x_final), M, N);
+  result.field_evaluations = summary.field_evaluations;
+  result.steps_accepted = summary.steps_accepted;
+  return result;
+}
+
+}  // namespace covgame

@@ -1,0 +1,285 @@
+// Analytic Jacobian of the field and Hessian of H; derivations in
+// docs/derivations-jacobian.md.
+//
+// Data path: EvaluateGame (cells and the non-negligible pairs) -> per pair
+// (i, j) the central moments M0..M3 of phi_j over V_i, the fourth moments
+// T = \int w w^T |w|^2 phi_j (w = q - s_j) and the edge integrals of phi_j
+// along every edge of V_i -> per cell the Voronoi-edge integrals of phibar
+// about p_i, per adversary the sums W_j, G_j, Q_j -> blocks.
+//
+// Fourth moments (divergence theorem, grad phi = -w phi / sigma^2):
+//   \int_V w_a g_b phi = sigma^2 ( \int_V d_a g_b phi - \oint g_b n_a phi dl ),
+// with g_b = w_b |w|^2:
+//   T = sigma^2 ( tr(M2) I + 2 M2 - sum_e n_e K_e^T ),  K_e = \int_e w |w|^2 phi dl.
+// K_e needs third line moments; along the edge, d phi / dl = -(w.u) phi / sigma^2
+// (u the unit direction), so integrating by parts along the segment,
+//   \int_e (w.u) w w^T phi dl = sigma^2 ( u L1^T + L1 u^T - [w w^T phi]_A^B ),
+// and w.n = h_e is constant on the edge, so
+//   K_e = (\int (w.u) w w^T phi) u + h_e L2 n.
+// Condition: T loses about sigma^2 / R^2 relative digits for a cell of radius
+// R small against sigma (the O(sigma^2 R^2 m) terms cancel to O(R^4 m)); for
+// R >= 1e-3 sigma this stays below 1e-9 relative, far below the accuracy the
+// Jacobian is used at.
+
+#include "covgame/game/derivatives.h"
+
+#include <cmath>
+#include <vector>
+
+#include <boost/math/constants/constants.hpp>
+#include <Eigen/Dense>
+
+#include "covgame/integrals/gaussian_moments.h"
+
+namespace covgame {
+namespace {
+
+using Mat2 = Eigen::Matrix2d;
+
+constexpr double kTwoPi = 2.0 * boost::math::constants::pi<double>();
+
+// phibar-weighted integrals along one Voronoi edge e_ik of V_i, about p_i.
+struct VoronoiEdge {
+  int k = 0;                  // the neighbour across the edge
+  double d = 0.0;             // d_ik = |p_k - p_i|
+  Vec2 n = Vec2::Zero();      // n_ik = (p_k - p_i) / d_ik, outward normal of V_i
+  double e0 = 0.0;            // \int_e phibar dl
+  Vec2 e1 = Vec2::Zero();     // \int_e (q - p_i) phibar dl
+  Mat2 e2 = Mat2::Zero();     // \int_e (q - p_i)(q - p_i)^T phibar dl
+};
+
+// Moments of one (cell i, adversary j) pair, central about s_j.
+struct PairMoments {
+  int i = 0;
+  int j = 0;
+  PolygonMoments mom;
+  Mat2 t4 = Mat2::Zero();  // \int_{V_i} w w^T |w|^2 phi_j, w = q - s_j
+};
+
+// Everything the blocks are assembled from.
+struct Assembly {
+  std::vector<PairMoments> pairs;
+  std::vector<std::vector<VoronoiEdge>> edges;  // per cell
+  std::vector<double> mass_p;                   // m_i
+  std::vector<Vec2> first_p;                    // F_i = \int_{V_i} (q - p_i) phibar
+  std::vector<double> weighted_mass_s;          // W_j = sum_i m_hat_ij
+  std::vector<Vec2> first_s;                    // G_j = sum_i \int (q-s_j)|q-p_i|^2 phi_j
+  std::vector<Mat2> second_s;                   // Q_j = sum_i \int |q-p_i|^2 w w^T phi_j
+};
+
+double GaussianDensity(const Vec2& w, double sigma) {
+  const double var = sigma * sigma;
+  return std::exp(-0.5 * w.squaredNorm() / var) / (kTwoPi * var);
+}
+
+// \int_{V} w w^T (w.a) phi from the third moments m3 = (xxx, xxy, xyy, yyy).
+Mat2 ThirdMomentAlong(const Eigen::Vector4d& m3, const Vec2& a) {
+  Mat2 r;
+  r(0, 0) = a.x() * m3[0] + a.y() * m3[1];
+  r(0, 1) = a.x() * m3[1] + a.y() * m3[2];
+  r(1, 0) = r(0, 1);
+  r(1, 1) = a.x() * m3[2] + a.y() * m3[3];
+  return r;
+}
+
+Assembly Assemble(const GameParameters& params, const GameState& state) {
+  const GameEvaluation ev = EvaluateGame(params, state);
+  const int M = state.M();
+  const int N = state.N();
+  Assembly as;
+  as.edges.resize(M);
+  as.mass_p.assign(M, 0.0);
+  as.first_p.assign(M, Vec2::Zero());
+  as.weighted_mass_s.assign(N, 0.0);
+  as.first_s.assign(N, Vec2::Zero());
+  as.second_s.assign(N, Mat2::Zero());
+
+  // Voronoi edges of every cell, with their geometry.
+  for (int i = 0; i < M; ++i) {
+    const VoronoiCell& cell = ev.cells[i];
+    for (size_t e = 0; e < cell.edge_neighbor.size(); ++e) {
+      const int k = cell.edge_neighbor[e];
+      if (k == kDomainBoundary) continue;
+      VoronoiEdge edge;
+      edge.k = k;
+      const Vec2 delta = state.p[k] - state.p[i];
+      edge.d = delta.norm();
+      edge.n = delta / edge.d;
+      as.edges[i].push_back(edge);
+    }
+  }
+
+  as.pairs.reserve(ev.pairs.size());
+  for (const PairQuantities& pq : ev.pairs) {
+    const int i = pq.i;
+    const int j = pq.j;
+    const Points& v = ev.cells[i].vertices;
+    const std::vector<int>& neighbor = ev.cells[i].edge_neighbor;
+    const Vec2& s = state.s[j];
+    const double sigma = params.sigma[j];
+    const double var = sigma * sigma;
+    const Vec2 a = state.p[i] - s;  // p_i - s_j
+
+    PairMoments pm;
+    pm.i = i;
+    pm.j = j;
+    pm.mom = GaussianPolygonMoments(v, s, sigma);
+    const PolygonMoments& mom = pm.mom;
+
+    // Orientation guard: the cells are documented CCW; the outward normal of
+    // edge (A, B) is then (u_y, -u_x).
+    const double orientation = SignedArea(v) >= 0.0 ? 1.0 : -1.0;
+    Mat2 boundary = Mat2::Zero();  // sum_e n_e K_e^T
+    int voronoi_edge = 0;          // running index into as.edges[i]
+    const int n_vertices = static_cast<int>(v.size());
+    for (int e = 0; e < n_vertices; ++e) {
+      const bool is_voronoi = neighbor[e] != kDomainBoundary;
+      VoronoiEdge* edge = is_voronoi ? &as.edges[i][voronoi_edge++] : nullptr;
+      const Vec2& A = v[e];
+      const Vec2& B = v[(e + 1) % n_vertices];
+      const double length = (B - A).norm();
+      if (length == 0.0) continue;
+      const Vec2 u = (B - A) / length;
+      const Vec2 n = orientation * Vec2(u.y(), -u.x());
+      const SegmentIntegrals L = GaussianSegmentIntegrals(A, B, s, sigma);
+      // Third line moments by parts along the edge.
+      const Vec2 w_a = A - s;
+      const Vec2 w_b = B - s;
+      const Mat2 ends = w_b * w_b.transpose() * GaussianDensity(w_b, sigma) -
+                        w_a * w_a.transpose() * GaussianDensity(w_a, sigma);
+      const Mat2 along_u = var * (u * L.l1.transpose() + L.l1 * u.transpose() - ends);
+      const double h = n.dot(w_a);
+      const Vec2 k_e = along_u * u + h * (L.l2 * n);
+      boundary += n * k_e.transpose();
+      if (edge != nullptr) {
+        // Shift from s_j to p_i: q - p_i = w - a.
+        edge->e0 += L.l0;
+        edge->e1 += L.l1 - a * L.l0;
+        edge->e2 += L.l2 - L.l1 * a.transpose() - a * L.l1.transpose() +
+                    a * a.transpose() * L.l0;
+      }
+    }
+    pm.t4 = var * (mom.m2.trace() * Mat2::Identity() + 2.0 * mom.m2 - boundary);
+    pm.t4 = 0.5 * (pm.t4 + pm.t4.transpose()).eval();
+
+    // Cell and adversary sums (same shifted forms as game.cc).
+    const Vec2 w_w2(mom.m3(0) + mom.m3(2), mom.m3(1) + mom.m3(3));
+    as.mass_p[i] += mom.m0;
+    as.first_p[i] += mom.m1 - a * mom.m0;
+    as.weighted_mass_s[j] += mom.m2.trace() - 2.0 * a.dot(mom.m1) + a.squaredNorm() * mom.m0;
+    as.first_s[j] += w_w2 - 2.0 * mom.m2 * a + a.squaredNorm() * mom.m1;
+    // \int w w^T |w - a|^2 phi = T - 2 \int w w^T (w.a) phi + |a|^2 M2.
+    as.second_s[j] += pm.t4 - 2.0 * ThirdMomentAlong(mom.m3, a) + a.squaredNorm() * mom.m2;
+    as.pairs.push_back(pm);
+  }
+  return as;
+}
+
+int AgentIndex(int i) { return 2 * i; }
+int AdversaryIndex(int M, int j) { return 2 * (M + j); }
+
+}  // namespace
+
+Eigen::MatrixXd FieldJacobian(const GameParameters& params, const GameState& state) {
+  const Assembly as = Assemble(params, state);
+  const int M = state.M();
+  const int N = state.N();
+  Eigen::MatrixXd jac = Eigen::MatrixXd::Zero(2 * (M + N), 2 * (M + N));
+
+  // Agents: boundary terms of dc^p_i/dP.
+  std::vector<Vec2> offset_p(M, Vec2::Zero());  // b_i = c^p_i - p_i
+  for (int i = 0; i < M; ++i) {
+    const double m_i = as.mass_p[i];
+    if (!(m_i > 0.0)) continue;  // underflow: velocity is identically 0
+    const Vec2 b = as.first_p[i] / m_i;
+    offset_p[i] = b;
+    Mat2 J_cp_pi = Mat2::Zero();
+    for (const VoronoiEdge& edge : as.edges[i]) {
+      // \int_e (q - c^p_i)(q - p_i)^T phibar dl / d_ik
+      const Mat2 outward = (edge.e2 - b * edge.e1.transpose()) / edge.d;
+      J_cp_pi += outward / m_i;
+      // (p_k - q) = d n - (q - p_i)
+      const Mat2 J_cp_pk = ((edge.e1 - b * edge.e0) * edge.n.transpose() - outward) / m_i;
+      jac.block<2, 2>(AgentIndex(i), AgentIndex(edge.k)) += params.k_p * J_cp_pk;
+    }
+    jac.block<2, 2>(AgentIndex(i), AgentIndex(i)) +=
+        params.k_p * (J_cp_pi - Mat2::Identity());
+  }
+
+  // Pair terms: dc^p_i/ds_j and dc^s_j/dp_i.
+  for (const PairMoments& pm : as.pairs) {
+    const int i = pm.i;
+    const int j = pm.j;
+    const PolygonMoments& mom = pm.mom;
+    const double var = params.sigma[j] * params.sigma[j];
+    const Vec2 a = state.p[i] - state.s[j];
+    const double m_i = as.mass_p[i];
+    if (m_i > 0.0) {
+      const Vec2 beta = a + offset_p[i];  // c^p_i - s_j
+      const Mat2 J_cp_s = (mom.m2 - beta * mom.m1.transpose()) / (m_i * var);
+      jac.block<2, 2>(AgentIndex(i), AdversaryIndex(M, j)) += params.k_p * J_cp_s;
+    }
+    const double w_j = as.weighted_mass_s[j];
+    if (w_j > 0.0) {
+      const Vec2 gamma = as.first_s[j] / w_j;  // c^s_j - s_j
+      // \int_{V_i} (w - gamma)(w - a)^T phi_j
+      const Mat2 cross = mom.m2 - mom.m1 * a.transpose() - gamma * mom.m1.transpose() +
+                         gamma * a.transpose() * mom.m0;
+      jac.block<2, 2>(AdversaryIndex(M, j), AgentIndex(i)) += params.k_s * (-2.0 / w_j) * cross;
+    }
+  }
+
+  // Adversaries: dc^s_j/ds_j.
+  for (int j = 0; j < N; ++j) {
+    const double w_j = as.weighted_mass_s[j];
+    if (!(w_j > 0.0)) continue;
+    const double var = params.sigma[j] * params.sigma[j];
+    const Vec2& g = as.first_s[j];
+    const Mat2 J_cs_s = (as.second_s[j] - g * g.transpose() / w_j) / (w_j * var);
+    jac.block<2, 2>(AdversaryIndex(M, j), AdversaryIndex(M, j)) =
+        params.k_s * (J_cs_s - Mat2::Identity());
+  }
+  return jac;
+}
+
+Eigen::MatrixXd HessianH(const GameParameters& params, const GameState& state) {
+  const Assembly as = Assemble(params, state);
+  const int M = state.M();
+  const int N = state.N();
+  Eigen::MatrixXd hess = Eigen::MatrixXd::Zero(2 * (M + N), 2 * (M + N));
+
+  // H_pp: interior term 2 m_i I and the moving-boundary terms.
+  for (int i = 0; i < M; ++i) {
+    Mat2 H_pi_pi = 2.0 * as.mass_p[i] * Mat2::Identity();
+    for (const VoronoiEdge& edge : as.edges[i]) {
+      const Mat2 outward = edge.e2 / edge.d;  // \int (q-p_i)(q-p_i)^T phibar / d
+      H_pi_pi -= 2.0 * outward;
+      const Mat2 H_pi_pk = -2.0 * (edge.e1 * edge.n.transpose() - outward);
+      hess.block<2, 2>(AgentIndex(i), AgentIndex(edge.k)) += H_pi_pk;
+    }
+    hess.block<2, 2>(AgentIndex(i), AgentIndex(i)) += H_pi_pi;
+  }
+
+  // H_ps and H_sp = H_ps^T.
+  for (const PairMoments& pm : as.pairs) {
+    const int i = pm.i;
+    const int j = pm.j;
+    const double var = params.sigma[j] * params.sigma[j];
+    const Vec2 a = state.p[i] - state.s[j];
+    const Mat2 H_pi_sj = (-2.0 / var) * (pm.mom.m2 - a * pm.mom.m1.transpose());
+    hess.block<2, 2>(AgentIndex(i), AdversaryIndex(M, j)) += H_pi_sj;
+    hess.block<2, 2>(AdversaryIndex(M, j), AgentIndex(i)) += H_pi_sj.transpose();
+  }
+
+  // H_ss: block diagonal.
+  for (int j = 0; j < N; ++j) {
+    const double var = params.sigma[j] * params.sigma[j];
+    hess.block<2, 2>(AdversaryIndex(M, j), AdversaryIndex(M, j)) =
+        (as.second_s[j] / var - as.weighted_mass_s[j] * Mat2::Identity()) / var;
+  }
+  // The two copies of each Voronoi edge (from V_i and from V_k) are clipped
+  // separately and agree only to rounding; symmetrise.
+  return 0.5 * (hess + hess.transpose());
+}
+
+}  // namespace covgame

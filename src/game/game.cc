@@ -1,0 +1,506 @@
+// Game quantities at a state (P, S): paper, Sections 2-3 and Appendix A.
+//
+// Data path: Voronoi cells V_i -> for every non-negligible (i, j) pair the
+// exact central Gaussian moments of phi_j over V_i (orders 0..3) -> pair
+// integrals m_ij, \int (q - p_i) phi_j, m_hat_ij, \int (q - s_j) f(r_i) phi_j
+// -> sums over j (cells) and over i (adversaries) in a fixed order.
+//
+// Offsets such as c^p_i - p_i are accumulated directly from the shifted
+// integrals rather than as differences of centroids and positions, so the
+// field keeps its relative accuracy near equilibria.
+//
+// Skipping negligible pairs. For cell i and adversary j let d_ij be the
+// distance from s_j to V_i and R_i = max_{q in V_i} |q - p_i|. Then
+//   m_ij     <= Q(d_ij / sigma_j)           (a half-plane holds V_i),
+//   m_hat_ij <= R_i^2 Q(d_ij / sigma_j),
+// with Q(x) = erfc(x / sqrt2) / 2 <= exp(-x^2/2) / 2. Lower bounds of the
+// totals come from pairs computed exactly first: L_i = m_{i j0} for the
+// adversary j0 nearest to p_i, and Lhat_j = m_hat_{i* j} for the cell i* that
+// contains s_j. Pair (i, j) is skipped when both upper bounds are below
+// kPairSkipRatio times L_i and Lhat_j respectively, so every skipped pair
+// changes m_i and sum_i m_hat_ij by less than kPairSkipRatio relative.
+
+#include "covgame/game/game.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <thread>
+
+#include <nanoflann.hpp>
+
+#include "covgame/integrals/gaussian_moments.h"
+
+namespace covgame {
+namespace {
+
+// Integrals of one pair, in the shifted forms used by the sums.
+struct PairIntegrals {
+  int j = 0;
+  double m = 0.0;             // \int phi_j
+  Vec2 first_p = Vec2::Zero();  // \int (q - p_i) phi_j
+  double m_hat = 0.0;         // \int |q - p_i|^2 phi_j
+  Vec2 first_s_hat = Vec2::Zero();  // \int (q - s_j) |q - p_i|^2 phi_j
+  bool integrated = true;           // false: listed, to be integrated in pass 3
+};
+
+PairIntegrals IntegratePair(const Points& cell, const Vec2& p, const Vec2& s, double sigma, int j,
+                            internal::EdgeTermSource& source) {
+  const PolygonMoments mom = internal::GaussianPolygonMoments(cell, s, sigma, source);
+  // With w = q - s and r = p - s:
+  //   \int (q - p) phi        = M1 - r M0
+  //   \int |q - p|^2 phi      = tr M2 - 2 r.M1 + |r|^2 M0
+  //   \int w |w - r|^2 phi    = \int w |w|^2 - 2 M2 r + |r|^2 M1
+  const Vec2 r = p - s;
+  const Vec2 w_w2(mom.m3(0) + mom.m3(2), mom.m3(1) + mom.m3(3));
+  PairIntegrals out;
+  out.j = j;
+  out.m = mom.m0;
+  out.first_p = mom.m1 - r * mom.m0;
+  out.m_hat = mom.m2.trace() - 2.0 * r.dot(mom.m1) + r.squaredNorm() * mom.m0;
+  out.first_s_hat = w_w2 - 2.0 * mom.m2 * r + r.squaredNorm() * mom.m1;
+  return out;
+}
+
+// nanoflann adaptor over a Points vector.
+struct PointCloud {
+  const Points* points;
+  size_t kdtree_get_point_count() const { return points->size(); }
+  double kdtree_get_pt(size_t idx, size_t dim) const { return (*points)[idx][dim]; }
+  template <class Box>
+  bool kdtree_get_bbox(Box&) const {
+    return false;
+  }
+};
+using KdTree = nanoflann::KDTreeSingleIndexAdaptor<
+    nanoflann::L2_Simple_Adaptor<double, PointCloud>, PointCloud, 2, size_t>;
+
+// Shared edges. Two neighbouring cells list their common edge with bitwise
+// identical end points (ComputeClippedVoronoi computes each vertex once), so
+// for one adversary the terms of that edge are the same in both cells up to
+// orientation (internal::GaussianEdgeTerms). Cell edges are numbered
+// globally, offset[i] + e; twin[g] is the global number of the same edge in
+// the neighbouring cell, or -1 (boundary edge, or end points that differ).
+struct EdgeTable {
+  std::vector<int> offset;
+  std::vector<int> twin;
+};
+
+EdgeTable BuildEdgeTable(const std::vector<VoronoiCell>& cells) {
+  EdgeTable table;
+  const int M = static_cast<int>(cells.size());
+  table.offset.assign(M + 1, 0);
+  for (int i = 0; i < M; ++i) {
+    table.offset[i + 1] = table.offset[i] + static_cast<int>(cells[i].vertices.size());
+  }
+  table.twin.assign(table.offset[M], -1);
+  for (int i = 0; i < M; ++i) {
+    const VoronoiCell& cell = cells[i];
+    const int n = static_cast<int>(cell.vertices.size());
+    for (int e = 0; e < n; ++e) {
+      const int k = cell.edge_neighbor[e];
+      if (k < i) continue;  // boundary, or already paired from cell k
+      const VoronoiCell& other = cells[k];
+      const int m = static_cast<int>(other.vertices.size());
+      for (int f = 0; f < m; ++f) {
+        if (other.edge_neighbor[f] != i) continue;
+        if (other.vertices[f] == cell.vertices[(e + 1) % n] &&
+            other.vertices[(f + 1) % m] == cell.vertices[e]) {
+          table.twin[table.offset[i] + e] = table.offset[k] + f;
+          table.twin[table.offset[k] + f] = table.offset[i] + e;
+        }
+        break;
+      }
+    }
+  }
+  return table;
+}
+
+// Edge terms of one adversary's pairs, cached per shared edge. A shared edge
+// is always computed in the orientation of its lower-numbered copy, so the
+// value does not depend on which cell asks first: results are the same for
+// any processing order and thread count.
+class SharedEdgeCache : public internal::EdgeTermSource {
+ public:
+  explicit SharedEdgeCache(const EdgeTable& table)
+      : table_(table), slot_of_(table.twin.size(), 0) {
+    slots_.reserve(256);
+    edge_of_.reserve(256);
+  }
+
+  struct Slot {
+    std::array<internal::GaussianEdgeTerms, 2> terms;  // by MassFormula
+    std::array<bool, 2> has = {false, false};
+  };
+  // Cached edges of one adversary, as (canonical global edge, terms).
+  using Saved = std::vector<std::pair<int, Slot>>;
+
+  // Starts the pairs of a new adversary with the edges saved earlier for it
+  // (the cache forgets every other edge).
+  void BeginAdversary(const Saved& saved = {}) {
+    slots_.clear();
+    edge_of_.clear();
+    for (const auto& [canonical, slot] : saved) {
+      slot_of_[canonical] = static_cast<int>(slots_.size());
+      slots_.push_back(slot);
+      edge_of_.push_back(canonical);
+    }
+  }
+  // The edges cached since BeginAdversary.
+  Saved Save() const {
+    Saved saved;
+    saved.reserve(slots_.size());
+    for (std::size_t k = 0; k < slots_.size(); ++k) saved.emplace_back(edge_of_[k], slots_[k]);
+    return saved;
+  }
+  void BeginCell(int i) { first_edge_ = table_.offset[i]; }
+
+  internal::GaussianEdgeTerms Terms(int e, const Vec2& za, const Vec2& zb,
+                                    internal::MassFormula formula) override {
+    const int g = first_edge_ + e;
+    const int twin = table_.twin[g];
+    if (twin < 0) return internal::ComputeGaussianEdgeTerms(za, zb, formula);
+    const int canonical = std::min(g, twin);
+    const bool reversed = canonical != g;
+    const int known = slot_of_[canonical];
+    if (known >= static_cast<int>(slots_.size()) || edge_of_[known] != canonical) {
+      slot_of_[canonical] = static_cast<int>(slots_.size());
+      slots_.emplace_back();
+      edge_of_.push_back(canonical);
+    }
+    Slot& slot = slots_[slot_of_[canonical]];
+    const int f = static_cast<int>(formula);
+    if (!slot.has[f]) {
+      slot.terms[f] = reversed ? internal::ComputeGaussianEdgeTerms(zb, za, formula)
+                               : internal::ComputeGaussianEdgeTerms(za, zb, formula);
+      slot.has[f] = true;
+    }
+    internal::GaussianEdgeTerms out = slot.terms[f];
+    if (reversed) out.mass_term = -out.mass_term;
+    return out;
+  }
+
+ private:
+  const EdgeTable& table_;
+  // Index into slots_ per global edge; valid only if edge_of_ points back.
+  std::vector<int> slot_of_;
+  std::vector<Slot> slots_;
+  std::vector<int> edge_of_;  // canonical global edge of each slot
+  int first_edge_ = 0;  // global number of the current cell's edge 0
+};
+
+// Largest x with exp(-x^2/2)/2 >= y, i.e. the distance (sigma units) beyond
+// which Q(x) <= exp(-x^2/2)/2 < y.
+double TailCutoff(double y) {
+  if (!(y > 0.0)) return std::numeric_limits<double>::infinity();
+  if (y >= 0.5) return 0.0;
+  return std::sqrt(-2.0 * std::log(2.0 * y));
+}
+
+int ThreadCount(int work_items) {
+  // Threads pay off only for many cells. COVGAME_THREADS overrides.
+  constexpr int kMinCellsPerThread = 128;
+  // hardware_concurrency() reads sysfs on every call (measured: a third of a
+  // 3-vs-3 evaluation), so it is queried once.
+  static const int hardware = static_cast<int>(std::thread::hardware_concurrency());
+  int threads = hardware;
+  if (const char* env = std::getenv("COVGAME_THREADS")) threads = std::atoi(env);
+  threads = std::max(1, threads);
+  return std::max(1, std::min(threads, work_items / kMinCellsPerThread));
+}
+
+// Runs fn(item, thread) for item = 0..n-1 on `threads` workers (item t,
+// t + threads, ... on worker t).
+template <class Fn>
+void ParallelFor(int n, int threads, const Fn& fn) {
+  if (threads <= 1) {
+    for (int i = 0; i < n; ++i) fn(i, 0);
+    return;
+  }
+  std::vector<std::thread> pool;
+  pool.reserve(threads);
+  for (int t = 0; t < threads; ++t) {
+    pool.emplace_back([&, t] {
+      for (int i = t; i < n; i += threads) fn(i, t);
+    });
+  }
+  for (auto& th : pool) th.join();
+}
+
+void CheckSizes(const GameParameters& params, const GameState& state) {
+  if (state.p.empty()) throw std::invalid_argument("the game needs at least one agent");
+  if (state.s.empty()) throw std::invalid_argument("the game needs at least one adversary");
+  if (params.sigma.size() != state.s.size()) {
+    throw std::invalid_argument("sigma has " + std::to_string(params.sigma.size()) +
+                                " entries but there are " + std::to_string(state.s.size()) +
+                                " adversaries");
+  }
+  for (size_t j = 0; j < params.sigma.size(); ++j) {
+    if (!(params.sigma[j] > 0.0) || !std::isfinite(params.sigma[j])) {
+      throw std::invalid_argument("sigma of adversary " + std::to_string(j + 1) +
+                                  " must be positive and finite");
+    }
+  }
+  for (const Vec2& v : state.s) {
+    if (!v.allFinite()) throw std::invalid_argument("an adversary position is not finite");
+  }
+}
+
+}  // namespace
+
+Eigen::VectorXd GameState::Flatten() const {
+  Eigen::VectorXd x(2 * (p.size() + s.size()));
+  int k = 0;
+  for (const Vec2& v : p) {
+    x[k++] = v.x();
+    x[k++] = v.y();
+  }
+  for (const Vec2& v : s) {
+    x[k++] = v.x();
+    x[k++] = v.y();
+  }
+  return x;
+}
+
+GameState GameState::Unflatten(const Eigen::VectorXd& x, int M, int N) {
+  if (x.size() != 2 * (M + N)) {
+    throw std::invalid_argument("state vector has the wrong size");
+  }
+  GameState state;
+  state.p.resize(M);
+  state.s.resize(N);
+  for (int i = 0; i < M; ++i) state.p[i] = Vec2(x[2 * i], x[2 * i + 1]);
+  for (int j = 0; j < N; ++j) state.s[j] = Vec2(x[2 * (M + j)], x[2 * (M + j) + 1]);
+  return state;
+}
+
+GameEvaluation EvaluateGame(const GameParameters& params, const GameState& state) {
+  CheckSizes(params, state);
+  const int M = state.M();
+  const int N = state.N();
+  GameEvaluation ev;
+  ev.cells = ComputeClippedVoronoi(params.domain, state.p);
+  const double sigma_max = *std::max_element(params.sigma.begin(), params.sigma.end());
+
+  // R_i = max distance from p_i to its cell.
+  std::vector<double> reach(M, 0.0);
+  for (int i = 0; i < M; ++i) {
+    for (const Vec2& v : ev.cells[i].vertices) {
+      reach[i] = std::max(reach[i], (v - state.p[i]).norm());
+    }
+  }
+
+  // Pass 1: the nearest adversary of every cell and the nearest agent (the
+  // owner cell) of every adversary. The exact pairs of these give the lower
+  // bounds L_i = m_{i, nearest(i)} and Lhat_j = m_hat_{owner(j), j}.
+  PointCloud agent_cloud{&state.p};
+  KdTree agent_tree(2, agent_cloud, nanoflann::KDTreeSingleIndexAdaptorParams(10));
+  agent_tree.buildIndex();
+  PointCloud adversary_cloud{&state.s};
+  KdTree adversary_tree(2, adversary_cloud, nanoflann::KDTreeSingleIndexAdaptorParams(10));
+  adversary_tree.buildIndex();
+  std::vector<int> owner(N, 0), nearest(M, 0);
+  for (int j = 0; j < N; ++j) {
+    size_t idx = 0;
+    double d2 = 0.0;
+    agent_tree.knnSearch(state.s[j].data(), 1, &idx, &d2);
+    owner[j] = static_cast<int>(idx);
+  }
+  for (int i = 0; i < M; ++i) {
+    size_t idx = 0;
+    double d2 = 0.0;
+    adversary_tree.knnSearch(state.p[i].data(), 1, &idx, &d2);
+    nearest[i] = static_cast<int>(idx);
+  }
+  // The first pairs, grouped by adversary and integrated with shared edges;
+  // each adversary's cached edges are kept for pass 3.
+  std::vector<std::vector<int>> first_cells(N);  // sorted cell indices
+  for (int i = 0; i < M; ++i) first_cells[nearest[i]].push_back(i);
+  for (int j = 0; j < N; ++j) {
+    std::vector<int>& cells = first_cells[j];
+    if (!std::binary_search(cells.begin(), cells.end(), owner[j])) {
+      cells.insert(std::upper_bound(cells.begin(), cells.end(), owner[j]), owner[j]);
+    }
+  }
+  const int threads = ThreadCount(M);
+  const EdgeTable edge_table = BuildEdgeTable(ev.cells);
+  std::vector<SharedEdgeCache> caches(threads, SharedEdgeCache(edge_table));
+  std::vector<SharedEdgeCache::Saved> saved_edges(N);
+  std::vector<PairIntegrals> first_pair(M);  // (i, nearest(i))
+  std::vector<PairIntegrals> owner_pair(N);  // (owner(j), j)
+  ParallelFor(N, threads, [&](int j, int t) {
+    SharedEdgeCache& cache = caches[t];
+    cache.BeginAdversary();
+    for (int i : first_cells[j]) {
+      cache.BeginCell(i);
+      const PairIntegrals pr =
+          IntegratePair(ev.cells[i].vertices, state.p[i], state.s[j], params.sigma[j], j, cache);
+      if (nearest[i] == j) first_pair[i] = pr;
+      if (owner[j] == i) owner_pair[j] = pr;
+    }
+    saved_edges[j] = cache.Save();
+  });
+  std::vector<double> weighted_lower(N, 0.0);
+  for (int j = 0; j < N; ++j) weighted_lower[j] = owner_pair[j].m_hat;
+  double weighted_lower_min = *std::min_element(weighted_lower.begin(), weighted_lower.end());
+
+  // Pass 2, per cell: the pairs that are not provably negligible, sorted by
+  // j. Pairs already integrated (nearest, owner) are stored; the others are
+  // marked for pass 3.
+  std::vector<std::vector<PairIntegrals>> per_cell(M);
+  ParallelFor(M, threads, [&](int i, int) {
+    const Points& cell = ev.cells[i].vertices;
+    const Vec2& p = state.p[i];
+    const PairIntegrals& first = first_pair[i];
+    const double cell_lower = first.m;
+    // Every pair beyond this radius is provably negligible for both totals.
+    const double r2 = std::max(reach[i] * reach[i], 1e-300);
+    const double need = kPairSkipRatio * std::min(cell_lower, weighted_lower_min / r2);
+    const double radius = reach[i] + sigma_max * TailCutoff(need);
+    std::vector<PairIntegrals>& out = per_cell[i];
+    auto consider = [&](int j) {
+      if (j == nearest[i]) {
+        out.push_back(first);
+        return;
+      }
+      if (owner[j] == i) {
+        out.push_back(owner_pair[j]);
+        return;
+      }
+      const auto negligible = [&](double bound) {
+        return bound < kPairSkipRatio * cell_lower &&
+               reach[i] * reach[i] * bound < kPairSkipRatio * weighted_lower[j];
+      };
+      // Cheap test first: V_i lies in the disc of radius R_i about p_i, so
+      // dist(s_j, V_i) >= |s_j - p_i| - R_i and the mass bound is at most
+      // exp(-x^2/2)/2 for x = (|s_j - p_i| - R_i)/sigma_j. A pair this
+      // rejects is rejected by the polygon bound as well.
+      const double x = ((state.s[j] - p).norm() - reach[i]) / params.sigma[j];
+      if (x > 0.0 && negligible(0.5 * std::exp(-0.5 * x * x))) return;
+      if (negligible(GaussianMassUpperBound(cell, state.s[j], params.sigma[j]))) return;
+      PairIntegrals pending;
+      pending.j = j;
+      pending.integrated = false;
+      out.push_back(pending);
+    };
+    if (!std::isfinite(radius) || N <= 8) {
+      for (int j = 0; j < N; ++j) consider(j);
+    } else {
+      std::vector<std::pair<size_t, double>> matches;
+      nanoflann::SearchParams search_params;
+      search_params.sorted = false;
+      adversary_tree.radiusSearch(p.data(), radius * radius, matches, search_params);
+      std::vector<int> candidates;
+      candidates.reserve(matches.size() + 1);
+      for (const auto& match : matches) candidates.push_back(static_cast<int>(match.first));
+      if (std::find(candidates.begin(), candidates.end(), nearest[i]) == candidates.end()) {
+        candidates.push_back(nearest[i]);
+      }
+      std::sort(candidates.begin(), candidates.end());
+      out.reserve(candidates.size());
+      for (int j : candidates) consider(j);
+    }
+  });
+
+  // Pass 3, per adversary: the listed pairs, cells in increasing order, with
+  // the terms of each shared edge computed once (SharedEdgeCache, seeded with
+  // the edges of the adversary's first pairs).
+  std::vector<std::vector<std::pair<int, int>>> by_adversary(N);  // (cell, slot)
+  for (int i = 0; i < M; ++i) {
+    for (int slot = 0; slot < static_cast<int>(per_cell[i].size()); ++slot) {
+      const PairIntegrals& pr = per_cell[i][slot];
+      if (!pr.integrated) by_adversary[pr.j].emplace_back(i, slot);
+    }
+  }
+  ParallelFor(N, threads, [&](int j, int t) {
+    if (by_adversary[j].empty()) return;
+    SharedEdgeCache& cache = caches[t];
+    cache.BeginAdversary(saved_edges[j]);
+    for (const auto& [i, slot] : by_adversary[j]) {
+      cache.BeginCell(i);
+      per_cell[i][slot] =
+          IntegratePair(ev.cells[i].vertices, state.p[i], state.s[j], params.sigma[j], j, cache);
+    }
+  });
+
+  // Reductions in a fixed order (results do not depend on the thread count).
+  std::size_t total_pairs = 0;
+  for (const auto& pairs : per_cell) total_pairs += pairs.size();
+  ev.pairs.reserve(total_pairs);
+  ev.mass_p.assign(M, 0.0);
+  ev.centroid_p.assign(M, Vec2::Zero());
+  ev.velocity_p.assign(M, Vec2::Zero());
+  ev.grad_H_p.assign(M, Vec2::Zero());
+  ev.weighted_mass_s.assign(N, 0.0);
+  ev.centroid_s.assign(N, Vec2::Zero());
+  ev.velocity_s.assign(N, Vec2::Zero());
+  ev.grad_H_s.assign(N, Vec2::Zero());
+  std::vector<Vec2> first_s_hat(N, Vec2::Zero());
+  double H = 0.0;
+  double agents_sum = 0.0;  // sum_i m_i |c^p_i - p_i|^2
+  for (int i = 0; i < M; ++i) {
+    double m_i = 0.0;
+    Vec2 first_i = Vec2::Zero();
+    for (const PairIntegrals& pr : per_cell[i]) {
+      m_i += pr.m;
+      first_i += pr.first_p;
+      H += pr.m_hat;
+      ev.weighted_mass_s[pr.j] += pr.m_hat;
+      first_s_hat[pr.j] += pr.first_s_hat;
+      PairQuantities q;
+      q.i = i;
+      q.j = pr.j;
+      q.m = pr.m;
+      q.m_hat = pr.m_hat;
+      q.c_hat = pr.m_hat > 0.0 ? Vec2(state.s[pr.j] + pr.first_s_hat / pr.m_hat)
+                               : Vec2(state.s[pr.j]);
+      ev.pairs.push_back(q);
+    }
+    ev.mass_p[i] = m_i;
+    Vec2 offset = Vec2::Zero();
+    if (m_i > 0.0) {
+      offset = first_i / m_i;
+    } else {
+      ++ev.underflow_cells;
+    }
+    ev.centroid_p[i] = state.p[i] + offset;
+    ev.velocity_p[i] = params.k_p * offset;
+    ev.grad_H_p[i] = -2.0 * m_i * offset;
+    agents_sum += m_i * offset.squaredNorm();
+  }
+  double adversaries_sum = 0.0;  // sum_j Mhat_j |c^s_j - s_j|^2 / sigma_j^2
+  for (int j = 0; j < N; ++j) {
+    const double w = ev.weighted_mass_s[j];
+    const Vec2 offset = w > 0.0 ? Vec2(first_s_hat[j] / w) : Vec2::Zero();
+    const double inv_var = 1.0 / (params.sigma[j] * params.sigma[j]);
+    ev.centroid_s[j] = state.s[j] + offset;
+    ev.velocity_s[j] = params.k_s * offset;
+    ev.grad_H_s[j] = w * inv_var * offset;
+    adversaries_sum += w * inv_var * offset.squaredNorm();
+  }
+  ev.H = H;
+  ev.dHdt_agents = -2.0 * params.k_p * agents_sum;
+  ev.dHdt_adversaries = params.k_s * adversaries_sum;
+  if (agents_sum > 0.0) {
+    ev.lyapunov_ratio = adversaries_sum / (2.0 * agents_sum);
+  } else {
+    ev.lyapunov_ratio = adversaries_sum > 0.0 ? std::numeric_limits<double>::infinity() : 0.0;
+  }
+  return ev;
+}
+
+Eigen::VectorXd GameField(const GameParameters& params, const GameState& state) {
+  const GameEvaluation ev = EvaluateGame(params, state);
+  const int M = state.M();
+  const int N = state.N();
+  Eigen::VectorXd f(2 * (M + N));
+  for (int i = 0; i < M; ++i) f.segment<2>(2 * i) = ev.velocity_p[i];
+  for (int j = 0; j < N; ++j) f.segment<2>(2 * (M + j)) = ev.velocity_s[j];
+  return f;
+}
+
+}  // namespace covgame

@@ -1,0 +1,578 @@
+// Exact moments of an isotropic Gaussian over a convex polygon.
+//
+// Everything is computed in the standardised frame z = (q - s) / sigma, where
+// the density is the standard bivariate normal psi2(z) = exp(-|z|^2/2) / (2 pi)
+// and dq phi(q) = dz psi2(z). With K_alpha = \int_{V'} z^alpha psi2 dz the
+// central moments are M_alpha = sigma^{|alpha|} K_alpha.
+//
+// Mass K_0 (docs/derivations.md, "Gaussian moments over a polygon").
+//   Fan the polygon from the origin into signed triangles (O, A_e, B_e), one
+//   per edge e. In the frame of edge e, the foot of the perpendicular from O is
+//   at distance h_e and the endpoints at arc positions tau_A < tau_B, so the
+//   triangle is a difference of two right triangles with a vertex at O,
+//     tri_e = V(h, tau_B / h) - V(h, tau_A / h),
+//   with V(h, a) = mass of the triangle (0,0), (h,0), (h, a h)
+//                = atan(a) / (2 pi) - T(h, a)              (Owen's T).
+//   * near regime (origin inside the polygon, or within kFarDistance of it):
+//     K_0 = sum_e sign(h_e) tri_e. Inside, every term is positive.
+//   * far regime: the atan parts add up to the winding number (0), so
+//     K_0 = -sum_e sign(h_e) B_e, where B_e = T(h, tau_B/h) - T(h, tau_A/h)
+//     is the mass beyond edge e inside its wedge. B_e is a positive integral,
+//       B = (1/2pi) \int_{tau_A}^{tau_B} h exp(-(h^2+tau^2)/2) / (h^2+tau^2) dtau,
+//     evaluated from T values when that loses at most a factor 2 to
+//     cancellation, and otherwise by Gauss-Legendre panels of the positive
+//     integrand with an a priori error bound (1e-15 relative per panel).
+// Higher moments (divergence theorem with grad psi2 = -z psi2):
+//   K_a   = -sum_e n_a E0_e,
+//   K_ab  = delta_ab K_0 - sum_e n_b E1_{e,a},
+//   K_abc = delta_ac K_b + delta_bc K_a - sum_e n_c E2_{e,ab},
+//   E0 = \int_e psi2 dl, E1 = \int_e z psi2 dl, E2 = \int_e z z^T psi2 dl
+//   (closed forms in erf and exp; see SegmentGaussianIntegrals).
+// Small polygons (every vertex within kTaylorRadius of the origin): the
+//   identities above subtract O(K_0) terms to get O(R^2 K_0) moments, so
+//   instead psi2 is replaced by its Taylor series in |z|^2 (truncation error
+//   below 1e-17 relative) and the polynomial moments are integrated exactly
+//   over the fan triangles.
+//
+// Condition: away from the small-polygon regime the relative error is a few
+// eps times kappa, with kappa ~ 1 for a centre inside the cell and
+// kappa ~ 1 / (d w) for a cell of width w at distance d >= 1 (both in sigma
+// units). Cells thinner than ~1e-3 sigma at a distance of a few sigma lose
+// accuracy accordingly.
+
+#include "covgame/integrals/gaussian_moments.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include <boost/container/small_vector.hpp>
+#include <boost/math/constants/constants.hpp>
+#include <boost/math/policies/policy.hpp>
+#include <boost/math/quadrature/gauss.hpp>
+#include <boost/math/special_functions/erf.hpp>
+#include <boost/math/special_functions/owens_t.hpp>
+
+namespace covgame {
+namespace {
+
+// Double precision throughout: Boost's default promotes double to long
+// double, which is about 5x slower and not needed at the accuracy we target.
+using NoPromote =
+    boost::math::policies::policy<boost::math::policies::promote_double<false>>;
+
+constexpr double kPi = boost::math::constants::pi<double>();
+constexpr double kTwoPi = 2.0 * kPi;
+constexpr double kSqrt2 = boost::math::constants::root_two<double>();
+constexpr double kSqrtHalfPi = 1.2533141373155002512;  // sqrt(pi / 2)
+
+// Distance (sigma units) beyond which the far-regime formula is used for the
+// mass. At d >= 1 the fan triangles' O(angle) masses would cancel down to an
+// O(exp(-d^2/2)) result; the beyond-edge masses do not.
+constexpr double kFarDistance = 1.0;
+// Polygons whose vertices all lie within this radius (sigma units) of the
+// centre use the Taylor regime. With R = 0.6 the m-th term is bounded by
+// (R^2/2)^m / m!, and (0.18)^15 / 15! < 1e-23, so kTaylorTerms terms leave a
+// truncation error far below double rounding. The radius is that large
+// because the divergence-theorem route loses ~1/R^2 digits for third
+// moments of a small polygon (measured: 1e-11 relative at R ~ 0.5).
+constexpr double kTaylorRadius = 0.6;
+constexpr int kTaylorTerms = 15;
+// x = h^2/2 below which V(h, a) (|a| <= 1) uses its incomplete-gamma series;
+// above it atan(a)/2pi - T(h,a) loses at most 1/(1 - exp(-x)) ~ 2.5x.
+constexpr double kVSeriesMaxX = 0.5;
+// Polygons with up to this many vertices keep their scratch arrays on the
+// stack (Voronoi cells have about 6 on average).
+constexpr std::size_t kInlineVertices = 16;
+
+double OwensT(double h, double a) { return boost::math::owens_t(h, a, NoPromote()); }
+// The C library's erf and erfc (glibc: within a few ulp, and twice as fast
+// as Boost's, measured); the accuracy test of this file covers them.
+double Erf(double x) { return std::erf(x); }
+double Erfc(double x) { return std::erfc(x); }
+
+double Cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+// V(h, a) for h > 0, |a| <= 1 and x = h^2/2 small: Owen's series
+//   V = (1/2pi) sum_j (-1)^j a^{2j+1} / (2j+1) P(j+1, x),
+// with P the regularised lower incomplete gamma function, computed top-down
+// (P(j, x) = P(j+1, x) + e^{-x} x^j / j!, a sum of positive terms).
+double VSeries(double h, double a) {
+  constexpr int kTerms = 22;  // x <= 0.5: x^22/22! ~ 2e-28, below rounding
+  const double x = 0.5 * h * h;
+  const double ex = std::exp(-x);
+  // Poisson weights w_k = e^{-x} x^k / k!, k = 0..kTerms.
+  std::array<double, kTerms + 2> w{};
+  w[0] = ex;
+  for (int k = 1; k <= kTerms + 1; ++k) w[k] = w[k - 1] * x / k;
+  // P(kTerms+1, x) ~ tail sum starting at w[kTerms+1]; the remainder beyond
+  // is below w[kTerms+1] * x / (kTerms + 2), negligible.
+  std::array<double, kTerms + 1> p{};  // p[j] = P(j+1, x)
+  double tail = w[kTerms + 1] * (1.0 + x / (kTerms + 2));
+  for (int j = kTerms; j >= 0; --j) {
+    p[j] = tail;
+    tail += w[j];
+  }
+  // For j = 0 use -expm1(-x) directly for full accuracy at tiny x.
+  p[0] = -std::expm1(-x);
+  const double a2 = a * a;
+  double apow = a;
+  double sum = 0.0;
+  for (int j = 0; j <= kTerms; ++j) {
+    const double term = apow * p[j] / (2 * j + 1);
+    sum += (j % 2 == 0) ? term : -term;
+    apow *= a2;
+  }
+  return sum / kTwoPi;
+}
+
+// V(h, a): standard-normal mass of the right triangle (0,0), (h,0), (h, a h),
+// for h >= 0 (odd in a).
+double RightTriangleMass(double h, double a) {
+  if (h == 0.0 || a == 0.0) return 0.0;
+  if (a < 0.0) return -RightTriangleMass(h, -a);
+  if (a > 1.0) {
+    // Rectangle [0,h] x [0,t] minus the triangle (0,0), (0,t), (h,t), which is
+    // V(t, 1/a) after reflection; t = a h.
+    const double t = a * h;
+    if (!std::isfinite(t)) {
+      // a h overflowed: the triangle is the half-strip 0 < x < h, y > 0.
+      return 0.25 * Erf(h / kSqrt2);
+    }
+    return 0.25 * Erf(h / kSqrt2) * Erf(t / kSqrt2) - RightTriangleMass(t, 1.0 / a);
+  }
+  if (0.5 * h * h < kVSeriesMaxX) return VSeries(h, a);
+  return std::atan(a) / kTwoPi - OwensT(h, a);
+}
+
+// Signed mass of triangle (O, F + tau_a u, F + tau_b u) with |F| = h >= 0.
+double FanTriangleMass(double h, double tau_a, double tau_b) {
+  if (h == 0.0) return 0.0;
+  return RightTriangleMass(h, tau_b / h) - RightTriangleMass(h, tau_a / h);
+}
+
+// Quadrature of the beyond-edge integrand (see BeyondEdgeMass)
+//   g(tau) = exp(-(tau^2 - lo^2)/2) / (h^2 + tau^2),   tau in [lo, upper],
+// by 15-point Gauss-Legendre panels with an a priori error bound, bisecting
+// a panel until the bound is below kQuadratureTolerance of its value.
+// Bound (Trefethen, Approximation Theory and Approximation Practice, Thm
+// 19.3): if g is analytic in the Bernstein ellipse E_rho of the panel
+// [m - w, m + w] and |g| <= M there, the n-point Gauss error is at most
+//   w (64/15) M rho^(-2n) / (rho^2 - 1).
+// On E_rho, tau = X + iY with |X - m| <= w a, |Y| <= w b (a, b the semi-axes
+// (rho +- 1/rho)/2), so with X0 the smallest |X| in that range
+//   |exp(-(tau^2 - lo^2)/2)| <= exp(-(X0^2 - (wb)^2 - lo^2)/2),
+//   |h^2 + tau^2| >= h^2 + X0^2 - (wb)^2   (when positive: the poles +-ih
+//                                            stay outside the ellipse),
+// which gives M. A few rho are tried, and the first that meets the
+// tolerance accepts the panel.
+constexpr double kQuadratureTolerance = 1e-15;
+// A safety net, not a working limit: panels are accepted unchecked once an
+// integral has used this many. Measured on the M = 10^4 benchmark: 99.4 % of
+// the 7e5 integrals take one panel, none more than 8.
+constexpr int kQuadraturePanelBudget = 2048;
+
+double BeyondEdgeQuadrature(double h2, double lo, double a, double b, int& panels) {
+  using Gauss = boost::math::quadrature::gauss<double, 15>;
+  const auto& x = Gauss::abscissa();
+  const auto& wt = Gauss::weights();
+  const double m = 0.5 * (a + b), w = 0.5 * (b - a);
+  const double lo2 = lo * lo;
+  auto g = [&](double tau) {
+    const double d2 = (tau - lo) * (tau + lo);  // tau^2 - lo^2, accurate
+    return std::exp(-0.5 * d2) / (h2 + lo2 + d2);
+  };
+  double value = g(m) * wt[0];
+  for (std::size_t i = 1; i < x.size(); ++i) value += (g(m + w * x[i]) + g(m - w * x[i])) * wt[i];
+  value *= w;
+  // Ellipses from the widest down; the first that certifies the panel wins.
+  // Each row: semi-axes a, b and (64/15) rho^(-30) / (rho^2 - 1).
+  struct Ellipse {
+    double semi_a, semi_b, factor;
+  };
+  static const std::array<Ellipse, 6> kEllipses = [] {
+    std::array<Ellipse, 6> table{};
+    const double rhos[6] = {10.0, 6.0, 4.0, 3.0, 2.0, 1.5};
+    for (int k = 0; k < 6; ++k) {
+      const double rho = rhos[k];
+      table[k] = {0.5 * (rho + 1.0 / rho), 0.5 * (rho - 1.0 / rho),
+                  (64.0 / 15.0) * std::pow(rho, -30.0) / (rho * rho - 1.0)};
+    }
+    return table;
+  }();
+  if (++panels >= kQuadraturePanelBudget) return value;
+  for (const Ellipse& e : kEllipses) {
+    const double x_lo = m - w * e.semi_a;
+    const double x0 = x_lo > 0.0 ? x_lo : 0.0;  // m + w a > 0 always
+    const double y2 = (w * e.semi_b) * (w * e.semi_b);
+    const double denominator = h2 + x0 * x0 - y2;
+    if (!(denominator > 0.0)) continue;  // a pole +-ih may be inside
+    const double max_g = std::exp(-0.5 * ((x0 - lo) * (x0 + lo) - y2)) / denominator;
+    if (w * e.factor * max_g <= kQuadratureTolerance * value) return value;
+  }
+  return BeyondEdgeQuadrature(h2, lo, a, m, panels) + BeyondEdgeQuadrature(h2, lo, m, b, panels);
+}
+
+// B(h, tau_a, tau_b) = T(h, tau_b/h) - T(h, tau_a/h), h > 0, tau_a < tau_b.
+double BeyondEdgeMass(double h, double tau_a, double tau_b) {
+  if (h == 0.0) return 0.0;
+  if (tau_a < 0.0 && tau_b > 0.0) {
+    return OwensT(h, tau_b / h) + OwensT(h, -tau_a / h);
+  }
+  // Same sign: mirror to 0 <= lo < hi.
+  double lo = tau_a, hi = tau_b;
+  if (tau_b <= 0.0) {
+    lo = -tau_b;
+    hi = -tau_a;
+  }
+  // The integrand g below is decreasing in tau >= 0, so for hi - lo <= lo
+  // the part on [lo, hi] is at most the part on [0, lo]: the T difference
+  // would cancel by 2x or more, and the T values are not even computed.
+  if (hi > 2.0 * lo) {
+    const double t_hi = OwensT(h, hi / h);
+    const double t_lo = OwensT(h, lo / h);
+    if (t_lo <= 0.5 * t_hi) return t_hi - t_lo;  // cancellation loses <= 2x
+  }
+  // Quadrature of the positive integrand, scaled by its value at lo so that
+  // intermediate values stay O(1) even when B underflows:
+  //   B = h exp(-(h^2 + lo^2)/2) / (2 pi) \int_lo^hi g,
+  //   g(tau) = exp(-(tau^2 - lo^2)/2) / (h^2 + tau^2).
+  const double scale = h * std::exp(-0.5 * (h * h + lo * lo)) / kTwoPi;
+  if (scale == 0.0) return 0.0;
+  // tau^2 - lo^2 >= max(2 lo d, d^2) for d = tau - lo, so beyond
+  // d = min(40 / lo, 9) g is below e^{-40} of its value at lo: the interval
+  // is capped there (the cut-off part is < 1e-17 of the total).
+  const double reach = lo > 40.0 / 9.0 ? 40.0 / lo : 9.0;
+  const double upper = std::min(hi, lo + reach);
+  int panels = 0;
+  return scale * BeyondEdgeQuadrature(h * h, lo, lo, upper, panels);
+}
+
+// \int_{ta}^{tb} tau^k exp(-tau^2/2) dtau for k = 0, 1, 2.
+struct TauIntegrals {
+  double g0, g1, g2;
+};
+
+// Short intervals: with tau = c + t, t in [-w, w],
+//   exp(-(c+t)^2/2) = exp(-c^2/2) sum_n (-1)^n He_n(c) t^n / n!
+// (probabilists' Hermite polynomials), integrated term by term. Used when
+// w <= kShortHalfWidth and |c| w <= kShortHalfWidth, where the closed forms
+// below would cancel (g2 ~ w^3 from O(w) terms). The n-th term is bounded by
+// (|c| + sqrt(n))^n w^n / n! (He_n bound), so 40 terms reach 1e-17 relative
+// for w <= 1/4; the loop stops once a term is below 1e-17 of the sum.
+constexpr double kShortHalfWidth = 0.25;
+
+TauIntegrals ShortTauIntegrals(double c, double w) {
+  // i[m] = \int_{-w}^{w} t^m exp(-ct - t^2/2) dt / 1  (times exp(-c^2/2) later)
+  double i0 = 0.0, i1 = 0.0, i2 = 0.0;
+  double he_prev = 0.0, he = 1.0;  // He_{n-1}, He_n (He_{-1} enters times 0)
+  double inv_fact = 1.0;            // 1 / n!
+  double w_pow = w;                 // w^{n+1}
+  int quiet = 0;
+  for (int n = 0; n < 60; ++n) {
+    const double coef = ((n % 2 == 0) ? 1.0 : -1.0) * he * inv_fact;
+    // \int t^{n+m} over [-w, w] = 2 w^{n+m+1} / (n+m+1) when n+m is even.
+    if (n % 2 == 0) {
+      i0 += coef * 2.0 * w_pow / (n + 1);
+      i2 += coef * 2.0 * w_pow * w * w / (n + 3);
+    } else {
+      i1 += coef * 2.0 * w_pow * w / (n + 2);
+    }
+    // Stop after three consecutive negligible terms: He_n(c) alone can be
+    // small (He_odd(0) = 0), but consecutive ones have no common root.
+    quiet = (std::abs(coef) * w_pow < 1e-17 * std::abs(i0)) ? quiet + 1 : 0;
+    if (n > 4 && quiet >= 3) break;
+    const double next = c * he - n * he_prev;  // He_{n+1} = c He_n - n He_{n-1}
+    he_prev = he;
+    he = next;
+    inv_fact /= (n + 1);
+    w_pow *= w;
+  }
+  const double e = std::exp(-0.5 * c * c);
+  TauIntegrals g{};
+  g.g0 = e * i0;
+  g.g1 = e * (c * i0 + i1);
+  g.g2 = e * (c * c * i0 + 2.0 * c * i1 + i2);
+  return g;
+}
+
+TauIntegrals GaussTauIntegrals(double ta, double tb) {
+  const double c = 0.5 * (ta + tb), w = 0.5 * (tb - ta);
+  if (w <= kShortHalfWidth && std::abs(c) * w <= kShortHalfWidth) return ShortTauIntegrals(c, w);
+  TauIntegrals g{};
+  if (ta >= 0.0) {
+    g.g0 = kSqrtHalfPi * (Erfc(ta / kSqrt2) - Erfc(tb / kSqrt2));
+  } else if (tb <= 0.0) {
+    g.g0 = kSqrtHalfPi * (Erfc(-tb / kSqrt2) - Erfc(-ta / kSqrt2));
+  } else {
+    g.g0 = kSqrtHalfPi * (Erf(tb / kSqrt2) + Erf(-ta / kSqrt2));
+  }
+  // g1 = e^{-ta^2/2} - e^{-tb^2/2}, with the difference of squares formed as
+  // a product to avoid cancellation.
+  const double diff_sq = (tb - ta) * (tb + ta);  // tb^2 - ta^2
+  if (diff_sq >= 0.0) {
+    g.g1 = std::exp(-0.5 * ta * ta) * -std::expm1(-0.5 * diff_sq);
+  } else {
+    g.g1 = -std::exp(-0.5 * tb * tb) * -std::expm1(0.5 * diff_sq);
+  }
+  g.g2 = ta * std::exp(-0.5 * ta * ta) - tb * std::exp(-0.5 * tb * tb) + g.g0;
+  return g;
+}
+
+// Standardised edge integrals E0, E1, E2 of psi2 along the segment a -> b
+// (standardised coordinates, arc length dl).
+struct EdgeIntegrals {
+  double e0 = 0.0;
+  Vec2 e1 = Vec2::Zero();
+  Eigen::Matrix2d e2 = Eigen::Matrix2d::Zero();
+};
+
+EdgeIntegrals StandardEdgeIntegrals(const Vec2& a, const Vec2& b) {
+  EdgeIntegrals out;
+  const Vec2 d = b - a;
+  const double length = d.norm();
+  if (length == 0.0) return out;
+  const Vec2 u = d / length;
+  const double ta = u.dot(a);
+  const double tb = ta + length;
+  const Vec2 foot = a - ta * u;  // projection of the origin on the line
+  const double h2 = foot.squaredNorm();
+  const double pref = std::exp(-0.5 * h2) / kTwoPi;
+  if (pref == 0.0) return out;
+  const TauIntegrals g = GaussTauIntegrals(ta, tb);
+  out.e0 = pref * g.g0;
+  out.e1 = pref * (foot * g.g0 + u * g.g1);
+  out.e2 = pref * (foot * foot.transpose() * g.g0 +
+                   (foot * u.transpose() + u * foot.transpose()) * g.g1 +
+                   u * u.transpose() * g.g2);
+  return out;
+}
+
+// ---- Taylor regime -------------------------------------------------------
+
+// Homogeneous bivariate polynomial in (u, v) of degree n: c[i] multiplies
+// u^{n-i} v^i.
+using HomPoly = std::vector<double>;
+
+HomPoly Multiply(const HomPoly& p, const HomPoly& q) {
+  HomPoly r(p.size() + q.size() - 1, 0.0);
+  for (size_t i = 0; i < p.size(); ++i) {
+    for (size_t j = 0; j < q.size(); ++j) r[i + j] += p[i] * q[j];
+  }
+  return r;
+}
+
+// \int over the simplex {u, v >= 0, u + v <= 1} of the polynomial:
+// \int u^m v^k = m! k! / (m + k + 2)!.
+double SimplexIntegral(const HomPoly& p) {
+  const int n = static_cast<int>(p.size()) - 1;
+  double total = 0.0;
+  for (int i = 0; i <= n; ++i) {
+    // m = n - i, k = i: m! k! / (n+2)! = 1 / ((n+2)(n+1) C(n, i))
+    double binom = 1.0;
+    for (int t = 1; t <= i; ++t) binom = binom * (n - i + t) / t;
+    total += p[i] / (binom * (n + 1) * (n + 2));
+  }
+  return total;
+}
+
+// Standardised moments K_alpha (alpha = 0; x, y; xx, xy, yy; xxx, xxy, xyy,
+// yyy) by the Taylor series of psi2 in |z|^2, integrated exactly over the fan
+// triangles (O, A, B), z = u A + v B.
+std::array<double, 10> TaylorMoments(const Points& z) {
+  std::array<double, 10> k{};
+  const int n = static_cast<int>(z.size());
+  for (int e = 0; e < n; ++e) {
+    const Vec2& a = z[e];
+    const Vec2& b = z[(e + 1) % n];
+    const double jac = Cross(a, b);  // 2 * signed area of (O, A, B)
+    if (jac == 0.0) continue;
+    const HomPoly x{a.x(), b.x()};
+    const HomPoly y{a.y(), b.y()};
+    const HomPoly r2{a.squaredNorm(), 2.0 * a.dot(b), b.squaredNorm()};
+    const HomPoly one{1.0};
+    const std::array<HomPoly, 10> mono = {one,
+                                          x,
+                                          y,
+                                          Multiply(x, x),
+                                          Multiply(x, y),
+                                          Multiply(y, y),
+                                          Multiply(Multiply(x, x), x),
+                                          Multiply(Multiply(x, x), y),
+                                          Multiply(Multiply(x, y), y),
+                                          Multiply(Multiply(y, y), y)};
+    HomPoly r2n = one;  // |z|^{2m}
+    double coef = 1.0;  // (-1/2)^m / m!
+    std::array<double, 10> edge{};
+    for (int m = 0; m < kTaylorTerms; ++m) {
+      for (int alpha = 0; alpha < 10; ++alpha) {
+        edge[alpha] += coef * SimplexIntegral(Multiply(mono[alpha], r2n));
+      }
+      r2n = Multiply(r2n, r2);
+      coef *= -0.5 / (m + 1);
+    }
+    for (int alpha = 0; alpha < 10; ++alpha) k[alpha] += jac * edge[alpha];
+  }
+  for (double& value : k) value /= kTwoPi;
+  return k;
+}
+
+}  // namespace
+
+namespace internal {
+
+GaussianEdgeTerms ComputeGaussianEdgeTerms(const Vec2& za, const Vec2& zb, MassFormula formula) {
+  GaussianEdgeTerms out;
+  const Vec2 d = zb - za;
+  const double length = d.norm();
+  if (length == 0.0) return out;
+  const Vec2 u = d / length;
+  const Vec2 normal(u.y(), -u.x());  // outward for a counter-clockwise polygon
+  const double h = normal.dot(za);   // > 0: the origin is on the inner side
+  const double ta = u.dot(za);
+  const double tb = ta + length;
+  // Mass share: the fan triangle (O, A, B) or minus the mass beyond the edge,
+  // each signed by the side of the edge line the origin is on.
+  const double sign = h >= 0.0 ? 1.0 : -1.0;
+  out.mass_term = formula == MassFormula::kFan ? sign * FanTriangleMass(std::abs(h), ta, tb)
+                                               : -sign * BeyondEdgeMass(std::abs(h), ta, tb);
+  const EdgeIntegrals ei = StandardEdgeIntegrals(za, zb);
+  out.e0 = ei.e0;
+  out.e1 = ei.e1;
+  out.e2 = ei.e2;
+  return out;
+}
+
+PolygonMoments GaussianPolygonMoments(const Points& polygon, const Vec2& s, double sigma,
+                                      EdgeTermSource& source) {
+  if (!(sigma > 0.0) || !std::isfinite(sigma)) {
+    throw std::invalid_argument("GaussianPolygonMoments: sigma must be positive and finite");
+  }
+  const int n = static_cast<int>(polygon.size());
+  PolygonMoments out;
+  if (n < 3) return out;
+
+  // Standardised, counter-clockwise vertices (on the stack for usual cells).
+  boost::container::small_vector<Vec2, kInlineVertices> z(polygon.size());
+  for (int k = 0; k < n; ++k) z[k] = (polygon[k] - s) / sigma;
+  double twice_area = 0.0;
+  for (int k = 0; k < n; ++k) twice_area += Cross(z[k], z[(k + 1) % n]);
+  if (twice_area == 0.0) return out;
+  EdgeTermSource plain;
+  EdgeTermSource& edge_source = twice_area < 0.0 ? plain : source;
+  if (twice_area < 0.0) std::reverse(z.begin(), z.end());
+
+  double r_max = 0.0;
+  for (const Vec2& v : z) r_max = std::max(r_max, v.norm());
+
+  std::array<double, 10> k{};  // K_0; K_x, K_y; K_xx, K_xy, K_yy; K_xxx, ...
+  if (r_max <= kTaylorRadius) {
+    k = TaylorMoments(Points(z.begin(), z.end()));
+  } else {
+    // Outward normals n_e and the distance from the origin to the polygon
+    // (0 when inside), which selects the mass formula.
+    boost::container::small_vector<Vec2, kInlineVertices> normals(polygon.size(), Vec2::Zero());
+    bool inside = true;
+    double dist2 = std::numeric_limits<double>::infinity();  // squared distance
+    for (int e = 0; e < n; ++e) {
+      const Vec2& a = z[e];
+      const Vec2 d = z[(e + 1) % n] - a;
+      const double length = d.norm();
+      if (length == 0.0) continue;
+      const Vec2 u = d / length;
+      normals[e] = Vec2(u.y(), -u.x());
+      const double h = normals[e].dot(a);
+      if (h < 0.0) inside = false;
+      const double ta = u.dot(a);
+      const double t = std::clamp(0.0, ta, ta + length);
+      dist2 = std::min(dist2, h * h + t * t);  // overflow to inf still reads as far
+    }
+    if (inside) dist2 = 0.0;
+    const MassFormula formula =
+        dist2 < kFarDistance * kFarDistance ? MassFormula::kFan : MassFormula::kBeyondEdge;
+
+    double mass = 0.0;
+    Vec2 first = Vec2::Zero();
+    Eigen::Matrix2d second_edges = Eigen::Matrix2d::Zero();  // -sum_e E1 n^T
+    // third[c](a, b) accumulates -sum_e n_c E2_ab.
+    std::array<Eigen::Matrix2d, 2> third = {Eigen::Matrix2d::Zero(), Eigen::Matrix2d::Zero()};
+    for (int e = 0; e < n; ++e) {
+      const GaussianEdgeTerms t = edge_source.Terms(e, z[e], z[(e + 1) % n], formula);
+      const Vec2& nv = normals[e];
+      mass += t.mass_term;
+      first -= nv * t.e0;
+      second_edges -= t.e1 * nv.transpose();  // (a, b): -E1_a n_b
+      third[0] -= nv.x() * t.e2;
+      third[1] -= nv.y() * t.e2;
+    }
+    mass = std::max(mass, 0.0);  // a positive quantity; rounding may dip below 0
+    const Eigen::Matrix2d second = mass * Eigen::Matrix2d::Identity() + second_edges;
+    k[0] = mass;
+    k[1] = first.x();
+    k[2] = first.y();
+    k[3] = second(0, 0);
+    k[4] = 0.5 * (second(0, 1) + second(1, 0));
+    k[5] = second(1, 1);
+    // K_abc = delta_ac K_b + delta_bc K_a + third[c](a, b).
+    k[6] = 2.0 * first.x() + third[0](0, 0);  // xxx: a=b=c=x
+    k[7] = third[1](0, 0);                    // xxy: a=b=x, c=y
+    k[8] = first.x() + third[1](0, 1);        // xyy: a=x, b=y, c=y -> delta_bc K_a
+    k[9] = 2.0 * first.y() + third[1](1, 1);  // yyy
+  }
+
+  const double s1 = sigma, s2 = sigma * sigma, s3 = s2 * sigma;
+  out.m0 = k[0];
+  out.m1 = Vec2(s1 * k[1], s1 * k[2]);
+  out.m2 << s2 * k[3], s2 * k[4], s2 * k[4], s2 * k[5];
+  out.m3 << s3 * k[6], s3 * k[7], s3 * k[8], s3 * k[9];
+  return out;
+}
+
+}  // namespace internal
+
+PolygonMoments GaussianPolygonMoments(const Points& polygon, const Vec2& s, double sigma) {
+  internal::EdgeTermSource plain;
+  return internal::GaussianPolygonMoments(polygon, s, sigma, plain);
+}
+
+double GaussianMassUpperBound(const Points& polygon, const Vec2& s, double sigma) {
+  const int n = static_cast<int>(polygon.size());
+  if (n < 3) return 0.0;
+  double twice_area = 0.0;
+  for (int k = 0; k < n; ++k) twice_area += Cross(polygon[k], polygon[(k + 1) % n]);
+  const double orient = twice_area >= 0.0 ? 1.0 : -1.0;
+  // Inside -> bound 1. Otherwise the polygon lies beyond a supporting line at
+  // distance >= d (the distance to the polygon), whose half-plane has mass
+  // Q(d) = erfc(d / sqrt2) / 2.
+  bool inside = true;
+  double dist = std::numeric_limits<double>::infinity();
+  for (int e = 0; e < n; ++e) {
+    const Vec2& a = polygon[e];
+    const Vec2& b = polygon[(e + 1) % n];
+    const Vec2 d = b - a;
+    if (orient * Cross(d, s - a) < 0.0) inside = false;
+    const double len2 = d.squaredNorm();
+    const double t = len2 > 0.0 ? std::clamp((s - a).dot(d) / len2, 0.0, 1.0) : 0.0;
+    dist = std::min(dist, (a + t * d - s).norm());
+  }
+  if (inside) return 1.0;
+  return 0.5 * Erfc(dist / (sigma * kSqrt2));
+}
+
+SegmentIntegrals GaussianSegmentIntegrals(const Vec2& a, const Vec2& b, const Vec2& s,
+                                          double sigma) {
+  if (!(sigma > 0.0) || !std::isfinite(sigma)) {
+    throw std::invalid_argument("GaussianSegmentIntegrals: sigma must be positive and finite");
+  }
+  // With z = (q - s)/sigma: phi dl = psi2(z) sigma dl_z / sigma^2.
+  const EdgeIntegrals ei = StandardEdgeIntegrals((a - s) / sigma, (b - s) / sigma);
+  SegmentIntegrals out;
+  out.l0 = ei.e0 / sigma;
+  out.l1 = ei.e1;                  // sigma * E1 / sigma
+  out.l2 = ei.e2 * sigma;          // sigma^2 * E2 / sigma
+  return out;
+}
+
+}  // namespace covgame

@@ -1,0 +1,277 @@
+// Eigenvalue-loci and Hessian-block figures (covgame/render/analysis_figures.h).
+#include "covgame/render/analysis_figures.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include <nlohmann/json.hpp>
+
+namespace covgame {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+constexpr const char* kAnalysisFile = "analysis.json";
+constexpr const char* kLociFile = "loci.csv";
+
+// Colours shared with the run figures (figures.cc): agents orange, adversaries green.
+constexpr const char* kAgentColor = "#e66101";
+constexpr const char* kAdversaryColor = "#1a9850";
+
+// Sequential palette for gamma (viridis stops): monotone in lightness, so the
+// order of gamma along a locus survives greyscale printing.
+constexpr const char* kGammaPalette =
+    "set palette defined (0 '#440154', 1 '#3b528b', 2 '#21918c', 3 '#5ec962', 4 '#fde725')\n";
+
+std::string Num(double value) {
+  if (std::isnan(value)) return "NaN";
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.10g", value);
+  return buffer;
+}
+
+std::string ReadFile(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw RunDirError(path.string() + ": cannot open the file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+Eigen::VectorXd JsonVector(const json& node, const fs::path& file, const char* what) {
+  if (!node.is_array()) throw RunDirError(file.string() + ": " + what + " is not an array");
+  Eigen::VectorXd v(static_cast<Eigen::Index>(node.size()));
+  for (size_t k = 0; k < node.size(); ++k) {
+    if (!node[k].is_number()) throw RunDirError(file.string() + ": " + what + " holds a non-number");
+    v[static_cast<Eigen::Index>(k)] = node[k].get<double>();
+  }
+  return v;
+}
+
+std::vector<EigenvalueLociPoint> ParseLociCsv(const fs::path& file) {
+  std::istringstream lines(ReadFile(file));
+  std::string line;
+  if (!std::getline(lines, line) || line.rfind("gamma,index,re,im", 0) != 0) {
+    throw RunDirError(file.string() + ": expected the header gamma,index,re,im");
+  }
+  std::vector<EigenvalueLociPoint> loci;
+  std::vector<std::complex<double>> current;
+  double current_gamma = std::nan("");
+  auto flush = [&] {
+    if (current.empty()) return;
+    EigenvalueLociPoint point;
+    point.gamma = current_gamma;
+    point.eigenvalues = Eigen::Map<Eigen::VectorXcd>(current.data(), static_cast<Eigen::Index>(current.size()));
+    if (!loci.empty() && loci.front().eigenvalues.size() != point.eigenvalues.size()) {
+      throw RunDirError(file.string() + ": gamma " + Num(point.gamma) + " has " +
+                        std::to_string(point.eigenvalues.size()) + " eigenvalues, the first gamma has " +
+                        std::to_string(loci.front().eigenvalues.size()));
+    }
+    loci.push_back(point);
+    current.clear();
+  };
+  int line_number = 1;
+  while (std::getline(lines, line)) {
+    ++line_number;
+    if (line.empty()) continue;
+    double gamma = 0.0, re = 0.0, im = 0.0;
+    int index = 0;
+    if (std::sscanf(line.c_str(), "%lf,%d,%lf,%lf", &gamma, &index, &re, &im) != 4) {
+      throw RunDirError(file.string() + ":" + std::to_string(line_number) +
+                        ": expected gamma,index,re,im numbers");
+    }
+    if (gamma != current_gamma) {
+      flush();
+      current_gamma = gamma;
+    }
+    current.emplace_back(re, im);
+  }
+  flush();
+  if (loci.empty()) throw RunDirError(file.string() + ": no eigenvalue rows");
+  return loci;
+}
+
+// Pads [lo, hi] by 8% of its span on both sides (a degenerate span by 1).
+std::pair<double, double> Padded(double lo, double hi) {
+  const double pad = hi > lo ? 0.08 * (hi - lo) : 1.0;
+  return {lo - pad, hi + pad};
+}
+
+// Colour-box ticks at 1, 2, 5 x 10^k inside [lo, hi] (a log colour axis
+// labels only the decades by default, often a single tick).
+std::string GammaTics(double lo, double hi) {
+  std::string tics;
+  for (int exponent = static_cast<int>(std::floor(std::log10(lo))); exponent <= static_cast<int>(std::ceil(std::log10(hi)));
+       ++exponent) {
+    for (double multiple : {1.0, 2.0, 5.0}) {
+      const double tick = multiple * std::pow(10.0, exponent);
+      if (tick >= lo * (1 - 1e-12) && tick <= hi * (1 + 1e-12)) tics += (tics.empty() ? "" : ", ") + Num(tick);
+    }
+  }
+  return tics.empty() ? "" : "set cbtics (" + tics + ")\nset mcbtics 10\n";
+}
+
+}  // namespace
+
+bool IsAnalysisDir(const fs::path& dir) {
+  std::error_code error;
+  return fs::is_regular_file(dir / kAnalysisFile, error) && fs::is_regular_file(dir / kLociFile, error);
+}
+
+AnalysisData LoadAnalysisDir(const fs::path& dir) {
+  AnalysisData data;
+  data.dir = dir;
+  const fs::path file = dir / kAnalysisFile;
+  json root;
+  try {
+    root = json::parse(ReadFile(file));
+  } catch (const json::exception& error) {
+    throw RunDirError(file.string() + ": not valid JSON (" + error.what() + ")");
+  }
+  if (!root.is_object() || !root.contains("hessian") || root["hessian"].is_null()) {
+    throw RunDirError(file.string() + ": no equilibrium (newton did not converge); nothing to plot");
+  }
+  try {
+    data.nash = root.at("nash").get<std::string>();
+    data.gamma = root.at("stability").at("gamma").get<double>();
+    data.pp_eigenvalues = JsonVector(root["hessian"].at("pp_eigenvalues"), file, "hessian.pp_eigenvalues");
+    data.ss_eigenvalues = JsonVector(root["hessian"].at("ss_eigenvalues"), file, "hessian.ss_eigenvalues");
+    for (const json& b : root.at("bifurcations")) {
+      Bifurcation bifurcation;
+      bifurcation.type = b.at("type").get<std::string>();
+      bifurcation.gamma = b.at("gamma").get<double>();
+      bifurcation.omega = b.at("omega").get<double>();
+      bifurcation.real_part = b.at("real_part").get<double>();
+      bifurcation.unstable_below = b.at("unstable_below").get<int>();
+      bifurcation.unstable_above = b.at("unstable_above").get<int>();
+      bifurcation.direction = b.at("direction").get<std::string>();
+      data.bifurcations.push_back(bifurcation);
+    }
+  } catch (const json::exception& error) {
+    throw RunDirError(file.string() + ": missing or malformed field (" + error.what() + ")");
+  }
+  data.loci = ParseLociCsv(dir / kLociFile);
+  return data;
+}
+
+GnuplotFigure EigenvalueLociFigure(const std::string& name, const std::vector<EigenvalueLociPoint>& loci,
+                                   const std::vector<Bifurcation>& bifurcations) {
+  if (loci.empty()) throw std::invalid_argument("EigenvalueLociFigure: no loci");
+  GnuplotFigure figure;
+  figure.name = name;
+  std::ostringstream data;
+  data << "# gamma Re(lambda) Im(lambda): eigenvalues of J(gamma) = k_s diag(gamma I, I) D\n";
+  double re_lo = 0.0, re_hi = 0.0, im_hi = 0.0;
+  for (const EigenvalueLociPoint& point : loci) {
+    for (Eigen::Index k = 0; k < point.eigenvalues.size(); ++k) {
+      const std::complex<double> lambda = point.eigenvalues[k];
+      data << Num(point.gamma) << ' ' << Num(lambda.real()) << ' ' << Num(lambda.imag()) << '\n';
+      re_lo = std::min(re_lo, lambda.real());
+      re_hi = std::max(re_hi, lambda.real());
+      im_hi = std::max(im_hi, std::abs(lambda.imag()));
+    }
+  }
+  figure.data_files.emplace_back(name + ".dat", data.str());
+
+  // Index 0: Hopf pairs (both +-omega), index 1: real crossings at the origin.
+  std::ostringstream crossings;
+  crossings << "# gamma Re Im: imaginary-axis crossings (index 0 Hopf pairs, index 1 real)\n";
+  std::string hopf_gammas, real_gammas;
+  for (const Bifurcation& b : bifurcations) {
+    if (b.type != "hopf") continue;
+    crossings << Num(b.gamma) << ' ' << Num(b.real_part) << ' ' << Num(b.omega) << '\n'
+              << Num(b.gamma) << ' ' << Num(b.real_part) << ' ' << Num(-b.omega) << '\n';
+    hopf_gammas += (hopf_gammas.empty() ? "" : ", ") + Num(std::round(b.gamma * 1000.0) / 1000.0);
+  }
+  crossings << "NaN NaN NaN\n\n\n";
+  for (const Bifurcation& b : bifurcations) {
+    if (b.type == "hopf") continue;
+    crossings << Num(b.gamma) << " 0 0\n";
+    real_gammas += (real_gammas.empty() ? "" : ", ") + Num(std::round(b.gamma * 1000.0) / 1000.0);
+  }
+  crossings << "NaN NaN NaN\n";
+  figure.data_files.emplace_back(name + "_crossings.dat", crossings.str());
+
+  const auto [x_lo, x_hi] = Padded(re_lo, re_hi);
+  const double y_hi = im_hi > 0.0 ? 1.12 * im_hi : 1.0;
+  std::ostringstream settings;
+  settings << "set xrange [" << Num(x_lo) << ":" << Num(x_hi) << "]\n"
+           << "set yrange [" << Num(-y_hi) << ":" << Num(y_hi) << "]\n"
+           << "set xlabel 'Re {/:Italic λ}' offset 0,0.4\nset ylabel 'Im {/:Italic λ}' offset 0.8,0\n"
+           << kGammaPalette << "set logscale cb\n"
+           << "set cbrange [" << Num(loci.front().gamma) << ":" << Num(loci.back().gamma) << "]\n"
+           << "set format cb '%g'\nset cblabel '{/:Italic γ}' offset -0.5,0\n" << GammaTics(loci.front().gamma, loci.back().gamma)
+           << "set colorbox user origin graph 1.03, graph 0 size character 1.2, graph 1\n"
+           << "set rmargin at screen 0.80\n"
+           << "set arrow 1 from 0, graph 0 to 0, graph 1 nohead lc rgb '#555555' dt (6,4) lw 1\n"
+           << "set key below samplen 1\n";
+  std::ostringstream plot;
+  plot << "plot '" << name << ".dat' using 2:3:1 with points pt 7 ps 0.35 lc palette notitle, \\\n"
+       << "     '" << name << "_crossings.dat' index 0 using 2:3 with points pt 6 ps 2.2 lw 1.5 lc rgb '#d7191c'"
+       << " title '" << (hopf_gammas.empty() ? "no Hopf crossing" : "Hopf, {/:Italic γ} = " + hopf_gammas) << "'";
+  if (!real_gammas.empty()) {
+    plot << ", \\\n     '" << name << "_crossings.dat' index 1 using 2:3 with points pt 4 ps 2.2 lw 1.5"
+         << " lc rgb 'black' title 'real, {/:Italic γ} = " << real_gammas << "'";
+  }
+  figure.script = GnuplotFigureScript(
+      name, "eigenvalue loci of the Jacobian in the complex plane as gamma varies (paper, Fig. Eigenvalues)",
+      settings.str(), plot.str());
+  return figure;
+}
+
+GnuplotFigure HessianBlocksFigure(const std::string& name, const std::vector<HessianBlockSeries>& series) {
+  if (series.empty()) throw std::invalid_argument("HessianBlocksFigure: no series");
+  GnuplotFigure figure;
+  figure.name = name;
+  std::ostringstream data;
+  data << "# index eigenvalue: per series, block 2s = H_pp, block 2s+1 = H_ss (ascending)\n";
+  int max_count = 1;
+  for (const HessianBlockSeries& s : series) {
+    data << "# " << s.label << "\n";
+    for (const Eigen::VectorXd* block : {&s.pp_eigenvalues, &s.ss_eigenvalues}) {
+      for (Eigen::Index k = 0; k < block->size(); ++k) data << k + 1 << ' ' << Num((*block)[k]) << '\n';
+      max_count = std::max(max_count, static_cast<int>(block->size()));
+      data << "NaN NaN\n\n\n";
+    }
+  }
+  figure.data_files.emplace_back(name + ".dat", data.str());
+
+  std::ostringstream settings;
+  settings << "set xrange [0.5:" << max_count + 0.5 << "]\nset xtics 1\n"
+           << "set xlabel 'eigenvalue index (ascending)' offset 0,0.4\n"
+           << "set ylabel 'eigenvalue of Hessian block' offset 0.8,0\n"
+           << "set offsets 0, 0, graph 0.08, graph 0.08\n"
+           << "set key outside top center horizontal maxcols 2 samplen 1 width -2\n";
+  std::ostringstream plot;
+  plot << "plot 0 with lines lc rgb '#555555' dt (6,4) lw 1 notitle";
+  const int point_types[][2] = {{9, 7}, {8, 6}, {11, 5}, {10, 4}};  // (H_pp, H_ss): filled, then open
+  for (size_t s = 0; s < series.size(); ++s) {
+    const int* pt = point_types[s % 4];
+    const double shift = series.size() > 1 ? -0.12 + 0.24 * static_cast<double>(s) / static_cast<double>(series.size() - 1) : 0.0;
+    plot << ", \\\n     '" << name << ".dat' index " << 2 * s << " using ($1+" << Num(shift)
+         << "):2 with points pt " << pt[0] << " ps 2 lc rgb '" << kAgentColor << "' title '"
+         << series[s].label << ": {/:Italic H}_{pp}'"
+         << ", \\\n     '" << name << ".dat' index " << 2 * s + 1 << " using ($1+" << Num(shift)
+         << "):2 with points pt " << pt[1] << " ps 1.8 lc rgb '" << kAdversaryColor << "' title '"
+         << series[s].label << ": {/:Italic H}_{ss}'";
+  }
+  figure.script = GnuplotFigureScript(
+      name, "eigenvalues of the Hessian blocks H_pp and H_ss (local Nash: H_pp > 0 and H_ss < 0)",
+      settings.str(), plot.str());
+  return figure;
+}
+
+std::vector<GnuplotFigure> AnalysisFigures(const AnalysisData& analysis) {
+  const std::string verdict = analysis.nash == "local_nash" ? "local Nash"
+                              : analysis.nash == "not_nash" ? "not Nash"
+                                                            : "degenerate";
+  return {EigenvalueLociFigure("eigenvalue_loci", analysis.loci, analysis.bifurcations),
+          HessianBlocksFigure("hessian_blocks", {{verdict, analysis.pp_eigenvalues, analysis.ss_eigenvalues}})};
+}
+
+}  // namespace covgame

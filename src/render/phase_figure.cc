@@ -1,0 +1,462 @@
+// Phase diagrams of a sweep (phase.h): results.csv -> (x, y, regime) ->
+// a gnuplot figure.
+#include "covgame/render/phase_figure.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <sstream>
+
+#include <toml++/toml.h>
+
+#include "covgame/game/reduced_game.h"
+#include "covgame/io/scenario.h"
+#include "covgame/experiments/sweep.h"
+
+namespace covgame {
+namespace fs = std::filesystem;
+namespace {
+
+constexpr const char* kAgentsGain = "agents.gain";
+constexpr const char* kAdversariesGain = "adversaries.gain";
+constexpr const char* kAdversariesSigma = "adversaries.sigma";
+
+struct RegimeStyle {
+  const char* label;
+  const char* colour;
+};
+// Colour-blind-safe (ColorBrewer Dark2 plus grey), in PhaseRegime order.
+constexpr RegimeStyle kRegimeStyles[kPhaseRegimeCount] = {
+    {"converged, local Nash", "#1b9e77"},
+    {"converged, not Nash", "#d95f02"},
+    {"converged, Nash not analysed", "#66a3d2"},
+    {"periodic", "#7570b3"},
+    {"other (t\\_end, failed)", "#9a9a9a"},
+};
+
+std::string Num(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof(buffer), "%.17g", value);
+  return buffer;
+}
+
+// One CSV line into fields; double-quoted fields may hold commas and
+// doubled quotes. False on an unterminated quote.
+bool SplitCsvLine(const std::string& line, std::vector<std::string>& fields) {
+  fields.assign(1, std::string());
+  bool quoted = false;
+  for (std::size_t k = 0; k < line.size(); ++k) {
+    const char c = line[k];
+    if (quoted) {
+      if (c != '"') {
+        fields.back() += c;
+      } else if (k + 1 < line.size() && line[k + 1] == '"') {
+        fields.back() += '"';
+        ++k;
+      } else {
+        quoted = false;
+      }
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == ',') {
+      fields.emplace_back();
+    } else {
+      fields.back() += c;
+    }
+  }
+  return !quoted;
+}
+
+std::optional<double> ParseNumber(const std::string& text) {
+  double value = 0.0;
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (error != std::errc() || end != text.data() + text.size() || !std::isfinite(value)) {
+    return std::nullopt;
+  }
+  return value;
+}
+
+// Value of an unswept scalar key, from the scenario of run 0 of
+// DIR/sweep.toml (loaded once).
+class FixedValues {
+ public:
+  explicit FixedValues(fs::path sweep_copy) : path_(std::move(sweep_copy)) {}
+
+  double Get(const std::string& key, const fs::path& results) {
+    if (key != kAgentsGain && key != kAdversariesGain && key != kAdversariesSigma) {
+      throw RunDirError(results.string() + ": no column '" + key +
+                        "'; give --x/--y a column of this file or gamma");
+    }
+    if (!scenario_) {
+      try {
+        const SweepSpec spec = LoadSweep(path_.string());
+        scenario_ = BuildRunScenario(spec, 0);
+      } catch (const ScenarioError& error) {
+        throw RunDirError(path_.string() + ": cannot read the sweep copy for key '" + key +
+                          "' (not a column of " + results.filename().string() + "): " + error.what());
+      }
+    }
+    const GameParameters& params = scenario_->params;
+    if (key == kAgentsGain) return params.k_p;
+    if (key == kAdversariesGain) return params.k_s;
+    const bool uniform = std::all_of(params.sigma.begin(), params.sigma.end(),
+                                     [&](double s) { return s == params.sigma.front(); });
+    if (params.sigma.empty() || !uniform) {
+      throw RunDirError(path_.string() + ": adversaries.sigma differs between adversaries; "
+                        "give --y another key");
+    }
+    return params.sigma.front();
+  }
+
+ private:
+  fs::path path_;
+  std::optional<Scenario> scenario_;
+};
+
+std::string AxisLabel(const std::string& key) {
+  if (key == kGammaKey) return "{/:Italic γ} = {/:Italic k_p} / {/:Italic k_s}";
+  if (key == kAdversariesSigma) return "{/:Italic σ}";
+  if (key == kEpsilonKey) return "{/:Italic ε} = ({/:Italic b} − {/:Italic a}) / (2{/:Italic σ})";
+  if (key == kAgentsGain) return "{/:Italic k_p}";
+  if (key == kAdversariesGain) return "{/:Italic k_s}";
+  std::string escaped;  // enhanced text: '_' would start a subscript
+  for (char c : key) {
+    if (c == '_') escaped += '\\';
+    escaped += c;
+  }
+  return escaped;
+}
+
+// Half the smallest gap between distinct values (a grid's cell half-size);
+// for a single value, 5% of its magnitude (or 0.5 at 0).
+double HalfSpacing(std::vector<double> values) {
+  constexpr double kSingleValueFraction = 0.05;
+  std::sort(values.begin(), values.end());
+  values.erase(std::unique(values.begin(), values.end()), values.end());
+  double gap = INFINITY;
+  for (std::size_t k = 1; k < values.size(); ++k) gap = std::min(gap, values[k] - values[k - 1]);
+  if (std::isfinite(gap)) return gap / 2.0;
+  const double magnitude = values.empty() ? 0.0 : std::abs(values.front());
+  return magnitude > 0.0 ? kSingleValueFraction * magnitude : 0.5;
+}
+
+// Whether DIR/sweep.toml says task = "reduced" (false when there is no
+// copy, e.g. a results.csv written by hand).
+bool SweepCopyIsReduced(const fs::path& sweep_copy) {
+  std::error_code error;
+  if (!fs::is_regular_file(sweep_copy, error)) return false;
+  try {
+    const toml::table root = toml::parse_file(sweep_copy.string());
+    return root["task"].value_or(std::string()) == ToString(SweepTask::kReduced);
+  } catch (const toml::parse_error& parse) {
+    throw RunDirError(sweep_copy.string() + ": not a sweep file (" +
+                      std::string(parse.description()) + "); rerun the sweep");
+  }
+}
+
+// A reduced sweep: every key is a column of results.csv or a parameter of
+// the run, from BuildReducedRun on DIR/sweep.toml (whose runs must match the
+// rows' key columns).
+PhaseData LoadReducedPhaseData(const fs::path& sweep_dir, const fs::path& results,
+                               std::ifstream& in, const std::vector<std::string>& header,
+                               std::map<std::string, std::size_t>& column,
+                               const std::string& x_key, const std::string& y_key) {
+  const fs::path copy = sweep_dir / kSweepCopyName;
+  SweepSpec spec;
+  try {
+    spec = LoadSweep(copy.string());
+  } catch (const ScenarioError& error) {
+    throw RunDirError(copy.string() + ": cannot read the sweep copy: " + error.what());
+  }
+  for (const std::string& key : {x_key, y_key}) {
+    const bool known = key == kGammaKey || key == kEpsilonKey ||
+                       std::find(kReducedSweepKeys.begin(), kReducedSweepKeys.end(), key) !=
+                           kReducedSweepKeys.end();
+    if (column.count(key) == 0 && !known) {
+      throw RunDirError(results.string() + ": no column '" + key +
+                        "'; give --x/--y a column of this file, gamma, epsilon or a key of the "
+                        "reduced game");
+    }
+  }
+  const auto derived = [](const ReducedRun& run, const std::string& key) {
+    if (key == kGammaKey) return run.gamma();
+    if (key == kEpsilonKey) return run.epsilon();
+    if (key == "domain.a") return run.params.a;
+    if (key == "domain.b") return run.params.b;
+    if (key == kAdversariesSigma) return run.params.sigma;
+    if (key == kAgentsGain) return run.params.k_p;
+    if (key == kAdversariesGain) return run.params.k_s;
+    if (key == "agents.position") return run.p0;
+    if (key == "adversaries.position") return run.s0;
+    if (key == "simulation.t_end") return run.simulation.t_end;
+    if (key == "simulation.output_dt") return run.simulation.output_dt;
+    if (key == "simulation.rtol") return run.simulation.rtol;
+    if (key == "simulation.atol") return run.simulation.atol;
+    return run.simulation.convergence_tol;  // simulation.converge_tol
+  };
+
+  PhaseData data;
+  data.x_key = x_key;
+  data.y_key = y_key;
+  data.reduced = true;
+  std::vector<std::string> fields;
+  std::string line;
+  int line_number = 1;
+  while (std::getline(in, line)) {
+    ++line_number;
+    if (line.empty()) continue;
+    const std::string where = results.string() + ": line " + std::to_string(line_number);
+    if (!SplitCsvLine(line, fields) || fields.size() != header.size()) {
+      throw RunDirError(where + " has " + std::to_string(fields.size()) + " fields, the header " +
+                        std::to_string(header.size()) + " (truncated? finish it with --resume)");
+    }
+    const std::optional<double> index = ParseNumber(fields[0]);
+    if (!index || *index < 0 || *index >= spec.size()) {
+      throw RunDirError(where + ": index '" + fields[0] + "' is not a run of " + copy.string());
+    }
+    PhasePoint point;
+    point.index = static_cast<int>(*index);
+    for (std::size_t k = 0; k < spec.keys.size(); ++k) {
+      const auto it = column.find(spec.keys[k]);
+      if (it == column.end() ||
+          fields[it->second] != spec.values[static_cast<std::size_t>(point.index)][k]) {
+        throw RunDirError(where + ": " + spec.keys[k] + " differs from run " + fields[0] + " of " +
+                          copy.string() + "; the two files are from different sweeps");
+      }
+    }
+    const ReducedRun run = BuildReducedRun(spec, point.index);
+    const auto value = [&](const std::string& key) {
+      const auto it = column.find(key);
+      if (it == column.end()) return derived(run, key);
+      const std::optional<double> v = ParseNumber(fields[it->second]);
+      if (!v) throw RunDirError(where + ": " + key + " = '" + fields[it->second] + "' is not a number");
+      return *v;
+    };
+    point.x = value(x_key);
+    point.y = value(y_key);
+    point.regime = ClassifyRegime(fields[column["status"]], fields[column["nash_class"]]);
+    ++data.count[static_cast<int>(point.regime)];
+    data.points.push_back(point);
+  }
+  if (data.points.empty()) throw RunDirError(results.string() + ": no result rows");
+  std::sort(data.points.begin(), data.points.end(),
+            [](const PhasePoint& a, const PhasePoint& b) { return a.index < b.index; });
+  return data;
+}
+
+}  // namespace
+
+const char* ToString(PhaseRegime regime) {
+  switch (regime) {
+    case PhaseRegime::kConvergedNash: return "converged_nash";
+    case PhaseRegime::kConvergedNotNash: return "converged_not_nash";
+    case PhaseRegime::kConvergedUnknown: return "converged_unknown";
+    case PhaseRegime::kPeriodic: return "periodic";
+    case PhaseRegime::kOther: return "other";
+  }
+  return "other";
+}
+
+PhaseRegime ClassifyRegime(const std::string& status, const std::string& nash_class) {
+  if (status == "periodic") return PhaseRegime::kPeriodic;
+  if (status != "converged") return PhaseRegime::kOther;
+  if (nash_class == "local_nash") return PhaseRegime::kConvergedNash;
+  if (nash_class == "not_nash" || nash_class == "degenerate") return PhaseRegime::kConvergedNotNash;
+  return PhaseRegime::kConvergedUnknown;
+}
+
+PhaseData LoadPhaseData(const fs::path& sweep_dir, const std::string& x_key_in,
+                        const std::string& y_key_in) {
+  const fs::path results = sweep_dir / kSweepResultsName;
+  const bool reduced = SweepCopyIsReduced(sweep_dir / kSweepCopyName);
+  const std::string x_key = !x_key_in.empty() ? x_key_in : (reduced ? kEpsilonKey : kGammaKey);
+  const std::string y_key =
+      !y_key_in.empty() ? y_key_in : (reduced ? kGammaKey : kAdversariesSigma);
+  std::ifstream in(results, std::ios::binary);
+  if (!in) {
+    throw RunDirError(results.string() + ": cannot read; give the --out directory of a "
+                      "finished `covgame sweep`");
+  }
+  std::string line;
+  std::vector<std::string> header;
+  if (!std::getline(in, line) || !SplitCsvLine(line, header) || header.front() != "index") {
+    throw RunDirError(results.string() + ": line 1 is not a sweep results header");
+  }
+  std::map<std::string, std::size_t> column;
+  for (std::size_t k = 0; k < header.size(); ++k) column[header[k]] = k;
+  for (const char* required : {"status", "nash_class"}) {
+    if (column.count(required) == 0) {
+      throw RunDirError(results.string() + ": no '" + required + "' column; not a sweep results file");
+    }
+  }
+
+  if (reduced) return LoadReducedPhaseData(sweep_dir, results, in, header, column, x_key, y_key);
+
+  FixedValues fixed(sweep_dir / kSweepCopyName);
+  // Per key: a column index, or a fixed value for every row.
+  struct Source {
+    std::optional<std::size_t> column;
+    double value = 0.0;
+  };
+  const auto source_of = [&](const std::string& key) {
+    Source source;
+    if (column.count(key) != 0) {
+      source.column = column[key];
+    } else {
+      source.value = fixed.Get(key, results);
+    }
+    return source;
+  };
+  const auto value_of = [&](const Source& source, const std::vector<std::string>& fields,
+                            const std::string& key, int line_number) {
+    if (!source.column) return source.value;
+    const std::optional<double> value = ParseNumber(fields[*source.column]);
+    if (!value) {
+      throw RunDirError(results.string() + ": line " + std::to_string(line_number) + ": " + key +
+                        " = '" + fields[*source.column] + "' is not a number");
+    }
+    return *value;
+  };
+  std::optional<Source> x_source, y_source, kp_source, ks_source;
+  if (x_key == kGammaKey || y_key == kGammaKey) {
+    kp_source = source_of(kAgentsGain);
+    ks_source = source_of(kAdversariesGain);
+  }
+  if (x_key != kGammaKey) x_source = source_of(x_key);
+  if (y_key != kGammaKey) y_source = source_of(y_key);
+
+  PhaseData data;
+  data.x_key = x_key;
+  data.y_key = y_key;
+  std::vector<std::string> fields;
+  int line_number = 1;
+  while (std::getline(in, line)) {
+    ++line_number;
+    if (line.empty()) continue;
+    if (!SplitCsvLine(line, fields) || fields.size() != header.size()) {
+      throw RunDirError(results.string() + ": line " + std::to_string(line_number) + " has " +
+                        std::to_string(fields.size()) + " fields, the header " +
+                        std::to_string(header.size()) + " (truncated? finish it with --resume)");
+    }
+    PhasePoint point;
+    const std::optional<double> index = ParseNumber(fields[0]);
+    if (!index) {
+      throw RunDirError(results.string() + ": line " + std::to_string(line_number) +
+                        ": index is not a number");
+    }
+    point.index = static_cast<int>(*index);
+    double gamma = 0.0;
+    if (kp_source) {
+      const double k_s = value_of(*ks_source, fields, kAdversariesGain, line_number);
+      if (!(k_s > 0.0)) {
+        throw RunDirError(results.string() + ": line " + std::to_string(line_number) +
+                          ": adversaries.gain must be > 0 for gamma");
+      }
+      gamma = value_of(*kp_source, fields, kAgentsGain, line_number) / k_s;
+    }
+    point.x = x_source ? value_of(*x_source, fields, x_key, line_number) : gamma;
+    point.y = y_source ? value_of(*y_source, fields, y_key, line_number) : gamma;
+    point.regime = ClassifyRegime(fields[column["status"]], fields[column["nash_class"]]);
+    ++data.count[static_cast<int>(point.regime)];
+    data.points.push_back(point);
+  }
+  if (data.points.empty()) throw RunDirError(results.string() + ": no result rows");
+  std::sort(data.points.begin(), data.points.end(),
+            [](const PhasePoint& a, const PhasePoint& b) { return a.index < b.index; });
+  return data;
+}
+
+GnuplotFigure PhaseFigure(const PhaseData& data) {
+  std::vector<double> xs, ys;
+  for (const PhasePoint& point : data.points) {
+    xs.push_back(point.x);
+    ys.push_back(point.y);
+  }
+  const double half_width = HalfSpacing(xs);
+  const double half_height = HalfSpacing(ys);
+  std::ostringstream dat;
+  dat << "# x = " << data.x_key << ", y = " << data.y_key
+      << "; regime: 0 converged_nash, 1 converged_not_nash, 2 converged_unknown, 3 periodic, 4 other\n"
+      << "# x y regime half_width half_height index\n";
+  for (const PhasePoint& point : data.points) {
+    dat << Num(point.x) << ' ' << Num(point.y) << ' ' << static_cast<int>(point.regime) << ' '
+        << Num(half_width) << ' ' << Num(half_height) << ' ' << point.index << '\n';
+  }
+  const auto [x_lo, x_hi] = std::minmax_element(xs.begin(), xs.end());
+  const auto [y_lo, y_hi] = std::minmax_element(ys.begin(), ys.end());
+  std::ostringstream settings;
+  settings << "set xlabel '" << AxisLabel(data.x_key) << "'\n"
+           << "set ylabel '" << AxisLabel(data.y_key) << "'\n"
+           << "set xrange [" << Num(*x_lo - half_width) << ":" << Num(*x_hi + half_width) << "]\n"
+           << "set yrange [" << Num(*y_lo - half_height) << ":" << Num(*y_hi + half_height) << "]\n"
+           << "set style fill solid 1.0 noborder\n"
+           << "set key outside below center horizontal font ',16' samplen 1.5 width 1\n"
+           << "set bmargin 7\n"
+           << "unset grid\n";
+  std::string plot = "plot";
+  bool first = true;
+  for (int r = 0; r < kPhaseRegimeCount; ++r) {
+    if (data.count[r] == 0) continue;  // gnuplot rejects an all-undefined curve in some versions
+    plot += first ? " " : ", \\\n     ";
+    first = false;
+    plot += "'phase.dat' using 1:($3 == " + std::to_string(r) + " ? $2 : NaN):4:5 with boxxyerror lc rgb '" +
+            kRegimeStyles[r].colour + "' title '" + kRegimeStyles[r].label + " (" +
+            std::to_string(data.count[r]) + ")'";
+  }
+  GnuplotFigure figure;
+  figure.name = "phase";
+  figure.data_files.emplace_back("phase.dat", dat.str());
+  // The 1-D game's analytic curves, in the (epsilon, gamma) plane.
+  const bool eps_x = data.x_key == kEpsilonKey && data.y_key == kGammaKey;
+  const bool eps_y = data.x_key == kGammaKey && data.y_key == kEpsilonKey;
+  if (data.reduced && (eps_x || eps_y)) {
+    const double eps_lo = eps_x ? *x_lo - half_width : *y_lo - half_height;
+    const double eps_hi = eps_x ? *x_hi + half_width : *y_hi + half_height;
+    const double gamma_lo = eps_x ? *y_lo - half_height : *x_lo - half_width;
+    const double gamma_hi = eps_x ? *y_hi + half_height : *x_hi + half_width;
+    const double eps_c = EpsilonCritical();
+    std::ostringstream overlay;
+    overlay << "# 1-D game (reduced_game.h): block 0 the Hopf curve gamma_H(epsilon) = mu4/mu2 - 1\n"
+            << "# (AnalyzeReducedGame), block 1 the line epsilon = epsilon_c = " << Num(eps_c) << "\n"
+            << "# epsilon gamma\n";
+    std::string overlay_plot;
+    const std::string columns = eps_x ? "1:2" : "2:1";
+    if (eps_hi > eps_c) {
+      const double from = std::max(eps_c, eps_lo);
+      for (int k = 0; k < kPhaseOverlaySamples; ++k) {
+        const double eps = from + (eps_hi - from) * k / (kPhaseOverlaySamples - 1.0);
+        // The midpoint analysis depends on epsilon only: [-eps, eps], sigma = 1.
+        const double gamma_h = AnalyzeReducedGame(-eps, eps, 1.0, 1.0, 1.0).gamma_hopf;
+        overlay << Num(eps) << ' ' << Num(gamma_h) << '\n';
+      }
+      overlay_plot += ", \\\n     'phase_overlay.dat' index 0 using " + columns +
+                      " with lines lw 3 lc rgb '#000000' title '{/:Italic γ_H}({/:Italic ε}) = "
+                      "{/:Italic μ}_4/{/:Italic μ}_2 − 1'";
+    } else {
+      overlay << "# (epsilon range below epsilon_c: no Hopf curve)\n" << Num(eps_lo) << " NaN\n";
+    }
+    overlay << "\n\n";
+    overlay << Num(eps_c) << ' ' << Num(gamma_lo) << '\n' << Num(eps_c) << ' ' << Num(gamma_hi) << '\n';
+    if (eps_c > eps_lo && eps_c < eps_hi) {
+      char label[64];
+      std::snprintf(label, sizeof(label), "%.4f", eps_c);
+      overlay_plot += ", \\\n     'phase_overlay.dat' index 1 using " + columns +
+                      " with lines lw 3 dt 2 lc rgb '#000000' title '{/:Italic ε_c} = " + label + "'";
+    }
+    figure.data_files.emplace_back("phase_overlay.dat", overlay.str());
+    plot += overlay_plot;
+  }
+  figure.script = GnuplotFigureScript(figure.name, "phase diagram of a sweep, coloured by regime",
+                                      settings.str(), plot);
+  return figure;
+}
+
+std::vector<fs::path> WritePhaseDiagram(const PhaseData& data, const fs::path& out_dir) {
+  return RenderGnuplotFigures({PhaseFigure(data)}, out_dir);
+}
+
+}  // namespace covgame

@@ -1,0 +1,351 @@
+// The page written by `covgame view` (see covgame/render/html_viewer.h). This file is
+// an HTML document wrapped in a C++ raw string literal; html_viewer.cc
+// includes it and replaces __COVGAME_TITLE__ (HTML-escaped text) and
+// __COVGAME_DATA__ (JSON, with "</" escaped). The page must stay
+// self-contained: no external URLs, fonts or scripts.
+R"covgame_html(<!DOCTYPE html>
+<html lang="en">
+<head>
+<meta charset="utf-8">
+<meta name="viewport" content="width=device-width, initial-scale=1">
+<link rel="icon" href="data:,">
+<title>covgame viewer: __COVGAME_TITLE__</title>
+<style>
+  :root { --agent: #e66100; --adversary: #1a9850; --ink: #222; --muted: #666; --panel: #f6f7f9; }
+  * { box-sizing: border-box; }
+  body { margin: 0; font: 14px/1.4 system-ui, -apple-system, "Segoe UI", sans-serif; color: var(--ink); background: #fff; }
+  header { padding: 8px 16px; border-bottom: 1px solid #ddd; display: flex; gap: 16px; align-items: baseline; flex-wrap: wrap; }
+  header h1 { font-size: 16px; margin: 0; }
+  header .status { color: var(--muted); }
+  main { display: flex; gap: 16px; padding: 12px 16px; flex-wrap: wrap; }
+  #stage { position: relative; flex: 1 1 560px; min-width: 320px; max-width: 900px; }
+  #map { width: 100%; aspect-ratio: 1 / 1; display: block; border: 1px solid #ccc; background: #fff; cursor: crosshair; }
+  #tooltip { position: absolute; pointer-events: none; background: rgba(255,255,255,0.95); border: 1px solid #999;
+             border-radius: 4px; padding: 4px 8px; font-size: 12px; white-space: pre; display: none; box-shadow: 0 1px 4px rgba(0,0,0,.2); }
+  aside { flex: 0 1 360px; min-width: 280px; display: flex; flex-direction: column; gap: 12px; }
+  .panel { background: var(--panel); border: 1px solid #e2e4e8; border-radius: 6px; padding: 10px 12px; }
+  .controls { display: flex; gap: 8px; align-items: center; flex-wrap: wrap; }
+  #slider { width: 100%; }
+  button { font: inherit; padding: 4px 12px; border: 1px solid #aaa; border-radius: 4px; background: #fff; cursor: pointer; }
+  button:hover { background: #eef; }
+  label { user-select: none; }
+  #readout { font-family: ui-monospace, "DejaVu Sans Mono", monospace; font-size: 13px; white-space: pre; overflow-x: auto; }
+  #chart { width: 100%; height: 170px; display: block; background: #fff; border: 1px solid #ddd; cursor: pointer; }
+  .legend span { display: inline-flex; align-items: center; gap: 4px; margin-right: 12px; }
+  .swatch { width: 18px; height: 0; border-top: 3px solid; display: inline-block; }
+  .muted { color: var(--muted); font-size: 12px; }
+</style>
+</head>
+<body>
+<header>
+  <h1>covgame viewer: __COVGAME_TITLE__</h1>
+  <span class="status" id="status"></span>
+</header>
+<main>
+  <div id="stage">
+    <canvas id="map" aria-label="domain, Voronoi cells, risk density and trajectories"></canvas>
+    <div id="tooltip"></div>
+  </div>
+  <aside>
+    <div class="panel">
+      <div class="controls">
+        <button id="play" type="button" title="play / pause (space)">Play</button>
+        <label>speed <select id="speed">
+          <option value="0.25">0.25x</option><option value="0.5">0.5x</option>
+          <option value="1" selected>1x</option><option value="2">2x</option><option value="4">4x</option>
+        </select></label>
+        <span id="frame-label" class="muted"></span>
+      </div>
+      <input id="slider" type="range" min="0" max="0" value="0" step="1" aria-label="time">
+      <div class="controls">
+        <label><input type="checkbox" id="show-cells" checked> cells</label>
+        <label><input type="checkbox" id="show-density" checked> density</label>
+        <label><input type="checkbox" id="show-trails" checked> trails</label>
+        <label><input type="checkbox" id="show-centroids"> centroids</label>
+      </div>
+    </div>
+    <div class="panel"><div id="readout"></div></div>
+    <div class="panel">
+      <canvas id="chart" aria-label="H over time; click to seek"></canvas>
+      <div class="muted">H(t), log scale; click to jump.</div>
+    </div>
+    <div class="panel legend">
+      <span><i class="swatch" style="border-color: var(--agent)"></i>agents p<sub>i</sub> (triangles)</span>
+      <span><i class="swatch" style="border-color: var(--adversary); border-top-style: dashed"></i>adversaries s<sub>j</sub> (circles)</span>
+      <div class="muted">Hover over an agent or adversary for its readout. Keys: space play/pause, &larr;/&rarr; step.</div>
+    </div>
+  </aside>
+</main>
+<script id="covgame-data" type="application/json">__COVGAME_DATA__</script>
+<script>
+"use strict";
+(function () {
+  const D = JSON.parse(document.getElementById("covgame-data").textContent);
+  const F = D.t.length, M = D.M, N = D.N;
+  const AGENT = "#e66100", ADVERSARY = "#1a9850";
+  const $ = (id) => document.getElementById(id);
+  const map = $("map"), chart = $("chart"), slider = $("slider"), tooltip = $("tooltip");
+  const ui = { cells: $("show-cells"), density: $("show-density"), trails: $("show-trails"), centroids: $("show-centroids") };
+  let frame = 0, playing = false, hover = null, lastTick = 0, playPosition = 0;
+
+  // ---- geometry ----
+  let xmin = Infinity, xmax = -Infinity, ymin = Infinity, ymax = -Infinity;
+  for (const [x, y] of D.domain) { xmin = Math.min(xmin, x); xmax = Math.max(xmax, x); ymin = Math.min(ymin, y); ymax = Math.max(ymax, y); }
+  const span = Math.max(xmax - xmin, ymax - ymin), pad = 0.03 * span;
+  let view = { scale: 1, ox: 0, oy: 0, dpr: 1 };
+  function layout() {
+    const dpr = window.devicePixelRatio || 1;
+    const w = map.clientWidth, h = map.clientHeight;
+    map.width = Math.round(w * dpr); map.height = Math.round(h * dpr);
+    const scale = Math.min(w / (xmax - xmin + 2 * pad), h / (ymax - ymin + 2 * pad));
+    view = { scale, dpr, ox: (w - scale * (xmax - xmin)) / 2, oy: (h - scale * (ymax - ymin)) / 2 };
+    chart.width = Math.round(chart.clientWidth * dpr); chart.height = Math.round(chart.clientHeight * dpr);
+  }
+  const X = (x) => view.ox + (x - xmin) * view.scale;            // CSS pixels
+  const Y = (y) => map.clientHeight - view.oy - (y - ymin) * view.scale;
+  const worldX = (px) => xmin + (px - view.ox) / view.scale;
+  const worldY = (py) => ymin + (map.clientHeight - view.oy - py) / view.scale;
+
+  function inDomain(x, y) {  // convex, counter-clockwise vertices
+    const v = D.domain;
+    for (let k = 0; k < v.length; k++) {
+      const a = v[k], b = v[(k + 1) % v.length];
+      if ((b[0] - a[0]) * (y - a[1]) - (b[1] - a[1]) * (x - a[0]) < -1e-9 * span * span) return false;
+    }
+    return true;
+  }
+
+  // ---- risk density (display only): phibar(q) = sum_j exp(-|q-s_j|^2 / (2 sigma_j^2)) / (2 pi sigma_j^2) ----
+  function phibar(f, x, y) {
+    let sum = 0;
+    for (let j = 0; j < N; j++) {
+      const dx = x - D.s[f][2 * j], dy = y - D.s[f][2 * j + 1], s2 = D.sigma[j] * D.sigma[j];
+      sum += Math.exp(-(dx * dx + dy * dy) / (2 * s2)) / (2 * Math.PI * s2);
+    }
+    return sum;
+  }
+  let densityMax = 0;
+  for (let f = 0; f < F; f++) for (let j = 0; j < N; j++) densityMax = Math.max(densityMax, phibar(f, D.s[f][2 * j], D.s[f][2 * j + 1]));
+  if (!(densityMax > 0)) densityMax = 1;
+  const PALETTE = [[255, 255, 255], [222, 235, 247], [158, 202, 225], [66, 146, 198], [8, 81, 156]];
+  function colour(u) {
+    u = Math.max(0, Math.min(1, u)) * (PALETTE.length - 1);
+    const k = Math.min(PALETTE.length - 2, Math.floor(u)), w = u - k, a = PALETTE[k], b = PALETTE[k + 1];
+    return [a[0] + w * (b[0] - a[0]), a[1] + w * (b[1] - a[1]), a[2] + w * (b[2] - a[2])];
+  }
+  const G = 160, densityCanvas = document.createElement("canvas");
+  densityCanvas.width = G; densityCanvas.height = G;
+  let densityFrame = -1;
+  function renderDensity(f) {
+    if (densityFrame === f) return;
+    const ctx = densityCanvas.getContext("2d"), image = ctx.createImageData(G, G);
+    for (let iy = 0; iy < G; iy++) {
+      const y = ymax - (iy + 0.5) * (ymax - ymin) / G;
+      for (let ix = 0; ix < G; ix++) {
+        const x = xmin + (ix + 0.5) * (xmax - xmin) / G, c = colour(phibar(f, x, y) / densityMax), o = 4 * (iy * G + ix);
+        image.data[o] = c[0]; image.data[o + 1] = c[1]; image.data[o + 2] = c[2]; image.data[o + 3] = 255;
+      }
+    }
+    ctx.putImageData(image, 0, 0);
+    densityFrame = f;
+  }
+
+  // ---- drawing ----
+  function polygonPath(ctx, flat) {
+    ctx.beginPath();
+    for (let k = 0; k < flat.length; k += 2) (k ? ctx.lineTo : ctx.moveTo).call(ctx, X(flat[k]), Y(flat[k + 1]));
+    ctx.closePath();
+  }
+  const domainFlat = D.domain.flat();
+  function triangle(ctx, x, y, r) {
+    ctx.beginPath(); ctx.moveTo(x, y - r); ctx.lineTo(x + 0.866 * r, y + 0.5 * r); ctx.lineTo(x - 0.866 * r, y + 0.5 * r); ctx.closePath();
+  }
+  function drawMap() {
+    const ctx = map.getContext("2d");
+    ctx.setTransform(view.dpr, 0, 0, view.dpr, 0, 0);
+    ctx.fillStyle = "#ffffff"; ctx.fillRect(0, 0, map.clientWidth, map.clientHeight);
+    ctx.save(); polygonPath(ctx, domainFlat); ctx.clip();
+    if (ui.density.checked) {
+      renderDensity(frame);
+      ctx.imageSmoothingEnabled = true;
+      ctx.drawImage(densityCanvas, X(xmin), Y(ymax), (xmax - xmin) * view.scale, (ymax - ymin) * view.scale);
+    }
+    if (ui.cells.checked && D.cells[frame]) {
+      ctx.strokeStyle = "#303030"; ctx.lineWidth = 1;
+      for (const cell of D.cells[frame]) { if (cell.length >= 6) { polygonPath(ctx, cell); ctx.stroke(); } }
+      if (hover && hover.kind === "cell" && D.cells[frame][hover.index]) {
+        ctx.fillStyle = "rgba(230, 97, 0, 0.12)"; polygonPath(ctx, D.cells[frame][hover.index]); ctx.fill();
+      }
+    }
+    ctx.restore();
+    ctx.strokeStyle = "#000"; ctx.lineWidth = 1.5; polygonPath(ctx, domainFlat); ctx.stroke();
+    if (ui.trails.checked) {
+      ctx.lineWidth = 1.6;
+      for (const [team, count, colourName, dash] of [["p", M, AGENT, []], ["s", N, ADVERSARY, [6, 4]]]) {
+        ctx.strokeStyle = colourName; ctx.setLineDash(dash);
+        for (let i = 0; i < count; i++) {
+          ctx.beginPath();
+          for (let f = 0; f <= frame; f++) (f ? ctx.lineTo : ctx.moveTo).call(ctx, X(D[team][f][2 * i]), Y(D[team][f][2 * i + 1]));
+          ctx.stroke();
+        }
+      }
+      ctx.setLineDash([]);
+      // start markers, hollow
+      ctx.lineWidth = 1.5;
+      for (let i = 0; i < M; i++) { ctx.strokeStyle = AGENT; triangle(ctx, X(D.p[0][2 * i]), Y(D.p[0][2 * i + 1]), 7); ctx.stroke(); }
+      for (let j = 0; j < N; j++) { ctx.strokeStyle = ADVERSARY; ctx.beginPath(); ctx.arc(X(D.s[0][2 * j]), Y(D.s[0][2 * j + 1]), 6, 0, 2 * Math.PI); ctx.stroke(); }
+    }
+    if (ui.centroids.checked && D.cp[frame]) {
+      ctx.lineWidth = 1.5;
+      const cross = (x, y, c) => { ctx.strokeStyle = c; ctx.beginPath(); ctx.moveTo(x - 5, y - 5); ctx.lineTo(x + 5, y + 5); ctx.moveTo(x + 5, y - 5); ctx.lineTo(x - 5, y + 5); ctx.stroke(); };
+      for (let i = 0; i < M; i++) cross(X(D.cp[frame][2 * i]), Y(D.cp[frame][2 * i + 1]), AGENT);
+      for (let j = 0; j < N; j++) cross(X(D.cs[frame][2 * j]), Y(D.cs[frame][2 * j + 1]), ADVERSARY);
+    }
+    ctx.lineWidth = 1.2; ctx.strokeStyle = "#000";
+    for (let i = 0; i < M; i++) {
+      ctx.fillStyle = AGENT; triangle(ctx, X(D.p[frame][2 * i]), Y(D.p[frame][2 * i + 1]), hover && hover.kind === "p" && hover.index === i ? 11 : 8);
+      ctx.fill(); ctx.stroke();
+    }
+    for (let j = 0; j < N; j++) {
+      ctx.fillStyle = ADVERSARY; ctx.beginPath();
+      ctx.arc(X(D.s[frame][2 * j]), Y(D.s[frame][2 * j + 1]), hover && hover.kind === "s" && hover.index === j ? 9 : 6.5, 0, 2 * Math.PI);
+      ctx.fill(); ctx.stroke();
+    }
+  }
+
+  const positiveH = D.H.filter((h) => h > 0 && isFinite(h));
+  const logHmin = Math.log10(positiveH.length ? Math.min(...positiveH) : 1), logHmax = Math.log10(positiveH.length ? Math.max(...positiveH) : 10);
+  const logSpan = Math.max(1e-9, logHmax - logHmin);
+  const chartPad = { l: 46, r: 8, t: 8, b: 22 };
+  const chartX = (t) => chartPad.l + (t - D.t[0]) / Math.max(1e-300, D.t[F - 1] - D.t[0]) * (chart.clientWidth - chartPad.l - chartPad.r);
+  const chartY = (h) => chart.clientHeight - chartPad.b - (Math.log10(h) - logHmin) / logSpan * (chart.clientHeight - chartPad.t - chartPad.b);
+  function fmt(v, digits = 5) { return v === null || v === undefined ? "n/a" : (isFinite(v) ? Number(v).toPrecision(digits) : String(v)); }
+  function drawChart() {
+    const ctx = chart.getContext("2d"), w = chart.clientWidth, h = chart.clientHeight;
+    ctx.setTransform(view.dpr, 0, 0, view.dpr, 0, 0);
+    ctx.fillStyle = "#fff"; ctx.fillRect(0, 0, w, h);
+    ctx.strokeStyle = "#999"; ctx.lineWidth = 1; ctx.strokeRect(chartPad.l, chartPad.t, w - chartPad.l - chartPad.r, h - chartPad.t - chartPad.b);
+    ctx.fillStyle = "#444"; ctx.font = "11px system-ui, sans-serif"; ctx.textAlign = "right";
+    // Three significant digits without exponent notation, so "7660" fits the margin.
+    const axisLabel = (v) => String(Number(v.toPrecision(3)));
+    ctx.fillText(axisLabel(Math.pow(10, logHmax)), chartPad.l - 4, chartPad.t + 9);
+    ctx.fillText(axisLabel(Math.pow(10, logHmin)), chartPad.l - 4, h - chartPad.b);
+    ctx.textAlign = "center";
+    ctx.fillText("t = " + fmt(D.t[0], 3), chartPad.l + 24, h - 6); ctx.fillText(fmt(D.t[F - 1], 4), w - chartPad.r - 14, h - 6);
+    if (!positiveH.length) return;
+    for (const [upTo, style, width] of [[F - 1, "#bbb", 1.5], [frame, "#2c3e91", 2]]) {
+      ctx.strokeStyle = style; ctx.lineWidth = width; ctx.beginPath();
+      let started = false;
+      for (let f = 0; f <= upTo; f++) {
+        if (!(D.H[f] > 0)) { started = false; continue; }
+        (started ? ctx.lineTo : ctx.moveTo).call(ctx, chartX(D.t[f]), chartY(D.H[f])); started = true;
+      }
+      ctx.stroke();
+    }
+    ctx.strokeStyle = "#c00"; ctx.lineWidth = 1; ctx.beginPath(); ctx.moveTo(chartX(D.t[frame]), chartPad.t); ctx.lineTo(chartX(D.t[frame]), h - chartPad.b); ctx.stroke();
+  }
+  function drawReadout() {
+    const lines = [
+      "t               " + fmt(D.t[frame], 6) + "   (frame " + (frame + 1) + "/" + F + ")",
+      "H               " + fmt(D.H[frame], 8),
+      "Lyapunov ratio  " + (D.ratio[frame] === null ? "inf" : fmt(D.ratio[frame], 5)),
+      "gamma = k_p/k_s " + fmt(D.k_p / D.k_s, 4),
+    ];
+    if (hover) lines.push("", hover.text);
+    $("readout").textContent = lines.join("\n");
+    $("frame-label").textContent = "t = " + fmt(D.t[frame], 4);
+  }
+  function draw() { drawMap(); drawChart(); drawReadout(); }
+
+  // ---- hover ----
+  function describe(kind, i) {
+    const f = frame;
+    if (kind === "p") {
+      return "agent p" + (i + 1) + "\n  position  (" + fmt(D.p[f][2 * i]) + ", " + fmt(D.p[f][2 * i + 1]) + ")" +
+        "\n  mass m_i  " + fmt(D.mass[f] ? D.mass[f][i] : null) +
+        (D.cp[f] ? "\n  centroid  (" + fmt(D.cp[f][2 * i]) + ", " + fmt(D.cp[f][2 * i + 1]) + ")" : "");
+    }
+    if (kind === "s") {
+      return "adversary s" + (i + 1) + "  (sigma " + fmt(D.sigma[i], 4) + ")\n  position  (" + fmt(D.s[f][2 * i]) + ", " + fmt(D.s[f][2 * i + 1]) + ")" +
+        "\n  weighted mass  " + fmt(D.wmass[f] ? D.wmass[f][i] : null) +
+        (D.cs[f] ? "\n  centroid  (" + fmt(D.cs[f][2 * i]) + ", " + fmt(D.cs[f][2 * i + 1]) + ")" : "");
+    }
+    return "";
+  }
+  function updateHover(event) {
+    const rect = map.getBoundingClientRect(), px = event.clientX - rect.left, py = event.clientY - rect.top;
+    let best = null, bestDistance = 12;
+    for (const [kind, count] of [["p", M], ["s", N]]) {
+      for (let i = 0; i < count; i++) {
+        const d = Math.hypot(X(D[kind][frame][2 * i]) - px, Y(D[kind][frame][2 * i + 1]) - py);
+        if (d < bestDistance) { bestDistance = d; best = { kind, index: i }; }
+      }
+    }
+    const x = worldX(px), y = worldY(py);
+    if (best) {
+      hover = { ...best, text: describe(best.kind, best.index) };
+    } else if (inDomain(x, y)) {
+      let nearest = 0, nd = Infinity;
+      for (let i = 0; i < M; i++) { const d = Math.hypot(D.p[frame][2 * i] - x, D.p[frame][2 * i + 1] - y); if (d < nd) { nd = d; nearest = i; } }
+      hover = { kind: "cell", index: nearest, text: "q = (" + fmt(x, 4) + ", " + fmt(y, 4) + ")  in cell V" + (nearest + 1) + "\n  phibar(q)  " + fmt(phibar(frame, x, y), 4) };
+    } else {
+      hover = null;
+    }
+    if (hover) {
+      tooltip.textContent = hover.text; tooltip.style.display = "block";
+      tooltip.style.left = Math.min(px + 14, map.clientWidth - tooltip.offsetWidth - 4) + "px"; tooltip.style.top = (py + 14) + "px";
+    } else {
+      tooltip.style.display = "none";
+    }
+    draw();
+  }
+  map.addEventListener("mousemove", updateHover);
+  map.addEventListener("mouseleave", () => { hover = null; tooltip.style.display = "none"; draw(); });
+
+  // ---- time controls ----
+  function setFrame(f) {
+    frame = Math.max(0, Math.min(F - 1, Math.round(f)));
+    slider.value = String(frame);
+    if (hover && hover.kind !== "cell") hover.text = describe(hover.kind, hover.index);
+    draw();
+  }
+  slider.max = String(F - 1);
+  slider.addEventListener("input", () => { playPosition = Number(slider.value); setFrame(playPosition); });
+  chart.addEventListener("click", (event) => {
+    const rect = chart.getBoundingClientRect(), t = D.t[0] + (event.clientX - rect.left - chartPad.l) / (chart.clientWidth - chartPad.l - chartPad.r) * (D.t[F - 1] - D.t[0]);
+    let f = 0; while (f + 1 < F && D.t[f + 1] <= t) f++;
+    playPosition = f; setFrame(f);
+  });
+  function setPlaying(on) {
+    playing = on && F > 1; $("play").textContent = playing ? "Pause" : "Play";
+    if (playing) { if (frame >= F - 1) { playPosition = 0; setFrame(0); } lastTick = performance.now(); requestAnimationFrame(tick); }
+  }
+  // Playback: the whole run takes 10 s at 1x.
+  function tick(now) {
+    if (!playing) return;
+    playPosition += (now - lastTick) / 1000 * (F / 10) * Number($("speed").value);
+    lastTick = now;
+    if (playPosition >= F - 1) { setFrame(F - 1); setPlaying(false); return; }
+    setFrame(Math.floor(playPosition));
+    requestAnimationFrame(tick);
+  }
+  $("play").addEventListener("click", () => setPlaying(!playing));
+  for (const box of Object.values(ui)) box.addEventListener("change", draw);
+  document.addEventListener("keydown", (event) => {
+    if (event.target instanceof HTMLSelectElement) return;
+    if (event.key === " ") { event.preventDefault(); setPlaying(!playing); }
+    if (event.key === "ArrowRight") { playPosition = frame + 1; setFrame(frame + 1); }
+    if (event.key === "ArrowLeft") { playPosition = frame - 1; setFrame(frame - 1); }
+  });
+  window.addEventListener("resize", () => { layout(); draw(); });
+
+  $("status").textContent = "status: " + D.status + (D.reason ? " (" + D.reason + ")" : "") + "  |  M = " + M + " agents, N = " + N +
+    " adversaries  |  k_p = " + fmt(D.k_p, 4) + ", k_s = " + fmt(D.k_s, 4) + (D.subsampled ? "  |  " + F + " of " + D.rows + " samples shown" : "");
+  layout();
+  setFrame(0);
+  window.covgameViewer = { frames: F, setFrame, get frame() { return frame; } };
+})();
+</script>
+</body>
+</html>
+)covgame_html"

@@ -1,0 +1,122 @@
+// Tests of `covgame reproduce` (covgame/experiments/reproduce.h): every figure and
+// report.md are written, images have the house size, and the report's
+// covgame column is computed (it equals an independent computation and
+// changes when an example input changes).
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "covgame/render/figures.h"
+#include "covgame/game/reduced_game.h"
+#include "covgame/experiments/reproduce.h"
+
+namespace covgame {
+namespace {
+namespace fs = std::filesystem;
+
+const fs::path kExamples = fs::path(COVGAME_SOURCE_DIR) / "examples";
+
+fs::path FreshDir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("covgame-reproduce-test-" + name);
+  fs::remove_all(dir);
+  return dir;
+}
+
+// Width and height from a PNG's IHDR chunk (bytes 16..23, big-endian).
+std::pair<int, int> PngSize(const fs::path& png) {
+  std::ifstream in(png, std::ios::binary);
+  unsigned char header[24] = {};
+  in.read(reinterpret_cast<char*>(header), sizeof header);
+  auto be32 = [&](int at) { return (header[at] << 24) | (header[at + 1] << 16) | (header[at + 2] << 8) | header[at + 3]; };
+  return {be32(16), be32(20)};
+}
+
+const ClaimRow* FindRow(const ReproduceResult& result, const std::string& id) {
+  for (const ClaimRow& row : result.rows) {
+    if (row.id == id) return &row;
+  }
+  return nullptr;
+}
+
+TEST(Reproduce, WritesEveryFigureAndTheReport) {
+  ReproduceOptions options;
+  options.out_dir = FreshDir("full");
+  options.examples_dir = kExamples;
+  const ReproduceResult result = Reproduce(options);
+  for (const char* name : {"trajectories_a", "trajectories_b", "distance", "payoff", "eigenvalues", "nash_3v1_a",
+                           "nash_3v1_b", "hessian_3v1"}) {
+    const fs::path png = options.out_dir / (std::string(name) + ".png");
+    ASSERT_TRUE(fs::exists(png)) << png;
+    EXPECT_GT(fs::file_size(options.out_dir / (std::string(name) + ".svg")), 1000u) << name;
+    EXPECT_TRUE(fs::exists(options.out_dir / (std::string(name) + ".gp"))) << name;
+    EXPECT_EQ(PngSize(png), std::make_pair(kFigureWidthPx, kFigureHeightPx)) << name;
+    EXPECT_GT(fs::file_size(png), 20000u) << name << ": nearly blank image";
+  }
+  std::ifstream in(options.out_dir / "report.md");
+  std::stringstream report;
+  report << in.rdbuf();
+  // One table line per row, each with a verdict.
+  int table_rows = 0;
+  for (std::string line; std::getline(report, line);) {
+    if (line.rfind("| ", 0) == 0 && (line.find("| agrees |") != std::string::npos || line.find("**differs**") != std::string::npos)) ++table_rows;
+  }
+  EXPECT_EQ(table_rows, static_cast<int>(result.rows.size()));
+  EXPECT_GE(result.rows.size(), 25u);
+  EXPECT_LT(result.seconds, 120.0);
+}
+
+TEST(Reproduce, ReportValuesAreComputed) {
+  ReproduceOptions options;
+  options.out_dir = FreshDir("values");
+  options.examples_dir = kExamples;
+  options.figures = false;
+  const ReproduceResult base = Reproduce(options);
+  // epsilon_c equals the independent root finder, printed to 6 decimals.
+  const ClaimRow* epsilon = FindRow(base, "epsilon_c");
+  ASSERT_NE(epsilon, nullptr);
+  char expected[32];
+  std::snprintf(expected, sizeof expected, "%.6f", EpsilonCritical());
+  EXPECT_EQ(epsilon->covgame, expected);
+  const ClaimRow* nash60 = FindRow(base, "3v1_sigma60_nash");
+  ASSERT_NE(nash60, nullptr);
+  EXPECT_TRUE(nash60->agrees) << nash60->covgame;
+
+  // The same pipeline on an altered sigma = 60 input (sigma = 20 instead):
+  // the sigma-60 rows must follow the input, not a stored value.
+  const fs::path altered = FreshDir("examples");
+  fs::create_directories(altered);
+  for (const auto& entry : fs::directory_iterator(kExamples)) fs::copy(entry.path(), altered / entry.path().filename());
+  {
+    std::ifstream in(kExamples / "paper_3v1_sigma60.toml");
+    std::stringstream text;
+    text << in.rdbuf();
+    std::string toml = text.str();
+    const size_t at = toml.find("sigma = 60.0");
+    ASSERT_NE(at, std::string::npos);
+    toml.replace(at, 12, "sigma = 30.0");
+    std::ofstream(altered / "paper_3v1_sigma60.toml") << toml;
+  }
+  options.examples_dir = altered;
+  const ReproduceResult changed = Reproduce(options);
+  const ClaimRow* agents = FindRow(changed, "3v1_sigma60_agents");
+  const ClaimRow* base_agents = FindRow(base, "3v1_sigma60_agents");
+  ASSERT_NE(agents, nullptr);
+  ASSERT_NE(base_agents, nullptr);
+  EXPECT_NE(agents->covgame, base_agents->covgame);
+  EXPECT_FALSE(agents->agrees);
+}
+
+TEST(Reproduce, MissingExamplesIsAUserError) {
+  ReproduceOptions options;
+  options.out_dir = FreshDir("missing");
+  options.examples_dir = FreshDir("no-such-dir");
+  options.figures = false;
+  EXPECT_THROW(Reproduce(options), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace covgame

@@ -1,0 +1,446 @@
+// Tests of sweeps (sweep.h): the grid/list expansion, seeded random teams,
+// thread-count independence, and resume after a kill.
+#include "covgame/experiments/sweep.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <string>
+
+#include "covgame/io/run_directory.h"
+#include "covgame/game/reduced_game.h"
+#include "covgame/dynamics/simulation.h"
+
+namespace covgame {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kExamples = std::string(COVGAME_SOURCE_DIR) + "/examples";
+
+// Short runs of the paper's 3v3 case: t_end = 2 keeps a run at ~0.1 s.
+const char* kSweepText = R"(
+base = "paper_3v3_gamma3.toml"
+seed = 11
+[set]
+simulation.t_end = 2.0
+[grid]
+agents.gain = [1.0, 2.0, 3.0]
+adversaries.sigma = { from = 20.0, to = 30.0, count = 2 }
+agents.count = [2, 3]
+)";
+
+std::string ReadFile(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+void WriteFile(const fs::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << text;
+}
+
+class SweepDirTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() /
+           ("covgame_sweep_test_" + std::string(info->name()) + "_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+};
+
+TEST(SweepParseTest, GridIsCartesianProductLastKeyFastest) {
+  const SweepSpec spec = ParseSweep(kSweepText, "test.toml", kExamples);
+  ASSERT_EQ(spec.size(), 3 * 2 * 2);
+  // Keys in sorted order.
+  ASSERT_EQ(spec.keys, (std::vector<std::string>{"adversaries.sigma", "agents.count", "agents.gain"}));
+  EXPECT_EQ(spec.values[0], (std::vector<std::string>{"20", "2", "1"}));
+  EXPECT_EQ(spec.values[1], (std::vector<std::string>{"20", "2", "2"}));
+  EXPECT_EQ(spec.values[3], (std::vector<std::string>{"20", "3", "1"}));
+  EXPECT_EQ(spec.values[11], (std::vector<std::string>{"30", "3", "3"}));
+  std::set<std::vector<std::string>> distinct(spec.values.begin(), spec.values.end());
+  EXPECT_EQ(distinct.size(), 12u);
+}
+
+TEST(SweepParseTest, ListOfRunsAndFixedOverrides) {
+  const SweepSpec spec = ParseSweep(R"(
+base = "paper_3v3_gamma3.toml"
+[set]
+"simulation.t_end" = 5
+[[runs]]
+agents.gain = 1.5
+[[runs]]
+agents.gain = 2.5
+)",
+                                    "test.toml", kExamples);
+  ASSERT_EQ(spec.size(), 2);
+  const Scenario run1 = BuildRunScenario(spec, 1);
+  EXPECT_EQ(run1.params.k_p, 2.5);
+  EXPECT_EQ(run1.simulation.t_end, 5.0);
+  // No count key: the base positions are kept.
+  EXPECT_EQ(run1.initial.M(), 3);
+  EXPECT_EQ(run1.initial.p[0], Vec2(33.0, 17.0));
+}
+
+TEST(SweepParseTest, RejectsBadFilesWithScenarioError) {
+  const std::string base = "base = \"paper_3v3_gamma3.toml\"\n";
+  EXPECT_THROW(ParseSweep(base, "t.toml", kExamples), ScenarioError);  // no runs
+  EXPECT_THROW(ParseSweep(base + "bogus = 1\n[grid]\nagents.gain = [1]\n", "t.toml", kExamples),
+               ScenarioError);
+  EXPECT_THROW(ParseSweep(base + "[grid]\nagents.gain = [1, -2]\n", "t.toml", kExamples),
+               ScenarioError);  // run 1 invalid
+  EXPECT_THROW(ParseSweep(base + "[grid]\nagents.positions = [1]\n", "t.toml", kExamples),
+               ScenarioError);  // not a scalar key
+  EXPECT_THROW(ParseSweep(base + "[grid]\nagents.count = [0]\n", "t.toml", kExamples),
+               ScenarioError);
+  EXPECT_THROW(ParseSweep(base + "task = \"optimise\"\n[grid]\nagents.gain = [1]\n", "t.toml",
+                          kExamples),
+               ScenarioError);
+  EXPECT_THROW(ParseSweep("base = \"missing.toml\"\n[grid]\nagents.gain = [1]\n", "t.toml",
+                          kExamples),
+               ScenarioError);
+}
+
+TEST(SweepParseTest, RandomTeamsAreSeededPerRunAndInsideTheDomain) {
+  const SweepSpec spec = ParseSweep(kSweepText, "test.toml", kExamples);
+  const Scenario a = BuildRunScenario(spec, 3);
+  const Scenario b = BuildRunScenario(spec, 3);
+  ASSERT_EQ(a.initial.M(), 3);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(a.initial.p[i], b.initial.p[i]);  // same run, same draw
+    EXPECT_TRUE(a.params.domain.Contains(a.initial.p[i]));
+  }
+  // Runs 3 and 9 differ only in sigma, yet get independent draws.
+  const Scenario c = BuildRunScenario(spec, 9);
+  EXPECT_NE(a.initial.p[0], c.initial.p[0]);
+  // Adversaries are not swept: the base positions.
+  EXPECT_EQ(a.initial.s[0], Vec2(100.0, 32.0));
+}
+
+TEST_F(SweepDirTest, ResultsIndependentOfThreadCount) {
+  const SweepSpec spec = ParseSweep(kSweepText, "test.toml", kExamples);
+  SweepOptions options;
+  options.threads = 1;
+  const SweepSummary one = RunSweep(spec, (dir_ / "t1").string(), options);
+  options.threads = 2;
+  const SweepSummary two = RunSweep(spec, (dir_ / "t2").string(), options);
+  EXPECT_TRUE(one.sorted);
+  EXPECT_TRUE(two.sorted);
+  EXPECT_EQ(one.completed, 12);
+  const std::string a = ReadFile(dir_ / "t1" / "results.csv");
+  const std::string b = ReadFile(dir_ / "t2" / "results.csv");
+  EXPECT_EQ(a, b);
+  // Header + 12 rows, every row a finished run.
+  EXPECT_EQ(std::count(a.begin(), a.end(), '\n'), 13);
+  EXPECT_EQ(a.find(",failed,"), std::string::npos) << a;
+}
+
+TEST_F(SweepDirTest, ResumeAfterKillMidLineNeitherRedoesNorLosesRows) {
+  const SweepSpec spec = ParseSweep(kSweepText, "test.toml", kExamples);
+  SweepOptions options;
+  options.threads = 2;
+  RunSweep(spec, (dir_ / "full").string(), options);
+  const std::string full = ReadFile(dir_ / "full" / "results.csv");
+
+  // A killed sweep: the header, rows 7, 2, 10 (completion order) and half of
+  // row 5 without its newline.
+  std::vector<std::string> lines;
+  std::istringstream in(full);
+  for (std::string line; std::getline(in, line);) lines.push_back(line + "\n");
+  ASSERT_EQ(lines.size(), 13u);
+  const std::string killed = lines[0] + lines[1 + 7] + lines[1 + 2] + lines[1 + 10] +
+                             lines[1 + 5].substr(0, lines[1 + 5].size() / 2);
+  fs::create_directories(dir_ / "killed");
+  WriteFile(dir_ / "killed" / "results.csv", killed);
+
+  // Without --resume the existing file is refused.
+  EXPECT_THROW(RunSweep(spec, (dir_ / "killed").string(), options), OutputError);
+
+  options.resume = true;
+  const SweepSummary resumed = RunSweep(spec, (dir_ / "killed").string(), options);
+  EXPECT_EQ(resumed.skipped, 3);
+  EXPECT_EQ(resumed.completed, 9);  // 12 - 3: row 5 (truncated) is redone
+  EXPECT_TRUE(resumed.sorted);
+  EXPECT_EQ(ReadFile(dir_ / "killed" / "results.csv"), full);
+
+  // Resuming a complete sweep runs nothing and keeps the file.
+  const SweepSummary again = RunSweep(spec, (dir_ / "killed").string(), options);
+  EXPECT_EQ(again.completed, 0);
+  EXPECT_EQ(ReadFile(dir_ / "killed" / "results.csv"), full);
+}
+
+TEST_F(SweepDirTest, ResumeRefusesAFileFromAChangedSweep) {
+  const SweepSpec spec = ParseSweep(kSweepText, "test.toml", kExamples);
+  SweepOptions options;
+  RunSweep(spec, dir_.string(), options);
+  std::string changed_text = kSweepText;
+  changed_text.replace(changed_text.find("[1.0, 2.0, 3.0]"), 15, "[1.0, 2.5, 3.0]");
+  const SweepSpec changed = ParseSweep(changed_text, "test.toml", kExamples);
+  options.resume = true;
+  EXPECT_THROW(RunSweep(changed, dir_.string(), options), ScenarioError);
+}
+
+TEST_F(SweepDirTest, CancelledSweepKeepsOnlyFinishedRows) {
+  const SweepSpec spec = ParseSweep(kSweepText, "test.toml", kExamples);
+  SweepOptions options;
+  options.threads = 1;
+  int polls = 0;
+  // Cancel after a few polls: some runs finish, the rest are not recorded.
+  options.cancel = [&polls] { return ++polls > 200; };
+  const SweepSummary partial = RunSweep(spec, dir_.string(), options);
+  EXPECT_FALSE(partial.sorted);
+  EXPECT_LT(partial.completed, 12);
+  const std::string text = ReadFile(dir_ / "results.csv");
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 1 + partial.completed);
+  EXPECT_EQ(text.find("interrupted"), std::string::npos);
+}
+
+// Task analyze on the paper's 3v3 base (fixed positions), sigma = 20, at
+// three gains. The equilibrium x* solves C(x) = X, which does not involve
+// k_p or k_s, so every run that finds the same x* must report the same Nash
+// class and the same Hopf gamma whatever its own gain; and a run that
+// converged at gamma must have a stable equilibrium there, i.e. lie on the
+// stable side of the (first) Hopf crossing.
+TEST_F(SweepDirTest, AnalyzeTaskFillsNashAndHopfColumnsConsistently) {
+  const char* text = R"(
+base = "paper_3v3_gamma3.toml"
+task = "analyze"
+[set]
+simulation.t_end = 60.0
+[grid]
+agents.gain = [0.5, 3.0, 6.0]
+)";
+  const SweepSpec spec = ParseSweep(text, "test.toml", kExamples);
+  ASSERT_EQ(spec.task, SweepTask::kAnalyze);
+  std::vector<SweepRunResult> rows;
+  for (int i = 0; i < spec.size(); ++i) rows.push_back(*RunSweepRun(spec, i));
+  for (const SweepRunResult& row : rows) {
+    SCOPED_TRACE("run " + std::to_string(row.index) + " status " + row.status + " " + row.reason);
+    ASSERT_FALSE(row.nash_class.empty());
+    EXPECT_TRUE(row.nash_class == "local_nash" || row.nash_class == "not_nash" ||
+                row.nash_class == "degenerate");
+    ASSERT_TRUE(row.hopf_gamma.has_value());
+  }
+  // Relative agreement of the gamma-independent columns between runs: the
+  // Hopf gamma is located to kBifurcationGammaTolerance (1e-10 absolute) at
+  // equilibria that agree to Newton's 1e-10 residual; 1e-6 leaves margin for
+  // the conditioning of the crossing.
+  constexpr double kSameEquilibrium = 1e-6;
+  for (const SweepRunResult& row : rows) {
+    EXPECT_EQ(row.nash_class, rows[0].nash_class);
+    EXPECT_NEAR(*row.hopf_gamma, *rows[0].hopf_gamma, kSameEquilibrium * *rows[0].hopf_gamma);
+  }
+  // gamma = 6 lies on the stable side (gamma > gamma_H): it neither cycles
+  // nor fails. (By t = 60 it has not reached converge_tol = 1e-9, so its
+  // status is t_end; measured.)
+  EXPECT_LT(*rows[2].hopf_gamma, 6.0);
+  EXPECT_NE(rows[2].status, "periodic");
+  EXPECT_NE(rows[2].status, "failed");
+  // gamma = 0.5 lies on the unstable side: it cannot have converged.
+  EXPECT_NE(rows[0].status, "converged");
+
+  // Thread-count independence and the sweep copy, as for simulate.
+  SweepOptions options;
+  options.threads = 1;
+  RunSweep(spec, (dir_ / "t1").string(), options);
+  options.threads = 2;
+  RunSweep(spec, (dir_ / "t2").string(), options);
+  EXPECT_EQ(ReadFile(dir_ / "t1" / "results.csv"), ReadFile(dir_ / "t2" / "results.csv"));
+  const SweepSpec copy = LoadSweep((dir_ / "t1" / "sweep.toml").string());
+  EXPECT_EQ(copy.keys, spec.keys);
+  EXPECT_EQ(copy.values, spec.values);
+  EXPECT_EQ(copy.task, SweepTask::kAnalyze);
+  EXPECT_EQ(copy.fixed, spec.fixed);
+}
+
+// The sweep integrates with SimulationOptions::sample_payoff = false, which
+// skips the payoff of every output sample. Its rows must equal what
+// Simulate() with the payoff gives: a periodic run (H_min/H_max come from the
+// recomputed orbit), a converged one and one that ends at t_end.
+TEST(SweepRunTest, RowsEqualThoseOfSimulate) {
+  const SweepSpec spec = ParseSweep(R"(
+base = "paper_3v3_gamma1.toml"
+[set]
+simulation.converge_tol = 1e-6
+[[runs]]
+agents.gain = 1.0
+adversaries.sigma = 20.0
+[[runs]]
+agents.gain = 3.0
+adversaries.sigma = 20.0
+[[runs]]
+agents.gain = 2.0
+adversaries.sigma = 12.0
+)",
+                                    "test.toml", kExamples);
+  std::set<std::string> statuses;
+  for (int i = 0; i < spec.size(); ++i) {
+    const SweepRunResult row = *RunSweepRun(spec, i);
+    const Scenario scenario = BuildRunScenario(spec, i);
+    SimulationOptions options = scenario.simulation;
+    options.detect_cycles = true;
+    const SimulationResult run = Simulate(scenario.params, scenario.initial, options);
+    SCOPED_TRACE("run " + std::to_string(i) + " " + row.status);
+    statuses.insert(row.status);
+    EXPECT_EQ(row.status, ToString(run.status));
+    EXPECT_EQ(row.t_final, run.t_final);
+    EXPECT_EQ(row.field_evaluations, run.field_evaluations);
+    EXPECT_EQ(*row.final_H, run.samples.back().H);
+    ASSERT_EQ(row.period.has_value(), run.cycle.has_value());
+    if (run.cycle) {
+      EXPECT_EQ(*row.period, run.cycle->period);
+      EXPECT_EQ(*row.amplitude_max, run.cycle->amplitude.maxCoeff());
+      EXPECT_EQ(*row.H_min, run.cycle->H_min);
+      EXPECT_EQ(*row.H_max, run.cycle->H_max);
+    }
+  }
+  EXPECT_EQ(statuses, (std::set<std::string>{"periodic", "converged", "t_end"}));
+}
+
+// ------------------------------------------------------ task = "reduced" --
+
+// The 1-D game on [-1, 1]: at epsilon = 2 the Hopf threshold is
+// gamma_H = mu4/mu2 - 1 = 0.8303 (docs/bifurcation.md, AUTO-07p agrees to
+// 1e-9) and the bifurcation is supercritical (l1 < 0): stable cycles for
+// gamma < gamma_H, a stable midpoint above. At epsilon = 1 < epsilon_c the
+// midpoint is a local Nash equilibrium, stable for every gamma.
+const char* kReducedText = R"(
+task = "reduced"
+[set]
+simulation.t_end = 400.0
+[grid]
+epsilon = [1.0, 2.0, 3.0]
+gamma = [0.3, 0.6, 1.2, 2.0]
+)";
+
+TEST(SweepReducedTest, ParsesKeysDefaultsAndDerivedSigma) {
+  const SweepSpec spec = ParseSweep(kReducedText, "reduced.toml", kExamples);
+  ASSERT_EQ(spec.task, SweepTask::kReduced);
+  ASSERT_EQ(spec.size(), 12);
+  EXPECT_TRUE(spec.base_path.empty());
+  EXPECT_EQ(spec.keys, (std::vector<std::string>{"epsilon", "gamma"}));
+  const ReducedRun run = BuildReducedRun(spec, 5);  // epsilon 2, gamma 0.6
+  EXPECT_EQ(run.params.a, -1.0);
+  EXPECT_EQ(run.params.b, 1.0);
+  EXPECT_DOUBLE_EQ(run.params.sigma, 0.5);
+  EXPECT_DOUBLE_EQ(run.epsilon(), 2.0);
+  EXPECT_DOUBLE_EQ(run.params.k_p, 0.6);
+  EXPECT_EQ(run.params.k_s, 1.0);
+  EXPECT_DOUBLE_EQ(run.p0, -0.2);
+  EXPECT_DOUBLE_EQ(run.s0, 0.2);
+  EXPECT_EQ(run.simulation.t_end, 400.0);
+  EXPECT_THROW(BuildRunScenario(spec, 0), ScenarioError);
+
+  // sigma instead of epsilon, agents.gain instead of gamma, another interval.
+  const SweepSpec other = ParseSweep(R"(
+task = "reduced"
+[set]
+domain.a = 0.0
+domain.b = 100.0
+adversaries.gain = 2.0
+[[runs]]
+adversaries.sigma = 25.0
+agents.gain = 1.0
+)",
+                                     "reduced.toml", kExamples);
+  const ReducedRun r = BuildReducedRun(other, 0);
+  EXPECT_DOUBLE_EQ(r.epsilon(), 2.0);
+  EXPECT_DOUBLE_EQ(r.gamma(), 0.5);
+  EXPECT_DOUBLE_EQ(r.p0, 40.0);
+  EXPECT_DOUBLE_EQ(r.s0, 60.0);
+}
+
+TEST(SweepReducedTest, RejectsBadReducedFiles) {
+  const std::string head = "task = \"reduced\"\n";
+  // No epsilon or sigma; both; a base; a planar key; a bad interval; gamma <= 0.
+  EXPECT_THROW(ParseSweep(head + "[grid]\ngamma = [1]\n", "t.toml", kExamples), ScenarioError);
+  EXPECT_THROW(ParseSweep(head + "[set]\nadversaries.sigma = 1\n[grid]\nepsilon = [1]\n", "t.toml",
+                          kExamples),
+               ScenarioError);
+  EXPECT_THROW(ParseSweep("base = \"paper_3v3_gamma3.toml\"\n" + head + "[grid]\nepsilon = [1]\n",
+                          "t.toml", kExamples),
+               ScenarioError);
+  EXPECT_THROW(ParseSweep(head + "[grid]\nepsilon = [1]\nagents.count = [2]\n", "t.toml", kExamples),
+               ScenarioError);
+  EXPECT_THROW(ParseSweep(head + "[set]\ndomain.a = 2\n[grid]\nepsilon = [1]\n", "t.toml", kExamples),
+               ScenarioError);
+  EXPECT_THROW(ParseSweep(head + "[grid]\nepsilon = [1]\ngamma = [1, 0]\n", "t.toml", kExamples),
+               ScenarioError);
+  try {
+    ParseSweep(head + "[grid]\nepsilon = [1]\nsimulation.bogus = [1]\n", "t.toml", kExamples);
+    FAIL() << "no error";
+  } catch (const ScenarioError& error) {
+    EXPECT_NE(std::string(error.what()).find("simulation.bogus"), std::string::npos) << error.what();
+  }
+}
+
+TEST_F(SweepDirTest, ReducedRunsMatchTheClosedFormRegimes) {
+  const SweepSpec spec = ParseSweep(kReducedText, "reduced.toml", kExamples);
+  std::vector<SweepRunResult> rows;
+  for (int i = 0; i < spec.size(); ++i) rows.push_back(*RunSweepRun(spec, i));
+  const double eps_c = EpsilonCritical();
+  for (const SweepRunResult& row : rows) {
+    const ReducedRun run = BuildReducedRun(spec, row.index);
+    const ReducedGameMidpoint mid =
+        AnalyzeReducedGame(run.params.a, run.params.b, run.params.sigma, run.params.k_p, run.params.k_s);
+    SCOPED_TRACE("epsilon " + std::to_string(run.epsilon()) + " gamma " + std::to_string(run.gamma()) +
+                 ": " + row.status + " " + row.reason);
+    EXPECT_TRUE(row.reason.empty());
+    EXPECT_GT(row.field_evaluations, 0);
+    ASSERT_TRUE(row.final_H.has_value());
+    if (run.epsilon() < eps_c) {
+      // Below epsilon_c: local Nash, no Hopf point, converges for every gamma.
+      EXPECT_EQ(row.nash_class, "local_nash");
+      EXPECT_FALSE(row.hopf_gamma.has_value());
+      EXPECT_EQ(row.status, "converged");
+    } else {
+      EXPECT_EQ(row.nash_class, "not_nash");
+      ASSERT_TRUE(row.hopf_gamma.has_value());
+      EXPECT_EQ(*row.hopf_gamma, mid.gamma_hopf);
+      if (run.gamma() > 1.2 * mid.gamma_hopf) {
+        EXPECT_EQ(row.status, "converged");  // clearly above gamma_H: stable midpoint
+        EXPECT_FALSE(row.period.has_value());
+      } else if (run.gamma() < 0.8 * mid.gamma_hopf) {
+        EXPECT_EQ(row.status, "periodic");  // clearly below: the stable cycle
+        ASSERT_TRUE(row.period.has_value());
+        ASSERT_TRUE(row.amplitude_max.has_value());
+        EXPECT_GT(*row.amplitude_max, 0.01);
+        EXPECT_LE(*row.H_min, *row.H_max);
+      }
+    }
+  }
+  // epsilon = 2, gamma = 0.6 lies below gamma_H = 0.8303: a cycle whose
+  // period is that of the shooting solution near there (docs/bifurcation.md:
+  // T = 9.4749 at gamma = 0.6396, 8.35 at 0.7953; T grows as gamma falls).
+  const SweepRunResult& cycle = rows[5];
+  ASSERT_EQ(cycle.status, "periodic");
+  EXPECT_GT(*cycle.period, 9.4749);
+  EXPECT_LT(*cycle.period, 12.2);
+
+  SweepOptions options;
+  options.threads = 1;
+  RunSweep(spec, (dir_ / "t1").string(), options);
+  options.threads = 2;
+  RunSweep(spec, (dir_ / "t2").string(), options);
+  const std::string one = ReadFile(dir_ / "t1" / "results.csv");
+  EXPECT_EQ(one, ReadFile(dir_ / "t2" / "results.csv"));
+  EXPECT_EQ(one.substr(0, one.find('\n')),
+            "index,epsilon,gamma,status,t_final,period,amplitude_max,H_min,H_max,final_H,"
+            "field_evaluations,nash_class,hopf_gamma,reason");
+  // The sweep copy loads (no base) and gives the same runs.
+  const SweepSpec copy = LoadSweep((dir_ / "t1" / "sweep.toml").string());
+  EXPECT_EQ(copy.task, SweepTask::kReduced);
+  EXPECT_EQ(copy.values, spec.values);
+  EXPECT_TRUE(copy.base_path.empty());
+}
+
+}  // namespace
+}  // namespace covgame
