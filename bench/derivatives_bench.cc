@@ -7,8 +7,8 @@
 // Richardson FD Jacobian costs 4 (2M + 2N) + 1 = 25 field evaluations.
 #include <benchmark/benchmark.h>
 
-#include "covgame/game/derivatives.h"
 #include "covgame/analysis/finite_difference.h"
+#include "covgame/game/derivatives.h"
 #include "covgame/game/game.h"
 
 namespace covgame {
@@ -21,8 +21,8 @@ struct PaperCase {
 
 PaperCase ThreeVersusThree() {
   return PaperCase{
-      GameParameters{ConvexPolygon({{0, 0}, {150, 0}, {150, 150}, {0, 150}}), 1.0, 1.0,
-                     {20.0, 20.0, 20.0}},
+      GameParameters{
+          ConvexPolygon({{0, 0}, {150, 0}, {150, 150}, {0, 150}}), 1.0, 1.0, {20.0, 20.0, 20.0}},
       GameState{{{33, 17}, {45, 35}, {54, 10}}, {{100, 32}, {45, 33}, {69, 89}}}};
 }
 
@@ -54,7 +54,8 @@ void BM_FiniteDifferenceJacobian(benchmark::State& bench) {
         [&](const Eigen::VectorXd& y) {
           return GameField(c.params, GameState::Unflatten(y, 3, 3));
         },
-        x, rel_step);
+        x,
+        rel_step);
     benchmark::DoNotOptimize(jac.data());
   }
 }

@@ -9,23 +9,23 @@
 // BM_EvaluateDense/M/N is an extra, harder case that is not a target: the same
 // teams packed into the paper's 150 x 150 square with sigma = 20 sqrt(3 / N), so
 // that N sigma^2 is the paper's 3 x 20^2 and every Gaussian overlaps many cells.
+#include <benchmark/benchmark.h>
 #include <sys/resource.h>
 
 #include <cmath>
 #include <random>
 
-#include <benchmark/benchmark.h>
-
-#include "covgame/game/game.h"
 #include "covgame/dynamics/simulation.h"
+#include "covgame/game/game.h"
 
 namespace covgame {
 namespace {
 
 GameParameters SquareParams(int N, double sigma, double k_p = 3.0, double side = 150.0) {
-  return GameParameters{
-      ConvexPolygon({Vec2(0, 0), Vec2(side, 0), Vec2(side, side), Vec2(0, side)}), k_p, 1.0,
-      std::vector<double>(N, sigma)};
+  return GameParameters{ConvexPolygon({Vec2(0, 0), Vec2(side, 0), Vec2(side, side), Vec2(0, side)}),
+                        k_p,
+                        1.0,
+                        std::vector<double>(N, sigma)};
 }
 
 GameState PaperState() {

@@ -16,12 +16,11 @@
 //   evaluated at every output sample) and through RunSweepRun's own loop
 //   (H only where the cycle detector reads it) without the analysis: the
 //   gain of skipping the per-sample payoff.
+#include <benchmark/benchmark.h>
 #include <unistd.h>
 
 #include <filesystem>
 #include <string>
-
-#include <benchmark/benchmark.h>
 
 #include "covgame/dynamics/simulation.h"
 #include "covgame/experiments/sweep.h"
@@ -88,10 +87,20 @@ void RunWholeSweep(benchmark::State& state, const char* text) {
 }
 
 void BM_Sweep3v3Simulate(benchmark::State& state) { RunWholeSweep(state, kSimulateText); }
-BENCHMARK(BM_Sweep3v3Simulate)->Arg(1)->Arg(2)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
+BENCHMARK(BM_Sweep3v3Simulate)
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime()
+    ->Iterations(1);
 
 void BM_Sweep3v3Analyze(benchmark::State& state) { RunWholeSweep(state, kAnalyzeText); }
-BENCHMARK(BM_Sweep3v3Analyze)->Arg(1)->Arg(2)->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
+BENCHMARK(BM_Sweep3v3Analyze)
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime()
+    ->Iterations(1);
 
 void BM_RunSimulate(benchmark::State& state) {
   const SweepSpec spec = ParseSweep(kStatusRunsText, "sweep_bench", kExamples);

@@ -1,7 +1,7 @@
 // Clipped Voronoi partition of uniform random sites in a 1000 x 1000 square.
-#include <random>
-
 #include <benchmark/benchmark.h>
+
+#include <random>
 
 #include "covgame/geometry/clipped_voronoi.h"
 #include "covgame/geometry/convex_polygon.h"

@@ -13,7 +13,7 @@ packages=(
   cmake ninja-build g++
   libeigen3-dev libboost-dev libboost-math-dev
   libtomlplusplus-dev nlohmann-json3-dev libcli11-dev libnanoflann-dev
-  libgtest-dev libbenchmark-dev
+  libgtest-dev libbenchmark-dev clang-format
   gnuplot-nox ffmpeg chromium nodejs auto-07p
   libopenmpi-dev openmpi-bin
 )

@@ -44,3 +44,14 @@ else()
            COMMAND sh -c "echo 'viewer_browser_test: FAIL: node not found; run scripts/setup.sh or apt-get install nodejs npm' >&2; exit 1")
 endif()
 set_tests_properties(viewer_browser_test PROPERTIES TIMEOUT 300)
+
+# Every C++ file follows .clang-format (Google style, see the file).
+find_program(COVGAME_CLANG_FORMAT clang-format NO_CACHE)
+if(COVGAME_CLANG_FORMAT)
+  add_test(NAME clang_format_check
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_format.sh ${COVGAME_CLANG_FORMAT}
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+else()
+  add_test(NAME clang_format_check
+           COMMAND sh -c "echo 'clang_format_check: FAIL: clang-format not found; run scripts/setup.sh or apt-get install clang-format' >&2; exit 1")
+endif()

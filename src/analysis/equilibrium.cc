@@ -2,7 +2,10 @@
 // loci of the Jacobian versus gamma; see include/covgame/analysis/equilibrium.h.
 #include "covgame/analysis/equilibrium.h"
 
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
 #include <algorithm>
+#include <boost/math/tools/toms748_solve.hpp>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -11,10 +14,6 @@
 #include <string>
 #include <utility>
 
-#include <Eigen/Eigenvalues>
-#include <Eigen/LU>
-#include <boost/math/tools/toms748_solve.hpp>
-
 #include "covgame/game/derivatives.h"
 
 namespace covgame {
@@ -22,8 +21,10 @@ namespace {
 
 // Field at x, or nullopt when x has no partition (EvaluateGame throws
 // std::invalid_argument for an agent outside Omega or coincident agents).
-std::optional<Eigen::VectorXd> TryField(const GameParameters& params, const Eigen::VectorXd& x,
-                                        int M, int N) {
+std::optional<Eigen::VectorXd> TryField(const GameParameters& params,
+                                        const Eigen::VectorXd& x,
+                                        int M,
+                                        int N) {
   try {
     return GameField(params, GameState::Unflatten(x, M, N));
   } catch (const std::invalid_argument&) {
@@ -66,8 +67,8 @@ class CrossingLocator {
   }
 
   // Finds the crossings in [lo, hi] given the unstable counts at both ends.
-  void Locate(double lo, double hi, int n_lo, int n_hi, int depth,
-              std::vector<Bifurcation>& out) const {
+  void Locate(
+      double lo, double hi, int n_lo, int n_hi, int depth, std::vector<Bifurcation>& out) const {
     if (n_lo == n_hi) return;
     const int change = std::abs(n_hi - n_lo);
     // The (min + 1)-th largest real part changes sign on [lo, hi].
@@ -143,25 +144,34 @@ Eigen::VectorXd TailAverage(const std::vector<TrajectorySample>& samples) {
 
 const char* ToString(NewtonStatus status) {
   switch (status) {
-    case NewtonStatus::kConverged: return "converged";
-    case NewtonStatus::kMaxIterations: return "max_iterations";
-    case NewtonStatus::kSingularJacobian: return "singular_jacobian";
-    case NewtonStatus::kLeftDomain: return "left_domain";
-    case NewtonStatus::kLineSearchFailed: return "line_search_failed";
+    case NewtonStatus::kConverged:
+      return "converged";
+    case NewtonStatus::kMaxIterations:
+      return "max_iterations";
+    case NewtonStatus::kSingularJacobian:
+      return "singular_jacobian";
+    case NewtonStatus::kLeftDomain:
+      return "left_domain";
+    case NewtonStatus::kLineSearchFailed:
+      return "line_search_failed";
   }
   return "unknown";
 }
 
 const char* ToString(NashClass nash) {
   switch (nash) {
-    case NashClass::kLocalNash: return "local_nash";
-    case NashClass::kNotNash: return "not_nash";
-    case NashClass::kDegenerate: return "degenerate";
+    case NashClass::kLocalNash:
+      return "local_nash";
+    case NashClass::kNotNash:
+      return "not_nash";
+    case NashClass::kDegenerate:
+      return "degenerate";
   }
   return "unknown";
 }
 
-NewtonResult SolveEquilibrium(const GameParameters& params, const GameState& start,
+NewtonResult SolveEquilibrium(const GameParameters& params,
+                              const GameState& start,
                               const NewtonOptions& options) {
   if (!(options.residual_tol > 0.0) || options.max_iterations < 0 ||
       !(options.armijo > 0.0 && options.armijo < 0.5) || !(options.min_step_length > 0.0)) {
@@ -177,8 +187,9 @@ NewtonResult SolveEquilibrium(const GameParameters& params, const GameState& sta
   std::optional<Eigen::VectorXd> f = TryField(params, x, M, N);
   if (!f) {
     result.status = NewtonStatus::kLeftDomain;
-    result.reason = "the start state has no Voronoi partition (agent outside the domain or "
-                    "coincident agents)";
+    result.reason =
+        "the start state has no Voronoi partition (agent outside the domain or "
+        "coincident agents)";
     result.residual = std::numeric_limits<double>::infinity();
     result.residual_history.push_back(result.residual);
     return result;
@@ -227,12 +238,11 @@ NewtonResult SolveEquilibrium(const GameParameters& params, const GameState& sta
     }
     if (!accepted) {
       result.status = any_inside ? NewtonStatus::kLineSearchFailed : NewtonStatus::kLeftDomain;
-      result.reason = any_inside
-                          ? "no step length >= " + FormatDouble(options.min_step_length) +
-                                " decreases ||f||^2 (residual " + FormatDouble(result.residual) +
-                                ")"
-                          : "every trial point of the line search lies outside the domain of "
-                            "the partition";
+      result.reason =
+          any_inside ? "no step length >= " + FormatDouble(options.min_step_length) +
+                           " decreases ||f||^2 (residual " + FormatDouble(result.residual) + ")"
+                     : "every trial point of the line search lies outside the domain of "
+                       "the partition";
       return result;
     }
     ++result.iterations;
@@ -278,17 +288,21 @@ Eigen::MatrixXd CentroidOffsetJacobian(const GameParameters& params, const GameS
   return FieldJacobian(unit, state);
 }
 
-Eigen::VectorXcd JacobianEigenvaluesAtGamma(const Eigen::MatrixXd& D, int agent_coordinates,
-                                            double gamma, double k_s) {
+Eigen::VectorXcd JacobianEigenvaluesAtGamma(const Eigen::MatrixXd& D,
+                                            int agent_coordinates,
+                                            double gamma,
+                                            double k_s) {
   if (D.rows() != D.cols() || agent_coordinates < 0 || agent_coordinates > D.rows()) {
-    throw std::invalid_argument("JacobianEigenvaluesAtGamma: D must be square with at least "
-                                "agent_coordinates rows");
+    throw std::invalid_argument(
+        "JacobianEigenvaluesAtGamma: D must be square with at least "
+        "agent_coordinates rows");
   }
   Eigen::MatrixXd J = k_s * D;
   J.topRows(agent_coordinates) *= gamma;
   Eigen::VectorXcd lambda =
       Eigen::EigenSolver<Eigen::MatrixXd>(J, /*computeEigenvectors=*/false).eigenvalues();
-  std::sort(lambda.data(), lambda.data() + lambda.size(),
+  std::sort(lambda.data(),
+            lambda.data() + lambda.size(),
             [](const std::complex<double>& a, const std::complex<double>& b) {
               if (a.real() != b.real()) return a.real() > b.real();
               return a.imag() > b.imag();
@@ -304,15 +318,16 @@ std::vector<double> LogGammaGrid(double lo, double hi, int points) {
   const double log_lo = std::log(lo);
   const double log_hi = std::log(hi);
   for (int k = 0; k < points; ++k) {
-    grid[static_cast<std::size_t>(k)] =
-        std::exp(log_lo + (log_hi - log_lo) * k / (points - 1.0));
+    grid[static_cast<std::size_t>(k)] = std::exp(log_lo + (log_hi - log_lo) * k / (points - 1.0));
   }
   grid.front() = lo;
   grid.back() = hi;
   return grid;
 }
 
-GammaScan ScanGamma(const Eigen::MatrixXd& D, int agent_coordinates, double k_s,
+GammaScan ScanGamma(const Eigen::MatrixXd& D,
+                    int agent_coordinates,
+                    double k_s,
                     const std::vector<double>& gamma_grid) {
   for (std::size_t k = 0; k < gamma_grid.size(); ++k) {
     if (!(gamma_grid[k] > 0.0) || (k > 0 && !(gamma_grid[k] > gamma_grid[k - 1]))) {
@@ -324,9 +339,12 @@ GammaScan ScanGamma(const Eigen::MatrixXd& D, int agent_coordinates, double k_s,
   scan.loci.reserve(gamma_grid.size());
   for (double gamma : gamma_grid) scan.loci.push_back({gamma, locator.Eigenvalues(gamma)});
   for (std::size_t k = 1; k < scan.loci.size(); ++k) {
-    locator.Locate(scan.loci[k - 1].gamma, scan.loci[k].gamma,
+    locator.Locate(scan.loci[k - 1].gamma,
+                   scan.loci[k].gamma,
                    CountUnstable(scan.loci[k - 1].eigenvalues),
-                   CountUnstable(scan.loci[k].eigenvalues), 0, scan.bifurcations);
+                   CountUnstable(scan.loci[k].eigenvalues),
+                   0,
+                   scan.bifurcations);
   }
   return scan;
 }
@@ -336,17 +354,24 @@ std::string LociCsv(const std::vector<EigenvalueLociPoint>& loci) {
   char line[128];
   for (const EigenvalueLociPoint& point : loci) {
     for (Eigen::Index k = 0; k < point.eigenvalues.size(); ++k) {
-      std::snprintf(line, sizeof(line), "%.17g,%ld,%.17g,%.17g\n", point.gamma,
-                    static_cast<long>(k), point.eigenvalues[k].real(), point.eigenvalues[k].imag());
+      std::snprintf(line,
+                    sizeof(line),
+                    "%.17g,%ld,%.17g,%.17g\n",
+                    point.gamma,
+                    static_cast<long>(k),
+                    point.eigenvalues[k].real(),
+                    point.eigenvalues[k].imag());
       csv += line;
     }
   }
   return csv;
 }
 
-AnalysisResult AnalyzeGame(const GameParameters& params, const GameState& initial,
+AnalysisResult AnalyzeGame(const GameParameters& params,
+                           const GameState& initial,
                            const SimulationOptions& simulation,
-                           const std::optional<GameState>& start, const AnalysisOptions& options) {
+                           const std::optional<GameState>& start,
+                           const AnalysisOptions& options) {
   if (!(options.presolve_tol > 0.0)) {
     throw std::invalid_argument("AnalyzeGame: presolve_tol must be > 0");
   }
@@ -355,11 +380,10 @@ AnalysisResult AnalyzeGame(const GameParameters& params, const GameState& initia
   AnalysisResult result;
   if (start) {
     if (start->M() != initial.M() || start->N() != initial.N()) {
-      throw std::invalid_argument("AnalyzeGame: the start state has " +
-                                  std::to_string(start->M()) + " agents and " +
-                                  std::to_string(start->N()) + " adversaries; the scenario has " +
-                                  std::to_string(initial.M()) + " and " +
-                                  std::to_string(initial.N()));
+      throw std::invalid_argument("AnalyzeGame: the start state has " + std::to_string(start->M()) +
+                                  " agents and " + std::to_string(start->N()) +
+                                  " adversaries; the scenario has " + std::to_string(initial.M()) +
+                                  " and " + std::to_string(initial.N()));
     }
     result.start_kind = StartKind::kGivenState;
     result.start = *start;
@@ -370,8 +394,8 @@ AnalysisResult AnalyzeGame(const GameParameters& params, const GameState& initia
     presolve.convergence_tol = options.presolve_tol;
     presolve.progress = false;
     SimulationResult run = Simulate(params, initial, presolve);
-    const std::string run_line = std::string("simulation ") + ToString(run.status) +
-                                 " at t = " + FormatDouble(run.t_final);
+    const std::string run_line =
+        std::string("simulation ") + ToString(run.status) + " at t = " + FormatDouble(run.t_final);
     if (run.status == SimulationStatus::kConverged) {
       result.start_kind = StartKind::kSimulationConverged;
       result.start = run.final_state;
@@ -384,8 +408,9 @@ AnalysisResult AnalyzeGame(const GameParameters& params, const GameState& initia
       result.start_kind = StartKind::kSimulationNotConverged;
       result.start = GameState::Unflatten(TailAverage(run.samples), initial.M(), initial.N());
       result.start_description =
-          run_line + ", not converged (cycle or slow transient); Newton from the average over "
-                     "the last quarter of the trajectory";
+          run_line +
+          ", not converged (cycle or slow transient); Newton from the average over "
+          "the last quarter of the trajectory";
       result.newton = SolveEquilibrium(params, result.start, options.newton);
       if (result.newton.status != NewtonStatus::kConverged) {
         NewtonResult from_last = SolveEquilibrium(params, run.final_state, options.newton);

@@ -1,15 +1,14 @@
 // First Lyapunov coefficient at a Hopf point; see include/covgame/analysis/hopf.h.
 #include "covgame/analysis/hopf.h"
 
+#include <Eigen/Dense>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <complex>
-#include <numbers>
 #include <limits>
+#include <numbers>
 #include <stdexcept>
-
-#include <Eigen/Dense>
-#include <Eigen/Eigenvalues>
 
 namespace covgame {
 namespace {
@@ -33,8 +32,11 @@ Eigen::VectorXcd Richardson(const Estimate& estimate, double h) {
 }
 
 // B(u, v) for complex u: B(Re u, v) + i B(Im u, v).
-Eigen::VectorXcd BilinearComplex(const AutonomousSystem& system, const Eigen::VectorXd& x0,
-                                 const Eigen::VectorXcd& u, const Eigen::VectorXcd& v, double h) {
+Eigen::VectorXcd BilinearComplex(const AutonomousSystem& system,
+                                 const Eigen::VectorXd& x0,
+                                 const Eigen::VectorXcd& u,
+                                 const Eigen::VectorXcd& v,
+                                 double h) {
   const Complex i(0.0, 1.0);
   return BilinearForm(system, x0, u.real(), v, h) + i * BilinearForm(system, x0, u.imag(), v, h);
 }
@@ -45,8 +47,11 @@ const char* CriticalityName(const HopfAnalysis& analysis) {
   return analysis.supercritical ? "supercritical" : "subcritical";
 }
 
-Eigen::VectorXcd BilinearForm(const AutonomousSystem& system, const Eigen::VectorXd& x0,
-                              const Eigen::VectorXd& u, const Eigen::VectorXcd& v, double h) {
+Eigen::VectorXcd BilinearForm(const AutonomousSystem& system,
+                              const Eigen::VectorXd& x0,
+                              const Eigen::VectorXd& u,
+                              const Eigen::VectorXcd& v,
+                              double h) {
   if (u.norm() == 0.0) return Eigen::VectorXcd::Zero(x0.size());
   const auto central = [&](double step) -> Eigen::VectorXcd {
     const Eigen::MatrixXd difference =
@@ -56,22 +61,26 @@ Eigen::VectorXcd BilinearForm(const AutonomousSystem& system, const Eigen::Vecto
   return Richardson(central, h);
 }
 
-Eigen::VectorXcd TrilinearForm(const AutonomousSystem& system, const Eigen::VectorXd& x0,
-                               const Eigen::VectorXd& u, const Eigen::VectorXcd& v,
-                               const Eigen::VectorXd& w, double h) {
+Eigen::VectorXcd TrilinearForm(const AutonomousSystem& system,
+                               const Eigen::VectorXd& x0,
+                               const Eigen::VectorXd& u,
+                               const Eigen::VectorXcd& v,
+                               const Eigen::VectorXd& w,
+                               double h) {
   if (u.norm() == 0.0 || w.norm() == 0.0) return Eigen::VectorXcd::Zero(x0.size());
   const auto cross = [&](double step) -> Eigen::VectorXcd {
-    const Eigen::MatrixXd difference = system.jacobian(x0 + step * (u + w)) -
-                                       system.jacobian(x0 + step * (u - w)) -
-                                       system.jacobian(x0 - step * (u - w)) +
-                                       system.jacobian(x0 - step * (u + w));
+    const Eigen::MatrixXd difference =
+        system.jacobian(x0 + step * (u + w)) - system.jacobian(x0 + step * (u - w)) -
+        system.jacobian(x0 - step * (u - w)) + system.jacobian(x0 - step * (u + w));
     return difference.cast<Complex>() * v / (4.0 * step * step);
   };
   return Richardson(cross, h);
 }
 
-HopfAnalysis AnalyzeHopfPoint(const AutonomousSystem& system, const Eigen::VectorXd& x0,
-                              const Eigen::MatrixXd& dA_dgamma, const LyapunovOptions& options) {
+HopfAnalysis AnalyzeHopfPoint(const AutonomousSystem& system,
+                              const Eigen::VectorXd& x0,
+                              const Eigen::MatrixXd& dA_dgamma,
+                              const LyapunovOptions& options) {
   const int n = static_cast<int>(x0.size());
   if (n < 2) throw std::invalid_argument("AnalyzeHopfPoint: a Hopf point needs n >= 2");
   if (!(options.length_scale > 0.0)) {
@@ -144,7 +153,8 @@ HopfAnalysis AnalyzeHopfPoint(const AutonomousSystem& system, const Eigen::Vecto
   }
   const Eigen::VectorXcd a_vec = A_lu.solve(B_qqbar);
   const Eigen::VectorXcd b_vec = shifted_lu.solve(B_qq);
-  const Complex bracket = Inner(p, C_qqqbar) - 2.0 * Inner(p, BilinearComplex(system, x0, q, a_vec, hB)) +
+  const Complex bracket = Inner(p, C_qqqbar) -
+                          2.0 * Inner(p, BilinearComplex(system, x0, q, a_vec, hB)) +
                           Inner(p, BilinearComplex(system, x0, q_bar, b_vec, hB));
   analysis.l1 = bracket.real() / (2.0 * omega);
   analysis.supercritical = analysis.l1 < 0.0;
@@ -173,14 +183,17 @@ Eigen::VectorXd PredictedAmplitude(const HopfAnalysis& analysis, double gamma_ho
   return 2.0 * radius * analysis.q.cwiseAbs();
 }
 
-Eigen::MatrixXd JacobianGammaDerivative(const SystemFamily& family, const Eigen::VectorXd& x,
+Eigen::MatrixXd JacobianGammaDerivative(const SystemFamily& family,
+                                        const Eigen::VectorXd& x,
                                         double gamma) {
   const double h = 1e-4 * std::max(1.0, std::abs(gamma));
   return (family(gamma + h).jacobian(x) - family(gamma - h).jacobian(x)) / (2.0 * h);
 }
 
-OrbitBranch ContinueCycleFromHopf(const SystemFamily& family, const Eigen::VectorXd& x_eq,
-                                  double gamma_hopf, const HopfAnalysis& analysis,
+OrbitBranch ContinueCycleFromHopf(const SystemFamily& family,
+                                  const Eigen::VectorXd& x_eq,
+                                  double gamma_hopf,
+                                  const HopfAnalysis& analysis,
                                   double start_amplitude,
                                   const OrbitContinuationOptions& options) {
   const Eigen::Index n = x_eq.size();
@@ -227,8 +240,10 @@ int UnstableCount(const Eigen::VectorXcd& lambdas) {
 }  // namespace
 
 BifurcationDiagram ComputeBifurcationDiagram(const SystemFamily& family,
-                                             const Eigen::VectorXd& x_eq, double gamma_lo,
-                                             double gamma_hi, const BifurcationOptions& options) {
+                                             const Eigen::VectorXd& x_eq,
+                                             double gamma_lo,
+                                             double gamma_hi,
+                                             const BifurcationOptions& options) {
   if (!(gamma_lo > 0.0) || !(gamma_hi > gamma_lo) || !std::isfinite(gamma_hi)) {
     throw std::invalid_argument("ComputeBifurcationDiagram: need 0 < gamma_lo < gamma_hi");
   }
@@ -272,8 +287,8 @@ BifurcationDiagram ComputeBifurcationDiagram(const SystemFamily& family,
     try {
       HopfPoint hopf;
       hopf.gamma = gamma;
-      hopf.analysis = AnalyzeHopfPoint(system, x_eq, JacobianGammaDerivative(family, x_eq, gamma),
-                                       options.lyapunov);
+      hopf.analysis = AnalyzeHopfPoint(
+          system, x_eq, JacobianGammaDerivative(family, x_eq, gamma), options.lyapunov);
       // A real eigenvalue crossing has no complex pair near the axis.
       const double radius = eigenvalues_at(gamma).cwiseAbs().maxCoeff();
       if (std::abs(hopf.analysis.real_part) > 1e-6 * radius) continue;
@@ -283,7 +298,8 @@ BifurcationDiagram ComputeBifurcationDiagram(const SystemFamily& family,
     }
   }
   // Cycle branches.
-  for (int h = 0; h < static_cast<int>(diagram.hopf_points.size()) && h < options.max_cycle_branches;
+  for (int h = 0;
+       h < static_cast<int>(diagram.hopf_points.size()) && h < options.max_cycle_branches;
        ++h) {
     const HopfPoint& hopf = diagram.hopf_points[static_cast<std::size_t>(h)];
     CycleBranch branch;
@@ -300,9 +316,13 @@ BifurcationDiagram ComputeBifurcationDiagram(const SystemFamily& family,
     continuation.collapse_amplitude =
         std::min(continuation.collapse_amplitude,
                  1e-3 * options.cycle_start_amplitude * options.lyapunov.length_scale);
-    OrbitBranch orbits = ContinueCycleFromHopf(
-        family, x_eq, hopf.gamma, hopf.analysis,
-        options.cycle_start_amplitude * options.lyapunov.length_scale, continuation);
+    OrbitBranch orbits =
+        ContinueCycleFromHopf(family,
+                              x_eq,
+                              hopf.gamma,
+                              hopf.analysis,
+                              options.cycle_start_amplitude * options.lyapunov.length_scale,
+                              continuation);
     branch.status = orbits.status;
     branch.stop_reason = std::string(ToString(orbits.status)) + ": " + orbits.reason;
     branch.folds = orbits.folds;

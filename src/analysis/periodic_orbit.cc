@@ -2,16 +2,15 @@
 // include/covgame/analysis/periodic_orbit.h.
 #include "covgame/analysis/periodic_orbit.h"
 
+#include <Eigen/Dense>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <boost/numeric/odeint.hpp>
 #include <cmath>
 #include <complex>
 #include <limits>
 #include <optional>
 #include <stdexcept>
-
-#include <Eigen/Dense>
-#include <Eigen/Eigenvalues>
-#include <boost/numeric/odeint.hpp>
 
 #include "covgame/game/derivatives.h"
 #include "covgame/game/reduced_game.h"
@@ -77,8 +76,7 @@ AutonomousSystem MakeGameSystem(const GameParameters& params, int M, int N) {
   return system;
 }
 
-AutonomousSystem MakeReducedGameSystem(double a, double b, double sigma, double k_p,
-                                       double k_s) {
+AutonomousSystem MakeReducedGameSystem(double a, double b, double sigma, double k_p, double k_s) {
   // Validate once, so a bad parameter is an exception here and not a status later.
   AnalyzeReducedGame(a, b, sigma, k_p, k_s);
   AutonomousSystem system;
@@ -121,8 +119,12 @@ SystemFamily ReducedGameGammaFamily(double a, double b, double sigma, double k_s
 
 namespace {
 
-FlowResult Integrate(const AutonomousSystem& system, const Eigen::VectorXd& x0, double T,
-                     int samples, const FlowOptions& options, bool variational,
+FlowResult Integrate(const AutonomousSystem& system,
+                     const Eigen::VectorXd& x0,
+                     double T,
+                     int samples,
+                     const FlowOptions& options,
+                     bool variational,
                      bool sensitivity) {
   if (!(T > 0.0) || !std::isfinite(T)) {
     throw std::invalid_argument("IntegrateWithMonodromy: T must be positive and finite");
@@ -142,8 +144,8 @@ FlowResult Integrate(const AutonomousSystem& system, const Eigen::VectorXd& x0, 
     for (int k = 0; k < n; ++k) y[static_cast<std::size_t>(n + k * n + k)] = 1.0;
   }
   const VariationalRhs rhs{&system, n, variational, sensitivity};
-  auto stepper = odeint::make_controlled<odeint::runge_kutta_dopri5<Augmented>>(options.atol,
-                                                                               options.rtol);
+  auto stepper =
+      odeint::make_controlled<odeint::runge_kutta_dopri5<Augmented>>(options.atol, options.rtol);
   result.samples.push_back(x0);
   double t = 0.0;
   double dt = T / 100.0;  // first trial; the controller adapts it at once
@@ -197,7 +199,8 @@ FlowResult Integrate(const AutonomousSystem& system, const Eigen::VectorXd& x0, 
 // Stores the samples of one period (the last repeats the first) with the
 // amplitude (half the peak-to-peak range, x included) and the time average of
 // each coordinate.
-void SetOrbitSamples(const std::vector<Eigen::VectorXd>& samples, const Eigen::VectorXd& x,
+void SetOrbitSamples(const std::vector<Eigen::VectorXd>& samples,
+                     const Eigen::VectorXd& x,
                      PeriodicOrbitSolution& orbit) {
   orbit.orbit = samples;
   Eigen::VectorXd lo = x, hi = x, sum = Eigen::VectorXd::Zero(x.size());
@@ -212,28 +215,42 @@ void SetOrbitSamples(const std::vector<Eigen::VectorXd>& samples, const Eigen::V
 
 }  // namespace
 
-FlowResult IntegrateWithMonodromy(const AutonomousSystem& system, const Eigen::VectorXd& x0,
-                                  double T, int samples, const FlowOptions& options) {
+FlowResult IntegrateWithMonodromy(const AutonomousSystem& system,
+                                  const Eigen::VectorXd& x0,
+                                  double T,
+                                  int samples,
+                                  const FlowOptions& options) {
   return Integrate(system, x0, T, samples, options, true, false);
 }
 
-FlowResult IntegrateWithSensitivities(const AutonomousSystem& system, const Eigen::VectorXd& x0,
-                                      double T, int samples, const FlowOptions& options) {
+FlowResult IntegrateWithSensitivities(const AutonomousSystem& system,
+                                      const Eigen::VectorXd& x0,
+                                      double T,
+                                      int samples,
+                                      const FlowOptions& options) {
   return Integrate(system, x0, T, samples, options, true, true);
 }
 
-FlowResult IntegrateFlow(const AutonomousSystem& system, const Eigen::VectorXd& x0, double T,
-                         int samples, const FlowOptions& options) {
+FlowResult IntegrateFlow(const AutonomousSystem& system,
+                         const Eigen::VectorXd& x0,
+                         double T,
+                         int samples,
+                         const FlowOptions& options) {
   return Integrate(system, x0, T, samples, options, false, false);
 }
 
 const char* ToString(ShootingStatus status) {
   switch (status) {
-    case ShootingStatus::kConverged: return "converged";
-    case ShootingStatus::kMaxIterations: return "max_iterations";
-    case ShootingStatus::kSingular: return "singular";
-    case ShootingStatus::kIntegrationFailed: return "integration_failed";
-    case ShootingStatus::kCollapsed: return "collapsed";
+    case ShootingStatus::kConverged:
+      return "converged";
+    case ShootingStatus::kMaxIterations:
+      return "max_iterations";
+    case ShootingStatus::kSingular:
+      return "singular";
+    case ShootingStatus::kIntegrationFailed:
+      return "integration_failed";
+    case ShootingStatus::kCollapsed:
+      return "collapsed";
   }
   return "unknown";
 }
@@ -242,8 +259,9 @@ void AnalyzeMonodromy(const Eigen::MatrixXd& monodromy, PeriodicOrbitSolution& s
   Eigen::EigenSolver<Eigen::MatrixXd> eigen(monodromy, /*computeEigenvectors=*/false);
   Eigen::VectorXcd mu = eigen.eigenvalues();
   std::vector<std::complex<double>> sorted(mu.data(), mu.data() + mu.size());
-  std::stable_sort(sorted.begin(), sorted.end(),
-                   [](auto lhs, auto rhs) { return std::abs(lhs) > std::abs(rhs); });
+  std::stable_sort(sorted.begin(), sorted.end(), [](auto lhs, auto rhs) {
+    return std::abs(lhs) > std::abs(rhs);
+  });
   solution.multipliers = Eigen::Map<Eigen::VectorXcd>(sorted.data(), mu.size());
   solution.trivial_index = 0;
   double best = std::numeric_limits<double>::infinity();
@@ -265,7 +283,8 @@ void AnalyzeMonodromy(const Eigen::MatrixXd& monodromy, PeriodicOrbitSolution& s
 }
 
 PeriodicOrbitSolution SolvePeriodicOrbit(const AutonomousSystem& system,
-                                         const Eigen::VectorXd& x_guess, double T_guess,
+                                         const Eigen::VectorXd& x_guess,
+                                         double T_guess,
                                          const ShootingOptions& options) {
   if (!(T_guess > 0.0) || !std::isfinite(T_guess)) {
     throw std::invalid_argument("SolvePeriodicOrbit: the period guess must be positive");
@@ -391,22 +410,32 @@ int UnstableMultiplierCount(const PeriodicOrbitSolution& solution) {
 
 const char* ToString(ContinuationStatus status) {
   switch (status) {
-    case ContinuationStatus::kParameterBound: return "parameter_bound";
-    case ContinuationStatus::kMaxPoints: return "max_points";
-    case ContinuationStatus::kStepTooSmall: return "step_too_small";
-    case ContinuationStatus::kPeriodBound: return "period_bound";
-    case ContinuationStatus::kCollapsed: return "collapsed";
-    case ContinuationStatus::kStartFailed: return "start_failed";
+    case ContinuationStatus::kParameterBound:
+      return "parameter_bound";
+    case ContinuationStatus::kMaxPoints:
+      return "max_points";
+    case ContinuationStatus::kStepTooSmall:
+      return "step_too_small";
+    case ContinuationStatus::kPeriodBound:
+      return "period_bound";
+    case ContinuationStatus::kCollapsed:
+      return "collapsed";
+    case ContinuationStatus::kStartFailed:
+      return "start_failed";
   }
   return "unknown";
 }
 
 const char* ToString(StabilityChange change) {
   switch (change) {
-    case StabilityChange::kNone: return "none";
-    case StabilityChange::kThroughPlusOne: return "+1";
-    case StabilityChange::kThroughMinusOne: return "-1";
-    case StabilityChange::kComplexPair: return "complex_pair";
+    case StabilityChange::kNone:
+      return "none";
+    case StabilityChange::kThroughPlusOne:
+      return "+1";
+    case StabilityChange::kThroughMinusOne:
+      return "-1";
+    case StabilityChange::kComplexPair:
+      return "complex_pair";
   }
   return "unknown";
 }
@@ -466,8 +495,10 @@ struct Corrected {
 // shooting rows divided by l, the phase row with unit normal f_hat:
 //   [ X(T) - I   f_end T_s / l   w gamma_s / l ]
 //   [ f_hat^T    0               0             ].
-Eigen::MatrixXd ScaledTopRows(const FlowResult& flow, const Eigen::VectorXd& f_end,
-                              const Eigen::VectorXd& f_hat, const Scaling& scaling) {
+Eigen::MatrixXd ScaledTopRows(const FlowResult& flow,
+                              const Eigen::VectorXd& f_end,
+                              const Eigen::VectorXd& f_hat,
+                              const Scaling& scaling) {
   const Eigen::Index n = f_end.size();
   Eigen::MatrixXd A = Eigen::MatrixXd::Zero(n + 1, n + 2);
   A.topLeftCorner(n, n) = flow.monodromy - Eigen::MatrixXd::Identity(n, n);
@@ -479,9 +510,12 @@ Eigen::MatrixXd ScaledTopRows(const FlowResult& flow, const Eigen::VectorXd& f_e
 
 // Newton on (4): z_pred and the unit scaled tangent t define the arclength
 // hyperplane, (x_ref, f_hat) the phase hyperplane.
-Corrected Correct(const SystemFamily& family, const Eigen::VectorXd& z_pred,
-                  const Eigen::VectorXd& t, const Eigen::VectorXd& x_ref,
-                  const Eigen::VectorXd& f_hat, const Scaling& scaling,
+Corrected Correct(const SystemFamily& family,
+                  const Eigen::VectorXd& z_pred,
+                  const Eigen::VectorXd& t,
+                  const Eigen::VectorXd& x_ref,
+                  const Eigen::VectorXd& f_hat,
+                  const Scaling& scaling,
                   const OrbitContinuationOptions& options) {
   const Eigen::Index n = z_pred.size() - 2;
   const Eigen::VectorXd u_pred = scaling.ToScaled(z_pred);
@@ -569,8 +603,11 @@ Eigen::VectorXd PhaseNormal(const AutonomousSystem& system, const Eigen::VectorX
 
 // A branch point from a converged corrector: tangent (oriented along
 // t_previous), multipliers, samples. False with `reason` on failure.
-bool MakePoint(const Corrected& c, const Eigen::VectorXd& t_previous, const Scaling& scaling,
-               const OrbitContinuationOptions& options, ContinuationPoint& point,
+bool MakePoint(const Corrected& c,
+               const Eigen::VectorXd& t_previous,
+               const Scaling& scaling,
+               const OrbitContinuationOptions& options,
+               ContinuationPoint& point,
                std::string& reason) {
   const Eigen::Index n = c.z.size() - 2;
   const Eigen::VectorXd x = c.z.head(n);
@@ -631,9 +668,13 @@ Eigen::VectorXd PointVector(const ContinuationPoint& point) {
 
 // The corrected point at scaled distance s along from.tangent, phase
 // hyperplane through from's orbit point.
-bool StepFrom(const SystemFamily& family, const ContinuationPoint& from, double s,
-              const Scaling& scaling, const OrbitContinuationOptions& options,
-              ContinuationPoint& point, std::string& reason) {
+bool StepFrom(const SystemFamily& family,
+              const ContinuationPoint& from,
+              double s,
+              const Scaling& scaling,
+              const OrbitContinuationOptions& options,
+              ContinuationPoint& point,
+              std::string& reason) {
   Eigen::VectorXd f_hat;
   try {
     f_hat = PhaseNormal(MemberWithDerivative(family, from.gamma), from.orbit.x0);
@@ -647,8 +688,7 @@ bool StepFrom(const SystemFamily& family, const ContinuationPoint& from, double 
   }
   const Eigen::VectorXd z_pred =
       scaling.FromScaled(scaling.ToScaled(PointVector(from)) + s * from.tangent);
-  const Corrected c =
-      Correct(family, z_pred, from.tangent, from.orbit.x0, f_hat, scaling, options);
+  const Corrected c = Correct(family, z_pred, from.tangent, from.orbit.x0, f_hat, scaling, options);
   if (!c.converged) {
     reason = c.reason;
     return false;
@@ -668,7 +708,8 @@ bool StepFrom(const SystemFamily& family, const ContinuationPoint& from, double 
 // and `to` (s = to.step). Returns the point with the smallest |t_gamma|.
 std::optional<ContinuationPoint> LocateFold(const SystemFamily& family,
                                             const ContinuationPoint& from,
-                                            const ContinuationPoint& to, const Scaling& scaling,
+                                            const ContinuationPoint& to,
+                                            const Scaling& scaling,
                                             const OrbitContinuationOptions& options) {
   const Eigen::Index g = from.orbit.x0.size() + 1;
   double s_a = 0.0, g_a = from.tangent[g], s_b = to.step, g_b = to.tangent[g];
@@ -715,8 +756,7 @@ StabilityChange ClassifyChange(const PeriodicOrbitSolution& orbit) {
   return mu.real() > 0 ? StabilityChange::kThroughPlusOne : StabilityChange::kThroughMinusOne;
 }
 
-void Append(OrbitBranch& branch, ContinuationPoint point,
-            const OrbitContinuationOptions& options) {
+void Append(OrbitBranch& branch, ContinuationPoint point, const OrbitContinuationOptions& options) {
   if (!branch.points.empty() &&
       point.unstable_multipliers != branch.points.back().unstable_multipliers) {
     point.stability_change = ClassifyChange(point.orbit);
@@ -729,8 +769,10 @@ void Append(OrbitBranch& branch, ContinuationPoint point,
 
 }  // namespace
 
-OrbitBranch ContinuePeriodicOrbits(const SystemFamily& family, const Eigen::VectorXd& x_guess,
-                                   double T_guess, double gamma_guess,
+OrbitBranch ContinuePeriodicOrbits(const SystemFamily& family,
+                                   const Eigen::VectorXd& x_guess,
+                                   double T_guess,
+                                   double gamma_guess,
                                    const Eigen::VectorXd& direction,
                                    const OrbitContinuationOptions& options) {
   const Eigen::Index n = x_guess.size();
@@ -798,9 +840,9 @@ OrbitBranch ContinuePeriodicOrbits(const SystemFamily& family, const Eigen::Vect
       ds *= 0.5;
       if (ds < options.min_step) {
         branch.status = ContinuationStatus::kStepTooSmall;
-        branch.reason = "step below " + std::to_string(options.min_step) + " after gamma = " +
-                        std::to_string(last.gamma) + ", T = " + std::to_string(last.orbit.period) +
-                        ": " + reason;
+        branch.reason = "step below " + std::to_string(options.min_step) +
+                        " after gamma = " + std::to_string(last.gamma) +
+                        ", T = " + std::to_string(last.orbit.period) + ": " + reason;
         break;
       }
       continue;
@@ -820,7 +862,8 @@ OrbitBranch ContinuePeriodicOrbits(const SystemFamily& family, const Eigen::Vect
       try {
         const Eigen::VectorXd f_hat =
             PhaseNormal(MemberWithDerivative(family, last.gamma), last.orbit.x0);
-        const Corrected c = Correct(family, z_pred, e_gamma, last.orbit.x0, f_hat, scaling, options);
+        const Corrected c =
+            Correct(family, z_pred, e_gamma, last.orbit.x0, f_hat, scaling, options);
         ContinuationPoint end;
         std::string end_reason = c.reason;
         if (c.converged && MakePoint(c, last.tangent, scaling, options, end, end_reason)) {
@@ -837,11 +880,12 @@ OrbitBranch ContinuePeriodicOrbits(const SystemFamily& family, const Eigen::Vect
     }
     const double amplitude = point.orbit.amplitude.maxCoeff();
     largest_amplitude = std::max(largest_amplitude, amplitude);
-    if (amplitude < std::max(options.collapse_amplitude,
-                             options.collapse_fraction * largest_amplitude)) {
+    if (amplitude <
+        std::max(options.collapse_amplitude, options.collapse_fraction * largest_amplitude)) {
       branch.status = ContinuationStatus::kCollapsed;
-      branch.reason = "the orbit shrank onto an equilibrium near gamma = " +
-                      std::to_string(point.gamma) + " (a Hopf point)";
+      branch.reason =
+          "the orbit shrank onto an equilibrium near gamma = " + std::to_string(point.gamma) +
+          " (a Hopf point)";
       Append(branch, std::move(point), options);
       break;
     }
@@ -866,8 +910,8 @@ OrbitBranch ContinuePeriodicOrbits(const SystemFamily& family, const Eigen::Vect
     Append(branch, std::move(point), options);
     if (period > options.max_period) {
       branch.status = ContinuationStatus::kPeriodBound;
-      branch.reason = "T = " + std::to_string(period) + " > " +
-                      std::to_string(options.max_period) + " (a homoclinic orbit near?)";
+      branch.reason = "T = " + std::to_string(period) + " > " + std::to_string(options.max_period) +
+                      " (a homoclinic orbit near?)";
       break;
     }
     if (easy) ds = std::min(ds * options.step_growth, options.max_step);

@@ -8,14 +8,13 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
-#include <tuple>
 #include <string>
+#include <tuple>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "commands.h"
 #include "covgame/analysis/equilibrium.h"
@@ -39,7 +38,8 @@ struct AnalyzeArguments {
 
 std::pair<double, double> ParseGammaRange(const std::string& text) {
   const std::size_t colon = text.find(':');
-  const std::string hint = "--gamma-range " + text + ": expected LO:HI with 0 < LO < HI, e.g. 0.5:5";
+  const std::string hint =
+      "--gamma-range " + text + ": expected LO:HI with 0 < LO < HI, e.g. 0.5:5";
   if (colon == std::string::npos) throw UserError(hint);
   try {
     std::size_t used_lo = 0, used_hi = 0;
@@ -61,7 +61,8 @@ Points ReadPoints(const nlohmann::json& array, const std::string& where) {
   if (!array.is_array()) throw UserError(where + ": expected an array of [x, y] pairs");
   Points points;
   for (const nlohmann::json& item : array) {
-    const nlohmann::json& xy = item.is_object() && item.contains("position") ? item["position"] : item;
+    const nlohmann::json& xy =
+        item.is_object() && item.contains("position") ? item["position"] : item;
     if (!xy.is_array() || xy.size() != 2 || !xy[0].is_number() || !xy[1].is_number()) {
       throw UserError(where + ": expected [x, y] numbers (or {\"position\": [x, y]})");
     }
@@ -83,7 +84,8 @@ GameState LoadState(const std::string& path) {
   }
   const std::string where = "--from-state " + path;
   if (document.is_object() && document.contains("p") && document.contains("s")) {
-    return GameState{ReadPoints(document["p"], where + ": p"), ReadPoints(document["s"], where + ": s")};
+    return GameState{ReadPoints(document["p"], where + ": p"),
+                     ReadPoints(document["s"], where + ": s")};
   }
   const nlohmann::json* eval = &document;
   if (document.is_object() && document.contains("final")) eval = &document["final"];
@@ -122,7 +124,8 @@ nlohmann::json AnalysisToJson(const AnalysisResult& result) {
   out["newton_iterations"] = result.newton.iterations;
   out["residual_history"] = nlohmann::json::array();
   for (double r : result.newton.residual_history) {
-    out["residual_history"].push_back(std::isfinite(r) ? nlohmann::json(r) : nlohmann::json(nullptr));
+    out["residual_history"].push_back(std::isfinite(r) ? nlohmann::json(r)
+                                                       : nlohmann::json(nullptr));
   }
   if (!converged) {
     out["hessian"] = nullptr;
@@ -158,30 +161,42 @@ nlohmann::json AnalysisToJson(const AnalysisResult& result) {
 void PrintSummary(const AnalysisResult& result, const std::string& out_dir, double wall_seconds) {
   std::printf("start:       %s\n", result.start_description.c_str());
   std::printf("newton:      %s after %d iterations, residual %.3g\n",
-              ToString(result.newton.status), result.newton.iterations, result.newton.residual);
+              ToString(result.newton.status),
+              result.newton.iterations,
+              result.newton.residual);
   if (!result.newton.reason.empty()) std::printf("reason:      %s\n", result.newton.reason.c_str());
   if (result.newton.status == NewtonStatus::kConverged) {
     const GameState& x = result.newton.state;
     std::printf("equilibrium: H = %.10g\n", result.evaluation->H);
-    for (int i = 0; i < x.M(); ++i) std::printf("  p%d = (%.6f, %.6f)\n", i + 1, x.p[i].x(), x.p[i].y());
-    for (int j = 0; j < x.N(); ++j) std::printf("  s%d = (%.6f, %.6f)\n", j + 1, x.s[j].x(), x.s[j].y());
+    for (int i = 0; i < x.M(); ++i)
+      std::printf("  p%d = (%.6f, %.6f)\n", i + 1, x.p[i].x(), x.p[i].y());
+    for (int j = 0; j < x.N(); ++j)
+      std::printf("  s%d = (%.6f, %.6f)\n", j + 1, x.s[j].x(), x.s[j].y());
     const NashClassification& nash = *result.nash;
     std::printf("nash:        %s (H_pp eigenvalues in [%.4g, %.4g], H_ss in [%.4g, %.4g])\n",
-                ToString(nash.nash), nash.pp_eigenvalues.minCoeff(), nash.pp_eigenvalues.maxCoeff(),
-                nash.ss_eigenvalues.minCoeff(), nash.ss_eigenvalues.maxCoeff());
+                ToString(nash.nash),
+                nash.pp_eigenvalues.minCoeff(),
+                nash.pp_eigenvalues.maxCoeff(),
+                nash.ss_eigenvalues.minCoeff(),
+                nash.ss_eigenvalues.maxCoeff());
     std::printf("stability:   %s at gamma = %g (max Re lambda = %.6g)\n",
-                result.stable ? "stable" : "unstable", result.gamma,
+                result.stable ? "stable" : "unstable",
+                result.gamma,
                 result.eigenvalues.real().maxCoeff());
     if (result.scan.bifurcations.empty()) {
-      std::printf("crossings:   none for gamma in [%g, %g]\n", result.scan.loci.front().gamma,
+      std::printf("crossings:   none for gamma in [%g, %g]\n",
+                  result.scan.loci.front().gamma,
                   result.scan.loci.back().gamma);
     }
     for (const Bifurcation& b : result.scan.bifurcations) {
-      std::printf("crossing:    %s at gamma = %.10f, omega = %.6g (%s)\n", b.type.c_str(), b.gamma,
-                  b.omega, b.direction.c_str());
+      std::printf("crossing:    %s at gamma = %.10f, omega = %.6g (%s)\n",
+                  b.type.c_str(),
+                  b.gamma,
+                  b.omega,
+                  b.direction.c_str());
     }
-    std::printf("outputs:     %s/analysis.json, %s/%s", out_dir.c_str(), out_dir.c_str(),
-                kLociFileName);
+    std::printf(
+        "outputs:     %s/analysis.json, %s/%s", out_dir.c_str(), out_dir.c_str(), kLociFileName);
   } else {
     std::printf("outputs:     %s/analysis.json (no equilibrium found)", out_dir.c_str());
   }
@@ -231,8 +246,8 @@ void RunAnalyze(const AnalyzeArguments& arguments) {
     } catch (const std::invalid_argument&) {
       // A failed run's last state may have no partition: summary "final" is null.
     }
-    WriteSimulationOutputs(arguments.out_dir, scenario, *result.simulation,
-                           final_eval ? &*final_eval : nullptr);
+    WriteSimulationOutputs(
+        arguments.out_dir, scenario, *result.simulation, final_eval ? &*final_eval : nullptr);
   }
   if (!arguments.quiet) PrintSummary(result, arguments.out_dir, wall_seconds);
 }
@@ -249,14 +264,18 @@ void AddAnalyzeCommand(CLI::App& app) {
   command->add_option("SCENARIO", arguments->scenario_path, "Scenario file (TOML)")->required();
   command->add_option("--out", arguments->out_dir, "Output directory (default: analysis)")
       ->type_name("DIR");
-  command->add_option("--gamma-range", arguments->gamma_range,
-                      "Gamma interval scanned, log-spaced (default 0.1:10)")
+  command
+      ->add_option("--gamma-range",
+                   arguments->gamma_range,
+                   "Gamma interval scanned, log-spaced (default 0.1:10)")
       ->type_name("LO:HI");
-  command->add_option("--gamma-points", arguments->gamma_points,
-                      "Grid points of the scan (default 400)");
-  command->add_option("--from-state", arguments->from_state,
-                      "Newton start instead of a simulation: JSON with \"p\" and \"s\" arrays, "
-                      "a simulate summary.json, or an analysis.json")
+  command->add_option(
+      "--gamma-points", arguments->gamma_points, "Grid points of the scan (default 400)");
+  command
+      ->add_option("--from-state",
+                   arguments->from_state,
+                   "Newton start instead of a simulation: JSON with \"p\" and \"s\" arrays, "
+                   "a simulate summary.json, or an analysis.json")
       ->type_name("FILE");
   AddSetOption(*command, arguments->set);
   command->add_flag("-q,--quiet", arguments->quiet, "No summary on stdout");

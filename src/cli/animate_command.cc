@@ -23,7 +23,8 @@ struct AnimateArguments {
 };
 
 void RunAnimate(const AnimateArguments& arguments) {
-  if (!(arguments.fps > 0.0) || arguments.fps > 240.0) throw UserError("--fps: must be in (0, 240]");
+  if (!(arguments.fps > 0.0) || arguments.fps > 240.0)
+    throw UserError("--fps: must be in (0, 240]");
   if (!(arguments.duration > 0.0) || arguments.duration > 3600.0) {
     throw UserError("--duration: must be in (0, 3600] seconds");
   }
@@ -55,7 +56,8 @@ void AddAnimateCommand(CLI::App& app) {
       "animate",
       "Render an MP4 of a simulate output directory: moving Voronoi cells, risk density, "
       "trails and H(t) (gnuplot frames, ffmpeg encoding)");
-  command->add_option("RUN_DIR", arguments->run_dir, "Directory written by `covgame simulate --out`")
+  command
+      ->add_option("RUN_DIR", arguments->run_dir, "Directory written by `covgame simulate --out`")
       ->required();
   command->add_option("--out", arguments->out_file, "Output file (default RUN_DIR/animation.mp4)")
       ->type_name("FILE");

@@ -9,8 +9,8 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
-#include <limits>
 #include <iostream>
+#include <limits>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -18,14 +18,14 @@
 
 #include "commands.h"
 #include "covgame/analysis/equilibrium.h"
-#include "covgame/render/figures.h"
-#include "covgame/game/game.h"
 #include "covgame/analysis/hopf.h"
-#include "covgame/io/run_directory.h"
 #include "covgame/analysis/periodic_orbit.h"
-#include "covgame/game/reduced_game.h"
-#include "covgame/io/scenario.h"
 #include "covgame/dynamics/simulation.h"
+#include "covgame/game/game.h"
+#include "covgame/game/reduced_game.h"
+#include "covgame/io/run_directory.h"
+#include "covgame/io/scenario.h"
+#include "covgame/render/figures.h"
 
 namespace covgame::cli {
 namespace {
@@ -125,7 +125,10 @@ constexpr const char* kCycleHeader =
     "trivial_multiplier_error,max_nontrivial_multiplier,stable,unstable_multipliers,fold,"
     "stability_change,arclength,tangent_gamma,newton_iterations,multipliers_re_im\n";
 
-void CycleRow(std::ostream& out, int index, const ContinuationPoint& p, double predicted,
+void CycleRow(std::ostream& out,
+              int index,
+              const ContinuationPoint& p,
+              double predicted,
               const Payoff& payoff) {
   const PeriodicOrbitSolution& o = p.orbit;
   const auto [H_min, H_max] = PayoffRange(payoff, o);
@@ -163,26 +166,30 @@ std::string SeedCsv(const std::vector<ContinuationPoint>& points, const Payoff& 
 }
 
 std::vector<GnuplotFigure> DiagramFigures(
-    const BifurcationDiagram& d, const std::vector<std::pair<std::string, std::string>>& csvs,
+    const BifurcationDiagram& d,
+    const std::vector<std::pair<std::string, std::string>>& csvs,
     bool seed_branch) {
   // gnuplot reads the CSVs directly (comma separator, header skipped).
-  const std::string csv = "set datafile separator ','\nset key top left\nset xlabel 'gamma = k_p / k_s'\n";
+  const std::string csv =
+      "set datafile separator ','\nset key top left\nset xlabel 'gamma = k_p / k_s'\n";
   std::vector<GnuplotFigure> figures;
   std::string hopf_lines;
   for (const HopfPoint& h : d.hopf_points) {
     hopf_lines += "set arrow from " + Format(h.gamma) + ", graph 0 to " + Format(h.gamma) +
                   ", graph 1 nohead dt 2 lc rgb '#888888'\n";
   }
-  figures.push_back(
-      {"equilibrium_branch",
-       GnuplotFigureScript("equilibrium_branch", "max Re lambda of J(gamma) at the equilibrium",
-                           csv + hopf_lines + "set ylabel 'max Re {/Symbol l}'\nset logscale x\n",
-                           "plot 'equilibrium_branch.csv' every ::1 using 1:($4==1?$2:NaN) w l lw 2 "
-                           "lc rgb '#1f77b4' t 'stable', '' every ::1 using 1:($4==0?$2:NaN) w l "
-                           "lw 2 dt 2 lc rgb '#d62728' t 'unstable', 0 w l lc rgb 'black' notitle"),
-       {}});
+  figures.push_back({"equilibrium_branch",
+                     GnuplotFigureScript(
+                         "equilibrium_branch",
+                         "max Re lambda of J(gamma) at the equilibrium",
+                         csv + hopf_lines + "set ylabel 'max Re {/Symbol l}'\nset logscale x\n",
+                         "plot 'equilibrium_branch.csv' every ::1 using 1:($4==1?$2:NaN) w l lw 2 "
+                         "lc rgb '#1f77b4' t 'stable', '' every ::1 using 1:($4==0?$2:NaN) w l "
+                         "lw 2 dt 2 lc rgb '#d62728' t 'unstable', 0 w l lc rgb 'black' notitle"),
+                     {}});
   bool any_cycle = seed_branch;
-  for (const CycleBranch& branch : d.cycle_branches) any_cycle = any_cycle || !branch.points.empty();
+  for (const CycleBranch& branch : d.cycle_branches)
+    any_cycle = any_cycle || !branch.points.empty();
   if (!any_cycle) {  // gnuplot cannot draw an empty branch
     figures.front().data_files = csvs;
     return figures;
@@ -190,8 +197,11 @@ std::vector<GnuplotFigure> DiagramFigures(
   // Stable (solid) and unstable (dashed) parts; a row where the stability
   // changed belongs to both so the curve is continuous; folds as diamonds.
   const bool hopf_branch = !d.cycle_branches.empty() && !d.cycle_branches[0].points.empty();
-  const auto one_branch = [](const std::string& file, const std::string& c, const std::string& what,
-                             const std::string& stable_colour, const std::string& unstable_colour,
+  const auto one_branch = [](const std::string& file,
+                             const std::string& c,
+                             const std::string& what,
+                             const std::string& stable_colour,
+                             const std::string& unstable_colour,
                              bool fold_title) {
     return "'" + file + "' every ::1 using 2:(($10==1 || strcol(13) ne 'none') ? $" + c +
            " : NaN) w l lw 2 lc rgb '" + stable_colour + "' t 'stable " + what + "', '" + file +
@@ -208,9 +218,9 @@ std::vector<GnuplotFigure> DiagramFigures(
       plot += one_branch("cycle_branch.csv", c, "(from Hopf)", "#1f77b4", "#d62728", true);
     }
     if (seed_branch) {
-      plot += std::string(hopf_branch ? ", " : "") +
-              one_branch("seed_branch.csv", c, "(from simulation)", "#2ca02c", "#ff7f0e",
-                         !hopf_branch);
+      plot +=
+          std::string(hopf_branch ? ", " : "") +
+          one_branch("seed_branch.csv", c, "(from simulation)", "#2ca02c", "#ff7f0e", !hopf_branch);
     }
     return plot;
   };
@@ -219,13 +229,15 @@ std::vector<GnuplotFigure> DiagramFigures(
   std::string prediction;
   double largest = 0.0;
   for (const CycleBranch& branch : d.cycle_branches) {
-    for (const CyclePoint& p : branch.points) largest = std::max(largest, p.orbit.amplitude.maxCoeff());
+    for (const CyclePoint& p : branch.points)
+      largest = std::max(largest, p.orbit.amplitude.maxCoeff());
   }
   for (const CycleBranch& branch : d.cycle_branches) {
     const HopfAnalysis& a = d.hopf_points[static_cast<std::size_t>(branch.hopf_index)].analysis;
     if (a.cycle_side == 0 || !std::isfinite(a.radius_coefficient)) continue;
     const double coefficient = 2.0 * a.radius_coefficient * a.q.cwiseAbs().maxCoeff();
-    const std::string gamma_h = Format(d.hopf_points[static_cast<std::size_t>(branch.hopf_index)].gamma);
+    const std::string gamma_h =
+        Format(d.hopf_points[static_cast<std::size_t>(branch.hopf_index)].gamma);
     const std::string side = std::to_string(a.cycle_side);
     prediction = "pred(x) = (" + side + "*(x-" + gamma_h + ") > 0 && " + Format(coefficient) +
                  "*sqrt(" + side + "*(x-" + gamma_h + ")) <= " + Format(1.05 * largest) + ") ? " +
@@ -234,17 +246,19 @@ std::vector<GnuplotFigure> DiagramFigures(
   }
   figures.push_back(
       {"cycle_amplitude",
-       GnuplotFigureScript(
-           "cycle_amplitude", "cycle amplitude against gamma (pseudo-arclength branch)",
-           csv + hopf_lines + prediction + "set samples 400\nset ylabel 'amplitude (max over coordinates)'\n",
-           branch_plot(4, "cycle") +
-               (prediction.empty() || !hopf_branch
-                    ? ""
-                    : ", pred(x) w l dt 3 lc rgb '#555555' t 'Hopf prediction'")),
+       GnuplotFigureScript("cycle_amplitude",
+                           "cycle amplitude against gamma (pseudo-arclength branch)",
+                           csv + hopf_lines + prediction +
+                               "set samples 400\nset ylabel 'amplitude (max over coordinates)'\n",
+                           branch_plot(4, "cycle") +
+                               (prediction.empty() || !hopf_branch
+                                    ? ""
+                                    : ", pred(x) w l dt 3 lc rgb '#555555' t 'Hopf prediction'")),
        {}});
   figures.push_back(
       {"cycle_period",
-       GnuplotFigureScript("cycle_period", "cycle period against gamma",
+       GnuplotFigureScript("cycle_period",
+                           "cycle period against gamma",
                            csv + hopf_lines + "set ylabel 'period T'\n",
                            branch_plot(3, "cycle") +
                                ", 'hopf_points.csv' every ::1 using 2:4 w p pt 2 ps 2 lc rgb "
@@ -302,8 +316,8 @@ void Run(const BifurcateArguments& args) {
     AnalysisOptions analysis_options;
     analysis_options.gamma_lo = gamma_lo;
     analysis_options.gamma_hi = gamma_hi;
-    const AnalysisResult analysis = AnalyzeGame(scenario.params, scenario.initial,
-                                                scenario.simulation, std::nullopt, analysis_options);
+    const AnalysisResult analysis = AnalyzeGame(
+        scenario.params, scenario.initial, scenario.simulation, std::nullopt, analysis_options);
     if (analysis.newton.status != NewtonStatus::kConverged) {
       throw UserError(args.scenario_path + ": no equilibrium found (" + analysis.start_description +
                       "; Newton " + ToString(analysis.newton.status) + ": " +
@@ -345,9 +359,14 @@ void Run(const BifurcateArguments& args) {
   options.continuation.on_point = [started](const ContinuationPoint& p) {
     const double elapsed =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-    std::fprintf(stderr, "  [%6.1f s] cycle: gamma = %.6f  T = %.6g  amplitude = %.4g  %s%s\n",
-                 elapsed, p.gamma, p.orbit.period, p.orbit.amplitude.maxCoeff(),
-                 p.orbit.orbitally_stable ? "stable" : "unstable", p.fold ? "  FOLD" : "");
+    std::fprintf(stderr,
+                 "  [%6.1f s] cycle: gamma = %.6f  T = %.6g  amplitude = %.4g  %s%s\n",
+                 elapsed,
+                 p.gamma,
+                 p.orbit.period,
+                 p.orbit.amplitude.maxCoeff(),
+                 p.orbit.orbitally_stable ? "stable" : "unstable",
+                 p.fold ? "  FOLD" : "");
   };
   const BifurcationDiagram diagram =
       ComputeBifurcationDiagram(family, x_eq, gamma_lo, gamma_hi, options);
@@ -357,9 +376,11 @@ void Run(const BifurcateArguments& args) {
     const SimulationResult run = seed_simulation();
     if (!run.cycle) {
       std::printf("seed:        no cycle detected by simulation at gamma = %g (%s)\n",
-                  args.seed_gamma, ToString(run.status));
+                  args.seed_gamma,
+                  ToString(run.status));
     } else {
-      std::printf("seed:        simulated cycle at gamma = %g: T = %.6g\n", args.seed_gamma,
+      std::printf("seed:        simulated cycle at gamma = %g: T = %.6g\n",
+                  args.seed_gamma,
                   run.cycle->period);
       OrbitContinuationOptions c = options.continuation;
       c.state_scale = options.lyapunov.length_scale;
@@ -371,13 +392,11 @@ void Run(const BifurcateArguments& args) {
       c.max_points = args.seed_points;
       Eigen::VectorXd direction = Eigen::VectorXd::Zero(x_eq.size() + 2);
       direction[x_eq.size() + 1] = -1.0;
-      const OrbitBranch down = ContinuePeriodicOrbits(family, run.cycle->section_point,
-                                                      run.cycle->period, args.seed_gamma,
-                                                      direction, c);
+      const OrbitBranch down = ContinuePeriodicOrbits(
+          family, run.cycle->section_point, run.cycle->period, args.seed_gamma, direction, c);
       direction[x_eq.size() + 1] = 1.0;
-      const OrbitBranch up = ContinuePeriodicOrbits(family, run.cycle->section_point,
-                                                    run.cycle->period, args.seed_gamma,
-                                                    direction, c);
+      const OrbitBranch up = ContinuePeriodicOrbits(
+          family, run.cycle->section_point, run.cycle->period, args.seed_gamma, direction, c);
       for (auto it = down.points.rbegin(); it != down.points.rend(); ++it) {
         seed_points.push_back(*it);
         seed_points.back().arclength = -it->arclength;
@@ -385,10 +404,14 @@ void Run(const BifurcateArguments& args) {
       for (std::size_t k = down.points.empty() ? 0 : 1; k < up.points.size(); ++k) {
         seed_points.push_back(up.points[k]);
       }
-      std::printf("seed branch: towards lower gamma %zu orbits, stop %s: %s\n", down.points.size(),
-                  ToString(down.status), down.reason.c_str());
-      std::printf("             towards higher gamma %zu orbits, stop %s: %s\n", up.points.size(),
-                  ToString(up.status), up.reason.c_str());
+      std::printf("seed branch: towards lower gamma %zu orbits, stop %s: %s\n",
+                  down.points.size(),
+                  ToString(down.status),
+                  down.reason.c_str());
+      std::printf("             towards higher gamma %zu orbits, stop %s: %s\n",
+                  up.points.size(),
+                  ToString(up.status),
+                  up.reason.c_str());
     }
   }
   const double seconds =
@@ -397,26 +420,36 @@ void Run(const BifurcateArguments& args) {
   std::cout << "hopf points: " << diagram.hopf_points.size() << " in [" << gamma_lo << ", "
             << gamma_hi << "]\n";
   for (const HopfPoint& h : diagram.hopf_points) {
-    std::printf("  gamma_H = %.10f  omega = %.6g  T = %.6g  l1 = %.6g (%s)\n", h.gamma,
-                h.analysis.omega, 2 * M_PI / h.analysis.omega, h.analysis.l1,
+    std::printf("  gamma_H = %.10f  omega = %.6g  T = %.6g  l1 = %.6g (%s)\n",
+                h.gamma,
+                h.analysis.omega,
+                2 * M_PI / h.analysis.omega,
+                h.analysis.l1,
                 CriticalityName(h.analysis));
   }
-  if (closed_form_hopf) std::printf("  closed form gamma_hopf = mu4/mu2 - 1 = %.10f\n", *closed_form_hopf);
+  if (closed_form_hopf)
+    std::printf("  closed form gamma_hopf = mu4/mu2 - 1 = %.10f\n", *closed_form_hopf);
   for (const CycleBranch& branch : diagram.cycle_branches) {
     std::cout << "cycle branch from Hopf " << branch.hopf_index
               << " (pseudo-arclength): " << branch.points.size() << " orbits, "
               << branch.folds.size() << " fold(s); stop " << branch.stop_reason << "\n";
     for (const CyclePoint& p : branch.points) {
-      std::printf("  gamma = %.8f  T = %.8g  amplitude = %.6g (predicted %.6g)  max|mu| = %.6g  "
-                  "|mu_1 - 1| = %.1e  %s%s%s\n",
-                  p.gamma, p.orbit.period, p.orbit.amplitude.maxCoeff(),
-                  p.predicted_amplitude.maxCoeff(), p.orbit.max_nontrivial_modulus,
-                  p.orbit.trivial_multiplier_error, p.orbit.orbitally_stable ? "stable" : "unstable",
-                  p.fold ? "  FOLD" : "",
-                  p.stability_change != StabilityChange::kNone
-                      ? (std::string("  stability change (multiplier through ") +
-                         ToString(p.stability_change) + ")").c_str()
-                      : "");
+      std::printf(
+          "  gamma = %.8f  T = %.8g  amplitude = %.6g (predicted %.6g)  max|mu| = %.6g  "
+          "|mu_1 - 1| = %.1e  %s%s%s\n",
+          p.gamma,
+          p.orbit.period,
+          p.orbit.amplitude.maxCoeff(),
+          p.predicted_amplitude.maxCoeff(),
+          p.orbit.max_nontrivial_modulus,
+          p.orbit.trivial_multiplier_error,
+          p.orbit.orbitally_stable ? "stable" : "unstable",
+          p.fold ? "  FOLD" : "",
+          p.stability_change != StabilityChange::kNone
+              ? (std::string("  stability change (multiplier through ") +
+                 ToString(p.stability_change) + ")")
+                    .c_str()
+              : "");
     }
   }
   std::printf("time:        %.1f s (equilibrium branch, Hopf points, cycle continuation)\n",
@@ -446,38 +479,45 @@ void Run(const BifurcateArguments& args) {
 void AddBifurcateCommand(CLI::App& app) {
   auto args = std::make_shared<BifurcateArguments>();
   CLI::App* command = app.add_subcommand(
-      "bifurcate", "Bifurcation diagram against gamma: equilibrium stability, Hopf points with "
-                   "l1, cycle branch with period, amplitude and Floquet multipliers");
+      "bifurcate",
+      "Bifurcation diagram against gamma: equilibrium stability, Hopf points with "
+      "l1, cycle branch with period, amplitude and Floquet multipliers");
   command->add_option("SCENARIO", args->scenario_path, "Scenario file (2-D game)");
   command->add_flag("--reduced", args->reduced, "The reduced 1-D game instead of a scenario");
-  command->add_option("--interval", args->interval, "Interval [A, B] of the 1-D game")
-      ->expected(2);
+  command->add_option("--interval", args->interval, "Interval [A, B] of the 1-D game")->expected(2);
   command->add_option("--sigma", args->sigma, "Gaussian width of the 1-D game");
   command->add_option("--ks", args->k_s, "Adversary gain k_s of the 1-D game (default 1)");
   command->add_option("--gamma", args->gamma_range, "gamma range LO:HI")->required();
   command->add_option("--out", args->out_dir, "Output directory (default: bifurcation)");
   command->add_option("--points", args->gamma_points, "Equilibrium-branch samples (default 200)");
-  command->add_option("--cycle-steps", args->cycle_steps,
+  command->add_option("--cycle-steps",
+                      args->cycle_steps,
                       "Max cycle-branch points (pseudo-arclength steps, folds included; "
                       "default 60)");
-  command->add_option("--cycle-span", args->cycle_span,
+  command->add_option("--cycle-span",
+                      args->cycle_span,
                       "The cycle branch stops where |gamma - gamma_H| / gamma_H exceeds this "
                       "(default 0.5)");
-  command->add_option("--cycle-max-period", args->cycle_max_period,
+  command->add_option("--cycle-max-period",
+                      args->cycle_max_period,
                       "Stop a cycle branch where T exceeds this multiple of its starting "
                       "period (2 pi / omega at the Hopf point; default 3)");
-  command->add_option("--seed-gamma", args->seed_gamma,
+  command->add_option("--seed-gamma",
+                      args->seed_gamma,
                       "Also continue, both ways in gamma, the cycle that a simulation of the "
                       "scenario at this gamma settles on (2-D only; seed_branch.csv)");
-  command->add_option("--seed-points", args->seed_points,
+  command->add_option("--seed-points",
+                      args->seed_points,
                       "Max points of the seeded branch in each direction (default 30)");
-  command->add_option("--cycle-rtol", args->cycle_rtol,
+  command->add_option("--cycle-rtol",
+                      args->cycle_rtol,
                       "Flow tolerance (rtol = atol) of the cycle shooting for a 2-D scenario "
                       "(default 1e-9; the 1-D game always uses 1e-11)");
   command->add_flag("--no-plots", args->no_plots, "Write the CSVs only");
   AddSetOption(*command, args->set);
   command->footer(
-      "Examples:\n  covgame bifurcate --reduced --interval -1 1 --sigma 0.5 --gamma 0.3:2 --out bif1d\n"
+      "Examples:\n  covgame bifurcate --reduced --interval -1 1 --sigma 0.5 --gamma 0.3:2 --out "
+      "bif1d\n"
       "  covgame bifurcate examples/paper_3v3_gamma3.toml --gamma 0.8:3 --out bif3v3");
   command->callback([args]() { Run(*args); });
 }

@@ -46,17 +46,22 @@ void AddPhaseCommand(CLI::App& app) {
       "coloured by regime: converged and local Nash, converged and not Nash, periodic, other "
       "(PNG + SVG, with phase.gp and phase.dat); a 1-D (task = reduced) sweep in the "
       "(epsilon, gamma) plane with the analytic Hopf curve and epsilon_c");
-  command->add_option("SWEEP_DIR", arguments->sweep_dir, "Directory written by `covgame sweep --out`")
+  command
+      ->add_option("SWEEP_DIR", arguments->sweep_dir, "Directory written by `covgame sweep --out`")
       ->required();
   command->add_option("--out", arguments->out_dir, "Output directory (default SWEEP_DIR/phase)")
       ->type_name("DIR");
-  command->add_option("--x", arguments->x_key,
-                      "Horizontal axis: a column of results.csv, or gamma (agents.gain / "
-                      "adversaries.gain); default gamma, or epsilon for a task = \"reduced\" sweep")
+  command
+      ->add_option("--x",
+                   arguments->x_key,
+                   "Horizontal axis: a column of results.csv, or gamma (agents.gain / "
+                   "adversaries.gain); default gamma, or epsilon for a task = \"reduced\" sweep")
       ->type_name("KEY");
-  command->add_option("--y", arguments->y_key,
-                      "Vertical axis (same choices as --x); default adversaries.sigma, or gamma for "
-                      "a reduced sweep")
+  command
+      ->add_option("--y",
+                   arguments->y_key,
+                   "Vertical axis (same choices as --x); default adversaries.sigma, or gamma for "
+                   "a reduced sweep")
       ->type_name("KEY");
   command->footer(
       "Example:\n"

@@ -29,14 +29,17 @@ void RunPlot(const PlotArguments& arguments) {
     const bool has_analysis = IsAnalysisDir(run_dir);
     const bool has_run = std::filesystem::exists(run_dir / "trajectory.csv") || !has_analysis;
     PlotOptions options;
-    options.out_dir = arguments.out_dir.empty() ? run_dir / "figures" : std::filesystem::path(arguments.out_dir);
+    options.out_dir =
+        arguments.out_dir.empty() ? run_dir / "figures" : std::filesystem::path(arguments.out_dir);
     options.max_distance_samples = arguments.max_samples;
     std::vector<GnuplotFigure> figures;
     if (has_run) figures = RunFigures(LoadRunDir(run_dir), options);
     if (has_analysis) {
-      for (GnuplotFigure& figure : AnalysisFigures(LoadAnalysisDir(run_dir))) figures.push_back(std::move(figure));
+      for (GnuplotFigure& figure : AnalysisFigures(LoadAnalysisDir(run_dir)))
+        figures.push_back(std::move(figure));
     }
-    for (const auto& image : RenderGnuplotFigures(figures, options.out_dir)) std::cout << image.string() << '\n';
+    for (const auto& image : RenderGnuplotFigures(figures, options.out_dir))
+      std::cout << image.string() << '\n';
   } catch (const RunDirError& error) {
     throw UserError(error.what());
   } catch (const ExternalToolError& error) {
@@ -53,12 +56,17 @@ void AddPlotCommand(CLI::App& app) {
       "Draw the figures of a simulate output directory with gnuplot: trajectories, distance "
       "to centroids, payoff H(t), Lyapunov ratio; of an analyze output: eigenvalue loci over "
       "gamma and Hessian-block eigenvalues (PNG + SVG, with .gp scripts and .dat data)");
-  command->add_option("RUN_DIR", arguments->run_dir, "Directory written by `covgame simulate --out` or `covgame analyze --out`")
+  command
+      ->add_option("RUN_DIR",
+                   arguments->run_dir,
+                   "Directory written by `covgame simulate --out` or `covgame analyze --out`")
       ->required();
   command->add_option("--out", arguments->out_dir, "Output directory (default RUN_DIR/figures)")
       ->type_name("DIR");
-  command->add_option("--max-samples", arguments->max_samples,
-                      "Samples at which centroids are evaluated for the distance figure")
+  command
+      ->add_option("--max-samples",
+                   arguments->max_samples,
+                   "Samples at which centroids are evaluated for the distance figure")
       ->capture_default_str();
   command->footer(
       "Example:\n"

@@ -4,16 +4,15 @@
 #include <cmath>
 #include <iostream>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 #include "commands.h"
 #include "covgame/dynamics/ode_integrator.h"
-#include "covgame/game/reduced_game.h"
 #include "covgame/dynamics/reduced_game_simulation.h"
+#include "covgame/game/reduced_game.h"
 
 namespace covgame::cli {
 namespace {
@@ -52,7 +51,8 @@ void RunReduced(const ReducedArguments& arguments) {
   }
   const double a = arguments.interval[0];
   const double b = arguments.interval[1];
-  const ReducedGameMidpoint midpoint = AnalyzeReducedGame(a, b, arguments.sigma, k_p, arguments.k_s);
+  const ReducedGameMidpoint midpoint =
+      AnalyzeReducedGame(a, b, arguments.sigma, k_p, arguments.k_s);
 
   nlohmann::json out = {
       {"interval", {a, b}},
@@ -64,8 +64,9 @@ void RunReduced(const ReducedArguments& arguments) {
       {"mu", {{"0", midpoint.mu0}, {"2", midpoint.mu2}, {"4", midpoint.mu4}}},
       {"epsilon_c", midpoint.epsilon_c},
       {"gamma_hopf", midpoint.gamma_hopf},
-      {"hopf_omega", midpoint.hopf_angular_frequency ? nlohmann::json(*midpoint.hopf_angular_frequency)
-                                                     : nlohmann::json(nullptr)},
+      {"hopf_omega",
+       midpoint.hopf_angular_frequency ? nlohmann::json(*midpoint.hopf_angular_frequency)
+                                       : nlohmann::json(nullptr)},
       {"hessian", MatrixJson(midpoint.hessian)},
       {"det_hessian", midpoint.det_hessian},
       {"jacobian", MatrixJson(midpoint.jacobian)},
@@ -81,9 +82,11 @@ void RunReduced(const ReducedArguments& arguments) {
     if (!(arguments.t_end > 0.0)) throw UserError("--t-end: must be positive");
     ReducedSimulationOptions options;
     options.t_end = arguments.t_end;
-    const ReducedSimulationResult run = SimulateReducedGame(
-        {a, b, arguments.sigma, k_p, arguments.k_s}, arguments.simulate_from[0],
-        arguments.simulate_from[1], options);
+    const ReducedSimulationResult run =
+        SimulateReducedGame({a, b, arguments.sigma, k_p, arguments.k_s},
+                            arguments.simulate_from[0],
+                            arguments.simulate_from[1],
+                            options);
     out["simulation"] = {{"status", ToString(run.status)},
                          {"reason", run.reason},
                          {"t_final", run.t_final},
@@ -109,8 +112,10 @@ void AddReducedCommand(CLI::App& app) {
   command->add_option("--gamma", arguments->gamma, "Gain ratio k_p/k_s (default 1)");
   command->add_option("--kp", arguments->k_p, "Agent's gain (instead of --gamma)");
   command->add_option("--ks", arguments->k_s, "Adversary's gain (default 1)");
-  command->add_option("--simulate-from", arguments->simulate_from,
-                      "Also integrate the 1-D dynamics from (P0, S0) and report the outcome")
+  command
+      ->add_option("--simulate-from",
+                   arguments->simulate_from,
+                   "Also integrate the 1-D dynamics from (P0, S0) and report the outcome")
       ->expected(2)
       ->type_name("P0 S0");
   command->add_option("--t-end", arguments->t_end, "End time of --simulate-from (default 1000)");

@@ -6,8 +6,8 @@
 #include <string>
 
 #include "commands.h"
-#include "covgame/render/figures.h"
 #include "covgame/experiments/reproduce.h"
+#include "covgame/render/figures.h"
 
 namespace covgame::cli {
 namespace {
@@ -37,8 +37,11 @@ void RunReproduce(const ReproduceArguments& arguments) {
   for (const ClaimRow& row : result.rows) agree += row.agrees ? 1 : 0;
   for (const auto& image : result.images) std::cout << image.string() << '\n';
   std::cout << result.report.string() << '\n';
-  std::printf("%d of %zu claims agree (%.1f s); differences and reasons in %s\n", agree, result.rows.size(),
-              result.seconds, result.report.string().c_str());
+  std::printf("%d of %zu claims agree (%.1f s); differences and reasons in %s\n",
+              agree,
+              result.rows.size(),
+              result.seconds,
+              result.report.string().c_str());
 }
 
 }  // namespace
@@ -50,9 +53,12 @@ void AddReproduceCommand(CLI::App& app) {
       "Regenerate the paper's Section 5 figures (trajectories a/b, distance, payoff, eigenvalues, "
       "3-vs-1 Nash a/b) and DIR/report.md, a table of the paper's numeric claims of Sections 4-5 "
       "against covgame's computed values");
-  command->add_option("--out", arguments->out_dir, "Output directory (default: reproduce)")->type_name("DIR");
-  command->add_option("--examples", arguments->examples_dir,
-                      "Directory with the paper_*.toml scenarios (default: examples)")
+  command->add_option("--out", arguments->out_dir, "Output directory (default: reproduce)")
+      ->type_name("DIR");
+  command
+      ->add_option("--examples",
+                   arguments->examples_dir,
+                   "Directory with the paper_*.toml scenarios (default: examples)")
       ->type_name("DIR");
   command->add_flag("--no-figures", arguments->no_figures, "Write report.md only (no gnuplot)");
   command->add_flag("-q,--quiet", arguments->quiet, "No progress or summary output");

@@ -15,10 +15,10 @@
 #include <vector>
 
 #include "commands.h"
+#include "covgame/dynamics/simulation.h"
 #include "covgame/game/game.h"
 #include "covgame/io/run_directory.h"
 #include "covgame/io/scenario.h"
-#include "covgame/dynamics/simulation.h"
 
 namespace covgame::cli {
 namespace {

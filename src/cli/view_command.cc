@@ -38,12 +38,15 @@ void AddViewCommand(CLI::App& app) {
       "view",
       "Write a self-contained interactive HTML viewer of a simulate output directory "
       "(time slider, play/pause, cells/density/trails toggles, hover readouts)");
-  command->add_option("RUN_DIR", arguments->run_dir, "Directory written by `covgame simulate --out`")
+  command
+      ->add_option("RUN_DIR", arguments->run_dir, "Directory written by `covgame simulate --out`")
       ->required();
   command->add_option("--out", arguments->out_file, "Output file (default RUN_DIR/viewer.html)")
       ->type_name("FILE");
-  command->add_option("--max-frames", arguments->max_frames,
-                      "Embed at most this many frames (evenly subsampled)")
+  command
+      ->add_option("--max-frames",
+                   arguments->max_frames,
+                   "Embed at most this many frames (evenly subsampled)")
       ->capture_default_str();
   command->footer(
       "Example:\n"

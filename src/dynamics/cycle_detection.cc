@@ -32,7 +32,8 @@ Stencil CubicStencil(int i, int n) {
 }
 
 // Lagrange basis weights of the stencil's nodes at time s.
-std::array<double, 4> LagrangeWeights(const Stencil& stencil, const std::vector<double>& t,
+std::array<double, 4> LagrangeWeights(const Stencil& stencil,
+                                      const std::vector<double>& t,
                                       double s) {
   std::array<double, 4> w{};
   for (int a = 0; a < stencil.size; ++a) {
@@ -48,16 +49,20 @@ std::array<double, 4> LagrangeWeights(const Stencil& stencil, const std::vector<
   return w;
 }
 
-double InterpolateScalar(const Stencil& stencil, const std::vector<double>& t,
-                         const std::vector<double>& y, double s) {
+double InterpolateScalar(const Stencil& stencil,
+                         const std::vector<double>& t,
+                         const std::vector<double>& y,
+                         double s) {
   const std::array<double, 4> w = LagrangeWeights(stencil, t, s);
   double value = 0.0;
   for (int a = 0; a < stencil.size; ++a) value += w[a] * y[stencil.index[a]];
   return value;
 }
 
-Eigen::VectorXd InterpolateState(const Stencil& stencil, const std::vector<double>& t,
-                                 const std::vector<Eigen::VectorXd>& x, double s) {
+Eigen::VectorXd InterpolateState(const Stencil& stencil,
+                                 const std::vector<double>& t,
+                                 const std::vector<Eigen::VectorXd>& x,
+                                 double s) {
   const std::array<double, 4> w = LagrangeWeights(stencil, t, s);
   Eigen::VectorXd value = Eigen::VectorXd::Zero(x[stencil.index[0]].size());
   for (int a = 0; a < stencil.size; ++a) value += w[a] * x[stencil.index[a]];
@@ -90,8 +95,14 @@ struct Crossing {
 
 // Min and max of y over samples first..last (inclusive) plus the two end
 // values, sampled extrema refined by ParabolaExtreme.
-void RangeOver(const std::vector<double>& t, const std::vector<double>& y, int first, int last,
-               double end_a, double end_b, double& lo, double& hi) {
+void RangeOver(const std::vector<double>& t,
+               const std::vector<double>& y,
+               int first,
+               int last,
+               double end_a,
+               double end_b,
+               double& lo,
+               double& hi) {
   lo = std::min(end_a, end_b);
   hi = std::max(end_a, end_b);
   const int n = static_cast<int>(y.size());
@@ -109,12 +120,14 @@ void RangeOver(const std::vector<double>& t, const std::vector<double>& y, int f
   }
 }
 
-void CheckInputs(const std::vector<double>& t, const std::vector<Eigen::VectorXd>& x,
-                 const std::vector<double>& H, const CycleDetectorOptions& options) {
+void CheckInputs(const std::vector<double>& t,
+                 const std::vector<Eigen::VectorXd>& x,
+                 const std::vector<double>& H,
+                 const CycleDetectorOptions& options) {
   if (x.size() != t.size() || H.size() != t.size()) {
     throw std::invalid_argument("DetectCycle: t, x and H have different lengths (" +
-                                std::to_string(t.size()) + ", " + std::to_string(x.size()) +
-                                ", " + std::to_string(H.size()) + ")");
+                                std::to_string(t.size()) + ", " + std::to_string(x.size()) + ", " +
+                                std::to_string(H.size()) + ")");
   }
   for (std::size_t k = 1; k < t.size(); ++k) {
     if (!(t[k] > t[k - 1])) {
@@ -197,8 +210,7 @@ std::optional<PeriodicOrbit> DetectCycle(const std::vector<double>& t,
     // Orbit size D: the widest coordinate range over the samples the test
     // spans, from the earliest crossing it compares to the end.
     const double t_span = crossings[nc - 1 - options.confirm_returns - m].tau;
-    const int j_span =
-        static_cast<int>(std::lower_bound(t.begin(), t.end(), t_span) - t.begin());
+    const int j_span = static_cast<int>(std::lower_bound(t.begin(), t.end(), t_span) - t.begin());
     Eigen::VectorXd span_lo = x[j_span];
     Eigen::VectorXd span_hi = x[j_span];
     for (int j = j_span; j < n; ++j) {

@@ -1,6 +1,7 @@
 #include "covgame/dynamics/ode_integrator.h"
 
 #include <algorithm>
+#include <boost/numeric/odeint.hpp>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -8,8 +9,6 @@
 #include <stdexcept>
 #include <string>
 #include <utility>
-
-#include <boost/numeric/odeint.hpp>
 
 namespace covgame {
 namespace {
@@ -62,14 +61,12 @@ double MaxNorm(const OdeVector& v) {
 }
 
 bool AllFinite(const OdeVector& v) {
-  return std::all_of(v.begin(), v.end(),
-                     [](double value) { return std::isfinite(value); });
+  return std::all_of(v.begin(), v.end(), [](double value) { return std::isfinite(value); });
 }
 
 // Root-mean-square norm of v scaled componentwise by atol + rtol |x0|
 // (Hairer-Norsett-Wanner I, eq. (4.11)).
-double ScaledRmsNorm(const OdeVector& v, const OdeVector& x0, double atol,
-                     double rtol) {
+double ScaledRmsNorm(const OdeVector& v, const OdeVector& x0, double atol, double rtol) {
   double sum = 0.0;
   for (std::size_t i = 0; i < v.size(); ++i) {
     const double scale = atol + rtol * std::abs(x0[i]);
@@ -79,23 +76,19 @@ double ScaledRmsNorm(const OdeVector& v, const OdeVector& x0, double atol,
 }
 
 void ValidateOptions(const OdeOptions& options, const OdeVector& x0) {
-  auto positive_finite = [](double value) {
-    return std::isfinite(value) && value > 0.0;
-  };
+  auto positive_finite = [](double value) { return std::isfinite(value) && value > 0.0; };
   if (x0.empty()) {
     throw std::invalid_argument("ODE integration: the initial state is empty");
   }
   if (!std::isfinite(options.t_start) || !std::isfinite(options.t_end) ||
       !(options.t_end > options.t_start)) {
-    throw std::invalid_argument(
-        "ODE integration: t_end (" + FormatTime(options.t_end) +
-        ") must be finite and greater than t_start (" +
-        FormatTime(options.t_start) + ")");
+    throw std::invalid_argument("ODE integration: t_end (" + FormatTime(options.t_end) +
+                                ") must be finite and greater than t_start (" +
+                                FormatTime(options.t_start) + ")");
   }
   if (!positive_finite(options.output_dt)) {
-    throw std::invalid_argument(
-        "ODE integration: output_dt must be positive and finite, got " +
-        FormatTime(options.output_dt));
+    throw std::invalid_argument("ODE integration: output_dt must be positive and finite, got " +
+                                FormatTime(options.output_dt));
   }
   if (!positive_finite(options.rtol) || !positive_finite(options.atol)) {
     throw std::invalid_argument(
@@ -103,16 +96,13 @@ void ValidateOptions(const OdeOptions& options, const OdeVector& x0) {
         "rtol = " +
         FormatTime(options.rtol) + ", atol = " + FormatTime(options.atol));
   }
-  if (!std::isfinite(options.convergence_tol) ||
-      options.convergence_tol < 0.0) {
-    throw std::invalid_argument(
-        "ODE integration: convergence_tol must be finite and >= 0, got " +
-        FormatTime(options.convergence_tol));
+  if (!std::isfinite(options.convergence_tol) || options.convergence_tol < 0.0) {
+    throw std::invalid_argument("ODE integration: convergence_tol must be finite and >= 0, got " +
+                                FormatTime(options.convergence_tol));
   }
   if (!std::isfinite(options.initial_dt) || options.initial_dt < 0.0) {
-    throw std::invalid_argument(
-        "ODE integration: initial_dt must be finite and >= 0, got " +
-        FormatTime(options.initial_dt));
+    throw std::invalid_argument("ODE integration: initial_dt must be finite and >= 0, got " +
+                                FormatTime(options.initial_dt));
   }
 }
 
@@ -152,14 +142,16 @@ const OdeVector& FieldAt(CountingSystem system, double t, const OdeVector& x) {
 
 // Hairer-Norsett-Wanner I, II.4, starting step size algorithm. Costs one
 // field evaluation (the Euler predictor).
-double StartingStep(CountingSystem system, double t0, const OdeVector& x0,
-                    const OdeVector& f0, const OdeOptions& options) {
+double StartingStep(CountingSystem system,
+                    double t0,
+                    const OdeVector& x0,
+                    const OdeVector& f0,
+                    const OdeOptions& options) {
   constexpr int kOrder = 5;
   const double d0 = ScaledRmsNorm(x0, x0, options.atol, options.rtol);
   const double d1 = ScaledRmsNorm(f0, x0, options.atol, options.rtol);
-  const double h0 = (d0 < kStartNormFloor || d1 < kStartNormFloor)
-                        ? kStartTinyStep
-                        : kStartFraction * d0 / d1;
+  const double h0 =
+      (d0 < kStartNormFloor || d1 < kStartNormFloor) ? kStartTinyStep : kStartFraction * d0 / d1;
   OdeVector x1(x0.size());
   for (std::size_t i = 0; i < x0.size(); ++i) x1[i] = x0[i] + h0 * f0[i];
   OdeVector f1(x0.size());
@@ -168,9 +160,8 @@ double StartingStep(CountingSystem system, double t0, const OdeVector& x0,
   for (std::size_t i = 0; i < x0.size(); ++i) df[i] = f1[i] - f0[i];
   const double d2 = ScaledRmsNorm(df, x0, options.atol, options.rtol) / h0;
   const double d_max = std::max(d1, d2);
-  const double h1 = d_max <= 1e-15
-                        ? std::max(kStartTinyStep, h0 * 1e-3)
-                        : std::pow(kStartFraction / d_max, 1.0 / kOrder);
+  const double h1 = d_max <= 1e-15 ? std::max(kStartTinyStep, h0 * 1e-3)
+                                   : std::pow(kStartFraction / d_max, 1.0 / kOrder);
   const double h = std::min(kStartGrowthCap * h0, h1);
   return std::isfinite(h) && h > 0.0 ? h : kStartTinyStep;
 }
@@ -180,12 +171,10 @@ double StartingStep(CountingSystem system, double t0, const OdeVector& x0,
 // the cap is refused before any evaluation (check_step_size_limit) and
 // retried at the cap, and no increase goes past it. The cap is owned by
 // IntegrateDormandPrince and updated after each accepted step.
-class StabilityCappedStepAdjuster
-    : public odeint::default_step_adjuster<double, double> {
+class StabilityCappedStepAdjuster : public odeint::default_step_adjuster<double, double> {
  public:
   using Base = odeint::default_step_adjuster<double, double>;
-  explicit StabilityCappedStepAdjuster(const double* cap = nullptr)
-      : cap_(cap) {}
+  explicit StabilityCappedStepAdjuster(const double* cap = nullptr) : cap_(cap) {}
 
   double decrease_step(double dt, double error, int error_order) const {
     return std::min(Base::decrease_step(dt, error, error_order), Cap());
@@ -194,24 +183,18 @@ class StabilityCappedStepAdjuster
     return std::min(Base::increase_step(dt, error, stepper_order), Cap());
   }
   // The landing step onto t_end may exceed the cap by kLandingStretch.
-  bool check_step_size_limit(double dt) const {
-    return dt <= kLandingStretch * Cap();
-  }
+  bool check_step_size_limit(double dt) const { return dt <= kLandingStretch * Cap(); }
   double get_max_dt() const { return Cap(); }
 
  private:
-  double Cap() const {
-    return cap_ != nullptr ? *cap_ : std::numeric_limits<double>::infinity();
-  }
+  double Cap() const { return cap_ != nullptr ? *cap_ : std::numeric_limits<double>::infinity(); }
   const double* cap_;
 };
 
-using ErrorChecker =
-    odeint::default_error_checker<Dopri5::value_type, Dopri5::algebra_type,
-                                  Dopri5::operations_type>;
+using ErrorChecker = odeint::
+    default_error_checker<Dopri5::value_type, Dopri5::algebra_type, Dopri5::operations_type>;
 using ControlledDopri5 =
-    odeint::controlled_runge_kutta<Dopri5, ErrorChecker,
-                                   StabilityCappedStepAdjuster>;
+    odeint::controlled_runge_kutta<Dopri5, ErrorChecker, StabilityCappedStepAdjuster>;
 using DenseDopri5 = odeint::dense_output_runge_kutta<ControlledDopri5>;
 
 double Distance(const OdeVector& a, const OdeVector& b) {
@@ -236,7 +219,8 @@ const char* ToString(OdeStatus status) {
   return "unknown";
 }
 
-OdeSummary IntegrateDormandPrince(const OdeField& field, const OdeVector& x0,
+OdeSummary IntegrateDormandPrince(const OdeField& field,
+                                  const OdeVector& x0,
                                   const OdeOptions& options,
                                   const OdeSampleObserver& on_sample,
                                   const OdeStepObserver& on_step) {
@@ -254,18 +238,15 @@ OdeSummary IntegrateDormandPrince(const OdeField& field, const OdeVector& x0,
 
   // Times closer than this are the same time: kStepUnderflowUlps roundings of
   // the largest time of the run.
-  const double time_tolerance =
-      kStepUnderflowUlps * std::numeric_limits<double>::epsilon() *
-      std::max(std::abs(t_start), std::abs(t_end));
+  const double time_tolerance = kStepUnderflowUlps * std::numeric_limits<double>::epsilon() *
+                                std::max(std::abs(t_start), std::abs(t_end));
 
   // ---- Output bookkeeping ----
   long next_sample = 0;  // index k of the next grid time t_start + k output_dt
   bool have_sample = false;
   double last_sample_t = t_start;
   OdeVector last_sample_x;
-  auto grid_time = [&](long k) {
-    return t_start + static_cast<double>(k) * options.output_dt;
-  };
+  auto grid_time = [&](long k) { return t_start + static_cast<double>(k) * options.output_dt; };
   auto deliver = [&](double t, const OdeVector& x) {
     if (on_sample) on_sample(t, x);
     have_sample = true;
@@ -275,8 +256,7 @@ OdeSummary IntegrateDormandPrince(const OdeField& field, const OdeVector& x0,
   // Ends the run at (t, x) and delivers the closing sample at t unless the
   // grid already did. If that sample cannot be evaluated the run has failed
   // and ends at the last delivered sample.
-  auto finish = [&](OdeStatus status, double t, const OdeVector& x,
-                    std::string reason = {}) {
+  auto finish = [&](OdeStatus status, double t, const OdeVector& x, std::string reason = {}) {
     summary.status = status;
     summary.reason = std::move(reason);
     summary.t_final = t;
@@ -285,11 +265,9 @@ OdeSummary IntegrateDormandPrince(const OdeField& field, const OdeVector& x0,
     try {
       deliver(t, x);
     } catch (const std::invalid_argument& e) {
-      const std::string why = "output sample at t = " + FormatTime(t) +
-                              " could not be evaluated: " + e.what();
-      summary.reason = summary.status == OdeStatus::kFailed
-                           ? summary.reason + "; " + why
-                           : why;
+      const std::string why =
+          "output sample at t = " + FormatTime(t) + " could not be evaluated: " + e.what();
+      summary.reason = summary.status == OdeStatus::kFailed ? summary.reason + "; " + why : why;
       summary.status = OdeStatus::kFailed;
       if (have_sample) {
         summary.t_final = last_sample_t;
@@ -313,8 +291,8 @@ OdeSummary IntegrateDormandPrince(const OdeField& field, const OdeVector& x0,
     deliver(t_start, x0);
     ++next_sample;
   } catch (const std::invalid_argument& e) {
-    summary.reason = "the field is undefined at the initial state (t = " +
-                     FormatTime(t_start) + "): " + e.what();
+    summary.reason = "the field is undefined at the initial state (t = " + FormatTime(t_start) +
+                     "): " + e.what();
     return counters();
   }
   if (options.convergence_tol > 0.0 && MaxNorm(f0) < options.convergence_tol) {
@@ -329,9 +307,9 @@ OdeSummary IntegrateDormandPrince(const OdeField& field, const OdeVector& x0,
   // default one (make_dense_output cannot take a custom adjuster).
   double step_cap = std::numeric_limits<double>::infinity();
   double lipschitz_estimate = 0.0;
-  DenseDopri5 stepper(ControlledDopri5(
-      ErrorChecker(options.atol, options.rtol),
-      StabilityCappedStepAdjuster(options.stability_cap ? &step_cap : nullptr)));
+  DenseDopri5 stepper(
+      ControlledDopri5(ErrorChecker(options.atol, options.rtol),
+                       StabilityCappedStepAdjuster(options.stability_cap ? &step_cap : nullptr)));
   double dt0 = options.initial_dt;
   if (dt0 == 0.0) {
     try {
@@ -356,23 +334,24 @@ OdeSummary IntegrateDormandPrince(const OdeField& field, const OdeVector& x0,
       finish(OdeStatus::kTEnd, t_end, x_prev);
       return counters();
     }
-    if (t + kLandingStretch * std::min(stepper.current_time_step(), step_cap) >=
-        t_end) {
+    if (t + kLandingStretch * std::min(stepper.current_time_step(), step_cap) >= t_end) {
       stepper.initialize(x_prev, t, t_end - t);
     }
 
     try {
       stepper.do_step(system);
     } catch (const std::invalid_argument& e) {
-      finish(OdeStatus::kFailed, t_prev, x_prev,
+      finish(OdeStatus::kFailed,
+             t_prev,
+             x_prev,
              "the field is undefined at t = " + FormatTime(record.last_t) +
-                 " (in the step from t = " + FormatTime(t_prev) +
-                 "): " + e.what());
+                 " (in the step from t = " + FormatTime(t_prev) + "): " + e.what());
       return counters();
     } catch (const odeint::step_adjustment_error& e) {
-      finish(OdeStatus::kFailed, t_prev, x_prev,
-             "step size adjustment failed at t = " + FormatTime(t_prev) +
-                 ": " + e.what());
+      finish(OdeStatus::kFailed,
+             t_prev,
+             x_prev,
+             "step size adjustment failed at t = " + FormatTime(t_prev) + ": " + e.what());
       return counters();
     }
     ++summary.steps_accepted;
@@ -383,17 +362,20 @@ OdeSummary IntegrateDormandPrince(const OdeField& field, const OdeVector& x0,
 
     // 1. Non-finite state.
     if (!AllFinite(x_n)) {
-      finish(OdeStatus::kFailed, t_prev, x_prev,
-             "the state became non-finite in the step from t = " +
-                 FormatTime(t_prev) + " to t = " + FormatTime(t_n));
+      finish(OdeStatus::kFailed,
+             t_prev,
+             x_prev,
+             "the state became non-finite in the step from t = " + FormatTime(t_prev) +
+                 " to t = " + FormatTime(t_n));
       return counters();
     }
     // 2. Step size underflow.
     const double h = t_n - t_prev;
     if (!(h > time_tolerance)) {
-      finish(OdeStatus::kFailed, t_prev, x_prev,
-             "step size underflow at t = " + FormatTime(t_prev) + " (h = " +
-                 FormatTime(h) + ")");
+      finish(OdeStatus::kFailed,
+             t_prev,
+             x_prev,
+             "step size underflow at t = " + FormatTime(t_prev) + " (h = " + FormatTime(h) + ")");
       return counters();
     }
 
@@ -408,8 +390,7 @@ OdeSummary IntegrateDormandPrince(const OdeField& field, const OdeVector& x0,
     } catch (const std::invalid_argument& e) {
       // Samples before the failing one were delivered; end at the last one.
       summary.status = OdeStatus::kFailed;
-      summary.reason = "output sample at t = " +
-                       FormatTime(grid_time(next_sample)) +
+      summary.reason = "output sample at t = " + FormatTime(grid_time(next_sample)) +
                        " could not be evaluated: " + e.what();
       summary.t_final = last_sample_t;
       summary.x_final = last_sample_x;
@@ -421,14 +402,14 @@ OdeSummary IntegrateDormandPrince(const OdeField& field, const OdeVector& x0,
     try {
       f_n = FieldAt(system, stepper.current_time(), x_n);
     } catch (const std::invalid_argument& e) {
-      finish(OdeStatus::kFailed, t_n, x_n,
-             "the field is undefined at t = " + FormatTime(t_n) + ": " +
-                 e.what());
+      finish(OdeStatus::kFailed,
+             t_n,
+             x_n,
+             "the field is undefined at t = " + FormatTime(t_n) + ": " + e.what());
       return counters();
     }
     // 3. Convergence.
-    if (options.convergence_tol > 0.0 &&
-        MaxNorm(f_n) < options.convergence_tol) {
+    if (options.convergence_tol > 0.0 && MaxNorm(f_n) < options.convergence_tol) {
       finish(OdeStatus::kConverged, t_n, x_n);
       return counters();
     }
@@ -439,14 +420,19 @@ OdeSummary IntegrateDormandPrince(const OdeField& field, const OdeVector& x0,
     if (options.stability_cap) {
       const double dx = Distance(x_n, x_prev);
       const double secant = dx > 0.0 ? Distance(f_n, f_prev) / dx : 0.0;
-      lipschitz_estimate =
-          std::max(secant, kLipschitzMemory * lipschitz_estimate);
+      lipschitz_estimate = std::max(secant, kLipschitzMemory * lipschitz_estimate);
       if (std::isfinite(lipschitz_estimate) && lipschitz_estimate > 0.0) {
-        step_cap = kStableStepFraction * kDopri5StabilityRadius /
-                   lipschitz_estimate;
+        step_cap = kStableStepFraction * kDopri5StabilityRadius / lipschitz_estimate;
       }
     }
-    if (std::getenv("COVGAME_ODE_DEBUG")) std::fprintf(stderr, "DBG t=%.6g h=%.4g L=%.4g cap=%.4g |f|=%.3g\n", t_n, h, lipschitz_estimate, step_cap, MaxNorm(f_prev));
+    if (std::getenv("COVGAME_ODE_DEBUG"))
+      std::fprintf(stderr,
+                   "DBG t=%.6g h=%.4g L=%.4g cap=%.4g |f|=%.3g\n",
+                   t_n,
+                   h,
+                   lipschitz_estimate,
+                   step_cap,
+                   MaxNorm(f_prev));
     // 4. End time.
     if (landed) {
       finish(OdeStatus::kTEnd, t_end, x_n);
@@ -463,16 +449,13 @@ OdeSummary IntegrateDormandPrince(const OdeField& field, const OdeVector& x0,
   }
 }
 
-OdeVector IntegrateDormandPrinceFixedStep(const OdeField& field, OdeVector x0,
-                                          double t0, double h, int n_steps) {
+OdeVector IntegrateDormandPrinceFixedStep(
+    const OdeField& field, OdeVector x0, double t0, double h, int n_steps) {
   if (!(std::isfinite(h) && h > 0.0) || n_steps < 0) {
-    throw std::invalid_argument(
-        "fixed-step integration: need h > 0 and n_steps >= 0");
+    throw std::invalid_argument("fixed-step integration: need h > 0 and n_steps >= 0");
   }
   Dopri5 stepper;
-  auto system = [&field](const OdeVector& x, OdeVector& dxdt, double t) {
-    field(t, x, dxdt);
-  };
+  auto system = [&field](const OdeVector& x, OdeVector& dxdt, double t) { field(t, x, dxdt); };
   for (int n = 0; n < n_steps; ++n) {
     // t_n = t0 + n h (multiplied, not accumulated, so no drift in t).
     stepper.do_step(system, x0, t0 + n * h, h);

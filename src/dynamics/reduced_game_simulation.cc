@@ -13,8 +13,10 @@ Eigen::Vector2d ReducedGameField(const ReducedGameParameters& params, double p, 
   return EvaluateReducedGame(params.a, params.b, params.sigma, params.k_p, params.k_s, p, s).field;
 }
 
-ReducedSimulationResult SimulateReducedGame(const ReducedGameParameters& params, double p0,
-                                            double s0, const ReducedSimulationOptions& options) {
+ReducedSimulationResult SimulateReducedGame(const ReducedGameParameters& params,
+                                            double p0,
+                                            double s0,
+                                            const ReducedSimulationOptions& options) {
   // Validates the parameters (throws std::invalid_argument) before integrating.
   (void)AnalyzeReducedGame(params.a, params.b, params.sigma, params.k_p, params.k_s);
 

@@ -43,16 +43,19 @@ class ProgressLine {
     if (shown_ && now - last_redraw_ < kMinRedrawInterval) return;
     last_redraw_ = now;
 
-    const double fraction =
-        std::clamp((t - t_start_) / (t_end_ - t_start_), 0.0, 1.0);
+    const double fraction = std::clamp((t - t_start_) / (t_end_ - t_start_), 0.0, 1.0);
     const int filled = static_cast<int>(fraction * kBarWidth);
     std::string bar(kBarWidth, ' ');
     std::fill(bar.begin(), bar.begin() + filled, '=');
     if (filled < kBarWidth) bar[filled] = '>';
     char line[128];
-    const int length =
-        std::snprintf(line, sizeof(line), "\r[%s] %3d%% t=%.1f/%g", bar.c_str(),
-                      static_cast<int>(fraction * 100.0), t, t_end_);
+    const int length = std::snprintf(line,
+                                     sizeof(line),
+                                     "\r[%s] %3d%% t=%.1f/%g",
+                                     bar.c_str(),
+                                     static_cast<int>(fraction * 100.0),
+                                     t,
+                                     t_end_);
     std::fputs(line, stderr);
     std::fflush(stderr);
     shown_ = true;
@@ -91,8 +94,7 @@ SimulationStatus FromOdeStatus(OdeStatus status) {
 }
 
 Eigen::VectorXd ToEigen(const OdeVector& x) {
-  return Eigen::Map<const Eigen::VectorXd>(x.data(),
-                                           static_cast<Eigen::Index>(x.size()));
+  return Eigen::Map<const Eigen::VectorXd>(x.data(), static_cast<Eigen::Index>(x.size()));
 }
 
 // Without sample_payoff the samples reach the cycle detector with H = 0: its
@@ -106,9 +108,12 @@ constexpr double kUnsetPayoff = std::numeric_limits<double>::quiet_NaN();
 // The orbit confirmed by the detector when it had received the first
 // `added` samples, with H evaluated where DetectCycle uses it.
 std::optional<PeriodicOrbit> OrbitWithPayoff(const GameParameters& params,
-                                             const SimulationResult& run, std::size_t added,
+                                             const SimulationResult& run,
+                                             std::size_t added,
                                              const PeriodicOrbit& placeholder,
-                                             const CycleDetectorOptions& options, int M, int N) {
+                                             const CycleDetectorOptions& options,
+                                             int M,
+                                             int N) {
   // The detector's history when it confirmed: CycleDetector::Add keeps the
   // last 2 kMaxWindowSamples samples, cutting back to kMaxWindowSamples.
   std::size_t first = 0;
@@ -166,7 +171,8 @@ const char* ToString(SimulationStatus status) {
   return "unknown";
 }
 
-SimulationResult Simulate(const GameParameters& params, const GameState& initial,
+SimulationResult Simulate(const GameParameters& params,
+                          const GameState& initial,
                           const SimulationOptions& options,
                           const std::function<bool()>& cancel) {
   const int M = initial.M();
@@ -182,14 +188,11 @@ SimulationResult Simulate(const GameParameters& params, const GameState& initial
   ode_options.convergence_tol = options.convergence_tol;
 
   // x' = f(x) = [k_p (C^p - P); k_s (C^s - S)] (eqs. up, us); autonomous.
-  const OdeField field = [&](double /*t*/, const OdeVector& x,
-                             OdeVector& dxdt) {
-    const Eigen::VectorXd f =
-        GameField(params, GameState::Unflatten(ToEigen(x), M, N));
+  const OdeField field = [&](double /*t*/, const OdeVector& x, OdeVector& dxdt) {
+    const Eigen::VectorXd f = GameField(params, GameState::Unflatten(ToEigen(x), M, N));
     if (f.size() != static_cast<Eigen::Index>(dxdt.size())) {
-      throw std::logic_error("GameField returned a vector of size " +
-                             std::to_string(f.size()) + " for a state of size " +
-                             std::to_string(dxdt.size()));
+      throw std::logic_error("GameField returned a vector of size " + std::to_string(f.size()) +
+                             " for a state of size " + std::to_string(dxdt.size()));
     }
     std::copy(f.data(), f.data() + f.size(), dxdt.begin());
   };
@@ -203,8 +206,7 @@ SimulationResult Simulate(const GameParameters& params, const GameState& initial
     sample.t = t;
     sample.x = ToEigen(x);
     if (options.sample_payoff) {
-      const GameEvaluation evaluation =
-          EvaluateGame(params, GameState::Unflatten(sample.x, M, N));
+      const GameEvaluation evaluation = EvaluateGame(params, GameState::Unflatten(sample.x, M, N));
       sample.H = evaluation.H;
       sample.lyapunov_ratio = evaluation.lyapunov_ratio;
     } else {
@@ -225,8 +227,7 @@ SimulationResult Simulate(const GameParameters& params, const GameState& initial
   };
 
   const OdeSummary summary = IntegrateDormandPrince(
-      field, OdeVector(x0.data(), x0.data() + x0.size()), ode_options,
-      on_sample, on_step);
+      field, OdeVector(x0.data(), x0.data() + x0.size()), ode_options, on_sample, on_step);
   progress.Clear();
 
   result.status = FromOdeStatus(summary.status);
@@ -236,10 +237,11 @@ SimulationResult Simulate(const GameParameters& params, const GameState& initial
     // cycle (a cancel request in the same step counts as the cycle), or the
     // confirming sample came with the last step.
     result.status = SimulationStatus::kPeriodic;
-    result.cycle = options.sample_payoff
-                       ? cycle_detector.orbit()
-                       : OrbitWithPayoff(params, result, confirmed_after,
-                                         *cycle_detector.orbit(), options.cycle, M, N);
+    result.cycle =
+        options.sample_payoff
+            ? cycle_detector.orbit()
+            : OrbitWithPayoff(
+                  params, result, confirmed_after, *cycle_detector.orbit(), options.cycle, M, N);
   }
   result.reason = summary.reason;
   result.t_final = summary.t_final;

@@ -5,9 +5,8 @@
 
 #include <fcntl.h>
 #include <sys/stat.h>
-#include <unistd.h>
-
 #include <toml++/toml.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
@@ -28,14 +27,14 @@
 #include <stdexcept>
 #include <thread>
 
-#include "covgame/geometry/clipped_voronoi.h"
 #include "covgame/analysis/equilibrium.h"
-#include "covgame/io/run_directory.h"
-#include "covgame/dynamics/ode_integrator.h"
 #include "covgame/dynamics/cycle_detection.h"
-#include "covgame/game/reduced_game.h"
+#include "covgame/dynamics/ode_integrator.h"
 #include "covgame/dynamics/reduced_game_simulation.h"
 #include "covgame/dynamics/simulation.h"
+#include "covgame/game/reduced_game.h"
+#include "covgame/geometry/clipped_voronoi.h"
+#include "covgame/io/run_directory.h"
 
 namespace covgame {
 namespace fs = std::filesystem;
@@ -67,7 +66,9 @@ std::string OneLine(std::string text) {
   return text;
 }
 
-[[noreturn]] void Fail(const std::string& source, const std::string& key, const std::string& what,
+[[noreturn]] void Fail(const std::string& source,
+                       const std::string& key,
+                       const std::string& what,
                        const std::string& fix) {
   throw ScenarioError(source + ": " + key + ": " + OneLine(what) + "; " + OneLine(fix));
 }
@@ -96,11 +97,15 @@ class SplitMix64 {
 std::uint64_t RunSeed(std::uint64_t seed, int index, int team) {
   SplitMix64 mix(seed);
   std::uint64_t h = mix.Next();
-  SplitMix64 mix_index(h ^ (static_cast<std::uint64_t>(index) * 2 + static_cast<std::uint64_t>(team)));
+  SplitMix64 mix_index(h ^
+                       (static_cast<std::uint64_t>(index) * 2 + static_cast<std::uint64_t>(team)));
   return mix_index.Next();
 }
 
-Points RandomTeam(const ConvexPolygon& domain, int count, std::uint64_t seed, bool distinct,
+Points RandomTeam(const ConvexPolygon& domain,
+                  int count,
+                  std::uint64_t seed,
+                  bool distinct,
                   const std::string& key) {
   Vec2 lo = domain.vertices()[0];
   Vec2 hi = lo;
@@ -133,8 +138,10 @@ Points RandomTeam(const ConvexPolygon& domain, int count, std::uint64_t seed, bo
 }
 
 // Sweep values: a number, or a list of numbers, or {from, to, count}.
-std::vector<std::string> ValueList(const toml::node& node, const std::string& source,
-                                   const std::string& key, bool allow_scalar) {
+std::vector<std::string> ValueList(const toml::node& node,
+                                   const std::string& source,
+                                   const std::string& key,
+                                   bool allow_scalar) {
   auto number = [&](const toml::node& item, const std::string& where) {
     if (item.is_integer()) return std::to_string(*item.value<std::int64_t>());
     if (item.is_floating_point()) {
@@ -158,7 +165,9 @@ std::vector<std::string> ValueList(const toml::node& node, const std::string& so
     const toml::node* count = range->get("count");
     if (from == nullptr || to == nullptr || count == nullptr || range->size() != 3 ||
         !count->is_integer()) {
-      Fail(source, key, "a range must be {from = A, to = B, count = N}",
+      Fail(source,
+           key,
+           "a range must be {from = A, to = B, count = N}",
            "write e.g. { from = 0.5, to = 3.0, count = 11 }");
     }
     const double a = std::stod(number(*from, key + ".from"));
@@ -167,8 +176,10 @@ std::vector<std::string> ValueList(const toml::node& node, const std::string& so
     if (n < 1 || n > kMaxRuns) Fail(source, key + ".count", "must be >= 1", "give a count >= 1");
     for (std::int64_t k = 0; k < n; ++k) {
       // Inclusive linspace; the end points are exact.
-      const double v = n == 1 ? a : (k == n - 1 ? b : a + (b - a) * static_cast<double>(k) /
-                                                              static_cast<double>(n - 1));
+      const double v =
+          n == 1 ? a
+                 : (k == n - 1 ? b
+                               : a + (b - a) * static_cast<double>(k) / static_cast<double>(n - 1));
       out.push_back(FormatNumber(v));
     }
     return out;
@@ -177,18 +188,21 @@ std::vector<std::string> ValueList(const toml::node& node, const std::string& so
     out.push_back(number(node, key));
     return out;
   }
-  Fail(source, key, "expected a list of values or a range",
+  Fail(source,
+       key,
+       "expected a list of values or a range",
        "write [v1, v2, ...] or { from = A, to = B, count = N }");
 }
 
 // Flattens nested tables into dotted keys: [grid] agents.gain = [..] and
 // [grid] "agents.gain" = [..] both give "agents.gain". A range table
 // {from, to, count} is a leaf.
-void Flatten(const toml::table& table, const std::string& prefix,
+void Flatten(const toml::table& table,
+             const std::string& prefix,
              std::map<std::string, const toml::node*>& out) {
   for (auto&& [key, node] : table) {
-    const std::string name = prefix.empty() ? std::string(key.str())
-                                            : prefix + "." + std::string(key.str());
+    const std::string name =
+        prefix.empty() ? std::string(key.str()) : prefix + "." + std::string(key.str());
     const toml::table* sub = node.as_table();
     if (sub != nullptr && sub->get("from") == nullptr) {
       Flatten(*sub, name, out);
@@ -299,7 +313,8 @@ void WriteSweepCopy(const std::string& directory, const SweepSpec& spec) {
   text << "# Copy of " << spec.source << " written by covgame sweep (base made absolute).\n"
        << root << "\n";
   const fs::path target = fs::path(directory) / kSweepCopyName;
-  const std::string temporary = (fs::path(directory) / ("." + std::string(kSweepCopyName) + ".tmp")).string();
+  const std::string temporary =
+      (fs::path(directory) / ("." + std::string(kSweepCopyName) + ".tmp")).string();
   const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0 || !WriteAll(fd, text.str()) || ::fsync(fd) != 0) {
     const int saved = errno;
@@ -319,7 +334,8 @@ void WriteSweepCopy(const std::string& directory, const SweepSpec& spec) {
 
 // ---------------------------------------------------------------- parsing --
 
-SweepSpec ParseSweep(const std::string& toml_text, const std::string& source,
+SweepSpec ParseSweep(const std::string& toml_text,
+                     const std::string& source,
                      const std::string& directory) {
   toml::table root;
   try {
@@ -328,11 +344,13 @@ SweepSpec ParseSweep(const std::string& toml_text, const std::string& source,
     throw ScenarioError(source + ": line " + std::to_string(error.source().begin.line) + ": " +
                         OneLine(std::string(error.description())) + "; fix the TOML syntax there");
   }
-  static const std::set<std::string> kTopKeys = {"base", "task", "detect_cycles", "seed",
-                                                 "set",  "grid", "runs"};
+  static const std::set<std::string> kTopKeys = {
+      "base", "task", "detect_cycles", "seed", "set", "grid", "runs"};
   for (auto&& [key, node] : root) {
     if (kTopKeys.count(std::string(key.str())) == 0) {
-      Fail(source, std::string(key.str()), "unknown key",
+      Fail(source,
+           std::string(key.str()),
+           "unknown key",
            "a sweep file has base, task, detect_cycles, seed, [set], [grid] or [[runs]]");
     }
   }
@@ -349,7 +367,9 @@ SweepSpec ParseSweep(const std::string& toml_text, const std::string& source,
     } else if (name == "reduced") {
       spec.task = SweepTask::kReduced;
     } else {
-      Fail(source, "task", "must be \"simulate\", \"analyze\" or \"reduced\"",
+      Fail(source,
+           "task",
+           "must be \"simulate\", \"analyze\" or \"reduced\"",
            "write task = \"simulate\"");
     }
   }
@@ -357,13 +377,17 @@ SweepSpec ParseSweep(const std::string& toml_text, const std::string& source,
   const toml::node* base = root.get("base");
   if (reduced) {
     if (base != nullptr) {
-      Fail(source, "base", "task = \"reduced\" runs the 1-D game and has no base scenario",
+      Fail(source,
+           "base",
+           "task = \"reduced\" runs the 1-D game and has no base scenario",
            "remove base; set domain.a, domain.b, epsilon (or adversaries.sigma), gamma in "
            "[set] or [grid]");
     }
   } else {
     if (base == nullptr || !base->is_string()) {
-      Fail(source, "base", "missing or not a string",
+      Fail(source,
+           "base",
+           "missing or not a string",
            "add base = \"scenario.toml\" (path relative to the sweep file)");
     }
     fs::path base_path(*base->value<std::string>());
@@ -372,7 +396,8 @@ SweepSpec ParseSweep(const std::string& toml_text, const std::string& source,
     spec.base_text = ReadText(spec.base_path, "base scenario");
   }
   if (const toml::node* detect = root.get("detect_cycles")) {
-    if (!detect->is_boolean()) Fail(source, "detect_cycles", "not a boolean", "write true or false");
+    if (!detect->is_boolean())
+      Fail(source, "detect_cycles", "not a boolean", "write true or false");
     spec.detect_cycles = *detect->value<bool>();
   }
   if (const toml::node* seed = root.get("seed")) {
@@ -386,7 +411,8 @@ SweepSpec ParseSweep(const std::string& toml_text, const std::string& source,
     std::map<std::string, const toml::node*> flat;
     Flatten(*fixed->as_table(), "", flat);
     for (const auto& [key, node] : flat) {
-      if (IsCountKey(key)) Fail(source, "set." + key, "team counts are swept keys", "move it to [grid]");
+      if (IsCountKey(key))
+        Fail(source, "set." + key, "team counts are swept keys", "move it to [grid]");
       spec.fixed.emplace_back(key, ValueList(*node, source, "set." + key, true).at(0));
     }
   }
@@ -394,7 +420,9 @@ SweepSpec ParseSweep(const std::string& toml_text, const std::string& source,
   const toml::node* grid = root.get("grid");
   const toml::node* runs = root.get("runs");
   if ((grid == nullptr) == (runs == nullptr)) {
-    Fail(source, grid ? "runs" : "grid", grid ? "both [grid] and [[runs]] given" : "no runs",
+    Fail(source,
+         grid ? "runs" : "grid",
+         grid ? "both [grid] and [[runs]] given" : "no runs",
          "give either a [grid] table or a list of [[runs]] tables");
   }
   if (grid != nullptr) {
@@ -433,11 +461,14 @@ SweepSpec ParseSweep(const std::string& toml_text, const std::string& source,
       std::vector<std::string> row;
       for (const auto& [key, node] : flat) {
         keys.push_back(key);
-        row.push_back(ValueList(*node, source, "runs[" + std::to_string(r) + "]." + key, true).at(0));
+        row.push_back(
+            ValueList(*node, source, "runs[" + std::to_string(r) + "]." + key, true).at(0));
       }
       if (r == 0) spec.keys = keys;
       if (keys != spec.keys) {
-        Fail(source, "runs[" + std::to_string(r) + "]", "sets different keys from runs[0]",
+        Fail(source,
+             "runs[" + std::to_string(r) + "]",
+             "sets different keys from runs[0]",
              "give every run the same keys");
       }
       spec.values.push_back(std::move(row));
@@ -451,7 +482,8 @@ SweepSpec ParseSweep(const std::string& toml_text, const std::string& source,
         const std::string& v = spec.values[r][k];
         long count = 0;
         const auto [end, error] = std::from_chars(v.data(), v.data() + v.size(), count);
-        if (error != std::errc() || end != v.data() + v.size() || count < 1 || count > kMaxTeamSize) {
+        if (error != std::errc() || end != v.data() + v.size() || count < 1 ||
+            count > kMaxTeamSize) {
           Fail(source, key, "value " + v + " is not a team size", "give integers from 1 to 10000");
         }
       }
@@ -499,7 +531,8 @@ Scenario BuildRunScenario(const SweepSpec& spec, int index) {
                             std::to_string(spec.size()));
   }
   if (spec.task == SweepTask::kReduced) {
-    throw ScenarioError(spec.source + ": task = \"reduced\" runs the 1-D game, which has no "
+    throw ScenarioError(spec.source +
+                        ": task = \"reduced\" runs the 1-D game, which has no "
                         "planar scenario");
   }
   ScenarioOverrides overrides = spec.fixed;
@@ -519,12 +552,13 @@ Scenario BuildRunScenario(const SweepSpec& spec, int index) {
   Scenario scenario = ParseScenario(spec.base_text, spec.base_path, overrides);
   const ConvexPolygon& domain = scenario.params.domain;
   if (agents > 0) {
-    scenario.initial.p = RandomTeam(domain, agents, RunSeed(spec.seed, index, 0), true, kAgentsCount);
+    scenario.initial.p =
+        RandomTeam(domain, agents, RunSeed(spec.seed, index, 0), true, kAgentsCount);
   }
   if (adversaries > 0) {
     std::vector<double>& sigma = scenario.params.sigma;
-    const bool uniform = std::all_of(sigma.begin(), sigma.end(),
-                                     [&](double s) { return s == sigma.front(); });
+    const bool uniform =
+        std::all_of(sigma.begin(), sigma.end(), [&](double s) { return s == sigma.front(); });
     if (!uniform) {
       throw ScenarioError(std::string(kAdversariesCount) +
                           ": the base scenario gives one sigma per adversary; give a single "
@@ -539,18 +573,29 @@ Scenario BuildRunScenario(const SweepSpec& spec, int index) {
 
 // ---------------------------------------------------------------- reduced --
 
-const std::vector<std::string> kReducedSweepKeys = {
-    "domain.a",          "domain.b",           "epsilon",
-    "adversaries.sigma", "gamma",              "agents.gain",
-    "adversaries.gain",  "agents.position",    "adversaries.position",
-    "simulation.t_end",  "simulation.output_dt", "simulation.rtol",
-    "simulation.atol",   "simulation.converge_tol"};
+const std::vector<std::string> kReducedSweepKeys = {"domain.a",
+                                                    "domain.b",
+                                                    "epsilon",
+                                                    "adversaries.sigma",
+                                                    "gamma",
+                                                    "agents.gain",
+                                                    "adversaries.gain",
+                                                    "agents.position",
+                                                    "adversaries.position",
+                                                    "simulation.t_end",
+                                                    "simulation.output_dt",
+                                                    "simulation.rtol",
+                                                    "simulation.atol",
+                                                    "simulation.converge_tol"};
 
 const char* ToString(SweepTask task) {
   switch (task) {
-    case SweepTask::kSimulate: return "simulate";
-    case SweepTask::kAnalyze: return "analyze";
-    case SweepTask::kReduced: return "reduced";
+    case SweepTask::kSimulate:
+      return "simulate";
+    case SweepTask::kAnalyze:
+      return "analyze";
+    case SweepTask::kReduced:
+      return "reduced";
   }
   return "simulate";
 }
@@ -590,7 +635,8 @@ ReducedRun BuildReducedRun(const SweepSpec& spec, int index) {
   run.params.a = get("domain.a", -1.0);
   run.params.b = get("domain.b", 1.0);
   if (!(run.params.a < run.params.b)) {
-    throw ScenarioError("domain.a, domain.b: need a < b; give an interval with domain.a < domain.b");
+    throw ScenarioError(
+        "domain.a, domain.b: need a < b; give an interval with domain.a < domain.b");
   }
   const double length = run.params.b - run.params.a;
   const bool has_epsilon = value.count("epsilon") != 0;
@@ -610,7 +656,8 @@ ReducedRun BuildReducedRun(const SweepSpec& spec, int index) {
                        ? positive("agents.gain", value["agents.gain"])
                        : positive("gamma", get("gamma", 1.0)) * run.params.k_s;
   if (!std::isfinite(run.params.sigma) || !std::isfinite(run.params.k_p)) {
-    throw ScenarioError("epsilon / gamma: the derived sigma or k_p is not finite; use moderate values");
+    throw ScenarioError(
+        "epsilon / gamma: the derived sigma or k_p is not finite; use moderate values");
   }
   run.p0 = get("agents.position", run.params.a + 0.4 * length);
   run.s0 = get("adversaries.position", run.params.a + 0.6 * length);
@@ -700,7 +747,8 @@ void AppendReason(SweepRunResult& result, const std::string& why) {
 // integrator and stopping rules as SimulateReducedGame and Simulate) with the
 // samples fed to a CycleDetector, as Simulate does with detect_cycles; then
 // the closed-form midpoint analysis (AnalyzeReducedGame).
-std::optional<SweepRunResult> RunReducedRun(const SweepSpec& spec, int index,
+std::optional<SweepRunResult> RunReducedRun(const SweepSpec& spec,
+                                            int index,
                                             const std::function<bool()>& cancel) {
   SweepRunResult result;
   result.index = index;
@@ -752,10 +800,18 @@ std::optional<SweepRunResult> RunReducedRun(const SweepSpec& spec, int index,
       IntegrateDormandPrince(field, OdeVector{run.p0, run.s0}, ode, on_sample, on_step);
   SimulationStatus status = SimulationStatus::kFailed;
   switch (summary.status) {
-    case OdeStatus::kConverged: status = SimulationStatus::kConverged; break;
-    case OdeStatus::kTEnd: status = SimulationStatus::kTEnd; break;
-    case OdeStatus::kFailed: status = SimulationStatus::kFailed; break;
-    case OdeStatus::kInterrupted: status = SimulationStatus::kInterrupted; break;
+    case OdeStatus::kConverged:
+      status = SimulationStatus::kConverged;
+      break;
+    case OdeStatus::kTEnd:
+      status = SimulationStatus::kTEnd;
+      break;
+    case OdeStatus::kFailed:
+      status = SimulationStatus::kFailed;
+      break;
+    case OdeStatus::kInterrupted:
+      status = SimulationStatus::kInterrupted;
+      break;
   }
   if (cycle_confirmed &&
       (summary.status == OdeStatus::kInterrupted || summary.status == OdeStatus::kTEnd)) {
@@ -789,15 +845,17 @@ std::optional<SweepRunResult> RunReducedRun(const SweepSpec& spec, int index,
   const double distance = std::max(std::abs(p - middle), std::abs(s - middle));
   if (status == SimulationStatus::kConverged &&
       distance > kMidpointDistanceFraction * (params.b - params.a)) {
-    AppendReason(result, "converged at (" + FormatNumber(p) + ", " + FormatNumber(s) +
-                             "), not at the midpoint that nash_class and hopf_gamma describe");
+    AppendReason(result,
+                 "converged at (" + FormatNumber(p) + ", " + FormatNumber(s) +
+                     "), not at the midpoint that nash_class and hopf_gamma describe");
   }
   return result;
 }
 
 }  // namespace
 
-std::optional<SweepRunResult> RunSweepRun(const SweepSpec& spec, int index,
+std::optional<SweepRunResult> RunSweepRun(const SweepSpec& spec,
+                                          int index,
                                           const std::function<bool()>& cancel) {
   if (spec.task == SweepTask::kReduced) return RunReducedRun(spec, index, cancel);
   SweepRunResult result;
@@ -846,7 +904,9 @@ std::string SweepCsvHeader(const SweepSpec& spec) {
 }
 
 std::string SweepCsvRow(const SweepSpec& spec, const SweepRunResult& result) {
-  auto optional = [](const std::optional<double>& v) { return v ? FormatNumber(*v) : std::string(); };
+  auto optional = [](const std::optional<double>& v) {
+    return v ? FormatNumber(*v) : std::string();
+  };
   std::string row = std::to_string(result.index);
   for (const std::string& value : spec.values.at(static_cast<std::size_t>(result.index))) {
     row += "," + value;
@@ -867,8 +927,7 @@ std::string SweepCsvRow(const SweepSpec& spec, const SweepRunResult& result) {
 
 // ----------------------------------------------------------- results.csv --
 
-SweepResultsFile::SweepResultsFile(const std::string& directory, const SweepSpec& spec,
-                                   bool resume)
+SweepResultsFile::SweepResultsFile(const std::string& directory, const SweepSpec& spec, bool resume)
     : header_(SweepCsvHeader(spec)), done_(static_cast<std::size_t>(spec.size()), false) {
   std::error_code error;
   fs::create_directories(directory, error);
@@ -883,28 +942,30 @@ SweepResultsFile::SweepResultsFile(const std::string& directory, const SweepSpec
   }
   // Complete lines only: a run killed mid-write leaves a last line without
   // its '\n', which is dropped (its run is redone).
-  const std::size_t complete = existing.rfind('\n') == std::string::npos
-                                   ? 0
-                                   : existing.rfind('\n') + 1;
+  const std::size_t complete =
+      existing.rfind('\n') == std::string::npos ? 0 : existing.rfind('\n') + 1;
   std::size_t keep = complete;
   if (complete > 0) {
     const std::size_t header_end = existing.find('\n') + 1;
     if (existing.compare(0, header_end, header_) != 0) {
-      throw ScenarioError(path_ + ": its header differs from this sweep's columns; it belongs "
+      throw ScenarioError(path_ +
+                          ": its header differs from this sweep's columns; it belongs "
                           "to another sweep: use another --out or remove it");
     }
     std::vector<std::string> fields;
     std::size_t line_start = header_end;
     int line_number = 2;
-    const std::size_t columns = static_cast<std::size_t>(std::count(header_.begin(), header_.end(), ',')) + 1;
+    const std::size_t columns =
+        static_cast<std::size_t>(std::count(header_.begin(), header_.end(), ',')) + 1;
     while (line_start < complete) {
       const std::size_t line_end = existing.find('\n', line_start);
       const std::string line = existing.substr(line_start, line_end - line_start);
       int index = -1;
-      const bool ok = SplitCsv(line, fields) && fields.size() == columns &&
-                      std::from_chars(fields[0].data(), fields[0].data() + fields[0].size(), index).ec ==
-                          std::errc() &&
-                      index >= 0 && index < spec.size();
+      const bool ok =
+          SplitCsv(line, fields) && fields.size() == columns &&
+          std::from_chars(fields[0].data(), fields[0].data() + fields[0].size(), index).ec ==
+              std::errc() &&
+          index >= 0 && index < spec.size();
       if (!ok) {
         throw ScenarioError(path_ + ": line " + std::to_string(line_number) +
                             " is not a result row of this sweep; remove that line and resume");
@@ -912,8 +973,8 @@ SweepResultsFile::SweepResultsFile(const std::string& directory, const SweepSpec
       for (std::size_t k = 0; k < spec.keys.size(); ++k) {
         if (fields[1 + k] != spec.values[static_cast<std::size_t>(index)][k]) {
           throw ScenarioError(path_ + ": line " + std::to_string(line_number) + ": run " +
-                              std::to_string(index) + " has " + spec.keys[k] + " = " + fields[1 + k] +
-                              " but the sweep file now gives " +
+                              std::to_string(index) + " has " + spec.keys[k] + " = " +
+                              fields[1 + k] + " but the sweep file now gives " +
                               spec.values[static_cast<std::size_t>(index)][k] +
                               "; the sweep file changed: use another --out");
         }
@@ -930,9 +991,8 @@ SweepResultsFile::SweepResultsFile(const std::string& directory, const SweepSpec
 
   fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
   if (fd_ < 0) throw OutputError(path_ + ": cannot open: " + SystemError(errno));
-  if (::ftruncate(fd_, static_cast<off_t>(keep)) != 0 ||
-      ::lseek(fd_, 0, SEEK_END) < 0 || (keep == 0 && !WriteAll(fd_, header_)) ||
-      ::fsync(fd_) != 0) {
+  if (::ftruncate(fd_, static_cast<off_t>(keep)) != 0 || ::lseek(fd_, 0, SEEK_END) < 0 ||
+      (keep == 0 && !WriteAll(fd_, header_)) || ::fsync(fd_) != 0) {
     const int saved = errno;
     ::close(fd_);
     fd_ = -1;
@@ -961,7 +1021,8 @@ bool SweepResultsFile::FinishSorted() {
   std::string contents = header_;
   for (const std::string& row : rows_) contents += row;
   const fs::path target(path_);
-  const std::string temporary = (target.parent_path() / ("." + target.filename().string() + ".tmp")).string();
+  const std::string temporary =
+      (target.parent_path() / ("." + target.filename().string() + ".tmp")).string();
   const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0 || !WriteAll(fd, contents) || ::fsync(fd) != 0) {
     const int saved = errno;
@@ -1009,11 +1070,18 @@ void SweepProgress::Update(int done_now) {
   char eta[32] = "--:--";
   if (rate > 0.0) {
     const long seconds = std::lround((total_ - done) / rate);
-    std::snprintf(eta, sizeof(eta), "%ld:%02ld:%02ld", seconds / 3600, seconds / 60 % 60, seconds % 60);
+    std::snprintf(
+        eta, sizeof(eta), "%ld:%02ld:%02ld", seconds / 3600, seconds / 60 % 60, seconds % 60);
   }
   char line[160];
-  const int length = std::snprintf(line, sizeof(line), "\r[%s] %d/%d runs  %.2f runs/s  ETA %s",
-                                   bar.c_str(), done, total_, rate, eta);
+  const int length = std::snprintf(line,
+                                   sizeof(line),
+                                   "\r[%s] %d/%d runs  %.2f runs/s  ETA %s",
+                                   bar.c_str(),
+                                   done,
+                                   total_,
+                                   rate,
+                                   eta);
   std::fputs(line, stderr);
   std::fflush(stderr);
   shown_ = true;
@@ -1037,7 +1105,8 @@ std::vector<int> SweepResultsFile::Pending() const {
 
 // ------------------------------------------------------------ thread pool --
 
-SweepSummary RunSweep(const SweepSpec& spec, const std::string& directory,
+SweepSummary RunSweep(const SweepSpec& spec,
+                      const std::string& directory,
                       const SweepOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   SweepResultsFile file(directory, spec, options.resume);
@@ -1045,8 +1114,8 @@ SweepSummary RunSweep(const SweepSpec& spec, const std::string& directory,
   summary.total = spec.size();
   summary.skipped = file.done_count();
   const std::vector<int> pending = file.Pending();
-  int threads = options.threads > 0 ? options.threads
-                                    : static_cast<int>(std::thread::hardware_concurrency());
+  int threads =
+      options.threads > 0 ? options.threads : static_cast<int>(std::thread::hardware_concurrency());
   threads = std::clamp(threads, 1, std::max(1, static_cast<int>(pending.size())));
 
   std::mutex mutex;

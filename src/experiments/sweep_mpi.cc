@@ -70,8 +70,10 @@ struct MpiSession {
 
 int RowIndex(const std::string& row) { return std::atoi(row.c_str()); }
 
-SweepSummary Master(const SweepSpec& spec, const std::string& directory,
-                    const SweepOptions& options, int world_size) {
+SweepSummary Master(const SweepSpec& spec,
+                    const std::string& directory,
+                    const SweepOptions& options,
+                    int world_size) {
   const auto start = std::chrono::steady_clock::now();
   SweepResultsFile file(directory, spec, options.resume);
   SweepSummary summary;
@@ -96,7 +98,12 @@ SweepSummary Master(const SweepSpec& spec, const std::string& directory,
     int length = 0;
     MPI_Get_count(&status, MPI_CHAR, &length);
     buffer.resize(static_cast<std::size_t>(length) + 1);
-    MPI_Recv(buffer.data(), length, MPI_CHAR, status.MPI_SOURCE, status.MPI_TAG, MPI_COMM_WORLD,
+    MPI_Recv(buffer.data(),
+             length,
+             MPI_CHAR,
+             status.MPI_SOURCE,
+             status.MPI_TAG,
+             MPI_COMM_WORLD,
              MPI_STATUS_IGNORE);
     if (status.MPI_TAG == kQuit) {
       --active_workers;
@@ -145,8 +152,10 @@ void Worker(const SweepSpec& spec, const SweepOptions& options) {
 
 bool SweepMpiAvailable() { return true; }
 
-SweepSummary RunSweepMpi(const SweepSpec& spec, const std::string& directory,
-                         const SweepOptions& options, bool* is_writer) {
+SweepSummary RunSweepMpi(const SweepSpec& spec,
+                         const std::string& directory,
+                         const SweepOptions& options,
+                         bool* is_writer) {
   MpiSession session;
   int rank = 0;
   int world_size = 1;

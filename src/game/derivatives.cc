@@ -23,11 +23,10 @@
 
 #include "covgame/game/derivatives.h"
 
+#include <Eigen/Dense>
+#include <boost/math/constants/constants.hpp>
 #include <cmath>
 #include <vector>
-
-#include <boost/math/constants/constants.hpp>
-#include <Eigen/Dense>
 
 #include "covgame/integrals/gaussian_moments.h"
 
@@ -40,12 +39,12 @@ constexpr double kTwoPi = 2.0 * boost::math::constants::pi<double>();
 
 // phibar-weighted integrals along one Voronoi edge e_ik of V_i, about p_i.
 struct VoronoiEdge {
-  int k = 0;                  // the neighbour across the edge
-  double d = 0.0;             // d_ik = |p_k - p_i|
-  Vec2 n = Vec2::Zero();      // n_ik = (p_k - p_i) / d_ik, outward normal of V_i
-  double e0 = 0.0;            // \int_e phibar dl
-  Vec2 e1 = Vec2::Zero();     // \int_e (q - p_i) phibar dl
-  Mat2 e2 = Mat2::Zero();     // \int_e (q - p_i)(q - p_i)^T phibar dl
+  int k = 0;               // the neighbour across the edge
+  double d = 0.0;          // d_ik = |p_k - p_i|
+  Vec2 n = Vec2::Zero();   // n_ik = (p_k - p_i) / d_ik, outward normal of V_i
+  double e0 = 0.0;         // \int_e phibar dl
+  Vec2 e1 = Vec2::Zero();  // \int_e (q - p_i) phibar dl
+  Mat2 e2 = Mat2::Zero();  // \int_e (q - p_i)(q - p_i)^T phibar dl
 };
 
 // Moments of one (cell i, adversary j) pair, central about s_j.
@@ -155,8 +154,7 @@ Assembly Assemble(const GameParameters& params, const GameState& state) {
         // Shift from s_j to p_i: q - p_i = w - a.
         edge->e0 += L.l0;
         edge->e1 += L.l1 - a * L.l0;
-        edge->e2 += L.l2 - L.l1 * a.transpose() - a * L.l1.transpose() +
-                    a * a.transpose() * L.l0;
+        edge->e2 += L.l2 - L.l1 * a.transpose() - a * L.l1.transpose() + a * a.transpose() * L.l0;
       }
     }
     pm.t4 = var * (mom.m2.trace() * Mat2::Identity() + 2.0 * mom.m2 - boundary);
@@ -202,8 +200,7 @@ Eigen::MatrixXd FieldJacobian(const GameParameters& params, const GameState& sta
       const Mat2 J_cp_pk = ((edge.e1 - b * edge.e0) * edge.n.transpose() - outward) / m_i;
       jac.block<2, 2>(AgentIndex(i), AgentIndex(edge.k)) += params.k_p * J_cp_pk;
     }
-    jac.block<2, 2>(AgentIndex(i), AgentIndex(i)) +=
-        params.k_p * (J_cp_pi - Mat2::Identity());
+    jac.block<2, 2>(AgentIndex(i), AgentIndex(i)) += params.k_p * (J_cp_pi - Mat2::Identity());
   }
 
   // Pair terms: dc^p_i/ds_j and dc^s_j/dp_i.

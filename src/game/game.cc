@@ -27,11 +27,10 @@
 #include <cmath>
 #include <cstdlib>
 #include <limits>
+#include <nanoflann.hpp>
 #include <stdexcept>
 #include <string>
 #include <thread>
-
-#include <nanoflann.hpp>
 
 #include "covgame/integrals/gaussian_moments.h"
 
@@ -41,14 +40,18 @@ namespace {
 // Integrals of one pair, in the shifted forms used by the sums.
 struct PairIntegrals {
   int j = 0;
-  double m = 0.0;             // \int phi_j
-  Vec2 first_p = Vec2::Zero();  // \int (q - p_i) phi_j
-  double m_hat = 0.0;         // \int |q - p_i|^2 phi_j
+  double m = 0.0;                   // \int phi_j
+  Vec2 first_p = Vec2::Zero();      // \int (q - p_i) phi_j
+  double m_hat = 0.0;               // \int |q - p_i|^2 phi_j
   Vec2 first_s_hat = Vec2::Zero();  // \int (q - s_j) |q - p_i|^2 phi_j
   bool integrated = true;           // false: listed, to be integrated in pass 3
 };
 
-PairIntegrals IntegratePair(const Points& cell, const Vec2& p, const Vec2& s, double sigma, int j,
+PairIntegrals IntegratePair(const Points& cell,
+                            const Vec2& p,
+                            const Vec2& s,
+                            double sigma,
+                            int j,
                             internal::EdgeTermSource& source) {
   const PolygonMoments mom = internal::GaussianPolygonMoments(cell, s, sigma, source);
   // With w = q - s and r = p - s:
@@ -76,8 +79,10 @@ struct PointCloud {
     return false;
   }
 };
-using KdTree = nanoflann::KDTreeSingleIndexAdaptor<
-    nanoflann::L2_Simple_Adaptor<double, PointCloud>, PointCloud, 2, size_t>;
+using KdTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, PointCloud>,
+                                                   PointCloud,
+                                                   2,
+                                                   size_t>;
 
 // Shared edges. Two neighbouring cells list their common edge with bitwise
 // identical end points (ComputeClippedVoronoi computes each vertex once), so
@@ -126,8 +131,7 @@ EdgeTable BuildEdgeTable(const std::vector<VoronoiCell>& cells) {
 // any processing order and thread count.
 class SharedEdgeCache : public internal::EdgeTermSource {
  public:
-  explicit SharedEdgeCache(const EdgeTable& table)
-      : table_(table), slot_of_(table.twin.size(), 0) {
+  explicit SharedEdgeCache(const EdgeTable& table) : table_(table), slot_of_(table.twin.size(), 0) {
     slots_.reserve(256);
     edge_of_.reserve(256);
   }
@@ -159,7 +163,9 @@ class SharedEdgeCache : public internal::EdgeTermSource {
   }
   void BeginCell(int i) { first_edge_ = table_.offset[i]; }
 
-  internal::GaussianEdgeTerms Terms(int e, const Vec2& za, const Vec2& zb,
+  internal::GaussianEdgeTerms Terms(int e,
+                                    const Vec2& za,
+                                    const Vec2& zb,
                                     internal::MassFormula formula) override {
     const int g = first_edge_ + e;
     const int twin = table_.twin[g];
@@ -190,7 +196,7 @@ class SharedEdgeCache : public internal::EdgeTermSource {
   std::vector<int> slot_of_;
   std::vector<Slot> slots_;
   std::vector<int> edge_of_;  // canonical global edge of each slot
-  int first_edge_ = 0;  // global number of the current cell's edge 0
+  int first_edge_ = 0;        // global number of the current cell's edge 0
 };
 
 // Largest x with exp(-x^2/2)/2 >= y, i.e. the distance (sigma units) beyond
@@ -456,8 +462,8 @@ GameEvaluation EvaluateGame(const GameParameters& params, const GameState& state
       q.j = pr.j;
       q.m = pr.m;
       q.m_hat = pr.m_hat;
-      q.c_hat = pr.m_hat > 0.0 ? Vec2(state.s[pr.j] + pr.first_s_hat / pr.m_hat)
-                               : Vec2(state.s[pr.j]);
+      q.c_hat =
+          pr.m_hat > 0.0 ? Vec2(state.s[pr.j] + pr.first_s_hat / pr.m_hat) : Vec2(state.s[pr.j]);
       ev.pairs.push_back(q);
     }
     ev.mass_p[i] = m_i;

@@ -3,17 +3,16 @@
 #include "covgame/game/reduced_game.h"
 
 #include <array>
+#include <boost/math/policies/policy.hpp>
+#include <boost/math/special_functions/gamma.hpp>
+#include <boost/math/tools/roots.hpp>
+#include <boost/math/tools/toms748_solve.hpp>
 #include <cmath>
 #include <cstdint>
 #include <limits>
 #include <numbers>
 #include <stdexcept>
 #include <string>
-
-#include <boost/math/policies/policy.hpp>
-#include <boost/math/special_functions/gamma.hpp>
-#include <boost/math/tools/roots.hpp>
-#include <boost/math/tools/toms748_solve.hpp>
 
 namespace covgame {
 namespace {
@@ -74,16 +73,14 @@ double NonNegativeIntervalMoment(int k, double alpha, double beta) {
   const double x_beta = 0.5 * beta * beta;
   const double p_beta = GammaP(shape, x_beta);
   const double q_alpha = GammaQ(shape, x_alpha);
-  const double normalized = (p_beta <= q_alpha)
-                                ? p_beta - GammaP(shape, x_alpha)
-                                : q_alpha - GammaQ(shape, x_beta);
+  const double normalized =
+      (p_beta <= q_alpha) ? p_beta - GammaP(shape, x_alpha) : q_alpha - GammaQ(shape, x_beta);
   return kHalfLineMoment[static_cast<std::size_t>(k)] * normalized;
 }
 
 // \int_0^t z^k psi(z) dz for t >= 0.
 double HalfIntervalMoment(int k, double t) {
-  return kHalfLineMoment[static_cast<std::size_t>(k)] *
-         GammaP(0.5 * (k + 1), 0.5 * t * t);
+  return kHalfLineMoment[static_cast<std::size_t>(k)] * GammaP(0.5 * (k + 1), 0.5 * t * t);
 }
 
 // I_k = \int_alpha^beta z^k psi(z) dz for alpha <= beta and 0 <= k <= 4.
@@ -101,7 +98,8 @@ struct ShiftedMoments {
 };
 
 ShiftedMoments ShiftMoments(const std::array<double, kGameMomentCount>& z_moment,
-                            double sigma, double d) {
+                            double sigma,
+                            double d) {
   ShiftedMoments out;
   // Pascal's triangle rows 0..4.
   constexpr std::array<std::array<double, kGameMomentCount>, kGameMomentCount> kBinomial = {{
@@ -151,8 +149,8 @@ double EpsilonCritical() {
     constexpr double kLower = 1.0;
     constexpr double kUpper = 2.0;
     // Stop when the bracket is 4 ulp wide (relative 1e-15 < the 1e-14 asked).
-    const boost::math::tools::eps_tolerance<double> tolerance(
-        std::numeric_limits<double>::digits - 2);
+    const boost::math::tools::eps_tolerance<double> tolerance(std::numeric_limits<double>::digits -
+                                                              2);
     constexpr std::uintmax_t kMaxIterations = 100;
     std::uintmax_t iterations = kMaxIterations;
     const auto [lo, hi] = boost::math::tools::toms748_solve(
@@ -165,8 +163,7 @@ double EpsilonCritical() {
   return epsilon_c;
 }
 
-ReducedGameMidpoint AnalyzeReducedGame(double a, double b, double sigma, double k_p,
-                                       double k_s) {
+ReducedGameMidpoint AnalyzeReducedGame(double a, double b, double sigma, double k_p, double k_s) {
   ValidateGame(a, b, sigma, k_p, k_s);
   ReducedGameMidpoint out;
   const double e = (b - a) / (2.0 * sigma);
@@ -198,8 +195,8 @@ ReducedGameMidpoint AnalyzeReducedGame(double a, double b, double sigma, double 
   return out;
 }
 
-ReducedGameEvaluation EvaluateReducedGame(double a, double b, double sigma, double k_p,
-                                          double k_s, double p, double s) {
+ReducedGameEvaluation EvaluateReducedGame(
+    double a, double b, double sigma, double k_p, double k_s, double p, double s) {
   ValidateGame(a, b, sigma, k_p, k_s);
   RequireFinite(p, "p");
   RequireFinite(s, "s");
@@ -235,7 +232,7 @@ ReducedGameEvaluation EvaluateReducedGame(double a, double b, double sigma, doub
   out.field << k_p * (out.centroid_p - p), k_s * (out.centroid_s - s);
 
   const double mean_z = i1 / i0;
-  out.dcp_dp = 0.0;  // c^p depends on s only
+  out.dcp_dp = 0.0;                        // c^p depends on s only
   out.dcp_ds = i2 / i0 - mean_z * mean_z;  // Var_phi(x) / sigma^2
   const double mean_w_hat = m3 / m2;
   out.dcs_ds = (m4 / m2 - mean_w_hat * mean_w_hat) / (sigma * sigma);

@@ -15,12 +15,11 @@
 #include <cstdint>
 #include <exception>
 #include <memory>
+#include <nanoflann.hpp>
 #include <stdexcept>
 #include <string>
 #include <thread>
 #include <utility>
-
-#include <nanoflann.hpp>
 
 namespace covgame {
 namespace {
@@ -112,8 +111,8 @@ Vec2 Circumcentre(const Points& sites, int i, int j, int k) {
   std::sort(idx, idx + 3);
   const Vec2* p[3] = {&sites[idx[0]], &sites[idx[1]], &sites[idx[2]]};
   // Side s is opposite vertex s.
-  const double side2[3] = {(*p[1] - *p[2]).squaredNorm(), (*p[0] - *p[2]).squaredNorm(),
-                           (*p[0] - *p[1]).squaredNorm()};
+  const double side2[3] = {
+      (*p[1] - *p[2]).squaredNorm(), (*p[0] - *p[2]).squaredNorm(), (*p[0] - *p[1]).squaredNorm()};
   const int o = static_cast<int>(std::max_element(side2, side2 + 3) - side2);
   const Vec2& a = *p[o];
   const Vec2 b = *p[(o + 1) % 3] - a;
@@ -141,8 +140,15 @@ Vec2 BisectorMeetsSide(const Frame& frame, int i, int k, int side) {
 // canonical intersection of the two lines is used when it is finite and on the
 // segment (within `slack`), so that neighbouring cells share vertices to the
 // last bit; else the interpolated point a + t (b - a).
-Vec2 CrossingPoint(const Frame& frame, int i, int k, int neighbor, int side, const Vec2& a,
-                   const Vec2& b, double t, double slack) {
+Vec2 CrossingPoint(const Frame& frame,
+                   int i,
+                   int k,
+                   int neighbor,
+                   int side,
+                   const Vec2& a,
+                   const Vec2& b,
+                   double t,
+                   double slack) {
   const Vec2 interpolated = a + t * (b - a);
   Vec2 canonical;
   if (neighbor >= 0) {
@@ -161,8 +167,8 @@ Vec2 CrossingPoint(const Frame& frame, int i, int k, int neighbor, int side, con
 // Clips `cell` by the bisector half-plane of sites i and k (the side of p_i),
 // labelling the new edge k. Returns false when nothing changed. `out` is
 // scratch space swapped with `cell`.
-bool ClipByBisector(const Frame& frame, int i, int k, WorkCell& cell, WorkCell& out,
-                    std::vector<double>& dist) {
+bool ClipByBisector(
+    const Frame& frame, int i, int k, WorkCell& cell, WorkCell& out, std::vector<double>& dist) {
   const Vec2& p_i = frame.sites[i];
   const Vec2& p_k = frame.sites[k];
   const double eps = frame.clip_tolerance;
@@ -196,8 +202,8 @@ bool ClipByBisector(const Frame& frame, int i, int k, WorkCell& cell, WorkCell& 
       out.Append(a, label, dside, eps);
       if (sb > 0) {
         const double t = dist[j] / (dist[j] - dist[jn]);
-        out.Append(CrossingPoint(frame, i, k, label, dside, a, b, t, frame.vertex_slack), k, -1,
-                   eps);
+        out.Append(
+            CrossingPoint(frame, i, k, label, dside, a, b, t, frame.vertex_slack), k, -1, eps);
       }
     } else if (sa == 0) {
       if (sb > 0) {
@@ -207,8 +213,8 @@ bool ClipByBisector(const Frame& frame, int i, int k, WorkCell& cell, WorkCell& 
       }
     } else if (sb < 0) {
       const double t = dist[j] / (dist[j] - dist[jn]);
-      out.Append(CrossingPoint(frame, i, k, label, dside, a, b, t, frame.vertex_slack), label,
-                 dside, eps);
+      out.Append(
+          CrossingPoint(frame, i, k, label, dside, a, b, t, frame.vertex_slack), label, dside, eps);
     }
   }
   out.Close(eps);
@@ -227,8 +233,8 @@ double SecurityRadiusSquared(const WorkCell& cell, const Vec2& p_i) {
   const int b = std::max(i, k);
   throw std::invalid_argument(
       "ComputeClippedVoronoi: sites " + std::to_string(a) + " and " + std::to_string(b) +
-      " coincide (distance " + std::to_string(distance) + " near (" + std::to_string(p.x()) +
-      ", " + std::to_string(p.y()) + ")); move one of them or remove the duplicate");
+      " coincide (distance " + std::to_string(distance) + " near (" + std::to_string(p.x()) + ", " +
+      std::to_string(p.y()) + ")); move one of them or remove the duplicate");
 }
 
 // Adaptor exposing Frame::sites to nanoflann.
@@ -244,8 +250,10 @@ struct SiteCloud {
   }
 };
 using SiteTree =
-    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, SiteCloud>, SiteCloud,
-                                        2, std::uint32_t>;
+    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, SiteCloud>,
+                                        SiteCloud,
+                                        2,
+                                        std::uint32_t>;
 
 // Per-thread scratch space.
 struct Workspace {
@@ -270,8 +278,13 @@ void StartCell(const Frame& frame, WorkCell& cell) {
 // Processes the candidates (squared distance, index), sorted by distance, from
 // position `begin`. Returns true when the security radius rule has stopped.
 template <class Candidate>
-bool ClipByCandidates(const Frame& frame, int i, std::size_t begin, std::size_t end,
-                      Candidate candidate, Workspace& ws, double& radius2) {
+bool ClipByCandidates(const Frame& frame,
+                      int i,
+                      std::size_t begin,
+                      std::size_t end,
+                      Candidate candidate,
+                      Workspace& ws,
+                      double& radius2) {
   const Vec2& p_i = frame.sites[i];
   const double coincident2 = std::pow(kCoincidentSiteTolerance * frame.diameter, 2);
   for (std::size_t c = begin; c < end; ++c) {
@@ -311,8 +324,7 @@ void BuildCellKdTree(const Frame& frame, const SiteTree& tree, int i, Workspace&
   for (;;) {
     ws.knn_index.resize(want);
     ws.knn_dist2.resize(want);
-    const std::size_t found =
-        tree.knnSearch(query, want, ws.knn_index.data(), ws.knn_dist2.data());
+    const std::size_t found = tree.knnSearch(query, want, ws.knn_index.data(), ws.knn_dist2.data());
     // The previous query's candidates are a prefix of this one up to ties in
     // distance; restart at the first candidate not nearer than the last one
     // processed (re-clipping by an applied bisector changes nothing).
@@ -381,7 +393,11 @@ int FindEdgeThrough(const VoronoiCell& cell, const Vec2& q, double tolerance) {
 // clockwise). Vertices of `cell` between the two points are dropped; each must
 // lie within `thickness` of the new edge, so the cell changes by a sliver of
 // at most that width. Returns false, leaving `cell` unchanged, otherwise.
-bool InsertEdge(VoronoiCell& cell, const Vec2& from, const Vec2& to, int label, double thickness,
+bool InsertEdge(VoronoiCell& cell,
+                const Vec2& from,
+                const Vec2& to,
+                int label,
+                double thickness,
                 double merge_length) {
   const int n = static_cast<int>(cell.vertices.size());
   const int f = FindEdgeThrough(cell, from, thickness);
@@ -481,8 +497,10 @@ Frame MakeFrame(const ConvexPolygon& domain, const Points& sites) {
 }
 
 int ThreadCount(const internal::VoronoiOptions& options, std::size_t m) {
-  if (options.num_threads > 0) return std::max(1, static_cast<int>(std::min<std::size_t>(
-                                                      static_cast<std::size_t>(options.num_threads), m)));
+  if (options.num_threads > 0)
+    return std::max(
+        1,
+        static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(options.num_threads), m)));
   // Queried once: hardware_concurrency() reads sysfs on every call.
   static const std::size_t hardware = std::max(1u, std::thread::hardware_concurrency());
   return static_cast<int>(std::max<std::size_t>(1, std::min(hardware, m / kMinSitesPerThread)));
@@ -492,16 +510,16 @@ int ThreadCount(const internal::VoronoiOptions& options, std::size_t m) {
 
 namespace internal {
 
-std::vector<VoronoiCell> ComputeClippedVoronoi(const ConvexPolygon& domain, const Points& sites,
+std::vector<VoronoiCell> ComputeClippedVoronoi(const ConvexPolygon& domain,
+                                               const Points& sites,
                                                const VoronoiOptions& options) {
   const Frame frame = MakeFrame(domain, sites);
   const std::size_t m = frame.sites.size();
   std::vector<VoronoiCell> cells(m);
   if (m == 0) return cells;
 
-  const bool brute_force =
-      options.search == NeighborSearch::kBruteForce ||
-      (options.search == NeighborSearch::kAuto && m <= kBruteForceMaxSites);
+  const bool brute_force = options.search == NeighborSearch::kBruteForce ||
+                           (options.search == NeighborSearch::kAuto && m <= kBruteForceMaxSites);
   SiteCloud cloud{&frame.sites};
   std::unique_ptr<SiteTree> tree;
   if (!brute_force) {
@@ -516,7 +534,8 @@ std::vector<VoronoiCell> ComputeClippedVoronoi(const ConvexPolygon& domain, cons
   std::vector<std::exception_ptr> errors(static_cast<std::size_t>(num_threads));
   std::vector<std::size_t> error_cell(static_cast<std::size_t>(num_threads), m);
   auto work = [&](int t) {
-    const std::size_t begin = m * static_cast<std::size_t>(t) / static_cast<std::size_t>(num_threads);
+    const std::size_t begin =
+        m * static_cast<std::size_t>(t) / static_cast<std::size_t>(num_threads);
     const std::size_t end =
         m * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(num_threads);
     Workspace ws;
@@ -543,7 +562,8 @@ std::vector<VoronoiCell> ComputeClippedVoronoi(const ConvexPolygon& domain, cons
     for (std::thread& thread : threads) thread.join();
   }
   const auto first_error = std::min_element(error_cell.begin(), error_cell.end());
-  if (*first_error < m) std::rethrow_exception(errors[static_cast<std::size_t>(first_error - error_cell.begin())]);
+  if (*first_error < m)
+    std::rethrow_exception(errors[static_cast<std::size_t>(first_error - error_cell.begin())]);
 
   RepairLabelSymmetry(cells, frame.diameter);
   return cells;

@@ -116,7 +116,8 @@ ConvexPolygon::ConvexPolygon(Points vertices) {
     }
     const Vec2 axis = (vertices[b] - vertices[a]) / diameter;
     double off_axis = 0.0;
-    for (const Vec2& v : vertices) off_axis = std::max(off_axis, std::abs(Cross(axis, v - vertices[a])));
+    for (const Vec2& v : vertices)
+      off_axis = std::max(off_axis, std::abs(Cross(axis, v - vertices[a])));
     if (off_axis <= merge_length) Reject("the vertices are collinear (zero area)" + fix);
   }
 

@@ -44,24 +44,22 @@
 
 #include <algorithm>
 #include <array>
-#include <cmath>
-#include <limits>
-#include <stdexcept>
-
 #include <boost/container/small_vector.hpp>
 #include <boost/math/constants/constants.hpp>
 #include <boost/math/policies/policy.hpp>
 #include <boost/math/quadrature/gauss.hpp>
 #include <boost/math/special_functions/erf.hpp>
 #include <boost/math/special_functions/owens_t.hpp>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
 
 namespace covgame {
 namespace {
 
 // Double precision throughout: Boost's default promotes double to long
 // double, which is about 5x slower and not needed at the accuracy we target.
-using NoPromote =
-    boost::math::policies::policy<boost::math::policies::promote_double<false>>;
+using NoPromote = boost::math::policies::policy<boost::math::policies::promote_double<false>>;
 
 constexpr double kPi = boost::math::constants::pi<double>();
 constexpr double kTwoPi = 2.0 * kPi;
@@ -197,7 +195,8 @@ double BeyondEdgeQuadrature(double h2, double lo, double a, double b, int& panel
     const double rhos[6] = {10.0, 6.0, 4.0, 3.0, 2.0, 1.5};
     for (int k = 0; k < 6; ++k) {
       const double rho = rhos[k];
-      table[k] = {0.5 * (rho + 1.0 / rho), 0.5 * (rho - 1.0 / rho),
+      table[k] = {0.5 * (rho + 1.0 / rho),
+                  0.5 * (rho - 1.0 / rho),
                   (64.0 / 15.0) * std::pow(rho, -30.0) / (rho * rho - 1.0)};
     }
     return table;
@@ -268,8 +267,8 @@ TauIntegrals ShortTauIntegrals(double c, double w) {
   // i[m] = \int_{-w}^{w} t^m exp(-ct - t^2/2) dt / 1  (times exp(-c^2/2) later)
   double i0 = 0.0, i1 = 0.0, i2 = 0.0;
   double he_prev = 0.0, he = 1.0;  // He_{n-1}, He_n (He_{-1} enters times 0)
-  double inv_fact = 1.0;            // 1 / n!
-  double w_pow = w;                 // w^{n+1}
+  double inv_fact = 1.0;           // 1 / n!
+  double w_pow = w;                // w^{n+1}
   int quiet = 0;
   for (int n = 0; n < 60; ++n) {
     const double coef = ((n % 2 == 0) ? 1.0 : -1.0) * he * inv_fact;
@@ -345,8 +344,7 @@ EdgeIntegrals StandardEdgeIntegrals(const Vec2& a, const Vec2& b) {
   out.e0 = pref * g.g0;
   out.e1 = pref * (foot * g.g0 + u * g.g1);
   out.e2 = pref * (foot * foot.transpose() * g.g0 +
-                   (foot * u.transpose() + u * foot.transpose()) * g.g1 +
-                   u * u.transpose() * g.g2);
+                   (foot * u.transpose() + u * foot.transpose()) * g.g1 + u * u.transpose() * g.g2);
   return out;
 }
 
@@ -445,7 +443,9 @@ GaussianEdgeTerms ComputeGaussianEdgeTerms(const Vec2& za, const Vec2& zb, MassF
   return out;
 }
 
-PolygonMoments GaussianPolygonMoments(const Points& polygon, const Vec2& s, double sigma,
+PolygonMoments GaussianPolygonMoments(const Points& polygon,
+                                      const Vec2& s,
+                                      double sigma,
                                       EdgeTermSource& source) {
   if (!(sigma > 0.0) || !std::isfinite(sigma)) {
     throw std::invalid_argument("GaussianPolygonMoments: sigma must be positive and finite");
@@ -561,7 +561,9 @@ double GaussianMassUpperBound(const Points& polygon, const Vec2& s, double sigma
   return 0.5 * Erfc(dist / (sigma * kSqrt2));
 }
 
-SegmentIntegrals GaussianSegmentIntegrals(const Vec2& a, const Vec2& b, const Vec2& s,
+SegmentIntegrals GaussianSegmentIntegrals(const Vec2& a,
+                                          const Vec2& b,
+                                          const Vec2& s,
                                           double sigma) {
   if (!(sigma > 0.0) || !std::isfinite(sigma)) {
     throw std::invalid_argument("GaussianSegmentIntegrals: sigma must be positive and finite");
@@ -570,8 +572,8 @@ SegmentIntegrals GaussianSegmentIntegrals(const Vec2& a, const Vec2& b, const Ve
   const EdgeIntegrals ei = StandardEdgeIntegrals((a - s) / sigma, (b - s) / sigma);
   SegmentIntegrals out;
   out.l0 = ei.e0 / sigma;
-  out.l1 = ei.e1;                  // sigma * E1 / sigma
-  out.l2 = ei.e2 * sigma;          // sigma^2 * E2 / sigma
+  out.l1 = ei.e1;          // sigma * E1 / sigma
+  out.l2 = ei.e2 * sigma;  // sigma^2 * E2 / sigma
   return out;
 }
 

@@ -7,8 +7,8 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <limits>
 #include <fstream>
+#include <limits>
 #include <stdexcept>
 #include <system_error>
 
@@ -188,9 +188,9 @@ nlohmann::json SummaryToJson(const Scenario& scenario,
           {"field_evaluations", result.field_evaluations},
           {"steps_accepted", result.steps_accepted},
           {"samples", result.samples.size()},
-          {"lyapunov_ratio_max_tail", result.samples.empty()
-                                          ? nlohmann::json(nullptr)
-                                          : Number(LyapunovRatioMaxTail(result.samples))},
+          {"lyapunov_ratio_max_tail",
+           result.samples.empty() ? nlohmann::json(nullptr)
+                                  : Number(LyapunovRatioMaxTail(result.samples))},
           {"final",
            final_evaluation != nullptr ? EvalToJson(result.final_state, *final_evaluation)
                                        : nlohmann::json(nullptr)},

@@ -5,10 +5,9 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
-
-#include <nlohmann/json.hpp>
 
 namespace covgame {
 namespace fs = std::filesystem;
@@ -47,7 +46,8 @@ Eigen::VectorXd JsonVector(const json& node, const fs::path& file, const char* w
   if (!node.is_array()) throw RunDirError(file.string() + ": " + what + " is not an array");
   Eigen::VectorXd v(static_cast<Eigen::Index>(node.size()));
   for (size_t k = 0; k < node.size(); ++k) {
-    if (!node[k].is_number()) throw RunDirError(file.string() + ": " + what + " holds a non-number");
+    if (!node[k].is_number())
+      throw RunDirError(file.string() + ": " + what + " holds a non-number");
     v[static_cast<Eigen::Index>(k)] = node[k].get<double>();
   }
   return v;
@@ -66,10 +66,12 @@ std::vector<EigenvalueLociPoint> ParseLociCsv(const fs::path& file) {
     if (current.empty()) return;
     EigenvalueLociPoint point;
     point.gamma = current_gamma;
-    point.eigenvalues = Eigen::Map<Eigen::VectorXcd>(current.data(), static_cast<Eigen::Index>(current.size()));
+    point.eigenvalues =
+        Eigen::Map<Eigen::VectorXcd>(current.data(), static_cast<Eigen::Index>(current.size()));
     if (!loci.empty() && loci.front().eigenvalues.size() != point.eigenvalues.size()) {
       throw RunDirError(file.string() + ": gamma " + Num(point.gamma) + " has " +
-                        std::to_string(point.eigenvalues.size()) + " eigenvalues, the first gamma has " +
+                        std::to_string(point.eigenvalues.size()) +
+                        " eigenvalues, the first gamma has " +
                         std::to_string(loci.front().eigenvalues.size()));
     }
     loci.push_back(point);
@@ -106,11 +108,13 @@ std::pair<double, double> Padded(double lo, double hi) {
 // labels only the decades by default, often a single tick).
 std::string GammaTics(double lo, double hi) {
   std::string tics;
-  for (int exponent = static_cast<int>(std::floor(std::log10(lo))); exponent <= static_cast<int>(std::ceil(std::log10(hi)));
+  for (int exponent = static_cast<int>(std::floor(std::log10(lo)));
+       exponent <= static_cast<int>(std::ceil(std::log10(hi)));
        ++exponent) {
     for (double multiple : {1.0, 2.0, 5.0}) {
       const double tick = multiple * std::pow(10.0, exponent);
-      if (tick >= lo * (1 - 1e-12) && tick <= hi * (1 + 1e-12)) tics += (tics.empty() ? "" : ", ") + Num(tick);
+      if (tick >= lo * (1 - 1e-12) && tick <= hi * (1 + 1e-12))
+        tics += (tics.empty() ? "" : ", ") + Num(tick);
     }
   }
   return tics.empty() ? "" : "set cbtics (" + tics + ")\nset mcbtics 10\n";
@@ -120,7 +124,8 @@ std::string GammaTics(double lo, double hi) {
 
 bool IsAnalysisDir(const fs::path& dir) {
   std::error_code error;
-  return fs::is_regular_file(dir / kAnalysisFile, error) && fs::is_regular_file(dir / kLociFile, error);
+  return fs::is_regular_file(dir / kAnalysisFile, error) &&
+         fs::is_regular_file(dir / kLociFile, error);
 }
 
 AnalysisData LoadAnalysisDir(const fs::path& dir) {
@@ -134,13 +139,16 @@ AnalysisData LoadAnalysisDir(const fs::path& dir) {
     throw RunDirError(file.string() + ": not valid JSON (" + error.what() + ")");
   }
   if (!root.is_object() || !root.contains("hessian") || root["hessian"].is_null()) {
-    throw RunDirError(file.string() + ": no equilibrium (newton did not converge); nothing to plot");
+    throw RunDirError(file.string() +
+                      ": no equilibrium (newton did not converge); nothing to plot");
   }
   try {
     data.nash = root.at("nash").get<std::string>();
     data.gamma = root.at("stability").at("gamma").get<double>();
-    data.pp_eigenvalues = JsonVector(root["hessian"].at("pp_eigenvalues"), file, "hessian.pp_eigenvalues");
-    data.ss_eigenvalues = JsonVector(root["hessian"].at("ss_eigenvalues"), file, "hessian.ss_eigenvalues");
+    data.pp_eigenvalues =
+        JsonVector(root["hessian"].at("pp_eigenvalues"), file, "hessian.pp_eigenvalues");
+    data.ss_eigenvalues =
+        JsonVector(root["hessian"].at("ss_eigenvalues"), file, "hessian.ss_eigenvalues");
     for (const json& b : root.at("bifurcations")) {
       Bifurcation bifurcation;
       bifurcation.type = b.at("type").get<std::string>();
@@ -159,7 +167,8 @@ AnalysisData LoadAnalysisDir(const fs::path& dir) {
   return data;
 }
 
-GnuplotFigure EigenvalueLociFigure(const std::string& name, const std::vector<EigenvalueLociPoint>& loci,
+GnuplotFigure EigenvalueLociFigure(const std::string& name,
+                                   const std::vector<EigenvalueLociPoint>& loci,
                                    const std::vector<Bifurcation>& bifurcations) {
   if (loci.empty()) throw std::invalid_argument("EigenvalueLociFigure: no loci");
   GnuplotFigure figure;
@@ -200,31 +209,39 @@ GnuplotFigure EigenvalueLociFigure(const std::string& name, const std::vector<Ei
   const auto [x_lo, x_hi] = Padded(re_lo, re_hi);
   const double y_hi = im_hi > 0.0 ? 1.12 * im_hi : 1.0;
   std::ostringstream settings;
-  settings << "set xrange [" << Num(x_lo) << ":" << Num(x_hi) << "]\n"
-           << "set yrange [" << Num(-y_hi) << ":" << Num(y_hi) << "]\n"
-           << "set xlabel 'Re {/:Italic λ}' offset 0,0.4\nset ylabel 'Im {/:Italic λ}' offset 0.8,0\n"
-           << kGammaPalette << "set logscale cb\n"
-           << "set cbrange [" << Num(loci.front().gamma) << ":" << Num(loci.back().gamma) << "]\n"
-           << "set format cb '%g'\nset cblabel '{/:Italic γ}' offset -0.5,0\n" << GammaTics(loci.front().gamma, loci.back().gamma)
-           << "set colorbox user origin graph 1.03, graph 0 size character 1.2, graph 1\n"
-           << "set rmargin at screen 0.80\n"
-           << "set arrow 1 from 0, graph 0 to 0, graph 1 nohead lc rgb '#555555' dt (6,4) lw 1\n"
-           << "set key below samplen 1\n";
+  settings
+      << "set xrange [" << Num(x_lo) << ":" << Num(x_hi) << "]\n"
+      << "set yrange [" << Num(-y_hi) << ":" << Num(y_hi) << "]\n"
+      << "set xlabel 'Re {/:Italic λ}' offset 0,0.4\nset ylabel 'Im {/:Italic λ}' offset 0.8,0\n"
+      << kGammaPalette << "set logscale cb\n"
+      << "set cbrange [" << Num(loci.front().gamma) << ":" << Num(loci.back().gamma) << "]\n"
+      << "set format cb '%g'\nset cblabel '{/:Italic γ}' offset -0.5,0\n"
+      << GammaTics(loci.front().gamma, loci.back().gamma)
+      << "set colorbox user origin graph 1.03, graph 0 size character 1.2, graph 1\n"
+      << "set rmargin at screen 0.80\n"
+      << "set arrow 1 from 0, graph 0 to 0, graph 1 nohead lc rgb '#555555' dt (6,4) lw 1\n"
+      << "set key below samplen 1\n";
   std::ostringstream plot;
   plot << "plot '" << name << ".dat' using 2:3:1 with points pt 7 ps 0.35 lc palette notitle, \\\n"
-       << "     '" << name << "_crossings.dat' index 0 using 2:3 with points pt 6 ps 2.2 lw 1.5 lc rgb '#d7191c'"
-       << " title '" << (hopf_gammas.empty() ? "no Hopf crossing" : "Hopf, {/:Italic γ} = " + hopf_gammas) << "'";
+       << "     '" << name
+       << "_crossings.dat' index 0 using 2:3 with points pt 6 ps 2.2 lw 1.5 lc rgb '#d7191c'"
+       << " title '"
+       << (hopf_gammas.empty() ? "no Hopf crossing" : "Hopf, {/:Italic γ} = " + hopf_gammas) << "'";
   if (!real_gammas.empty()) {
-    plot << ", \\\n     '" << name << "_crossings.dat' index 1 using 2:3 with points pt 4 ps 2.2 lw 1.5"
+    plot << ", \\\n     '" << name
+         << "_crossings.dat' index 1 using 2:3 with points pt 4 ps 2.2 lw 1.5"
          << " lc rgb 'black' title 'real, {/:Italic γ} = " << real_gammas << "'";
   }
-  figure.script = GnuplotFigureScript(
-      name, "eigenvalue loci of the Jacobian in the complex plane as gamma varies (paper, Fig. Eigenvalues)",
-      settings.str(), plot.str());
+  figure.script = GnuplotFigureScript(name,
+                                      "eigenvalue loci of the Jacobian in the complex plane as "
+                                      "gamma varies (paper, Fig. Eigenvalues)",
+                                      settings.str(),
+                                      plot.str());
   return figure;
 }
 
-GnuplotFigure HessianBlocksFigure(const std::string& name, const std::vector<HessianBlockSeries>& series) {
+GnuplotFigure HessianBlocksFigure(const std::string& name,
+                                  const std::vector<HessianBlockSeries>& series) {
   if (series.empty()) throw std::invalid_argument("HessianBlocksFigure: no series");
   GnuplotFigure figure;
   figure.name = name;
@@ -234,7 +251,8 @@ GnuplotFigure HessianBlocksFigure(const std::string& name, const std::vector<Hes
   for (const HessianBlockSeries& s : series) {
     data << "# " << s.label << "\n";
     for (const Eigen::VectorXd* block : {&s.pp_eigenvalues, &s.ss_eigenvalues}) {
-      for (Eigen::Index k = 0; k < block->size(); ++k) data << k + 1 << ' ' << Num((*block)[k]) << '\n';
+      for (Eigen::Index k = 0; k < block->size(); ++k)
+        data << k + 1 << ' ' << Num((*block)[k]) << '\n';
       max_count = std::max(max_count, static_cast<int>(block->size()));
       data << "NaN NaN\n\n\n";
     }
@@ -249,10 +267,13 @@ GnuplotFigure HessianBlocksFigure(const std::string& name, const std::vector<Hes
            << "set key outside top center horizontal maxcols 2 samplen 1 width -2\n";
   std::ostringstream plot;
   plot << "plot 0 with lines lc rgb '#555555' dt (6,4) lw 1 notitle";
-  const int point_types[][2] = {{9, 7}, {8, 6}, {11, 5}, {10, 4}};  // (H_pp, H_ss): filled, then open
+  const int point_types[][2] = {
+      {9, 7}, {8, 6}, {11, 5}, {10, 4}};  // (H_pp, H_ss): filled, then open
   for (size_t s = 0; s < series.size(); ++s) {
     const int* pt = point_types[s % 4];
-    const double shift = series.size() > 1 ? -0.12 + 0.24 * static_cast<double>(s) / static_cast<double>(series.size() - 1) : 0.0;
+    const double shift = series.size() > 1 ? -0.12 + 0.24 * static_cast<double>(s) /
+                                                         static_cast<double>(series.size() - 1)
+                                           : 0.0;
     plot << ", \\\n     '" << name << ".dat' index " << 2 * s << " using ($1+" << Num(shift)
          << "):2 with points pt " << pt[0] << " ps 2 lc rgb '" << kAgentColor << "' title '"
          << series[s].label << ": {/:Italic H}_{pp}'"
@@ -261,8 +282,10 @@ GnuplotFigure HessianBlocksFigure(const std::string& name, const std::vector<Hes
          << series[s].label << ": {/:Italic H}_{ss}'";
   }
   figure.script = GnuplotFigureScript(
-      name, "eigenvalues of the Hessian blocks H_pp and H_ss (local Nash: H_pp > 0 and H_ss < 0)",
-      settings.str(), plot.str());
+      name,
+      "eigenvalues of the Hessian blocks H_pp and H_ss (local Nash: H_pp > 0 and H_ss < 0)",
+      settings.str(),
+      plot.str());
   return figure;
 }
 
@@ -271,7 +294,8 @@ std::vector<GnuplotFigure> AnalysisFigures(const AnalysisData& analysis) {
                               : analysis.nash == "not_nash" ? "not Nash"
                                                             : "degenerate";
   return {EigenvalueLociFigure("eigenvalue_loci", analysis.loci, analysis.bifurcations),
-          HessianBlocksFigure("hessian_blocks", {{verdict, analysis.pp_eigenvalues, analysis.ss_eigenvalues}})};
+          HessianBlocksFigure("hessian_blocks",
+                              {{verdict, analysis.pp_eigenvalues, analysis.ss_eigenvalues}})};
 }
 
 }  // namespace covgame

@@ -21,12 +21,11 @@
 #include <limits>
 #include <map>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <numbers>
 #include <optional>
 #include <sstream>
 #include <thread>
-
-#include <nlohmann/json.hpp>
 
 #include "covgame/geometry/clipped_voronoi.h"
 #include "covgame/geometry/convex_polygon.h"
@@ -42,7 +41,9 @@ namespace {
 
 std::string ReadWholeFile(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw RunDirError(path.string() + ": cannot open (is this a `covgame simulate --out` directory?)");
+  if (!in)
+    throw RunDirError(path.string() +
+                      ": cannot open (is this a `covgame simulate --out` directory?)");
   std::ostringstream text;
   text << in.rdbuf();
   return text.str();
@@ -83,7 +84,8 @@ const json* FindKey(const json& root, std::initializer_list<const char*> paths) 
     bool found = true;
     while (start <= path.size()) {
       const size_t dot = path.find('.', start);
-      const std::string key = path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+      const std::string key =
+          path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
       if (!node->is_object() || !node->contains(key)) {
         found = false;
         break;
@@ -99,7 +101,8 @@ const json* FindKey(const json& root, std::initializer_list<const char*> paths) 
 
 Points ParsePointList(const json& node, const std::string& what, const fs::path& file) {
   Points points;
-  if (!node.is_array()) throw RunDirError(file.string() + ": " + what + " must be a list of [x, y]");
+  if (!node.is_array())
+    throw RunDirError(file.string() + ": " + what + " must be a list of [x, y]");
   for (const json& item : node) {
     if (!item.is_array() || item.size() != 2 || !item[0].is_number() || !item[1].is_number()) {
       throw RunDirError(file.string() + ": " + what + " must be a list of [x, y]");
@@ -131,7 +134,8 @@ struct ProcessResult {
 
 // Runs argv[0] (a full path) in `cwd` with stdin from /dev/null; stdout and
 // stderr go to a pipe. `on_line` (optional) sees each output line as it comes.
-ProcessResult RunProcess(const std::vector<std::string>& argv, const fs::path& cwd,
+ProcessResult RunProcess(const std::vector<std::string>& argv,
+                         const fs::path& cwd,
                          const std::function<void(const std::string&)>& on_line = nullptr) {
   std::vector<char*> c_argv;
   for (const std::string& arg : argv) c_argv.push_back(const_cast<char*>(arg.c_str()));
@@ -139,7 +143,8 @@ ProcessResult RunProcess(const std::vector<std::string>& argv, const fs::path& c
   const std::string cwd_string = cwd.string();
 
   int pipe_fd[2];
-  if (pipe(pipe_fd) != 0) throw ExternalToolError(std::string("pipe failed: ") + std::strerror(errno));
+  if (pipe(pipe_fd) != 0)
+    throw ExternalToolError(std::string("pipe failed: ") + std::strerror(errno));
   const pid_t pid = fork();
   if (pid < 0) {
     close(pipe_fd[0]);
@@ -204,15 +209,19 @@ std::string OutputTail(const std::string& output, int max_lines = 4) {
 fs::path RequireProgram(const std::string& program, const std::string& debian_package) {
   const fs::path path = FindProgram(program);
   if (path.empty()) {
-    throw ExternalToolError(program + " not found on PATH: run scripts/setup.sh or `apt-get install " +
+    throw ExternalToolError(program +
+                            " not found on PATH: run scripts/setup.sh or `apt-get install " +
                             debian_package + "`");
   }
   return path;
 }
 
-void RunGnuplot(const fs::path& gnuplot, const fs::path& script, const fs::path& cwd,
+void RunGnuplot(const fs::path& gnuplot,
+                const fs::path& script,
+                const fs::path& cwd,
                 const std::function<void(const std::string&)>& on_line = nullptr) {
-  const ProcessResult result = RunProcess({gnuplot.string(), script.filename().string()}, cwd, on_line);
+  const ProcessResult result =
+      RunProcess({gnuplot.string(), script.filename().string()}, cwd, on_line);
   if (result.exit_code != 0) {
     throw ExternalToolError("gnuplot failed on " + script.filename().string() + ": " +
                             OutputTail(result.output));
@@ -242,8 +251,10 @@ struct Box {
 };
 
 Box BoundingBox(const ConvexPolygon& domain) {
-  Box box{std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
-          std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
+  Box box{std::numeric_limits<double>::infinity(),
+          -std::numeric_limits<double>::infinity(),
+          std::numeric_limits<double>::infinity(),
+          -std::numeric_limits<double>::infinity()};
   for (const Vec2& v : domain.vertices()) {
     box.x_min = std::min(box.x_min, v.x());
     box.x_max = std::max(box.x_max, v.x());
@@ -275,10 +286,10 @@ std::vector<VoronoiCell> CellsOrEmpty(const ConvexPolygon& domain, const Points&
 // distance figure can be told apart.
 constexpr const char* kAgentColor = "#e66100";
 constexpr const char* kAdversaryColor = "#1a9850";
-const std::vector<std::string> kAgentShades = {"#e66100", "#f4a582", "#b35806", "#fdb863",
-                                               "#d95f02", "#8c510a"};
-const std::vector<std::string> kAdversaryShades = {"#1a9850", "#66bd63", "#006837", "#a6d96a",
-                                                   "#00441b", "#41ab5d"};
+const std::vector<std::string> kAgentShades = {
+    "#e66100", "#f4a582", "#b35806", "#fdb863", "#d95f02", "#8c510a"};
+const std::vector<std::string> kAdversaryShades = {
+    "#1a9850", "#66bd63", "#006837", "#a6d96a", "#00441b", "#41ab5d"};
 
 // Light blue sequential palette for the risk density: stays pale so that the
 // orange and green curves and the black cell edges remain readable.
@@ -336,9 +347,11 @@ std::string LogAxisSettings(char axis, double lo, double hi) {
   }
   std::vector<double> ticks;
   for (int exponent = static_cast<int>(std::floor(std::log10(range_lo)));
-       exponent <= static_cast<int>(std::ceil(std::log10(range_hi))); ++exponent) {
-    const std::vector<double> multiples =
-        range_hi / range_lo < 10.0 ? std::vector<double>{1, 2, 3, 5, 7} : std::vector<double>{1, 2, 5};
+       exponent <= static_cast<int>(std::ceil(std::log10(range_hi)));
+       ++exponent) {
+    const std::vector<double> multiples = range_hi / range_lo < 10.0
+                                              ? std::vector<double>{1, 2, 3, 5, 7}
+                                              : std::vector<double>{1, 2, 5};
     for (double multiple : multiples) {
       const double tick = multiple * std::pow(10.0, exponent);
       if (tick >= range_lo && tick <= range_hi) ticks.push_back(tick);
@@ -371,15 +384,17 @@ GnuplotFigure TrajectoriesFigure(const RunData& run, const PlotOptions& options)
 
   // Final partition and density (the figure shows where the run ended).
   std::ostringstream cells;
-  for (const VoronoiCell& cell : CellsOrEmpty(domain, final_state.p)) AppendPolygon(cells, cell.vertices);
-  figure.data_files.emplace_back(name + "_cells.dat",
-                                 "# x y: final clipped Voronoi cells, one block each\n" + cells.str());
+  for (const VoronoiCell& cell : CellsOrEmpty(domain, final_state.p))
+    AppendPolygon(cells, cell.vertices);
+  figure.data_files.emplace_back(
+      name + "_cells.dat", "# x y: final clipped Voronoi cells, one block each\n" + cells.str());
 
   std::ostringstream boundary;
   AppendPolygon(boundary, domain.vertices());
   figure.data_files.emplace_back(name + "_domain.dat", "# x y: domain boundary\n" + boundary.str());
 
-  const DensityGrid grid = RiskDensityGrid(run.params, final_state.s, options.density_grid, options.density_grid);
+  const DensityGrid grid =
+      RiskDensityGrid(run.params, final_state.s, options.density_grid, options.density_grid);
   std::ostringstream density;
   density << "# x y phibar: risk density at t_final (display grid; NaN outside the domain)\n";
   double density_max = 0.0;
@@ -387,8 +402,8 @@ GnuplotFigure TrajectoriesFigure(const RunData& run, const PlotOptions& options)
     for (int ix = 0; ix < grid.nx; ++ix) {
       const double v = grid.value[static_cast<size_t>(iy * grid.nx + ix)];
       if (std::isfinite(v)) density_max = std::max(density_max, v);
-      density << Num(grid.x_min + (ix + 0.5) * grid.dx) << ' ' << Num(grid.y_min + (iy + 0.5) * grid.dy)
-              << ' ' << Num(v) << '\n';
+      density << Num(grid.x_min + (ix + 0.5) * grid.dx) << ' '
+              << Num(grid.y_min + (iy + 0.5) * grid.dy) << ' ' << Num(v) << '\n';
     }
     density << '\n';
   }
@@ -403,7 +418,8 @@ GnuplotFigure TrajectoriesFigure(const RunData& run, const PlotOptions& options)
       for (int row : rows) {
         const Vec2& q = agents ? run.states[static_cast<size_t>(row)].p[static_cast<size_t>(k)]
                                : run.states[static_cast<size_t>(row)].s[static_cast<size_t>(k)];
-        out << Num(run.t[static_cast<size_t>(row)]) << ' ' << Num(q.x()) << ' ' << Num(q.y()) << '\n';
+        out << Num(run.t[static_cast<size_t>(row)]) << ' ' << Num(q.x()) << ' ' << Num(q.y())
+            << '\n';
       }
       out << "\n\n";
     }
@@ -414,7 +430,8 @@ GnuplotFigure TrajectoriesFigure(const RunData& run, const PlotOptions& options)
 
   std::ostringstream markers;
   markers << "# x y: index 0 agent starts, 1 agent ends, 2 adversary starts, 3 adversary ends\n";
-  for (const Points* points : {&run.states.front().p, &final_state.p, &run.states.front().s, &final_state.s}) {
+  for (const Points* points :
+       {&run.states.front().p, &final_state.p, &run.states.front().s, &final_state.s}) {
     for (const Vec2& q : *points) markers << Num(q.x()) << ' ' << Num(q.y()) << '\n';
     markers << "\n\n";
   }
@@ -429,11 +446,14 @@ GnuplotFigure TrajectoriesFigure(const RunData& run, const PlotOptions& options)
   const double span = std::max(box.x_max - box.x_min, box.y_max - box.y_min);
   std::ostringstream settings;
   settings << "M = " << M << "   # agents\nN = " << N << "   # adversaries\n"
-           << "agent_color = '" << kAgentColor << "'\nadversary_color = '" << kAdversaryColor << "'\n"
-           << "density_unit = " << Num(density_unit) << "   # colour box is labelled in these units\n"
+           << "agent_color = '" << kAgentColor << "'\nadversary_color = '" << kAdversaryColor
+           << "'\n"
+           << "density_unit = " << Num(density_unit)
+           << "   # colour box is labelled in these units\n"
            << "set xrange [" << Num(box.x_min) << ":" << Num(box.x_max) << "]\n"
            << "set yrange [" << Num(box.y_min) << ":" << Num(box.y_max) << "]\n"
-           << "set xtics " << Num(NiceStep(span, 3)) << "\nset ytics " << Num(NiceStep(span, 3)) << "\n"
+           << "set xtics " << Num(NiceStep(span, 3)) << "\nset ytics " << Num(NiceStep(span, 3))
+           << "\n"
            << "set size ratio -1\n"
            << "unset grid\n"
            << "set xlabel '{/:Italic x}' offset 0,0.4\nset ylabel '{/:Italic y}' offset 0.8,0\n"
@@ -441,23 +461,38 @@ GnuplotFigure TrajectoriesFigure(const RunData& run, const PlotOptions& options)
            << "set cbtics " << Num(NiceStep(density_top / density_unit, 2)) << "\n"
            << "set format cb '%g'\n"
            << "set colorbox user origin graph 1.04, graph 0 size character 1.2, graph 0.36\n"
-           << "set label 10 '{/:Italic φ̄} [10^{" << density_exponent << "}]' at graph 1.02, graph 0.43 left\n"
+           << "set label 10 '{/:Italic φ̄} [10^{" << density_exponent
+           << "}]' at graph 1.02, graph 0.43 left\n"
            << "set key outside right top Left reverse width -1 samplen 1.8\n"
            << "set rmargin at screen 0.64\n";
   std::ostringstream plot;
   plot << "plot '" << name << "_density.dat' using 1:2:($3/density_unit) with image notitle, \\\n"
        << "     '" << name << "_cells.dat' using 1:2 with lines lc rgb '#303030' lw 1 notitle, \\\n"
-       << "     '" << name << "_domain.dat' using 1:2 with lines lc rgb 'black' lw 1.5 notitle, \\\n"
-       << "     for [i=0:M-1] '" << name << "_agents.dat' index i using 2:3 with lines lc rgb agent_color"
+       << "     '" << name
+       << "_domain.dat' using 1:2 with lines lc rgb 'black' lw 1.5 notitle, \\\n"
+       << "     for [i=0:M-1] '" << name
+       << "_agents.dat' index i using 2:3 with lines lc rgb agent_color"
        << " lw 1.5 dt solid title (i == 0 ? 'agents {/:Italic p}_{/:Italic i}' : ''), \\\n"
        << "     for [j=0:N-1] '" << name << "_adversaries.dat' index j using 2:3 with lines"
-       << " lc rgb adversary_color lw 1.5 dt (5,3) title (j == 0 ? 'adversaries {/:Italic s}_{/:Italic j}' : ''), \\\n"
-       << "     '" << name << "_markers.dat' index 0 using 1:2 with points pt 8 ps 1.6 lc rgb agent_color title '{/:Italic p}_{/:Italic i} start', \\\n"
-       << "     '" << name << "_markers.dat' index 1 using 1:2 with points pt 9 ps 1.8 lc rgb agent_color title '{/:Italic p}_{/:Italic i} end', \\\n"
-       << "     '" << name << "_markers.dat' index 2 using 1:2 with points pt 6 ps 1.4 lc rgb adversary_color title '{/:Italic s}_{/:Italic j} start', \\\n"
-       << "     '" << name << "_markers.dat' index 3 using 1:2 with points pt 7 ps 1.0 lc rgb adversary_color title '{/:Italic s}_{/:Italic j} end'";
-  figure.script = GnuplotFigureScript(name, "trajectories over the final Voronoi partition and risk density",
-                                      settings.str(), plot.str());
+       << " lc rgb adversary_color lw 1.5 dt (5,3) title (j == 0 ? 'adversaries {/:Italic "
+          "s}_{/:Italic j}' : ''), \\\n"
+       << "     '" << name
+       << "_markers.dat' index 0 using 1:2 with points pt 8 ps 1.6 lc rgb agent_color title "
+          "'{/:Italic p}_{/:Italic i} start', \\\n"
+       << "     '" << name
+       << "_markers.dat' index 1 using 1:2 with points pt 9 ps 1.8 lc rgb agent_color title "
+          "'{/:Italic p}_{/:Italic i} end', \\\n"
+       << "     '" << name
+       << "_markers.dat' index 2 using 1:2 with points pt 6 ps 1.4 lc rgb adversary_color title "
+          "'{/:Italic s}_{/:Italic j} start', \\\n"
+       << "     '" << name
+       << "_markers.dat' index 3 using 1:2 with points pt 7 ps 1.0 lc rgb adversary_color title "
+          "'{/:Italic s}_{/:Italic j} end'";
+  figure.script =
+      GnuplotFigureScript(name,
+                          "trajectories over the final Voronoi partition and risk density",
+                          settings.str(),
+                          plot.str());
   return figure;
 }
 
@@ -500,31 +535,38 @@ GnuplotFigure DistanceFigure(const RunData& run, const PlotOptions& options) {
   std::ostringstream settings;
   settings << "M = " << M << "   # agents: columns 2..M+1\nN = " << N
            << "   # adversaries: columns M+2..M+N+1\n"
-           << shade_array("agent_shade", kAgentShades) << shade_array("adversary_shade", kAdversaryShades)
-           << TimeAxisSettings(run) << "set ylabel 'distance to centroid'\n"
+           << shade_array("agent_shade", kAgentShades)
+           << shade_array("adversary_shade", kAdversaryShades) << TimeAxisSettings(run)
+           << "set ylabel 'distance to centroid'\n"
            << "set key top right opaque box lc rgb '#cccccc'\n"
            << (log_scale ? LogAxisSettings('y', lo, hi) : "set yrange [0:*]\n");
   std::ostringstream plot;
   plot << "plot for [i=1:M] '" << name << ".dat' using 1:(column(i+1)) with lines lw 1.5 dt solid"
        << " lc rgb agent_shade[(i-1)%|agent_shade|+1]"
-       << " title (i == 1 ? '‖{/:Italic c}@^{p}_{/:Italic i} − {/:Italic p}_{/:Italic i}‖' : ''), \\\n"
+       << " title (i == 1 ? '‖{/:Italic c}@^{p}_{/:Italic i} − {/:Italic p}_{/:Italic i}‖' : ''), "
+          "\\\n"
        << "     for [j=1:N] '" << name << ".dat' using 1:(column(M+j+1)) with lines lw 1.5 dt (5,3)"
        << " lc rgb adversary_shade[(j-1)%|adversary_shade|+1]"
        << " title (j == 1 ? '‖{/:Italic c}@^{s}_{/:Italic j} − {/:Italic s}_{/:Italic j}‖' : '')";
   if (distances.t.empty()) plot.str("plot 0 notitle");
-  figure.script = GnuplotFigureScript(name, "distances of agents and adversaries to their centroids (paper, Fig. distance)",
-                                      settings.str(), plot.str());
+  figure.script = GnuplotFigureScript(
+      name,
+      "distances of agents and adversaries to their centroids (paper, Fig. distance)",
+      settings.str(),
+      plot.str());
   return figure;
 }
 
-std::string SeriesData(const RunData& run, const std::vector<double>& series, const std::string& column_name,
+std::string SeriesData(const RunData& run,
+                       const std::vector<double>& series,
+                       const std::string& column_name,
                        bool positive_only) {
   std::ostringstream data;
   data << "# t " << column_name << "\n";
   for (int k = 0; k < run.size(); ++k) {
     const double v = series[static_cast<size_t>(k)];
-    data << Num(run.t[static_cast<size_t>(k)]) << ' ' << ((positive_only && !(v > 0.0)) ? "NaN" : Num(v))
-         << '\n';
+    data << Num(run.t[static_cast<size_t>(k)]) << ' '
+         << ((positive_only && !(v > 0.0)) ? "NaN" : Num(v)) << '\n';
   }
   return data.str();
 }
@@ -538,17 +580,19 @@ GnuplotFigure PayoffFigure(const RunData& run) {
   settings << TimeAxisSettings(run) << LogAxisSettings('y', lo, hi) << "set ylabel '{/:Italic H}'\n"
            << "set key top right\n";
   const std::string plot =
-      "plot 'payoff.dat' using 1:2 with lines lc rgb '#2c3e91' lw 1.5 title '{/:Italic H}({/:Italic t})'";
-  figure.script = GnuplotFigureScript(figure.name, "game payoff H(t) on a logarithmic axis (paper, Fig. H)",
-                                      settings.str(), plot);
+      "plot 'payoff.dat' using 1:2 with lines lc rgb '#2c3e91' lw 1.5 title '{/:Italic "
+      "H}({/:Italic t})'";
+  figure.script = GnuplotFigureScript(
+      figure.name, "game payoff H(t) on a logarithmic axis (paper, Fig. H)", settings.str(), plot);
   return figure;
 }
 
 GnuplotFigure LyapunovFigure(const RunData& run) {
   GnuplotFigure figure;
   figure.name = "lyapunov_ratio";
-  figure.data_files.emplace_back("lyapunov_ratio.dat",
-                                 SeriesData(run, run.lyapunov_ratio, "lyapunov_ratio (inf written as NaN)", false));
+  figure.data_files.emplace_back(
+      "lyapunov_ratio.dat",
+      SeriesData(run, run.lyapunov_ratio, "lyapunov_ratio (inf written as NaN)", false));
   const double gamma = run.params.k_p / run.params.k_s;
   std::vector<double> with_gamma = run.lyapunov_ratio;
   with_gamma.push_back(gamma);
@@ -565,8 +609,10 @@ GnuplotFigure LyapunovFigure(const RunData& run) {
       "     gamma with lines lc rgb '#888888' dt (4,4) lw 1.5"
       " title '{/:Italic γ} = {/:Italic k}_p/{/:Italic k}_s'";
   figure.script = GnuplotFigureScript(
-      figure.name, "Lyapunov ratio gamma_c(t): dH/dt < 0 exactly when gamma = k_p/k_s is above it",
-      settings.str(), plot);
+      figure.name,
+      "Lyapunov ratio gamma_c(t): dH/dt < 0 exactly when gamma = k_p/k_s is above it",
+      settings.str(),
+      plot);
   return figure;
 }
 
@@ -581,14 +627,14 @@ std::string Indented(const std::string& text) {
   return out;
 }
 
-
 // Removes a directory tree when it goes out of scope.
 class TempDir {
  public:
   explicit TempDir(const std::string& prefix) {
     std::string pattern = (fs::temp_directory_path() / (prefix + "XXXXXX")).string();
     if (mkdtemp(pattern.data()) == nullptr) {
-      throw std::runtime_error(std::string("cannot create a temporary directory: ") + std::strerror(errno));
+      throw std::runtime_error(std::string("cannot create a temporary directory: ") +
+                               std::strerror(errno));
     }
     path_ = pattern;
   }
@@ -614,8 +660,8 @@ class ProgressBar {
     constexpr int kWidth = 30;
     const int filled = kWidth * done / total_;
     std::cerr << '\r' << label_ << " [" << std::string(static_cast<size_t>(filled), '#')
-              << std::string(static_cast<size_t>(kWidth - filled), '.') << "] " << done << '/' << total_
-              << std::flush;
+              << std::string(static_cast<size_t>(kWidth - filled), '.') << "] " << done << '/'
+              << total_ << std::flush;
   }
   void Finish(const std::string& message) {
     if (enabled_) std::cerr << '\r' << message << std::string(40, ' ') << '\n' << std::flush;
@@ -629,7 +675,8 @@ class ProgressBar {
 };
 
 bool FfmpegHasEncoder(const fs::path& ffmpeg, const std::string& encoder) {
-  const ProcessResult result = RunProcess({ffmpeg.string(), "-hide_banner", "-encoders"}, fs::current_path());
+  const ProcessResult result =
+      RunProcess({ffmpeg.string(), "-hide_banner", "-encoders"}, fs::current_path());
   std::istringstream stream(result.output);
   std::string line;
   while (std::getline(stream, line)) {
@@ -656,11 +703,15 @@ fs::path TempSibling(const fs::path& target) {
   return target.parent_path() / name;
 }
 
-void RunFfmpeg(const fs::path& ffmpeg, std::vector<std::string> args, const fs::path& cwd,
+void RunFfmpeg(const fs::path& ffmpeg,
+               std::vector<std::string> args,
+               const fs::path& cwd,
                const std::string& what) {
-  args.insert(args.begin(), {ffmpeg.string(), "-hide_banner", "-loglevel", "error", "-nostdin", "-y"});
+  args.insert(args.begin(),
+              {ffmpeg.string(), "-hide_banner", "-loglevel", "error", "-nostdin", "-y"});
   const ProcessResult result = RunProcess(args, cwd);
-  if (result.exit_code != 0) throw ExternalToolError("ffmpeg failed writing " + what + ": " + OutputTail(result.output));
+  if (result.exit_code != 0)
+    throw ExternalToolError("ffmpeg failed writing " + what + ": " + OutputTail(result.output));
 }
 
 }  // namespace
@@ -679,14 +730,16 @@ fs::path FindProgram(const std::string& program) {
     if (dir.empty()) dir.assign(1, '.');
     const fs::path candidate = fs::path(dir) / program;
     std::error_code error;
-    if (fs::is_regular_file(candidate, error) && access(candidate.c_str(), X_OK) == 0) return candidate;
+    if (fs::is_regular_file(candidate, error) && access(candidate.c_str(), X_OK) == 0)
+      return candidate;
   }
   return {};
 }
 
 RunData LoadRunDir(const fs::path& run_dir) {
   if (!fs::is_directory(run_dir)) {
-    throw RunDirError(run_dir.string() + ": not a directory (expected the --out directory of `covgame simulate`)");
+    throw RunDirError(run_dir.string() +
+                      ": not a directory (expected the --out directory of `covgame simulate`)");
   }
   const fs::path summary_path = run_dir / "summary.json";
   const fs::path csv_path = run_dir / "trajectory.csv";
@@ -700,18 +753,23 @@ RunData LoadRunDir(const fs::path& run_dir) {
 
   // CSV: columns found by name, so extra columns are ignored.
   std::ifstream csv(csv_path);
-  if (!csv) throw RunDirError(csv_path.string() + ": cannot open (is this a `covgame simulate --out` directory?)");
+  if (!csv)
+    throw RunDirError(csv_path.string() +
+                      ": cannot open (is this a `covgame simulate --out` directory?)");
   std::string line;
-  if (!std::getline(csv, line)) throw RunDirError(csv_path.string() + ": empty file, expected a header line");
+  if (!std::getline(csv, line))
+    throw RunDirError(csv_path.string() + ": empty file, expected a header line");
   const std::vector<std::string> header = SplitCsvLine(line);
   const int col_t = ColumnIndex(header, "t");
   const int col_H = ColumnIndex(header, "H");
   const int col_ratio = ColumnIndex(header, "lyapunov_ratio");
   const int M = CountIndexedColumns(header, 'p');
   const int N = CountIndexedColumns(header, 's');
-  if (col_t < 0 || col_H < 0) throw RunDirError(csv_path.string() + ": header must contain columns t and H");
+  if (col_t < 0 || col_H < 0)
+    throw RunDirError(csv_path.string() + ": header must contain columns t and H");
   if (M < 1 || N < 1) {
-    throw RunDirError(csv_path.string() + ": header must contain p1x,p1y,... and s1x,s1y,... columns");
+    throw RunDirError(csv_path.string() +
+                      ": header must contain p1x,p1y,... and s1x,s1y,... columns");
   }
   std::vector<int> col_p, col_s;  // x column; y is looked up too
   std::vector<int> col_py, col_sy;
@@ -737,15 +795,20 @@ RunData LoadRunDir(const fs::path& run_dir) {
     const std::vector<std::string> fields = SplitCsvLine(line);
     if (fields.size() != header.size()) {
       throw RunDirError(csv_path.string() + ":" + std::to_string(line_number) + ": " +
-                        std::to_string(fields.size()) + " fields, header has " + std::to_string(header.size()));
+                        std::to_string(fields.size()) + " fields, header has " +
+                        std::to_string(header.size()));
     }
-    auto get = [&](int col) { return ParseNumber(fields[static_cast<size_t>(col)], csv_path, line_number); };
+    auto get = [&](int col) {
+      return ParseNumber(fields[static_cast<size_t>(col)], csv_path, line_number);
+    };
     t.push_back(get(col_t));
     H.push_back(get(col_H));
     ratio.push_back(col_ratio >= 0 ? get(col_ratio) : std::numeric_limits<double>::quiet_NaN());
     GameState state;
-    for (int i = 0; i < M; ++i) state.p.emplace_back(get(col_p[static_cast<size_t>(i)]), get(col_py[static_cast<size_t>(i)]));
-    for (int j = 0; j < N; ++j) state.s.emplace_back(get(col_s[static_cast<size_t>(j)]), get(col_sy[static_cast<size_t>(j)]));
+    for (int i = 0; i < M; ++i)
+      state.p.emplace_back(get(col_p[static_cast<size_t>(i)]), get(col_py[static_cast<size_t>(i)]));
+    for (int j = 0; j < N; ++j)
+      state.s.emplace_back(get(col_s[static_cast<size_t>(j)]), get(col_sy[static_cast<size_t>(j)]));
     if (!t.empty() && t.size() > 1 && t.back() < t[t.size() - 2]) {
       throw RunDirError(csv_path.string() + ":" + std::to_string(line_number) + ": t decreases");
     }
@@ -755,38 +818,48 @@ RunData LoadRunDir(const fs::path& run_dir) {
 
   // Scenario parameters.
   const json* vertices = FindKey(summary, {"scenario.domain.vertices", "domain.vertices"});
-  if (vertices == nullptr) throw RunDirError(summary_path.string() + ": missing scenario.domain.vertices");
+  if (vertices == nullptr)
+    throw RunDirError(summary_path.string() + ": missing scenario.domain.vertices");
   Points domain_vertices = ParsePointList(*vertices, "scenario.domain.vertices", summary_path);
   auto number_at = [&](std::initializer_list<const char*> paths, const char* name) {
     const json* node = FindKey(summary, paths);
-    if (node == nullptr || !node->is_number()) throw RunDirError(summary_path.string() + ": missing number " + name);
+    if (node == nullptr || !node->is_number())
+      throw RunDirError(summary_path.string() + ": missing number " + name);
     return node->get<double>();
   };
-  const double k_p = number_at({"scenario.agents.gain", "scenario.k_p", "k_p"}, "scenario.agents.gain (k_p)");
-  const double k_s = number_at({"scenario.adversaries.gain", "scenario.k_s", "k_s"}, "scenario.adversaries.gain (k_s)");
+  const double k_p =
+      number_at({"scenario.agents.gain", "scenario.k_p", "k_p"}, "scenario.agents.gain (k_p)");
+  const double k_s = number_at({"scenario.adversaries.gain", "scenario.k_s", "k_s"},
+                               "scenario.adversaries.gain (k_s)");
   std::vector<double> sigma;
-  const json* sigma_node = FindKey(summary, {"scenario.adversaries.sigma", "scenario.sigma", "sigma"});
-  if (sigma_node == nullptr) throw RunDirError(summary_path.string() + ": missing scenario.adversaries.sigma");
+  const json* sigma_node =
+      FindKey(summary, {"scenario.adversaries.sigma", "scenario.sigma", "sigma"});
+  if (sigma_node == nullptr)
+    throw RunDirError(summary_path.string() + ": missing scenario.adversaries.sigma");
   if (sigma_node->is_number()) {
     sigma.assign(static_cast<size_t>(N), sigma_node->get<double>());
   } else if (sigma_node->is_array()) {
     for (const json& v : *sigma_node) {
-      if (!v.is_number()) throw RunDirError(summary_path.string() + ": scenario.sigma must hold numbers");
+      if (!v.is_number())
+        throw RunDirError(summary_path.string() + ": scenario.sigma must hold numbers");
       sigma.push_back(v.get<double>());
     }
     if (sigma.size() == 1 && N > 1) sigma.assign(static_cast<size_t>(N), sigma.front());
   }
   if (static_cast<int>(sigma.size()) != N) {
-    throw RunDirError(summary_path.string() + ": scenario.sigma has " + std::to_string(sigma.size()) +
-                      " values but trajectory.csv has " + std::to_string(N) + " adversaries");
+    throw RunDirError(summary_path.string() + ": scenario.sigma has " +
+                      std::to_string(sigma.size()) + " values but trajectory.csv has " +
+                      std::to_string(N) + " adversaries");
   }
   for (double value : sigma) {
-    if (!(value > 0.0)) throw RunDirError(summary_path.string() + ": scenario.sigma values must be > 0");
+    if (!(value > 0.0))
+      throw RunDirError(summary_path.string() + ": scenario.sigma values must be > 0");
   }
-  if (const json* agents = FindKey(summary, {"final.agents"}); agents && agents->is_array() &&
-                                                             static_cast<int>(agents->size()) != M) {
-    throw RunDirError(summary_path.string() + ": final.agents has " + std::to_string(agents->size()) +
-                      " entries but trajectory.csv has " + std::to_string(M) + " agents");
+  if (const json* agents = FindKey(summary, {"final.agents"});
+      agents && agents->is_array() && static_cast<int>(agents->size()) != M) {
+    throw RunDirError(summary_path.string() + ": final.agents has " +
+                      std::to_string(agents->size()) + " entries but trajectory.csv has " +
+                      std::to_string(M) + " agents");
   }
 
   std::optional<ConvexPolygon> domain;
@@ -799,14 +872,16 @@ RunData LoadRunDir(const fs::path& run_dir) {
     const json* node = FindKey(summary, {key});
     return node && node->is_string() ? node->get<std::string>() : std::string();
   };
-  return RunData{.run_dir = run_dir,
-                 .status = string_at("status"),
-                 .reason = string_at("reason"),
-                 .params = GameParameters{.domain = std::move(*domain), .k_p = k_p, .k_s = k_s, .sigma = sigma},
-                 .t = std::move(t),
-                 .H = std::move(H),
-                 .lyapunov_ratio = std::move(ratio),
-                 .states = std::move(states)};
+  return RunData{
+      .run_dir = run_dir,
+      .status = string_at("status"),
+      .reason = string_at("reason"),
+      .params =
+          GameParameters{.domain = std::move(*domain), .k_p = k_p, .k_s = k_s, .sigma = sigma},
+      .t = std::move(t),
+      .H = std::move(H),
+      .lyapunov_ratio = std::move(ratio),
+      .states = std::move(states)};
 }
 
 namespace {
@@ -815,7 +890,8 @@ std::pair<int, double> Bracket(const std::vector<double>& times, double t) {
   const int n = static_cast<int>(times.size());
   if (n == 1 || t <= times.front()) return {0, 0.0};
   if (t >= times.back()) return {n - 1, 0.0};
-  const int k = static_cast<int>(std::upper_bound(times.begin(), times.end(), t) - times.begin()) - 1;
+  const int k =
+      static_cast<int>(std::upper_bound(times.begin(), times.end(), t) - times.begin()) - 1;
   const double span = times[static_cast<size_t>(k + 1)] - times[static_cast<size_t>(k)];
   return {k, span > 0.0 ? (t - times[static_cast<size_t>(k)]) / span : 0.0};
 }
@@ -847,7 +923,8 @@ DensityGrid RiskDensityGrid(const GameParameters& params, const Points& s, int n
   grid.ny = ny;
   grid.dx = (box.x_max - box.x_min) / nx;
   grid.dy = (box.y_max - box.y_min) / ny;
-  grid.value.assign(static_cast<size_t>(nx) * static_cast<size_t>(ny), std::numeric_limits<double>::quiet_NaN());
+  grid.value.assign(static_cast<size_t>(nx) * static_cast<size_t>(ny),
+                    std::numeric_limits<double>::quiet_NaN());
   for (int iy = 0; iy < ny; ++iy) {
     for (int ix = 0; ix < nx; ++ix) {
       const Vec2 q(grid.x_min + (ix + 0.5) * grid.dx, grid.y_min + (iy + 0.5) * grid.dy);
@@ -855,7 +932,8 @@ DensityGrid RiskDensityGrid(const GameParameters& params, const Points& s, int n
       double phibar = 0.0;
       for (size_t j = 0; j < s.size(); ++j) {
         const double sigma2 = params.sigma[j] * params.sigma[j];
-        phibar += std::exp(-(q - s[j]).squaredNorm() / (2.0 * sigma2)) / (2.0 * std::numbers::pi * sigma2);
+        phibar += std::exp(-(q - s[j]).squaredNorm() / (2.0 * sigma2)) /
+                  (2.0 * std::numbers::pi * sigma2);
       }
       grid.value[static_cast<size_t>(iy * nx + ix)] = phibar;
     }
@@ -872,7 +950,8 @@ std::vector<int> SubsampleIndices(int size, int max_count) {
     return indices;
   }
   for (int k = 0; k < max_count; ++k) {
-    const int index = static_cast<int>(std::llround(static_cast<double>(k) * (size - 1) / (max_count - 1)));
+    const int index =
+        static_cast<int>(std::llround(static_cast<double>(k) * (size - 1) / (max_count - 1)));
     if (indices.empty() || index != indices.back()) indices.push_back(index);
   }
   return indices;
@@ -903,8 +982,10 @@ CentroidDistances ComputeCentroidDistances(const RunData& run, int max_samples) 
   return distances;
 }
 
-std::string GnuplotFigureScript(const std::string& name, const std::string& description,
-                                const std::string& settings, const std::string& plot_command) {
+std::string GnuplotFigureScript(const std::string& name,
+                                const std::string& description,
+                                const std::string& settings,
+                                const std::string& plot_command) {
   std::ostringstream gp;
   gp << "# covgame plot: " << description << ".\n"
      << "# Edit freely and run `gnuplot " << name << ".gp` in this directory to rebuild\n"
@@ -916,20 +997,23 @@ std::string GnuplotFigureScript(const std::string& name, const std::string& desc
      << "set tics out nomirror\n"
      << "set grid lc rgb '#dddddd' lw 1\n"
      << "set key samplen 2.5 spacing 1.1\n"
-     << settings << "\n"
+     << settings
+     << "\n"
      // The plot command is emitted once and replayed on the second terminal.
      << "set terminal pngcairo size " << kFigureWidthPx << "," << kFigureHeightPx
      << " enhanced font 'DejaVu Sans,22' linewidth 2\n"
      << "set output '" << name << ".png'\n"
      << plot_command << "\n"
-     << "set terminal svg size 700,520 enhanced font 'DejaVu Sans,15' linewidth 1.4 background '#ffffff'\n"
+     << "set terminal svg size 700,520 enhanced font 'DejaVu Sans,15' linewidth 1.4 background "
+        "'#ffffff'\n"
      << "set output '" << name << ".svg'\n"
      << "replot\n"
      << "set output\n";
   return gp.str();
 }
 
-std::vector<fs::path> RenderGnuplotFigures(const std::vector<GnuplotFigure>& figures, const fs::path& out_dir) {
+std::vector<fs::path> RenderGnuplotFigures(const std::vector<GnuplotFigure>& figures,
+                                           const fs::path& out_dir) {
   const fs::path gnuplot = RequireProgram("gnuplot", "gnuplot-nox");
   fs::create_directories(fs::absolute(out_dir).parent_path());
   // Everything is produced in a hidden sibling directory first, so that a
@@ -958,7 +1042,8 @@ std::vector<fs::path> RenderGnuplotFigures(const std::vector<GnuplotFigure>& fig
     for (const char* extension : {".png", ".svg"}) {
       const std::string image = figure.name + extension;
       std::error_code error;
-      if (!fs::is_regular_file(staging / image, error) || fs::file_size(staging / image, error) == 0) {
+      if (!fs::is_regular_file(staging / image, error) ||
+          fs::file_size(staging / image, error) == 0) {
         throw ExternalToolError("gnuplot did not write " + image + " from " + figure.name + ".gp");
       }
       produced.push_back(image);
@@ -975,7 +1060,9 @@ std::vector<fs::path> RenderGnuplotFigures(const std::vector<GnuplotFigure>& fig
 }
 
 std::vector<GnuplotFigure> RunFigures(const RunData& run, const PlotOptions& options) {
-  return {TrajectoriesFigure(run, options), DistanceFigure(run, options), PayoffFigure(run),
+  return {TrajectoriesFigure(run, options),
+          DistanceFigure(run, options),
+          PayoffFigure(run),
           LyapunovFigure(run)};
 }
 
@@ -998,7 +1085,8 @@ AnimationResult WriteAnimation(const RunData& run, const AnimationOptions& optio
   const int frames = static_cast<int>(frame_count_long);
   const fs::path gnuplot = RequireProgram("gnuplot", "gnuplot-nox");
   const fs::path ffmpeg = RequireProgram("ffmpeg", "ffmpeg");
-  const fs::path out_file = options.out_file.empty() ? run.run_dir / "animation.mp4" : options.out_file;
+  const fs::path out_file =
+      options.out_file.empty() ? run.run_dir / "animation.mp4" : options.out_file;
   if (!out_file.parent_path().empty()) fs::create_directories(out_file.parent_path());
 
   TempDir temp("covgame-frames-");
@@ -1032,7 +1120,8 @@ AnimationResult WriteAnimation(const RunData& run, const AnimationOptions& optio
     agents_now << "\n\n";
     adversaries_now << "\n\n";
 
-    const DensityGrid grid = RiskDensityGrid(run.params, state.s, options.density_grid, options.density_grid);
+    const DensityGrid grid =
+        RiskDensityGrid(run.params, state.s, options.density_grid, options.density_grid);
     std::vector<float> values(grid.value.size());
     for (size_t k = 0; k < values.size(); ++k) {
       values[k] = static_cast<float>(grid.value[k]);
@@ -1041,7 +1130,8 @@ AnimationResult WriteAnimation(const RunData& run, const AnimationOptions& optio
     char file_name[64];
     std::snprintf(file_name, sizeof file_name, "density_%05d.bin", f);
     std::ofstream out(dir / file_name, std::ios::binary);
-    out.write(reinterpret_cast<const char*>(values.data()), static_cast<std::streamsize>(values.size() * sizeof(float)));
+    out.write(reinterpret_cast<const char*>(values.data()),
+              static_cast<std::streamsize>(values.size() * sizeof(float)));
   }
   WriteTextFile(dir / "cells.dat", cells.str());
   WriteTextFile(dir / "agents_now.dat", agents_now.str());
@@ -1079,9 +1169,11 @@ AnimationResult WriteAnimation(const RunData& run, const AnimationOptions& optio
   // One script per worker; each renders every W-th frame and prints a line per frame.
   const Box box = BoundingBox(domain);
   const double tick_step = NiceStep(std::max(box.x_max - box.x_min, box.y_max - box.y_min), 4);
-  const DensityGrid shape = RiskDensityGrid(run.params, {}, options.density_grid, options.density_grid);
+  const DensityGrid shape =
+      RiskDensityGrid(run.params, {}, options.density_grid, options.density_grid);
   const unsigned hardware = std::max(1u, std::thread::hardware_concurrency());
-  const int workers = static_cast<int>(std::min<unsigned>({hardware, 4u, static_cast<unsigned>(frames)}));
+  const int workers =
+      static_cast<int>(std::min<unsigned>({hardware, 4u, static_cast<unsigned>(frames)}));
   std::ostringstream common;
   common << "set terminal pngcairo size " << options.width << "," << options.height
          << " enhanced font 'DejaVu Sans,16' linewidth 1.5 background '#ffffff'\n"
@@ -1092,7 +1184,8 @@ AnimationResult WriteAnimation(const RunData& run, const AnimationOptions& optio
     common << "T[" << f + 1 << "] = " << Num(frame_t[static_cast<size_t>(f)]) << "; HF[" << f + 1
            << "] = " << Num(InterpolateSeries(run, run.H, frame_t[static_cast<size_t>(f)])) << "\n";
   }
-  common << kDensityPalette << "set cbrange [0:" << Num(density_max > 0 ? density_max : 1.0) << "]\n";
+  common << kDensityPalette << "set cbrange [0:" << Num(density_max > 0 ? density_max : 1.0)
+         << "]\n";
   const std::string agent_color = kAgentColor;
   const std::string adversary_color = kAdversaryColor;
   for (int w = 0; w < workers; ++w) {
@@ -1101,34 +1194,52 @@ AnimationResult WriteAnimation(const RunData& run, const AnimationOptions& optio
        << "  set output sprintf('frame_%05d.png', f)\n"
        << "  set multiplot\n"
        // Main panel: the square domain on the left.
-       << "  set origin 0,0\n  set size 0.6,1\n  set lmargin 8\n  set rmargin 2\n  set tmargin 1.5\n  set bmargin 3\n"
+       << "  set origin 0,0\n  set size 0.6,1\n  set lmargin 8\n  set rmargin 2\n  set tmargin "
+          "1.5\n  set bmargin 3\n"
        << "  unset logscale\n  unset colorbox\n  set size ratio -1\n  unset key\n  unset grid\n"
        << "  set xrange [" << Num(box.x_min) << ":" << Num(box.x_max) << "]\n"
        << "  set yrange [" << Num(box.y_min) << ":" << Num(box.y_max) << "]\n"
        << "  set xtics " << Num(tick_step) << "\n  set ytics " << Num(tick_step) << "\n"
        << "  set mxtics default\n  set mytics default\n  set format y '%g'\n"
-       << "  set xlabel '{/:Italic x}' offset 0,0.5\n  set ylabel '{/:Italic y}' offset 1,0\n  set tics out nomirror\n"
+       << "  set xlabel '{/:Italic x}' offset 0,0.5\n  set ylabel '{/:Italic y}' offset 1,0\n  set "
+          "tics out nomirror\n"
        << "  plot sprintf('density_%05d.bin', f) binary array=(" << shape.nx << "," << shape.ny
-       << ") format='%float32' origin=(" << Num(shape.x_min + 0.5 * shape.dx) << "," << Num(shape.y_min + 0.5 * shape.dy)
-       << ") dx=" << Num(shape.dx) << " dy=" << Num(shape.dy) << " with image, \\\n"
+       << ") format='%float32' origin=(" << Num(shape.x_min + 0.5 * shape.dx) << ","
+       << Num(shape.y_min + 0.5 * shape.dy) << ") dx=" << Num(shape.dx) << " dy=" << Num(shape.dy)
+       << " with image, \\\n"
        << "       'cells.dat' index f using 1:2 with lines lc rgb '#303030' lw 1, \\\n"
        << "       'domain.dat' using 1:2 with lines lc rgb 'black' lw 1.5, \\\n"
-       << "       for [i=0:M-1] 'agent_trails.dat' index i using ($1 <= T[f+1] ? $2 : NaN):3 with lines lc rgb '" << agent_color << "' lw 1.5, \\\n"
-       << "       for [j=0:N-1] 'adversary_trails.dat' index j using ($1 <= T[f+1] ? $2 : NaN):3 with lines lc rgb '" << adversary_color << "' lw 1.5 dt (6,4), \\\n"
-       << "       'agents_now.dat' index f using 1:2 with points pt 9 ps 2.6 lc rgb '" << agent_color << "', \\\n"
-       << "       'adversaries_now.dat' index f using 1:2 with points pt 7 ps 1.5 lc rgb '" << adversary_color << "'\n"
+       << "       for [i=0:M-1] 'agent_trails.dat' index i using ($1 <= T[f+1] ? $2 : NaN):3 with "
+          "lines lc rgb '"
+       << agent_color << "' lw 1.5, \\\n"
+       << "       for [j=0:N-1] 'adversary_trails.dat' index j using ($1 <= T[f+1] ? $2 : NaN):3 "
+          "with lines lc rgb '"
+       << adversary_color << "' lw 1.5 dt (6,4), \\\n"
+       << "       'agents_now.dat' index f using 1:2 with points pt 9 ps 2.6 lc rgb '"
+       << agent_color << "', \\\n"
+       << "       'adversaries_now.dat' index f using 1:2 with points pt 7 ps 1.5 lc rgb '"
+       << adversary_color
+       << "'\n"
        // Side panel: time readout and H(t) with the current time marked.
-       << "  set origin 0.6,0.12\n  set size 0.4,0.62\n  set size noratio\n  set lmargin 10\n  set rmargin 3\n"
-       << "  set grid lc rgb '#dddddd'\n  set xrange [" << Num(t0) << ":" << Num(t1 > t0 ? t1 : t0 + 1) << "]\n"
+       << "  set origin 0.6,0.12\n  set size 0.4,0.62\n  set size noratio\n  set lmargin 10\n  set "
+          "rmargin 3\n"
+       << "  set grid lc rgb '#dddddd'\n  set xrange [" << Num(t0) << ":"
+       << Num(t1 > t0 ? t1 : t0 + 1) << "]\n"
        << "  set xtics autofreq\n"
-       << (have_H ? Indented(LogAxisSettings('y', H_min, H_max)) : "  set autoscale y\n  set ytics autofreq\n")
+       << (have_H ? Indented(LogAxisSettings('y', H_min, H_max))
+                  : "  set autoscale y\n  set ytics autofreq\n")
        << "  set xlabel '{/:Italic t}'\n  set ylabel '{/:Italic H}' offset 1,0\n"
-       << "  set label 1 sprintf('{/:Italic t} = %.2f', T[f+1]) at screen 0.64, screen 0.92 font ',22'\n"
-       << "  set label 2 sprintf('{/:Italic H} = %.5g', HF[f+1]) at screen 0.64, screen 0.85 font ',18'\n"
-       << "  set label 3 '" << M << " agents (triangles), " << N << " adversaries (circles)' at screen 0.64, screen 0.79 font ',13'\n"
+       << "  set label 1 sprintf('{/:Italic t} = %.2f', T[f+1]) at screen 0.64, screen 0.92 font "
+          "',22'\n"
+       << "  set label 2 sprintf('{/:Italic H} = %.5g', HF[f+1]) at screen 0.64, screen 0.85 font "
+          "',18'\n"
+       << "  set label 3 '" << M << " agents (triangles), " << N
+       << " adversaries (circles)' at screen 0.64, screen 0.79 font ',13'\n"
        << "  plot 'payoff.dat' using 1:2 with lines lc rgb '#bbbbbb' lw 1.5, \\\n"
-       << "       'payoff.dat' using 1:($1 <= T[f+1] ? $2 : NaN) with lines lc rgb '#2c3e91' lw 2, \\\n"
-       << "       '+' using (T[f+1]):(HF[f+1]) every ::0::0 with points pt 7 ps 1.5 lc rgb '#2c3e91'\n"
+       << "       'payoff.dat' using 1:($1 <= T[f+1] ? $2 : NaN) with lines lc rgb '#2c3e91' lw 2, "
+          "\\\n"
+       << "       '+' using (T[f+1]):(HF[f+1]) every ::0::0 with points pt 7 ps 1.5 lc rgb "
+          "'#2c3e91'\n"
        << "  unset label 1\n  unset label 2\n  unset label 3\n"
        << "  unset multiplot\n"
        << "  print sprintf('frame %d', f)\n"
@@ -1143,9 +1254,12 @@ AnimationResult WriteAnimation(const RunData& run, const AnimationOptions& optio
   for (int w = 0; w < workers; ++w) {
     threads.emplace_back([&, w] {
       try {
-        RunGnuplot(gnuplot, dir / ("frames_" + std::to_string(w) + ".gp"), dir, [&](const std::string& line) {
-          if (line.rfind("frame ", 0) == 0) progress.Update(++done);
-        });
+        RunGnuplot(gnuplot,
+                   dir / ("frames_" + std::to_string(w) + ".gp"),
+                   dir,
+                   [&](const std::string& line) {
+                     if (line.rfind("frame ", 0) == 0) progress.Update(++done);
+                   });
       } catch (const std::exception& error) {
         errors[static_cast<size_t>(w)] = error.what();
       }
@@ -1161,15 +1275,24 @@ AnimationResult WriteAnimation(const RunData& run, const AnimationOptions& optio
   result.frames = frames;
   result.codec = FfmpegHasEncoder(ffmpeg, "libx264") ? "libx264" : "mpeg4";
   const std::string fps = FormatFps(options.fps);
-  std::vector<std::string> encode = {"-framerate", fps, "-i", "frame_%05d.png", "-c:v", result.codec};
+  std::vector<std::string> encode = {
+      "-framerate", fps, "-i", "frame_%05d.png", "-c:v", result.codec};
   if (result.codec == "libx264") {
     encode.insert(encode.end(), {"-preset", "medium", "-crf", "20"});
   } else {
     encode.insert(encode.end(), {"-q:v", "3"});
   }
   const fs::path mp4_temp = TempSibling(fs::absolute(out_file));
-  encode.insert(encode.end(), {"-pix_fmt", "yuv420p", "-r", fps, "-movflags", "+faststart", "-f", "mp4",
-                               mp4_temp.string()});
+  encode.insert(encode.end(),
+                {"-pix_fmt",
+                 "yuv420p",
+                 "-r",
+                 fps,
+                 "-movflags",
+                 "+faststart",
+                 "-f",
+                 "mp4",
+                 mp4_temp.string()});
   try {
     RunFfmpeg(ffmpeg, encode, dir, out_file.filename().string());
     fs::rename(mp4_temp, out_file);
@@ -1189,8 +1312,18 @@ AnimationResult WriteAnimation(const RunData& run, const AnimationOptions& optio
     const std::string filter = "fps=" + gif_fps + ",scale=" + std::to_string(options.width / 2) +
                                ":-1:flags=lanczos,split[a][b];[a]palettegen[p];[b][p]paletteuse";
     try {
-      RunFfmpeg(ffmpeg, {"-framerate", fps, "-i", "frame_%05d.png", "-vf", filter, "-f", "gif", gif_temp.string()},
-                dir, gif_file.filename().string());
+      RunFfmpeg(ffmpeg,
+                {"-framerate",
+                 fps,
+                 "-i",
+                 "frame_%05d.png",
+                 "-vf",
+                 filter,
+                 "-f",
+                 "gif",
+                 gif_temp.string()},
+                dir,
+                gif_file.filename().string());
       fs::rename(gif_temp, gif_file);
     } catch (...) {
       std::error_code ignored;
@@ -1199,7 +1332,9 @@ AnimationResult WriteAnimation(const RunData& run, const AnimationOptions& optio
     }
     result.gif = gif_file;
   }
-  if (options.progress) std::cerr << "wrote " << result.mp4.string() << (result.gif.empty() ? "" : " and " + result.gif.string()) << '\n';
+  if (options.progress)
+    std::cerr << "wrote " << result.mp4.string()
+              << (result.gif.empty() ? "" : " and " + result.gif.string()) << '\n';
   return result;
 }
 

@@ -9,12 +9,11 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <stdexcept>
 
-#include <nlohmann/json.hpp>
-
-#include "covgame/geometry/clipped_voronoi.h"
 #include "covgame/game/game.h"
+#include "covgame/geometry/clipped_voronoi.h"
 
 namespace covgame {
 namespace fs = std::filesystem;
@@ -31,7 +30,8 @@ constexpr const char kTemplate[] =
 class CoordinateRounder {
  public:
   explicit CoordinateRounder(double domain_size) {
-    const int exponent = static_cast<int>(std::floor(std::log10(domain_size > 0 ? domain_size : 1.0)));
+    const int exponent =
+        static_cast<int>(std::floor(std::log10(domain_size > 0 ? domain_size : 1.0)));
     scale_ = std::pow(10.0, 6 - exponent);  // integral for domain sizes below 1e6
   }
   json operator()(double value) const {
@@ -64,11 +64,20 @@ std::string HtmlEscape(const std::string& text) {
   std::string escaped;
   for (char c : text) {
     switch (c) {
-      case '&': escaped += "&amp;"; break;
-      case '<': escaped += "&lt;"; break;
-      case '>': escaped += "&gt;"; break;
-      case '"': escaped += "&quot;"; break;
-      default: escaped += c;
+      case '&':
+        escaped += "&amp;";
+        break;
+      case '<':
+        escaped += "&lt;";
+        break;
+      case '>':
+        escaped += "&gt;";
+        break;
+      case '"':
+        escaped += "&quot;";
+        break;
+      default:
+        escaped += c;
     }
   }
   return escaped;
@@ -82,7 +91,9 @@ void ReplaceAll(std::string& text, const std::string& from, const std::string& t
 
 }  // namespace
 
-std::string RenderHtmlViewer(const RunData& run, const ViewerOptions& options, const std::string& title) {
+std::string RenderHtmlViewer(const RunData& run,
+                             const ViewerOptions& options,
+                             const std::string& title) {
   const ConvexPolygon& domain = run.params.domain;
   const CoordinateRounder round(domain.diameter());
   const std::vector<int> rows = SubsampleIndices(run.size(), std::max(2, options.max_frames));
@@ -101,8 +112,10 @@ std::string RenderHtmlViewer(const RunData& run, const ViewerOptions& options, c
   for (const Vec2& v : domain.vertices()) domain_json.push_back({round(v.x()), round(v.y())});
   data["domain"] = domain_json;
 
-  json t = json::array(), H = json::array(), ratio = json::array(), p = json::array(), s = json::array();
-  json cells = json::array(), mass = json::array(), wmass = json::array(), cp = json::array(), cs = json::array();
+  json t = json::array(), H = json::array(), ratio = json::array(), p = json::array(),
+       s = json::array();
+  json cells = json::array(), mass = json::array(), wmass = json::array(), cp = json::array(),
+       cs = json::array();
   for (int row : rows) {
     const GameState& state = run.states[static_cast<size_t>(row)];
     t.push_back(run.t[static_cast<size_t>(row)]);
@@ -130,7 +143,8 @@ std::string RenderHtmlViewer(const RunData& run, const ViewerOptions& options, c
       cs.push_back(nullptr);
     }
     json frame_cells_json = json::array();
-    for (const VoronoiCell& cell : frame_cells) frame_cells_json.push_back(FlatPoints(cell.vertices, round));
+    for (const VoronoiCell& cell : frame_cells)
+      frame_cells_json.push_back(FlatPoints(cell.vertices, round));
     cells.push_back(frame_cells_json);
   }
   data["t"] = t;
@@ -155,7 +169,8 @@ std::string RenderHtmlViewer(const RunData& run, const ViewerOptions& options, c
 }
 
 fs::path WriteHtmlViewer(const RunData& run, const ViewerOptions& options) {
-  const fs::path out_file = options.out_file.empty() ? run.run_dir / "viewer.html" : options.out_file;
+  const fs::path out_file =
+      options.out_file.empty() ? run.run_dir / "viewer.html" : options.out_file;
   fs::path name_source = fs::absolute(run.run_dir).lexically_normal();
   if (name_source.filename().empty()) name_source = name_source.parent_path();
   const std::string page = RenderHtmlViewer(run, options, name_source.filename().string());

@@ -2,6 +2,8 @@
 // a gnuplot figure.
 #include "covgame/render/phase_figure.h"
 
+#include <toml++/toml.h>
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -11,11 +13,9 @@
 #include <optional>
 #include <sstream>
 
-#include <toml++/toml.h>
-
+#include "covgame/experiments/sweep.h"
 #include "covgame/game/reduced_game.h"
 #include "covgame/io/scenario.h"
-#include "covgame/experiments/sweep.h"
 
 namespace covgame {
 namespace fs = std::filesystem;
@@ -97,16 +97,19 @@ class FixedValues {
         scenario_ = BuildRunScenario(spec, 0);
       } catch (const ScenarioError& error) {
         throw RunDirError(path_.string() + ": cannot read the sweep copy for key '" + key +
-                          "' (not a column of " + results.filename().string() + "): " + error.what());
+                          "' (not a column of " + results.filename().string() +
+                          "): " + error.what());
       }
     }
     const GameParameters& params = scenario_->params;
     if (key == kAgentsGain) return params.k_p;
     if (key == kAdversariesGain) return params.k_s;
-    const bool uniform = std::all_of(params.sigma.begin(), params.sigma.end(),
-                                     [&](double s) { return s == params.sigma.front(); });
+    const bool uniform = std::all_of(params.sigma.begin(), params.sigma.end(), [&](double s) {
+      return s == params.sigma.front();
+    });
     if (params.sigma.empty() || !uniform) {
-      throw RunDirError(path_.string() + ": adversaries.sigma differs between adversaries; "
+      throw RunDirError(path_.string() +
+                        ": adversaries.sigma differs between adversaries; "
                         "give --y another key");
     }
     return params.sigma.front();
@@ -161,10 +164,13 @@ bool SweepCopyIsReduced(const fs::path& sweep_copy) {
 // A reduced sweep: every key is a column of results.csv or a parameter of
 // the run, from BuildReducedRun on DIR/sweep.toml (whose runs must match the
 // rows' key columns).
-PhaseData LoadReducedPhaseData(const fs::path& sweep_dir, const fs::path& results,
-                               std::ifstream& in, const std::vector<std::string>& header,
+PhaseData LoadReducedPhaseData(const fs::path& sweep_dir,
+                               const fs::path& results,
+                               std::ifstream& in,
+                               const std::vector<std::string>& header,
                                std::map<std::string, std::size_t>& column,
-                               const std::string& x_key, const std::string& y_key) {
+                               const std::string& x_key,
+                               const std::string& y_key) {
   const fs::path copy = sweep_dir / kSweepCopyName;
   SweepSpec spec;
   try {
@@ -233,7 +239,8 @@ PhaseData LoadReducedPhaseData(const fs::path& sweep_dir, const fs::path& result
       const auto it = column.find(key);
       if (it == column.end()) return derived(run, key);
       const std::optional<double> v = ParseNumber(fields[it->second]);
-      if (!v) throw RunDirError(where + ": " + key + " = '" + fields[it->second] + "' is not a number");
+      if (!v)
+        throw RunDirError(where + ": " + key + " = '" + fields[it->second] + "' is not a number");
       return *v;
     };
     point.x = value(x_key);
@@ -243,8 +250,9 @@ PhaseData LoadReducedPhaseData(const fs::path& sweep_dir, const fs::path& result
     data.points.push_back(point);
   }
   if (data.points.empty()) throw RunDirError(results.string() + ": no result rows");
-  std::sort(data.points.begin(), data.points.end(),
-            [](const PhasePoint& a, const PhasePoint& b) { return a.index < b.index; });
+  std::sort(data.points.begin(), data.points.end(), [](const PhasePoint& a, const PhasePoint& b) {
+    return a.index < b.index;
+  });
   return data;
 }
 
@@ -252,11 +260,16 @@ PhaseData LoadReducedPhaseData(const fs::path& sweep_dir, const fs::path& result
 
 const char* ToString(PhaseRegime regime) {
   switch (regime) {
-    case PhaseRegime::kConvergedNash: return "converged_nash";
-    case PhaseRegime::kConvergedNotNash: return "converged_not_nash";
-    case PhaseRegime::kConvergedUnknown: return "converged_unknown";
-    case PhaseRegime::kPeriodic: return "periodic";
-    case PhaseRegime::kOther: return "other";
+    case PhaseRegime::kConvergedNash:
+      return "converged_nash";
+    case PhaseRegime::kConvergedNotNash:
+      return "converged_not_nash";
+    case PhaseRegime::kConvergedUnknown:
+      return "converged_unknown";
+    case PhaseRegime::kPeriodic:
+      return "periodic";
+    case PhaseRegime::kOther:
+      return "other";
   }
   return "other";
 }
@@ -269,7 +282,8 @@ PhaseRegime ClassifyRegime(const std::string& status, const std::string& nash_cl
   return PhaseRegime::kConvergedUnknown;
 }
 
-PhaseData LoadPhaseData(const fs::path& sweep_dir, const std::string& x_key_in,
+PhaseData LoadPhaseData(const fs::path& sweep_dir,
+                        const std::string& x_key_in,
                         const std::string& y_key_in) {
   const fs::path results = sweep_dir / kSweepResultsName;
   const bool reduced = SweepCopyIsReduced(sweep_dir / kSweepCopyName);
@@ -278,7 +292,8 @@ PhaseData LoadPhaseData(const fs::path& sweep_dir, const std::string& x_key_in,
       !y_key_in.empty() ? y_key_in : (reduced ? kGammaKey : kAdversariesSigma);
   std::ifstream in(results, std::ios::binary);
   if (!in) {
-    throw RunDirError(results.string() + ": cannot read; give the --out directory of a "
+    throw RunDirError(results.string() +
+                      ": cannot read; give the --out directory of a "
                       "finished `covgame sweep`");
   }
   std::string line;
@@ -290,7 +305,8 @@ PhaseData LoadPhaseData(const fs::path& sweep_dir, const std::string& x_key_in,
   for (std::size_t k = 0; k < header.size(); ++k) column[header[k]] = k;
   for (const char* required : {"status", "nash_class"}) {
     if (column.count(required) == 0) {
-      throw RunDirError(results.string() + ": no '" + required + "' column; not a sweep results file");
+      throw RunDirError(results.string() + ": no '" + required +
+                        "' column; not a sweep results file");
     }
   }
 
@@ -311,8 +327,10 @@ PhaseData LoadPhaseData(const fs::path& sweep_dir, const std::string& x_key_in,
     }
     return source;
   };
-  const auto value_of = [&](const Source& source, const std::vector<std::string>& fields,
-                            const std::string& key, int line_number) {
+  const auto value_of = [&](const Source& source,
+                            const std::vector<std::string>& fields,
+                            const std::string& key,
+                            int line_number) {
     if (!source.column) return source.value;
     const std::optional<double> value = ParseNumber(fields[*source.column]);
     if (!value) {
@@ -365,8 +383,9 @@ PhaseData LoadPhaseData(const fs::path& sweep_dir, const std::string& x_key_in,
     data.points.push_back(point);
   }
   if (data.points.empty()) throw RunDirError(results.string() + ": no result rows");
-  std::sort(data.points.begin(), data.points.end(),
-            [](const PhasePoint& a, const PhasePoint& b) { return a.index < b.index; });
+  std::sort(data.points.begin(), data.points.end(), [](const PhasePoint& a, const PhasePoint& b) {
+    return a.index < b.index;
+  });
   return data;
 }
 
@@ -380,7 +399,8 @@ GnuplotFigure PhaseFigure(const PhaseData& data) {
   const double half_height = HalfSpacing(ys);
   std::ostringstream dat;
   dat << "# x = " << data.x_key << ", y = " << data.y_key
-      << "; regime: 0 converged_nash, 1 converged_not_nash, 2 converged_unknown, 3 periodic, 4 other\n"
+      << "; regime: 0 converged_nash, 1 converged_not_nash, 2 converged_unknown, 3 periodic, 4 "
+         "other\n"
       << "# x y regime half_width half_height index\n";
   for (const PhasePoint& point : data.points) {
     dat << Num(point.x) << ' ' << Num(point.y) << ' ' << static_cast<int>(point.regime) << ' '
@@ -403,9 +423,9 @@ GnuplotFigure PhaseFigure(const PhaseData& data) {
     if (data.count[r] == 0) continue;  // gnuplot rejects an all-undefined curve in some versions
     plot += first ? " " : ", \\\n     ";
     first = false;
-    plot += "'phase.dat' using 1:($3 == " + std::to_string(r) + " ? $2 : NaN):4:5 with boxxyerror lc rgb '" +
-            kRegimeStyles[r].colour + "' title '" + kRegimeStyles[r].label + " (" +
-            std::to_string(data.count[r]) + ")'";
+    plot += "'phase.dat' using 1:($3 == " + std::to_string(r) +
+            " ? $2 : NaN):4:5 with boxxyerror lc rgb '" + kRegimeStyles[r].colour + "' title '" +
+            kRegimeStyles[r].label + " (" + std::to_string(data.count[r]) + ")'";
   }
   GnuplotFigure figure;
   figure.name = "phase";
@@ -420,9 +440,10 @@ GnuplotFigure PhaseFigure(const PhaseData& data) {
     const double gamma_hi = eps_x ? *y_hi + half_height : *x_hi + half_width;
     const double eps_c = EpsilonCritical();
     std::ostringstream overlay;
-    overlay << "# 1-D game (reduced_game.h): block 0 the Hopf curve gamma_H(epsilon) = mu4/mu2 - 1\n"
-            << "# (AnalyzeReducedGame), block 1 the line epsilon = epsilon_c = " << Num(eps_c) << "\n"
-            << "# epsilon gamma\n";
+    overlay
+        << "# 1-D game (reduced_game.h): block 0 the Hopf curve gamma_H(epsilon) = mu4/mu2 - 1\n"
+        << "# (AnalyzeReducedGame), block 1 the line epsilon = epsilon_c = " << Num(eps_c) << "\n"
+        << "# epsilon gamma\n";
     std::string overlay_plot;
     const std::string columns = eps_x ? "1:2" : "2:1";
     if (eps_hi > eps_c) {
@@ -440,18 +461,20 @@ GnuplotFigure PhaseFigure(const PhaseData& data) {
       overlay << "# (epsilon range below epsilon_c: no Hopf curve)\n" << Num(eps_lo) << " NaN\n";
     }
     overlay << "\n\n";
-    overlay << Num(eps_c) << ' ' << Num(gamma_lo) << '\n' << Num(eps_c) << ' ' << Num(gamma_hi) << '\n';
+    overlay << Num(eps_c) << ' ' << Num(gamma_lo) << '\n'
+            << Num(eps_c) << ' ' << Num(gamma_hi) << '\n';
     if (eps_c > eps_lo && eps_c < eps_hi) {
       char label[64];
       std::snprintf(label, sizeof(label), "%.4f", eps_c);
       overlay_plot += ", \\\n     'phase_overlay.dat' index 1 using " + columns +
-                      " with lines lw 3 dt 2 lc rgb '#000000' title '{/:Italic ε_c} = " + label + "'";
+                      " with lines lw 3 dt 2 lc rgb '#000000' title '{/:Italic ε_c} = " + label +
+                      "'";
     }
     figure.data_files.emplace_back("phase_overlay.dat", overlay.str());
     plot += overlay_plot;
   }
-  figure.script = GnuplotFigureScript(figure.name, "phase diagram of a sweep, coloured by regime",
-                                      settings.str(), plot);
+  figure.script = GnuplotFigureScript(
+      figure.name, "phase diagram of a sweep, coloured by regime", settings.str(), plot);
   return figure;
 }
 

@@ -2,10 +2,10 @@
 // periods and Floquet multipliers from `covgame bifurcate` against AUTO-07p
 // on an independent Fortran model (tests/auto07p/rgame.f90). Fails (never
 // skips) when auto-07p is missing; scripts/setup.sh installs it.
+#include <gtest/gtest.h>
+
 #include <cstdlib>
 #include <string>
-
-#include <gtest/gtest.h>
 
 namespace {
 

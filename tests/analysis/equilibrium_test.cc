@@ -3,16 +3,16 @@
 // (covgame/dynamics/reduced_game_simulation.h) checked against its closed forms.
 #include "covgame/analysis/equilibrium.h"
 
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <vector>
 
-#include <Eigen/Eigenvalues>
-#include <gtest/gtest.h>
-
-#include "covgame/game/derivatives.h"
 #include "covgame/analysis/finite_difference.h"
-#include "covgame/game/reduced_game.h"
 #include "covgame/dynamics/reduced_game_simulation.h"
+#include "covgame/game/derivatives.h"
+#include "covgame/game/reduced_game.h"
 #include "covgame/io/scenario.h"
 #include "support/test_util.h"
 
@@ -61,8 +61,8 @@ TEST_P(ReducedGameAtMidpoint, NumericJacobianEigenvaluesMatchClosedForm) {
   };
   // The midpoint is a fixed point.
   EXPECT_LT(ReducedGameField(params, mid, mid).lpNorm<Eigen::Infinity>(), 1e-12 * (c.b - c.a));
-  const Eigen::MatrixXd numeric =
-      FiniteDifferenceJacobian(field, Eigen::Vector2d(mid, mid), 1e-3 * c.sigma / std::max(1.0, mid));
+  const Eigen::MatrixXd numeric = FiniteDifferenceJacobian(
+      field, Eigen::Vector2d(mid, mid), 1e-3 * c.sigma / std::max(1.0, mid));
   const ReducedGameMidpoint closed = AnalyzeReducedGame(c.a, c.b, c.sigma, k_p, k_s);
   EXPECT_TRUE(CompareMatrices(numeric, closed.jacobian, kFiniteDifferenceTol));
 
@@ -76,7 +76,8 @@ TEST_P(ReducedGameAtMidpoint, NumericJacobianEigenvaluesMatchClosedForm) {
   const double scale = expected.cwiseAbs().maxCoeff();
   // Match each expected eigenvalue to the closest numeric one.
   for (int k = 0; k < 2; ++k) {
-    const double error = std::min(std::abs(actual[0] - expected[k]), std::abs(actual[1] - expected[k]));
+    const double error =
+        std::min(std::abs(actual[0] - expected[k]), std::abs(actual[1] - expected[k]));
     EXPECT_LE(error, kFiniteDifferenceTol * scale) << "eigenvalue " << expected[k];
   }
 }
@@ -87,7 +88,8 @@ TEST_P(ReducedGameAtMidpoint, GammaScanFindsClosedFormHopfGamma) {
   const double mid = 0.5 * (c.a + c.b);
   // D = d(C - X)/dx: the Jacobian with k_p = k_s = 1.
   const Eigen::MatrixXd D = EvaluateReducedGame(c.a, c.b, c.sigma, 1.0, 1.0, mid, mid).jacobian;
-  const GammaScan scan = ScanGamma(D, /*agent_coordinates=*/1, /*k_s=*/1.0, LogGammaGrid(0.01, 10.0, 200));
+  const GammaScan scan =
+      ScanGamma(D, /*agent_coordinates=*/1, /*k_s=*/1.0, LogGammaGrid(0.01, 10.0, 200));
   if (closed.epsilon <= closed.epsilon_c) {
     // tr J = k_s (gamma_hopf - gamma) < 0 for all gamma > 0: no crossing.
     EXPECT_TRUE(scan.bifurcations.empty());
@@ -105,9 +107,12 @@ TEST_P(ReducedGameAtMidpoint, GammaScanFindsClosedFormHopfGamma) {
 }
 
 // epsilon = (b - a) / (2 sigma): 0.83 (< epsilon_c ~ 1.37), 1.67, 2.5, 4.
-INSTANTIATE_TEST_SUITE_P(Intervals, ReducedGameAtMidpoint,
-                         ::testing::Values(Interval{0.0, 100.0, 60.0}, Interval{0.0, 100.0, 30.0},
-                                           Interval{0.0, 100.0, 20.0}, Interval{-2.0, 6.0, 1.0}));
+INSTANTIATE_TEST_SUITE_P(Intervals,
+                         ReducedGameAtMidpoint,
+                         ::testing::Values(Interval{0.0, 100.0, 60.0},
+                                           Interval{0.0, 100.0, 30.0},
+                                           Interval{0.0, 100.0, 20.0},
+                                           Interval{-2.0, 6.0, 1.0}));
 
 // Above epsilon_c the midpoint is a stable focus for gamma > gamma_hopf and
 // an unstable one below it, where the trajectory settles on a limit cycle.

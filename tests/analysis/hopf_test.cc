@@ -4,16 +4,15 @@
 // the 1-D game against cycles computed by shooting.
 #include "covgame/analysis/hopf.h"
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
 
-#include <gtest/gtest.h>
-
-#include "support/fold_normal_form.h"
-
 #include "covgame/analysis/periodic_orbit.h"
 #include "covgame/game/reduced_game.h"
+#include "support/fold_normal_form.h"
 
 namespace covgame {
 namespace {
@@ -159,7 +158,8 @@ TEST(HopfTest, ReducedGameIsSupercriticalAndMatchesShootingAmplitudes) {
     const double radius = hopf.radius_coefficient * std::sqrt(gamma_hopf - gamma);
     const Eigen::VectorXd start = 2.0 * radius * hopf.q.real();
     const PeriodicOrbitSolution orbit =
-        SolvePeriodicOrbit(MakeReducedGameSystem(c.a, c.b, c.sigma, gamma * c.k_s, c.k_s), start,
+        SolvePeriodicOrbit(MakeReducedGameSystem(c.a, c.b, c.sigma, gamma * c.k_s, c.k_s),
+                           start,
                            2 * std::numbers::pi / hopf.omega);
     ASSERT_EQ(orbit.status, ShootingStatus::kConverged)
         << orbit.reason << " l1 " << hopf.l1 << " r " << radius << " q " << hopf.q.transpose();
@@ -207,8 +207,8 @@ TEST(HopfTest, DiagramFollowsTheSubcriticalBranchRoundTheFold) {
     EXPECT_NEAR(mu, r * r * r * r - 2 * r * r, 1e-7) << "r " << r;
     EXPECT_NEAR(p.orbit.period, T, 1e-7 * T);
     const double log_mu = 4 * T * r * r * (1 - r * r);
-    EXPECT_NEAR(std::log(p.orbit.max_nontrivial_modulus), log_mu,
-                1e-5 * std::max(1.0, std::abs(log_mu)));
+    EXPECT_NEAR(
+        std::log(p.orbit.max_nontrivial_modulus), log_mu, 1e-5 * std::max(1.0, std::abs(log_mu)));
   }
   // Starts small and unstable next to the Hopf point ...
   const CyclePoint& first = branch.points.front();

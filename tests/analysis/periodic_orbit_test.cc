@@ -2,12 +2,12 @@
 // answers (include/covgame/analysis/periodic_orbit.h).
 #include "covgame/analysis/periodic_orbit.h"
 
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <numbers>
-
-#include <Eigen/Dense>
-#include <gtest/gtest.h>
 
 #include "covgame/analysis/finite_difference.h"
 #include "covgame/game/reduced_game.h"
@@ -77,8 +77,8 @@ TEST(PeriodicOrbitTest, MonodromyMatchesFiniteDifferencesOfTheFlow) {
   };
   // Step 1e-3: the flow is accurate to ~1e-11, so the Richardson FD error is
   // ~1e-11/1e-3 = 1e-8 rounding plus (1e-3)^4 truncation.
-  EXPECT_TRUE(testing::CompareMatrices(flow.monodromy, FiniteDifferenceJacobian(phi, x0, 1e-3),
-                                       1e-6));
+  EXPECT_TRUE(
+      testing::CompareMatrices(flow.monodromy, FiniteDifferenceJacobian(phi, x0, 1e-3), 1e-6));
 }
 
 TEST(PeriodicOrbitTest, StuartLandauPeriodRadiusAndMultipliers) {
@@ -227,8 +227,8 @@ void CheckFoldBranch(const OrbitBranch& branch, double omega) {
     EXPECT_NEAR(p.orbit.amplitude.maxCoeff(), r, kSampled);
     EXPECT_LT(p.orbit.trivial_multiplier_error, kOrbit);
     const double log_mu = 4 * T * r * r * (1 - r * r);
-    EXPECT_NEAR(std::log(p.orbit.max_nontrivial_modulus), log_mu,
-                1e-5 * std::max(1.0, std::abs(log_mu)))
+    EXPECT_NEAR(
+        std::log(p.orbit.max_nontrivial_modulus), log_mu, 1e-5 * std::max(1.0, std::abs(log_mu)))
         << "r " << r;
     if (!p.fold) {
       EXPECT_EQ(p.orbit.orbitally_stable, r > 1) << "r " << r;
@@ -272,9 +272,12 @@ TEST(PeriodicOrbitTest, ContinuationPassesTheFoldOfCycles) {
   const double r = std::sqrt(1 - std::sqrt(0.5));
   Eigen::VectorXd direction = Eigen::VectorXd::Zero(4);
   direction[3] = -1.0;
-  const OrbitBranch branch = ContinuePeriodicOrbits(
-      family, Eigen::Vector2d(1.02 * r, 0.0), 1.01 * 2 * std::numbers::pi / omega, -0.5,
-      direction, options);
+  const OrbitBranch branch = ContinuePeriodicOrbits(family,
+                                                    Eigen::Vector2d(1.02 * r, 0.0),
+                                                    1.01 * 2 * std::numbers::pi / omega,
+                                                    -0.5,
+                                                    direction,
+                                                    options);
   EXPECT_NEAR(branch.points.front().gamma, -0.5, 1e-12);
   EXPECT_NEAR(branch.points.front().orbit.x0.norm(), r, 1e-8);
   CheckFoldBranch(branch, omega);
@@ -294,9 +297,8 @@ TEST(PeriodicOrbitTest, ContinuationStatuses) {
   OrbitContinuationOptions options;
   options.max_points = 4;
   const double r = std::sqrt(1 - std::sqrt(0.5));
-  const OrbitBranch few =
-      ContinuePeriodicOrbits(family, Eigen::Vector2d(r, 0.0), 2 * std::numbers::pi, -0.5,
-                             direction, options);
+  const OrbitBranch few = ContinuePeriodicOrbits(
+      family, Eigen::Vector2d(r, 0.0), 2 * std::numbers::pi, -0.5, direction, options);
   EXPECT_EQ(few.status, ContinuationStatus::kMaxPoints) << few.reason;
   EXPECT_EQ(few.points.size(), 4u);
   for (const ContinuationPoint& p : few.points) {
@@ -305,22 +307,21 @@ TEST(PeriodicOrbitTest, ContinuationStatuses) {
   // A guess far from any cycle (r = 3 at mu = -0.5: r' = r g < 0 fast, the
   // orbit spirals in): the start fails as a status.
   options.max_points = 50;
-  const OrbitBranch failed = ContinuePeriodicOrbits(family, Eigen::Vector2d(0.0, 1e-3), 1.0,
-                                                    -0.5, direction, options);
+  const OrbitBranch failed =
+      ContinuePeriodicOrbits(family, Eigen::Vector2d(0.0, 1e-3), 1.0, -0.5, direction, options);
   EXPECT_EQ(failed.status, ContinuationStatus::kStartFailed);
   EXPECT_FALSE(failed.reason.empty());
   EXPECT_THROW(ContinuePeriodicOrbits(family, Eigen::Vector2d(r, 0.0), -1.0, -0.5, direction),
                std::invalid_argument);
-  EXPECT_THROW(ContinuePeriodicOrbits(family, Eigen::Vector2d(r, 0.0), 1.0, -0.5,
-                                      Eigen::VectorXd::Zero(4)),
-               std::invalid_argument);
+  EXPECT_THROW(
+      ContinuePeriodicOrbits(family, Eigen::Vector2d(r, 0.0), 1.0, -0.5, Eigen::VectorXd::Zero(4)),
+      std::invalid_argument);
   // Towards larger mu from the small cycle the branch shrinks into the
   // Hopf point at mu = 0: collapse.
   direction[3] = 1.0;
   options.max_points = 200;
-  const OrbitBranch collapsed = ContinuePeriodicOrbits(family, Eigen::Vector2d(r, 0.0),
-                                                       2 * std::numbers::pi, -0.5, direction,
-                                                       options);
+  const OrbitBranch collapsed = ContinuePeriodicOrbits(
+      family, Eigen::Vector2d(r, 0.0), 2 * std::numbers::pi, -0.5, direction, options);
   EXPECT_TRUE(collapsed.status == ContinuationStatus::kCollapsed ||
               collapsed.status == ContinuationStatus::kStepTooSmall)
       << ToString(collapsed.status) << ": " << collapsed.reason;

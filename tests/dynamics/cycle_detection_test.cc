@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "covgame/dynamics/ode_integrator.h"
-#include "covgame/io/scenario.h"
 #include "covgame/dynamics/simulation.h"
+#include "covgame/io/scenario.h"
 
 namespace covgame {
 namespace {

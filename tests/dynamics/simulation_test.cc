@@ -2,12 +2,12 @@
 // (ode_integrator.h) on ODEs with known solutions -- order, tolerance
 // scaling, dense output, stopping rules -- and Simulate() (simulation.h) on
 // the paper's game.
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "covgame/dynamics/ode_integrator.h"
 
@@ -27,9 +27,7 @@ struct Sample {
 };
 
 OdeSampleObserver Recorder(std::vector<Sample>* samples) {
-  return [samples](double t, const OdeVector& x) {
-    samples->push_back({t, x});
-  };
+  return [samples](double t, const OdeVector& x) { samples->push_back({t, x}); };
 }
 
 // x' = p(t) for a polynomial p with the given coefficients (p(t) =
@@ -44,8 +42,7 @@ OdeField PolynomialField(std::vector<double> coefficients) {
   };
 }
 
-double PolynomialPrimitive(const std::vector<double>& coefficients, double x0,
-                           double t) {
+double PolynomialPrimitive(const std::vector<double>& coefficients, double x0, double t) {
   double value = x0;
   double power = t;
   for (std::size_t k = 0; k < coefficients.size(); ++k) {
@@ -83,8 +80,7 @@ TEST(DormandPrinceOrder, FixedStepExactOnDegreeFourPolynomial) {
   const std::vector<double> p = {0.5, -1.0, 0.75, 2.0, -0.6};  // degree 4
   const double h = 0.37;
   const int n_steps = 7;
-  const OdeVector x = IntegrateDormandPrinceFixedStep(PolynomialField(p), {1.0},
-                                                      0.0, h, n_steps);
+  const OdeVector x = IntegrateDormandPrinceFixedStep(PolynomialField(p), {1.0}, 0.0, h, n_steps);
   const double exact = PolynomialPrimitive(p, 1.0, n_steps * h);
   EXPECT_NEAR(x[0], exact, kRoundoff * std::abs(exact));
 }
@@ -92,8 +88,7 @@ TEST(DormandPrinceOrder, FixedStepExactOnDegreeFourPolynomial) {
 // ... and not on degree 5: the test above could fail.
 TEST(DormandPrinceOrder, FixedStepNotExactOnDegreeFivePolynomial) {
   const std::vector<double> p = {0.0, 0.0, 0.0, 0.0, 0.0, 1.0};  // t^5
-  const OdeVector x =
-      IntegrateDormandPrinceFixedStep(PolynomialField(p), {0.0}, 0.0, 0.5, 4);
+  const OdeVector x = IntegrateDormandPrinceFixedStep(PolynomialField(p), {0.0}, 0.0, 0.5, 4);
   const double exact = PolynomialPrimitive(p, 0.0, 2.0);
   EXPECT_GT(std::abs(x[0] - exact), 1e3 * kRoundoff * std::abs(exact));
 }
@@ -124,8 +119,8 @@ TEST(DormandPrinceOrder, FixedStepErrorShrinksAtFifthOrder) {
   const double t_end = 2.0;
   std::vector<double> errors;
   for (int n_steps : {16, 32, 64}) {
-    const OdeVector x = IntegrateDormandPrinceFixedStep(
-        Decay, {1.0}, 0.0, t_end / n_steps, n_steps);
+    const OdeVector x =
+        IntegrateDormandPrinceFixedStep(Decay, {1.0}, 0.0, t_end / n_steps, n_steps);
     errors.push_back(std::abs(x[0] - std::exp(-t_end)));
   }
   for (std::size_t k = 1; k < errors.size(); ++k) {
@@ -169,15 +164,14 @@ TEST(DormandPrinceDenseOutput, DecayMatchesExactSolutionOffGrid) {
   constexpr double kTol = 1e-8;
   constexpr double kDenseErrorPerTol = 10.0;
   std::vector<Sample> samples;
-  const OdeSummary summary = IntegrateDormandPrince(
-      Decay, {1.0}, Options(3.0, 0.1, kTol), Recorder(&samples));
+  const OdeSummary summary =
+      IntegrateDormandPrince(Decay, {1.0}, Options(3.0, 0.1, kTol), Recorder(&samples));
   ASSERT_EQ(summary.status, OdeStatus::kTEnd) << summary.reason;
   ASSERT_EQ(samples.size(), 31u);
   EXPECT_LT(summary.steps_accepted, 30) << "steps limited to output_dt?";
   for (std::size_t k = 0; k < samples.size(); ++k) {
     EXPECT_NEAR(samples[k].t, 0.1 * static_cast<double>(k), kRoundoff);
-    EXPECT_NEAR(samples[k].x[0], std::exp(-samples[k].t),
-                kDenseErrorPerTol * kTol)
+    EXPECT_NEAR(samples[k].x[0], std::exp(-samples[k].t), kDenseErrorPerTol * kTol)
         << "t = " << samples[k].t;
   }
   EXPECT_EQ(samples.back().t, 3.0);
@@ -191,17 +185,15 @@ TEST(DormandPrinceDenseOutput, RotationMatchesExactSolutionOffGrid) {
   constexpr double kDenseErrorPerTol = 10.0;
   std::vector<Sample> samples;
   const double t_end = 2.0 * M_PI;  // off the 0.25 grid: a closing sample
-  const OdeSummary summary = IntegrateDormandPrince(
-      Rotation, {1.0, 0.0}, Options(t_end, 0.25, kTol), Recorder(&samples));
+  const OdeSummary summary =
+      IntegrateDormandPrince(Rotation, {1.0, 0.0}, Options(t_end, 0.25, kTol), Recorder(&samples));
   ASSERT_EQ(summary.status, OdeStatus::kTEnd) << summary.reason;
   ASSERT_EQ(samples.size(), 27u);  // 0, 0.25, ..., 6.25, then 2 pi
   EXPECT_EQ(samples[26].t, t_end);
   EXPECT_NEAR(samples[25].t, 6.25, kRoundoff);
   for (const Sample& sample : samples) {
-    EXPECT_NEAR(sample.x[0], std::cos(sample.t), kDenseErrorPerTol * kTol)
-        << "t = " << sample.t;
-    EXPECT_NEAR(sample.x[1], -std::sin(sample.t), kDenseErrorPerTol * kTol)
-        << "t = " << sample.t;
+    EXPECT_NEAR(sample.x[0], std::cos(sample.t), kDenseErrorPerTol * kTol) << "t = " << sample.t;
+    EXPECT_NEAR(sample.x[1], -std::sin(sample.t), kDenseErrorPerTol * kTol) << "t = " << sample.t;
   }
 }
 
@@ -216,8 +208,7 @@ TEST(DormandPrinceDenseOutput, ExactOnCubicQuadratureBetweenSteps) {
   ASSERT_EQ(samples.size(), 41u);
   for (const Sample& sample : samples) {
     const double exact = PolynomialPrimitive(p, 2.0, sample.t);
-    EXPECT_NEAR(sample.x[0], exact, kRoundoff * (1.0 + std::abs(exact)))
-        << "t = " << sample.t;
+    EXPECT_NEAR(sample.x[0], exact, kRoundoff * (1.0 + std::abs(exact))) << "t = " << sample.t;
   }
 }
 
@@ -237,9 +228,10 @@ TEST(DormandPrinceStatus, ConvergesOnStableLinearSystem) {
   options.convergence_tol = kConvergenceTol;
   std::vector<Sample> samples;
   long steps_seen = 0;
-  const OdeSummary summary = IntegrateDormandPrince(
-      StableLinear, {1.0, 1.0}, options, Recorder(&samples),
-      [&](double) { return ++steps_seen, false; });
+  const OdeSummary summary =
+      IntegrateDormandPrince(StableLinear, {1.0, 1.0}, options, Recorder(&samples), [&](double) {
+        return ++steps_seen, false;
+      });
   ASSERT_EQ(summary.status, OdeStatus::kConverged) << summary.reason;
   EXPECT_TRUE(summary.reason.empty());
   EXPECT_GT(summary.t_final, 10.0);
@@ -250,8 +242,7 @@ TEST(DormandPrinceStatus, ConvergesOnStableLinearSystem) {
   // Closing sample at t_final, off the grid; grid samples before it.
   EXPECT_EQ(samples.back().t, summary.t_final);
   EXPECT_EQ(samples.back().x, summary.x_final);
-  EXPECT_NEAR(samples[samples.size() - 2].t, std::floor(summary.t_final),
-              kRoundoff);
+  EXPECT_NEAR(samples[samples.size() - 2].t, std::floor(summary.t_final), kRoundoff);
   // Counters: the step observer saw every accepted step but the converging
   // one; DOPRI5 costs 6 new evaluations per attempted step (FSAL).
   EXPECT_EQ(steps_seen + 1, summary.steps_accepted);
@@ -262,8 +253,8 @@ TEST(DormandPrinceStatus, StopsAtTEnd) {
   OdeOptions options = Options(1.25, 0.5, 1e-8);
   options.convergence_tol = 1e-12;  // not reached by t = 1.25
   std::vector<Sample> samples;
-  const OdeSummary summary = IntegrateDormandPrince(
-      StableLinear, {1.0, 1.0}, options, Recorder(&samples));
+  const OdeSummary summary =
+      IntegrateDormandPrince(StableLinear, {1.0, 1.0}, options, Recorder(&samples));
   ASSERT_EQ(summary.status, OdeStatus::kTEnd) << summary.reason;
   EXPECT_EQ(summary.t_final, 1.25);
   ASSERT_EQ(samples.size(), 4u);  // 0, 0.5, 1.0, 1.25
@@ -288,8 +279,9 @@ TEST(DormandPrinceStatus, InterruptedByStepObserverKeepsSamples) {
   std::vector<Sample> samples;
   int steps = 0;
   const OdeSummary summary = IntegrateDormandPrince(
-      Rotation, {1.0, 0.0}, Options(100.0, 0.1, 1e-8), Recorder(&samples),
-      [&](double) { return ++steps == 5; });
+      Rotation, {1.0, 0.0}, Options(100.0, 0.1, 1e-8), Recorder(&samples), [&](double) {
+        return ++steps == 5;
+      });
   ASSERT_EQ(summary.status, OdeStatus::kInterrupted);
   EXPECT_EQ(summary.steps_accepted, 5);
   EXPECT_GT(summary.t_final, 0.0);
@@ -310,11 +302,9 @@ TEST(DormandPrinceStatus, FailsWhenFieldThrows) {
   std::vector<Sample> samples;
   OdeSummary summary;
   ASSERT_NO_THROW(summary = IntegrateDormandPrince(
-                      field, {0.0}, Options(10.0, 0.25, 1e-8),
-                      Recorder(&samples)));
+                      field, {0.0}, Options(10.0, 0.25, 1e-8), Recorder(&samples)));
   ASSERT_EQ(summary.status, OdeStatus::kFailed);
-  EXPECT_NE(summary.reason.find("x left the domain"), std::string::npos)
-      << summary.reason;
+  EXPECT_NE(summary.reason.find("x left the domain"), std::string::npos) << summary.reason;
   EXPECT_NE(summary.reason.find("t = "), std::string::npos) << summary.reason;
   EXPECT_LE(summary.x_final[0], 1.5);
   EXPECT_LT(summary.t_final, 1.5 + kRoundoff);
@@ -327,8 +317,8 @@ TEST(DormandPrinceStatus, FailsAtStartWhenInitialStateIsOutside) {
     throw std::invalid_argument("outside");
   };
   std::vector<Sample> samples;
-  const OdeSummary summary = IntegrateDormandPrince(
-      field, {0.0}, Options(1.0, 0.1, 1e-8), Recorder(&samples));
+  const OdeSummary summary =
+      IntegrateDormandPrince(field, {0.0}, Options(1.0, 0.1, 1e-8), Recorder(&samples));
   EXPECT_EQ(summary.status, OdeStatus::kFailed);
   EXPECT_NE(summary.reason.find("outside"), std::string::npos);
   EXPECT_EQ(summary.t_final, 0.0);
@@ -339,11 +329,8 @@ TEST(DormandPrinceStatus, FailsAtStartWhenInitialStateIsOutside) {
 // without bound and the run must end as kFailed (non-finite state, step-size
 // underflow or odeint giving up), never by throwing or hanging.
 TEST(DormandPrinceStatus, FailsOnFiniteTimeBlowUp) {
-  const OdeField field = [](double, const OdeVector& x, OdeVector& dxdt) {
-    dxdt[0] = x[0] * x[0];
-  };
-  const OdeSummary summary =
-      IntegrateDormandPrince(field, {1.0}, Options(2.0, 0.1, 1e-8), nullptr);
+  const OdeField field = [](double, const OdeVector& x, OdeVector& dxdt) { dxdt[0] = x[0] * x[0]; };
+  const OdeSummary summary = IntegrateDormandPrince(field, {1.0}, Options(2.0, 0.1, 1e-8), nullptr);
   ASSERT_EQ(summary.status, OdeStatus::kFailed);
   EXPECT_FALSE(summary.reason.empty());
   // The numerical solution's blow-up time differs from the exact t = 1 by an
@@ -358,27 +345,21 @@ TEST(DormandPrinceStatus, FailsOnNonFiniteField) {
   const OdeField field = [](double t, const OdeVector&, OdeVector& dxdt) {
     dxdt[0] = t < 0.5 ? 1.0 : std::nan("");
   };
-  const OdeSummary summary =
-      IntegrateDormandPrince(field, {0.0}, Options(1.0, 0.1, 1e-8), nullptr);
+  const OdeSummary summary = IntegrateDormandPrince(field, {0.0}, Options(1.0, 0.1, 1e-8), nullptr);
   ASSERT_EQ(summary.status, OdeStatus::kFailed);
-  EXPECT_NE(summary.reason.find("non-finite"), std::string::npos)
-      << summary.reason;
+  EXPECT_NE(summary.reason.find("non-finite"), std::string::npos) << summary.reason;
   EXPECT_TRUE(std::isfinite(summary.x_final[0]));
 }
 
 TEST(DormandPrinceStatus, RejectsInvalidOptions) {
-  EXPECT_THROW(IntegrateDormandPrince(Decay, {1.0}, Options(0.0, 0.1, 1e-8),
-                                      nullptr),
+  EXPECT_THROW(IntegrateDormandPrince(Decay, {1.0}, Options(0.0, 0.1, 1e-8), nullptr),
                std::invalid_argument);
-  EXPECT_THROW(IntegrateDormandPrince(Decay, {1.0}, Options(1.0, 0.0, 1e-8),
-                                      nullptr),
+  EXPECT_THROW(IntegrateDormandPrince(Decay, {1.0}, Options(1.0, 0.0, 1e-8), nullptr),
                std::invalid_argument);
-  EXPECT_THROW(IntegrateDormandPrince(Decay, {1.0}, Options(1.0, 0.1, -1.0),
-                                      nullptr),
+  EXPECT_THROW(IntegrateDormandPrince(Decay, {1.0}, Options(1.0, 0.1, -1.0), nullptr),
                std::invalid_argument);
-  EXPECT_THROW(
-      IntegrateDormandPrince(Decay, {}, Options(1.0, 0.1, 1e-8), nullptr),
-      std::invalid_argument);
+  EXPECT_THROW(IntegrateDormandPrince(Decay, {}, Options(1.0, 0.1, 1e-8), nullptr),
+               std::invalid_argument);
 }
 
 TEST(DormandPrinceStatus, ToStringNamesEveryStatus) {

@@ -2,17 +2,18 @@
 // report.md are written, images have the house size, and the report's
 // covgame column is computed (it equals an independent computation and
 // changes when an example input changes).
+#include "covgame/experiments/reproduce.h"
+
+#include <gtest/gtest.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
 
-#include <gtest/gtest.h>
-
-#include "covgame/render/figures.h"
 #include "covgame/game/reduced_game.h"
-#include "covgame/experiments/reproduce.h"
+#include "covgame/render/figures.h"
 
 namespace covgame {
 namespace {
@@ -31,7 +32,9 @@ std::pair<int, int> PngSize(const fs::path& png) {
   std::ifstream in(png, std::ios::binary);
   unsigned char header[24] = {};
   in.read(reinterpret_cast<char*>(header), sizeof header);
-  auto be32 = [&](int at) { return (header[at] << 24) | (header[at + 1] << 16) | (header[at + 2] << 8) | header[at + 3]; };
+  auto be32 = [&](int at) {
+    return (header[at] << 24) | (header[at + 1] << 16) | (header[at + 2] << 8) | header[at + 3];
+  };
   return {be32(16), be32(20)};
 }
 
@@ -47,8 +50,14 @@ TEST(Reproduce, WritesEveryFigureAndTheReport) {
   options.out_dir = FreshDir("full");
   options.examples_dir = kExamples;
   const ReproduceResult result = Reproduce(options);
-  for (const char* name : {"trajectories_a", "trajectories_b", "distance", "payoff", "eigenvalues", "nash_3v1_a",
-                           "nash_3v1_b", "hessian_3v1"}) {
+  for (const char* name : {"trajectories_a",
+                           "trajectories_b",
+                           "distance",
+                           "payoff",
+                           "eigenvalues",
+                           "nash_3v1_a",
+                           "nash_3v1_b",
+                           "hessian_3v1"}) {
     const fs::path png = options.out_dir / (std::string(name) + ".png");
     ASSERT_TRUE(fs::exists(png)) << png;
     EXPECT_GT(fs::file_size(options.out_dir / (std::string(name) + ".svg")), 1000u) << name;
@@ -62,7 +71,9 @@ TEST(Reproduce, WritesEveryFigureAndTheReport) {
   // One table line per row, each with a verdict.
   int table_rows = 0;
   for (std::string line; std::getline(report, line);) {
-    if (line.rfind("| ", 0) == 0 && (line.find("| agrees |") != std::string::npos || line.find("**differs**") != std::string::npos)) ++table_rows;
+    if (line.rfind("| ", 0) == 0 && (line.find("| agrees |") != std::string::npos ||
+                                     line.find("**differs**") != std::string::npos))
+      ++table_rows;
   }
   EXPECT_EQ(table_rows, static_cast<int>(result.rows.size()));
   EXPECT_GE(result.rows.size(), 25u);
@@ -89,7 +100,8 @@ TEST(Reproduce, ReportValuesAreComputed) {
   // the sigma-60 rows must follow the input, not a stored value.
   const fs::path altered = FreshDir("examples");
   fs::create_directories(altered);
-  for (const auto& entry : fs::directory_iterator(kExamples)) fs::copy(entry.path(), altered / entry.path().filename());
+  for (const auto& entry : fs::directory_iterator(kExamples))
+    fs::copy(entry.path(), altered / entry.path().filename());
   {
     std::ifstream in(kExamples / "paper_3v1_sigma60.toml");
     std::stringstream text;

@@ -10,9 +10,9 @@
 #include <sstream>
 #include <string>
 
-#include "covgame/io/run_directory.h"
-#include "covgame/game/reduced_game.h"
 #include "covgame/dynamics/simulation.h"
+#include "covgame/game/reduced_game.h"
+#include "covgame/io/run_directory.h"
 
 namespace covgame {
 namespace {
@@ -61,7 +61,8 @@ TEST(SweepParseTest, GridIsCartesianProductLastKeyFastest) {
   const SweepSpec spec = ParseSweep(kSweepText, "test.toml", kExamples);
   ASSERT_EQ(spec.size(), 3 * 2 * 2);
   // Keys in sorted order.
-  ASSERT_EQ(spec.keys, (std::vector<std::string>{"adversaries.sigma", "agents.count", "agents.gain"}));
+  ASSERT_EQ(spec.keys,
+            (std::vector<std::string>{"adversaries.sigma", "agents.count", "agents.gain"}));
   EXPECT_EQ(spec.values[0], (std::vector<std::string>{"20", "2", "1"}));
   EXPECT_EQ(spec.values[1], (std::vector<std::string>{"20", "2", "2"}));
   EXPECT_EQ(spec.values[3], (std::vector<std::string>{"20", "3", "1"}));
@@ -80,7 +81,8 @@ agents.gain = 1.5
 [[runs]]
 agents.gain = 2.5
 )",
-                                    "test.toml", kExamples);
+                                    "test.toml",
+                                    kExamples);
   ASSERT_EQ(spec.size(), 2);
   const Scenario run1 = BuildRunScenario(spec, 1);
   EXPECT_EQ(run1.params.k_p, 2.5);
@@ -101,12 +103,12 @@ TEST(SweepParseTest, RejectsBadFilesWithScenarioError) {
                ScenarioError);  // not a scalar key
   EXPECT_THROW(ParseSweep(base + "[grid]\nagents.count = [0]\n", "t.toml", kExamples),
                ScenarioError);
-  EXPECT_THROW(ParseSweep(base + "task = \"optimise\"\n[grid]\nagents.gain = [1]\n", "t.toml",
-                          kExamples),
-               ScenarioError);
-  EXPECT_THROW(ParseSweep("base = \"missing.toml\"\n[grid]\nagents.gain = [1]\n", "t.toml",
-                          kExamples),
-               ScenarioError);
+  EXPECT_THROW(
+      ParseSweep(base + "task = \"optimise\"\n[grid]\nagents.gain = [1]\n", "t.toml", kExamples),
+      ScenarioError);
+  EXPECT_THROW(
+      ParseSweep("base = \"missing.toml\"\n[grid]\nagents.gain = [1]\n", "t.toml", kExamples),
+      ScenarioError);
 }
 
 TEST(SweepParseTest, RandomTeamsAreSeededPerRunAndInsideTheDomain) {
@@ -280,7 +282,8 @@ adversaries.sigma = 20.0
 agents.gain = 2.0
 adversaries.sigma = 12.0
 )",
-                                    "test.toml", kExamples);
+                                    "test.toml",
+                                    kExamples);
   std::set<std::string> statuses;
   for (int i = 0; i < spec.size(); ++i) {
     const SweepRunResult row = *RunSweepRun(spec, i);
@@ -350,7 +353,8 @@ adversaries.gain = 2.0
 adversaries.sigma = 25.0
 agents.gain = 1.0
 )",
-                                     "reduced.toml", kExamples);
+                                     "reduced.toml",
+                                     kExamples);
   const ReducedRun r = BuildReducedRun(other, 0);
   EXPECT_DOUBLE_EQ(r.epsilon(), 2.0);
   EXPECT_DOUBLE_EQ(r.gamma(), 0.5);
@@ -362,23 +366,28 @@ TEST(SweepReducedTest, RejectsBadReducedFiles) {
   const std::string head = "task = \"reduced\"\n";
   // No epsilon or sigma; both; a base; a planar key; a bad interval; gamma <= 0.
   EXPECT_THROW(ParseSweep(head + "[grid]\ngamma = [1]\n", "t.toml", kExamples), ScenarioError);
-  EXPECT_THROW(ParseSweep(head + "[set]\nadversaries.sigma = 1\n[grid]\nepsilon = [1]\n", "t.toml",
+  EXPECT_THROW(
+      ParseSweep(
+          head + "[set]\nadversaries.sigma = 1\n[grid]\nepsilon = [1]\n", "t.toml", kExamples),
+      ScenarioError);
+  EXPECT_THROW(ParseSweep("base = \"paper_3v3_gamma3.toml\"\n" + head + "[grid]\nepsilon = [1]\n",
+                          "t.toml",
                           kExamples),
                ScenarioError);
-  EXPECT_THROW(ParseSweep("base = \"paper_3v3_gamma3.toml\"\n" + head + "[grid]\nepsilon = [1]\n",
-                          "t.toml", kExamples),
-               ScenarioError);
-  EXPECT_THROW(ParseSweep(head + "[grid]\nepsilon = [1]\nagents.count = [2]\n", "t.toml", kExamples),
-               ScenarioError);
-  EXPECT_THROW(ParseSweep(head + "[set]\ndomain.a = 2\n[grid]\nepsilon = [1]\n", "t.toml", kExamples),
-               ScenarioError);
+  EXPECT_THROW(
+      ParseSweep(head + "[grid]\nepsilon = [1]\nagents.count = [2]\n", "t.toml", kExamples),
+      ScenarioError);
+  EXPECT_THROW(
+      ParseSweep(head + "[set]\ndomain.a = 2\n[grid]\nepsilon = [1]\n", "t.toml", kExamples),
+      ScenarioError);
   EXPECT_THROW(ParseSweep(head + "[grid]\nepsilon = [1]\ngamma = [1, 0]\n", "t.toml", kExamples),
                ScenarioError);
   try {
     ParseSweep(head + "[grid]\nepsilon = [1]\nsimulation.bogus = [1]\n", "t.toml", kExamples);
     FAIL() << "no error";
   } catch (const ScenarioError& error) {
-    EXPECT_NE(std::string(error.what()).find("simulation.bogus"), std::string::npos) << error.what();
+    EXPECT_NE(std::string(error.what()).find("simulation.bogus"), std::string::npos)
+        << error.what();
   }
 }
 
@@ -389,10 +398,10 @@ TEST_F(SweepDirTest, ReducedRunsMatchTheClosedFormRegimes) {
   const double eps_c = EpsilonCritical();
   for (const SweepRunResult& row : rows) {
     const ReducedRun run = BuildReducedRun(spec, row.index);
-    const ReducedGameMidpoint mid =
-        AnalyzeReducedGame(run.params.a, run.params.b, run.params.sigma, run.params.k_p, run.params.k_s);
-    SCOPED_TRACE("epsilon " + std::to_string(run.epsilon()) + " gamma " + std::to_string(run.gamma()) +
-                 ": " + row.status + " " + row.reason);
+    const ReducedGameMidpoint mid = AnalyzeReducedGame(
+        run.params.a, run.params.b, run.params.sigma, run.params.k_p, run.params.k_s);
+    SCOPED_TRACE("epsilon " + std::to_string(run.epsilon()) + " gamma " +
+                 std::to_string(run.gamma()) + ": " + row.status + " " + row.reason);
     EXPECT_TRUE(row.reason.empty());
     EXPECT_GT(row.field_evaluations, 0);
     ASSERT_TRUE(row.final_H.has_value());

@@ -2,12 +2,12 @@
 // of the engine's own field, gradient and payoff (include/covgame/game/derivatives.h).
 #include "covgame/game/derivatives.h"
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
 #include <random>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "covgame/analysis/finite_difference.h"
 #include "covgame/game/game.h"
@@ -67,8 +67,7 @@ double ShortestVoronoiEdge(const Case& c) {
 // other one when near_boundary) within 1 unit of an edge, sigma per adversary
 // drawn from [sigma_lo, sigma_hi]. Rejects partitions with a Voronoi edge
 // shorter than kMinEdgeLength (see above).
-Case RandomCase(int M, int N, double sigma_lo, double sigma_hi, bool near_boundary,
-                unsigned seed) {
+Case RandomCase(int M, int N, double sigma_lo, double sigma_hi, bool near_boundary, unsigned seed) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> coord(1.0, kSide - 1.0);
   std::uniform_real_distribution<double> edge_gap(0.0, 1.0);
@@ -82,10 +81,18 @@ Case RandomCase(int M, int N, double sigma_lo, double sigma_hi, bool near_bounda
       if (near_boundary && j % 2 == 0) {
         const double gap = edge_gap(rng);
         switch (side(rng)) {
-          case 0: s.x() = gap; break;
-          case 1: s.x() = kSide - gap; break;
-          case 2: s.y() = gap; break;
-          default: s.y() = kSide - gap; break;
+          case 0:
+            s.x() = gap;
+            break;
+          case 1:
+            s.x() = kSide - gap;
+            break;
+          case 2:
+            s.y() = gap;
+            break;
+          default:
+            s.y() = kSide - gap;
+            break;
         }
       }
       c.state.s.push_back(s);
@@ -112,9 +119,8 @@ double StepFor(const Case& c, double fraction) {
 // Compares two square (2M+2N) matrices block by block (pp, ps, sp, ss), each
 // block relative to its own largest entry, with an absolute floor relative to
 // the whole matrix.
-::testing::AssertionResult CompareBlocks(const Eigen::MatrixXd& actual,
-                                         const Eigen::MatrixXd& expected, int M, int N,
-                                         double tol) {
+::testing::AssertionResult CompareBlocks(
+    const Eigen::MatrixXd& actual, const Eigen::MatrixXd& expected, int M, int N, double tol) {
   const double floor = kFdFloor * expected.cwiseAbs().maxCoeff();
   const int offsets[2] = {0, 2 * M};
   const int sizes[2] = {2 * M, 2 * N};
@@ -123,7 +129,9 @@ double StepFor(const Case& c, double fraction) {
     for (int c = 0; c < 2; ++c) {
       auto result = CompareMatrices(actual.block(offsets[r], offsets[c], sizes[r], sizes[c]),
                                     expected.block(offsets[r], offsets[c], sizes[r], sizes[c]),
-                                    tol, Mode::kRelative, floor);
+                                    tol,
+                                    Mode::kRelative,
+                                    floor);
       if (!result) {
         return ::testing::AssertionFailure()
                << "block " << names[r] << names[c] << ": " << result.message();
@@ -164,14 +172,19 @@ class DerivativesTest : public ::testing::TestWithParam<Config> {};
 TEST_P(DerivativesTest, FieldJacobianMatchesFiniteDifferences) {
   const Config& cfg = GetParam();
   for (unsigned seed = 1; seed <= 3; ++seed) {
-    const Case c = RandomCase(cfg.M, cfg.N, cfg.sigma_lo, cfg.sigma_hi, cfg.near_boundary,
+    const Case c = RandomCase(cfg.M,
+                              cfg.N,
+                              cfg.sigma_lo,
+                              cfg.sigma_hi,
+                              cfg.near_boundary,
                               1000u * seed + static_cast<unsigned>(cfg.M * 17 + cfg.N));
     const Eigen::MatrixXd analytic = FieldJacobian(c.params, c.state);
     const Eigen::MatrixXd fd = FiniteDifferenceJacobian(
         [&](const Eigen::VectorXd& x) {
           return GameField(c.params, GameState::Unflatten(x, cfg.M, cfg.N));
         },
-        c.state.Flatten(), StepFor(c, 1e-3));
+        c.state.Flatten(),
+        StepFor(c, 1e-3));
     EXPECT_TRUE(CompareBlocks(analytic, fd, cfg.M, cfg.N, kJacobianVsFd)) << "seed " << seed;
   }
 }
@@ -179,20 +192,27 @@ TEST_P(DerivativesTest, FieldJacobianMatchesFiniteDifferences) {
 TEST_P(DerivativesTest, HessianMatchesFiniteDifferencesOfGradient) {
   const Config& cfg = GetParam();
   for (unsigned seed = 1; seed <= 3; ++seed) {
-    const Case c = RandomCase(cfg.M, cfg.N, cfg.sigma_lo, cfg.sigma_hi, cfg.near_boundary,
+    const Case c = RandomCase(cfg.M,
+                              cfg.N,
+                              cfg.sigma_lo,
+                              cfg.sigma_hi,
+                              cfg.near_boundary,
                               2000u * seed + static_cast<unsigned>(cfg.M * 17 + cfg.N));
     const Eigen::MatrixXd analytic = HessianH(c.params, c.state);
     const Eigen::MatrixXd fd = FiniteDifferenceJacobian(
         [&](const Eigen::VectorXd& x) {
           return Gradient(c.params, GameState::Unflatten(x, cfg.M, cfg.N));
         },
-        c.state.Flatten(), StepFor(c, 1e-3));
+        c.state.Flatten(),
+        StepFor(c, 1e-3));
     EXPECT_TRUE(CompareBlocks(analytic, fd, cfg.M, cfg.N, kJacobianVsFd)) << "seed " << seed;
     EXPECT_TRUE(CompareMatrices(analytic, analytic.transpose(), kSymmetric, Mode::kAbsolute));
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(RandomStates, DerivativesTest, ::testing::ValuesIn(kConfigs),
+INSTANTIATE_TEST_SUITE_P(RandomStates,
+                         DerivativesTest,
+                         ::testing::ValuesIn(kConfigs),
                          [](const auto& param_info) { return param_info.param.name; });
 
 // Second differences of H itself: independent of the engine's gradient.
@@ -204,7 +224,8 @@ TEST(DerivativesTest, HessianMatchesSecondDifferencesOfH) {
         [&](const Eigen::VectorXd& x) {
           return EvaluateGame(c.params, GameState::Unflatten(x, 4, 3)).H;
         },
-        c.state.Flatten(), StepFor(c, 2e-2));
+        c.state.Flatten(),
+        StepFor(c, 2e-2));
     EXPECT_TRUE(CompareBlocks(analytic, fd, 4, 3, kHessianVsSecondFd)) << "seed " << seed;
   }
 }
@@ -217,12 +238,14 @@ TEST(DerivativesTest, PaperThreeVersusThreeNonEquilibrium) {
   const Eigen::MatrixXd jac = FieldJacobian(c.params, c.state);
   const Eigen::MatrixXd jac_fd = FiniteDifferenceJacobian(
       [&](const Eigen::VectorXd& x) { return GameField(c.params, GameState::Unflatten(x, 3, 3)); },
-      c.state.Flatten(), StepFor(c, 1e-3));
+      c.state.Flatten(),
+      StepFor(c, 1e-3));
   EXPECT_TRUE(CompareBlocks(jac, jac_fd, 3, 3, kJacobianVsFd));
   const Eigen::MatrixXd hess = HessianH(c.params, c.state);
   const Eigen::MatrixXd hess_fd = FiniteDifferenceJacobian(
       [&](const Eigen::VectorXd& x) { return Gradient(c.params, GameState::Unflatten(x, 3, 3)); },
-      c.state.Flatten(), StepFor(c, 1e-3));
+      c.state.Flatten(),
+      StepFor(c, 1e-3));
   EXPECT_TRUE(CompareBlocks(hess, hess_fd, 3, 3, kJacobianVsFd));
   // H_pp is symmetric while the paper's -2 m_i (dc^p_i/dp_k - delta I) is not
   // away from equilibrium: check that the dropped product-rule term matters.
@@ -249,22 +272,27 @@ TEST(DerivativesTest, SingleAgentWholePlaneClosedForms) {
   const Vec2 s(5.0, -3.0);
   const Vec2 r(0.3 * kSigma, -0.2 * kSigma);
   const double half = 12.0 * kSigma;
-  Case c{GameParameters{ConvexPolygon({s + Vec2(-half, -half), s + Vec2(half, -half),
-                                       s + Vec2(half, half), s + Vec2(-half, half)}),
-                        1.3, 0.7, {kSigma}},
+  Case c{GameParameters{ConvexPolygon({s + Vec2(-half, -half),
+                                       s + Vec2(half, -half),
+                                       s + Vec2(half, half),
+                                       s + Vec2(-half, half)}),
+                        1.3,
+                        0.7,
+                        {kSigma}},
          GameState{{s + r}, {s}}};
   const Eigen::Matrix2d I = Eigen::Matrix2d::Identity();
   Eigen::MatrixXd hess_expected(4, 4);
   hess_expected << 2.0 * I, -2.0 * I, -2.0 * I, 2.0 * I;
-  EXPECT_TRUE(CompareMatrices(HessianH(c.params, c.state), hess_expected, covgame::testing::kExact));
+  EXPECT_TRUE(
+      CompareMatrices(HessianH(c.params, c.state), hess_expected, covgame::testing::kExact));
   const double D = 2.0 * kSigma * kSigma + r.squaredNorm();
   const Eigen::Matrix2d dgamma =
       -2.0 * kSigma * kSigma * (I / D - 2.0 * r * r.transpose() / (D * D));
   Eigen::MatrixXd jac_expected(4, 4);
   jac_expected << -c.params.k_p * I, c.params.k_p * I, c.params.k_s * dgamma,
       -c.params.k_s * dgamma;
-  EXPECT_TRUE(CompareMatrices(FieldJacobian(c.params, c.state), jac_expected,
-                              covgame::testing::kExact));
+  EXPECT_TRUE(
+      CompareMatrices(FieldJacobian(c.params, c.state), jac_expected, covgame::testing::kExact));
 }
 
 // The FD checker itself, on a function with a known Jacobian and Hessian.

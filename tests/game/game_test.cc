@@ -4,12 +4,12 @@
 // derivative, a conservation law), not a value copied from the code.
 #include "covgame/game/game.h"
 
+#include <gtest/gtest.h>
+
+#include <boost/math/constants/constants.hpp>
 #include <cmath>
 #include <cstdlib>
 #include <random>
-
-#include <boost/math/constants/constants.hpp>
-#include <gtest/gtest.h>
 
 #include "covgame/integrals/gaussian_moments.h"
 #include "support/test_util.h"
@@ -19,11 +19,11 @@ namespace {
 
 using Real = long double;
 
-GameParameters Square(double side, std::vector<double> sigma, double k_p = 3.0,
-                      double k_s = 1.0) {
-  return GameParameters{
-      ConvexPolygon({Vec2(0, 0), Vec2(side, 0), Vec2(side, side), Vec2(0, side)}), k_p, k_s,
-      std::move(sigma)};
+GameParameters Square(double side, std::vector<double> sigma, double k_p = 3.0, double k_s = 1.0) {
+  return GameParameters{ConvexPolygon({Vec2(0, 0), Vec2(side, 0), Vec2(side, side), Vec2(0, side)}),
+                        k_p,
+                        k_s,
+                        std::move(sigma)};
 }
 
 // The paper's 3-vs-3 initial state (Section 5.1), sigma = 20.
@@ -175,8 +175,10 @@ TEST(EvaluateGame, LyapunovPartsSumToDerivativeAlongField) {
     const double h = 0.2 / f.norm();  // moves the state by 1e-2 sigma
     const double fd = Derivative5([&](double t) { return Payoff(params, x + t * f, 3, 3); }, h);
     const double parts = ev.dHdt_agents + ev.dHdt_adversaries;
-    EXPECT_NEAR(parts, fd, testing::kFiniteDifference * (std::abs(ev.dHdt_agents) +
-                                                          std::abs(ev.dHdt_adversaries)));
+    EXPECT_NEAR(
+        parts,
+        fd,
+        testing::kFiniteDifference * (std::abs(ev.dHdt_agents) + std::abs(ev.dHdt_adversaries)));
     EXPECT_LT(ev.dHdt_agents, 0.0);
     EXPECT_GT(ev.dHdt_adversaries, 0.0);
   }

@@ -5,20 +5,20 @@
 // change, or the behaviour of trajectories of the ODE it linearizes.
 #include "covgame/game/reduced_game.h"
 
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
 #include <algorithm>
+#include <boost/math/constants/constants.hpp>
+#include <boost/math/quadrature/gauss_kronrod.hpp>
+#include <boost/math/special_functions/erf.hpp>
+#include <boost/multiprecision/cpp_bin_float.hpp>
 #include <cmath>
 #include <complex>
 #include <functional>
 #include <random>
 #include <stdexcept>
 #include <vector>
-
-#include <Eigen/Dense>
-#include <boost/math/constants/constants.hpp>
-#include <boost/math/quadrature/gauss_kronrod.hpp>
-#include <boost/math/special_functions/erf.hpp>
-#include <boost/multiprecision/cpp_bin_float.hpp>
-#include <gtest/gtest.h>
 
 namespace covgame {
 namespace {
@@ -44,7 +44,8 @@ constexpr double kFiniteDifference = 1e-8;
 enum class Compare { kAbsolute, kRelativeToMax };
 
 ::testing::AssertionResult MatricesNear(const Eigen::MatrixXd& actual,
-                                        const Eigen::MatrixXd& expected, double tolerance,
+                                        const Eigen::MatrixXd& expected,
+                                        double tolerance,
                                         Compare mode) {
   if (actual.rows() != expected.rows() || actual.cols() != expected.cols()) {
     return ::testing::AssertionFailure() << "shape mismatch";
@@ -58,11 +59,10 @@ enum class Compare { kAbsolute, kRelativeToMax };
       mode == Compare::kAbsolute ? 1.0 : std::max(expected.cwiseAbs().maxCoeff(), 1e-300);
   const double error = (actual - expected).cwiseAbs().maxCoeff();
   if (error <= tolerance * scale) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure()
-         << "max |actual - expected| = " << error << " > " << tolerance << " * " << scale
-         << "\nactual:\n"
-         << actual << "\nexpected:\n"
-         << expected;
+  return ::testing::AssertionFailure() << "max |actual - expected| = " << error << " > "
+                                       << tolerance << " * " << scale << "\nactual:\n"
+                                       << actual << "\nexpected:\n"
+                                       << expected;
 }
 
 ::testing::AssertionResult RelativelyNear(double actual, double expected, double tolerance) {
@@ -71,9 +71,8 @@ enum class Compare { kAbsolute, kRelativeToMax };
   }
   const double error = std::abs(actual - expected);
   if (error <= tolerance * std::abs(expected)) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure()
-         << actual << " vs " << expected << ": relative error " << error / std::abs(expected)
-         << " > " << tolerance;
+  return ::testing::AssertionFailure() << actual << " vs " << expected << ": relative error "
+                                       << error / std::abs(expected) << " > " << tolerance;
 }
 
 // ---- the reusable finite-difference checker ------------------------------
@@ -82,7 +81,8 @@ enum class Compare { kAbsolute, kRelativeToMax };
 template <int Rows>
 Eigen::Matrix<double, Rows, 2> CentralDifferenceJacobian(
     const std::function<Eigen::Matrix<double, Rows, 1>(const Eigen::Vector2d&)>& f,
-    const Eigen::Vector2d& x, double h) {
+    const Eigen::Vector2d& x,
+    double h) {
   Eigen::Matrix<double, Rows, 2> jacobian;
   for (int j = 0; j < 2; ++j) {
     Eigen::Vector2d forward = x, backward = x;
@@ -160,8 +160,8 @@ TEST(TruncatedNormalMoment, MatchesHundredDigitReference) {
 TEST(TruncatedNormalMoment, MatchesGaussKronrodQuadrature) {
   for (double epsilon : {1e-3, 0.3, 1.0, 1.37, 2.0, 5.0, 12.0, 40.0}) {
     for (int k = 0; k <= kMaxTruncatedMomentOrder; k += 2) {
-      EXPECT_TRUE(
-          RelativelyNear(TruncatedNormalMoment(k, epsilon), QuadratureMoment(k, epsilon), kReference))
+      EXPECT_TRUE(RelativelyNear(
+          TruncatedNormalMoment(k, epsilon), QuadratureMoment(k, epsilon), kReference))
           << "k = " << k << ", epsilon = " << epsilon;
     }
   }
@@ -184,8 +184,8 @@ TEST(TruncatedNormalMoment, DerivativeIsTwiceTheIntegrandAtTheEdge) {
   for (double epsilon : {0.05, 0.5, 1.0, 2.0, 4.0}) {
     for (int k = 0; k <= kMaxTruncatedMomentOrder; k += 2) {
       const double h = kFdRelativeStep * epsilon;
-      const double fd = CentralDifference(
-          [k](double e) { return TruncatedNormalMoment(k, e); }, epsilon, h);
+      const double fd =
+          CentralDifference([k](double e) { return TruncatedNormalMoment(k, e); }, epsilon, h);
       const double expected = 2.0 * std::pow(epsilon, k) * StandardNormalDensity(epsilon);
       EXPECT_TRUE(RelativelyNear(fd, expected, kFiniteDifference))
           << "k = " << k << ", epsilon = " << epsilon;
@@ -212,8 +212,7 @@ TEST(TruncatedNormalMoment, PaperIntegrationByPartsFormulasHold) {
     const double rhs2 = -2.0 * e * psi + mu0;
     const double rhs4 = -2.0 * e * (e * e + 3.0) * psi + 3.0 * mu0;
     EXPECT_NEAR(TruncatedNormalMoment(2, e), rhs2, 4 * kUlp * (2 * e * psi + mu0)) << e;
-    EXPECT_NEAR(TruncatedNormalMoment(4, e), rhs4,
-                4 * kUlp * (2 * e * (e * e + 3) * psi + 3 * mu0))
+    EXPECT_NEAR(TruncatedNormalMoment(4, e), rhs4, 4 * kUlp * (2 * e * (e * e + 3) * psi + 3 * mu0))
         << e;
   }
 }
@@ -262,13 +261,13 @@ TEST(MidpointHessianSS, ShapeClaimedByThePaper) {
     EXPECT_GT(current, previous) << e;
     previous = current;
   }
-  EXPECT_NEAR(MidpointHessianSS(40.0), 2.0, 1e-15);  // 3 - 1
+  EXPECT_NEAR(MidpointHessianSS(40.0), 2.0, 1e-15);     // 3 - 1
   EXPECT_LT(std::abs(MidpointHessianSS(1e-4)), 1e-12);  // H_ss(0) = 0
   // dH_ss/depsilon = 2 e^2 (e^2 - 1) psi(e) (paper's remark; correct).
   for (double e : {0.2, 0.9, 1.1, 1.37, 2.5, 4.0}) {
     const double fd = CentralDifference(MidpointHessianSS, e, kFdRelativeStep * e);
-    EXPECT_TRUE(RelativelyNear(fd, 2 * e * e * (e * e - 1) * StandardNormalDensity(e),
-                               kFiniteDifference))
+    EXPECT_TRUE(
+        RelativelyNear(fd, 2 * e * e * (e * e - 1) * StandardNormalDensity(e), kFiniteDifference))
         << e;
   }
 }
@@ -308,10 +307,10 @@ TEST(EvaluateReducedGame, MatchesQuadratureOfTheDefinitions) {
       const double xm = Integrate([&](double x) { return x * phi(x); }, dom.a, dom.b);
       const double mhat =
           Integrate([&](double x) { return (x - p) * (x - p) * phi(x); }, dom.a, dom.b);
-      const double xmhat = Integrate(
-          [&](double x) { return x * (x - p) * (x - p) * phi(x); }, dom.a, dom.b);
-      const double h_s = Integrate(
-          [&](double x) { return (x - p) * (x - p) * (x - s) * phi(x); }, dom.a, dom.b) /
+      const double xmhat =
+          Integrate([&](double x) { return x * (x - p) * (x - p) * phi(x); }, dom.a, dom.b);
+      const double h_s =
+          Integrate([&](double x) { return (x - p) * (x - p) * (x - s) * phi(x); }, dom.a, dom.b) /
           (dom.sigma * dom.sigma);
       const ReducedGameEvaluation ev = EvaluateReducedGame(dom.a, dom.b, dom.sigma, kP, kS, p, s);
       EXPECT_TRUE(RelativelyNear(ev.mass, m, kExact));
@@ -324,7 +323,8 @@ TEST(EvaluateReducedGame, MatchesQuadratureOfTheDefinitions) {
       EXPECT_NEAR(ev.gradient[1], h_s, kExact * scale);
       EXPECT_NEAR(ev.gradient[0], -2 * ev.mass * (ev.centroid_p - p), kExact * scale);
       EXPECT_NEAR(ev.gradient[1],
-                  ev.mass_hat * (ev.centroid_s - s) / (dom.sigma * dom.sigma), kExact * scale);
+                  ev.mass_hat * (ev.centroid_s - s) / (dom.sigma * dom.sigma),
+                  kExact * scale);
       EXPECT_NEAR(ev.field[0], kP * (ev.centroid_p - p), kExact * scale);
       EXPECT_NEAR(ev.field[1], kS * (ev.centroid_s - s), kExact * scale);
     }
@@ -352,20 +352,27 @@ TEST(EvaluateReducedGame, DerivativesMatchCentralDifferences) {
     points.emplace_back(0.5 * (dom.a + dom.b), 0.5 * (dom.a + dom.b));  // the fixed point
     for (const Eigen::Vector2d& x : points) {
       const ReducedGameEvaluation ev = eval(x);
-      EXPECT_TRUE(MatricesNear(ev.gradient.transpose(), CentralDifferenceJacobian<1>(h_of, x, h),
-                               kFiniteDifference, Compare::kRelativeToMax))
+      EXPECT_TRUE(MatricesNear(ev.gradient.transpose(),
+                               CentralDifferenceJacobian<1>(h_of, x, h),
+                               kFiniteDifference,
+                               Compare::kRelativeToMax))
           << "gradient at " << x.transpose();
-      EXPECT_TRUE(MatricesNear(ev.hessian, CentralDifferenceJacobian<2>(gradient_of, x, h),
-                               kFiniteDifference, Compare::kRelativeToMax))
+      EXPECT_TRUE(MatricesNear(ev.hessian,
+                               CentralDifferenceJacobian<2>(gradient_of, x, h),
+                               kFiniteDifference,
+                               Compare::kRelativeToMax))
           << "Hessian at " << x.transpose();
-      EXPECT_TRUE(MatricesNear(ev.jacobian, CentralDifferenceJacobian<2>(field_of, x, h),
-                               kFiniteDifference, Compare::kRelativeToMax))
+      EXPECT_TRUE(MatricesNear(ev.jacobian,
+                               CentralDifferenceJacobian<2>(field_of, x, h),
+                               kFiniteDifference,
+                               Compare::kRelativeToMax))
           << "field Jacobian at " << x.transpose();
       Eigen::Matrix2d centroid_jacobian;
       centroid_jacobian << ev.dcp_dp, ev.dcp_ds, ev.dcs_dp, ev.dcs_ds;
       EXPECT_TRUE(MatricesNear(centroid_jacobian,
                                CentralDifferenceJacobian<2>(centroids_of, x, h),
-                               kFiniteDifference, Compare::kRelativeToMax))
+                               kFiniteDifference,
+                               Compare::kRelativeToMax))
           << "centroid Jacobian at " << x.transpose();
       EXPECT_TRUE(MatricesNear(ev.hessian, ev.hessian.transpose(), 0.0, Compare::kAbsolute));
     }
@@ -381,23 +388,22 @@ TEST(EvaluateReducedGame, PaperHessianFormulaHoldsOnlyAtTheFixedPoint) {
   const double s2 = dom.sigma * dom.sigma;
   const auto paper_hessian = [&](const ReducedGameEvaluation& ev) {
     Eigen::Matrix2d hp;
-    hp << -2 * ev.mass * (ev.dcp_dp - 1), -2 * ev.mass * ev.dcp_ds,
-        ev.mass_hat / s2 * ev.dcs_dp, ev.mass_hat / s2 * (ev.dcs_ds - 1);
+    hp << -2 * ev.mass * (ev.dcp_dp - 1), -2 * ev.mass * ev.dcp_ds, ev.mass_hat / s2 * ev.dcs_dp,
+        ev.mass_hat / s2 * (ev.dcs_ds - 1);
     return hp;
   };
   const double mid = 0.5 * (dom.a + dom.b);
   const ReducedGameEvaluation at_fixed_point =
       EvaluateReducedGame(dom.a, dom.b, dom.sigma, kP, kS, mid, mid);
-  EXPECT_TRUE(MatricesNear(paper_hessian(at_fixed_point), at_fixed_point.hessian, kExact,
-                           Compare::kRelativeToMax));
+  EXPECT_TRUE(MatricesNear(
+      paper_hessian(at_fixed_point), at_fixed_point.hessian, kExact, Compare::kRelativeToMax));
 
   const double p = 0.3, s = 0.8;
   const auto eval = [&](double pp, double ss) {
     return EvaluateReducedGame(dom.a, dom.b, dom.sigma, kP, kS, pp, ss);
   };
   const ReducedGameEvaluation ev = eval(p, s);
-  EXPECT_FALSE(
-      MatricesNear(paper_hessian(ev), ev.hessian, 1e-2, Compare::kRelativeToMax));
+  EXPECT_FALSE(MatricesNear(paper_hessian(ev), ev.hessian, 1e-2, Compare::kRelativeToMax));
   // Restore the dropped product-rule terms, with m_s, mhat_p, mhat_s by FD.
   const double h = kFdRelativeStep * dom.sigma;
   const double m_s = (eval(p, s + h).mass - eval(p, s - h).mass) / (2 * h);
@@ -466,8 +472,7 @@ TEST(AnalyzeReducedGame, TraceDeterminantAndTheirCancellationFreeForms) {
     EXPECT_NEAR(mp.det_factor, naive, 8 * kUlp * (1 + 2 * mp.mu2 / mp.mu0 + mp.mu4 / mp.mu2));
     EXPECT_TRUE(
         RelativelyNear(mp.det, -k_p * k_s * mp.det_hessian / (2 * mp.mu0 * mp.mu2), kExact));
-    EXPECT_TRUE(RelativelyNear(mp.trace, k_s * (mp.mu4 / mp.mu2 - 1 - k_p / k_s), kExact))
-        << e;
+    EXPECT_TRUE(RelativelyNear(mp.trace, k_s * (mp.mu4 / mp.mu2 - 1 - k_p / k_s), kExact)) << e;
   }
 }
 
@@ -487,8 +492,7 @@ TEST(AnalyzeReducedGame, DetJacobianPositiveForAllEpsilon) {
   }
   for (double e : {1e-3, 0.5, 2.0, 5.0, 10.0, 15.0}) {
     // 100-digit evaluation of eq. detJ (the naive form) and eq. detJrewrite.
-    const Big mu0 = ReferenceMoment(0, e), mu2 = ReferenceMoment(2, e),
-              mu4 = ReferenceMoment(4, e);
+    const Big mu0 = ReferenceMoment(0, e), mu2 = ReferenceMoment(2, e), mu4 = ReferenceMoment(4, e);
     const Big be(e);
     const Big psi = exp(-be * be / 2) / sqrt(2 * boost::math::constants::pi<Big>());
     const Big naive = 1 + 2 * mu2 / mu0 - mu4 / mu2;
@@ -590,8 +594,8 @@ struct TrajectorySummary {
   bool stayed_in_domain;
 };
 
-TrajectorySummary IntegrateRk4(double gamma, double k_s, const Eigen::Vector2d& start,
-                               double t_end, double window) {
+TrajectorySummary IntegrateRk4(
+    double gamma, double k_s, const Eigen::Vector2d& start, double t_end, double window) {
   constexpr double a = 0.0, b = 1.0, sigma = 0.25;
   // Step 0.01 against |lambda| ~ k_s: RK4's local error ~ (0.01)^5 is far
   // below the 1e-8 convergence threshold used below.
@@ -649,9 +653,11 @@ TEST(ReducedGameDynamics, ConvergesAboveAndOscillatesBelowGammaHopf) {
   for (int w = 0; w < 2; ++w) {
     EXPECT_GT(cycle.window_min_distance[w], start_distance) << "window " << w;
   }
-  EXPECT_NEAR(cycle.window_max_distance[1], cycle.window_max_distance[0],
+  EXPECT_NEAR(cycle.window_max_distance[1],
+              cycle.window_max_distance[0],
               0.01 * cycle.window_max_distance[0]);
-  EXPECT_NEAR(cycle.window_min_distance[1], cycle.window_min_distance[0],
+  EXPECT_NEAR(cycle.window_min_distance[1],
+              cycle.window_min_distance[0],
               0.01 * cycle.window_max_distance[0]);
 }
 

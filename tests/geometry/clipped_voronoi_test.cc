@@ -1,13 +1,13 @@
 #include "covgame/geometry/clipped_voronoi.h"
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <random>
 #include <stdexcept>
 #include <string>
-
-#include <gtest/gtest.h>
 
 #include "covgame/geometry/convex_polygon.h"
 
@@ -41,7 +41,8 @@ ConvexPolygon RandomConvexPolygon(std::uint32_t seed) {
   for (double& a : angles) a = angle(rng);
   std::sort(angles.begin(), angles.end());
   Points vertices;
-  for (double a : angles) vertices.push_back(Vec2(300.0, -120.0) + Vec2(80.0 * std::cos(a), 45.0 * std::sin(a)));
+  for (double a : angles)
+    vertices.push_back(Vec2(300.0, -120.0) + Vec2(80.0 * std::cos(a), 45.0 * std::sin(a)));
   return ConvexPolygon(vertices);
 }
 
@@ -85,8 +86,10 @@ int BruteForceNearest(const Points& sites, const Vec2& q) {
 
 // Checks every property that defines a right clipped Voronoi partition.
 // Returns the number of failed checks so callers can stop early.
-void ExpectValidPartition(const ConvexPolygon& domain, const Points& sites,
-                          const std::vector<VoronoiCell>& cells, int samples = 2000) {
+void ExpectValidPartition(const ConvexPolygon& domain,
+                          const Points& sites,
+                          const std::vector<VoronoiCell>& cells,
+                          int samples = 2000) {
   const double diam = domain.diameter();
   const double vertex_tol = kVertexRel * diam;
   const int m = static_cast<int>(sites.size());
@@ -185,8 +188,10 @@ void ExpectValidPartition(const ConvexPolygon& domain, const Points& sites,
   EXPECT_EQ(failures, 0);
 }
 
-std::vector<VoronoiCell> Compute(const ConvexPolygon& domain, const Points& sites,
-                                 NeighborSearch search, int threads = 1) {
+std::vector<VoronoiCell> Compute(const ConvexPolygon& domain,
+                                 const Points& sites,
+                                 NeighborSearch search,
+                                 int threads = 1) {
   VoronoiOptions options;
   options.search = search;
   options.num_threads = threads;
@@ -276,8 +281,11 @@ int FindVertex(const VoronoiCell& cell, const Vec2& first, double tol) {
 
 // Expects `cell` to be the polygon `vertices` (CCW, any start vertex) with
 // edge labels `neighbor` and domain sides `side`.
-void ExpectCell(const VoronoiCell& cell, const Points& vertices, const std::vector<int>& neighbor,
-                const std::vector<int>& side, double tol) {
+void ExpectCell(const VoronoiCell& cell,
+                const Points& vertices,
+                const std::vector<int>& neighbor,
+                const std::vector<int>& side,
+                double tol) {
   ASSERT_EQ(cell.vertices.size(), vertices.size());
   const int n = static_cast<int>(vertices.size());
   const int start = FindVertex(cell, vertices[0], tol);
@@ -305,10 +313,13 @@ TEST(ClippedVoronoi, PaperThreeAgentsInThe150Square) {
     ExpectValidPartition(domain, sites, cells);
     // Domain edges: 0 bottom, 1 right, 2 top, 3 left.
     ExpectCell(cells[0], {{0, 0}, {39, 0}, centre, {0, 52}}, {-1, 2, 1, -1}, {0, -1, -1, 3}, tol);
-    ExpectCell(cells[2], {{39, 0}, {150, 0}, {150, 58.68}, centre}, {-1, -1, 1, 0},
-               {0, 1, -1, -1}, tol);
-    ExpectCell(cells[1], {{0, 52}, centre, {150, 58.68}, {150, 150}, {0, 150}}, {0, 2, -1, -1, -1},
-               {-1, -1, 1, 2, 3}, tol);
+    ExpectCell(
+        cells[2], {{39, 0}, {150, 0}, {150, 58.68}, centre}, {-1, -1, 1, 0}, {0, 1, -1, -1}, tol);
+    ExpectCell(cells[1],
+               {{0, 52}, centre, {150, 58.68}, {150, 150}, {0, 150}},
+               {0, 2, -1, -1, -1},
+               {-1, -1, 1, 2, 3},
+               tol);
   }
 }
 
@@ -323,7 +334,8 @@ TEST(ClippedVoronoi, CollinearSitesGiveStrips) {
   const auto cells = ComputeClippedVoronoi(domain, sites);
   ExpectValidPartition(domain, sites, cells);
   Points sorted = sites;
-  std::sort(sorted.begin(), sorted.end(), [](const Vec2& a, const Vec2& b) { return a.x() < b.x(); });
+  std::sort(
+      sorted.begin(), sorted.end(), [](const Vec2& a, const Vec2& b) { return a.x() < b.x(); });
   for (int i = 0; i < 50; ++i) {
     const auto it = std::find(sorted.begin(), sorted.end(), sites[i]);
     const int r = static_cast<int>(it - sorted.begin());
@@ -394,7 +406,7 @@ TEST(ClippedVoronoi, NearlyCoincidentSites) {
   const double gap = 1e-9 * domain.diameter();
   Points sites = RandomSites(domain, 30, 4);
   sites.push_back(sites[3] + Vec2(gap, 0.3 * gap));  // pair in the interior
-  sites.push_back(Vec2(0, 0));                        // pair at a domain vertex
+  sites.push_back(Vec2(0, 0));                       // pair at a domain vertex
   sites.push_back(Vec2(gap, gap));
   sites.push_back(Vec2(150, 70));  // pair on an edge, across the edge normal
   sites.push_back(Vec2(150 - gap, 70));
@@ -508,7 +520,8 @@ TEST(ClippedVoronoi, KdTreeMatchesBruteForce) {
     }
     for (int k = 0; k < n; ++k) {
       const int j = (start + k) % n;
-      if ((a.vertices[k] - b.vertices[j]).norm() > tol || a.edge_neighbor[k] != b.edge_neighbor[j] ||
+      if ((a.vertices[k] - b.vertices[j]).norm() > tol ||
+          a.edge_neighbor[k] != b.edge_neighbor[j] ||
           a.edge_domain_side[k] != b.edge_domain_side[j]) {
         ++mismatches;
         break;

@@ -1,11 +1,11 @@
 #include "covgame/geometry/convex_polygon.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
 #include <string>
-
-#include <gtest/gtest.h>
 
 namespace covgame {
 namespace {
@@ -24,7 +24,8 @@ Points Square(double side) { return {{0, 0}, {side, 0}, {side, side}, {0, side}}
   } catch (const std::invalid_argument& e) {
     const std::string what = e.what();
     if (what.find(needle) == std::string::npos) {
-      return ::testing::AssertionFailure() << "message \"" << what << "\" lacks \"" << needle << "\"";
+      return ::testing::AssertionFailure()
+             << "message \"" << what << "\" lacks \"" << needle << "\"";
     }
     if (what.find('\n') != std::string::npos) {
       return ::testing::AssertionFailure() << "message is not one line: " << what;
@@ -145,9 +146,9 @@ TEST(ConvexPolygon, RejectsSelfIntersecting) {
 TEST(ConvexPolygon, ContainsWithAndWithoutSlack) {
   const ConvexPolygon triangle({{0, 0}, {4, 0}, {0, 4}});
   EXPECT_TRUE(triangle.Contains({1, 1}));
-  EXPECT_TRUE(triangle.Contains({0, 0}));   // vertex
-  EXPECT_TRUE(triangle.Contains({2, 2}));   // on the hypotenuse
-  EXPECT_TRUE(triangle.Contains({2, 0}));   // on an edge
+  EXPECT_TRUE(triangle.Contains({0, 0}));  // vertex
+  EXPECT_TRUE(triangle.Contains({2, 2}));  // on the hypotenuse
+  EXPECT_TRUE(triangle.Contains({2, 0}));  // on an edge
   EXPECT_FALSE(triangle.Contains({3, 3}));
   EXPECT_FALSE(triangle.Contains({-0.1, 1}));
   EXPECT_FALSE(triangle.Contains({1, -1e-9}));

@@ -2,16 +2,16 @@
 // independent adaptive Gauss-Kronrod reference in long double.
 #include "covgame/integrals/gaussian_moments.h"
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <array>
+#include <boost/math/quadrature/gauss.hpp>
+#include <boost/math/quadrature/gauss_kronrod.hpp>
 #include <cmath>
 #include <functional>
 #include <string>
 #include <vector>
-
-#include <boost/math/quadrature/gauss.hpp>
-#include <boost/math/quadrature/gauss_kronrod.hpp>
-#include <gtest/gtest.h>
 
 #include "support/test_util.h"
 
@@ -136,9 +136,9 @@ CentralTable ReferenceCentralMoments(const Points& poly, const Vec2& s, double s
 
 // The four pair integrals of the game for an agent at p.
 struct PairValues {
-  double mass;      // \int phi
-  Vec2 first;       // \int q phi
-  double weighted;  // \int |q-p|^2 phi
+  double mass;          // \int phi
+  Vec2 first;           // \int q phi
+  double weighted;      // \int |q-p|^2 phi
   Vec2 weighted_first;  // \int q |q-p|^2 phi
 };
 
@@ -166,33 +166,38 @@ PairValues Reference(const Points& poly, const Vec2& s, double sigma, const Vec2
   const Real about_y = c[2][1] + c[0][3] - 2 * (c[1][1] * rx + c[0][2] * ry) + r2 * c[0][1];
   PairValues v;
   v.mass = static_cast<double>(mass);
-  v.first = Vec2(static_cast<double>(sx * mass + c[1][0]), static_cast<double>(sy * mass + c[0][1]));
+  v.first =
+      Vec2(static_cast<double>(sx * mass + c[1][0]), static_cast<double>(sy * mass + c[0][1]));
   v.weighted = static_cast<double>(w);
-  v.weighted_first = Vec2(static_cast<double>(sx * w + about_x), static_cast<double>(sy * w + about_y));
+  v.weighted_first =
+      Vec2(static_cast<double>(sx * w + about_x), static_cast<double>(sy * w + about_y));
   return v;
 }
 
 // Values below this are "underflowed": compared in absolute terms.
 constexpr double kUnderflow = 1e-300;
 
-::testing::AssertionResult Close(double actual, double expected, double tol,
+::testing::AssertionResult Close(double actual,
+                                 double expected,
+                                 double tol,
                                  const std::string& what) {
   const double err = std::abs(actual - expected);
   if (std::abs(expected) < kUnderflow && err <= kUnderflow) return ::testing::AssertionSuccess();
   if (err <= tol * std::abs(expected)) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << what << ": actual " << actual << " expected "
-                                       << expected << " rel error "
-                                       << err / std::abs(expected);
+  return ::testing::AssertionFailure() << what << ": actual " << actual << " expected " << expected
+                                       << " rel error " << err / std::abs(expected);
 }
 
-::testing::AssertionResult CloseVec(const Vec2& actual, const Vec2& expected, double tol,
+::testing::AssertionResult CloseVec(const Vec2& actual,
+                                    const Vec2& expected,
+                                    double tol,
                                     const std::string& what) {
   const double err = (actual - expected).norm();
   if (expected.norm() < kUnderflow && err <= kUnderflow) return ::testing::AssertionSuccess();
   if (err <= tol * expected.norm()) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << what << ": actual (" << actual.transpose()
-                                       << ") expected (" << expected.transpose()
-                                       << ") rel error " << err / expected.norm();
+  return ::testing::AssertionFailure()
+         << what << ": actual (" << actual.transpose() << ") expected (" << expected.transpose()
+         << ") rel error " << err / expected.norm();
 }
 
 // A convex pentagon of diameter about 1.2 in the unit square.
@@ -240,7 +245,8 @@ TEST_P(PolygonMomentsAccuracy, MatchesAdaptiveReference) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(SigmaRange, PolygonMomentsAccuracy,
+INSTANTIATE_TEST_SUITE_P(SigmaRange,
+                         PolygonMomentsAccuracy,
                          ::testing::Values(1e-3, 1e-2, 0.05, 0.2, 1.0, 5.0, 100.0, 1e3));
 
 // Central moments themselves (orders 2 and 3) at a few cases, compared at the
@@ -284,11 +290,10 @@ TEST(PolygonMoments, OrientationIndependent) {
 TEST(PolygonMoments, SymmetricQuadrants) {
   const double sigma = 0.7, L = 2.0;
   const Vec2 s(0.0, 0.0);
-  const std::array<Points, 4> quads = {
-      Points{Vec2(0, 0), Vec2(L, 0), Vec2(L, L), Vec2(0, L)},
-      Points{Vec2(-L, 0), Vec2(0, 0), Vec2(0, L), Vec2(-L, L)},
-      Points{Vec2(-L, -L), Vec2(0, -L), Vec2(0, 0), Vec2(-L, 0)},
-      Points{Vec2(0, -L), Vec2(L, -L), Vec2(L, 0), Vec2(0, 0)}};
+  const std::array<Points, 4> quads = {Points{Vec2(0, 0), Vec2(L, 0), Vec2(L, L), Vec2(0, L)},
+                                       Points{Vec2(-L, 0), Vec2(0, 0), Vec2(0, L), Vec2(-L, L)},
+                                       Points{Vec2(-L, -L), Vec2(0, -L), Vec2(0, 0), Vec2(-L, 0)},
+                                       Points{Vec2(0, -L), Vec2(L, -L), Vec2(L, 0), Vec2(0, 0)}};
   const Points big = {Vec2(-L, -L), Vec2(L, -L), Vec2(L, L), Vec2(-L, L)};
   const PolygonMoments whole = GaussianPolygonMoments(big, s, sigma);
   // Exact mass of the big square: erf(L/(sigma sqrt2))^2.
@@ -336,8 +341,8 @@ TEST(SegmentIntegrals, MatchAdaptiveReference) {
       // l1 is compared at its natural scale l0 * max|q - s| (it vanishes by
       // symmetry for the segment through the centre).
       const double reach = std::max((a - s).norm(), (b - s).norm());
-      EXPECT_LE((got.l1 - l1).norm(), kExact * l0 * reach) << "l1 " << got.l1.transpose()
-                                                             << " vs " << l1.transpose();
+      EXPECT_LE((got.l1 - l1).norm(), kExact * l0 * reach)
+          << "l1 " << got.l1.transpose() << " vs " << l1.transpose();
       Eigen::Matrix2d l2;
       l2(0, 0) = along([](Real x, Real) { return x * x; });
       l2(0, 1) = l2(1, 0) = along([](Real x, Real y) { return x * y; });
@@ -363,8 +368,7 @@ TEST(PolygonMoments, MassUpperBoundHolds) {
 TEST(PolygonMoments, RejectsBadSigma) {
   EXPECT_THROW(GaussianPolygonMoments(Pentagon(), Vec2(0, 0), 0.0), std::invalid_argument);
   EXPECT_THROW(GaussianPolygonMoments(Pentagon(), Vec2(0, 0), -1.0), std::invalid_argument);
-  EXPECT_THROW(GaussianPolygonMoments(Pentagon(), Vec2(0, 0), std::nan("")),
-               std::invalid_argument);
+  EXPECT_THROW(GaussianPolygonMoments(Pentagon(), Vec2(0, 0), std::nan("")), std::invalid_argument);
 }
 
 }  // namespace

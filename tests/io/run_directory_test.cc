@@ -1,11 +1,11 @@
 // Summary statistics written by the output layer (covgame/io/run_directory.h).
 #include "covgame/io/run_directory.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <limits>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 namespace covgame {
 namespace {
@@ -21,11 +21,11 @@ std::vector<TrajectorySample> SamplesWithRatios(const std::vector<double>& ratio
 
 TEST(LyapunovRatioMaxTail, IsTheSupOverTheLastTenthOfTheSamples) {
   std::vector<double> ratios(100, 1.0);
-  ratios[50] = 9.0;   // before the tail (samples 90..99): ignored
-  ratios[89] = 8.0;   // just before the tail: ignored
+  ratios[50] = 9.0;  // before the tail (samples 90..99): ignored
+  ratios[89] = 8.0;  // just before the tail: ignored
   ratios[95] = 3.0;
   EXPECT_EQ(LyapunovRatioMaxTail(SamplesWithRatios(ratios)), 3.0);
-  ratios[90] = 4.0;   // first tail sample
+  ratios[90] = 4.0;  // first tail sample
   EXPECT_EQ(LyapunovRatioMaxTail(SamplesWithRatios(ratios)), 4.0);
 }
 

@@ -6,6 +6,9 @@
 // format `covgame simulate` produces. gnuplot, ffmpeg and ffprobe are
 // required (scripts/setup.sh installs them): a test that needs a missing one
 // fails with a message saying what to install; nothing is skipped.
+#include "covgame/render/figures.h"
+
+#include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -16,20 +19,17 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <numbers>
 #include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
 
-#include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
-
-#include "covgame/render/figures.h"
-#include "covgame/render/html_viewer.h"
+#include "covgame/dynamics/simulation.h"
 #include "covgame/io/run_directory.h"
 #include "covgame/io/scenario.h"
-#include "covgame/dynamics/simulation.h"
+#include "covgame/render/html_viewer.h"
 
 namespace covgame {
 namespace {
@@ -74,8 +74,9 @@ class ScratchDir {
 // program the figures need is not on PATH.
 ::testing::AssertionResult Installed(const char* program, const char* debian_package) {
   if (!FindProgram(program).empty()) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << program << " not found on PATH: run scripts/setup.sh or `apt-get install "
-                                       << debian_package << "`";
+  return ::testing::AssertionFailure()
+         << program << " not found on PATH: run scripts/setup.sh or `apt-get install "
+         << debian_package << "`";
 }
 
 // Simulates kScenario and writes DIR/trajectory.csv and DIR/summary.json.
@@ -109,7 +110,8 @@ std::string ReadFile(const fs::path& path) {
 // Width and height from the IHDR chunk of a PNG file.
 std::array<int, 2> PngSize(const fs::path& path) {
   const std::string bytes = ReadFile(path);
-  if (bytes.size() < 24 || bytes.compare(0, 8, "\x89PNG\r\n\x1a\n") != 0 || bytes.compare(12, 4, "IHDR") != 0) {
+  if (bytes.size() < 24 || bytes.compare(0, 8, "\x89PNG\r\n\x1a\n") != 0 ||
+      bytes.compare(12, 4, "IHDR") != 0) {
     return {-1, -1};
   }
   auto be32 = [&](size_t at) {
@@ -179,7 +181,8 @@ TEST(LoadRunDirTest, ErrorsNameTheFileAndTheProblem) {
     LoadRunDir(run);
     FAIL() << "expected RunDirError";
   } catch (const RunDirError& error) {
-    EXPECT_NE(std::string(error.what()).find("trajectory.csv:2"), std::string::npos) << error.what();
+    EXPECT_NE(std::string(error.what()).find("trajectory.csv:2"), std::string::npos)
+        << error.what();
   }
   {
     // One agent and one adversary, but summary.json describes 3 + 3.
@@ -253,7 +256,8 @@ TEST(CentroidDistancesTest, DistancesShrinkTowardsTheCentroidsWhenAgentsDominate
   const CentroidDistances distances = ComputeCentroidDistances(run, 50);
   ASSERT_EQ(distances.t.size(), 50u);
   for (int i = 0; i < run.M(); ++i) {
-    EXPECT_LT(distances.agent[static_cast<size_t>(i)].back(), 0.1 * distances.agent[static_cast<size_t>(i)].front())
+    EXPECT_LT(distances.agent[static_cast<size_t>(i)].back(),
+              0.1 * distances.agent[static_cast<size_t>(i)].front())
         << "agent " << i;
   }
 }
@@ -289,7 +293,9 @@ TEST(WritePlotsTest, WritesPngSvgScriptsAndData) {
     EXPECT_EQ(script.find("'/"), std::string::npos);
     std::smatch match;
     const std::regex data_file("'([A-Za-z_]+\\.dat)'");
-    for (auto it = std::sregex_iterator(script.begin(), script.end(), data_file); it != std::sregex_iterator(); ++it) {
+    for (auto it = std::sregex_iterator(script.begin(), script.end(), data_file);
+         it != std::sregex_iterator();
+         ++it) {
       EXPECT_TRUE(fs::exists(options.out_dir / (*it)[1].str())) << (*it)[1].str();
     }
   }
@@ -361,7 +367,10 @@ TEST(WriteAnimationTest, EncodesTheRequestedFramesAndCleansUp) {
   options.width = 640;
   options.height = 360;
   const AnimationResult result = WriteAnimation(run, options);
-  if (saved) setenv("TMPDIR", saved_tmp.c_str(), 1); else unsetenv("TMPDIR");
+  if (saved)
+    setenv("TMPDIR", saved_tmp.c_str(), 1);
+  else
+    unsetenv("TMPDIR");
 
   EXPECT_EQ(result.frames, 20);
   ASSERT_TRUE(fs::exists(options.out_file));
@@ -380,7 +389,8 @@ TEST(WriteAnimationTest, EncodesTheRequestedFramesAndCleansUp) {
   EXPECT_TRUE(fs::exists(result.gif));
   EXPECT_EQ(ReadFile(result.gif).substr(0, 4), "GIF8");
   // No temporaries left: neither the frame directory nor partial outputs.
-  for (const auto& entry : fs::directory_iterator(tmp)) ADD_FAILURE() << "left behind: " << entry.path();
+  for (const auto& entry : fs::directory_iterator(tmp))
+    ADD_FAILURE() << "left behind: " << entry.path();
   for (const auto& entry : fs::directory_iterator(scratch.path() / "out")) {
     EXPECT_NE(entry.path().filename().string().front(), '.') << entry.path();
   }
@@ -405,7 +415,8 @@ json EmbeddedData(const std::string& page) {
   const size_t end = page.find("</script>", begin);
   if (begin == std::string::npos || end == std::string::npos) return json();
   std::string text = page.substr(begin + open.size(), end - begin - open.size());
-  for (size_t at = text.find("<\\/"); at != std::string::npos; at = text.find("<\\/", at)) text.replace(at, 3, "</");
+  for (size_t at = text.find("<\\/"); at != std::string::npos; at = text.find("<\\/", at))
+    text.replace(at, 3, "</");
   return json::parse(text, nullptr, false);
 }
 
@@ -458,7 +469,9 @@ TEST(HtmlViewerTest, SelfContainedWithCellsPerFrame) {
 std::vector<std::string> FilesUnder(const fs::path& dir) {
   std::vector<std::string> files;
   std::error_code error;
-  for (auto it = fs::recursive_directory_iterator(dir, error); it != fs::recursive_directory_iterator(); ++it) {
+  for (auto it = fs::recursive_directory_iterator(dir, error);
+       it != fs::recursive_directory_iterator();
+       ++it) {
     if (it->is_regular_file()) files.push_back(fs::relative(it->path(), dir).string());
   }
   std::sort(files.begin(), files.end());
@@ -492,7 +505,8 @@ TEST(CommandsTest, PlotViewAnimateFromARunDir) {
     EXPECT_EQ(PngSize(png), (std::array<int, 2>{kFigureWidthPx, kFigureHeightPx}));
     EXPECT_GT(fs::file_size(png), 15u * 1024u);  // a blank 1050x780 PNG is ~5 KB
     EXPECT_GT(fs::file_size(svg), 5u * 1024u);
-    EXPECT_NE(plot.output.find(png.string()), std::string::npos) << "plot should print the paths it wrote";
+    EXPECT_NE(plot.output.find(png.string()), std::string::npos)
+        << "plot should print the paths it wrote";
   }
   // No staging directory is left behind.
   for (const auto& entry : fs::directory_iterator(run)) {
@@ -522,7 +536,8 @@ TEST(CommandsTest, BadRunDirIsOneLineExitTwoAndNoOutput) {
       const CommandResult reported = RunShell(Quoted(cli) + " " + command + " " + Quoted(run));
       EXPECT_EQ(reported.exit_code, 2) << reported.output;
       EXPECT_NE(reported.output.find(names), std::string::npos) << reported.output;
-      EXPECT_EQ(std::count(reported.output.begin(), reported.output.end(), '\n'), 1) << reported.output;
+      EXPECT_EQ(std::count(reported.output.begin(), reported.output.end(), '\n'), 1)
+          << reported.output;
       EXPECT_EQ(reported.output.rfind("covgame: error: ", 0), 0u) << reported.output;
       EXPECT_EQ(FilesUnder(scratch.path()), before) << "a failed " << command << " wrote files";
     }
@@ -553,7 +568,8 @@ TEST(CommandsTest, BadRunDirIsOneLineExitTwoAndNoOutput) {
   }
   expect_user_error(bad_json, (bad_json / "summary.json").string());
 
-  const CommandResult bad_fps = RunShell(Quoted(cli) + " animate " + Quoted(SharedRunDir()) + " --fps 0");
+  const CommandResult bad_fps =
+      RunShell(Quoted(cli) + " animate " + Quoted(SharedRunDir()) + " --fps 0");
   EXPECT_EQ(bad_fps.exit_code, 2) << bad_fps.output;
   EXPECT_NE(bad_fps.output.find("--fps"), std::string::npos) << bad_fps.output;
 }

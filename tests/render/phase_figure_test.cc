@@ -3,6 +3,7 @@
 // `covgame phase` command end to end on a tiny sweep.
 #include "covgame/render/phase_figure.h"
 
+#include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -13,10 +14,8 @@
 #include <sstream>
 #include <string>
 
-#include <gtest/gtest.h>
-
-#include "covgame/game/reduced_game.h"
 #include "covgame/experiments/sweep.h"
+#include "covgame/game/reduced_game.h"
 
 namespace covgame {
 namespace {
@@ -47,7 +46,8 @@ std::array<int, 2> PngSize(const fs::path& path) {
   }
   auto be32 = [&](std::size_t at) {
     int value = 0;
-    for (std::size_t k = 0; k < 4; ++k) value = (value << 8) | static_cast<unsigned char>(bytes[at + k]);
+    for (std::size_t k = 0; k < 4; ++k)
+      value = (value << 8) | static_cast<unsigned char>(bytes[at + k]);
     return value;
   };
   return {be32(16), be32(20)};
@@ -159,7 +159,8 @@ simulation.t_end = 20.0
 agents.gain = [0.5, 2.0, 6.0]
 adversaries.sigma = [15.0, 20.0, 25.0]
 )",
-                                    "tiny.toml", kExamples);
+                                    "tiny.toml",
+                                    kExamples);
   SweepOptions options;
   options.threads = 2;
   ASSERT_TRUE(RunSweep(spec, (dir_ / "sweep").string(), options).sorted);
@@ -172,8 +173,8 @@ adversaries.sigma = [15.0, 20.0, 25.0]
   EXPECT_DOUBLE_EQ(data.points[8].y, 25.0);
 
   const fs::path out = dir_ / "figures";
-  const CommandResult run =
-      RunShell(std::string(COVGAME_CLI_PATH) + " phase " + Quoted(dir_ / "sweep") + " --out " + Quoted(out));
+  const CommandResult run = RunShell(std::string(COVGAME_CLI_PATH) + " phase " +
+                                     Quoted(dir_ / "sweep") + " --out " + Quoted(out));
   ASSERT_EQ(run.exit_code, 0) << run.output;
   for (const char* name : {"phase.png", "phase.svg", "phase.gp", "phase.dat"}) {
     EXPECT_TRUE(fs::exists(out / name)) << name;
@@ -184,7 +185,8 @@ adversaries.sigma = [15.0, 20.0, 25.0]
   EXPECT_EQ(ReadFile(out / "phase.gp").find(dir_.string()), std::string::npos);
 
   // Bad input: one line naming the file, exit 2.
-  const CommandResult bad = RunShell(std::string(COVGAME_CLI_PATH) + " phase " + Quoted(dir_ / "nowhere"));
+  const CommandResult bad =
+      RunShell(std::string(COVGAME_CLI_PATH) + " phase " + Quoted(dir_ / "nowhere"));
   EXPECT_EQ(bad.exit_code, 2) << bad.output;
   EXPECT_NE(bad.output.find("results.csv"), std::string::npos) << bad.output;
   EXPECT_EQ(std::count(bad.output.begin(), bad.output.end(), '\n'), 1) << bad.output;
@@ -203,7 +205,8 @@ simulation.t_end = 300.0
 epsilon = [0.8, 1.2, 2.0, 2.8]
 gamma = [0.2, 0.5, 1.5, 2.5]
 )",
-                                    "reduced.toml", kExamples);
+                                    "reduced.toml",
+                                    kExamples);
   SweepOptions options;
   options.threads = 2;
   ASSERT_TRUE(RunSweep(spec, (dir_ / "sweep").string(), options).sorted);
@@ -234,8 +237,8 @@ gamma = [0.2, 0.5, 1.5, 2.5]
   EXPECT_DOUBLE_EQ(sigma.points[0].y, 1.0 / 0.8);  // [-1, 1]: sigma = 1 / epsilon
 
   const fs::path out = dir_ / "figures";
-  const CommandResult run =
-      RunShell(std::string(COVGAME_CLI_PATH) + " phase " + Quoted(dir_ / "sweep") + " --out " + Quoted(out));
+  const CommandResult run = RunShell(std::string(COVGAME_CLI_PATH) + " phase " +
+                                     Quoted(dir_ / "sweep") + " --out " + Quoted(out));
   ASSERT_EQ(run.exit_code, 0) << run.output;
   EXPECT_EQ(PngSize(out / "phase.png"), (std::array<int, 2>{kFigureWidthPx, kFigureHeightPx}));
   const std::string script = ReadFile(out / "phase.gp");
@@ -272,7 +275,8 @@ gamma = [0.2, 0.5, 1.5, 2.5]
     const ReducedGameMidpoint mid = AnalyzeReducedGame(0.0, 100.0, 50.0 / eps, 2.0, 3.0);
     EXPECT_NEAR(blocks[0][k][1], mid.gamma_hopf, 1e-12 * std::max(1.0, mid.gamma_hopf)) << eps;
     EXPECT_NEAR(blocks[0][k][1],
-                TruncatedNormalMoment(4, eps) / TruncatedNormalMoment(2, eps) - 1.0, 1e-12);
+                TruncatedNormalMoment(4, eps) / TruncatedNormalMoment(2, eps) - 1.0,
+                1e-12);
   }
   EXPECT_NEAR(blocks[0].back()[1], AnalyzeReducedGame(-3.0, 3.0, 1.0, 1.0, 1.0).gamma_hopf, 1e-15);
   ASSERT_EQ(blocks[1].size(), 2u);
@@ -282,7 +286,8 @@ gamma = [0.2, 0.5, 1.5, 2.5]
   EXPECT_GT(blocks[1][1][1], 2.5);
 
   // A planar sweep never gets the overlay.
-  EXPECT_EQ(PhaseFigure(LoadPhaseData(dir_ / "sweep", kEpsilonKey, kGammaKey)).data_files.size(), 2u);
+  EXPECT_EQ(PhaseFigure(LoadPhaseData(dir_ / "sweep", kEpsilonKey, kGammaKey)).data_files.size(),
+            2u);
   PhaseData planar = data;
   planar.reduced = false;
   EXPECT_EQ(PhaseFigure(planar).data_files.size(), 1u);

@@ -2,13 +2,13 @@
 // reusable central finite-difference checker.
 #pragma once
 
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
 #include <cmath>
 #include <functional>
 #include <sstream>
 #include <string>
-
-#include <Eigen/Core>
-#include <gtest/gtest.h>
 
 namespace covgame::testing {
 
@@ -28,13 +28,14 @@ enum class Mode { kRelative, kAbsolute };
 // Relative mode scales by the largest magnitude of the expected matrix (so
 // components that vanish by symmetry are compared at the tensor's scale).
 inline ::testing::AssertionResult CompareMatrices(const Eigen::MatrixXd& actual,
-                                                  const Eigen::MatrixXd& expected, double tol,
+                                                  const Eigen::MatrixXd& expected,
+                                                  double tol,
                                                   Mode mode = Mode::kRelative,
                                                   double floor = 0.0) {
   if (actual.rows() != expected.rows() || actual.cols() != expected.cols()) {
-    return ::testing::AssertionFailure() << "size mismatch " << actual.rows() << "x"
-                                         << actual.cols() << " vs " << expected.rows() << "x"
-                                         << expected.cols();
+    return ::testing::AssertionFailure()
+           << "size mismatch " << actual.rows() << "x" << actual.cols() << " vs " << expected.rows()
+           << "x" << expected.cols();
   }
   const double scale = mode == Mode::kRelative ? expected.cwiseAbs().maxCoeff() : 1.0;
   for (int r = 0; r < actual.rows(); ++r) {
@@ -48,8 +49,8 @@ inline ::testing::AssertionResult CompareMatrices(const Eigen::MatrixXd& actual,
       if (err > tol * scale && err > floor) {
         std::ostringstream os;
         os.precision(17);
-        os << "entry (" << r << "," << c << "): actual " << a << " expected " << e
-           << " error " << err << " > " << tol << " x scale " << scale << "\nactual:\n"
+        os << "entry (" << r << "," << c << "): actual " << a << " expected " << e << " error "
+           << err << " > " << tol << " x scale " << scale << "\nactual:\n"
            << actual << "\nexpected:\n"
            << expected;
         return ::testing::AssertionFailure() << os.str();
@@ -61,7 +62,8 @@ inline ::testing::AssertionResult CompareMatrices(const Eigen::MatrixXd& actual,
 
 // Central finite-difference Jacobian of f at x, step h_j = step * max(1, |x_j|).
 inline Eigen::MatrixXd FiniteDifferenceJacobian(
-    const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& f, const Eigen::VectorXd& x,
+    const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& f,
+    const Eigen::VectorXd& x,
     double step) {
   const Eigen::VectorXd f0 = f(x);
   Eigen::MatrixXd jac(f0.size(), x.size());

@@ -12,27 +12,26 @@
 // Exceptions are reserved for invalid arguments (documented per function).
 #pragma once
 
+#include <Eigen/Core>
 #include <complex>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include <Eigen/Core>
-
-#include "covgame/game/game.h"
 #include "covgame/dynamics/simulation.h"
+#include "covgame/game/game.h"
 
 namespace covgame {
 
 // ---------------------------------------------------------------- Newton ----
 
 enum class NewtonStatus {
-  kConverged,          // ||f(x)||_inf <= residual_tol
-  kMaxIterations,      // max_iterations Newton steps without converging
-  kSingularJacobian,   // the Jacobian's reciprocal condition number < kSingularRcond
-  kLeftDomain,         // every trial point of a line search (or the start) had no
-                       // partition: an agent outside Omega or coincident agents
-  kLineSearchFailed,   // no step length >= min_step_length decreased ||f||^2
+  kConverged,         // ||f(x)||_inf <= residual_tol
+  kMaxIterations,     // max_iterations Newton steps without converging
+  kSingularJacobian,  // the Jacobian's reciprocal condition number < kSingularRcond
+  kLeftDomain,        // every trial point of a line search (or the start) had no
+                      // partition: an agent outside Omega or coincident agents
+  kLineSearchFailed,  // no step length >= min_step_length decreased ||f||^2
 };
 
 // "converged", "max_iterations", "singular_jacobian", "left_domain",
@@ -64,8 +63,8 @@ struct NewtonOptions {
 
 struct NewtonResult {
   NewtonStatus status = NewtonStatus::kMaxIterations;
-  std::string reason;  // empty when converged
-  GameState state;     // final iterate (the start if no step was taken)
+  std::string reason;     // empty when converged
+  GameState state;        // final iterate (the start if no step was taken)
   double residual = 0.0;  // ||f(state)||_inf (+inf if the start has no partition)
   int iterations = 0;     // Newton steps taken
   // ||f||_inf at the start and after each step (size iterations + 1).
@@ -80,7 +79,8 @@ struct NewtonResult {
 // converges quadratically with t_n = 1. A trial point without a Voronoi
 // partition counts as a failed trial (its phi is +inf).
 // Throws std::invalid_argument for invalid options or sizes.
-NewtonResult SolveEquilibrium(const GameParameters& params, const GameState& start,
+NewtonResult SolveEquilibrium(const GameParameters& params,
+                              const GameState& start,
                               const NewtonOptions& options = {});
 
 // ---------------------------------------------------- Nash classification ---
@@ -133,8 +133,10 @@ Eigen::MatrixXd CentroidOffsetJacobian(const GameParameters& params, const GameS
 // imaginary part. Scaling: the scan holds k_s fixed and sets k_p = gamma k_s,
 // so with k_s = 1 (all paper scenarios) the eigenvalues are those of
 // diag(gamma I, I) D; for another k_s they are k_s times those.
-Eigen::VectorXcd JacobianEigenvaluesAtGamma(const Eigen::MatrixXd& D, int agent_coordinates,
-                                            double gamma, double k_s);
+Eigen::VectorXcd JacobianEigenvaluesAtGamma(const Eigen::MatrixXd& D,
+                                            int agent_coordinates,
+                                            double gamma,
+                                            double k_s);
 
 // One sample of the eigenvalue loci.
 struct EigenvalueLociPoint {
@@ -168,8 +170,8 @@ inline constexpr double kRealEigenvalueImagTolerance = 1e-9;
 inline constexpr double kBifurcationGammaTolerance = 1e-10;
 
 struct GammaScan {
-  std::vector<EigenvalueLociPoint> loci;   // the grid
-  std::vector<Bifurcation> bifurcations;   // increasing gamma
+  std::vector<EigenvalueLociPoint> loci;  // the grid
+  std::vector<Bifurcation> bifurcations;  // increasing gamma
 };
 
 // Scans gamma over `gamma_grid` (increasing, > 0) and locates every crossing.
@@ -189,7 +191,9 @@ struct GammaScan {
 // Note det J(gamma) = gamma^n k_s^{dim} det D never changes sign for
 // gamma > 0, so a real eigenvalue can only cross when det D = 0.
 // Throws std::invalid_argument for a grid that is not increasing or not > 0.
-GammaScan ScanGamma(const Eigen::MatrixXd& D, int agent_coordinates, double k_s,
+GammaScan ScanGamma(const Eigen::MatrixXd& D,
+                    int agent_coordinates,
+                    double k_s,
                     const std::vector<double>& gamma_grid);
 
 // gamma_points values log-spaced over [lo, hi] (0 < lo < hi, points >= 2).
@@ -214,8 +218,8 @@ struct AnalysisOptions {
 
 // How the Newton start was obtained.
 enum class StartKind {
-  kGivenState,           // AnalyzeScenario's `start`
-  kSimulationConverged,  // simulation reached presolve_tol
+  kGivenState,              // AnalyzeScenario's `start`
+  kSimulationConverged,     // simulation reached presolve_tol
   kSimulationNotConverged,  // t_end (cycle or slow) or failure: Newton from the
                             // tail average of the trajectory (the centre of a
                             // cycle), then from the last state if that fails
@@ -223,14 +227,14 @@ enum class StartKind {
 
 struct AnalysisResult {
   StartKind start_kind = StartKind::kGivenState;
-  std::string start_description;  // one line for the summary
-  GameState start;                // the Newton start actually used
+  std::string start_description;               // one line for the summary
+  GameState start;                             // the Newton start actually used
   std::optional<SimulationResult> simulation;  // the pre-simulation, with its samples
   NewtonResult newton;
   // Set iff newton.status == kConverged.
   std::optional<GameEvaluation> evaluation;
   std::optional<NashClassification> nash;
-  double gamma = 0.0;  // the scenario's k_p / k_s
+  double gamma = 0.0;            // the scenario's k_p / k_s
   Eigen::VectorXcd eigenvalues;  // of J at the scenario's gains
   bool stable = false;           // all Re < 0
   GammaScan scan;
@@ -241,7 +245,8 @@ struct AnalysisResult {
 // eigenvalues at the scenario's gains and the gamma scan.
 // Throws std::invalid_argument for invalid options or a `start` of the wrong
 // size; outcomes are in the result.
-AnalysisResult AnalyzeGame(const GameParameters& params, const GameState& initial,
+AnalysisResult AnalyzeGame(const GameParameters& params,
+                           const GameState& initial,
                            const SimulationOptions& simulation,
                            const std::optional<GameState>& start,
                            const AnalysisOptions& options = {});

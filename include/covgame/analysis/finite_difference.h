@@ -17,12 +17,11 @@
 // degrades the result to first order in h.
 #pragma once
 
+#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
 #include <functional>
 #include <stdexcept>
-
-#include <Eigen/Core>
 
 namespace covgame {
 
@@ -30,7 +29,8 @@ namespace covgame {
 // Cost: 4 x.size() evaluations of g plus one. Throws std::invalid_argument for
 // a non-positive or non-finite rel_step.
 inline Eigen::MatrixXd FiniteDifferenceJacobian(
-    const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& g, const Eigen::VectorXd& x,
+    const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& g,
+    const Eigen::VectorXd& x,
     double rel_step) {
   if (!(rel_step > 0.0) || !std::isfinite(rel_step)) {
     throw std::invalid_argument("FiniteDifferenceJacobian: rel_step must be positive and finite");
@@ -57,7 +57,8 @@ inline Eigen::MatrixXd FiniteDifferenceJacobian(
 // Rounding error is O(eps_g |g| / h^2), so rel_step must be larger than for
 // FiniteDifferenceJacobian (h ~ 1e-2 ell for eps_g ~ 1e-14).
 inline Eigen::MatrixXd FiniteDifferenceHessian(
-    const std::function<double(const Eigen::VectorXd&)>& g, const Eigen::VectorXd& x,
+    const std::function<double(const Eigen::VectorXd&)>& g,
+    const Eigen::VectorXd& x,
     double rel_step) {
   if (!(rel_step > 0.0) || !std::isfinite(rel_step)) {
     throw std::invalid_argument("FiniteDifferenceHessian: rel_step must be positive and finite");

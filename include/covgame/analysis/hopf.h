@@ -36,11 +36,10 @@
 // along unit directions scaled by `length_scale` (see LyapunovOptions).
 #pragma once
 
+#include <Eigen/Core>
 #include <functional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "covgame/analysis/periodic_orbit.h"
 
@@ -60,11 +59,11 @@ struct LyapunovOptions {
 };
 
 struct HopfAnalysis {
-  double omega = 0.0;        // Im lambda > 0 of the critical pair
-  double real_part = 0.0;    // Re lambda at x0 (a check: ~0 at a Hopf point)
-  Eigen::VectorXcd q;        // A q = lambda q, <q, q> = 1, q_k real for the largest |q_k|
-  Eigen::VectorXcd p;        // A^T p = conj(lambda) p, <p, q> = 1
-  double l1 = 0.0;           // first Lyapunov coefficient (convention above)
+  double omega = 0.0;          // Im lambda > 0 of the critical pair
+  double real_part = 0.0;      // Re lambda at x0 (a check: ~0 at a Hopf point)
+  Eigen::VectorXcd q;          // A q = lambda q, <q, q> = 1, q_k real for the largest |q_k|
+  Eigen::VectorXcd p;          // A^T p = conj(lambda) p, <p, q> = 1
+  double l1 = 0.0;             // first Lyapunov coefficient (convention above)
   bool supercritical = false;  // l1 < 0
   // d Re lambda / d gamma from the given dA/dgamma (first-order perturbation
   // theory: d lambda = <p, dA q>); NaN when no dA/dgamma was given.
@@ -80,18 +79,25 @@ struct HopfAnalysis {
 const char* CriticalityName(const HopfAnalysis& analysis);
 
 // The forms above, for real directions u, w and complex v.
-Eigen::VectorXcd BilinearForm(const AutonomousSystem& system, const Eigen::VectorXd& x0,
-                              const Eigen::VectorXd& u, const Eigen::VectorXcd& v, double h);
-Eigen::VectorXcd TrilinearForm(const AutonomousSystem& system, const Eigen::VectorXd& x0,
-                               const Eigen::VectorXd& u, const Eigen::VectorXcd& v,
-                               const Eigen::VectorXd& w, double h);
+Eigen::VectorXcd BilinearForm(const AutonomousSystem& system,
+                              const Eigen::VectorXd& x0,
+                              const Eigen::VectorXd& u,
+                              const Eigen::VectorXcd& v,
+                              double h);
+Eigen::VectorXcd TrilinearForm(const AutonomousSystem& system,
+                               const Eigen::VectorXd& x0,
+                               const Eigen::VectorXd& u,
+                               const Eigen::VectorXcd& v,
+                               const Eigen::VectorXd& w,
+                               double h);
 
 // Analyses the Hopf point at x0 (F(x0) = 0 is the caller's precondition). The
 // critical pair is the complex pair (Im > 0) with the smallest |Re|.
 // dA_dgamma (optional, empty to skip) is dDF(x0)/dgamma at fixed x0.
 // Throws std::invalid_argument when A has no complex pair or A (or
 // 2 i omega I - A) is singular, i.e. no Hopf point of the required kind.
-HopfAnalysis AnalyzeHopfPoint(const AutonomousSystem& system, const Eigen::VectorXd& x0,
+HopfAnalysis AnalyzeHopfPoint(const AutonomousSystem& system,
+                              const Eigen::VectorXd& x0,
                               const Eigen::MatrixXd& dA_dgamma = {},
                               const LyapunovOptions& options = {});
 
@@ -107,7 +113,8 @@ Eigen::VectorXd PredictedAmplitude(const HopfAnalysis& analysis, double gamma_ho
 // dDF(x)/dgamma by a central difference of the family's Jacobian. For the
 // games DF = diag(k_p I, k_s I) D(x) is affine in gamma, so the difference is
 // exact up to rounding for any step; 1e-4 relative keeps rounding ~1e-12.
-Eigen::MatrixXd JacobianGammaDerivative(const SystemFamily& family, const Eigen::VectorXd& x,
+Eigen::MatrixXd JacobianGammaDerivative(const SystemFamily& family,
+                                        const Eigen::VectorXd& x,
                                         double gamma);
 
 struct EquilibriumBranchPoint {
@@ -133,8 +140,10 @@ struct HopfPoint {
 // sense of growing amplitude.
 // options.state_scale etc. are used as given (ComputeBifurcationDiagram sets
 // l = the Lyapunov length scale, T_s = 2 pi / omega, gamma_s = gamma_H).
-OrbitBranch ContinueCycleFromHopf(const SystemFamily& family, const Eigen::VectorXd& x_eq,
-                                  double gamma_hopf, const HopfAnalysis& analysis,
+OrbitBranch ContinueCycleFromHopf(const SystemFamily& family,
+                                  const Eigen::VectorXd& x_eq,
+                                  double gamma_hopf,
+                                  const HopfAnalysis& analysis,
                                   double start_amplitude,
                                   const OrbitContinuationOptions& options);
 
@@ -146,7 +155,7 @@ struct CycleBranch {
   int hopf_index = 0;              // into BifurcationDiagram::hopf_points
   std::vector<CyclePoint> points;  // in arclength order from the Hopf point
   ContinuationStatus status = ContinuationStatus::kStartFailed;
-  std::string stop_reason;         // why the continuation ended
+  std::string stop_reason;             // why the continuation ended
   std::vector<int> folds;              // indices of located folds (points[i].fold)
   std::vector<int> stability_changes;  // indices where the stability changed
 };
@@ -189,7 +198,8 @@ struct BifurcationDiagram {
 // the games, whose equilibria C(x) = x do not depend on the gains).
 // Throws std::invalid_argument for 0 < lo < hi violated or bad options.
 BifurcationDiagram ComputeBifurcationDiagram(const SystemFamily& family,
-                                             const Eigen::VectorXd& x_eq, double gamma_lo,
+                                             const Eigen::VectorXd& x_eq,
+                                             double gamma_lo,
                                              double gamma_hi,
                                              const BifurcationOptions& options = {});
 

@@ -51,12 +51,11 @@
 // Seydel Sec. 4.5, 7.6; Kuznetsov Sec. 10.2).
 #pragma once
 
+#include <Eigen/Core>
 #include <functional>
 #include <limits>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "covgame/game/game.h"
 
@@ -85,8 +84,7 @@ AutonomousSystem MakeGameSystem(const GameParameters& params, int M, int N);
 
 // The reduced 1-D game on [a, b] (reduced_game.h), state (p, s):
 // F = EvaluateReducedGame(...).field, DF = its exact Jacobian.
-AutonomousSystem MakeReducedGameSystem(double a, double b, double sigma, double k_p,
-                                       double k_s);
+AutonomousSystem MakeReducedGameSystem(double a, double b, double sigma, double k_p, double k_s);
 
 // The games as families in the gain ratio gamma = k_p / k_s at fixed k_s
 // (params.k_s, resp. k_s): F(x, gamma) = [gamma k_s (C^p - P); k_s (C^s - S)],
@@ -111,9 +109,9 @@ enum class FlowStatus { kOk, kFailed };
 
 struct FlowResult {
   FlowStatus status = FlowStatus::kFailed;
-  std::string reason;          // empty when kOk
-  Eigen::VectorXd x_end;       // phi(x0, T)
-  Eigen::MatrixXd monodromy;   // X(T) from (1)
+  std::string reason;                     // empty when kOk
+  Eigen::VectorXd x_end;                  // phi(x0, T)
+  Eigen::MatrixXd monodromy;              // X(T) from (1)
   Eigen::VectorXd parameter_sensitivity;  // w(T) from (6), IntegrateWithSensitivities only
   // phi(x0, k T / samples) for k = 0..samples (samples + 1 states).
   std::vector<Eigen::VectorXd> samples;
@@ -123,19 +121,28 @@ struct FlowResult {
 // Integrates x and (1) from 0 to T > 0. `samples` >= 1 output intervals.
 // Field failures and step-count overruns are a kFailed status.
 // Throws std::invalid_argument for T <= 0, samples < 1 or an empty x0.
-FlowResult IntegrateWithMonodromy(const AutonomousSystem& system, const Eigen::VectorXd& x0,
-                                  double T, int samples, const FlowOptions& options = {});
+FlowResult IntegrateWithMonodromy(const AutonomousSystem& system,
+                                  const Eigen::VectorXd& x0,
+                                  double T,
+                                  int samples,
+                                  const FlowOptions& options = {});
 
 // As IntegrateWithMonodromy, and also (6): FlowResult::parameter_sensitivity
 // = w(T) = d phi(x0, T; gamma) / d gamma. Throws std::invalid_argument when
 // system.parameter_derivative is empty.
-FlowResult IntegrateWithSensitivities(const AutonomousSystem& system, const Eigen::VectorXd& x0,
-                                      double T, int samples, const FlowOptions& options = {});
+FlowResult IntegrateWithSensitivities(const AutonomousSystem& system,
+                                      const Eigen::VectorXd& x0,
+                                      double T,
+                                      int samples,
+                                      const FlowOptions& options = {});
 
 // x only (no variational equation; FlowResult::monodromy stays empty): for
 // sampling a known orbit.
-FlowResult IntegrateFlow(const AutonomousSystem& system, const Eigen::VectorXd& x0, double T,
-                         int samples, const FlowOptions& options = {});
+FlowResult IntegrateFlow(const AutonomousSystem& system,
+                         const Eigen::VectorXd& x0,
+                         double T,
+                         int samples,
+                         const FlowOptions& options = {});
 
 struct ShootingOptions {
   FlowOptions flow;
@@ -166,20 +173,20 @@ const char* ToString(ShootingStatus status);
 struct PeriodicOrbitSolution {
   ShootingStatus status = ShootingStatus::kMaxIterations;
   std::string reason;
-  Eigen::VectorXd x0;       // a point on the orbit
-  double period = 0.0;      // T
+  Eigen::VectorXd x0;   // a point on the orbit
+  double period = 0.0;  // T
   int iterations = 0;
-  double residual = 0.0;    // ||phi(x0,T) - x0||_inf at the returned x0, T
+  double residual = 0.0;  // ||phi(x0,T) - x0||_inf at the returned x0, T
   Eigen::MatrixXd monodromy;
   // Eigenvalues of the monodromy, sorted by decreasing modulus.
   Eigen::VectorXcd multipliers;
-  int trivial_index = -1;             // the multiplier closest to 1
+  int trivial_index = -1;                 // the multiplier closest to 1
   double trivial_multiplier_error = 0.0;  // |mu_trivial - 1|
   double max_nontrivial_modulus = 0.0;    // max |mu| over the others (0 if n = 1)
   bool orbitally_stable = false;          // max_nontrivial_modulus < 1
   // Over orbit_samples + 1 equally spaced points of one period:
-  Eigen::VectorXd amplitude;  // half the peak-to-peak range of each coordinate
-  Eigen::VectorXd mean;       // time average of each coordinate
+  Eigen::VectorXd amplitude;           // half the peak-to-peak range of each coordinate
+  Eigen::VectorXd mean;                // time average of each coordinate
   std::vector<Eigen::VectorXd> orbit;  // the samples themselves
 };
 
@@ -187,7 +194,8 @@ struct PeriodicOrbitSolution {
 // a cycle detected by simulation (periodic.h). Outcomes are statuses.
 // Throws std::invalid_argument for T_guess <= 0 or an empty x_guess.
 PeriodicOrbitSolution SolvePeriodicOrbit(const AutonomousSystem& system,
-                                         const Eigen::VectorXd& x_guess, double T_guess,
+                                         const Eigen::VectorXd& x_guess,
+                                         double T_guess,
                                          const ShootingOptions& options = {});
 
 // Multipliers, trivial index and stability of a monodromy matrix (used by
@@ -281,24 +289,24 @@ struct ContinuationPoint {
   double gamma = 0.0;
   // x0 (on the phase hyperplane), period, multipliers, amplitude, samples.
   PeriodicOrbitSolution orbit;
-  double arclength = 0.0;    // cumulative scaled arclength from the start
-  double step = 0.0;         // the ds that produced this point (0 at the start)
+  double arclength = 0.0;  // cumulative scaled arclength from the start
+  double step = 0.0;       // the ds that produced this point (0 at the start)
   // Unit tangent (dx0, dT, dgamma)/ds in scaled variables (D dz), oriented
   // along the continuation; tangent[n + 1] is the gamma component.
   Eigen::VectorXd tangent;
   int corrector_iterations = 0;
-  int unstable_multipliers = 0;  // UnstableMultiplierCount(orbit)
-  bool fold = false;             // a located fold: tangent[n + 1] ~ 0
+  int unstable_multipliers = 0;                               // UnstableMultiplierCount(orbit)
+  bool fold = false;                                          // a located fold: tangent[n + 1] ~ 0
   StabilityChange stability_change = StabilityChange::kNone;  // vs. the previous point
 };
 
 struct OrbitBranch {
   std::vector<ContinuationPoint> points;  // in arclength order
   ContinuationStatus status = ContinuationStatus::kStartFailed;
-  std::string reason;                     // details of the stop
-  std::vector<int> folds;                 // indices into points of located folds
-  std::vector<int> stability_changes;     // indices of points whose stability differs
-                                          // from the previous point
+  std::string reason;                  // details of the stop
+  std::vector<int> folds;              // indices into points of located folds
+  std::vector<int> stability_changes;  // indices of points whose stability differs
+                                       // from the previous point
 };
 
 // Pseudo-arclength continuation of periodic orbits of `family`. The first
@@ -309,8 +317,10 @@ struct OrbitBranch {
 // The branch then proceeds in the sense with <t, direction> > 0.
 // Outcomes are statuses; throws std::invalid_argument for bad arguments
 // (sizes, T_guess <= 0, non-positive scales or steps).
-OrbitBranch ContinuePeriodicOrbits(const SystemFamily& family, const Eigen::VectorXd& x_guess,
-                                   double T_guess, double gamma_guess,
+OrbitBranch ContinuePeriodicOrbits(const SystemFamily& family,
+                                   const Eigen::VectorXd& x_guess,
+                                   double T_guess,
+                                   double gamma_guess,
                                    const Eigen::VectorXd& direction,
                                    const OrbitContinuationOptions& options = {});
 

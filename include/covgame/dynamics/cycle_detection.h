@@ -21,21 +21,20 @@
 // with D the largest peak-to-peak range of a coordinate over the samples the
 // test spans (from tau_{k-1-m} of the earliest tested k to the end: the
 // orbit's size). The state must have at least two coordinates for the
-// return-point test to mean anything (in 1-D, X_k = L always). The smallest such m in 1..max_multiplicity is reported.
-// An orbit whose largest range is below min_range (units of x) is an
-// equilibrium, never a cycle. A slowly decaying oscillation whose amplitude
-// changes by less than return_tol * D per period is indistinguishable from a
-// cycle at that tolerance: tighten return_tol near a Hopf point.
+// return-point test to mean anything (in 1-D, X_k = L always). The smallest such m
+// in 1..max_multiplicity is reported. An orbit whose largest range is below min_range (units of x)
+// is an equilibrium, never a cycle. A slowly decaying oscillation whose amplitude changes by less
+// than return_tol * D per period is indistinguishable from a cycle at that tolerance: tighten
+// return_tol near a Hopf point.
 //
 // Reference: the return-map view of periodic orbits, J. Guckenheimer,
 // P. Holmes, Nonlinear Oscillations, Dynamical Systems, and Bifurcations of
 // Vector Fields, Sec. 1.5 (Poincare maps).
 #pragma once
 
+#include <Eigen/Core>
 #include <optional>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace covgame {
 
@@ -73,11 +72,11 @@ struct PeriodicOrbit {
   // Half the peak-to-peak range of each coordinate over the last period
   // [tau_{k-m}, tau_k] (extrema refined by parabolic interpolation).
   Eigen::VectorXd amplitude;
-  double H_min = 0.0;             // min and max of H over the last period
+  double H_min = 0.0;  // min and max of H over the last period
   double H_max = 0.0;
-  double return_residual = 0.0;   // ||X_k - X_{k-m}||_inf / D at the last crossing
-  double period_residual = 0.0;   // |T_k - T_{k-1}| / T_k at the last crossing
-  int crossings = 0;              // upward crossings found in the record
+  double return_residual = 0.0;  // ||X_k - X_{k-m}||_inf / D at the last crossing
+  double period_residual = 0.0;  // |T_k - T_{k-1}| / T_k at the last crossing
+  int crossings = 0;             // upward crossings found in the record
 };
 
 // Batch analysis of samples (t increasing, all x of one size). Returns the orbit, or

@@ -28,8 +28,7 @@ using OdeVector = std::vector<double>;
 // definition" (for the game: an agent left Omega, coincident agents); the
 // integration then ends with OdeStatus::kFailed. Any other exception
 // propagates to the caller.
-using OdeField =
-    std::function<void(double t, const OdeVector& x, OdeVector& dxdt)>;
+using OdeField = std::function<void(double t, const OdeVector& x, OdeVector& dxdt)>;
 
 // Called at each output time, in increasing order, with the dense-output
 // state there. May throw std::invalid_argument with the same meaning as the
@@ -50,10 +49,10 @@ enum class OdeStatus {
 
 struct OdeOptions {
   double t_start = 0.0;
-  double t_end = 1.0;       // > t_start
-  double output_dt = 0.1;   // > 0; samples at t_start + k output_dt
-  double rtol = 1e-8;       // > 0, relative tolerance of the 5(4) pair
-  double atol = 1e-8;       // > 0, absolute tolerance (units of x)
+  double t_end = 1.0;      // > t_start
+  double output_dt = 0.1;  // > 0; samples at t_start + k output_dt
+  double rtol = 1e-8;      // > 0, relative tolerance of the 5(4) pair
+  double atol = 1e-8;      // > 0, absolute tolerance (units of x)
   // Stop with kConverged when ||f||_inf falls below this after an accepted
   // step. 0 disables the test.
   double convergence_tol = 0.0;
@@ -71,9 +70,9 @@ struct OdeOptions {
 
 struct OdeSummary {
   OdeStatus status = OdeStatus::kFailed;
-  std::string reason;       // empty unless kFailed
-  double t_final = 0.0;     // time of the last valid state
-  OdeVector x_final;        // state at t_final
+  std::string reason;    // empty unless kFailed
+  double t_final = 0.0;  // time of the last valid state
+  OdeVector x_final;     // state at t_final
   long field_evaluations = 0;
   long steps_accepted = 0;
 };
@@ -121,7 +120,8 @@ const char* ToString(OdeStatus status);
 //
 // Throws std::invalid_argument for invalid options (non-finite or
 // non-positive tolerances or output_dt, t_end <= t_start, empty x0).
-OdeSummary IntegrateDormandPrince(const OdeField& field, const OdeVector& x0,
+OdeSummary IntegrateDormandPrince(const OdeField& field,
+                                  const OdeVector& x0,
                                   const OdeOptions& options,
                                   const OdeSampleObserver& on_sample,
                                   const OdeStepObserver& on_step = nullptr);
@@ -130,8 +130,8 @@ OdeSummary IntegrateDormandPrince(const OdeField& field, const OdeVector& x0,
 // (no error control, no dense output), starting from (t0, x0); returns
 // x(t0 + n_steps h). For convergence-order tests. Exceptions from `field`
 // propagate.
-OdeVector IntegrateDormandPrinceFixedStep(const OdeField& field, OdeVector x0,
-                                          double t0, double h, int n_steps);
+OdeVector IntegrateDormandPrinceFixedStep(
+    const OdeField& field, OdeVector x0, double t0, double h, int n_steps);
 
 // A step shorter than this many ulps of the time scale counts as step-size
 // underflow: t_n + h would no longer be distinguishable from t_n to within

@@ -9,17 +9,16 @@
 // with erf / incomplete-gamma interval moments: no quadrature, no grid.
 #pragma once
 
+#include <Eigen/Core>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "covgame/dynamics/ode_integrator.h"
 
 namespace covgame {
 
 struct ReducedGameParameters {
-  double a = 0.0;      // interval domain [a, b], a < b
+  double a = 0.0;  // interval domain [a, b], a < b
   double b = 1.0;
   double sigma = 1.0;  // adversary's Gaussian width, > 0
   double k_p = 1.0;    // gains, > 0 (units 1/time)
@@ -54,7 +53,9 @@ inline constexpr double kReducedTailFraction = 0.1;
 // Integrates from (p0, s0). A field failure (the Gaussian mass in [a, b]
 // underflowing when s leaves it by ~37 sigma) ends the run with kFailed.
 // Throws std::invalid_argument for invalid parameters or options.
-ReducedSimulationResult SimulateReducedGame(const ReducedGameParameters& params, double p0,
-                                            double s0, const ReducedSimulationOptions& options = {});
+ReducedSimulationResult SimulateReducedGame(const ReducedGameParameters& params,
+                                            double p0,
+                                            double s0,
+                                            const ReducedSimulationOptions& options = {});
 
 }  // namespace covgame

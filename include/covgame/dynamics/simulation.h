@@ -2,22 +2,21 @@
 // integrators, up, us): x' = f(x), x = [P; S].
 #pragma once
 
+#include <Eigen/Core>
 #include <functional>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include <Eigen/Core>
-
-#include "covgame/game/game.h"
 #include "covgame/dynamics/cycle_detection.h"
+#include "covgame/game/game.h"
 
 namespace covgame {
 
 enum class SimulationStatus {
-  kConverged,  // ||f(x)||_inf < convergence_tol
-  kTEnd,       // reached t_end
-  kFailed,     // integration could not continue (reason says why)
+  kConverged,    // ||f(x)||_inf < convergence_tol
+  kTEnd,         // reached t_end
+  kFailed,       // integration could not continue (reason says why)
   kInterrupted,  // stopped by the caller's cancel flag (e.g. SIGINT)
   kPeriodic,     // converged to a periodic orbit (detect_cycles; see periodic.h)
 };
@@ -27,13 +26,13 @@ const char* ToString(SimulationStatus status);
 
 struct SimulationOptions {
   double t_end = 300.0;
-  double output_dt = 0.5;      // dense-output interval
-  double rtol = 1e-8;          // Dormand-Prince 5(4) relative tolerance
-  double atol = 1e-8;          // absolute tolerance (length units)
+  double output_dt = 0.5;  // dense-output interval
+  double rtol = 1e-8;      // Dormand-Prince 5(4) relative tolerance
+  double atol = 1e-8;      // absolute tolerance (length units)
   // Stop with kConverged when the field's max-norm falls below this
   // (length / time units). 0 disables the test.
   double convergence_tol = 1e-9;
-  bool progress = false;       // progress indicator on stderr
+  bool progress = false;  // progress indicator on stderr
   // Feed the output samples to a CycleDetector (periodic.h) and stop with
   // kPeriodic once a cycle is confirmed. Off by default in the library; the
   // CLI turns it on.
@@ -50,7 +49,7 @@ struct SimulationOptions {
 // One output sample.
 struct TrajectorySample {
   double t = 0.0;
-  Eigen::VectorXd x;          // flat state
+  Eigen::VectorXd x;  // flat state
   double H = 0.0;
   double lyapunov_ratio = 0.0;
 };
@@ -71,7 +70,8 @@ struct SimulationResult {
 // Integrates from `initial` under `params`. Never throws for an outcome of the
 // dynamics (a state leaving the domain, coincident agents): those end with
 // kFailed and a reason. `cancel`, if given, is polled between steps.
-SimulationResult Simulate(const GameParameters& params, const GameState& initial,
+SimulationResult Simulate(const GameParameters& params,
+                          const GameState& initial,
                           const SimulationOptions& options,
                           const std::function<bool()>& cancel = nullptr);
 

@@ -22,8 +22,8 @@ struct ReproduceOptions {
   // Directory holding paper_3v3_gamma1.toml, paper_3v3_gamma3.toml,
   // paper_3v1_sigma20.toml and paper_3v1_sigma60.toml.
   std::filesystem::path examples_dir = "examples";
-  bool figures = true;   // false: report.md only (no gnuplot)
-  bool progress = false; // one line per stage on stderr
+  bool figures = true;    // false: report.md only (no gnuplot)
+  bool progress = false;  // one line per stage on stderr
 };
 
 // One row of the report.
@@ -35,7 +35,7 @@ struct ClaimRow {
   std::string covgame;    // covgame's value (computed)
   std::string criterion;  // when the two agree, and why that threshold
   bool agrees = false;
-  std::string note;       // for a difference: the reason found; otherwise detail
+  std::string note;  // for a difference: the reason found; otherwise detail
 };
 
 struct ReproduceResult {

@@ -44,20 +44,20 @@ const char* ToString(SweepTask task);
 
 // A parsed, validated sweep file.
 struct SweepSpec {
-  std::string source;          // sweep file name as given
-  std::string base_path;       // base scenario, resolved against the sweep file's directory
-                               // (empty for task = reduced, which has no base)
+  std::string source;     // sweep file name as given
+  std::string base_path;  // base scenario, resolved against the sweep file's directory
+                          // (empty for task = reduced, which has no base)
   SweepTask task = SweepTask::kSimulate;
   bool detect_cycles = true;
-  std::uint64_t seed = 0;      // for random initial positions
-  ScenarioOverrides fixed;     // [set]: applied to every run
+  std::uint64_t seed = 0;   // for random initial positions
+  ScenarioOverrides fixed;  // [set]: applied to every run
   // Swept keys, in column order, and the value of each key for each run:
   // values[i][k] is key k's value in run i, already formatted as a TOML
   // number. For agents.count / adversaries.count the value is an integer.
   std::vector<std::string> keys;
   std::vector<std::vector<std::string>> values;
-  std::string base_text;       // contents of the base scenario file
-  std::string text;            // contents of the sweep file (for DIR/sweep.toml)
+  std::string base_text;  // contents of the base scenario file
+  std::string text;       // contents of the sweep file (for DIR/sweep.toml)
 
   int size() const { return static_cast<int>(values.size()); }
 };
@@ -66,7 +66,8 @@ struct SweepSpec {
 // key and the fix) for any invalid input, including a base scenario that
 // does not load with the fixed overrides.
 SweepSpec LoadSweep(const std::string& path);
-SweepSpec ParseSweep(const std::string& toml_text, const std::string& source,
+SweepSpec ParseSweep(const std::string& toml_text,
+                     const std::string& source,
                      const std::string& directory);
 
 // The scenario of run `index` (0-based): the base, the fixed and swept
@@ -112,7 +113,7 @@ ReducedRun BuildReducedRun(const SweepSpec& spec, int index);
 // One finished run.
 struct SweepRunResult {
   int index = 0;
-  std::string status;        // SimulationStatus string, or "invalid" (bad values)
+  std::string status;  // SimulationStatus string, or "invalid" (bad values)
   std::string reason;
   double t_final = 0.0;
   std::optional<double> period;
@@ -137,7 +138,8 @@ struct SweepRunResult {
 // Runs run `index` of the sweep. Never throws for an outcome of the run (an
 // invalid value gives status "invalid"). `cancel` is polled by the
 // integrator; a cancelled run returns nullopt and must not be recorded.
-std::optional<SweepRunResult> RunSweepRun(const SweepSpec& spec, int index,
+std::optional<SweepRunResult> RunSweepRun(const SweepSpec& spec,
+                                          int index,
                                           const std::function<bool()>& cancel = nullptr);
 
 // results.csv header: "index,<keys...>,status,t_final,period,amplitude_max,
@@ -190,9 +192,9 @@ class SweepResultsFile {
 };
 
 struct SweepOptions {
-  int threads = 0;          // 0: std::thread::hardware_concurrency()
+  int threads = 0;  // 0: std::thread::hardware_concurrency()
   bool resume = false;
-  bool progress = false;    // progress bar with ETA on stderr (if a terminal)
+  bool progress = false;  // progress bar with ETA on stderr (if a terminal)
   // Polled between runs and inside them; when true no new run starts and the
   // running ones are abandoned (not recorded).
   std::function<bool()> cancel;
@@ -200,16 +202,17 @@ struct SweepOptions {
 
 struct SweepSummary {
   int total = 0;
-  int skipped = 0;          // already in results.csv (resume)
-  int completed = 0;        // run by this call
+  int skipped = 0;    // already in results.csv (resume)
+  int completed = 0;  // run by this call
   bool interrupted = false;
-  bool sorted = false;      // results.csv rewritten sorted by index
+  bool sorted = false;  // results.csv rewritten sorted by index
   double wall_seconds = 0.0;
 };
 
 // Runs every missing run of `spec` on a std::thread pool, writing
 // DIR/results.csv as described above. Throws OutputError / ScenarioError.
-SweepSummary RunSweep(const SweepSpec& spec, const std::string& directory,
+SweepSummary RunSweep(const SweepSpec& spec,
+                      const std::string& directory,
                       const SweepOptions& options);
 
 // MPI (sweep_mpi.cc): whether this build has MPI, and whether the process was
@@ -221,8 +224,10 @@ bool LaunchedUnderMpi();
 // by every rank; initialises and finalises MPI. The returned summary is
 // meaningful on rank 0 (`is_writer`). Throws std::runtime_error when MPI is
 // not built in.
-SweepSummary RunSweepMpi(const SweepSpec& spec, const std::string& directory,
-                         const SweepOptions& options, bool* is_writer);
+SweepSummary RunSweepMpi(const SweepSpec& spec,
+                         const std::string& directory,
+                         const SweepOptions& options,
+                         bool* is_writer);
 
 // Progress line "\r[=====>   ] 42/100 runs  3.1 runs/s  ETA 0:18" on stderr,
 // redrawn at most 10 times per second; silent unless enabled and stderr is a

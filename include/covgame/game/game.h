@@ -3,9 +3,8 @@
 // Lyapunov decomposition of dH/dt (paper, Sections 2-3).
 #pragma once
 
-#include <vector>
-
 #include <Eigen/Core>
+#include <vector>
 
 #include "covgame/geometry/clipped_voronoi.h"
 #include "covgame/geometry/convex_polygon.h"
@@ -41,8 +40,8 @@ inline constexpr double kPairSkipRatio = 1e-16;
 struct PairQuantities {
   int i = 0;
   int j = 0;
-  double m = 0.0;          // m_ij = \int_{V_i} phi_j
-  double m_hat = 0.0;      // m_hat_ij = \int_{V_i} f(r_i) phi_j, f(r) = r^2 (eq. f)
+  double m = 0.0;             // m_ij = \int_{V_i} phi_j
+  double m_hat = 0.0;         // m_hat_ij = \int_{V_i} f(r_i) phi_j, f(r) = r^2 (eq. f)
   Vec2 c_hat = Vec2::Zero();  // c_hat_ij = \int_{V_i} q f(r_i) phi_j / m_hat_ij
 };
 
@@ -58,11 +57,11 @@ struct GameEvaluation {
   // times the adversary's weighted mass sum_i m_hat_ij (see game.cc).
   std::vector<PairQuantities> pairs;
   std::vector<double> weighted_mass_s;  // sum_i m_hat(i, j)
-  Points centroid_s;               // c^s_j (eq. csj)
-  Points velocity_p;               // u^p_i = k_p (c^p_i - p_i)          (eq. up)
-  Points velocity_s;               // u^s_j = k_s (c^s_j - s_j)          (eq. us)
-  Points grad_H_p;                 // dH/dp_i = -2 m_i (c^p_i - p_i)     (eq. gradH)
-  Points grad_H_s;                 // dH/ds_j = sum_i m_hat_ij (c^s_j - s_j) / sigma_j^2 (eq. gradHs3)
+  Points centroid_s;                    // c^s_j (eq. csj)
+  Points velocity_p;                    // u^p_i = k_p (c^p_i - p_i)          (eq. up)
+  Points velocity_s;                    // u^s_j = k_s (c^s_j - s_j)          (eq. us)
+  Points grad_H_p;                      // dH/dp_i = -2 m_i (c^p_i - p_i)     (eq. gradH)
+  Points grad_H_s;  // dH/ds_j = sum_i m_hat_ij (c^s_j - s_j) / sigma_j^2 (eq. gradHs3)
   // dH/dt = dHdt_agents + dHdt_adversaries along the field (eq. Hdots1):
   //   dHdt_agents      = -2 k_p sum_i m_i |c^p_i - p_i|^2,
   //   dHdt_adversaries =  k_s sum_j (sum_i m_hat_ij) |c^s_j - s_j|^2 / sigma_j^2.

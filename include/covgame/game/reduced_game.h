@@ -21,9 +21,8 @@
 // reuses the name gamma_c of eq. gammac for it) -> gamma_hopf.
 #pragma once
 
-#include <optional>
-
 #include <Eigen/Core>
+#include <optional>
 
 namespace covgame {
 
@@ -64,7 +63,7 @@ double MidpointHessianSS(double epsilon);
 // Analysis of the reduced game at its symmetric fixed point
 // p = s = (a + b)/2 (eq. "2d fixed point"). All matrices are ordered (p, s).
 struct ReducedGameMidpoint {
-  double epsilon = 0.0;  // (b - a) / (2 sigma), dimensionless
+  double epsilon = 0.0;                    // (b - a) / (2 sigma), dimensionless
   double mu0 = 0.0, mu2 = 0.0, mu4 = 0.0;  // eq. muk at epsilon
   double epsilon_c = 0.0;                  // EpsilonCritical()
   double gamma = 0.0;                      // k_p / k_s
@@ -105,8 +104,7 @@ struct ReducedGameMidpoint {
 // width sigma and gains k_p, k_s (units 1/time).
 // Throws std::invalid_argument unless a < b (both finite), sigma > 0,
 // k_p > 0, k_s > 0 (all finite).
-ReducedGameMidpoint AnalyzeReducedGame(double a, double b, double sigma, double k_p,
-                                       double k_s);
+ReducedGameMidpoint AnalyzeReducedGame(double a, double b, double sigma, double k_p, double k_s);
 
 // All game quantities at an arbitrary (p, s) (p and s may also lie outside
 // [a, b]; the integration domain is always [a, b]). Ordering is (p, s).
@@ -143,7 +141,7 @@ struct ReducedGameEvaluation {
 // Accuracy: ~1e-15 relative for the midpoint-like configurations; when s lies
 // many sigma outside [a, b] the variances dc/ds lose digits to cancellation
 // (about log10((distance/sigma)^2) of them).
-ReducedGameEvaluation EvaluateReducedGame(double a, double b, double sigma, double k_p,
-                                          double k_s, double p, double s);
+ReducedGameEvaluation EvaluateReducedGame(
+    double a, double b, double sigma, double k_p, double k_s, double p, double s);
 
 }  // namespace covgame

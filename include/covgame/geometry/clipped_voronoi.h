@@ -61,7 +61,8 @@ struct VoronoiOptions {
 };
 
 // ComputeClippedVoronoi with an explicit strategy; for tests and benchmarks.
-std::vector<VoronoiCell> ComputeClippedVoronoi(const ConvexPolygon& domain, const Points& sites,
+std::vector<VoronoiCell> ComputeClippedVoronoi(const ConvexPolygon& domain,
+                                               const Points& sites,
                                                const VoronoiOptions& options);
 
 }  // namespace internal

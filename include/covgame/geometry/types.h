@@ -1,9 +1,8 @@
 // Basic vocabulary types shared by every covgame module.
 #pragma once
 
-#include <vector>
-
 #include <Eigen/Core>
+#include <vector>
 
 namespace covgame {
 

@@ -17,8 +17,8 @@
 namespace covgame {
 
 struct PolygonMoments {
-  double m0 = 0.0;                           // \int_V phi
-  Vec2 m1 = Vec2::Zero();                    // \int_V (q-s) phi
+  double m0 = 0.0;                               // \int_V phi
+  Vec2 m1 = Vec2::Zero();                        // \int_V (q-s) phi
   Eigen::Matrix2d m2 = Eigen::Matrix2d::Zero();  // \int_V (q-s)(q-s)^T phi
   // \int_V (q-s)_x^a (q-s)_y^b phi for (a,b) = (3,0), (2,1), (1,2), (0,3).
   Eigen::Vector4d m3 = Eigen::Vector4d::Zero();
@@ -44,7 +44,9 @@ struct SegmentIntegrals {
 
 // Line integrals of (q - s)^alpha phi(q) along the segment from a to b, with
 // dl the arc length (so the result does not depend on the direction).
-SegmentIntegrals GaussianSegmentIntegrals(const Vec2& a, const Vec2& b, const Vec2& s,
+SegmentIntegrals GaussianSegmentIntegrals(const Vec2& a,
+                                          const Vec2& b,
+                                          const Vec2& s,
                                           double sigma);
 
 namespace internal {
@@ -86,7 +88,9 @@ class EdgeTermSource {
 // indices passed to the source are those of `polygon` when it is counter-
 // clockwise; for a clockwise polygon the source is bypassed (the vertex order
 // is reversed internally, so indices would not match).
-PolygonMoments GaussianPolygonMoments(const Points& polygon, const Vec2& s, double sigma,
+PolygonMoments GaussianPolygonMoments(const Points& polygon,
+                                      const Vec2& s,
+                                      double sigma,
                                       EdgeTermSource& source);
 
 }  // namespace internal

@@ -14,10 +14,10 @@
 #include <utility>
 #include <vector>
 
-#include "covgame/game/game.h"
 #include "covgame/dynamics/cycle_detection.h"
-#include "covgame/io/scenario.h"
 #include "covgame/dynamics/simulation.h"
+#include "covgame/game/game.h"
+#include "covgame/io/scenario.h"
 
 namespace covgame {
 

@@ -6,8 +6,8 @@
 #include <utility>
 #include <vector>
 
-#include "covgame/game/game.h"
 #include "covgame/dynamics/simulation.h"
+#include "covgame/game/game.h"
 
 namespace covgame {
 
@@ -33,7 +33,8 @@ using ScenarioOverrides = std::vector<std::pair<std::string, std::string>>;
 Scenario LoadScenario(const std::string& path, const ScenarioOverrides& overrides = {});
 
 // Same, from TOML text; `source` is used in messages.
-Scenario ParseScenario(const std::string& toml_text, const std::string& source,
+Scenario ParseScenario(const std::string& toml_text,
+                       const std::string& source,
                        const ScenarioOverrides& overrides = {});
 
 }  // namespace covgame

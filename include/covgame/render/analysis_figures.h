@@ -11,11 +11,10 @@
 // keeps its .gp script and .dat data next to its PNG and SVG.
 #pragma once
 
+#include <Eigen/Core>
 #include <filesystem>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "covgame/analysis/equilibrium.h"
 #include "covgame/render/figures.h"
@@ -25,12 +24,12 @@ namespace covgame {
 // The parts of an analyze output directory that are drawn.
 struct AnalysisData {
   std::filesystem::path dir;
-  std::string nash;                        // "local_nash" | "not_nash" | "degenerate"
-  double gamma = 0.0;                      // the scenario's k_p / k_s
-  Eigen::VectorXd pp_eigenvalues;          // of H_pp, ascending
-  Eigen::VectorXd ss_eigenvalues;          // of H_ss, ascending
-  std::vector<EigenvalueLociPoint> loci;   // loci.csv, increasing gamma
-  std::vector<Bifurcation> bifurcations;   // analysis.json "bifurcations"
+  std::string nash;                       // "local_nash" | "not_nash" | "degenerate"
+  double gamma = 0.0;                     // the scenario's k_p / k_s
+  Eigen::VectorXd pp_eigenvalues;         // of H_pp, ascending
+  Eigen::VectorXd ss_eigenvalues;         // of H_ss, ascending
+  std::vector<EigenvalueLociPoint> loci;  // loci.csv, increasing gamma
+  std::vector<Bifurcation> bifurcations;  // analysis.json "bifurcations"
 };
 
 // True when `dir` holds analysis.json and loci.csv.

@@ -93,9 +93,9 @@ CentroidDistances ComputeCentroidDistances(const RunData& run, int max_samples);
 // ---- static figures: `covgame plot` ----
 
 struct PlotOptions {
-  std::filesystem::path out_dir;     // created if missing
-  int max_distance_samples = 2000;   // EvaluateGame calls for the distance figure
-  int density_grid = 200;            // heat-map resolution per side
+  std::filesystem::path out_dir;    // created if missing
+  int max_distance_samples = 2000;  // EvaluateGame calls for the distance figure
+  int density_grid = 200;           // heat-map resolution per side
 };
 
 // One gnuplot figure before rendering: a script and the data files it reads,
@@ -114,8 +114,10 @@ struct GnuplotFigure {
 // `settings`, then `plot_command` rendered to NAME.png (pngcairo,
 // kFigureWidthPx x kFigureHeightPx, i.e. 3.5in x 2.6in at 300 dpi) and
 // replotted to NAME.svg.
-std::string GnuplotFigureScript(const std::string& name, const std::string& description,
-                                const std::string& settings, const std::string& plot_command);
+std::string GnuplotFigureScript(const std::string& name,
+                                const std::string& description,
+                                const std::string& settings,
+                                const std::string& plot_command);
 
 // Writes each figure's data and script, runs gnuplot on it and returns the
 // NAME.png and NAME.svg paths. All files are produced in a temporary sibling

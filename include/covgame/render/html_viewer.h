@@ -21,7 +21,8 @@ struct ViewerOptions {
 };
 
 // The page as a string; `title` is shown in the header (HTML-escaped).
-std::string RenderHtmlViewer(const RunData& run, const ViewerOptions& options,
+std::string RenderHtmlViewer(const RunData& run,
+                             const ViewerOptions& options,
                              const std::string& title);
 
 // Writes the page atomically (temporary file, then rename) and returns its

@@ -51,7 +51,7 @@ struct PhaseData {
   std::string x_key, y_key;
   // The sweep ran the reduced 1-D game (task = "reduced" in SWEEP_DIR/sweep.toml).
   bool reduced = false;
-  std::vector<PhasePoint> points;  // by run index
+  std::vector<PhasePoint> points;     // by run index
   int count[kPhaseRegimeCount] = {};  // runs per regime
 };
 
@@ -66,7 +66,8 @@ struct PhaseData {
 // reduced sweep x = epsilon, y = gamma.
 // Throws RunDirError (message names the file: missing, malformed, unknown
 // key, non-numeric value, no rows).
-PhaseData LoadPhaseData(const std::filesystem::path& sweep_dir, const std::string& x_key,
+PhaseData LoadPhaseData(const std::filesystem::path& sweep_dir,
+                        const std::string& x_key,
                         const std::string& y_key);
 
 // The phase figure "phase": filled boxes centred on each run, half the
