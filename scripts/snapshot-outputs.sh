@@ -14,7 +14,7 @@
 # files that hold the same values written with different formats (%.17g or
 # shortest round-trip) hash alike, while any change of a value shows. Wall
 # times printed on stdout are masked. Binary files (PNG, MP4, GIF) are hashed
-# as they are.
+# as they are. The snapshot directory's own path is removed from text files.
 set -euo pipefail
 
 if (($# != 2)); then
@@ -24,10 +24,16 @@ fi
 covgame=$(realpath "$1")
 out=$2
 source_dir=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-examples=$source_dir/examples
 mkdir -p "$out"
 out=$(realpath "$out")
 cd "$out"
+# Inputs by relative paths, so outputs that echo them do not depend on where
+# the source tree is.
+rm -rf inputs && mkdir inputs
+cp -r "$source_dir/examples" inputs/examples
+cp "$source_dir/tests/data/sweep_small.toml" inputs/examples/sweep_small.toml
+sed -i 's|^base = .*|base = "paper_3v3_gamma3.toml"|' inputs/examples/sweep_small.toml
+examples=inputs/examples
 
 # run NAME ARGS...: stdout, stderr and the exit code of one invocation.
 run() {
@@ -59,7 +65,7 @@ run analyze_from_state analyze "$examples/paper_3v3_gamma3.toml" --out analysis/
 run plot_analysis plot analysis/gamma3
 run reduced_a reduced --interval 0 100 --sigma 20 --gamma 0.5 --simulate-from 40 60
 run reduced_b reduced --interval -1 1 --sigma 0.3 --kp 2 --ks 0.5
-run sweep_small sweep "$source_dir/tests/data/sweep_small.toml" --out sweeps/small --threads 2 \
+run sweep_small sweep "$examples/sweep_small.toml" --out sweeps/small --threads 2 \
   --quiet
 run phase_small phase sweeps/small
 run sweep_3v3 sweep "$examples/sweep_3v3_gamma_sigma.toml" --out sweeps/3v3 --threads 2 --quiet
@@ -81,10 +87,10 @@ find . -name '*.stdout' -o -name '*.stderr' -o -name report.md -o -name summary.
     sed -E -i 's/[0-9]+(\.[0-9]+)? ?(s|ms|runs\/s)\b/<time>/g; s/[0-9]+:[0-9]{2}(:[0-9]{2})?/<time>/g' "$f"
   done
 
-find . -type f ! -name MANIFEST | LC_ALL=C sort | while read -r f; do
+find . -type f ! -name MANIFEST ! -path './inputs/*' | LC_ALL=C sort | while read -r f; do
   case "$f" in
     *.png | *.mp4 | *.gif) sha=$(sha256sum <"$f" | cut -d' ' -f1) ;;
-    *) sha=$(python3 "$source_dir/scripts/normalize-numbers.py" <"$f" | sha256sum | cut -d' ' -f1) ;;
+X
   esac
   echo "$f $sha"
 done >MANIFEST
