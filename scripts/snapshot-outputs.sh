@@ -90,7 +90,7 @@ find . -name '*.stdout' -o -name '*.stderr' -o -name report.md -o -name summary.
 find . -type f ! -name MANIFEST ! -path './inputs/*' | LC_ALL=C sort | while read -r f; do
   case "$f" in
     *.png | *.mp4 | *.gif) sha=$(sha256sum <"$f" | cut -d' ' -f1) ;;
-X
+    *) sha=$(sed "s|$out/||g" "$f" | python3 "$source_dir/scripts/normalize-numbers.py" | sha256sum | cut -d' ' -f1) ;;
   esac
   echo "$f $sha"
 done >MANIFEST
