@@ -5,7 +5,7 @@
 #
 # Usage: bash scripts/snapshot-outputs.sh COVGAME OUT_DIR
 #   COVGAME  the executable to run (e.g. build/bin/covgame)
-#   OUT_DIR  created; holds the outputs and OUT_DIR/MANIFEST
+#   OUT_DIR  a new directory; holds the outputs and OUT_DIR/MANIFEST
 # Then: diff A/MANIFEST B/MANIFEST
 #
 # MANIFEST has one line per output file: its path and a SHA-256. Text files
@@ -24,6 +24,10 @@ fi
 covgame=$(realpath "$1")
 out=$2
 source_dir=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+if [[ -e $out ]]; then
+  echo "snapshot-outputs: $out exists; give a new directory" >&2
+  exit 2
+fi
 mkdir -p "$out"
 out=$(realpath "$out")
 cd "$out"
