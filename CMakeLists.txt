@@ -55,6 +55,8 @@ target_compile_definitions(covgame PRIVATE BOOST_MATH_PROMOTE_DOUBLE_POLICY=fals
 target_include_directories(covgame PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
+# src/internal/*.h: helpers shared inside the library, not installed.
+target_include_directories(covgame PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(covgame
   PUBLIC Eigen3::Eigen Boost::headers
   PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json nanoflann::nanoflann Threads::Threads)

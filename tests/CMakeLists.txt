@@ -6,7 +6,8 @@ function(covgame_test name file)
   add_executable(${name} ${file})
   target_link_libraries(${name} PRIVATE covgame::covgame GTest::gtest GTest::gtest_main
                         nlohmann_json::nlohmann_json)
-  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  # Tests may include internal helpers (src/internal) to test them directly.
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
   target_compile_definitions(${name} PRIVATE
     COVGAME_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     COVGAME_CLI_PATH="$<TARGET_FILE:covgame_cli>")
