@@ -36,7 +36,7 @@ endfunction()
 # ---- library: src/<group>/*.cc, public headers in include/covgame/<group> ----
 # The groups, upstream to downstream (docs/architecture.md); src/internal
 # holds helpers that are not installed, src/cli the executable.
-set(COVGAME_GROUPS geometry integrals game dynamics analysis io render experiments)
+set(COVGAME_GROUPS common geometry integrals game dynamics analysis io render experiments)
 set(COVGAME_LIB_SOURCES)
 foreach(group ${COVGAME_GROUPS} internal)
   file(GLOB group_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/${group}/*.cc)
