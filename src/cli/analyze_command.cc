@@ -1,30 +1,24 @@
 // `covgame analyze`: equilibrium, local Nash test and stability versus gamma
 // for a scenario (library: covgame/analysis/equilibrium.h, AnalyzeGame). Prints a
-// readable summary and writes DIR/analysis.json and DIR/loci.csv; the format
-// is documented in docs/analysis.md.
+// readable summary and writes DIR/analysis.json and DIR/loci.csv
+// (covgame/io/analysis_directory.h; the format is documented in
+// docs/analysis.md).
 #include <chrono>
-#include <cmath>
 #include <cstdio>
-#include <fstream>
-#include <iostream>
 #include <memory>
-#include <nlohmann/json.hpp>
 #include <optional>
-#include <sstream>
-#include <stdexcept>
 #include <string>
 #include <tuple>
 #include <vector>
 
 #include "commands.h"
 #include "covgame/analysis/equilibrium.h"
+#include "covgame/io/analysis_directory.h"
 #include "covgame/io/run_directory.h"
 #include "covgame/io/scenario.h"
 
 namespace covgame::cli {
 namespace {
-
-constexpr const char* kLociFileName = "loci.csv";
 
 struct AnalyzeArguments {
   std::string scenario_path;
@@ -35,128 +29,6 @@ struct AnalyzeArguments {
   std::vector<std::string> set;
   bool quiet = false;
 };
-
-std::pair<double, double> ParseGammaRange(const std::string& text) {
-  const std::size_t colon = text.find(':');
-  const std::string hint =
-      "--gamma-range " + text + ": expected LO:HI with 0 < LO < HI, e.g. 0.5:5";
-  if (colon == std::string::npos) throw UserError(hint);
-  try {
-    std::size_t used_lo = 0, used_hi = 0;
-    const std::string lo_text = text.substr(0, colon);
-    const std::string hi_text = text.substr(colon + 1);
-    const double lo = std::stod(lo_text, &used_lo);
-    const double hi = std::stod(hi_text, &used_hi);
-    if (used_lo != lo_text.size() || used_hi != hi_text.size() || !(lo > 0.0) || !(hi > lo) ||
-        !std::isfinite(hi)) {
-      throw UserError(hint);
-    }
-    return {lo, hi};
-  } catch (const std::logic_error&) {  // std::stod: invalid_argument, out_of_range
-    throw UserError(hint);
-  }
-}
-
-Points ReadPoints(const nlohmann::json& array, const std::string& where) {
-  if (!array.is_array()) throw UserError(where + ": expected an array of [x, y] pairs");
-  Points points;
-  for (const nlohmann::json& item : array) {
-    const nlohmann::json& xy =
-        item.is_object() && item.contains("position") ? item["position"] : item;
-    if (!xy.is_array() || xy.size() != 2 || !xy[0].is_number() || !xy[1].is_number()) {
-      throw UserError(where + ": expected [x, y] numbers (or {\"position\": [x, y]})");
-    }
-    points.emplace_back(xy[0].get<double>(), xy[1].get<double>());
-  }
-  return points;
-}
-
-// A state file: {"p": [[x,y],...], "s": [...]}, a simulate summary.json (its
-// "final" object), an analysis.json (its "equilibrium") or an eval object.
-GameState LoadState(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw UserError("--from-state " + path + ": cannot open the file");
-  nlohmann::json document;
-  try {
-    in >> document;
-  } catch (const nlohmann::json::exception& error) {
-    throw UserError("--from-state " + path + ": not valid JSON (" + error.what() + ")");
-  }
-  const std::string where = "--from-state " + path;
-  if (document.is_object() && document.contains("p") && document.contains("s")) {
-    return GameState{ReadPoints(document["p"], where + ": p"),
-                     ReadPoints(document["s"], where + ": s")};
-  }
-  const nlohmann::json* eval = &document;
-  if (document.is_object() && document.contains("final")) eval = &document["final"];
-  if (document.is_object() && document.contains("equilibrium")) eval = &document["equilibrium"];
-  if (eval->is_object() && eval->contains("agents") && eval->contains("adversaries")) {
-    return GameState{ReadPoints((*eval)["agents"], where + ": agents"),
-                     ReadPoints((*eval)["adversaries"], where + ": adversaries")};
-  }
-  throw UserError(where +
-                  ": expected {\"p\": [...], \"s\": [...]}, a simulate summary.json with a "
-                  "non-null \"final\", or an analysis.json");
-}
-
-nlohmann::json VectorJson(const Eigen::VectorXd& v) {
-  nlohmann::json out = nlohmann::json::array();
-  for (Eigen::Index k = 0; k < v.size(); ++k) out.push_back(v[k]);
-  return out;
-}
-
-nlohmann::json ComplexJson(const Eigen::VectorXcd& v) {
-  nlohmann::json out = nlohmann::json::array();
-  for (Eigen::Index k = 0; k < v.size(); ++k) out.push_back({v[k].real(), v[k].imag()});
-  return out;
-}
-
-nlohmann::json AnalysisToJson(const AnalysisResult& result) {
-  const bool converged = result.newton.status == NewtonStatus::kConverged;
-  nlohmann::json out;
-  out["start"] = result.start_description;
-  out["newton_status"] = ToString(result.newton.status);
-  out["newton_reason"] = result.newton.reason;
-  out["equilibrium"] =
-      converged ? EvalToJson(result.newton.state, *result.evaluation) : nlohmann::json(nullptr);
-  out["residual"] = std::isfinite(result.newton.residual) ? nlohmann::json(result.newton.residual)
-                                                          : nlohmann::json(nullptr);
-  out["newton_iterations"] = result.newton.iterations;
-  out["residual_history"] = nlohmann::json::array();
-  for (double r : result.newton.residual_history) {
-    out["residual_history"].push_back(std::isfinite(r) ? nlohmann::json(r)
-                                                       : nlohmann::json(nullptr));
-  }
-  if (!converged) {
-    out["hessian"] = nullptr;
-    out["nash"] = nullptr;
-    out["stability"] = nullptr;
-    out["bifurcations"] = nullptr;
-    out["loci"] = nullptr;
-    return out;
-  }
-  out["hessian"] = {{"pp_eigenvalues", VectorJson(result.nash->pp_eigenvalues)},
-                    {"ss_eigenvalues", VectorJson(result.nash->ss_eigenvalues)},
-                    {"pp_tolerance", result.nash->pp_tolerance},
-                    {"ss_tolerance", result.nash->ss_tolerance}};
-  out["nash"] = ToString(result.nash->nash);
-  out["stability"] = {{"gamma", result.gamma},
-                      {"eigenvalues", ComplexJson(result.eigenvalues)},
-                      {"stable", result.stable}};
-  out["bifurcations"] = nlohmann::json::array();
-  for (const Bifurcation& b : result.scan.bifurcations) {
-    out["bifurcations"].push_back({{"type", b.type},
-                                   {"gamma", b.gamma},
-                                   {"omega", b.omega},
-                                   {"real_part", b.real_part},
-                                   {"unstable_below", b.unstable_below},
-                                   {"unstable_above", b.unstable_above},
-                                   {"direction", b.direction}});
-  }
-  out["gamma_range"] = {result.scan.loci.front().gamma, result.scan.loci.back().gamma};
-  out["loci"] = kLociFileName;
-  return out;
-}
 
 void PrintSummary(const AnalysisResult& result, const std::string& out_dir, double wall_seconds) {
   std::printf("start:       %s\n", result.start_description.c_str());
@@ -195,10 +67,13 @@ void PrintSummary(const AnalysisResult& result, const std::string& out_dir, doub
                   b.omega,
                   b.direction.c_str());
     }
-    std::printf(
-        "outputs:     %s/analysis.json, %s/%s", out_dir.c_str(), out_dir.c_str(), kLociFileName);
+    std::printf("outputs:     %s/%s, %s/%s",
+                out_dir.c_str(),
+                kAnalysisFileName,
+                out_dir.c_str(),
+                kLociFileName);
   } else {
-    std::printf("outputs:     %s/analysis.json (no equilibrium found)", out_dir.c_str());
+    std::printf("outputs:     %s/%s (no equilibrium found)", out_dir.c_str(), kAnalysisFileName);
   }
   if (result.simulation.has_value() && !result.simulation->samples.empty()) {
     std::printf(", %s/trajectory.csv, %s/summary.json", out_dir.c_str(), out_dir.c_str());
@@ -212,12 +87,17 @@ void RunAnalyze(const AnalyzeArguments& arguments) {
   const Scenario scenario = LoadScenario(arguments.scenario_path, ParseSetArguments(arguments.set));
   if (arguments.out_dir.empty()) throw UserError("--out: empty directory name; give --out DIR");
   AnalysisOptions options;
-  std::tie(options.gamma_lo, options.gamma_hi) = ParseGammaRange(arguments.gamma_range);
+  std::tie(options.gamma_lo, options.gamma_hi) =
+      ParseRange("--gamma-range", arguments.gamma_range, "0.5:5");
   if (arguments.gamma_points < 2) throw UserError("--gamma-points: need at least 2");
   options.gamma_points = arguments.gamma_points;
   std::optional<GameState> start;
   if (!arguments.from_state.empty()) {
-    start = LoadState(arguments.from_state);
+    try {
+      start = LoadStartState(arguments.from_state);
+    } catch (const RunDirError& error) {
+      throw UserError(std::string("--from-state ") + error.what());
+    }
     if (start->M() != scenario.initial.M() || start->N() != scenario.initial.N()) {
       throw UserError("--from-state " + arguments.from_state + ": has " +
                       std::to_string(start->M()) + " agents and " + std::to_string(start->N()) +
@@ -231,24 +111,7 @@ void RunAnalyze(const AnalyzeArguments& arguments) {
   const double wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-  std::vector<std::pair<std::string, std::string>> files = {
-      {"analysis.json", AnalysisToJson(result).dump(2) + "\n"}};
-  if (result.newton.status == NewtonStatus::kConverged) {
-    files.emplace_back(kLociFileName, LociCsv(result.scan.loci));
-  }
-  WriteFilesAtomically(arguments.out_dir, files);
-  // The pre-simulation as a run directory (trajectory.csv, summary.json), so
-  // that plot, animate and view also work on an analyze output.
-  if (result.simulation.has_value() && !result.simulation->samples.empty()) {
-    std::optional<GameEvaluation> final_eval;
-    try {
-      final_eval = EvaluateGame(scenario.params, result.simulation->final_state);
-    } catch (const std::invalid_argument&) {
-      // A failed run's last state may have no partition: summary "final" is null.
-    }
-    WriteSimulationOutputs(
-        arguments.out_dir, scenario, *result.simulation, final_eval ? &*final_eval : nullptr);
-  }
+  WriteAnalysisOutputs(arguments.out_dir, scenario, result);
   if (!arguments.quiet) PrintSummary(result, arguments.out_dir, wall_seconds);
 }
 

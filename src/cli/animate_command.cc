@@ -1,5 +1,5 @@
 // `covgame animate RUN_DIR`: an MP4 (and optionally a GIF) of the run, frames
-// by gnuplot, encoding by ffmpeg (covgame/render/figures.h).
+// by gnuplot, encoding by ffmpeg (covgame/render/animation.h).
 #include <unistd.h>
 
 #include <iostream>
@@ -8,7 +8,9 @@
 #include <string>
 
 #include "commands.h"
-#include "covgame/render/figures.h"
+#include "covgame/io/run_directory.h"
+#include "covgame/render/animation.h"
+#include "covgame/render/gnuplot.h"
 
 namespace covgame::cli {
 namespace {

@@ -23,9 +23,9 @@
 #include "covgame/dynamics/simulation.h"
 #include "covgame/game/game.h"
 #include "covgame/game/reduced_game.h"
-#include "covgame/io/run_directory.h"
+#include "covgame/io/atomic_write.h"
 #include "covgame/io/scenario.h"
-#include "covgame/render/figures.h"
+#include "covgame/render/gnuplot.h"
 
 namespace covgame::cli {
 namespace {

@@ -15,6 +15,7 @@
 #include <CLI/CLI.hpp>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "covgame/io/scenario.h"
@@ -36,6 +37,13 @@ ScenarioOverrides ParseSetArguments(const std::vector<std::string>& arguments);
 
 // Adds the repeatable "--set KEY=VALUE" option to `command`.
 void AddSetOption(CLI::App& command, std::vector<std::string>& arguments);
+
+// The interval "LO:HI" given to option `flag`, with 0 < LO < HI < inf.
+// Throws UserError "FLAG TEXT: expected LO:HI with 0 < LO < HI, e.g.
+// EXAMPLE" otherwise.
+std::pair<double, double> ParseRange(const std::string& flag,
+                                     const std::string& text,
+                                     const std::string& example);
 
 // `covgame eval SCENARIO [--set K=V ...]` (eval_command.cc).
 void AddEvalCommand(CLI::App& app);

@@ -1,5 +1,5 @@
 // `covgame eval`: the game quantities at the scenario's initial state, as JSON
-// on stdout (format: covgame/io/run_directory.h, EvalToJson).
+// on stdout (format: covgame/io/run_directory.h, EvalJson).
 #include <iostream>
 #include <memory>
 #include <string>
@@ -21,7 +21,7 @@ struct EvalArguments {
 void RunEval(const EvalArguments& arguments) {
   const Scenario scenario = LoadScenario(arguments.scenario_path, ParseSetArguments(arguments.set));
   const GameEvaluation evaluation = EvaluateGame(scenario.params, scenario.initial);
-  std::cout << EvalToJson(scenario.initial, evaluation).dump(2) << std::endl;
+  std::cout << EvalJson(scenario.initial, evaluation) << std::endl;
 }
 
 }  // namespace

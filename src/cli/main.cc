@@ -3,13 +3,14 @@
 //   0 success, 1 internal error, 2 user error (scenario, flags, output path),
 //   3 simulation failed (outputs written), 130 interrupted by SIGINT.
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <exception>
 #include <iostream>
 #include <memory>
 #include <string>
 
 #include "commands.h"
-#include "covgame/io/run_directory.h"
+#include "covgame/io/atomic_write.h"
 #include "covgame/io/scenario.h"
 
 namespace covgame::cli {
@@ -57,6 +58,28 @@ void AddSetOption(CLI::App& command, std::vector<std::string>& arguments) {
                   "simulation.converge_tol)")
       ->type_name("KEY=VALUE")
       ->allow_extra_args(false);
+}
+
+std::pair<double, double> ParseRange(const std::string& flag,
+                                     const std::string& text,
+                                     const std::string& example) {
+  const std::string hint = flag + " " + text + ": expected LO:HI with 0 < LO < HI, e.g. " + example;
+  const std::size_t colon = text.find(':');
+  if (colon == std::string::npos) throw UserError(hint);
+  try {
+    std::size_t used_lo = 0, used_hi = 0;
+    const std::string lo_text = text.substr(0, colon);
+    const std::string hi_text = text.substr(colon + 1);
+    const double lo = std::stod(lo_text, &used_lo);
+    const double hi = std::stod(hi_text, &used_hi);
+    if (used_lo != lo_text.size() || used_hi != hi_text.size() || !(lo > 0.0) || !(hi > lo) ||
+        !std::isfinite(hi)) {
+      throw UserError(hint);
+    }
+    return {lo, hi};
+  } catch (const std::logic_error&) {  // std::stod: invalid_argument, out_of_range
+    throw UserError(hint);
+  }
 }
 
 int Main(int argc, char** argv) {

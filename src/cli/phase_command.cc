@@ -6,7 +6,8 @@
 #include <string>
 
 #include "commands.h"
-#include "covgame/render/figures.h"
+#include "covgame/io/run_directory.h"
+#include "covgame/render/gnuplot.h"
 #include "covgame/render/phase_figure.h"
 
 namespace covgame::cli {

@@ -1,15 +1,16 @@
 // `covgame plot RUN_DIR`: the static figures of a run (paper, Section 5) as
-// PNG and SVG with their gnuplot scripts and data (covgame/render/figures.h).
+// PNG and SVG with their gnuplot scripts and data (covgame/render/run_figures.h,
+// covgame/render/analysis_figures.h).
 #include <filesystem>
 #include <iostream>
 #include <memory>
 #include <string>
-#include <utility>
-#include <vector>
 
 #include "commands.h"
+#include "covgame/io/run_directory.h"
 #include "covgame/render/analysis_figures.h"
-#include "covgame/render/figures.h"
+#include "covgame/render/gnuplot.h"
+#include "covgame/render/run_figures.h"
 
 namespace covgame::cli {
 namespace {
@@ -23,22 +24,13 @@ struct PlotArguments {
 void RunPlot(const PlotArguments& arguments) {
   if (arguments.max_samples < 2) throw UserError("--max-samples: must be at least 2");
   try {
-    // A simulate output has trajectory.csv; an analyze output has
-    // analysis.json + loci.csv; a directory may hold both.
     const std::filesystem::path run_dir = arguments.run_dir;
-    const bool has_analysis = IsAnalysisDir(run_dir);
-    const bool has_run = std::filesystem::exists(run_dir / "trajectory.csv") || !has_analysis;
     PlotOptions options;
     options.out_dir =
         arguments.out_dir.empty() ? run_dir / "figures" : std::filesystem::path(arguments.out_dir);
     options.max_distance_samples = arguments.max_samples;
-    std::vector<GnuplotFigure> figures;
-    if (has_run) figures = RunFigures(LoadRunDir(run_dir), options);
-    if (has_analysis) {
-      for (GnuplotFigure& figure : AnalysisFigures(LoadAnalysisDir(run_dir)))
-        figures.push_back(std::move(figure));
-    }
-    for (const auto& image : RenderGnuplotFigures(figures, options.out_dir))
+    for (const auto& image :
+         RenderGnuplotFigures(OutputDirectoryFigures(run_dir, options), options.out_dir))
       std::cout << image.string() << '\n';
   } catch (const RunDirError& error) {
     throw UserError(error.what());

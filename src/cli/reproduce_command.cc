@@ -7,7 +7,7 @@
 
 #include "commands.h"
 #include "covgame/experiments/reproduce.h"
-#include "covgame/render/figures.h"
+#include "covgame/render/gnuplot.h"
 
 namespace covgame::cli {
 namespace {

@@ -106,12 +106,7 @@ void RunSimulate(const SimulateArguments& arguments) {
 
   // The final state may have no evaluation (e.g. the integration failed
   // because an agent left the domain); then summary.json has "final": null.
-  std::optional<GameEvaluation> final_evaluation;
-  try {
-    final_evaluation = EvaluateGame(scenario.params, result.final_state);
-  } catch (const std::invalid_argument&) {
-    final_evaluation.reset();
-  }
+  const std::optional<GameEvaluation> final_evaluation = FinalEvaluation(scenario.params, result);
   const GameEvaluation* final_pointer = final_evaluation ? &*final_evaluation : nullptr;
 
   WriteSimulationOutputs(arguments.out_dir, scenario, result, final_pointer);

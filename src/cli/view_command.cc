@@ -5,7 +5,7 @@
 #include <string>
 
 #include "commands.h"
-#include "covgame/render/figures.h"
+#include "covgame/io/run_directory.h"
 #include "covgame/render/html_viewer.h"
 
 namespace covgame::cli {

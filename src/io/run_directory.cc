@@ -1,171 +1,224 @@
-// Output writers: JSON, CSV and atomic multi-file writes.
+// The run directory: writer and reader of trajectory.csv and summary.json
+// (covgame/io/run_directory.h).
 #include "covgame/io/run_directory.h"
 
 #include <algorithm>
 #include <cerrno>
-#include <cmath>
-#include <cstdio>
-#include <cstring>
-#include <filesystem>
+#include <cstdlib>
 #include <fstream>
 #include <limits>
+#include <nlohmann/json.hpp>
+#include <sstream>
 #include <stdexcept>
-#include <system_error>
+
+#include "internal/csv.h"
+#include "internal/number_format.h"
+#include "run_directory_json.h"
 
 namespace covgame {
 namespace {
 
 namespace fs = std::filesystem;
+using internal::FormatShortest;
+using nlohmann::json;
 
-// JSON has no inf/NaN: a non-finite number is written as null (io.h).
-nlohmann::json Number(double value) {
-  if (!std::isfinite(value)) return nullptr;
+constexpr const char* kTrajectoryFile = "trajectory.csv";
+constexpr const char* kSummaryFile = "summary.json";
+
+// The header line of trajectory.csv (without its line break).
+std::string TrajectoryHeader(int M, int N) {
+  std::string header = "t,H,lyapunov_ratio";
+  for (int i = 1; i <= M; ++i) {
+    header += ",p" + std::to_string(i) + "x,p" + std::to_string(i) + "y";
+  }
+  for (int j = 1; j <= N; ++j) {
+    header += ",s" + std::to_string(j) + "x,s" + std::to_string(j) + "y";
+  }
+  return header;
+}
+
+// ---- reading ----
+
+std::string ReadWholeFile(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in)
+    throw RunDirError(path.string() +
+                      ": cannot open (is this a `covgame simulate --out` directory?)");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// strtod reads the shortest round-trip spelling, "inf" and "nan" back.
+double ParseNumber(const std::string& field, const fs::path& file, int line_number) {
+  const char* begin = field.c_str();
+  char* end = nullptr;
+  errno = 0;
+  const double value = std::strtod(begin, &end);
+  if (field.empty() || end == begin || *end != '\0') {
+    throw RunDirError(file.string() + ":" + std::to_string(line_number) + ": '" + field +
+                      "' is not a number");
+  }
   return value;
 }
 
-nlohmann::json Point(const Vec2& q) {
-  return nlohmann::json::array({Number(q.x()), Number(q.y())});
+// Number of teams' members in a trajectory header: the count of consecutive
+// "<team>1x", "<team>2x", ... columns.
+int CountMembers(const std::vector<std::string>& header, char team) {
+  int count = 0;
+  while (std::find(header.begin(), header.end(), team + std::to_string(count + 1) + "x") !=
+         header.end()) {
+    ++count;
+  }
+  return count;
 }
 
-nlohmann::json PointList(const Points& points) {
-  nlohmann::json list = nlohmann::json::array();
-  for (const Vec2& q : points) list.push_back(Point(q));
-  return list;
+// The samples of trajectory.csv.
+struct Trajectory {
+  std::vector<double> t, H, lyapunov_ratio;
+  std::vector<GameState> states;
+};
+
+Trajectory ReadTrajectory(const fs::path& csv_path) {
+  std::ifstream csv(csv_path);
+  if (!csv)
+    throw RunDirError(csv_path.string() +
+                      ": cannot open (is this a `covgame simulate --out` directory?)");
+  std::string line;
+  if (!std::getline(csv, line))
+    throw RunDirError(csv_path.string() + ": empty file, expected a header line");
+  std::vector<std::string> header;
+  const bool parsed = internal::ParseCsvRecord(line, header);
+  const int M = parsed ? CountMembers(header, 'p') : 0;
+  const int N = parsed ? CountMembers(header, 's') : 0;
+  if (M < 1 || N < 1 || internal::CsvRecord(header) != TrajectoryHeader(M, N)) {
+    throw RunDirError(csv_path.string() +
+                      ": header must be t,H,lyapunov_ratio,p1x,p1y,...,pMx,pMy,s1x,s1y,...,sNx,sNy "
+                      "with M >= 1 and N >= 1");
+  }
+  const std::size_t columns = header.size();
+
+  Trajectory trajectory;
+  std::vector<std::string> fields;
+  int line_number = 1;
+  while (std::getline(csv, line)) {
+    ++line_number;
+    if (line.empty() || line == "\r") continue;
+    if (!internal::ParseCsvRecord(line, fields) || fields.size() != columns) {
+      throw RunDirError(csv_path.string() + ":" + std::to_string(line_number) + ": " +
+                        std::to_string(fields.size()) + " fields, header has " +
+                        std::to_string(columns));
+    }
+    auto get = [&](std::size_t column) {
+      return ParseNumber(fields[column], csv_path, line_number);
+    };
+    const double t = get(0);
+    if (!trajectory.t.empty() && t < trajectory.t.back()) {
+      throw RunDirError(csv_path.string() + ":" + std::to_string(line_number) + ": t decreases");
+    }
+    trajectory.t.push_back(t);
+    trajectory.H.push_back(get(1));
+    trajectory.lyapunov_ratio.push_back(get(2));
+    GameState state;
+    std::size_t column = 3;
+    for (int i = 0; i < M; ++i, column += 2) state.p.emplace_back(get(column), get(column + 1));
+    for (int j = 0; j < N; ++j, column += 2) state.s.emplace_back(get(column), get(column + 1));
+    trajectory.states.push_back(std::move(state));
+  }
+  if (trajectory.t.empty()) throw RunDirError(csv_path.string() + ": no data rows");
+  return trajectory;
 }
 
-void RequireSize(std::size_t actual, std::size_t expected, const char* what) {
-  if (actual != expected) {
-    throw std::invalid_argument(std::string("EvalToJson: ") + what + " has " +
-                                std::to_string(actual) + " entries, expected " +
-                                std::to_string(expected));
+// The node at a dotted key path ("scenario.agents.gain"), or null.
+const json* FindKey(const json& root, const std::string& dotted) {
+  const json* node = &root;
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t dot = dotted.find('.', start);
+    const std::string key = dotted.substr(start, dot == std::string::npos ? dot : dot - start);
+    if (!node->is_object() || !node->contains(key)) return nullptr;
+    node = &(*node)[key];
+    if (dot == std::string::npos) return node;
+    start = dot + 1;
   }
 }
 
-std::string FormatFull(double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof(buffer), "%.17g", value);
-  return buffer;
+double NumberAt(const json& summary, const std::string& key, const fs::path& file) {
+  const json* node = FindKey(summary, key);
+  if (node == nullptr || !node->is_number())
+    throw RunDirError(file.string() + ": missing number " + key);
+  return node->get<double>();
 }
 
-std::string SystemReason(const std::error_code& error) { return error.message(); }
+std::string StringAt(const json& summary, const std::string& key) {
+  const json* node = FindKey(summary, key);
+  return node && node->is_string() ? node->get<std::string>() : std::string();
+}
 
-// Writes `contents` to `path`; returns false and sets `reason` on failure.
-bool WriteWholeFile(const fs::path& path, const std::string& contents, std::string& reason) {
-  std::FILE* file = std::fopen(path.c_str(), "wb");
-  if (file == nullptr) {
-    reason = std::strerror(errno);
-    return false;
+ConvexPolygon ReadDomain(const json& summary, const fs::path& file) {
+  const std::string key = "scenario.domain.vertices";
+  const json* node = FindKey(summary, key);
+  if (node == nullptr) throw RunDirError(file.string() + ": missing " + key);
+  const std::string malformed = file.string() + ": " + key + " must be a list of [x, y]";
+  if (!node->is_array()) throw RunDirError(malformed);
+  Points vertices;
+  for (const json& item : *node) {
+    if (!item.is_array() || item.size() != 2 || !item[0].is_number() || !item[1].is_number()) {
+      throw RunDirError(malformed);
+    }
+    vertices.emplace_back(item[0].get<double>(), item[1].get<double>());
   }
-  const bool wrote = std::fwrite(contents.data(), 1, contents.size(), file) == contents.size();
-  const int write_errno = errno;
-  const bool flushed = std::fflush(file) == 0;
-  const int flush_errno = errno;
-  const bool closed = std::fclose(file) == 0;
-  if (!wrote || !flushed || !closed) {
-    reason = std::strerror(!wrote ? write_errno : !flushed ? flush_errno : errno);
-    return false;
+  try {
+    return ConvexPolygon(std::move(vertices));
+  } catch (const std::invalid_argument& error) {
+    throw RunDirError(file.string() + ": scenario.domain: " + error.what());
   }
-  return true;
+}
+
+std::vector<double> ReadSigma(const json& summary, int N, const fs::path& file) {
+  const std::string key = "scenario.adversaries.sigma";
+  const json* node = FindKey(summary, key);
+  if (node == nullptr || !node->is_array())
+    throw RunDirError(file.string() + ": missing " + key + " (a list, one per adversary)");
+  std::vector<double> sigma;
+  for (const json& value : *node) {
+    if (!value.is_number()) throw RunDirError(file.string() + ": " + key + " must hold numbers");
+    sigma.push_back(value.get<double>());
+  }
+  if (static_cast<int>(sigma.size()) != N) {
+    throw RunDirError(file.string() + ": " + key + " has " + std::to_string(sigma.size()) +
+                      " values but trajectory.csv has " + std::to_string(N) + " adversaries");
+  }
+  for (double value : sigma) {
+    if (!(value > 0.0)) throw RunDirError(file.string() + ": " + key + " values must be > 0");
+  }
+  return sigma;
 }
 
 }  // namespace
 
-nlohmann::json EvalToJson(const GameState& state, const GameEvaluation& evaluation) {
-  const std::size_t M = state.p.size();
-  const std::size_t N = state.s.size();
-  RequireSize(evaluation.mass_p.size(), M, "mass_p");
-  RequireSize(evaluation.centroid_p.size(), M, "centroid_p");
-  RequireSize(evaluation.velocity_p.size(), M, "velocity_p");
-  RequireSize(evaluation.weighted_mass_s.size(), N, "weighted_mass_s");
-  RequireSize(evaluation.centroid_s.size(), N, "centroid_s");
-  RequireSize(evaluation.velocity_s.size(), N, "velocity_s");
+// ---- writing ----
 
-  nlohmann::json agents = nlohmann::json::array();
-  for (std::size_t i = 0; i < M; ++i) {
-    agents.push_back({{"position", Point(state.p[i])},
-                      {"mass", Number(evaluation.mass_p[i])},
-                      {"centroid", Point(evaluation.centroid_p[i])},
-                      {"velocity", Point(evaluation.velocity_p[i])}});
-  }
-  nlohmann::json adversaries = nlohmann::json::array();
-  for (std::size_t j = 0; j < N; ++j) {
-    adversaries.push_back({{"position", Point(state.s[j])},
-                           {"centroid", Point(evaluation.centroid_s[j])},
-                           {"weighted_mass", Number(evaluation.weighted_mass_s[j])},
-                           {"velocity", Point(evaluation.velocity_s[j])}});
-  }
-  return {{"H", Number(evaluation.H)},
-          {"lyapunov_ratio", Number(evaluation.lyapunov_ratio)},
-          {"agents", std::move(agents)},
-          {"adversaries", std::move(adversaries)}};
-}
-
-nlohmann::json ScenarioToJson(const Scenario& scenario) {
-  const GameParameters& params = scenario.params;
-  const SimulationOptions& sim = scenario.simulation;
-  nlohmann::json sigma = nlohmann::json::array();
-  for (double value : params.sigma) sigma.push_back(Number(value));
-  return {{"source", scenario.source},
-          {"domain", {{"vertices", PointList(params.domain.vertices())}}},
-          {"agents", {{"positions", PointList(scenario.initial.p)}, {"gain", Number(params.k_p)}}},
-          {"adversaries",
-           {{"positions", PointList(scenario.initial.s)},
-            {"gain", Number(params.k_s)},
-            {"sigma", std::move(sigma)}}},
-          {"simulation",
-           {{"t_end", Number(sim.t_end)},
-            {"output_dt", Number(sim.output_dt)},
-            {"rtol", Number(sim.rtol)},
-            {"atol", Number(sim.atol)},
-            {"converge_tol", Number(sim.convergence_tol)}}}};
+std::string EvalJson(const GameState& state, const GameEvaluation& evaluation) {
+  return internal::EvalToJson(state, evaluation).dump(2);
 }
 
 std::string TrajectoryCsv(const std::vector<TrajectorySample>& samples, int M, int N) {
-  std::string csv = "t,H,lyapunov_ratio";
-  for (int i = 1; i <= M; ++i) {
-    csv += ",p" + std::to_string(i) + "x,p" + std::to_string(i) + "y";
-  }
-  for (int j = 1; j <= N; ++j) {
-    csv += ",s" + std::to_string(j) + "x,s" + std::to_string(j) + "y";
-  }
-  csv += '\n';
+  std::string csv = TrajectoryHeader(M, N) + '\n';
   const Eigen::Index state_size = 2 * (M + N);
   for (const TrajectorySample& sample : samples) {
     if (sample.x.size() != state_size) {
-      throw std::invalid_argument("TrajectoryCsv: sample at t = " + FormatFull(sample.t) + " has " +
-                                  std::to_string(sample.x.size()) + " state entries, expected " +
-                                  std::to_string(state_size));
+      throw std::invalid_argument("TrajectoryCsv: sample at t = " + FormatShortest(sample.t) +
+                                  " has " + std::to_string(sample.x.size()) +
+                                  " state entries, expected " + std::to_string(state_size));
     }
-    csv += FormatFull(sample.t);
-    csv += ',' + FormatFull(sample.H);
-    csv += ',' + FormatFull(sample.lyapunov_ratio);
-    for (Eigen::Index k = 0; k < state_size; ++k) csv += ',' + FormatFull(sample.x[k]);
+    csv += FormatShortest(sample.t);
+    csv += ',' + FormatShortest(sample.H);
+    csv += ',' + FormatShortest(sample.lyapunov_ratio);
+    for (Eigen::Index k = 0; k < state_size; ++k) csv += ',' + FormatShortest(sample.x[k]);
     csv += '\n';
   }
   return csv;
-}
-
-nlohmann::json CycleToJson(const PeriodicOrbit& orbit) {
-  nlohmann::json amplitude = nlohmann::json::array();
-  for (Eigen::Index k = 0; k < orbit.amplitude.size(); ++k) {
-    amplitude.push_back(Number(orbit.amplitude[k]));
-  }
-  nlohmann::json section_point = nlohmann::json::array();
-  for (Eigen::Index k = 0; k < orbit.section_point.size(); ++k) {
-    section_point.push_back(Number(orbit.section_point[k]));
-  }
-  return {{"period", Number(orbit.period)},
-          {"multiplicity", orbit.multiplicity},
-          {"amplitude", amplitude},
-          {"H_min", Number(orbit.H_min)},
-          {"H_max", Number(orbit.H_max)},
-          {"section_coordinate", orbit.coordinate},
-          {"section_level", Number(orbit.level)},
-          {"t_section", Number(orbit.t_section)},
-          {"section_point", section_point},
-          {"return_residual", Number(orbit.return_residual)},
-          {"period_residual", Number(orbit.period_residual)},
-          {"crossings", orbit.crossings}};
 }
 
 double LyapunovRatioMaxTail(const std::vector<TrajectorySample>& samples) {
@@ -177,84 +230,18 @@ double LyapunovRatioMaxTail(const std::vector<TrajectorySample>& samples) {
   return sup;
 }
 
-nlohmann::json SummaryToJson(const Scenario& scenario,
-                             const SimulationResult& result,
-                             const GameEvaluation* final_evaluation) {
-  return {{"status", ToString(result.status)},
-          {"period", result.cycle ? Number(result.cycle->period) : nlohmann::json(nullptr)},
-          {"cycle", result.cycle ? CycleToJson(*result.cycle) : nlohmann::json(nullptr)},
-          {"reason", result.reason},
-          {"t_final", Number(result.t_final)},
-          {"field_evaluations", result.field_evaluations},
-          {"steps_accepted", result.steps_accepted},
-          {"samples", result.samples.size()},
-          {"lyapunov_ratio_max_tail",
-           result.samples.empty() ? nlohmann::json(nullptr)
-                                  : Number(LyapunovRatioMaxTail(result.samples))},
-          {"final",
-           final_evaluation != nullptr ? EvalToJson(result.final_state, *final_evaluation)
-                                       : nlohmann::json(nullptr)},
-          {"scenario", ScenarioToJson(scenario)}};
+std::string SummaryJson(const Scenario& scenario,
+                        const SimulationResult& result,
+                        const GameEvaluation* final_evaluation) {
+  return internal::SummaryToJson(scenario, result, final_evaluation).dump(2);
 }
 
-void WriteFilesAtomically(const std::string& directory,
-                          const std::vector<std::pair<std::string, std::string>>& files) {
-  const fs::path dir(directory.empty() ? "." : directory);
-  for (const auto& [name, contents] : files) {
-    if (name.empty() || name.find('/') != std::string::npos || name == "." || name == "..") {
-      throw std::invalid_argument("WriteFilesAtomically: '" + name + "' is not a plain file name");
-    }
-  }
-
-  // Create the directory, remembering the first ancestor we created so a
-  // failure can remove what this call made.
-  std::error_code error;
-  fs::path first_created;
-  {
-    fs::path missing = fs::absolute(dir, error);
-    if (error) throw OutputError(directory + ": cannot resolve path: " + SystemReason(error));
-    while (!missing.empty() && !fs::exists(missing, error)) {
-      first_created = missing;
-      missing = missing.parent_path();
-    }
-  }
-  fs::create_directories(dir, error);
-  if (error) {
-    throw OutputError(directory + ": cannot create directory: " + SystemReason(error));
-  }
-  if (!fs::is_directory(dir, error)) {
-    throw OutputError(directory + ": is not a directory");
-  }
-
-  std::vector<fs::path> temporaries;
-  std::vector<fs::path> renamed;
-  auto fail = [&](const std::string& message) {
-    std::error_code ignored;
-    for (const fs::path& path : temporaries) fs::remove(path, ignored);
-    for (const fs::path& path : renamed) fs::remove(path, ignored);
-    if (!first_created.empty()) {
-      // Removes only empty directories, innermost first.
-      for (fs::path path = fs::absolute(dir, ignored); !path.empty(); path = path.parent_path()) {
-        if (!fs::remove(path, ignored)) break;  // not empty, or error: stop
-        if (path == first_created) break;
-      }
-    }
-    throw OutputError(message);
-  };
-
-  for (const auto& [name, contents] : files) {
-    const fs::path temporary = dir / ("." + name + ".tmp");
-    temporaries.push_back(temporary);
-    std::string reason;
-    if (!WriteWholeFile(temporary, contents, reason)) {
-      fail((dir / name).string() + ": cannot write: " + reason);
-    }
-  }
-  for (std::size_t k = 0; k < files.size(); ++k) {
-    const fs::path target = dir / files[k].first;
-    fs::rename(temporaries[k], target, error);
-    if (error) fail(target.string() + ": cannot write: " + SystemReason(error));
-    renamed.push_back(target);
+std::optional<GameEvaluation> FinalEvaluation(const GameParameters& params,
+                                              const SimulationResult& result) {
+  try {
+    return EvaluateGame(params, result.final_state);
+  } catch (const std::invalid_argument&) {
+    return std::nullopt;  // no partition at the final state
   }
 }
 
@@ -264,10 +251,69 @@ void WriteSimulationOutputs(const std::string& directory,
                             const GameEvaluation* final_evaluation) {
   const int M = scenario.initial.M();
   const int N = scenario.initial.N();
-  WriteFilesAtomically(
-      directory,
-      {{"trajectory.csv", TrajectoryCsv(result.samples, M, N)},
-       {"summary.json", SummaryToJson(scenario, result, final_evaluation).dump(2) + "\n"}});
+  WriteFilesAtomically(directory,
+                       {{kTrajectoryFile, TrajectoryCsv(result.samples, M, N)},
+                        {kSummaryFile, SummaryJson(scenario, result, final_evaluation) + "\n"}});
+}
+
+// ---- reading ----
+
+RunData LoadRunDir(const fs::path& run_dir) {
+  if (!fs::is_directory(run_dir)) {
+    throw RunDirError(run_dir.string() +
+                      ": not a directory (expected the --out directory of `covgame simulate`)");
+  }
+  const fs::path summary_path = run_dir / kSummaryFile;
+  json summary;
+  try {
+    summary = json::parse(ReadWholeFile(summary_path));
+  } catch (const json::parse_error& error) {
+    throw RunDirError(summary_path.string() + ": invalid JSON: " + error.what());
+  }
+  Trajectory trajectory = ReadTrajectory(run_dir / kTrajectoryFile);
+  const int M = trajectory.states.front().M();
+  const int N = trajectory.states.front().N();
+
+  ConvexPolygon domain = ReadDomain(summary, summary_path);
+  const double k_p = NumberAt(summary, "scenario.agents.gain", summary_path);
+  const double k_s = NumberAt(summary, "scenario.adversaries.gain", summary_path);
+  std::vector<double> sigma = ReadSigma(summary, N, summary_path);
+  if (const json* agents = FindKey(summary, "final.agents");
+      agents && agents->is_array() && static_cast<int>(agents->size()) != M) {
+    throw RunDirError(summary_path.string() + ": final.agents has " +
+                      std::to_string(agents->size()) + " entries but trajectory.csv has " +
+                      std::to_string(M) + " agents");
+  }
+  return RunData{
+      .run_dir = run_dir,
+      .status = StringAt(summary, "status"),
+      .reason = StringAt(summary, "reason"),
+      .params =
+          GameParameters{
+              .domain = std::move(domain), .k_p = k_p, .k_s = k_s, .sigma = std::move(sigma)},
+      .t = std::move(trajectory.t),
+      .H = std::move(trajectory.H),
+      .lyapunov_ratio = std::move(trajectory.lyapunov_ratio),
+      .states = std::move(trajectory.states)};
+}
+
+RunData MakeRunData(const Scenario& scenario, const SimulationResult& result) {
+  RunData run{.run_dir = {},
+              .status = ToString(result.status),
+              .reason = result.reason,
+              .params = scenario.params,
+              .t = {},
+              .H = {},
+              .lyapunov_ratio = {},
+              .states = {}};
+  for (const TrajectorySample& sample : result.samples) {
+    run.t.push_back(sample.t);
+    run.H.push_back(sample.H);
+    run.lyapunov_ratio.push_back(sample.lyapunov_ratio);
+    run.states.push_back(
+        GameState::Unflatten(sample.x, scenario.initial.M(), scenario.initial.N()));
+  }
+  return run;
 }
 
 }  // namespace covgame

@@ -3,22 +3,21 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <fstream>
-#include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
+
+#include "internal/number_format.h"
 
 namespace covgame {
 namespace fs = std::filesystem;
-using nlohmann::json;
 
 namespace {
 
-constexpr const char* kAnalysisFile = "analysis.json";
-constexpr const char* kLociFile = "loci.csv";
+using internal::FormatGnuplot;
 
-// Colours shared with the run figures (figures.cc): agents orange, adversaries green.
+// Agents orange, adversaries green, as in the run figures (a slightly
+// different orange: #e66101 here, #e66100 there).
 constexpr const char* kAgentColor = "#e66101";
 constexpr const char* kAdversaryColor = "#1a9850";
 
@@ -26,77 +25,6 @@ constexpr const char* kAdversaryColor = "#1a9850";
 // order of gamma along a locus survives greyscale printing.
 constexpr const char* kGammaPalette =
     "set palette defined (0 '#440154', 1 '#3b528b', 2 '#21918c', 3 '#5ec962', 4 '#fde725')\n";
-
-std::string Num(double value) {
-  if (std::isnan(value)) return "NaN";
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.10g", value);
-  return buffer;
-}
-
-std::string ReadFile(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw RunDirError(path.string() + ": cannot open the file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-Eigen::VectorXd JsonVector(const json& node, const fs::path& file, const char* what) {
-  if (!node.is_array()) throw RunDirError(file.string() + ": " + what + " is not an array");
-  Eigen::VectorXd v(static_cast<Eigen::Index>(node.size()));
-  for (size_t k = 0; k < node.size(); ++k) {
-    if (!node[k].is_number())
-      throw RunDirError(file.string() + ": " + what + " holds a non-number");
-    v[static_cast<Eigen::Index>(k)] = node[k].get<double>();
-  }
-  return v;
-}
-
-std::vector<EigenvalueLociPoint> ParseLociCsv(const fs::path& file) {
-  std::istringstream lines(ReadFile(file));
-  std::string line;
-  if (!std::getline(lines, line) || line.rfind("gamma,index,re,im", 0) != 0) {
-    throw RunDirError(file.string() + ": expected the header gamma,index,re,im");
-  }
-  std::vector<EigenvalueLociPoint> loci;
-  std::vector<std::complex<double>> current;
-  double current_gamma = std::nan("");
-  auto flush = [&] {
-    if (current.empty()) return;
-    EigenvalueLociPoint point;
-    point.gamma = current_gamma;
-    point.eigenvalues =
-        Eigen::Map<Eigen::VectorXcd>(current.data(), static_cast<Eigen::Index>(current.size()));
-    if (!loci.empty() && loci.front().eigenvalues.size() != point.eigenvalues.size()) {
-      throw RunDirError(file.string() + ": gamma " + Num(point.gamma) + " has " +
-                        std::to_string(point.eigenvalues.size()) +
-                        " eigenvalues, the first gamma has " +
-                        std::to_string(loci.front().eigenvalues.size()));
-    }
-    loci.push_back(point);
-    current.clear();
-  };
-  int line_number = 1;
-  while (std::getline(lines, line)) {
-    ++line_number;
-    if (line.empty()) continue;
-    double gamma = 0.0, re = 0.0, im = 0.0;
-    int index = 0;
-    if (std::sscanf(line.c_str(), "%lf,%d,%lf,%lf", &gamma, &index, &re, &im) != 4) {
-      throw RunDirError(file.string() + ":" + std::to_string(line_number) +
-                        ": expected gamma,index,re,im numbers");
-    }
-    if (gamma != current_gamma) {
-      flush();
-      current_gamma = gamma;
-    }
-    current.emplace_back(re, im);
-  }
-  flush();
-  if (loci.empty()) throw RunDirError(file.string() + ": no eigenvalue rows");
-  return loci;
-}
 
 // Pads [lo, hi] by 8% of its span on both sides (a degenerate span by 1).
 std::pair<double, double> Padded(double lo, double hi) {
@@ -114,58 +42,13 @@ std::string GammaTics(double lo, double hi) {
     for (double multiple : {1.0, 2.0, 5.0}) {
       const double tick = multiple * std::pow(10.0, exponent);
       if (tick >= lo * (1 - 1e-12) && tick <= hi * (1 + 1e-12))
-        tics += (tics.empty() ? "" : ", ") + Num(tick);
+        tics += (tics.empty() ? "" : ", ") + FormatGnuplot(tick);
     }
   }
   return tics.empty() ? "" : "set cbtics (" + tics + ")\nset mcbtics 10\n";
 }
 
 }  // namespace
-
-bool IsAnalysisDir(const fs::path& dir) {
-  std::error_code error;
-  return fs::is_regular_file(dir / kAnalysisFile, error) &&
-         fs::is_regular_file(dir / kLociFile, error);
-}
-
-AnalysisData LoadAnalysisDir(const fs::path& dir) {
-  AnalysisData data;
-  data.dir = dir;
-  const fs::path file = dir / kAnalysisFile;
-  json root;
-  try {
-    root = json::parse(ReadFile(file));
-  } catch (const json::exception& error) {
-    throw RunDirError(file.string() + ": not valid JSON (" + error.what() + ")");
-  }
-  if (!root.is_object() || !root.contains("hessian") || root["hessian"].is_null()) {
-    throw RunDirError(file.string() +
-                      ": no equilibrium (newton did not converge); nothing to plot");
-  }
-  try {
-    data.nash = root.at("nash").get<std::string>();
-    data.gamma = root.at("stability").at("gamma").get<double>();
-    data.pp_eigenvalues =
-        JsonVector(root["hessian"].at("pp_eigenvalues"), file, "hessian.pp_eigenvalues");
-    data.ss_eigenvalues =
-        JsonVector(root["hessian"].at("ss_eigenvalues"), file, "hessian.ss_eigenvalues");
-    for (const json& b : root.at("bifurcations")) {
-      Bifurcation bifurcation;
-      bifurcation.type = b.at("type").get<std::string>();
-      bifurcation.gamma = b.at("gamma").get<double>();
-      bifurcation.omega = b.at("omega").get<double>();
-      bifurcation.real_part = b.at("real_part").get<double>();
-      bifurcation.unstable_below = b.at("unstable_below").get<int>();
-      bifurcation.unstable_above = b.at("unstable_above").get<int>();
-      bifurcation.direction = b.at("direction").get<std::string>();
-      data.bifurcations.push_back(bifurcation);
-    }
-  } catch (const json::exception& error) {
-    throw RunDirError(file.string() + ": missing or malformed field (" + error.what() + ")");
-  }
-  data.loci = ParseLociCsv(dir / kLociFile);
-  return data;
-}
 
 GnuplotFigure EigenvalueLociFigure(const std::string& name,
                                    const std::vector<EigenvalueLociPoint>& loci,
@@ -179,7 +62,8 @@ GnuplotFigure EigenvalueLociFigure(const std::string& name,
   for (const EigenvalueLociPoint& point : loci) {
     for (Eigen::Index k = 0; k < point.eigenvalues.size(); ++k) {
       const std::complex<double> lambda = point.eigenvalues[k];
-      data << Num(point.gamma) << ' ' << Num(lambda.real()) << ' ' << Num(lambda.imag()) << '\n';
+      data << FormatGnuplot(point.gamma) << ' ' << FormatGnuplot(lambda.real()) << ' '
+           << FormatGnuplot(lambda.imag()) << '\n';
       re_lo = std::min(re_lo, lambda.real());
       re_hi = std::max(re_hi, lambda.real());
       im_hi = std::max(im_hi, std::abs(lambda.imag()));
@@ -193,15 +77,19 @@ GnuplotFigure EigenvalueLociFigure(const std::string& name,
   std::string hopf_gammas, real_gammas;
   for (const Bifurcation& b : bifurcations) {
     if (b.type != "hopf") continue;
-    crossings << Num(b.gamma) << ' ' << Num(b.real_part) << ' ' << Num(b.omega) << '\n'
-              << Num(b.gamma) << ' ' << Num(b.real_part) << ' ' << Num(-b.omega) << '\n';
-    hopf_gammas += (hopf_gammas.empty() ? "" : ", ") + Num(std::round(b.gamma * 1000.0) / 1000.0);
+    crossings << FormatGnuplot(b.gamma) << ' ' << FormatGnuplot(b.real_part) << ' '
+              << FormatGnuplot(b.omega) << '\n'
+              << FormatGnuplot(b.gamma) << ' ' << FormatGnuplot(b.real_part) << ' '
+              << FormatGnuplot(-b.omega) << '\n';
+    hopf_gammas +=
+        (hopf_gammas.empty() ? "" : ", ") + FormatGnuplot(std::round(b.gamma * 1000.0) / 1000.0);
   }
   crossings << "NaN NaN NaN\n\n\n";
   for (const Bifurcation& b : bifurcations) {
     if (b.type == "hopf") continue;
-    crossings << Num(b.gamma) << " 0 0\n";
-    real_gammas += (real_gammas.empty() ? "" : ", ") + Num(std::round(b.gamma * 1000.0) / 1000.0);
+    crossings << FormatGnuplot(b.gamma) << " 0 0\n";
+    real_gammas +=
+        (real_gammas.empty() ? "" : ", ") + FormatGnuplot(std::round(b.gamma * 1000.0) / 1000.0);
   }
   crossings << "NaN NaN NaN\n";
   figure.data_files.emplace_back(name + "_crossings.dat", crossings.str());
@@ -210,11 +98,12 @@ GnuplotFigure EigenvalueLociFigure(const std::string& name,
   const double y_hi = im_hi > 0.0 ? 1.12 * im_hi : 1.0;
   std::ostringstream settings;
   settings
-      << "set xrange [" << Num(x_lo) << ":" << Num(x_hi) << "]\n"
-      << "set yrange [" << Num(-y_hi) << ":" << Num(y_hi) << "]\n"
+      << "set xrange [" << FormatGnuplot(x_lo) << ":" << FormatGnuplot(x_hi) << "]\n"
+      << "set yrange [" << FormatGnuplot(-y_hi) << ":" << FormatGnuplot(y_hi) << "]\n"
       << "set xlabel 'Re {/:Italic λ}' offset 0,0.4\nset ylabel 'Im {/:Italic λ}' offset 0.8,0\n"
       << kGammaPalette << "set logscale cb\n"
-      << "set cbrange [" << Num(loci.front().gamma) << ":" << Num(loci.back().gamma) << "]\n"
+      << "set cbrange [" << FormatGnuplot(loci.front().gamma) << ":"
+      << FormatGnuplot(loci.back().gamma) << "]\n"
       << "set format cb '%g'\nset cblabel '{/:Italic γ}' offset -0.5,0\n"
       << GammaTics(loci.front().gamma, loci.back().gamma)
       << "set colorbox user origin graph 1.03, graph 0 size character 1.2, graph 1\n"
@@ -252,7 +141,7 @@ GnuplotFigure HessianBlocksFigure(const std::string& name,
     data << "# " << s.label << "\n";
     for (const Eigen::VectorXd* block : {&s.pp_eigenvalues, &s.ss_eigenvalues}) {
       for (Eigen::Index k = 0; k < block->size(); ++k)
-        data << k + 1 << ' ' << Num((*block)[k]) << '\n';
+        data << k + 1 << ' ' << FormatGnuplot((*block)[k]) << '\n';
       max_count = std::max(max_count, static_cast<int>(block->size()));
       data << "NaN NaN\n\n\n";
     }
@@ -274,12 +163,12 @@ GnuplotFigure HessianBlocksFigure(const std::string& name,
     const double shift = series.size() > 1 ? -0.12 + 0.24 * static_cast<double>(s) /
                                                          static_cast<double>(series.size() - 1)
                                            : 0.0;
-    plot << ", \\\n     '" << name << ".dat' index " << 2 * s << " using ($1+" << Num(shift)
-         << "):2 with points pt " << pt[0] << " ps 2 lc rgb '" << kAgentColor << "' title '"
-         << series[s].label << ": {/:Italic H}_{pp}'"
-         << ", \\\n     '" << name << ".dat' index " << 2 * s + 1 << " using ($1+" << Num(shift)
-         << "):2 with points pt " << pt[1] << " ps 1.8 lc rgb '" << kAdversaryColor << "' title '"
-         << series[s].label << ": {/:Italic H}_{ss}'";
+    plot << ", \\\n     '" << name << ".dat' index " << 2 * s << " using ($1+"
+         << FormatGnuplot(shift) << "):2 with points pt " << pt[0] << " ps 2 lc rgb '"
+         << kAgentColor << "' title '" << series[s].label << ": {/:Italic H}_{pp}'"
+         << ", \\\n     '" << name << ".dat' index " << 2 * s + 1 << " using ($1+"
+         << FormatGnuplot(shift) << "):2 with points pt " << pt[1] << " ps 1.8 lc rgb '"
+         << kAdversaryColor << "' title '" << series[s].label << ": {/:Italic H}_{ss}'";
   }
   figure.script = GnuplotFigureScript(
       name,
@@ -287,6 +176,18 @@ GnuplotFigure HessianBlocksFigure(const std::string& name,
       settings.str(),
       plot.str());
   return figure;
+}
+
+std::vector<GnuplotFigure> OutputDirectoryFigures(const fs::path& dir, const PlotOptions& options) {
+  const bool has_analysis = IsAnalysisDir(dir);
+  const bool has_run = fs::exists(dir / "trajectory.csv") || !has_analysis;
+  std::vector<GnuplotFigure> figures;
+  if (has_run) figures = RunFigures(LoadRunDir(dir), options);
+  if (has_analysis) {
+    for (GnuplotFigure& figure : AnalysisFigures(LoadAnalysisDir(dir)))
+      figures.push_back(std::move(figure));
+  }
+  return figures;
 }
 
 std::vector<GnuplotFigure> AnalysisFigures(const AnalysisData& analysis) {

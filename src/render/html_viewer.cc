@@ -3,17 +3,16 @@
 // src/render/viewer_template.inc.
 #include "covgame/render/html_viewer.h"
 
-#include <unistd.h>
-
 #include <cmath>
-#include <cstdio>
 #include <cstdlib>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
 #include "covgame/game/game.h"
 #include "covgame/geometry/clipped_voronoi.h"
+#include "covgame/io/atomic_write.h"
+#include "covgame/render/run_figures.h"
+#include "internal/number_format.h"
 
 namespace covgame {
 namespace fs = std::filesystem;
@@ -46,9 +45,7 @@ class CoordinateRounder {
 // Six significant digits, or null when not finite.
 json Significant(double value) {
   if (!std::isfinite(value)) return nullptr;
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.6g", value);
-  return std::strtod(buffer, nullptr);
+  return std::strtod(internal::FormatSignificant(value, 6).c_str(), nullptr);
 }
 
 json FlatPoints(const Points& points, const CoordinateRounder& round) {
@@ -174,23 +171,7 @@ fs::path WriteHtmlViewer(const RunData& run, const ViewerOptions& options) {
   fs::path name_source = fs::absolute(run.run_dir).lexically_normal();
   if (name_source.filename().empty()) name_source = name_source.parent_path();
   const std::string page = RenderHtmlViewer(run, options, name_source.filename().string());
-  if (!out_file.parent_path().empty()) fs::create_directories(out_file.parent_path());
-  std::string temp_name = ".";
-  temp_name += out_file.filename().string();
-  temp_name += ".tmp";
-  temp_name += std::to_string(getpid());
-  const fs::path temp = out_file.parent_path() / temp_name;
-  {
-    std::ofstream out(temp, std::ios::binary);
-    out << page;
-    out.close();
-    if (!out) {
-      std::error_code ignored;
-      fs::remove(temp, ignored);
-      throw std::runtime_error(out_file.string() + ": cannot write");
-    }
-  }
-  fs::rename(temp, out_file);
+  WriteFilesAtomically(out_file.parent_path().string(), {{out_file.filename().string(), page}});
   return out_file;
 }
 

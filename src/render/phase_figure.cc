@@ -1,5 +1,5 @@
-// Phase diagrams of a sweep (phase.h): results.csv -> (x, y, regime) ->
-// a gnuplot figure.
+// Phase diagrams of a sweep (covgame/render/phase_figure.h): results.csv ->
+// (x, y, regime) -> a gnuplot figure.
 #include "covgame/render/phase_figure.h"
 
 #include <toml++/toml.h>
@@ -16,10 +16,14 @@
 #include "covgame/experiments/sweep.h"
 #include "covgame/game/reduced_game.h"
 #include "covgame/io/scenario.h"
+#include "internal/csv.h"
+#include "internal/number_format.h"
 
 namespace covgame {
 namespace fs = std::filesystem;
 namespace {
+
+using internal::FormatGnuplot;
 
 constexpr const char* kAgentsGain = "agents.gain";
 constexpr const char* kAdversariesGain = "adversaries.gain";
@@ -37,39 +41,6 @@ constexpr RegimeStyle kRegimeStyles[kPhaseRegimeCount] = {
     {"periodic", "#7570b3"},
     {"other (t\\_end, failed)", "#9a9a9a"},
 };
-
-std::string Num(double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof(buffer), "%.17g", value);
-  return buffer;
-}
-
-// One CSV line into fields; double-quoted fields may hold commas and
-// doubled quotes. False on an unterminated quote.
-bool SplitCsvLine(const std::string& line, std::vector<std::string>& fields) {
-  fields.assign(1, std::string());
-  bool quoted = false;
-  for (std::size_t k = 0; k < line.size(); ++k) {
-    const char c = line[k];
-    if (quoted) {
-      if (c != '"') {
-        fields.back() += c;
-      } else if (k + 1 < line.size() && line[k + 1] == '"') {
-        fields.back() += '"';
-        ++k;
-      } else {
-        quoted = false;
-      }
-    } else if (c == '"') {
-      quoted = true;
-    } else if (c == ',') {
-      fields.emplace_back();
-    } else {
-      fields.back() += c;
-    }
-  }
-  return !quoted;
-}
 
 std::optional<double> ParseNumber(const std::string& text) {
   double value = 0.0;
@@ -216,7 +187,7 @@ PhaseData LoadReducedPhaseData(const fs::path& sweep_dir,
     ++line_number;
     if (line.empty()) continue;
     const std::string where = results.string() + ": line " + std::to_string(line_number);
-    if (!SplitCsvLine(line, fields) || fields.size() != header.size()) {
+    if (!internal::ParseCsvRecord(line, fields) || fields.size() != header.size()) {
       throw RunDirError(where + " has " + std::to_string(fields.size()) + " fields, the header " +
                         std::to_string(header.size()) + " (truncated? finish it with --resume)");
     }
@@ -298,7 +269,8 @@ PhaseData LoadPhaseData(const fs::path& sweep_dir,
   }
   std::string line;
   std::vector<std::string> header;
-  if (!std::getline(in, line) || !SplitCsvLine(line, header) || header.front() != "index") {
+  if (!std::getline(in, line) || !internal::ParseCsvRecord(line, header) ||
+      header.front() != "index") {
     throw RunDirError(results.string() + ": line 1 is not a sweep results header");
   }
   std::map<std::string, std::size_t> column;
@@ -355,7 +327,7 @@ PhaseData LoadPhaseData(const fs::path& sweep_dir,
   while (std::getline(in, line)) {
     ++line_number;
     if (line.empty()) continue;
-    if (!SplitCsvLine(line, fields) || fields.size() != header.size()) {
+    if (!internal::ParseCsvRecord(line, fields) || fields.size() != header.size()) {
       throw RunDirError(results.string() + ": line " + std::to_string(line_number) + " has " +
                         std::to_string(fields.size()) + " fields, the header " +
                         std::to_string(header.size()) + " (truncated? finish it with --resume)");
@@ -403,16 +375,19 @@ GnuplotFigure PhaseFigure(const PhaseData& data) {
          "other\n"
       << "# x y regime half_width half_height index\n";
   for (const PhasePoint& point : data.points) {
-    dat << Num(point.x) << ' ' << Num(point.y) << ' ' << static_cast<int>(point.regime) << ' '
-        << Num(half_width) << ' ' << Num(half_height) << ' ' << point.index << '\n';
+    dat << FormatGnuplot(point.x) << ' ' << FormatGnuplot(point.y) << ' '
+        << static_cast<int>(point.regime) << ' ' << FormatGnuplot(half_width) << ' '
+        << FormatGnuplot(half_height) << ' ' << point.index << '\n';
   }
   const auto [x_lo, x_hi] = std::minmax_element(xs.begin(), xs.end());
   const auto [y_lo, y_hi] = std::minmax_element(ys.begin(), ys.end());
   std::ostringstream settings;
   settings << "set xlabel '" << AxisLabel(data.x_key) << "'\n"
            << "set ylabel '" << AxisLabel(data.y_key) << "'\n"
-           << "set xrange [" << Num(*x_lo - half_width) << ":" << Num(*x_hi + half_width) << "]\n"
-           << "set yrange [" << Num(*y_lo - half_height) << ":" << Num(*y_hi + half_height) << "]\n"
+           << "set xrange [" << FormatGnuplot(*x_lo - half_width) << ":"
+           << FormatGnuplot(*x_hi + half_width) << "]\n"
+           << "set yrange [" << FormatGnuplot(*y_lo - half_height) << ":"
+           << FormatGnuplot(*y_hi + half_height) << "]\n"
            << "set style fill solid 1.0 noborder\n"
            << "set key outside below center horizontal font ',16' samplen 1.5 width 1\n"
            << "set bmargin 7\n"
@@ -442,7 +417,8 @@ GnuplotFigure PhaseFigure(const PhaseData& data) {
     std::ostringstream overlay;
     overlay
         << "# 1-D game (reduced_game.h): block 0 the Hopf curve gamma_H(epsilon) = mu4/mu2 - 1\n"
-        << "# (AnalyzeReducedGame), block 1 the line epsilon = epsilon_c = " << Num(eps_c) << "\n"
+        << "# (AnalyzeReducedGame), block 1 the line epsilon = epsilon_c = " << FormatGnuplot(eps_c)
+        << "\n"
         << "# epsilon gamma\n";
     std::string overlay_plot;
     const std::string columns = eps_x ? "1:2" : "2:1";
@@ -452,17 +428,18 @@ GnuplotFigure PhaseFigure(const PhaseData& data) {
         const double eps = from + (eps_hi - from) * k / (kPhaseOverlaySamples - 1.0);
         // The midpoint analysis depends on epsilon only: [-eps, eps], sigma = 1.
         const double gamma_h = AnalyzeReducedGame(-eps, eps, 1.0, 1.0, 1.0).gamma_hopf;
-        overlay << Num(eps) << ' ' << Num(gamma_h) << '\n';
+        overlay << FormatGnuplot(eps) << ' ' << FormatGnuplot(gamma_h) << '\n';
       }
       overlay_plot += ", \\\n     'phase_overlay.dat' index 0 using " + columns +
                       " with lines lw 3 lc rgb '#000000' title '{/:Italic γ_H}({/:Italic ε}) = "
                       "{/:Italic μ}_4/{/:Italic μ}_2 − 1'";
     } else {
-      overlay << "# (epsilon range below epsilon_c: no Hopf curve)\n" << Num(eps_lo) << " NaN\n";
+      overlay << "# (epsilon range below epsilon_c: no Hopf curve)\n"
+              << FormatGnuplot(eps_lo) << " NaN\n";
     }
     overlay << "\n\n";
-    overlay << Num(eps_c) << ' ' << Num(gamma_lo) << '\n'
-            << Num(eps_c) << ' ' << Num(gamma_hi) << '\n';
+    overlay << FormatGnuplot(eps_c) << ' ' << FormatGnuplot(gamma_lo) << '\n'
+            << FormatGnuplot(eps_c) << ' ' << FormatGnuplot(gamma_hi) << '\n';
     if (eps_c > eps_lo && eps_c < eps_hi) {
       char label[64];
       std::snprintf(label, sizeof(label), "%.4f", eps_c);

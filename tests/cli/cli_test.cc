@@ -1,10 +1,13 @@
 // End-to-end tests of the `covgame` executable (src/cli): output formats,
-// exit codes, one-line errors, --help, SIGINT handling.
+// exit codes, one-line errors, --help, SIGINT handling, and the commands
+// that draw a run directory (plot, view, animate).
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -16,6 +19,9 @@
 #include <string>
 #include <thread>
 #include <vector>
+
+#include "covgame/render/gnuplot.h"
+#include "support/run_fixture.h"
 
 namespace {
 
@@ -410,6 +416,127 @@ TEST_F(CliTest, SigintWritesOutputsAndExits130) {
   const nlohmann::json summary = nlohmann::json::parse(ReadFile(out_dir / "summary.json"));
   EXPECT_EQ(summary["status"], "interrupted");
   EXPECT_GT(Lines(ReadFile(out_dir / "trajectory.csv")).size(), 1u);
+}
+
+// ---------------------------------------------------------------------------
+// plot, view and animate on a run directory written by the library's writer
+// (support/run_fixture.h).
+
+// Every regular file under `dir`, as paths relative to it.
+std::vector<std::string> FilesUnder(const fs::path& dir) {
+  std::vector<std::string> files;
+  std::error_code error;
+  for (auto it = fs::recursive_directory_iterator(dir, error);
+       it != fs::recursive_directory_iterator();
+       ++it) {
+    if (it->is_regular_file()) files.push_back(fs::relative(it->path(), dir).string());
+  }
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+TEST(CommandsTest, PlotViewAnimateFromARunDir) {
+  using covgame::testing::Installed;
+  using covgame::testing::Quoted;
+  using covgame::testing::RunShell;
+  const fs::path cli = COVGAME_CLI_PATH;
+  ASSERT_TRUE(fs::exists(cli)) << "covgame executable not built: " << cli;
+  ASSERT_TRUE(Installed("gnuplot", "gnuplot-nox"));
+  ASSERT_TRUE(Installed("ffmpeg", "ffmpeg"));
+
+  covgame::testing::ScratchDir scratch;
+  const fs::path run = scratch.path() / "run";
+  fs::copy(covgame::testing::SharedRunDir(), run);
+
+  const covgame::testing::CommandResult view = RunShell(Quoted(cli) + " view " + Quoted(run));
+  ASSERT_EQ(view.exit_code, 0) << view.output;
+  ASSERT_TRUE(fs::exists(run / "viewer.html"));
+  EXPECT_GT(fs::file_size(run / "viewer.html"), 30u * 1024u);
+
+  const covgame::testing::CommandResult plot = RunShell(Quoted(cli) + " plot " + Quoted(run));
+  ASSERT_EQ(plot.exit_code, 0) << plot.output;
+  for (const char* name : {"trajectories", "distance", "payoff", "lyapunov_ratio"}) {
+    SCOPED_TRACE(name);
+    const fs::path png = run / "figures" / (std::string(name) + ".png");
+    const fs::path svg = run / "figures" / (std::string(name) + ".svg");
+    ASSERT_TRUE(fs::exists(png));
+    ASSERT_TRUE(fs::exists(svg));
+    ASSERT_TRUE(fs::exists(run / "figures" / (std::string(name) + ".gp")));
+    EXPECT_EQ(covgame::testing::PngSize(png),
+              (std::array<int, 2>{covgame::kFigureWidthPx, covgame::kFigureHeightPx}));
+    EXPECT_GT(fs::file_size(png), 15u * 1024u);  // a blank 1050x780 PNG is ~5 KB
+    EXPECT_GT(fs::file_size(svg), 5u * 1024u);
+    EXPECT_NE(plot.output.find(png.string()), std::string::npos)
+        << "plot should print the paths it wrote";
+  }
+  // No staging directory is left behind.
+  for (const auto& entry : fs::directory_iterator(run)) {
+    EXPECT_NE(entry.path().filename().string().front(), '.') << entry.path();
+  }
+
+  const covgame::testing::CommandResult animate =
+      RunShell(Quoted(cli) + " animate " + Quoted(run) + " --fps 5 --duration 1 --gif -q");
+  ASSERT_EQ(animate.exit_code, 0) << animate.output;
+  ASSERT_TRUE(fs::exists(run / "animation.mp4"));
+  ASSERT_TRUE(fs::exists(run / "animation.gif"));
+  EXPECT_GT(fs::file_size(run / "animation.mp4"), 10u * 1024u);
+  EXPECT_EQ(ReadFile(run / "animation.gif").substr(0, 4), "GIF8");
+}
+
+// A user mistake in the run directory is one line on stderr naming the file,
+// exit status 2, and nothing written.
+TEST(CommandsTest, BadRunDirIsOneLineExitTwoAndNoOutput) {
+  using covgame::testing::Quoted;
+  using covgame::testing::RunShell;
+  using covgame::testing::SharedRunDir;
+  const fs::path cli = COVGAME_CLI_PATH;
+  ASSERT_TRUE(fs::exists(cli)) << "covgame executable not built: " << cli;
+  covgame::testing::ScratchDir scratch;
+
+  auto expect_user_error = [&](const fs::path& run, const std::string& names) {
+    for (const char* command : {"plot", "animate", "view"}) {
+      SCOPED_TRACE(std::string(command) + " " + run.string());
+      const std::vector<std::string> before = FilesUnder(scratch.path());
+      const covgame::testing::CommandResult reported =
+          RunShell(Quoted(cli) + " " + command + " " + Quoted(run));
+      EXPECT_EQ(reported.exit_code, 2) << reported.output;
+      EXPECT_NE(reported.output.find(names), std::string::npos) << reported.output;
+      EXPECT_EQ(std::count(reported.output.begin(), reported.output.end(), '\n'), 1)
+          << reported.output;
+      EXPECT_EQ(reported.output.rfind("covgame: error: ", 0), 0u) << reported.output;
+      EXPECT_EQ(FilesUnder(scratch.path()), before) << "a failed " << command << " wrote files";
+    }
+  };
+
+  expect_user_error(scratch.path() / "nope", "not a directory");
+
+  const fs::path no_csv = scratch.path() / "no_csv";
+  fs::create_directories(no_csv);
+  fs::copy_file(SharedRunDir() / "summary.json", no_csv / "summary.json");
+  expect_user_error(no_csv, (no_csv / "trajectory.csv").string());
+
+  const fs::path bad_csv = scratch.path() / "bad_csv";
+  fs::create_directories(bad_csv);
+  fs::copy_file(SharedRunDir() / "summary.json", bad_csv / "summary.json");
+  {
+    std::ofstream csv(bad_csv / "trajectory.csv");
+    csv << ReadFile(SharedRunDir() / "trajectory.csv").substr(0, 2000) << "\n1.5,abc\n";
+  }
+  expect_user_error(bad_csv, (bad_csv / "trajectory.csv").string() + ":");
+
+  const fs::path bad_json = scratch.path() / "bad_json";
+  fs::create_directories(bad_json);
+  fs::copy_file(SharedRunDir() / "trajectory.csv", bad_json / "trajectory.csv");
+  {
+    std::ofstream json_file(bad_json / "summary.json");
+    json_file << "{\"scenario\": ";
+  }
+  expect_user_error(bad_json, (bad_json / "summary.json").string());
+
+  const covgame::testing::CommandResult bad_fps =
+      RunShell(Quoted(cli) + " animate " + Quoted(SharedRunDir()) + " --fps 0");
+  EXPECT_EQ(bad_fps.exit_code, 2) << bad_fps.output;
+  EXPECT_NE(bad_fps.output.find("--fps"), std::string::npos) << bad_fps.output;
 }
 
 }  // namespace

@@ -1,19 +1,20 @@
 // Tests of `covgame reproduce` (covgame/experiments/reproduce.h): every figure and
 // report.md are written, images have the house size, and the report's
-// covgame column is computed (it equals an independent computation and
-// changes when an example input changes).
+// covgame column is computed (it agrees with an independent computation and
+// changes when an example input changes). The time a reproduction takes is
+// measured by bench/reproduce_bench.cc, not here.
 #include "covgame/experiments/reproduce.h"
 
 #include <gtest/gtest.h>
 
-#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
 
 #include "covgame/game/reduced_game.h"
-#include "covgame/render/figures.h"
+#include "covgame/render/gnuplot.h"
 
 namespace covgame {
 namespace {
@@ -77,7 +78,6 @@ TEST(Reproduce, WritesEveryFigureAndTheReport) {
   }
   EXPECT_EQ(table_rows, static_cast<int>(result.rows.size()));
   EXPECT_GE(result.rows.size(), 25u);
-  EXPECT_LT(result.seconds, 120.0);
 }
 
 TEST(Reproduce, ReportValuesAreComputed) {
@@ -86,12 +86,15 @@ TEST(Reproduce, ReportValuesAreComputed) {
   options.examples_dir = kExamples;
   options.figures = false;
   const ReproduceResult base = Reproduce(options);
-  // epsilon_c equals the independent root finder, printed to 6 decimals.
+  // epsilon_c is the positive root of H_ss(epsilon) (Sec. 4.1), printed to
+  // 6 decimals: H_ss changes sign within half a unit of the last printed
+  // digit of the reported value (a check through MidpointHessianSS, not
+  // through EpsilonCritical's root finder).
   const ClaimRow* epsilon = FindRow(base, "epsilon_c");
   ASSERT_NE(epsilon, nullptr);
-  char expected[32];
-  std::snprintf(expected, sizeof expected, "%.6f", EpsilonCritical());
-  EXPECT_EQ(epsilon->covgame, expected);
+  const double reported = std::strtod(epsilon->covgame.c_str(), nullptr);
+  EXPECT_LT(MidpointHessianSS(reported - 5e-7), 0.0) << epsilon->covgame;
+  EXPECT_GT(MidpointHessianSS(reported + 5e-7), 0.0) << epsilon->covgame;
   const ClaimRow* nash60 = FindRow(base, "3v1_sigma60_nash");
   ASSERT_NE(nash60, nullptr);
   EXPECT_TRUE(nash60->agrees) << nash60->covgame;

@@ -1,33 +1,33 @@
-// Output writers: the JSON form of a game evaluation, trajectory CSV,
-// summary.json, and atomic writes of a set of files into a directory.
+// The run directory written by `covgame simulate --out DIR` (and by
+// `covgame analyze`, whose pre-simulation is a run): DIR/trajectory.csv and
+// DIR/summary.json. The writer and the reader of the format live here
+// together; the reader accepts exactly what the writer writes.
 //
-// Numbers are written with full precision: JSON through nlohmann_json's
-// shortest round-trip formatting, CSV with "%.17g". A non-finite number in
-// JSON is written as null; the only one the game produces is
+// Numbers are written as their shortest round-trip decimal, so a run read
+// back holds the same doubles as the run written. JSON has no inf or NaN: a
+// non-finite number is written as null; the only one the game produces is
 // lyapunov_ratio = +inf (agents exactly centroidal, adversaries not), so a
 // null lyapunov_ratio means +inf. In CSV it is written as "inf".
 #pragma once
 
-#include <nlohmann/json.hpp>
+#include <cstddef>
+#include <filesystem>
+#include <optional>
 #include <stdexcept>
 #include <string>
-#include <utility>
 #include <vector>
 
-#include "covgame/dynamics/cycle_detection.h"
 #include "covgame/dynamics/simulation.h"
 #include "covgame/game/game.h"
+#include "covgame/io/atomic_write.h"
 #include "covgame/io/scenario.h"
 
 namespace covgame {
 
-// An output directory or file could not be written. The message is one line
-// naming the path and the system's reason. Nothing partial is left behind.
-class OutputError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+// ---- writing ----
 
+// The game quantities at `state` as JSON text (indented by 2, no final
+// newline), the output of `covgame eval`:
 // {"H": H, "lyapunov_ratio": gamma_c or null (= +inf),
 //  "agents": [{"position": [x, y], "mass": m_i, "centroid": [x, y],
 //              "velocity": [x, y]}, ...],                      // i = 1..M
@@ -35,34 +35,13 @@ class OutputError : public std::runtime_error {
 //                   "weighted_mass": sum_i m_hat_ij, "velocity": [x, y]}, ...]}
 // Precondition: `evaluation` was computed at `state` (sizes are checked;
 // throws std::invalid_argument on mismatch).
-nlohmann::json EvalToJson(const GameState& state, const GameEvaluation& evaluation);
+std::string EvalJson(const GameState& state, const GameEvaluation& evaluation);
 
-// Echo of the scenario parameters:
-// {"source", "domain": {"vertices"}, "agents": {"positions", "gain"},
-//  "adversaries": {"positions", "gain", "sigma": [one per adversary]},
-//  "simulation": {"t_end", "output_dt", "rtol", "atol", "converge_tol"}}.
-nlohmann::json ScenarioToJson(const Scenario& scenario);
-
-// Trajectory CSV: header "t,H,lyapunov_ratio,p1x,p1y,...,pMx,pMy,s1x,s1y,...,sNx,sNy",
-// then one row per sample, every number as "%.17g". Throws
-// std::invalid_argument when a sample's state size is not 2(M + N).
+// trajectory.csv: header "t,H,lyapunov_ratio,p1x,p1y,...,pMx,pMy,s1x,s1y,...,sNx,sNy",
+// then one row per sample. Throws std::invalid_argument when a sample's
+// state size is not 2(M + N).
 std::string TrajectoryCsv(const std::vector<TrajectorySample>& samples, int M, int N);
 
-// The detected cycle: {"period", "multiplicity", "amplitude": [one per state
-// coordinate, half peak-to-peak], "H_min", "H_max", "section_coordinate",
-// "section_level", "t_section", "section_point", "return_residual",
-// "period_residual", "crossings"} (fields of PeriodicOrbit, periodic.h).
-nlohmann::json CycleToJson(const PeriodicOrbit& orbit);
-
-// summary.json:
-// {"status": "converged" | "t_end" | "failed" | "interrupted" | "periodic",
-//  "period": T or null (not periodic), "cycle": CycleToJson or null, "reason",
-//  "t_final", "field_evaluations", "steps_accepted", "samples",
-//  "lyapunov_ratio_max_tail": LyapunovRatioMaxTail(samples) (null = +inf, or
-//           no samples),
-//  "final": EvalToJson at result.final_state, or null when `final_evaluation`
-//           is null (the final state has no evaluation, e.g. after a failure),
-//  "scenario": ScenarioToJson(scenario)}.
 // The tail of a trajectory for lyapunov_ratio_max_tail: the last
 // ceil(n / kLyapunovTailDivisor) of the n output samples (the last 10%, at
 // least one; integer arithmetic, so 30 samples give exactly 3). With the
@@ -74,23 +53,82 @@ inline constexpr std::size_t kLyapunovTailDivisor = 10;
 // tail samples; +inf if any tail sample has +inf; NaN for no samples.
 double LyapunovRatioMaxTail(const std::vector<TrajectorySample>& samples);
 
-nlohmann::json SummaryToJson(const Scenario& scenario,
-                             const SimulationResult& result,
-                             const GameEvaluation* final_evaluation);
+// summary.json as text (indented by 2, no final newline):
+// {"status": "converged" | "t_end" | "failed" | "interrupted" | "periodic",
+//  "period": T or null (not periodic),
+//  "cycle": null, or the fields of PeriodicOrbit (cycle_detection.h):
+//           {"period", "multiplicity", "amplitude": [one per state
+//            coordinate, half peak-to-peak], "H_min", "H_max",
+//            "section_coordinate", "section_level", "t_section",
+//            "section_point", "return_residual", "period_residual",
+//            "crossings"},
+//  "reason", "t_final", "field_evaluations", "steps_accepted", "samples",
+//  "lyapunov_ratio_max_tail": LyapunovRatioMaxTail(samples) (null = +inf, or
+//           no samples),
+//  "final": the EvalJson object at result.final_state, or null when
+//           `final_evaluation` is null (the final state has no evaluation,
+//           e.g. after a failure),
+//  "scenario": {"source", "domain": {"vertices"}, "agents": {"positions",
+//               "gain"}, "adversaries": {"positions", "gain", "sigma": [one
+//               per adversary]}, "simulation": {"t_end", "output_dt",
+//               "rtol", "atol", "converge_tol"}}}.
+std::string SummaryJson(const Scenario& scenario,
+                        const SimulationResult& result,
+                        const GameEvaluation* final_evaluation);
 
-// Writes every (file name, contents) pair into `directory`, creating it (and
-// its parents) if missing. Each file is first written to DIR/.NAME.tmp; only
-// when all temporaries are complete are they renamed into place. On any
-// failure the temporaries are removed, files already renamed by this call are
-// removed, a directory created by this call is removed if empty, and
-// OutputError is thrown. File names must be plain names (no '/').
-void WriteFilesAtomically(const std::string& directory,
-                          const std::vector<std::pair<std::string, std::string>>& files);
+// EvaluateGame at result.final_state, or nullopt when that state has no
+// evaluation (no partition: an agent left the domain, two agents coincide),
+// which summary.json records as "final": null.
+std::optional<GameEvaluation> FinalEvaluation(const GameParameters& params,
+                                              const SimulationResult& result);
 
-// Writes DIR/trajectory.csv and DIR/summary.json atomically (see above).
+// Writes DIR/trajectory.csv and DIR/summary.json with WriteFilesAtomically
+// (atomic_write.h; throws OutputError).
 void WriteSimulationOutputs(const std::string& directory,
                             const Scenario& scenario,
                             const SimulationResult& result,
                             const GameEvaluation* final_evaluation);
+
+// ---- reading ----
+
+// A covgame output directory that cannot be read (a run directory here; an
+// analysis directory in analysis_directory.h): missing file, malformed
+// CSV/JSON, inconsistent sizes. The message names the file and what is
+// wrong; the CLI prints it and exits with code 2.
+class RunDirError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// A run as stored on disk: the game parameters from summary.json and one
+// sample per row of trajectory.csv.
+struct RunData {
+  std::filesystem::path run_dir;
+  std::string status;  // summary.json "status" ("converged", "t_end", ...)
+  std::string reason;  // summary.json "reason"
+  GameParameters params;
+  std::vector<double> t;               // sample times, non-decreasing
+  std::vector<double> H;               // H(t) as written by the simulator
+  std::vector<double> lyapunov_ratio;  // as written (may hold inf)
+  std::vector<GameState> states;       // (P, S) at each sample
+
+  int M() const { return states.empty() ? 0 : states.front().M(); }
+  int N() const { return states.empty() ? 0 : states.front().N(); }
+  int size() const { return static_cast<int>(t.size()); }
+};
+
+// Reads RUN_DIR/trajectory.csv and RUN_DIR/summary.json as WriteSimulationOutputs
+// writes them: the trajectory header for some M >= 1 and N >= 1, at least one
+// row, t non-decreasing; summary.json's "status", "reason",
+// "scenario.domain.vertices", "scenario.agents.gain",
+// "scenario.adversaries.gain" and "scenario.adversaries.sigma" (one per
+// adversary), and "final.agents" (when not null) with M entries.
+// Throws RunDirError naming the file (and the line of a bad CSV row).
+RunData LoadRunDir(const std::filesystem::path& run_dir);
+
+// The RunData that LoadRunDir returns for the directory that
+// WriteSimulationOutputs(dir, scenario, result, ...) writes, without the
+// round trip through files (run_dir empty).
+RunData MakeRunData(const Scenario& scenario, const SimulationResult& result);
 
 }  // namespace covgame

@@ -5,10 +5,10 @@
 // H_pp and H_ss that decide the local Nash test (eq. "Nash condition").
 //
 // Input is either a directory written by `covgame analyze --out DIR`
-// (analysis.json + loci.csv, format in docs/analysis.md) or the in-memory
-// result of AnalyzeGame (covgame/analysis/equilibrium.h). Rendering goes through
-// GnuplotFigure / RenderGnuplotFigures (covgame/render/figures.h), so every figure
-// keeps its .gp script and .dat data next to its PNG and SVG.
+// (LoadAnalysisDir, covgame/io/analysis_directory.h) or the in-memory result
+// of AnalyzeGame (covgame/analysis/equilibrium.h). Rendering goes through
+// GnuplotFigure / RenderGnuplotFigures (covgame/render/gnuplot.h), so every
+// figure keeps its .gp script and .dat data next to its PNG and SVG.
 #pragma once
 
 #include <Eigen/Core>
@@ -17,28 +17,11 @@
 #include <vector>
 
 #include "covgame/analysis/equilibrium.h"
-#include "covgame/render/figures.h"
+#include "covgame/io/analysis_directory.h"
+#include "covgame/render/gnuplot.h"
+#include "covgame/render/run_figures.h"
 
 namespace covgame {
-
-// The parts of an analyze output directory that are drawn.
-struct AnalysisData {
-  std::filesystem::path dir;
-  std::string nash;                       // "local_nash" | "not_nash" | "degenerate"
-  double gamma = 0.0;                     // the scenario's k_p / k_s
-  Eigen::VectorXd pp_eigenvalues;         // of H_pp, ascending
-  Eigen::VectorXd ss_eigenvalues;         // of H_ss, ascending
-  std::vector<EigenvalueLociPoint> loci;  // loci.csv, increasing gamma
-  std::vector<Bifurcation> bifurcations;  // analysis.json "bifurcations"
-};
-
-// True when `dir` holds analysis.json and loci.csv.
-bool IsAnalysisDir(const std::filesystem::path& dir);
-
-// Reads DIR/analysis.json and DIR/loci.csv. Throws RunDirError naming the
-// file and what is wrong (missing file, no equilibrium in analysis.json,
-// malformed CSV row, a gamma with a different eigenvalue count).
-AnalysisData LoadAnalysisDir(const std::filesystem::path& dir);
 
 // Eigenvalue loci (paper, Fig. "Eigenvalues"): every eigenvalue of J(gamma)
 // at every gamma of `loci`, as a point (Re lambda, Im lambda) coloured by
@@ -66,5 +49,13 @@ GnuplotFigure HessianBlocksFigure(const std::string& name,
 
 // The figures of an analyze output: "eigenvalue_loci" and "hessian_blocks".
 std::vector<GnuplotFigure> AnalysisFigures(const AnalysisData& analysis);
+
+// The figures of an output directory of `covgame simulate` or `covgame
+// analyze` (`covgame plot`): RunFigures(LoadRunDir(dir), options) when DIR
+// holds trajectory.csv or is no analysis directory, then
+// AnalysisFigures(LoadAnalysisDir(dir)) when it is one (IsAnalysisDir; an
+// analyze output holds both). Throws RunDirError.
+std::vector<GnuplotFigure> OutputDirectoryFigures(const std::filesystem::path& dir,
+                                                  const PlotOptions& options);
 
 }  // namespace covgame

@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <string>
 
-#include "covgame/render/figures.h"
+#include "covgame/io/run_directory.h"
 
 namespace covgame {
 
@@ -25,8 +25,9 @@ std::string RenderHtmlViewer(const RunData& run,
                              const ViewerOptions& options,
                              const std::string& title);
 
-// Writes the page atomically (temporary file, then rename) and returns its
-// path. The title is the run directory's name.
+// Writes the page with WriteFilesAtomically (covgame/io/atomic_write.h;
+// throws OutputError) and returns its path. The title is the run
+// directory's name.
 std::filesystem::path WriteHtmlViewer(const RunData& run, const ViewerOptions& options);
 
 }  // namespace covgame

@@ -1,4 +1,4 @@
-// Phase diagrams of a finished sweep (issue 5, item 7): reads DIR/results.csv
+// Phase diagrams of a finished sweep: reads DIR/results.csv
 // written by `covgame sweep` (sweep.h), assigns each run a regime from its
 // status and Nash class, and draws the runs in a plane of two parameters,
 // by default (gamma, sigma) with gamma = k_p / k_s = agents.gain /
@@ -12,7 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "covgame/render/figures.h"
+#include "covgame/io/run_directory.h"
+#include "covgame/render/gnuplot.h"
 
 namespace covgame {
 

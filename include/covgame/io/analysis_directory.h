@@ -1,0 +1,82 @@
+// The analysis directory written by `covgame analyze --out DIR`:
+// DIR/analysis.json and DIR/loci.csv (format in docs/analysis.md), next to
+// the run directory of the pre-simulation (run_directory.h). The writer and
+// the reader of the format live here together; the reader accepts exactly
+// what the writer writes. Also the reader of the Newton start of
+// `covgame analyze --from-state FILE`, which takes these files as input.
+#pragma once
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "covgame/analysis/equilibrium.h"
+#include "covgame/game/game.h"
+#include "covgame/io/run_directory.h"
+#include "covgame/io/scenario.h"
+
+namespace covgame {
+
+inline constexpr const char* kAnalysisFileName = "analysis.json";
+inline constexpr const char* kLociFileName = "loci.csv";
+
+// ---- writing ----
+
+// analysis.json as text (indented by 2, no final newline):
+// {"start", "newton_status", "newton_reason", "newton_iterations",
+//  "residual" (null when not finite), "residual_history",
+//  "equilibrium": the EvalJson object at the equilibrium, or null when Newton
+//                 did not converge; and when it converged
+//  "hessian": {"pp_eigenvalues", "ss_eigenvalues", "pp_tolerance", "ss_tolerance"},
+//  "nash": "local_nash" | "not_nash" | "degenerate",
+//  "stability": {"gamma", "eigenvalues": [[re, im], ...], "stable"},
+//  "bifurcations": [{"type", "gamma", "omega", "real_part", "unstable_below",
+//                    "unstable_above", "direction"}, ...],
+//  "gamma_range": [lo, hi], "loci": "loci.csv"}
+// (hessian, nash, stability, bifurcations and loci are null otherwise, and
+// gamma_range is absent).
+std::string AnalysisJson(const AnalysisResult& result);
+
+// loci.csv: header "gamma,index,re,im", then one row per eigenvalue per grid
+// point, in the order of `loci` and of each point's eigenvalues.
+std::string EigenvalueLociCsv(const std::vector<EigenvalueLociPoint>& loci);
+
+// Writes DIR/analysis.json, and DIR/loci.csv when Newton converged, with
+// WriteFilesAtomically; then, when the analysis ran a pre-simulation with
+// samples, its run directory (WriteSimulationOutputs: trajectory.csv and
+// summary.json), so that plot, animate and view also work on DIR.
+// Throws OutputError.
+void WriteAnalysisOutputs(const std::string& directory,
+                          const Scenario& scenario,
+                          const AnalysisResult& result);
+
+// ---- reading ----
+
+// The parts of an analysis directory that are drawn.
+struct AnalysisData {
+  std::filesystem::path dir;
+  std::string nash;                       // "local_nash" | "not_nash" | "degenerate"
+  double gamma = 0.0;                     // the scenario's k_p / k_s
+  Eigen::VectorXd pp_eigenvalues;         // of H_pp, ascending
+  Eigen::VectorXd ss_eigenvalues;         // of H_ss, ascending
+  std::vector<EigenvalueLociPoint> loci;  // loci.csv, increasing gamma
+  std::vector<Bifurcation> bifurcations;  // analysis.json "bifurcations"
+};
+
+// True when `dir` holds analysis.json and loci.csv.
+bool IsAnalysisDir(const std::filesystem::path& dir);
+
+// Reads DIR/analysis.json and DIR/loci.csv. Throws RunDirError naming the
+// file and what is wrong (missing file, no equilibrium in analysis.json,
+// malformed CSV row, a gamma with a different eigenvalue count).
+AnalysisData LoadAnalysisDir(const std::filesystem::path& dir);
+
+// The state in a JSON file given as a Newton start: {"p": [[x, y], ...],
+// "s": [[x, y], ...]} (an entry may also be {"position": [x, y]}), a
+// summary.json (its "final"), an analysis.json (its "equilibrium"), or the
+// output of `covgame eval`. Throws RunDirError with a message that starts
+// with `path` (cannot open, not JSON, none of these forms).
+GameState LoadStartState(const std::string& path);
+
+}  // namespace covgame

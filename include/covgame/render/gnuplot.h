@@ -1,0 +1,57 @@
+// Rendering figures with gnuplot: a figure is a script plus the data files
+// it reads, written next to the PNG and SVG they produce, so a user can edit
+// the script and re-run `gnuplot NAME.gp`. Every covgame figure (a run's,
+// an analysis', a sweep's phase diagram, the paper reproduction) is built as
+// a GnuplotFigure and drawn by RenderGnuplotFigures.
+#pragma once
+
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace covgame {
+
+// An external program (gnuplot, ffmpeg) is missing or failed. The message is
+// one line that says how to install it or what the program reported.
+class ExternalToolError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Pixel size of the PNG figures (3.5in x 2.6in at 300 dpi).
+inline constexpr int kFigureWidthPx = 1050;
+inline constexpr int kFigureHeightPx = 780;
+
+// One gnuplot figure before rendering: a script and the data files it reads,
+// all named relative to the output directory (no absolute paths, so a user
+// can move the directory and re-run `gnuplot NAME.gp`). The script must write
+// NAME.png and NAME.svg.
+struct GnuplotFigure {
+  std::string name;  // NAME.gp, NAME.png, NAME.svg
+  std::string script;
+  std::vector<std::pair<std::string, std::string>> data_files;  // (file name, contents)
+};
+
+// The house style around a plot command: a comment naming the figure, common
+// settings (UTF-8, "NaN" as missing data, outward tics, light grid), then
+// `settings`, then, when `title` is not empty, `set title "TITLE"` (gnuplot
+// enhanced text), then `plot_command` rendered to NAME.png (pngcairo,
+// kFigureWidthPx x kFigureHeightPx) and replotted to NAME.svg.
+std::string GnuplotFigureScript(const std::string& name,
+                                const std::string& description,
+                                const std::string& settings,
+                                const std::string& plot_command,
+                                const std::string& title = "");
+
+// Writes each figure's data and script, runs gnuplot on it and returns the
+// NAME.png and NAME.svg paths. All files are produced in a hidden staging
+// directory inside out_dir and renamed into out_dir only after every figure
+// has rendered, so a failure leaves no partial output (out_dir itself is
+// created). Throws ExternalToolError when
+// gnuplot is missing, fails, or writes no image.
+std::vector<std::filesystem::path> RenderGnuplotFigures(const std::vector<GnuplotFigure>& figures,
+                                                        const std::filesystem::path& out_dir);
+
+}  // namespace covgame

@@ -1,0 +1,291 @@
+// The analysis directory: writer and reader of analysis.json and loci.csv,
+// and the reader of a Newton start state (covgame/io/analysis_directory.h).
+#include "covgame/io/analysis_directory.h"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+
+#include "internal/csv.h"
+#include "internal/number_format.h"
+#include "run_directory_json.h"
+
+namespace covgame {
+namespace fs = std::filesystem;
+using internal::FormatShortest;
+using nlohmann::json;
+
+namespace {
+
+constexpr const char* kLociHeader = "gamma,index,re,im";
+
+// ---- writing ----
+
+json VectorJson(const Eigen::VectorXd& v) {
+  json out = json::array();
+  for (Eigen::Index k = 0; k < v.size(); ++k) out.push_back(v[k]);
+  return out;
+}
+
+json ComplexJson(const Eigen::VectorXcd& v) {
+  json out = json::array();
+  for (Eigen::Index k = 0; k < v.size(); ++k) out.push_back({v[k].real(), v[k].imag()});
+  return out;
+}
+
+json AnalysisToJson(const AnalysisResult& result) {
+  const bool converged = result.newton.status == NewtonStatus::kConverged;
+  json out;
+  out["start"] = result.start_description;
+  out["newton_status"] = ToString(result.newton.status);
+  out["newton_reason"] = result.newton.reason;
+  out["equilibrium"] =
+      converged ? internal::EvalToJson(result.newton.state, *result.evaluation) : json(nullptr);
+  out["residual"] = internal::JsonNumber(result.newton.residual);
+  out["newton_iterations"] = result.newton.iterations;
+  out["residual_history"] = json::array();
+  for (double r : result.newton.residual_history) {
+    out["residual_history"].push_back(internal::JsonNumber(r));
+  }
+  if (!converged) {
+    out["hessian"] = nullptr;
+    out["nash"] = nullptr;
+    out["stability"] = nullptr;
+    out["bifurcations"] = nullptr;
+    out["loci"] = nullptr;
+    return out;
+  }
+  out["hessian"] = {{"pp_eigenvalues", VectorJson(result.nash->pp_eigenvalues)},
+                    {"ss_eigenvalues", VectorJson(result.nash->ss_eigenvalues)},
+                    {"pp_tolerance", result.nash->pp_tolerance},
+                    {"ss_tolerance", result.nash->ss_tolerance}};
+  out["nash"] = ToString(result.nash->nash);
+  out["stability"] = {{"gamma", result.gamma},
+                      {"eigenvalues", ComplexJson(result.eigenvalues)},
+                      {"stable", result.stable}};
+  out["bifurcations"] = json::array();
+  for (const Bifurcation& b : result.scan.bifurcations) {
+    out["bifurcations"].push_back({{"type", b.type},
+                                   {"gamma", b.gamma},
+                                   {"omega", b.omega},
+                                   {"real_part", b.real_part},
+                                   {"unstable_below", b.unstable_below},
+                                   {"unstable_above", b.unstable_above},
+                                   {"direction", b.direction}});
+  }
+  out["gamma_range"] = {result.scan.loci.front().gamma, result.scan.loci.back().gamma};
+  out["loci"] = kLociFileName;
+  return out;
+}
+
+// ---- reading ----
+
+std::string ReadFile(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw RunDirError(path.string() + ": cannot open the file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+Eigen::VectorXd JsonVector(const json& node, const fs::path& file, const char* what) {
+  if (!node.is_array()) throw RunDirError(file.string() + ": " + what + " is not an array");
+  Eigen::VectorXd v(static_cast<Eigen::Index>(node.size()));
+  for (size_t k = 0; k < node.size(); ++k) {
+    if (!node[k].is_number())
+      throw RunDirError(file.string() + ": " + what + " holds a non-number");
+    v[static_cast<Eigen::Index>(k)] = node[k].get<double>();
+  }
+  return v;
+}
+
+// One loci.csv field as a number (strtod: the shortest round-trip spelling,
+// "inf", "nan"); nullopt when it is not one.
+std::optional<double> ParseNumber(const std::string& field) {
+  const char* begin = field.c_str();
+  char* end = nullptr;
+  errno = 0;
+  const double value = std::strtod(begin, &end);
+  if (field.empty() || end == begin || *end != '\0') return std::nullopt;
+  return value;
+}
+
+std::vector<EigenvalueLociPoint> ParseLociCsv(const fs::path& file) {
+  std::istringstream lines(ReadFile(file));
+  std::string line;
+  std::vector<std::string> fields;
+  if (!std::getline(lines, line) || !internal::ParseCsvRecord(line, fields) ||
+      internal::CsvRecord(fields) != kLociHeader) {
+    throw RunDirError(file.string() + ": expected the header gamma,index,re,im");
+  }
+  std::vector<EigenvalueLociPoint> loci;
+  std::vector<std::complex<double>> current;
+  double current_gamma = std::nan("");
+  auto flush = [&] {
+    if (current.empty()) return;
+    EigenvalueLociPoint point;
+    point.gamma = current_gamma;
+    point.eigenvalues =
+        Eigen::Map<Eigen::VectorXcd>(current.data(), static_cast<Eigen::Index>(current.size()));
+    if (!loci.empty() && loci.front().eigenvalues.size() != point.eigenvalues.size()) {
+      throw RunDirError(file.string() + ": gamma " + FormatShortest(point.gamma) + " has " +
+                        std::to_string(point.eigenvalues.size()) +
+                        " eigenvalues, the first gamma has " +
+                        std::to_string(loci.front().eigenvalues.size()));
+    }
+    loci.push_back(point);
+    current.clear();
+  };
+  int line_number = 1;
+  while (std::getline(lines, line)) {
+    ++line_number;
+    if (line.empty()) continue;
+    std::optional<double> gamma, index, re, im;
+    if (internal::ParseCsvRecord(line, fields) && fields.size() == 4) {
+      gamma = ParseNumber(fields[0]);
+      index = ParseNumber(fields[1]);
+      re = ParseNumber(fields[2]);
+      im = ParseNumber(fields[3]);
+    }
+    if (!gamma || !index || !re || !im || *index != std::floor(*index)) {
+      throw RunDirError(file.string() + ":" + std::to_string(line_number) +
+                        ": expected gamma,index,re,im numbers");
+    }
+    if (*gamma != current_gamma) {
+      flush();
+      current_gamma = *gamma;
+    }
+    current.emplace_back(*re, *im);
+  }
+  flush();
+  if (loci.empty()) throw RunDirError(file.string() + ": no eigenvalue rows");
+  return loci;
+}
+
+// A list of points: [[x, y], ...] or [{"position": [x, y]}, ...].
+Points ReadPoints(const json& array, const std::string& where) {
+  if (!array.is_array()) throw RunDirError(where + ": expected an array of [x, y] pairs");
+  Points points;
+  for (const json& item : array) {
+    const json& xy = item.is_object() && item.contains("position") ? item["position"] : item;
+    if (!xy.is_array() || xy.size() != 2 || !xy[0].is_number() || !xy[1].is_number()) {
+      throw RunDirError(where + ": expected [x, y] numbers (or {\"position\": [x, y]})");
+    }
+    points.emplace_back(xy[0].get<double>(), xy[1].get<double>());
+  }
+  return points;
+}
+
+}  // namespace
+
+// ---- writing ----
+
+std::string AnalysisJson(const AnalysisResult& result) { return AnalysisToJson(result).dump(2); }
+
+std::string EigenvalueLociCsv(const std::vector<EigenvalueLociPoint>& loci) {
+  std::string csv = std::string(kLociHeader) + "\n";
+  for (const EigenvalueLociPoint& point : loci) {
+    const std::string gamma = FormatShortest(point.gamma);
+    for (Eigen::Index k = 0; k < point.eigenvalues.size(); ++k) {
+      csv += gamma + ',' + std::to_string(k) + ',' + FormatShortest(point.eigenvalues[k].real()) +
+             ',' + FormatShortest(point.eigenvalues[k].imag()) + '\n';
+    }
+  }
+  return csv;
+}
+
+void WriteAnalysisOutputs(const std::string& directory,
+                          const Scenario& scenario,
+                          const AnalysisResult& result) {
+  std::vector<std::pair<std::string, std::string>> files = {
+      {kAnalysisFileName, AnalysisJson(result) + "\n"}};
+  if (result.newton.status == NewtonStatus::kConverged) {
+    files.emplace_back(kLociFileName, EigenvalueLociCsv(result.scan.loci));
+  }
+  WriteFilesAtomically(directory, files);
+  if (result.simulation.has_value() && !result.simulation->samples.empty()) {
+    const std::optional<GameEvaluation> final_evaluation =
+        FinalEvaluation(scenario.params, *result.simulation);
+    WriteSimulationOutputs(
+        directory, scenario, *result.simulation, final_evaluation ? &*final_evaluation : nullptr);
+  }
+}
+
+// ---- reading ----
+
+bool IsAnalysisDir(const fs::path& dir) {
+  std::error_code error;
+  return fs::is_regular_file(dir / kAnalysisFileName, error) &&
+         fs::is_regular_file(dir / kLociFileName, error);
+}
+
+AnalysisData LoadAnalysisDir(const fs::path& dir) {
+  AnalysisData data;
+  data.dir = dir;
+  const fs::path file = dir / kAnalysisFileName;
+  json root;
+  try {
+    root = json::parse(ReadFile(file));
+  } catch (const json::exception& error) {
+    throw RunDirError(file.string() + ": not valid JSON (" + error.what() + ")");
+  }
+  if (!root.is_object() || !root.contains("hessian") || root["hessian"].is_null()) {
+    throw RunDirError(file.string() +
+                      ": no equilibrium (newton did not converge); nothing to plot");
+  }
+  try {
+    data.nash = root.at("nash").get<std::string>();
+    data.gamma = root.at("stability").at("gamma").get<double>();
+    data.pp_eigenvalues =
+        JsonVector(root["hessian"].at("pp_eigenvalues"), file, "hessian.pp_eigenvalues");
+    data.ss_eigenvalues =
+        JsonVector(root["hessian"].at("ss_eigenvalues"), file, "hessian.ss_eigenvalues");
+    for (const json& b : root.at("bifurcations")) {
+      Bifurcation bifurcation;
+      bifurcation.type = b.at("type").get<std::string>();
+      bifurcation.gamma = b.at("gamma").get<double>();
+      bifurcation.omega = b.at("omega").get<double>();
+      bifurcation.real_part = b.at("real_part").get<double>();
+      bifurcation.unstable_below = b.at("unstable_below").get<int>();
+      bifurcation.unstable_above = b.at("unstable_above").get<int>();
+      bifurcation.direction = b.at("direction").get<std::string>();
+      data.bifurcations.push_back(bifurcation);
+    }
+  } catch (const json::exception& error) {
+    throw RunDirError(file.string() + ": missing or malformed field (" + error.what() + ")");
+  }
+  data.loci = ParseLociCsv(dir / kLociFileName);
+  return data;
+}
+
+GameState LoadStartState(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw RunDirError(path + ": cannot open the file");
+  json document;
+  try {
+    in >> document;
+  } catch (const json::exception& error) {
+    throw RunDirError(path + ": not valid JSON (" + error.what() + ")");
+  }
+  if (document.is_object() && document.contains("p") && document.contains("s")) {
+    return GameState{ReadPoints(document["p"], path + ": p"),
+                     ReadPoints(document["s"], path + ": s")};
+  }
+  const json* eval = &document;
+  if (document.is_object() && document.contains("final")) eval = &document["final"];
+  if (document.is_object() && document.contains("equilibrium")) eval = &document["equilibrium"];
+  if (eval->is_object() && eval->contains("agents") && eval->contains("adversaries")) {
+    return GameState{ReadPoints((*eval)["agents"], path + ": agents"),
+                     ReadPoints((*eval)["adversaries"], path + ": adversaries")};
+  }
+  throw RunDirError(path +
+                    ": expected {\"p\": [...], \"s\": [...]}, a simulate summary.json with a "
+                    "non-null \"final\", or an analysis.json");
+}
+
+}  // namespace covgame

@@ -1,0 +1,130 @@
+// The JSON objects of summary.json (run_directory_json.h).
+#include "run_directory_json.h"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "covgame/io/run_directory.h"
+
+namespace covgame::internal {
+namespace {
+
+using nlohmann::json;
+
+json Point(const Vec2& q) { return json::array({JsonNumber(q.x()), JsonNumber(q.y())}); }
+
+json PointList(const Points& points) {
+  json list = json::array();
+  for (const Vec2& q : points) list.push_back(Point(q));
+  return list;
+}
+
+json VectorList(const Eigen::VectorXd& v) {
+  json list = json::array();
+  for (Eigen::Index k = 0; k < v.size(); ++k) list.push_back(JsonNumber(v[k]));
+  return list;
+}
+
+void RequireSize(std::size_t actual, std::size_t expected, const char* what) {
+  if (actual != expected) {
+    throw std::invalid_argument(std::string("EvalToJson: ") + what + " has " +
+                                std::to_string(actual) + " entries, expected " +
+                                std::to_string(expected));
+  }
+}
+
+}  // namespace
+
+json JsonNumber(double value) {
+  if (!std::isfinite(value)) return nullptr;
+  return value;
+}
+
+json EvalToJson(const GameState& state, const GameEvaluation& evaluation) {
+  const std::size_t M = state.p.size();
+  const std::size_t N = state.s.size();
+  RequireSize(evaluation.mass_p.size(), M, "mass_p");
+  RequireSize(evaluation.centroid_p.size(), M, "centroid_p");
+  RequireSize(evaluation.velocity_p.size(), M, "velocity_p");
+  RequireSize(evaluation.weighted_mass_s.size(), N, "weighted_mass_s");
+  RequireSize(evaluation.centroid_s.size(), N, "centroid_s");
+  RequireSize(evaluation.velocity_s.size(), N, "velocity_s");
+
+  json agents = json::array();
+  for (std::size_t i = 0; i < M; ++i) {
+    agents.push_back({{"position", Point(state.p[i])},
+                      {"mass", JsonNumber(evaluation.mass_p[i])},
+                      {"centroid", Point(evaluation.centroid_p[i])},
+                      {"velocity", Point(evaluation.velocity_p[i])}});
+  }
+  json adversaries = json::array();
+  for (std::size_t j = 0; j < N; ++j) {
+    adversaries.push_back({{"position", Point(state.s[j])},
+                           {"centroid", Point(evaluation.centroid_s[j])},
+                           {"weighted_mass", JsonNumber(evaluation.weighted_mass_s[j])},
+                           {"velocity", Point(evaluation.velocity_s[j])}});
+  }
+  return {{"H", JsonNumber(evaluation.H)},
+          {"lyapunov_ratio", JsonNumber(evaluation.lyapunov_ratio)},
+          {"agents", std::move(agents)},
+          {"adversaries", std::move(adversaries)}};
+}
+
+json ScenarioToJson(const Scenario& scenario) {
+  const GameParameters& params = scenario.params;
+  const SimulationOptions& sim = scenario.simulation;
+  json sigma = json::array();
+  for (double value : params.sigma) sigma.push_back(JsonNumber(value));
+  return {
+      {"source", scenario.source},
+      {"domain", {{"vertices", PointList(params.domain.vertices())}}},
+      {"agents", {{"positions", PointList(scenario.initial.p)}, {"gain", JsonNumber(params.k_p)}}},
+      {"adversaries",
+       {{"positions", PointList(scenario.initial.s)},
+        {"gain", JsonNumber(params.k_s)},
+        {"sigma", std::move(sigma)}}},
+      {"simulation",
+       {{"t_end", JsonNumber(sim.t_end)},
+        {"output_dt", JsonNumber(sim.output_dt)},
+        {"rtol", JsonNumber(sim.rtol)},
+        {"atol", JsonNumber(sim.atol)},
+        {"converge_tol", JsonNumber(sim.convergence_tol)}}}};
+}
+
+json CycleToJson(const PeriodicOrbit& orbit) {
+  return {{"period", JsonNumber(orbit.period)},
+          {"multiplicity", orbit.multiplicity},
+          {"amplitude", VectorList(orbit.amplitude)},
+          {"H_min", JsonNumber(orbit.H_min)},
+          {"H_max", JsonNumber(orbit.H_max)},
+          {"section_coordinate", orbit.coordinate},
+          {"section_level", JsonNumber(orbit.level)},
+          {"t_section", JsonNumber(orbit.t_section)},
+          {"section_point", VectorList(orbit.section_point)},
+          {"return_residual", JsonNumber(orbit.return_residual)},
+          {"period_residual", JsonNumber(orbit.period_residual)},
+          {"crossings", orbit.crossings}};
+}
+
+json SummaryToJson(const Scenario& scenario,
+                   const SimulationResult& result,
+                   const GameEvaluation* final_evaluation) {
+  return {
+      {"status", ToString(result.status)},
+      {"period", result.cycle ? JsonNumber(result.cycle->period) : json(nullptr)},
+      {"cycle", result.cycle ? CycleToJson(*result.cycle) : json(nullptr)},
+      {"reason", result.reason},
+      {"t_final", JsonNumber(result.t_final)},
+      {"field_evaluations", result.field_evaluations},
+      {"steps_accepted", result.steps_accepted},
+      {"samples", result.samples.size()},
+      {"lyapunov_ratio_max_tail",
+       result.samples.empty() ? json(nullptr) : JsonNumber(LyapunovRatioMaxTail(result.samples))},
+      {"final",
+       final_evaluation != nullptr ? EvalToJson(result.final_state, *final_evaluation)
+                                   : json(nullptr)},
+      {"scenario", ScenarioToJson(scenario)}};
+}
+
+}  // namespace covgame::internal

@@ -1,0 +1,400 @@
+// The animation of a run (covgame/render/animation.h): frame data and
+// gnuplot scripts in a scratch directory, frames rendered by parallel
+// gnuplot processes, then ffmpeg.
+#include "covgame/render/animation.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+#include "covgame/common/threads.h"
+#include "covgame/render/gnuplot.h"
+#include "covgame/render/run_figures.h"
+#include "external_tools.h"
+#include "figure_style.h"
+#include "internal/number_format.h"
+#include "internal/parallel_for.h"
+#include "internal/progress_line.h"
+#include "internal/scratch_files.h"
+
+namespace covgame {
+namespace fs = std::filesystem;
+
+namespace {
+
+using internal::GnuplotNumber;
+
+// At most this many gnuplot processes render frames at once (each renders
+// every W-th frame); more would mostly contend for the disk.
+constexpr int kMaxFrameWorkers = 4;
+
+// Index k and weight w with t between t[k] and t[k+1]: value = (1-w) a_k + w a_{k+1}.
+std::pair<int, double> Bracket(const std::vector<double>& times, double t) {
+  const int n = static_cast<int>(times.size());
+  if (n == 1 || t <= times.front()) return {0, 0.0};
+  if (t >= times.back()) return {n - 1, 0.0};
+  const int k =
+      static_cast<int>(std::upper_bound(times.begin(), times.end(), t) - times.begin()) - 1;
+  const double span = times[static_cast<size_t>(k + 1)] - times[static_cast<size_t>(k)];
+  return {k, span > 0.0 ? (t - times[static_cast<size_t>(k)]) / span : 0.0};
+}
+
+// Indents every line of a gnuplot snippet by two spaces (for a do-for body).
+std::string Indented(const std::string& text) {
+  std::string out;
+  std::istringstream lines(text);
+  for (std::string line; std::getline(lines, line);) out += "  " + line + "\n";
+  return out;
+}
+
+// The frames: times evenly spaced over the run and the states there.
+struct Frames {
+  std::vector<double> t;
+  std::vector<GameState> state;
+  int size() const { return static_cast<int>(t.size()); }
+};
+
+Frames FrameStates(const RunData& run, int count) {
+  Frames frames;
+  const double t0 = run.t.front();
+  const double t1 = run.t.back();
+  for (int f = 0; f < count; ++f) {
+    frames.t.push_back(count == 1 ? t1 : t0 + (t1 - t0) * f / (count - 1));
+    frames.state.push_back(InterpolateState(run, frames.t.back()));
+  }
+  return frames;
+}
+
+// Writes the per-frame data into `dir`: cells.dat, agents_now.dat and
+// adversaries_now.dat (one index block per frame), domain.dat and the
+// density of each frame as float32 density_%05d.bin. Returns the largest
+// density value over all frames.
+double WriteFrameData(const RunData& run,
+                      const Frames& frames,
+                      int density_grid,
+                      const fs::path& dir) {
+  const ConvexPolygon& domain = run.params.domain;
+  std::ostringstream cells, agents_now, adversaries_now;
+  double density_max = 0.0;
+  for (int f = 0; f < frames.size(); ++f) {
+    const GameState& state = frames.state[static_cast<size_t>(f)];
+    const std::vector<VoronoiCell> frame_cells = internal::CellsOrEmpty(domain, state.p);
+    cells << "# frame " << f << "\n";
+    if (frame_cells.empty()) cells << "NaN NaN\n\n";  // keeps the index numbering
+    for (const VoronoiCell& cell : frame_cells) cells << internal::PolygonLines(cell.vertices);
+    cells << "\n";
+    for (const Vec2& q : state.p)
+      agents_now << GnuplotNumber(q.x()) << ' ' << GnuplotNumber(q.y()) << '\n';
+    for (const Vec2& q : state.s)
+      adversaries_now << GnuplotNumber(q.x()) << ' ' << GnuplotNumber(q.y()) << '\n';
+    agents_now << "\n\n";
+    adversaries_now << "\n\n";
+
+    const DensityGrid grid = RiskDensityGrid(run.params, state.s, density_grid, density_grid);
+    std::vector<float> values(grid.value.size());
+    for (size_t k = 0; k < values.size(); ++k) {
+      values[k] = static_cast<float>(grid.value[k]);
+      if (std::isfinite(grid.value[k])) density_max = std::max(density_max, grid.value[k]);
+    }
+    char file_name[64];
+    std::snprintf(file_name, sizeof file_name, "density_%05d.bin", f);
+    std::ofstream out(dir / file_name, std::ios::binary);
+    out.write(reinterpret_cast<const char*>(values.data()),
+              static_cast<std::streamsize>(values.size() * sizeof(float)));
+  }
+  internal::WriteTextFile(dir / "cells.dat", cells.str());
+  internal::WriteTextFile(dir / "agents_now.dat", agents_now.str());
+  internal::WriteTextFile(dir / "adversaries_now.dat", adversaries_now.str());
+  internal::WriteTextFile(dir / "domain.dat", internal::PolygonLines(domain.vertices()));
+  return density_max;
+}
+
+// Positive range of H over the run (lo > hi when H is never positive).
+struct PayoffRange {
+  double lo = std::numeric_limits<double>::infinity();
+  double hi = 0.0;
+};
+
+// Writes the data drawn once for all frames: agent_trails.dat and
+// adversary_trails.dat (t x y, one index block per member) from every stored
+// sample, not only the frame states, so that a short video still shows the
+// curved paths (the trail at frame f is the samples with t <= T[f]; the
+// marker sits at the interpolated position), and payoff.dat (t H).
+PayoffRange WriteTrailData(const RunData& run, const fs::path& dir) {
+  std::ostringstream agent_trails, adversary_trails, payoff;
+  auto trail = [&](std::ostringstream& out, bool agents, size_t index) {
+    for (int k = 0; k < run.size(); ++k) {
+      const GameState& state = run.states[static_cast<size_t>(k)];
+      const Vec2& q = agents ? state.p[index] : state.s[index];
+      out << GnuplotNumber(run.t[static_cast<size_t>(k)]) << ' ' << GnuplotNumber(q.x()) << ' '
+          << GnuplotNumber(q.y()) << '\n';
+    }
+    out << "\n\n";
+  };
+  for (int i = 0; i < run.M(); ++i) trail(agent_trails, true, static_cast<size_t>(i));
+  for (int j = 0; j < run.N(); ++j) trail(adversary_trails, false, static_cast<size_t>(j));
+  internal::WriteTextFile(dir / "agent_trails.dat", agent_trails.str());
+  internal::WriteTextFile(dir / "adversary_trails.dat", adversary_trails.str());
+  PayoffRange range;
+  for (int k = 0; k < run.size(); ++k) {
+    const double h = run.H[static_cast<size_t>(k)];
+    payoff << GnuplotNumber(run.t[static_cast<size_t>(k)]) << ' '
+           << (h > 0.0 ? GnuplotNumber(h) : "NaN") << '\n';
+    if (h > 0.0 && std::isfinite(h)) {
+      range.lo = std::min(range.lo, h);
+      range.hi = std::max(range.hi, h);
+    }
+  }
+  internal::WriteTextFile(dir / "payoff.dat", payoff.str());
+  return range;
+}
+
+// The settings every frame script starts with: terminal, the frame times
+// T[f] and the interpolated payoff HF[f], the density palette and range.
+std::string CommonSettings(const RunData& run,
+                           const Frames& frames,
+                           const AnimationOptions& options,
+                           double density_max) {
+  std::ostringstream common;
+  common << "set terminal pngcairo size " << options.width << "," << options.height
+         << " enhanced font 'DejaVu Sans,16' linewidth 1.5 background '#ffffff'\n"
+         << "set encoding utf8\nset datafile missing 'NaN'\nset print '-'\n"
+         << "M = " << run.M() << "\nN = " << run.N() << "\nF = " << frames.size() << "\n"
+         << "array T[F]\narray HF[F]\n";
+  for (int f = 0; f < frames.size(); ++f) {
+    const double t = frames.t[static_cast<size_t>(f)];
+    common << "T[" << f + 1 << "] = " << GnuplotNumber(t) << "; HF[" << f + 1
+           << "] = " << GnuplotNumber(InterpolateSeries(run, run.H, t)) << "\n";
+  }
+  common << internal::kDensityPalette
+         << "set cbrange [0:" << GnuplotNumber(density_max > 0 ? density_max : 1.0) << "]\n";
+  return common.str();
+}
+
+// The do-for loop of worker `worker` of `workers`: it renders frames
+// worker, worker + workers, ... and prints "frame F" after each. Left panel:
+// density, cells, trails and positions over the domain; right panel: the
+// time, H and H(t) with the current time marked.
+std::string FrameLoop(
+    const RunData& run, int worker, int workers, int density_grid, const PayoffRange& payoff) {
+  const int M = run.M();
+  const int N = run.N();
+  const double t0 = run.t.front();
+  const double t1 = run.t.back();
+  const internal::Box box = internal::BoundingBox(run.params.domain);
+  const double tick_step =
+      internal::NiceStep(std::max(box.x_max - box.x_min, box.y_max - box.y_min), 4);
+  const DensityGrid shape = RiskDensityGrid(run.params, {}, density_grid, density_grid);
+  const std::string agent_color = internal::kAgentColor;
+  const std::string adversary_color = internal::kAdversaryColor;
+  std::ostringstream gp;
+  gp << "do for [f=" << worker << ":F-1:" << workers << "] {\n"
+     << "  set output sprintf('frame_%05d.png', f)\n"
+     << "  set multiplot\n"
+     // Main panel: the square domain on the left.
+     << "  set origin 0,0\n  set size 0.6,1\n  set lmargin 8\n  set rmargin 2\n  set tmargin "
+        "1.5\n  set bmargin 3\n"
+     << "  unset logscale\n  unset colorbox\n  set size ratio -1\n  unset key\n  unset grid\n"
+     << "  set xrange [" << GnuplotNumber(box.x_min) << ":" << GnuplotNumber(box.x_max) << "]\n"
+     << "  set yrange [" << GnuplotNumber(box.y_min) << ":" << GnuplotNumber(box.y_max) << "]\n"
+     << "  set xtics " << GnuplotNumber(tick_step) << "\n  set ytics " << GnuplotNumber(tick_step)
+     << "\n"
+     << "  set mxtics default\n  set mytics default\n  set format y '%g'\n"
+     << "  set xlabel '{/:Italic x}' offset 0,0.5\n  set ylabel '{/:Italic y}' offset 1,0\n  set "
+        "tics out nomirror\n"
+     << "  plot sprintf('density_%05d.bin', f) binary array=(" << shape.nx << "," << shape.ny
+     << ") format='%float32' origin=(" << GnuplotNumber(shape.x_min + 0.5 * shape.dx) << ","
+     << GnuplotNumber(shape.y_min + 0.5 * shape.dy) << ") dx=" << GnuplotNumber(shape.dx)
+     << " dy=" << GnuplotNumber(shape.dy) << " with image, \\\n"
+     << "       'cells.dat' index f using 1:2 with lines lc rgb '#303030' lw 1, \\\n"
+     << "       'domain.dat' using 1:2 with lines lc rgb 'black' lw 1.5, \\\n"
+     << "       for [i=0:M-1] 'agent_trails.dat' index i using ($1 <= T[f+1] ? $2 : NaN):3 with "
+        "lines lc rgb '"
+     << agent_color << "' lw 1.5, \\\n"
+     << "       for [j=0:N-1] 'adversary_trails.dat' index j using ($1 <= T[f+1] ? $2 : NaN):3 "
+        "with lines lc rgb '"
+     << adversary_color << "' lw 1.5 dt (6,4), \\\n"
+     << "       'agents_now.dat' index f using 1:2 with points pt 9 ps 2.6 lc rgb '" << agent_color
+     << "', \\\n"
+     << "       'adversaries_now.dat' index f using 1:2 with points pt 7 ps 1.5 lc rgb '"
+     << adversary_color
+     << "'\n"
+     // Side panel: time readout and H(t) with the current time marked.
+     << "  set origin 0.6,0.12\n  set size 0.4,0.62\n  set size noratio\n  set lmargin 10\n  set "
+        "rmargin 3\n"
+     << "  set grid lc rgb '#dddddd'\n  set xrange [" << GnuplotNumber(t0) << ":"
+     << GnuplotNumber(t1 > t0 ? t1 : t0 + 1) << "]\n"
+     << "  set xtics autofreq\n"
+     << (payoff.hi > 0.0 ? Indented(internal::LogAxisSettings('y', payoff.lo, payoff.hi))
+                         : "  set autoscale y\n  set ytics autofreq\n")
+     << "  set xlabel '{/:Italic t}'\n  set ylabel '{/:Italic H}' offset 1,0\n"
+     << "  set label 1 sprintf('{/:Italic t} = %.2f', T[f+1]) at screen 0.64, screen 0.92 font "
+        "',22'\n"
+     << "  set label 2 sprintf('{/:Italic H} = %.5g', HF[f+1]) at screen 0.64, screen 0.85 font "
+        "',18'\n"
+     << "  set label 3 '" << M << " agents (triangles), " << N
+     << " adversaries (circles)' at screen 0.64, screen 0.79 font ',13'\n"
+     << "  plot 'payoff.dat' using 1:2 with lines lc rgb '#bbbbbb' lw 1.5, \\\n"
+     << "       'payoff.dat' using 1:($1 <= T[f+1] ? $2 : NaN) with lines lc rgb '#2c3e91' lw 2, "
+        "\\\n"
+     << "       '+' using (T[f+1]):(HF[f+1]) every ::0::0 with points pt 7 ps 1.5 lc rgb "
+        "'#2c3e91'\n"
+     << "  unset label 1\n  unset label 2\n  unset label 3\n"
+     << "  unset multiplot\n"
+     << "  print sprintf('frame %d', f)\n"
+     << "}\nset output\n";
+  return gp.str();
+}
+
+// Runs the `workers` scripts frames_W.gp in `dir` side by side
+// (ParallelFor, one item per script), counting the frames they report.
+void RenderFrames(
+    const fs::path& gnuplot, const fs::path& dir, int workers, int frames, bool progress) {
+  internal::ProgressLine line(progress);
+  std::atomic<int> done{0};
+  internal::ParallelFor(workers, 1, 1, [&](int begin, int end) {
+    for (int w = begin; w < end; ++w) {
+      internal::RunGnuplot(
+          gnuplot, dir / ("frames_" + std::to_string(w) + ".gp"), dir, [&](const std::string& out) {
+            if (out.rfind("frame ", 0) != 0) return;
+            const int count = ++done;
+            line.Update(static_cast<double>(count) / frames,
+                        "rendering frames " + std::to_string(count) + "/" + std::to_string(frames));
+          });
+    }
+  });
+  line.Clear();
+  if (progress) std::cerr << "rendered " << frames << " frames; encoding" << std::endl;
+}
+
+bool FfmpegHasEncoder(const fs::path& ffmpeg, const std::string& encoder) {
+  const internal::ProcessResult result =
+      internal::RunExternal({ffmpeg.string(), "-hide_banner", "-encoders"}, fs::current_path());
+  std::istringstream stream(result.output);
+  std::string line;
+  while (std::getline(stream, line)) {
+    std::istringstream fields(line);
+    std::string flags, name;
+    fields >> flags >> name;
+    if (name == encoder) return true;
+  }
+  return false;
+}
+
+// Runs ffmpeg with `args` in `cwd`, writing `temporary`, then renames it to
+// `target`; removes the temporary on failure. Throws ExternalToolError
+// "ffmpeg failed writing TARGET_NAME: ..." when ffmpeg fails.
+void EncodeTo(const fs::path& ffmpeg,
+              std::vector<std::string> args,
+              const fs::path& cwd,
+              const fs::path& temporary,
+              const fs::path& target) {
+  args.insert(args.begin(),
+              {ffmpeg.string(), "-hide_banner", "-loglevel", "error", "-nostdin", "-y"});
+  args.push_back(temporary.string());
+  try {
+    const internal::ProcessResult result = internal::RunExternal(args, cwd);
+    if (result.exit_code != 0) {
+      throw ExternalToolError("ffmpeg failed writing " + target.filename().string() + ": " +
+                              internal::OutputTail(result.output));
+    }
+    fs::rename(temporary, target);
+  } catch (...) {
+    std::error_code ignored;
+    fs::remove(temporary, ignored);
+    throw;
+  }
+}
+
+}  // namespace
+
+GameState InterpolateState(const RunData& run, double t) {
+  const auto [k, w] = Bracket(run.t, t);
+  GameState state = run.states[static_cast<size_t>(k)];
+  if (w == 0.0) return state;
+  const GameState& next = run.states[static_cast<size_t>(k + 1)];
+  for (size_t i = 0; i < state.p.size(); ++i) state.p[i] = (1.0 - w) * state.p[i] + w * next.p[i];
+  for (size_t j = 0; j < state.s.size(); ++j) state.s[j] = (1.0 - w) * state.s[j] + w * next.s[j];
+  return state;
+}
+
+double InterpolateSeries(const RunData& run, const std::vector<double>& series, double t) {
+  const auto [k, w] = Bracket(run.t, t);
+  if (w == 0.0) return series[static_cast<size_t>(k)];
+  return (1.0 - w) * series[static_cast<size_t>(k)] + w * series[static_cast<size_t>(k + 1)];
+}
+
+AnimationResult WriteAnimation(const RunData& run, const AnimationOptions& options) {
+  if (!(options.fps > 0.0) || !(options.duration > 0.0)) {
+    throw std::invalid_argument("--fps and --duration must be positive");
+  }
+  const long frame_count_long = std::lround(options.fps * options.duration);
+  if (frame_count_long < 1 || frame_count_long > 100000) {
+    throw std::invalid_argument("--fps x --duration must give between 1 and 100000 frames");
+  }
+  if (options.width % 2 != 0 || options.height % 2 != 0) {
+    throw std::invalid_argument("animation width and height must be even (yuv420p)");
+  }
+  const int frame_count = static_cast<int>(frame_count_long);
+  const fs::path gnuplot = internal::RequireProgram("gnuplot", "gnuplot-nox");
+  const fs::path ffmpeg = internal::RequireProgram("ffmpeg", "ffmpeg");
+  const fs::path out_file =
+      options.out_file.empty() ? run.run_dir / "animation.mp4" : options.out_file;
+  if (!out_file.parent_path().empty()) fs::create_directories(out_file.parent_path());
+
+  internal::TemporaryDirectory scratch("covgame-frames-");
+  const fs::path& dir = scratch.path();
+  const Frames frames = FrameStates(run, frame_count);
+  const double density_max = WriteFrameData(run, frames, options.density_grid, dir);
+  const PayoffRange payoff = WriteTrailData(run, dir);
+  const int workers = std::min({ThreadCount(), kMaxFrameWorkers, frame_count});
+  const std::string common = CommonSettings(run, frames, options, density_max);
+  for (int w = 0; w < workers; ++w) {
+    internal::WriteTextFile(dir / ("frames_" + std::to_string(w) + ".gp"),
+                            common + FrameLoop(run, w, workers, options.density_grid, payoff));
+  }
+  RenderFrames(gnuplot, dir, workers, frame_count, options.progress);
+
+  AnimationResult result;
+  result.frames = frame_count;
+  result.codec = FfmpegHasEncoder(ffmpeg, "libx264") ? "libx264" : "mpeg4";
+  const std::string fps = internal::FormatSignificant(options.fps, 6);
+  std::vector<std::string> encode = {
+      "-framerate", fps, "-i", "frame_%05d.png", "-c:v", result.codec};
+  if (result.codec == "libx264") {
+    encode.insert(encode.end(), {"-preset", "medium", "-crf", "20"});
+  } else {
+    encode.insert(encode.end(), {"-q:v", "3"});
+  }
+  encode.insert(encode.end(),
+                {"-pix_fmt", "yuv420p", "-r", fps, "-movflags", "+faststart", "-f", "mp4"});
+  EncodeTo(ffmpeg, encode, dir, internal::TemporarySibling(fs::absolute(out_file)), out_file);
+  result.mp4 = out_file;
+
+  if (options.gif) {
+    fs::path gif_file = out_file;
+    gif_file.replace_extension(".gif");
+    // Half-size, palette-optimised GIF at up to 15 frames per second.
+    const std::string gif_fps = internal::FormatSignificant(std::min(options.fps, 15.0), 6);
+    const std::string filter = "fps=" + gif_fps + ",scale=" + std::to_string(options.width / 2) +
+                               ":-1:flags=lanczos,split[a][b];[a]palettegen[p];[b][p]paletteuse";
+    EncodeTo(ffmpeg,
+             {"-framerate", fps, "-i", "frame_%05d.png", "-vf", filter, "-f", "gif"},
+             dir,
+             internal::TemporarySibling(fs::absolute(gif_file)),
+             gif_file);
+    result.gif = gif_file;
+  }
+  if (options.progress)
+    std::cerr << "wrote " << result.mp4.string()
+              << (result.gif.empty() ? "" : " and " + result.gif.string()) << '\n';
+  return result;
+}
+
+}  // namespace covgame

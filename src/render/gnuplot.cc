@@ -1,0 +1,128 @@
+// gnuplot figures (covgame/render/gnuplot.h) and the calls to external
+// programs (external_tools.h).
+#include "covgame/render/gnuplot.h"
+
+#include <sstream>
+#include <system_error>
+
+#include "external_tools.h"
+#include "internal/scratch_files.h"
+
+namespace covgame {
+namespace fs = std::filesystem;
+
+namespace internal {
+
+fs::path RequireProgram(const std::string& program, const std::string& debian_package) {
+  const fs::path path = FindProgram(program);
+  if (path.empty()) {
+    throw ExternalToolError(program +
+                            " not found on PATH: run scripts/setup.sh or `apt-get install " +
+                            debian_package + "`");
+  }
+  return path;
+}
+
+ProcessResult RunExternal(const std::vector<std::string>& argv,
+                          const fs::path& cwd,
+                          const std::function<void(const std::string&)>& on_line) {
+  try {
+    return RunProcess(argv, cwd, on_line);
+  } catch (const std::system_error& error) {
+    throw ExternalToolError(error.what());
+  }
+}
+
+void RunGnuplot(const fs::path& gnuplot,
+                const fs::path& script,
+                const fs::path& cwd,
+                const std::function<void(const std::string&)>& on_line) {
+  const ProcessResult result =
+      RunExternal({gnuplot.string(), script.filename().string()}, cwd, on_line);
+  if (result.exit_code != 0) {
+    throw ExternalToolError("gnuplot failed on " + script.filename().string() + ": " +
+                            OutputTail(result.output));
+  }
+}
+
+}  // namespace internal
+
+std::string GnuplotFigureScript(const std::string& name,
+                                const std::string& description,
+                                const std::string& settings,
+                                const std::string& plot_command,
+                                const std::string& title) {
+  std::ostringstream gp;
+  gp << "# covgame plot: " << description << ".\n"
+     << "# Edit freely and run `gnuplot " << name << ".gp` in this directory to rebuild\n"
+     << "# " << name << ".png (" << kFigureWidthPx << "x" << kFigureHeightPx
+     << " px = 3.5in x 2.6in at 300 dpi) and " << name << ".svg.\n"
+     << "set encoding utf8\n"
+     << "set datafile missing 'NaN'\n"
+     << "set border lw 1.5\n"
+     << "set tics out nomirror\n"
+     << "set grid lc rgb '#dddddd' lw 1\n"
+     << "set key samplen 2.5 spacing 1.1\n"
+     << settings << "\n";
+  if (!title.empty()) gp << "set title \"" << title << "\" offset 0,-0.6\n";
+  // The plot command is emitted once and replayed on the second terminal.
+  gp << "set terminal pngcairo size " << kFigureWidthPx << "," << kFigureHeightPx
+     << " enhanced font 'DejaVu Sans,22' linewidth 2\n"
+     << "set output '" << name << ".png'\n"
+     << plot_command << "\n"
+     << "set terminal svg size 700,520 enhanced font 'DejaVu Sans,15' linewidth 1.4 background "
+        "'#ffffff'\n"
+     << "set output '" << name << ".svg'\n"
+     << "replot\n"
+     << "set output\n";
+  return gp.str();
+}
+
+std::vector<fs::path> RenderGnuplotFigures(const std::vector<GnuplotFigure>& figures,
+                                           const fs::path& out_dir) {
+  const fs::path gnuplot = internal::RequireProgram("gnuplot", "gnuplot-nox");
+  fs::create_directories(fs::absolute(out_dir).parent_path());
+  // Everything is produced in a hidden staging directory inside out_dir
+  // first, so that a failing script leaves no partial output; the files are
+  // then renamed in (same file system, so each rename is atomic).
+  const fs::path staging = internal::TemporarySibling(fs::absolute(out_dir) / "covgame-plot");
+  fs::remove_all(staging);
+  fs::create_directories(staging);
+  struct RemoveOnExit {
+    fs::path path;
+    ~RemoveOnExit() {
+      std::error_code ignored;
+      fs::remove_all(path, ignored);
+    }
+  } cleanup{staging};
+
+  std::vector<std::string> produced;
+  for (const GnuplotFigure& figure : figures) {
+    for (const auto& [file_name, contents] : figure.data_files) {
+      internal::WriteTextFile(staging / file_name, contents);
+      produced.push_back(file_name);
+    }
+    internal::WriteTextFile(staging / (figure.name + ".gp"), figure.script);
+    produced.push_back(figure.name + ".gp");
+    internal::RunGnuplot(gnuplot, staging / (figure.name + ".gp"), staging);
+    for (const char* extension : {".png", ".svg"}) {
+      const std::string image = figure.name + extension;
+      std::error_code error;
+      if (!fs::is_regular_file(staging / image, error) ||
+          fs::file_size(staging / image, error) == 0) {
+        throw ExternalToolError("gnuplot did not write " + image + " from " + figure.name + ".gp");
+      }
+      produced.push_back(image);
+    }
+  }
+  fs::create_directories(out_dir);
+  std::vector<fs::path> images;
+  for (const std::string& file_name : produced) {
+    fs::rename(staging / file_name, out_dir / file_name);
+    const std::string extension = fs::path(file_name).extension().string();
+    if (extension == ".png" || extension == ".svg") images.push_back(out_dir / file_name);
+  }
+  return images;
+}
+
+}  // namespace covgame

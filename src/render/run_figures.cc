@@ -1,0 +1,377 @@
+// Figures of a finished run (covgame/render/run_figures.h).
+#include "covgame/render/run_figures.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+
+#include "covgame/geometry/clipped_voronoi.h"
+#include "covgame/geometry/convex_polygon.h"
+#include "figure_style.h"
+
+namespace covgame {
+namespace fs = std::filesystem;
+
+namespace {
+
+using internal::BoundingBox;
+using internal::Box;
+using internal::CellsOrEmpty;
+using internal::GnuplotNumber;
+using internal::kAdversaryColor;
+using internal::kAdversaryShades;
+using internal::kAgentColor;
+using internal::kAgentShades;
+using internal::kDensityPalette;
+using internal::LogAxisSettings;
+using internal::NiceStep;
+using internal::PolygonLines;
+using internal::PositiveRange;
+using internal::WantsLogScale;
+
+std::string TimeAxisSettings(const RunData& run) {
+  const double t0 = run.t.front();
+  const double t1 = run.t.back() > t0 ? run.t.back() : t0 + 1.0;
+  return "set xrange [" + GnuplotNumber(t0) + ":" + GnuplotNumber(t1) +
+         "]\nset xlabel '{/:Italic t}'\n";
+}
+
+}  // namespace
+
+GnuplotFigure TrajectoriesFigure(const RunData& run,
+                                 int density_grid,
+                                 const std::string& name,
+                                 const std::string& title) {
+  GnuplotFigure figure;
+  figure.name = name;
+  const ConvexPolygon& domain = run.params.domain;
+  const GameState& final_state = run.states.back();
+  const int M = run.M();
+  const int N = run.N();
+
+  // Final partition and density (the figure shows where the run ended).
+  std::ostringstream cells;
+  for (const VoronoiCell& cell : CellsOrEmpty(domain, final_state.p))
+    cells << PolygonLines(cell.vertices);
+  figure.data_files.emplace_back(
+      name + "_cells.dat", "# x y: final clipped Voronoi cells, one block each\n" + cells.str());
+
+  std::ostringstream boundary;
+  boundary << PolygonLines(domain.vertices());
+  figure.data_files.emplace_back(name + "_domain.dat", "# x y: domain boundary\n" + boundary.str());
+
+  const DensityGrid grid = RiskDensityGrid(run.params, final_state.s, density_grid, density_grid);
+  std::ostringstream density;
+  density << "# x y phibar: risk density at t_final (display grid; NaN outside the domain)\n";
+  double density_max = 0.0;
+  for (int iy = 0; iy < grid.ny; ++iy) {
+    for (int ix = 0; ix < grid.nx; ++ix) {
+      const double v = grid.value[static_cast<size_t>(iy * grid.nx + ix)];
+      if (std::isfinite(v)) density_max = std::max(density_max, v);
+      density << GnuplotNumber(grid.x_min + (ix + 0.5) * grid.dx) << ' '
+              << GnuplotNumber(grid.y_min + (iy + 0.5) * grid.dy) << ' ' << GnuplotNumber(v)
+              << '\n';
+    }
+    density << '\n';
+  }
+  figure.data_files.emplace_back(name + "_density.dat", density.str());
+
+  // Trajectories, one index block per agent / adversary.
+  const std::vector<int> rows = SubsampleIndices(run.size(), 20000);
+  auto paths = [&](int count, bool agents) {
+    std::ostringstream out;
+    out << "# t x y: one block (index) per " << (agents ? "agent p_i" : "adversary s_j") << "\n";
+    for (int k = 0; k < count; ++k) {
+      for (int row : rows) {
+        const Vec2& q = agents ? run.states[static_cast<size_t>(row)].p[static_cast<size_t>(k)]
+                               : run.states[static_cast<size_t>(row)].s[static_cast<size_t>(k)];
+        out << GnuplotNumber(run.t[static_cast<size_t>(row)]) << ' ' << GnuplotNumber(q.x()) << ' '
+            << GnuplotNumber(q.y()) << '\n';
+      }
+      out << "\n\n";
+    }
+    return out.str();
+  };
+  figure.data_files.emplace_back(name + "_agents.dat", paths(M, true));
+  figure.data_files.emplace_back(name + "_adversaries.dat", paths(N, false));
+
+  std::ostringstream markers;
+  markers << "# x y: index 0 agent starts, 1 agent ends, 2 adversary starts, 3 adversary ends\n";
+  for (const Points* points :
+       {&run.states.front().p, &final_state.p, &run.states.front().s, &final_state.s}) {
+    for (const Vec2& q : *points)
+      markers << GnuplotNumber(q.x()) << ' ' << GnuplotNumber(q.y()) << '\n';
+    markers << "\n\n";
+  }
+  figure.data_files.emplace_back(name + "_markers.dat", markers.str());
+
+  // The heat map is labelled in units of 10^e with e the decade of its
+  // maximum, so the colour-box tick labels stay short ("0", "2", "4").
+  const double density_top = density_max > 0.0 ? density_max : 1.0;
+  const int density_exponent = static_cast<int>(std::floor(std::log10(density_top)));
+  const double density_unit = std::pow(10.0, density_exponent);
+  const Box box = BoundingBox(domain);
+  const double span = std::max(box.x_max - box.x_min, box.y_max - box.y_min);
+  std::ostringstream settings;
+  settings << "M = " << M << "   # agents\nN = " << N << "   # adversaries\n"
+           << "agent_color = '" << kAgentColor << "'\nadversary_color = '" << kAdversaryColor
+           << "'\n"
+           << "density_unit = " << GnuplotNumber(density_unit)
+           << "   # colour box is labelled in these units\n"
+           << "set xrange [" << GnuplotNumber(box.x_min) << ":" << GnuplotNumber(box.x_max) << "]\n"
+           << "set yrange [" << GnuplotNumber(box.y_min) << ":" << GnuplotNumber(box.y_max) << "]\n"
+           << "set xtics " << GnuplotNumber(NiceStep(span, 3)) << "\nset ytics "
+           << GnuplotNumber(NiceStep(span, 3)) << "\n"
+           << "set size ratio -1\n"
+           << "unset grid\n"
+           << "set xlabel '{/:Italic x}' offset 0,0.4\nset ylabel '{/:Italic y}' offset 0.8,0\n"
+           << kDensityPalette << "set cbrange [0:" << GnuplotNumber(density_top / density_unit)
+           << "]\n"
+           << "set cbtics " << GnuplotNumber(NiceStep(density_top / density_unit, 2)) << "\n"
+           << "set format cb '%g'\n"
+           << "set colorbox user origin graph 1.04, graph 0 size character 1.2, graph 0.36\n"
+           << "set label 10 '{/:Italic φ̄} [10^{" << density_exponent
+           << "}]' at graph 1.02, graph 0.43 left\n"
+           << "set key outside right top Left reverse width -1 samplen 1.8\n"
+           << "set rmargin at screen 0.64\n";
+  std::ostringstream plot;
+  plot << "plot '" << name << "_density.dat' using 1:2:($3/density_unit) with image notitle, \\\n"
+       << "     '" << name << "_cells.dat' using 1:2 with lines lc rgb '#303030' lw 1 notitle, \\\n"
+       << "     '" << name
+       << "_domain.dat' using 1:2 with lines lc rgb 'black' lw 1.5 notitle, \\\n"
+       << "     for [i=0:M-1] '" << name
+       << "_agents.dat' index i using 2:3 with lines lc rgb agent_color"
+       << " lw 1.5 dt solid title (i == 0 ? 'agents {/:Italic p}_{/:Italic i}' : ''), \\\n"
+       << "     for [j=0:N-1] '" << name << "_adversaries.dat' index j using 2:3 with lines"
+       << " lc rgb adversary_color lw 1.5 dt (5,3) title (j == 0 ? 'adversaries {/:Italic "
+          "s}_{/:Italic j}' : ''), \\\n"
+       << "     '" << name
+       << "_markers.dat' index 0 using 1:2 with points pt 8 ps 1.6 lc rgb agent_color title "
+          "'{/:Italic p}_{/:Italic i} start', \\\n"
+       << "     '" << name
+       << "_markers.dat' index 1 using 1:2 with points pt 9 ps 1.8 lc rgb agent_color title "
+          "'{/:Italic p}_{/:Italic i} end', \\\n"
+       << "     '" << name
+       << "_markers.dat' index 2 using 1:2 with points pt 6 ps 1.4 lc rgb adversary_color title "
+          "'{/:Italic s}_{/:Italic j} start', \\\n"
+       << "     '" << name
+       << "_markers.dat' index 3 using 1:2 with points pt 7 ps 1.0 lc rgb adversary_color title "
+          "'{/:Italic s}_{/:Italic j} end'";
+  figure.script =
+      GnuplotFigureScript(name,
+                          "trajectories over the final Voronoi partition and risk density",
+                          settings.str(),
+                          plot.str(),
+                          title);
+  return figure;
+}
+
+namespace {
+
+GnuplotFigure DistanceFigure(const RunData& run, const PlotOptions& options) {
+  GnuplotFigure figure;
+  figure.name = "distance";
+  const std::string& name = figure.name;
+  const CentroidDistances distances = ComputeCentroidDistances(run, options.max_distance_samples);
+  const int M = run.M();
+  const int N = run.N();
+  std::ostringstream data;
+  data << "# t |c^p_1-p_1| ... |c^p_M-p_M| |c^s_1-s_1| ... |c^s_N-s_N|  (M = " << M << ", N = " << N
+       << ")\n";
+  std::vector<double> all;
+  for (size_t k = 0; k < distances.t.size(); ++k) {
+    data << GnuplotNumber(distances.t[k]);
+    for (int i = 0; i < M; ++i) {
+      data << ' ' << GnuplotNumber(distances.agent[static_cast<size_t>(i)][k]);
+      all.push_back(distances.agent[static_cast<size_t>(i)][k]);
+    }
+    for (int j = 0; j < N; ++j) {
+      data << ' ' << GnuplotNumber(distances.adversary[static_cast<size_t>(j)][k]);
+      all.push_back(distances.adversary[static_cast<size_t>(j)][k]);
+    }
+    data << '\n';
+  }
+  figure.data_files.emplace_back(name + ".dat", data.str());
+
+  auto shade_array = [](const std::string& array_name, const std::vector<std::string>& shades) {
+    std::ostringstream out;
+    out << "array " << array_name << "[" << shades.size() << "] = [";
+    for (size_t k = 0; k < shades.size(); ++k) out << (k ? ", " : "") << "'" << shades[k] << "'";
+    out << "]\n";
+    return out.str();
+  };
+  // Converging runs fall by many decades within a few time units; a log axis
+  // shows the whole approach, a linear one only the first moments.
+  const bool log_scale = WantsLogScale(all);
+  const auto [lo, hi] = PositiveRange(all);
+  std::ostringstream settings;
+  settings << "M = " << M << "   # agents: columns 2..M+1\nN = " << N
+           << "   # adversaries: columns M+2..M+N+1\n"
+           << shade_array("agent_shade", kAgentShades)
+           << shade_array("adversary_shade", kAdversaryShades) << TimeAxisSettings(run)
+           << "set ylabel 'distance to centroid'\n"
+           << "set key top right opaque box lc rgb '#cccccc'\n"
+           << (log_scale ? LogAxisSettings('y', lo, hi) : "set yrange [0:*]\n");
+  std::ostringstream plot;
+  plot << "plot for [i=1:M] '" << name << ".dat' using 1:(column(i+1)) with lines lw 1.5 dt solid"
+       << " lc rgb agent_shade[(i-1)%|agent_shade|+1]"
+       << " title (i == 1 ? '‖{/:Italic c}@^{p}_{/:Italic i} − {/:Italic p}_{/:Italic i}‖' : ''), "
+          "\\\n"
+       << "     for [j=1:N] '" << name << ".dat' using 1:(column(M+j+1)) with lines lw 1.5 dt (5,3)"
+       << " lc rgb adversary_shade[(j-1)%|adversary_shade|+1]"
+       << " title (j == 1 ? '‖{/:Italic c}@^{s}_{/:Italic j} − {/:Italic s}_{/:Italic j}‖' : '')";
+  if (distances.t.empty()) plot.str("plot 0 notitle");
+  figure.script = GnuplotFigureScript(
+      name,
+      "distances of agents and adversaries to their centroids (paper, Fig. distance)",
+      settings.str(),
+      plot.str());
+  return figure;
+}
+
+std::string SeriesData(const RunData& run,
+                       const std::vector<double>& series,
+                       const std::string& column_name,
+                       bool positive_only) {
+  std::ostringstream data;
+  data << "# t " << column_name << "\n";
+  for (int k = 0; k < run.size(); ++k) {
+    const double v = series[static_cast<size_t>(k)];
+    data << GnuplotNumber(run.t[static_cast<size_t>(k)]) << ' '
+         << ((positive_only && !(v > 0.0)) ? "NaN" : GnuplotNumber(v)) << '\n';
+  }
+  return data.str();
+}
+
+GnuplotFigure PayoffFigure(const RunData& run) {
+  GnuplotFigure figure;
+  figure.name = "payoff";
+  figure.data_files.emplace_back("payoff.dat", SeriesData(run, run.H, "H", true));
+  const auto [lo, hi] = PositiveRange(run.H);
+  std::ostringstream settings;
+  settings << TimeAxisSettings(run) << LogAxisSettings('y', lo, hi) << "set ylabel '{/:Italic H}'\n"
+           << "set key top right\n";
+  const std::string plot =
+      "plot 'payoff.dat' using 1:2 with lines lc rgb '#2c3e91' lw 1.5 title '{/:Italic "
+      "H}({/:Italic t})'";
+  figure.script = GnuplotFigureScript(
+      figure.name, "game payoff H(t) on a logarithmic axis (paper, Fig. H)", settings.str(), plot);
+  return figure;
+}
+
+GnuplotFigure LyapunovFigure(const RunData& run) {
+  GnuplotFigure figure;
+  figure.name = "lyapunov_ratio";
+  figure.data_files.emplace_back(
+      "lyapunov_ratio.dat",
+      SeriesData(run, run.lyapunov_ratio, "lyapunov_ratio (inf written as NaN)", false));
+  const double gamma = run.params.k_p / run.params.k_s;
+  std::vector<double> with_gamma = run.lyapunov_ratio;
+  with_gamma.push_back(gamma);
+  const auto [lo, hi] = PositiveRange(with_gamma);
+  std::ostringstream settings;
+  settings << "gamma = " << GnuplotNumber(gamma) << "   # k_p / k_s of this run\n"
+           << TimeAxisSettings(run)
+           << (WantsLogScale(with_gamma) ? LogAxisSettings('y', lo, hi) : "set yrange [0:*]\n")
+           << "set ylabel '{/:Italic γ}_c'\n"
+           << "set key bottom right opaque box lc rgb '#cccccc'\n";
+  const std::string plot =
+      "plot 'lyapunov_ratio.dat' using 1:2 with lines lc rgb '#2c3e91' lw 1.5"
+      " title 'Lyapunov ratio {/:Italic γ}_c({/:Italic t})', \\\n"
+      "     gamma with lines lc rgb '#888888' dt (4,4) lw 1.5"
+      " title '{/:Italic γ} = {/:Italic k}_p/{/:Italic k}_s'";
+  figure.script = GnuplotFigureScript(
+      figure.name,
+      "Lyapunov ratio gamma_c(t): dH/dt < 0 exactly when gamma = k_p/k_s is above it",
+      settings.str(),
+      plot);
+  return figure;
+}
+
+}  // namespace
+
+DensityGrid RiskDensityGrid(const GameParameters& params, const Points& s, int nx, int ny) {
+  if (nx < 1 || ny < 1) throw std::invalid_argument("RiskDensityGrid: nx and ny must be >= 1");
+  const Box box = BoundingBox(params.domain);
+  DensityGrid grid;
+  grid.x_min = box.x_min;
+  grid.y_min = box.y_min;
+  grid.nx = nx;
+  grid.ny = ny;
+  grid.dx = (box.x_max - box.x_min) / nx;
+  grid.dy = (box.y_max - box.y_min) / ny;
+  grid.value.assign(static_cast<size_t>(nx) * static_cast<size_t>(ny),
+                    std::numeric_limits<double>::quiet_NaN());
+  for (int iy = 0; iy < ny; ++iy) {
+    for (int ix = 0; ix < nx; ++ix) {
+      const Vec2 q(grid.x_min + (ix + 0.5) * grid.dx, grid.y_min + (iy + 0.5) * grid.dy);
+      if (!params.domain.Contains(q)) continue;
+      double phibar = 0.0;
+      for (size_t j = 0; j < s.size(); ++j) {
+        const double sigma2 = params.sigma[j] * params.sigma[j];
+        phibar += std::exp(-(q - s[j]).squaredNorm() / (2.0 * sigma2)) /
+                  (2.0 * std::numbers::pi * sigma2);
+      }
+      grid.value[static_cast<size_t>(iy * nx + ix)] = phibar;
+    }
+  }
+  return grid;
+}
+
+std::vector<int> SubsampleIndices(int size, int max_count) {
+  std::vector<int> indices;
+  if (size <= 0) return indices;
+  if (max_count < 2) max_count = 2;
+  if (size <= max_count) {
+    for (int k = 0; k < size; ++k) indices.push_back(k);
+    return indices;
+  }
+  for (int k = 0; k < max_count; ++k) {
+    const int index =
+        static_cast<int>(std::llround(static_cast<double>(k) * (size - 1) / (max_count - 1)));
+    if (indices.empty() || index != indices.back()) indices.push_back(index);
+  }
+  return indices;
+}
+
+CentroidDistances ComputeCentroidDistances(const RunData& run, int max_samples) {
+  CentroidDistances distances;
+  distances.agent.resize(static_cast<size_t>(run.M()));
+  distances.adversary.resize(static_cast<size_t>(run.N()));
+  for (int row : SubsampleIndices(run.size(), max_samples)) {
+    const GameState& state = run.states[static_cast<size_t>(row)];
+    GameEvaluation evaluation;
+    try {
+      evaluation = EvaluateGame(run.params, state);
+    } catch (const std::invalid_argument&) {
+      continue;  // no partition at this state
+    }
+    distances.t.push_back(run.t[static_cast<size_t>(row)]);
+    for (int i = 0; i < run.M(); ++i) {
+      distances.agent[static_cast<size_t>(i)].push_back(
+          (evaluation.centroid_p[static_cast<size_t>(i)] - state.p[static_cast<size_t>(i)]).norm());
+    }
+    for (int j = 0; j < run.N(); ++j) {
+      distances.adversary[static_cast<size_t>(j)].push_back(
+          (evaluation.centroid_s[static_cast<size_t>(j)] - state.s[static_cast<size_t>(j)]).norm());
+    }
+  }
+  return distances;
+}
+
+std::vector<GnuplotFigure> RunFigures(const RunData& run, const PlotOptions& options) {
+  return {TrajectoriesFigure(run, options.density_grid),
+          DistanceFigure(run, options),
+          PayoffFigure(run),
+          LyapunovFigure(run)};
+}
+
+std::vector<fs::path> WritePlots(const RunData& run, const PlotOptions& options) {
+  const fs::path dir = options.out_dir.empty() ? run.run_dir / "figures" : options.out_dir;
+  return RenderGnuplotFigures(RunFigures(run, options), dir);
+}
+
+}  // namespace covgame

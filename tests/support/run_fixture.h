@@ -1,0 +1,143 @@
+// Shared by the tests of run directories and of the figures drawn from them
+// (tests/io, tests/render, tests/cli): a scratch directory, a short
+// simulation of the paper's 3v3 scenario written with the real writer
+// (WriteSimulationOutputs), so every reader is tested against the format
+// `covgame simulate` produces, and small file and process helpers.
+//
+// gnuplot, ffmpeg and ffprobe are required by the figure tests
+// (scripts/setup.sh installs them): a test that needs a missing one fails
+// with a message saying what to install (Installed); nothing is skipped.
+#pragma once
+
+#include <gtest/gtest.h>
+#include <stdlib.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "covgame/dynamics/simulation.h"
+#include "covgame/io/run_directory.h"
+#include "covgame/io/scenario.h"
+#include "internal/subprocess.h"
+
+namespace covgame::testing {
+
+namespace fs = std::filesystem;
+
+// The paper's 3v3 bifurcation setup (Section 5), gamma = 1, cut short:
+// t = 0, 0.5, ..., 30 (61 samples).
+inline constexpr const char* kShortScenario = R"(
+[domain]
+vertices = [[0.0, 0.0], [150.0, 0.0], [150.0, 150.0], [0.0, 150.0]]
+[agents]
+positions = [[33.0, 17.0], [45.0, 35.0], [54.0, 10.0]]
+gain = 1.0
+[adversaries]
+positions = [[100.0, 32.0], [45.0, 33.0], [69.0, 89.0]]
+gain = 1.0
+sigma = 20.0
+[simulation]
+t_end = 30.0
+output_dt = 0.5
+)";
+
+// A fresh directory under the temp dir, removed at the end.
+class ScratchDir {
+ public:
+  ScratchDir() {
+    std::string pattern = (fs::temp_directory_path() / "covgame-test-XXXXXX").string();
+    EXPECT_NE(mkdtemp(pattern.data()), nullptr);
+    path_ = pattern;
+  }
+  ~ScratchDir() {
+    std::error_code ignored;
+    fs::remove_all(path_, ignored);
+  }
+  ScratchDir(const ScratchDir&) = delete;
+  ScratchDir& operator=(const ScratchDir&) = delete;
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+// Simulates `scenario_text` and writes DIR/trajectory.csv and DIR/summary.json.
+inline void WriteRunDir(const fs::path& dir, const char* scenario_text = kShortScenario) {
+  const Scenario scenario = ParseScenario(scenario_text, "run_fixture.toml");
+  const SimulationResult result = Simulate(scenario.params, scenario.initial, scenario.simulation);
+  ASSERT_NE(result.status, SimulationStatus::kFailed) << result.reason;
+  const GameEvaluation final_evaluation = EvaluateGame(scenario.params, result.final_state);
+  WriteSimulationOutputs(dir.string(), scenario, result, &final_evaluation);
+}
+
+// A run directory of kShortScenario shared by the tests of one executable:
+// simulated once, removed at exit.
+inline const fs::path& SharedRunDir() {
+  static const ScratchDir dir;
+  static const fs::path run = [] {
+    const fs::path path = dir.path() / "run";
+    WriteRunDir(path);
+    return path;
+  }();
+  return run;
+}
+
+inline std::string ReadFile(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// Width and height from the IHDR chunk of a PNG file ({-1, -1} if none).
+inline std::array<int, 2> PngSize(const fs::path& path) {
+  const std::string bytes = ReadFile(path);
+  if (bytes.size() < 24 || bytes.compare(0, 8, "\x89PNG\r\n\x1a\n") != 0 ||
+      bytes.compare(12, 4, "IHDR") != 0) {
+    return {-1, -1};
+  }
+  auto be32 = [&](size_t at) {
+    return (static_cast<int>(static_cast<unsigned char>(bytes[at])) << 24) |
+           (static_cast<int>(static_cast<unsigned char>(bytes[at + 1])) << 16) |
+           (static_cast<int>(static_cast<unsigned char>(bytes[at + 2])) << 8) |
+           static_cast<int>(static_cast<unsigned char>(bytes[at + 3]));
+  };
+  return {be32(16), be32(20)};
+}
+
+// Fails the calling test (ASSERT-style, via the returned result) when a
+// program the figures need is not on PATH.
+inline ::testing::AssertionResult Installed(const char* program, const char* debian_package) {
+  if (!internal::FindProgram(program).empty()) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure()
+         << program << " not found on PATH: run scripts/setup.sh or `apt-get install "
+         << debian_package << "`";
+}
+
+struct CommandResult {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr
+};
+
+// Runs `command` through the shell, with stderr merged into stdout.
+inline CommandResult RunShell(const std::string& command) {
+  CommandResult result;
+  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+  if (pipe == nullptr) return result;
+  char buffer[4096];
+  size_t n;
+  while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) result.output.append(buffer, n);
+  const int status = pclose(pipe);
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return result;
+}
+
+// `path` in single quotes, for a shell command line.
+inline std::string Quoted(const fs::path& path) { return "'" + path.string() + "'"; }
+
+}  // namespace covgame::testing
