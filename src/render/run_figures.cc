@@ -39,6 +39,25 @@ std::string TimeAxisSettings(const RunData& run) {
          "]\nset xlabel '{/:Italic t}'\n";
 }
 
+// The heat-map data "x y phibar" of `grid` (one block per grid row, NaN
+// outside the domain); sets `density_max` to its largest value (0 if none).
+std::string DensityData(const DensityGrid& grid, double& density_max) {
+  std::ostringstream density;
+  density << "# x y phibar: risk density at t_final (display grid; NaN outside the domain)\n";
+  density_max = 0.0;
+  for (int iy = 0; iy < grid.ny; ++iy) {
+    for (int ix = 0; ix < grid.nx; ++ix) {
+      const double v = grid.value[static_cast<size_t>(iy * grid.nx + ix)];
+      if (std::isfinite(v)) density_max = std::max(density_max, v);
+      density << GnuplotNumber(grid.x_min + (ix + 0.5) * grid.dx) << ' '
+              << GnuplotNumber(grid.y_min + (iy + 0.5) * grid.dy) << ' ' << GnuplotNumber(v)
+              << '\n';
+    }
+    density << '\n';
+  }
+  return density.str();
+}
+
 }  // namespace
 
 GnuplotFigure TrajectoriesFigure(const RunData& run,
@@ -64,20 +83,8 @@ GnuplotFigure TrajectoriesFigure(const RunData& run,
   figure.data_files.emplace_back(name + "_domain.dat", "# x y: domain boundary\n" + boundary.str());
 
   const DensityGrid grid = RiskDensityGrid(run.params, final_state.s, density_grid, density_grid);
-  std::ostringstream density;
-  density << "# x y phibar: risk density at t_final (display grid; NaN outside the domain)\n";
   double density_max = 0.0;
-  for (int iy = 0; iy < grid.ny; ++iy) {
-    for (int ix = 0; ix < grid.nx; ++ix) {
-      const double v = grid.value[static_cast<size_t>(iy * grid.nx + ix)];
-      if (std::isfinite(v)) density_max = std::max(density_max, v);
-      density << GnuplotNumber(grid.x_min + (ix + 0.5) * grid.dx) << ' '
-              << GnuplotNumber(grid.y_min + (iy + 0.5) * grid.dy) << ' ' << GnuplotNumber(v)
-              << '\n';
-    }
-    density << '\n';
-  }
-  figure.data_files.emplace_back(name + "_density.dat", density.str());
+  figure.data_files.emplace_back(name + "_density.dat", DensityData(grid, density_max));
 
   // Trajectories, one index block per agent / adversary.
   const std::vector<int> rows = SubsampleIndices(run.size(), 20000);
