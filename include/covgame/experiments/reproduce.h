@@ -4,7 +4,7 @@
 // Pipeline: the example scenarios (examples/paper_*.toml) -> Simulate ->
 // SolveEquilibrium / ClassifyNash / ScanGamma (equilibrium.h) and the
 // closed-form reduced game (reduced_game.h) -> claim rows -> report.md and
-// gnuplot figures (figures.h, analysis_figures.h).
+// gnuplot figures (run_figures.h, analysis_figures.h).
 //
 // The only literals compared against are the paper's own claims; every
 // covgame value in a row is computed by this run. Each row states its
@@ -48,8 +48,9 @@ struct ReproduceResult {
 // Runs the whole reproduction and writes out_dir/report.md (and the figures
 // trajectories_a, trajectories_b, distance, payoff, eigenvalues, nash_3v1_a,
 // nash_3v1_b, hessian_3v1 as PNG + SVG + .gp + .dat when options.figures).
-// Throws ScenarioError for a missing or invalid example file, OutputError /
-// ExternalToolError (figures.h) for output and gnuplot failures.
+// Throws ScenarioError for a missing or invalid example file, OutputError
+// (covgame/io/atomic_write.h) / ExternalToolError (covgame/render/gnuplot.h)
+// for output and gnuplot failures.
 ReproduceResult Reproduce(const ReproduceOptions& options);
 
 // The Markdown report: a header, the table, one note per row.
