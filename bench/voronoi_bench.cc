@@ -3,6 +3,7 @@
 
 #include <random>
 
+#include "covgame/common/threads.h"
 #include "covgame/geometry/clipped_voronoi.h"
 #include "covgame/geometry/convex_polygon.h"
 
@@ -17,7 +18,9 @@ Points RandomSites(int m, double side, unsigned seed) {
   return sites;
 }
 
-void RunVoronoi(benchmark::State& state, internal::VoronoiOptions options) {
+// `threads` as for covgame::SetThreadCount (0: the default).
+void RunVoronoi(benchmark::State& state, internal::VoronoiOptions options, int threads) {
+  SetThreadCount(threads);
   constexpr double kSide = 1000.0;
   const ConvexPolygon domain({{0, 0}, {kSide, 0}, {kSide, kSide}, {0, kSide}});
   const int m = static_cast<int>(state.range(0));
@@ -26,12 +29,13 @@ void RunVoronoi(benchmark::State& state, internal::VoronoiOptions options) {
     auto cells = internal::ComputeClippedVoronoi(domain, sites, options);
     benchmark::DoNotOptimize(cells.data());
   }
+  SetThreadCount(0);
   state.SetItemsProcessed(state.iterations() * m);
   state.SetComplexityN(m);
 }
 
 // Default strategy (k-d tree above 16 sites, threads for large M).
-void BM_ClippedVoronoi(benchmark::State& state) { RunVoronoi(state, {}); }
+void BM_ClippedVoronoi(benchmark::State& state) { RunVoronoi(state, {}, 0); }
 BENCHMARK(BM_ClippedVoronoi)
     ->Arg(100)
     ->Arg(1000)
@@ -44,8 +48,7 @@ BENCHMARK(BM_ClippedVoronoi)
 void BM_ClippedVoronoiOneThread(benchmark::State& state) {
   internal::VoronoiOptions options;
   options.search = internal::NeighborSearch::kKdTree;
-  options.num_threads = 1;
-  RunVoronoi(state, options);
+  RunVoronoi(state, options, 1);
 }
 BENCHMARK(BM_ClippedVoronoiOneThread)
     ->Arg(100)
@@ -59,8 +62,7 @@ BENCHMARK(BM_ClippedVoronoiOneThread)
 void BM_ClippedVoronoiBruteForce(benchmark::State& state) {
   internal::VoronoiOptions options;
   options.search = internal::NeighborSearch::kBruteForce;
-  options.num_threads = 1;
-  RunVoronoi(state, options);
+  RunVoronoi(state, options, 1);
 }
 BENCHMARK(BM_ClippedVoronoiBruteForce)->Arg(16)->Arg(100)->Arg(1000)->Unit(benchmark::kMillisecond);
 

@@ -25,14 +25,16 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdlib>
+#include <cstdint>
+#include <deque>
 #include <limits>
-#include <nanoflann.hpp>
+#include <mutex>
 #include <stdexcept>
 #include <string>
-#include <thread>
 
 #include "covgame/integrals/gaussian_moments.h"
+#include "internal/kd_tree.h"
+#include "internal/parallel_for.h"
 
 namespace covgame {
 namespace {
@@ -68,21 +70,6 @@ PairIntegrals IntegratePair(const Points& cell,
   out.first_s_hat = w_w2 - 2.0 * mom.m2 * r + r.squaredNorm() * mom.m1;
   return out;
 }
-
-// nanoflann adaptor over a Points vector.
-struct PointCloud {
-  const Points* points;
-  size_t kdtree_get_point_count() const { return points->size(); }
-  double kdtree_get_pt(size_t idx, size_t dim) const { return (*points)[idx][dim]; }
-  template <class Box>
-  bool kdtree_get_bbox(Box&) const {
-    return false;
-  }
-};
-using KdTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, PointCloud>,
-                                                   PointCloud,
-                                                   2,
-                                                   size_t>;
 
 // Shared edges. Two neighbouring cells list their common edge with bitwise
 // identical end points (ComputeClippedVoronoi computes each vertex once), so
@@ -207,35 +194,71 @@ double TailCutoff(double y) {
   return std::sqrt(-2.0 * std::log(2.0 * y));
 }
 
-int ThreadCount(int work_items) {
-  // Threads pay off only for many cells. COVGAME_THREADS overrides.
-  constexpr int kMinCellsPerThread = 128;
-  // hardware_concurrency() reads sysfs on every call (measured: a third of a
-  // 3-vs-3 evaluation), so it is queried once.
-  static const int hardware = static_cast<int>(std::thread::hardware_concurrency());
-  int threads = hardware;
-  if (const char* env = std::getenv("COVGAME_THREADS")) threads = std::atoi(env);
-  threads = std::max(1, threads);
-  return std::max(1, std::min(threads, work_items / kMinCellsPerThread));
+// Threads pay off only for many cells: a pass takes at most one thread per
+// kMinCellsPerThread cells of the game.
+constexpr int kMinCellsPerThread = 128;
+// Chunks per thread of a parallel pass: cells and adversaries differ in cost
+// (cell size, pairs per adversary), so threads claim several chunks each.
+constexpr int kChunksPerThread = 4;
+
+// How a pass over n items of a game with M cells is cut for ParallelFor:
+// every pass grows with M, so it gets at most ceil(M / kMinCellsPerThread)
+// threads whatever n is (n = M for the cells, N for the adversaries). A pass
+// too small for two threads is one call on the calling thread.
+struct PassShape {
+  int chunk = 1;
+  int min_items_per_thread = 1;
+};
+
+PassShape ShapeOf(int n, int M) {
+  const long threads = (static_cast<long>(M) + kMinCellsPerThread - 1) / kMinCellsPerThread;
+  PassShape shape;
+  shape.min_items_per_thread = static_cast<int>((n + threads - 1) / threads);
+  shape.chunk = n <= shape.min_items_per_thread
+                    ? n
+                    : std::max(1, shape.min_items_per_thread / kChunksPerThread);
+  return shape;
 }
 
-// Runs fn(item, thread) for item = 0..n-1 on `threads` workers (item t,
-// t + threads, ... on worker t).
-template <class Fn>
-void ParallelFor(int n, int threads, const Fn& fn) {
-  if (threads <= 1) {
-    for (int i = 0; i < n; ++i) fn(i, 0);
-    return;
+// The edge caches of one evaluation, one per chunk running at a time: a
+// chunk leases one for its adversaries and gives it back at its end. The
+// caches' contents never reach a result (SharedEdgeCache), so which chunk
+// gets which cache does not matter.
+class EdgeCachePool {
+ public:
+  explicit EdgeCachePool(const EdgeTable& table) : table_(table) {}
+
+  class Lease {
+   public:
+    explicit Lease(EdgeCachePool& pool) : pool_(pool), cache_(pool.Acquire()) {}
+    ~Lease() { pool_.Release(cache_); }
+    Lease(const Lease&) = delete;
+    Lease& operator=(const Lease&) = delete;
+    SharedEdgeCache& cache() { return *cache_; }
+
+   private:
+    EdgeCachePool& pool_;
+    SharedEdgeCache* cache_;
+  };
+
+ private:
+  SharedEdgeCache* Acquire() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (free_.empty()) return &caches_.emplace_back(table_);
+    SharedEdgeCache* cache = free_.back();
+    free_.pop_back();
+    return cache;
   }
-  std::vector<std::thread> pool;
-  pool.reserve(threads);
-  for (int t = 0; t < threads; ++t) {
-    pool.emplace_back([&, t] {
-      for (int i = t; i < n; i += threads) fn(i, t);
-    });
+  void Release(SharedEdgeCache* cache) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    free_.push_back(cache);
   }
-  for (auto& th : pool) th.join();
-}
+
+  const EdgeTable& table_;
+  std::mutex mutex_;
+  std::deque<SharedEdgeCache> caches_;  // stable addresses
+  std::vector<SharedEdgeCache*> free_;
+};
 
 void CheckSizes(const GameParameters& params, const GameState& state) {
   if (state.p.empty()) throw std::invalid_argument("the game needs at least one agent");
@@ -256,186 +279,184 @@ void CheckSizes(const GameParameters& params, const GameState& state) {
   }
 }
 
-}  // namespace
+// Inputs and intermediate results of one evaluation, shared by its passes.
+struct Passes {
+  Passes(const GameParameters& params_in,
+         const GameState& state_in,
+         const std::vector<VoronoiCell>& cells_in)
+      : params(params_in),
+        state(state_in),
+        cells(cells_in),
+        M(state_in.M()),
+        N(state_in.N()),
+        agent_tree(state_in.p),
+        adversary_tree(state_in.s),
+        edge_table(BuildEdgeTable(cells_in)) {}
 
-Eigen::VectorXd GameState::Flatten() const {
-  Eigen::VectorXd x(2 * (p.size() + s.size()));
-  int k = 0;
-  for (const Vec2& v : p) {
-    x[k++] = v.x();
-    x[k++] = v.y();
-  }
-  for (const Vec2& v : s) {
-    x[k++] = v.x();
-    x[k++] = v.y();
-  }
-  return x;
-}
+  const GameParameters& params;
+  const GameState& state;
+  const std::vector<VoronoiCell>& cells;
+  const int M;
+  const int N;
+  const internal::KdTree agent_tree;
+  const internal::KdTree adversary_tree;
+  const EdgeTable edge_table;
+  std::vector<double> reach;                        // R_i = max_{q in V_i} |q - p_i|
+  std::vector<int> owner;                           // cell containing s_j (nearest agent)
+  std::vector<int> nearest;                         // adversary nearest to p_i
+  std::vector<SharedEdgeCache::Saved> saved_edges;  // per adversary, from pass 1
+  std::vector<PairIntegrals> first_pair;            // (i, nearest(i))
+  std::vector<PairIntegrals> owner_pair;            // (owner(j), j)
+  std::vector<double> weighted_lower;               // Lhat_j = m_hat_{owner(j), j}
+  double weighted_lower_min = 0.0;
+  std::vector<std::vector<PairIntegrals>> per_cell;  // pass 2 lists, sorted by j
+};
 
-GameState GameState::Unflatten(const Eigen::VectorXd& x, int M, int N) {
-  if (x.size() != 2 * (M + N)) {
-    throw std::invalid_argument("state vector has the wrong size");
-  }
-  GameState state;
-  state.p.resize(M);
-  state.s.resize(N);
-  for (int i = 0; i < M; ++i) state.p[i] = Vec2(x[2 * i], x[2 * i + 1]);
-  for (int j = 0; j < N; ++j) state.s[j] = Vec2(x[2 * (M + j)], x[2 * (M + j) + 1]);
-  return state;
-}
-
-GameEvaluation EvaluateGame(const GameParameters& params, const GameState& state) {
-  CheckSizes(params, state);
-  const int M = state.M();
-  const int N = state.N();
-  GameEvaluation ev;
-  ev.cells = ComputeClippedVoronoi(params.domain, state.p);
-  const double sigma_max = *std::max_element(params.sigma.begin(), params.sigma.end());
-
-  // R_i = max distance from p_i to its cell.
-  std::vector<double> reach(M, 0.0);
+// Pass 1: the nearest adversary of every cell and the nearest agent (the
+// owner cell) of every adversary. The exact pairs of these give the lower
+// bounds L_i = m_{i, nearest(i)} and Lhat_j = m_hat_{owner(j), j}. They are
+// grouped by adversary and integrated with shared edges; each adversary's
+// cached edges are kept for pass 3.
+void IntegrateFirstPairs(Passes& ps, EdgeCachePool& caches) {
+  const int M = ps.M;
+  const int N = ps.N;
+  ps.reach.assign(M, 0.0);
   for (int i = 0; i < M; ++i) {
-    for (const Vec2& v : ev.cells[i].vertices) {
-      reach[i] = std::max(reach[i], (v - state.p[i]).norm());
+    for (const Vec2& v : ps.cells[i].vertices) {
+      ps.reach[i] = std::max(ps.reach[i], (v - ps.state.p[i]).norm());
     }
   }
-
-  // Pass 1: the nearest adversary of every cell and the nearest agent (the
-  // owner cell) of every adversary. The exact pairs of these give the lower
-  // bounds L_i = m_{i, nearest(i)} and Lhat_j = m_hat_{owner(j), j}.
-  PointCloud agent_cloud{&state.p};
-  KdTree agent_tree(2, agent_cloud, nanoflann::KDTreeSingleIndexAdaptorParams(10));
-  agent_tree.buildIndex();
-  PointCloud adversary_cloud{&state.s};
-  KdTree adversary_tree(2, adversary_cloud, nanoflann::KDTreeSingleIndexAdaptorParams(10));
-  adversary_tree.buildIndex();
-  std::vector<int> owner(N, 0), nearest(M, 0);
-  for (int j = 0; j < N; ++j) {
-    size_t idx = 0;
-    double d2 = 0.0;
-    agent_tree.knnSearch(state.s[j].data(), 1, &idx, &d2);
-    owner[j] = static_cast<int>(idx);
-  }
-  for (int i = 0; i < M; ++i) {
-    size_t idx = 0;
-    double d2 = 0.0;
-    adversary_tree.knnSearch(state.p[i].data(), 1, &idx, &d2);
-    nearest[i] = static_cast<int>(idx);
-  }
-  // The first pairs, grouped by adversary and integrated with shared edges;
-  // each adversary's cached edges are kept for pass 3.
+  ps.owner.assign(N, 0);
+  ps.nearest.assign(M, 0);
+  for (int j = 0; j < N; ++j) ps.owner[j] = ps.agent_tree.Nearest(ps.state.s[j]);
+  for (int i = 0; i < M; ++i) ps.nearest[i] = ps.adversary_tree.Nearest(ps.state.p[i]);
   std::vector<std::vector<int>> first_cells(N);  // sorted cell indices
-  for (int i = 0; i < M; ++i) first_cells[nearest[i]].push_back(i);
+  for (int i = 0; i < M; ++i) first_cells[ps.nearest[i]].push_back(i);
   for (int j = 0; j < N; ++j) {
     std::vector<int>& cells = first_cells[j];
-    if (!std::binary_search(cells.begin(), cells.end(), owner[j])) {
-      cells.insert(std::upper_bound(cells.begin(), cells.end(), owner[j]), owner[j]);
+    if (!std::binary_search(cells.begin(), cells.end(), ps.owner[j])) {
+      cells.insert(std::upper_bound(cells.begin(), cells.end(), ps.owner[j]), ps.owner[j]);
     }
   }
-  const int threads = ThreadCount(M);
-  const EdgeTable edge_table = BuildEdgeTable(ev.cells);
-  std::vector<SharedEdgeCache> caches(threads, SharedEdgeCache(edge_table));
-  std::vector<SharedEdgeCache::Saved> saved_edges(N);
-  std::vector<PairIntegrals> first_pair(M);  // (i, nearest(i))
-  std::vector<PairIntegrals> owner_pair(N);  // (owner(j), j)
-  ParallelFor(N, threads, [&](int j, int t) {
-    SharedEdgeCache& cache = caches[t];
-    cache.BeginAdversary();
-    for (int i : first_cells[j]) {
-      cache.BeginCell(i);
-      const PairIntegrals pr =
-          IntegratePair(ev.cells[i].vertices, state.p[i], state.s[j], params.sigma[j], j, cache);
-      if (nearest[i] == j) first_pair[i] = pr;
-      if (owner[j] == i) owner_pair[j] = pr;
+  ps.saved_edges.assign(N, {});
+  ps.first_pair.assign(M, {});
+  ps.owner_pair.assign(N, {});
+  const PassShape shape = ShapeOf(N, M);
+  internal::ParallelFor(N, shape.chunk, shape.min_items_per_thread, [&](int begin, int end) {
+    EdgeCachePool::Lease lease(caches);
+    SharedEdgeCache& cache = lease.cache();
+    for (int j = begin; j < end; ++j) {
+      cache.BeginAdversary();
+      for (int i : first_cells[j]) {
+        cache.BeginCell(i);
+        const PairIntegrals pr = IntegratePair(
+            ps.cells[i].vertices, ps.state.p[i], ps.state.s[j], ps.params.sigma[j], j, cache);
+        if (ps.nearest[i] == j) ps.first_pair[i] = pr;
+        if (ps.owner[j] == i) ps.owner_pair[j] = pr;
+      }
+      ps.saved_edges[j] = cache.Save();
     }
-    saved_edges[j] = cache.Save();
   });
-  std::vector<double> weighted_lower(N, 0.0);
-  for (int j = 0; j < N; ++j) weighted_lower[j] = owner_pair[j].m_hat;
-  double weighted_lower_min = *std::min_element(weighted_lower.begin(), weighted_lower.end());
+  ps.weighted_lower.assign(N, 0.0);
+  for (int j = 0; j < N; ++j) ps.weighted_lower[j] = ps.owner_pair[j].m_hat;
+  ps.weighted_lower_min = *std::min_element(ps.weighted_lower.begin(), ps.weighted_lower.end());
+}
 
-  // Pass 2, per cell: the pairs that are not provably negligible, sorted by
-  // j. Pairs already integrated (nearest, owner) are stored; the others are
-  // marked for pass 3.
-  std::vector<std::vector<PairIntegrals>> per_cell(M);
-  ParallelFor(M, threads, [&](int i, int) {
-    const Points& cell = ev.cells[i].vertices;
-    const Vec2& p = state.p[i];
-    const PairIntegrals& first = first_pair[i];
-    const double cell_lower = first.m;
-    // Every pair beyond this radius is provably negligible for both totals.
-    const double r2 = std::max(reach[i] * reach[i], 1e-300);
-    const double need = kPairSkipRatio * std::min(cell_lower, weighted_lower_min / r2);
-    const double radius = reach[i] + sigma_max * TailCutoff(need);
-    std::vector<PairIntegrals>& out = per_cell[i];
-    auto consider = [&](int j) {
-      if (j == nearest[i]) {
-        out.push_back(first);
-        return;
-      }
-      if (owner[j] == i) {
-        out.push_back(owner_pair[j]);
-        return;
-      }
-      const auto negligible = [&](double bound) {
-        return bound < kPairSkipRatio * cell_lower &&
-               reach[i] * reach[i] * bound < kPairSkipRatio * weighted_lower[j];
-      };
-      // Cheap test first: V_i lies in the disc of radius R_i about p_i, so
-      // dist(s_j, V_i) >= |s_j - p_i| - R_i and the mass bound is at most
-      // exp(-x^2/2)/2 for x = (|s_j - p_i| - R_i)/sigma_j. A pair this
-      // rejects is rejected by the polygon bound as well.
-      const double x = ((state.s[j] - p).norm() - reach[i]) / params.sigma[j];
-      if (x > 0.0 && negligible(0.5 * std::exp(-0.5 * x * x))) return;
-      if (negligible(GaussianMassUpperBound(cell, state.s[j], params.sigma[j]))) return;
-      PairIntegrals pending;
-      pending.j = j;
-      pending.integrated = false;
-      out.push_back(pending);
+// Pass 2 for cell i: the pairs that are not provably negligible, sorted by
+// j. Pairs already integrated (nearest, owner) are stored; the others are
+// marked for pass 3.
+void ListCellPairs(const Passes& ps, double sigma_max, int i, std::vector<PairIntegrals>& out) {
+  const Points& cell = ps.cells[i].vertices;
+  const Vec2& p = ps.state.p[i];
+  const double reach = ps.reach[i];
+  const PairIntegrals& first = ps.first_pair[i];
+  const double cell_lower = first.m;
+  // Every pair beyond this radius is provably negligible for both totals.
+  const double r2 = std::max(reach * reach, 1e-300);
+  const double need = kPairSkipRatio * std::min(cell_lower, ps.weighted_lower_min / r2);
+  const double radius = reach + sigma_max * TailCutoff(need);
+  auto consider = [&](int j) {
+    if (j == ps.nearest[i]) {
+      out.push_back(first);
+      return;
+    }
+    if (ps.owner[j] == i) {
+      out.push_back(ps.owner_pair[j]);
+      return;
+    }
+    const auto negligible = [&](double bound) {
+      return bound < kPairSkipRatio * cell_lower &&
+             reach * reach * bound < kPairSkipRatio * ps.weighted_lower[j];
     };
-    if (!std::isfinite(radius) || N <= 8) {
-      for (int j = 0; j < N; ++j) consider(j);
-    } else {
-      std::vector<std::pair<size_t, double>> matches;
-      nanoflann::SearchParams search_params;
-      search_params.sorted = false;
-      adversary_tree.radiusSearch(p.data(), radius * radius, matches, search_params);
-      std::vector<int> candidates;
-      candidates.reserve(matches.size() + 1);
-      for (const auto& match : matches) candidates.push_back(static_cast<int>(match.first));
-      if (std::find(candidates.begin(), candidates.end(), nearest[i]) == candidates.end()) {
-        candidates.push_back(nearest[i]);
-      }
-      std::sort(candidates.begin(), candidates.end());
-      out.reserve(candidates.size());
-      for (int j : candidates) consider(j);
-    }
-  });
+    // Cheap test first: V_i lies in the disc of radius R_i about p_i, so
+    // dist(s_j, V_i) >= |s_j - p_i| - R_i and the mass bound is at most
+    // exp(-x^2/2)/2 for x = (|s_j - p_i| - R_i)/sigma_j. A pair this
+    // rejects is rejected by the polygon bound as well.
+    const Vec2& s = ps.state.s[j];
+    const double sigma = ps.params.sigma[j];
+    const double x = ((s - p).norm() - reach) / sigma;
+    if (x > 0.0 && negligible(0.5 * std::exp(-0.5 * x * x))) return;
+    if (negligible(GaussianMassUpperBound(cell, s, sigma))) return;
+    PairIntegrals pending;
+    pending.j = j;
+    pending.integrated = false;
+    out.push_back(pending);
+  };
+  // Few adversaries: all of them; otherwise those within `radius` of p_i.
+  constexpr int kMaxAdversariesWithoutTree = 8;
+  if (!std::isfinite(radius) || ps.N <= kMaxAdversariesWithoutTree) {
+    for (int j = 0; j < ps.N; ++j) consider(j);
+    return;
+  }
+  std::vector<std::pair<std::uint32_t, double>> matches;
+  ps.adversary_tree.WithinRadius(p, radius * radius, matches);
+  std::vector<int> candidates;
+  candidates.reserve(matches.size() + 1);
+  for (const auto& match : matches) candidates.push_back(static_cast<int>(match.first));
+  if (std::find(candidates.begin(), candidates.end(), ps.nearest[i]) == candidates.end()) {
+    candidates.push_back(ps.nearest[i]);
+  }
+  std::sort(candidates.begin(), candidates.end());
+  out.reserve(candidates.size());
+  for (int j : candidates) consider(j);
+}
 
-  // Pass 3, per adversary: the listed pairs, cells in increasing order, with
-  // the terms of each shared edge computed once (SharedEdgeCache, seeded with
-  // the edges of the adversary's first pairs).
-  std::vector<std::vector<std::pair<int, int>>> by_adversary(N);  // (cell, slot)
-  for (int i = 0; i < M; ++i) {
-    for (int slot = 0; slot < static_cast<int>(per_cell[i].size()); ++slot) {
-      const PairIntegrals& pr = per_cell[i][slot];
+// Pass 3, per adversary: the listed pairs, cells in increasing order, with
+// the terms of each shared edge computed once (SharedEdgeCache, seeded with
+// the edges of the adversary's first pairs).
+void IntegrateListedPairs(Passes& ps, EdgeCachePool& caches) {
+  std::vector<std::vector<std::pair<int, int>>> by_adversary(ps.N);  // (cell, slot)
+  for (int i = 0; i < ps.M; ++i) {
+    for (int slot = 0; slot < static_cast<int>(ps.per_cell[i].size()); ++slot) {
+      const PairIntegrals& pr = ps.per_cell[i][slot];
       if (!pr.integrated) by_adversary[pr.j].emplace_back(i, slot);
     }
   }
-  ParallelFor(N, threads, [&](int j, int t) {
-    if (by_adversary[j].empty()) return;
-    SharedEdgeCache& cache = caches[t];
-    cache.BeginAdversary(saved_edges[j]);
-    for (const auto& [i, slot] : by_adversary[j]) {
-      cache.BeginCell(i);
-      per_cell[i][slot] =
-          IntegratePair(ev.cells[i].vertices, state.p[i], state.s[j], params.sigma[j], j, cache);
+  const PassShape shape = ShapeOf(ps.N, ps.M);
+  internal::ParallelFor(ps.N, shape.chunk, shape.min_items_per_thread, [&](int begin, int end) {
+    EdgeCachePool::Lease lease(caches);
+    SharedEdgeCache& cache = lease.cache();
+    for (int j = begin; j < end; ++j) {
+      if (by_adversary[j].empty()) continue;
+      cache.BeginAdversary(ps.saved_edges[j]);
+      for (const auto& [i, slot] : by_adversary[j]) {
+        cache.BeginCell(i);
+        ps.per_cell[i][slot] = IntegratePair(
+            ps.cells[i].vertices, ps.state.p[i], ps.state.s[j], ps.params.sigma[j], j, cache);
+      }
     }
   });
+}
 
-  // Reductions in a fixed order (results do not depend on the thread count).
+// The sums over the pairs, in a fixed order (results do not depend on the
+// thread count), and the quantities derived from them.
+void Reduce(const Passes& ps, GameEvaluation& ev) {
+  const GameParameters& params = ps.params;
+  const GameState& state = ps.state;
+  const int M = ps.M;
+  const int N = ps.N;
   std::size_t total_pairs = 0;
-  for (const auto& pairs : per_cell) total_pairs += pairs.size();
+  for (const auto& pairs : ps.per_cell) total_pairs += pairs.size();
   ev.pairs.reserve(total_pairs);
   ev.mass_p.assign(M, 0.0);
   ev.centroid_p.assign(M, Vec2::Zero());
@@ -451,7 +472,7 @@ GameEvaluation EvaluateGame(const GameParameters& params, const GameState& state
   for (int i = 0; i < M; ++i) {
     double m_i = 0.0;
     Vec2 first_i = Vec2::Zero();
-    for (const PairIntegrals& pr : per_cell[i]) {
+    for (const PairIntegrals& pr : ps.per_cell[i]) {
       m_i += pr.m;
       first_i += pr.first_p;
       H += pr.m_hat;
@@ -496,6 +517,51 @@ GameEvaluation EvaluateGame(const GameParameters& params, const GameState& state
   } else {
     ev.lyapunov_ratio = adversaries_sum > 0.0 ? std::numeric_limits<double>::infinity() : 0.0;
   }
+}
+
+}  // namespace
+
+Eigen::VectorXd GameState::Flatten() const {
+  Eigen::VectorXd x(2 * (p.size() + s.size()));
+  int k = 0;
+  for (const Vec2& v : p) {
+    x[k++] = v.x();
+    x[k++] = v.y();
+  }
+  for (const Vec2& v : s) {
+    x[k++] = v.x();
+    x[k++] = v.y();
+  }
+  return x;
+}
+
+GameState GameState::Unflatten(const Eigen::VectorXd& x, int M, int N) {
+  if (x.size() != 2 * (M + N)) {
+    throw std::invalid_argument("state vector has the wrong size");
+  }
+  GameState state;
+  state.p.resize(M);
+  state.s.resize(N);
+  for (int i = 0; i < M; ++i) state.p[i] = Vec2(x[2 * i], x[2 * i + 1]);
+  for (int j = 0; j < N; ++j) state.s[j] = Vec2(x[2 * (M + j)], x[2 * (M + j) + 1]);
+  return state;
+}
+
+GameEvaluation EvaluateGame(const GameParameters& params, const GameState& state) {
+  CheckSizes(params, state);
+  GameEvaluation ev;
+  ev.cells = ComputeClippedVoronoi(params.domain, state.p);
+  Passes ps(params, state, ev.cells);
+  EdgeCachePool caches(ps.edge_table);
+  IntegrateFirstPairs(ps, caches);
+  const double sigma_max = *std::max_element(params.sigma.begin(), params.sigma.end());
+  ps.per_cell.resize(ps.M);
+  const PassShape shape = ShapeOf(ps.M, ps.M);
+  internal::ParallelFor(ps.M, shape.chunk, shape.min_items_per_thread, [&](int begin, int end) {
+    for (int i = begin; i < end; ++i) ListCellPairs(ps, sigma_max, i, ps.per_cell[i]);
+  });
+  IntegrateListedPairs(ps, caches);
+  Reduce(ps, ev);
   return ev;
 }
 

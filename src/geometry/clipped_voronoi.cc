@@ -13,13 +13,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <exception>
 #include <memory>
-#include <nanoflann.hpp>
 #include <stdexcept>
 #include <string>
-#include <thread>
 #include <utility>
+
+#include "internal/kd_tree.h"
+#include "internal/parallel_for.h"
 
 namespace covgame {
 namespace {
@@ -54,8 +54,12 @@ constexpr std::size_t kBruteForceMaxSites = 16;
 // a typical cell; this covers most cells with one query.
 constexpr std::size_t kInitialNeighborCount = 32;
 
-// Below this many sites, threads do not pay for their start-up.
-constexpr std::size_t kMinSitesPerThread = 5000;
+// Below this many sites per thread, threads do not pay for their wake-up
+// and the cache traffic of sharing the output.
+constexpr int kMinSitesPerThread = 5000;
+// Chunks per thread: cells near the boundary or in dense clusters cost more,
+// so threads claim several chunks each.
+constexpr int kChunksPerThread = 4;
 
 // A cell under construction: vertices plus the label of each outgoing edge.
 struct WorkCell {
@@ -237,25 +241,7 @@ double SecurityRadiusSquared(const WorkCell& cell, const Vec2& p_i) {
       std::to_string(p.y()) + ")); move one of them or remove the duplicate");
 }
 
-// Adaptor exposing Frame::sites to nanoflann.
-struct SiteCloud {
-  const Points* points;
-  std::size_t kdtree_get_point_count() const { return points->size(); }
-  double kdtree_get_pt(std::size_t idx, std::size_t dim) const {
-    return (*points)[idx][static_cast<Eigen::Index>(dim)];
-  }
-  template <class BBox>
-  bool kdtree_get_bbox(BBox&) const {
-    return false;
-  }
-};
-using SiteTree =
-    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, SiteCloud>,
-                                        SiteCloud,
-                                        2,
-                                        std::uint32_t>;
-
-// Per-thread scratch space.
+// Scratch space, reused by the cells of one chunk.
 struct Workspace {
   WorkCell cell;
   WorkCell scratch;
@@ -312,19 +298,18 @@ void BuildCellBruteForce(const Frame& frame, int i, Workspace& ws) {
       frame, i, 0, ws.sorted.size(), [&](std::size_t c) { return ws.sorted[c]; }, ws, radius2);
 }
 
-void BuildCellKdTree(const Frame& frame, const SiteTree& tree, int i, Workspace& ws) {
+void BuildCellKdTree(const Frame& frame, const internal::KdTree& tree, int i, Workspace& ws) {
   const Vec2& p_i = frame.sites[i];
   const std::size_t m = frame.sites.size();
   StartCell(frame, ws.cell);
   double radius2 = SecurityRadiusSquared(ws.cell, p_i);
-  const double query[2] = {p_i.x(), p_i.y()};
   std::size_t want = std::min(kInitialNeighborCount, m);
   std::size_t begin = 0;
   double last_d2 = -1.0;
   for (;;) {
     ws.knn_index.resize(want);
     ws.knn_dist2.resize(want);
-    const std::size_t found = tree.knnSearch(query, want, ws.knn_index.data(), ws.knn_dist2.data());
+    const std::size_t found = tree.KNearest(p_i, want, ws.knn_index.data(), ws.knn_dist2.data());
     // The previous query's candidates are a prefix of this one up to ties in
     // distance; restart at the first candidate not nearer than the last one
     // processed (re-clipping by an applied bisector changes nothing).
@@ -496,16 +481,6 @@ Frame MakeFrame(const ConvexPolygon& domain, const Points& sites) {
   return frame;
 }
 
-int ThreadCount(const internal::VoronoiOptions& options, std::size_t m) {
-  if (options.num_threads > 0)
-    return std::max(
-        1,
-        static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(options.num_threads), m)));
-  // Queried once: hardware_concurrency() reads sysfs on every call.
-  static const std::size_t hardware = std::max(1u, std::thread::hardware_concurrency());
-  return static_cast<int>(std::max<std::size_t>(1, std::min(hardware, m / kMinSitesPerThread)));
-}
-
 }  // namespace
 
 namespace internal {
@@ -520,50 +495,25 @@ std::vector<VoronoiCell> ComputeClippedVoronoi(const ConvexPolygon& domain,
 
   const bool brute_force = options.search == NeighborSearch::kBruteForce ||
                            (options.search == NeighborSearch::kAuto && m <= kBruteForceMaxSites);
-  SiteCloud cloud{&frame.sites};
-  std::unique_ptr<SiteTree> tree;
-  if (!brute_force) {
-    tree = std::make_unique<SiteTree>(2, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(10));
-    tree->buildIndex();
-  }
+  std::unique_ptr<internal::KdTree> tree;
+  if (!brute_force) tree = std::make_unique<internal::KdTree>(frame.sites);
 
-  // Cells are independent, so each thread takes a contiguous block and the
-  // result is the same for any thread count. The error reported is the one of
-  // the lowest-numbered failing cell, as in a sequential run.
-  const int num_threads = ThreadCount(options, m);
-  std::vector<std::exception_ptr> errors(static_cast<std::size_t>(num_threads));
-  std::vector<std::size_t> error_cell(static_cast<std::size_t>(num_threads), m);
-  auto work = [&](int t) {
-    const std::size_t begin =
-        m * static_cast<std::size_t>(t) / static_cast<std::size_t>(num_threads);
-    const std::size_t end =
-        m * static_cast<std::size_t>(t + 1) / static_cast<std::size_t>(num_threads);
+  // Cells are independent and each is written by index, so the result is the
+  // same for any thread count; the error reported is the one of the
+  // lowest-numbered failing cell, as in a serial loop (ParallelFor).
+  const int count = static_cast<int>(m);
+  const int chunk = count <= kMinSitesPerThread ? count : kMinSitesPerThread / kChunksPerThread;
+  internal::ParallelFor(count, chunk, kMinSitesPerThread, [&](int begin, int end) {
     Workspace ws;
-    for (std::size_t i = begin; i < end; ++i) {
-      try {
-        if (brute_force) {
-          BuildCellBruteForce(frame, static_cast<int>(i), ws);
-        } else {
-          BuildCellKdTree(frame, *tree, static_cast<int>(i), ws);
-        }
-      } catch (...) {
-        errors[static_cast<std::size_t>(t)] = std::current_exception();
-        error_cell[static_cast<std::size_t>(t)] = i;
-        return;
+    for (int i = begin; i < end; ++i) {
+      if (brute_force) {
+        BuildCellBruteForce(frame, i, ws);
+      } else {
+        BuildCellKdTree(frame, *tree, i, ws);
       }
-      cells[i] = ToOutput(ws.cell, frame.origin);
+      cells[static_cast<std::size_t>(i)] = ToOutput(ws.cell, frame.origin);
     }
-  };
-  if (num_threads == 1) {
-    work(0);
-  } else {
-    std::vector<std::thread> threads;
-    for (int t = 0; t < num_threads; ++t) threads.emplace_back(work, t);
-    for (std::thread& thread : threads) thread.join();
-  }
-  const auto first_error = std::min_element(error_cell.begin(), error_cell.end());
-  if (*first_error < m)
-    std::rethrow_exception(errors[static_cast<std::size_t>(first_error - error_cell.begin())]);
+  });
 
   RepairLabelSymmetry(cells, frame.diameter);
   return cells;

@@ -8,9 +8,10 @@
 
 #include <boost/math/constants/constants.hpp>
 #include <cmath>
-#include <cstdlib>
 #include <random>
+#include <string>
 
+#include "covgame/common/threads.h"
 #include "covgame/integrals/gaussian_moments.h"
 #include "support/test_util.h"
 
@@ -313,19 +314,27 @@ TEST(EvaluateGame, FieldLayout) {
 }
 
 // Results do not depend on the number of worker threads (fixed-order
-// reductions): bitwise equal for 1 and 2 threads on a large case.
+// reductions): bitwise equal for 1, 2 and 3 threads on a case large enough
+// for every pass to run in parallel (600 cells: up to 5 threads).
 TEST(EvaluateGame, ThreadCountIndependent) {
   std::mt19937 rng(5);
   const GameParameters params = Square(150.0, std::vector<double>(20, 6.0));
   const GameState st = RandomState(600, 20, 150.0, rng);
-  setenv("COVGAME_THREADS", "1", 1);
+  SetThreadCount(1);
   const GameEvaluation a = EvaluateGame(params, st);
-  setenv("COVGAME_THREADS", "2", 1);
-  const GameEvaluation b = EvaluateGame(params, st);
-  unsetenv("COVGAME_THREADS");
-  EXPECT_EQ(a.H, b.H);
-  for (int j = 0; j < 20; ++j) EXPECT_EQ(a.centroid_s[j], b.centroid_s[j]);
-  for (int i = 0; i < 600; ++i) EXPECT_EQ(a.centroid_p[i], b.centroid_p[i]);
+  for (const int threads : {2, 3}) {
+    SCOPED_TRACE(std::to_string(threads) + " threads");
+    SetThreadCount(threads);
+    const GameEvaluation b = EvaluateGame(params, st);
+    EXPECT_EQ(a.H, b.H);
+    ASSERT_EQ(a.pairs.size(), b.pairs.size());
+    for (std::size_t k = 0; k < a.pairs.size(); ++k) {
+      EXPECT_EQ(a.pairs[k].m_hat, b.pairs[k].m_hat) << "pair " << k;
+    }
+    for (int j = 0; j < 20; ++j) EXPECT_EQ(a.centroid_s[j], b.centroid_s[j]);
+    for (int i = 0; i < 600; ++i) EXPECT_EQ(a.centroid_p[i], b.centroid_p[i]);
+  }
+  SetThreadCount(0);
 }
 
 TEST(EvaluateGame, RejectsBadStates) {

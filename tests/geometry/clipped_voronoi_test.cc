@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "covgame/common/threads.h"
 #include "covgame/geometry/convex_polygon.h"
 
 namespace covgame {
@@ -190,11 +191,9 @@ void ExpectValidPartition(const ConvexPolygon& domain,
 
 std::vector<VoronoiCell> Compute(const ConvexPolygon& domain,
                                  const Points& sites,
-                                 NeighborSearch search,
-                                 int threads = 1) {
+                                 NeighborSearch search) {
   VoronoiOptions options;
   options.search = search;
-  options.num_threads = threads;
   return internal::ComputeClippedVoronoi(domain, sites, options);
 }
 
@@ -532,11 +531,15 @@ TEST(ClippedVoronoi, KdTreeMatchesBruteForce) {
   ExpectValidPartition(domain, sites, fast, 1000);
 }
 
+// 20000 sites: 4 chunks of kMinSitesPerThread, so 3 threads all take part.
 TEST(ClippedVoronoi, ResultDoesNotDependOnThreadCount) {
   const ConvexPolygon domain = Square(1000.0);
   const Points sites = RandomSites(domain, 20000, 31);
-  const auto one = Compute(domain, sites, NeighborSearch::kKdTree, 1);
-  const auto three = Compute(domain, sites, NeighborSearch::kKdTree, 3);
+  SetThreadCount(1);
+  const auto one = Compute(domain, sites, NeighborSearch::kKdTree);
+  SetThreadCount(3);
+  const auto three = Compute(domain, sites, NeighborSearch::kKdTree);
+  SetThreadCount(0);
   ASSERT_EQ(one.size(), three.size());
   for (std::size_t i = 0; i < one.size(); ++i) {
     ASSERT_EQ(one[i].vertices, three[i].vertices) << "cell " << i;  // bitwise
@@ -545,6 +548,21 @@ TEST(ClippedVoronoi, ResultDoesNotDependOnThreadCount) {
   double total = 0.0;
   for (const VoronoiCell& cell : three) total += SignedArea(cell.vertices);
   EXPECT_NEAR(total, domain.area(), kAreaRel * domain.area());
+}
+
+// Two coincident pairs in different chunks: every thread count reports the
+// lower pair, as a serial loop would.
+TEST(ClippedVoronoi, ReportsTheLowestFailingCellForAnyThreadCount) {
+  const ConvexPolygon domain = Square(1000.0);
+  Points sites = RandomSites(domain, 20000, 37);
+  sites[15001] = sites[15000];
+  sites[9001] = sites[9000];
+  for (const int threads : {1, 2, 4}) {
+    SCOPED_TRACE(std::to_string(threads) + " threads");
+    SetThreadCount(threads);
+    EXPECT_TRUE(ThrowsInvalidArgumentWith(domain, sites, {"sites 9000 and 9001"}));
+  }
+  SetThreadCount(0);
 }
 
 }  // namespace

@@ -32,7 +32,8 @@ struct VoronoiCell {
 // kCoincidentSiteTolerance * domain.diameter() are coincident: the partition
 // is then undefined and std::invalid_argument names both indices.
 // Cost: O(M log M) expected, with nearest neighbours from a k-d tree and
-// security-radius clipping.
+// security-radius clipping. Large partitions are built on several threads
+// (covgame::SetThreadCount); the result does not depend on their number.
 std::vector<VoronoiCell> ComputeClippedVoronoi(const ConvexPolygon& domain, const Points& sites);
 
 // Relative distance (times the domain diameter) below which two sites count as
@@ -55,9 +56,6 @@ enum class NeighborSearch {
 
 struct VoronoiOptions {
   NeighborSearch search = NeighborSearch::kAuto;
-  // Worker threads over cells; 0 picks a count from the hardware for large M.
-  // The result does not depend on this value.
-  int num_threads = 0;
 };
 
 // ComputeClippedVoronoi with an explicit strategy; for tests and benchmarks.
