@@ -22,6 +22,7 @@
 #include <filesystem>
 #include <string>
 
+#include "covgame/common/threads.h"
 #include "covgame/dynamics/simulation.h"
 #include "covgame/experiments/sweep.h"
 
@@ -75,13 +76,14 @@ void RunWholeSweep(benchmark::State& state, const char* text) {
   const auto dir = std::filesystem::temp_directory_path() /
                    ("covgame_sweep_bench_" + std::to_string(::getpid()));
   SweepOptions options;
-  options.threads = static_cast<int>(state.range(0));
+  SetThreadCount(static_cast<int>(state.range(0)));
   for (auto _ : state) {
     std::filesystem::remove_all(dir);
     const SweepSummary summary = RunSweep(spec, dir.string(), options);
     benchmark::DoNotOptimize(summary.completed);
   }
   std::filesystem::remove_all(dir);
+  SetThreadCount(0);
   state.SetItemsProcessed(state.iterations() * spec.size());
   state.SetLabel("runs/s = items_per_second");
 }

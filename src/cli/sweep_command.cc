@@ -12,12 +12,15 @@
 #include <string>
 
 #include "commands.h"
+#include "covgame/common/threads.h"
 #include "covgame/experiments/sweep.h"
 
 namespace covgame::cli {
 namespace {
 
 constexpr int kInterruptedExit = 130;
+// SetThreadCount's upper bound (covgame/common/threads.h).
+constexpr int kMaxThreads = 1024;
 
 volatile std::sig_atomic_t sweep_interrupt_requested = 0;
 
@@ -37,10 +40,13 @@ struct SweepArguments {
 void RunSweepCommand(const SweepArguments& arguments) {
   if (arguments.out_dir.empty()) throw UserError("--out: empty directory name; give --out DIR");
   if (arguments.threads < 0) throw UserError("--threads: must be >= 0 (0: all cores)");
+  if (arguments.threads > kMaxThreads) {
+    throw UserError("--threads: at most " + std::to_string(kMaxThreads));
+  }
   const SweepSpec spec = LoadSweep(arguments.sweep_path);
+  SetThreadCount(arguments.threads);
 
   SweepOptions options;
-  options.threads = arguments.threads;
   options.resume = arguments.resume;
   options.progress = !arguments.quiet;
   options.cancel = [] { return sweep_interrupt_requested != 0; };

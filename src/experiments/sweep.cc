@@ -13,7 +13,6 @@
 #include <cerrno>
 #include <charconv>
 #include <cmath>
-#include <condition_variable>
 #include <cstdio>
 #include <cstring>
 #include <exception>
@@ -25,7 +24,6 @@
 #include <set>
 #include <sstream>
 #include <stdexcept>
-#include <thread>
 
 #include "covgame/analysis/equilibrium.h"
 #include "covgame/dynamics/cycle_detection.h"
@@ -35,6 +33,9 @@
 #include "covgame/game/reduced_game.h"
 #include "covgame/geometry/clipped_voronoi.h"
 #include "covgame/io/run_directory.h"
+#include "internal/parallel_for.h"
+#include "internal/progress_line.h"
+#include "internal/sweep_progress.h"
 
 namespace covgame {
 namespace fs = std::filesystem;
@@ -1042,59 +1043,6 @@ bool SweepResultsFile::FinishSorted() {
   return true;
 }
 
-// --------------------------------------------------------------- progress --
-
-SweepProgress::SweepProgress(bool enabled, int total, int already_done)
-    : enabled_(enabled && isatty(STDERR_FILENO) == 1),
-      total_(total),
-      already_done_(already_done),
-      started_(Clock::now()) {}
-
-SweepProgress::~SweepProgress() { Clear(); }
-
-void SweepProgress::Update(int done_now) {
-  constexpr auto kMinRedrawInterval = std::chrono::milliseconds(100);
-  constexpr int kBarWidth = 30;
-  if (!enabled_) return;
-  const Clock::time_point now = Clock::now();
-  if (shown_ && now - last_redraw_ < kMinRedrawInterval) return;
-  last_redraw_ = now;
-  const int done = already_done_ + done_now;
-  const double fraction = total_ > 0 ? static_cast<double>(done) / total_ : 1.0;
-  const int filled = std::clamp(static_cast<int>(fraction * kBarWidth), 0, kBarWidth);
-  std::string bar(kBarWidth, ' ');
-  std::fill(bar.begin(), bar.begin() + filled, '=');
-  if (filled < kBarWidth) bar[static_cast<std::size_t>(filled)] = '>';
-  const double elapsed = std::chrono::duration<double>(now - started_).count();
-  const double rate = elapsed > 0.0 ? done_now / elapsed : 0.0;
-  char eta[32] = "--:--";
-  if (rate > 0.0) {
-    const long seconds = std::lround((total_ - done) / rate);
-    std::snprintf(
-        eta, sizeof(eta), "%ld:%02ld:%02ld", seconds / 3600, seconds / 60 % 60, seconds % 60);
-  }
-  char line[160];
-  const int length = std::snprintf(line,
-                                   sizeof(line),
-                                   "\r[%s] %d/%d runs  %.2f runs/s  ETA %s",
-                                   bar.c_str(),
-                                   done,
-                                   total_,
-                                   rate,
-                                   eta);
-  std::fputs(line, stderr);
-  std::fflush(stderr);
-  shown_ = true;
-  width_ = std::max(width_, length - 1);
-}
-
-void SweepProgress::Clear() {
-  if (!shown_) return;
-  std::fprintf(stderr, "\r%*s\r", width_, "");
-  std::fflush(stderr);
-  shown_ = false;
-}
-
 std::vector<int> SweepResultsFile::Pending() const {
   std::vector<int> pending;
   for (std::size_t i = 0; i < done_.size(); ++i) {
@@ -1103,7 +1051,21 @@ std::vector<int> SweepResultsFile::Pending() const {
   return pending;
 }
 
-// ------------------------------------------------------------ thread pool --
+// -------------------------------------------------------------- the runs --
+
+std::string internal::SweepProgressText(int done, int total, int done_now, double elapsed_seconds) {
+  const double rate = elapsed_seconds > 0.0 ? done_now / elapsed_seconds : 0.0;
+  char text[96];
+  std::snprintf(
+      text,
+      sizeof(text),
+      "%d/%d runs  %.2f runs/s  ETA %s",
+      done,
+      total,
+      rate,
+      internal::ProgressLine::FormatEta(rate > 0.0 ? (total - done) / rate : -1.0).c_str());
+  return text;
+}
 
 SweepSummary RunSweep(const SweepSpec& spec,
                       const std::string& directory,
@@ -1114,55 +1076,36 @@ SweepSummary RunSweep(const SweepSpec& spec,
   summary.total = spec.size();
   summary.skipped = file.done_count();
   const std::vector<int> pending = file.Pending();
-  int threads =
-      options.threads > 0 ? options.threads : static_cast<int>(std::thread::hardware_concurrency());
-  threads = std::clamp(threads, 1, std::max(1, static_cast<int>(pending.size())));
 
-  std::mutex mutex;
-  std::condition_variable finished;
-  std::atomic<std::size_t> next{0};
-  std::atomic<bool> stop{false};
+  // One run per chunk, claimed in index order by ThreadCount() threads; the
+  // runs' own passes are serial (a ParallelFor inside a ParallelFor body).
+  // After a failure, or when options.cancel says so, no run starts and the
+  // running ones are abandoned (not recorded).
+  std::mutex mutex;  // guards file and completed
   int completed = 0;
-  int workers_running = threads;
-  std::exception_ptr failure;
+  std::atomic<bool> stop{false};
   const auto cancelled = [&] { return stop.load() || (options.cancel && options.cancel()); };
-
-  auto worker = [&] {
-    try {
-      while (!cancelled()) {
-        const std::size_t slot = next.fetch_add(1);
-        if (slot >= pending.size()) break;
+  internal::ProgressLine progress(options.progress);
+  internal::ParallelFor(static_cast<int>(pending.size()), 1, 1, [&](int begin, int end) {
+    for (int slot = begin; slot < end && !cancelled(); ++slot) {
+      try {
         const std::optional<SweepRunResult> result = RunSweepRun(spec, pending[slot], cancelled);
-        if (!result) break;  // cancelled mid-run: not recorded
+        if (!result) return;  // cancelled mid-run: not recorded
         const std::string row = SweepCsvRow(spec, *result);
         std::lock_guard<std::mutex> lock(mutex);
         file.Append(result->index, row);
         ++completed;
-        finished.notify_all();
+        const int done = summary.skipped + completed;
+        progress.Update(
+            summary.total > 0 ? static_cast<double>(done) / summary.total : 1.0,
+            internal::SweepProgressText(done, summary.total, completed, progress.ElapsedSeconds()));
+      } catch (...) {
+        stop = true;
+        throw;
       }
-    } catch (...) {
-      std::lock_guard<std::mutex> lock(mutex);
-      if (!failure) failure = std::current_exception();
-      stop = true;
     }
-    std::lock_guard<std::mutex> lock(mutex);
-    --workers_running;
-    finished.notify_all();
-  };
-
-  SweepProgress progress(options.progress, summary.total, summary.skipped);
-  std::vector<std::thread> pool;
-  for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
-  {
-    std::unique_lock<std::mutex> lock(mutex);
-    while (workers_running > 0) {
-      finished.wait_for(lock, std::chrono::milliseconds(200));
-      progress.Update(completed);
-    }
-  }
-  for (std::thread& thread : pool) thread.join();
+  });
   progress.Clear();
-  if (failure) std::rethrow_exception(failure);
 
   summary.completed = completed;
   summary.sorted = file.FinishSorted();

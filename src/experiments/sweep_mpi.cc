@@ -21,6 +21,8 @@
 #include <vector>
 
 #include "covgame/io/run_directory.h"
+#include "internal/progress_line.h"
+#include "internal/sweep_progress.h"
 #endif
 
 namespace covgame {
@@ -83,7 +85,13 @@ SweepSummary Master(const SweepSpec& spec,
   std::size_t next = 0;
   int active_workers = world_size - 1;
   bool cancelled = false;
-  SweepProgress progress(options.progress, summary.total, summary.skipped);
+  internal::ProgressLine progress(options.progress);
+  const auto show_progress = [&] {
+    const int done = summary.skipped + summary.completed;
+    progress.Update(summary.total > 0 ? static_cast<double>(done) / summary.total : 1.0,
+                    internal::SweepProgressText(
+                        done, summary.total, summary.completed, progress.ElapsedSeconds()));
+  };
   std::vector<char> buffer;
   while (active_workers > 0) {
     cancelled = cancelled || (options.cancel && options.cancel());
@@ -91,7 +99,7 @@ SweepSummary Master(const SweepSpec& spec,
     MPI_Status status;
     MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &status);
     if (!flag) {
-      progress.Update(summary.completed);
+      show_progress();
       std::this_thread::sleep_for(kMasterPollInterval);
       continue;
     }
@@ -113,7 +121,7 @@ SweepSummary Master(const SweepSpec& spec,
       const std::string row(buffer.data(), static_cast<std::size_t>(length));
       file.Append(RowIndex(row), row);
       ++summary.completed;
-      progress.Update(summary.completed);
+      show_progress();
     }
     if (!cancelled && next < pending.size()) {
       const int index = pending[next++];

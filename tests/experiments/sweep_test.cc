@@ -10,6 +10,7 @@
 #include <sstream>
 #include <string>
 
+#include "covgame/common/threads.h"
 #include "covgame/dynamics/simulation.h"
 #include "covgame/game/reduced_game.h"
 #include "covgame/io/run_directory.h"
@@ -53,7 +54,10 @@ class SweepDirTest : public ::testing::Test {
            ("covgame_sweep_test_" + std::string(info->name()) + "_" + std::to_string(::getpid()));
     fs::remove_all(dir_);
   }
-  void TearDown() override { fs::remove_all(dir_); }
+  void TearDown() override {
+    fs::remove_all(dir_);
+    SetThreadCount(0);
+  }
   fs::path dir_;
 };
 
@@ -130,9 +134,9 @@ TEST(SweepParseTest, RandomTeamsAreSeededPerRunAndInsideTheDomain) {
 TEST_F(SweepDirTest, ResultsIndependentOfThreadCount) {
   const SweepSpec spec = ParseSweep(kSweepText, "test.toml", kExamples);
   SweepOptions options;
-  options.threads = 1;
+  SetThreadCount(1);
   const SweepSummary one = RunSweep(spec, (dir_ / "t1").string(), options);
-  options.threads = 2;
+  SetThreadCount(2);
   const SweepSummary two = RunSweep(spec, (dir_ / "t2").string(), options);
   EXPECT_TRUE(one.sorted);
   EXPECT_TRUE(two.sorted);
@@ -148,7 +152,7 @@ TEST_F(SweepDirTest, ResultsIndependentOfThreadCount) {
 TEST_F(SweepDirTest, ResumeAfterKillMidLineNeitherRedoesNorLosesRows) {
   const SweepSpec spec = ParseSweep(kSweepText, "test.toml", kExamples);
   SweepOptions options;
-  options.threads = 2;
+  SetThreadCount(2);
   RunSweep(spec, (dir_ / "full").string(), options);
   const std::string full = ReadFile(dir_ / "full" / "results.csv");
 
@@ -193,7 +197,7 @@ TEST_F(SweepDirTest, ResumeRefusesAFileFromAChangedSweep) {
 TEST_F(SweepDirTest, CancelledSweepKeepsOnlyFinishedRows) {
   const SweepSpec spec = ParseSweep(kSweepText, "test.toml", kExamples);
   SweepOptions options;
-  options.threads = 1;
+  SetThreadCount(1);
   int polls = 0;
   // Cancel after a few polls: some runs finish, the rest are not recorded.
   options.cancel = [&polls] { return ++polls > 200; };
@@ -251,9 +255,9 @@ agents.gain = [0.5, 3.0, 6.0]
 
   // Thread-count independence and the sweep copy, as for simulate.
   SweepOptions options;
-  options.threads = 1;
+  SetThreadCount(1);
   RunSweep(spec, (dir_ / "t1").string(), options);
-  options.threads = 2;
+  SetThreadCount(2);
   RunSweep(spec, (dir_ / "t2").string(), options);
   EXPECT_EQ(ReadFile(dir_ / "t1" / "results.csv"), ReadFile(dir_ / "t2" / "results.csv"));
   const SweepSpec copy = LoadSweep((dir_ / "t1" / "sweep.toml").string());
@@ -391,6 +395,13 @@ TEST(SweepReducedTest, RejectsBadReducedFiles) {
   }
 }
 
+// AUTO-07p's Hopf point of the 1-D game at epsilon = 2 (docs/bifurcation.md),
+// located to about 1e-9.
+constexpr double kHopfGammaAtEpsilon2 = 0.8303134639;
+constexpr double kAutoAccuracy = 2e-9;
+// Two evaluations of one closed form through different call paths.
+constexpr double kSameClosedForm = 1e-14;
+
 TEST_F(SweepDirTest, ReducedRunsMatchTheClosedFormRegimes) {
   const SweepSpec spec = ParseSweep(kReducedText, "reduced.toml", kExamples);
   std::vector<SweepRunResult> rows;
@@ -398,8 +409,10 @@ TEST_F(SweepDirTest, ReducedRunsMatchTheClosedFormRegimes) {
   const double eps_c = EpsilonCritical();
   for (const SweepRunResult& row : rows) {
     const ReducedRun run = BuildReducedRun(spec, row.index);
-    const ReducedGameMidpoint mid = AnalyzeReducedGame(
-        run.params.a, run.params.b, run.params.sigma, run.params.k_p, run.params.k_s);
+    // The Hopf threshold gamma_H = mu4/mu2 - 1 from the truncated moments
+    // directly, not through AnalyzeReducedGame (which the run itself calls).
+    const double gamma_hopf =
+        TruncatedNormalMoment(4, run.epsilon()) / TruncatedNormalMoment(2, run.epsilon()) - 1.0;
     SCOPED_TRACE("epsilon " + std::to_string(run.epsilon()) + " gamma " +
                  std::to_string(run.gamma()) + ": " + row.status + " " + row.reason);
     EXPECT_TRUE(row.reason.empty());
@@ -413,11 +426,15 @@ TEST_F(SweepDirTest, ReducedRunsMatchTheClosedFormRegimes) {
     } else {
       EXPECT_EQ(row.nash_class, "not_nash");
       ASSERT_TRUE(row.hopf_gamma.has_value());
-      EXPECT_EQ(*row.hopf_gamma, mid.gamma_hopf);
-      if (run.gamma() > 1.2 * mid.gamma_hopf) {
+      // Both are a ratio of the same two moments: a few ulps apart at most.
+      EXPECT_NEAR(*row.hopf_gamma, gamma_hopf, kSameClosedForm * gamma_hopf);
+      if (run.epsilon() == 2.0) {
+        EXPECT_NEAR(*row.hopf_gamma, kHopfGammaAtEpsilon2, kAutoAccuracy);
+      }
+      if (run.gamma() > 1.2 * gamma_hopf) {
         EXPECT_EQ(row.status, "converged");  // clearly above gamma_H: stable midpoint
         EXPECT_FALSE(row.period.has_value());
-      } else if (run.gamma() < 0.8 * mid.gamma_hopf) {
+      } else if (run.gamma() < 0.8 * gamma_hopf) {
         EXPECT_EQ(row.status, "periodic");  // clearly below: the stable cycle
         ASSERT_TRUE(row.period.has_value());
         ASSERT_TRUE(row.amplitude_max.has_value());
@@ -435,9 +452,9 @@ TEST_F(SweepDirTest, ReducedRunsMatchTheClosedFormRegimes) {
   EXPECT_LT(*cycle.period, 12.2);
 
   SweepOptions options;
-  options.threads = 1;
+  SetThreadCount(1);
   RunSweep(spec, (dir_ / "t1").string(), options);
-  options.threads = 2;
+  SetThreadCount(2);
   RunSweep(spec, (dir_ / "t2").string(), options);
   const std::string one = ReadFile(dir_ / "t1" / "results.csv");
   EXPECT_EQ(one, ReadFile(dir_ / "t2" / "results.csv"));

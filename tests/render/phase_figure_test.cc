@@ -14,6 +14,7 @@
 #include <sstream>
 #include <string>
 
+#include "covgame/common/threads.h"
 #include "covgame/experiments/sweep.h"
 #include "covgame/game/reduced_game.h"
 
@@ -80,7 +81,10 @@ class PhaseDirTest : public ::testing::Test {
            ("covgame_phase_test_" + std::string(info->name()) + "_" + std::to_string(::getpid()));
     fs::remove_all(dir_);
   }
-  void TearDown() override { fs::remove_all(dir_); }
+  void TearDown() override {
+    fs::remove_all(dir_);
+    SetThreadCount(0);
+  }
   fs::path dir_;
 };
 
@@ -162,7 +166,7 @@ adversaries.sigma = [15.0, 20.0, 25.0]
                                     "tiny.toml",
                                     kExamples);
   SweepOptions options;
-  options.threads = 2;
+  SetThreadCount(2);
   ASSERT_TRUE(RunSweep(spec, (dir_ / "sweep").string(), options).sorted);
 
   const PhaseData data = LoadPhaseData(dir_ / "sweep", kGammaKey, "adversaries.sigma");
@@ -208,7 +212,7 @@ gamma = [0.2, 0.5, 1.5, 2.5]
                                     "reduced.toml",
                                     kExamples);
   SweepOptions options;
-  options.threads = 2;
+  SetThreadCount(2);
   ASSERT_TRUE(RunSweep(spec, (dir_ / "sweep").string(), options).sorted);
 
   const PhaseData data = LoadPhaseData(dir_ / "sweep", "", "");

@@ -16,7 +16,6 @@
 // runs only the missing indices.
 #pragma once
 
-#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -191,8 +190,9 @@ class SweepResultsFile {
   int done_count_ = 0;
 };
 
+// Runs go ThreadCount() at a time (covgame/common/threads.h), each one
+// single-threaded inside; results do not depend on the count.
 struct SweepOptions {
-  int threads = 0;  // 0: std::thread::hardware_concurrency()
   bool resume = false;
   bool progress = false;  // progress bar with ETA on stderr (if a terminal)
   // Polled between runs and inside them; when true no new run starts and the
@@ -209,7 +209,7 @@ struct SweepSummary {
   double wall_seconds = 0.0;
 };
 
-// Runs every missing run of `spec` on a std::thread pool, writing
+// Runs every missing run of `spec` on the thread pool, writing
 // DIR/results.csv as described above. Throws OutputError / ScenarioError.
 SweepSummary RunSweep(const SweepSpec& spec,
                       const std::string& directory,
@@ -228,29 +228,5 @@ SweepSummary RunSweepMpi(const SweepSpec& spec,
                          const std::string& directory,
                          const SweepOptions& options,
                          bool* is_writer);
-
-// Progress line "\r[=====>   ] 42/100 runs  3.1 runs/s  ETA 0:18" on stderr,
-// redrawn at most 10 times per second; silent unless enabled and stderr is a
-// terminal.
-class SweepProgress {
- public:
-  SweepProgress(bool enabled, int total, int already_done);
-  ~SweepProgress();
-  SweepProgress(const SweepProgress&) = delete;
-  SweepProgress& operator=(const SweepProgress&) = delete;
-  // `done_now`: runs finished by this invocation so far.
-  void Update(int done_now);
-  void Clear();
-
- private:
-  using Clock = std::chrono::steady_clock;
-  bool enabled_;
-  int total_;
-  int already_done_;
-  Clock::time_point started_;
-  Clock::time_point last_redraw_{};
-  bool shown_ = false;
-  int width_ = 0;
-};
 
 }  // namespace covgame
