@@ -1,4 +1,4 @@
-// Game evaluation and simulation: the core engine's speed targets (issue 2).
+// Game evaluation and simulation: the core engine's speed.
 //   BM_EvaluatePaper3v3        target <= 20 us
 //   BM_EvaluateRandom/100/10      report only
 //   BM_EvaluateRandom/1000/100    target <= 5 ms

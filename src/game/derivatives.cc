@@ -4,7 +4,8 @@
 // Data path: EvaluateGame (cells and the non-negligible pairs) -> per pair
 // (i, j) the central moments M0..M3 of phi_j over V_i, the fourth moments
 // T = \int w w^T |w|^2 phi_j (w = q - s_j) and the edge integrals of phi_j
-// along every edge of V_i -> per cell the Voronoi-edge integrals of phibar
+// along every edge of V_i (recorded while the moments are computed, see
+// RecordedEdges) -> per cell the Voronoi-edge integrals of phibar
 // about p_i, per adversary the sums W_j, G_j, Q_j -> blocks.
 //
 // Fourth moments (divergence theorem, grad phi = -w phi / sigma^2):
@@ -29,6 +30,7 @@
 #include <vector>
 
 #include "covgame/integrals/gaussian_moments.h"
+#include "internal/hessian_assembly.h"
 
 namespace covgame {
 namespace {
@@ -81,6 +83,44 @@ Mat2 ThirdMomentAlong(const Eigen::Vector4d& m3, const Vec2& a) {
   return r;
 }
 
+// The standardised edge integrals E0, E1, E2 that GaussianPolygonMoments
+// computes for each edge of a counter-clockwise cell. They are the line
+// integrals the moving-boundary terms need, to the bit:
+// GaussianSegmentIntegrals(A, B, s, sigma) is the same computation on the same
+// standardised end points (q - s) / sigma, scaled by 1/sigma, 1 and sigma. A
+// cell in the Taylor regime, or degenerate, records nothing (its moments do
+// not go through the edges).
+class RecordedEdges : public internal::EdgeTermSource {
+ public:
+  void Begin(int edges) {
+    recorded_.assign(static_cast<std::size_t>(edges), false);
+    terms_.resize(static_cast<std::size_t>(edges));
+  }
+  internal::GaussianEdgeTerms Terms(int e,
+                                    const Vec2& za,
+                                    const Vec2& zb,
+                                    internal::MassFormula formula) override {
+    const internal::GaussianEdgeTerms terms = internal::ComputeGaussianEdgeTerms(za, zb, formula);
+    terms_[static_cast<std::size_t>(e)] = terms;
+    recorded_[static_cast<std::size_t>(e)] = true;
+    return terms;
+  }
+  // The segment integrals of edge A -> B (edge e of the cell).
+  SegmentIntegrals Segment(int e, const Vec2& A, const Vec2& B, const Vec2& s, double sigma) const {
+    if (!recorded_[static_cast<std::size_t>(e)]) return GaussianSegmentIntegrals(A, B, s, sigma);
+    const internal::GaussianEdgeTerms& t = terms_[static_cast<std::size_t>(e)];
+    SegmentIntegrals out;
+    out.l0 = t.e0 / sigma;
+    out.l1 = t.e1;
+    out.l2 = t.e2 * sigma;
+    return out;
+  }
+
+ private:
+  std::vector<bool> recorded_;
+  std::vector<internal::GaussianEdgeTerms> terms_;
+};
+
 Assembly Assemble(const GameParameters& params, const GameState& state) {
   const GameEvaluation ev = EvaluateGame(params, state);
   const int M = state.M();
@@ -109,6 +149,7 @@ Assembly Assemble(const GameParameters& params, const GameState& state) {
   }
 
   as.pairs.reserve(ev.pairs.size());
+  RecordedEdges recorded;
   for (const PairQuantities& pq : ev.pairs) {
     const int i = pq.i;
     const int j = pq.j;
@@ -122,7 +163,8 @@ Assembly Assemble(const GameParameters& params, const GameState& state) {
     PairMoments pm;
     pm.i = i;
     pm.j = j;
-    pm.mom = GaussianPolygonMoments(v, s, sigma);
+    recorded.Begin(static_cast<int>(v.size()));
+    pm.mom = internal::GaussianPolygonMoments(v, s, sigma, recorded);
     const PolygonMoments& mom = pm.mom;
 
     // Orientation guard: the cells are documented CCW; the outward normal of
@@ -140,7 +182,7 @@ Assembly Assemble(const GameParameters& params, const GameState& state) {
       if (length == 0.0) continue;
       const Vec2 u = (B - A) / length;
       const Vec2 n = orientation * Vec2(u.y(), -u.x());
-      const SegmentIntegrals L = GaussianSegmentIntegrals(A, B, s, sigma);
+      const SegmentIntegrals L = recorded.Segment(e, A, B, s, sigma);
       // Third line moments by parts along the edge.
       const Vec2 w_a = A - s;
       const Vec2 w_b = B - s;
@@ -239,7 +281,8 @@ Eigen::MatrixXd FieldJacobian(const GameParameters& params, const GameState& sta
   return jac;
 }
 
-Eigen::MatrixXd HessianH(const GameParameters& params, const GameState& state) {
+Eigen::MatrixXd internal::UnsymmetrisedHessianH(const GameParameters& params,
+                                                const GameState& state) {
   const Assembly as = Assemble(params, state);
   const int M = state.M();
   const int N = state.N();
@@ -274,8 +317,13 @@ Eigen::MatrixXd HessianH(const GameParameters& params, const GameState& state) {
     hess.block<2, 2>(AdversaryIndex(M, j), AdversaryIndex(M, j)) =
         (as.second_s[j] / var - as.weighted_mass_s[j] * Mat2::Identity()) / var;
   }
+  return hess;
+}
+
+Eigen::MatrixXd HessianH(const GameParameters& params, const GameState& state) {
   // The two copies of each Voronoi edge (from V_i and from V_k) are clipped
   // separately and agree only to rounding; symmetrise.
+  const Eigen::MatrixXd hess = internal::UnsymmetrisedHessianH(params, state);
   return 0.5 * (hess + hess.transpose());
 }
 

@@ -27,7 +27,7 @@
 //   K_ab  = delta_ab K_0 - sum_e n_b E1_{e,a},
 //   K_abc = delta_ac K_b + delta_bc K_a - sum_e n_c E2_{e,ab},
 //   E0 = \int_e psi2 dl, E1 = \int_e z psi2 dl, E2 = \int_e z z^T psi2 dl
-//   (closed forms in erf and exp; see SegmentGaussianIntegrals).
+//   (closed forms in erf and exp; see StandardEdgeIntegrals).
 // Small polygons (every vertex within kTaylorRadius of the origin): the
 //   identities above subtract O(K_0) terms to get O(R^2 K_0) moments, so
 //   instead psi2 is replaced by its Taylor series in |z|^2 (truncation error

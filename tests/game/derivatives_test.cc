@@ -11,6 +11,7 @@
 
 #include "covgame/analysis/finite_difference.h"
 #include "covgame/game/game.h"
+#include "internal/hessian_assembly.h"
 #include "support/test_util.h"
 
 namespace covgame {
@@ -24,17 +25,20 @@ constexpr double kSide = 150.0;  // paper's square domain
 // Tolerances, each with its reason.
 // kJacobianVsFd: Richardson-extrapolated central differences of a field that
 //   is accurate to ~1e-14 relative have error (h/ell)^4 + 1e-14 |f| / (h |f'|);
-//   with h = 1e-3 ell (see StepFor) both are ~1e-11, so 1e-6 (the brief's
-//   target) has 5 orders of margin and still catches any missing term (a
+//   with h = 1e-3 ell (see StepFor) both are ~1e-11, so 1e-6 has 5 orders
+//   of margin and still catches any missing term (a
 //   missing edge or interior term is O(1) of the block).
 constexpr double kJacobianVsFd = 1e-6;
 // kHessianVsSecondFd: second differences of H lose eps_H |H| / h^2; with
 //   h = 2e-2 ell and |H| / (ell^2 |H''|) up to ~1e3 that is ~1e-8 relative,
 //   plus (h/ell)^4 ~ 2e-7 truncation of the Richardson-extrapolated rule.
 constexpr double kHessianVsSecondFd = 1e-5;
-// kSymmetric: the two copies of each Voronoi edge agree to rounding, and the
-//   result is symmetrised; asymmetry must be exactly zero.
-constexpr double kSymmetric = 0.0;
+// kSymmetricToRounding: before symmetrisation, [H_pp]_ik and [H_pp]_ki^T
+//   come from the two copies of edge e_ik (integrated in V_i and in V_k,
+//   with bitwise shared end points); they differ only by the rounding of the
+//   edge integrals, ~1e-15 of the matrix scale, while a wrong edge term is
+//   O(1) of its block.
+constexpr double kSymmetricToRounding = 1e-12;
 // kFdFloor: absolute floor, relative to the whole matrix scale, below which
 //   entries are FD rounding noise (1e-14 |f| / h ~ 1e-10 of the scale).
 constexpr double kFdFloor = 1e-9;
@@ -206,7 +210,8 @@ TEST_P(DerivativesTest, HessianMatchesFiniteDifferencesOfGradient) {
         c.state.Flatten(),
         StepFor(c, 1e-3));
     EXPECT_TRUE(CompareBlocks(analytic, fd, cfg.M, cfg.N, kJacobianVsFd)) << "seed " << seed;
-    EXPECT_TRUE(CompareMatrices(analytic, analytic.transpose(), kSymmetric, Mode::kAbsolute));
+    const Eigen::MatrixXd assembled = internal::UnsymmetrisedHessianH(c.params, c.state);
+    EXPECT_TRUE(CompareMatrices(assembled, assembled.transpose(), kSymmetricToRounding));
   }
 }
 
