@@ -13,9 +13,10 @@
 #include <optional>
 #include <sstream>
 
-#include "covgame/experiments/sweep.h"
 #include "covgame/game/reduced_game.h"
 #include "covgame/io/scenario.h"
+#include "covgame/io/sweep_file.h"
+#include "covgame/io/sweep_results.h"
 
 namespace covgame {
 namespace fs = std::filesystem;
@@ -44,31 +45,14 @@ std::string Num(double value) {
   return buffer;
 }
 
-// One CSV line into fields; double-quoted fields may hold commas and
-// doubled quotes. False on an unterminated quote.
-bool SplitCsvLine(const std::string& line, std::vector<std::string>& fields) {
-  fields.assign(1, std::string());
-  bool quoted = false;
-  for (std::size_t k = 0; k < line.size(); ++k) {
-    const char c = line[k];
-    if (quoted) {
-      if (c != '"') {
-        fields.back() += c;
-      } else if (k + 1 < line.size() && line[k + 1] == '"') {
-        fields.back() += '"';
-        ++k;
-      } else {
-        quoted = false;
-      }
-    } else if (c == '"') {
-      quoted = true;
-    } else if (c == ',') {
-      fields.emplace_back();
-    } else {
-      fields.back() += c;
-    }
+// The results reader's errors as RunDirError, the error of `covgame phase`.
+template <class Read>
+auto AsRunDirError(const Read& read) {
+  try {
+    return read();
+  } catch (const SweepResultsError& error) {
+    throw RunDirError(error.what());
   }
-  return !quoted;
 }
 
 std::optional<double> ParseNumber(const std::string& text) {
@@ -166,8 +150,7 @@ bool SweepCopyIsReduced(const fs::path& sweep_copy) {
 // rows' key columns).
 PhaseData LoadReducedPhaseData(const fs::path& sweep_dir,
                                const fs::path& results,
-                               std::ifstream& in,
-                               const std::vector<std::string>& header,
+                               SweepResultsReader& reader,
                                std::map<std::string, std::size_t>& column,
                                const std::string& x_key,
                                const std::string& y_key) {
@@ -210,16 +193,8 @@ PhaseData LoadReducedPhaseData(const fs::path& sweep_dir,
   data.y_key = y_key;
   data.reduced = true;
   std::vector<std::string> fields;
-  std::string line;
-  int line_number = 1;
-  while (std::getline(in, line)) {
-    ++line_number;
-    if (line.empty()) continue;
-    const std::string where = results.string() + ": line " + std::to_string(line_number);
-    if (!SplitCsvLine(line, fields) || fields.size() != header.size()) {
-      throw RunDirError(where + " has " + std::to_string(fields.size()) + " fields, the header " +
-                        std::to_string(header.size()) + " (truncated? finish it with --resume)");
-    }
+  while (AsRunDirError([&] { return reader.Next(fields); })) {
+    const std::string where = results.string() + ": line " + std::to_string(reader.line_number());
     const std::optional<double> index = ParseNumber(fields[0]);
     if (!index || *index < 0 || *index >= spec.size()) {
       throw RunDirError(where + ": index '" + fields[0] + "' is not a run of " + copy.string());
@@ -290,17 +265,8 @@ PhaseData LoadPhaseData(const fs::path& sweep_dir,
   const std::string x_key = !x_key_in.empty() ? x_key_in : (reduced ? kEpsilonKey : kGammaKey);
   const std::string y_key =
       !y_key_in.empty() ? y_key_in : (reduced ? kGammaKey : kAdversariesSigma);
-  std::ifstream in(results, std::ios::binary);
-  if (!in) {
-    throw RunDirError(results.string() +
-                      ": cannot read; give the --out directory of a "
-                      "finished `covgame sweep`");
-  }
-  std::string line;
-  std::vector<std::string> header;
-  if (!std::getline(in, line) || !SplitCsvLine(line, header) || header.front() != "index") {
-    throw RunDirError(results.string() + ": line 1 is not a sweep results header");
-  }
+  SweepResultsReader reader = AsRunDirError([&] { return SweepResultsReader(sweep_dir); });
+  const std::vector<std::string>& header = reader.header();
   std::map<std::string, std::size_t> column;
   for (std::size_t k = 0; k < header.size(); ++k) column[header[k]] = k;
   for (const char* required : {"status", "nash_class"}) {
@@ -310,7 +276,7 @@ PhaseData LoadPhaseData(const fs::path& sweep_dir,
     }
   }
 
-  if (reduced) return LoadReducedPhaseData(sweep_dir, results, in, header, column, x_key, y_key);
+  if (reduced) return LoadReducedPhaseData(sweep_dir, results, reader, column, x_key, y_key);
 
   FixedValues fixed(sweep_dir / kSweepCopyName);
   // Per key: a column index, or a fixed value for every row.
@@ -351,15 +317,8 @@ PhaseData LoadPhaseData(const fs::path& sweep_dir,
   data.x_key = x_key;
   data.y_key = y_key;
   std::vector<std::string> fields;
-  int line_number = 1;
-  while (std::getline(in, line)) {
-    ++line_number;
-    if (line.empty()) continue;
-    if (!SplitCsvLine(line, fields) || fields.size() != header.size()) {
-      throw RunDirError(results.string() + ": line " + std::to_string(line_number) + " has " +
-                        std::to_string(fields.size()) + " fields, the header " +
-                        std::to_string(header.size()) + " (truncated? finish it with --resume)");
-    }
+  while (AsRunDirError([&] { return reader.Next(fields); })) {
+    const int line_number = reader.line_number();
     PhasePoint point;
     const std::optional<double> index = ParseNumber(fields[0]);
     if (!index) {

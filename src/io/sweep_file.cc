@@ -1,0 +1,547 @@
+// Sweep files (io/sweep_file.h): parsing, validation, and the runs built
+// from them with seeded random teams.
+#include "covgame/io/sweep_file.h"
+
+#include <toml++/toml.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include "covgame/geometry/clipped_voronoi.h"
+#include "internal/number_format.h"
+
+namespace covgame {
+namespace fs = std::filesystem;
+namespace {
+
+constexpr const char* kAgentsCount = "agents.count";
+constexpr const char* kAdversariesCount = "adversaries.count";
+// Largest sweep accepted: a grid this large is almost certainly a typo
+// (and its value table would not fit comfortably in memory).
+constexpr long kMaxRuns = 10'000'000;
+// Largest team drawn at random.
+constexpr long kMaxTeamSize = 10'000;
+// Random draws per position before giving up (rejection sampling in the
+// domain's bounding box; a convex polygon fills at least a few percent of
+// it unless it is a sliver).
+constexpr int kMaxDrawsPerPoint = 100'000;
+
+std::string OneLine(std::string text) {
+  for (char& c : text) {
+    if (c == '\n' || c == '\r') c = ' ';
+  }
+  return text;
+}
+
+[[noreturn]] void Fail(const std::string& source,
+                       const std::string& key,
+                       const std::string& what,
+                       const std::string& fix) {
+  throw ScenarioError(source + ": " + key + ": " + OneLine(what) + "; " + OneLine(fix));
+}
+
+// SplitMix64 (Steele, Lea, Flood, "Fast splittable pseudorandom number
+// generators", OOPSLA 2014): a tiny generator whose output is fixed by its
+// seed on every platform, unlike std::uniform_real_distribution.
+class SplitMix64 {
+ public:
+  explicit SplitMix64(std::uint64_t seed) : state_(seed) {}
+  std::uint64_t Next() {
+    std::uint64_t z = (state_ += 0x9e3779b97f4a7c15ULL);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    return z ^ (z >> 31);
+  }
+  // Uniform in [0, 1) with 53 random bits.
+  double Uniform() { return static_cast<double>(Next() >> 11) * 0x1.0p-53; }
+
+ private:
+  std::uint64_t state_;
+};
+
+// Seed of run `index`, team `team` (0 agents, 1 adversaries): distinct
+// streams for distinct (seed, index, team), independent of any other run.
+std::uint64_t RunSeed(std::uint64_t seed, int index, int team) {
+  SplitMix64 mix(seed);
+  std::uint64_t h = mix.Next();
+  SplitMix64 mix_index(h ^
+                       (static_cast<std::uint64_t>(index) * 2 + static_cast<std::uint64_t>(team)));
+  return mix_index.Next();
+}
+
+Points RandomTeam(const ConvexPolygon& domain,
+                  int count,
+                  std::uint64_t seed,
+                  bool distinct,
+                  const std::string& key) {
+  Vec2 lo = domain.vertices()[0];
+  Vec2 hi = lo;
+  for (const Vec2& v : domain.vertices()) {
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
+  }
+  // Keep random sites clear of coincidence: the scenario validator's gap.
+  const double min_gap = kCoincidentSiteTolerance * domain.diameter();
+  SplitMix64 rng(seed);
+  Points team;
+  for (int k = 0; k < count; ++k) {
+    bool placed = false;
+    for (int draw = 0; draw < kMaxDrawsPerPoint && !placed; ++draw) {
+      const Vec2 q(lo.x() + (hi.x() - lo.x()) * rng.Uniform(),
+                   lo.y() + (hi.y() - lo.y()) * rng.Uniform());
+      if (!domain.Contains(q)) continue;
+      bool clear = true;
+      for (const Vec2& other : team) clear = clear && (!distinct || (q - other).norm() > min_gap);
+      if (!clear) continue;
+      team.push_back(q);
+      placed = true;
+    }
+    if (!placed) {
+      throw ScenarioError(key + ": could not place " + std::to_string(count) +
+                          " random points in the domain; use a fatter domain or fewer points");
+    }
+  }
+  return team;
+}
+
+// Sweep values: a number, or a list of numbers, or {from, to, count}.
+std::vector<std::string> ValueList(const toml::node& node,
+                                   const std::string& source,
+                                   const std::string& key,
+                                   bool allow_scalar) {
+  auto number = [&](const toml::node& item, const std::string& where) {
+    if (item.is_integer()) return std::to_string(*item.value<std::int64_t>());
+    if (item.is_floating_point()) {
+      const double v = *item.value<double>();
+      if (!std::isfinite(v)) Fail(source, where, "must be finite", "write a finite number");
+      return internal::FormatShortest(v);
+    }
+    Fail(source, where, "expected a number", "write a number such as 1.5");
+  };
+  std::vector<std::string> out;
+  if (const toml::array* list = node.as_array()) {
+    for (std::size_t k = 0; k < list->size(); ++k) {
+      out.push_back(number(*list->get(k), key + "[" + std::to_string(k) + "]"));
+    }
+    if (out.empty()) Fail(source, key, "empty list", "give at least one value");
+    return out;
+  }
+  if (const toml::table* range = node.as_table()) {
+    const toml::node* from = range->get("from");
+    const toml::node* to = range->get("to");
+    const toml::node* count = range->get("count");
+    if (from == nullptr || to == nullptr || count == nullptr || range->size() != 3 ||
+        !count->is_integer()) {
+      Fail(source,
+           key,
+           "a range must be {from = A, to = B, count = N}",
+           "write e.g. { from = 0.5, to = 3.0, count = 11 }");
+    }
+    const double a = std::stod(number(*from, key + ".from"));
+    const double b = std::stod(number(*to, key + ".to"));
+    const std::int64_t n = *count->value<std::int64_t>();
+    if (n < 1 || n > kMaxRuns) Fail(source, key + ".count", "must be >= 1", "give a count >= 1");
+    for (std::int64_t k = 0; k < n; ++k) {
+      // Inclusive linspace; the end points are exact.
+      const double v =
+          n == 1 ? a
+                 : (k == n - 1 ? b
+                               : a + (b - a) * static_cast<double>(k) / static_cast<double>(n - 1));
+      out.push_back(internal::FormatShortest(v));
+    }
+    return out;
+  }
+  if (allow_scalar) {
+    out.push_back(number(node, key));
+    return out;
+  }
+  Fail(source,
+       key,
+       "expected a list of values or a range",
+       "write [v1, v2, ...] or { from = A, to = B, count = N }");
+}
+
+// Flattens nested tables into dotted keys: [grid] agents.gain = [..] and
+// [grid] "agents.gain" = [..] both give "agents.gain". A range table
+// {from, to, count} is a leaf.
+void Flatten(const toml::table& table,
+             const std::string& prefix,
+             std::map<std::string, const toml::node*>& out) {
+  for (auto&& [key, node] : table) {
+    const std::string name =
+        prefix.empty() ? std::string(key.str()) : prefix + "." + std::string(key.str());
+    const toml::table* sub = node.as_table();
+    if (sub != nullptr && sub->get("from") == nullptr) {
+      Flatten(*sub, name, out);
+    } else {
+      out[name] = &node;
+    }
+  }
+}
+
+bool IsCountKey(const std::string& key) { return key == kAgentsCount || key == kAdversariesCount; }
+
+std::string ReadText(const std::string& path, const std::string& what) {
+  std::error_code error;
+  if (!fs::is_regular_file(path, error)) {
+    throw ScenarioError(path + ": cannot read " + what + ": not a file; check the path");
+  }
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (!in && !in.eof()) throw ScenarioError(path + ": cannot read " + what + "; check the file");
+  return text.str();
+}
+
+// Splits one CSV line (no trailing newline) into fields; double-quoted fields
+}  // namespace
+
+// ---------------------------------------------------------------- parsing --
+
+SweepSpec ParseSweep(const std::string& toml_text,
+                     const std::string& source,
+                     const std::string& directory) {
+  toml::table root;
+  try {
+    root = toml::parse(toml_text, source);
+  } catch (const toml::parse_error& error) {
+    throw ScenarioError(source + ": line " + std::to_string(error.source().begin.line) + ": " +
+                        OneLine(std::string(error.description())) + "; fix the TOML syntax there");
+  }
+  static const std::set<std::string> kTopKeys = {
+      "base", "task", "detect_cycles", "seed", "set", "grid", "runs"};
+  for (auto&& [key, node] : root) {
+    if (kTopKeys.count(std::string(key.str())) == 0) {
+      Fail(source,
+           std::string(key.str()),
+           "unknown key",
+           "a sweep file has base, task, detect_cycles, seed, [set], [grid] or [[runs]]");
+    }
+  }
+
+  SweepSpec spec;
+  spec.source = source;
+  spec.text = toml_text;
+  if (const toml::node* task = root.get("task")) {
+    const std::string name = task->value<std::string>().value_or("");
+    if (name == "simulate") {
+      spec.task = SweepTask::kSimulate;
+    } else if (name == "analyze") {
+      spec.task = SweepTask::kAnalyze;
+    } else if (name == "reduced") {
+      spec.task = SweepTask::kReduced;
+    } else {
+      Fail(source,
+           "task",
+           "must be \"simulate\", \"analyze\" or \"reduced\"",
+           "write task = \"simulate\"");
+    }
+  }
+  const bool reduced = spec.task == SweepTask::kReduced;
+  const toml::node* base = root.get("base");
+  if (reduced) {
+    if (base != nullptr) {
+      Fail(source,
+           "base",
+           "task = \"reduced\" runs the 1-D game and has no base scenario",
+           "remove base; set domain.a, domain.b, epsilon (or adversaries.sigma), gamma in "
+           "[set] or [grid]");
+    }
+  } else {
+    if (base == nullptr || !base->is_string()) {
+      Fail(source,
+           "base",
+           "missing or not a string",
+           "add base = \"scenario.toml\" (path relative to the sweep file)");
+    }
+    fs::path base_path(*base->value<std::string>());
+    if (base_path.is_relative()) base_path = fs::path(directory) / base_path;
+    spec.base_path = base_path.lexically_normal().string();
+    spec.base_text = ReadText(spec.base_path, "base scenario");
+  }
+  if (const toml::node* detect = root.get("detect_cycles")) {
+    if (!detect->is_boolean())
+      Fail(source, "detect_cycles", "not a boolean", "write true or false");
+    spec.detect_cycles = *detect->value<bool>();
+  }
+  if (const toml::node* seed = root.get("seed")) {
+    if (!seed->is_integer() || *seed->value<std::int64_t>() < 0) {
+      Fail(source, "seed", "must be an integer >= 0", "write e.g. seed = 1");
+    }
+    spec.seed = static_cast<std::uint64_t>(*seed->value<std::int64_t>());
+  }
+  if (const toml::node* fixed = root.get("set")) {
+    if (!fixed->is_table()) Fail(source, "set", "not a table", "write a [set] section");
+    std::map<std::string, const toml::node*> flat;
+    Flatten(*fixed->as_table(), "", flat);
+    for (const auto& [key, node] : flat) {
+      if (IsCountKey(key))
+        Fail(source, "set." + key, "team counts are swept keys", "move it to [grid]");
+      spec.fixed.emplace_back(key, ValueList(*node, source, "set." + key, true).at(0));
+    }
+  }
+
+  const toml::node* grid = root.get("grid");
+  const toml::node* runs = root.get("runs");
+  if ((grid == nullptr) == (runs == nullptr)) {
+    Fail(source,
+         grid ? "runs" : "grid",
+         grid ? "both [grid] and [[runs]] given" : "no runs",
+         "give either a [grid] table or a list of [[runs]] tables");
+  }
+  if (grid != nullptr) {
+    if (!grid->is_table()) Fail(source, "grid", "not a table", "write a [grid] section");
+    std::map<std::string, const toml::node*> flat;
+    Flatten(*grid->as_table(), "", flat);
+    if (flat.empty()) Fail(source, "grid", "empty", "give at least one key = [values]");
+    std::vector<std::vector<std::string>> axes;
+    long total = 1;
+    for (const auto& [key, node] : flat) {
+      spec.keys.push_back(key);
+      axes.push_back(ValueList(*node, source, "grid." + key, false));
+      total *= static_cast<long>(axes.back().size());
+      if (total > kMaxRuns) Fail(source, "grid", "more than 10^7 runs", "use a coarser grid");
+    }
+    // Cartesian product, keys in sorted order, the last key varying fastest.
+    for (long i = 0; i < total; ++i) {
+      std::vector<std::string> row(axes.size());
+      long rest = i;
+      for (std::size_t k = axes.size(); k-- > 0;) {
+        const long n = static_cast<long>(axes[k].size());
+        row[k] = axes[k][static_cast<std::size_t>(rest % n)];
+        rest /= n;
+      }
+      spec.values.push_back(std::move(row));
+    }
+  } else {
+    const toml::array* list = runs->as_array();
+    if (list == nullptr || list->empty() || !list->is_array_of_tables()) {
+      Fail(source, "runs", "expected a list of tables", "write one [[runs]] section per run");
+    }
+    for (std::size_t r = 0; r < list->size(); ++r) {
+      std::map<std::string, const toml::node*> flat;
+      Flatten(*list->get(r)->as_table(), "", flat);
+      std::vector<std::string> keys;
+      std::vector<std::string> row;
+      for (const auto& [key, node] : flat) {
+        keys.push_back(key);
+        row.push_back(
+            ValueList(*node, source, "runs[" + std::to_string(r) + "]." + key, true).at(0));
+      }
+      if (r == 0) spec.keys = keys;
+      if (keys != spec.keys) {
+        Fail(source,
+             "runs[" + std::to_string(r) + "]",
+             "sets different keys from runs[0]",
+             "give every run the same keys");
+      }
+      spec.values.push_back(std::move(row));
+    }
+  }
+  for (const std::string& key : spec.keys) {
+    if (IsCountKey(key)) {
+      for (std::size_t r = 0; r < spec.values.size(); ++r) {
+        const std::size_t k = static_cast<std::size_t>(
+            std::find(spec.keys.begin(), spec.keys.end(), key) - spec.keys.begin());
+        const std::string& v = spec.values[r][k];
+        long count = 0;
+        const auto [end, error] = std::from_chars(v.data(), v.data() + v.size(), count);
+        if (error != std::errc() || end != v.data() + v.size() || count < 1 ||
+            count > kMaxTeamSize) {
+          Fail(source, key, "value " + v + " is not a team size", "give integers from 1 to 10000");
+        }
+      }
+    }
+  }
+  if (reduced) {
+    // Unknown keys are reported once, by name, before the per-run checks.
+    const auto check_key = [&](const std::string& key, const std::string& where) {
+      if (std::find(kReducedSweepKeys.begin(), kReducedSweepKeys.end(), key) ==
+          kReducedSweepKeys.end()) {
+        std::string known;
+        for (const std::string& k : kReducedSweepKeys) known += (known.empty() ? "" : ", ") + k;
+        Fail(source, where + key, "not a key of task = \"reduced\"", "use one of " + known);
+      }
+    };
+    for (const auto& [key, value] : spec.fixed) check_key(key, "set.");
+    for (const std::string& key : spec.keys) check_key(key, grid != nullptr ? "grid." : "runs.");
+  }
+  // Every run must give a valid scenario: report a bad value now, naming the
+  // run, rather than as a failed row later.
+  for (int i = 0; i < spec.size(); ++i) {
+    try {
+      if (reduced) {
+        BuildReducedRun(spec, i);
+      } else {
+        BuildRunScenario(spec, i);
+      }
+    } catch (const ScenarioError& error) {
+      throw ScenarioError(source + ": run " + std::to_string(i) + ": " + error.what());
+    }
+  }
+  return spec;
+}
+
+SweepSpec LoadSweep(const std::string& path) {
+  const std::string text = ReadText(path, "sweep file");
+  std::string directory = fs::path(path).parent_path().string();
+  if (directory.empty()) directory = ".";
+  return ParseSweep(text, path, directory);
+}
+
+Scenario BuildRunScenario(const SweepSpec& spec, int index) {
+  if (index < 0 || index >= spec.size()) {
+    throw std::out_of_range("BuildRunScenario: run " + std::to_string(index) + " of " +
+                            std::to_string(spec.size()));
+  }
+  if (spec.task == SweepTask::kReduced) {
+    throw ScenarioError(spec.source +
+                        ": task = \"reduced\" runs the 1-D game, which has no "
+                        "planar scenario");
+  }
+  ScenarioOverrides overrides = spec.fixed;
+  int agents = 0;
+  int adversaries = 0;
+  for (std::size_t k = 0; k < spec.keys.size(); ++k) {
+    const std::string& key = spec.keys[k];
+    const std::string& value = spec.values[static_cast<std::size_t>(index)][k];
+    if (key == kAgentsCount) {
+      agents = std::stoi(value);
+    } else if (key == kAdversariesCount) {
+      adversaries = std::stoi(value);
+    } else {
+      overrides.emplace_back(key, value);
+    }
+  }
+  Scenario scenario = ParseScenario(spec.base_text, spec.base_path, overrides);
+  const ConvexPolygon& domain = scenario.params.domain;
+  if (agents > 0) {
+    scenario.initial.p =
+        RandomTeam(domain, agents, RunSeed(spec.seed, index, 0), true, kAgentsCount);
+  }
+  if (adversaries > 0) {
+    std::vector<double>& sigma = scenario.params.sigma;
+    const bool uniform =
+        std::all_of(sigma.begin(), sigma.end(), [&](double s) { return s == sigma.front(); });
+    if (!uniform) {
+      throw ScenarioError(std::string(kAdversariesCount) +
+                          ": the base scenario gives one sigma per adversary; give a single "
+                          "adversaries.sigma (in the base or in [set]) to sweep the count");
+    }
+    sigma.assign(static_cast<std::size_t>(adversaries), sigma.front());
+    scenario.initial.s =
+        RandomTeam(domain, adversaries, RunSeed(spec.seed, index, 1), false, kAdversariesCount);
+  }
+  return scenario;
+}
+
+// ---------------------------------------------------------------- reduced --
+
+const std::vector<std::string> kReducedSweepKeys = {"domain.a",
+                                                    "domain.b",
+                                                    "epsilon",
+                                                    "adversaries.sigma",
+                                                    "gamma",
+                                                    "agents.gain",
+                                                    "adversaries.gain",
+                                                    "agents.position",
+                                                    "adversaries.position",
+                                                    "simulation.t_end",
+                                                    "simulation.output_dt",
+                                                    "simulation.rtol",
+                                                    "simulation.atol",
+                                                    "simulation.converge_tol"};
+
+const char* ToString(SweepTask task) {
+  switch (task) {
+    case SweepTask::kSimulate:
+      return "simulate";
+    case SweepTask::kAnalyze:
+      return "analyze";
+    case SweepTask::kReduced:
+      return "reduced";
+  }
+  return "simulate";
+}
+
+ReducedRun BuildReducedRun(const SweepSpec& spec, int index) {
+  if (spec.task != SweepTask::kReduced) {
+    throw std::logic_error("BuildReducedRun: the sweep's task is not reduced");
+  }
+  if (index < 0 || index >= spec.size()) {
+    throw std::out_of_range("BuildReducedRun: run " + std::to_string(index) + " of " +
+                            std::to_string(spec.size()));
+  }
+  // Fixed values first, then the swept ones (a swept key overrides [set]).
+  std::map<std::string, double> value;
+  const auto put = [&](const std::string& key, const std::string& text) {
+    double v = 0.0;
+    const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), v);
+    if (error != std::errc() || end != text.data() + text.size() || !std::isfinite(v)) {
+      throw ScenarioError(key + ": '" + text + "' is not a finite number; write a number");
+    }
+    value[key] = v;
+  };
+  for (const auto& [key, text] : spec.fixed) put(key, text);
+  for (std::size_t k = 0; k < spec.keys.size(); ++k) {
+    put(spec.keys[k], spec.values[static_cast<std::size_t>(index)][k]);
+  }
+  const auto get = [&](const char* key, double fallback) {
+    const auto it = value.find(key);
+    return it == value.end() ? fallback : it->second;
+  };
+  const auto positive = [&](const char* key, double v) {
+    if (!(v > 0.0)) throw ScenarioError(std::string(key) + ": must be > 0; give a positive number");
+    return v;
+  };
+
+  ReducedRun run;
+  run.params.a = get("domain.a", -1.0);
+  run.params.b = get("domain.b", 1.0);
+  if (!(run.params.a < run.params.b)) {
+    throw ScenarioError(
+        "domain.a, domain.b: need a < b; give an interval with domain.a < domain.b");
+  }
+  const double length = run.params.b - run.params.a;
+  const bool has_epsilon = value.count("epsilon") != 0;
+  const bool has_sigma = value.count("adversaries.sigma") != 0;
+  if (has_epsilon == has_sigma) {
+    throw ScenarioError(std::string("epsilon, adversaries.sigma: ") +
+                        (has_epsilon ? "both given" : "neither given") +
+                        "; give exactly one of them (epsilon = (b - a) / (2 sigma))");
+  }
+  run.params.sigma = has_sigma ? positive("adversaries.sigma", value["adversaries.sigma"])
+                               : length / (2.0 * positive("epsilon", value["epsilon"]));
+  run.params.k_s = positive("adversaries.gain", get("adversaries.gain", 1.0));
+  if (value.count("gamma") != 0 && value.count("agents.gain") != 0) {
+    throw ScenarioError("gamma, agents.gain: both given; give one of them (gamma = k_p / k_s)");
+  }
+  run.params.k_p = value.count("agents.gain") != 0
+                       ? positive("agents.gain", value["agents.gain"])
+                       : positive("gamma", get("gamma", 1.0)) * run.params.k_s;
+  if (!std::isfinite(run.params.sigma) || !std::isfinite(run.params.k_p)) {
+    throw ScenarioError(
+        "epsilon / gamma: the derived sigma or k_p is not finite; use moderate values");
+  }
+  run.p0 = get("agents.position", run.params.a + 0.4 * length);
+  run.s0 = get("adversaries.position", run.params.a + 0.6 * length);
+  ReducedSimulationOptions& sim = run.simulation;
+  sim.t_end = positive("simulation.t_end", get("simulation.t_end", sim.t_end));
+  sim.output_dt = positive("simulation.output_dt", get("simulation.output_dt", sim.output_dt));
+  sim.rtol = positive("simulation.rtol", get("simulation.rtol", sim.rtol));
+  sim.atol = positive("simulation.atol", get("simulation.atol", sim.atol));
+  sim.convergence_tol = get("simulation.converge_tol", sim.convergence_tol);
+  if (!(sim.convergence_tol >= 0.0)) {
+    throw ScenarioError("simulation.converge_tol: must be >= 0 (0 disables the test)");
+  }
+  return run;
+}
+
+}  // namespace covgame

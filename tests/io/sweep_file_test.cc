@@ -1,0 +1,180 @@
+// Tests of sweep files (io/sweep_file.h): the grid/list expansion, seeded
+// random teams, the reduced task's keys, and the errors of bad files.
+#include "covgame/io/sweep_file.h"
+
+#include <gtest/gtest.h>
+
+#include <set>
+#include <string>
+#include <vector>
+
+namespace covgame {
+namespace {
+
+const std::string kExamples = std::string(COVGAME_SOURCE_DIR) + "/examples";
+
+// Short runs of the paper's 3v3 case: t_end = 2 keeps a run at ~0.1 s.
+const char* kSweepText = R"(
+base = "paper_3v3_gamma3.toml"
+seed = 11
+[set]
+simulation.t_end = 2.0
+[grid]
+agents.gain = [1.0, 2.0, 3.0]
+adversaries.sigma = { from = 20.0, to = 30.0, count = 2 }
+agents.count = [2, 3]
+)";
+
+TEST(SweepParseTest, GridIsCartesianProductLastKeyFastest) {
+  const SweepSpec spec = ParseSweep(kSweepText, "test.toml", kExamples);
+  ASSERT_EQ(spec.size(), 3 * 2 * 2);
+  // Keys in sorted order.
+  ASSERT_EQ(spec.keys,
+            (std::vector<std::string>{"adversaries.sigma", "agents.count", "agents.gain"}));
+  EXPECT_EQ(spec.values[0], (std::vector<std::string>{"20", "2", "1"}));
+  EXPECT_EQ(spec.values[1], (std::vector<std::string>{"20", "2", "2"}));
+  EXPECT_EQ(spec.values[3], (std::vector<std::string>{"20", "3", "1"}));
+  EXPECT_EQ(spec.values[11], (std::vector<std::string>{"30", "3", "3"}));
+  std::set<std::vector<std::string>> distinct(spec.values.begin(), spec.values.end());
+  EXPECT_EQ(distinct.size(), 12u);
+}
+
+TEST(SweepParseTest, ListOfRunsAndFixedOverrides) {
+  const SweepSpec spec = ParseSweep(R"(
+base = "paper_3v3_gamma3.toml"
+[set]
+"simulation.t_end" = 5
+[[runs]]
+agents.gain = 1.5
+[[runs]]
+agents.gain = 2.5
+)",
+                                    "test.toml",
+                                    kExamples);
+  ASSERT_EQ(spec.size(), 2);
+  const Scenario run1 = BuildRunScenario(spec, 1);
+  EXPECT_EQ(run1.params.k_p, 2.5);
+  EXPECT_EQ(run1.simulation.t_end, 5.0);
+  // No count key: the base positions are kept.
+  EXPECT_EQ(run1.initial.M(), 3);
+  EXPECT_EQ(run1.initial.p[0], Vec2(33.0, 17.0));
+}
+
+TEST(SweepParseTest, RejectsBadFilesWithScenarioError) {
+  const std::string base = "base = \"paper_3v3_gamma3.toml\"\n";
+  EXPECT_THROW(ParseSweep(base, "t.toml", kExamples), ScenarioError);  // no runs
+  EXPECT_THROW(ParseSweep(base + "bogus = 1\n[grid]\nagents.gain = [1]\n", "t.toml", kExamples),
+               ScenarioError);
+  EXPECT_THROW(ParseSweep(base + "[grid]\nagents.gain = [1, -2]\n", "t.toml", kExamples),
+               ScenarioError);  // run 1 invalid
+  EXPECT_THROW(ParseSweep(base + "[grid]\nagents.positions = [1]\n", "t.toml", kExamples),
+               ScenarioError);  // not a scalar key
+  EXPECT_THROW(ParseSweep(base + "[grid]\nagents.count = [0]\n", "t.toml", kExamples),
+               ScenarioError);
+  EXPECT_THROW(
+      ParseSweep(base + "task = \"optimise\"\n[grid]\nagents.gain = [1]\n", "t.toml", kExamples),
+      ScenarioError);
+  EXPECT_THROW(
+      ParseSweep("base = \"missing.toml\"\n[grid]\nagents.gain = [1]\n", "t.toml", kExamples),
+      ScenarioError);
+}
+
+TEST(SweepParseTest, RandomTeamsAreSeededPerRunAndInsideTheDomain) {
+  const SweepSpec spec = ParseSweep(kSweepText, "test.toml", kExamples);
+  const Scenario a = BuildRunScenario(spec, 3);
+  const Scenario b = BuildRunScenario(spec, 3);
+  ASSERT_EQ(a.initial.M(), 3);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(a.initial.p[i], b.initial.p[i]);  // same run, same draw
+    EXPECT_TRUE(a.params.domain.Contains(a.initial.p[i]));
+  }
+  // Runs 3 and 9 differ only in sigma, yet get independent draws.
+  const Scenario c = BuildRunScenario(spec, 9);
+  EXPECT_NE(a.initial.p[0], c.initial.p[0]);
+  // Adversaries are not swept: the base positions.
+  EXPECT_EQ(a.initial.s[0], Vec2(100.0, 32.0));
+}
+
+// The 1-D game on [-1, 1]: at epsilon = 2 the Hopf threshold is
+// gamma_H = mu4/mu2 - 1 = 0.8303 (docs/bifurcation.md, AUTO-07p agrees to
+// 1e-9) and the bifurcation is supercritical (l1 < 0): stable cycles for
+// gamma < gamma_H, a stable midpoint above. At epsilon = 1 < epsilon_c the
+// midpoint is a local Nash equilibrium, stable for every gamma.
+const char* kReducedText = R"(
+task = "reduced"
+[set]
+simulation.t_end = 400.0
+[grid]
+epsilon = [1.0, 2.0, 3.0]
+gamma = [0.3, 0.6, 1.2, 2.0]
+)";
+
+TEST(SweepReducedTest, ParsesKeysDefaultsAndDerivedSigma) {
+  const SweepSpec spec = ParseSweep(kReducedText, "reduced.toml", kExamples);
+  ASSERT_EQ(spec.task, SweepTask::kReduced);
+  ASSERT_EQ(spec.size(), 12);
+  EXPECT_TRUE(spec.base_path.empty());
+  EXPECT_EQ(spec.keys, (std::vector<std::string>{"epsilon", "gamma"}));
+  const ReducedRun run = BuildReducedRun(spec, 5);  // epsilon 2, gamma 0.6
+  EXPECT_EQ(run.params.a, -1.0);
+  EXPECT_EQ(run.params.b, 1.0);
+  EXPECT_DOUBLE_EQ(run.params.sigma, 0.5);
+  EXPECT_DOUBLE_EQ(run.epsilon(), 2.0);
+  EXPECT_DOUBLE_EQ(run.params.k_p, 0.6);
+  EXPECT_EQ(run.params.k_s, 1.0);
+  EXPECT_DOUBLE_EQ(run.p0, -0.2);
+  EXPECT_DOUBLE_EQ(run.s0, 0.2);
+  EXPECT_EQ(run.simulation.t_end, 400.0);
+  EXPECT_THROW(BuildRunScenario(spec, 0), ScenarioError);
+
+  // sigma instead of epsilon, agents.gain instead of gamma, another interval.
+  const SweepSpec other = ParseSweep(R"(
+task = "reduced"
+[set]
+domain.a = 0.0
+domain.b = 100.0
+adversaries.gain = 2.0
+[[runs]]
+adversaries.sigma = 25.0
+agents.gain = 1.0
+)",
+                                     "reduced.toml",
+                                     kExamples);
+  const ReducedRun r = BuildReducedRun(other, 0);
+  EXPECT_DOUBLE_EQ(r.epsilon(), 2.0);
+  EXPECT_DOUBLE_EQ(r.gamma(), 0.5);
+  EXPECT_DOUBLE_EQ(r.p0, 40.0);
+  EXPECT_DOUBLE_EQ(r.s0, 60.0);
+}
+
+TEST(SweepReducedTest, RejectsBadReducedFiles) {
+  const std::string head = "task = \"reduced\"\n";
+  // No epsilon or sigma; both; a base; a planar key; a bad interval; gamma <= 0.
+  EXPECT_THROW(ParseSweep(head + "[grid]\ngamma = [1]\n", "t.toml", kExamples), ScenarioError);
+  EXPECT_THROW(
+      ParseSweep(
+          head + "[set]\nadversaries.sigma = 1\n[grid]\nepsilon = [1]\n", "t.toml", kExamples),
+      ScenarioError);
+  EXPECT_THROW(ParseSweep("base = \"paper_3v3_gamma3.toml\"\n" + head + "[grid]\nepsilon = [1]\n",
+                          "t.toml",
+                          kExamples),
+               ScenarioError);
+  EXPECT_THROW(
+      ParseSweep(head + "[grid]\nepsilon = [1]\nagents.count = [2]\n", "t.toml", kExamples),
+      ScenarioError);
+  EXPECT_THROW(
+      ParseSweep(head + "[set]\ndomain.a = 2\n[grid]\nepsilon = [1]\n", "t.toml", kExamples),
+      ScenarioError);
+  EXPECT_THROW(ParseSweep(head + "[grid]\nepsilon = [1]\ngamma = [1, 0]\n", "t.toml", kExamples),
+               ScenarioError);
+  try {
+    ParseSweep(head + "[grid]\nepsilon = [1]\nsimulation.bogus = [1]\n", "t.toml", kExamples);
+    FAIL() << "no error";
+  } catch (const ScenarioError& error) {
+    EXPECT_NE(std::string(error.what()).find("simulation.bogus"), std::string::npos)
+        << error.what();
+  }
+}
+
+}  // namespace
+}  // namespace covgame
