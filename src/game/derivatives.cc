@@ -30,7 +30,7 @@
 #include <vector>
 
 #include "covgame/integrals/gaussian_moments.h"
-#include "internal/hessian_assembly.h"
+#include "game/hessian_assembly.h"
 
 namespace covgame {
 namespace {

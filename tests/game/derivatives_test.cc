@@ -11,7 +11,7 @@
 
 #include "covgame/analysis/finite_difference.h"
 #include "covgame/game/game.h"
-#include "internal/hessian_assembly.h"
+#include "game/hessian_assembly.h"
 #include "support/test_util.h"
 
 namespace covgame {
