@@ -201,6 +201,104 @@ std::string ReadText(const std::string& path, const std::string& what) {
 }
 
 // Splits one CSV line (no trailing newline) into fields; double-quoted fields
+// The runs of [grid] (the Cartesian product of its value lists) or of
+// [[runs]]: spec.keys and spec.values.
+void ExpandRuns(const toml::table& root, const std::string& source, SweepSpec& spec) {
+  const toml::node* grid = root.get("grid");
+  const toml::node* runs = root.get("runs");
+  if ((grid == nullptr) == (runs == nullptr)) {
+    Fail(source,
+         grid ? "runs" : "grid",
+         grid ? "both [grid] and [[runs]] given" : "no runs",
+         "give either a [grid] table or a list of [[runs]] tables");
+  }
+  if (grid != nullptr) {
+    if (!grid->is_table()) Fail(source, "grid", "not a table", "write a [grid] section");
+    std::map<std::string, const toml::node*> flat;
+    Flatten(*grid->as_table(), "", flat);
+    if (flat.empty()) Fail(source, "grid", "empty", "give at least one key = [values]");
+    std::vector<std::vector<std::string>> axes;
+    long total = 1;
+    for (const auto& [key, node] : flat) {
+      spec.keys.push_back(key);
+      axes.push_back(ValueList(*node, source, "grid." + key, false));
+      total *= static_cast<long>(axes.back().size());
+      if (total > kMaxRuns) Fail(source, "grid", "more than 10^7 runs", "use a coarser grid");
+    }
+    // Cartesian product, keys in sorted order, the last key varying fastest.
+    for (long i = 0; i < total; ++i) {
+      std::vector<std::string> row(axes.size());
+      long rest = i;
+      for (std::size_t k = axes.size(); k-- > 0;) {
+        const long n = static_cast<long>(axes[k].size());
+        row[k] = axes[k][static_cast<std::size_t>(rest % n)];
+        rest /= n;
+      }
+      spec.values.push_back(std::move(row));
+    }
+  } else {
+    const toml::array* list = runs->as_array();
+    if (list == nullptr || list->empty() || !list->is_array_of_tables()) {
+      Fail(source, "runs", "expected a list of tables", "write one [[runs]] section per run");
+    }
+    for (std::size_t r = 0; r < list->size(); ++r) {
+      std::map<std::string, const toml::node*> flat;
+      Flatten(*list->get(r)->as_table(), "", flat);
+      std::vector<std::string> keys;
+      std::vector<std::string> row;
+      for (const auto& [key, node] : flat) {
+        keys.push_back(key);
+        row.push_back(
+            ValueList(*node, source, "runs[" + std::to_string(r) + "]." + key, true).at(0));
+      }
+      if (r == 0) spec.keys = keys;
+      if (keys != spec.keys) {
+        Fail(source,
+             "runs[" + std::to_string(r) + "]",
+             "sets different keys from runs[0]",
+             "give every run the same keys");
+      }
+      spec.values.push_back(std::move(row));
+    }
+  }
+}
+
+// Team sizes of the count keys; for task = "reduced", every key one of
+// kReducedSweepKeys (reported once, by name, before the per-run checks).
+void CheckSweptKeys(const toml::table& root,
+                    const std::string& source,
+                    bool reduced,
+                    const SweepSpec& spec) {
+  const bool grid = root.get("grid") != nullptr;
+  for (const std::string& key : spec.keys) {
+    if (IsCountKey(key)) {
+      for (std::size_t r = 0; r < spec.values.size(); ++r) {
+        const std::size_t k = static_cast<std::size_t>(
+            std::find(spec.keys.begin(), spec.keys.end(), key) - spec.keys.begin());
+        const std::string& v = spec.values[r][k];
+        long count = 0;
+        const auto [end, error] = std::from_chars(v.data(), v.data() + v.size(), count);
+        if (error != std::errc() || end != v.data() + v.size() || count < 1 ||
+            count > kMaxTeamSize) {
+          Fail(source, key, "value " + v + " is not a team size", "give integers from 1 to 10000");
+        }
+      }
+    }
+  }
+  if (reduced) {
+    const auto check_key = [&](const std::string& key, const std::string& where) {
+      if (std::find(kReducedSweepKeys.begin(), kReducedSweepKeys.end(), key) ==
+          kReducedSweepKeys.end()) {
+        std::string known;
+        for (const std::string& k : kReducedSweepKeys) known += (known.empty() ? "" : ", ") + k;
+        Fail(source, where + key, "not a key of task = \"reduced\"", "use one of " + known);
+      }
+    };
+    for (const auto& [key, value] : spec.fixed) check_key(key, "set.");
+    for (const std::string& key : spec.keys) check_key(key, grid ? "grid." : "runs.");
+  }
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------- parsing --
@@ -288,91 +386,8 @@ SweepSpec ParseSweep(const std::string& toml_text,
     }
   }
 
-  const toml::node* grid = root.get("grid");
-  const toml::node* runs = root.get("runs");
-  if ((grid == nullptr) == (runs == nullptr)) {
-    Fail(source,
-         grid ? "runs" : "grid",
-         grid ? "both [grid] and [[runs]] given" : "no runs",
-         "give either a [grid] table or a list of [[runs]] tables");
-  }
-  if (grid != nullptr) {
-    if (!grid->is_table()) Fail(source, "grid", "not a table", "write a [grid] section");
-    std::map<std::string, const toml::node*> flat;
-    Flatten(*grid->as_table(), "", flat);
-    if (flat.empty()) Fail(source, "grid", "empty", "give at least one key = [values]");
-    std::vector<std::vector<std::string>> axes;
-    long total = 1;
-    for (const auto& [key, node] : flat) {
-      spec.keys.push_back(key);
-      axes.push_back(ValueList(*node, source, "grid." + key, false));
-      total *= static_cast<long>(axes.back().size());
-      if (total > kMaxRuns) Fail(source, "grid", "more than 10^7 runs", "use a coarser grid");
-    }
-    // Cartesian product, keys in sorted order, the last key varying fastest.
-    for (long i = 0; i < total; ++i) {
-      std::vector<std::string> row(axes.size());
-      long rest = i;
-      for (std::size_t k = axes.size(); k-- > 0;) {
-        const long n = static_cast<long>(axes[k].size());
-        row[k] = axes[k][static_cast<std::size_t>(rest % n)];
-        rest /= n;
-      }
-      spec.values.push_back(std::move(row));
-    }
-  } else {
-    const toml::array* list = runs->as_array();
-    if (list == nullptr || list->empty() || !list->is_array_of_tables()) {
-      Fail(source, "runs", "expected a list of tables", "write one [[runs]] section per run");
-    }
-    for (std::size_t r = 0; r < list->size(); ++r) {
-      std::map<std::string, const toml::node*> flat;
-      Flatten(*list->get(r)->as_table(), "", flat);
-      std::vector<std::string> keys;
-      std::vector<std::string> row;
-      for (const auto& [key, node] : flat) {
-        keys.push_back(key);
-        row.push_back(
-            ValueList(*node, source, "runs[" + std::to_string(r) + "]." + key, true).at(0));
-      }
-      if (r == 0) spec.keys = keys;
-      if (keys != spec.keys) {
-        Fail(source,
-             "runs[" + std::to_string(r) + "]",
-             "sets different keys from runs[0]",
-             "give every run the same keys");
-      }
-      spec.values.push_back(std::move(row));
-    }
-  }
-  for (const std::string& key : spec.keys) {
-    if (IsCountKey(key)) {
-      for (std::size_t r = 0; r < spec.values.size(); ++r) {
-        const std::size_t k = static_cast<std::size_t>(
-            std::find(spec.keys.begin(), spec.keys.end(), key) - spec.keys.begin());
-        const std::string& v = spec.values[r][k];
-        long count = 0;
-        const auto [end, error] = std::from_chars(v.data(), v.data() + v.size(), count);
-        if (error != std::errc() || end != v.data() + v.size() || count < 1 ||
-            count > kMaxTeamSize) {
-          Fail(source, key, "value " + v + " is not a team size", "give integers from 1 to 10000");
-        }
-      }
-    }
-  }
-  if (reduced) {
-    // Unknown keys are reported once, by name, before the per-run checks.
-    const auto check_key = [&](const std::string& key, const std::string& where) {
-      if (std::find(kReducedSweepKeys.begin(), kReducedSweepKeys.end(), key) ==
-          kReducedSweepKeys.end()) {
-        std::string known;
-        for (const std::string& k : kReducedSweepKeys) known += (known.empty() ? "" : ", ") + k;
-        Fail(source, where + key, "not a key of task = \"reduced\"", "use one of " + known);
-      }
-    };
-    for (const auto& [key, value] : spec.fixed) check_key(key, "set.");
-    for (const std::string& key : spec.keys) check_key(key, grid != nullptr ? "grid." : "runs.");
-  }
+  ExpandRuns(root, source, spec);
+  CheckSweptKeys(root, source, reduced, spec);
   // Every run must give a valid scenario: report a bad value now, naming the
   // run, rather than as a failed row later.
   for (int i = 0; i < spec.size(); ++i) {
