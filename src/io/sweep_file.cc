@@ -411,6 +411,18 @@ SweepSpec LoadSweep(const std::string& path) {
   return ParseSweep(text, path, directory);
 }
 
+bool IsReducedSweepFile(const fs::path& path) {
+  std::error_code error;
+  if (!fs::is_regular_file(path, error)) return false;
+  try {
+    const toml::table root = toml::parse_file(path.string());
+    return root["task"].value_or(std::string()) == ToString(SweepTask::kReduced);
+  } catch (const toml::parse_error& parse) {
+    throw ScenarioError(path.string() + ": not a sweep file (" + std::string(parse.description()) +
+                        "); rerun the sweep");
+  }
+}
+
 Scenario BuildRunScenario(const SweepSpec& spec, int index) {
   if (index < 0 || index >= spec.size()) {
     throw std::out_of_range("BuildRunScenario: run " + std::to_string(index) + " of " +

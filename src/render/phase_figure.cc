@@ -2,8 +2,6 @@
 // a gnuplot figure.
 #include "covgame/render/phase_figure.h"
 
-#include <toml++/toml.h>
-
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -131,17 +129,12 @@ double HalfSpacing(std::vector<double> values) {
   return magnitude > 0.0 ? kSingleValueFraction * magnitude : 0.5;
 }
 
-// Whether DIR/sweep.toml says task = "reduced" (false when there is no
-// copy, e.g. a results.csv written by hand).
+// Whether DIR/sweep.toml says task = "reduced" (IsReducedSweepFile).
 bool SweepCopyIsReduced(const fs::path& sweep_copy) {
-  std::error_code error;
-  if (!fs::is_regular_file(sweep_copy, error)) return false;
   try {
-    const toml::table root = toml::parse_file(sweep_copy.string());
-    return root["task"].value_or(std::string()) == ToString(SweepTask::kReduced);
-  } catch (const toml::parse_error& parse) {
-    throw RunDirError(sweep_copy.string() + ": not a sweep file (" +
-                      std::string(parse.description()) + "); rerun the sweep");
+    return IsReducedSweepFile(sweep_copy);
+  } catch (const ScenarioError& error) {
+    throw RunDirError(error.what());
   }
 }
 

@@ -3,7 +3,10 @@
 #include "covgame/io/sweep_file.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
+#include <filesystem>
+#include <fstream>
 #include <set>
 #include <string>
 #include <vector>
@@ -174,6 +177,20 @@ TEST(SweepReducedTest, RejectsBadReducedFiles) {
     EXPECT_NE(std::string(error.what()).find("simulation.bogus"), std::string::npos)
         << error.what();
   }
+}
+
+TEST(SweepFileTest, IsReducedSweepFileReadsTheTaskOnly) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("covgame_sweep_file_test_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  EXPECT_FALSE(IsReducedSweepFile(dir / "missing.toml"));
+  std::ofstream(dir / "reduced.toml") << kReducedText;
+  EXPECT_TRUE(IsReducedSweepFile(dir / "reduced.toml"));
+  std::ofstream(dir / "planar.toml") << kSweepText;
+  EXPECT_FALSE(IsReducedSweepFile(dir / "planar.toml"));
+  std::ofstream(dir / "broken.toml") << "task = \"reduced\n";
+  EXPECT_THROW(IsReducedSweepFile(dir / "broken.toml"), ScenarioError);
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

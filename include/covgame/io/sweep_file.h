@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cstdint>
+#include <filesystem>
 #include <string>
 #include <utility>
 #include <vector>
@@ -58,6 +59,12 @@ SweepSpec LoadSweep(const std::string& path);
 SweepSpec ParseSweep(const std::string& toml_text,
                      const std::string& source,
                      const std::string& directory);
+
+// Whether the sweep file at `path` says task = "reduced", read without
+// validating the rest (DIR/sweep.toml for `covgame phase`); false when there
+// is no such file (e.g. a results.csv written by hand). Throws ScenarioError
+// ("PATH: not a sweep file (...); rerun the sweep") when it is not TOML.
+bool IsReducedSweepFile(const std::filesystem::path& path);
 
 // The scenario of run `index` (0-based): the base, the fixed and swept
 // overrides, and random positions for a team whose count is swept. Throws
