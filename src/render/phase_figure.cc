@@ -2,8 +2,6 @@
 // (x, y, regime) -> a gnuplot figure.
 #include "covgame/render/phase_figure.h"
 
-#include <toml++/toml.h>
-
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -13,10 +11,10 @@
 #include <optional>
 #include <sstream>
 
-#include "covgame/experiments/sweep.h"
 #include "covgame/game/reduced_game.h"
 #include "covgame/io/scenario.h"
-#include "internal/csv.h"
+#include "covgame/io/sweep_file.h"
+#include "covgame/io/sweep_results.h"
 #include "internal/number_format.h"
 
 namespace covgame {
@@ -41,6 +39,16 @@ constexpr RegimeStyle kRegimeStyles[kPhaseRegimeCount] = {
     {"periodic", "#7570b3"},
     {"other (t\\_end, failed)", "#9a9a9a"},
 };
+
+// The results reader's errors as RunDirError, the error of `covgame phase`.
+template <class Read>
+auto AsRunDirError(const Read& read) {
+  try {
+    return read();
+  } catch (const SweepResultsError& error) {
+    throw RunDirError(error.what());
+  }
+}
 
 std::optional<double> ParseNumber(const std::string& text) {
   double value = 0.0;
@@ -118,17 +126,12 @@ double HalfSpacing(std::vector<double> values) {
   return magnitude > 0.0 ? kSingleValueFraction * magnitude : 0.5;
 }
 
-// Whether DIR/sweep.toml says task = "reduced" (false when there is no
-// copy, e.g. a results.csv written by hand).
+// Whether DIR/sweep.toml says task = "reduced" (IsReducedSweepFile).
 bool SweepCopyIsReduced(const fs::path& sweep_copy) {
-  std::error_code error;
-  if (!fs::is_regular_file(sweep_copy, error)) return false;
   try {
-    const toml::table root = toml::parse_file(sweep_copy.string());
-    return root["task"].value_or(std::string()) == ToString(SweepTask::kReduced);
-  } catch (const toml::parse_error& parse) {
-    throw RunDirError(sweep_copy.string() + ": not a sweep file (" +
-                      std::string(parse.description()) + "); rerun the sweep");
+    return IsReducedSweepFile(sweep_copy);
+  } catch (const ScenarioError& error) {
+    throw RunDirError(error.what());
   }
 }
 
@@ -137,8 +140,7 @@ bool SweepCopyIsReduced(const fs::path& sweep_copy) {
 // rows' key columns).
 PhaseData LoadReducedPhaseData(const fs::path& sweep_dir,
                                const fs::path& results,
-                               std::ifstream& in,
-                               const std::vector<std::string>& header,
+                               SweepResultsReader& reader,
                                std::map<std::string, std::size_t>& column,
                                const std::string& x_key,
                                const std::string& y_key) {
@@ -181,16 +183,8 @@ PhaseData LoadReducedPhaseData(const fs::path& sweep_dir,
   data.y_key = y_key;
   data.reduced = true;
   std::vector<std::string> fields;
-  std::string line;
-  int line_number = 1;
-  while (std::getline(in, line)) {
-    ++line_number;
-    if (line.empty()) continue;
-    const std::string where = results.string() + ": line " + std::to_string(line_number);
-    if (!internal::ParseCsvRecord(line, fields) || fields.size() != header.size()) {
-      throw RunDirError(where + " has " + std::to_string(fields.size()) + " fields, the header " +
-                        std::to_string(header.size()) + " (truncated? finish it with --resume)");
-    }
+  while (AsRunDirError([&] { return reader.Next(fields); })) {
+    const std::string where = results.string() + ": line " + std::to_string(reader.line_number());
     const std::optional<double> index = ParseNumber(fields[0]);
     if (!index || *index < 0 || *index >= spec.size()) {
       throw RunDirError(where + ": index '" + fields[0] + "' is not a run of " + copy.string());
@@ -261,18 +255,8 @@ PhaseData LoadPhaseData(const fs::path& sweep_dir,
   const std::string x_key = !x_key_in.empty() ? x_key_in : (reduced ? kEpsilonKey : kGammaKey);
   const std::string y_key =
       !y_key_in.empty() ? y_key_in : (reduced ? kGammaKey : kAdversariesSigma);
-  std::ifstream in(results, std::ios::binary);
-  if (!in) {
-    throw RunDirError(results.string() +
-                      ": cannot read; give the --out directory of a "
-                      "finished `covgame sweep`");
-  }
-  std::string line;
-  std::vector<std::string> header;
-  if (!std::getline(in, line) || !internal::ParseCsvRecord(line, header) ||
-      header.front() != "index") {
-    throw RunDirError(results.string() + ": line 1 is not a sweep results header");
-  }
+  SweepResultsReader reader = AsRunDirError([&] { return SweepResultsReader(sweep_dir); });
+  const std::vector<std::string>& header = reader.header();
   std::map<std::string, std::size_t> column;
   for (std::size_t k = 0; k < header.size(); ++k) column[header[k]] = k;
   for (const char* required : {"status", "nash_class"}) {
@@ -282,7 +266,7 @@ PhaseData LoadPhaseData(const fs::path& sweep_dir,
     }
   }
 
-  if (reduced) return LoadReducedPhaseData(sweep_dir, results, in, header, column, x_key, y_key);
+  if (reduced) return LoadReducedPhaseData(sweep_dir, results, reader, column, x_key, y_key);
 
   FixedValues fixed(sweep_dir / kSweepCopyName);
   // Per key: a column index, or a fixed value for every row.
@@ -323,15 +307,8 @@ PhaseData LoadPhaseData(const fs::path& sweep_dir,
   data.x_key = x_key;
   data.y_key = y_key;
   std::vector<std::string> fields;
-  int line_number = 1;
-  while (std::getline(in, line)) {
-    ++line_number;
-    if (line.empty()) continue;
-    if (!internal::ParseCsvRecord(line, fields) || fields.size() != header.size()) {
-      throw RunDirError(results.string() + ": line " + std::to_string(line_number) + " has " +
-                        std::to_string(fields.size()) + " fields, the header " +
-                        std::to_string(header.size()) + " (truncated? finish it with --resume)");
-    }
+  while (AsRunDirError([&] { return reader.Next(fields); })) {
+    const int line_number = reader.line_number();
     PhasePoint point;
     const std::optional<double> index = ParseNumber(fields[0]);
     if (!index) {

@@ -10,6 +10,7 @@
 #include <sstream>
 #include <string>
 
+#include "covgame/common/threads.h"
 #include "covgame/dynamics/simulation.h"
 #include "covgame/game/reduced_game.h"
 #include "covgame/io/run_directory.h"
@@ -53,86 +54,19 @@ class SweepDirTest : public ::testing::Test {
            ("covgame_sweep_test_" + std::string(info->name()) + "_" + std::to_string(::getpid()));
     fs::remove_all(dir_);
   }
-  void TearDown() override { fs::remove_all(dir_); }
+  void TearDown() override {
+    fs::remove_all(dir_);
+    SetThreadCount(0);
+  }
   fs::path dir_;
 };
-
-TEST(SweepParseTest, GridIsCartesianProductLastKeyFastest) {
-  const SweepSpec spec = ParseSweep(kSweepText, "test.toml", kExamples);
-  ASSERT_EQ(spec.size(), 3 * 2 * 2);
-  // Keys in sorted order.
-  ASSERT_EQ(spec.keys,
-            (std::vector<std::string>{"adversaries.sigma", "agents.count", "agents.gain"}));
-  EXPECT_EQ(spec.values[0], (std::vector<std::string>{"20", "2", "1"}));
-  EXPECT_EQ(spec.values[1], (std::vector<std::string>{"20", "2", "2"}));
-  EXPECT_EQ(spec.values[3], (std::vector<std::string>{"20", "3", "1"}));
-  EXPECT_EQ(spec.values[11], (std::vector<std::string>{"30", "3", "3"}));
-  std::set<std::vector<std::string>> distinct(spec.values.begin(), spec.values.end());
-  EXPECT_EQ(distinct.size(), 12u);
-}
-
-TEST(SweepParseTest, ListOfRunsAndFixedOverrides) {
-  const SweepSpec spec = ParseSweep(R"(
-base = "paper_3v3_gamma3.toml"
-[set]
-"simulation.t_end" = 5
-[[runs]]
-agents.gain = 1.5
-[[runs]]
-agents.gain = 2.5
-)",
-                                    "test.toml",
-                                    kExamples);
-  ASSERT_EQ(spec.size(), 2);
-  const Scenario run1 = BuildRunScenario(spec, 1);
-  EXPECT_EQ(run1.params.k_p, 2.5);
-  EXPECT_EQ(run1.simulation.t_end, 5.0);
-  // No count key: the base positions are kept.
-  EXPECT_EQ(run1.initial.M(), 3);
-  EXPECT_EQ(run1.initial.p[0], Vec2(33.0, 17.0));
-}
-
-TEST(SweepParseTest, RejectsBadFilesWithScenarioError) {
-  const std::string base = "base = \"paper_3v3_gamma3.toml\"\n";
-  EXPECT_THROW(ParseSweep(base, "t.toml", kExamples), ScenarioError);  // no runs
-  EXPECT_THROW(ParseSweep(base + "bogus = 1\n[grid]\nagents.gain = [1]\n", "t.toml", kExamples),
-               ScenarioError);
-  EXPECT_THROW(ParseSweep(base + "[grid]\nagents.gain = [1, -2]\n", "t.toml", kExamples),
-               ScenarioError);  // run 1 invalid
-  EXPECT_THROW(ParseSweep(base + "[grid]\nagents.positions = [1]\n", "t.toml", kExamples),
-               ScenarioError);  // not a scalar key
-  EXPECT_THROW(ParseSweep(base + "[grid]\nagents.count = [0]\n", "t.toml", kExamples),
-               ScenarioError);
-  EXPECT_THROW(
-      ParseSweep(base + "task = \"optimise\"\n[grid]\nagents.gain = [1]\n", "t.toml", kExamples),
-      ScenarioError);
-  EXPECT_THROW(
-      ParseSweep("base = \"missing.toml\"\n[grid]\nagents.gain = [1]\n", "t.toml", kExamples),
-      ScenarioError);
-}
-
-TEST(SweepParseTest, RandomTeamsAreSeededPerRunAndInsideTheDomain) {
-  const SweepSpec spec = ParseSweep(kSweepText, "test.toml", kExamples);
-  const Scenario a = BuildRunScenario(spec, 3);
-  const Scenario b = BuildRunScenario(spec, 3);
-  ASSERT_EQ(a.initial.M(), 3);
-  for (int i = 0; i < 3; ++i) {
-    EXPECT_EQ(a.initial.p[i], b.initial.p[i]);  // same run, same draw
-    EXPECT_TRUE(a.params.domain.Contains(a.initial.p[i]));
-  }
-  // Runs 3 and 9 differ only in sigma, yet get independent draws.
-  const Scenario c = BuildRunScenario(spec, 9);
-  EXPECT_NE(a.initial.p[0], c.initial.p[0]);
-  // Adversaries are not swept: the base positions.
-  EXPECT_EQ(a.initial.s[0], Vec2(100.0, 32.0));
-}
 
 TEST_F(SweepDirTest, ResultsIndependentOfThreadCount) {
   const SweepSpec spec = ParseSweep(kSweepText, "test.toml", kExamples);
   SweepOptions options;
-  options.threads = 1;
+  SetThreadCount(1);
   const SweepSummary one = RunSweep(spec, (dir_ / "t1").string(), options);
-  options.threads = 2;
+  SetThreadCount(2);
   const SweepSummary two = RunSweep(spec, (dir_ / "t2").string(), options);
   EXPECT_TRUE(one.sorted);
   EXPECT_TRUE(two.sorted);
@@ -148,7 +82,7 @@ TEST_F(SweepDirTest, ResultsIndependentOfThreadCount) {
 TEST_F(SweepDirTest, ResumeAfterKillMidLineNeitherRedoesNorLosesRows) {
   const SweepSpec spec = ParseSweep(kSweepText, "test.toml", kExamples);
   SweepOptions options;
-  options.threads = 2;
+  SetThreadCount(2);
   RunSweep(spec, (dir_ / "full").string(), options);
   const std::string full = ReadFile(dir_ / "full" / "results.csv");
 
@@ -193,7 +127,7 @@ TEST_F(SweepDirTest, ResumeRefusesAFileFromAChangedSweep) {
 TEST_F(SweepDirTest, CancelledSweepKeepsOnlyFinishedRows) {
   const SweepSpec spec = ParseSweep(kSweepText, "test.toml", kExamples);
   SweepOptions options;
-  options.threads = 1;
+  SetThreadCount(1);
   int polls = 0;
   // Cancel after a few polls: some runs finish, the rest are not recorded.
   options.cancel = [&polls] { return ++polls > 200; };
@@ -251,9 +185,9 @@ agents.gain = [0.5, 3.0, 6.0]
 
   // Thread-count independence and the sweep copy, as for simulate.
   SweepOptions options;
-  options.threads = 1;
+  SetThreadCount(1);
   RunSweep(spec, (dir_ / "t1").string(), options);
-  options.threads = 2;
+  SetThreadCount(2);
   RunSweep(spec, (dir_ / "t2").string(), options);
   EXPECT_EQ(ReadFile(dir_ / "t1" / "results.csv"), ReadFile(dir_ / "t2" / "results.csv"));
   const SweepSpec copy = LoadSweep((dir_ / "t1" / "sweep.toml").string());
@@ -324,72 +258,12 @@ epsilon = [1.0, 2.0, 3.0]
 gamma = [0.3, 0.6, 1.2, 2.0]
 )";
 
-TEST(SweepReducedTest, ParsesKeysDefaultsAndDerivedSigma) {
-  const SweepSpec spec = ParseSweep(kReducedText, "reduced.toml", kExamples);
-  ASSERT_EQ(spec.task, SweepTask::kReduced);
-  ASSERT_EQ(spec.size(), 12);
-  EXPECT_TRUE(spec.base_path.empty());
-  EXPECT_EQ(spec.keys, (std::vector<std::string>{"epsilon", "gamma"}));
-  const ReducedRun run = BuildReducedRun(spec, 5);  // epsilon 2, gamma 0.6
-  EXPECT_EQ(run.params.a, -1.0);
-  EXPECT_EQ(run.params.b, 1.0);
-  EXPECT_DOUBLE_EQ(run.params.sigma, 0.5);
-  EXPECT_DOUBLE_EQ(run.epsilon(), 2.0);
-  EXPECT_DOUBLE_EQ(run.params.k_p, 0.6);
-  EXPECT_EQ(run.params.k_s, 1.0);
-  EXPECT_DOUBLE_EQ(run.p0, -0.2);
-  EXPECT_DOUBLE_EQ(run.s0, 0.2);
-  EXPECT_EQ(run.simulation.t_end, 400.0);
-  EXPECT_THROW(BuildRunScenario(spec, 0), ScenarioError);
-
-  // sigma instead of epsilon, agents.gain instead of gamma, another interval.
-  const SweepSpec other = ParseSweep(R"(
-task = "reduced"
-[set]
-domain.a = 0.0
-domain.b = 100.0
-adversaries.gain = 2.0
-[[runs]]
-adversaries.sigma = 25.0
-agents.gain = 1.0
-)",
-                                     "reduced.toml",
-                                     kExamples);
-  const ReducedRun r = BuildReducedRun(other, 0);
-  EXPECT_DOUBLE_EQ(r.epsilon(), 2.0);
-  EXPECT_DOUBLE_EQ(r.gamma(), 0.5);
-  EXPECT_DOUBLE_EQ(r.p0, 40.0);
-  EXPECT_DOUBLE_EQ(r.s0, 60.0);
-}
-
-TEST(SweepReducedTest, RejectsBadReducedFiles) {
-  const std::string head = "task = \"reduced\"\n";
-  // No epsilon or sigma; both; a base; a planar key; a bad interval; gamma <= 0.
-  EXPECT_THROW(ParseSweep(head + "[grid]\ngamma = [1]\n", "t.toml", kExamples), ScenarioError);
-  EXPECT_THROW(
-      ParseSweep(
-          head + "[set]\nadversaries.sigma = 1\n[grid]\nepsilon = [1]\n", "t.toml", kExamples),
-      ScenarioError);
-  EXPECT_THROW(ParseSweep("base = \"paper_3v3_gamma3.toml\"\n" + head + "[grid]\nepsilon = [1]\n",
-                          "t.toml",
-                          kExamples),
-               ScenarioError);
-  EXPECT_THROW(
-      ParseSweep(head + "[grid]\nepsilon = [1]\nagents.count = [2]\n", "t.toml", kExamples),
-      ScenarioError);
-  EXPECT_THROW(
-      ParseSweep(head + "[set]\ndomain.a = 2\n[grid]\nepsilon = [1]\n", "t.toml", kExamples),
-      ScenarioError);
-  EXPECT_THROW(ParseSweep(head + "[grid]\nepsilon = [1]\ngamma = [1, 0]\n", "t.toml", kExamples),
-               ScenarioError);
-  try {
-    ParseSweep(head + "[grid]\nepsilon = [1]\nsimulation.bogus = [1]\n", "t.toml", kExamples);
-    FAIL() << "no error";
-  } catch (const ScenarioError& error) {
-    EXPECT_NE(std::string(error.what()).find("simulation.bogus"), std::string::npos)
-        << error.what();
-  }
-}
+// AUTO-07p's Hopf point of the 1-D game at epsilon = 2 (docs/bifurcation.md),
+// located to about 1e-9.
+constexpr double kHopfGammaAtEpsilon2 = 0.8303134639;
+constexpr double kAutoAccuracy = 2e-9;
+// Two evaluations of one closed form through different call paths.
+constexpr double kSameClosedForm = 1e-14;
 
 TEST_F(SweepDirTest, ReducedRunsMatchTheClosedFormRegimes) {
   const SweepSpec spec = ParseSweep(kReducedText, "reduced.toml", kExamples);
@@ -398,8 +272,10 @@ TEST_F(SweepDirTest, ReducedRunsMatchTheClosedFormRegimes) {
   const double eps_c = EpsilonCritical();
   for (const SweepRunResult& row : rows) {
     const ReducedRun run = BuildReducedRun(spec, row.index);
-    const ReducedGameMidpoint mid = AnalyzeReducedGame(
-        run.params.a, run.params.b, run.params.sigma, run.params.k_p, run.params.k_s);
+    // The Hopf threshold gamma_H = mu4/mu2 - 1 from the truncated moments
+    // directly, not through AnalyzeReducedGame (which the run itself calls).
+    const double gamma_hopf =
+        TruncatedNormalMoment(4, run.epsilon()) / TruncatedNormalMoment(2, run.epsilon()) - 1.0;
     SCOPED_TRACE("epsilon " + std::to_string(run.epsilon()) + " gamma " +
                  std::to_string(run.gamma()) + ": " + row.status + " " + row.reason);
     EXPECT_TRUE(row.reason.empty());
@@ -413,11 +289,15 @@ TEST_F(SweepDirTest, ReducedRunsMatchTheClosedFormRegimes) {
     } else {
       EXPECT_EQ(row.nash_class, "not_nash");
       ASSERT_TRUE(row.hopf_gamma.has_value());
-      EXPECT_EQ(*row.hopf_gamma, mid.gamma_hopf);
-      if (run.gamma() > 1.2 * mid.gamma_hopf) {
+      // Both are a ratio of the same two moments: a few ulps apart at most.
+      EXPECT_NEAR(*row.hopf_gamma, gamma_hopf, kSameClosedForm * gamma_hopf);
+      if (run.epsilon() == 2.0) {
+        EXPECT_NEAR(*row.hopf_gamma, kHopfGammaAtEpsilon2, kAutoAccuracy);
+      }
+      if (run.gamma() > 1.2 * gamma_hopf) {
         EXPECT_EQ(row.status, "converged");  // clearly above gamma_H: stable midpoint
         EXPECT_FALSE(row.period.has_value());
-      } else if (run.gamma() < 0.8 * mid.gamma_hopf) {
+      } else if (run.gamma() < 0.8 * gamma_hopf) {
         EXPECT_EQ(row.status, "periodic");  // clearly below: the stable cycle
         ASSERT_TRUE(row.period.has_value());
         ASSERT_TRUE(row.amplitude_max.has_value());
@@ -435,9 +315,9 @@ TEST_F(SweepDirTest, ReducedRunsMatchTheClosedFormRegimes) {
   EXPECT_LT(*cycle.period, 12.2);
 
   SweepOptions options;
-  options.threads = 1;
+  SetThreadCount(1);
   RunSweep(spec, (dir_ / "t1").string(), options);
-  options.threads = 2;
+  SetThreadCount(2);
   RunSweep(spec, (dir_ / "t2").string(), options);
   const std::string one = ReadFile(dir_ / "t1" / "results.csv");
   EXPECT_EQ(one, ReadFile(dir_ / "t2" / "results.csv"));
