@@ -5,21 +5,20 @@
 #include <Eigen/Dense>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
-#include <boost/numeric/odeint.hpp>
 #include <cmath>
 #include <complex>
 #include <limits>
 #include <optional>
 #include <stdexcept>
 
+#include "covgame/dynamics/ode_integrator.h"
 #include "covgame/game/derivatives.h"
 #include "covgame/game/reduced_game.h"
 
 namespace covgame {
 namespace {
 
-namespace odeint = boost::numeric::odeint;
-using Augmented = std::vector<double>;
+using Augmented = OdeVector;
 
 // Reciprocal-condition threshold of the bordered Newton matrix (3): below it
 // the step carries no correct digit (cf. kSingularRcond in equilibrium.h).
@@ -58,10 +57,6 @@ struct VariationalRhs {
     dw += dF_dgamma;
   }
 };
-
-bool AllFinite(const Augmented& y) {
-  return std::all_of(y.begin(), y.end(), [](double v) { return std::isfinite(v); });
-}
 
 }  // namespace
 
@@ -144,47 +139,21 @@ FlowResult Integrate(const AutonomousSystem& system,
     for (int k = 0; k < n; ++k) y[static_cast<std::size_t>(n + k * n + k)] = 1.0;
   }
   const VariationalRhs rhs{&system, n, variational, sensitivity};
-  auto stepper =
-      odeint::make_controlled<odeint::runge_kutta_dopri5<Augmented>>(options.atol, options.rtol);
+  const OdeField field = [&rhs](double t, const Augmented& state, Augmented& dydt) {
+    rhs(state, dydt, t);
+  };
+  OdeHorizonOptions horizon;
+  horizon.rtol = options.rtol;
+  horizon.atol = options.atol;
+  horizon.max_steps = options.max_steps;
   result.samples.push_back(x0);
-  double t = 0.0;
-  double dt = T / 100.0;  // first trial; the controller adapts it at once
-  try {
-    for (int k = 1; k <= samples; ++k) {
-      const double t_target = T * k / samples;
-      while (t < t_target) {
-        if (++result.steps > options.max_steps) {
-          result.reason = "more than " + std::to_string(options.max_steps) +
-                          " step attempts (stiff or blowing up?)";
-          return result;
-        }
-        // Land exactly on t_target (within a few ulps).
-        double h = std::min(dt, t_target - t);
-        const bool last = h >= t_target - t;
-        const double t_before = t;
-        if (stepper.try_step(rhs, y, t, h) == odeint::success) {
-          if (last) t = t_target;
-          if (!AllFinite(y)) {
-            result.reason = "non-finite state at t = " + std::to_string(t);
-            return result;
-          }
-          dt = last ? std::max(dt, h) : h;
-        } else {
-          t = t_before;
-          dt = h;
-          if (dt < 16.0 * std::numeric_limits<double>::epsilon() * T) {
-            result.reason = "step size underflow at t = " + std::to_string(t);
-            return result;
-          }
-        }
-      }
-      result.samples.push_back(Eigen::Map<const Eigen::VectorXd>(y.data(), n));
-    }
-  } catch (const std::invalid_argument& error) {
-    result.reason = std::string("field failed at t = ") + std::to_string(t) + ": " + error.what();
-    return result;
-  } catch (const std::domain_error& error) {
-    result.reason = std::string("field failed at t = ") + std::to_string(t) + ": " + error.what();
+  const OdeHorizonSummary summary = IntegrateDormandPrinceToHorizon(
+      field, y, T, samples, horizon, [&result, n](int, const Augmented& state) {
+        result.samples.push_back(Eigen::Map<const Eigen::VectorXd>(state.data(), n));
+      });
+  result.steps = summary.steps;
+  if (!summary.ok) {
+    result.reason = summary.reason;
     return result;
   }
   result.x_end = Eigen::Map<const Eigen::VectorXd>(y.data(), n);

@@ -4,7 +4,6 @@
 #include <boost/numeric/odeint.hpp>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -425,14 +424,6 @@ OdeSummary IntegrateDormandPrince(const OdeField& field,
         step_cap = kStableStepFraction * kDopri5StabilityRadius / lipschitz_estimate;
       }
     }
-    if (std::getenv("COVGAME_ODE_DEBUG"))
-      std::fprintf(stderr,
-                   "DBG t=%.6g h=%.4g L=%.4g cap=%.4g |f|=%.3g\n",
-                   t_n,
-                   h,
-                   lipschitz_estimate,
-                   step_cap,
-                   MaxNorm(f_prev));
     // 4. End time.
     if (landed) {
       finish(OdeStatus::kTEnd, t_end, x_n);
@@ -461,6 +452,59 @@ OdeVector IntegrateDormandPrinceFixedStep(
     stepper.do_step(system, x0, t0 + n * h, h);
   }
   return x0;
+}
+
+OdeHorizonSummary IntegrateDormandPrinceToHorizon(const OdeField& field,
+                                                  OdeVector& x,
+                                                  double T,
+                                                  int samples,
+                                                  const OdeHorizonOptions& options,
+                                                  const OdeHorizonObserver& on_sample) {
+  OdeHorizonSummary summary;
+  const auto rhs = [&field](const OdeVector& y, OdeVector& dydt, double t) { field(t, y, dydt); };
+  auto stepper = odeint::make_controlled<Dopri5>(options.atol, options.rtol);
+  double t = 0.0;
+  double dt = T / 100.0;  // first trial; the controller adapts it at once
+  try {
+    for (int k = 1; k <= samples; ++k) {
+      const double t_target = T * k / samples;
+      while (t < t_target) {
+        if (++summary.steps > options.max_steps) {
+          summary.reason = "more than " + std::to_string(options.max_steps) +
+                           " step attempts (stiff or blowing up?)";
+          return summary;
+        }
+        // Land exactly on t_target (within a few ulps).
+        double h = std::min(dt, t_target - t);
+        const bool last = h >= t_target - t;
+        const double t_before = t;
+        if (stepper.try_step(rhs, x, t, h) == odeint::success) {
+          if (last) t = t_target;
+          if (!AllFinite(x)) {
+            summary.reason = "non-finite state at t = " + std::to_string(t);
+            return summary;
+          }
+          dt = last ? std::max(dt, h) : h;
+        } else {
+          t = t_before;
+          dt = h;
+          if (dt < kStepUnderflowUlps * std::numeric_limits<double>::epsilon() * T) {
+            summary.reason = "step size underflow at t = " + std::to_string(t);
+            return summary;
+          }
+        }
+      }
+      if (on_sample) on_sample(k, x);
+    }
+  } catch (const std::invalid_argument& error) {
+    summary.reason = std::string("field failed at t = ") + std::to_string(t) + ": " + error.what();
+    return summary;
+  } catch (const std::domain_error& error) {
+    summary.reason = std::string("field failed at t = ") + std::to_string(t) + ": " + error.what();
+    return summary;
+  }
+  summary.ok = true;
+  return summary;
 }
 
 }  // namespace covgame

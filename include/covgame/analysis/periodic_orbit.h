@@ -22,7 +22,8 @@
 // accuracy of the computed monodromy. The orbit is orbitally (asymptotically)
 // stable iff every other multiplier has |mu| < 1.
 //
-// Integration: Boost.Odeint runge_kutta_dopri5 under step-size control on the
+// Integration: IntegrateDormandPrinceToHorizon (dynamics/ode_integrator.h),
+// Dormand-Prince 5(4) under step-size control on the
 // augmented state [x; vec(X)] (n + n^2 components), so the variational
 // equation is integrated with the same steps and error control as x.
 //

@@ -3,9 +3,11 @@
 // runge_kutta_dopri5) under step-size control, with dense output on a fixed
 // sampling grid and the stopping rules of covgame's simulations.
 //
-// This file knows nothing about the game; Simulate() (simulation.h) is built
-// on it, and tests/dynamics/simulation_test.cc checks its order on ODEs with known
-// solutions.
+// This file knows nothing about the game, and it is covgame's one wrapper of
+// Boost.Odeint: Simulate() (simulation.h) is built on IntegrateDormandPrince,
+// the periodic-orbit flows (analysis/periodic_orbit.h) on
+// IntegrateDormandPrinceToHorizon; tests/dynamics/ode_integrator_test.cc
+// checks the order on ODEs with known solutions.
 //
 // References: J. R. Dormand, P. J. Prince, "A family of embedded Runge-Kutta
 // formulae", J. Comput. Appl. Math. 6 (1980) 19-26; E. Hairer, S. P. Norsett,
@@ -137,5 +139,46 @@ OdeVector IntegrateDormandPrinceFixedStep(
 // underflow: t_n + h would no longer be distinguishable from t_n to within
 // a few roundings.
 inline constexpr double kStepUnderflowUlps = 16.0;
+
+// ---- fixed horizon, no dense output: the periodic-orbit flows ----
+
+struct OdeHorizonOptions {
+  double rtol = 1e-11;  // > 0, relative tolerance of the 5(4) pair
+  double atol = 1e-11;  // > 0, absolute tolerance (units of x)
+  // Step attempts (accepted and rejected) allowed over the whole horizon.
+  long max_steps = 200000;
+};
+
+struct OdeHorizonSummary {
+  bool ok = false;
+  std::string reason;  // empty when ok
+  long steps = 0;      // step attempts made
+};
+
+// Called at each sample time t_k = T k / samples, k = 1..samples, with x(t_k).
+using OdeHorizonObserver = std::function<void(int k, const OdeVector& x)>;
+
+// Integrates x' = f(t, x) from t = 0 to t = T in place (x holds x(0) on
+// entry and the last valid state on return) with odeint's controlled
+// runge_kutta_dopri5 (make_controlled(atol, rtol): its default error checker
+// and step adjuster, no stability cap), starting from the trial step T / 100.
+// Steps are shortened to land exactly on every sample time t_k, where
+// `on_sample` is called; no dense output, so a sample costs a step boundary.
+// This is the integrator of the variational equations (periodic_orbit.h),
+// whose state carries the monodromy matrix: accuracy over a known horizon,
+// with no stopping rule but failure.
+//
+// Ends with ok = false and a reason when the step attempts exceed max_steps,
+// the state becomes non-finite, a rejected step falls below
+// kStepUnderflowUlps ulps of T, or `field` throws std::invalid_argument or
+// std::domain_error (x outside the field's domain). Other exceptions
+// propagate. Preconditions (unchecked): T > 0 finite, samples >= 1, x not
+// empty, positive tolerances.
+OdeHorizonSummary IntegrateDormandPrinceToHorizon(const OdeField& field,
+                                                  OdeVector& x,
+                                                  double T,
+                                                  int samples,
+                                                  const OdeHorizonOptions& options,
+                                                  const OdeHorizonObserver& on_sample);
 
 }  // namespace covgame
