@@ -15,6 +15,8 @@
 #include <utility>
 
 #include "covgame/game/derivatives.h"
+#include "internal/csv.h"
+#include "internal/number_format.h"
 
 namespace covgame {
 namespace {
@@ -125,20 +127,6 @@ class CrossingLocator {
   int agent_coordinates_;
   double k_s_;
 };
-
-// Mean of the flat states over the last quarter of the samples: for a limit
-// cycle this is (close to) the centre of the orbit, which near a Hopf point
-// is O(amplitude^2) from the equilibrium, closer than any point on the orbit.
-constexpr double kTailAverageFraction = 0.25;
-
-Eigen::VectorXd TailAverage(const std::vector<TrajectorySample>& samples) {
-  const std::size_t n = samples.size();
-  const std::size_t first =
-      n - std::max<std::size_t>(1, static_cast<std::size_t>(kTailAverageFraction * n));
-  Eigen::VectorXd sum = Eigen::VectorXd::Zero(samples.back().x.size());
-  for (std::size_t k = first; k < n; ++k) sum += samples[k].x;
-  return sum / static_cast<double>(n - first);
-}
 
 }  // namespace
 
@@ -351,17 +339,13 @@ GammaScan ScanGamma(const Eigen::MatrixXd& D,
 
 std::string LociCsv(const std::vector<EigenvalueLociPoint>& loci) {
   std::string csv = "gamma,index,re,im\n";
-  char line[128];
   for (const EigenvalueLociPoint& point : loci) {
     for (Eigen::Index k = 0; k < point.eigenvalues.size(); ++k) {
-      std::snprintf(line,
-                    sizeof(line),
-                    "%.17g,%ld,%.17g,%.17g\n",
-                    point.gamma,
-                    static_cast<long>(k),
-                    point.eigenvalues[k].real(),
-                    point.eigenvalues[k].imag());
-      csv += line;
+      csv += internal::CsvRecord({internal::FormatShortest(point.gamma),
+                                  std::to_string(k),
+                                  internal::FormatShortest(point.eigenvalues[k].real()),
+                                  internal::FormatShortest(point.eigenvalues[k].imag())}) +
+             "\n";
     }
   }
   return csv;
@@ -406,7 +390,10 @@ AnalysisResult AnalyzeGame(const GameParameters& params,
       // Not converged: the trajectory cycles, is slow, or failed. Newton from
       // the centre of the tail, then from the last state.
       result.start_kind = StartKind::kSimulationNotConverged;
-      result.start = GameState::Unflatten(TailAverage(run.samples), initial.M(), initial.N());
+      const std::optional<Eigen::VectorXd> tail_mean =
+          TrajectoryTailMean(run.samples, kNewtonStartTailFraction);
+      result.start =
+          tail_mean ? GameState::Unflatten(*tail_mean, initial.M(), initial.N()) : run.final_state;
       result.start_description =
           run_line +
           ", not converged (cycle or slow transient); Newton from the average over "

@@ -10,6 +10,8 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "covgame/analysis/finite_difference.h"
+
 namespace covgame {
 namespace {
 
@@ -24,12 +26,6 @@ constexpr double kInverseRcond = 1e-13;
 
 // <u, v> = conj(u)^T v.
 Complex Inner(const Eigen::VectorXcd& u, const Eigen::VectorXcd& v) { return u.dot(v); }
-
-// Richardson extrapolation of a central-difference estimate D(h): (4 D(h/2) - D(h)) / 3.
-template <typename Estimate>
-Eigen::VectorXcd Richardson(const Estimate& estimate, double h) {
-  return (4.0 * estimate(0.5 * h) - estimate(h)) / 3.0;
-}
 
 // B(u, v) for complex u: B(Re u, v) + i B(Im u, v).
 Eigen::VectorXcd BilinearComplex(const AutonomousSystem& system,
@@ -58,7 +54,7 @@ Eigen::VectorXcd BilinearForm(const AutonomousSystem& system,
         system.jacobian(x0 + step * u) - system.jacobian(x0 - step * u);
     return difference.cast<Complex>() * v / (2.0 * step);
   };
-  return Richardson(central, h);
+  return RichardsonExtrapolation(central, h);
 }
 
 Eigen::VectorXcd TrilinearForm(const AutonomousSystem& system,
@@ -74,7 +70,7 @@ Eigen::VectorXcd TrilinearForm(const AutonomousSystem& system,
         system.jacobian(x0 - step * (u - w)) + system.jacobian(x0 - step * (u + w));
     return difference.cast<Complex>() * v / (4.0 * step * step);
   };
-  return Richardson(cross, h);
+  return RichardsonExtrapolation(cross, h);
 }
 
 HopfAnalysis AnalyzeHopfPoint(const AutonomousSystem& system,

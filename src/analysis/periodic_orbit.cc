@@ -224,6 +224,10 @@ const char* ToString(ShootingStatus status) {
   return "unknown";
 }
 
+namespace {
+
+// Multipliers (eigenvalues of the monodromy, by decreasing modulus), the
+// trivial one (closest to 1) and the orbital stability of `solution`.
 void AnalyzeMonodromy(const Eigen::MatrixXd& monodromy, PeriodicOrbitSolution& solution) {
   Eigen::EigenSolver<Eigen::MatrixXd> eigen(monodromy, /*computeEigenvectors=*/false);
   Eigen::VectorXcd mu = eigen.eigenvalues();
@@ -250,6 +254,8 @@ void AnalyzeMonodromy(const Eigen::MatrixXd& monodromy, PeriodicOrbitSolution& s
   }
   solution.orbitally_stable = solution.max_nontrivial_modulus < 1.0;
 }
+
+}  // namespace
 
 PeriodicOrbitSolution SolvePeriodicOrbit(const AutonomousSystem& system,
                                          const Eigen::VectorXd& x_guess,

@@ -1,9 +1,6 @@
 #include "covgame/dynamics/simulation.h"
 
-#include <unistd.h>
-
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -11,73 +8,10 @@
 #include <string>
 
 #include "covgame/dynamics/ode_integrator.h"
+#include "internal/progress_line.h"
 
 namespace covgame {
 namespace {
-
-// A single self-overwriting progress line on stderr,
-//   "\r[=============>                ] 42% t=126.0/300",
-// shown only when requested, when stderr is a terminal, and once the run has
-// lasted kShowAfter (short runs stay silent); redrawn at most every
-// kMinRedrawInterval (10 updates per second); erased by Clear().
-class ProgressLine {
- public:
-  using Clock = std::chrono::steady_clock;
-  static constexpr auto kShowAfter = std::chrono::milliseconds(500);
-  static constexpr auto kMinRedrawInterval = std::chrono::milliseconds(100);
-  static constexpr int kBarWidth = 30;
-
-  ProgressLine(bool requested, double t_start, double t_end)
-      : enabled_(requested && isatty(STDERR_FILENO) == 1),
-        t_start_(t_start),
-        t_end_(t_end),
-        started_(Clock::now()) {}
-  ProgressLine(const ProgressLine&) = delete;
-  ProgressLine& operator=(const ProgressLine&) = delete;
-  ~ProgressLine() { Clear(); }
-
-  void Update(double t) {
-    if (!enabled_) return;
-    const Clock::time_point now = Clock::now();
-    if (now - started_ < kShowAfter) return;
-    if (shown_ && now - last_redraw_ < kMinRedrawInterval) return;
-    last_redraw_ = now;
-
-    const double fraction = std::clamp((t - t_start_) / (t_end_ - t_start_), 0.0, 1.0);
-    const int filled = static_cast<int>(fraction * kBarWidth);
-    std::string bar(kBarWidth, ' ');
-    std::fill(bar.begin(), bar.begin() + filled, '=');
-    if (filled < kBarWidth) bar[filled] = '>';
-    char line[128];
-    const int length = std::snprintf(line,
-                                     sizeof(line),
-                                     "\r[%s] %3d%% t=%.1f/%g",
-                                     bar.c_str(),
-                                     static_cast<int>(fraction * 100.0),
-                                     t,
-                                     t_end_);
-    std::fputs(line, stderr);
-    std::fflush(stderr);
-    shown_ = true;
-    width_ = std::max(width_, length - 1);  // without the '\r'
-  }
-
-  void Clear() {
-    if (!shown_) return;
-    std::fprintf(stderr, "\r%*s\r", width_, "");
-    std::fflush(stderr);
-    shown_ = false;
-  }
-
- private:
-  bool enabled_;
-  double t_start_;
-  double t_end_;
-  Clock::time_point started_;
-  Clock::time_point last_redraw_{};
-  bool shown_ = false;
-  int width_ = 0;
-};
 
 SimulationStatus FromOdeStatus(OdeStatus status) {
   switch (status) {
@@ -220,9 +154,13 @@ SimulationResult Simulate(const GameParameters& params,
     result.samples.push_back(std::move(sample));
   };
 
-  ProgressLine progress(options.progress, ode_options.t_start, options.t_end);
+  internal::ProgressLine progress(options.progress);
   const OdeStepObserver on_step = [&](double t) {
-    progress.Update(t);
+    if (options.progress) {
+      char text[64];
+      std::snprintf(text, sizeof(text), "t = %.1f / %g", t, options.t_end);
+      progress.Update((t - ode_options.t_start) / (options.t_end - ode_options.t_start), text);
+    }
     return cycle_confirmed || (cancel && cancel());
   };
 
@@ -249,6 +187,17 @@ SimulationResult Simulate(const GameParameters& params,
   result.field_evaluations = summary.field_evaluations;
   result.steps_accepted = summary.steps_accepted;
   return result;
+}
+
+std::optional<Eigen::VectorXd> TrajectoryTailMean(const std::vector<TrajectorySample>& samples,
+                                                  double fraction) {
+  const std::size_t count = samples.size();
+  if (count == 0) return std::nullopt;
+  const std::size_t tail =
+      std::max<std::size_t>(1, static_cast<std::size_t>(fraction * static_cast<double>(count)));
+  Eigen::VectorXd sum = Eigen::VectorXd::Zero(samples.back().x.size());
+  for (std::size_t k = count - tail; k < count; ++k) sum += samples[k].x;
+  return sum / static_cast<double>(tail);
 }
 
 }  // namespace covgame

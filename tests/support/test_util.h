@@ -1,12 +1,11 @@
-// Shared test helpers: matrix comparison with named tolerances and a
-// reusable central finite-difference checker.
+// Shared test helpers: matrix comparison with named tolerances (the
+// finite-difference checker is covgame/analysis/finite_difference.h).
 #pragma once
 
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
 #include <cmath>
-#include <functional>
 #include <sstream>
 #include <string>
 
@@ -58,23 +57,6 @@ inline ::testing::AssertionResult CompareMatrices(const Eigen::MatrixXd& actual,
     }
   }
   return ::testing::AssertionSuccess();
-}
-
-// Central finite-difference Jacobian of f at x, step h_j = step * max(1, |x_j|).
-inline Eigen::MatrixXd FiniteDifferenceJacobian(
-    const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& f,
-    const Eigen::VectorXd& x,
-    double step) {
-  const Eigen::VectorXd f0 = f(x);
-  Eigen::MatrixXd jac(f0.size(), x.size());
-  for (int k = 0; k < x.size(); ++k) {
-    const double h = step * std::max(1.0, std::abs(x[k]));
-    Eigen::VectorXd xp = x, xm = x;
-    xp[k] += h;
-    xm[k] -= h;
-    jac.col(k) = (f(xp) - f(xm)) / (2.0 * h);
-  }
-  return jac;
 }
 
 }  // namespace covgame::testing

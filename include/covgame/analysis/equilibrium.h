@@ -199,7 +199,8 @@ GammaScan ScanGamma(const Eigen::MatrixXd& D,
 // gamma_points values log-spaced over [lo, hi] (0 < lo < hi, points >= 2).
 std::vector<double> LogGammaGrid(double lo, double hi, int points);
 
-// "gamma,index,re,im" rows, one per eigenvalue per grid point, "%.17g".
+// loci.csv of an analysis directory: the header "gamma,index,re,im" and one
+// record per eigenvalue per grid point, numbers in shortest round-trip form.
 std::string LociCsv(const std::vector<EigenvalueLociPoint>& loci);
 
 // ------------------------------------------------------- whole pipeline ---
@@ -215,6 +216,14 @@ struct AnalysisOptions {
   double presolve_tol = 1e-3;
   NewtonOptions newton;
 };
+
+// Fraction of the pre-simulation's samples, at its end, averaged into the
+// Newton start when the run did not converge (TrajectoryTailMean,
+// simulation.h). For a limit cycle the mean is (close to) the centre of the
+// orbit, which near a Hopf point is O(amplitude^2) from the equilibrium,
+// closer than any point on the orbit; the last quarter holds several periods
+// on the paper's cases. Sweeps of task "analyze" use the same start.
+inline constexpr double kNewtonStartTailFraction = 0.25;
 
 // How the Newton start was obtained.
 enum class StartKind {

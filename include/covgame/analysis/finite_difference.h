@@ -1,8 +1,9 @@
-// Reusable finite-difference checkers for the analytic derivatives of the
-// library (in the spirit of Ceres's GradientChecker). They are references for
-// tests and diagnostics only; no library routine differentiates numerically.
+// The one finite-difference checker of the library's analytic derivatives
+// (in the spirit of Ceres's GradientChecker), for tests and diagnostics, and
+// the one Richardson extrapolation step, which the library's numerical
+// directional derivatives (the Hopf forms B and C of hopf.cc) share.
 //
-// Both use one Richardson extrapolation of central differences: with
+// All use one Richardson extrapolation of central differences: with
 //   D(h) = (g(x + h e_k) - g(x - h e_k)) / (2 h),
 //   R(h) = (4 D(h/2) - D(h)) / 3,
 // the truncation error of R is O(h^4 |g^{(5)}|) instead of O(h^2 |g'''|), and
@@ -25,6 +26,14 @@
 
 namespace covgame {
 
+// R(h) = (4 D(h/2) - D(h)) / 3 for a central-difference estimate D(step)
+// (any type with vector arithmetic, e.g. an Eigen vector, real or complex).
+template <typename Estimate>
+auto RichardsonExtrapolation(const Estimate& central_difference, double h)
+    -> decltype(central_difference(h)) {
+  return (4.0 * central_difference(0.5 * h) - central_difference(h)) / 3.0;
+}
+
 // d g / d x (rows: components of g, columns: components of x) at x.
 // Cost: 4 x.size() evaluations of g plus one. Throws std::invalid_argument for
 // a non-positive or non-finite rel_step.
@@ -46,7 +55,7 @@ inline Eigen::MatrixXd FiniteDifferenceJacobian(
   };
   for (int k = 0; k < x.size(); ++k) {
     const double h = rel_step * std::max(1.0, std::abs(x[k]));
-    jac.col(k) = (4.0 * central(k, 0.5 * h) - central(k, h)) / 3.0;
+    jac.col(k) = RichardsonExtrapolation([&](double step) { return central(k, step); }, h);
   }
   return jac;
 }

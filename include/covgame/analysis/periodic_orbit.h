@@ -199,12 +199,8 @@ PeriodicOrbitSolution SolvePeriodicOrbit(const AutonomousSystem& system,
                                          double T_guess,
                                          const ShootingOptions& options = {});
 
-// Multipliers, trivial index and stability of a monodromy matrix (used by
-// SolvePeriodicOrbit; exposed for tests).
-void AnalyzeMonodromy(const Eigen::MatrixXd& monodromy, PeriodicOrbitSolution& solution);
-
-// Number of nontrivial multipliers with |mu| > 1 (the trivial one excluded),
-// from a solution analysed by AnalyzeMonodromy.
+// Number of nontrivial multipliers with |mu| > 1 (the trivial one,
+// solution.trivial_index, excluded).
 int UnstableMultiplierCount(const PeriodicOrbitSolution& solution);
 
 // ------------------------------------------- pseudo-arclength continuation --

@@ -75,4 +75,12 @@ SimulationResult Simulate(const GameParameters& params,
                           const SimulationOptions& options,
                           const std::function<bool()>& cancel = nullptr);
 
+// The mean of the flat states x over the last `fraction` (in (0, 1]) of the
+// samples: the last max(1, floor(fraction * samples.size())) of them, summed
+// in order and divided by their count. For a trajectory on a limit cycle
+// this is close to the centre of the orbit. nullopt when there are no
+// samples.
+std::optional<Eigen::VectorXd> TrajectoryTailMean(const std::vector<TrajectorySample>& samples,
+                                                  double fraction);
+
 }  // namespace covgame
