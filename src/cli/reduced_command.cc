@@ -1,6 +1,6 @@
 // `covgame reduced`: closed-form analysis of the reduced 1-D game at its
 // midpoint fixed point (covgame/game/reduced_game.h), optionally a simulation of
-// the 1-D dynamics (covgame/dynamics/reduced_game_simulation.h); JSON on stdout.
+// the 1-D dynamics (covgame/dynamics/simulation.h); JSON on stdout.
 #include <cmath>
 #include <iostream>
 #include <memory>
@@ -10,8 +10,7 @@
 #include <vector>
 
 #include "commands.h"
-#include "covgame/dynamics/ode_integrator.h"
-#include "covgame/dynamics/reduced_game_simulation.h"
+#include "covgame/dynamics/simulation.h"
 #include "covgame/game/reduced_game.h"
 
 namespace covgame::cli {
@@ -80,18 +79,23 @@ void RunReduced(const ReducedArguments& arguments) {
       throw UserError("--simulate-from: give two numbers P0 S0");
     }
     if (!(arguments.t_end > 0.0)) throw UserError("--t-end: must be positive");
-    ReducedSimulationOptions options;
+    SimulationOptions options = ReducedGameSimulationOptions();
     options.t_end = arguments.t_end;
-    const ReducedSimulationResult run =
-        SimulateReducedGame({a, b, arguments.sigma, k_p, arguments.k_s},
-                            arguments.simulate_from[0],
-                            arguments.simulate_from[1],
-                            options);
+    options.sample_payoff = false;  // the summary needs no payoff
+    const SimulationResult run = Simulate({a, b, arguments.sigma, k_p, arguments.k_s},
+                                          arguments.simulate_from[0],
+                                          arguments.simulate_from[1],
+                                          options);
+    // Over the last 10% of the run: ~0 when it converged, the amplitude of
+    // the limit cycle it settled on otherwise.
+    constexpr double kTailTimeFraction = 0.1;
+    const Eigen::VectorXd tail_amplitude = TrajectoryTailHalfRange(run, kTailTimeFraction);
+    const Eigen::VectorXd& last = run.samples.back().x;
     out["simulation"] = {{"status", ToString(run.status)},
                          {"reason", run.reason},
                          {"t_final", run.t_final},
-                         {"final", {run.p.back(), run.s.back()}},
-                         {"tail_amplitude", {run.tail_amplitude_p, run.tail_amplitude_s}}};
+                         {"final", {last[0], last[1]}},
+                         {"tail_amplitude", {tail_amplitude[0], tail_amplitude[1]}}};
   }
   std::cout << out.dump(2) << std::endl;
 }

@@ -1,5 +1,5 @@
 // Limit-cycle detection: Poincare section crossings refined by cubic
-// interpolation, and the return-map convergence test (periodic.h).
+// interpolation, and the return-map convergence test (cycle_detection.h).
 #include "covgame/dynamics/cycle_detection.h"
 
 #include <algorithm>
@@ -148,7 +148,7 @@ void CheckInputs(const std::vector<double>& t,
 
 }  // namespace
 
-std::optional<PeriodicOrbit> DetectCycle(const std::vector<double>& t,
+std::optional<DetectedCycle> DetectCycle(const std::vector<double>& t,
                                          const std::vector<Eigen::VectorXd>& x,
                                          const std::vector<double>& H,
                                          const CycleDetectorOptions& options) {
@@ -237,7 +237,7 @@ std::optional<PeriodicOrbit> DetectCycle(const std::vector<double>& t,
 
     const Crossing& end = crossings[nc - 1];
     const Crossing& start = crossings[nc - 1 - m];
-    PeriodicOrbit orbit;
+    DetectedCycle orbit;
     orbit.period = end.tau - start.tau;
     orbit.multiplicity = m;
     orbit.coordinate = static_cast<int>(c);

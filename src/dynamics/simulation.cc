@@ -8,6 +8,7 @@
 #include <string>
 
 #include "covgame/dynamics/ode_integrator.h"
+#include "covgame/game/reduced_game.h"
 #include "internal/progress_line.h"
 
 namespace covgame {
@@ -41,13 +42,11 @@ constexpr double kUnsetPayoff = std::numeric_limits<double>::quiet_NaN();
 
 // The orbit confirmed by the detector when it had received the first
 // `added` samples, with H evaluated where DetectCycle uses it.
-std::optional<PeriodicOrbit> OrbitWithPayoff(const GameParameters& params,
+std::optional<DetectedCycle> OrbitWithPayoff(const PayoffFunction& payoff,
                                              const SimulationResult& run,
                                              std::size_t added,
-                                             const PeriodicOrbit& placeholder,
-                                             const CycleDetectorOptions& options,
-                                             int M,
-                                             int N) {
+                                             const DetectedCycle& placeholder,
+                                             const CycleDetectorOptions& options) {
   // The detector's history when it confirmed: CycleDetector::Add keeps the
   // last 2 kMaxWindowSamples samples, cutting back to kMaxWindowSamples.
   std::size_t first = 0;
@@ -74,11 +73,11 @@ std::optional<PeriodicOrbit> OrbitWithPayoff(const GameParameters& params,
   std::vector<double> H(t.size(), kUnsetPayoff);
   const auto payoff_from = [&](std::size_t from) {
     for (std::size_t j = from; j < t.size(); ++j) {
-      if (std::isnan(H[j])) H[j] = EvaluateGame(params, GameState::Unflatten(x[j], M, N)).H;
+      if (std::isnan(H[j])) H[j] = payoff(x[j]).H;
     }
   };
   payoff_from(j_open >= 3 ? j_open - 3 : 0);
-  std::optional<PeriodicOrbit> orbit = DetectCycle(t, x, H, options);
+  std::optional<DetectedCycle> orbit = DetectCycle(t, x, H, options);
   if (!orbit || !std::isfinite(orbit->H_min) || !std::isfinite(orbit->H_max) ||
       orbit->period != placeholder.period) {
     payoff_from(0);  // cannot happen by the reasoning above; stay correct anyway
@@ -105,14 +104,21 @@ const char* ToString(SimulationStatus status) {
   return "unknown";
 }
 
-SimulationResult Simulate(const GameParameters& params,
-                          const GameState& initial,
-                          const SimulationOptions& options,
-                          const std::function<bool()>& cancel) {
-  const int M = initial.M();
-  const int N = initial.N();
-  const Eigen::VectorXd x0 = initial.Flatten();
+SimulationOptions ReducedGameSimulationOptions() {
+  SimulationOptions options;
+  options.t_end = 1000.0;
+  options.output_dt = 0.1;
+  options.rtol = 1e-10;
+  options.atol = 1e-10;
+  options.convergence_tol = 1e-9;
+  return options;
+}
 
+SimulationResult SimulateSystem(const AutonomousSystem& system,
+                                const PayoffFunction& payoff,
+                                const Eigen::VectorXd& x0,
+                                const SimulationOptions& options,
+                                const std::function<bool()>& cancel) {
   OdeOptions ode_options;
   ode_options.t_start = 0.0;
   ode_options.t_end = options.t_end;
@@ -121,11 +127,17 @@ SimulationResult Simulate(const GameParameters& params,
   ode_options.atol = options.atol;
   ode_options.convergence_tol = options.convergence_tol;
 
-  // x' = f(x) = [k_p (C^p - P); k_s (C^s - S)] (eqs. up, us); autonomous.
+  // x' = F(x), autonomous. A state outside the field's domain is the
+  // integrator's failure channel (std::invalid_argument).
   const OdeField field = [&](double /*t*/, const OdeVector& x, OdeVector& dxdt) {
-    const Eigen::VectorXd f = GameField(params, GameState::Unflatten(ToEigen(x), M, N));
+    Eigen::VectorXd f;
+    try {
+      f = system.field(ToEigen(x));
+    } catch (const std::domain_error& error) {
+      throw std::invalid_argument(error.what());
+    }
     if (f.size() != static_cast<Eigen::Index>(dxdt.size())) {
-      throw std::logic_error("GameField returned a vector of size " + std::to_string(f.size()) +
+      throw std::logic_error("the field returned a vector of size " + std::to_string(f.size()) +
                              " for a state of size " + std::to_string(dxdt.size()));
     }
     std::copy(f.data(), f.data() + f.size(), dxdt.begin());
@@ -140,7 +152,7 @@ SimulationResult Simulate(const GameParameters& params,
     sample.t = t;
     sample.x = ToEigen(x);
     if (options.sample_payoff) {
-      const GameEvaluation evaluation = EvaluateGame(params, GameState::Unflatten(sample.x, M, N));
+      const PayoffSample evaluation = payoff(sample.x);
       sample.H = evaluation.H;
       sample.lyapunov_ratio = evaluation.lyapunov_ratio;
     } else {
@@ -179,14 +191,52 @@ SimulationResult Simulate(const GameParameters& params,
         options.sample_payoff
             ? cycle_detector.orbit()
             : OrbitWithPayoff(
-                  params, result, confirmed_after, *cycle_detector.orbit(), options.cycle, M, N);
+                  payoff, result, confirmed_after, *cycle_detector.orbit(), options.cycle);
   }
   result.reason = summary.reason;
   result.t_final = summary.t_final;
-  result.final_state = GameState::Unflatten(ToEigen(summary.x_final), M, N);
+  result.x_final = ToEigen(summary.x_final);
   result.field_evaluations = summary.field_evaluations;
   result.steps_accepted = summary.steps_accepted;
   return result;
+}
+
+SimulationResult Simulate(const GameParameters& params,
+                          const GameState& initial,
+                          const SimulationOptions& options,
+                          const std::function<bool()>& cancel) {
+  const int M = initial.M();
+  const int N = initial.N();
+  // x' = f(x) = [k_p (C^p - P); k_s (C^s - S)] (eqs. up, us).
+  const PayoffFunction payoff = [&](const Eigen::VectorXd& x) {
+    const GameEvaluation evaluation = EvaluateGame(params, GameState::Unflatten(x, M, N));
+    return PayoffSample{evaluation.H, evaluation.lyapunov_ratio};
+  };
+  SimulationResult result =
+      SimulateSystem(MakeGameSystem(params, M, N), payoff, initial.Flatten(), options, cancel);
+  result.final_state = GameState::Unflatten(result.x_final, M, N);
+  return result;
+}
+
+SimulationResult Simulate(const ReducedGameParameters& params,
+                          double p0,
+                          double s0,
+                          const SimulationOptions& options,
+                          const std::function<bool()>& cancel) {
+  // Validates the parameters (throws std::invalid_argument) before integrating.
+  const AutonomousSystem system =
+      MakeReducedGameSystem(params.a, params.b, params.sigma, params.k_p, params.k_s);
+  const PayoffFunction payoff = [&params](const Eigen::VectorXd& x) {
+    try {
+      return PayoffSample{
+          EvaluateReducedGame(params.a, params.b, params.sigma, params.k_p, params.k_s, x[0], x[1])
+              .H,
+          0.0};
+    } catch (const std::domain_error& error) {  // mass underflow: s far outside [a, b]
+      throw std::invalid_argument(error.what());
+    }
+  };
+  return SimulateSystem(system, payoff, Eigen::Vector2d(p0, s0), options, cancel);
 }
 
 std::optional<Eigen::VectorXd> TrajectoryTailMean(const std::vector<TrajectorySample>& samples,
@@ -198,6 +248,23 @@ std::optional<Eigen::VectorXd> TrajectoryTailMean(const std::vector<TrajectorySa
   Eigen::VectorXd sum = Eigen::VectorXd::Zero(samples.back().x.size());
   for (std::size_t k = count - tail; k < count; ++k) sum += samples[k].x;
   return sum / static_cast<double>(tail);
+}
+
+Eigen::VectorXd TrajectoryTailHalfRange(const SimulationResult& run, double time_fraction) {
+  const double t_tail = run.t_final - time_fraction * run.t_final;
+  Eigen::VectorXd lo = Eigen::VectorXd::Zero(run.x_final.size());
+  Eigen::VectorXd hi = lo;
+  bool first = true;
+  for (const TrajectorySample& sample : run.samples) {
+    if (sample.t < t_tail) continue;
+    if (first) {
+      lo = hi = sample.x;
+      first = false;
+    }
+    lo = lo.cwiseMin(sample.x);
+    hi = hi.cwiseMax(sample.x);
+  }
+  return 0.5 * (hi - lo);
 }
 
 }  // namespace covgame

@@ -30,7 +30,6 @@
 #include "covgame/analysis/equilibrium.h"
 #include "covgame/dynamics/cycle_detection.h"
 #include "covgame/dynamics/ode_integrator.h"
-#include "covgame/dynamics/reduced_game_simulation.h"
 #include "covgame/dynamics/simulation.h"
 #include "covgame/game/reduced_game.h"
 #include "covgame/geometry/clipped_voronoi.h"
@@ -661,7 +660,7 @@ ReducedRun BuildReducedRun(const SweepSpec& spec, int index) {
   }
   run.p0 = get("agents.position", run.params.a + 0.4 * length);
   run.s0 = get("adversaries.position", run.params.a + 0.6 * length);
-  ReducedSimulationOptions& sim = run.simulation;
+  SimulationOptions& sim = run.simulation;
   sim.t_end = positive("simulation.t_end", get("simulation.t_end", sim.t_end));
   sim.output_dt = positive("simulation.output_dt", get("simulation.output_dt", sim.output_dt));
   sim.rtol = positive("simulation.rtol", get("simulation.rtol", sim.rtol));
@@ -744,7 +743,7 @@ void AppendReason(SweepRunResult& result, const std::string& why) {
 }
 
 // Task "reduced": the 1-D game integrated by Dormand-Prince (the same
-// integrator and stopping rules as SimulateReducedGame and Simulate) with the
+// integrator and stopping rules as Simulate) with the
 // samples fed to a CycleDetector, as Simulate does with detect_cycles; then
 // the closed-form midpoint analysis (AnalyzeReducedGame).
 std::optional<SweepRunResult> RunReducedRun(const SweepSpec& spec,
@@ -823,7 +822,7 @@ std::optional<SweepRunResult> RunReducedRun(const SweepSpec& spec,
   result.t_final = summary.t_final;
   result.field_evaluations = summary.field_evaluations;
   if (status == SimulationStatus::kPeriodic) {
-    const PeriodicOrbit& orbit = *detector.orbit();
+    const DetectedCycle& orbit = *detector.orbit();
     result.period = orbit.period;
     result.amplitude_max = orbit.amplitude.maxCoeff();
     result.H_min = orbit.H_min;

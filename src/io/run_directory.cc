@@ -145,7 +145,7 @@ std::string TrajectoryCsv(const std::vector<TrajectorySample>& samples, int M, i
   return csv;
 }
 
-nlohmann::json CycleToJson(const PeriodicOrbit& orbit) {
+nlohmann::json CycleToJson(const DetectedCycle& orbit) {
   nlohmann::json amplitude = nlohmann::json::array();
   for (Eigen::Index k = 0; k < orbit.amplitude.size(); ++k) {
     amplitude.push_back(Number(orbit.amplitude[k]));

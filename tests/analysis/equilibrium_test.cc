@@ -1,6 +1,6 @@
-// Equilibrium solver, Nash test and gamma scan (covgame/analysis/equilibrium.h), and
-// the reduced 1-D game as a simulated scenario
-// (covgame/dynamics/reduced_game_simulation.h) checked against its closed forms.
+// Equilibrium solver, Nash test and gamma scan (covgame/analysis/equilibrium.h),
+// with the reduced 1-D game's numeric Jacobian and gamma scan checked against
+// its closed forms.
 #include "covgame/analysis/equilibrium.h"
 
 #include <gtest/gtest.h>
@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "covgame/analysis/finite_difference.h"
-#include "covgame/dynamics/reduced_game_simulation.h"
+#include "covgame/dynamics/autonomous_system.h"
 #include "covgame/game/derivatives.h"
 #include "covgame/game/reduced_game.h"
 #include "covgame/io/scenario.h"
@@ -113,46 +113,6 @@ INSTANTIATE_TEST_SUITE_P(Intervals,
                                            Interval{0.0, 100.0, 30.0},
                                            Interval{0.0, 100.0, 20.0},
                                            Interval{-2.0, 6.0, 1.0}));
-
-// Above epsilon_c the midpoint is a stable focus for gamma > gamma_hopf and
-// an unstable one below it, where the trajectory settles on a limit cycle.
-TEST(ReducedGameSimulation, ConvergesAboveGammaHopfAndCyclesBelow) {
-  const double a = 0.0, b = 100.0, sigma = 20.0;  // epsilon = 2.5
-  const ReducedGameMidpoint closed = AnalyzeReducedGame(a, b, sigma, 1.0, 1.0);
-  ASSERT_GT(closed.epsilon, closed.epsilon_c);
-  const double p0 = 45.0, s0 = 55.0;  // 5 from the midpoint
-  ReducedSimulationOptions options;
-  options.t_end = 1000.0;
-
-  const ReducedSimulationResult above =
-      SimulateReducedGame({a, b, sigma, 1.15 * closed.gamma_hopf, 1.0}, p0, s0, options);
-  EXPECT_EQ(above.status, OdeStatus::kConverged) << above.reason;
-  EXPECT_NEAR(above.p.back(), 0.5 * (a + b), 1e-6);
-  EXPECT_NEAR(above.s.back(), 0.5 * (a + b), 1e-6);
-
-  const ReducedSimulationResult below =
-      SimulateReducedGame({a, b, sigma, 0.85 * closed.gamma_hopf, 1.0}, p0, s0, options);
-  EXPECT_EQ(below.status, OdeStatus::kTEnd) << below.reason;
-  // The oscillation grew from the initial offset 5 and persists over the last
-  // 10% of the run (100 time units, many periods 2 pi / omega ~ 8).
-  EXPECT_GT(below.tail_amplitude_p, 5.0);
-  EXPECT_GT(below.tail_amplitude_s, 5.0);
-  // Same orbit from a start outside it: the cycle attracts from both sides.
-  const ReducedSimulationResult outside =
-      SimulateReducedGame({a, b, sigma, 0.85 * closed.gamma_hopf, 1.0}, 20.0, 80.0, options);
-  EXPECT_NEAR(outside.tail_amplitude_p, below.tail_amplitude_p, 1e-3 * below.tail_amplitude_p);
-  EXPECT_NEAR(outside.tail_amplitude_s, below.tail_amplitude_s, 1e-3 * below.tail_amplitude_s);
-}
-
-TEST(ReducedGameSimulation, ConvergesForEveryGammaBelowEpsilonCritical) {
-  const double a = 0.0, b = 100.0, sigma = 60.0;  // epsilon = 0.83 < epsilon_c
-  for (double gamma : {0.05, 0.3, 1.0, 3.0}) {
-    const ReducedSimulationResult run = SimulateReducedGame({a, b, sigma, gamma, 1.0}, 30.0, 70.0);
-    EXPECT_EQ(run.status, OdeStatus::kConverged) << "gamma " << gamma << ": " << run.reason;
-    EXPECT_NEAR(run.p.back(), 50.0, 1e-6);
-    EXPECT_NEAR(run.s.back(), 50.0, 1e-6);
-  }
-}
 
 // ---- Newton ----
 

@@ -1,4 +1,4 @@
-// Tests of the limit-cycle detector (periodic.h): analytic oscillators with a
+// Tests of the limit-cycle detector (cycle_detection.h): analytic oscillators with a
 // known period, non-periodic trajectories that must not be reported, and the
 // on-line hook in Simulate.
 #include "covgame/dynamics/cycle_detection.h"
@@ -205,7 +205,7 @@ TEST(GameCycleTest, Gamma1ChaseEvasionIsPeriodicAndTheOrbitCloses) {
   const SimulationResult result = Simulate(scenario.params, scenario.initial, options);
   ASSERT_EQ(result.status, SimulationStatus::kPeriodic) << result.reason;
   ASSERT_TRUE(result.cycle.has_value());
-  const PeriodicOrbit& orbit = *result.cycle;
+  const DetectedCycle& orbit = *result.cycle;
   EXPECT_GT(orbit.H_max, orbit.H_min);
 
   // Closure, independent of the detector: integrating from the section

@@ -58,42 +58,9 @@
 #include <string>
 #include <vector>
 
-#include "covgame/game/game.h"
+#include "covgame/dynamics/autonomous_system.h"
 
 namespace covgame {
-
-// An autonomous vector field and its Jacobian. `field` and `jacobian` may
-// throw std::invalid_argument or std::domain_error for a state outside their
-// domain; the solvers below turn that into a status.
-struct AutonomousSystem {
-  std::function<Eigen::VectorXd(const Eigen::VectorXd&)> field;     // F(x)
-  std::function<Eigen::MatrixXd(const Eigen::VectorXd&)> jacobian;  // DF(x)
-  // Optional, for a member of a one-parameter family F(x, gamma) (used by
-  // IntegrateWithSensitivities and the continuation): dF/dgamma at x, given
-  // x and f = F(x) (so a field linear in a gain can reuse f). Empty: the
-  // continuation falls back to a central difference of the family in gamma.
-  std::function<Eigen::VectorXd(const Eigen::VectorXd& x, const Eigen::VectorXd& f)>
-      parameter_derivative;
-};
-
-// A one-parameter family of fields, gamma -> F(., gamma).
-using SystemFamily = std::function<AutonomousSystem(double gamma)>;
-
-// The 2-D game at fixed parameters, in GameState::Flatten() layout:
-// F = GameField, DF = FieldJacobian (analytic, derivatives.h).
-AutonomousSystem MakeGameSystem(const GameParameters& params, int M, int N);
-
-// The reduced 1-D game on [a, b] (reduced_game.h), state (p, s):
-// F = EvaluateReducedGame(...).field, DF = its exact Jacobian.
-AutonomousSystem MakeReducedGameSystem(double a, double b, double sigma, double k_p, double k_s);
-
-// The games as families in the gain ratio gamma = k_p / k_s at fixed k_s
-// (params.k_s, resp. k_s): F(x, gamma) = [gamma k_s (C^p - P); k_s (C^s - S)],
-// so dF/dgamma = [k_s (C^p - P); 0] = [F_p / gamma; 0] exactly (the agents'
-// block of the field divided by gamma); each member carries that
-// parameter_derivative. params.k_p is ignored.
-SystemFamily GameGammaFamily(const GameParameters& params, int M, int N);
-SystemFamily ReducedGameGammaFamily(double a, double b, double sigma, double k_s);
 
 struct FlowOptions {
   // Tolerances of the 5(4) pair on the augmented state. 1e-11 relative gives
@@ -192,7 +159,7 @@ struct PeriodicOrbitSolution {
 };
 
 // Newton on (2) from the guess (x_guess, T_guess), e.g. a point and period of
-// a cycle detected by simulation (periodic.h). Outcomes are statuses.
+// a DetectedCycle of a simulation (dynamics/cycle_detection.h). Outcomes are statuses.
 // Throws std::invalid_argument for T_guess <= 0 or an empty x_guess.
 PeriodicOrbitSolution SolvePeriodicOrbit(const AutonomousSystem& system,
                                          const Eigen::VectorXd& x_guess,

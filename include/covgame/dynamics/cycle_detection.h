@@ -61,8 +61,11 @@ struct CycleDetectorOptions {
   double transient_fraction = 0.5;
 };
 
-// A confirmed periodic orbit.
-struct PeriodicOrbit {
+// A periodic orbit confirmed on a sampled trajectory by the return-map test
+// above (as opposed to PeriodicOrbitSolution, analysis/periodic_orbit.h, the
+// orbit solved for by shooting; a DetectedCycle's section_point and period
+// are a good start for it).
+struct DetectedCycle {
   double period = 0.0;            // T = tau_k - tau_{k-m} at the last crossing
   int multiplicity = 1;           // m: section crossings per period
   int coordinate = 0;             // section coordinate c
@@ -82,7 +85,7 @@ struct PeriodicOrbit {
 // Batch analysis of samples (t increasing, all x of one size). Returns the orbit, or
 // nullopt when no cycle is confirmed. Throws std::invalid_argument when the
 // sizes disagree, t is not increasing, or `coordinate` is out of range.
-std::optional<PeriodicOrbit> DetectCycle(const std::vector<double>& t,
+std::optional<DetectedCycle> DetectCycle(const std::vector<double>& t,
                                          const std::vector<Eigen::VectorXd>& x,
                                          const std::vector<double>& H,
                                          const CycleDetectorOptions& options = {});
@@ -102,7 +105,7 @@ class CycleDetector {
   explicit CycleDetector(const CycleDetectorOptions& options = {});
 
   bool Add(double t, const Eigen::VectorXd& x, double H);
-  const std::optional<PeriodicOrbit>& orbit() const { return orbit_; }
+  const std::optional<DetectedCycle>& orbit() const { return orbit_; }
 
  private:
   CycleDetectorOptions options_;
@@ -110,7 +113,7 @@ class CycleDetector {
   std::vector<Eigen::VectorXd> x_;
   std::vector<double> H_;
   long added_ = 0;
-  std::optional<PeriodicOrbit> orbit_;
+  std::optional<DetectedCycle> orbit_;
 };
 
 }  // namespace covgame

@@ -1,5 +1,8 @@
-// Time integration of the gradient descent-ascent dynamics (paper, eqs.
-// integrators, up, us): x' = f(x), x = [P; S].
+// Time integration of the games' gradient descent-ascent dynamics: the 2-D
+// game (paper, eqs. up, us: x' = f(x), x = [P; S]) and the reduced 1-D game
+// (eq. 2d: x = (p, s)), by one integrator (IntegrateDormandPrince,
+// ode_integrator.h) with one set of stopping rules, optional on-line cycle
+// detection (cycle_detection.h) and the payoff sampled along the trajectory.
 #pragma once
 
 #include <Eigen/Core>
@@ -8,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "covgame/dynamics/autonomous_system.h"
 #include "covgame/dynamics/cycle_detection.h"
 #include "covgame/game/game.h"
 
@@ -18,7 +22,7 @@ enum class SimulationStatus {
   kTEnd,         // reached t_end
   kFailed,       // integration could not continue (reason says why)
   kInterrupted,  // stopped by the caller's cancel flag (e.g. SIGINT)
-  kPeriodic,     // converged to a periodic orbit (detect_cycles; see periodic.h)
+  kPeriodic,     // converged to a periodic orbit (detect_cycles; cycle_detection.h)
 };
 
 // "converged", "t_end", "failed", "interrupted", "periodic".
@@ -33,9 +37,9 @@ struct SimulationOptions {
   // (length / time units). 0 disables the test.
   double convergence_tol = 1e-9;
   bool progress = false;  // progress indicator on stderr
-  // Feed the output samples to a CycleDetector (periodic.h) and stop with
-  // kPeriodic once a cycle is confirmed. Off by default in the library; the
-  // CLI turns it on.
+  // Feed the output samples to a CycleDetector (cycle_detection.h) and stop
+  // with kPeriodic once a cycle is confirmed. Off by default in the library;
+  // the CLI turns it on.
   bool detect_cycles = false;
   CycleDetectorOptions cycle;
   // Evaluate the payoff H and lyapunov_ratio at every output sample. When
@@ -46,12 +50,16 @@ struct SimulationOptions {
   bool sample_payoff = true;
 };
 
+// The reduced game's defaults: its closed-form field is cheap, so a longer
+// run (t_end 1000), a finer output grid (0.1) and tighter tolerances (1e-10).
+SimulationOptions ReducedGameSimulationOptions();
+
 // One output sample.
 struct TrajectorySample {
   double t = 0.0;
   Eigen::VectorXd x;  // flat state
   double H = 0.0;
-  double lyapunov_ratio = 0.0;
+  double lyapunov_ratio = 0.0;  // 0 for the reduced game, which has none
 };
 
 struct SimulationResult {
@@ -59,20 +67,52 @@ struct SimulationResult {
   std::string reason;
   double t_final = 0.0;
   std::vector<TrajectorySample> samples;  // at t = 0, output_dt, 2 output_dt, ..., t_final
-  GameState final_state;
+  Eigen::VectorXd x_final;                // flat state at t_final
+  GameState final_state;                  // x_final unflattened (2-D game only; else empty)
   long field_evaluations = 0;
   long steps_accepted = 0;
   // Set when status is kPeriodic: the detected orbit (period, amplitudes,
   // H range over the last period).
-  std::optional<PeriodicOrbit> cycle;
+  std::optional<DetectedCycle> cycle;
 };
 
-// Integrates from `initial` under `params`. Never throws for an outcome of the
-// dynamics (a state leaving the domain, coincident agents): those end with
-// kFailed and a reason. `cancel`, if given, is polled between steps.
+// The payoff at a flat state, for TrajectorySample::H and lyapunov_ratio.
+// May throw std::invalid_argument for a state outside the game's domain.
+struct PayoffSample {
+  double H = 0.0;
+  double lyapunov_ratio = 0.0;
+};
+using PayoffFunction = std::function<PayoffSample(const Eigen::VectorXd& x)>;
+
+// Integrates x' = system.field(x) from x0 (t = 0) under `options`, sampling
+// `payoff` as the options say. Never throws for an outcome of the dynamics:
+// a field that throws std::invalid_argument or std::domain_error (a state
+// outside its domain) ends the run with kFailed and a reason. `cancel`, if
+// given, is polled between steps. Throws std::invalid_argument for invalid
+// options (ode_integrator.h) and std::logic_error for a field of the wrong
+// size. final_state stays empty (the game overloads set it).
+SimulationResult SimulateSystem(const AutonomousSystem& system,
+                                const PayoffFunction& payoff,
+                                const Eigen::VectorXd& x0,
+                                const SimulationOptions& options,
+                                const std::function<bool()>& cancel = nullptr);
+
+// The 2-D game from `initial` under `params`: F = GameField, H and
+// lyapunov_ratio from EvaluateGame. An agent leaving the domain or
+// coincident agents end the run with kFailed.
 SimulationResult Simulate(const GameParameters& params,
                           const GameState& initial,
                           const SimulationOptions& options,
+                          const std::function<bool()>& cancel = nullptr);
+
+// The reduced 1-D game from (p0, s0): F = EvaluateReducedGame(...).field, H
+// its payoff. The Gaussian mass in [a, b] underflowing (s ~37 sigma outside)
+// ends the run with kFailed. Throws std::invalid_argument for invalid
+// parameters, before integrating.
+SimulationResult Simulate(const ReducedGameParameters& params,
+                          double p0,
+                          double s0,
+                          const SimulationOptions& options = ReducedGameSimulationOptions(),
                           const std::function<bool()>& cancel = nullptr);
 
 // The mean of the flat states x over the last `fraction` (in (0, 1]) of the
@@ -82,5 +122,11 @@ SimulationResult Simulate(const GameParameters& params,
 // samples.
 std::optional<Eigen::VectorXd> TrajectoryTailMean(const std::vector<TrajectorySample>& samples,
                                                   double fraction);
+
+// Half the peak-to-peak range of each coordinate over the samples with
+// t >= run.t_final - time_fraction * run.t_final (the runs start at t = 0):
+// ~0 for a converged run, a cycle's amplitude for a run on a limit cycle.
+// Zero when no sample is in the tail.
+Eigen::VectorXd TrajectoryTailHalfRange(const SimulationResult& run, double time_fraction);
 
 }  // namespace covgame

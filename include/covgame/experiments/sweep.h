@@ -24,7 +24,7 @@
 #include <utility>
 #include <vector>
 
-#include "covgame/dynamics/reduced_game_simulation.h"
+#include "covgame/dynamics/simulation.h"
 #include "covgame/io/scenario.h"
 
 namespace covgame {
@@ -91,7 +91,7 @@ Scenario BuildRunScenario(const SweepSpec& spec, int index);
 //   agents.position           p(0) (default a + 0.4 (b - a))
 //   adversaries.position      s(0) (default a + 0.6 (b - a))
 //   simulation.t_end, simulation.output_dt, simulation.rtol, simulation.atol,
-//   simulation.converge_tol   (defaults of ReducedSimulationOptions)
+//   simulation.converge_tol   (defaults of ReducedGameSimulationOptions())
 //
 // The keys, in this order.
 extern const std::vector<std::string> kReducedSweepKeys;
@@ -100,7 +100,7 @@ struct ReducedRun {
   ReducedGameParameters params;  // a, b, sigma, k_p, k_s
   double p0 = 0.0;
   double s0 = 0.0;
-  ReducedSimulationOptions simulation;
+  SimulationOptions simulation = ReducedGameSimulationOptions();
   double epsilon() const { return (params.b - params.a) / (2.0 * params.sigma); }
   double gamma() const { return params.k_p / params.k_s; }
 };

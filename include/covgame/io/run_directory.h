@@ -51,8 +51,8 @@ std::string TrajectoryCsv(const std::vector<TrajectorySample>& samples, int M, i
 // The detected cycle: {"period", "multiplicity", "amplitude": [one per state
 // coordinate, half peak-to-peak], "H_min", "H_max", "section_coordinate",
 // "section_level", "t_section", "section_point", "return_residual",
-// "period_residual", "crossings"} (fields of PeriodicOrbit, periodic.h).
-nlohmann::json CycleToJson(const PeriodicOrbit& orbit);
+// "period_residual", "crossings"} (fields of DetectedCycle, cycle_detection.h).
+nlohmann::json CycleToJson(const DetectedCycle& orbit);
 
 // summary.json:
 // {"status": "converged" | "t_end" | "failed" | "interrupted" | "periodic",
