@@ -6,7 +6,7 @@
 
 #include <string>
 
-#include "covgame/analysis/equilibrium.h"
+#include "covgame/analysis/pipeline.h"
 #include "covgame/io/scenario.h"
 
 namespace covgame {

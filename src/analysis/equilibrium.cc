@@ -1,13 +1,11 @@
-// Newton's method for equilibria, the local Nash test, and the eigenvalue
-// loci of the Jacobian versus gamma; see include/covgame/analysis/equilibrium.h.
+// Newton's method for equilibria and the local Nash test; see
+// include/covgame/analysis/equilibrium.h.
 #include "covgame/analysis/equilibrium.h"
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <algorithm>
-#include <boost/math/tools/toms748_solve.hpp>
 #include <cmath>
-#include <cstdint>
 #include <cstdio>
 #include <limits>
 #include <stdexcept>
@@ -15,8 +13,6 @@
 #include <utility>
 
 #include "covgame/game/derivatives.h"
-#include "internal/csv.h"
-#include "internal/number_format.h"
 
 namespace covgame {
 namespace {
@@ -39,94 +35,6 @@ std::string FormatDouble(double value) {
   std::snprintf(buffer, sizeof(buffer), "%.6g", value);
   return buffer;
 }
-
-// Real parts sorted in decreasing order (with multiplicity).
-std::vector<double> SortedRealParts(const Eigen::VectorXcd& eigenvalues) {
-  std::vector<double> re(static_cast<std::size_t>(eigenvalues.size()));
-  for (Eigen::Index k = 0; k < eigenvalues.size(); ++k) {
-    re[static_cast<std::size_t>(k)] = eigenvalues[k].real();
-  }
-  std::sort(re.begin(), re.end(), std::greater<>());
-  return re;
-}
-
-int CountUnstable(const Eigen::VectorXcd& eigenvalues) {
-  int n = 0;
-  for (Eigen::Index k = 0; k < eigenvalues.size(); ++k) n += eigenvalues[k].real() > 0.0;
-  return n;
-}
-
-// Bisection depth limit when one grid interval holds several crossings.
-constexpr int kMaxRefineDepth = 40;
-
-class CrossingLocator {
- public:
-  CrossingLocator(const Eigen::MatrixXd& D, int agent_coordinates, double k_s)
-      : D_(D), agent_coordinates_(agent_coordinates), k_s_(k_s) {}
-
-  Eigen::VectorXcd Eigenvalues(double gamma) const {
-    return JacobianEigenvaluesAtGamma(D_, agent_coordinates_, gamma, k_s_);
-  }
-
-  // Finds the crossings in [lo, hi] given the unstable counts at both ends.
-  void Locate(
-      double lo, double hi, int n_lo, int n_hi, int depth, std::vector<Bifurcation>& out) const {
-    if (n_lo == n_hi) return;
-    const int change = std::abs(n_hi - n_lo);
-    // The (min + 1)-th largest real part changes sign on [lo, hi].
-    const std::size_t k = static_cast<std::size_t>(std::min(n_lo, n_hi));
-    auto r_k = [&](double gamma) { return SortedRealParts(Eigenvalues(gamma))[k]; };
-    if (change <= 2) {
-      std::uintmax_t max_iter = 200;
-      auto done = [](double a, double b) { return b - a <= kBifurcationGammaTolerance; };
-      const std::pair<double, double> bracket =
-          boost::math::tools::toms748_solve(r_k, lo, hi, r_k(lo), r_k(hi), done, max_iter);
-      const double gamma = 0.5 * (bracket.first + bracket.second);
-      Bifurcation crossing = Classify(gamma, r_k(gamma));
-      const int accounted = crossing.type == "hopf" ? 2 : 1;
-      if (accounted == change || depth >= kMaxRefineDepth) {
-        crossing.unstable_below = n_lo;
-        crossing.unstable_above = n_hi;
-        crossing.direction = n_lo > n_hi ? "stable_to_unstable_as_gamma_decreases"
-                                         : "stable_to_unstable_as_gamma_increases";
-        out.push_back(crossing);
-        return;
-      }
-    }
-    // Several crossings in one interval: split it.
-    const double mid = 0.5 * (lo + hi);
-    const int n_mid = CountUnstable(Eigenvalues(mid));
-    Locate(lo, mid, n_lo, n_mid, depth + 1, out);
-    Locate(mid, hi, n_mid, n_hi, depth + 1, out);
-  }
-
- private:
-  // The eigenvalue whose real part is r (the crossing one) at gamma.
-  Bifurcation Classify(double gamma, double r) const {
-    const Eigen::VectorXcd lambda = Eigenvalues(gamma);
-    Eigen::Index best = 0;
-    for (Eigen::Index j = 1; j < lambda.size(); ++j) {
-      if (std::abs(lambda[j].real() - r) < std::abs(lambda[best].real() - r)) best = j;
-    }
-    const double radius = lambda.cwiseAbs().maxCoeff();
-    Bifurcation crossing;
-    crossing.gamma = gamma;
-    crossing.real_part = lambda[best].real();
-    const double omega = std::abs(lambda[best].imag());
-    if (omega > kRealEigenvalueImagTolerance * radius) {
-      crossing.type = "hopf";
-      crossing.omega = omega;
-    } else {
-      crossing.type = "real";
-      crossing.omega = 0.0;
-    }
-    return crossing;
-  }
-
-  const Eigen::MatrixXd& D_;
-  int agent_coordinates_;
-  double k_s_;
-};
 
 }  // namespace
 
@@ -267,164 +175,6 @@ NashClassification ClassifyNash(const GameParameters& params, const GameState& s
     out.nash = NashClass::kDegenerate;
   }
   return out;
-}
-
-Eigen::MatrixXd CentroidOffsetJacobian(const GameParameters& params, const GameState& state) {
-  GameParameters unit = params;
-  unit.k_p = 1.0;
-  unit.k_s = 1.0;
-  return FieldJacobian(unit, state);
-}
-
-Eigen::VectorXcd JacobianEigenvaluesAtGamma(const Eigen::MatrixXd& D,
-                                            int agent_coordinates,
-                                            double gamma,
-                                            double k_s) {
-  if (D.rows() != D.cols() || agent_coordinates < 0 || agent_coordinates > D.rows()) {
-    throw std::invalid_argument(
-        "JacobianEigenvaluesAtGamma: D must be square with at least "
-        "agent_coordinates rows");
-  }
-  Eigen::MatrixXd J = k_s * D;
-  J.topRows(agent_coordinates) *= gamma;
-  Eigen::VectorXcd lambda =
-      Eigen::EigenSolver<Eigen::MatrixXd>(J, /*computeEigenvectors=*/false).eigenvalues();
-  std::sort(lambda.data(),
-            lambda.data() + lambda.size(),
-            [](const std::complex<double>& a, const std::complex<double>& b) {
-              if (a.real() != b.real()) return a.real() > b.real();
-              return a.imag() > b.imag();
-            });
-  return lambda;
-}
-
-std::vector<double> LogGammaGrid(double lo, double hi, int points) {
-  if (!(lo > 0.0) || !(hi > lo) || !std::isfinite(hi) || points < 2) {
-    throw std::invalid_argument("gamma grid: need 0 < lo < hi (finite) and at least 2 points");
-  }
-  std::vector<double> grid(static_cast<std::size_t>(points));
-  const double log_lo = std::log(lo);
-  const double log_hi = std::log(hi);
-  for (int k = 0; k < points; ++k) {
-    grid[static_cast<std::size_t>(k)] = std::exp(log_lo + (log_hi - log_lo) * k / (points - 1.0));
-  }
-  grid.front() = lo;
-  grid.back() = hi;
-  return grid;
-}
-
-GammaScan ScanGamma(const Eigen::MatrixXd& D,
-                    int agent_coordinates,
-                    double k_s,
-                    const std::vector<double>& gamma_grid) {
-  for (std::size_t k = 0; k < gamma_grid.size(); ++k) {
-    if (!(gamma_grid[k] > 0.0) || (k > 0 && !(gamma_grid[k] > gamma_grid[k - 1]))) {
-      throw std::invalid_argument("ScanGamma: the gamma grid must be positive and increasing");
-    }
-  }
-  const CrossingLocator locator(D, agent_coordinates, k_s);
-  GammaScan scan;
-  scan.loci.reserve(gamma_grid.size());
-  for (double gamma : gamma_grid) scan.loci.push_back({gamma, locator.Eigenvalues(gamma)});
-  for (std::size_t k = 1; k < scan.loci.size(); ++k) {
-    locator.Locate(scan.loci[k - 1].gamma,
-                   scan.loci[k].gamma,
-                   CountUnstable(scan.loci[k - 1].eigenvalues),
-                   CountUnstable(scan.loci[k].eigenvalues),
-                   0,
-                   scan.bifurcations);
-  }
-  return scan;
-}
-
-std::string LociCsv(const std::vector<EigenvalueLociPoint>& loci) {
-  std::string csv = "gamma,index,re,im\n";
-  for (const EigenvalueLociPoint& point : loci) {
-    for (Eigen::Index k = 0; k < point.eigenvalues.size(); ++k) {
-      csv += internal::CsvRecord({internal::FormatShortest(point.gamma),
-                                  std::to_string(k),
-                                  internal::FormatShortest(point.eigenvalues[k].real()),
-                                  internal::FormatShortest(point.eigenvalues[k].imag())}) +
-             "\n";
-    }
-  }
-  return csv;
-}
-
-AnalysisResult AnalyzeGame(const GameParameters& params,
-                           const GameState& initial,
-                           const SimulationOptions& simulation,
-                           const std::optional<GameState>& start,
-                           const AnalysisOptions& options) {
-  if (!(options.presolve_tol > 0.0)) {
-    throw std::invalid_argument("AnalyzeGame: presolve_tol must be > 0");
-  }
-  const std::vector<double> grid =
-      LogGammaGrid(options.gamma_lo, options.gamma_hi, options.gamma_points);
-  AnalysisResult result;
-  if (start) {
-    if (start->M() != initial.M() || start->N() != initial.N()) {
-      throw std::invalid_argument("AnalyzeGame: the start state has " + std::to_string(start->M()) +
-                                  " agents and " + std::to_string(start->N()) +
-                                  " adversaries; the scenario has " + std::to_string(initial.M()) +
-                                  " and " + std::to_string(initial.N()));
-    }
-    result.start_kind = StartKind::kGivenState;
-    result.start = *start;
-    result.start_description = "Newton from the given state";
-    result.newton = SolveEquilibrium(params, result.start, options.newton);
-  } else {
-    SimulationOptions presolve = simulation;
-    presolve.convergence_tol = options.presolve_tol;
-    presolve.progress = false;
-    SimulationResult run = Simulate(params, initial, presolve);
-    const std::string run_line =
-        std::string("simulation ") + ToString(run.status) + " at t = " + FormatDouble(run.t_final);
-    if (run.status == SimulationStatus::kConverged) {
-      result.start_kind = StartKind::kSimulationConverged;
-      result.start = run.final_state;
-      result.start_description = run_line + " (||f|| < " + FormatDouble(options.presolve_tol) +
-                                 "); Newton from its final state";
-      result.newton = SolveEquilibrium(params, result.start, options.newton);
-    } else {
-      // Not converged: the trajectory cycles, is slow, or failed. Newton from
-      // the centre of the tail, then from the last state.
-      result.start_kind = StartKind::kSimulationNotConverged;
-      const std::optional<Eigen::VectorXd> tail_mean =
-          TrajectoryTailMean(run.samples, kNewtonStartTailFraction);
-      result.start =
-          tail_mean ? GameState::Unflatten(*tail_mean, initial.M(), initial.N()) : run.final_state;
-      result.start_description =
-          run_line +
-          ", not converged (cycle or slow transient); Newton from the average over "
-          "the last quarter of the trajectory";
-      result.newton = SolveEquilibrium(params, result.start, options.newton);
-      if (result.newton.status != NewtonStatus::kConverged) {
-        NewtonResult from_last = SolveEquilibrium(params, run.final_state, options.newton);
-        if (from_last.status == NewtonStatus::kConverged) {
-          result.start = run.final_state;
-          result.start_description =
-              run_line + ", not converged; Newton from the tail average failed (" +
-              ToString(result.newton.status) + "), from the last state it converged";
-          result.newton = std::move(from_last);
-        }
-      }
-    }
-    // The samples are kept: `covgame analyze` writes them as trajectory.csv
-    // so that plot, animate and view work on an analyze directory.
-    result.simulation = std::move(run);
-  }
-  result.gamma = params.k_p / params.k_s;
-  if (result.newton.status != NewtonStatus::kConverged) return result;
-
-  const GameState& equilibrium = result.newton.state;
-  result.evaluation = EvaluateGame(params, equilibrium);
-  result.nash = ClassifyNash(params, equilibrium);
-  const Eigen::MatrixXd D = CentroidOffsetJacobian(params, equilibrium);
-  result.eigenvalues = JacobianEigenvaluesAtGamma(D, 2 * equilibrium.M(), result.gamma, params.k_s);
-  result.stable = result.eigenvalues.real().maxCoeff() < 0.0;
-  result.scan = ScanGamma(D, 2 * equilibrium.M(), params.k_s, grid);
-  return result;
 }
 
 }  // namespace covgame

@@ -1,5 +1,5 @@
 // `covgame analyze`: equilibrium, local Nash test and stability versus gamma
-// for a scenario (library: covgame/analysis/equilibrium.h, AnalyzeGame). Prints a
+// for a scenario (library: covgame/analysis/pipeline.h, AnalyzeGame). Prints a
 // readable summary and writes DIR/analysis.json and DIR/loci.csv; the format
 // is documented in docs/analysis.md.
 #include <chrono>
@@ -17,7 +17,7 @@
 #include <vector>
 
 #include "commands.h"
-#include "covgame/analysis/equilibrium.h"
+#include "covgame/analysis/pipeline.h"
 #include "covgame/io/run_directory.h"
 #include "covgame/io/scenario.h"
 

@@ -1,6 +1,6 @@
 // `covgame bifurcate`: bifurcation diagram against gamma = k_p / k_s for a
 // 2-D scenario or the reduced 1-D game (library: covgame/analysis/hopf.h,
-// ComputeBifurcationDiagram; covgame/analysis/equilibrium.h for the 2-D equilibrium).
+// ComputeBifurcationDiagram; covgame/analysis/pipeline.h for the 2-D equilibrium).
 // Writes DIR/equilibrium_branch.csv, DIR/hopf_points.csv,
 // DIR/cycle_branch.csv and gnuplot figures; docs/bifurcation.md documents
 // the columns.
@@ -17,9 +17,9 @@
 #include <vector>
 
 #include "commands.h"
-#include "covgame/analysis/equilibrium.h"
 #include "covgame/analysis/hopf.h"
 #include "covgame/analysis/periodic_orbit.h"
+#include "covgame/analysis/pipeline.h"
 #include "covgame/dynamics/simulation.h"
 #include "covgame/game/game.h"
 #include "covgame/game/reduced_game.h"

@@ -18,7 +18,7 @@
 #include <optional>
 #include <sstream>
 
-#include "covgame/analysis/equilibrium.h"
+#include "covgame/analysis/pipeline.h"
 #include "covgame/dynamics/simulation.h"
 #include "covgame/game/game.h"
 #include "covgame/game/reduced_game.h"

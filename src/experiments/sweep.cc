@@ -27,7 +27,7 @@
 #include <stdexcept>
 #include <thread>
 
-#include "covgame/analysis/equilibrium.h"
+#include "covgame/analysis/pipeline.h"
 #include "covgame/dynamics/cycle_detection.h"
 #include "covgame/dynamics/ode_integrator.h"
 #include "covgame/dynamics/simulation.h"

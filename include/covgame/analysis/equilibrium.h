@@ -1,9 +1,7 @@
-// Equilibria of the gradient descent-ascent dynamics and their analysis
-// (paper, Sections 3-5): Newton's method on f(x) = 0, the local Nash test
-// (eq. "Nash condition"), the linear stability of the equilibrium as a
-// function of the gain ratio gamma = k_p / k_s, and the gammas where an
-// eigenvalue crosses the imaginary axis (Hopf candidates, paper Fig.
-// "Eigenvalues").
+// Equilibria of the gradient descent-ascent dynamics (paper, Sections 3-5):
+// Newton's method on f(x) = 0 and the local Nash test (eq. "Nash
+// condition"). Their linear stability against gamma is stability.h, the
+// whole `covgame analyze` pipeline pipeline.h.
 //
 // Flat layout as GameState::Flatten(): x = [p_1; ...; p_M; s_1; ...; s_N].
 //
@@ -13,12 +11,10 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <complex>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include "covgame/dynamics/simulation.h"
 #include "covgame/game/game.h"
 
 namespace covgame {
@@ -119,145 +115,5 @@ struct NashClassification {
 // is < -pp_tol or some eigenvalue of H_ss is > ss_tol; degenerate otherwise.
 // Same errors as EvaluateGame.
 NashClassification ClassifyNash(const GameParameters& params, const GameState& state);
-
-// -------------------------------------------------- stability vs gamma -----
-
-// The gamma-independent part of the Jacobian: D = d(C - X)/dx, the
-// FieldJacobian with k_p = k_s = 1. The field's Jacobian is
-//   J(k_p, k_s) = diag(k_p I_{2M}, k_s I_{2N}) D.
-Eigen::MatrixXd CentroidOffsetJacobian(const GameParameters& params, const GameState& state);
-
-// Eigenvalues of J(gamma) = k_s diag(gamma I_n, I) D (units 1/time for the
-// given k_s), n = agent_coordinates (the agents' rows of D: 2M in the plane,
-// 1 for the 1-D game), ordered by decreasing real part, then decreasing
-// imaginary part. Scaling: the scan holds k_s fixed and sets k_p = gamma k_s,
-// so with k_s = 1 (all paper scenarios) the eigenvalues are those of
-// diag(gamma I, I) D; for another k_s they are k_s times those.
-Eigen::VectorXcd JacobianEigenvaluesAtGamma(const Eigen::MatrixXd& D,
-                                            int agent_coordinates,
-                                            double gamma,
-                                            double k_s);
-
-// One sample of the eigenvalue loci.
-struct EigenvalueLociPoint {
-  double gamma = 0.0;
-  Eigen::VectorXcd eigenvalues;  // ordered as JacobianEigenvaluesAtGamma
-};
-
-// A gamma where an eigenvalue of J(gamma) crosses the imaginary axis.
-struct Bifurcation {
-  // "hopf": a complex pair crosses (|omega| > kRealEigenvalueImagTolerance
-  // times the spectral radius); "real": a real eigenvalue crosses 0
-  // (det J = 0).
-  std::string type;
-  double gamma = 0.0;
-  double omega = 0.0;  // |Im lambda| of the crossing eigenvalue (0 for "real")
-  // Re of the crossing eigenvalue at `gamma` (should be ~0: a check).
-  double real_part = 0.0;
-  // Eigenvalues with Re > 0 just below and just above `gamma`.
-  int unstable_below = 0;
-  int unstable_above = 0;
-  // "stable_to_unstable_as_gamma_decreases" when unstable_below >
-  // unstable_above, "stable_to_unstable_as_gamma_increases" otherwise.
-  // ("stable" here means "one more stable pair", not necessarily all stable.)
-  std::string direction;
-};
-
-// An eigenvalue with |Im| <= this times the spectral radius is real.
-inline constexpr double kRealEigenvalueImagTolerance = 1e-9;
-
-// Crossings are located to |gamma - gamma*| <= this (absolute, in gamma).
-inline constexpr double kBifurcationGammaTolerance = 1e-10;
-
-struct GammaScan {
-  std::vector<EigenvalueLociPoint> loci;  // the grid
-  std::vector<Bifurcation> bifurcations;  // increasing gamma
-};
-
-// Scans gamma over `gamma_grid` (increasing, > 0) and locates every crossing.
-//
-// Root finder. Let r_1(gamma) >= r_2(gamma) >= ... be the real parts of the
-// eigenvalues of J(gamma), sorted with multiplicity. Each r_k is a continuous
-// function of gamma (eigenvalues are continuous and sorting a multiset is
-// continuous), unlike "the real part of eigenvalue number k" in the order an
-// eigensolver returns. If the number n of eigenvalues with Re > 0 differs
-// between two neighbouring grid points, n_lo != n_hi, then r_k with
-// k = min(n_lo, n_hi) + 1 changes sign on that interval; TOMS 748
-// (boost::math::tools::toms748_solve) brackets its root to
-// kBifurcationGammaTolerance. The crossing eigenvalue is the one whose real
-// part is r_k there: a complex pair (Hopf candidate, omega = |Im|) or a real
-// eigenvalue. A change by more than 2 inside one grid interval (two crossings
-// closer than the grid spacing) is split by refining the interval.
-// Note det J(gamma) = gamma^n k_s^{dim} det D never changes sign for
-// gamma > 0, so a real eigenvalue can only cross when det D = 0.
-// Throws std::invalid_argument for a grid that is not increasing or not > 0.
-GammaScan ScanGamma(const Eigen::MatrixXd& D,
-                    int agent_coordinates,
-                    double k_s,
-                    const std::vector<double>& gamma_grid);
-
-// gamma_points values log-spaced over [lo, hi] (0 < lo < hi, points >= 2).
-std::vector<double> LogGammaGrid(double lo, double hi, int points);
-
-// loci.csv of an analysis directory: the header "gamma,index,re,im" and one
-// record per eigenvalue per grid point, numbers in shortest round-trip form.
-std::string LociCsv(const std::vector<EigenvalueLociPoint>& loci);
-
-// ------------------------------------------------------- whole pipeline ---
-
-struct AnalysisOptions {
-  double gamma_lo = 0.1;
-  double gamma_hi = 10.0;
-  int gamma_points = 400;
-  // Pre-simulation: integrate from the initial state until ||f||_inf is below
-  // this (then Newton polishes). 1e-3: inside the basin of quadratic
-  // convergence on the paper's cases and reached in a fraction of the time
-  // needed for 1e-9.
-  double presolve_tol = 1e-3;
-  NewtonOptions newton;
-};
-
-// Fraction of the pre-simulation's samples, at its end, averaged into the
-// Newton start when the run did not converge (TrajectoryTailMean,
-// simulation.h). For a limit cycle the mean is (close to) the centre of the
-// orbit, which near a Hopf point is O(amplitude^2) from the equilibrium,
-// closer than any point on the orbit; the last quarter holds several periods
-// on the paper's cases. Sweeps of task "analyze" use the same start.
-inline constexpr double kNewtonStartTailFraction = 0.25;
-
-// How the Newton start was obtained.
-enum class StartKind {
-  kGivenState,              // AnalyzeScenario's `start`
-  kSimulationConverged,     // simulation reached presolve_tol
-  kSimulationNotConverged,  // t_end (cycle or slow) or failure: Newton from the
-                            // tail average of the trajectory (the centre of a
-                            // cycle), then from the last state if that fails
-};
-
-struct AnalysisResult {
-  StartKind start_kind = StartKind::kGivenState;
-  std::string start_description;               // one line for the summary
-  GameState start;                             // the Newton start actually used
-  std::optional<SimulationResult> simulation;  // the pre-simulation, with its samples
-  NewtonResult newton;
-  // Set iff newton.status == kConverged.
-  std::optional<GameEvaluation> evaluation;
-  std::optional<NashClassification> nash;
-  double gamma = 0.0;            // the scenario's k_p / k_s
-  Eigen::VectorXcd eigenvalues;  // of J at the scenario's gains
-  bool stable = false;           // all Re < 0
-  GammaScan scan;
-};
-
-// The whole `covgame analyze` pipeline: pre-simulation (unless `start` is
-// given), Newton, and at a converged equilibrium the Nash test, the
-// eigenvalues at the scenario's gains and the gamma scan.
-// Throws std::invalid_argument for invalid options or a `start` of the wrong
-// size; outcomes are in the result.
-AnalysisResult AnalyzeGame(const GameParameters& params,
-                           const GameState& initial,
-                           const SimulationOptions& simulation,
-                           const std::optional<GameState>& start,
-                           const AnalysisOptions& options = {});
 
 }  // namespace covgame

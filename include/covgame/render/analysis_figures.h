@@ -6,7 +6,7 @@
 //
 // Input is either a directory written by `covgame analyze --out DIR`
 // (analysis.json + loci.csv, format in docs/analysis.md) or the in-memory
-// result of AnalyzeGame (covgame/analysis/equilibrium.h). Rendering goes through
+// result of AnalyzeGame (covgame/analysis/pipeline.h). Rendering goes through
 // GnuplotFigure / RenderGnuplotFigures (covgame/render/figures.h), so every figure
 // keeps its .gp script and .dat data next to its PNG and SVG.
 #pragma once
@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "covgame/analysis/equilibrium.h"
+#include "covgame/analysis/pipeline.h"
 #include "covgame/render/figures.h"
 
 namespace covgame {

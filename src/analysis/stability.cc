@@ -1,0 +1,193 @@
+// The eigenvalues of J(gamma), their loci and the crossings of the imaginary
+// axis; see include/covgame/analysis/stability.h.
+#include "covgame/analysis/stability.h"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <boost/math/tools/toms748_solve.hpp>
+#include <cmath>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+#include "covgame/game/derivatives.h"
+#include "internal/csv.h"
+#include "internal/number_format.h"
+
+namespace covgame {
+namespace {
+
+// Real parts sorted in decreasing order (with multiplicity).
+std::vector<double> SortedRealParts(const Eigen::VectorXcd& eigenvalues) {
+  std::vector<double> re(static_cast<std::size_t>(eigenvalues.size()));
+  for (Eigen::Index k = 0; k < eigenvalues.size(); ++k) {
+    re[static_cast<std::size_t>(k)] = eigenvalues[k].real();
+  }
+  std::sort(re.begin(), re.end(), std::greater<>());
+  return re;
+}
+
+int CountUnstable(const Eigen::VectorXcd& eigenvalues) {
+  int n = 0;
+  for (Eigen::Index k = 0; k < eigenvalues.size(); ++k) n += eigenvalues[k].real() > 0.0;
+  return n;
+}
+
+// Bisection depth limit when one grid interval holds several crossings.
+constexpr int kMaxRefineDepth = 40;
+
+class CrossingLocator {
+ public:
+  CrossingLocator(const Eigen::MatrixXd& D, int agent_coordinates, double k_s)
+      : D_(D), agent_coordinates_(agent_coordinates), k_s_(k_s) {}
+
+  Eigen::VectorXcd Eigenvalues(double gamma) const {
+    return JacobianEigenvaluesAtGamma(D_, agent_coordinates_, gamma, k_s_);
+  }
+
+  // Finds the crossings in [lo, hi] given the unstable counts at both ends.
+  void Locate(
+      double lo, double hi, int n_lo, int n_hi, int depth, std::vector<Bifurcation>& out) const {
+    if (n_lo == n_hi) return;
+    const int change = std::abs(n_hi - n_lo);
+    // The (min + 1)-th largest real part changes sign on [lo, hi].
+    const std::size_t k = static_cast<std::size_t>(std::min(n_lo, n_hi));
+    auto r_k = [&](double gamma) { return SortedRealParts(Eigenvalues(gamma))[k]; };
+    if (change <= 2) {
+      std::uintmax_t max_iter = 200;
+      auto done = [](double a, double b) { return b - a <= kBifurcationGammaTolerance; };
+      const std::pair<double, double> bracket =
+          boost::math::tools::toms748_solve(r_k, lo, hi, r_k(lo), r_k(hi), done, max_iter);
+      const double gamma = 0.5 * (bracket.first + bracket.second);
+      Bifurcation crossing = Classify(gamma, r_k(gamma));
+      const int accounted = crossing.type == "hopf" ? 2 : 1;
+      if (accounted == change || depth >= kMaxRefineDepth) {
+        crossing.unstable_below = n_lo;
+        crossing.unstable_above = n_hi;
+        crossing.direction = n_lo > n_hi ? "stable_to_unstable_as_gamma_decreases"
+                                         : "stable_to_unstable_as_gamma_increases";
+        out.push_back(crossing);
+        return;
+      }
+    }
+    // Several crossings in one interval: split it.
+    const double mid = 0.5 * (lo + hi);
+    const int n_mid = CountUnstable(Eigenvalues(mid));
+    Locate(lo, mid, n_lo, n_mid, depth + 1, out);
+    Locate(mid, hi, n_mid, n_hi, depth + 1, out);
+  }
+
+ private:
+  // The eigenvalue whose real part is r (the crossing one) at gamma.
+  Bifurcation Classify(double gamma, double r) const {
+    const Eigen::VectorXcd lambda = Eigenvalues(gamma);
+    Eigen::Index best = 0;
+    for (Eigen::Index j = 1; j < lambda.size(); ++j) {
+      if (std::abs(lambda[j].real() - r) < std::abs(lambda[best].real() - r)) best = j;
+    }
+    const double radius = lambda.cwiseAbs().maxCoeff();
+    Bifurcation crossing;
+    crossing.gamma = gamma;
+    crossing.real_part = lambda[best].real();
+    const double omega = std::abs(lambda[best].imag());
+    if (omega > kRealEigenvalueImagTolerance * radius) {
+      crossing.type = "hopf";
+      crossing.omega = omega;
+    } else {
+      crossing.type = "real";
+      crossing.omega = 0.0;
+    }
+    return crossing;
+  }
+
+  const Eigen::MatrixXd& D_;
+  int agent_coordinates_;
+  double k_s_;
+};
+
+}  // namespace
+
+Eigen::MatrixXd CentroidOffsetJacobian(const GameParameters& params, const GameState& state) {
+  GameParameters unit = params;
+  unit.k_p = 1.0;
+  unit.k_s = 1.0;
+  return FieldJacobian(unit, state);
+}
+
+Eigen::VectorXcd JacobianEigenvaluesAtGamma(const Eigen::MatrixXd& D,
+                                            int agent_coordinates,
+                                            double gamma,
+                                            double k_s) {
+  if (D.rows() != D.cols() || agent_coordinates < 0 || agent_coordinates > D.rows()) {
+    throw std::invalid_argument(
+        "JacobianEigenvaluesAtGamma: D must be square with at least "
+        "agent_coordinates rows");
+  }
+  Eigen::MatrixXd J = k_s * D;
+  J.topRows(agent_coordinates) *= gamma;
+  Eigen::VectorXcd lambda =
+      Eigen::EigenSolver<Eigen::MatrixXd>(J, /*computeEigenvectors=*/false).eigenvalues();
+  std::sort(lambda.data(),
+            lambda.data() + lambda.size(),
+            [](const std::complex<double>& a, const std::complex<double>& b) {
+              if (a.real() != b.real()) return a.real() > b.real();
+              return a.imag() > b.imag();
+            });
+  return lambda;
+}
+
+std::vector<double> LogGammaGrid(double lo, double hi, int points) {
+  if (!(lo > 0.0) || !(hi > lo) || !std::isfinite(hi) || points < 2) {
+    throw std::invalid_argument("gamma grid: need 0 < lo < hi (finite) and at least 2 points");
+  }
+  std::vector<double> grid(static_cast<std::size_t>(points));
+  const double log_lo = std::log(lo);
+  const double log_hi = std::log(hi);
+  for (int k = 0; k < points; ++k) {
+    grid[static_cast<std::size_t>(k)] = std::exp(log_lo + (log_hi - log_lo) * k / (points - 1.0));
+  }
+  grid.front() = lo;
+  grid.back() = hi;
+  return grid;
+}
+
+GammaScan ScanGamma(const Eigen::MatrixXd& D,
+                    int agent_coordinates,
+                    double k_s,
+                    const std::vector<double>& gamma_grid) {
+  for (std::size_t k = 0; k < gamma_grid.size(); ++k) {
+    if (!(gamma_grid[k] > 0.0) || (k > 0 && !(gamma_grid[k] > gamma_grid[k - 1]))) {
+      throw std::invalid_argument("ScanGamma: the gamma grid must be positive and increasing");
+    }
+  }
+  const CrossingLocator locator(D, agent_coordinates, k_s);
+  GammaScan scan;
+  scan.loci.reserve(gamma_grid.size());
+  for (double gamma : gamma_grid) scan.loci.push_back({gamma, locator.Eigenvalues(gamma)});
+  for (std::size_t k = 1; k < scan.loci.size(); ++k) {
+    locator.Locate(scan.loci[k - 1].gamma,
+                   scan.loci[k].gamma,
+                   CountUnstable(scan.loci[k - 1].eigenvalues),
+                   CountUnstable(scan.loci[k].eigenvalues),
+                   0,
+                   scan.bifurcations);
+  }
+  return scan;
+}
+
+std::string LociCsv(const std::vector<EigenvalueLociPoint>& loci) {
+  std::string csv = "gamma,index,re,im\n";
+  for (const EigenvalueLociPoint& point : loci) {
+    for (Eigen::Index k = 0; k < point.eigenvalues.size(); ++k) {
+      csv += internal::CsvRecord({internal::FormatShortest(point.gamma),
+                                  std::to_string(k),
+                                  internal::FormatShortest(point.eigenvalues[k].real()),
+                                  internal::FormatShortest(point.eigenvalues[k].imag())}) +
+             "\n";
+    }
+  }
+  return csv;
+}
+
+}  // namespace covgame
