@@ -41,6 +41,7 @@
 #include <string>
 #include <vector>
 
+#include "covgame/analysis/continuation.h"
 #include "covgame/analysis/periodic_orbit.h"
 
 namespace covgame {
