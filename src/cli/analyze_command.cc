@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "commands.h"
-#include "covgame/analysis/equilibrium.h"
+#include "covgame/analysis/pipeline.h"
 #include "covgame/io/analysis_directory.h"
 #include "covgame/io/run_directory.h"
 #include "covgame/io/scenario.h"

@@ -11,9 +11,8 @@
 #include <stdexcept>
 
 #include "covgame/analysis/equilibrium.h"
-#include "covgame/dynamics/cycle_detection.h"
-#include "covgame/dynamics/ode_integrator.h"
-#include "covgame/dynamics/reduced_game_simulation.h"
+#include "covgame/analysis/pipeline.h"
+#include "covgame/analysis/stability.h"
 #include "covgame/dynamics/simulation.h"
 #include "covgame/game/reduced_game.h"
 #include "covgame/io/run_directory.h"
@@ -28,22 +27,6 @@ namespace covgame {
 
 namespace {
 
-// Fraction of the trajectory's samples, at its end, averaged into the Newton
-// start of a run that did not converge: the last quarter holds several
-// periods of a cycle on the paper's cases, so the average sits near the
-// cycle's centre, i.e. near the (unstable) equilibrium it surrounds.
-constexpr double kTailFraction = 0.25;
-
-std::optional<GameState> TailMean(const SimulationResult& run, int M, int N) {
-  const std::size_t count = run.samples.size();
-  if (count == 0) return std::nullopt;
-  const std::size_t tail = std::max<std::size_t>(
-      1, static_cast<std::size_t>(kTailFraction * static_cast<double>(count)));
-  Eigen::VectorXd sum = Eigen::VectorXd::Zero(run.final_state.Flatten().size());
-  for (std::size_t k = count - tail; k < count; ++k) sum += run.samples[k].x;
-  return GameState::Unflatten(sum / static_cast<double>(tail), M, N);
-}
-
 // Task "analyze": the equilibrium the run points at, its Nash class and the
 // first Hopf crossing of the gamma scan (equilibrium.h). The Newton start is
 // the final state of a converged run; otherwise the tail mean of the
@@ -55,7 +38,10 @@ void AnalyzeRun(const Scenario& scenario, const SimulationResult& run, SweepRunR
   const int N = scenario.initial.N();
   std::vector<GameState> starts;
   if (run.status != SimulationStatus::kConverged) {
-    if (std::optional<GameState> mean = TailMean(run, M, N)) starts.push_back(*mean);
+    if (const std::optional<Eigen::VectorXd> mean =
+            TrajectoryTailMean(run.samples, kNewtonStartTailFraction)) {
+      starts.push_back(GameState::Unflatten(*mean, M, N));
+    }
   }
   starts.push_back(run.final_state);
   AnalysisResult analysis;
@@ -94,10 +80,9 @@ void AppendReason(SweepRunResult& result, const std::string& why) {
   result.reason = result.reason.empty() ? why : result.reason + "; " + why;
 }
 
-// Task "reduced": the 1-D game integrated by Dormand-Prince (the same
-// integrator and stopping rules as SimulateReducedGame and Simulate) with the
-// samples fed to a CycleDetector, as Simulate does with detect_cycles; then
-// the closed-form midpoint analysis (AnalyzeReducedGame).
+// Task "reduced": the 1-D game integrated by Simulate (its reduced-game
+// overload, with cycle detection as the sweep file says), then the
+// closed-form midpoint analysis (AnalyzeReducedGame).
 std::optional<SweepRunResult> RunReducedRun(const SweepSpec& spec,
                                             int index,
                                             const std::function<bool()>& cancel) {
@@ -112,76 +97,29 @@ std::optional<SweepRunResult> RunReducedRun(const SweepSpec& spec,
     return result;
   }
   const ReducedGameParameters& params = run.params;
-  OdeOptions ode;
-  ode.t_start = 0.0;
-  ode.t_end = run.simulation.t_end;
-  ode.output_dt = run.simulation.output_dt;
-  ode.rtol = run.simulation.rtol;
-  ode.atol = run.simulation.atol;
-  ode.convergence_tol = run.simulation.convergence_tol;
-  const OdeField field = [&params](double /*t*/, const OdeVector& x, OdeVector& dxdt) {
-    Eigen::Vector2d f;
-    try {
-      f = ReducedGameField(params, x[0], x[1]);
-    } catch (const std::domain_error& error) {  // mass underflow: s far outside [a, b]
-      throw std::invalid_argument(error.what());
-    }
-    dxdt[0] = f[0];
-    dxdt[1] = f[1];
-  };
-  const auto payoff = [&params](double p, double s) {
-    return EvaluateReducedGame(params.a, params.b, params.sigma, params.k_p, params.k_s, p, s).H;
-  };
-  CycleDetector detector;
-  bool cycle_confirmed = false;
-  const OdeSampleObserver on_sample = [&](double t, const OdeVector& x) {
-    if (!spec.detect_cycles || cycle_confirmed) return;
-    double H = 0.0;
-    try {
-      H = payoff(x[0], x[1]);
-    } catch (const std::domain_error& error) {
-      throw std::invalid_argument(error.what());
-    }
-    cycle_confirmed = detector.Add(t, Eigen::Vector2d(x[0], x[1]), H);
-  };
-  const OdeStepObserver on_step = [&](double /*t*/) {
-    return cycle_confirmed || (cancel && cancel());
-  };
-  const OdeSummary summary =
-      IntegrateDormandPrince(field, OdeVector{run.p0, run.s0}, ode, on_sample, on_step);
-  SimulationStatus status = SimulationStatus::kFailed;
-  switch (summary.status) {
-    case OdeStatus::kConverged:
-      status = SimulationStatus::kConverged;
-      break;
-    case OdeStatus::kTEnd:
-      status = SimulationStatus::kTEnd;
-      break;
-    case OdeStatus::kFailed:
-      status = SimulationStatus::kFailed;
-      break;
-    case OdeStatus::kInterrupted:
-      status = SimulationStatus::kInterrupted;
-      break;
-  }
-  if (cycle_confirmed &&
-      (summary.status == OdeStatus::kInterrupted || summary.status == OdeStatus::kTEnd)) {
-    status = SimulationStatus::kPeriodic;  // as in Simulate
-  }
+  SimulationOptions options = run.simulation;
+  options.progress = false;
+  options.detect_cycles = spec.detect_cycles;
+  options.sample_payoff = false;  // H only where the cycle detector reads it
+  const SimulationResult simulation = Simulate(params, run.p0, run.s0, options, cancel);
+  const SimulationStatus status = simulation.status;
   if (status == SimulationStatus::kInterrupted) return std::nullopt;
   result.status = ToString(status);
-  result.reason = summary.reason;
-  result.t_final = summary.t_final;
-  result.field_evaluations = summary.field_evaluations;
-  if (status == SimulationStatus::kPeriodic) {
-    const PeriodicOrbit& orbit = *detector.orbit();
+  result.reason = simulation.reason;
+  result.t_final = simulation.t_final;
+  result.field_evaluations = simulation.field_evaluations;
+  if (status == SimulationStatus::kPeriodic && simulation.cycle) {
+    const DetectedCycle& orbit = *simulation.cycle;
     result.period = orbit.period;
     result.amplitude_max = orbit.amplitude.maxCoeff();
     result.H_min = orbit.H_min;
     result.H_max = orbit.H_max;
   }
-  const double p = summary.x_final.at(0);
-  const double s = summary.x_final.at(1);
+  const auto payoff = [&params](double p, double s) {
+    return EvaluateReducedGame(params.a, params.b, params.sigma, params.k_p, params.k_s, p, s).H;
+  };
+  const double p = simulation.x_final[0];
+  const double s = simulation.x_final[1];
   try {
     result.final_H = payoff(p, s);
   } catch (const std::exception&) {

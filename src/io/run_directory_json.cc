@@ -92,7 +92,7 @@ json ScenarioToJson(const Scenario& scenario) {
         {"converge_tol", JsonNumber(sim.convergence_tol)}}}};
 }
 
-json CycleToJson(const PeriodicOrbit& orbit) {
+json CycleToJson(const DetectedCycle& orbit) {
   return {{"period", JsonNumber(orbit.period)},
           {"multiplicity", orbit.multiplicity},
           {"amplitude", VectorList(orbit.amplitude)},

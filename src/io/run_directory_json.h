@@ -27,8 +27,8 @@ nlohmann::json EvalToJson(const GameState& state, const GameEvaluation& evaluati
 // SummaryJson).
 nlohmann::json ScenarioToJson(const Scenario& scenario);
 
-// summary.json's "cycle": the fields of PeriodicOrbit (cycle_detection.h).
-nlohmann::json CycleToJson(const PeriodicOrbit& orbit);
+// summary.json's "cycle": the fields of DetectedCycle (cycle_detection.h).
+nlohmann::json CycleToJson(const DetectedCycle& orbit);
 
 // The whole of summary.json (run_directory.h, SummaryJson).
 nlohmann::json SummaryToJson(const Scenario& scenario,

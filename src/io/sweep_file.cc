@@ -559,7 +559,7 @@ ReducedRun BuildReducedRun(const SweepSpec& spec, int index) {
   }
   run.p0 = get("agents.position", run.params.a + 0.4 * length);
   run.s0 = get("adversaries.position", run.params.a + 0.6 * length);
-  ReducedSimulationOptions& sim = run.simulation;
+  SimulationOptions& sim = run.simulation;
   sim.t_end = positive("simulation.t_end", get("simulation.t_end", sim.t_end));
   sim.output_dt = positive("simulation.output_dt", get("simulation.output_dt", sim.output_dt));
   sim.rtol = positive("simulation.rtol", get("simulation.rtol", sim.rtol));

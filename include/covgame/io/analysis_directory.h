@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "covgame/analysis/equilibrium.h"
+#include "covgame/analysis/pipeline.h"
 #include "covgame/game/game.h"
 #include "covgame/io/run_directory.h"
 #include "covgame/io/scenario.h"

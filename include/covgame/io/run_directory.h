@@ -56,7 +56,7 @@ double LyapunovRatioMaxTail(const std::vector<TrajectorySample>& samples);
 // summary.json as text (indented by 2, no final newline):
 // {"status": "converged" | "t_end" | "failed" | "interrupted" | "periodic",
 //  "period": T or null (not periodic),
-//  "cycle": null, or the fields of PeriodicOrbit (cycle_detection.h):
+//  "cycle": null, or the fields of DetectedCycle (cycle_detection.h):
 //           {"period", "multiplicity", "amplitude": [one per state
 //            coordinate, half peak-to-peak], "H_min", "H_max",
 //            "section_coordinate", "section_level", "t_section",

@@ -6,7 +6,7 @@
 //
 // Input is either a directory written by `covgame analyze --out DIR`
 // (LoadAnalysisDir, covgame/io/analysis_directory.h) or the in-memory result
-// of AnalyzeGame (covgame/analysis/equilibrium.h). Rendering goes through
+// of AnalyzeGame (covgame/analysis/pipeline.h). Rendering goes through
 // GnuplotFigure / RenderGnuplotFigures (covgame/render/gnuplot.h), so every
 // figure keeps its .gp script and .dat data next to its PNG and SVG.
 #pragma once
@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "covgame/analysis/equilibrium.h"
+#include "covgame/analysis/stability.h"
 #include "covgame/io/analysis_directory.h"
 #include "covgame/render/gnuplot.h"
 #include "covgame/render/run_figures.h"
