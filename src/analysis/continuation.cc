@@ -10,7 +10,7 @@
 #include <optional>
 #include <stdexcept>
 
-#include "internal/periodic_orbit_solution.h"
+#include "periodic_orbit_solution.h"
 
 namespace covgame {
 

@@ -12,7 +12,7 @@
 #include <stdexcept>
 
 #include "covgame/dynamics/ode_integrator.h"
-#include "internal/periodic_orbit_solution.h"
+#include "periodic_orbit_solution.h"
 
 namespace covgame {
 namespace {

@@ -1,4 +1,4 @@
-// Pieces of PeriodicOrbitSolution shared by the shooting
+// Pieces of PeriodicOrbitSolution shared by the shooting (private to the analysis group)
 // (analysis/periodic_orbit.cc) and the continuation (analysis/continuation.cc).
 #pragma once
 
