@@ -174,7 +174,7 @@ void Runs3v3Rows(const Runs3v3& runs, std::vector<ClaimRow>& rows) {
                        "γ = " + Fmt(gamma1) + ": periodic chase-evasion (limit cycle)",
                        "limit cycle",
                        value,
-                       "status periodic (return map converged, periodic.h)",
+                       "status periodic (return map converged, cycle_detection.h)",
                        periodic,
                        "σ is not stated in the paper; the scenarios use σ = 20 "
                        "(examples/paper_3v3_gamma1.toml)."));

@@ -1,5 +1,5 @@
 // Closed forms of the reduced 1-D game; see include/covgame/game/reduced_game.h and
-// docs/reduced_game.md for the derivations.
+// docs/derivations.md (section 6) for the derivations.
 #include "covgame/game/reduced_game.h"
 
 #include <array>

@@ -12,7 +12,8 @@
 // Everything here is closed form: Gaussian moments over an interval are
 // regularized incomplete gamma functions (erf for order 0), so there is no
 // quadrature and no grid. The derivations, how each formula was checked, and
-// where the paper's formulas are wrong are in docs/reduced_game.md.
+// where the paper's formulas are wrong are in docs/derivations.md (section 6)
+// and tests/game/reduced_game_test.cc.
 //
 // Symbols (paper -> code): epsilon = (b - a) / (2 sigma) -> epsilon;
 // mu_k (eq. muk) -> TruncatedNormalMoment(k, epsilon); m -> mass;
