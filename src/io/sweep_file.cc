@@ -16,6 +16,7 @@
 
 #include "covgame/geometry/clipped_voronoi.h"
 #include "internal/number_format.h"
+#include "sweep_text.h"
 
 namespace covgame {
 namespace fs = std::filesystem;
@@ -188,18 +189,6 @@ void Flatten(const toml::table& table,
 
 bool IsCountKey(const std::string& key) { return key == kAgentsCount || key == kAdversariesCount; }
 
-std::string ReadText(const std::string& path, const std::string& what) {
-  std::error_code error;
-  if (!fs::is_regular_file(path, error)) {
-    throw ScenarioError(path + ": cannot read " + what + ": not a file; check the path");
-  }
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (!in && !in.eof()) throw ScenarioError(path + ": cannot read " + what + "; check the file");
-  return text.str();
-}
-
 // Splits one CSV line (no trailing newline) into fields; double-quoted fields
 // The runs of [grid] (the Cartesian product of its value lists) or of
 // [[runs]]: spec.keys and spec.values.
@@ -362,7 +351,7 @@ SweepSpec ParseSweep(const std::string& toml_text,
     fs::path base_path(*base->value<std::string>());
     if (base_path.is_relative()) base_path = fs::path(directory) / base_path;
     spec.base_path = base_path.lexically_normal().string();
-    spec.base_text = ReadText(spec.base_path, "base scenario");
+    spec.base_text = internal::ReadSweepText(spec.base_path, "base scenario");
   }
   if (const toml::node* detect = root.get("detect_cycles")) {
     if (!detect->is_boolean())
@@ -405,7 +394,7 @@ SweepSpec ParseSweep(const std::string& toml_text,
 }
 
 SweepSpec LoadSweep(const std::string& path) {
-  const std::string text = ReadText(path, "sweep file");
+  const std::string text = internal::ReadSweepText(path, "sweep file");
   std::string directory = fs::path(path).parent_path().string();
   if (directory.empty()) directory = ".";
   return ParseSweep(text, path, directory);

@@ -18,6 +18,7 @@
 #include "covgame/io/run_directory.h"
 #include "internal/csv.h"
 #include "internal/number_format.h"
+#include "sweep_text.h"
 
 namespace covgame {
 namespace fs = std::filesystem;
@@ -28,18 +29,6 @@ std::string OneLine(std::string text) {
     if (c == '\n' || c == '\r') c = ' ';
   }
   return text;
-}
-
-std::string ReadText(const std::string& path, const std::string& what) {
-  std::error_code error;
-  if (!fs::is_regular_file(path, error)) {
-    throw ScenarioError(path + ": cannot read " + what + ": not a file; check the path");
-  }
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (!in && !in.eof()) throw ScenarioError(path + ": cannot read " + what + "; check the file");
-  return text.str();
 }
 
 // Splits one CSV line (no trailing newline) into fields; double-quoted fields
@@ -162,7 +151,7 @@ SweepResultsFile::SweepResultsFile(const std::string& directory, const SweepSpec
   st.rows.assign(static_cast<std::size_t>(spec.size()), std::string());
 
   std::string existing;
-  if (fs::exists(st.path, error)) existing = ReadText(st.path, "results");
+  if (fs::exists(st.path, error)) existing = internal::ReadSweepText(st.path, "results");
   if (!existing.empty() && !resume) {
     throw OutputError(st.path + ": exists; pass --resume to continue that sweep, or remove it");
   }
