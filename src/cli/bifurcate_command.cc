@@ -49,24 +49,6 @@ struct BifurcateArguments {
   std::vector<std::string> set;
 };
 
-std::pair<double, double> ParseRange(const std::string& text) {
-  const std::string hint = "--gamma " + text + ": expected LO:HI with 0 < LO < HI, e.g. 0.3:3";
-  const std::size_t colon = text.find(':');
-  if (colon == std::string::npos) throw UserError(hint);
-  try {
-    std::size_t used_lo = 0, used_hi = 0;
-    const std::string lo_text = text.substr(0, colon), hi_text = text.substr(colon + 1);
-    const double lo = std::stod(lo_text, &used_lo), hi = std::stod(hi_text, &used_hi);
-    if (used_lo != lo_text.size() || used_hi != hi_text.size() || !(lo > 0.0) || !(hi > lo) ||
-        !std::isfinite(hi)) {
-      throw UserError(hint);
-    }
-    return {lo, hi};
-  } catch (const std::logic_error&) {
-    throw UserError(hint);
-  }
-}
-
 std::string Format(double value) {
   char buffer[32];
   std::snprintf(buffer, sizeof buffer, "%.17g", value);
@@ -271,7 +253,7 @@ std::vector<GnuplotFigure> DiagramFigures(
 }
 
 void Run(const BifurcateArguments& args) {
-  const auto [gamma_lo, gamma_hi] = ParseRange(args.gamma_range);
+  const auto [gamma_lo, gamma_hi] = ParseRange("--gamma", args.gamma_range, "0.3:3");
   BifurcationOptions options;
   options.gamma_points = args.gamma_points;
   options.cycle_points = args.cycle_steps;
