@@ -24,6 +24,7 @@
 #include "covgame/game/game.h"
 #include "covgame/game/reduced_game.h"
 #include "covgame/io/atomic_write.h"
+#include "covgame/io/bifurcation_directory.h"
 #include "covgame/io/scenario.h"
 #include "covgame/render/gnuplot.h"
 
@@ -53,98 +54,6 @@ std::string Format(double value) {
   char buffer[32];
   std::snprintf(buffer, sizeof buffer, "%.17g", value);
   return buffer;
-}
-
-std::string EquilibriumCsv(const BifurcationDiagram& d) {
-  std::ostringstream out;
-  out << "gamma,max_re,unstable,stable,eigenvalues_re_im\n";
-  for (const EquilibriumBranchPoint& p : d.equilibrium_branch) {
-    out << Format(p.gamma) << ',' << Format(p.eigenvalues[0].real()) << ',' << p.unstable << ','
-        << (p.unstable == 0 ? 1 : 0) << ',';
-    for (Eigen::Index k = 0; k < p.eigenvalues.size(); ++k) {
-      out << (k ? " " : "") << Format(p.eigenvalues[k].real()) << ' '
-          << Format(p.eigenvalues[k].imag());
-    }
-    out << '\n';
-  }
-  return out.str();
-}
-
-std::string HopfCsv(const BifurcationDiagram& d) {
-  std::ostringstream out;
-  out << "index,gamma,omega,period_at_hopf,l1,criticality,alpha_prime,cycle_side,"
-         "radius_coefficient\n";
-  for (std::size_t k = 0; k < d.hopf_points.size(); ++k) {
-    const HopfPoint& h = d.hopf_points[k];
-    out << k << ',' << Format(h.gamma) << ',' << Format(h.analysis.omega) << ','
-        << Format(2 * M_PI / h.analysis.omega) << ',' << Format(h.analysis.l1) << ','
-        << CriticalityName(h.analysis) << ',' << Format(h.analysis.alpha_prime) << ','
-        << h.analysis.cycle_side << ',' << Format(h.analysis.radius_coefficient) << '\n';
-  }
-  return out.str();
-}
-
-// H over the orbit samples of a cycle (the payoff is gain-independent).
-using Payoff = std::function<double(const Eigen::VectorXd&)>;
-
-std::pair<double, double> PayoffRange(const Payoff& payoff, const PeriodicOrbitSolution& orbit) {
-  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-  try {
-    for (const Eigen::VectorXd& x : orbit.orbit) {
-      const double H = payoff(x);
-      lo = std::min(lo, H);
-      hi = std::max(hi, H);
-    }
-  } catch (const std::exception&) {
-    return {std::nan(""), std::nan("")};
-  }
-  if (orbit.orbit.empty()) return {std::nan(""), std::nan("")};
-  return {lo, hi};
-}
-
-constexpr const char* kCycleHeader =
-    "hopf_index,gamma,period,amplitude_max,predicted_amplitude_max,H_min,H_max,"
-    "trivial_multiplier_error,max_nontrivial_multiplier,stable,unstable_multipliers,fold,"
-    "stability_change,arclength,tangent_gamma,newton_iterations,multipliers_re_im\n";
-
-void CycleRow(std::ostream& out,
-              int index,
-              const ContinuationPoint& p,
-              double predicted,
-              const Payoff& payoff) {
-  const PeriodicOrbitSolution& o = p.orbit;
-  const auto [H_min, H_max] = PayoffRange(payoff, o);
-  out << index << ',' << Format(p.gamma) << ',' << Format(o.period) << ','
-      << Format(o.amplitude.maxCoeff()) << ',' << Format(predicted) << ',' << Format(H_min) << ','
-      << Format(H_max) << ',' << Format(o.trivial_multiplier_error) << ','
-      << Format(o.max_nontrivial_modulus) << ',' << (o.orbitally_stable ? 1 : 0) << ','
-      << p.unstable_multipliers << ',' << (p.fold ? 1 : 0) << ',' << ToString(p.stability_change)
-      << ',' << Format(p.arclength) << ',' << Format(p.tangent[p.tangent.size() - 1]) << ','
-      << o.iterations << ',';
-  for (Eigen::Index k = 0; k < o.multipliers.size(); ++k) {
-    out << (k ? " " : "") << Format(o.multipliers[k].real()) << ' '
-        << Format(o.multipliers[k].imag());
-  }
-  out << '\n';
-}
-
-std::string CycleCsv(const BifurcationDiagram& d, const Payoff& payoff) {
-  std::ostringstream out;
-  out << kCycleHeader;
-  for (const CycleBranch& branch : d.cycle_branches) {
-    for (const CyclePoint& p : branch.points) {
-      CycleRow(out, branch.hopf_index, p, p.predicted_amplitude.maxCoeff(), payoff);
-    }
-  }
-  return out.str();
-}
-
-// The branch continued from a simulated cycle (--seed-gamma), index -1.
-std::string SeedCsv(const std::vector<ContinuationPoint>& points, const Payoff& payoff) {
-  std::ostringstream out;
-  out << kCycleHeader;
-  for (const ContinuationPoint& p : points) CycleRow(out, -1, p, std::nan(""), payoff);
-  return out.str();
 }
 
 std::vector<GnuplotFigure> DiagramFigures(
@@ -267,7 +176,7 @@ void Run(const BifurcateArguments& args) {
     throw UserError("--cycle-span must be in (0, 1)");
   }
   SystemFamily family;
-  Payoff payoff;
+  OrbitPayoff payoff;
   std::function<SimulationResult()> seed_simulation;
   Eigen::VectorXd x_eq;
   std::optional<double> closed_form_hopf;
@@ -437,10 +346,10 @@ void Run(const BifurcateArguments& args) {
   std::printf("time:        %.1f s (equilibrium branch, Hopf points, cycle continuation)\n",
               seconds);
   const std::vector<std::pair<std::string, std::string>> csvs = {
-      {"equilibrium_branch.csv", EquilibriumCsv(diagram)},
-      {"hopf_points.csv", HopfCsv(diagram)},
-      {"cycle_branch.csv", CycleCsv(diagram, payoff)},
-      {"seed_branch.csv", SeedCsv(seed_points, payoff)}};
+      {kEquilibriumBranchFileName, EquilibriumBranchCsv(diagram)},
+      {kHopfPointsFileName, HopfPointsCsv(diagram)},
+      {kCycleBranchFileName, CycleBranchCsv(diagram, payoff)},
+      {kSeedBranchFileName, SeedBranchCsv(seed_points, payoff)}};
   WriteFilesAtomically(args.out_dir, csvs);
   std::cout << "outputs:     " << args.out_dir
             << "/{equilibrium_branch,hopf_points,cycle_branch,seed_branch}.csv\n";
