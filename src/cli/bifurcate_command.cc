@@ -2,17 +2,16 @@
 // 2-D scenario or the reduced 1-D game (library: covgame/analysis/hopf.h,
 // ComputeBifurcationDiagram; covgame/analysis/pipeline.h for the 2-D equilibrium).
 // Writes DIR/equilibrium_branch.csv, DIR/hopf_points.csv,
-// DIR/cycle_branch.csv and gnuplot figures; docs/bifurcation.md documents
-// the columns.
+// DIR/cycle_branch.csv, DIR/seed_branch.csv (covgame/io/bifurcation_directory.h;
+// docs/bifurcation.md documents the columns) and their gnuplot figures
+// (covgame/render/bifurcation_figures.h).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <functional>
 #include <iostream>
-#include <limits>
 #include <optional>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -24,7 +23,9 @@
 #include "covgame/game/game.h"
 #include "covgame/game/reduced_game.h"
 #include "covgame/io/atomic_write.h"
+#include "covgame/io/bifurcation_directory.h"
 #include "covgame/io/scenario.h"
+#include "covgame/render/bifurcation_figures.h"
 #include "covgame/render/gnuplot.h"
 
 namespace covgame::cli {
@@ -49,229 +50,8 @@ struct BifurcateArguments {
   std::vector<std::string> set;
 };
 
-std::pair<double, double> ParseRange(const std::string& text) {
-  const std::string hint = "--gamma " + text + ": expected LO:HI with 0 < LO < HI, e.g. 0.3:3";
-  const std::size_t colon = text.find(':');
-  if (colon == std::string::npos) throw UserError(hint);
-  try {
-    std::size_t used_lo = 0, used_hi = 0;
-    const std::string lo_text = text.substr(0, colon), hi_text = text.substr(colon + 1);
-    const double lo = std::stod(lo_text, &used_lo), hi = std::stod(hi_text, &used_hi);
-    if (used_lo != lo_text.size() || used_hi != hi_text.size() || !(lo > 0.0) || !(hi > lo) ||
-        !std::isfinite(hi)) {
-      throw UserError(hint);
-    }
-    return {lo, hi};
-  } catch (const std::logic_error&) {
-    throw UserError(hint);
-  }
-}
-
-std::string Format(double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.17g", value);
-  return buffer;
-}
-
-std::string EquilibriumCsv(const BifurcationDiagram& d) {
-  std::ostringstream out;
-  out << "gamma,max_re,unstable,stable,eigenvalues_re_im\n";
-  for (const EquilibriumBranchPoint& p : d.equilibrium_branch) {
-    out << Format(p.gamma) << ',' << Format(p.eigenvalues[0].real()) << ',' << p.unstable << ','
-        << (p.unstable == 0 ? 1 : 0) << ',';
-    for (Eigen::Index k = 0; k < p.eigenvalues.size(); ++k) {
-      out << (k ? " " : "") << Format(p.eigenvalues[k].real()) << ' '
-          << Format(p.eigenvalues[k].imag());
-    }
-    out << '\n';
-  }
-  return out.str();
-}
-
-std::string HopfCsv(const BifurcationDiagram& d) {
-  std::ostringstream out;
-  out << "index,gamma,omega,period_at_hopf,l1,criticality,alpha_prime,cycle_side,"
-         "radius_coefficient\n";
-  for (std::size_t k = 0; k < d.hopf_points.size(); ++k) {
-    const HopfPoint& h = d.hopf_points[k];
-    out << k << ',' << Format(h.gamma) << ',' << Format(h.analysis.omega) << ','
-        << Format(2 * M_PI / h.analysis.omega) << ',' << Format(h.analysis.l1) << ','
-        << CriticalityName(h.analysis) << ',' << Format(h.analysis.alpha_prime) << ','
-        << h.analysis.cycle_side << ',' << Format(h.analysis.radius_coefficient) << '\n';
-  }
-  return out.str();
-}
-
-// H over the orbit samples of a cycle (the payoff is gain-independent).
-using Payoff = std::function<double(const Eigen::VectorXd&)>;
-
-std::pair<double, double> PayoffRange(const Payoff& payoff, const PeriodicOrbitSolution& orbit) {
-  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-  try {
-    for (const Eigen::VectorXd& x : orbit.orbit) {
-      const double H = payoff(x);
-      lo = std::min(lo, H);
-      hi = std::max(hi, H);
-    }
-  } catch (const std::exception&) {
-    return {std::nan(""), std::nan("")};
-  }
-  if (orbit.orbit.empty()) return {std::nan(""), std::nan("")};
-  return {lo, hi};
-}
-
-constexpr const char* kCycleHeader =
-    "hopf_index,gamma,period,amplitude_max,predicted_amplitude_max,H_min,H_max,"
-    "trivial_multiplier_error,max_nontrivial_multiplier,stable,unstable_multipliers,fold,"
-    "stability_change,arclength,tangent_gamma,newton_iterations,multipliers_re_im\n";
-
-void CycleRow(std::ostream& out,
-              int index,
-              const ContinuationPoint& p,
-              double predicted,
-              const Payoff& payoff) {
-  const PeriodicOrbitSolution& o = p.orbit;
-  const auto [H_min, H_max] = PayoffRange(payoff, o);
-  out << index << ',' << Format(p.gamma) << ',' << Format(o.period) << ','
-      << Format(o.amplitude.maxCoeff()) << ',' << Format(predicted) << ',' << Format(H_min) << ','
-      << Format(H_max) << ',' << Format(o.trivial_multiplier_error) << ','
-      << Format(o.max_nontrivial_modulus) << ',' << (o.orbitally_stable ? 1 : 0) << ','
-      << p.unstable_multipliers << ',' << (p.fold ? 1 : 0) << ',' << ToString(p.stability_change)
-      << ',' << Format(p.arclength) << ',' << Format(p.tangent[p.tangent.size() - 1]) << ','
-      << o.iterations << ',';
-  for (Eigen::Index k = 0; k < o.multipliers.size(); ++k) {
-    out << (k ? " " : "") << Format(o.multipliers[k].real()) << ' '
-        << Format(o.multipliers[k].imag());
-  }
-  out << '\n';
-}
-
-std::string CycleCsv(const BifurcationDiagram& d, const Payoff& payoff) {
-  std::ostringstream out;
-  out << kCycleHeader;
-  for (const CycleBranch& branch : d.cycle_branches) {
-    for (const CyclePoint& p : branch.points) {
-      CycleRow(out, branch.hopf_index, p, p.predicted_amplitude.maxCoeff(), payoff);
-    }
-  }
-  return out.str();
-}
-
-// The branch continued from a simulated cycle (--seed-gamma), index -1.
-std::string SeedCsv(const std::vector<ContinuationPoint>& points, const Payoff& payoff) {
-  std::ostringstream out;
-  out << kCycleHeader;
-  for (const ContinuationPoint& p : points) CycleRow(out, -1, p, std::nan(""), payoff);
-  return out.str();
-}
-
-std::vector<GnuplotFigure> DiagramFigures(
-    const BifurcationDiagram& d,
-    const std::vector<std::pair<std::string, std::string>>& csvs,
-    bool seed_branch) {
-  // gnuplot reads the CSVs directly (comma separator, header skipped).
-  const std::string csv =
-      "set datafile separator ','\nset key top left\nset xlabel 'gamma = k_p / k_s'\n";
-  std::vector<GnuplotFigure> figures;
-  std::string hopf_lines;
-  for (const HopfPoint& h : d.hopf_points) {
-    hopf_lines += "set arrow from " + Format(h.gamma) + ", graph 0 to " + Format(h.gamma) +
-                  ", graph 1 nohead dt 2 lc rgb '#888888'\n";
-  }
-  figures.push_back({"equilibrium_branch",
-                     GnuplotFigureScript(
-                         "equilibrium_branch",
-                         "max Re lambda of J(gamma) at the equilibrium",
-                         csv + hopf_lines + "set ylabel 'max Re {/Symbol l}'\nset logscale x\n",
-                         "plot 'equilibrium_branch.csv' every ::1 using 1:($4==1?$2:NaN) w l lw 2 "
-                         "lc rgb '#1f77b4' t 'stable', '' every ::1 using 1:($4==0?$2:NaN) w l "
-                         "lw 2 dt 2 lc rgb '#d62728' t 'unstable', 0 w l lc rgb 'black' notitle"),
-                     {}});
-  bool any_cycle = seed_branch;
-  for (const CycleBranch& branch : d.cycle_branches)
-    any_cycle = any_cycle || !branch.points.empty();
-  if (!any_cycle) {  // gnuplot cannot draw an empty branch
-    figures.front().data_files = csvs;
-    return figures;
-  }
-  // Stable (solid) and unstable (dashed) parts; a row where the stability
-  // changed belongs to both so the curve is continuous; folds as diamonds.
-  const bool hopf_branch = !d.cycle_branches.empty() && !d.cycle_branches[0].points.empty();
-  const auto one_branch = [](const std::string& file,
-                             const std::string& c,
-                             const std::string& what,
-                             const std::string& stable_colour,
-                             const std::string& unstable_colour,
-                             bool fold_title) {
-    return "'" + file + "' every ::1 using 2:(($10==1 || strcol(13) ne 'none') ? $" + c +
-           " : NaN) w l lw 2 lc rgb '" + stable_colour + "' t 'stable " + what + "', '" + file +
-           "' every ::1 using 2:(($10==0 || strcol(13) ne 'none') ? $" + c +
-           " : NaN) w l lw 2 dt 2 lc rgb '" + unstable_colour + "' t 'unstable " + what + "', '" +
-           file + "' every ::1 using 2:($12==1 ? $" + c +
-           " : NaN) w p pt 13 ps 1.8 lc rgb 'black' " +
-           (fold_title ? "t 'fold (saddle-node of cycles)'" : "notitle");
-  };
-  const auto branch_plot = [&](int column, const std::string&) {
-    const std::string c = std::to_string(column);
-    std::string plot = "plot ";
-    if (hopf_branch) {
-      plot += one_branch("cycle_branch.csv", c, "(from Hopf)", "#1f77b4", "#d62728", true);
-    }
-    if (seed_branch) {
-      plot +=
-          std::string(hopf_branch ? ", " : "") +
-          one_branch("seed_branch.csv", c, "(from simulation)", "#2ca02c", "#ff7f0e", !hopf_branch);
-    }
-    return plot;
-  };
-  // The leading-order Hopf amplitude as a curve, drawn up to the branch's
-  // largest amplitude (it is only meaningful near gamma_H).
-  std::string prediction;
-  double largest = 0.0;
-  for (const CycleBranch& branch : d.cycle_branches) {
-    for (const CyclePoint& p : branch.points)
-      largest = std::max(largest, p.orbit.amplitude.maxCoeff());
-  }
-  for (const CycleBranch& branch : d.cycle_branches) {
-    const HopfAnalysis& a = d.hopf_points[static_cast<std::size_t>(branch.hopf_index)].analysis;
-    if (a.cycle_side == 0 || !std::isfinite(a.radius_coefficient)) continue;
-    const double coefficient = 2.0 * a.radius_coefficient * a.q.cwiseAbs().maxCoeff();
-    const std::string gamma_h =
-        Format(d.hopf_points[static_cast<std::size_t>(branch.hopf_index)].gamma);
-    const std::string side = std::to_string(a.cycle_side);
-    prediction = "pred(x) = (" + side + "*(x-" + gamma_h + ") > 0 && " + Format(coefficient) +
-                 "*sqrt(" + side + "*(x-" + gamma_h + ")) <= " + Format(1.05 * largest) + ") ? " +
-                 Format(coefficient) + "*sqrt(" + side + "*(x-" + gamma_h + ")) : NaN\n";
-    break;
-  }
-  figures.push_back(
-      {"cycle_amplitude",
-       GnuplotFigureScript("cycle_amplitude",
-                           "cycle amplitude against gamma (pseudo-arclength branch)",
-                           csv + hopf_lines + prediction +
-                               "set samples 400\nset ylabel 'amplitude (max over coordinates)'\n",
-                           branch_plot(4, "cycle") +
-                               (prediction.empty() || !hopf_branch
-                                    ? ""
-                                    : ", pred(x) w l dt 3 lc rgb '#555555' t 'Hopf prediction'")),
-       {}});
-  figures.push_back(
-      {"cycle_period",
-       GnuplotFigureScript("cycle_period",
-                           "cycle period against gamma",
-                           csv + hopf_lines + "set ylabel 'period T'\n",
-                           branch_plot(3, "cycle") +
-                               ", 'hopf_points.csv' every ::1 using 2:4 w p pt 2 ps 2 lc rgb "
-                               "'black' t '2{/Symbol p}/{/Symbol w} at Hopf'"),
-       {}});
-  // The figures are rendered in one staging directory; the first carries the
-  // CSVs all of them read (a data file may be listed only once).
-  figures.front().data_files = csvs;
-  return figures;
-}
-
 void Run(const BifurcateArguments& args) {
-  const auto [gamma_lo, gamma_hi] = ParseRange(args.gamma_range);
+  const auto [gamma_lo, gamma_hi] = ParseRange("--gamma", args.gamma_range, "0.3:3");
   BifurcationOptions options;
   options.gamma_points = args.gamma_points;
   options.cycle_points = args.cycle_steps;
@@ -285,7 +65,7 @@ void Run(const BifurcateArguments& args) {
     throw UserError("--cycle-span must be in (0, 1)");
   }
   SystemFamily family;
-  Payoff payoff;
+  OrbitPayoff payoff;
   std::function<SimulationResult()> seed_simulation;
   Eigen::VectorXd x_eq;
   std::optional<double> closed_form_hopf;
@@ -455,16 +235,16 @@ void Run(const BifurcateArguments& args) {
   std::printf("time:        %.1f s (equilibrium branch, Hopf points, cycle continuation)\n",
               seconds);
   const std::vector<std::pair<std::string, std::string>> csvs = {
-      {"equilibrium_branch.csv", EquilibriumCsv(diagram)},
-      {"hopf_points.csv", HopfCsv(diagram)},
-      {"cycle_branch.csv", CycleCsv(diagram, payoff)},
-      {"seed_branch.csv", SeedCsv(seed_points, payoff)}};
+      {kEquilibriumBranchFileName, EquilibriumBranchCsv(diagram)},
+      {kHopfPointsFileName, HopfPointsCsv(diagram)},
+      {kCycleBranchFileName, CycleBranchCsv(diagram, payoff)},
+      {kSeedBranchFileName, SeedBranchCsv(seed_points, payoff)}};
   WriteFilesAtomically(args.out_dir, csvs);
   std::cout << "outputs:     " << args.out_dir
             << "/{equilibrium_branch,hopf_points,cycle_branch,seed_branch}.csv\n";
   if (!args.no_plots) {
     try {
-      RenderGnuplotFigures(DiagramFigures(diagram, csvs, !seed_points.empty()), args.out_dir);
+      RenderGnuplotFigures(BifurcationFigures(diagram, csvs, !seed_points.empty()), args.out_dir);
       std::cout << "figures:     " << args.out_dir
                 << "/{equilibrium_branch,cycle_amplitude,cycle_period}.{png,svg}\n";
     } catch (const ExternalToolError& error) {
