@@ -9,22 +9,13 @@
 
 #include "covgame/dynamics/simulation.h"
 #include "covgame/io/scenario.h"
+#include "support/paper_cases.h"
 
 namespace covgame {
 namespace {
 
-Scenario PaperScenario(const char* name) {
-  return LoadScenario(std::string(COVGAME_SOURCE_DIR) + "/examples/" + name);
-}
-
-// Equilibrium reached by simulating to ||f|| < 1e-3 and polishing.
-NewtonResult PaperEquilibrium(const Scenario& scenario) {
-  SimulationOptions options = scenario.simulation;
-  options.convergence_tol = 1e-3;
-  const SimulationResult run = Simulate(scenario.params, scenario.initial, options);
-  EXPECT_EQ(run.status, SimulationStatus::kConverged) << run.reason;
-  return SolveEquilibrium(scenario.params, run.final_state);
-}
+using testing::PaperEquilibrium;
+using testing::PaperScenario;
 
 // ---- Newton ----
 

@@ -16,10 +16,14 @@
 #include "covgame/game/derivatives.h"
 #include "covgame/game/reduced_game.h"
 #include "covgame/io/scenario.h"
+#include "support/paper_cases.h"
 #include "support/test_util.h"
 
 namespace covgame {
 namespace {
+
+using testing::PaperEquilibrium;
+using testing::PaperScenario;
 
 using testing::CompareMatrices;
 
@@ -31,19 +35,6 @@ constexpr double kFiniteDifferenceTol = 1e-8;
 // Crossings are bracketed to kBifurcationGammaTolerance = 1e-10; the
 // requirement is 1e-8.
 constexpr double kGammaAccuracy = 1e-8;
-
-Scenario PaperScenario(const char* name) {
-  return LoadScenario(std::string(COVGAME_SOURCE_DIR) + "/examples/" + name);
-}
-
-// Equilibrium reached by simulating to ||f|| < 1e-3 and polishing.
-NewtonResult PaperEquilibrium(const Scenario& scenario) {
-  SimulationOptions options = scenario.simulation;
-  options.convergence_tol = 1e-3;
-  const SimulationResult run = Simulate(scenario.params, scenario.initial, options);
-  EXPECT_EQ(run.status, SimulationStatus::kConverged) << run.reason;
-  return SolveEquilibrium(scenario.params, run.final_state);
-}
 
 // ---- the 1-D game: closed forms against general numerics ----
 

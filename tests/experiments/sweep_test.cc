@@ -14,25 +14,14 @@
 #include "covgame/dynamics/simulation.h"
 #include "covgame/game/reduced_game.h"
 #include "covgame/io/run_directory.h"
+#include "support/paper_cases.h"
 
 namespace covgame {
 namespace {
 
 namespace fs = std::filesystem;
 
-const std::string kExamples = std::string(COVGAME_SOURCE_DIR) + "/examples";
-
-// Short runs of the paper's 3v3 case: t_end = 2 keeps a run at ~0.1 s.
-const char* kSweepText = R"(
-base = "paper_3v3_gamma3.toml"
-seed = 11
-[set]
-simulation.t_end = 2.0
-[grid]
-agents.gain = [1.0, 2.0, 3.0]
-adversaries.sigma = { from = 20.0, to = 30.0, count = 2 }
-agents.count = [2, 3]
-)";
+const std::string& kExamples = testing::kExamplesDir;
 
 std::string ReadFile(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
@@ -62,7 +51,7 @@ class SweepDirTest : public ::testing::Test {
 };
 
 TEST_F(SweepDirTest, ResultsIndependentOfThreadCount) {
-  const SweepSpec spec = ParseSweep(kSweepText, "test.toml", kExamples);
+  const SweepSpec spec = ParseSweep(testing::kSmallSweepText, "test.toml", kExamples);
   SweepOptions options;
   SetThreadCount(1);
   const SweepSummary one = RunSweep(spec, (dir_ / "t1").string(), options);
@@ -80,7 +69,7 @@ TEST_F(SweepDirTest, ResultsIndependentOfThreadCount) {
 }
 
 TEST_F(SweepDirTest, ResumeAfterKillMidLineNeitherRedoesNorLosesRows) {
-  const SweepSpec spec = ParseSweep(kSweepText, "test.toml", kExamples);
+  const SweepSpec spec = ParseSweep(testing::kSmallSweepText, "test.toml", kExamples);
   SweepOptions options;
   SetThreadCount(2);
   RunSweep(spec, (dir_ / "full").string(), options);
@@ -114,10 +103,10 @@ TEST_F(SweepDirTest, ResumeAfterKillMidLineNeitherRedoesNorLosesRows) {
 }
 
 TEST_F(SweepDirTest, ResumeRefusesAFileFromAChangedSweep) {
-  const SweepSpec spec = ParseSweep(kSweepText, "test.toml", kExamples);
+  const SweepSpec spec = ParseSweep(testing::kSmallSweepText, "test.toml", kExamples);
   SweepOptions options;
   RunSweep(spec, dir_.string(), options);
-  std::string changed_text = kSweepText;
+  std::string changed_text = testing::kSmallSweepText;
   changed_text.replace(changed_text.find("[1.0, 2.0, 3.0]"), 15, "[1.0, 2.5, 3.0]");
   const SweepSpec changed = ParseSweep(changed_text, "test.toml", kExamples);
   options.resume = true;
@@ -125,7 +114,7 @@ TEST_F(SweepDirTest, ResumeRefusesAFileFromAChangedSweep) {
 }
 
 TEST_F(SweepDirTest, CancelledSweepKeepsOnlyFinishedRows) {
-  const SweepSpec spec = ParseSweep(kSweepText, "test.toml", kExamples);
+  const SweepSpec spec = ParseSweep(testing::kSmallSweepText, "test.toml", kExamples);
   SweepOptions options;
   SetThreadCount(1);
   int polls = 0;

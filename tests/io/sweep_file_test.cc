@@ -11,25 +11,15 @@
 #include <string>
 #include <vector>
 
+#include "support/paper_cases.h"
+
 namespace covgame {
 namespace {
 
-const std::string kExamples = std::string(COVGAME_SOURCE_DIR) + "/examples";
-
-// Short runs of the paper's 3v3 case: t_end = 2 keeps a run at ~0.1 s.
-const char* kSweepText = R"(
-base = "paper_3v3_gamma3.toml"
-seed = 11
-[set]
-simulation.t_end = 2.0
-[grid]
-agents.gain = [1.0, 2.0, 3.0]
-adversaries.sigma = { from = 20.0, to = 30.0, count = 2 }
-agents.count = [2, 3]
-)";
+const std::string& kExamples = testing::kExamplesDir;
 
 TEST(SweepParseTest, GridIsCartesianProductLastKeyFastest) {
-  const SweepSpec spec = ParseSweep(kSweepText, "test.toml", kExamples);
+  const SweepSpec spec = ParseSweep(testing::kSmallSweepText, "test.toml", kExamples);
   ASSERT_EQ(spec.size(), 3 * 2 * 2);
   // Keys in sorted order.
   ASSERT_EQ(spec.keys,
@@ -83,7 +73,7 @@ TEST(SweepParseTest, RejectsBadFilesWithScenarioError) {
 }
 
 TEST(SweepParseTest, RandomTeamsAreSeededPerRunAndInsideTheDomain) {
-  const SweepSpec spec = ParseSweep(kSweepText, "test.toml", kExamples);
+  const SweepSpec spec = ParseSweep(testing::kSmallSweepText, "test.toml", kExamples);
   const Scenario a = BuildRunScenario(spec, 3);
   const Scenario b = BuildRunScenario(spec, 3);
   ASSERT_EQ(a.initial.M(), 3);
@@ -186,7 +176,7 @@ TEST(SweepFileTest, IsReducedSweepFileReadsTheTaskOnly) {
   EXPECT_FALSE(IsReducedSweepFile(dir / "missing.toml"));
   std::ofstream(dir / "reduced.toml") << kReducedText;
   EXPECT_TRUE(IsReducedSweepFile(dir / "reduced.toml"));
-  std::ofstream(dir / "planar.toml") << kSweepText;
+  std::ofstream(dir / "planar.toml") << testing::kSmallSweepText;
   EXPECT_FALSE(IsReducedSweepFile(dir / "planar.toml"));
   std::ofstream(dir / "broken.toml") << "task = \"reduced\n";
   EXPECT_THROW(IsReducedSweepFile(dir / "broken.toml"), ScenarioError);
