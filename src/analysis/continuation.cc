@@ -377,6 +377,87 @@ void Append(OrbitBranch& branch, ContinuationPoint point, const OrbitContinuatio
   if (options.on_point) options.on_point(branch.points.back());
 }
 
+// The first point: (4) with the hyperplane normal to `direction`, predicted
+// at (x_guess, T_guess, gamma_guess). On failure sets branch.status and
+// branch.reason and returns false.
+bool StartBranch(const SystemFamily& family,
+                 const Eigen::VectorXd& x_guess,
+                 double T_guess,
+                 double gamma_guess,
+                 const Eigen::VectorXd& direction,
+                 const Scaling& scaling,
+                 const OrbitContinuationOptions& options,
+                 OrbitBranch& branch) {
+  const Eigen::Index n = x_guess.size();
+  const Eigen::VectorXd t0 = direction.normalized();
+  Eigen::VectorXd z_pred(n + 2);
+  z_pred << x_guess, T_guess, gamma_guess;
+  Eigen::VectorXd f_hat;
+  try {
+    f_hat = PhaseNormal(MemberWithDerivative(family, gamma_guess), x_guess);
+  } catch (const std::exception& error) {
+    branch.reason = std::string("no field at the guess: ") + error.what();
+    return false;
+  }
+  if (f_hat.size() == 0) {
+    branch.reason = "the guess is an equilibrium (F = 0)";
+    return false;
+  }
+  const Corrected c = Correct(family, z_pred, t0, x_guess, f_hat, scaling, options);
+  ContinuationPoint point;
+  std::string reason = c.reason;
+  if (!c.converged || !MakePoint(c, t0, scaling, options, point, reason)) {
+    branch.status = ContinuationStatus::kStartFailed;
+    branch.reason = "first orbit: " + reason;
+    return false;
+  }
+  if (point.orbit.amplitude.maxCoeff() < options.collapse_amplitude) {
+    branch.status = ContinuationStatus::kStartFailed;
+    branch.reason = "first orbit: the corrector converged to the equilibrium";
+    return false;
+  }
+  Append(branch, std::move(point), options);
+  return true;
+}
+
+// Ends the branch on the gamma bound that the step from `last` to `point`
+// crossed: (4) with the hyperplane gamma = bound, predicted by linear
+// interpolation between the two points. Sets branch.status and reason.
+void LandOnBound(const SystemFamily& family,
+                 const ContinuationPoint& last,
+                 const ContinuationPoint& point,
+                 const Scaling& scaling,
+                 const OrbitContinuationOptions& options,
+                 OrbitBranch& branch) {
+  const Eigen::Index g = last.orbit.x0.size() + 1;
+  const Eigen::Index n = last.orbit.x0.size();
+  const double bound = point.gamma < options.gamma_min ? options.gamma_min : options.gamma_max;
+  const double theta = (bound - last.gamma) / (point.gamma - last.gamma);
+  const Eigen::VectorXd z_last = PointVector(last);
+  Eigen::VectorXd z_pred = z_last + theta * (PointVector(point) - z_last);
+  z_pred[g] = bound;
+  Eigen::VectorXd e_gamma = Eigen::VectorXd::Zero(n + 2);
+  e_gamma[g] = 1.0;
+  branch.status = ContinuationStatus::kParameterBound;
+  branch.reason = "gamma reached the bound " + std::to_string(bound);
+  try {
+    const Eigen::VectorXd f_hat =
+        PhaseNormal(MemberWithDerivative(family, last.gamma), last.orbit.x0);
+    const Corrected c = Correct(family, z_pred, e_gamma, last.orbit.x0, f_hat, scaling, options);
+    ContinuationPoint end;
+    std::string end_reason = c.reason;
+    if (c.converged && MakePoint(c, last.tangent, scaling, options, end, end_reason)) {
+      end.step = theta * point.step;
+      end.arclength = last.arclength + end.step;
+      Append(branch, std::move(end), options);
+    } else {
+      branch.reason += " (the orbit on the bound did not converge: " + end_reason + ")";
+    }
+  } catch (const std::exception& error) {
+    branch.reason += std::string(" (no orbit on the bound: ") + error.what() + ")";
+  }
+}
+
 }  // namespace
 
 OrbitBranch ContinuePeriodicOrbits(const SystemFamily& family,
@@ -402,36 +483,8 @@ OrbitBranch ContinuePeriodicOrbits(const SystemFamily& family,
   const Scaling scaling{options.state_scale, options.period_scale, options.parameter_scale};
   OrbitBranch branch;
 
-  // First point: (4) with the given hyperplanes.
-  {
-    const Eigen::VectorXd t0 = direction.normalized();
-    Eigen::VectorXd z_pred(n + 2);
-    z_pred << x_guess, T_guess, gamma_guess;
-    Eigen::VectorXd f_hat;
-    try {
-      f_hat = PhaseNormal(MemberWithDerivative(family, gamma_guess), x_guess);
-    } catch (const std::exception& error) {
-      branch.reason = std::string("no field at the guess: ") + error.what();
-      return branch;
-    }
-    if (f_hat.size() == 0) {
-      branch.reason = "the guess is an equilibrium (F = 0)";
-      return branch;
-    }
-    const Corrected c = Correct(family, z_pred, t0, x_guess, f_hat, scaling, options);
-    ContinuationPoint point;
-    std::string reason = c.reason;
-    if (!c.converged || !MakePoint(c, t0, scaling, options, point, reason)) {
-      branch.status = ContinuationStatus::kStartFailed;
-      branch.reason = "first orbit: " + reason;
-      return branch;
-    }
-    if (point.orbit.amplitude.maxCoeff() < options.collapse_amplitude) {
-      branch.status = ContinuationStatus::kStartFailed;
-      branch.reason = "first orbit: the corrector converged to the equilibrium";
-      return branch;
-    }
-    Append(branch, std::move(point), options);
+  if (!StartBranch(family, x_guess, T_guess, gamma_guess, direction, scaling, options, branch)) {
+    return branch;
   }
 
   double ds = options.initial_step;
@@ -458,34 +511,7 @@ OrbitBranch ContinuePeriodicOrbits(const SystemFamily& family,
       continue;
     }
     if (point.gamma < options.gamma_min || point.gamma > options.gamma_max) {
-      // Land on the bound: (4) with the hyperplane gamma = bound, predicted
-      // by linear interpolation between the last two points.
-      const double bound = point.gamma < options.gamma_min ? options.gamma_min : options.gamma_max;
-      const double theta = (bound - last.gamma) / (point.gamma - last.gamma);
-      const Eigen::VectorXd z_last = PointVector(last);
-      Eigen::VectorXd z_pred = z_last + theta * (PointVector(point) - z_last);
-      z_pred[g] = bound;
-      Eigen::VectorXd e_gamma = Eigen::VectorXd::Zero(n + 2);
-      e_gamma[g] = 1.0;
-      branch.status = ContinuationStatus::kParameterBound;
-      branch.reason = "gamma reached the bound " + std::to_string(bound);
-      try {
-        const Eigen::VectorXd f_hat =
-            PhaseNormal(MemberWithDerivative(family, last.gamma), last.orbit.x0);
-        const Corrected c =
-            Correct(family, z_pred, e_gamma, last.orbit.x0, f_hat, scaling, options);
-        ContinuationPoint end;
-        std::string end_reason = c.reason;
-        if (c.converged && MakePoint(c, last.tangent, scaling, options, end, end_reason)) {
-          end.step = theta * point.step;
-          end.arclength = last.arclength + end.step;
-          Append(branch, std::move(end), options);
-        } else {
-          branch.reason += " (the orbit on the bound did not converge: " + end_reason + ")";
-        }
-      } catch (const std::exception& error) {
-        branch.reason += std::string(" (no orbit on the bound: ") + error.what() + ")";
-      }
+      LandOnBound(family, last, point, scaling, options, branch);
       break;
     }
     const double amplitude = point.orbit.amplitude.maxCoeff();

@@ -27,22 +27,8 @@ constexpr double kInverseRcond = 1e-13;
 // <u, v> = conj(u)^T v.
 Complex Inner(const Eigen::VectorXcd& u, const Eigen::VectorXcd& v) { return u.dot(v); }
 
-// B(u, v) for complex u: B(Re u, v) + i B(Im u, v).
-Eigen::VectorXcd BilinearComplex(const AutonomousSystem& system,
-                                 const Eigen::VectorXd& x0,
-                                 const Eigen::VectorXcd& u,
-                                 const Eigen::VectorXcd& v,
-                                 double h) {
-  const Complex i(0.0, 1.0);
-  return BilinearForm(system, x0, u.real(), v, h) + i * BilinearForm(system, x0, u.imag(), v, h);
-}
-
-}  // namespace
-
-const char* CriticalityName(const HopfAnalysis& analysis) {
-  return analysis.supercritical ? "supercritical" : "subcritical";
-}
-
+// The multilinear forms of the header comment, for real directions u, w and
+// complex v.
 Eigen::VectorXcd BilinearForm(const AutonomousSystem& system,
                               const Eigen::VectorXd& x0,
                               const Eigen::VectorXd& u,
@@ -71,6 +57,22 @@ Eigen::VectorXcd TrilinearForm(const AutonomousSystem& system,
     return difference.cast<Complex>() * v / (4.0 * step * step);
   };
   return RichardsonExtrapolation(cross, h);
+}
+
+// B(u, v) for complex u: B(Re u, v) + i B(Im u, v).
+Eigen::VectorXcd BilinearComplex(const AutonomousSystem& system,
+                                 const Eigen::VectorXd& x0,
+                                 const Eigen::VectorXcd& u,
+                                 const Eigen::VectorXcd& v,
+                                 double h) {
+  const Complex i(0.0, 1.0);
+  return BilinearForm(system, x0, u.real(), v, h) + i * BilinearForm(system, x0, u.imag(), v, h);
+}
+
+}  // namespace
+
+const char* CriticalityName(const HopfAnalysis& analysis) {
+  return analysis.supercritical ? "supercritical" : "subcritical";
 }
 
 HopfAnalysis AnalyzeHopfPoint(const AutonomousSystem& system,
@@ -177,161 +179,6 @@ Eigen::VectorXd PredictedAmplitude(const HopfAnalysis& analysis, double gamma_ho
   }
   const double radius = analysis.radius_coefficient * std::sqrt(std::abs(offset));
   return 2.0 * radius * analysis.q.cwiseAbs();
-}
-
-Eigen::MatrixXd JacobianGammaDerivative(const SystemFamily& family,
-                                        const Eigen::VectorXd& x,
-                                        double gamma) {
-  const double h = 1e-4 * std::max(1.0, std::abs(gamma));
-  return (family(gamma + h).jacobian(x) - family(gamma - h).jacobian(x)) / (2.0 * h);
-}
-
-OrbitBranch ContinueCycleFromHopf(const SystemFamily& family,
-                                  const Eigen::VectorXd& x_eq,
-                                  double gamma_hopf,
-                                  const HopfAnalysis& analysis,
-                                  double start_amplitude,
-                                  const OrbitContinuationOptions& options) {
-  const Eigen::Index n = x_eq.size();
-  if (analysis.q.size() != n || !(analysis.omega > 0.0) || !(start_amplitude > 0.0)) {
-    throw std::invalid_argument("ContinueCycleFromHopf: bad Hopf analysis or start amplitude");
-  }
-  const Eigen::VectorXd q_re = analysis.q.real();
-  const double q_max = analysis.q.cwiseAbs().maxCoeff();
-  // Direction (Re q, 0, 0) in the scaled variables D z.
-  Eigen::VectorXd direction = Eigen::VectorXd::Zero(n + 2);
-  direction.head(n) = q_re / options.state_scale;
-  const double period = 2.0 * std::numbers::pi / analysis.omega;
-  OrbitBranch branch;
-  double radius = start_amplitude / (2.0 * q_max);
-  for (int attempt = 0; attempt < 4; ++attempt, radius *= 0.25) {
-    double gamma_guess = gamma_hopf;
-    if (analysis.cycle_side != 0 && std::isfinite(analysis.radius_coefficient) &&
-        analysis.radius_coefficient > 0.0) {
-      const double offset = std::pow(radius / analysis.radius_coefficient, 2);
-      gamma_guess += analysis.cycle_side * std::min(offset, 0.1 * options.parameter_scale);
-    }
-    const Eigen::VectorXd seed = x_eq + 2.0 * radius * q_re;
-    branch = ContinuePeriodicOrbits(family, seed, period, gamma_guess, direction, options);
-    if (branch.status != ContinuationStatus::kStartFailed) break;
-  }
-  return branch;
-}
-
-namespace {
-
-Eigen::VectorXcd SortedEigenvalues(const Eigen::MatrixXd& J) {
-  const Eigen::VectorXcd lambdas = Eigen::EigenSolver<Eigen::MatrixXd>(J, false).eigenvalues();
-  std::vector<Complex> sorted(lambdas.data(), lambdas.data() + lambdas.size());
-  std::sort(sorted.begin(), sorted.end(), [](Complex lhs, Complex rhs) {
-    return lhs.real() != rhs.real() ? lhs.real() > rhs.real() : lhs.imag() > rhs.imag();
-  });
-  return Eigen::Map<Eigen::VectorXcd>(sorted.data(), lambdas.size());
-}
-
-int UnstableCount(const Eigen::VectorXcd& lambdas) {
-  return static_cast<int>((lambdas.real().array() > 0.0).count());
-}
-
-}  // namespace
-
-BifurcationDiagram ComputeBifurcationDiagram(const SystemFamily& family,
-                                             const Eigen::VectorXd& x_eq,
-                                             double gamma_lo,
-                                             double gamma_hi,
-                                             const BifurcationOptions& options) {
-  if (!(gamma_lo > 0.0) || !(gamma_hi > gamma_lo) || !std::isfinite(gamma_hi)) {
-    throw std::invalid_argument("ComputeBifurcationDiagram: need 0 < gamma_lo < gamma_hi");
-  }
-  if (options.gamma_points < 2 || options.cycle_points < 1 ||
-      !(options.cycle_relative_span > 0.0) || !(options.cycle_start_amplitude > 0.0) ||
-      !(options.cycle_max_period_factor > 1.0)) {
-    throw std::invalid_argument(
-        "ComputeBifurcationDiagram: need gamma_points >= 2, cycle_points >= 1, positive span "
-        "and start amplitude, period factor > 1");
-  }
-  BifurcationDiagram diagram;
-  diagram.equilibrium = x_eq;
-  const auto eigenvalues_at = [&](double gamma) {
-    return SortedEigenvalues(family(gamma).jacobian(x_eq));
-  };
-  // Equilibrium branch, from hi down to lo (the direction in which the games
-  // lose stability), log-spaced.
-  for (int k = 0; k < options.gamma_points; ++k) {
-    const double fraction = static_cast<double>(k) / (options.gamma_points - 1);
-    const double gamma = gamma_hi * std::pow(gamma_lo / gamma_hi, fraction);
-    EquilibriumBranchPoint point;
-    point.gamma = gamma;
-    point.eigenvalues = eigenvalues_at(gamma);
-    point.unstable = UnstableCount(point.eigenvalues);
-    diagram.equilibrium_branch.push_back(point);
-  }
-  // Hopf points: bisect every change of the unstable count that a complex
-  // pair makes (a real crossing changes it by one with a real eigenvalue at 0).
-  for (std::size_t k = 0; k + 1 < diagram.equilibrium_branch.size(); ++k) {
-    const EquilibriumBranchPoint& upper = diagram.equilibrium_branch[k];
-    const EquilibriumBranchPoint& lower = diagram.equilibrium_branch[k + 1];
-    if (upper.unstable == lower.unstable) continue;
-    double hi = upper.gamma, lo = lower.gamma;
-    const int count_hi = upper.unstable;
-    while (hi - lo > options.hopf_gamma_rtol * hi) {
-      const double mid = 0.5 * (lo + hi);
-      (UnstableCount(eigenvalues_at(mid)) == count_hi ? hi : lo) = mid;
-    }
-    const double gamma = 0.5 * (lo + hi);
-    const AutonomousSystem system = family(gamma);
-    try {
-      HopfPoint hopf;
-      hopf.gamma = gamma;
-      hopf.analysis = AnalyzeHopfPoint(
-          system, x_eq, JacobianGammaDerivative(family, x_eq, gamma), options.lyapunov);
-      // A real eigenvalue crossing has no complex pair near the axis.
-      const double radius = eigenvalues_at(gamma).cwiseAbs().maxCoeff();
-      if (std::abs(hopf.analysis.real_part) > 1e-6 * radius) continue;
-      diagram.hopf_points.push_back(hopf);
-    } catch (const std::invalid_argument&) {
-      continue;  // not a Hopf point (real crossing or degenerate)
-    }
-  }
-  // Cycle branches.
-  for (int h = 0;
-       h < static_cast<int>(diagram.hopf_points.size()) && h < options.max_cycle_branches;
-       ++h) {
-    const HopfPoint& hopf = diagram.hopf_points[static_cast<std::size_t>(h)];
-    CycleBranch branch;
-    branch.hopf_index = h;
-    const double period_hopf = 2.0 * std::numbers::pi / hopf.analysis.omega;
-    OrbitContinuationOptions continuation = options.continuation;
-    continuation.state_scale = options.lyapunov.length_scale;
-    continuation.period_scale = period_hopf;
-    continuation.parameter_scale = hopf.gamma;
-    continuation.max_points = options.cycle_points;
-    continuation.gamma_min = std::max(gamma_lo, hopf.gamma * (1 - options.cycle_relative_span));
-    continuation.gamma_max = std::min(gamma_hi, hopf.gamma * (1 + options.cycle_relative_span));
-    continuation.max_period = options.cycle_max_period_factor * period_hopf;
-    continuation.collapse_amplitude =
-        std::min(continuation.collapse_amplitude,
-                 1e-3 * options.cycle_start_amplitude * options.lyapunov.length_scale);
-    OrbitBranch orbits =
-        ContinueCycleFromHopf(family,
-                              x_eq,
-                              hopf.gamma,
-                              hopf.analysis,
-                              options.cycle_start_amplitude * options.lyapunov.length_scale,
-                              continuation);
-    branch.status = orbits.status;
-    branch.stop_reason = std::string(ToString(orbits.status)) + ": " + orbits.reason;
-    branch.folds = orbits.folds;
-    branch.stability_changes = orbits.stability_changes;
-    for (ContinuationPoint& point : orbits.points) {
-      CyclePoint cycle;
-      static_cast<ContinuationPoint&>(cycle) = std::move(point);
-      cycle.predicted_amplitude = PredictedAmplitude(hopf.analysis, hopf.gamma, cycle.gamma);
-      branch.points.push_back(std::move(cycle));
-    }
-    diagram.cycle_branches.push_back(std::move(branch));
-  }
-  return diagram;
 }
 
 }  // namespace covgame

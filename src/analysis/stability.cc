@@ -34,17 +34,13 @@ int CountUnstable(const Eigen::VectorXcd& eigenvalues) {
   return n;
 }
 
-// Bisection depth limit when one grid interval holds several crossings.
+// Bisection depth limit when one sample interval holds several crossings.
 constexpr int kMaxRefineDepth = 40;
 
 class CrossingLocator {
  public:
-  CrossingLocator(const Eigen::MatrixXd& D, int agent_coordinates, double k_s)
-      : D_(D), agent_coordinates_(agent_coordinates), k_s_(k_s) {}
-
-  Eigen::VectorXcd Eigenvalues(double gamma) const {
-    return JacobianEigenvaluesAtGamma(D_, agent_coordinates_, gamma, k_s_);
-  }
+  CrossingLocator(const GammaSpectrum& spectrum, double gamma_tolerance)
+      : spectrum_(spectrum), gamma_tolerance_(gamma_tolerance) {}
 
   // Finds the crossings in [lo, hi] given the unstable counts at both ends.
   void Locate(
@@ -53,10 +49,10 @@ class CrossingLocator {
     const int change = std::abs(n_hi - n_lo);
     // The (min + 1)-th largest real part changes sign on [lo, hi].
     const std::size_t k = static_cast<std::size_t>(std::min(n_lo, n_hi));
-    auto r_k = [&](double gamma) { return SortedRealParts(Eigenvalues(gamma))[k]; };
+    auto r_k = [&](double gamma) { return SortedRealParts(spectrum_(gamma))[k]; };
     if (change <= 2) {
       std::uintmax_t max_iter = 200;
-      auto done = [](double a, double b) { return b - a <= kBifurcationGammaTolerance; };
+      auto done = [this](double a, double b) { return b - a <= gamma_tolerance_; };
       const std::pair<double, double> bracket =
           boost::math::tools::toms748_solve(r_k, lo, hi, r_k(lo), r_k(hi), done, max_iter);
       const double gamma = 0.5 * (bracket.first + bracket.second);
@@ -73,7 +69,7 @@ class CrossingLocator {
     }
     // Several crossings in one interval: split it.
     const double mid = 0.5 * (lo + hi);
-    const int n_mid = CountUnstable(Eigenvalues(mid));
+    const int n_mid = CountUnstable(spectrum_(mid));
     Locate(lo, mid, n_lo, n_mid, depth + 1, out);
     Locate(mid, hi, n_mid, n_hi, depth + 1, out);
   }
@@ -81,7 +77,7 @@ class CrossingLocator {
  private:
   // The eigenvalue whose real part is r (the crossing one) at gamma.
   Bifurcation Classify(double gamma, double r) const {
-    const Eigen::VectorXcd lambda = Eigenvalues(gamma);
+    const Eigen::VectorXcd lambda = spectrum_(gamma);
     Eigen::Index best = 0;
     for (Eigen::Index j = 1; j < lambda.size(); ++j) {
       if (std::abs(lambda[j].real() - r) < std::abs(lambda[best].real() - r)) best = j;
@@ -101,9 +97,8 @@ class CrossingLocator {
     return crossing;
   }
 
-  const Eigen::MatrixXd& D_;
-  int agent_coordinates_;
-  double k_s_;
+  const GammaSpectrum& spectrum_;
+  double gamma_tolerance_;
 };
 
 }  // namespace
@@ -113,6 +108,18 @@ Eigen::MatrixXd CentroidOffsetJacobian(const GameParameters& params, const GameS
   unit.k_p = 1.0;
   unit.k_s = 1.0;
   return FieldJacobian(unit, state);
+}
+
+Eigen::VectorXcd SortedEigenvalues(const Eigen::MatrixXd& J) {
+  Eigen::VectorXcd lambda =
+      Eigen::EigenSolver<Eigen::MatrixXd>(J, /*computeEigenvectors=*/false).eigenvalues();
+  std::sort(lambda.data(),
+            lambda.data() + lambda.size(),
+            [](const std::complex<double>& a, const std::complex<double>& b) {
+              if (a.real() != b.real()) return a.real() > b.real();
+              return a.imag() > b.imag();
+            });
+  return lambda;
 }
 
 Eigen::VectorXcd JacobianEigenvaluesAtGamma(const Eigen::MatrixXd& D,
@@ -126,15 +133,7 @@ Eigen::VectorXcd JacobianEigenvaluesAtGamma(const Eigen::MatrixXd& D,
   }
   Eigen::MatrixXd J = k_s * D;
   J.topRows(agent_coordinates) *= gamma;
-  Eigen::VectorXcd lambda =
-      Eigen::EigenSolver<Eigen::MatrixXd>(J, /*computeEigenvectors=*/false).eigenvalues();
-  std::sort(lambda.data(),
-            lambda.data() + lambda.size(),
-            [](const std::complex<double>& a, const std::complex<double>& b) {
-              if (a.real() != b.real()) return a.real() > b.real();
-              return a.imag() > b.imag();
-            });
-  return lambda;
+  return SortedEigenvalues(J);
 }
 
 std::vector<double> LogGammaGrid(double lo, double hi, int points) {
@@ -152,6 +151,32 @@ std::vector<double> LogGammaGrid(double lo, double hi, int points) {
   return grid;
 }
 
+std::vector<Bifurcation> LocateCrossings(const GammaSpectrum& spectrum,
+                                         const std::vector<EigenvalueLociPoint>& loci,
+                                         double gamma_tolerance) {
+  for (std::size_t k = 0; k < loci.size(); ++k) {
+    if (!(loci[k].gamma > 0.0) || (k > 0 && !(loci[k].gamma > loci[k - 1].gamma))) {
+      throw std::invalid_argument(
+          "LocateCrossings: the gamma samples must be positive and "
+          "increasing");
+    }
+  }
+  if (!(gamma_tolerance > 0.0)) {
+    throw std::invalid_argument("LocateCrossings: gamma_tolerance must be positive");
+  }
+  const CrossingLocator locator(spectrum, gamma_tolerance);
+  std::vector<Bifurcation> crossings;
+  for (std::size_t k = 1; k < loci.size(); ++k) {
+    locator.Locate(loci[k - 1].gamma,
+                   loci[k].gamma,
+                   CountUnstable(loci[k - 1].eigenvalues),
+                   CountUnstable(loci[k].eigenvalues),
+                   0,
+                   crossings);
+  }
+  return crossings;
+}
+
 GammaScan ScanGamma(const Eigen::MatrixXd& D,
                     int agent_coordinates,
                     double k_s,
@@ -161,18 +186,13 @@ GammaScan ScanGamma(const Eigen::MatrixXd& D,
       throw std::invalid_argument("ScanGamma: the gamma grid must be positive and increasing");
     }
   }
-  const CrossingLocator locator(D, agent_coordinates, k_s);
+  const GammaSpectrum spectrum = [&](double gamma) {
+    return JacobianEigenvaluesAtGamma(D, agent_coordinates, gamma, k_s);
+  };
   GammaScan scan;
   scan.loci.reserve(gamma_grid.size());
-  for (double gamma : gamma_grid) scan.loci.push_back({gamma, locator.Eigenvalues(gamma)});
-  for (std::size_t k = 1; k < scan.loci.size(); ++k) {
-    locator.Locate(scan.loci[k - 1].gamma,
-                   scan.loci[k].gamma,
-                   CountUnstable(scan.loci[k - 1].eigenvalues),
-                   CountUnstable(scan.loci[k].eigenvalues),
-                   0,
-                   scan.bifurcations);
-  }
+  for (double gamma : gamma_grid) scan.loci.push_back({gamma, spectrum(gamma)});
+  scan.bifurcations = LocateCrossings(spectrum, scan.loci);
   return scan;
 }
 

@@ -1,6 +1,7 @@
 // `covgame bifurcate`: bifurcation diagram against gamma = k_p / k_s for a
-// 2-D scenario or the reduced 1-D game (library: covgame/analysis/hopf.h,
-// ComputeBifurcationDiagram; covgame/analysis/pipeline.h for the 2-D equilibrium).
+// 2-D scenario or the reduced 1-D game (library: covgame/analysis/bifurcation.h,
+// ComputeBifurcationDiagram and ContinueSeededBranch; covgame/analysis/pipeline.h
+// for the 2-D equilibrium).
 // Writes DIR/equilibrium_branch.csv, DIR/hopf_points.csv,
 // DIR/cycle_branch.csv, DIR/seed_branch.csv (covgame/io/bifurcation_directory.h;
 // docs/bifurcation.md documents the columns) and their gnuplot figures
@@ -16,7 +17,7 @@
 #include <vector>
 
 #include "commands.h"
-#include "covgame/analysis/hopf.h"
+#include "covgame/analysis/bifurcation.h"
 #include "covgame/analysis/periodic_orbit.h"
 #include "covgame/analysis/pipeline.h"
 #include "covgame/dynamics/simulation.h"
@@ -52,18 +53,17 @@ struct BifurcateArguments {
 
 void Run(const BifurcateArguments& args) {
   const auto [gamma_lo, gamma_hi] = ParseRange("--gamma", args.gamma_range, "0.3:3");
-  BifurcationOptions options;
-  options.gamma_points = args.gamma_points;
-  options.cycle_points = args.cycle_steps;
-  options.cycle_max_period_factor = args.cycle_max_period;
   if (!(args.cycle_max_period > 1.0)) throw UserError("--cycle-max-period must be > 1");
   if (args.seed_points < 1) throw UserError("--seed-points must be >= 1");
-  options.cycle_relative_span = args.cycle_span;
   if (args.gamma_points < 2) throw UserError("--points must be >= 2");
   if (args.cycle_steps < 1) throw UserError("--cycle-steps must be >= 1");
   if (!(args.cycle_span > 0.0 && args.cycle_span < 1.0)) {
     throw UserError("--cycle-span must be in (0, 1)");
   }
+  if (args.seed_gamma > 0.0 && !(gamma_lo < args.seed_gamma && args.seed_gamma < gamma_hi)) {
+    throw UserError("--seed-gamma must lie inside the --gamma range");
+  }
+  BifurcationOptions options;
   SystemFamily family;
   OrbitPayoff payoff;
   std::function<SimulationResult()> seed_simulation;
@@ -79,12 +79,12 @@ void Run(const BifurcateArguments& args) {
       throw UserError("--reduced needs --sigma S > 0 (and --ks > 0)");
     }
     const double a = args.interval[0], b = args.interval[1], sigma = args.sigma, k_s = args.k_s;
+    options = ReducedGameBifurcationOptions(sigma);
     family = ReducedGameGammaFamily(a, b, sigma, k_s);
     payoff = [=](const Eigen::VectorXd& x) {
       return EvaluateReducedGame(a, b, sigma, k_s, k_s, x[0], x[1]).H;
     };
     x_eq = Eigen::Vector2d::Constant(0.5 * (a + b));
-    options.lyapunov.length_scale = sigma;
     const ReducedGameMidpoint midpoint = AnalyzeReducedGame(a, b, sigma, k_s, k_s);
     std::cout << "game:        reduced 1-D on [" << a << ", " << b << "], sigma = " << sigma
               << ", epsilon = " << midpoint.epsilon << " (epsilon_c = " << midpoint.epsilon_c
@@ -92,6 +92,9 @@ void Run(const BifurcateArguments& args) {
     if (midpoint.gamma_hopf > 0.0) closed_form_hopf = midpoint.gamma_hopf;
   } else {
     if (args.scenario_path.empty()) throw UserError("give a SCENARIO file, or --reduced");
+    if (!(args.cycle_rtol > 0.0 && args.cycle_rtol < 1e-4)) {
+      throw UserError("--cycle-rtol must be in (0, 1e-4)");
+    }
     const Scenario scenario = LoadScenario(args.scenario_path, ParseSetArguments(args.set));
     AnalysisOptions analysis_options;
     analysis_options.gamma_lo = gamma_lo;
@@ -105,35 +108,24 @@ void Run(const BifurcateArguments& args) {
     }
     const GameParameters params = scenario.params;
     const int M = scenario.initial.M(), N = scenario.initial.N();
+    options = GameBifurcationOptions(params, args.cycle_rtol);
     family = GameGammaFamily(params, M, N);
     payoff = [=](const Eigen::VectorXd& x) {
       return EvaluateGame(params, GameState::Unflatten(x, M, N)).H;
     };
     x_eq = analysis.newton.state.Flatten();
-    // The 2-D shooting integrates n + n^2 + n = 168 components (3v3): at
-    // rtol 1e-9 instead of 1e-11 it takes ~2.5x fewer steps; periods and
-    // multipliers then carry ~1e-7, and the corrector tolerances follow.
-    if (!(args.cycle_rtol > 0.0 && args.cycle_rtol < 1e-4)) {
-      throw UserError("--cycle-rtol must be in (0, 1e-4)");
-    }
-    options.continuation.flow.rtol = options.continuation.flow.atol = args.cycle_rtol;
-    options.continuation.residual_tol = std::max(1e-9, 10 * args.cycle_rtol);
-    options.continuation.step_tol = std::max(1e-8, 10 * args.cycle_rtol);
     if (args.seed_gamma > 0.0) {
-      SimulationOptions simulation = scenario.simulation;
-      simulation.detect_cycles = true;
-      simulation.t_end = std::max(simulation.t_end, 1000.0);
-      GameParameters seeded = params;
-      seeded.k_p = args.seed_gamma * params.k_s;
-      const GameState initial = scenario.initial;
-      seed_simulation = [seeded, initial, simulation]() {
-        return Simulate(seeded, initial, simulation);
+      seed_simulation = [params, scenario, gamma = args.seed_gamma]() {
+        return SimulateSeedCycle(params, scenario.initial, scenario.simulation, gamma);
       };
     }
-    options.lyapunov.length_scale = *std::min_element(params.sigma.begin(), params.sigma.end());
     std::cout << "game:        " << args.scenario_path << " (M = " << M << ", N = " << N
               << "), equilibrium by Newton, residual " << analysis.newton.residual << "\n";
   }
+  options.gamma_points = args.gamma_points;
+  options.cycle_points = args.cycle_steps;
+  options.cycle_max_period_factor = args.cycle_max_period;
+  options.cycle_relative_span = args.cycle_span;
   // Progress on stderr: a 2-D cycle branch takes minutes.
   const auto started = std::chrono::steady_clock::now();
   options.continuation.on_point = [started](const ContinuationPoint& p) {
@@ -162,36 +154,24 @@ void Run(const BifurcateArguments& args) {
       std::printf("seed:        simulated cycle at gamma = %g: T = %.6g\n",
                   args.seed_gamma,
                   run.cycle->period);
-      OrbitContinuationOptions c = options.continuation;
-      c.state_scale = options.lyapunov.length_scale;
-      c.period_scale = run.cycle->period;
-      c.parameter_scale = args.seed_gamma;
-      c.gamma_min = gamma_lo;
-      c.gamma_max = gamma_hi;
-      c.max_period = args.cycle_max_period * run.cycle->period;
-      c.max_points = args.seed_points;
-      Eigen::VectorXd direction = Eigen::VectorXd::Zero(x_eq.size() + 2);
-      direction[x_eq.size() + 1] = -1.0;
-      const OrbitBranch down = ContinuePeriodicOrbits(
-          family, run.cycle->section_point, run.cycle->period, args.seed_gamma, direction, c);
-      direction[x_eq.size() + 1] = 1.0;
-      const OrbitBranch up = ContinuePeriodicOrbits(
-          family, run.cycle->section_point, run.cycle->period, args.seed_gamma, direction, c);
-      for (auto it = down.points.rbegin(); it != down.points.rend(); ++it) {
-        seed_points.push_back(*it);
-        seed_points.back().arclength = -it->arclength;
-      }
-      for (std::size_t k = down.points.empty() ? 0 : 1; k < up.points.size(); ++k) {
-        seed_points.push_back(up.points[k]);
-      }
+      const SeededBranch seeded = ContinueSeededBranch(family,
+                                                       *run.cycle,
+                                                       args.seed_gamma,
+                                                       gamma_lo,
+                                                       gamma_hi,
+                                                       options.lyapunov.length_scale,
+                                                       args.cycle_max_period,
+                                                       args.seed_points,
+                                                       options.continuation);
+      seed_points = seeded.points;
       std::printf("seed branch: towards lower gamma %zu orbits, stop %s: %s\n",
-                  down.points.size(),
-                  ToString(down.status),
-                  down.reason.c_str());
+                  seeded.towards_lower.orbits,
+                  ToString(seeded.towards_lower.status),
+                  seeded.towards_lower.reason.c_str());
       std::printf("             towards higher gamma %zu orbits, stop %s: %s\n",
-                  up.points.size(),
-                  ToString(up.status),
-                  up.reason.c_str());
+                  seeded.towards_higher.orbits,
+                  ToString(seeded.towards_higher.status),
+                  seeded.towards_higher.reason.c_str());
     }
   }
   const double seconds =

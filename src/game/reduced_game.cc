@@ -3,8 +3,6 @@
 #include "covgame/game/reduced_game.h"
 
 #include <array>
-#include <boost/math/policies/policy.hpp>
-#include <boost/math/special_functions/gamma.hpp>
 #include <boost/math/tools/roots.hpp>
 #include <boost/math/tools/toms748_solve.hpp>
 #include <cmath>
@@ -22,19 +20,9 @@ namespace {
 // of ~1e7 above the smallest normal double, so the quotients stay normal.
 constexpr double kMinimumMass = 1e-300;
 
-// Orders of interval moments needed by the game: H_ss and dc^s/ds use
-// \int z^4 psi, nothing needs more.
-constexpr int kGameMomentCount = 5;
-
-// C_k = \int_0^\infty z^k psi(z) dz = 2^{k/2} Gamma((k+1)/2) / (2 sqrt(pi)), so
-// that \int_0^t z^k psi = C_k P((k+1)/2, t^2/2). Exact values:
-// even k: (k-1)!!/2; odd k = 2n-1: 2^{n-1} (n-1)! / sqrt(2 pi).
-constexpr double kInvSqrt2Pi = 0.5 * std::numbers::inv_sqrtpi * std::numbers::sqrt2;
-constexpr std::array<double, kGameMomentCount> kHalfLineMoment = {
-    0.5, kInvSqrt2Pi, 0.5, 2.0 * kInvSqrt2Pi, 1.5};
-
-// (k-1)!! for even k = 0, 2, 4, 6, 8: the full-line moments E[Z^k].
-constexpr std::array<double, 5> kEvenFullLineMoment = {1.0, 1.0, 3.0, 15.0, 105.0};
+// Orders of interval moments needed by the game: 0..4 (H_ss and dc^s/ds use
+// \int z^4 psi, nothing needs more).
+constexpr int kGameMomentCount = kMaxIntervalMomentOrder + 1;
 
 void RequireFinite(double value, const char* name) {
   if (!std::isfinite(value)) {
@@ -53,42 +41,6 @@ void ValidateGame(double a, double b, double sigma, double k_p, double k_s) {
   if (!(k_p > 0.0) || !(k_s > 0.0)) {
     throw std::invalid_argument("reduced game: need gains k_p > 0 and k_s > 0");
   }
-}
-
-// The reduced game's closed forms are cheap (a few calls per query), so
-// they keep Boost's long-double evaluation for double arguments, which the
-// library otherwise turns off (CMakeLists.txt): the 1-D checks compare
-// cancelling determinant forms at a few ulp.
-using Promote = boost::math::policies::policy<boost::math::policies::promote_double<true>>;
-double GammaP(double a, double x) { return boost::math::gamma_p(a, x, Promote()); }
-double GammaQ(double a, double x) { return boost::math::gamma_q(a, x, Promote()); }
-
-// \int_alpha^beta z^k psi(z) dz for 0 <= alpha <= beta: a difference of either
-// lower (P) or upper (Q) regularized incomplete gamma functions, whichever has
-// the smaller minuend, so the subtraction loses at most
-// log10(minuend / result) digits (none for a Gaussian centred far outside).
-double NonNegativeIntervalMoment(int k, double alpha, double beta) {
-  const double shape = 0.5 * (k + 1);
-  const double x_alpha = 0.5 * alpha * alpha;
-  const double x_beta = 0.5 * beta * beta;
-  const double p_beta = GammaP(shape, x_beta);
-  const double q_alpha = GammaQ(shape, x_alpha);
-  const double normalized =
-      (p_beta <= q_alpha) ? p_beta - GammaP(shape, x_alpha) : q_alpha - GammaQ(shape, x_beta);
-  return kHalfLineMoment[static_cast<std::size_t>(k)] * normalized;
-}
-
-// \int_0^t z^k psi(z) dz for t >= 0.
-double HalfIntervalMoment(int k, double t) {
-  return kHalfLineMoment[static_cast<std::size_t>(k)] * GammaP(0.5 * (k + 1), 0.5 * t * t);
-}
-
-// I_k = \int_alpha^beta z^k psi(z) dz for alpha <= beta and 0 <= k <= 4.
-double IntervalMoment(int k, double alpha, double beta) {
-  const double parity = (k % 2 == 0) ? 1.0 : -1.0;  // (-z)^k = parity z^k
-  if (alpha >= 0.0) return NonNegativeIntervalMoment(k, alpha, beta);
-  if (beta <= 0.0) return parity * NonNegativeIntervalMoment(k, -beta, -alpha);
-  return HalfIntervalMoment(k, beta) + parity * HalfIntervalMoment(k, -alpha);
 }
 
 // Moments of w = sigma z + d (w = x - p when z = (x - s)/sigma, d = s - p)
@@ -121,22 +73,6 @@ ShiftedMoments ShiftMoments(const std::array<double, kGameMomentCount>& z_moment
 }
 
 }  // namespace
-
-double StandardNormalDensity(double z) { return kInvSqrt2Pi * std::exp(-0.5 * z * z); }
-
-double TruncatedNormalMoment(int k, double epsilon) {
-  if (k < 0 || k > kMaxTruncatedMomentOrder) {
-    throw std::invalid_argument("TruncatedNormalMoment: order k must be in [0, " +
-                                std::to_string(kMaxTruncatedMomentOrder) + "], got " +
-                                std::to_string(k));
-  }
-  if (!std::isfinite(epsilon) || epsilon < 0.0) {
-    throw std::invalid_argument("TruncatedNormalMoment: epsilon must be finite and >= 0");
-  }
-  if (k % 2 == 1) return 0.0;  // odd integrand on a symmetric interval
-  return kEvenFullLineMoment[static_cast<std::size_t>(k / 2)] *
-         GammaP(0.5 * (k + 1), 0.5 * epsilon * epsilon);
-}
 
 double MidpointHessianSS(double epsilon) {
   return TruncatedNormalMoment(4, epsilon) - TruncatedNormalMoment(2, epsilon);
@@ -206,7 +142,7 @@ ReducedGameEvaluation EvaluateReducedGame(
   const double beta = (b - s) / sigma;
   std::array<double, kGameMomentCount> z_moment{};
   for (int k = 0; k < kGameMomentCount; ++k) {
-    z_moment[static_cast<std::size_t>(k)] = IntervalMoment(k, alpha, beta);
+    z_moment[static_cast<std::size_t>(k)] = StandardNormalIntervalMoment(k, alpha, beta);
   }
   const double i0 = z_moment[0], i1 = z_moment[1], i2 = z_moment[2], i3 = z_moment[3],
                i4 = z_moment[4];

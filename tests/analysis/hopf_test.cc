@@ -12,7 +12,6 @@
 
 #include "covgame/analysis/periodic_orbit.h"
 #include "covgame/game/reduced_game.h"
-#include "support/fold_normal_form.h"
 
 namespace covgame {
 namespace {
@@ -172,102 +171,6 @@ TEST(HopfTest, ReducedGameIsSupercriticalAndMatchesShootingAmplitudes) {
     previous_error = error;
     EXPECT_NEAR(orbit.period * hopf.omega / (2 * std::numbers::pi), 1.0, 4 * delta);
   }
-}
-
-// The subcritical normal form with a fold of cycles (fold_normal_form.h)
-// as a family in gamma = mu + 1.5: Hopf at gamma = 1.5 (l1 = 4 / omega > 0:
-// the coefficient of r^3 is +2), cycles mu = r^4 - 2 r^2 for mu in [-1, 0)
-// (small, unstable) and mu >= -1 (large, stable), fold at gamma = 0.5, r = 1.
-// No parameter derivative: the continuation's difference fallback.
-SystemFamily FoldFamily(double omega) {
-  return [omega](double gamma) { return testing::FoldNormalForm(gamma - 1.5, omega, false); };
-}
-
-TEST(HopfTest, DiagramFollowsTheSubcriticalBranchRoundTheFold) {
-  const double omega = 1.5, T = 2 * std::numbers::pi / omega;
-  BifurcationOptions options;
-  options.gamma_points = 50;
-  options.cycle_points = 200;
-  options.cycle_relative_span = 0.9;
-  const BifurcationDiagram d =
-      ComputeBifurcationDiagram(FoldFamily(omega), Eigen::Vector2d::Zero(), 0.3, 2.2, options);
-  ASSERT_EQ(d.hopf_points.size(), 1u);
-  const HopfPoint& hopf = d.hopf_points[0];
-  EXPECT_NEAR(hopf.gamma, 1.5, 1e-10);
-  EXPECT_NEAR(hopf.analysis.l1, 4 / omega, kForms);
-  EXPECT_FALSE(hopf.analysis.supercritical);
-  EXPECT_EQ(hopf.analysis.cycle_side, -1);
-  ASSERT_EQ(d.cycle_branches.size(), 1u);
-  const CycleBranch& branch = d.cycle_branches[0];
-  ASSERT_GE(branch.points.size(), 5u) << branch.stop_reason;
-  // Closed forms along the whole branch (tolerances as in periodic_orbit_test:
-  // shooting to 1e-9, log multipliers to 1e-5 max(1, |log mu|)).
-  for (const CyclePoint& p : branch.points) {
-    const double r = p.orbit.x0.norm(), mu = p.gamma - 1.5;
-    EXPECT_NEAR(mu, r * r * r * r - 2 * r * r, 1e-7) << "r " << r;
-    EXPECT_NEAR(p.orbit.period, T, 1e-7 * T);
-    const double log_mu = 4 * T * r * r * (1 - r * r);
-    EXPECT_NEAR(
-        std::log(p.orbit.max_nontrivial_modulus), log_mu, 1e-5 * std::max(1.0, std::abs(log_mu)));
-  }
-  // Starts small and unstable next to the Hopf point ...
-  const CyclePoint& first = branch.points.front();
-  EXPECT_LT(first.orbit.x0.norm(), 0.1);
-  EXPECT_FALSE(first.orbit.orbitally_stable);
-  EXPECT_GT(first.gamma, 1.45);
-  EXPECT_LT(first.gamma, 1.5);
-  // ... one fold at gamma = 0.5, r = 1 (tolerances: periodic_orbit_test) ...
-  ASSERT_EQ(branch.folds.size(), 1u);
-  const CyclePoint& fold = branch.points[static_cast<std::size_t>(branch.folds[0])];
-  EXPECT_NEAR(fold.gamma, 0.5, 1e-8);
-  EXPECT_NEAR(fold.orbit.x0.norm(), 1.0, 1e-6);
-  ASSERT_EQ(branch.stability_changes.size(), 1u);
-  EXPECT_LE(std::abs(branch.stability_changes[0] - branch.folds[0]), 1);
-  // ... and returns as the large stable cycle to the top of the range.
-  EXPECT_EQ(branch.status, ContinuationStatus::kParameterBound) << branch.stop_reason;
-  const CyclePoint& last = branch.points.back();
-  EXPECT_NEAR(last.gamma, 2.2, 1e-12);
-  EXPECT_NEAR(last.orbit.x0.squaredNorm(), 1 + std::sqrt(1 + (2.2 - 1.5)), 1e-7);
-  EXPECT_TRUE(last.orbit.orbitally_stable);
-}
-
-TEST(HopfTest, ReducedGameBranchMatchesFixedGammaShooting) {
-  // The pseudo-arclength branch of the 1-D game against SolvePeriodicOrbit
-  // at the branch's own gammas (natural-parameter shooting, an independent
-  // solve): periods and multipliers agree to the shooting accuracy.
-  const ReducedCase c;
-  const double gamma_hopf = c.Midpoint(1.0).gamma_hopf;
-  const SystemFamily family = ReducedGameGammaFamily(c.a, c.b, c.sigma, c.k_s);
-  BifurcationOptions options;
-  options.lyapunov.length_scale = c.sigma;
-  options.gamma_points = 40;
-  options.cycle_points = 12;
-  const BifurcationDiagram d =
-      ComputeBifurcationDiagram(family, Eigen::Vector2d::Zero(), 0.3, 2.0, options);
-  ASSERT_EQ(d.hopf_points.size(), 1u);
-  EXPECT_NEAR(d.hopf_points[0].gamma, gamma_hopf, 1e-10);
-  ASSERT_EQ(d.cycle_branches.size(), 1u);
-  const CycleBranch& branch = d.cycle_branches[0];
-  ASSERT_EQ(branch.points.size(), 12u) << branch.stop_reason;
-  EXPECT_TRUE(branch.folds.empty());
-  EXPECT_TRUE(branch.stability_changes.empty());
-  double previous_gamma = gamma_hopf;
-  for (const CyclePoint& p : branch.points) {
-    EXPECT_LT(p.gamma, previous_gamma);  // supercritical: monotone below gamma_H
-    previous_gamma = p.gamma;
-    EXPECT_TRUE(p.orbit.orbitally_stable);
-  }
-  for (const std::size_t k : {std::size_t{2}, std::size_t{11}}) {
-    const CyclePoint& p = branch.points[k];
-    const PeriodicOrbitSolution fixed =
-        SolvePeriodicOrbit(family(p.gamma), p.orbit.x0, p.orbit.period);
-    ASSERT_EQ(fixed.status, ShootingStatus::kConverged) << fixed.reason;
-    EXPECT_NEAR(fixed.period, p.orbit.period, 1e-8 * p.orbit.period);
-    EXPECT_NEAR(fixed.max_nontrivial_modulus, p.orbit.max_nontrivial_modulus, 1e-7);
-  }
-  // Near gamma_H the amplitude follows the Hopf prediction.
-  const CyclePoint& first = branch.points.front();
-  EXPECT_NEAR(first.orbit.amplitude.maxCoeff() / first.predicted_amplitude.maxCoeff(), 1.0, 1e-2);
 }
 
 }  // namespace

@@ -41,7 +41,6 @@
 #include <string>
 #include <vector>
 
-#include "covgame/analysis/continuation.h"
 #include "covgame/analysis/periodic_orbit.h"
 
 namespace covgame {
@@ -79,19 +78,6 @@ struct HopfAnalysis {
 // "supercritical" / "subcritical".
 const char* CriticalityName(const HopfAnalysis& analysis);
 
-// The forms above, for real directions u, w and complex v.
-Eigen::VectorXcd BilinearForm(const AutonomousSystem& system,
-                              const Eigen::VectorXd& x0,
-                              const Eigen::VectorXd& u,
-                              const Eigen::VectorXcd& v,
-                              double h);
-Eigen::VectorXcd TrilinearForm(const AutonomousSystem& system,
-                               const Eigen::VectorXd& x0,
-                               const Eigen::VectorXd& u,
-                               const Eigen::VectorXcd& v,
-                               const Eigen::VectorXd& w,
-                               double h);
-
 // Analyses the Hopf point at x0 (F(x0) = 0 is the caller's precondition). The
 // critical pair is the complex pair (Im > 0) with the smallest |Re|.
 // dA_dgamma (optional, empty to skip) is dDF(x0)/dgamma at fixed x0.
@@ -105,103 +91,5 @@ HopfAnalysis AnalyzeHopfPoint(const AutonomousSystem& system,
 // Predicted half peak-to-peak range of each coordinate at gamma (zero on the
 // side without a cycle).
 Eigen::VectorXd PredictedAmplitude(const HopfAnalysis& analysis, double gamma_hopf, double gamma);
-
-// ------------------------------------------------ bifurcation diagram ------
-
-// SystemFamily (periodic_orbit.h): the field at gain ratio gamma (for the
-// games: k_p = gamma k_s, GameGammaFamily / ReducedGameGammaFamily).
-
-// dDF(x)/dgamma by a central difference of the family's Jacobian. For the
-// games DF = diag(k_p I, k_s I) D(x) is affine in gamma, so the difference is
-// exact up to rounding for any step; 1e-4 relative keeps rounding ~1e-12.
-Eigen::MatrixXd JacobianGammaDerivative(const SystemFamily& family,
-                                        const Eigen::VectorXd& x,
-                                        double gamma);
-
-struct EquilibriumBranchPoint {
-  double gamma = 0.0;
-  Eigen::VectorXcd eigenvalues;  // of DF(x_eq; gamma), decreasing real part
-  int unstable = 0;              // eigenvalues with Re > 0
-};
-
-struct HopfPoint {
-  double gamma = 0.0;
-  HopfAnalysis analysis;
-};
-
-// Pseudo-arclength continuation (periodic_orbit.h) of the cycle born at the
-// Hopf point (gamma_H, x_eq). The first orbit solves (4) with
-// z_pred = (x_eq + 2 r0 Re q, 2 pi / omega, gamma_pred) and the hyperplane
-// normal to (Re q, 0, 0): an orbit whose projection on Re q is that of the
-// seed, with gamma and T free. r0 = start_amplitude / (2 max_k |q_k|) makes
-// the seed's largest coordinate half-range start_amplitude; gamma_pred =
-// gamma_H + side (r0 / radius_coefficient)^2 from l1 (kept within
-// 0.1 parameter_scale of gamma_H; it is only Newton's start). On a start
-// failure r0 is divided by 4, at most 3 times. The branch then runs in the
-// sense of growing amplitude.
-// options.state_scale etc. are used as given (ComputeBifurcationDiagram sets
-// l = the Lyapunov length scale, T_s = 2 pi / omega, gamma_s = gamma_H).
-OrbitBranch ContinueCycleFromHopf(const SystemFamily& family,
-                                  const Eigen::VectorXd& x_eq,
-                                  double gamma_hopf,
-                                  const HopfAnalysis& analysis,
-                                  double start_amplitude,
-                                  const OrbitContinuationOptions& options);
-
-struct CyclePoint : ContinuationPoint {
-  Eigen::VectorXd predicted_amplitude;  // PredictedAmplitude at gamma
-};
-
-struct CycleBranch {
-  int hopf_index = 0;              // into BifurcationDiagram::hopf_points
-  std::vector<CyclePoint> points;  // in arclength order from the Hopf point
-  ContinuationStatus status = ContinuationStatus::kStartFailed;
-  std::string stop_reason;             // why the continuation ended
-  std::vector<int> folds;              // indices of located folds (points[i].fold)
-  std::vector<int> stability_changes;  // indices where the stability changed
-};
-
-struct BifurcationOptions {
-  int gamma_points = 200;  // equilibrium-branch samples, log-spaced on [lo, hi]
-  // Hopf gammas are bisected on the count of unstable eigenvalues to this
-  // relative width (each step is one n x n eigenproblem).
-  double hopf_gamma_rtol = 1e-12;
-  LyapunovOptions lyapunov;
-  // Cycle branch by pseudo-arclength continuation from the Hopf point
-  // (ContinueCycleFromHopf): at most cycle_points branch points; stopped
-  // where gamma leaves [lo, hi] or |gamma - gamma_H| > cycle_relative_span
-  // gamma_H, or T > cycle_max_period_factor 2 pi / omega.
-  int cycle_points = 60;
-  double cycle_relative_span = 0.5;
-  double cycle_max_period_factor = 3.0;
-  // Half-range of the first orbit's largest coordinate, relative to
-  // lyapunov.length_scale (0.05: small enough for the Hopf seed to be in
-  // Newton's basin, large enough that the radial multiplier is not 1).
-  double cycle_start_amplitude = 0.05;
-  // Steps, tolerances, flow; the scales and bounds are set per Hopf point.
-  OrbitContinuationOptions continuation;
-  // Only the first max_cycle_branches Hopf points in decreasing gamma get a
-  // continued cycle branch; the others are listed only.
-  int max_cycle_branches = 1;
-};
-
-struct BifurcationDiagram {
-  Eigen::VectorXd equilibrium;
-  std::vector<EquilibriumBranchPoint> equilibrium_branch;
-  std::vector<HopfPoint> hopf_points;  // decreasing gamma
-  std::vector<CycleBranch> cycle_branches;
-};
-
-// Equilibrium branch, Hopf points with l1, and cycle branches continued from
-// the Hopf points by pseudo-arclength continuation (ContinueCycleFromHopf),
-// through folds, with Floquet multipliers and stability changes.
-// Precondition: x_eq is an equilibrium for every gamma in [lo, hi] (true for
-// the games, whose equilibria C(x) = x do not depend on the gains).
-// Throws std::invalid_argument for 0 < lo < hi violated or bad options.
-BifurcationDiagram ComputeBifurcationDiagram(const SystemFamily& family,
-                                             const Eigen::VectorXd& x_eq,
-                                             double gamma_lo,
-                                             double gamma_hi,
-                                             const BifurcationOptions& options = {});
 
 }  // namespace covgame

@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 #include <complex>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,10 @@ namespace covgame {
 // FieldJacobian with k_p = k_s = 1. The field's Jacobian is
 //   J(k_p, k_s) = diag(k_p I_{2M}, k_s I_{2N}) D.
 Eigen::MatrixXd CentroidOffsetJacobian(const GameParameters& params, const GameState& state);
+
+// Eigenvalues of J ordered by decreasing real part, then decreasing imaginary
+// part (the order every spectrum in this header uses).
+Eigen::VectorXcd SortedEigenvalues(const Eigen::MatrixXd& J);
 
 // Eigenvalues of J(gamma) = k_s diag(gamma I_n, I) D (units 1/time for the
 // given k_s), n = agent_coordinates (the agents' rows of D: 2M in the plane,
@@ -68,20 +73,36 @@ struct GammaScan {
   std::vector<Bifurcation> bifurcations;  // increasing gamma
 };
 
-// Scans gamma over `gamma_grid` (increasing, > 0) and locates every crossing.
+// The spectrum of J(gamma) as a function of gamma, ordered as
+// SortedEigenvalues (for the games: JacobianEigenvaluesAtGamma; for any
+// family of fields: the sorted eigenvalues of its Jacobian at the equilibrium).
+using GammaSpectrum = std::function<Eigen::VectorXcd(double gamma)>;
+
+// Locates every crossing of the imaginary axis between consecutive samples of
+// `loci` (increasing gamma > 0, eigenvalues as `spectrum` returns them),
+// returned in increasing gamma.
 //
 // Root finder. Let r_1(gamma) >= r_2(gamma) >= ... be the real parts of the
 // eigenvalues of J(gamma), sorted with multiplicity. Each r_k is a continuous
 // function of gamma (eigenvalues are continuous and sorting a multiset is
 // continuous), unlike "the real part of eigenvalue number k" in the order an
 // eigensolver returns. If the number n of eigenvalues with Re > 0 differs
-// between two neighbouring grid points, n_lo != n_hi, then r_k with
+// between two neighbouring samples, n_lo != n_hi, then r_k with
 // k = min(n_lo, n_hi) + 1 changes sign on that interval; TOMS 748
-// (boost::math::tools::toms748_solve) brackets its root to
-// kBifurcationGammaTolerance. The crossing eigenvalue is the one whose real
-// part is r_k there: a complex pair (Hopf candidate, omega = |Im|) or a real
-// eigenvalue. A change by more than 2 inside one grid interval (two crossings
-// closer than the grid spacing) is split by refining the interval.
+// (boost::math::tools::toms748_solve) brackets its root to a width of
+// gamma_tolerance. The crossing eigenvalue is the one whose real part is r_k
+// there: a complex pair (Hopf candidate, omega = |Im|) or a real eigenvalue.
+// A change that one crossing does not account for (two crossings closer than
+// the sample spacing) is split by refining the interval.
+// Throws std::invalid_argument for samples that are not increasing and > 0,
+// or gamma_tolerance <= 0.
+std::vector<Bifurcation> LocateCrossings(const GammaSpectrum& spectrum,
+                                         const std::vector<EigenvalueLociPoint>& loci,
+                                         double gamma_tolerance = kBifurcationGammaTolerance);
+
+// Scans gamma over `gamma_grid` (increasing, > 0): the loci of
+// JacobianEigenvaluesAtGamma(D, agent_coordinates, gamma, k_s) and their
+// crossings by LocateCrossings.
 // Note det J(gamma) = gamma^n k_s^{dim} det D never changes sign for
 // gamma > 0, so a real eigenvalue can only cross when det D = 0.
 // Throws std::invalid_argument for a grid that is not increasing or not > 0.

@@ -10,8 +10,8 @@
 //   sdot = k_s (c^s(p, s) - s),   c^s = \int x (x-p)^2 phi / \int (x-p)^2 phi.
 //
 // Everything here is closed form: Gaussian moments over an interval are
-// regularized incomplete gamma functions (erf for order 0), so there is no
-// quadrature and no grid. The derivations, how each formula was checked, and
+// regularized incomplete gamma functions (integrals/interval_moments.h), so
+// there is no quadrature and no grid. The derivations, how each formula was checked, and
 // where the paper's formulas are wrong are in docs/derivations.md (section 6)
 // and tests/game/reduced_game_test.cc.
 //
@@ -25,29 +25,9 @@
 #include <Eigen/Core>
 #include <optional>
 
+#include "covgame/integrals/interval_moments.h"
+
 namespace covgame {
-
-// Largest moment order k accepted by TruncatedNormalMoment (the tested range).
-inline constexpr int kMaxTruncatedMomentOrder = 8;
-
-// The truncated moment of the standard normal density psi (eq. muk):
-//
-//   mu_k(epsilon) = \int_{-epsilon}^{epsilon} z^k psi(z) dz,
-//   psi(z) = exp(-z^2/2) / sqrt(2 pi).
-//
-// Odd k gives exactly 0. Even k uses
-//   mu_k(epsilon) = (k-1)!! P((k+1)/2, epsilon^2/2),
-// P the regularized lower incomplete gamma function, which keeps full
-// relative accuracy for small epsilon, where the integration-by-parts
-// recurrence mu_k = (k-1) mu_{k-2} - 2 epsilon^{k-1} psi(epsilon) (eq. mu)
-// cancels catastrophically. Relative error below 1e-14 for epsilon in
-// [1e-4, 40] (tests/game/reduced_game_test.cc, against a 100-digit reference).
-// Throws std::invalid_argument unless 0 <= k <= kMaxTruncatedMomentOrder and
-// epsilon is finite and >= 0.
-double TruncatedNormalMoment(int k, double epsilon);
-
-// The standard normal density psi(z) = exp(-z^2/2) / sqrt(2 pi).
-double StandardNormalDensity(double z);
 
 // epsilon_c: the unique positive root of H_ss(epsilon) = mu_4 - mu_2 (paper,
 // remark after the local-Nash proposition, "epsilon_c ~ 1.37"). Computed once

@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "covgame/analysis/bifurcation.h"
 #include "covgame/analysis/continuation.h"
-#include "covgame/analysis/hopf.h"
 
 namespace covgame {
 

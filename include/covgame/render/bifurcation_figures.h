@@ -9,7 +9,7 @@
 #include <utility>
 #include <vector>
 
-#include "covgame/analysis/hopf.h"
+#include "covgame/analysis/bifurcation.h"
 #include "covgame/render/gnuplot.h"
 
 namespace covgame {
