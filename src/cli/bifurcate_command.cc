@@ -51,6 +51,84 @@ struct BifurcateArguments {
   std::vector<std::string> set;
 };
 
+// The diagram on stdout: the Hopf points and each cycle branch, point by point.
+void PrintDiagram(const BifurcationDiagram& diagram,
+                  double gamma_lo,
+                  double gamma_hi,
+                  const std::optional<double>& closed_form_hopf) {
+  std::cout << "hopf points: " << diagram.hopf_points.size() << " in [" << gamma_lo << ", "
+            << gamma_hi << "]\n";
+  for (const HopfPoint& h : diagram.hopf_points) {
+    std::printf("  gamma_H = %.10f  omega = %.6g  T = %.6g  l1 = %.6g (%s)\n",
+                h.gamma,
+                h.analysis.omega,
+                2 * M_PI / h.analysis.omega,
+                h.analysis.l1,
+                CriticalityName(h.analysis));
+  }
+  if (closed_form_hopf)
+    std::printf("  closed form gamma_hopf = mu4/mu2 - 1 = %.10f\n", *closed_form_hopf);
+  for (const CycleBranch& branch : diagram.cycle_branches) {
+    std::cout << "cycle branch from Hopf " << branch.hopf_index
+              << " (pseudo-arclength): " << branch.points.size() << " orbits, "
+              << branch.folds.size() << " fold(s); stop " << branch.stop_reason << "\n";
+    for (const CyclePoint& p : branch.points) {
+      std::printf(
+          "  gamma = %.8f  T = %.8g  amplitude = %.6g (predicted %.6g)  max|mu| = %.6g  "
+          "|mu_1 - 1| = %.1e  %s%s%s\n",
+          p.gamma,
+          p.orbit.period,
+          p.orbit.amplitude.maxCoeff(),
+          p.predicted_amplitude.maxCoeff(),
+          p.orbit.max_nontrivial_modulus,
+          p.orbit.trivial_multiplier_error,
+          p.orbit.orbitally_stable ? "stable" : "unstable",
+          p.fold ? "  FOLD" : "",
+          p.stability_change != StabilityChange::kNone
+              ? (std::string("  stability change (multiplier through ") +
+                 ToString(p.stability_change) + ")")
+                    .c_str()
+              : "");
+    }
+  }
+}
+
+// The branch continued both ways from the cycle that the seed simulation
+// settled on (empty, with a message, when it found none).
+std::vector<ContinuationPoint> SeedBranch(const SimulationResult& run,
+                                          const SystemFamily& family,
+                                          const BifurcateArguments& args,
+                                          double gamma_lo,
+                                          double gamma_hi,
+                                          const BifurcationOptions& options) {
+  if (!run.cycle) {
+    std::printf("seed:        no cycle detected by simulation at gamma = %g (%s)\n",
+                args.seed_gamma,
+                ToString(run.status));
+    return {};
+  }
+  std::printf(
+      "seed:        simulated cycle at gamma = %g: T = %.6g\n", args.seed_gamma, run.cycle->period);
+  const SeededBranch seeded = ContinueSeededBranch(family,
+                                                   *run.cycle,
+                                                   args.seed_gamma,
+                                                   gamma_lo,
+                                                   gamma_hi,
+                                                   options.lyapunov.length_scale,
+                                                   args.cycle_max_period,
+                                                   args.seed_points,
+                                                   options.continuation);
+  std::printf("seed branch: towards lower gamma %zu orbits, stop %s: %s\n",
+              seeded.towards_lower.orbits,
+              ToString(seeded.towards_lower.status),
+              seeded.towards_lower.reason.c_str());
+  std::printf("             towards higher gamma %zu orbits, stop %s: %s\n",
+              seeded.towards_higher.orbits,
+              ToString(seeded.towards_higher.status),
+              seeded.towards_higher.reason.c_str());
+  return seeded.points;
+}
+
 void Run(const BifurcateArguments& args) {
   const auto [gamma_lo, gamma_hi] = ParseRange("--gamma", args.gamma_range, "0.3:3");
   if (!(args.cycle_max_period > 1.0)) throw UserError("--cycle-max-period must be > 1");
@@ -143,75 +221,13 @@ void Run(const BifurcateArguments& args) {
   const BifurcationDiagram diagram =
       ComputeBifurcationDiagram(family, x_eq, gamma_lo, gamma_hi, options);
   // A second branch continued both ways from a cycle found by simulation.
-  std::vector<ContinuationPoint> seed_points;
-  if (seed_simulation) {
-    const SimulationResult run = seed_simulation();
-    if (!run.cycle) {
-      std::printf("seed:        no cycle detected by simulation at gamma = %g (%s)\n",
-                  args.seed_gamma,
-                  ToString(run.status));
-    } else {
-      std::printf("seed:        simulated cycle at gamma = %g: T = %.6g\n",
-                  args.seed_gamma,
-                  run.cycle->period);
-      const SeededBranch seeded = ContinueSeededBranch(family,
-                                                       *run.cycle,
-                                                       args.seed_gamma,
-                                                       gamma_lo,
-                                                       gamma_hi,
-                                                       options.lyapunov.length_scale,
-                                                       args.cycle_max_period,
-                                                       args.seed_points,
-                                                       options.continuation);
-      seed_points = seeded.points;
-      std::printf("seed branch: towards lower gamma %zu orbits, stop %s: %s\n",
-                  seeded.towards_lower.orbits,
-                  ToString(seeded.towards_lower.status),
-                  seeded.towards_lower.reason.c_str());
-      std::printf("             towards higher gamma %zu orbits, stop %s: %s\n",
-                  seeded.towards_higher.orbits,
-                  ToString(seeded.towards_higher.status),
-                  seeded.towards_higher.reason.c_str());
-    }
-  }
+  const std::vector<ContinuationPoint> seed_points =
+      seed_simulation ? SeedBranch(seed_simulation(), family, args, gamma_lo, gamma_hi, options)
+                      : std::vector<ContinuationPoint>{};
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
 
-  std::cout << "hopf points: " << diagram.hopf_points.size() << " in [" << gamma_lo << ", "
-            << gamma_hi << "]\n";
-  for (const HopfPoint& h : diagram.hopf_points) {
-    std::printf("  gamma_H = %.10f  omega = %.6g  T = %.6g  l1 = %.6g (%s)\n",
-                h.gamma,
-                h.analysis.omega,
-                2 * M_PI / h.analysis.omega,
-                h.analysis.l1,
-                CriticalityName(h.analysis));
-  }
-  if (closed_form_hopf)
-    std::printf("  closed form gamma_hopf = mu4/mu2 - 1 = %.10f\n", *closed_form_hopf);
-  for (const CycleBranch& branch : diagram.cycle_branches) {
-    std::cout << "cycle branch from Hopf " << branch.hopf_index
-              << " (pseudo-arclength): " << branch.points.size() << " orbits, "
-              << branch.folds.size() << " fold(s); stop " << branch.stop_reason << "\n";
-    for (const CyclePoint& p : branch.points) {
-      std::printf(
-          "  gamma = %.8f  T = %.8g  amplitude = %.6g (predicted %.6g)  max|mu| = %.6g  "
-          "|mu_1 - 1| = %.1e  %s%s%s\n",
-          p.gamma,
-          p.orbit.period,
-          p.orbit.amplitude.maxCoeff(),
-          p.predicted_amplitude.maxCoeff(),
-          p.orbit.max_nontrivial_modulus,
-          p.orbit.trivial_multiplier_error,
-          p.orbit.orbitally_stable ? "stable" : "unstable",
-          p.fold ? "  FOLD" : "",
-          p.stability_change != StabilityChange::kNone
-              ? (std::string("  stability change (multiplier through ") +
-                 ToString(p.stability_change) + ")")
-                    .c_str()
-              : "");
-    }
-  }
+  PrintDiagram(diagram, gamma_lo, gamma_hi, closed_form_hopf);
   std::printf("time:        %.1f s (equilibrium branch, Hopf points, cycle continuation)\n",
               seconds);
   const std::vector<std::pair<std::string, std::string>> csvs = {

@@ -218,6 +218,12 @@ const char* ToString(OdeStatus status) {
   return "unknown";
 }
 
+// One function on purpose: the step loop and its five stop checks (non-finite
+// state, step underflow, convergence, end time, cancel) share the stepper,
+// the output-grid bookkeeping and the `finish` closure that delivers the
+// closing sample; split up, each piece would take all of that as arguments
+// and the order of the checks, which decides the reported status, would be
+// spread over several functions.
 OdeSummary IntegrateDormandPrince(const OdeField& field,
                                   const OdeVector& x0,
                                   const OdeOptions& options,

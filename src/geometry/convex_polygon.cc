@@ -73,6 +73,10 @@ double SignedArea(const Points& polygon) {
   return 0.5 * twice_area;
 }
 
+// One pass of checks in a fixed order, each rejecting with its own message;
+// every message is true only given the checks before it (e.g. "not convex"
+// assumes the boundary does not cross itself), which one function keeps in
+// view.
 ConvexPolygon::ConvexPolygon(Points vertices) {
   const std::string fix = "; give the vertices of a convex polygon with positive area, in order";
   if (vertices.size() < 3) {
