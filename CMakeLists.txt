@@ -6,8 +6,10 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
-option(COVGAME_BUILD_TESTS "Build the GoogleTest suite" ON)
-option(COVGAME_BUILD_BENCHMARKS "Build the Google Benchmark suite" ON)
+# Tests and benchmarks only when covgame is the top-level project: a project
+# that adds covgame with add_subdirectory gets the library and the CLI only.
+option(COVGAME_BUILD_TESTS "Build the GoogleTest suite" ${PROJECT_IS_TOP_LEVEL})
+option(COVGAME_BUILD_BENCHMARKS "Build the Google Benchmark suite" ${PROJECT_IS_TOP_LEVEL})
 option(COVGAME_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -90,6 +92,22 @@ if(COVGAME_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
 
+# ---- install: the CLI, the headers, the library as a CMake package ----
+# find_package(covgame 0.1 REQUIRED) + target_link_libraries(app covgame::covgame)
+# against the install prefix (tests/package checks it).
 include(GNUInstallDirs)
-install(TARGETS covgame covgame_cli)
+include(CMakePackageConfigHelpers)
+set(COVGAME_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/covgame)
+install(TARGETS covgame EXPORT covgameTargets
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS covgame_cli)
 install(DIRECTORY include/covgame DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT covgameTargets NAMESPACE covgame:: DESTINATION ${COVGAME_CMAKE_DIR})
+configure_package_config_file(cmake/covgameConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/covgameConfig.cmake INSTALL_DESTINATION ${COVGAME_CMAKE_DIR})
+# 0.x: a minor version may change the API.
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/covgameConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/covgameConfig.cmake
+              ${PROJECT_BINARY_DIR}/covgameConfigVersion.cmake
+        DESTINATION ${COVGAME_CMAKE_DIR})

@@ -56,3 +56,10 @@ else()
   add_test(NAME clang_format_check
            COMMAND sh -c "echo 'clang_format_check: FAIL: clang-format not found; run scripts/setup.sh or apt-get install clang-format' >&2; exit 1")
 endif()
+
+# covgame from another CMake project: find_package against a staged install,
+# and add_subdirectory (tests/package/package_test.sh).
+add_test(NAME cmake_package_consumer
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package/package_test.sh
+                 ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(cmake_package_consumer PROPERTIES TIMEOUT 600)
