@@ -46,6 +46,9 @@ foreach(group ${COVGAME_GROUPS} internal)
 endforeach()
 add_library(covgame ${COVGAME_LIB_SOURCES})
 add_library(covgame::covgame ALIAS covgame)
+# Position-independent, so that shared objects (the Python module, a
+# consumer's plugin) can link the static library.
+set_target_properties(covgame PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_compile_features(covgame PUBLIC cxx_std_20)
 # Boost.Math evaluates double special functions in long double by default;
 # Owen's T calls erf without forwarding the caller's policy, so a per-call
@@ -83,6 +86,36 @@ set_target_properties(covgame_cli PROPERTIES OUTPUT_NAME covgame
 target_link_libraries(covgame_cli PRIVATE covgame::covgame CLI11::CLI11
                       nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
 covgame_warnings(covgame_cli)
+
+# ---- Python module covgame._covgame (python/; pybind11 + numpy) ----
+# On by default at top level when pybind11 is found (scripts/setup.sh installs
+# it); setup.py builds it the same way for `pip install .`.
+# The interpreter: Python_EXECUTABLE if given (setup.py passes its own),
+# else Debian's /usr/bin/python3, whose numpy and pytest the packages provide.
+if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3)
+endif()
+set(PYBIND11_FINDPYTHON ON)
+find_package(pybind11 2.10 CONFIG QUIET)
+set(COVGAME_PYTHON_DEFAULT OFF)
+if(pybind11_FOUND AND PROJECT_IS_TOP_LEVEL)
+  set(COVGAME_PYTHON_DEFAULT ON)
+endif()
+option(COVGAME_PYTHON "Build the Python module" ${COVGAME_PYTHON_DEFAULT})
+if(COVGAME_PYTHON)
+  if(NOT pybind11_FOUND)
+    message(FATAL_ERROR "COVGAME_PYTHON is ON but pybind11 was not found; install pybind11-dev")
+  endif()
+  pybind11_add_module(_covgame python/src/covgame_module.cc)
+  target_link_libraries(_covgame PRIVATE covgame::covgame)
+  # The package in the build tree: build/python/covgame/{*.py, _covgame*.so}.
+  set(COVGAME_PYTHON_DIR ${PROJECT_BINARY_DIR}/python)
+  set_target_properties(_covgame PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${COVGAME_PYTHON_DIR}/covgame)
+  add_custom_command(TARGET _covgame POST_BUILD
+    COMMAND ${CMAKE_COMMAND} -E copy_directory ${PROJECT_SOURCE_DIR}/python/covgame
+            ${COVGAME_PYTHON_DIR}/covgame)
+  covgame_warnings(_covgame)
+endif()
 
 if(COVGAME_BUILD_TESTS)
   enable_testing()

@@ -2,7 +2,8 @@
 # Installs the Debian packages covgame needs (only those missing) and builds
 # everything into build/ with CMake + Ninja.
 #
-# Usage: bash scripts/setup.sh
+# Usage: bash scripts/setup.sh [--packages-only]
+#   --packages-only  install the missing packages and stop (no npm, no build)
 # Environment: BUILD_TYPE (default Release), JOBS (default 2).
 # Installing packages needs root; when all packages are present it does not.
 set -euo pipefail
@@ -16,6 +17,9 @@ packages=(
   libgtest-dev libbenchmark-dev clang-format
   gnuplot-nox ffmpeg chromium nodejs auto-07p
   libopenmpi-dev openmpi-bin
+  pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib
+  python3-venv python3-pip python3-setuptools python3-wheel
+  jupyter-nbconvert python3-nbconvert python3-ipykernel
 )
 
 missing=()
@@ -39,6 +43,10 @@ if ((${#missing[@]} > 0)); then
   export DEBIAN_FRONTEND=noninteractive
   apt-get update
   apt-get install -y --no-install-recommends "${missing[@]}"
+fi
+
+if [[ ${1:-} == --packages-only ]]; then
+  exit 0
 fi
 
 # playwright-core for the browser test of `covgame view` (tests/browser).

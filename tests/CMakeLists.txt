@@ -63,3 +63,29 @@ add_test(NAME cmake_package_consumer
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package/package_test.sh
                  ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(cmake_package_consumer PROPERTIES TIMEOUT 600)
+
+# The Python package (python/tests, pytest) against the CLI in the same build.
+if(COVGAME_PYTHON)
+  add_test(NAME python_package_tests
+           COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                   ${PROJECT_SOURCE_DIR}/python/tests)
+  set_tests_properties(python_package_tests PROPERTIES TIMEOUT 900
+    ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;COVGAME_CLI=$<TARGET_FILE:covgame_cli>")
+endif()
+
+# The tour notebook, executed headless (Debian jupyter-nbconvert and
+# python3-ipykernel); any cell error fails the test. The executed copy is
+# written into the build tree, so the committed notebook carries no outputs.
+find_program(COVGAME_NBCONVERT jupyter-nbconvert NO_CACHE)
+if(COVGAME_PYTHON AND COVGAME_NBCONVERT)
+  add_test(NAME python_tour_notebook
+           COMMAND ${COVGAME_NBCONVERT} --to notebook --execute
+                   --ExecutePreprocessor.timeout=600
+                   --output-dir ${PROJECT_BINARY_DIR}/notebooks
+                   ${PROJECT_SOURCE_DIR}/examples/python/tour.ipynb
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  # /usr/bin first: the kernel spec runs `python3`, which must be the
+  # interpreter the module was built for.
+  set_tests_properties(python_tour_notebook PROPERTIES TIMEOUT 900
+    ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;MPLBACKEND=Agg;PATH=/usr/bin:/bin")
+endif()
