@@ -39,23 +39,37 @@ std::string TimeAxisSettings(const RunData& run) {
          "]\nset xlabel '{/:Italic t}'\n";
 }
 
-// The heat-map data "x y phibar" of `grid` (one block per grid row, NaN
-// outside the domain); sets `density_max` to its largest value (0 if none).
+// The heat map of `grid` as gnuplot reads it with `binary array=(nx,ny)
+// format='%float32'`: nx * ny native float32 values, x fastest, NaN outside
+// the domain. Sets `density_max` to its largest value (0 if none).
+//
+// A text "x y phibar" grid cannot carry the mask: gnuplot's `with image`
+// drops the NaN (missing) rows of a text file and then reads a ragged grid,
+// which on a triangle or hexagon paints streaks outside the domain and moves
+// the blobs away from the adversaries. In a binary array a NaN pixel stays in
+// place and is left transparent.
 std::string DensityData(const DensityGrid& grid, double& density_max) {
-  std::ostringstream density;
-  density << "# x y phibar: risk density at t_final (display grid; NaN outside the domain)\n";
+  std::vector<float> values(grid.value.size());
   density_max = 0.0;
-  for (int iy = 0; iy < grid.ny; ++iy) {
-    for (int ix = 0; ix < grid.nx; ++ix) {
-      const double v = grid.value[static_cast<size_t>(iy * grid.nx + ix)];
-      if (std::isfinite(v)) density_max = std::max(density_max, v);
-      density << GnuplotNumber(grid.x_min + (ix + 0.5) * grid.dx) << ' '
-              << GnuplotNumber(grid.y_min + (iy + 0.5) * grid.dy) << ' ' << GnuplotNumber(v)
-              << '\n';
-    }
-    density << '\n';
+  for (size_t k = 0; k < values.size(); ++k) {
+    values[k] = static_cast<float>(grid.value[k]);
+    if (std::isfinite(grid.value[k])) density_max = std::max(density_max, grid.value[k]);
   }
-  return density.str();
+  return std::string(reinterpret_cast<const char*>(values.data()), values.size() * sizeof(float));
+}
+
+// The plot clause that draws DensityData of `grid` from `file` in units of
+// `unit_name` (a gnuplot variable).
+std::string DensityImageClause(const DensityGrid& grid,
+                               const std::string& file,
+                               const std::string& unit_name) {
+  std::ostringstream clause;
+  clause << "'" << file << "' binary array=(" << grid.nx << "," << grid.ny
+         << ") format='%float32' origin=(" << GnuplotNumber(grid.x_min + 0.5 * grid.dx) << ","
+         << GnuplotNumber(grid.y_min + 0.5 * grid.dy) << ") dx=" << GnuplotNumber(grid.dx)
+         << " dy=" << GnuplotNumber(grid.dy) << " using ($1/" << unit_name
+         << ") with image notitle";
+  return clause.str();
 }
 
 }  // namespace
@@ -84,7 +98,7 @@ GnuplotFigure TrajectoriesFigure(const RunData& run,
 
   const DensityGrid grid = RiskDensityGrid(run.params, final_state.s, density_grid, density_grid);
   double density_max = 0.0;
-  figure.data_files.emplace_back(name + "_density.dat", DensityData(grid, density_max));
+  figure.data_files.emplace_back(name + "_density.bin", DensityData(grid, density_max));
 
   // Trajectories, one index block per agent / adversary.
   const std::vector<int> rows = SubsampleIndices(run.size(), 20000);
@@ -145,7 +159,7 @@ GnuplotFigure TrajectoriesFigure(const RunData& run,
            << "set key outside right top Left reverse width -1 samplen 1.8\n"
            << "set rmargin at screen 0.64\n";
   std::ostringstream plot;
-  plot << "plot '" << name << "_density.dat' using 1:2:($3/density_unit) with image notitle, \\\n"
+  plot << "plot " << DensityImageClause(grid, name + "_density.bin", "density_unit") << ", \\\n"
        << "     '" << name << "_cells.dat' using 1:2 with lines lc rgb '#303030' lw 1 notitle, \\\n"
        << "     '" << name
        << "_domain.dat' using 1:2 with lines lc rgb 'black' lw 1.5 notitle, \\\n"

@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 #include <regex>
 #include <sstream>
 #include <string>
@@ -97,6 +98,148 @@ TEST(TrajectoriesFigureTest, NameAndTitleAreTheFigures) {
   EXPECT_NE(named.script.find("set output 'nash_a.png'"), std::string::npos);
   EXPECT_EQ(named.script.find("trajectories."), std::string::npos);
   EXPECT_EQ(named.script.find("trajectories_"), std::string::npos);
+}
+
+// The pixels of a PNG as rows of RGB bytes, decoded by ffmpeg (which the
+// animation tests need anyway); empty when ffmpeg fails.
+struct RgbImage {
+  int width = 0, height = 0;
+  std::string rgb;  // width * height * 3 bytes, top row first
+  std::array<int, 3> At(int x, int y) const {
+    const size_t at = (static_cast<size_t>(y) * static_cast<size_t>(width) + x) * 3;
+    return {static_cast<unsigned char>(rgb[at]),
+            static_cast<unsigned char>(rgb[at + 1]),
+            static_cast<unsigned char>(rgb[at + 2])};
+  }
+};
+
+RgbImage ReadRgb(const fs::path& png, const fs::path& scratch) {
+  RgbImage image;
+  const std::array<int, 2> size = PngSize(png);
+  const fs::path raw = scratch / "pixels.rgb";
+  const testing::CommandResult decoded =
+      testing::RunShell("ffmpeg -v error -y -i " + testing::Quoted(png) +
+                        " -f rawvideo -pix_fmt rgb24 " + testing::Quoted(raw));
+  if (decoded.exit_code != 0) return image;
+  image.rgb = ReadFile(raw);
+  if (image.rgb.size() != static_cast<size_t>(size[0]) * static_cast<size_t>(size[1]) * 3u)
+    return RgbImage{};
+  image.width = size[0];
+  image.height = size[1];
+  return image;
+}
+
+// The colour of kDensityPalette (figure_style.h: white, #deebf7, #9ecae1,
+// #4292c6, #08519c at equal steps) at fraction u of the colour range.
+std::array<double, 3> DensityPaletteColor(double u) {
+  static const double stops[5][3] = {
+      {255, 255, 255}, {222, 235, 247}, {158, 202, 225}, {66, 146, 198}, {8, 81, 156}};
+  const double position = std::clamp(u, 0.0, 1.0) * 4.0;
+  const int k = std::min(static_cast<int>(position), 3);
+  const double w = position - k;
+  std::array<double, 3> color{};
+  for (int c = 0; c < 3; ++c) color[c] = (1.0 - w) * stops[k][c] + w * stops[k + 1][c];
+  return color;
+}
+
+// On a triangle, the heat map must sit inside the domain and under the
+// adversary: every pixel outside the triangle is background white, and
+// inside it the colour is the palette's colour of the density at that point.
+// (Drawn from a text grid with NaN outside, gnuplot read a ragged image and
+// painted streaks across the whole bounding box.)
+TEST(TrajectoriesFigureTest, DensityIsDrawnInsideTheDomainWhereItIs) {
+  ASSERT_TRUE(Installed("gnuplot", "gnuplot-nox"));
+  ASSERT_TRUE(Installed("ffmpeg", "ffmpeg"));
+  // One agent (so no cell edges cross the map) and one adversary; gains so
+  // small that nothing moves visibly during the run.
+  const char* triangle = R"(
+[domain]
+vertices = [[0.0, 0.0], [150.0, 0.0], [0.0, 150.0]]
+[agents]
+positions = [[110.0, 15.0]]
+gain = 1e-4
+[adversaries]
+positions = [[40.0, 45.0]]
+gain = 1e-4
+sigma = 15.0
+[simulation]
+t_end = 1.0
+output_dt = 0.5
+)";
+  ScratchDir scratch;
+  testing::WriteRunDir(scratch.path() / "run", triangle);
+  const RunData run = LoadRunDir(scratch.path() / "run");
+  GnuplotFigure figure = TrajectoriesFigure(run, 200);
+  // Ask gnuplot where the plot area of the PNG is: the graph corners in
+  // pixels (GPVAL_TERM_*MIN/MAX, y from the bottom) and the axis ranges.
+  const fs::path bounds = scratch.path() / "bounds.txt";
+  const size_t svg = figure.script.find("set terminal svg");
+  ASSERT_NE(svg, std::string::npos);
+  figure.script.insert(svg,
+                       "set print '" + bounds.string() +
+                           "'\nprint GPVAL_TERM_XMIN, GPVAL_TERM_XMAX, GPVAL_TERM_YMIN, "
+                           "GPVAL_TERM_YMAX, GPVAL_X_MIN, "
+                           "GPVAL_X_MAX, GPVAL_Y_MIN, GPVAL_Y_MAX\nunset print\n");
+  RenderGnuplotFigures({figure}, scratch.path() / "figures");
+  std::ifstream bounds_in(bounds);
+  double term_x0, term_x1, term_y0, term_y1, x0, x1, y0, y1;
+  ASSERT_TRUE(bounds_in >> term_x0 >> term_x1 >> term_y0 >> term_y1 >> x0 >> x1 >> y0 >> y1);
+  const RgbImage image = ReadRgb(scratch.path() / "figures" / "trajectories.png", scratch.path());
+  ASSERT_EQ(image.width, kFigureWidthPx);
+  auto pixel_of = [&](double x, double y) {
+    const double px = term_x0 + (x - x0) / (x1 - x0) * (term_x1 - term_x0);
+    const double py = term_y0 + (y - y0) / (y1 - y0) * (term_y1 - term_y0);
+    return std::array<int, 2>{static_cast<int>(std::lround(px)),
+                              static_cast<int>(std::lround(image.height - py))};
+  };
+  // The mapping is right: the left and bottom borders (black) are where it
+  // puts x = 0 and y = 0.
+  const auto [left_x, left_y] = pixel_of(0.0, 30.0);
+  EXPECT_LT(image.At(left_x, left_y)[0], 80);
+  const auto [bottom_x, bottom_y] = pixel_of(75.0, 0.0);
+  EXPECT_LT(image.At(bottom_x, bottom_y)[0], 80);
+  // Data units per pixel: points this far from a drawn line or marker see
+  // only the heat map (lines are at most ~3 px wide, markers ~12 px).
+  const double unit_per_px = (x1 - x0) / (term_x1 - term_x0);
+  const double clear = 15.0 * unit_per_px;
+  const Vec2 s = run.states.back().s[0];
+  const Vec2 p = run.states.back().p[0];
+  const double sigma = run.params.sigma[0];
+  const double peak = 1.0 / (2.0 * std::numbers::pi * sigma * sigma);
+  // The colour range runs from 0 to the grid's maximum, which at grid spacing
+  // 0.75 = sigma / 20 is the Gaussian's peak to within 0.2%.
+  int outside_checked = 0, inside_checked = 0;
+  for (double y = 2.0; y < 150.0; y += 4.0) {
+    for (double x = 2.0; x < 150.0; x += 4.0) {
+      const Vec2 q(x, y);
+      const double to_hypotenuse = (x + y - 150.0) / std::sqrt(2.0);
+      const bool near_edge = std::abs(to_hypotenuse) < clear || x < clear || y < clear;
+      const bool near_mark = (q - s).norm() < clear || (q - p).norm() < clear;
+      if (near_edge || near_mark) continue;
+      const auto [px, py] = pixel_of(x, y);
+      const std::array<int, 3> rgb = image.At(px, py);
+      SCOPED_TRACE("(" + std::to_string(x) + ", " + std::to_string(y) + ")");
+      if (to_hypotenuse > 0.0) {
+        ++outside_checked;
+        // Outside: untouched background (gnuplot's light grid is #dddddd but
+        // `unset grid` removes it from this figure).
+        EXPECT_GE(std::min({rgb[0], rgb[1], rgb[2]}), 250);
+      } else {
+        ++inside_checked;
+        const double density = std::exp(-(q - s).squaredNorm() / (2.0 * sigma * sigma)) * peak;
+        const std::array<double, 3> expected = DensityPaletteColor(density / peak);
+        // 12 of 255: where the density is steepest (|grad| = peak e^-1/2 / sigma)
+        // and the palette too (368 per unit fraction, #9ecae1 to #4292c6), the
+        // colour changes by 11 over one grid cell (0.75 units).
+        for (int c = 0; c < 3; ++c) EXPECT_NEAR(rgb[c], expected[c], 12.0) << "channel " << c;
+      }
+    }
+  }
+  EXPECT_GT(outside_checked, 300);
+  EXPECT_GT(inside_checked, 300);
+  // Near the adversary the map is dark: the blob sits on it.
+  const auto [sx, sy] = pixel_of(s.x() + 5.0, s.y());
+  EXPECT_LT(image.At(sx, sy)[0], 60);
 }
 
 TEST(WritePlotsTest, WritesPngSvgScriptsAndData) {

@@ -56,7 +56,9 @@ struct PlotOptions {
 // Figure (a): the trajectories of both teams (at most 20000 samples each)
 // over the clipped Voronoi partition and the risk density (a
 // density_grid x density_grid heat map) at the run's final state. Files
-// NAME.gp and NAME_{cells,domain,density,agents,adversaries,markers}.dat;
+// NAME.gp, NAME_{cells,domain,agents,adversaries,markers}.dat and the heat map
+// NAME_density.bin (density_grid^2 native float32, x fastest, NaN outside
+// the domain, read by gnuplot as `binary array`);
 // `title` (gnuplot enhanced text) above the plot when not empty.
 GnuplotFigure TrajectoriesFigure(const RunData& run,
                                  int density_grid,
