@@ -254,7 +254,8 @@ TEST_F(CliTest, SimulateWritesTrajectoryAndSummary) {
   EXPECT_EQ(std::stod(first[14]), 89.0);
 
   const nlohmann::json summary = nlohmann::json::parse(ReadFile(out_dir / "summary.json"));
-  const std::set<std::string> statuses = {"converged", "t_end", "failed", "interrupted"};
+  const std::set<std::string> statuses = {
+      "converged", "periodic", "t_end", "failed", "interrupted"};
   ASSERT_TRUE(summary["status"].is_string());
   EXPECT_TRUE(statuses.count(summary["status"].get<std::string>()) > 0) << summary["status"];
   EXPECT_NE(summary["status"], "interrupted");
@@ -272,6 +273,19 @@ TEST_F(CliTest, SimulateWritesTrajectoryAndSummary) {
   for (const auto& entry : fs::directory_iterator(out_dir)) {
     EXPECT_NE(entry.path().filename().string()[0], '.') << entry.path();
   }
+}
+
+// The README's main command shows what the paper claims for gamma = 3: the
+// run converges (status converged before t_end), not a run cut at t_end.
+TEST_F(CliTest, MainExampleConvergesAsShipped) {
+  const fs::path out_dir = scratch_ / "main";
+  const RunResult result = Run("simulate '" + Example("paper_3v3_gamma3.toml") + "' --out '" +
+                               out_dir.string() + "' --quiet");
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  const nlohmann::json summary = nlohmann::json::parse(ReadFile(out_dir / "summary.json"));
+  EXPECT_EQ(summary["status"], "converged") << summary["reason"];
+  EXPECT_LT(summary["t_final"].get<double>(),
+            summary["scenario"]["simulation"]["t_end"].get<double>());
 }
 
 TEST_F(CliTest, SimulatePrintsHumanSummary) {
