@@ -36,6 +36,9 @@ void RunReproduce(const ReproduceArguments& arguments) {
   int agree = 0;
   for (const ClaimRow& row : result.rows) agree += row.agrees ? 1 : 0;
   for (const auto& image : result.images) std::cout << image.string() << '\n';
+  for (const auto& run_dir : result.run_dirs)
+    std::cout << run_dir.string() << "/  (covgame plot | animate | view " << run_dir.string()
+              << ")\n";
   std::cout << result.report.string() << '\n';
   std::printf("%d of %zu claims agree (%.1f s); differences and reasons in %s\n",
               agree,

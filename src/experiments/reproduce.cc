@@ -115,8 +115,13 @@ constexpr double kNearFraction = 0.2;
 // Field max-norm below which a run is at a fixed configuration (the
 // scenarios' converge_tol is 1e-9; 1e-6 accepts any converged run).
 constexpr double kFixedFieldTolerance = 1e-6;
-// Horizon for the gamma = 3 run (converges at t ~ 730 with converge_tol 1e-9).
-constexpr double kGamma3TEnd = 3000.0;
+// Two equilibria are the same configuration when their positions agree to
+// this (length units): the gamma = 3 run stops at ||f||inf < 1e-9, which at
+// its slowest decay rate 0.0315 is within ~3e-8 of the equilibrium, and
+// Newton polishes the gamma = 1.2 fixed point to a residual ~1e-12; 1e-6 is
+// far above both errors and far below any distance between distinct
+// equilibria.
+constexpr double kSameEquilibrium = 1e-6;
 
 // Peak-to-peak range of H over the samples with t in [t0, t1].
 double HRange(const SimulationResult& result, double t0, double t1) {
@@ -126,6 +131,59 @@ double HRange(const SimulationResult& result, double t0, double t1) {
     lo = std::min(lo, sample.H), hi = std::max(hi, sample.H);
   }
   return hi >= lo ? hi - lo : 0.0;
+}
+
+// The map of the square domain's symmetry group (rotations about its centre
+// and mirrors) that brings `a` closest to `b`, agents and adversaries
+// matched as sets; "none" with infinite distance when the domain is not an
+// axis-aligned square.
+struct SquareSymmetryMatch {
+  std::string symmetry = "none";
+  double distance = std::numeric_limits<double>::infinity();
+};
+
+SquareSymmetryMatch MatchUpToSquareSymmetry(const ConvexPolygon& domain,
+                                            const GameState& a,
+                                            const GameState& b) {
+  double x_lo = std::numeric_limits<double>::infinity(), x_hi = -x_lo, y_lo = x_lo, y_hi = -x_lo;
+  for (const Vec2& v : domain.vertices()) {
+    x_lo = std::min(x_lo, v.x()), x_hi = std::max(x_hi, v.x());
+    y_lo = std::min(y_lo, v.y()), y_hi = std::max(y_hi, v.y());
+  }
+  SquareSymmetryMatch best;
+  // An axis-aligned square has 4 vertices and equal sides (to rounding of
+  // the file's numbers).
+  if (domain.vertices().size() != 4 ||
+      std::abs((x_hi - x_lo) - (y_hi - y_lo)) > 1e-9 * (x_hi - x_lo))
+    return best;
+  const Vec2 centre(0.5 * (x_lo + x_hi), 0.5 * (y_lo + y_hi));
+  struct Map {
+    const char* name;
+    double xx, xy, yx, yy;  // q' = centre + [[xx, xy], [yx, yy]] (q - centre)
+  };
+  const Map maps[] = {{"the identity", 1, 0, 0, 1},
+                      {"the rotation by 90° about the centre", 0, -1, 1, 0},
+                      {"the rotation by 180° about the centre", -1, 0, 0, -1},
+                      {"the rotation by 270° about the centre", 0, 1, -1, 0},
+                      {"the mirror about the vertical midline", -1, 0, 0, 1},
+                      {"the mirror about the horizontal midline", 1, 0, 0, -1},
+                      {"the mirror about the diagonal y = x", 0, 1, 1, 0},
+                      {"the mirror about the anti-diagonal", 0, -1, -1, 0}};
+  for (const Map& map : maps) {
+    auto apply = [&](const Points& points) {
+      Points out;
+      for (const Vec2& q : points) {
+        const Vec2 d = q - centre;
+        out.push_back(centre +
+                      Vec2(map.xx * d.x() + map.xy * d.y(), map.yx * d.x() + map.yy * d.y()));
+      }
+      return out;
+    };
+    const double distance =
+        std::max(MatchedMaxDistance(apply(b.p), a.p), MatchedMaxDistance(apply(b.s), a.s));
+    if (distance < best.distance) best = {map.name, distance};
+  }
+  return best;
 }
 
 // ---- Section 5.1: 3 v 3, gamma = 1 and gamma = 3 -----------------------------
@@ -141,16 +199,58 @@ Runs3v3 Simulate3v3(const ReproduceOptions& options) {
   Scenario g3 = internal::LoadExample(options, "paper_3v3_gamma3.toml");
   SimulationOptions sim1 = g1.simulation;
   sim1.detect_cycles = true;  // stop once the limit cycle is confirmed
+  g1.simulation = sim1;       // as kept in runs/paper_3v3_gamma1/summary.json
   SimulationResult run1 = Simulate(g1.params, g1.initial, sim1);
-  // The example's t_end = 300 stops the gamma = 3 run at ||f|| ~ 1e-3; the
-  // slowest mode decays over ~100 time units, so the claim "converges" is
-  // tested on a run allowed up to kGamma3TEnd (it stops at convergence).
-  SimulationOptions sim3 = g3.simulation;
-  sim3.t_end = std::max(sim3.t_end, kGamma3TEnd);
-  SimulationResult run3 = Simulate(g3.params, g3.initial, sim3);
+  // The gamma = 3 run as shipped: its t_end comes from the slowest decay
+  // rate at the equilibrium, so it stops at convergence.
+  SimulationResult run3 = Simulate(g3.params, g3.initial, g3.simulation);
   const double gamma1 = g1.params.k_p / g1.params.k_s;
   const double gamma3 = g3.params.k_p / g3.params.k_s;
   return Runs3v3{std::move(g1), std::move(g3), std::move(run1), std::move(run3), gamma1, gamma3};
+}
+
+// Section 3's proposition: gamma > gamma_c(t) makes dH/dt <= 0 and, by
+// LaSalle, the run converges. The gamma = 3 run tests what it claims (a run
+// with gamma > gamma_c throughout converges) and shows it is only
+// sufficient: the run converges while gamma < gamma_c(t) most of the time.
+void GammaCriticalRow(const Runs3v3& runs, std::vector<ClaimRow>& rows) {
+  const SimulationResult& run3 = runs.run3;
+  const double gamma = runs.gamma3;
+  int above = 0, counted = 0;
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  double t_last_above = 0.0;
+  for (const TrajectorySample& sample : run3.samples) {
+    const double ratio = sample.lyapunov_ratio;  // +inf counts as gamma < gamma_c
+    if (std::isnan(ratio)) continue;
+    ++counted;
+    if (gamma > ratio) {
+      ++above;
+      t_last_above = sample.t;
+    } else if (std::isfinite(ratio)) {
+      lo = std::min(lo, ratio), hi = std::max(hi, ratio);
+    }
+  }
+  const bool converged = run3.status == SimulationStatus::kConverged;
+  const bool always_above = counted > 0 && above == counted;
+  const double share_below = counted ? 1.0 - static_cast<double>(above) / counted : 0.0;
+  std::string value = "γ = " + Fmt(gamma) + " run: γ > γ_c(t) at " + std::to_string(above) +
+                      " of " + std::to_string(counted) +
+                      " samples (last at t = " + Fmt(t_last_above) + ")";
+  if (hi >= lo) value += "; elsewhere γ_c(t) ∈ [" + Fmt(lo, 3) + ", " + Fmt(hi, 3) + "]";
+  value += std::string("; status ") + ToString(run3.status);
+  rows.push_back(Row(
+      "gamma_c_sufficient",
+      "3",
+      "γ > γ_c(t) (eq. gammac) gives dH/dt ≤ 0, so the run converges to an equilibrium (LaSalle)",
+      "sufficient condition for convergence",
+      value,
+      "no run with γ > γ_c(t) at every sample fails to converge",
+      !always_above || converged,
+      converged && !always_above
+          ? "The γ = 3 run converges although γ < γ_c(t) on " + Fixed(100.0 * share_below, 0) +
+                "% of its samples (H rises there): the bound is sufficient, not necessary. "
+                "covgame's lyapunov_ratio figure of this run shows it."
+          : ""));
 }
 
 // The limit cycle at gamma = 1 and the fixed configuration at gamma = 3.
@@ -165,16 +265,21 @@ void Runs3v3Rows(const Runs3v3& runs, std::vector<ClaimRow>& rows) {
     std::string value =
         std::string("status ") + ToString(run1.status) + " at t = " + Fmt(run1.t_final);
     if (periodic) {
-      value += ", period T = " + Fmt(run1.cycle->period) + " (" +
-               std::to_string(run1.cycle->multiplicity) + " section crossings), H ∈ [" +
-               Fmt(run1.cycle->H_min) + ", " + Fmt(run1.cycle->H_max) + "]";
+      value += ", period T = " + Fmt(run1.cycle->period) + ", multiplicity " +
+               std::to_string(run1.cycle->multiplicity) +
+               (run1.cycle->multiplicity == 1 ? " (one section crossing per period)"
+                                              : " (section crossings per period)") +
+               ", confirmed after " + std::to_string(run1.cycle->crossings) +
+               " upward section crossings, H ∈ [" + Fmt(run1.cycle->H_min) + ", " +
+               Fmt(run1.cycle->H_max) + "]";
     }
     rows.push_back(Row("gamma1_cycle",
                        "5.1",
                        "γ = " + Fmt(gamma1) + ": periodic chase-evasion (limit cycle)",
                        "limit cycle",
                        value,
-                       "status periodic (return map converged, cycle_detection.h)",
+                       "status periodic (return map converged over 3 returns, "
+                       "cycle_detection.h)",
                        periodic,
                        "σ is not stated in the paper; the scenarios use σ = 20 "
                        "(examples/paper_3v3_gamma1.toml)."));
@@ -191,17 +296,17 @@ void Runs3v3Rows(const Runs3v3& runs, std::vector<ClaimRow>& rows) {
     const GameEvaluation final_eval = EvaluateGame(g3.params, run3.final_state);
     const double final_field3 = MaxNorm(GameField(g3.params, run3.final_state));
     const double final_H3 = final_eval.H;
-    rows.push_back(Row("gamma3_fixed",
-                       "5.1",
-                       "γ = " + Fmt(gamma3) + ": converges to a fixed configuration; distances → 0",
-                       "fixed configuration",
-                       std::string("status ") + ToString(run3.status) +
-                           " at t = " + Fmt(run3.t_final) + ", ‖f‖∞ = " + Fmt(final_field3, 2),
-                       "‖f‖∞ ≤ 1e-6",
-                       final_field3 <= kFixedFieldTolerance,
-                       "The example's t_end = " + Fmt(g3.simulation.t_end) +
-                           " is too short for converge_tol; the run is allowed up to t = " +
-                           Fmt(kGamma3TEnd) + " and stops at convergence."));
+    rows.push_back(
+        Row("gamma3_fixed",
+            "5.1",
+            "γ = " + Fmt(gamma3) + ": converges to a fixed configuration; distances → 0",
+            "fixed configuration",
+            std::string("status ") + ToString(run3.status) + " at t = " + Fmt(run3.t_final) +
+                ", ‖f‖∞ = " + Fmt(final_field3, 2),
+            "‖f‖∞ ≤ 1e-6",
+            final_field3 <= kFixedFieldTolerance,
+            "examples/paper_3v3_gamma3.toml as shipped (t_end = " + Fmt(g3.simulation.t_end) +
+                ", set from the slowest decay rate at the equilibrium)."));
     rows.push_back(Row("gamma3_payoff",
                        "5.1",
                        "γ = 3: H converges to ≈ 1900",
@@ -210,6 +315,7 @@ void Runs3v3Rows(const Runs3v3& runs, std::vector<ClaimRow>& rows) {
                        "|Δ| < 50 (two significant figures)",
                        std::abs(final_H3 - kPaperPayoffGamma3) < kPayoffHalfWidth));
   }
+  GammaCriticalRow(runs, rows);
 }
 
 // The eigenvalue loci at the fixed point computed at gamma = 1.2.
@@ -245,10 +351,23 @@ AnalysisResult EigenvalueRows(const Runs3v3& runs, std::vector<ClaimRow>& rows) 
     }
     const bool agrees =
         eig_ok && eig.stable && first && first->gamma >= (1.0 - kNearFraction) * kPaperEigenGamma;
-    const double distance_to_gamma3 =
-        eig_ok ? std::max(MatchedMaxDistance(eig.newton.state.p, run3.final_state.p),
-                          MatchedMaxDistance(eig.newton.state.s, run3.final_state.s))
-               : NAN;
+    // Equilibria do not depend on the gains (c^p = p, c^s = s), so the
+    // fixed point found at gamma = 1.2 can only differ from the gamma = 3
+    // limit by which equilibrium the runs reach: compare up to the symmetries
+    // of the square domain.
+    std::string relation = "Newton did not converge";
+    if (eig_ok) {
+      const SquareSymmetryMatch match =
+          MatchUpToSquareSymmetry(g1.params.domain, eig.newton.state, run3.final_state);
+      relation = match.distance <= kSameEquilibrium
+                     ? "the γ = 3 equilibrium mapped by " + match.symmetry + " (distance " +
+                           Fmt(match.distance, 2) +
+                           " after the map, agents and adversaries relabelled): equilibria do "
+                           "not depend on γ, so its eigenvalue crossings are those of "
+                           "`covgame analyze examples/paper_3v3_gamma3.toml`"
+                     : "not the γ = 3 equilibrium under any symmetry of the square (closest: " +
+                           match.symmetry + ", distance " + Fmt(match.distance, 3) + ")";
+    }
     rows.push_back(Row("eigen_crossing",
                        "5.1",
                        "fixed point computed at γ = 1.2; as γ decreases a complex pair crosses the "
@@ -258,10 +377,8 @@ AnalysisResult EigenvalueRows(const Runs3v3& runs, std::vector<ClaimRow>& rows) 
                        "stable at 1.2 and a complex crossing in [0.96, 1.2) (\"near\": within 20%; "
                        "no number printed)",
                        agrees,
-                       "Fixed point: simulation at γ = 1.2 then Newton (analyze's route); distance "
-                       "to the γ = 3 limit, "
-                       "up to relabelling: " +
-                           Fmt(distance_to_gamma3, 2) + "."));
+                       "Fixed point: simulation at γ = 1.2 then Newton (analyze's route); it is " +
+                           relation + "."));
   }
   return eig;
 }
@@ -310,7 +427,7 @@ std::string ReportMarkdown(const std::vector<ClaimRow>& rows, double seconds) {
   int agree = 0;
   for (const ClaimRow& row : rows) agree += row.agrees ? 1 : 0;
   std::ostringstream md;
-  md << "# covgame reproduce: the paper's numeric claims (Sections 4 and 5)\n\n"
+  md << "# covgame reproduce: the paper's numeric claims (Sections 3, 4 and 5)\n\n"
      << "Generated by `covgame reproduce` in " << Fixed(seconds, 1) << " s. " << agree << " of "
      << rows.size()
      << " claims agree. Paper values are copied from the paper; covgame values are computed by "
@@ -335,6 +452,13 @@ ReproduceResult Reproduce(const ReproduceOptions& options) {
   ReproduceResult result;
   std::vector<ClaimRow>& rows = result.rows;
 
+  // Every input first: a missing example fails now, not after Section 4.
+  for (const char* file : {"paper_3v3_gamma1.toml",
+                           "paper_3v3_gamma3.toml",
+                           "paper_3v1_sigma20.toml",
+                           "paper_3v1_sigma60.toml"})
+    internal::LoadExample(options, file);
+
   Progress(options, "Section 4: reduced game (closed forms)");
   internal::ReducedGameRows(rows);
   Progress(options, "Section 5.1: simulating 3v3 at gamma = 1 and 3");
@@ -345,6 +469,24 @@ ReproduceResult Reproduce(const ReproduceOptions& options) {
   Progress(options, "Section 5.2: 3v1 at sigma = 20 and 60");
   const internal::Nash3v1 nash3v1 = internal::NashRows3v1(options, rows);
   result.seconds = elapsed();
+
+  // The runs behind the figures, as run directories that `covgame plot`,
+  // `animate` and `view` open: DIR/runs/paper_3v3_gamma1, ...
+  Progress(options, "writing the run directories");
+  std::vector<std::pair<std::string, std::pair<const Scenario*, const SimulationResult*>>> kept = {
+      {"paper_3v3_gamma1", {&runs.g1, &runs.run1}}, {"paper_3v3_gamma3", {&runs.g3, &runs.run3}}};
+  const char* names_3v1[] = {"paper_3v1_sigma20", "paper_3v1_sigma60"};
+  for (size_t k = 0; k < nash3v1.simulations.size() && k < 2; ++k) {
+    kept.push_back({names_3v1[k], {&nash3v1.simulations[k].first, &nash3v1.simulations[k].second}});
+  }
+  for (const auto& [name, run] : kept) {
+    const std::optional<GameEvaluation> final_evaluation =
+        FinalEvaluation(run.first->params, *run.second);
+    const fs::path dir = options.out_dir / "runs" / name;
+    WriteSimulationOutputs(
+        dir.string(), *run.first, *run.second, final_evaluation ? &*final_evaluation : nullptr);
+    result.run_dirs.push_back(dir);
+  }
 
   if (options.figures) {
     Progress(options, "rendering figures with gnuplot");

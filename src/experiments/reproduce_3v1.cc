@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <complex>
 #include <limits>
 #include <numeric>
 #include <string>
@@ -97,8 +98,11 @@ struct Case3v1 {
   bool paper_nash;
 };
 
-// What one case computes, shared by its rows. Without a Newton-polished
-// equilibrium the rows use the simulation's final state (and say so).
+// What one case computes, shared by its rows. The equilibrium is found by
+// `covgame analyze`'s route (AnalyzeGame without a start: a simulation to
+// the presolve tolerance, then Newton), so the rows classify the same state
+// that `covgame analyze examples/FILE` prints. Without a converged Newton
+// the rows use the simulation's final state (and say so).
 struct Case3v1Run {
   const Case3v1& c;
   Scenario scenario;
@@ -115,7 +119,7 @@ Case3v1Run RunCase(const ReproduceOptions& options, const Case3v1& c) {
   Scenario scenario = LoadExample(options, c.file);
   SimulationResult sim = Simulate(scenario.params, scenario.initial, scenario.simulation);
   AnalysisResult analysis =
-      AnalyzeGame(scenario.params, scenario.initial, scenario.simulation, sim.final_state);
+      AnalyzeGame(scenario.params, scenario.initial, scenario.simulation, std::nullopt);
   const bool polished = analysis.newton.status == NewtonStatus::kConverged;
   GameState x = polished ? analysis.newton.state : sim.final_state;
   NashClassification nash = polished ? *analysis.nash : ClassifyNash(scenario.params, x);
@@ -131,6 +135,37 @@ Case3v1Run RunCase(const ReproduceOptions& options, const Case3v1& c) {
                     "σ = " + sigma + ": "};
 }
 
+// Largest distance between the state and its mirror image about the
+// vertical line x = x_mirror (agents matched as a set): 0 for a
+// configuration symmetric about that line.
+double MirrorDefect(const GameState& x, double x_mirror) {
+  auto mirrored = [x_mirror](const Points& points) {
+    Points out;
+    for (const Vec2& q : points) out.emplace_back(2.0 * x_mirror - q.x(), q.y());
+    return out;
+  };
+  return std::max(MatchedMaxDistance(x.p, mirrored(x.p)), MatchedMaxDistance(x.s, mirrored(x.s)));
+}
+
+// A configuration is called mirror-symmetric when its mirror defect is below
+// this (length units): Newton's residual is ~1e-12, so a symmetric
+// equilibrium is symmetric far below it, and the paper's printed agents
+// (defect ~6) are far above it.
+constexpr double kMirrorTolerance = 1e-6;
+
+// The eigenvalue of largest real part at the equilibrium, spelled out.
+std::string LeadingEigenvalue(const Eigen::VectorXcd& eigenvalues) {
+  if (eigenvalues.size() == 0) return "no eigenvalues";
+  Eigen::Index k = 0;
+  eigenvalues.real().maxCoeff(&k);
+  const std::complex<double> lambda = eigenvalues[k];
+  // A pair whose imaginary part is below 1e-9 of its modulus is real to the
+  // accuracy of the eigen-solver on this well-scaled Jacobian.
+  const bool real = std::abs(lambda.imag()) <= 1e-9 * std::abs(lambda);
+  return (real ? "a real eigenvalue " : "a complex pair with Re λ = ") +
+         std::string(lambda.real() > 0 ? "+" : "") + Fmt(lambda.real(), 3);
+}
+
 // The converged configuration against the paper's printed positions.
 void EquilibriumRows(const Case3v1Run& run, std::vector<ClaimRow>& rows) {
   const Case3v1& c = run.c;
@@ -140,23 +175,46 @@ void EquilibriumRows(const Case3v1Run& run, std::vector<ClaimRow>& rows) {
   const bool polished = run.polished;
   const GameState& x = run.x;
   const std::string& where = run.where;
-  rows.push_back(
-      Row("3v1_" + c.tag + "_equilibrium",
-          "5.2",
-          where + "converges to a fixed configuration",
-          "converges",
-          std::string("simulation ") + ToString(sim.status) + " at t = " + Fmt(sim.t_final) +
-              " (‖f‖∞ = " + Fmt(MaxNorm(GameField(scenario.params, sim.final_state)), 2) +
-              "); Newton " + ToString(analysis.newton.status) +
-              (polished ? ", ‖f‖∞ = " + Fmt(analysis.newton.residual, 2) : ""),
-          "Newton converges from the simulation's end state",
-          polished,
-          polished
-              ? ""
-              : "The run creeps (‖f‖∞ still ~1e-5 at t = 4000 when extended) and Newton stalls: "
-                "a nearly degenerate equilibrium. The rows below use the simulation's final state. "
-                "Initial positions and gains are not in the paper (examples/" +
-                    c.file + ")."));
+  double x_lo = std::numeric_limits<double>::infinity(), x_hi = -x_lo;
+  for (const Vec2& v : scenario.params.domain.vertices())
+    x_lo = std::min(x_lo, v.x()), x_hi = std::max(x_hi, v.x());
+  const double x_mirror = 0.5 * (x_lo + x_hi);  // the square's vertical mirror line
+  const bool stable = polished && run.analysis.stable;
+  std::string value = std::string("simulation ") + ToString(sim.status) +
+                      " at t = " + Fmt(sim.t_final) +
+                      " (‖f‖∞ = " + Fmt(MaxNorm(GameField(scenario.params, sim.final_state)), 2) +
+                      "); Newton " + ToString(analysis.newton.status) + " after " +
+                      std::to_string(analysis.newton.iterations) + " iterations";
+  std::string note;
+  if (polished) {
+    const bool mirror = MirrorDefect(x, x_mirror) <= kMirrorTolerance;
+    value += " (‖f‖∞ = " + Fmt(analysis.newton.residual, 2) + ") at an equilibrium" +
+             (mirror ? " mirror-symmetric about x = " + Fmt(x_mirror) : "") + ", " +
+             (stable ? "stable" : "unstable") + ": " + LeadingEigenvalue(analysis.eigenvalues);
+    if (!stable) {
+      note = "The equilibrium exists (the one `covgame analyze examples/" + c.file +
+             "` prints) but it is unstable: the trajectory comes close to it and then creeps "
+             "along the unstable direction (e-folding time 1/λ), so the simulation ends at t_end "
+             "with ‖f‖∞ small but not at converge_tol. The field is nearly flat along that slow "
+             "direction: the paper's printed state (agents row) is not mirror-symmetric yet has "
+             "centroid residuals at rounding level, i.e. the paper's figure shows a finite-time "
+             "run stopped somewhere on the slow drift, not a converged equilibrium. The Hessian "
+             "and Nash rows below classify covgame's equilibrium.";
+    }
+  } else {
+    note =
+        "Newton did not converge; the rows below use the simulation's final state. "
+        "Initial positions and gains are not in the paper (examples/" +
+        c.file + ").";
+  }
+  rows.push_back(Row("3v1_" + c.tag + "_equilibrium",
+                     "5.2",
+                     where + "converges to a fixed configuration",
+                     "converges",
+                     value,
+                     "Newton finds the equilibrium near the run and it is stable (max Re λ < 0)",
+                     stable,
+                     note));
   const double agent_error = MatchedMaxDistance(*c.paper_agents, x.p);
   const double adversary_error = (x.s.front() - kPaperAdversary).norm();
   const GameState printed{*c.paper_agents, {kPaperAdversary}};
@@ -211,13 +269,14 @@ void HessianRows(const Case3v1Run& run, std::vector<ClaimRow>& rows) {
   const bool polished = run.polished;
   const NashClassification& nash = run.nash;
   const std::string& where = run.where;
+  const std::string at = polished ? "" : " (at the simulation's end state)";
   const std::string pp = Definiteness(nash.pp_eigenvalues, nash.pp_tolerance);
   const std::string ss = Definiteness(nash.ss_eigenvalues, nash.ss_tolerance);
   rows.push_back(Row("3v1_" + c.tag + "_hpp",
                      "5.2",
                      where + "H_pp at the fixed point",
                      c.paper_pp,
-                     pp + " (" + EigenRange(nash.pp_eigenvalues) + ")",
+                     pp + " (" + EigenRange(nash.pp_eigenvalues) + ")" + at,
                      "same definiteness (zero: |λ| ≤ 1e-8 max|λ|)",
                      pp == c.paper_pp));
   rows.push_back(
@@ -225,11 +284,16 @@ void HessianRows(const Case3v1Run& run, std::vector<ClaimRow>& rows) {
           "5.2",
           where + "H_ss at the fixed point",
           c.paper_ss,
-          ss + " (" + EigenRange(nash.ss_eigenvalues) + ")",
+          ss + " (" + EigenRange(nash.ss_eigenvalues) + ")" + at,
           "same definiteness",
           ss == c.paper_ss,
-          ss == c.paper_ss || polished
-              ? ""
+          ss == c.paper_ss ? ""
+          : polished
+              ? "At covgame's equilibrium (mirror-symmetric, unlike the paper's printed state of "
+                "the agents row) H_ss is positive definite: the adversary sits at a local minimum "
+                "of H in s, one reason the equilibrium is not Nash. The paper's printed state is "
+                "not an equilibrium Newton can polish (printed-state row), so its H_ss cannot be "
+                "recomputed at an equilibrium."
               : "Evaluated at covgame's run end state, which is a different configuration "
                 "from the paper's (agents row); at the paper's state Newton does not converge."));
   const bool is_nash = nash.nash == NashClass::kLocalNash;
@@ -283,11 +347,10 @@ void PrintedStateRow(const Case3v1Run& run, std::vector<ClaimRow>& rows) {
                 "so the difference is not caused by the assumed initial positions: the printed "
                 "state is "
                 "off by more than rounding."
-              : "Newton stalls here as it does from covgame's own run: the equilibria of this case "
-                "are "
-                "nearly degenerate (the field decays like a creep); the printed state's centroid "
-                "residual is "
-                "at rounding level (see the agents row)."));
+              : "Newton stalls from the printed state: its centroid residual is at rounding level "
+                "(agents row), but the field is nearly flat there, along the slow direction of "
+                "covgame's unstable equilibrium (equilibrium row: a real eigenvalue near zero), so "
+                "Newton's steps do not settle within its iteration limit."));
 }
 
 }  // namespace
@@ -309,6 +372,7 @@ Nash3v1 NashRows3v1(const ReproduceOptions& options, std::vector<ClaimRow>& rows
   for (const Case3v1& c : cases) {
     const Case3v1Run run = RunCase(options, c);
     out.runs.push_back(MakeRunData(run.scenario, run.sim));
+    out.simulations.emplace_back(run.scenario, run.sim);
     EquilibriumRows(run, rows);
     HessianRows(run, rows);
     PrintedStateRow(run, rows);

@@ -56,6 +56,7 @@ void ReducedGameRows(std::vector<ClaimRow>& rows);
 // Hessian-block eigenvalues and a title naming its Nash class.
 struct Nash3v1 {
   std::vector<RunData> runs;
+  std::vector<std::pair<Scenario, SimulationResult>> simulations;  // kept as run directories
   std::vector<HessianBlockSeries> hessian_series;
   std::vector<std::string> titles;
 };

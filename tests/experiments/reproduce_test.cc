@@ -14,6 +14,7 @@
 #include <string>
 
 #include "covgame/game/reduced_game.h"
+#include "covgame/io/run_directory.h"
 #include "covgame/render/gnuplot.h"
 
 namespace covgame {
@@ -99,6 +100,46 @@ TEST(Reproduce, ReportValuesAreComputed) {
   ASSERT_NE(nash60, nullptr);
   EXPECT_TRUE(nash60->agrees) << nash60->covgame;
 
+  // sigma = 20: the rows are about the equilibrium `covgame analyze` finds
+  // (Newton converges; it is unstable), not about the run's end state.
+  const ClaimRow* equilibrium20 = FindRow(base, "3v1_sigma20_equilibrium");
+  ASSERT_NE(equilibrium20, nullptr);
+  EXPECT_NE(equilibrium20->covgame.find("Newton converged"), std::string::npos)
+      << equilibrium20->covgame;
+  EXPECT_NE(equilibrium20->covgame.find("unstable: a real eigenvalue +"), std::string::npos)
+      << equilibrium20->covgame;
+  for (const char* id : {"3v1_sigma20_hpp", "3v1_sigma20_hss", "3v1_sigma20_nash"}) {
+    const ClaimRow* row = FindRow(base, id);
+    ASSERT_NE(row, nullptr) << id;
+    EXPECT_EQ(row->covgame.find("end state"), std::string::npos) << id << ": " << row->covgame;
+  }
+  // The gamma = 3 example converges as shipped, and the gamma = 1.2 fixed
+  // point is that equilibrium up to a symmetry of the square.
+  const ClaimRow* fixed3 = FindRow(base, "gamma3_fixed");
+  ASSERT_NE(fixed3, nullptr);
+  EXPECT_TRUE(fixed3->agrees) << fixed3->covgame;
+  EXPECT_NE(fixed3->covgame.find("status converged"), std::string::npos) << fixed3->covgame;
+  const ClaimRow* eigen = FindRow(base, "eigen_crossing");
+  ASSERT_NE(eigen, nullptr);
+  EXPECT_NE(eigen->note.find("the γ = 3 equilibrium mapped by"), std::string::npos) << eigen->note;
+  // Section 3: the gamma_c bound is tested and called sufficient, not necessary.
+  const ClaimRow* gamma_c = FindRow(base, "gamma_c_sufficient");
+  ASSERT_NE(gamma_c, nullptr);
+  EXPECT_TRUE(gamma_c->agrees) << gamma_c->covgame;
+  EXPECT_NE(gamma_c->note.find("sufficient, not necessary"), std::string::npos) << gamma_c->note;
+  const ClaimRow* cycle = FindRow(base, "gamma1_cycle");
+  ASSERT_NE(cycle, nullptr);
+  EXPECT_NE(cycle->covgame.find("multiplicity 1"), std::string::npos) << cycle->covgame;
+
+  // The runs behind the figures are kept as run directories.
+  ASSERT_EQ(base.run_dirs.size(), 4u);
+  for (const fs::path& run_dir : base.run_dirs) {
+    SCOPED_TRACE(run_dir.string());
+    EXPECT_EQ(run_dir.parent_path(), options.out_dir / "runs");
+    const RunData run = LoadRunDir(run_dir);
+    EXPECT_GT(run.size(), 10);
+  }
+
   // The same pipeline on an altered sigma = 60 input (sigma = 20 instead):
   // the sigma-60 rows must follow the input, not a stored value.
   const fs::path altered = FreshDir("examples");
@@ -123,6 +164,27 @@ TEST(Reproduce, ReportValuesAreComputed) {
   ASSERT_NE(base_agents, nullptr);
   EXPECT_NE(agents->covgame, base_agents->covgame);
   EXPECT_FALSE(agents->agrees);
+}
+
+// A missing example is reported before any section runs (not after the
+// minutes of Section 4 and 5.1), and nothing is written.
+TEST(Reproduce, ChecksEveryExampleBeforeRunning) {
+  const fs::path partial = FreshDir("partial-examples");
+  fs::create_directories(partial);
+  for (const auto& entry : fs::directory_iterator(kExamples)) {
+    if (entry.path().filename() != "paper_3v1_sigma60.toml")
+      fs::copy(entry.path(), partial / entry.path().filename());
+  }
+  ReproduceOptions options;
+  options.out_dir = FreshDir("partial");
+  options.examples_dir = partial;
+  options.figures = false;
+  options.progress = true;
+  ::testing::internal::CaptureStderr();
+  EXPECT_THROW(Reproduce(options), std::runtime_error);
+  const std::string progress = ::testing::internal::GetCapturedStderr();
+  EXPECT_EQ(progress.find("Section"), std::string::npos) << progress;
+  EXPECT_FALSE(fs::exists(options.out_dir));
 }
 
 TEST(Reproduce, MissingExamplesIsAUserError) {

@@ -1,5 +1,5 @@
 // One-command reproduction of the paper's Section 5 figures and a table of
-// every numeric claim of Sections 4 and 5 (`covgame reproduce`).
+// every numeric claim of Sections 3, 4 and 5 (`covgame reproduce`).
 //
 // Pipeline: the example scenarios (examples/paper_*.toml) -> Simulate ->
 // SolveEquilibrium / ClassifyNash / ScanGamma (equilibrium.h) and the
@@ -42,10 +42,15 @@ struct ReproduceResult {
   std::vector<ClaimRow> rows;
   std::vector<std::filesystem::path> images;  // PNG and SVG written
   std::filesystem::path report;               // out_dir/report.md
-  double seconds = 0.0;                       // wall time
+  // out_dir/runs/NAME for NAME = paper_3v3_gamma1, paper_3v3_gamma3,
+  // paper_3v1_sigma20, paper_3v1_sigma60: the simulations behind the
+  // figures, as run directories (trajectory.csv, summary.json).
+  std::vector<std::filesystem::path> run_dirs;
+  double seconds = 0.0;  // wall time
 };
 
-// Runs the whole reproduction and writes out_dir/report.md (and the figures
+// Checks that every example scenario loads, then runs the whole reproduction
+// and writes out_dir/report.md, the run directories out_dir/runs/NAME (and the figures
 // trajectories_a, trajectories_b, distance, payoff, eigenvalues, nash_3v1_a,
 // nash_3v1_b, hessian_3v1 as PNG + SVG + .gp + .dat when options.figures).
 // Throws ScenarioError for a missing or invalid example file, OutputError
