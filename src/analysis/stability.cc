@@ -28,6 +28,19 @@ std::vector<double> SortedRealParts(const Eigen::VectorXcd& eigenvalues) {
   return re;
 }
 
+}  // namespace
+
+std::string CrossingDirection(int unstable_below, int unstable_above) {
+  const bool decreasing = unstable_below > unstable_above;
+  const std::string way = decreasing ? "as_gamma_decreases" : "as_gamma_increases";
+  // Stable on one side (no unstable eigenvalue): a change of stability.
+  if (std::min(unstable_below, unstable_above) == 0) return "stable_to_unstable_" + way;
+  // Unstable on both sides (a saddle): only the count changes.
+  return "more_unstable_" + way;
+}
+
+namespace {
+
 int CountUnstable(const Eigen::VectorXcd& eigenvalues) {
   int n = 0;
   for (Eigen::Index k = 0; k < eigenvalues.size(); ++k) n += eigenvalues[k].real() > 0.0;
@@ -65,8 +78,7 @@ class CrossingLocator {
       if (accounted == change || depth >= kMaxRefineDepth) {
         crossing.unstable_below = n_lo;
         crossing.unstable_above = n_hi;
-        crossing.direction = n_lo > n_hi ? "stable_to_unstable_as_gamma_decreases"
-                                         : "stable_to_unstable_as_gamma_increases";
+        crossing.direction = CrossingDirection(n_lo, n_hi);
         out.push_back(crossing);
         return;
       }

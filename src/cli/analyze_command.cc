@@ -61,11 +61,15 @@ void PrintSummary(const AnalysisResult& result, const std::string& out_dir, doub
                   result.scan.loci.back().gamma);
     }
     for (const Bifurcation& b : result.scan.bifurcations) {
-      std::printf("crossing:    %s at gamma = %.10f, omega = %.6g (%s)\n",
-                  b.type.c_str(),
-                  b.gamma,
-                  b.omega,
-                  b.direction.c_str());
+      std::printf(
+          "crossing:    %s at gamma = %.10f, omega = %.6g (%s: unstable eigenvalues %d below, %d "
+          "above)\n",
+          b.type.c_str(),
+          b.gamma,
+          b.omega,
+          b.direction.c_str(),
+          b.unstable_below,
+          b.unstable_above);
     }
     std::printf("outputs:     %s/%s, %s/%s",
                 out_dir.c_str(),

@@ -107,6 +107,14 @@ INSTANTIATE_TEST_SUITE_P(Intervals,
                                            Interval{0.0, 100.0, 20.0},
                                            Interval{-2.0, 6.0, 1.0}));
 
+TEST(CrossingDirection, NamesTheChangeOfTheUnstableCount) {
+  EXPECT_EQ(CrossingDirection(2, 0), "stable_to_unstable_as_gamma_decreases");
+  EXPECT_EQ(CrossingDirection(0, 2), "stable_to_unstable_as_gamma_increases");
+  EXPECT_EQ(CrossingDirection(4, 2), "more_unstable_as_gamma_decreases");
+  EXPECT_EQ(CrossingDirection(2, 4), "more_unstable_as_gamma_increases");
+  EXPECT_EQ(CrossingDirection(1, 0), "stable_to_unstable_as_gamma_decreases");
+}
+
 // ---- gamma scan on the paper's 3v3 equilibrium ----
 
 TEST(ScanGamma, LocatesHopfCrossingsOnPaper3v3) {
@@ -131,6 +139,24 @@ TEST(ScanGamma, LocatesHopfCrossingsOnPaper3v3) {
   EXPECT_GT(top.gamma, 1.0);
   EXPECT_LT(top.gamma, 1.3);
   EXPECT_GT(top.omega, 0.0);
+  // Crossings below the top one are between two unstable sides (a saddle):
+  // they are labelled by the change of the unstable count, not as a change
+  // of stability.
+  int saddle_crossings = 0;
+  for (const Bifurcation& crossing : scan.bifurcations) {
+    EXPECT_NE(crossing.unstable_below, crossing.unstable_above);
+    if (std::min(crossing.unstable_below, crossing.unstable_above) > 0) {
+      ++saddle_crossings;
+      EXPECT_EQ(crossing.direction,
+                crossing.unstable_below > crossing.unstable_above
+                    ? "more_unstable_as_gamma_decreases"
+                    : "more_unstable_as_gamma_increases")
+          << "at gamma = " << crossing.gamma;
+    } else {
+      EXPECT_EQ(crossing.direction.rfind("stable_to_unstable_", 0), 0u) << crossing.direction;
+    }
+  }
+  EXPECT_GT(saddle_crossings, 0);
   for (const Bifurcation& crossing : scan.bifurcations) {
     // At the root the crossing eigenvalue is on the imaginary axis ...
     const Eigen::VectorXcd at = JacobianEigenvaluesAtGamma(D, 6, crossing.gamma, 1.0);

@@ -51,11 +51,16 @@ struct Bifurcation {
   // Eigenvalues with Re > 0 just below and just above `gamma`.
   int unstable_below = 0;
   int unstable_above = 0;
-  // "stable_to_unstable_as_gamma_decreases" when unstable_below >
-  // unstable_above, "stable_to_unstable_as_gamma_increases" otherwise.
-  // ("stable" here means "one more stable pair", not necessarily all stable.)
+  // CrossingDirection(unstable_below, unstable_above).
   std::string direction;
 };
+
+// How the count of unstable eigenvalues changes across a crossing:
+// "stable_to_unstable_as_gamma_decreases" (or "_increases") when one side is
+// stable (no eigenvalue with Re > 0) and the count grows as gamma decreases
+// (increases); "more_unstable_as_gamma_decreases" (or "_increases") when
+// both sides are unstable (a saddle) and only the count changes.
+std::string CrossingDirection(int unstable_below, int unstable_above);
 
 // An eigenvalue with |Im| <= this times the spectral radius is real.
 inline constexpr double kRealEigenvalueImagTolerance = 1e-9;
