@@ -26,6 +26,8 @@ void RunPhase(const PhaseArguments& arguments) {
       arguments.out_dir.empty() ? sweep_dir / "phase" : std::filesystem::path(arguments.out_dir);
   try {
     const PhaseData data = LoadPhaseData(sweep_dir, arguments.x_key, arguments.y_key);
+    for (const std::string& warning : data.warnings)
+      std::cerr << "covgame: warning: " << warning << '\n';
     for (const auto& image : WritePhaseDiagram(data, out_dir)) std::cout << image.string() << '\n';
     for (int r = 0; r < kPhaseRegimeCount; ++r) {
       std::cout << ToString(static_cast<PhaseRegime>(r)) << ": " << data.count[r] << " runs\n";

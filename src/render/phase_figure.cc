@@ -59,6 +59,21 @@ std::optional<double> ParseNumber(const std::string& text) {
   return value;
 }
 
+// The error for an axis cell of results.csv that holds no number: an empty
+// cell means the column has values only for some runs, which the message
+// names so the user can pick another axis.
+RunDirError AxisValueError(const std::string& where,
+                           const std::string& key,
+                           const std::string& text) {
+  if (text.empty()) {
+    return RunDirError(where + ": column '" + key +
+                       "' is empty in this row: it has values only for some runs (period and "
+                       "amplitude_max for periodic runs, hopf_gamma for analysed ones), so it "
+                       "cannot be a phase axis; choose another --x / --y");
+  }
+  return RunDirError(where + ": " + key + " = '" + text + "' is not a number");
+}
+
 // Value of an unswept scalar key, from the scenario of run 0 of
 // DIR/sweep.toml (loaded once).
 class FixedValues {
@@ -204,8 +219,7 @@ PhaseData LoadReducedPhaseData(const fs::path& sweep_dir,
       const auto it = column.find(key);
       if (it == column.end()) return derived(run, key);
       const std::optional<double> v = ParseNumber(fields[it->second]);
-      if (!v)
-        throw RunDirError(where + ": " + key + " = '" + fields[it->second] + "' is not a number");
+      if (!v) throw AxisValueError(where, key, fields[it->second]);
       return *v;
     };
     point.x = value(x_key);
@@ -219,6 +233,24 @@ PhaseData LoadReducedPhaseData(const fs::path& sweep_dir,
     return a.index < b.index;
   });
   return data;
+}
+
+// A warning per axis on which every run has the same value (the sweep did
+// not vary that key): the diagram then collapses to one row or column.
+void AddConstantAxisWarnings(PhaseData& data) {
+  if (data.points.size() < 2) return;
+  for (const bool is_x : {true, false}) {
+    const double first = is_x ? data.points.front().x : data.points.front().y;
+    const bool constant = std::all_of(data.points.begin(), data.points.end(), [&](const auto& q) {
+      return (is_x ? q.x : q.y) == first;
+    });
+    if (!constant) continue;
+    const std::string& key = is_x ? data.x_key : data.y_key;
+    data.warnings.push_back(std::string(is_x ? "--x " : "--y ") + key + ": every run has " + key +
+                            " = " + internal::FormatSignificant(first, 6) +
+                            " (the sweep did not vary it), so the diagram is a single " +
+                            (is_x ? "column" : "row"));
+  }
 }
 
 }  // namespace
@@ -266,7 +298,11 @@ PhaseData LoadPhaseData(const fs::path& sweep_dir,
     }
   }
 
-  if (reduced) return LoadReducedPhaseData(sweep_dir, results, reader, column, x_key, y_key);
+  if (reduced) {
+    PhaseData data = LoadReducedPhaseData(sweep_dir, results, reader, column, x_key, y_key);
+    AddConstantAxisWarnings(data);
+    return data;
+  }
 
   FixedValues fixed(sweep_dir / kSweepCopyName);
   // Per key: a column index, or a fixed value for every row.
@@ -290,8 +326,8 @@ PhaseData LoadPhaseData(const fs::path& sweep_dir,
     if (!source.column) return source.value;
     const std::optional<double> value = ParseNumber(fields[*source.column]);
     if (!value) {
-      throw RunDirError(results.string() + ": line " + std::to_string(line_number) + ": " + key +
-                        " = '" + fields[*source.column] + "' is not a number");
+      throw AxisValueError(
+          results.string() + ": line " + std::to_string(line_number), key, fields[*source.column]);
     }
     return *value;
   };
@@ -335,6 +371,7 @@ PhaseData LoadPhaseData(const fs::path& sweep_dir,
   std::sort(data.points.begin(), data.points.end(), [](const PhasePoint& a, const PhasePoint& b) {
     return a.index < b.index;
   });
+  AddConstantAxisWarnings(data);
   return data;
 }
 

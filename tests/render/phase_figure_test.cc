@@ -151,6 +151,31 @@ TEST_F(PhaseDirTest, BadInputThrowsRunDirErrorNamingTheFile) {
   EXPECT_THROW(LoadPhaseData(dir_, "bogus.key", "agents.gain"), RunDirError);
 }
 
+// An axis without data: an empty cell of the axis column is an error naming
+// the column; an axis with one value in every run is drawn with a warning
+// naming the key.
+TEST_F(PhaseDirTest, AxesWithoutDataAreNamed) {
+  const std::string header =
+      "index,adversaries.gain,adversaries.sigma,agents.gain,status,t_final,period,amplitude_max,"
+      "H_min,H_max,final_H,field_evaluations,nash_class,hopf_gamma,reason\n";
+  WriteFile(dir_ / "results.csv",
+            header + "0,1,20,1,t_end,9,,,,,1,10,,,\n" + "1,1,30,3,converged,5,,,,,1,10,,,\n");
+  try {
+    LoadPhaseData(dir_, "period", "adversaries.sigma");
+    FAIL() << "no error for an empty axis column";
+  } catch (const RunDirError& error) {
+    const std::string message = error.what();
+    EXPECT_NE(message.find("column 'period' is empty"), std::string::npos) << message;
+    EXPECT_NE(message.find("--x"), std::string::npos) << message;
+  }
+  const PhaseData data = LoadPhaseData(dir_, "adversaries.gain", "adversaries.sigma");
+  ASSERT_EQ(data.warnings.size(), 1u);
+  EXPECT_NE(data.warnings[0].find("--x adversaries.gain: every run has adversaries.gain = 1"),
+            std::string::npos)
+      << data.warnings[0];
+  EXPECT_TRUE(LoadPhaseData(dir_, kGammaKey, "adversaries.sigma").warnings.empty());
+}
+
 // End to end: a 3 x 3 (gamma, sigma) sweep of the 3v3 case with short runs,
 // then `covgame phase`; adversaries.gain comes from the sweep copy.
 TEST_F(PhaseDirTest, PhaseCommandDrawsATinySweep) {

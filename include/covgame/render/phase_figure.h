@@ -54,6 +54,8 @@ struct PhaseData {
   bool reduced = false;
   std::vector<PhasePoint> points;     // by run index
   int count[kPhaseRegimeCount] = {};  // runs per regime
+  // One line per axis on which every run has the same value (not swept).
+  std::vector<std::string> warnings;
 };
 
 // Reads SWEEP_DIR/results.csv and maps each row to (x, y, regime). A key is
@@ -66,7 +68,9 @@ struct PhaseData {
 // An empty key takes the default: x = gamma, y = adversaries.sigma; for a
 // reduced sweep x = epsilon, y = gamma.
 // Throws RunDirError (message names the file: missing, malformed, unknown
-// key, non-numeric value, no rows).
+// key, non-numeric value, an empty cell of an axis column -- a column that
+// has values only for some runs -- no rows). An axis with one value in
+// every run is not an error; it is named in `warnings`.
 PhaseData LoadPhaseData(const std::filesystem::path& sweep_dir,
                         const std::string& x_key,
                         const std::string& y_key);
