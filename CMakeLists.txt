@@ -81,6 +81,7 @@ set_target_properties(covgame_cli PROPERTIES OUTPUT_NAME covgame
 target_link_libraries(covgame_cli PRIVATE covgame::covgame CLI11::CLI11
                       nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
 covgame_warnings(covgame_cli)
+target_compile_definitions(covgame_cli PRIVATE COVGAME_VERSION="${PROJECT_VERSION}")
 
 if(COVGAME_BUILD_TESTS)
   enable_testing()

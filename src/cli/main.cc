@@ -85,6 +85,7 @@ std::pair<double, double> ParseRange(const std::string& flag,
 int Main(int argc, char** argv) {
   CLI::App app{"covgame: adversarial area-coverage game toolkit", "covgame"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("covgame ") + COVGAME_VERSION);
   app.footer("Run `covgame <command> --help` for the options and an example of each command.");
   AddEvalCommand(app);
   AddSimulateCommand(app);

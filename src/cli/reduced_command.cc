@@ -82,6 +82,9 @@ void RunReduced(const ReducedArguments& arguments) {
     SimulationOptions options = ReducedGameSimulationOptions();
     options.t_end = arguments.t_end;
     options.sample_payoff = false;  // the summary needs no payoff
+    // The cycle detector of Simulate, with the options a reduced sweep uses
+    // (ReducedGameSimulationOptions), so both report `periodic` alike.
+    options.detect_cycles = true;
     const SimulationResult run = Simulate({a, b, arguments.sigma, k_p, arguments.k_s},
                                           arguments.simulate_from[0],
                                           arguments.simulate_from[1],
@@ -96,6 +99,13 @@ void RunReduced(const ReducedArguments& arguments) {
                          {"t_final", run.t_final},
                          {"final", {last[0], last[1]}},
                          {"tail_amplitude", {tail_amplitude[0], tail_amplitude[1]}}};
+    if (run.cycle) {
+      // The run stopped once the cycle was confirmed: its last 10% may be
+      // shorter than a period, so the amplitude is the detector's, over the
+      // last full period (the same half peak-to-peak measure).
+      out["simulation"]["period"] = run.cycle->period;
+      out["simulation"]["tail_amplitude"] = {run.cycle->amplitude[0], run.cycle->amplitude[1]};
+    }
   }
   std::cout << out.dump(2) << std::endl;
 }

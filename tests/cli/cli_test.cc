@@ -228,6 +228,31 @@ TEST_F(CliTest, ReducedPrintsClosedForms) {
   EXPECT_EQ(bad.exit_code, 2);
 }
 
+TEST_F(CliTest, VersionPrintsTheProjectVersion) {
+  const RunResult result = Run("--version");
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  EXPECT_EQ(result.out.rfind("covgame ", 0), 0u) << result.out;
+  EXPECT_NE(result.out.find('.'), std::string::npos) << result.out;
+}
+
+// --simulate-from uses the cycle detector of a reduced sweep: below gamma_H
+// (1.39 here) the run settles on a cycle and reports `periodic` with its
+// period, as a sweep row of the same run would.
+TEST_F(CliTest, ReducedSimulateFromDetectsTheCycle) {
+  const RunResult result =
+      Run("reduced --interval 0 100 --sigma 20 --gamma 0.5 --simulate-from 45 55");
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  const nlohmann::json simulation = nlohmann::json::parse(result.out)["simulation"];
+  EXPECT_EQ(simulation["status"], "periodic") << simulation.dump();
+  ASSERT_TRUE(simulation.contains("period")) << simulation.dump();
+  EXPECT_GT(simulation["period"].get<double>(), 0.0);
+  // Above gamma_H the same start converges to the midpoint.
+  const RunResult stable =
+      Run("reduced --interval 0 100 --sigma 20 --gamma 2 --simulate-from 45 55");
+  ASSERT_EQ(stable.exit_code, 0) << stable.err;
+  EXPECT_EQ(nlohmann::json::parse(stable.out)["simulation"]["status"], "converged");
+}
+
 TEST_F(CliTest, SimulateWritesTrajectoryAndSummary) {
   const fs::path out_dir = scratch_ / "run" / "nested";
   const RunResult result =
