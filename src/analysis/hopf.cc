@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "covgame/analysis/finite_difference.h"
+#include "internal/number_format.h"
 
 namespace covgame {
 namespace {
@@ -321,6 +322,19 @@ BifurcationDiagram ComputeBifurcationDiagram(const SystemFamily& family,
                               continuation);
     branch.status = orbits.status;
     branch.stop_reason = std::string(ToString(orbits.status)) + ": " + orbits.reason;
+    if (orbits.status == ContinuationStatus::kParameterBound) {
+      // Say which limit the bound is: the requested gamma range, or the span
+      // |gamma - gamma_H| <= cycle_relative_span gamma_H around this Hopf point.
+      const bool low = !orbits.points.empty() && orbits.points.back().gamma < hopf.gamma;
+      const bool from_span =
+          low ? continuation.gamma_min > gamma_lo : continuation.gamma_max < gamma_hi;
+      branch.stop_reason += from_span
+                                ? " = gamma_H (1 " + std::string(low ? "- " : "+ ") +
+                                      internal::FormatSignificant(options.cycle_relative_span, 3) +
+                                      "), the cycle span around gamma_H = " +
+                                      internal::FormatSignificant(hopf.gamma, 6) + " (--cycle-span)"
+                                : std::string(", the end of the requested gamma range");
+    }
     branch.folds = orbits.folds;
     branch.stability_changes = orbits.stability_changes;
     for (ContinuationPoint& point : orbits.points) {

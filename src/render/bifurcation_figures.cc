@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <limits>
 
 #include "internal/number_format.h"
 
@@ -14,9 +15,23 @@ std::vector<GnuplotFigure> BifurcationFigures(
     const BifurcationDiagram& d,
     const std::vector<std::pair<std::string, std::string>>& csvs,
     bool seed_branch) {
-  // gnuplot reads the CSVs directly (comma separator, header skipped).
+  // The equilibrium branch's gamma axis spans the requested range (the
+  // branch's samples), on a log axis only when it spans more than a decade;
+  // the cycle figures span their branches.
+  double gamma_lo = std::numeric_limits<double>::infinity(), gamma_hi = -gamma_lo;
+  for (const EquilibriumBranchPoint& point : d.equilibrium_branch)
+    gamma_lo = std::min(gamma_lo, point.gamma), gamma_hi = std::max(gamma_hi, point.gamma);
+  std::string gamma_axis;
+  if (gamma_hi > gamma_lo) {
+    gamma_axis = "set xrange [" + FormatShortest(gamma_lo) + ":" + FormatShortest(gamma_hi) +
+                 "]\n" + (gamma_hi > 10.0 * gamma_lo ? "set logscale x\n" : "");
+  }
+  // gnuplot reads the CSVs directly (comma separator, header skipped). The
+  // key sits below the plot, where it cannot cover a curve; gamma is written
+  // as in the phase diagram.
   const std::string csv =
-      "set datafile separator ','\nset key top left\nset xlabel 'gamma = k_p / k_s'\n";
+      "set datafile separator ','\nset key outside below center horizontal\n"
+      "set xlabel '{/:Italic γ} = {/:Italic k}_p / {/:Italic k}_s'\n";
   std::vector<GnuplotFigure> figures;
   std::string hopf_lines;
   for (const HopfPoint& h : d.hopf_points) {
@@ -27,7 +42,7 @@ std::vector<GnuplotFigure> BifurcationFigures(
                      GnuplotFigureScript(
                          "equilibrium_branch",
                          "max Re lambda of J(gamma) at the equilibrium",
-                         csv + hopf_lines + "set ylabel 'max Re {/Symbol l}'\nset logscale x\n",
+                         csv + gamma_axis + hopf_lines + "set ylabel 'max Re {/:Italic λ}'\n",
                          "plot 'equilibrium_branch.csv' every ::1 using 1:($4==1?$2:NaN) w l lw 2 "
                          "lc rgb '#1f77b4' t 'stable', '' every ::1 using 1:($4==0?$2:NaN) w l "
                          "lw 2 dt 2 lc rgb '#d62728' t 'unstable', 0 w l lc rgb 'black' notitle"),
@@ -105,10 +120,10 @@ std::vector<GnuplotFigure> BifurcationFigures(
       {"cycle_period",
        GnuplotFigureScript("cycle_period",
                            "cycle period against gamma",
-                           csv + hopf_lines + "set ylabel 'period T'\n",
+                           csv + hopf_lines + "set ylabel 'period {/:Italic T}'\n",
                            branch_plot(3, "cycle") +
                                ", 'hopf_points.csv' every ::1 using 2:4 w p pt 2 ps 2 lc rgb "
-                               "'black' t '2{/Symbol p}/{/Symbol w} at Hopf'"),
+                               "'black' t '2π/{/:Italic ω} at Hopf'"),
        {}});
   // The figures are rendered in one staging directory; the first carries the
   // CSVs all of them read (a data file may be listed only once).

@@ -225,10 +225,31 @@ TEST(HopfTest, DiagramFollowsTheSubcriticalBranchRoundTheFold) {
   EXPECT_LE(std::abs(branch.stability_changes[0] - branch.folds[0]), 1);
   // ... and returns as the large stable cycle to the top of the range.
   EXPECT_EQ(branch.status, ContinuationStatus::kParameterBound) << branch.stop_reason;
+  EXPECT_NE(branch.stop_reason.find("the end of the requested gamma range"), std::string::npos)
+      << branch.stop_reason;
   const CyclePoint& last = branch.points.back();
   EXPECT_NEAR(last.gamma, 2.2, 1e-12);
   EXPECT_NEAR(last.orbit.x0.squaredNorm(), 1 + std::sqrt(1 + (2.2 - 1.5)), 1e-7);
   EXPECT_TRUE(last.orbit.orbitally_stable);
+}
+
+// A branch stopped by the span around gamma_H (not by the gamma range) says
+// so, naming the option.
+TEST(HopfTest, CycleSpanBoundIsNamedInTheStopReason) {
+  const ReducedCase c;
+  const double gamma_hopf = c.Midpoint(1.0).gamma_hopf;
+  BifurcationOptions options;
+  options.lyapunov.length_scale = c.sigma;
+  options.gamma_points = 40;
+  options.cycle_points = 200;
+  options.cycle_relative_span = 0.1;
+  const BifurcationDiagram d = ComputeBifurcationDiagram(
+      ReducedGameGammaFamily(c.a, c.b, c.sigma, c.k_s), Eigen::Vector2d::Zero(), 0.3, 2.0, options);
+  ASSERT_EQ(d.cycle_branches.size(), 1u);
+  const CycleBranch& branch = d.cycle_branches[0];
+  ASSERT_EQ(branch.status, ContinuationStatus::kParameterBound) << branch.stop_reason;
+  EXPECT_NEAR(branch.points.back().gamma, 0.9 * gamma_hopf, 1e-12);
+  EXPECT_NE(branch.stop_reason.find("(--cycle-span)"), std::string::npos) << branch.stop_reason;
 }
 
 TEST(HopfTest, ReducedGameBranchMatchesFixedGammaShooting) {

@@ -73,6 +73,30 @@ TEST(BifurcationFigures, CycleFiguresReadTheBranches) {
   EXPECT_NE(figures[1].script.find("pred(x) = (1*(x-1.5) > 0 && 2*sqrt("), std::string::npos);
 }
 
+// The equilibrium branch spans the requested gamma range (linear when it is
+// under a decade, log beyond), the key sits outside the plot area where it
+// cannot cover a curve, and gamma is written as a symbol.
+TEST(BifurcationFigures, AxesFollowTheRequestedRangeAndKeysStayOffTheData) {
+  BifurcationDiagram narrow = DiagramWithHopf(true);
+  for (double gamma : {0.9, 1.0, 1.2}) narrow.equilibrium_branch.push_back({gamma, {}, 0});
+  const std::vector<GnuplotFigure> figures = BifurcationFigures(narrow, kCsvs, true);
+  ASSERT_EQ(figures.size(), 3u);
+  EXPECT_NE(figures[0].script.find("set xrange [0.9:1.2]"), std::string::npos);
+  EXPECT_EQ(figures[0].script.find("set logscale x"), std::string::npos);
+  for (const GnuplotFigure& figure : figures) {
+    SCOPED_TRACE(figure.name);
+    EXPECT_NE(figure.script.find("set key outside below"), std::string::npos);
+    EXPECT_EQ(figure.script.find("set key top"), std::string::npos);
+    EXPECT_NE(figure.script.find("set xlabel '{/:Italic γ}"), std::string::npos);
+    EXPECT_EQ(figure.script.find("gamma ="), std::string::npos);
+  }
+  BifurcationDiagram wide = DiagramWithHopf(false);
+  for (double gamma : {0.1, 1.0, 10.0}) wide.equilibrium_branch.push_back({gamma, {}, 0});
+  const std::string wide_script = BifurcationFigures(wide, kCsvs, false)[0].script;
+  EXPECT_NE(wide_script.find("set xrange [0.1:10]"), std::string::npos);
+  EXPECT_NE(wide_script.find("set logscale x"), std::string::npos);
+}
+
 TEST(BifurcationFigures, SeedBranchAloneIsDrawn) {
   const std::vector<GnuplotFigure> figures =
       BifurcationFigures(DiagramWithHopf(false), kCsvs, true);
