@@ -37,18 +37,23 @@ GnuplotFigure DistanceComparisonFigure(const RunData& run1, const RunData& run3)
   figure.name = "distance";
   double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
   int index = 0;
+  // Distances below a run's integration tolerance are integrator noise
+  // (DistanceResolution): not drawn; the larger of the two floors is drawn.
+  const double floor = std::max(DistanceResolution(run1), DistanceResolution(run3));
   for (const RunData* run : {&run1, &run3}) {
     const CentroidDistances d = ComputeCentroidDistances(*run, 1500);
+    const double run_floor = std::max(DistanceResolution(*run), 1e-300);
     std::ostringstream data;
-    data << "# t max_i |c^p_i-p_i| max_j |c^s_j-s_j|\n";
+    data << "# t max_i |c^p_i-p_i| max_j |c^s_j-s_j|; below " << FormatGnuplot(run_floor)
+         << " = rtol L + atol (integration tolerance): NaN\n";
     for (size_t k = 0; k < d.t.size(); ++k) {
       double a = 0.0, s = 0.0;
       for (const auto& series : d.agent) a = std::max(a, series[k]);
       for (const auto& series : d.adversary) s = std::max(s, series[k]);
-      data << FormatGnuplot(d.t[k]) << ' ' << (a > 0.0 ? FormatGnuplot(a) : "NaN") << ' '
-           << (s > 0.0 ? FormatGnuplot(s) : "NaN") << '\n';
+      data << FormatGnuplot(d.t[k]) << ' ' << (a >= run_floor ? FormatGnuplot(a) : "NaN") << ' '
+           << (s >= run_floor ? FormatGnuplot(s) : "NaN") << '\n';
       for (double v : {a, s}) {
-        if (v > 0.0) lo = std::min(lo, v), hi = std::max(hi, v);
+        if (v >= run_floor) lo = std::min(lo, v), hi = std::max(hi, v);
       }
     }
     figure.data_files.emplace_back("distance_gamma" + std::to_string(index == 0 ? 1 : 3) + ".dat",
@@ -63,7 +68,7 @@ GnuplotFigure DistanceComparisonFigure(const RunData& run1, const RunData& run3)
            << "set yrange [" << FormatGnuplot(std::max(lo, hi * 1e-14) / 2.0) << ":"
            << FormatGnuplot(hi * 20.0) << "]\n"
            << "set ylabel 'distance to centroid' offset 0.8,0\n"
-           << "set key bottom left opaque box lc rgb '#cccccc' samplen 1.5 font ',17'\n";
+           << "set key top right opaque box lc rgb '#cccccc' samplen 1.5 font ',17'\n";
   std::ostringstream plot;
   plot << "plot 'distance_gamma1.dat' using 1:2 with lines lw 1.5 lc rgb '#e66101' title 'max_i "
           "‖{/:Italic c}@^p_i−{/:Italic p}_i‖, {/:Italic γ}=1', \\\n"
@@ -73,6 +78,11 @@ GnuplotFigure DistanceComparisonFigure(const RunData& run1, const RunData& run3)
           "‖{/:Italic c}@^p_i−{/:Italic p}_i‖, {/:Italic γ}=3', \\\n"
        << "     'distance_gamma3.dat' using 1:3 with lines lw 2 dt (5,3) lc rgb '#00441b' title "
           "'max_j ‖{/:Italic c}@^s_j−{/:Italic s}_j‖, {/:Italic γ}=3'";
+  if (floor > 0.0) {
+    plot << ", \\\n     " << FormatGnuplot(floor)
+         << " with lines lw 1 dt (2,3) lc rgb '#888888' title 'integration tolerance'";
+    lo = std::min(lo, floor);
+  }
   figure.script =
       GnuplotFigureScript("distance",
                           "distances to the centroids for gamma = 1 and 3 (paper, Fig. distance)",

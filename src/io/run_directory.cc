@@ -143,6 +143,12 @@ const json* FindKey(const json& root, const std::string& dotted) {
   }
 }
 
+// The number at `key`, or 0 when it is missing or not a number.
+double OptionalNumberAt(const json& summary, const std::string& key) {
+  const json* node = FindKey(summary, key);
+  return node != nullptr && node->is_number() ? node->get<double>() : 0.0;
+}
+
 double NumberAt(const json& summary, const std::string& key, const fs::path& file) {
   const json* node = FindKey(summary, key);
   if (node == nullptr || !node->is_number())
@@ -294,7 +300,9 @@ RunData LoadRunDir(const fs::path& run_dir) {
       .t = std::move(trajectory.t),
       .H = std::move(trajectory.H),
       .lyapunov_ratio = std::move(trajectory.lyapunov_ratio),
-      .states = std::move(trajectory.states)};
+      .states = std::move(trajectory.states),
+      .rtol = OptionalNumberAt(summary, "scenario.simulation.rtol"),
+      .atol = OptionalNumberAt(summary, "scenario.simulation.atol")};
 }
 
 RunData MakeRunData(const Scenario& scenario, const SimulationResult& result) {
@@ -305,7 +313,9 @@ RunData MakeRunData(const Scenario& scenario, const SimulationResult& result) {
               .t = {},
               .H = {},
               .lyapunov_ratio = {},
-              .states = {}};
+              .states = {},
+              .rtol = scenario.simulation.rtol,
+              .atol = scenario.simulation.atol};
   for (const TrajectorySample& sample : result.samples) {
     run.t.push_back(sample.t);
     run.H.push_back(sample.H);

@@ -199,22 +199,35 @@ GnuplotFigure DistanceFigure(const RunData& run, const PlotOptions& options) {
   const CentroidDistances distances = ComputeCentroidDistances(run, options.max_distance_samples);
   const int M = run.M();
   const int N = run.N();
+  // Distances below the integration tolerance are noise of the integrator
+  // (spikes of a run continued to a small converge_tol): written as NaN.
+  const double floor = DistanceResolution(run);
   std::ostringstream data;
   data << "# t |c^p_1-p_1| ... |c^p_M-p_M| |c^s_1-s_1| ... |c^s_N-s_N|  (M = " << M << ", N = " << N
-       << ")\n";
+       << ")";
+  if (floor > 0.0)
+    data << "; values below " << GnuplotNumber(floor)
+         << " = rtol L + atol (integration tolerance) are NaN";
+  data << "\n";
   std::vector<double> all;
+  const auto resolved = [floor](double v) {
+    return v >= floor ? v : std::numeric_limits<double>::quiet_NaN();
+  };
   for (size_t k = 0; k < distances.t.size(); ++k) {
     data << GnuplotNumber(distances.t[k]);
     for (int i = 0; i < M; ++i) {
-      data << ' ' << GnuplotNumber(distances.agent[static_cast<size_t>(i)][k]);
-      all.push_back(distances.agent[static_cast<size_t>(i)][k]);
+      const double v = resolved(distances.agent[static_cast<size_t>(i)][k]);
+      data << ' ' << GnuplotNumber(v);
+      if (std::isfinite(v)) all.push_back(v);
     }
     for (int j = 0; j < N; ++j) {
-      data << ' ' << GnuplotNumber(distances.adversary[static_cast<size_t>(j)][k]);
-      all.push_back(distances.adversary[static_cast<size_t>(j)][k]);
+      const double v = resolved(distances.adversary[static_cast<size_t>(j)][k]);
+      data << ' ' << GnuplotNumber(v);
+      if (std::isfinite(v)) all.push_back(v);
     }
     data << '\n';
   }
+  if (floor > 0.0) all.push_back(floor);
   figure.data_files.emplace_back(name + ".dat", data.str());
 
   auto shade_array = [](const std::string& array_name, const std::vector<std::string>& shades) {
@@ -244,6 +257,10 @@ GnuplotFigure DistanceFigure(const RunData& run, const PlotOptions& options) {
        << "     for [j=1:N] '" << name << ".dat' using 1:(column(M+j+1)) with lines lw 1.5 dt (5,3)"
        << " lc rgb adversary_shade[(j-1)%|adversary_shade|+1]"
        << " title (j == 1 ? '‖{/:Italic c}@^{s}_{/:Italic j} − {/:Italic s}_{/:Italic j}‖' : '')";
+  if (floor > 0.0) {
+    plot << ", \\\n     " << GnuplotNumber(floor)
+         << " with lines lw 1 dt (2,3) lc rgb '#888888' title 'integration tolerance'";
+  }
   if (distances.t.empty()) plot.str("plot 0 notitle");
   figure.script = GnuplotFigureScript(
       name,
@@ -340,6 +357,13 @@ DensityGrid RiskDensityGrid(const GameParameters& params, const Points& s, int n
     }
   }
   return grid;
+}
+
+double DistanceResolution(const RunData& run) {
+  double L = 0.0;
+  for (const Vec2& v : run.params.domain.vertices())
+    L = std::max({L, std::abs(v.x()), std::abs(v.y())});
+  return run.rtol * L + run.atol;
 }
 
 std::vector<int> SubsampleIndices(int size, int max_count) {

@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <numbers>
 #include <regex>
 #include <sstream>
@@ -78,6 +79,54 @@ TEST(CentroidDistancesTest, DistancesShrinkTowardsTheCentroidsWhenAgentsDominate
               0.1 * distances.agent[static_cast<size_t>(i)].front())
         << "agent " << i;
   }
+}
+
+// The distance figure does not draw integrator noise: a distance below the
+// run's integration tolerance rtol L + atol is written as NaN, and the
+// tolerance is drawn as a line. Loose tolerances put that floor (0.151)
+// inside the range of a converging gamma = 3 run.
+TEST(DistanceFigureTest, CutsDistancesBelowTheIntegrationTolerance) {
+  std::string scenario = testing::kShortScenario;
+  scenario.replace(scenario.find("gain = 1.0"), 10, "gain = 3.0");
+  scenario.replace(scenario.find("t_end = 30.0"), 12, "t_end = 80.0");
+  scenario += "rtol = 1e-3\natol = 1e-3\n";
+  ScratchDir scratch;
+  testing::WriteRunDir(scratch.path() / "run", scenario.c_str());
+  const RunData run = LoadRunDir(scratch.path() / "run");
+  EXPECT_EQ(run.rtol, 1e-3);
+  EXPECT_EQ(run.atol, 1e-3);
+  const double floor = DistanceResolution(run);
+  EXPECT_DOUBLE_EQ(floor, 1e-3 * 150.0 + 1e-3);
+  // The raw distances do fall below the floor, so the cut is exercised.
+  const CentroidDistances raw = ComputeCentroidDistances(run, 600);
+  double smallest = std::numeric_limits<double>::infinity();
+  for (const auto& series : raw.agent)
+    for (double v : series) smallest = std::min(smallest, v);
+  ASSERT_LT(smallest, floor);
+
+  const std::vector<GnuplotFigure> figures = RunFigures(run, PlotOptions{});
+  const auto distance = std::find_if(
+      figures.begin(), figures.end(), [](const GnuplotFigure& f) { return f.name == "distance"; });
+  ASSERT_NE(distance, figures.end());
+  EXPECT_NE(distance->script.find("title 'integration tolerance'"), std::string::npos);
+  std::istringstream lines(distance->data_files.at(0).second);
+  int cut = 0, kept = 0;
+  for (std::string line; std::getline(lines, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream fields(line);
+    std::string t, field;
+    fields >> t;
+    while (fields >> field) {
+      if (field == "NaN") {
+        ++cut;
+        continue;
+      }
+      ++kept;
+      EXPECT_GE(std::stod(field), floor) << line;
+    }
+  }
+  EXPECT_GT(cut, 0);
+  EXPECT_GT(kept, 0);
 }
 
 // The name prefixes every file of the figure and the title goes above the

@@ -111,6 +111,10 @@ struct RunData {
   std::vector<double> H;               // H(t) as written by the simulator
   std::vector<double> lyapunov_ratio;  // as written (may hold inf)
   std::vector<GameState> states;       // (P, S) at each sample
+  // The integrator tolerances of the run (summary.json scenario.simulation
+  // rtol and atol), 0 when the summary does not record them.
+  double rtol = 0.0;
+  double atol = 0.0;
 
   int M() const { return states.empty() ? 0 : states.front().M(); }
   int N() const { return states.empty() ? 0 : states.front().N(); }

@@ -32,6 +32,14 @@ struct DensityGrid {
 };
 DensityGrid RiskDensityGrid(const GameParameters& params, const Points& s, int nx, int ny);
 
+// The smallest distance to a centroid that the run resolves: the integrator
+// keeps each coordinate's error per step below atol + rtol |x|, and |x| is
+// at most L, the domain's largest vertex coordinate; the centroids are
+// Lipschitz in x with a constant of order 1, so |c - p| below rtol L + atol
+// is integration error (the distance figures do not draw it). 0 when the
+// run does not record its tolerances.
+double DistanceResolution(const RunData& run);
+
 // Indices of at most `max_count` (at least 2) samples, evenly spread, always
 // including the first and the last. Returns all indices when
 // size <= max_count.
