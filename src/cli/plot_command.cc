@@ -4,7 +4,9 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "commands.h"
 #include "covgame/io/run_directory.h"
@@ -19,10 +21,17 @@ struct PlotArguments {
   std::string run_dir;
   std::string out_dir;
   int max_samples = 2000;
+  std::string format = "png,svg";
 };
 
 void RunPlot(const PlotArguments& arguments) {
   if (arguments.max_samples < 2) throw UserError("--max-samples: must be at least 2");
+  std::vector<std::string> formats;
+  try {
+    formats = ParseFigureFormats(arguments.format);
+  } catch (const std::invalid_argument& error) {
+    throw UserError(std::string("--format: ") + error.what());
+  }
   try {
     const std::filesystem::path run_dir = arguments.run_dir;
     PlotOptions options;
@@ -30,7 +39,7 @@ void RunPlot(const PlotArguments& arguments) {
         arguments.out_dir.empty() ? run_dir / "figures" : std::filesystem::path(arguments.out_dir);
     options.max_distance_samples = arguments.max_samples;
     for (const auto& image :
-         RenderGnuplotFigures(OutputDirectoryFigures(run_dir, options), options.out_dir))
+         RenderGnuplotFigures(OutputDirectoryFigures(run_dir, options), options.out_dir, formats))
       std::cout << image.string() << '\n';
   } catch (const RunDirError& error) {
     throw UserError(error.what());
@@ -60,10 +69,17 @@ void AddPlotCommand(CLI::App& app) {
                    arguments->max_samples,
                    "Samples at which centroids are evaluated for the distance figure")
       ->capture_default_str();
+  command
+      ->add_option("--format",
+                   arguments->format,
+                   "Image formats, a comma list of png, svg, pdf (pdf: vector, 3.5in x 2.6in)")
+      ->type_name("LIST")
+      ->capture_default_str();
   command->footer(
       "Example:\n"
       "  covgame simulate examples/paper_3v3_gamma1.toml --out out/gamma1\n"
       "  covgame plot out/gamma1        # writes out/gamma1/figures/*.png, *.svg, *.gp, *.dat\n"
+      "  covgame plot out/gamma1 --format pdf,png   # PDF for a paper, PNG to look at\n"
       "  covgame analyze examples/paper_3v3_gamma3.toml --out out/an3 --gamma-range 0.5:3\n"
       "  covgame plot out/an3           # eigenvalue_loci.png, hessian_blocks.png");
   command->callback([arguments] { RunPlot(*arguments); });

@@ -2,7 +2,9 @@
 // programs (external_tools.h).
 #include "covgame/render/gnuplot.h"
 
+#include <algorithm>
 #include <sstream>
+#include <stdexcept>
 #include <system_error>
 
 #include "external_tools.h"
@@ -57,6 +59,9 @@ std::string GnuplotFigureScript(const std::string& name,
      << "# Edit freely and run `gnuplot " << name << ".gp` in this directory to rebuild\n"
      << "# " << name << ".png (" << kFigureWidthPx << "x" << kFigureHeightPx
      << " px = 3.5in x 2.6in at 300 dpi) and " << name << ".svg.\n"
+     << "if (!exists(\"formats\")) formats = 'png svg'  # any of png svg pdf, e.g. gnuplot -e "
+        "\"formats='pdf'\" "
+     << name << ".gp\n"
      << "set encoding utf8\n"
      << "set datafile missing 'NaN'\n"
      << "set border lw 1.5\n"
@@ -65,21 +70,51 @@ std::string GnuplotFigureScript(const std::string& name,
      << "set key samplen 2.5 spacing 1.1\n"
      << settings << "\n";
   if (!title.empty()) gp << "set title \"" << title << "\" offset 0,-0.6\n";
-  // The plot command is emitted once and replayed on the second terminal.
+  // The plot command is emitted once (PNG) and replayed on the vector
+  // terminals that `formats` names.
   gp << "set terminal pngcairo size " << kFigureWidthPx << "," << kFigureHeightPx
      << " enhanced font 'DejaVu Sans,22' linewidth 2\n"
      << "set output '" << name << ".png'\n"
      << plot_command << "\n"
-     << "set terminal svg size 700,520 enhanced font 'DejaVu Sans,15' linewidth 1.4 background "
+     << "if (strstrt(formats, 'svg')) {\n"
+     << "  set terminal svg size 700,520 enhanced font 'DejaVu Sans,15' linewidth 1.4 background "
         "'#ffffff'\n"
-     << "set output '" << name << ".svg'\n"
-     << "replot\n"
+     << "  set output '" << name << ".svg'\n"
+     << "  replot\n"
+     << "}\n"
+     << "if (strstrt(formats, 'pdf')) {\n"
+     << "  set terminal pdfcairo size 3.5in,2.6in enhanced font 'DejaVu Sans,7.5' linewidth 0.7\n"
+     << "  set output '" << name << ".pdf'\n"
+     << "  replot\n"
+     << "}\n"
      << "set output\n";
   return gp.str();
 }
 
+std::vector<std::string> ParseFigureFormats(const std::string& list) {
+  std::vector<std::string> formats;
+  std::size_t start = 0;
+  while (start <= list.size()) {
+    const std::size_t comma = std::min(list.find(',', start), list.size());
+    const std::string format = list.substr(start, comma - start);
+    if (format != "png" && format != "svg" && format != "pdf") {
+      throw std::invalid_argument("'" + format +
+                                  "' is not a figure format; give a comma list of png, svg, pdf");
+    }
+    if (std::find(formats.begin(), formats.end(), format) == formats.end())
+      formats.push_back(format);
+    start = comma + 1;
+  }
+  return formats;
+}
+
 std::vector<fs::path> RenderGnuplotFigures(const std::vector<GnuplotFigure>& figures,
-                                           const fs::path& out_dir) {
+                                           const fs::path& out_dir,
+                                           const std::vector<std::string>& formats) {
+  if (formats.empty()) throw std::invalid_argument("RenderGnuplotFigures: no image format");
+  std::string format_list;
+  for (const std::string& format : formats)
+    format_list += (format_list.empty() ? "" : " ") + format;
   const fs::path gnuplot = internal::RequireProgram("gnuplot", "gnuplot-nox");
   fs::create_directories(fs::absolute(out_dir).parent_path());
   // Everything is produced in a hidden staging directory inside out_dir
@@ -102,11 +137,14 @@ std::vector<fs::path> RenderGnuplotFigures(const std::vector<GnuplotFigure>& fig
       internal::WriteTextFile(staging / file_name, contents);
       produced.push_back(file_name);
     }
-    internal::WriteTextFile(staging / (figure.name + ".gp"), figure.script);
+    // The kept script renders the requested formats when re-run as is.
+    internal::WriteTextFile(
+        staging / (figure.name + ".gp"),
+        "if (!exists(\"formats\")) formats = '" + format_list + "'\n" + figure.script);
     produced.push_back(figure.name + ".gp");
     internal::RunGnuplot(gnuplot, staging / (figure.name + ".gp"), staging);
-    for (const char* extension : {".png", ".svg"}) {
-      const std::string image = figure.name + extension;
+    for (const std::string& format : formats) {
+      const std::string image = figure.name + "." + format;
       std::error_code error;
       if (!fs::is_regular_file(staging / image, error) ||
           fs::file_size(staging / image, error) == 0) {
@@ -120,7 +158,8 @@ std::vector<fs::path> RenderGnuplotFigures(const std::vector<GnuplotFigure>& fig
   for (const std::string& file_name : produced) {
     fs::rename(staging / file_name, out_dir / file_name);
     const std::string extension = fs::path(file_name).extension().string();
-    if (extension == ".png" || extension == ".svg") images.push_back(out_dir / file_name);
+    if (extension == ".png" || extension == ".svg" || extension == ".pdf")
+      images.push_back(out_dir / file_name);
   }
   return images;
 }

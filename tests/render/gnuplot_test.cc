@@ -17,6 +17,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using testing::Installed;
+using testing::ReadFile;
 using testing::ScratchDir;
 
 GnuplotFigure LineFigure(const std::string& name, const std::string& plot) {
@@ -55,6 +56,23 @@ TEST(RenderGnuplotFiguresTest, WritesImagesScriptsAndDataOfEveryFigure) {
   for (const char* file : {"one.gp", "one.dat", "two.gp", "two.dat"}) {
     EXPECT_TRUE(fs::exists(out / file)) << file;
   }
+}
+
+// --format: only the requested images are kept (PDF is a real PDF), and the
+// kept script renders the same formats when re-run.
+TEST(RenderGnuplotFiguresTest, WritesTheRequestedFormatsOnly) {
+  ASSERT_TRUE(Installed("gnuplot", "gnuplot-nox"));
+  ScratchDir scratch;
+  const fs::path out = scratch.path() / "out";
+  const std::vector<fs::path> images = RenderGnuplotFigures(
+      {LineFigure("one", "plot 'one.dat' with lines")}, out, ParseFigureFormats("pdf,svg"));
+  EXPECT_EQ(images, (std::vector<fs::path>{out / "one.pdf", out / "one.svg"}));
+  EXPECT_FALSE(fs::exists(out / "one.png"));
+  EXPECT_EQ(ReadFile(out / "one.pdf").rfind("%PDF", 0), 0u);
+  EXPECT_NE(ReadFile(out / "one.gp").find("formats = 'pdf svg'"), std::string::npos);
+  EXPECT_EQ(ParseFigureFormats("png,svg,png"), (std::vector<std::string>{"png", "svg"}));
+  EXPECT_THROW(ParseFigureFormats("png,jpg"), std::invalid_argument);
+  EXPECT_THROW(ParseFigureFormats(""), std::invalid_argument);
 }
 
 // A failing script leaves no file in the output directory: no images of the

@@ -222,7 +222,7 @@ output_dt = 0.5
   // Ask gnuplot where the plot area of the PNG is: the graph corners in
   // pixels (GPVAL_TERM_*MIN/MAX, y from the bottom) and the axis ranges.
   const fs::path bounds = scratch.path() / "bounds.txt";
-  const size_t svg = figure.script.find("set terminal svg");
+  const size_t svg = figure.script.find("if (strstrt(formats, 'svg'))");
   ASSERT_NE(svg, std::string::npos);
   figure.script.insert(svg,
                        "set print '" + bounds.string() +

@@ -38,7 +38,9 @@ struct GnuplotFigure {
 // settings (UTF-8, "NaN" as missing data, outward tics, light grid), then
 // `settings`, then, when `title` is not empty, `set title "TITLE"` (gnuplot
 // enhanced text), then `plot_command` rendered to NAME.png (pngcairo,
-// kFigureWidthPx x kFigureHeightPx) and replotted to NAME.svg.
+// kFigureWidthPx x kFigureHeightPx) and replotted to NAME.svg and NAME.pdf
+// (pdfcairo, 3.5in x 2.6in) when the gnuplot variable `formats` names them
+// (default "png svg").
 std::string GnuplotFigureScript(const std::string& name,
                                 const std::string& description,
                                 const std::string& settings,
@@ -51,7 +53,20 @@ std::string GnuplotFigureScript(const std::string& name,
 // has rendered, so a failure leaves no partial output (out_dir itself is
 // created). Throws ExternalToolError when
 // gnuplot is missing, fails, or writes no image.
+//
+// `formats` (any of "png", "svg", "pdf") selects the images kept; the PNG
+// is always drawn first (the vector terminals replay it) and dropped when
+// not asked for. The kept NAME.gp renders the same formats when re-run
+// (override with `gnuplot -e "formats='pdf'" NAME.gp`). Returns the images
+// in the order written. Throws std::invalid_argument for an empty list.
 std::vector<std::filesystem::path> RenderGnuplotFigures(const std::vector<GnuplotFigure>& figures,
-                                                        const std::filesystem::path& out_dir);
+                                                        const std::filesystem::path& out_dir,
+                                                        const std::vector<std::string>& formats = {
+                                                            "png", "svg"});
+
+// A comma list of image formats ("pdf,png,svg") as RenderGnuplotFigures
+// takes it, duplicates dropped. Throws std::invalid_argument naming a format
+// that is not png, svg or pdf.
+std::vector<std::string> ParseFigureFormats(const std::string& list);
 
 }  // namespace covgame
