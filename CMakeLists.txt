@@ -86,6 +86,7 @@ set_target_properties(covgame_cli PROPERTIES OUTPUT_NAME covgame
 target_link_libraries(covgame_cli PRIVATE covgame::covgame CLI11::CLI11
                       nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
 covgame_warnings(covgame_cli)
+target_compile_definitions(covgame_cli PRIVATE COVGAME_VERSION="${PROJECT_VERSION}")
 
 # ---- Python module covgame._covgame (python/; pybind11 + numpy) ----
 # On by default at top level when pybind11 is found (scripts/setup.sh installs

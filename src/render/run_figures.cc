@@ -39,23 +39,37 @@ std::string TimeAxisSettings(const RunData& run) {
          "]\nset xlabel '{/:Italic t}'\n";
 }
 
-// The heat-map data "x y phibar" of `grid` (one block per grid row, NaN
-// outside the domain); sets `density_max` to its largest value (0 if none).
+// The heat map of `grid` as gnuplot reads it with `binary array=(nx,ny)
+// format='%float32'`: nx * ny native float32 values, x fastest, NaN outside
+// the domain. Sets `density_max` to its largest value (0 if none).
+//
+// A text "x y phibar" grid cannot carry the mask: gnuplot's `with image`
+// drops the NaN (missing) rows of a text file and then reads a ragged grid,
+// which on a triangle or hexagon paints streaks outside the domain and moves
+// the blobs away from the adversaries. In a binary array a NaN pixel stays in
+// place and is left transparent.
 std::string DensityData(const DensityGrid& grid, double& density_max) {
-  std::ostringstream density;
-  density << "# x y phibar: risk density at t_final (display grid; NaN outside the domain)\n";
+  std::vector<float> values(grid.value.size());
   density_max = 0.0;
-  for (int iy = 0; iy < grid.ny; ++iy) {
-    for (int ix = 0; ix < grid.nx; ++ix) {
-      const double v = grid.value[static_cast<size_t>(iy * grid.nx + ix)];
-      if (std::isfinite(v)) density_max = std::max(density_max, v);
-      density << GnuplotNumber(grid.x_min + (ix + 0.5) * grid.dx) << ' '
-              << GnuplotNumber(grid.y_min + (iy + 0.5) * grid.dy) << ' ' << GnuplotNumber(v)
-              << '\n';
-    }
-    density << '\n';
+  for (size_t k = 0; k < values.size(); ++k) {
+    values[k] = static_cast<float>(grid.value[k]);
+    if (std::isfinite(grid.value[k])) density_max = std::max(density_max, grid.value[k]);
   }
-  return density.str();
+  return std::string(reinterpret_cast<const char*>(values.data()), values.size() * sizeof(float));
+}
+
+// The plot clause that draws DensityData of `grid` from `file` in units of
+// `unit_name` (a gnuplot variable).
+std::string DensityImageClause(const DensityGrid& grid,
+                               const std::string& file,
+                               const std::string& unit_name) {
+  std::ostringstream clause;
+  clause << "'" << file << "' binary array=(" << grid.nx << "," << grid.ny
+         << ") format='%float32' origin=(" << GnuplotNumber(grid.x_min + 0.5 * grid.dx) << ","
+         << GnuplotNumber(grid.y_min + 0.5 * grid.dy) << ") dx=" << GnuplotNumber(grid.dx)
+         << " dy=" << GnuplotNumber(grid.dy) << " using ($1/" << unit_name
+         << ") with image notitle";
+  return clause.str();
 }
 
 }  // namespace
@@ -84,7 +98,7 @@ GnuplotFigure TrajectoriesFigure(const RunData& run,
 
   const DensityGrid grid = RiskDensityGrid(run.params, final_state.s, density_grid, density_grid);
   double density_max = 0.0;
-  figure.data_files.emplace_back(name + "_density.dat", DensityData(grid, density_max));
+  figure.data_files.emplace_back(name + "_density.bin", DensityData(grid, density_max));
 
   // Trajectories, one index block per agent / adversary.
   const std::vector<int> rows = SubsampleIndices(run.size(), 20000);
@@ -145,7 +159,7 @@ GnuplotFigure TrajectoriesFigure(const RunData& run,
            << "set key outside right top Left reverse width -1 samplen 1.8\n"
            << "set rmargin at screen 0.64\n";
   std::ostringstream plot;
-  plot << "plot '" << name << "_density.dat' using 1:2:($3/density_unit) with image notitle, \\\n"
+  plot << "plot " << DensityImageClause(grid, name + "_density.bin", "density_unit") << ", \\\n"
        << "     '" << name << "_cells.dat' using 1:2 with lines lc rgb '#303030' lw 1 notitle, \\\n"
        << "     '" << name
        << "_domain.dat' using 1:2 with lines lc rgb 'black' lw 1.5 notitle, \\\n"
@@ -185,22 +199,35 @@ GnuplotFigure DistanceFigure(const RunData& run, const PlotOptions& options) {
   const CentroidDistances distances = ComputeCentroidDistances(run, options.max_distance_samples);
   const int M = run.M();
   const int N = run.N();
+  // Distances below the integration tolerance are noise of the integrator
+  // (spikes of a run continued to a small converge_tol): written as NaN.
+  const double floor = DistanceResolution(run);
   std::ostringstream data;
   data << "# t |c^p_1-p_1| ... |c^p_M-p_M| |c^s_1-s_1| ... |c^s_N-s_N|  (M = " << M << ", N = " << N
-       << ")\n";
+       << ")";
+  if (floor > 0.0)
+    data << "; values below " << GnuplotNumber(floor)
+         << " = rtol L + atol (integration tolerance) are NaN";
+  data << "\n";
   std::vector<double> all;
+  const auto resolved = [floor](double v) {
+    return v >= floor ? v : std::numeric_limits<double>::quiet_NaN();
+  };
   for (size_t k = 0; k < distances.t.size(); ++k) {
     data << GnuplotNumber(distances.t[k]);
     for (int i = 0; i < M; ++i) {
-      data << ' ' << GnuplotNumber(distances.agent[static_cast<size_t>(i)][k]);
-      all.push_back(distances.agent[static_cast<size_t>(i)][k]);
+      const double v = resolved(distances.agent[static_cast<size_t>(i)][k]);
+      data << ' ' << GnuplotNumber(v);
+      if (std::isfinite(v)) all.push_back(v);
     }
     for (int j = 0; j < N; ++j) {
-      data << ' ' << GnuplotNumber(distances.adversary[static_cast<size_t>(j)][k]);
-      all.push_back(distances.adversary[static_cast<size_t>(j)][k]);
+      const double v = resolved(distances.adversary[static_cast<size_t>(j)][k]);
+      data << ' ' << GnuplotNumber(v);
+      if (std::isfinite(v)) all.push_back(v);
     }
     data << '\n';
   }
+  if (floor > 0.0) all.push_back(floor);
   figure.data_files.emplace_back(name + ".dat", data.str());
 
   auto shade_array = [](const std::string& array_name, const std::vector<std::string>& shades) {
@@ -230,6 +257,10 @@ GnuplotFigure DistanceFigure(const RunData& run, const PlotOptions& options) {
        << "     for [j=1:N] '" << name << ".dat' using 1:(column(M+j+1)) with lines lw 1.5 dt (5,3)"
        << " lc rgb adversary_shade[(j-1)%|adversary_shade|+1]"
        << " title (j == 1 ? '‖{/:Italic c}@^{s}_{/:Italic j} − {/:Italic s}_{/:Italic j}‖' : '')";
+  if (floor > 0.0) {
+    plot << ", \\\n     " << GnuplotNumber(floor)
+         << " with lines lw 1 dt (2,3) lc rgb '#888888' title 'integration tolerance'";
+  }
   if (distances.t.empty()) plot.str("plot 0 notitle");
   figure.script = GnuplotFigureScript(
       name,
@@ -326,6 +357,13 @@ DensityGrid RiskDensityGrid(const GameParameters& params, const Points& s, int n
     }
   }
   return grid;
+}
+
+double DistanceResolution(const RunData& run) {
+  double L = 0.0;
+  for (const Vec2& v : run.params.domain.vertices())
+    L = std::max({L, std::abs(v.x()), std::abs(v.y())});
+  return run.rtol * L + run.atol;
 }
 
 std::vector<int> SubsampleIndices(int size, int max_count) {

@@ -228,6 +228,31 @@ TEST_F(CliTest, ReducedPrintsClosedForms) {
   EXPECT_EQ(bad.exit_code, 2);
 }
 
+TEST_F(CliTest, VersionPrintsTheProjectVersion) {
+  const RunResult result = Run("--version");
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  EXPECT_EQ(result.out.rfind("covgame ", 0), 0u) << result.out;
+  EXPECT_NE(result.out.find('.'), std::string::npos) << result.out;
+}
+
+// --simulate-from uses the cycle detector of a reduced sweep: below gamma_H
+// (1.39 here) the run settles on a cycle and reports `periodic` with its
+// period, as a sweep row of the same run would.
+TEST_F(CliTest, ReducedSimulateFromDetectsTheCycle) {
+  const RunResult result =
+      Run("reduced --interval 0 100 --sigma 20 --gamma 0.5 --simulate-from 45 55");
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  const nlohmann::json simulation = nlohmann::json::parse(result.out)["simulation"];
+  EXPECT_EQ(simulation["status"], "periodic") << simulation.dump();
+  ASSERT_TRUE(simulation.contains("period")) << simulation.dump();
+  EXPECT_GT(simulation["period"].get<double>(), 0.0);
+  // Above gamma_H the same start converges to the midpoint.
+  const RunResult stable =
+      Run("reduced --interval 0 100 --sigma 20 --gamma 2 --simulate-from 45 55");
+  ASSERT_EQ(stable.exit_code, 0) << stable.err;
+  EXPECT_EQ(nlohmann::json::parse(stable.out)["simulation"]["status"], "converged");
+}
+
 TEST_F(CliTest, SimulateWritesTrajectoryAndSummary) {
   const fs::path out_dir = scratch_ / "run" / "nested";
   const RunResult result =
@@ -254,7 +279,8 @@ TEST_F(CliTest, SimulateWritesTrajectoryAndSummary) {
   EXPECT_EQ(std::stod(first[14]), 89.0);
 
   const nlohmann::json summary = nlohmann::json::parse(ReadFile(out_dir / "summary.json"));
-  const std::set<std::string> statuses = {"converged", "t_end", "failed", "interrupted"};
+  const std::set<std::string> statuses = {
+      "converged", "periodic", "t_end", "failed", "interrupted"};
   ASSERT_TRUE(summary["status"].is_string());
   EXPECT_TRUE(statuses.count(summary["status"].get<std::string>()) > 0) << summary["status"];
   EXPECT_NE(summary["status"], "interrupted");
@@ -272,6 +298,19 @@ TEST_F(CliTest, SimulateWritesTrajectoryAndSummary) {
   for (const auto& entry : fs::directory_iterator(out_dir)) {
     EXPECT_NE(entry.path().filename().string()[0], '.') << entry.path();
   }
+}
+
+// The README's main command shows what the paper claims for gamma = 3: the
+// run converges (status converged before t_end), not a run cut at t_end.
+TEST_F(CliTest, MainExampleConvergesAsShipped) {
+  const fs::path out_dir = scratch_ / "main";
+  const RunResult result = Run("simulate '" + Example("paper_3v3_gamma3.toml") + "' --out '" +
+                               out_dir.string() + "' --quiet");
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  const nlohmann::json summary = nlohmann::json::parse(ReadFile(out_dir / "summary.json"));
+  EXPECT_EQ(summary["status"], "converged") << summary["reason"];
+  EXPECT_LT(summary["t_final"].get<double>(),
+            summary["scenario"]["simulation"]["t_end"].get<double>());
 }
 
 TEST_F(CliTest, SimulatePrintsHumanSummary) {

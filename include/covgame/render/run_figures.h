@@ -32,6 +32,14 @@ struct DensityGrid {
 };
 DensityGrid RiskDensityGrid(const GameParameters& params, const Points& s, int nx, int ny);
 
+// The smallest distance to a centroid that the run resolves: the integrator
+// keeps each coordinate's error per step below atol + rtol |x|, and |x| is
+// at most L, the domain's largest vertex coordinate; the centroids are
+// Lipschitz in x with a constant of order 1, so |c - p| below rtol L + atol
+// is integration error (the distance figures do not draw it). 0 when the
+// run does not record its tolerances.
+double DistanceResolution(const RunData& run);
+
 // Indices of at most `max_count` (at least 2) samples, evenly spread, always
 // including the first and the last. Returns all indices when
 // size <= max_count.
@@ -56,7 +64,9 @@ struct PlotOptions {
 // Figure (a): the trajectories of both teams (at most 20000 samples each)
 // over the clipped Voronoi partition and the risk density (a
 // density_grid x density_grid heat map) at the run's final state. Files
-// NAME.gp and NAME_{cells,domain,density,agents,adversaries,markers}.dat;
+// NAME.gp, NAME_{cells,domain,agents,adversaries,markers}.dat and the heat map
+// NAME_density.bin (density_grid^2 native float32, x fastest, NaN outside
+// the domain, read by gnuplot as `binary array`);
 // `title` (gnuplot enhanced text) above the plot when not empty.
 GnuplotFigure TrajectoriesFigure(const RunData& run,
                                  int density_grid,
