@@ -291,6 +291,31 @@ output_dt = 0.5
   EXPECT_LT(image.At(sx, sy)[0], 60);
 }
 
+// The colour box labels its top (the density maximum) when no regular tick
+// is near it: the shared 3v3 run's maximum is ~3.98e-4, ticks every 2e-4.
+TEST(TrajectoriesFigureTest, ColourBoxLabelsItsTop) {
+  const RunData run = LoadRunDir(SharedRunDir());
+  const std::string script = TrajectoriesFigure(run, 200).script;
+  std::smatch range, add;
+  ASSERT_TRUE(std::regex_search(script, range, std::regex("set cbrange \\[0:([0-9.e+-]+)\\]")));
+  const double top = std::stod(range[1].str());
+  const std::regex step_re("set cbtics ([0-9.e+-]+)\n");
+  std::smatch step;
+  ASSERT_TRUE(std::regex_search(script, step, step_re));
+  const double tick = std::stod(step[1].str());
+  const double last = std::floor(top / tick + 1e-9) * tick;
+  if (top - last >= 0.35 * tick) {
+    ASSERT_TRUE(
+        std::regex_search(script, add, std::regex("set cbtics add \\('[^']+' ([0-9.e+-]+)\\)")))
+        << script;
+    EXPECT_DOUBLE_EQ(std::stod(add[1].str()), top);
+  } else {
+    EXPECT_EQ(script.find("set cbtics add"), std::string::npos);
+  }
+  // The shared run is a case with a gap at the top (so the test checks the label).
+  EXPECT_GE(top - last, 0.35 * tick) << "top " << top << ", step " << tick;
+}
+
 TEST(WritePlotsTest, WritesPngSvgScriptsAndData) {
   ASSERT_TRUE(Installed("gnuplot", "gnuplot-nox"));
   ScratchDir scratch;
