@@ -55,7 +55,10 @@ std::string FormatTime(double t) {
 
 double MaxNorm(const OdeVector& v) {
   double norm = 0.0;
-  for (double value : v) norm = std::max(norm, std::abs(value));
+  for (double value : v) {
+    if (std::isnan(value)) return value;  // a NaN field never passes a "< tol" test
+    norm = std::max(norm, std::abs(value));
+  }
   return norm;
 }
 
@@ -88,6 +91,13 @@ void ValidateOptions(const OdeOptions& options, const OdeVector& x0) {
   if (!positive_finite(options.output_dt)) {
     throw std::invalid_argument("ODE integration: output_dt must be positive and finite, got " +
                                 FormatTime(options.output_dt));
+  }
+  if ((options.t_end - options.t_start) / options.output_dt >= kMaxOutputSamples) {
+    throw std::invalid_argument("ODE integration: output_dt = " + FormatTime(options.output_dt) +
+                                " gives more than " + FormatTime(kMaxOutputSamples) +
+                                " samples over [t_start, t_end]; choose output_dt >= (t_end - "
+                                "t_start) / " +
+                                FormatTime(kMaxOutputSamples));
   }
   if (!positive_finite(options.rtol) || !positive_finite(options.atol)) {
     throw std::invalid_argument(
@@ -294,6 +304,12 @@ OdeSummary IntegrateDormandPrince(const OdeField& field,
                      "): " + e.what();
     return counters();
   }
+  if (!AllFinite(f0)) {
+    summary.status = OdeStatus::kFailed;
+    summary.reason =
+        "the field is not finite at the initial state (t = " + FormatTime(t_start) + ")";
+    return counters();
+  }
   if (options.convergence_tol > 0.0 && MaxNorm(f0) < options.convergence_tol) {
     finish(OdeStatus::kConverged, t_start, x0);
     return counters();
@@ -379,12 +395,19 @@ OdeSummary IntegrateDormandPrince(const OdeField& field,
     }
 
     // Dense output for the grid times inside (t_prev, t_n].
+    long samples_in_step = 0;
     try {
       for (double t_k = grid_time(next_sample); t_k <= t_n + time_tolerance;
            t_k = grid_time(++next_sample)) {
         const double t_eval = std::min(t_k, t_n);
         stepper.calc_state(t_eval, x_dense);
         deliver(t_eval, x_dense);
+        // A step spanning many grid times delivers them all before the next
+        // poll of on_step; poll inside such a step too.
+        if (++samples_in_step % kSamplesPerCancelPoll == 0 && on_step && on_step(t_eval)) {
+          finish(OdeStatus::kInterrupted, t_eval, x_dense);
+          return counters();
+        }
       }
     } catch (const std::invalid_argument& e) {
       // Samples before the failing one were delivered; end at the last one.

@@ -31,9 +31,11 @@
 #include <mutex>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "covgame/integrals/gaussian_moments.h"
 #include "internal/kd_tree.h"
+#include "internal/number_format.h"
 #include "internal/parallel_for.h"
 
 namespace covgame {
@@ -260,6 +262,8 @@ class EdgeCachePool {
   std::vector<SharedEdgeCache*> free_;
 };
 
+std::string FormatValue(double value) { return internal::FormatSignificant(value, 6); }
+
 void CheckSizes(const GameParameters& params, const GameState& state) {
   if (state.p.empty()) throw std::invalid_argument("the game needs at least one agent");
   if (state.s.empty()) throw std::invalid_argument("the game needs at least one adversary");
@@ -268,10 +272,22 @@ void CheckSizes(const GameParameters& params, const GameState& state) {
                                 " entries but there are " + std::to_string(state.s.size()) +
                                 " adversaries");
   }
+  const double diameter = params.domain.diameter();
+  const double sigma_lo = kMinSigmaToDiameter * diameter;
+  const double sigma_hi = kMaxSigmaToDiameter * diameter;
   for (size_t j = 0; j < params.sigma.size(); ++j) {
-    if (!(params.sigma[j] > 0.0) || !std::isfinite(params.sigma[j])) {
-      throw std::invalid_argument("sigma of adversary " + std::to_string(j + 1) +
-                                  " must be positive and finite");
+    const double sigma = params.sigma[j];
+    if (!(sigma >= sigma_lo && sigma <= sigma_hi)) {
+      throw std::invalid_argument(
+          "sigma of adversary " + std::to_string(j + 1) + " is " + FormatValue(sigma) +
+          ", outside the accepted range [" + FormatValue(sigma_lo) + ", " + FormatValue(sigma_hi) +
+          "] (1e-4 to 1e4 times the domain diameter, where the closed forms are accurate)");
+    }
+  }
+  for (const auto& [name, gain] : {std::pair{"k_p", params.k_p}, std::pair{"k_s", params.k_s}}) {
+    if (!(gain >= kMinGain && gain <= kMaxGain)) {
+      throw std::invalid_argument(std::string("the gain ") + name + " is " + FormatValue(gain) +
+                                  ", outside the accepted range [1e-100, 1e100]");
     }
   }
   for (const Vec2& v : state.s) {

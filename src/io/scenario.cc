@@ -13,22 +13,41 @@
 #include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <string>
 #include <string_view>
 #include <system_error>
+#include <utility>
 #include <vector>
 
+#include "covgame/dynamics/ode_integrator.h"
 #include "covgame/geometry/clipped_voronoi.h"
 #include "covgame/geometry/convex_polygon.h"
+#include "internal/kd_tree.h"
 
 namespace covgame {
 namespace {
+
+// Largest integer magnitude a double holds exactly. toml++ keeps integers
+// as int64 and its value<double>() is empty for one beyond this, so integers
+// are read as int64 and rejected past it rather than rounded silently.
+constexpr std::int64_t kMaxExactInteger = std::int64_t{1} << 53;
+
+// Largest scenario file read: a hand-written scenario is a few kB and a
+// generated one with 10^5 agents about 5 MB; anything larger is the wrong
+// file (or /dev/zero) and would only exhaust memory.
+constexpr std::uintmax_t kMaxScenarioBytes = 64u << 20;
+
+// Longest key echoed in a message: a longer one is cut, so that a mistyped
+// or hostile key never turns an error into megabytes of output.
+constexpr std::size_t kMaxEchoedKeyLength = 80;
 
 // A point counts as inside the closed domain when it is at most this far
 // outside an edge, relative to the domain diameter. It only absorbs the
@@ -97,6 +116,13 @@ std::string OneLine(std::string_view text) {
   return out;
 }
 
+// `key` shortened to kMaxEchoedKeyLength characters for a message.
+std::string EchoKey(std::string_view key) {
+  if (key.size() <= kMaxEchoedKeyLength) return OneLine(key);
+  return OneLine(key.substr(0, kMaxEchoedKeyLength)) + "... (" + std::to_string(key.size()) +
+         " characters)";
+}
+
 std::string FormatNumber(double value) {
   std::ostringstream out;
   out.precision(17);
@@ -138,7 +164,7 @@ class Validator {
   [[noreturn]] void Fail(const std::string& key,
                          const std::string& what,
                          const std::string& fix) const {
-    std::string shown_key = key;
+    std::string shown_key = EchoKey(key);
     const std::string base = key.substr(0, key.find('['));
     if (overridden_.count(base) > 0) shown_key += " (from --set " + base + ")";
     throw ScenarioError(source_ + ": " + shown_key + ": " + OneLine(what) + "; " + OneLine(fix));
@@ -201,7 +227,16 @@ class Validator {
     if (!node.is_integer() && !node.is_floating_point()) {
       Fail(key, "expected a number, got " + TypeName(node), "write a number such as 1.0");
     }
-    const double value = *node.value<double>();
+    if (const toml::value<std::int64_t>* integer = node.as_integer()) {
+      const std::int64_t n = integer->get();
+      if (n > kMaxExactInteger || n < -kMaxExactInteger) {
+        Fail(key,
+             "integer " + std::to_string(n) + " is beyond +-2^53 and has no exact double",
+             "write a float such as 9.0e15, or a smaller integer");
+      }
+      return static_cast<double>(n);
+    }
+    const double value = node.as_floating_point()->get();
     if (!std::isfinite(value)) {
       Fail(key, "must be finite, got " + FormatNumber(value), "write a finite number");
     }
@@ -211,6 +246,18 @@ class Validator {
   double Positive(const toml::node& node, const std::string& key, const std::string& fix) const {
     const double value = Number(node, key);
     if (!(value > 0.0)) Fail(key, "must be > 0, got " + FormatNumber(value), fix);
+    return value;
+  }
+
+  // A gain within [kMinGain, kMaxGain] (game.h says why).
+  double Gain(const toml::node& node, const std::string& key) const {
+    const double value = Positive(node, key, "give a positive gain");
+    if (value < kMinGain || value > kMaxGain) {
+      Fail(key,
+           "is " + FormatNumber(value) +
+               ", outside [1e-100, 1e100], beyond which the field and dH/dt over- or underflow",
+           "give a gain in that range, or rescale time");
+    }
     return value;
   }
 
@@ -262,23 +309,50 @@ class Validator {
     }
     if (distinct) {
       // Coincident agents have no Voronoi partition (clipped_voronoi.h).
+      // The first pair (a, b), a < b, in lexicographic order, found by
+      // radius queries on the k-d tree: O(M log M) instead of all pairs.
       const double min_gap = kCoincidentSiteTolerance * domain.diameter();
+      const internal::KdTree tree(team);
+      std::vector<std::pair<std::uint32_t, double>> near;
+      // The query is strict (< radius^2); the slack makes it include the
+      // gap itself, and the test below keeps exactly |p_a - p_b| <= min_gap.
+      const double radius2 = 2.0 * min_gap * min_gap;
       for (std::size_t a = 0; a < team.size(); ++a) {
-        for (std::size_t b = a + 1; b < team.size(); ++b) {
-          if ((team[a] - team[b]).norm() <= min_gap) {
-            Fail(key + "[" + std::to_string(b) + "]",
-                 "coincides with " + key + "[" + std::to_string(a) + "]",
-                 "give every agent a distinct position");
-          }
+        tree.WithinRadius(team[a], radius2, near);
+        std::size_t first = team.size();
+        for (const auto& [b, distance2] : near) {
+          if (b > a && b < first && (team[a] - team[b]).norm() <= min_gap) first = b;
+        }
+        if (first < team.size()) {
+          Fail(key + "[" + std::to_string(first) + "]",
+               "coincides with " + key + "[" + std::to_string(a) + "]",
+               "give every agent a distinct position");
         }
       }
     }
     return team;
   }
 
-  std::vector<double> Sigma(const toml::node& node, std::size_t num_adversaries) const {
+  // A sigma within [kMinSigmaToDiameter, kMaxSigmaToDiameter] times the
+  // domain diameter (game.h says why the closed forms need it).
+  double SigmaValue(const toml::node& node, const std::string& key, double diameter) const {
+    const double lo = kMinSigmaToDiameter * diameter;
+    const double hi = kMaxSigmaToDiameter * diameter;
+    const double value = Positive(node, key, "give the Gaussian spread sigma > 0 (length units)");
+    if (value < lo || value > hi) {
+      Fail(key,
+           "is " + FormatNumber(value) + ", outside [" + FormatNumber(lo) + ", " +
+               FormatNumber(hi) + "] (1e-4 to 1e4 times the domain diameter " +
+               FormatNumber(diameter) + ", the range where the Gaussian closed forms are accurate)",
+           "give a sigma in that range, or rescale the domain");
+    }
+    return value;
+  }
+
+  std::vector<double> Sigma(const toml::node& node,
+                            std::size_t num_adversaries,
+                            double diameter) const {
     const std::string key = "adversaries.sigma";
-    const std::string fix = "give the Gaussian spread sigma > 0 (length units)";
     if (const toml::array* list = node.as_array()) {
       if (list->size() != num_adversaries) {
         Fail(key,
@@ -288,11 +362,11 @@ class Validator {
       }
       std::vector<double> sigma;
       for (std::size_t k = 0; k < list->size(); ++k) {
-        sigma.push_back(Positive(*list->get(k), key + "[" + std::to_string(k) + "]", fix));
+        sigma.push_back(SigmaValue(*list->get(k), key + "[" + std::to_string(k) + "]", diameter));
       }
       return sigma;
     }
-    return std::vector<double>(num_adversaries, Positive(node, key, fix));
+    return std::vector<double>(num_adversaries, SigmaValue(node, key, diameter));
   }
 
   SimulationOptions Simulation(const toml::table& root) const {
@@ -324,12 +398,27 @@ class Validator {
                ", larger than t_end = " + FormatNumber(options.t_end),
            "choose output_dt <= t_end");
     }
+    if (options.t_end / options.output_dt >= kMaxOutputSamples) {
+      Fail("simulation.output_dt",
+           "is " + FormatNumber(options.output_dt) + ", which gives more than " +
+               FormatNumber(kMaxOutputSamples) +
+               " samples over t_end = " + FormatNumber(options.t_end),
+           "choose output_dt >= t_end / " + FormatNumber(kMaxOutputSamples) + " = " +
+               FormatNumber(options.t_end / kMaxOutputSamples));
+    }
     return options;
   }
 
   ConvexPolygon Domain(const toml::table& root) const {
     const std::string key = "domain.vertices";
     Points vertices = PointList(*Find(root, "domain", "vertices", true), key, "the vertices");
+    for (std::size_t k = 0; k < vertices.size(); ++k) {
+      if (vertices[k].cwiseAbs().maxCoeff() > kMaxCoordinate) {
+        Fail(key + "[" + std::to_string(k) + "]",
+             "has a coordinate beyond 1e100 in magnitude, where the moments (length^3) overflow",
+             "rescale the domain to coordinates within 1e100");
+      }
+    }
     try {
       return ConvexPolygon(std::move(vertices));
     } catch (const std::invalid_argument& error) {
@@ -353,11 +442,10 @@ class Validator {
     GameState initial;
     initial.p = Team(root, "agents", domain, /*distinct=*/true);
     initial.s = Team(root, "adversaries", domain, /*distinct=*/false);
-    const std::string gain_fix = "give a positive gain";
-    const double k_p = Positive(*Find(root, "agents", "gain", true), "agents.gain", gain_fix);
-    const double k_s =
-        Positive(*Find(root, "adversaries", "gain", true), "adversaries.gain", gain_fix);
-    std::vector<double> sigma = Sigma(*Find(root, "adversaries", "sigma", true), initial.s.size());
+    const double k_p = Gain(*Find(root, "agents", "gain", true), "agents.gain");
+    const double k_s = Gain(*Find(root, "adversaries", "gain", true), "adversaries.gain");
+    std::vector<double> sigma =
+        Sigma(*Find(root, "adversaries", "sigma", true), initial.s.size(), domain.diameter());
     SimulationOptions simulation = Simulation(root);
     return Scenario{source_,
                     GameParameters{std::move(domain), k_p, k_s, std::move(sigma)},
@@ -370,26 +458,30 @@ class Validator {
   std::set<std::string> overridden_;
 };
 
-// Parses a --set value: a TOML number (integer, float, inf, nan); the
-// validator then checks its range.
-bool ParseOverrideValue(const std::string& text, double& value) {
-  // Full TOML parsing of "x = <text>" accepts exactly TOML's number syntax.
+// Parses a --set value: one TOML number (integer, float, inf, nan), kept as
+// the node TOML gives so that the validator checks it exactly as if it were
+// in the file (range, integers beyond 2^53). The text is a value, never a
+// document: a newline would let it append tables and keys.
+std::optional<toml::table> ParseOverrideValue(const std::string& text) {
+  if (text.find_first_of("\n\r") != std::string::npos) return std::nullopt;
   toml::parse_result parsed;
 #if TOML_EXCEPTIONS
   try {
     parsed = toml::parse("x = " + text);
   } catch (const toml::parse_error&) {
-    return false;
+    return std::nullopt;
   }
 #else
   parsed = toml::parse("x = " + text);
-  if (!parsed) return false;
+  if (!parsed) return std::nullopt;
 #endif
-  const toml::table& table = parsed;
+  toml::table& parsed_table = parsed;
+  toml::table table = std::move(parsed_table);
   const toml::node* node = table.get("x");
-  if (node == nullptr || (!node->is_integer() && !node->is_floating_point())) return false;
-  value = *node->value<double>();
-  return true;
+  if (table.size() != 1 || node == nullptr || (!node->is_integer() && !node->is_floating_point())) {
+    return std::nullopt;
+  }
+  return table;
 }
 
 void ApplyOverrides(toml::table& root,
@@ -397,16 +489,16 @@ void ApplyOverrides(toml::table& root,
                     const std::string& source) {
   const auto& keys = OverridableKeys();
   for (const auto& [key, text] : overrides) {
-    const std::string flag = "--set " + key;
+    const std::string flag = "--set " + EchoKey(key);
     if (keys.count(key) == 0) {
       std::vector<std::string> allowed(keys.begin(), keys.end());
       throw ScenarioError(source + ": " + flag + ": unknown or non-scalar key; --set accepts " +
                           Join(allowed));
     }
-    double value = 0.0;
-    if (!ParseOverrideValue(text, value)) {
-      throw ScenarioError(source + ": " + flag + ": cannot parse value '" + OneLine(text) +
-                          "' as a number; write KEY=NUMBER, e.g. " + key + "=1.5");
+    std::optional<toml::table> parsed = ParseOverrideValue(text);
+    if (!parsed) {
+      throw ScenarioError(source + ": " + flag + ": cannot parse value '" + EchoKey(text) +
+                          "' as one number; write KEY=NUMBER, e.g. " + key + "=1.5");
     }
     const std::size_t dot = key.find('.');
     const std::string table_name = key.substr(0, dot);
@@ -418,7 +510,12 @@ void ApplyOverrides(toml::table& root,
     }
     if (!section->is_table()) continue;  // reported by the validator
     // A scalar replaces whatever was there, including a per-adversary sigma list.
-    section->as_table()->insert_or_assign(name, value);
+    toml::node& value = *parsed->get("x");
+    if (value.is_integer()) {
+      section->as_table()->insert_or_assign(name, *value.as_integer());
+    } else {
+      section->as_table()->insert_or_assign(name, *value.as_floating_point());
+    }
   }
 }
 
@@ -462,6 +559,18 @@ Scenario LoadScenario(const std::string& path, const ScenarioOverrides& override
   }
   if (std::filesystem::is_directory(status)) {
     throw ScenarioError(path + ": cannot read file: is a directory; give a .toml scenario file");
+  }
+  // A FIFO or a device (/dev/zero) would block or never end.
+  if (!std::filesystem::is_regular_file(status)) {
+    throw ScenarioError(path +
+                        ": cannot read file: not a regular file (a pipe, socket or device); "
+                        "give a .toml scenario file");
+  }
+  const std::uintmax_t size = std::filesystem::file_size(path, status_error);
+  if (!status_error && size > kMaxScenarioBytes) {
+    throw ScenarioError(path + ": file is " + std::to_string(size) + " bytes, more than the " +
+                        std::to_string(kMaxScenarioBytes) +
+                        " a scenario may have; give a scenario file, not a data file");
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) {

@@ -112,15 +112,37 @@ Points RandomTeam(const ConvexPolygon& domain,
   return team;
 }
 
+// An end point of a range {from, to, count} as a double: a float as TOML
+// read it (a subnormal included), an integer only where a double holds it
+// exactly (|n| <= 2^53; toml++ keeps integers as int64).
+double RangeEnd(const toml::node& node, const std::string& source, const std::string& where) {
+  constexpr std::int64_t kMaxExactInteger = std::int64_t{1} << 53;
+  if (const toml::value<std::int64_t>* integer = node.as_integer()) {
+    const std::int64_t n = integer->get();
+    if (n > kMaxExactInteger || n < -kMaxExactInteger) {
+      Fail(source,
+           where,
+           "integer " + std::to_string(n) + " is beyond +-2^53 and has no exact double",
+           "write a float such as 9.0e15, or a smaller integer");
+    }
+    return static_cast<double>(n);
+  }
+  if (const toml::value<double>* real = node.as_floating_point()) {
+    if (!std::isfinite(real->get())) Fail(source, where, "must be finite", "write a finite number");
+    return real->get();
+  }
+  Fail(source, where, "expected a number", "write a number such as 1.5");
+}
+
 // Sweep values: a number, or a list of numbers, or {from, to, count}.
 std::vector<std::string> ValueList(const toml::node& node,
                                    const std::string& source,
                                    const std::string& key,
                                    bool allow_scalar) {
   auto number = [&](const toml::node& item, const std::string& where) {
-    if (item.is_integer()) return std::to_string(*item.value<std::int64_t>());
+    if (item.is_integer()) return std::to_string(item.as_integer()->get());
     if (item.is_floating_point()) {
-      const double v = *item.value<double>();
+      const double v = item.as_floating_point()->get();
       if (!std::isfinite(v)) Fail(source, where, "must be finite", "write a finite number");
       return internal::FormatShortest(v);
     }
@@ -145,10 +167,15 @@ std::vector<std::string> ValueList(const toml::node& node,
            "a range must be {from = A, to = B, count = N}",
            "write e.g. { from = 0.5, to = 3.0, count = 11 }");
     }
-    const double a = std::stod(number(*from, key + ".from"));
-    const double b = std::stod(number(*to, key + ".to"));
-    const std::int64_t n = *count->value<std::int64_t>();
-    if (n < 1 || n > kMaxRuns) Fail(source, key + ".count", "must be >= 1", "give a count >= 1");
+    const double a = RangeEnd(*from, source, key + ".from");
+    const double b = RangeEnd(*to, source, key + ".to");
+    const std::int64_t n = count->as_integer()->get();
+    if (n < 1 || n > kMaxRuns) {
+      Fail(source,
+           key + ".count",
+           "must be between 1 and 10^7, got " + std::to_string(n),
+           "give a count in [1, 10000000]");
+    }
     for (std::int64_t k = 0; k < n; ++k) {
       // Inclusive linspace; the end points are exact.
       const double v =

@@ -402,6 +402,8 @@ TEST_F(CliTest, SigintWritesOutputsAndExits130) {
           "--set",
           "simulation.t_end=1e7",
           "--set",
+          "simulation.output_dt=100",  // 10^5 samples, below kMaxOutputSamples
+          "--set",
           "simulation.converge_tol=0",
           "--no-detect-cycles",  // the gamma = 1 cycle would end the run at t ~ 400
           static_cast<char*>(nullptr));

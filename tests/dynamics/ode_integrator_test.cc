@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -365,6 +366,61 @@ TEST(DormandPrinceStatus, ToStringNamesEveryStatus) {
   EXPECT_STREQ(ToString(OdeStatus::kTEnd), "t_end");
   EXPECT_STREQ(ToString(OdeStatus::kFailed), "failed");
   EXPECT_STREQ(ToString(OdeStatus::kInterrupted), "interrupted");
+}
+
+// ---------------------------------------------------------------------------
+// Output limits
+
+TEST(DormandPrinceOutput, RejectsMoreThanTheMaximumNumberOfSamples) {
+  const OdeOptions options = Options(1.0, 1.0 / kMaxOutputSamples, 1e-8);
+  try {
+    IntegrateDormandPrince(Decay, {1.0}, options, nullptr);
+    FAIL() << "accepted output_dt giving more than kMaxOutputSamples samples";
+  } catch (const std::invalid_argument& error) {
+    EXPECT_NE(std::string(error.what()).find("output_dt"), std::string::npos) << error.what();
+  }
+  // 1e-300 was an endless loop holding gigabytes.
+  EXPECT_THROW(IntegrateDormandPrince(Decay, {1.0}, Options(1.0, 1e-300, 1e-8), nullptr),
+               std::invalid_argument);
+  // Just below the limit is accepted.
+  std::vector<Sample> samples;
+  IntegrateDormandPrince(PolynomialField({0.0}),
+                         {1.0},
+                         Options(1.0, 2.0 / kMaxOutputSamples, 1e-8),
+                         Recorder(&samples));
+  EXPECT_EQ(samples.size(), static_cast<std::size_t>(kMaxOutputSamples / 2) + 1);
+}
+
+TEST(DormandPrinceOutput, CancelIsHonouredInsideAStepWithManySamples) {
+  // x' = 0 from a first step of the whole interval: all 250001 samples
+  // fall inside one step. A cancel request must end the run within
+  // kSamplesPerCancelPoll samples, not after the step.
+  std::vector<Sample> samples;
+  long polls = 0;
+  OdeOptions options = Options(1.0, 4e-6, 1e-8);
+  options.initial_dt = 1.0;  // exact for x' = 0, so accepted
+  const OdeSummary summary = IntegrateDormandPrince(
+      PolynomialField({0.0}), {1.0}, options, Recorder(&samples), [&polls](double) {
+        ++polls;
+        return true;
+      });
+  EXPECT_EQ(summary.status, OdeStatus::kInterrupted);
+  EXPECT_EQ(polls, 1);
+  EXPECT_EQ(samples.size(), static_cast<std::size_t>(kSamplesPerCancelPoll) + 1);
+  EXPECT_EQ(summary.t_final, samples.back().t);
+}
+
+// A field that is NaN at the start fails the run: NaN < convergence_tol is
+// false, and so must be the run's claim to have converged.
+TEST(DormandPrinceOutput, NaNFieldIsNeverConverged) {
+  OdeOptions options = Options(1.0, 0.5, 1e-8);
+  options.convergence_tol = 1e-9;
+  const OdeField nan_field = [](double, const OdeVector&, OdeVector& dxdt) {
+    dxdt[0] = std::numeric_limits<double>::quiet_NaN();
+  };
+  const OdeSummary summary = IntegrateDormandPrince(nan_field, {1.0}, options, nullptr);
+  EXPECT_EQ(summary.status, OdeStatus::kFailed);
+  EXPECT_NE(summary.reason.find("not finite"), std::string::npos) << summary.reason;
 }
 
 }  // namespace

@@ -46,6 +46,9 @@ constexpr double kFdFloor = 1e-9;
 //   straddle a topology change, where f is only C^1 and FD is first order.
 constexpr double kMinEdgeLength = 0.5;
 
+const double kSigmaMin = kMinSigmaToDiameter * kSide * std::sqrt(2.0);
+const double kSigmaMax = kMaxSigmaToDiameter * kSide * std::sqrt(2.0);
+
 ConvexPolygon Square() { return ConvexPolygon({{0, 0}, {kSide, 0}, {kSide, kSide}, {0, kSide}}); }
 
 struct Case {
@@ -169,6 +172,11 @@ const Config kConfigs[] = {
     {"6v4_mixed_boundary", 6, 4, 6.0, 120.0, true},
     {"1v2_single_cell", 1, 2, 10.0, 40.0, true},
     {"4v1", 4, 1, 25.0, 25.0, false},
+    // The ends of the accepted sigma range (game.h: kMinSigmaToDiameter,
+    // kMaxSigmaToDiameter of the diameter 150 sqrt 2), where the adversaries'
+    // blocks are small differences of large terms.
+    {"3v3_sigma_min", 3, 3, kSigmaMin, kSigmaMin, false},
+    {"3v3_sigma_max", 3, 3, kSigmaMax, kSigmaMax, false},
 };
 
 class DerivativesTest : public ::testing::TestWithParam<Config> {};

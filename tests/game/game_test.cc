@@ -350,5 +350,43 @@ TEST(EvaluateGame, RejectsBadStates) {
   EXPECT_THROW(EvaluateGame(wrong_sigma, PaperState()), std::invalid_argument);
 }
 
+// At the ends of the accepted sigma range the masses are the Gaussians'
+// integrals over the domain: 1 each for sigma = 1e-4 D with the centres
+// 30 or more from the edges (the tail beyond 30 / 0.02 sigma is 0), and
+// area / (2 pi sigma^2) (1 - O(D^2 / sigma^2), 1e-8 here) at sigma = 1e4 D.
+TEST(EvaluateGame, MassesAreRightAtTheEndsOfTheSigmaRange) {
+  const double diameter = 150.0 * std::sqrt(2.0);
+  const double lo = kMinSigmaToDiameter * diameter;
+  const double hi = kMaxSigmaToDiameter * diameter;
+  double sum = 0.0;
+  for (double m : EvaluateGame(Square(150.0, {lo, lo, lo}), PaperState()).mass_p) sum += m;
+  EXPECT_NEAR(sum, 3.0, 1e-14 * 3.0);
+  sum = 0.0;
+  for (double m : EvaluateGame(Square(150.0, {hi, hi, hi}), PaperState()).mass_p) sum += m;
+  const double uniform = 3.0 * 150.0 * 150.0 / (2.0 * M_PI * hi * hi);
+  EXPECT_NEAR(sum, uniform, 1e-8 * uniform);
+}
+
+// Outside the accepted ranges EvaluateGame throws, and says the range.
+TEST(EvaluateGame, RejectsSigmaAndGainsOutsideTheAcceptedRange) {
+  const double diameter = 150.0 * std::sqrt(2.0);
+  for (double sigma : {0.5 * kMinSigmaToDiameter * diameter,
+                       2.0 * kMaxSigmaToDiameter * diameter,
+                       1e-310,
+                       1e130}) {
+    try {
+      EvaluateGame(Square(150.0, {20.0, sigma, 20.0}), PaperState());
+      ADD_FAILURE() << "accepted sigma " << sigma;
+    } catch (const std::invalid_argument& error) {
+      EXPECT_NE(std::string(error.what()).find("accepted range"), std::string::npos)
+          << error.what();
+    }
+  }
+  EXPECT_THROW(EvaluateGame(PaperParams(1e101, 1.0), PaperState()), std::invalid_argument);
+  EXPECT_THROW(EvaluateGame(PaperParams(3.0, 1e308), PaperState()), std::invalid_argument);
+  EXPECT_THROW(EvaluateGame(PaperParams(3.0, 1e-101), PaperState()), std::invalid_argument);
+  EXPECT_NO_THROW(EvaluateGame(PaperParams(kMaxGain, kMinGain), PaperState()));
+}
+
 }  // namespace
 }  // namespace covgame

@@ -72,6 +72,43 @@ TEST(SweepParseTest, RejectsBadFilesWithScenarioError) {
       ScenarioError);
 }
 
+// The message of the ScenarioError that ParseSweep throws for `text`.
+std::string SweepErrorOf(const std::string& text) {
+  try {
+    ParseSweep(text, "t.toml", kExamples);
+  } catch (const ScenarioError& error) {
+    return error.what();
+  }
+  ADD_FAILURE() << "accepted: " << text;
+  return "";
+}
+
+TEST(SweepParseTest, RangeEndsKeepSubnormalsAndRejectInexactIntegers) {
+  const std::string base = "base = \"paper_3v3_gamma3.toml\"\n[grid]\n";
+  // A subnormal end point went through a decimal string and std::stod, which
+  // throws out_of_range for it.
+  const SweepSpec spec =
+      ParseSweep(base + "simulation.converge_tol = { from = 5e-324, to = 1e-9, count = 2 }\n",
+                 "t.toml",
+                 kExamples);
+  ASSERT_EQ(spec.size(), 2);
+  EXPECT_EQ(BuildRunScenario(spec, 0).simulation.convergence_tol, 5e-324);
+  const std::string range =
+      SweepErrorOf(base + "agents.gain = { from = 1, to = 9007199254740993, count = 2 }\n");
+  EXPECT_NE(range.find("agents.gain.to: integer 9007199254740993"), std::string::npos) << range;
+  // A listed integer reaches the scenario validator, which names the key.
+  const std::string list = SweepErrorOf(base + "agents.gain = [-9007199254740993]\n");
+  EXPECT_NE(list.find("agents.gain"), std::string::npos) << list;
+  EXPECT_NE(list.find("2^53"), std::string::npos) << list;
+}
+
+TEST(SweepParseTest, RangeCountOutOfBoundsSaysTheBounds) {
+  const std::string message = SweepErrorOf(
+      "base = \"paper_3v3_gamma3.toml\"\n[grid]\n"
+      "agents.gain = { from = 1, to = 2, count = 20000000 }\n");
+  EXPECT_NE(message.find("between 1 and 10^7, got 20000000"), std::string::npos) << message;
+}
+
 TEST(SweepParseTest, RandomTeamsAreSeededPerRunAndInsideTheDomain) {
   const SweepSpec spec = ParseSweep(testing::kSmallSweepText, "test.toml", kExamples);
   const Scenario a = BuildRunScenario(spec, 3);

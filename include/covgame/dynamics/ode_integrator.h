@@ -49,6 +49,17 @@ enum class OdeStatus {
   kInterrupted,  // the step observer returned true
 };
 
+// Most output samples one run may have ((t_end - t_start) / output_dt must
+// stay below it). 10^6 samples is 100 times the longest run of the paper's
+// cases (t_end 1000 at output_dt 0.1) and about 200 MB of trajectory.csv for
+// six sites; more is a mistyped output_dt that would fill memory and disk.
+inline constexpr double kMaxOutputSamples = 1e6;
+
+// Inside one accepted step that covers many output times, on_step is polled
+// after every this many samples, so that a cancel request (SIGINT) is
+// honoured within a fraction of a second even there.
+inline constexpr long kSamplesPerCancelPoll = 1024;
+
 struct OdeOptions {
   double t_start = 0.0;
   double t_end = 1.0;      // > t_start
@@ -114,14 +125,17 @@ const char* ToString(OdeStatus status);
 //      reuses the FSAL stage f(t_n, x_n), so it costs no evaluation;
 //   4. t_n = t_end                   -> kTEnd (the last step is shortened to
 //      land on t_end; the field is never evaluated beyond t_end);
-//   5. on_step(t_n) returns true     -> kInterrupted (t_final = t_n).
+//   5. on_step(t_n) returns true     -> kInterrupted (t_final = t_n);
+//      on_step is also called after every kSamplesPerCancelPoll-th sample
+//      inside one step, and returning true there ends the run at that sample.
 // The convergence test is also applied to x0 (t_final = t_start).
 // A std::invalid_argument thrown by `field` or `on_sample`, or odeint giving
 // up on finding a step size, ends the run with kFailed; the reason names the
 // time and the message. Samples already delivered stay delivered.
 //
 // Throws std::invalid_argument for invalid options (non-finite or
-// non-positive tolerances or output_dt, t_end <= t_start, empty x0).
+// non-positive tolerances or output_dt, t_end <= t_start, empty x0, more
+// than kMaxOutputSamples samples).
 OdeSummary IntegrateDormandPrince(const OdeField& field,
                                   const OdeVector& x0,
                                   const OdeOptions& options,

@@ -20,6 +20,32 @@ struct GameParameters {
   std::vector<double> sigma;  // sigma_j, Sigma_j = sigma_j^2 I; one per adversary
 };
 
+// The accepted range of sigma_j, relative to the domain's diameter D. The
+// closed forms (gaussian_moments.h) work in the frame z = (q - s) / sigma,
+// and the adversaries' blocks of the derivatives (derivatives.h) are
+// differences of terms larger than themselves by (D / sigma)^2 (small sigma)
+// or (sigma / D)^2 (large sigma), so they lose about eps (D / sigma)^2 or
+// eps (sigma / D)^2 of relative accuracy. Over [1e-4, 1e4] D the field
+// and the analytic Jacobian agree with central differences to 4e-8 relative;
+// at 1e5 D the Jacobian is off by 6e-6 and at 1e7 D by 4 %, and far beyond
+// (sigma^2 underflowing or (D / sigma)^2 overflowing, near 1e-150 D and 1e65 D)
+// masses and velocities are zero, NaN or wrong. The paper's cases have
+// sigma ~ 0.1 D.
+inline constexpr double kMinSigmaToDiameter = 1e-4;
+inline constexpr double kMaxSigmaToDiameter = 1e4;
+
+// The accepted range of the gains k_p and k_s. The gains only scale the
+// field, its Jacobian and dH/dt (which is k m |c - p|^2, up to N D^2 k),
+// so any gain is exact until a product overflows or underflows; with
+// coordinates up to kMaxCoordinate (lengths cubed up to 1e300), 1e+-100
+// keeps every product of a gain and lengths within double range.
+inline constexpr double kMinGain = 1e-100;
+inline constexpr double kMaxGain = 1e100;
+
+// Largest accepted |coordinate| of a domain vertex: the third moments of the
+// Gaussians (gaussian_moments.h) scale as length^3, which stays below 1e300.
+inline constexpr double kMaxCoordinate = 1e100;
+
 // State x = [P; S].
 struct GameState {
   Points p;  // p_i, i = 1..M
@@ -79,8 +105,11 @@ struct GameEvaluation {
 };
 
 // Evaluates the game. Throws std::invalid_argument for a state that has no
-// partition (an agent outside the domain, coincident agents) or mismatched
-// sizes (sigma.size() != N).
+// partition (an agent outside the domain, coincident agents, a NaN
+// coordinate), for M = 0 or N = 0, mismatched sizes (sigma.size() != N), a
+// sigma_j outside [kMinSigmaToDiameter, kMaxSigmaToDiameter] D or a gain
+// outside [kMinGain, kMaxGain] (the messages give the range). Never returns
+// a non-finite H, mass, centroid or velocity.
 GameEvaluation EvaluateGame(const GameParameters& params, const GameState& state);
 
 // The closed-loop field f(x) = [k_p (C^p - P); k_s (C^s - S)] in the flat
