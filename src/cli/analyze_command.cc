@@ -14,6 +14,7 @@
 #include "commands.h"
 #include "covgame/analysis/pipeline.h"
 #include "covgame/io/analysis_directory.h"
+#include "covgame/io/atomic_write.h"
 #include "covgame/io/run_directory.h"
 #include "covgame/io/scenario.h"
 
@@ -86,6 +87,7 @@ void PrintSummary(const AnalysisResult& result, const std::string& out_dir, doub
 void RunAnalyze(const AnalyzeArguments& arguments) {
   const Scenario scenario = LoadScenario(arguments.scenario_path, ParseSetArguments(arguments.set));
   if (arguments.out_dir.empty()) throw UserError("--out: empty directory name; give --out DIR");
+  CheckOutputDirectory(arguments.out_dir);  // fail now, not after the integration
   AnalysisOptions options;
   std::tie(options.gamma_lo, options.gamma_hi) =
       ParseRange("--gamma-range", arguments.gamma_range, "0.5:5");

@@ -17,6 +17,7 @@
 #include "commands.h"
 #include "covgame/dynamics/simulation.h"
 #include "covgame/game/game.h"
+#include "covgame/io/atomic_write.h"
 #include "covgame/io/run_directory.h"
 #include "covgame/io/scenario.h"
 
@@ -89,18 +90,18 @@ void PrintSummary(const SimulateArguments& arguments,
 void RunSimulate(const SimulateArguments& arguments) {
   const Scenario scenario = LoadScenario(arguments.scenario_path, ParseSetArguments(arguments.set));
   if (arguments.out_dir.empty()) throw UserError("--out: empty directory name; give --out DIR");
+  CheckOutputDirectory(arguments.out_dir);  // fail now, not after the integration
 
   SimulationOptions options = scenario.simulation;
   options.progress = !arguments.quiet && isatty(STDERR_FILENO) == 1;
   options.detect_cycles = !arguments.no_detect_cycles;
 
   const auto start = std::chrono::steady_clock::now();
-  SimulationResult result;
-  {
-    InterruptGuard guard;
-    result = Simulate(
-        scenario.params, scenario.initial, options, [] { return interrupt_requested != 0; });
-  }
+  // The guard covers the writing of the outputs too: a Ctrl-C then only
+  // sets the exit status, and the outputs are complete.
+  InterruptGuard guard;
+  const SimulationResult result =
+      Simulate(scenario.params, scenario.initial, options, [] { return interrupt_requested != 0; });
   const double wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
@@ -112,7 +113,9 @@ void RunSimulate(const SimulateArguments& arguments) {
   WriteSimulationOutputs(arguments.out_dir, scenario, result, final_pointer);
   if (!arguments.quiet) PrintSummary(arguments, result, final_pointer, wall_seconds);
 
-  if (result.status == SimulationStatus::kInterrupted) SetExitCode(kInterruptedExit);
+  if (result.status == SimulationStatus::kInterrupted || interrupt_requested != 0) {
+    SetExitCode(kInterruptedExit);
+  }
   if (result.status == SimulationStatus::kFailed) SetExitCode(kSimulationFailedExit);
 }
 

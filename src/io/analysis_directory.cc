@@ -11,6 +11,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "covgame/io/atomic_write.h"
 #include "internal/csv.h"
 #include "internal/number_format.h"
 #include "run_directory_json.h"
@@ -227,6 +228,7 @@ bool IsAnalysisDir(const fs::path& dir) {
 AnalysisData LoadAnalysisDir(const fs::path& dir) {
   AnalysisData data;
   data.dir = dir;
+  RecoverInterruptedWrites(dir.string());  // read a set written together
   const fs::path file = dir / kAnalysisFileName;
   json root;
   try {

@@ -11,6 +11,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "covgame/io/atomic_write.h"
 #include "internal/csv.h"
 #include "internal/number_format.h"
 #include "run_directory_json.h"
@@ -263,6 +264,9 @@ RunData LoadRunDir(const fs::path& run_dir) {
     throw RunDirError(run_dir.string() +
                       ": not a directory (expected the --out directory of `covgame simulate`)");
   }
+  // A write killed half-way is rolled back first: the pair read is always
+  // one written together.
+  RecoverInterruptedWrites(run_dir.string());
   const fs::path summary_path = run_dir / kSummaryFile;
   json summary;
   try {
