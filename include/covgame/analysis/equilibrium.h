@@ -27,6 +27,7 @@ enum class NewtonStatus {
   kSingularJacobian,  // the Jacobian's reciprocal condition number < kSingularRcond
   kLeftDomain,        // every trial point of a line search (or the start) had no
                       // partition: an agent outside Omega or coincident agents
+                      // (also a NaN start, or parameters EvaluateGame rejects)
   kLineSearchFailed,  // no step length >= min_step_length decreased ||f||^2
 };
 

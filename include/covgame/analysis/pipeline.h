@@ -64,7 +64,13 @@ struct AnalysisResult {
 // given), Newton, and at a converged equilibrium the Nash test, the
 // eigenvalues at the scenario's gains and the gamma scan.
 // Throws std::invalid_argument for invalid options or a `start` of the wrong
-// size; outcomes are in the result.
+// size; outcomes are in the result. Contract on any state and parameters
+// (tests/experiments/contract_test.cc): never a crash; a degenerate state
+// (coincident agents, a site outside the domain, NaN coordinates, M = 0,
+// N = 0, sigma or gains outside the ranges of game.h) gives a failed
+// pre-simulation and a Newton status other than kConverged, or
+// std::invalid_argument from the evaluation of the start; `evaluation` is
+// set, and finite, only when Newton converged.
 AnalysisResult AnalyzeGame(const GameParameters& params,
                            const GameState& initial,
                            const SimulationOptions& simulation,

@@ -100,6 +100,13 @@ SimulationResult SimulateSystem(const AutonomousSystem& system,
 // The 2-D game from `initial` under `params`: F = GameField, H and
 // lyapunov_ratio from EvaluateGame. An agent leaving the domain or
 // coincident agents end the run with kFailed.
+// Contract on any input (tests/experiments/contract_test.cc): throws only
+// std::invalid_argument, for invalid options (including more than
+// kMaxOutputSamples samples, ode_integrator.h); a state or parameters that
+// EvaluateGame rejects (coincident agents, a site outside the domain, a NaN
+// coordinate, M = 0, N = 0, sigma or a gain outside the accepted ranges of
+// game.h) end the run with kFailed and a reason. kConverged, kTEnd and
+// kPeriodic carry finite samples only: a NaN field fails the run.
 SimulationResult Simulate(const GameParameters& params,
                           const GameState& initial,
                           const SimulationOptions& options,
