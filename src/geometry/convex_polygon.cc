@@ -209,7 +209,9 @@ double ConvexPolygon::EdgeDistance(int k, const Vec2& q) const {
 
 bool ConvexPolygon::Contains(const Vec2& q, double tolerance) const {
   for (int k = 0; k < size(); ++k) {
-    if (EdgeDistance(k, q) < -tolerance) return false;
+    // Written so that a NaN distance is outside: a NaN point, or one so far
+    // out that the cross product overflows to inf - inf.
+    if (!(EdgeDistance(k, q) >= -tolerance)) return false;
   }
   return true;
 }

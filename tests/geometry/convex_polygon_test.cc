@@ -156,6 +156,19 @@ TEST(ConvexPolygon, ContainsWithAndWithoutSlack) {
   EXPECT_FALSE(triangle.Contains({1, -1e-7}, 1e-8));
 }
 
+// A point so far out that the edge cross products overflow (inf - inf is
+// NaN) is outside, and so is a NaN point. Found by tests/fuzz/fuzz_voronoi:
+// the clipped Voronoi accepted such a site and built cells for it.
+TEST(ConvexPolygon, ContainsIsFalseWhenTheDistanceOverflows) {
+  const ConvexPolygon triangle({{408.00456975157812, -480.11510929223738},
+                                {247.35137372187177, -432.53989152156737},
+                                {226.67769857820366, -515.05254718201923}});
+  EXPECT_FALSE(triangle.Contains({-1.4543985649284726e308, -8.217776581336017e307}));
+  EXPECT_FALSE(triangle.Contains({-1.4543985649284726e308, -8.217776581336017e307}, 1e-9));
+  EXPECT_FALSE(triangle.Contains({std::nan(""), 0.0}));
+  EXPECT_TRUE(triangle.Contains(triangle.centroid()));
+}
+
 TEST(ConvexPolygon, EdgeDistanceIsSignedPositiveInside) {
   const ConvexPolygon square(Square(2.0));
   // Edge 0 runs along y = 0; edge 1 along x = 2.

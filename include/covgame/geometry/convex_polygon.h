@@ -37,7 +37,7 @@ class ConvexPolygon {
   Vec2 centroid() const { return centroid_; }
 
   // True when q lies in the closed polygon, with a slack of `tolerance`
-  // (a length) outside each edge.
+  // (a length) outside each edge. False for a point with a NaN coordinate.
   bool Contains(const Vec2& q, double tolerance = 0.0) const;
 
   // Signed distance from q to the line of edge k: positive inside.
