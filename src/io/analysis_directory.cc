@@ -4,8 +4,10 @@
 
 #include <cerrno>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <sstream>
@@ -224,6 +226,18 @@ bool IsAnalysisDir(const fs::path& dir) {
          fs::is_regular_file(dir / kLociFileName, error);
 }
 
+// A count of eigenvalues as the writer writes it: a non-negative integer.
+// (get<int>() of a float converts it, which is undefined behaviour for a
+// value beyond int's range.)
+int EigenvalueCount(const json& value, const fs::path& file, const std::string& key) {
+  if (!value.is_number_unsigned() ||
+      value.get<std::uint64_t>() > static_cast<std::uint64_t>(std::numeric_limits<int>::max())) {
+    throw RunDirError(file.string() + ": bifurcations: " + key +
+                      " must be a non-negative integer count of eigenvalues");
+  }
+  return static_cast<int>(value.get<std::uint64_t>());
+}
+
 AnalysisData LoadAnalysisDir(const fs::path& dir) {
   AnalysisData data;
   data.dir = dir;
@@ -251,8 +265,8 @@ AnalysisData LoadAnalysisDir(const fs::path& dir) {
       bifurcation.gamma = b.at("gamma").get<double>();
       bifurcation.omega = b.at("omega").get<double>();
       bifurcation.real_part = b.at("real_part").get<double>();
-      bifurcation.unstable_below = b.at("unstable_below").get<int>();
-      bifurcation.unstable_above = b.at("unstable_above").get<int>();
+      bifurcation.unstable_below = EigenvalueCount(b.at("unstable_below"), file, "unstable_below");
+      bifurcation.unstable_above = EigenvalueCount(b.at("unstable_above"), file, "unstable_above");
       bifurcation.direction = b.at("direction").get<std::string>();
       data.bifurcations.push_back(bifurcation);
     }

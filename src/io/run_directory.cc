@@ -267,7 +267,7 @@ RunData LoadRunDir(const fs::path& run_dir) {
   json summary;
   try {
     summary = json::parse(ReadWholeFile(summary_path));
-  } catch (const json::parse_error& error) {
+  } catch (const json::exception& error) {  // parse_error, or out_of_range for 1e999
     throw RunDirError(summary_path.string() + ": invalid JSON: " + error.what());
   }
   Trajectory trajectory = ReadTrajectory(run_dir / kTrajectoryFile);

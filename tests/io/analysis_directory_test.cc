@@ -136,6 +136,29 @@ TEST(AnalysisDirectoryTest, MalformedLociNameTheLine) {
   }
 }
 
+// The eigenvalue counts of a bifurcation are integers as written; a float
+// (1e20 overflows int: converting it was undefined behaviour) or a
+// negative number is a RunDirError. Found while writing
+// tests/fuzz/fuzz_analysis_dir (UBSan: float-cast-overflow).
+TEST(AnalysisDirectoryTest, BifurcationCountsMustBeNonNegativeIntegers) {
+  const Scenario scenario = ShortScenario();
+  for (const char* bad : {"1e20", "2.5", "-1"}) {
+    SCOPED_TRACE(bad);
+    ScratchDir scratch;
+    WriteAnalysisOutputs(scratch.path().string(), scenario, SyntheticAnalysis(scenario));
+    nlohmann::json json = nlohmann::json::parse(ReadFile(scratch.path() / kAnalysisFileName));
+    json["bifurcations"][0]["unstable_below"] = nlohmann::json::parse(bad);
+    std::ofstream(scratch.path() / kAnalysisFileName) << json.dump(2);
+    try {
+      LoadAnalysisDir(scratch.path());
+      ADD_FAILURE() << "expected RunDirError";
+    } catch (const RunDirError& error) {
+      EXPECT_NE(std::string(error.what()).find("unstable_below"), std::string::npos)
+          << error.what();
+    }
+  }
+}
+
 TEST(LoadStartStateTest, ReadsEveryDocumentedForm) {
   const Scenario scenario = ShortScenario();
   ScratchDir scratch;

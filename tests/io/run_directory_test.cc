@@ -148,6 +148,17 @@ TEST(LoadRunDirTest, ErrorsNameTheFileAndTheProblem) {
       << LoadError(run);
 }
 
+// A number beyond the double range in summary.json is a RunDirError, not the
+// JSON library's out_of_range (found by tests/fuzz/fuzz_run_dir).
+TEST(LoadRunDirTest, NumberOverflowInSummaryIsARunDirError) {
+  ScratchDir scratch;
+  const fs::path run = scratch.path() / "run";
+  fs::create_directories(run);
+  fs::copy_file(SharedRunDir() / "trajectory.csv", run / "trajectory.csv");
+  std::ofstream(run / "summary.json") << R"({"status": "converged", "t_final": 1e999})";
+  EXPECT_NE(LoadError(run).find("summary.json: invalid JSON"), std::string::npos) << LoadError(run);
+}
+
 // The reader takes exactly the keys the writer writes: the gains under
 // scenario.agents / scenario.adversaries and one sigma per adversary.
 TEST(LoadRunDirTest, RejectsKeysTheWriterDoesNotWrite) {
