@@ -8,7 +8,8 @@ endif()
 
 option(COVGAME_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(COVGAME_BUILD_BENCHMARKS "Build the Google Benchmark suite" ON)
-option(COVGAME_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
+option(COVGAME_SANITIZE "Build with address and undefined-behaviour sanitizers (UB is fatal)" OFF)
+option(COVGAME_BUILD_FUZZERS "Build the libFuzzer targets of tests/fuzz (clang; implies the sanitizers)" OFF)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Boost 1.74 REQUIRED)  # header-only parts: Math, Odeint
@@ -27,9 +28,17 @@ function(covgame_warnings target)
   if(COVGAME_TOP_LEVEL)
     target_compile_options(${target} PRIVATE -Wall -Wextra -Wshadow)
   endif()
-  if(COVGAME_SANITIZE)
-    target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer)
+  if(COVGAME_SANITIZE OR COVGAME_BUILD_FUZZERS)
+    # -fno-sanitize-recover: undefined behaviour aborts, so a test or a fuzz
+    # run that meets it fails instead of printing a warning and passing.
+    target_compile_options(${target} PRIVATE -fsanitize=address,undefined
+                           -fno-sanitize-recover=all -fno-omit-frame-pointer)
     target_link_options(${target} PRIVATE -fsanitize=address,undefined)
+  endif()
+  if(COVGAME_BUILD_FUZZERS)
+    # Coverage feedback for libFuzzer in the library and its tests; the fuzz
+    # executables link the fuzzer runtime (tests/fuzz/CMakeLists.txt).
+    target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link)
   endif()
 endfunction()
 
@@ -88,6 +97,9 @@ if(COVGAME_BUILD_TESTS)
 endif()
 if(COVGAME_BUILD_BENCHMARKS)
   add_subdirectory(bench)
+endif()
+if(COVGAME_BUILD_FUZZERS)
+  add_subdirectory(tests/fuzz)
 endif()
 
 include(GNUInstallDirs)
