@@ -16,6 +16,7 @@ packages=(
   libgtest-dev libbenchmark-dev clang-format
   gnuplot-nox ffmpeg chromium nodejs auto-07p
   libopenmpi-dev openmpi-bin
+  clang-14 libclang-rt-14-dev llvm-14  # sanitizer and fuzz builds (.ci/run, scripts/fuzz.sh)
 )
 
 missing=()
