@@ -70,7 +70,12 @@ void CheckMoments(const Points& polygon, const Vec2& s, double sigma) {
       "moment not finite");
   const Scaled m = Scale(raw, sigma);
   FUZZ_CHECK(m.m0 >= -kMomentAbs && m.m0 <= 1.0 + kMomentAbs, "m0 = " + fuzz::Num(m.m0));
-  FUZZ_CHECK(m.m0 <= GaussianMassUpperBound(polygon, s, sigma) + kMomentAbs, "m0 above its bound");
+  double radius = 0.0;
+  for (const Vec2& v : polygon) radius = std::max(radius, (v - s).norm() / sigma);
+  const double same_region = kMomentAbs + kRoundingPerRadius * radius;
+  // The bound's distance and the moments see the same vertices, each to its
+  // own rounding.
+  FUZZ_CHECK(m.m0 <= GaussianMassUpperBound(polygon, s, sigma) + same_region, "m0 above its bound");
   FUZZ_CHECK(std::abs(m.m2(0, 1) - m.m2(1, 0)) <= kMomentAbs, "m2 not symmetric");
   FUZZ_CHECK(m.m2(0, 0) >= -kMomentAbs && m.m2(1, 1) >= -kMomentAbs, "m2 diagonal negative");
   // Cauchy-Schwarz: (int x phi)^2 <= int phi * int x^2 phi, per axis.
@@ -80,10 +85,6 @@ void CheckMoments(const Points& polygon, const Vec2& s, double sigma) {
   }
   FUZZ_CHECK(m.m2(0, 1) * m.m2(0, 1) <= m.m2(0, 0) * m.m2(1, 1) + 4 * kMomentAbs,
              "m2 not positive semidefinite");
-
-  double radius = 0.0;
-  for (const Vec2& v : polygon) radius = std::max(radius, (v - s).norm() / sigma);
-  const double same_region = kMomentAbs + kRoundingPerRadius * radius;
 
   Points reversed(polygon.rbegin(), polygon.rend());
   const Scaled r = Scale(GaussianPolygonMoments(reversed, s, sigma), sigma);

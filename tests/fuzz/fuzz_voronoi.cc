@@ -93,6 +93,10 @@ void CheckPartition(const ConvexPolygon& domain,
     const VoronoiCell& cell = cells[i];
     const int n = static_cast<int>(cell.vertices.size());
     const std::string name = "cell " + std::to_string(i) + ": ";
+    // A site outside the domain by less than kSiteOutsideTolerance counts as
+    // inside, but the part of the domain nearest to it may be empty (e.g. two
+    // sites 1e-10 diameters beyond a vertex, next to a site on it).
+    if (n == 0 && !domain.Contains(sites[i])) continue;
     FUZZ_CHECK(n >= 3, name + "fewer than 3 vertices");
     FUZZ_CHECK(cell.edge_neighbor.size() == cell.vertices.size() &&
                    cell.edge_domain_side.size() == cell.vertices.size(),
