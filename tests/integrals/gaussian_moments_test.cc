@@ -319,7 +319,11 @@ TEST(SegmentIntegrals, MatchAdaptiveReference) {
   };
   const Vec2 s(0.0, 0.0);
   for (double sigma : {0.01, 0.3, 2.0, 500.0}) {
-    for (const auto& [a, b] : segments) {
+    for (const auto& segment : segments) {
+      // Named copies, not a structured binding: clang 14 (the sanitizer
+      // build) cannot capture a structured binding in a lambda.
+      const Vec2 a = segment.first;
+      const Vec2 b = segment.second;
       SCOPED_TRACE("sigma=" + std::to_string(sigma));
       const SegmentIntegrals got = GaussianSegmentIntegrals(a, b, s, sigma);
       const Real len = (b - a).norm();
