@@ -277,6 +277,10 @@ RunData LoadRunDir(const fs::path& run_dir) {
   ConvexPolygon domain = ReadDomain(summary, summary_path);
   const double k_p = NumberAt(summary, "scenario.agents.gain", summary_path);
   const double k_s = NumberAt(summary, "scenario.adversaries.gain", summary_path);
+  if (!(k_p > 0.0 && k_s > 0.0)) {  // the writer writes validated gains
+    throw RunDirError(summary_path.string() + ": scenario.agents.gain and " +
+                      "scenario.adversaries.gain must be > 0");
+  }
   std::vector<double> sigma = ReadSigma(summary, N, summary_path);
   if (const json* agents = FindKey(summary, "final.agents");
       agents && agents->is_array() && static_cast<int>(agents->size()) != M) {

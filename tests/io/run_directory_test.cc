@@ -170,6 +170,14 @@ TEST(LoadRunDirTest, RejectsKeysTheWriterDoesNotWrite) {
   EXPECT_NE(LoadError(gain_elsewhere).find("scenario.agents.gain"), std::string::npos)
       << LoadError(gain_elsewhere);
 
+  // A gain the writer never writes (found by tests/fuzz/fuzz_run_dir).
+  ScratchDir scratch_gain;
+  const fs::path negative_gain = EditedRunDir(scratch_gain, [](nlohmann::json& summary) {
+    summary["scenario"]["adversaries"]["gain"] = -1.0;
+  });
+  EXPECT_NE(LoadError(negative_gain).find("must be > 0"), std::string::npos)
+      << LoadError(negative_gain);
+
   ScratchDir scratch2;
   const fs::path scalar_sigma = EditedRunDir(scratch2, [](nlohmann::json& summary) {
     summary["scenario"]["adversaries"]["sigma"] = 20.0;
