@@ -27,8 +27,10 @@ namespace {
 // term, which is of the order of the moment itself.
 constexpr double kMomentAbs = 1e-12;
 // The pieces of a cut and the reversed polygon are the same regions only up
-// to the rounding of the standardised vertices z = (v - s) / sigma, which is
-// eps |z|: an edge moves by up to eps R (R = the largest |z|), and each
+// to the rounding of the vertices: eps |z| for z = (v - s) / sigma, and eps
+// |v| / sigma for the median's midpoint, rounded in absolute coordinates
+// (measured: 2.8e-6 for a sliver at |v| = 1.2e6, sigma = 5e-6). An edge
+// moves by up to eps R (R = the largest of these over sigma), and each
 // moment, an integral of a function bounded by ~1 near the edge, by about
 // that much. Measured: 3.3e-11 for a square of 7e5 sigma cut through its
 // centre (eps R = 2.2e-10).
@@ -71,7 +73,8 @@ void CheckMoments(const Points& polygon, const Vec2& s, double sigma) {
   const Scaled m = Scale(raw, sigma);
   FUZZ_CHECK(m.m0 >= -kMomentAbs && m.m0 <= 1.0 + kMomentAbs, "m0 = " + fuzz::Num(m.m0));
   double radius = 0.0;
-  for (const Vec2& v : polygon) radius = std::max(radius, (v - s).norm() / sigma);
+  for (const Vec2& v : polygon) radius = std::max({radius, (v - s).norm(), v.norm()});
+  radius /= sigma;
   const double same_region = kMomentAbs + kRoundingPerRadius * radius;
   // The bound's distance and the moments see the same vertices, each to its
   // own rounding.
