@@ -10,7 +10,8 @@ endif()
 # that adds covgame with add_subdirectory gets the library and the CLI only.
 option(COVGAME_BUILD_TESTS "Build the GoogleTest suite" ${PROJECT_IS_TOP_LEVEL})
 option(COVGAME_BUILD_BENCHMARKS "Build the Google Benchmark suite" ${PROJECT_IS_TOP_LEVEL})
-option(COVGAME_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
+option(COVGAME_SANITIZE "Build with address and undefined-behaviour sanitizers (UB is fatal)" OFF)
+option(COVGAME_BUILD_FUZZERS "Build the libFuzzer targets of tests/fuzz (clang; implies the sanitizers)" OFF)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Boost 1.74 REQUIRED)  # header-only parts: Math, Odeint
@@ -29,9 +30,17 @@ function(covgame_warnings target)
   if(COVGAME_TOP_LEVEL)
     target_compile_options(${target} PRIVATE -Wall -Wextra -Wshadow)
   endif()
-  if(COVGAME_SANITIZE)
-    target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer)
+  if(COVGAME_SANITIZE OR COVGAME_BUILD_FUZZERS)
+    # -fno-sanitize-recover: undefined behaviour aborts, so a test or a fuzz
+    # run that meets it fails instead of printing a warning and passing.
+    target_compile_options(${target} PRIVATE -fsanitize=address,undefined
+                           -fno-sanitize-recover=all -fno-omit-frame-pointer)
     target_link_options(${target} PRIVATE -fsanitize=address,undefined)
+  endif()
+  if(COVGAME_BUILD_FUZZERS)
+    # Coverage feedback for libFuzzer in the library and its tests; the fuzz
+    # executables link the fuzzer runtime (tests/fuzz/CMakeLists.txt).
+    target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link)
   endif()
 endfunction()
 
@@ -124,6 +133,9 @@ if(COVGAME_BUILD_TESTS)
 endif()
 if(COVGAME_BUILD_BENCHMARKS)
   add_subdirectory(bench)
+endif()
+if(COVGAME_BUILD_FUZZERS)
+  add_subdirectory(tests/fuzz)
 endif()
 
 # ---- install: the CLI, the headers, the library as a CMake package ----

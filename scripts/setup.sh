@@ -20,6 +20,7 @@ packages=(
   pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib
   python3-venv python3-pip python3-setuptools python3-wheel
   jupyter-nbconvert python3-nbconvert python3-ipykernel
+  clang-14 libclang-rt-14-dev llvm-14  # sanitizer and fuzz builds (.ci/run, scripts/fuzz.sh)
 )
 
 missing=()

@@ -277,7 +277,7 @@ RunData LoadRunDir(const fs::path& run_dir) {
   json summary;
   try {
     summary = json::parse(ReadWholeFile(summary_path));
-  } catch (const json::parse_error& error) {
+  } catch (const json::exception& error) {  // parse_error, or out_of_range for 1e999
     throw RunDirError(summary_path.string() + ": invalid JSON: " + error.what());
   }
   Trajectory trajectory = ReadTrajectory(run_dir / kTrajectoryFile);
@@ -287,6 +287,10 @@ RunData LoadRunDir(const fs::path& run_dir) {
   ConvexPolygon domain = ReadDomain(summary, summary_path);
   const double k_p = NumberAt(summary, "scenario.agents.gain", summary_path);
   const double k_s = NumberAt(summary, "scenario.adversaries.gain", summary_path);
+  if (!(k_p > 0.0 && k_s > 0.0)) {  // the writer writes validated gains
+    throw RunDirError(summary_path.string() + ": scenario.agents.gain and " +
+                      "scenario.adversaries.gain must be > 0");
+  }
   std::vector<double> sigma = ReadSigma(summary, N, summary_path);
   if (const json* agents = FindKey(summary, "final.agents");
       agents && agents->is_array() && static_cast<int>(agents->size()) != M) {

@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# The sanitizer job: the library, the CLI, the unit tests and the fuzz
+# targets built with clang, ASan + UBSan (undefined behaviour is fatal) and
+# libFuzzer coverage at -O1 in build-asan; the tests run under the
+# sanitizers, then the CI fuzz targets for FUZZ_SECONDS each, two at a time.
+# Not run under the sanitizers: the browser test (Chromium is not
+# sanitized), the format check, the Python package and notebook (the
+# interpreter is not sanitized) and the CMake package consumer (it links with
+# g++). LeakSanitizer ignores only Open MPI's own leaks (tests/sanitizers/lsan.supp).
+#
+# Usage: bash scripts/sanitize.sh      (after scripts/setup.sh has installed clang)
+# Environment: FUZZ_SECONDS (default 60), JOBS (default 2).
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+
+export LSAN_OPTIONS="suppressions=$PWD/tests/sanitizers/lsan.supp:print_suppressions=0"
+export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -gline-tables-only" -DCMAKE_CXX_COMPILER=clang++-14 \
+  -DCOVGAME_SANITIZE=ON -DCOVGAME_BUILD_FUZZERS=ON -DCOVGAME_BUILD_BENCHMARKS=OFF \
+  -DCOVGAME_PYTHON=OFF >/dev/null
+cmake --build build-asan -j"${JOBS:-2}"
+ctest --test-dir build-asan --output-on-failure -j"${JOBS:-2}" \
+  -E '^(viewer_browser_test|clang_format_check|cmake_package_consumer)$'
+
+# The fuzz targets whose long runs were clean. moments and voronoi still
+# have open findings (docs/architecture.md, "Testing"), so they run only by
+# hand (bash scripts/fuzz.sh moments 600) until those are fixed.
+ci_targets=(scenario sweep run_dir analysis_dir sweep_results)
+status=0
+for ((k = 0; k < ${#ci_targets[@]}; k += 2)); do
+  pids=()
+  for t in "${ci_targets[@]:k:2}"; do
+    BUILD_DIR=build-asan bash scripts/fuzz.sh "$t" "${FUZZ_SECONDS:-60}" &
+    pids+=($!)
+  done
+  for pid in "${pids[@]}"; do wait "$pid" || status=1; done
+done
+exit "$status"
