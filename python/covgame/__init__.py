@@ -132,13 +132,16 @@ def load_scenario(path: str, overrides: Optional[Mapping[str, Any]] = None) -> S
     return Scenario(_path=str(path), _overrides=pairs)
 
 
-def evaluate(scenario: Scenario, P: Any = None, S: Any = None) -> dict:
+def evaluate(scenario: Scenario, P: Any = None, S: Any = None) -> "_covgame.Evaluation":
     """The game at a state (default: the scenario's initial one).
 
     Returns H (eq. H), masses m_i, centroids c^p_i, weighted_masses
     sum_i m_hat_ij, adversary_centroids c^s_j, velocity_p/velocity_s
     (eqs. up, us), grad_H_p/grad_H_s, lyapunov_ratio (eq. gammac, corrected),
-    cells (a list of (k, 2) vertex arrays) and json (what ``covgame eval`` prints).
+    cells (a list of (k, 2) vertex arrays) and json (the text ``covgame eval``
+    prints). Read them as ``game["H"]`` or ``game.H``; ``game.to_dict()``
+    gives a dict. Arrays are made when a field is read, so an evaluation
+    costs little more than the library call.
     """
     return _covgame.evaluate(scenario._core, P, S)
 

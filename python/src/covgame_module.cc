@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <functional>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -95,38 +96,59 @@ GameState FlatState(const Scenario& scenario, const Eigen::VectorXd& x) {
   return GameState::Unflatten(x, M, N);
 }
 
-py::dict EvaluationDict(const GameState& state, const GameEvaluation& e) {
-  py::dict d;
-  d["H"] = e.H;
-  d["masses"] = ToArray(e.mass_p);
-  d["centroids"] = ToArray(e.centroid_p);
-  d["weighted_masses"] = ToArray(e.weighted_mass_s);
-  d["adversary_centroids"] = ToArray(e.centroid_s);
-  d["velocity_p"] = ToArray(e.velocity_p);
-  d["velocity_s"] = ToArray(e.velocity_s);
-  d["grad_H_p"] = ToArray(e.grad_H_p);
-  d["grad_H_s"] = ToArray(e.grad_H_s);
-  d["dHdt_agents"] = e.dHdt_agents;
-  d["dHdt_adversaries"] = e.dHdt_adversaries;
-  d["lyapunov_ratio"] = e.lyapunov_ratio;
-  d["underflow_cells"] = e.underflow_cells;
-  py::list cells;
-  for (const VoronoiCell& cell : e.cells) cells.append(ToArray(cell.vertices));
-  d["cells"] = cells;
-  d["json"] = EvalJson(state, e);
-  return d;
+// The result of evaluate(): the library's GameEvaluation, converted to numpy
+// only for the fields that are read (building every array up front cost as
+// much as the 3-vs-3 evaluation itself). Indexing by name, keys() and
+// to_dict() give the dict view.
+struct Evaluation {
+  GameState state;
+  GameEvaluation e;
+};
+
+using EvaluationField = std::function<py::object(const Evaluation&)>;
+
+const std::vector<std::pair<const char*, EvaluationField>>& EvaluationFields() {
+  static const std::vector<std::pair<const char*, EvaluationField>> fields = {
+      {"H", [](const Evaluation& v) { return py::cast(v.e.H); }},
+      {"masses", [](const Evaluation& v) { return py::object(ToArray(v.e.mass_p)); }},
+      {"centroids", [](const Evaluation& v) { return py::object(ToArray(v.e.centroid_p)); }},
+      {"weighted_masses",
+       [](const Evaluation& v) { return py::object(ToArray(v.e.weighted_mass_s)); }},
+      {"adversary_centroids",
+       [](const Evaluation& v) { return py::object(ToArray(v.e.centroid_s)); }},
+      {"velocity_p", [](const Evaluation& v) { return py::object(ToArray(v.e.velocity_p)); }},
+      {"velocity_s", [](const Evaluation& v) { return py::object(ToArray(v.e.velocity_s)); }},
+      {"grad_H_p", [](const Evaluation& v) { return py::object(ToArray(v.e.grad_H_p)); }},
+      {"grad_H_s", [](const Evaluation& v) { return py::object(ToArray(v.e.grad_H_s)); }},
+      {"dHdt_agents", [](const Evaluation& v) { return py::cast(v.e.dHdt_agents); }},
+      {"dHdt_adversaries", [](const Evaluation& v) { return py::cast(v.e.dHdt_adversaries); }},
+      {"lyapunov_ratio", [](const Evaluation& v) { return py::cast(v.e.lyapunov_ratio); }},
+      {"underflow_cells", [](const Evaluation& v) { return py::cast(v.e.underflow_cells); }},
+      {"cells",
+       [](const Evaluation& v) {
+         py::list cells;
+         for (const VoronoiCell& cell : v.e.cells) cells.append(ToArray(cell.vertices));
+         return py::object(cells);
+       }},
+      {"json", [](const Evaluation& v) { return py::cast(EvalJson(v.state, v.e)); }},
+  };
+  return fields;
 }
 
-py::dict PyEvaluate(const Scenario& scenario,
-                    const std::optional<Array>& P,
-                    const std::optional<Array>& S) {
-  const GameState state = StateOf(scenario, P, S);
-  GameEvaluation evaluation;
-  {
-    py::gil_scoped_release release;
-    evaluation = EvaluateGame(scenario.params, state);
+py::object EvaluationItem(const Evaluation& v, const std::string& key) {
+  for (const auto& [name, field] : EvaluationFields()) {
+    if (key == name) return field(v);
   }
-  return EvaluationDict(state, evaluation);
+  throw py::key_error(key);
+}
+
+Evaluation PyEvaluate(const Scenario& scenario,
+                      const std::optional<Array>& P,
+                      const std::optional<Array>& S) {
+  Evaluation result{StateOf(scenario, P, S), {}};
+  py::gil_scoped_release release;
+  result.e = EvaluateGame(scenario.params, result.state);
+  return result;
 }
 
 py::dict PySimulate(const Scenario& scenario,
@@ -415,6 +437,23 @@ PYBIND11_MODULE(_covgame, m) {
         d["converge_tol"] = s.simulation.convergence_tol;
         return d;
       });
+
+  py::class_<Evaluation> evaluation(m, "Evaluation");
+  evaluation.def("__getitem__", &EvaluationItem)
+      .def("keys",
+           [](const Evaluation&) {
+             py::list keys;
+             for (const auto& field : EvaluationFields()) keys.append(field.first);
+             return keys;
+           })
+      .def("to_dict", [](const Evaluation& v) {
+        py::dict d;
+        for (const auto& [name, field] : EvaluationFields()) d[name] = field(v);
+        return d;
+      });
+  for (const auto& [name, field] : EvaluationFields()) {
+    evaluation.def_property_readonly(name, field);
+  }
 
   m.def("load_scenario",
         &LoadScenario,

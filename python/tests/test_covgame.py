@@ -144,6 +144,9 @@ def test_array_shapes_and_dtypes():
         assert run[key].dtype == np.float64 and run[key].flags.c_contiguous
     game = covgame.evaluate(sc)
     assert game["masses"].shape == (3,) and game["centroids"].shape == (3, 2)
+    assert game.H == game["H"] and set(game.to_dict()) == set(game.keys())
+    with pytest.raises(KeyError):
+        game["no_such_field"]
     assert len(game["cells"]) == 3 and all(c.shape[1] == 2 for c in game["cells"])
     assert covgame.jacobian(sc, _flat(sc)).shape == (12, 12)
 
