@@ -1,0 +1,195 @@
+// `covgame phase` end to end: a tiny sweep run by the library, then the
+// command drawing it (the figure files, their size, relative paths in the
+// scripts, the one-line error), and a reduced sweep with the closed-form
+// Hopf overlay checked against the 1-D game's closed forms.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <filesystem>
+#include <sstream>
+#include <string>
+
+#include "covgame/common/threads.h"
+#include "covgame/experiments/sweep.h"
+#include "covgame/game/reduced_game.h"
+#include "covgame/render/phase_figure.h"
+#include "support/run_fixture.h"
+
+namespace covgame {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::CommandResult;
+using testing::PngSize;
+using testing::Quoted;
+using testing::ReadFile;
+using testing::RunShell;
+
+const std::string kExamples = std::string(COVGAME_SOURCE_DIR) + "/examples";
+
+class PhaseDirTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() /
+           ("covgame_phase_test_" + std::string(info->name()) + "_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+  }
+  void TearDown() override {
+    fs::remove_all(dir_);
+    SetThreadCount(0);
+  }
+  fs::path dir_;
+};
+
+// End to end: a 3 x 3 (gamma, sigma) sweep of the 3v3 case with short runs,
+// then `covgame phase`; adversaries.gain comes from the sweep copy.
+TEST_F(PhaseDirTest, PhaseCommandDrawsATinySweep) {
+  const SweepSpec spec = ParseSweep(R"(
+base = "paper_3v3_gamma3.toml"
+task = "analyze"
+[set]
+simulation.t_end = 20.0
+[grid]
+agents.gain = [0.5, 2.0, 6.0]
+adversaries.sigma = [15.0, 20.0, 25.0]
+)",
+                                    "tiny.toml",
+                                    kExamples);
+  SweepOptions options;
+  SetThreadCount(2);
+  ASSERT_TRUE(RunSweep(spec, (dir_ / "sweep").string(), options).sorted);
+
+  const PhaseData data = LoadPhaseData(dir_ / "sweep", kGammaKey, "adversaries.sigma");
+  ASSERT_EQ(data.points.size(), 9u);
+  // k_s = 1 in the base: gamma equals the agents' gain, read from the row.
+  EXPECT_DOUBLE_EQ(data.points[0].x, 0.5);
+  EXPECT_DOUBLE_EQ(data.points[8].x, 6.0);
+  EXPECT_DOUBLE_EQ(data.points[8].y, 25.0);
+
+  const fs::path out = dir_ / "figures";
+  const CommandResult run = RunShell(std::string(COVGAME_CLI_PATH) + " phase " +
+                                     Quoted(dir_ / "sweep") + " --out " + Quoted(out));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  for (const char* name : {"phase.png", "phase.svg", "phase.gp", "phase.dat"}) {
+    EXPECT_TRUE(fs::exists(out / name)) << name;
+  }
+  EXPECT_EQ(PngSize(out / "phase.png"), (std::array<int, 2>{kFigureWidthPx, kFigureHeightPx}));
+  EXPECT_GT(fs::file_size(out / "phase.png"), 10u * 1024u);  // a blank 1050x780 PNG is ~5 KB
+  // The scripts name files relative to their directory only.
+  EXPECT_EQ(ReadFile(out / "phase.gp").find(dir_.string()), std::string::npos);
+
+  // Bad input: one line naming the file, exit 2.
+  const CommandResult bad =
+      RunShell(std::string(COVGAME_CLI_PATH) + " phase " + Quoted(dir_ / "nowhere"));
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("results.csv"), std::string::npos) << bad.output;
+  EXPECT_EQ(std::count(bad.output.begin(), bad.output.end(), '\n'), 1) << bad.output;
+}
+
+// A reduced (1-D game) sweep: phase defaults to the (epsilon, gamma) plane
+// and overlays the closed-form Hopf curve and epsilon_c. The overlay data
+// are checked against ReducedGame's closed forms on another interval (the
+// curve depends on epsilon only), and the regimes against the curve.
+TEST_F(PhaseDirTest, ReducedSweepDrawsTheAnalyticOverlay) {
+  const SweepSpec spec = ParseSweep(R"(
+task = "reduced"
+[set]
+simulation.t_end = 300.0
+[grid]
+epsilon = [0.8, 1.2, 2.0, 2.8]
+gamma = [0.2, 0.5, 1.5, 2.5]
+)",
+                                    "reduced.toml",
+                                    kExamples);
+  SweepOptions options;
+  SetThreadCount(2);
+  ASSERT_TRUE(RunSweep(spec, (dir_ / "sweep").string(), options).sorted);
+
+  const PhaseData data = LoadPhaseData(dir_ / "sweep", "", "");
+  EXPECT_TRUE(data.reduced);
+  EXPECT_EQ(data.x_key, kEpsilonKey);
+  EXPECT_EQ(data.y_key, kGammaKey);
+  ASSERT_EQ(data.points.size(), 16u);
+  EXPECT_DOUBLE_EQ(data.points[0].x, 0.8);
+  EXPECT_DOUBLE_EQ(data.points[0].y, 0.2);
+  const double eps_c = EpsilonCritical();
+  for (const PhasePoint& point : data.points) {
+    SCOPED_TRACE("epsilon " + std::to_string(point.x) + " gamma " + std::to_string(point.y));
+    if (point.x < eps_c) {
+      EXPECT_EQ(point.regime, PhaseRegime::kConvergedNash);
+      continue;
+    }
+    const double gamma_h = AnalyzeReducedGame(0.0, 1.0, 0.5 / point.x, 1.0, 1.0).gamma_hopf;
+    if (point.y > 1.2 * gamma_h) {
+      EXPECT_EQ(point.regime, PhaseRegime::kConvergedNotNash);
+    } else if (point.y < 0.8 * gamma_h) {
+      EXPECT_EQ(point.regime, PhaseRegime::kPeriodic);
+    }
+  }
+  // sigma as an axis: derived from the sweep copy (not a column).
+  const PhaseData sigma = LoadPhaseData(dir_ / "sweep", kEpsilonKey, "adversaries.sigma");
+  EXPECT_DOUBLE_EQ(sigma.points[0].y, 1.0 / 0.8);  // [-1, 1]: sigma = 1 / epsilon
+
+  const fs::path out = dir_ / "figures";
+  const CommandResult run = RunShell(std::string(COVGAME_CLI_PATH) + " phase " +
+                                     Quoted(dir_ / "sweep") + " --out " + Quoted(out));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_EQ(PngSize(out / "phase.png"), (std::array<int, 2>{kFigureWidthPx, kFigureHeightPx}));
+  const std::string script = ReadFile(out / "phase.gp");
+  EXPECT_NE(script.find("phase_overlay.dat' index 0"), std::string::npos) << script;
+  EXPECT_NE(script.find("phase_overlay.dat' index 1"), std::string::npos) << script;
+
+  // phase_overlay.dat: block 0 (epsilon, gamma_H) from epsilon_c to the end
+  // of the plotted epsilon range, block 1 the line epsilon = epsilon_c.
+  std::istringstream overlay(ReadFile(out / "phase_overlay.dat"));
+  std::vector<std::vector<std::array<double, 2>>> blocks(1);
+  int blank = 0;
+  for (std::string line; std::getline(overlay, line);) {
+    if (line.empty()) {
+      if (++blank == 2 && !blocks.back().empty()) blocks.emplace_back();
+      continue;
+    }
+    blank = 0;
+    if (line[0] == '#') continue;
+    std::istringstream fields(line);
+    std::array<double, 2> point{};
+    fields >> point[0] >> point[1];
+    blocks.back().push_back(point);
+  }
+  ASSERT_EQ(blocks.size(), 2u);
+  ASSERT_EQ(blocks[0].size(), static_cast<std::size_t>(kPhaseOverlaySamples));
+  EXPECT_NEAR(blocks[0].front()[0], eps_c, 1e-15);
+  EXPECT_NEAR(blocks[0].front()[1], 0.0, 1e-12);  // gamma_H(epsilon_c) = 0
+  // The last epsilon is the right edge of the plot: 2.8 + half the spacing 0.4.
+  EXPECT_NEAR(blocks[0].back()[0], 3.0, 1e-12);
+  for (const std::size_t k : {std::size_t{57}, std::size_t{200}, blocks[0].size() - 1}) {
+    const double eps = blocks[0][k][0];
+    // On [0, 100]: sigma = 50 / epsilon, gains 2 and 3 (gamma_H does not
+    // depend on them).
+    const ReducedGameMidpoint mid = AnalyzeReducedGame(0.0, 100.0, 50.0 / eps, 2.0, 3.0);
+    EXPECT_NEAR(blocks[0][k][1], mid.gamma_hopf, 1e-12 * std::max(1.0, mid.gamma_hopf)) << eps;
+    EXPECT_NEAR(blocks[0][k][1],
+                TruncatedNormalMoment(4, eps) / TruncatedNormalMoment(2, eps) - 1.0,
+                1e-12);
+  }
+  EXPECT_NEAR(blocks[0].back()[1], AnalyzeReducedGame(-3.0, 3.0, 1.0, 1.0, 1.0).gamma_hopf, 1e-15);
+  ASSERT_EQ(blocks[1].size(), 2u);
+  EXPECT_NEAR(blocks[1][0][0], 1.368757, 1e-6);
+  EXPECT_EQ(blocks[1][0][0], blocks[1][1][0]);
+  EXPECT_LT(blocks[1][0][1], 0.2);
+  EXPECT_GT(blocks[1][1][1], 2.5);
+
+  // A planar sweep never gets the overlay.
+  EXPECT_EQ(PhaseFigure(LoadPhaseData(dir_ / "sweep", kEpsilonKey, kGammaKey)).data_files.size(),
+            2u);
+  PhaseData planar = data;
+  planar.reduced = false;
+  EXPECT_EQ(PhaseFigure(planar).data_files.size(), 1u);
+}
+
+}  // namespace
+}  // namespace covgame
