@@ -18,7 +18,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-
 void WriteFile(const fs::path& path, const std::string& text) {
   fs::create_directories(path.parent_path());
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
