@@ -34,6 +34,8 @@ __all__ = [
     "analyze",
     "reduced",
     "reduced_evaluate",
+    "bifurcate",
+    "reduced_bifurcate",
     "sweep",
     "set_threads",
     "EPSILON_CRITICAL",
@@ -201,6 +203,72 @@ def reduced_evaluate(
 ) -> dict:
     """The 1-D game's quantities at any (p, s): H, centroids, field, Jacobian, Hessian."""
     return _covgame.reduced_evaluate(a, b, sigma, k_p, k_s, p, s)
+
+
+def _gamma_range(gamma: Sequence[float]) -> tuple[float, float]:
+    if len(gamma) != 2:
+        raise ValueError(f"gamma: need (lo, hi), got {len(gamma)} values")
+    return float(gamma[0]), float(gamma[1])
+
+
+def bifurcate(
+    scenario: Scenario,
+    gamma: Sequence[float],
+    points: int = 200,
+    cycle_steps: int = 60,
+    cycle_span: float = 0.5,
+    cycle_max_period: float = 3.0,
+    seed_gamma: float = 0.0,
+    seed_points: int = 30,
+    cycle_rtol: float = 1e-9,
+) -> dict:
+    """Bifurcation diagram in gamma = k_p / k_s (as ``covgame bifurcate SCENARIO``).
+
+    The equilibrium (simulation + Newton), its eigenvalues along a log-spaced
+    gamma grid, the Hopf points (gamma_H, omega, first Lyapunov coefficient
+    l1 and criticality), and the cycle branch continued from each Hopf point
+    by pseudo-arclength continuation of the periodic-orbit shooting problem
+    (period, amplitude, Floquet multipliers, folds). With ``seed_gamma`` a
+    branch is also continued from the cycle a simulation at that gamma
+    settles on.
+
+    Returns equilibrium_found (and newton_status / newton_reason), equilibrium
+    (2M + 2N,), equilibrium_branch (gamma (G,), unstable (G,), eigenvalues
+    (G, 2M + 2N) complex), hopf_points (list of dicts), cycle_branches (list
+    of dicts of arrays: gamma, period, amplitude (K, 2M + 2N), max_multiplier,
+    stable, fold, H_min, H_max; status, stop_reason), seed, and csv: the four
+    files the CLI writes, by name, byte for byte.
+    """
+    lo, hi = _gamma_range(gamma)
+    return _covgame.bifurcate(
+        scenario._core, lo, hi, points, cycle_steps, cycle_span, cycle_max_period,
+        seed_gamma, seed_points, cycle_rtol,
+    )
+
+
+def reduced_bifurcate(
+    interval: Sequence[float],
+    sigma: float,
+    gamma: Sequence[float],
+    k_s: float = 1.0,
+    points: int = 200,
+    cycle_steps: int = 60,
+    cycle_span: float = 0.5,
+    cycle_max_period: float = 3.0,
+) -> dict:
+    """The 1-D game's bifurcation diagram (as ``covgame bifurcate --reduced``).
+
+    Same result as :func:`bifurcate`, plus epsilon = (b - a) / (2 sigma) and
+    gamma_hopf_closed_form = mu4/mu2 - 1 (paper Section 4, corrected; see
+    docs/derivations.md), which the located Hopf point matches to ~1e-15.
+    """
+    if len(interval) != 2:
+        raise ValueError(f"interval: need (a, b), got {len(interval)} values")
+    lo, hi = _gamma_range(gamma)
+    return _covgame.reduced_bifurcate(
+        float(interval[0]), float(interval[1]), sigma, k_s, lo, hi, points, cycle_steps,
+        cycle_span, cycle_max_period,
+    )
 
 
 def _column(values: list) -> Any:

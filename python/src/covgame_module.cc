@@ -30,6 +30,7 @@
 #include "covgame/game/reduced_game.h"
 #include "covgame/io/analysis_directory.h"
 #include "covgame/io/atomic_write.h"
+#include "covgame/io/bifurcation_directory.h"
 #include "covgame/io/run_directory.h"
 #include "covgame/io/scenario.h"
 
@@ -327,6 +328,178 @@ py::dict PyReducedEvaluate(
   return d;
 }
 
+// One continued branch of orbits: arrays along the branch.
+py::dict BranchDict(const std::vector<ContinuationPoint>& points,
+                    const std::function<double(const Eigen::VectorXd&)>& payoff) {
+  const auto K = static_cast<py::ssize_t>(points.size());
+  const py::ssize_t n = points.empty() ? 0 : points.front().orbit.x0.size();
+  Array gamma(K), period(K), multiplier(K), h_min(K), h_max(K);
+  Array amplitude({K, n});
+  py::array_t<bool> stable(K), fold(K);
+  for (py::ssize_t k = 0; k < K; ++k) {
+    const ContinuationPoint& p = points[k];
+    gamma.mutable_data()[k] = p.gamma;
+    period.mutable_data()[k] = p.orbit.period;
+    multiplier.mutable_data()[k] = p.orbit.max_nontrivial_modulus;
+    stable.mutable_data()[k] = p.orbit.orbitally_stable;
+    fold.mutable_data()[k] = p.fold;
+    for (py::ssize_t c = 0; c < n; ++c) amplitude.mutable_data()[k * n + c] = p.orbit.amplitude[c];
+    double lo = payoff(p.orbit.x0), hi = lo;
+    for (const Eigen::VectorXd& x : p.orbit.orbit) {
+      const double H = payoff(x);
+      lo = std::min(lo, H);
+      hi = std::max(hi, H);
+    }
+    h_min.mutable_data()[k] = lo;
+    h_max.mutable_data()[k] = hi;
+  }
+  py::dict d;
+  d["gamma"] = gamma;
+  d["period"] = period;
+  d["amplitude"] = amplitude;
+  d["max_multiplier"] = multiplier;
+  d["stable"] = stable;
+  d["fold"] = fold;
+  d["H_min"] = h_min;
+  d["H_max"] = h_max;
+  return d;
+}
+
+// The study as Python values, with the four CSV files `covgame bifurcate`
+// writes (csv[file name] = text).
+py::dict StudyDict(const BifurcationStudy& study) {
+  py::dict d;
+  d["equilibrium_found"] = study.equilibrium_found;
+  if (study.analysis) {
+    d["newton_status"] = ToString(study.analysis->newton.status);
+    d["newton_reason"] = study.analysis->newton.reason;
+  }
+  if (!study.equilibrium_found) return d;
+  const BifurcationDiagram& diagram = study.diagram;
+  d["equilibrium"] = Eigen::VectorXd(diagram.equilibrium);
+  const auto G = static_cast<py::ssize_t>(diagram.equilibrium_branch.size());
+  const py::ssize_t n = diagram.equilibrium.size();
+  Array gamma(G);
+  py::array_t<int> unstable(G);
+  py::array_t<std::complex<double>> eigenvalues({G, n});
+  for (py::ssize_t g = 0; g < G; ++g) {
+    const EquilibriumBranchPoint& p = diagram.equilibrium_branch[g];
+    gamma.mutable_data()[g] = p.gamma;
+    unstable.mutable_data()[g] = p.unstable;
+    for (py::ssize_t k = 0; k < n; ++k) eigenvalues.mutable_data()[g * n + k] = p.eigenvalues[k];
+  }
+  py::dict branch;
+  branch["gamma"] = gamma;
+  branch["unstable"] = unstable;
+  branch["eigenvalues"] = eigenvalues;
+  d["equilibrium_branch"] = branch;
+  py::list hopf;
+  for (const HopfPoint& h : diagram.hopf_points) {
+    py::dict point;
+    point["gamma"] = h.gamma;
+    point["omega"] = h.analysis.omega;
+    point["period"] = 2 * M_PI / h.analysis.omega;
+    point["l1"] = h.analysis.l1;
+    point["criticality"] = CriticalityName(h.analysis);
+    hopf.append(point);
+  }
+  d["hopf_points"] = hopf;
+  py::list cycles;
+  for (const CycleBranch& b : diagram.cycle_branches) {
+    std::vector<ContinuationPoint> points(b.points.begin(), b.points.end());
+    py::dict c = BranchDict(points, study.payoff);
+    c["hopf_index"] = b.hopf_index;
+    c["status"] = ToString(b.status);
+    c["stop_reason"] = b.stop_reason;
+    cycles.append(c);
+  }
+  d["cycle_branches"] = cycles;
+  std::vector<ContinuationPoint> seed_points;
+  if (study.seed_status) {
+    py::dict seed;
+    seed["simulation_status"] = ToString(*study.seed_status);
+    seed["period"] = study.seed_period ? py::cast(*study.seed_period) : py::none();
+    if (study.seeded) {
+      seed_points = study.seeded->points;
+      seed["branch"] = BranchDict(seed_points, study.payoff);
+      seed["towards_lower"] = ToString(study.seeded->towards_lower.status);
+      seed["towards_higher"] = ToString(study.seeded->towards_higher.status);
+    }
+    d["seed"] = seed;
+  } else {
+    d["seed"] = py::none();
+  }
+  py::dict csv;
+  csv[kEquilibriumBranchFileName] = EquilibriumBranchCsv(diagram);
+  csv[kHopfPointsFileName] = HopfPointsCsv(diagram);
+  csv[kCycleBranchFileName] = CycleBranchCsv(diagram, study.payoff);
+  csv[kSeedBranchFileName] = SeedBranchCsv(seed_points, study.payoff);
+  d["csv"] = csv;
+  return d;
+}
+
+BifurcationStudyOptions StudyOptions(double gamma_lo,
+                                     double gamma_hi,
+                                     int points,
+                                     int cycle_steps,
+                                     double cycle_span,
+                                     double cycle_max_period) {
+  BifurcationStudyOptions o;
+  o.gamma_lo = gamma_lo;
+  o.gamma_hi = gamma_hi;
+  o.gamma_points = points;
+  o.cycle_steps = cycle_steps;
+  o.cycle_span = cycle_span;
+  o.cycle_max_period = cycle_max_period;
+  return o;
+}
+
+py::dict PyBifurcate(const Scenario& scenario,
+                     double gamma_lo,
+                     double gamma_hi,
+                     int points,
+                     int cycle_steps,
+                     double cycle_span,
+                     double cycle_max_period,
+                     double seed_gamma,
+                     int seed_points,
+                     double cycle_rtol) {
+  BifurcationStudyOptions o =
+      StudyOptions(gamma_lo, gamma_hi, points, cycle_steps, cycle_span, cycle_max_period);
+  o.seed_gamma = seed_gamma;
+  o.seed_points = seed_points;
+  o.cycle_rtol = cycle_rtol;
+  BifurcationStudy study;
+  {
+    py::gil_scoped_release release;
+    study = StudyGameBifurcation(scenario.params, scenario.initial, scenario.simulation, o);
+  }
+  return StudyDict(study);
+}
+
+py::dict PyReducedBifurcate(double a,
+                            double b,
+                            double sigma,
+                            double k_s,
+                            double gamma_lo,
+                            double gamma_hi,
+                            int points,
+                            int cycle_steps,
+                            double cycle_span,
+                            double cycle_max_period) {
+  const BifurcationStudyOptions o =
+      StudyOptions(gamma_lo, gamma_hi, points, cycle_steps, cycle_span, cycle_max_period);
+  BifurcationStudy study;
+  {
+    py::gil_scoped_release release;
+    study = StudyReducedGameBifurcation(a, b, sigma, k_s, o);
+  }
+  py::dict d = StudyDict(study);
+  d["epsilon"] = study.midpoint->epsilon;
+  d["gamma_hopf_closed_form"] = study.midpoint->gamma_hopf;
+  return d;
+}
+
 // Polls for Python signals at most every kSignalPollSeconds, from any thread
 // (sweep workers too); once a signal handler raised, stays cancelled and
 // keeps the exception set for the caller to rethrow.
@@ -527,6 +700,30 @@ PYBIND11_MODULE(_covgame, m) {
         py::arg("k_s"),
         py::arg("p"),
         py::arg("s"));
+  m.def("bifurcate",
+        &PyBifurcate,
+        py::arg("scenario"),
+        py::arg("gamma_lo"),
+        py::arg("gamma_hi"),
+        py::arg("points") = BifurcationStudyOptions{}.gamma_points,
+        py::arg("cycle_steps") = BifurcationStudyOptions{}.cycle_steps,
+        py::arg("cycle_span") = BifurcationStudyOptions{}.cycle_span,
+        py::arg("cycle_max_period") = BifurcationStudyOptions{}.cycle_max_period,
+        py::arg("seed_gamma") = 0.0,
+        py::arg("seed_points") = BifurcationStudyOptions{}.seed_points,
+        py::arg("cycle_rtol") = BifurcationStudyOptions{}.cycle_rtol);
+  m.def("reduced_bifurcate",
+        &PyReducedBifurcate,
+        py::arg("a"),
+        py::arg("b"),
+        py::arg("sigma"),
+        py::arg("k_s"),
+        py::arg("gamma_lo"),
+        py::arg("gamma_hi"),
+        py::arg("points") = BifurcationStudyOptions{}.gamma_points,
+        py::arg("cycle_steps") = BifurcationStudyOptions{}.cycle_steps,
+        py::arg("cycle_span") = BifurcationStudyOptions{}.cycle_span,
+        py::arg("cycle_max_period") = BifurcationStudyOptions{}.cycle_max_period);
   m.attr("epsilon_critical") = EpsilonCritical();
   m.def("sweep", &PySweep, py::arg("path"), py::arg("directory"), py::arg("resume") = false);
   m.def("set_threads", &SetThreadCount, py::arg("count"), "Threads for the Voronoi and sweeps.");

@@ -160,6 +160,31 @@ def test_reduced_game_closed_forms():
     np.testing.assert_allclose(e["jacobian"], r["jacobian"], rtol=1e-12, atol=1e-15)
 
 
+def test_reduced_bifurcate_equals_cli_csvs(tmp_path):
+    cli("bifurcate", "--reduced", "--interval", "-1", "1", "--sigma", "0.5", "--gamma", "0.3:2",
+        "--points", "40", "--cycle-steps", "6", "--no-plots", "--out", str(tmp_path))
+    d = covgame.reduced_bifurcate((-1.0, 1.0), 0.5, (0.3, 2.0), points=40, cycle_steps=6)
+    assert set(d["csv"]) == {p.name for p in tmp_path.glob("*.csv")}
+    for name, text in d["csv"].items():
+        assert text == (tmp_path / name).read_text(), name
+    # One Hopf point, at the closed form mu4/mu2 - 1 (TOMS 748 to ~1e-16).
+    assert len(d["hopf_points"]) == 1
+    assert d["hopf_points"][0]["gamma"] == pytest.approx(d["gamma_hopf_closed_form"], rel=1e-12)
+    branch = d["equilibrium_branch"]
+    assert branch["eigenvalues"].shape == (40, 2) and branch["eigenvalues"].dtype == complex
+    # Unstable below gamma_H (the adversaries dominate), stable above it.
+    gamma_h = d["hopf_points"][0]["gamma"]
+    assert np.all(branch["unstable"][branch["gamma"] < gamma_h * 0.999] == 2)
+    assert np.all(branch["unstable"][branch["gamma"] > gamma_h * 1.001] == 0)
+    cycle = d["cycle_branches"][0]
+    assert cycle["amplitude"].shape == (len(cycle["gamma"]), 2)
+    assert np.all(cycle["H_min"] <= cycle["H_max"])
+    with pytest.raises(ValueError, match="sigma"):
+        covgame.reduced_bifurcate((-1.0, 1.0), -0.5, (0.3, 2.0))
+    with pytest.raises(ValueError, match="gamma"):
+        covgame.reduced_bifurcate((-1.0, 1.0), 0.5, (2.0, 0.3))
+
+
 def test_no_reference_leak_over_many_evaluations():
     sc = covgame.load_scenario(EXAMPLES / "paper_3v3_gamma3.toml")
     for _ in range(2000):  # warm-up: allocator pools, caches

@@ -1,11 +1,14 @@
 // The `covgame analyze` pipeline; see include/covgame/analysis/pipeline.h.
 #include "covgame/analysis/pipeline.h"
 
+#include <cmath>
 #include <cstdio>
 #include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
+
+#include "covgame/dynamics/autonomous_system.h"
 
 namespace covgame {
 namespace {
@@ -14,6 +17,31 @@ std::string FormatDouble(double value) {
   char buffer[64];
   std::snprintf(buffer, sizeof(buffer), "%.6g", value);
   return buffer;
+}
+
+// The options every study shares, checked, applied to the diagram's base.
+void ApplyStudyOptions(const BifurcationStudyOptions& o, BifurcationOptions& diagram) {
+  if (!(o.gamma_lo > 0.0 && o.gamma_lo < o.gamma_hi) || !std::isfinite(o.gamma_hi)) {
+    throw std::invalid_argument("bifurcation: need 0 < gamma_lo < gamma_hi, finite");
+  }
+  if (o.gamma_points < 2) throw std::invalid_argument("bifurcation: gamma_points must be >= 2");
+  if (o.cycle_steps < 1) throw std::invalid_argument("bifurcation: cycle_steps must be >= 1");
+  if (!(o.cycle_span > 0.0 && o.cycle_span < 1.0)) {
+    throw std::invalid_argument("bifurcation: cycle_span must be in (0, 1)");
+  }
+  if (!(o.cycle_max_period > 1.0) || !std::isfinite(o.cycle_max_period)) {
+    throw std::invalid_argument("bifurcation: cycle_max_period must be > 1");
+  }
+  if (o.seed_points < 1) throw std::invalid_argument("bifurcation: seed_points must be >= 1");
+  if (o.seed_gamma < 0.0 ||
+      (o.seed_gamma > 0.0 && !(o.gamma_lo < o.seed_gamma && o.seed_gamma < o.gamma_hi))) {
+    throw std::invalid_argument("bifurcation: seed_gamma must lie inside (gamma_lo, gamma_hi)");
+  }
+  diagram.gamma_points = o.gamma_points;
+  diagram.cycle_points = o.cycle_steps;
+  diagram.cycle_max_period_factor = o.cycle_max_period;
+  diagram.cycle_relative_span = o.cycle_span;
+  diagram.continuation.on_point = o.on_point;
 }
 
 }  // namespace
@@ -92,6 +120,78 @@ AnalysisResult AnalyzeGame(const GameParameters& params,
   result.stable = result.eigenvalues.real().maxCoeff() < 0.0;
   result.scan = ScanGamma(D, 2 * equilibrium.M(), params.k_s, grid);
   return result;
+}
+
+BifurcationStudy StudyGameBifurcation(const GameParameters& params,
+                                      const GameState& initial,
+                                      const SimulationOptions& simulation,
+                                      const BifurcationStudyOptions& options) {
+  if (!(options.cycle_rtol > 0.0 && options.cycle_rtol < 1e-4)) {
+    throw std::invalid_argument("bifurcation: cycle_rtol must be in (0, 1e-4)");
+  }
+  BifurcationOptions diagram_options = GameBifurcationOptions(params, options.cycle_rtol);
+  ApplyStudyOptions(options, diagram_options);
+  BifurcationStudy study;
+  AnalysisOptions analysis_options;
+  analysis_options.gamma_lo = options.gamma_lo;
+  analysis_options.gamma_hi = options.gamma_hi;
+  study.analysis = AnalyzeGame(params, initial, simulation, std::nullopt, analysis_options);
+  const int M = initial.M(), N = initial.N();
+  study.payoff = [params, M, N](const Eigen::VectorXd& x) {
+    return EvaluateGame(params, GameState::Unflatten(x, M, N)).H;
+  };
+  if (study.analysis->newton.status != NewtonStatus::kConverged) return study;
+  study.equilibrium_found = true;
+  const SystemFamily family = GameGammaFamily(params, M, N);
+  study.diagram = ComputeBifurcationDiagram(family,
+                                            study.analysis->newton.state.Flatten(),
+                                            options.gamma_lo,
+                                            options.gamma_hi,
+                                            diagram_options);
+  if (options.seed_gamma > 0.0) {
+    const SimulationResult run = SimulateSeedCycle(params, initial, simulation, options.seed_gamma);
+    study.seed_status = run.status;
+    if (run.cycle) {
+      study.seed_period = run.cycle->period;
+      study.seeded = ContinueSeededBranch(family,
+                                          *run.cycle,
+                                          options.seed_gamma,
+                                          options.gamma_lo,
+                                          options.gamma_hi,
+                                          diagram_options.lyapunov.length_scale,
+                                          options.cycle_max_period,
+                                          options.seed_points,
+                                          diagram_options.continuation);
+    }
+  }
+  return study;
+}
+
+BifurcationStudy StudyReducedGameBifurcation(
+    double a, double b, double sigma, double k_s, const BifurcationStudyOptions& options) {
+  if (!(a < b) || !std::isfinite(a) || !std::isfinite(b)) {
+    throw std::invalid_argument("bifurcation: the 1-D game needs an interval a < b");
+  }
+  if (!(sigma > 0.0) || !(k_s > 0.0) || !std::isfinite(sigma) || !std::isfinite(k_s)) {
+    throw std::invalid_argument("bifurcation: the 1-D game needs sigma > 0 and k_s > 0");
+  }
+  if (options.seed_gamma > 0.0) {
+    throw std::invalid_argument("bifurcation: a seeded branch needs a 2-D scenario");
+  }
+  BifurcationOptions diagram_options = ReducedGameBifurcationOptions(sigma);
+  ApplyStudyOptions(options, diagram_options);
+  BifurcationStudy study;
+  study.midpoint = AnalyzeReducedGame(a, b, sigma, k_s, k_s);
+  study.payoff = [=](const Eigen::VectorXd& x) {
+    return EvaluateReducedGame(a, b, sigma, k_s, k_s, x[0], x[1]).H;
+  };
+  study.equilibrium_found = true;  // the midpoint, for every gamma
+  study.diagram = ComputeBifurcationDiagram(ReducedGameGammaFamily(a, b, sigma, k_s),
+                                            Eigen::Vector2d::Constant(0.5 * (a + b)),
+                                            options.gamma_lo,
+                                            options.gamma_hi,
+                                            diagram_options);
+  return study;
 }
 
 }  // namespace covgame

@@ -4,6 +4,7 @@
 
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -22,6 +23,9 @@ struct AnimateArguments {
   double duration = 10.0;
   bool gif = false;
   bool quiet = false;
+  std::optional<double> from;
+  std::optional<double> to;
+  double trail = 0.0;
 };
 
 void RunAnimate(const AnimateArguments& arguments) {
@@ -37,6 +41,9 @@ void RunAnimate(const AnimateArguments& arguments) {
     options.fps = arguments.fps;
     options.duration = arguments.duration;
     options.gif = arguments.gif;
+    options.t_from = arguments.from;
+    options.t_to = arguments.to;
+    options.trail = arguments.trail;
     options.progress = !arguments.quiet && isatty(STDERR_FILENO) == 1;
     const AnimationResult result = WriteAnimation(run, options);
     std::cout << result.mp4.string() << '\n';
@@ -67,10 +74,23 @@ void AddAnimateCommand(CLI::App& app) {
   command->add_option("--duration", arguments->duration, "Length of the video in seconds")
       ->capture_default_str();
   command->add_flag("--gif", arguments->gif, "Also write a GIF next to the MP4 (same name, .gif)");
+  command
+      ->add_option(
+          "--from", arguments->from, "Start the video at this time (default: the run's start)")
+      ->type_name("T");
+  command->add_option("--to", arguments->to, "End the video at this time (default: the run's end)")
+      ->type_name("T");
+  command
+      ->add_option("--trail",
+                   arguments->trail,
+                   "Trail length in time units: show each path over [t - T, t] only (default 0: "
+                   "the whole path since --from)")
+      ->type_name("T");
   command->add_flag("-q,--quiet", arguments->quiet, "No progress bar");
   command->footer(
       "Example:\n"
-      "  covgame animate out/gamma1 --fps 30 --duration 10 --gif");
+      "  covgame animate out/gamma1 --fps 30 --duration 10 --gif\n"
+      "  covgame animate out/gamma1 --from 100 --to 200 --trail 20");
   command->callback([arguments] { RunAnimate(*arguments); });
 }
 

@@ -93,40 +93,25 @@ void PrintDiagram(const BifurcationDiagram& diagram,
   }
 }
 
-// The branch continued both ways from the cycle that the seed simulation
-// settled on (empty, with a message, when it found none).
-std::vector<ContinuationPoint> SeedBranch(const SimulationResult& run,
-                                          const SystemFamily& family,
-                                          const BifurcateArguments& args,
-                                          double gamma_lo,
-                                          double gamma_hi,
-                                          const BifurcationOptions& options) {
-  if (!run.cycle) {
+// The seed simulation's outcome and the branch continued from its cycle.
+void PrintSeed(const BifurcationStudy& study, double seed_gamma) {
+  if (!study.seed_status) return;
+  if (!study.seeded) {
     std::printf("seed:        no cycle detected by simulation at gamma = %g (%s)\n",
-                args.seed_gamma,
-                ToString(run.status));
-    return {};
+                seed_gamma,
+                ToString(*study.seed_status));
+    return;
   }
   std::printf(
-      "seed:        simulated cycle at gamma = %g: T = %.6g\n", args.seed_gamma, run.cycle->period);
-  const SeededBranch seeded = ContinueSeededBranch(family,
-                                                   *run.cycle,
-                                                   args.seed_gamma,
-                                                   gamma_lo,
-                                                   gamma_hi,
-                                                   options.lyapunov.length_scale,
-                                                   args.cycle_max_period,
-                                                   args.seed_points,
-                                                   options.continuation);
+      "seed:        simulated cycle at gamma = %g: T = %.6g\n", seed_gamma, *study.seed_period);
   std::printf("seed branch: towards lower gamma %zu orbits, stop %s: %s\n",
-              seeded.towards_lower.orbits,
-              ToString(seeded.towards_lower.status),
-              seeded.towards_lower.reason.c_str());
+              study.seeded->towards_lower.orbits,
+              ToString(study.seeded->towards_lower.status),
+              study.seeded->towards_lower.reason.c_str());
   std::printf("             towards higher gamma %zu orbits, stop %s: %s\n",
-              seeded.towards_higher.orbits,
-              ToString(seeded.towards_higher.status),
-              seeded.towards_higher.reason.c_str());
-  return seeded.points;
+              study.seeded->towards_higher.orbits,
+              ToString(study.seeded->towards_higher.status),
+              study.seeded->towards_higher.reason.c_str());
 }
 
 void Run(const BifurcateArguments& args) {
@@ -141,72 +126,19 @@ void Run(const BifurcateArguments& args) {
   if (args.seed_gamma > 0.0 && !(gamma_lo < args.seed_gamma && args.seed_gamma < gamma_hi)) {
     throw UserError("--seed-gamma must lie inside the --gamma range");
   }
-  BifurcationOptions options;
-  SystemFamily family;
-  OrbitPayoff payoff;
-  std::function<SimulationResult()> seed_simulation;
-  Eigen::VectorXd x_eq;
-  std::optional<double> closed_form_hopf;
-  if (args.reduced) {
-    if (!args.scenario_path.empty()) throw UserError("--reduced takes no SCENARIO file");
-    if (args.seed_gamma > 0.0) throw UserError("--seed-gamma needs a 2-D scenario");
-    if (args.interval.size() != 2 || !(args.interval[0] < args.interval[1])) {
-      throw UserError("--reduced needs --interval A B with A < B");
-    }
-    if (!(args.sigma > 0.0) || !(args.k_s > 0.0)) {
-      throw UserError("--reduced needs --sigma S > 0 (and --ks > 0)");
-    }
-    const double a = args.interval[0], b = args.interval[1], sigma = args.sigma, k_s = args.k_s;
-    options = ReducedGameBifurcationOptions(sigma);
-    family = ReducedGameGammaFamily(a, b, sigma, k_s);
-    payoff = [=](const Eigen::VectorXd& x) {
-      return EvaluateReducedGame(a, b, sigma, k_s, k_s, x[0], x[1]).H;
-    };
-    x_eq = Eigen::Vector2d::Constant(0.5 * (a + b));
-    const ReducedGameMidpoint midpoint = AnalyzeReducedGame(a, b, sigma, k_s, k_s);
-    std::cout << "game:        reduced 1-D on [" << a << ", " << b << "], sigma = " << sigma
-              << ", epsilon = " << midpoint.epsilon << " (epsilon_c = " << midpoint.epsilon_c
-              << ")\n";
-    if (midpoint.gamma_hopf > 0.0) closed_form_hopf = midpoint.gamma_hopf;
-  } else {
-    if (args.scenario_path.empty()) throw UserError("give a SCENARIO file, or --reduced");
-    if (!(args.cycle_rtol > 0.0 && args.cycle_rtol < 1e-4)) {
-      throw UserError("--cycle-rtol must be in (0, 1e-4)");
-    }
-    const Scenario scenario = LoadScenario(args.scenario_path, ParseSetArguments(args.set));
-    AnalysisOptions analysis_options;
-    analysis_options.gamma_lo = gamma_lo;
-    analysis_options.gamma_hi = gamma_hi;
-    const AnalysisResult analysis = AnalyzeGame(
-        scenario.params, scenario.initial, scenario.simulation, std::nullopt, analysis_options);
-    if (analysis.newton.status != NewtonStatus::kConverged) {
-      throw UserError(args.scenario_path + ": no equilibrium found (" + analysis.start_description +
-                      "; Newton " + ToString(analysis.newton.status) + ": " +
-                      analysis.newton.reason + ")");
-    }
-    const GameParameters params = scenario.params;
-    const int M = scenario.initial.M(), N = scenario.initial.N();
-    options = GameBifurcationOptions(params, args.cycle_rtol);
-    family = GameGammaFamily(params, M, N);
-    payoff = [=](const Eigen::VectorXd& x) {
-      return EvaluateGame(params, GameState::Unflatten(x, M, N)).H;
-    };
-    x_eq = analysis.newton.state.Flatten();
-    if (args.seed_gamma > 0.0) {
-      seed_simulation = [params, scenario, gamma = args.seed_gamma]() {
-        return SimulateSeedCycle(params, scenario.initial, scenario.simulation, gamma);
-      };
-    }
-    std::cout << "game:        " << args.scenario_path << " (M = " << M << ", N = " << N
-              << "), equilibrium by Newton, residual " << analysis.newton.residual << "\n";
-  }
+  BifurcationStudyOptions options;
+  options.gamma_lo = gamma_lo;
+  options.gamma_hi = gamma_hi;
   options.gamma_points = args.gamma_points;
-  options.cycle_points = args.cycle_steps;
-  options.cycle_max_period_factor = args.cycle_max_period;
-  options.cycle_relative_span = args.cycle_span;
+  options.cycle_steps = args.cycle_steps;
+  options.cycle_span = args.cycle_span;
+  options.cycle_max_period = args.cycle_max_period;
+  options.seed_gamma = args.seed_gamma;
+  options.seed_points = args.seed_points;
+  options.cycle_rtol = args.cycle_rtol;
   // Progress on stderr: a 2-D cycle branch takes minutes.
   const auto started = std::chrono::steady_clock::now();
-  options.continuation.on_point = [started](const ContinuationPoint& p) {
+  options.on_point = [started](const ContinuationPoint& p) {
     const double elapsed =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     std::fprintf(stderr,
@@ -218,12 +150,46 @@ void Run(const BifurcateArguments& args) {
                  p.orbit.orbitally_stable ? "stable" : "unstable",
                  p.fold ? "  FOLD" : "");
   };
-  const BifurcationDiagram diagram =
-      ComputeBifurcationDiagram(family, x_eq, gamma_lo, gamma_hi, options);
-  // A second branch continued both ways from a cycle found by simulation.
+  BifurcationStudy study;
+  std::optional<double> closed_form_hopf;
+  if (args.reduced) {
+    if (!args.scenario_path.empty()) throw UserError("--reduced takes no SCENARIO file");
+    if (args.seed_gamma > 0.0) throw UserError("--seed-gamma needs a 2-D scenario");
+    if (args.interval.size() != 2 || !(args.interval[0] < args.interval[1])) {
+      throw UserError("--reduced needs --interval A B with A < B");
+    }
+    if (!(args.sigma > 0.0) || !(args.k_s > 0.0)) {
+      throw UserError("--reduced needs --sigma S > 0 (and --ks > 0)");
+    }
+    const double a = args.interval[0], b = args.interval[1];
+    study = StudyReducedGameBifurcation(a, b, args.sigma, args.k_s, options);
+    const ReducedGameMidpoint& midpoint = *study.midpoint;
+    std::cout << "game:        reduced 1-D on [" << a << ", " << b << "], sigma = " << args.sigma
+              << ", epsilon = " << midpoint.epsilon << " (epsilon_c = " << midpoint.epsilon_c
+              << ")\n";
+    if (midpoint.gamma_hopf > 0.0) closed_form_hopf = midpoint.gamma_hopf;
+  } else {
+    if (args.scenario_path.empty()) throw UserError("give a SCENARIO file, or --reduced");
+    if (!(args.cycle_rtol > 0.0 && args.cycle_rtol < 1e-4)) {
+      throw UserError("--cycle-rtol must be in (0, 1e-4)");
+    }
+    const Scenario scenario = LoadScenario(args.scenario_path, ParseSetArguments(args.set));
+    study = StudyGameBifurcation(scenario.params, scenario.initial, scenario.simulation, options);
+    const AnalysisResult& analysis = *study.analysis;
+    if (!study.equilibrium_found) {
+      throw UserError(args.scenario_path + ": no equilibrium found (" + analysis.start_description +
+                      "; Newton " + ToString(analysis.newton.status) + ": " +
+                      analysis.newton.reason + ")");
+    }
+    std::cout << "game:        " << args.scenario_path << " (M = " << scenario.initial.M()
+              << ", N = " << scenario.initial.N() << "), equilibrium by Newton, residual "
+              << analysis.newton.residual << "\n";
+  }
+  const BifurcationDiagram& diagram = study.diagram;
+  const OrbitPayoff& payoff = study.payoff;
+  PrintSeed(study, args.seed_gamma);
   const std::vector<ContinuationPoint> seed_points =
-      seed_simulation ? SeedBranch(seed_simulation(), family, args, gamma_lo, gamma_hi, options)
-                      : std::vector<ContinuationPoint>{};
+      study.seeded ? study.seeded->points : std::vector<ContinuationPoint>{};
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
 

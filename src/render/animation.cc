@@ -60,10 +60,42 @@ struct Frames {
   int size() const { return static_cast<int>(t.size()); }
 };
 
-Frames FrameStates(const RunData& run, int count) {
+// round(fps * duration), checked.
+int FrameCount(const AnimationOptions& options) {
+  if (!(options.fps > 0.0) || !(options.duration > 0.0)) {
+    throw std::invalid_argument("--fps and --duration must be positive");
+  }
+  const double frames = std::round(options.fps * options.duration);
+  if (!(frames >= 1.0 && frames <= 100000.0)) {
+    throw std::invalid_argument("--fps x --duration must give between 1 and 100000 frames");
+  }
+  return static_cast<int>(frames);
+}
+
+// The shown window [t0, t1] of the run.
+struct Window {
+  double t0 = 0.0;
+  double t1 = 0.0;
+};
+
+Window ShownWindow(const RunData& run, const AnimationOptions& options) {
+  Window w{run.t.front(), run.t.back()};
+  if (options.t_from) w.t0 = std::max(w.t0, *options.t_from);
+  if (options.t_to) w.t1 = std::min(w.t1, *options.t_to);
+  if ((options.t_from && !std::isfinite(*options.t_from)) ||
+      (options.t_to && !std::isfinite(*options.t_to)) || !(w.t0 <= w.t1) ||
+      (options.t_from && options.t_to && !(*options.t_from < *options.t_to))) {
+    throw std::invalid_argument("--from/--to: need from < to, overlapping the run's times [" +
+                                internal::FormatSignificant(run.t.front(), 6) + ", " +
+                                internal::FormatSignificant(run.t.back(), 6) + "]");
+  }
+  return w;
+}
+
+Frames FrameStates(const RunData& run, const Window& window, int count) {
   Frames frames;
-  const double t0 = run.t.front();
-  const double t1 = run.t.back();
+  const double t0 = window.t0;
+  const double t1 = window.t1;
   for (int f = 0; f < count; ++f) {
     frames.t.push_back(count == 1 ? t1 : t0 + (t1 - t0) * f / (count - 1));
     frames.state.push_back(InterpolateState(run, frames.t.back()));
@@ -156,11 +188,10 @@ PayoffRange WriteTrailData(const RunData& run, const fs::path& dir) {
 }
 
 // The settings every frame script starts with: terminal, the frame times
-// T[f] and the interpolated payoff HF[f], the density palette and range.
+// T[f] and the interpolated payoff HF[f], the density palette.
 std::string CommonSettings(const RunData& run,
                            const Frames& frames,
-                           const AnimationOptions& options,
-                           double density_max) {
+                           const AnimationOptions& options) {
   std::ostringstream common;
   common << "set terminal pngcairo size " << options.width << "," << options.height
          << " enhanced font 'DejaVu Sans,16' linewidth 1.5 background '#ffffff'\n"
@@ -172,8 +203,7 @@ std::string CommonSettings(const RunData& run,
     common << "T[" << f + 1 << "] = " << GnuplotNumber(t) << "; HF[" << f + 1
            << "] = " << GnuplotNumber(InterpolateSeries(run, run.H, t)) << "\n";
   }
-  common << internal::kDensityPalette
-         << "set cbrange [0:" << GnuplotNumber(density_max > 0 ? density_max : 1.0) << "]\n";
+  common << internal::kDensityPalette;
   return common.str();
 }
 
@@ -181,12 +211,30 @@ std::string CommonSettings(const RunData& run,
 // worker, worker + workers, ... and prints "frame F" after each. Left panel:
 // density, cells, trails and positions over the domain; right panel: the
 // time, H and H(t) with the current time marked.
-std::string FrameLoop(
-    const RunData& run, int worker, int workers, int density_grid, const PayoffRange& payoff) {
+std::string FrameLoop(const RunData& run,
+                      const Window& window,
+                      const AnimationOptions& options,
+                      int worker,
+                      int workers,
+                      double density_max,
+                      const PayoffRange& payoff) {
   const int M = run.M();
   const int N = run.N();
-  const double t0 = run.t.front();
-  const double t1 = run.t.back();
+  const int density_grid = options.density_grid;
+  const double t0 = window.t0;
+  const double t1 = window.t1 > window.t0 ? window.t1 : window.t0 + 1.0;
+  // A trail shows the samples in [max(t0, T - trail), T].
+  const std::string trail_from =
+      options.trail > 0.0
+          ? "(T[f+1] - " + GnuplotNumber(options.trail) + " > " + GnuplotNumber(t0) +
+                " ? T[f+1] - " + GnuplotNumber(options.trail) + " : " + GnuplotNumber(t0) + ")"
+          : GnuplotNumber(t0);
+  const std::string in_trail = "($1 <= T[f+1] && $1 >= " + trail_from + " ? $2 : NaN)";
+  // The density's colour bar, horizontal under the H(t) panel, labelled in
+  // units of a power of ten.
+  const double density_top = density_max > 0.0 ? density_max : 1.0;
+  const int density_exponent = static_cast<int>(std::floor(std::log10(density_top)));
+  const double density_unit = std::pow(10.0, density_exponent);
   const internal::Box box = internal::BoundingBox(run.params.domain);
   const double tick_step =
       internal::NiceStep(std::max(box.x_max - box.x_min, box.y_max - box.y_min), 4);
@@ -200,7 +248,14 @@ std::string FrameLoop(
      // Main panel: the square domain on the left.
      << "  set origin 0,0\n  set size 0.6,1\n  set lmargin 8\n  set rmargin 2\n  set tmargin "
         "1.5\n  set bmargin 3\n"
-     << "  unset logscale\n  unset colorbox\n  set size ratio -1\n  unset key\n  unset grid\n"
+     << "  unset logscale\n  set size ratio -1\n  unset key\n  unset grid\n"
+     << "  set colorbox user horizontal origin screen 0.68, screen 0.075 size screen 0.27, screen "
+        "0.028\n"
+     << "  set cbrange [0:" << GnuplotNumber(density_top / density_unit) << "]\n  set cbtics "
+     << GnuplotNumber(internal::NiceStep(density_top / density_unit, 3))
+     << " out nomirror\n  set format cb '%g'\n"
+     << "  set label 4 '{/:Italic φ̄} [10^{" << density_exponent
+     << "}]' at screen 0.66, screen 0.089 right font ',15'\n"
      << "  set xrange [" << GnuplotNumber(box.x_min) << ":" << GnuplotNumber(box.x_max) << "]\n"
      << "  set yrange [" << GnuplotNumber(box.y_min) << ":" << GnuplotNumber(box.y_max) << "]\n"
      << "  set xtics " << GnuplotNumber(tick_step) << "\n  set ytics " << GnuplotNumber(tick_step)
@@ -211,26 +266,28 @@ std::string FrameLoop(
      << "  plot sprintf('density_%05d.bin', f) binary array=(" << shape.nx << "," << shape.ny
      << ") format='%float32' origin=(" << GnuplotNumber(shape.x_min + 0.5 * shape.dx) << ","
      << GnuplotNumber(shape.y_min + 0.5 * shape.dy) << ") dx=" << GnuplotNumber(shape.dx)
-     << " dy=" << GnuplotNumber(shape.dy) << " with image, \\\n"
+     << " dy=" << GnuplotNumber(shape.dy) << " using ($1 / " << GnuplotNumber(density_unit)
+     << ") with image, \\\n"
      << "       'cells.dat' index f using 1:2 with lines lc rgb '#303030' lw 1, \\\n"
      << "       'domain.dat' using 1:2 with lines lc rgb 'black' lw 1.5, \\\n"
-     << "       for [i=0:M-1] 'agent_trails.dat' index i using ($1 <= T[f+1] ? $2 : NaN):3 with "
-        "lines lc rgb '"
-     << agent_color << "' lw 1.5, \\\n"
-     << "       for [j=0:N-1] 'adversary_trails.dat' index j using ($1 <= T[f+1] ? $2 : NaN):3 "
-        "with lines lc rgb '"
-     << adversary_color << "' lw 1.5 dt (6,4), \\\n"
+     << "       for [i=0:M-1] 'agent_trails.dat' index i using " << in_trail
+     << ":3 with lines lc rgb '" << agent_color << "' lw 1.5, \\\n"
+     << "       for [j=0:N-1] 'adversary_trails.dat' index j using " << in_trail
+     << ":3 with lines lc rgb '" << adversary_color << "' lw 1.5 dt (6,4), \\\n"
      << "       'agents_now.dat' index f using 1:2 with points pt 9 ps 2.6 lc rgb '" << agent_color
      << "', \\\n"
      << "       'adversaries_now.dat' index f using 1:2 with points pt 7 ps 1.5 lc rgb '"
      << adversary_color
      << "'\n"
      // Side panel: time readout and H(t) with the current time marked.
-     << "  set origin 0.6,0.12\n  set size 0.4,0.62\n  set size noratio\n  set lmargin 10\n  set "
+     << "  unset colorbox\n  unset label 4\n"
+     << "  set origin 0.6,0.17\n  set size 0.4,0.57\n  set size noratio\n  set lmargin 10\n  set "
         "rmargin 3\n"
      << "  set grid lc rgb '#dddddd'\n  set xrange [" << GnuplotNumber(t0) << ":"
-     << GnuplotNumber(t1 > t0 ? t1 : t0 + 1) << "]\n"
-     << "  set xtics autofreq\n"
+     << GnuplotNumber(t1 > t0 ? t1 : t0 + 1)
+     << "]\n"
+     // Explicit tick steps: autofreq crowds the narrow panel's labels.
+     << "  set xtics " << GnuplotNumber(internal::NiceStep(t1 - t0, 3)) << "\n"
      << (payoff.hi > 0.0 ? Indented(internal::LogAxisSettings('y', payoff.lo, payoff.hi))
                          : "  set autoscale y\n  set ytics autofreq\n")
      << "  set xlabel '{/:Italic t}'\n  set ylabel '{/:Italic H}' offset 1,0\n"
@@ -238,14 +295,21 @@ std::string FrameLoop(
         "',22'\n"
      << "  set label 2 sprintf('{/:Italic H} = %.5g', HF[f+1]) at screen 0.64, screen 0.85 font "
         "',18'\n"
-     << "  set label 3 '" << M << " agents (triangles), " << N
-     << " adversaries (circles)' at screen 0.64, screen 0.79 font ',13'\n"
+     // Legend: the markers and trails as drawn on the map.
+     << "  set label 3 '" << M
+     << " agents {/:Italic p_i}' at screen 0.66, screen 0.79 left font "
+        "',14' point pt 9 ps 2.2 lc rgb '"
+     << agent_color << "' offset 1.6,0\n"
+     << "  set label 5 '" << N
+     << " adversaries {/:Italic s_j}' at screen 0.82, screen 0.79 left font ',14' point pt 7 ps "
+        "1.4 lc rgb '"
+     << adversary_color << "' offset 1.4,0\n"
      << "  plot 'payoff.dat' using 1:2 with lines lc rgb '#bbbbbb' lw 1.5, \\\n"
      << "       'payoff.dat' using 1:($1 <= T[f+1] ? $2 : NaN) with lines lc rgb '#2c3e91' lw 2, "
         "\\\n"
      << "       '+' using (T[f+1]):(HF[f+1]) every ::0::0 with points pt 7 ps 1.5 lc rgb "
         "'#2c3e91'\n"
-     << "  unset label 1\n  unset label 2\n  unset label 3\n"
+     << "  unset label 1\n  unset label 2\n  unset label 3\n  unset label 5\n"
      << "  unset multiplot\n"
      << "  print sprintf('frame %d', f)\n"
      << "}\nset output\n";
@@ -330,18 +394,15 @@ double InterpolateSeries(const RunData& run, const std::vector<double>& series, 
   return (1.0 - w) * series[static_cast<size_t>(k)] + w * series[static_cast<size_t>(k + 1)];
 }
 
+std::vector<double> AnimationFrameTimes(const RunData& run, const AnimationOptions& options) {
+  return FrameStates(run, ShownWindow(run, options), FrameCount(options)).t;
+}
+
 AnimationResult WriteAnimation(const RunData& run, const AnimationOptions& options) {
-  if (!(options.fps > 0.0) || !(options.duration > 0.0)) {
-    throw std::invalid_argument("--fps and --duration must be positive");
-  }
-  const long frame_count_long = std::lround(options.fps * options.duration);
-  if (frame_count_long < 1 || frame_count_long > 100000) {
-    throw std::invalid_argument("--fps x --duration must give between 1 and 100000 frames");
-  }
+  const int frame_count = FrameCount(options);
   if (options.width % 2 != 0 || options.height % 2 != 0) {
     throw std::invalid_argument("animation width and height must be even (yuv420p)");
   }
-  const int frame_count = static_cast<int>(frame_count_long);
   const fs::path gnuplot = internal::RequireProgram("gnuplot", "gnuplot-nox");
   const fs::path ffmpeg = internal::RequireProgram("ffmpeg", "ffmpeg");
   const fs::path out_file =
@@ -350,14 +411,19 @@ AnimationResult WriteAnimation(const RunData& run, const AnimationOptions& optio
 
   internal::TemporaryDirectory scratch("covgame-frames-");
   const fs::path& dir = scratch.path();
-  const Frames frames = FrameStates(run, frame_count);
+  if (!(options.trail >= 0.0) || !std::isfinite(options.trail)) {
+    throw std::invalid_argument("--trail: must be a finite length of time >= 0 (0: whole trail)");
+  }
+  const Window window = ShownWindow(run, options);
+  const Frames frames = FrameStates(run, window, frame_count);
   const double density_max = WriteFrameData(run, frames, options.density_grid, dir);
   const PayoffRange payoff = WriteTrailData(run, dir);
   const int workers = std::min({ThreadCount(), kMaxFrameWorkers, frame_count});
-  const std::string common = CommonSettings(run, frames, options, density_max);
+  const std::string common = CommonSettings(run, frames, options);
   for (int w = 0; w < workers; ++w) {
-    internal::WriteTextFile(dir / ("frames_" + std::to_string(w) + ".gp"),
-                            common + FrameLoop(run, w, workers, options.density_grid, payoff));
+    internal::WriteTextFile(
+        dir / ("frames_" + std::to_string(w) + ".gp"),
+        common + FrameLoop(run, window, options, w, workers, density_max, payoff));
   }
   RenderFrames(gnuplot, dir, workers, frame_count, options.progress);
 

@@ -18,7 +18,9 @@ R"covgame_html(<!DOCTYPE html>
   header h1 { font-size: 16px; margin: 0; }
   header .status { color: var(--muted); }
   main { display: flex; gap: 16px; padding: 12px 16px; flex-wrap: wrap; }
-  #stage { position: relative; flex: 1 1 560px; min-width: 320px; max-width: 900px; }
+  /* The map is square and fits the viewport: as wide as the row allows, at
+     most the window height minus the header and padding. */
+  #stage { position: relative; flex: 1 1 560px; min-width: 320px; max-width: min(900px, calc(100vh - 64px)); }
   #map { width: 100%; aspect-ratio: 1 / 1; display: block; border: 1px solid #ccc; background: #fff; cursor: crosshair; }
   #tooltip { position: absolute; pointer-events: none; background: rgba(255,255,255,0.95); border: 1px solid #999;
              border-radius: 4px; padding: 4px 8px; font-size: 12px; white-space: pre; display: none; box-shadow: 0 1px 4px rgba(0,0,0,.2); }
@@ -50,10 +52,7 @@ R"covgame_html(<!DOCTYPE html>
     <div class="panel">
       <div class="controls">
         <button id="play" type="button" title="play / pause (space)">Play</button>
-        <label>speed <select id="speed">
-          <option value="0.25">0.25x</option><option value="0.5">0.5x</option>
-          <option value="1" selected>1x</option><option value="2">2x</option><option value="4">4x</option>
-        </select></label>
+        <label>speed <select id="speed" title="simulation time units per second of playback"></select></label>
         <span id="frame-label" class="muted"></span>
       </div>
       <input id="slider" type="range" min="0" max="0" value="0" step="1" aria-label="time">
@@ -62,6 +61,7 @@ R"covgame_html(<!DOCTYPE html>
         <label><input type="checkbox" id="show-density" checked> density</label>
         <label><input type="checkbox" id="show-trails" checked> trails</label>
         <label><input type="checkbox" id="show-centroids"> centroids</label>
+        <label><input type="checkbox" id="show-labels" checked> labels</label>
       </div>
     </div>
     <div class="panel"><div id="readout"></div></div>
@@ -85,20 +85,24 @@ R"covgame_html(<!DOCTYPE html>
   const AGENT = "#e66100", ADVERSARY = "#1a9850";
   const $ = (id) => document.getElementById(id);
   const map = $("map"), chart = $("chart"), slider = $("slider"), tooltip = $("tooltip");
-  const ui = { cells: $("show-cells"), density: $("show-density"), trails: $("show-trails"), centroids: $("show-centroids") };
-  let frame = 0, playing = false, hover = null, lastTick = 0, playPosition = 0;
+  const ui = { cells: $("show-cells"), density: $("show-density"), trails: $("show-trails"), centroids: $("show-centroids"), labels: $("show-labels") };
+  let frame = 0, playing = false, hover = null, lastTick = 0, playTime = D.t[0];
 
   // ---- geometry ----
   let xmin = Infinity, xmax = -Infinity, ymin = Infinity, ymax = -Infinity;
   for (const [x, y] of D.domain) { xmin = Math.min(xmin, x); xmax = Math.max(xmax, x); ymin = Math.min(ymin, y); ymax = Math.max(ymax, y); }
-  const span = Math.max(xmax - xmin, ymax - ymin), pad = 0.03 * span;
+  const span = Math.max(xmax - xmin, ymax - ymin);
+  // CSS-pixel margins around the domain: tick labels left and below, the
+  // density colour bar on the right.
+  const MARGIN = { l: 48, r: 78, t: 12, b: 34 };
   let view = { scale: 1, ox: 0, oy: 0, dpr: 1 };
   function layout() {
     const dpr = window.devicePixelRatio || 1;
     const w = map.clientWidth, h = map.clientHeight;
     map.width = Math.round(w * dpr); map.height = Math.round(h * dpr);
-    const scale = Math.min(w / (xmax - xmin + 2 * pad), h / (ymax - ymin + 2 * pad));
-    view = { scale, dpr, ox: (w - scale * (xmax - xmin)) / 2, oy: (h - scale * (ymax - ymin)) / 2 };
+    const aw = Math.max(10, w - MARGIN.l - MARGIN.r), ah = Math.max(10, h - MARGIN.t - MARGIN.b);
+    const scale = Math.min(aw / (xmax - xmin), ah / (ymax - ymin));
+    view = { scale, dpr, ox: MARGIN.l + (aw - scale * (xmax - xmin)) / 2, oy: MARGIN.b + (ah - scale * (ymax - ymin)) / 2 };
     chart.width = Math.round(chart.clientWidth * dpr); chart.height = Math.round(chart.clientHeight * dpr);
   }
   const X = (x) => view.ox + (x - xmin) * view.scale;            // CSS pixels
@@ -160,6 +164,50 @@ R"covgame_html(<!DOCTYPE html>
   function triangle(ctx, x, y, r) {
     ctx.beginPath(); ctx.moveTo(x, y - r); ctx.lineTo(x + 0.866 * r, y + 0.5 * r); ctx.lineTo(x - 0.866 * r, y + 0.5 * r); ctx.closePath();
   }
+  // Tick values on [lo, hi]: steps of 1, 2 or 5 times a power of ten, about
+  // `count` of them.
+  function ticks(lo, hi, count) {
+    const raw = (hi - lo) / Math.max(1, count), power = Math.pow(10, Math.floor(Math.log10(raw)));
+    const step = [1, 2, 5, 10].map((m) => m * power).find((s) => s >= raw) || 10 * power;
+    const out = [];
+    for (let v = Math.ceil(lo / step - 1e-9) * step; v <= hi + 1e-9 * step; v += step) out.push(Math.abs(v) < 1e-12 * step ? 0 : v);
+    return out;
+  }
+  const tickLabel = (v) => String(Number(v.toPrecision(6)));
+  function drawAxes(ctx) {
+    ctx.strokeStyle = "#555"; ctx.fillStyle = "#333"; ctx.lineWidth = 1; ctx.font = "12px system-ui, sans-serif";
+    const x0 = X(xmin), x1 = X(xmax), y0 = Y(ymin), y1 = Y(ymax);
+    ctx.beginPath(); ctx.moveTo(x0, y0 + 4); ctx.lineTo(x1, y0 + 4); ctx.moveTo(x0 - 4, y0); ctx.lineTo(x0 - 4, y1); ctx.stroke();
+    ctx.textAlign = "center"; ctx.textBaseline = "top";
+    for (const v of ticks(xmin, xmax, 5)) { ctx.beginPath(); ctx.moveTo(X(v), y0 + 4); ctx.lineTo(X(v), y0 + 9); ctx.stroke(); ctx.fillText(tickLabel(v), X(v), y0 + 11); }
+    ctx.textAlign = "right"; ctx.textBaseline = "middle";
+    for (const v of ticks(ymin, ymax, 5)) { ctx.beginPath(); ctx.moveTo(x0 - 4, Y(v)); ctx.lineTo(x0 - 9, Y(v)); ctx.stroke(); ctx.fillText(tickLabel(v), x0 - 11, Y(v)); }
+    ctx.font = "italic 13px system-ui, sans-serif"; ctx.textAlign = "left"; ctx.textBaseline = "alphabetic";
+    ctx.fillText("x", x1 + 6, y0 + 8); ctx.fillText("y", x0 - 8, y1 - 2);
+  }
+  // The density's colour bar, 0 .. densityMax (the largest phibar of the run).
+  function drawColourBar(ctx) {
+    const bx = X(xmax) + 22, top = Y(ymax), bottom = Y(ymin), width = 12;
+    for (let k = 0; k < 64; k++) {
+      const c = colour((k + 0.5) / 64), y = bottom - (k + 1) * (bottom - top) / 64;
+      ctx.fillStyle = "rgb(" + c.map(Math.round).join(",") + ")"; ctx.fillRect(bx, y, width, (bottom - top) / 64 + 0.5);
+    }
+    ctx.strokeStyle = "#555"; ctx.lineWidth = 1; ctx.strokeRect(bx, top, width, bottom - top);
+    ctx.fillStyle = "#333"; ctx.font = "11px system-ui, sans-serif"; ctx.textAlign = "left"; ctx.textBaseline = "middle";
+    for (const u of [0, 0.5, 1]) {
+      const y = bottom - u * (bottom - top);
+      ctx.beginPath(); ctx.moveTo(bx + width, y); ctx.lineTo(bx + width + 4, y); ctx.stroke();
+      ctx.fillText(u === 0 ? "0" : (u * densityMax).toPrecision(2), bx + width + 6, y);
+    }
+    ctx.textBaseline = "alphabetic"; ctx.font = "italic 12px system-ui, sans-serif";
+    ctx.fillText("\u03c6\u0304", bx, top - 2 > 10 ? top - 2 : top + 10);
+  }
+  // A text label with a white halo, readable over cells and density.
+  function haloText(ctx, text, x, y, colourName) {
+    ctx.font = "bold 12px system-ui, sans-serif"; ctx.textAlign = "left"; ctx.textBaseline = "middle";
+    ctx.lineWidth = 3; ctx.strokeStyle = "rgba(255,255,255,0.9)"; ctx.strokeText(text, x, y);
+    ctx.fillStyle = colourName; ctx.fillText(text, x, y);
+  }
   function drawMap() {
     const ctx = map.getContext("2d");
     ctx.setTransform(view.dpr, 0, 0, view.dpr, 0, 0);
@@ -179,6 +227,8 @@ R"covgame_html(<!DOCTYPE html>
     }
     ctx.restore();
     ctx.strokeStyle = "#000"; ctx.lineWidth = 1.5; polygonPath(ctx, domainFlat); ctx.stroke();
+    drawAxes(ctx);
+    if (ui.density.checked) drawColourBar(ctx);
     if (ui.trails.checked) {
       ctx.lineWidth = 1.6;
       for (const [team, count, colourName, dash] of [["p", M, AGENT, []], ["s", N, ADVERSARY, [6, 4]]]) {
@@ -196,8 +246,13 @@ R"covgame_html(<!DOCTYPE html>
       for (let j = 0; j < N; j++) { ctx.strokeStyle = ADVERSARY; ctx.beginPath(); ctx.arc(X(D.s[0][2 * j]), Y(D.s[0][2 * j + 1]), 6, 0, 2 * Math.PI); ctx.stroke(); }
     }
     if (ui.centroids.checked && D.cp[frame]) {
-      ctx.lineWidth = 1.5;
-      const cross = (x, y, c) => { ctx.strokeStyle = c; ctx.beginPath(); ctx.moveTo(x - 5, y - 5); ctx.lineTo(x + 5, y + 5); ctx.moveTo(x + 5, y - 5); ctx.lineTo(x - 5, y + 5); ctx.stroke(); };
+      // Crosses with a white halo, so they show over the density and cells.
+      const cross = (x, y, c) => {
+        for (const [style, width] of [["#fff", 5], [c, 2.2]]) {
+          ctx.strokeStyle = style; ctx.lineWidth = width; ctx.beginPath();
+          ctx.moveTo(x - 7, y - 7); ctx.lineTo(x + 7, y + 7); ctx.moveTo(x + 7, y - 7); ctx.lineTo(x - 7, y + 7); ctx.stroke();
+        }
+      };
       for (let i = 0; i < M; i++) cross(X(D.cp[frame][2 * i]), Y(D.cp[frame][2 * i + 1]), AGENT);
       for (let j = 0; j < N; j++) cross(X(D.cs[frame][2 * j]), Y(D.cs[frame][2 * j + 1]), ADVERSARY);
     }
@@ -210,6 +265,10 @@ R"covgame_html(<!DOCTYPE html>
       ctx.fillStyle = ADVERSARY; ctx.beginPath();
       ctx.arc(X(D.s[frame][2 * j]), Y(D.s[frame][2 * j + 1]), hover && hover.kind === "s" && hover.index === j ? 9 : 6.5, 0, 2 * Math.PI);
       ctx.fill(); ctx.stroke();
+    }
+    if (ui.labels.checked) {
+      for (let i = 0; i < M; i++) haloText(ctx, "p" + (i + 1), X(D.p[frame][2 * i]) + 9, Y(D.p[frame][2 * i + 1]) - 9, AGENT);
+      for (let j = 0; j < N; j++) haloText(ctx, "s" + (j + 1), X(D.s[frame][2 * j]) + 9, Y(D.s[frame][2 * j + 1]) + 10, "#0b6b32");
     }
   }
 
@@ -310,23 +369,40 @@ R"covgame_html(<!DOCTYPE html>
     draw();
   }
   slider.max = String(F - 1);
-  slider.addEventListener("input", () => { playPosition = Number(slider.value); setFrame(playPosition); });
+  slider.addEventListener("input", () => { setFrame(Number(slider.value)); playTime = D.t[frame]; });
   chart.addEventListener("click", (event) => {
     const rect = chart.getBoundingClientRect(), t = D.t[0] + (event.clientX - rect.left - chartPad.l) / (chart.clientWidth - chartPad.l - chartPad.r) * (D.t[F - 1] - D.t[0]);
     let f = 0; while (f + 1 < F && D.t[f + 1] <= t) f++;
-    playPosition = f; setFrame(f);
+    setFrame(f); playTime = D.t[frame];
   });
   function setPlaying(on) {
     playing = on && F > 1; $("play").textContent = playing ? "Pause" : "Play";
-    if (playing) { if (frame >= F - 1) { playPosition = 0; setFrame(0); } lastTick = performance.now(); requestAnimationFrame(tick); }
+    if (playing) { if (frame >= F - 1) setFrame(0); playTime = D.t[frame]; lastTick = performance.now(); requestAnimationFrame(tick); }
   }
-  // Playback: the whole run takes 10 s at 1x.
+  // Playback speed in simulation time units per second of wall time. The
+  // default plays the whole run in about 10 s, rounded to 1, 2 or 5 times a
+  // power of ten.
+  const runSpan = Math.max(1e-300, D.t[F - 1] - D.t[0]);
+  const niceCeil = (r) => { const p = Math.pow(10, Math.floor(Math.log10(r))); return [1, 2, 5, 10].map((m) => m * p).find((v) => v >= 0.999 * r); };
+  const baseSpeed = niceCeil(runSpan / 10);
+  for (const factor of [0.1, 0.2, 0.5, 1, 2, 5, 10]) {
+    const option = document.createElement("option"), v = baseSpeed * factor;
+    option.value = String(v); option.textContent = tickLabel(v) + " t/s"; option.selected = factor === 1;
+    $("speed").appendChild(option);
+  }
+  // The frame shown is the last sample at or before the playback time.
+  function frameAt(t) {
+    let lo = 0, hi = F - 1;
+    while (lo < hi) { const mid = (lo + hi + 1) >> 1; if (D.t[mid] <= t) lo = mid; else hi = mid - 1; }
+    return lo;
+  }
   function tick(now) {
     if (!playing) return;
-    playPosition += (now - lastTick) / 1000 * (F / 10) * Number($("speed").value);
+    playTime += (now - lastTick) / 1000 * Number($("speed").value);
     lastTick = now;
-    if (playPosition >= F - 1) { setFrame(F - 1); setPlaying(false); return; }
-    setFrame(Math.floor(playPosition));
+    if (playTime >= D.t[F - 1]) { setFrame(F - 1); setPlaying(false); return; }
+    const f = frameAt(playTime);
+    if (f !== frame) setFrame(f);
     requestAnimationFrame(tick);
   }
   $("play").addEventListener("click", () => setPlaying(!playing));
@@ -334,8 +410,8 @@ R"covgame_html(<!DOCTYPE html>
   document.addEventListener("keydown", (event) => {
     if (event.target instanceof HTMLSelectElement) return;
     if (event.key === " ") { event.preventDefault(); setPlaying(!playing); }
-    if (event.key === "ArrowRight") { playPosition = frame + 1; setFrame(frame + 1); }
-    if (event.key === "ArrowLeft") { playPosition = frame - 1; setFrame(frame - 1); }
+    if (event.key === "ArrowRight") { setFrame(frame + 1); playTime = D.t[frame]; }
+    if (event.key === "ArrowLeft") { setFrame(frame - 1); playTime = D.t[frame]; }
   });
   window.addEventListener("resize", () => { layout(); draw(); });
 
@@ -343,7 +419,13 @@ R"covgame_html(<!DOCTYPE html>
     " adversaries  |  k_p = " + fmt(D.k_p, 4) + ", k_s = " + fmt(D.k_s, 4) + (D.subsampled ? "  |  " + F + " of " + D.rows + " samples shown" : "");
   layout();
   setFrame(0);
-  window.covgameViewer = { frames: F, setFrame, get frame() { return frame; } };
+  // For tests and scripting: the frame, and where a point of the domain is
+  // drawn, in client (viewport) coordinates.
+  window.covgameViewer = {
+    frames: F, setFrame, get frame() { return frame; }, get speed() { return Number($("speed").value); },
+    toClient(x, y) { const r = map.getBoundingClientRect(); return { x: r.left + X(x), y: r.top + Y(y) }; },
+    xTicks: () => ticks(xmin, xmax, 5), yTicks: () => ticks(ymin, ymax, 5), densityMax,
+  };
 })();
 </script>
 </body>

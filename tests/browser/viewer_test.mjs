@@ -13,7 +13,10 @@
 //   - moving the time slider changes the frame and the drawn canvas pixels;
 //   - the density toggle changes the drawn pixels;
 //   - hovering over an agent shows its readout (position, mass);
-//   - play advances the frame;
+//   - play advances the frame, at the chosen speed in simulation time units
+//     per second;
+//   - the map has axis ticks, a density colour bar and agent labels, and fits
+//     the window at 1280 x 900 and 1280 x 720;
 //   - a screenshot of the page is not blank (many distinct colours).
 import { createHash } from "node:crypto";
 import { execFileSync } from "node:child_process";
@@ -120,17 +123,31 @@ try {
   await page.locator("#show-density").check();
   check((await canvasHash()) === last, "re-checking 'density' did not restore the frame");
 
+  // Labels toggle.
+  await page.locator("#show-labels").uncheck();
+  check((await canvasHash()) !== last, "unchecking 'labels' did not change the canvas pixels");
+  await page.locator("#show-labels").check();
+
+  // Axis ticks: the 150 x 150 square gets ticks 0, 50, 100, 150 (steps of
+  // 1, 2 or 5 times a power of ten, about five of them).
+  const xTicks = await page.evaluate(() => window.covgameViewer.xTicks());
+  check(JSON.stringify(xTicks) === JSON.stringify([0, 50, 100, 150]), `x ticks ${JSON.stringify(xTicks)}, expected [0,50,100,150]`);
+  // The colour bar sits right of the domain: its pixels are the palette's
+  // darkest blue near the top (u = 1) and white-ish at the bottom.
+  const bar = await page.evaluate(() => {
+    const map = document.getElementById("map"), ctx = map.getContext("2d"), dpr = window.devicePixelRatio || 1;
+    const r = map.getBoundingClientRect(), top = window.covgameViewer.toClient(150, 150), bottom = window.covgameViewer.toClient(150, 0);
+    const px = (cx, cy) => Array.from(ctx.getImageData(Math.round((cx - r.left) * dpr), Math.round((cy - r.top) * dpr), 1, 1).data);
+    return { top: px(top.x + 28, top.y + 3), bottom: px(bottom.x + 28, bottom.y - 3) };
+  });
+  check(bar.top[2] > 120 && bar.top[0] < 40, `colour bar top pixel ${bar.top} is not the palette's dark blue`);
+  check(bar.bottom[0] > 220 && bar.bottom[1] > 220, `colour bar bottom pixel ${bar.bottom} is not near white`);
+
   // Hover over agent p1 at the current frame.
   const target = await page.evaluate(() => {
-    const map = document.getElementById("map"), rect = map.getBoundingClientRect();
     const data = JSON.parse(document.getElementById("covgame-data").textContent);
     const f = window.covgameViewer.frame;
-    let x0 = Infinity, x1 = -Infinity, y0 = Infinity, y1 = -Infinity;
-    for (const [x, y] of data.domain) { x0 = Math.min(x0, x); x1 = Math.max(x1, x); y0 = Math.min(y0, y); y1 = Math.max(y1, y); }
-    const pad = 0.03 * Math.max(x1 - x0, y1 - y0);
-    const scale = Math.min(map.clientWidth / (x1 - x0 + 2 * pad), map.clientHeight / (y1 - y0 + 2 * pad));
-    const ox = (map.clientWidth - scale * (x1 - x0)) / 2, oy = (map.clientHeight - scale * (y1 - y0)) / 2;
-    return { x: rect.left + ox + (data.p[f][0] - x0) * scale, y: rect.top + map.clientHeight - oy - (data.p[f][1] - y0) * scale };
+    return window.covgameViewer.toClient(data.p[f][0], data.p[f][1]);
   });
   await page.mouse.move(target.x, target.y);
   const tooltip = page.locator("#tooltip");
@@ -140,13 +157,34 @@ try {
         `hover readout of agent p1 lacks position or mass: ${JSON.stringify(tip)}`);
   await page.mouse.move(1, 1);
 
-  // Play from the start advances the frame.
+  // Play from the start advances the frame at `speed` time units per second:
+  // t_end = 40 gives a default of 5 t/s (40 / 10 rounded up to 1, 2 or 5 times
+  // a power of ten). The frame shown lags the playback time by at most one
+  // output interval (0.5) and one animation frame; timers in a loaded
+  // headless browser only run late, so the upper bound is strict and the
+  // lower one generous.
+  const speed = await page.evaluate(() => window.covgameViewer.speed);
+  check(speed === 5, `default playback speed ${speed} t/s, expected 5`);
   await page.evaluate(() => window.covgameViewer.setFrame(0));
+  const startedAt = await page.evaluate(() => performance.now());
   await page.locator("#play").click();
   await page.waitForTimeout(800);
-  const frameAfterPlay = await page.evaluate(() => window.covgameViewer.frame);
-  check(frameAfterPlay > 0, "play did not advance the frame within 0.8 s");
+  const played = await page.evaluate((t0) => {
+    const data = JSON.parse(document.getElementById("covgame-data").textContent);
+    return { t: data.t[window.covgameViewer.frame], wall: (performance.now() - t0) / 1000 };
+  }, startedAt);
   await page.locator("#play").click();
+  check(played.t > 0, "play did not advance the frame within 0.8 s");
+  check(played.t <= speed * played.wall + 1e-9, `after ${played.wall.toFixed(2)} s of playback at ${speed} t/s the frame shows t = ${played.t}`);
+
+  // The map fits the window, at 900 and at 720 px high.
+  for (const height of [900, 720]) {
+    await page.setViewportSize({ width: 1280, height });
+    await page.waitForTimeout(100);
+    const box = await page.evaluate(() => { const r = document.getElementById("map").getBoundingClientRect(); return { bottom: r.bottom, right: r.right, h: window.innerHeight, w: window.innerWidth }; });
+    check(box.bottom <= box.h && box.right <= box.w, `at 1280 x ${height} the map ends at (${box.right}, ${box.bottom}), outside the ${box.w} x ${box.h} window`);
+  }
+  await page.setViewportSize({ width: 1280, height: 900 });
 
   // Screenshot: decode it in the page and count distinct colours; a blank or
   // single-colour page has a handful, the drawn map has hundreds.

@@ -30,20 +30,7 @@ using testing::RunShell;
 
 const std::string kExamples = std::string(COVGAME_SOURCE_DIR) + "/examples";
 
-class PhaseDirTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("covgame_phase_test_" + std::string(info->name()) + "_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-  }
-  void TearDown() override {
-    fs::remove_all(dir_);
-    SetThreadCount(0);
-  }
-  fs::path dir_;
-};
+using PhaseDirTest = testing::NamedScratchDirTest;
 
 // End to end: a 3 x 3 (gamma, sigma) sweep of the 3v3 case with short runs,
 // then `covgame phase`; adversaries.gain comes from the sweep copy.

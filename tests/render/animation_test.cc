@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "support/run_fixture.h"
 
@@ -111,6 +112,62 @@ TEST(WriteAnimationTest, RejectsBadOptions) {
   options.fps = 30;
   options.width = 641;
   EXPECT_THROW(WriteAnimation(run, options), std::invalid_argument);
+}
+
+// The window: frames evenly spaced over [from, to], clamped to the run
+// (t = 0 ... 30); a window that misses the run is an error.
+TEST(AnimationFrameTimesTest, FramesSpanTheRequestedWindow) {
+  const RunData run = LoadRunDir(SharedRunDir());
+  AnimationOptions options;
+  options.fps = 10;
+  options.duration = 1.1;  // 11 frames
+  options.t_from = 10.0;
+  options.t_to = 20.0;
+  const std::vector<double> t = AnimationFrameTimes(run, options);
+  ASSERT_EQ(t.size(), 11u);
+  for (size_t k = 0; k < t.size(); ++k) EXPECT_NEAR(t[k], 10.0 + static_cast<double>(k), 1e-12);
+  options.t_from = -100.0;  // clamped to the run's start
+  options.t_to.reset();
+  const std::vector<double> all = AnimationFrameTimes(run, options);
+  EXPECT_EQ(all.front(), run.t.front());
+  EXPECT_EQ(all.back(), run.t.back());
+  options.t_from = 20.0;
+  options.t_to = 10.0;
+  EXPECT_THROW(AnimationFrameTimes(run, options), std::invalid_argument);
+  options.t_from = 1e6;  // after the run's end
+  options.t_to.reset();
+  EXPECT_THROW(AnimationFrameTimes(run, options), std::invalid_argument);
+  options.t_from.reset();
+  options.trail = -1.0;
+  EXPECT_THROW(WriteAnimation(run, options), std::invalid_argument);
+}
+
+// A short trail draws less than the whole path: the last frame of a
+// one-frame video differs between --trail 2 and the full trail.
+TEST(WriteAnimationTest, ShortTrailChangesTheFrame) {
+  ASSERT_TRUE(Installed("gnuplot", "gnuplot-nox"));
+  ASSERT_TRUE(Installed("ffmpeg", "ffmpeg"));
+  ScratchDir scratch;
+  const RunData run = LoadRunDir(SharedRunDir());
+  AnimationOptions options;
+  options.fps = 1;
+  options.duration = 1;
+  options.progress = false;
+  options.width = 640;
+  options.height = 360;
+  std::vector<std::string> frames;
+  for (const double trail : {0.0, 2.0, 0.0}) {
+    options.trail = trail;
+    options.out_file = scratch.path() / ("movie_" + std::to_string(frames.size()) + ".mp4");
+    WriteAnimation(run, options);
+    const fs::path png = scratch.path() / ("frame_" + std::to_string(frames.size()) + ".png");
+    const testing::CommandResult decode = RunShell(
+        "ffmpeg -v error -y -i " + Quoted(options.out_file) + " -frames:v 1 " + Quoted(png));
+    ASSERT_EQ(decode.exit_code, 0) << decode.output;
+    frames.push_back(ReadFile(png));
+  }
+  EXPECT_NE(frames[0], frames[1]) << "--trail 2 drew the same frame as the whole trail";
+  EXPECT_EQ(frames[0], frames[2]) << "the same options drew different frames";
 }
 
 }  // namespace

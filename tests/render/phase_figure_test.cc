@@ -12,6 +12,7 @@
 #include <string>
 
 #include "covgame/common/threads.h"
+#include "support/run_fixture.h"
 
 namespace covgame {
 namespace {
@@ -24,20 +25,7 @@ void WriteFile(const fs::path& path, const std::string& text) {
   out << text;
 }
 
-class PhaseDirTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("covgame_phase_test_" + std::string(info->name()) + "_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-  }
-  void TearDown() override {
-    fs::remove_all(dir_);
-    SetThreadCount(0);
-  }
-  fs::path dir_;
-};
+using PhaseDirTest = testing::NamedScratchDirTest;
 
 TEST(ClassifyRegimeTest, StatusAndNashClassGiveTheRegime) {
   EXPECT_EQ(ClassifyRegime("converged", "local_nash"), PhaseRegime::kConvergedNash);

@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 #include <stdlib.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
 #include <cstdio>
@@ -20,6 +21,7 @@
 #include <sstream>
 #include <string>
 
+#include "covgame/common/threads.h"
 #include "covgame/dynamics/simulation.h"
 #include "covgame/io/run_directory.h"
 #include "covgame/io/scenario.h"
@@ -139,5 +141,23 @@ inline CommandResult RunShell(const std::string& command) {
 
 // `path` in single quotes, for a shell command line.
 inline std::string Quoted(const fs::path& path) { return "'" + path.string() + "'"; }
+
+// A fixture whose test gets dir_, a scratch directory named after the test
+// (created by the code under test, removed afterwards); it also restores the
+// default thread count that the test may change.
+class NamedScratchDirTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() /
+           ("covgame_test_" + std::string(info->name()) + "_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+  }
+  void TearDown() override {
+    fs::remove_all(dir_);
+    SetThreadCount(0);
+  }
+  fs::path dir_;
+};
 
 }  // namespace covgame::testing

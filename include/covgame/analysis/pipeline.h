@@ -6,13 +6,16 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <functional>
 #include <optional>
 #include <string>
 
+#include "covgame/analysis/bifurcation.h"
 #include "covgame/analysis/equilibrium.h"
 #include "covgame/analysis/stability.h"
 #include "covgame/dynamics/simulation.h"
 #include "covgame/game/game.h"
+#include "covgame/game/reduced_game.h"
 
 namespace covgame {
 
@@ -76,5 +79,54 @@ AnalysisResult AnalyzeGame(const GameParameters& params,
                            const SimulationOptions& simulation,
                            const std::optional<GameState>& start,
                            const AnalysisOptions& options = {});
+
+// The whole `covgame bifurcate` study against gamma = k_p / k_s: the
+// equilibrium (for a 2-D scenario by AnalyzeGame), the diagram of
+// ComputeBifurcationDiagram (equilibrium branch, Hopf points with l1, cycle
+// branches), and optionally a branch continued both ways from the cycle that
+// a simulation at seed_gamma settles on (ContinueSeededBranch).
+struct BifurcationStudyOptions {
+  double gamma_lo = 0.3;
+  double gamma_hi = 3.0;
+  int gamma_points = 200;         // equilibrium-branch samples
+  int cycle_steps = 60;           // max cycle-branch points (folds included)
+  double cycle_span = 0.5;        // stop where |gamma - gamma_H| / gamma_H exceeds this
+  double cycle_max_period = 3.0;  // stop where T exceeds this multiple of 2 pi / omega
+  double seed_gamma = 0.0;        // 2-D only; 0: no seeded branch
+  int seed_points = 30;           // max orbits of the seeded branch each way
+  double cycle_rtol = 1e-9;       // 2-D only: the cycle shooting's flow tolerance
+  std::function<void(const ContinuationPoint&)> on_point;  // progress, per orbit
+};
+
+struct BifurcationStudy {
+  // 2-D: the analysis that found the equilibrium. The diagram is computed
+  // only when analysis->newton converged (equilibrium_found).
+  std::optional<AnalysisResult> analysis;
+  // 1-D: the closed forms at the midpoint (epsilon, gamma_hopf = mu4/mu2 - 1).
+  std::optional<ReducedGameMidpoint> midpoint;
+  bool equilibrium_found = false;
+  BifurcationDiagram diagram;
+  // The payoff H at a state of the system (for the cycle branches' H range).
+  std::function<double(const Eigen::VectorXd&)> payoff;
+  // The seed simulation's outcome (when seed_gamma > 0) and, when it
+  // settled on a cycle, the branch continued from it.
+  std::optional<SimulationStatus> seed_status;
+  std::optional<double> seed_period;
+  std::optional<SeededBranch> seeded;
+};
+
+// The study of a 2-D scenario. Throws std::invalid_argument for invalid
+// options (the messages name the option and its range); an equilibrium that
+// Newton does not find is an outcome (equilibrium_found = false).
+BifurcationStudy StudyGameBifurcation(const GameParameters& params,
+                                      const GameState& initial,
+                                      const SimulationOptions& simulation,
+                                      const BifurcationStudyOptions& options);
+
+// The study of the reduced 1-D game on [a, b] with Gaussian width sigma and
+// adversary gain k_s (seed_gamma and cycle_rtol do not apply). Same errors,
+// plus a < b, sigma > 0, k_s > 0.
+BifurcationStudy StudyReducedGameBifurcation(
+    double a, double b, double sigma, double k_s, const BifurcationStudyOptions& options);
 
 }  // namespace covgame
