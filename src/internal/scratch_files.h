@@ -31,4 +31,8 @@ class TemporaryDirectory {
 // "PATH: cannot write" on failure.
 void WriteTextFile(const std::filesystem::path& path, const std::string& text);
 
+// The bytes of `path`. Throws std::runtime_error "PATH: cannot read" on
+// failure.
+std::string ReadWholeFile(const std::filesystem::path& path);
+
 }  // namespace covgame::internal

@@ -12,8 +12,10 @@
 #include <limits>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 #include "covgame/common/threads.h"
+#include "covgame/io/atomic_write.h"
 #include "covgame/render/gnuplot.h"
 #include "covgame/render/run_figures.h"
 #include "external_tools.h"
@@ -147,7 +149,7 @@ double WriteFrameData(const RunData& run,
   return density_max;
 }
 
-// Positive range of H over the run (lo > hi when H is never positive).
+// Positive range of H over the shown window (lo > hi when H is never positive there).
 struct PayoffRange {
   double lo = std::numeric_limits<double>::infinity();
   double hi = 0.0;
@@ -158,7 +160,7 @@ struct PayoffRange {
 // sample, not only the frame states, so that a short video still shows the
 // curved paths (the trail at frame f is the samples with t <= T[f]; the
 // marker sits at the interpolated position), and payoff.dat (t H).
-PayoffRange WriteTrailData(const RunData& run, const fs::path& dir) {
+PayoffRange WriteTrailData(const RunData& run, const Window& window, const fs::path& dir) {
   std::ostringstream agent_trails, adversary_trails, payoff;
   auto trail = [&](std::ostringstream& out, bool agents, size_t index) {
     for (int k = 0; k < run.size(); ++k) {
@@ -178,7 +180,8 @@ PayoffRange WriteTrailData(const RunData& run, const fs::path& dir) {
     const double h = run.H[static_cast<size_t>(k)];
     payoff << GnuplotNumber(run.t[static_cast<size_t>(k)]) << ' '
            << (h > 0.0 ? GnuplotNumber(h) : "NaN") << '\n';
-    if (h > 0.0 && std::isfinite(h)) {
+    const double t = run.t[static_cast<size_t>(k)];
+    if (h > 0.0 && std::isfinite(h) && t >= window.t0 && t <= window.t1) {
       range.lo = std::min(range.lo, h);
       range.hi = std::max(range.hi, h);
     }
@@ -205,6 +208,22 @@ std::string CommonSettings(const RunData& run,
   }
   common << internal::kDensityPalette;
   return common.str();
+}
+
+// The H axis of the side panel: logarithmic over more than a decade (the
+// transient of a converging run), linear otherwise (a cycle's narrow band,
+// where a log axis would show at most one tick).
+std::string PayoffAxis(const PayoffRange& payoff) {
+  if (!(payoff.hi > 0.0)) return "  set autoscale y\n  set ytics autofreq\n";
+  if (payoff.hi / payoff.lo > 10.0) {
+    return Indented(internal::LogAxisSettings('y', payoff.lo, payoff.hi));
+  }
+  const double pad = payoff.hi > payoff.lo ? 0.08 * (payoff.hi - payoff.lo) : 0.01 * payoff.hi;
+  std::ostringstream gp;
+  gp << "  set yrange [" << GnuplotNumber(payoff.lo - pad) << ":" << GnuplotNumber(payoff.hi + pad)
+     << "]\n  set ytics " << GnuplotNumber(internal::NiceStep(payoff.hi - payoff.lo + 2 * pad, 3))
+     << "\n  set format y '%g'\n";
+  return gp.str();
 }
 
 // The do-for loop of worker `worker` of `workers`: it renders frames
@@ -281,16 +300,15 @@ std::string FrameLoop(const RunData& run,
      << "'\n"
      // Side panel: time readout and H(t) with the current time marked.
      << "  unset colorbox\n  unset label 4\n"
-     << "  set origin 0.6,0.17\n  set size 0.4,0.57\n  set size noratio\n  set lmargin 10\n  set "
+     << "  set origin 0.6,0.17\n  set size 0.4,0.57\n  set size noratio\n  set lmargin 11\n  set "
         "rmargin 3\n"
      << "  set grid lc rgb '#dddddd'\n  set xrange [" << GnuplotNumber(t0) << ":"
      << GnuplotNumber(t1 > t0 ? t1 : t0 + 1)
      << "]\n"
      // Explicit tick steps: autofreq crowds the narrow panel's labels.
      << "  set xtics " << GnuplotNumber(internal::NiceStep(t1 - t0, 3)) << "\n"
-     << (payoff.hi > 0.0 ? Indented(internal::LogAxisSettings('y', payoff.lo, payoff.hi))
-                         : "  set autoscale y\n  set ytics autofreq\n")
-     << "  set xlabel '{/:Italic t}'\n  set ylabel '{/:Italic H}' offset 1,0\n"
+     << PayoffAxis(payoff)
+     << "  set xlabel '{/:Italic t}'\n  set ylabel '{/:Italic H}' offset -0.5,0\n"
      << "  set label 1 sprintf('{/:Italic t} = %.2f', T[f+1]) at screen 0.64, screen 0.92 font "
         "',22'\n"
      << "  set label 2 sprintf('{/:Italic H} = %.5g', HF[f+1]) at screen 0.64, screen 0.85 font "
@@ -351,28 +369,21 @@ bool FfmpegHasEncoder(const fs::path& ffmpeg, const std::string& encoder) {
   return false;
 }
 
-// Runs ffmpeg with `args` in `cwd`, writing `temporary`, then renames it to
-// `target`; removes the temporary on failure. Throws ExternalToolError
-// "ffmpeg failed writing TARGET_NAME: ..." when ffmpeg fails.
-void EncodeTo(const fs::path& ffmpeg,
-              std::vector<std::string> args,
-              const fs::path& cwd,
-              const fs::path& temporary,
-              const fs::path& target) {
+// Runs ffmpeg with `args` in `cwd`, writing `output` (in the scratch
+// directory). Throws ExternalToolError "ffmpeg failed writing NAME: ..."
+// when ffmpeg fails.
+void Encode(const fs::path& ffmpeg,
+            std::vector<std::string> args,
+            const fs::path& cwd,
+            const fs::path& output,
+            const std::string& name) {
   args.insert(args.begin(),
               {ffmpeg.string(), "-hide_banner", "-loglevel", "error", "-nostdin", "-y"});
-  args.push_back(temporary.string());
-  try {
-    const internal::ProcessResult result = internal::RunExternal(args, cwd);
-    if (result.exit_code != 0) {
-      throw ExternalToolError("ffmpeg failed writing " + target.filename().string() + ": " +
-                              internal::OutputTail(result.output));
-    }
-    fs::rename(temporary, target);
-  } catch (...) {
-    std::error_code ignored;
-    fs::remove(temporary, ignored);
-    throw;
+  args.push_back(output.string());
+  const internal::ProcessResult result = internal::RunExternal(args, cwd);
+  if (result.exit_code != 0) {
+    throw ExternalToolError("ffmpeg failed writing " + name + ": " +
+                            internal::OutputTail(result.output));
   }
 }
 
@@ -417,7 +428,7 @@ AnimationResult WriteAnimation(const RunData& run, const AnimationOptions& optio
   const Window window = ShownWindow(run, options);
   const Frames frames = FrameStates(run, window, frame_count);
   const double density_max = WriteFrameData(run, frames, options.density_grid, dir);
-  const PayoffRange payoff = WriteTrailData(run, dir);
+  const PayoffRange payoff = WriteTrailData(run, window, dir);
   const int workers = std::min({ThreadCount(), kMaxFrameWorkers, frame_count});
   const std::string common = CommonSettings(run, frames, options);
   for (int w = 0; w < workers; ++w) {
@@ -440,23 +451,33 @@ AnimationResult WriteAnimation(const RunData& run, const AnimationOptions& optio
   }
   encode.insert(encode.end(),
                 {"-pix_fmt", "yuv420p", "-r", fps, "-movflags", "+faststart", "-f", "mp4"});
-  EncodeTo(ffmpeg, encode, dir, internal::TemporarySibling(fs::absolute(out_file)), out_file);
+  Encode(ffmpeg, encode, dir, dir / "video.mp4", out_file.filename().string());
+  std::vector<std::pair<std::string, std::string>> outputs = {
+      {out_file.filename().string(), internal::ReadWholeFile(dir / "video.mp4")}};
   result.mp4 = out_file;
 
   if (options.gif) {
     fs::path gif_file = out_file;
     gif_file.replace_extension(".gif");
-    // Half-size, palette-optimised GIF at up to 15 frames per second.
-    const std::string gif_fps = internal::FormatSignificant(std::min(options.fps, 15.0), 6);
-    const std::string filter = "fps=" + gif_fps + ",scale=" + std::to_string(options.width / 2) +
-                               ":-1:flags=lanczos,split[a][b];[a]palettegen[p];[b][p]paletteuse";
-    EncodeTo(ffmpeg,
-             {"-framerate", fps, "-i", "frame_%05d.png", "-vf", filter, "-f", "gif"},
-             dir,
-             internal::TemporarySibling(fs::absolute(gif_file)),
-             gif_file);
+    // Half size, at most 12 frames per second, a 64-colour palette from the
+    // pixels that change (stats_mode=diff) and only the changed rectangle
+    // re-encoded per frame: the map's background and the H(t) panel stay,
+    // so this is several times smaller than a full-palette GIF.
+    const std::string gif_fps = internal::FormatSignificant(std::min(options.fps, 12.0), 6);
+    const std::string filter =
+        "fps=" + gif_fps + ",scale=" + std::to_string(options.width / 2) +
+        ":-1:flags=lanczos,split[a][b];[a]palettegen=max_colors=64:stats_mode=diff[p];"
+        "[b][p]paletteuse=dither=bayer:bayer_scale=3:diff_mode=rectangle";
+    Encode(ffmpeg,
+           {"-framerate", fps, "-i", "frame_%05d.png", "-vf", filter, "-f", "gif"},
+           dir,
+           dir / "video.gif",
+           gif_file.filename().string());
+    outputs.emplace_back(gif_file.filename().string(), internal::ReadWholeFile(dir / "video.gif"));
     result.gif = gif_file;
   }
+  // The video and the GIF replace their previous versions as one set.
+  WriteFilesAtomically(out_file.parent_path().string(), outputs);
   if (options.progress)
     std::cerr << "wrote " << result.mp4.string()
               << (result.gif.empty() ? "" : " and " + result.gif.string()) << '\n';

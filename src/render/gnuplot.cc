@@ -6,7 +6,10 @@
 #include <sstream>
 #include <stdexcept>
 #include <system_error>
+#include <utility>
+#include <vector>
 
+#include "covgame/io/atomic_write.h"
 #include "external_tools.h"
 #include "internal/scratch_files.h"
 
@@ -118,8 +121,8 @@ std::vector<fs::path> RenderGnuplotFigures(const std::vector<GnuplotFigure>& fig
   const fs::path gnuplot = internal::RequireProgram("gnuplot", "gnuplot-nox");
   fs::create_directories(fs::absolute(out_dir).parent_path());
   // Everything is produced in a hidden staging directory inside out_dir
-  // first, so that a failing script leaves no partial output; the files are
-  // then renamed in (same file system, so each rename is atomic).
+  // first, so that a failing script leaves no partial output; the files then
+  // replace their previous versions as one set.
   const fs::path staging = internal::TemporarySibling(fs::absolute(out_dir) / "covgame-plot");
   fs::remove_all(staging);
   fs::create_directories(staging);
@@ -153,14 +156,17 @@ std::vector<fs::path> RenderGnuplotFigures(const std::vector<GnuplotFigure>& fig
       produced.push_back(image);
     }
   }
-  fs::create_directories(out_dir);
+  // The figures, scripts and data replace their previous versions as one
+  // set (WriteFilesAtomically: journalled, fsync'd, signals held).
+  std::vector<std::pair<std::string, std::string>> files;
   std::vector<fs::path> images;
   for (const std::string& file_name : produced) {
-    fs::rename(staging / file_name, out_dir / file_name);
+    files.emplace_back(file_name, internal::ReadWholeFile(staging / file_name));
     const std::string extension = fs::path(file_name).extension().string();
     if (extension == ".png" || extension == ".svg" || extension == ".pdf")
       images.push_back(out_dir / file_name);
   }
+  WriteFilesAtomically(out_dir.string(), files);
   return images;
 }
 

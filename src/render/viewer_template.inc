@@ -94,7 +94,7 @@ R"covgame_html(<!DOCTYPE html>
   const span = Math.max(xmax - xmin, ymax - ymin);
   // CSS-pixel margins around the domain: tick labels left and below, the
   // density colour bar on the right.
-  const MARGIN = { l: 48, r: 78, t: 12, b: 34 };
+  const MARGIN = { l: 48, r: 78, t: 24, b: 34 };
   let view = { scale: 1, ox: 0, oy: 0, dpr: 1 };
   function layout() {
     const dpr = window.devicePixelRatio || 1;
@@ -183,7 +183,7 @@ R"covgame_html(<!DOCTYPE html>
     ctx.textAlign = "right"; ctx.textBaseline = "middle";
     for (const v of ticks(ymin, ymax, 5)) { ctx.beginPath(); ctx.moveTo(x0 - 4, Y(v)); ctx.lineTo(x0 - 9, Y(v)); ctx.stroke(); ctx.fillText(tickLabel(v), x0 - 11, Y(v)); }
     ctx.font = "italic 13px system-ui, sans-serif"; ctx.textAlign = "left"; ctx.textBaseline = "alphabetic";
-    ctx.fillText("x", x1 + 6, y0 + 8); ctx.fillText("y", x0 - 8, y1 - 2);
+    ctx.fillText("x", x1 + 6, y0 + 8); ctx.textAlign = "center"; ctx.fillText("y", x0 - 4, y1 - 9);
   }
   // The density's colour bar, 0 .. densityMax (the largest phibar of the run).
   function drawColourBar(ctx) {

@@ -20,7 +20,6 @@
 #include "covgame/integrals/gaussian_moments.h"
 #include "covgame/io/scenario.h"
 #include "fuzz_support.h"
-#include "skipped_inputs.h"
 
 namespace covgame {
 namespace {
@@ -150,10 +149,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const std::size_t eq = line.find('=');
     if (eq == std::string::npos) continue;
     overrides.emplace_back(line.substr(0, eq), line.substr(eq + 1));
-  }
-  if (fuzz::HasIntegerBeyondDoublePrecision(parts[0])) return 0;
-  for (const auto& [key, text] : overrides) {
-    if (fuzz::HasIntegerBeyondDoublePrecision("x = " + text)) return 0;
   }
   std::optional<Scenario> scenario;
   try {

@@ -68,9 +68,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       fuzz::SplitParts(std::string_view(reinterpret_cast<const char*>(data), size), 2);
   const std::string& base = parts[0];
   const std::string& sweep = parts[1];
-  for (const std::string* text : {&base, &sweep}) {
-    if (fuzz::HasIntegerBeyondDoublePrecision(*text) || fuzz::HasSubnormalNumber(*text)) return 0;
-  }
   if (fuzz::IsLargeSweep(sweep) || NamesOtherBase(sweep)) return 0;
   const fuzz::ScratchDir& dir = fuzz::Scratch();
   dir.Write("base.toml", base);

@@ -1,6 +1,7 @@
-// Input classes the fuzz targets skip, each for a behaviour of covgame that is
-// known to be wrong and is being fixed separately. Remove a skip when the
-// behaviour is fixed, so the targets cover it again.
+// Input classes the fuzz targets skip: valid inputs that are only slow, which
+// libFuzzer would report as timeouts. Inputs that covgame once got wrong are
+// not skipped: the targets cover the fixes (bad_inputs and the io tests hold
+// the reproducers).
 #pragma once
 
 #include <toml++/toml.h>
@@ -13,44 +14,6 @@
 #include <string_view>
 
 namespace covgame::fuzz {
-
-namespace detail {
-
-inline bool HasInexactInteger(const toml::node& node) {
-  if (const auto* table = node.as_table()) {
-    for (auto&& [key, child] : *table) {
-      if (HasInexactInteger(child)) return true;
-    }
-    return false;
-  }
-  if (const auto* array = node.as_array()) {
-    for (const toml::node& child : *array) {
-      if (HasInexactInteger(child)) return true;
-    }
-    return false;
-  }
-  if (const auto* integer = node.as_integer()) {
-    constexpr std::int64_t kExact = std::int64_t{1} << 53;
-    return integer->get() > kExact || integer->get() < -kExact;
-  }
-  return false;
-}
-
-}  // namespace detail
-
-// A TOML integer beyond +-2^53 is read as a garbage double (toml++ returns no
-// value for an integer it cannot represent exactly, and the scenario reader
-// dereferences it), so such a file loads with nonsense numbers. True for text
-// that holds such an integer (false for text that is not TOML: that is an
-// error the reader must report, so the target runs it).
-inline bool HasIntegerBeyondDoublePrecision(const std::string& toml_text) {
-  try {
-    const toml::table root = toml::parse(toml_text);
-    return detail::HasInexactInteger(root);
-  } catch (const toml::parse_error&) {
-    return false;
-  }
-}
 
 namespace detail {
 
@@ -87,8 +50,7 @@ inline double GridRuns(const toml::node& node) {
 // random team members of a swept count (up to 10^4, checked pairwise, so in
 // quadratic time). Large sweeps are valid and only slow, so the sweep target
 // skips those of more than kMaxFuzzRuns runs or counts above kMaxFuzzCount,
-// which would only make libFuzzer report a timeout. A count beyond 2^31 is
-// also misreported ("must be >= 1").
+// which would only make libFuzzer report a timeout.
 inline constexpr double kMaxFuzzRuns = 1000;
 inline constexpr double kMaxFuzzCount = 256;
 inline bool IsLargeSweep(const std::string& toml_text) {
@@ -99,28 +61,6 @@ inline bool IsLargeSweep(const std::string& toml_text) {
     double runs = 1.0;
     if (const toml::node* grid = root.get("grid")) runs = detail::GridRuns(*grid);
     return max_count > kMaxFuzzCount || runs > kMaxFuzzRuns;
-  } catch (const toml::parse_error&) {
-    return false;
-  }
-}
-
-// A subnormal number in a sweep range (from = 5e-324) is reported as
-// "internal error: stod" (std::out_of_range escapes ParseSweep).
-inline bool HasSubnormalNumber(const std::string& toml_text) {
-  try {
-    const toml::table root = toml::parse(toml_text);
-    bool found = false;
-    auto visit = [&found](auto&& self, const toml::node& node) -> void {
-      if (const auto* table = node.as_table()) {
-        for (auto&& [key, child] : *table) self(self, child);
-      } else if (const auto* array = node.as_array()) {
-        for (const toml::node& child : *array) self(self, child);
-      } else if (const auto* number = node.as_floating_point()) {
-        found = found || std::fpclassify(number->get()) == FP_SUBNORMAL;
-      }
-    };
-    visit(visit, root);
-    return found;
   } catch (const toml::parse_error&) {
     return false;
   }

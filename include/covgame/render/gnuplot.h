@@ -49,10 +49,12 @@ std::string GnuplotFigureScript(const std::string& name,
 
 // Writes each figure's data and script, runs gnuplot on it and returns the
 // NAME.png and NAME.svg paths. All files are produced in a hidden staging
-// directory inside out_dir and renamed into out_dir only after every figure
-// has rendered, so a failure leaves no partial output (out_dir itself is
-// created). Throws ExternalToolError when
-// gnuplot is missing, fails, or writes no image.
+// directory inside out_dir and, only after every figure has rendered, replace
+// their previous versions in out_dir as one set (WriteFilesAtomically,
+// covgame/io/atomic_write.h), so a failure or a kill leaves the complete
+// previous set or the complete new one (out_dir itself is created). Throws
+// ExternalToolError when gnuplot is missing, fails, or writes no image, and
+// OutputError when out_dir cannot be written.
 //
 // `formats` (any of "png", "svg", "pdf") selects the images kept; the PNG
 // is always drawn first (the vector terminals replay it) and dropped when
