@@ -45,6 +45,12 @@ std::pair<double, double> ParseRange(const std::string& flag,
                                      const std::string& text,
                                      const std::string& example);
 
+// The interval "LO:HI" given to option `flag`, with LO < HI, both finite
+// (negative values allowed). Same errors.
+std::pair<double, double> ParseSignedRange(const std::string& flag,
+                                           const std::string& text,
+                                           const std::string& example);
+
 // `covgame eval SCENARIO [--set K=V ...]` (eval_command.cc).
 void AddEvalCommand(CLI::App& app);
 

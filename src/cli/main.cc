@@ -60,10 +60,16 @@ void AddSetOption(CLI::App& command, std::vector<std::string>& arguments) {
       ->allow_extra_args(false);
 }
 
-std::pair<double, double> ParseRange(const std::string& flag,
-                                     const std::string& text,
-                                     const std::string& example) {
-  const std::string hint = flag + " " + text + ": expected LO:HI with 0 < LO < HI, e.g. " + example;
+namespace {
+
+// LO:HI with both finite, LO < HI and, when `positive`, LO > 0.
+std::pair<double, double> ParseInterval(const std::string& flag,
+                                        const std::string& text,
+                                        const std::string& example,
+                                        bool positive) {
+  const std::string hint = flag + " " + text + ": expected LO:HI with " +
+                           (positive ? "0 < LO < HI" : "LO < HI, both finite") + ", e.g. " +
+                           example;
   const std::size_t colon = text.find(':');
   if (colon == std::string::npos) throw UserError(hint);
   try {
@@ -72,14 +78,28 @@ std::pair<double, double> ParseRange(const std::string& flag,
     const std::string hi_text = text.substr(colon + 1);
     const double lo = std::stod(lo_text, &used_lo);
     const double hi = std::stod(hi_text, &used_hi);
-    if (used_lo != lo_text.size() || used_hi != hi_text.size() || !(lo > 0.0) || !(hi > lo) ||
-        !std::isfinite(hi)) {
+    if (used_lo != lo_text.size() || used_hi != hi_text.size() || !std::isfinite(lo) ||
+        !(hi > lo) || !std::isfinite(hi) || (positive && !(lo > 0.0))) {
       throw UserError(hint);
     }
     return {lo, hi};
   } catch (const std::logic_error&) {  // std::stod: invalid_argument, out_of_range
     throw UserError(hint);
   }
+}
+
+}  // namespace
+
+std::pair<double, double> ParseRange(const std::string& flag,
+                                     const std::string& text,
+                                     const std::string& example) {
+  return ParseInterval(flag, text, example, true);
+}
+
+std::pair<double, double> ParseSignedRange(const std::string& flag,
+                                           const std::string& text,
+                                           const std::string& example) {
+  return ParseInterval(flag, text, example, false);
 }
 
 int Main(int argc, char** argv) {

@@ -22,6 +22,8 @@ struct PlotArguments {
   std::string out_dir;
   int max_samples = 2000;
   std::string format = "png,svg";
+  std::string re_range;
+  std::string im_range;
 };
 
 void RunPlot(const PlotArguments& arguments) {
@@ -38,6 +40,10 @@ void RunPlot(const PlotArguments& arguments) {
     options.out_dir =
         arguments.out_dir.empty() ? run_dir / "figures" : std::filesystem::path(arguments.out_dir);
     options.max_distance_samples = arguments.max_samples;
+    if (!arguments.re_range.empty())
+      options.loci_re = ParseSignedRange("--re-range", arguments.re_range, "-2:0.5");
+    if (!arguments.im_range.empty())
+      options.loci_im = ParseSignedRange("--im-range", arguments.im_range, "-1:1");
     for (const auto& image :
          RenderGnuplotFigures(OutputDirectoryFigures(run_dir, options), options.out_dir, formats))
       std::cout << image.string() << '\n';
@@ -69,6 +75,13 @@ void AddPlotCommand(CLI::App& app) {
                    arguments->max_samples,
                    "Samples at which centroids are evaluated for the distance figure")
       ->capture_default_str();
+  command->add_option("--re-range",
+                      arguments->re_range,
+                      "Re(lambda) range LO:HI of the eigenvalue-loci figure (default: every "
+                      "eigenvalue, left edge at 6 times the oscillation scale when one lies far "
+                      "left)");
+  command->add_option(
+      "--im-range", arguments->im_range, "Im(lambda) range LO:HI of the eigenvalue-loci figure");
   command
       ->add_option("--format",
                    arguments->format,

@@ -3,8 +3,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
+#include <tuple>
 #include <utility>
 
 #include "internal/number_format.h"
@@ -52,14 +54,26 @@ std::string GammaTics(double lo, double hi) {
 
 GnuplotFigure EigenvalueLociFigure(const std::string& name,
                                    const std::vector<EigenvalueLociPoint>& loci,
-                                   const std::vector<Bifurcation>& bifurcations) {
+                                   const std::vector<Bifurcation>& bifurcations,
+                                   const LociFrame& frame) {
   if (loci.empty()) throw std::invalid_argument("EigenvalueLociFigure: no loci");
+  for (const auto& range : {frame.re, frame.im}) {
+    if (range && !(range->first < range->second && std::isfinite(range->first) &&
+                   std::isfinite(range->second))) {
+      throw std::invalid_argument("eigenvalue-loci range: need LO < HI, both finite");
+    }
+  }
   GnuplotFigure figure;
   figure.name = name;
   std::ostringstream data;
   data << "# gamma Re(lambda) Im(lambda): eigenvalues of J(gamma) = k_s diag(gamma I, I) D\n";
   double re_lo = 0.0, re_hi = 0.0, im_hi = 0.0;
+  double scale = 0.0;  // S of the default frame (analysis_figures.h)
   for (const EigenvalueLociPoint& point : loci) {
+    double rightmost = -std::numeric_limits<double>::infinity();
+    for (Eigen::Index k = 0; k < point.eigenvalues.size(); ++k)
+      rightmost = std::max(rightmost, point.eigenvalues[k].real());
+    if (std::isfinite(rightmost)) scale = std::max(scale, std::abs(rightmost));
     for (Eigen::Index k = 0; k < point.eigenvalues.size(); ++k) {
       const std::complex<double> lambda = point.eigenvalues[k];
       data << FormatGnuplot(point.gamma) << ' ' << FormatGnuplot(lambda.real()) << ' '
@@ -94,12 +108,27 @@ GnuplotFigure EigenvalueLociFigure(const std::string& name,
   crossings << "NaN NaN NaN\n";
   figure.data_files.emplace_back(name + "_crossings.dat", crossings.str());
 
-  const auto [x_lo, x_hi] = Padded(re_lo, re_hi);
-  const double y_hi = im_hi > 0.0 ? 1.12 * im_hi : 1.0;
+  scale = std::max({scale, im_hi, std::abs(re_hi)});
+  for (const Bifurcation& b : bifurcations) scale = std::max(scale, std::abs(b.omega));
+  auto [x_lo, x_hi] = Padded(re_lo, re_hi);
+  double y_lo = im_hi > 0.0 ? -1.12 * im_hi : -1.0;
+  double y_hi = -y_lo;
+  std::size_t hidden = 0;  // points left of a default frame's left edge
+  if (frame.re) {
+    std::tie(x_lo, x_hi) = *frame.re;
+  } else if (scale > 0.0 && re_hi - kLociFrameWidth * scale > x_lo) {
+    x_lo = re_hi - kLociFrameWidth * scale;
+    x_hi = re_hi + 0.08 * (re_hi - x_lo);  // Padded's margin, of the shown span
+    for (const EigenvalueLociPoint& point : loci) {
+      for (Eigen::Index k = 0; k < point.eigenvalues.size(); ++k)
+        hidden += point.eigenvalues[k].real() < x_lo ? 1 : 0;
+    }
+  }
+  if (frame.im) std::tie(y_lo, y_hi) = *frame.im;
   std::ostringstream settings;
   settings
       << "set xrange [" << FormatGnuplot(x_lo) << ":" << FormatGnuplot(x_hi) << "]\n"
-      << "set yrange [" << FormatGnuplot(-y_hi) << ":" << FormatGnuplot(y_hi) << "]\n"
+      << "set yrange [" << FormatGnuplot(y_lo) << ":" << FormatGnuplot(y_hi) << "]\n"
       << "set xlabel 'Re {/:Italic λ}' offset 0,0.4\nset ylabel 'Im {/:Italic λ}' offset 0.8,0\n"
       << kGammaPalette << "set logscale cb\n"
       << "set cbrange [" << FormatGnuplot(loci.front().gamma) << ":"
@@ -110,6 +139,11 @@ GnuplotFigure EigenvalueLociFigure(const std::string& name,
       << "set rmargin at screen 0.80\n"
       << "set arrow 1 from 0, graph 0 to 0, graph 1 nohead lc rgb '#555555' dt (6,4) lw 1\n"
       << "set key below samplen 1\n";
+  if (hidden > 0) {
+    settings << "set label 20 '← " << hidden << " points with Re {/:Italic λ} < "
+             << FormatGnuplot(std::round(x_lo * 100.0) / 100.0)
+             << " not shown (covgame plot --re-range)' at graph 0.02, graph 0.96 left font ',10'\n";
+  }
   std::ostringstream plot;
   plot << "plot '" << name << ".dat' using 2:3:1 with points pt 7 ps 0.35 lc palette notitle, \\\n"
        << "     '" << name
@@ -184,17 +218,18 @@ std::vector<GnuplotFigure> OutputDirectoryFigures(const fs::path& dir, const Plo
   std::vector<GnuplotFigure> figures;
   if (has_run) figures = RunFigures(LoadRunDir(dir), options);
   if (has_analysis) {
-    for (GnuplotFigure& figure : AnalysisFigures(LoadAnalysisDir(dir)))
+    for (GnuplotFigure& figure :
+         AnalysisFigures(LoadAnalysisDir(dir), LociFrame{options.loci_re, options.loci_im}))
       figures.push_back(std::move(figure));
   }
   return figures;
 }
 
-std::vector<GnuplotFigure> AnalysisFigures(const AnalysisData& analysis) {
+std::vector<GnuplotFigure> AnalysisFigures(const AnalysisData& analysis, const LociFrame& frame) {
   const std::string verdict = analysis.nash == "local_nash" ? "local Nash"
                               : analysis.nash == "not_nash" ? "not Nash"
                                                             : "degenerate";
-  return {EigenvalueLociFigure("eigenvalue_loci", analysis.loci, analysis.bifurcations),
+  return {EigenvalueLociFigure("eigenvalue_loci", analysis.loci, analysis.bifurcations, frame),
           HessianBlocksFigure("hessian_blocks",
                               {{verdict, analysis.pp_eigenvalues, analysis.ss_eigenvalues}})};
 }

@@ -13,7 +13,9 @@
 
 #include <Eigen/Core>
 #include <filesystem>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "covgame/analysis/stability.h"
@@ -29,9 +31,24 @@ namespace covgame {
 // of `bifurcations` as a ring at (real_part, +-omega) labelled with its gamma,
 // a real crossing as a square at the origin. Units of lambda: 1/time.
 // Throws std::invalid_argument when `loci` is empty.
+//
+// The frame: `frame.re` / `frame.im` when given (LO < HI, finite). Otherwise
+// Im spans every eigenvalue, and Re spans them too unless some lie far left
+// of where the dynamics turn: with S the largest of max |Im lambda|, max
+// Re lambda, |min Re lambda of the rightmost eigenvalue at each gamma| and
+// the crossings' omega, Re starts at max(0, max Re) - kLociFrameWidth S, and a
+// label counts the points left of the frame (a far real eigenvalue, -20 at
+// gamma = 10 in the paper's case, would otherwise squeeze the crossings into
+// a few pixels).
+struct LociFrame {
+  std::optional<std::pair<double, double>> re;
+  std::optional<std::pair<double, double>> im;
+};
+inline constexpr double kLociFrameWidth = 6.0;
 GnuplotFigure EigenvalueLociFigure(const std::string& name,
                                    const std::vector<EigenvalueLociPoint>& loci,
-                                   const std::vector<Bifurcation>& bifurcations);
+                                   const std::vector<Bifurcation>& bifurcations,
+                                   const LociFrame& frame = {});
 
 // One set of Hessian-block eigenvalues to draw.
 struct HessianBlockSeries {
@@ -48,12 +65,13 @@ GnuplotFigure HessianBlocksFigure(const std::string& name,
                                   const std::vector<HessianBlockSeries>& series);
 
 // The figures of an analyze output: "eigenvalue_loci" and "hessian_blocks".
-std::vector<GnuplotFigure> AnalysisFigures(const AnalysisData& analysis);
+std::vector<GnuplotFigure> AnalysisFigures(const AnalysisData& analysis,
+                                           const LociFrame& frame = {});
 
 // The figures of an output directory of `covgame simulate` or `covgame
 // analyze` (`covgame plot`): RunFigures(LoadRunDir(dir), options) when DIR
 // holds trajectory.csv or is no analysis directory, then
-// AnalysisFigures(LoadAnalysisDir(dir)) when it is one (IsAnalysisDir; an
+// AnalysisFigures(LoadAnalysisDir(dir), options.loci) when it is one (IsAnalysisDir; an
 // analyze output holds both). Throws RunDirError.
 std::vector<GnuplotFigure> OutputDirectoryFigures(const std::filesystem::path& dir,
                                                   const PlotOptions& options);

@@ -10,7 +10,9 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "covgame/game/game.h"
@@ -59,6 +61,10 @@ struct PlotOptions {
   std::filesystem::path out_dir;    // created if missing
   int max_distance_samples = 2000;  // EvaluateGame calls for the distance figure
   int density_grid = 200;           // heat-map resolution per side
+  // The eigenvalue-loci frame of an analysis directory (analysis_figures.h,
+  // LociFrame); unset: the default frame.
+  std::optional<std::pair<double, double>> loci_re;
+  std::optional<std::pair<double, double>> loci_im;
 };
 
 // Figure (a): the trajectories of both teams (at most 20000 samples each)
