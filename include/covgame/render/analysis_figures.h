@@ -37,9 +37,9 @@ namespace covgame {
 // of where the dynamics turn: with S the largest of max |Im lambda|, max
 // Re lambda, |min Re lambda of the rightmost eigenvalue at each gamma| and
 // the crossings' omega, Re starts at max(0, max Re) - kLociFrameWidth S, and a
-// label counts the points left of the frame (a far real eigenvalue, -20 at
-// gamma = 10 in the paper's case, would otherwise squeeze the crossings into
-// a few pixels).
+// label counts the points left of the frame (far real eigenvalues, down to
+// -9.2 at gamma = 10 in the paper's case, would otherwise squeeze the
+// crossings into a small part of the figure).
 struct LociFrame {
   std::optional<std::pair<double, double>> re;
   std::optional<std::pair<double, double>> im;
