@@ -16,6 +16,7 @@ packages=(
   libtomlplusplus-dev nlohmann-json3-dev libcli11-dev libnanoflann-dev
   libgtest-dev libbenchmark-dev clang-format
   gnuplot-nox ffmpeg chromium nodejs auto-07p
+  emscripten  # the browser playground's WebAssembly build (scripts/build-wasm.sh)
   libopenmpi-dev openmpi-bin
   pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib
   python3-venv python3-pip python3-setuptools python3-wheel
@@ -58,3 +59,6 @@ fi
 
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE="${BUILD_TYPE:-Release}"
 cmake --build build -j"${JOBS:-2}"
+
+# The browser playground's engine (docs/playground/covgame.js), WebAssembly.
+bash scripts/build-wasm.sh

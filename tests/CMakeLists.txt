@@ -46,6 +46,33 @@ else()
 endif()
 set_tests_properties(viewer_browser_test PROPERTIES TIMEOUT 300)
 
+# The browser playground (docs/playground): its WebAssembly engine against the
+# CLI under node, and the page in headless Chromium (tests/browser). The
+# fixture builds the engine (scripts/build-wasm.sh, incremental: a no-op when
+# scripts/setup.sh has built it). Skipped, with a message, only where
+# emscripten is not installed; the native build never needs it.
+find_program(COVGAME_EMXX em++ NO_CACHE)
+if(COVGAME_NODE AND COVGAME_EMXX)
+  add_test(NAME playground_wasm_build
+           COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/build-wasm.sh)
+  set_tests_properties(playground_wasm_build PROPERTIES TIMEOUT 900
+                       FIXTURES_SETUP playground_wasm RUN_SERIAL ON)
+  add_test(NAME playground_engine_test
+           COMMAND ${COVGAME_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/browser/playground_engine_test.mjs
+                   --covgame $<TARGET_FILE:covgame_cli> --source-dir ${PROJECT_SOURCE_DIR})
+  add_test(NAME playground_browser_test
+           COMMAND ${COVGAME_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/browser/playground_test.mjs
+                   --covgame $<TARGET_FILE:covgame_cli> --source-dir ${PROJECT_SOURCE_DIR})
+  set_tests_properties(playground_engine_test playground_browser_test PROPERTIES
+                       TIMEOUT 300 FIXTURES_REQUIRED playground_wasm)
+else()
+  foreach(name playground_engine_test playground_browser_test)
+    add_test(NAME ${name}
+             COMMAND sh -c "echo '${name}: SKIPPED: emscripten (em++) or node not found; run scripts/setup.sh or apt-get install emscripten nodejs'; exit 77")
+    set_tests_properties(${name} PROPERTIES SKIP_RETURN_CODE 77)
+  endforeach()
+endif()
+
 # Every C++ file follows .clang-format (Google style, see the file).
 find_program(COVGAME_CLANG_FORMAT clang-format NO_CACHE)
 if(COVGAME_CLANG_FORMAT)

@@ -1,0 +1,209 @@
+// The playground's WebAssembly engine (docs/playground/covgame.js, built by
+// scripts/build-wasm.sh) against the native CLI, under node.
+//
+// Usage: node playground_engine_test.mjs --covgame PATH/TO/covgame --source-dir REPO [--module covgame.js]
+// (ctest runs it as playground_engine_test). Exits 0 when every check
+// passes, 1 with one line per failed check otherwise.
+//
+// Checks:
+//   - evaluate() at the initial state of the paper's scenarios (3v3 at
+//     gamma = 1 and 3, and with sigma = 60; 3v1 at sigma = 20 and 60) equals
+//     `covgame eval` to 1e-13 relative: every number of the CLI's JSON (H,
+//     lyapunov_ratio, each mass, centroid, weighted mass, velocity);
+//   - exportToml() after edits (a moved agent, a moved adversary, new gains
+//     and sigma, an added agent) reads back in the CLI: `covgame eval` on the
+//     exported file reproduces the engine's evaluation to 1e-13;
+//   - one time slice step(10) from t = 0 lands on the state of
+//     `covgame simulate --set simulation.t_end=10` (same integrator, same
+//     first step) to 1e-10;
+//   - the 1-D closed forms equal `covgame reduced`;
+//   - bad input (TOML syntax, an agent moved outside the domain, a zero
+//     gain) gives {error} with a message naming the key, and leaves the
+//     state unchanged.
+import { execFileSync } from "node:child_process";
+import { existsSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from "node:fs";
+import { createRequire } from "node:module";
+import { tmpdir } from "node:os";
+import path from "node:path";
+
+const failures = [];
+let checks = 0;
+function check(condition, message) {
+  checks++;
+  if (!condition) failures.push(message);
+  return condition;
+}
+function die(message) {
+  console.error(`playground_engine_test: FAIL: ${message}`);
+  process.exit(1);
+}
+function argument(name) {
+  const at = process.argv.indexOf(name);
+  return at >= 0 && at + 1 < process.argv.length ? process.argv[at + 1] : undefined;
+}
+
+const covgame = argument("--covgame");
+const sourceDir = argument("--source-dir");
+if (!covgame || !sourceDir) die("usage: node playground_engine_test.mjs --covgame PATH --source-dir REPO [--module covgame.js]");
+const modulePath = path.resolve(argument("--module") || path.join(sourceDir, "docs", "playground", "covgame.js"));
+if (!existsSync(modulePath)) die(`${modulePath} not found: build it with \`bash scripts/build-wasm.sh\``);
+if (!existsSync(covgame)) die(`covgame executable not found at ${covgame}; build the covgame_cli target first`);
+
+const createCovgame = createRequire(import.meta.url)(modulePath);
+const engine = await createCovgame();
+
+function ok(value, what) {
+  if (value && typeof value === "object" && typeof value.error === "string") {
+    die(`${what}: unexpected error: ${value.error}`);
+  }
+  return value;
+}
+const example = (name) => path.join(sourceDir, "examples", name);
+const cli = (args) => execFileSync(covgame, args, { encoding: "utf8", stdio: ["ignore", "pipe", "inherit"] });
+
+// Relative comparison: |a - b| <= tol * max(|b|, 1). The engine and the CLI
+// run the same C++ through different compilers (clang for wasm32, g++ for
+// x86-64) and different libm (musl, glibc), so results may differ in the
+// last bits of each elementary operation; 1e-13 allows ~500 ulps of
+// accumulated rounding and nothing more. The max(., 1) guard keeps quantities
+// that are exactly 0 in one build (a velocity component at a symmetric
+// state) from demanding a relative match of rounding noise; every quantity
+// compared here is O(1) or larger in its units.
+let worst = { error: 0, where: "" };
+function close(a, b, tol, where) {
+  if (b === null) return check(a === Infinity, `${where}: engine ${a}, CLI null (+inf)`);
+  const error = Math.abs(a - b) / Math.max(Math.abs(b), 1);
+  if (error > worst.error) worst = { error, where };
+  return check(Number.isFinite(a) && error <= tol, `${where}: engine ${a}, CLI ${b} (relative difference ${error.toExponential(2)} > ${tol})`);
+}
+function closePoints(a, b, tol, where) {
+  close(a[0], b[0], tol, `${where}[0]`);
+  close(a[1], b[1], tol, `${where}[1]`);
+}
+function compareEval(mine, native, tol, label) {
+  close(mine.H, native.H, tol, `${label}: H`);
+  close(mine.lyapunov_ratio, native.lyapunov_ratio, tol, `${label}: lyapunov_ratio`);
+  check(mine.agents.length === native.agents.length, `${label}: ${mine.agents.length} agents, CLI ${native.agents.length}`);
+  check(mine.adversaries.length === native.adversaries.length, `${label}: ${mine.adversaries.length} adversaries, CLI ${native.adversaries.length}`);
+  native.agents.forEach((n, i) => {
+    const m = mine.agents[i];
+    if (!m) return;
+    closePoints(m.position, n.position, tol, `${label}: agent ${i} position`);
+    close(m.mass, n.mass, tol, `${label}: agent ${i} mass`);
+    closePoints(m.centroid, n.centroid, tol, `${label}: agent ${i} centroid`);
+    closePoints(m.velocity, n.velocity, tol, `${label}: agent ${i} velocity`);
+  });
+  native.adversaries.forEach((n, j) => {
+    const m = mine.adversaries[j];
+    if (!m) return;
+    closePoints(m.position, n.position, tol, `${label}: adversary ${j} position`);
+    close(m.weighted_mass, n.weighted_mass, tol, `${label}: adversary ${j} weighted_mass`);
+    closePoints(m.centroid, n.centroid, tol, `${label}: adversary ${j} centroid`);
+    closePoints(m.velocity, n.velocity, tol, `${label}: adversary ${j} velocity`);
+  });
+}
+
+const kEvalTolerance = 1e-13;
+const scratch = mkdtempSync(path.join(tmpdir(), "covgame-playground-engine-"));
+try {
+  // ---- evaluation at the scenarios' initial states ----
+  const cases = [
+    ["paper_3v3_gamma1.toml", []],
+    ["paper_3v3_gamma3.toml", []],
+    ["paper_3v3_gamma3.toml", ["adversaries.sigma=60"]],
+    ["paper_3v1_sigma20.toml", []],
+    ["paper_3v1_sigma60.toml", []],
+  ];
+  for (const [name, sets] of cases) {
+    const game = new engine.Playground();
+    let text = readFileSync(example(name), "utf8");
+    for (const set of sets) text = text.replace(/^sigma = .*$/m, `sigma = ${set.split("=")[1]}`);
+    ok(game.load(text, name), `load ${name}`);
+    const mine = ok(game.evaluate(), `evaluate ${name}`);
+    const native = JSON.parse(cli(["eval", example(name), ...sets.flatMap((s) => ["--set", s])]));
+    compareEval(mine, native, kEvalTolerance, `${name}${sets.length ? " " + sets.join(" ") : ""}`);
+    check(mine.agents.every((a) => a.cell.length >= 3), `${name}: an agent's cell has fewer than 3 vertices`);
+    game.delete();
+  }
+
+  // ---- edits, export, and the CLI on the exported file ----
+  {
+    const game = new engine.Playground();
+    ok(game.load(readFileSync(example("paper_3v3_gamma1.toml"), "utf8"), "paper_3v3_gamma1.toml"), "load");
+    ok(game.moveAgent(1, 70.25, 60.5), "moveAgent");
+    ok(game.moveAdversary(2, 20.0, 120.0), "moveAdversary");
+    ok(game.setGains(1.7, 0.9), "setGains");
+    ok(game.setSigma(33.3), "setSigma");
+    ok(game.addAgent(120.0, 120.0), "addAgent");
+    ok(game.step(3.0), "step");
+    const mine = ok(game.evaluate(), "evaluate after edits");
+    const toml = ok(game.exportToml("exported by the engine test"), "exportToml").toml;
+    const file = path.join(scratch, "exported.toml");
+    writeFileSync(file, toml);
+    const native = JSON.parse(cli(["eval", file]));
+    compareEval(mine, native, kEvalTolerance, "exported after edits");
+    check(mine.agents.length === 4, `after addAgent: ${mine.agents.length} agents, expected 4`);
+
+    // ---- bad input: an error naming the key, state unchanged ----
+    const before = JSON.stringify(ok(game.state(), "state"));
+    const outside = game.moveAgent(0, 200.0, 10.0);
+    check(outside && typeof outside.error === "string" && outside.error.includes("agents.positions[0]") &&
+          outside.error.includes("outside the domain"),
+          `moving an agent outside the domain: expected an error naming agents.positions[0], got ${JSON.stringify(outside)}`);
+    const zeroGain = game.setGains(0.0, 1.0);
+    check(zeroGain && typeof zeroGain.error === "string" && zeroGain.error.includes("agents.gain"),
+          `a zero gain: expected an error naming agents.gain, got ${JSON.stringify(zeroGain)}`);
+    const coincident = game.moveAgent(0, ...ok(game.state(), "state").p[1]);
+    check(coincident && typeof coincident.error === "string" && coincident.error.includes("coincides"),
+          `an agent moved onto another: expected an error, got ${JSON.stringify(coincident)}`);
+    const badSlice = game.step(-1);
+    check(badSlice && typeof badSlice.error === "string", `step(-1): expected an error, got ${JSON.stringify(badSlice)}`);
+    check(JSON.stringify(ok(game.state(), "state")) === before, "a rejected edit changed the state");
+    const syntax = game.load("[domain\nvertices = 1", "broken.toml");
+    check(syntax && typeof syntax.error === "string" && syntax.error.startsWith("broken.toml: line"),
+          `TOML syntax error: expected "broken.toml: line ...", got ${JSON.stringify(syntax)}`);
+    check(JSON.stringify(ok(game.state(), "state")) === before, "a rejected load changed the state");
+    game.delete();
+  }
+
+  // ---- one slice of the dynamics against `covgame simulate` ----
+  // Both start at t = 0 with the integrator's own first step and take the
+  // same accepted steps, so the states agree to the rounding of the two
+  // builds amplified by the ten time units of dynamics; 1e-10 relative to the
+  // positions (~100) leaves three digits over the 1e-13 of one evaluation.
+  {
+    const game = new engine.Playground();
+    ok(game.load(readFileSync(example("paper_3v3_gamma1.toml"), "utf8"), "paper_3v3_gamma1.toml"), "load");
+    const slice = ok(game.step(10.0), "step");
+    check(slice.status === "t_end" && slice.t === 10, `step(10): status ${slice.status}, t ${slice.t}`);
+    const state = ok(game.state(), "state");
+    const run = path.join(scratch, "run");
+    cli(["simulate", example("paper_3v3_gamma1.toml"), "--out", run, "--set", "simulation.t_end=10", "--quiet"]);
+    const summary = JSON.parse(readFileSync(path.join(run, "summary.json"), "utf8"));
+    summary.final.agents.forEach((a, i) => closePoints(state.p[i], a.position, 1e-10, `step(10): agent ${i}`));
+    summary.final.adversaries.forEach((a, j) => closePoints(state.s[j], a.position, 1e-10, `step(10): adversary ${j}`));
+    check(slice.steps === summary.steps_accepted, `step(10): ${slice.steps} accepted steps, CLI ${summary.steps_accepted}`);
+    game.delete();
+  }
+
+  // ---- the 1-D closed forms ----
+  for (const [a, b, sigma, gamma] of [[0, 1, 0.25, 1], [0, 100, 10, 0.5], [-2, 3, 2, 3]]) {
+    const mine = ok(engine.reducedMidpoint(a, b, sigma, gamma, 1), "reducedMidpoint");
+    const native = JSON.parse(cli(["reduced", "--interval", String(a), String(b), "--sigma", String(sigma), "--gamma", String(gamma)]));
+    const label = `reduced [${a}, ${b}] sigma ${sigma} gamma ${gamma}`;
+    for (const key of ["epsilon", "epsilon_c", "gamma_hopf", "trace", "det", "det_hessian"]) {
+      close(mine[key], native[key], kEvalTolerance, `${label}: ${key}`);
+    }
+    close(mine.mu4, native.mu["4"], kEvalTolerance, `${label}: mu4`);
+    check(mine.local_nash === native.local_nash, `${label}: local_nash ${mine.local_nash}, CLI ${native.local_nash}`);
+    check((mine.hopf_angular_frequency === null) === (native.hopf_omega === null), `${label}: hopf omega presence differs`);
+  }
+} finally {
+  rmSync(scratch, { recursive: true, force: true });
+}
+
+if (failures.length > 0) {
+  for (const failure of failures) console.error(`playground_engine_test: FAIL: ${failure}`);
+  process.exit(1);
+}
+console.log(`playground_engine_test: ${checks} checks passed; largest relative difference ${worst.error.toExponential(2)} (${worst.where})`);

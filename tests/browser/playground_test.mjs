@@ -1,0 +1,309 @@
+// Browser test of the playground (docs/playground/index.html with the
+// WebAssembly engine built by scripts/build-wasm.sh): a real headless
+// Chromium (Debian's `chromium`) driven by playwright-core, the page opened
+// from file://.
+//
+// Usage: node playground_test.mjs --covgame PATH/TO/covgame --source-dir REPO
+//            [--page DIR] [--screenshots DIR]
+// (ctest runs it as playground_browser_test). Exits 0 when every check
+// passes, 1 with one line per failed check otherwise. --screenshots writes
+// the page after each preset into DIR (for the documentation).
+//
+// Checks:
+//   - the page loads from file:// with no console errors, no uncaught
+//     exceptions and no network requests, and fits a 1280-px window;
+//   - the gamma = 1 preset, run to t = 600, oscillates: over t in [450, 600]
+//     H stays within the range of H over the limit cycle that
+//     `covgame simulate` reports (H_min, H_max in summary.json), and reaches
+//     both ends of it;
+//   - dragging an adversary with the mouse moves it and changes the cells'
+//     masses and the drawn density; dragging an agent changes the cells;
+//   - Analyze on the gamma = 3 preset finds the Hopf gamma of
+//     `covgame analyze` to 1e-8;
+//   - Export TOML: `covgame eval` on the exported text reproduces the page's
+//     H to 1e-13;
+//   - the gamma slider changes k_p, and its numeric field follows.
+// Measured and printed (not checked: speed targets are benchmarks): frames
+// per second at 3v3 and at (100, 10), and the time of one 3v3 field
+// evaluation in the worker.
+import { execFileSync } from "node:child_process";
+import { createHash } from "node:crypto";
+import { accessSync, constants, existsSync, mkdirSync, mkdtempSync, readFileSync, rmSync, statSync, writeFileSync } from "node:fs";
+import { tmpdir } from "node:os";
+import path from "node:path";
+import { pathToFileURL } from "node:url";
+
+const failures = [];
+function check(condition, message) {
+  if (!condition) failures.push(message);
+  return condition;
+}
+function die(message) {
+  console.error(`playground_browser_test: FAIL: ${message}`);
+  process.exit(1);
+}
+function argument(name) {
+  const at = process.argv.indexOf(name);
+  return at >= 0 && at + 1 < process.argv.length ? process.argv[at + 1] : undefined;
+}
+function findExecutable(names) {
+  for (const name of names) {
+    if (name.includes("/")) {
+      try { accessSync(name, constants.X_OK); return name; } catch { continue; }
+    }
+    for (const dir of (process.env.PATH || "").split(":")) {
+      const candidate = path.join(dir || ".", name);
+      try { accessSync(candidate, constants.X_OK); if (statSync(candidate).isFile()) return candidate; } catch { /* next */ }
+    }
+  }
+  return undefined;
+}
+
+const covgame = argument("--covgame");
+const sourceDir = argument("--source-dir");
+if (!covgame || !sourceDir) die("usage: node playground_test.mjs --covgame PATH --source-dir REPO [--page DIR] [--screenshots DIR]");
+const pageDir = path.resolve(argument("--page") || path.join(sourceDir, "docs", "playground"));
+const screenshots = argument("--screenshots");
+for (const file of ["index.html", "worker.js", "covgame.js", "presets.js"]) {
+  if (!existsSync(path.join(pageDir, file))) die(`${path.join(pageDir, file)} not found: build the page with \`bash scripts/build-wasm.sh\``);
+}
+if (!findExecutable([covgame])) die(`covgame executable not found at ${covgame}; build the covgame_cli target first`);
+const chromiumPath = findExecutable([process.env.CHROMIUM, "chromium", "chromium-browser"].filter(Boolean));
+if (!chromiumPath) die("chromium not found on PATH: run scripts/setup.sh or `apt-get install chromium` (or set CHROMIUM=/path/to/chromium)");
+let chromium;
+try {
+  ({ chromium } = await import("playwright-core"));
+} catch {
+  die("playwright-core is not installed: run `npm ci` in tests/browser (scripts/setup.sh does this)");
+}
+const cli = (args) => execFileSync(covgame, args, { encoding: "utf8", stdio: ["ignore", "pipe", "inherit"] });
+const relative = (a, b) => Math.abs(a - b) / Math.max(Math.abs(b), 1);
+
+const scratch = mkdtempSync(path.join(tmpdir(), "covgame-playground-test-"));
+let browser;
+const measured = {};
+try {
+  browser = await chromium.launch({
+    executablePath: chromiumPath,
+    headless: true,
+    // --no-sandbox: CI containers run as root, where Chromium's sandbox refuses to start.
+    args: ["--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage"],
+  });
+  const page = await browser.newPage({ viewport: { width: 1280, height: 1000 }, deviceScaleFactor: 1 });
+  const consoleErrors = [];
+  const externalRequests = [];
+  page.on("console", (message) => { if (message.type() === "error") consoleErrors.push(message.text()); });
+  page.on("pageerror", (error) => consoleErrors.push(`uncaught: ${error.message}`));
+  await page.route("**/*", (route) => {
+    const url = route.request().url();
+    if (url.startsWith("file:") || url.startsWith("data:") || url.startsWith("blob:")) return route.continue();
+    externalRequests.push(url);
+    return route.abort();
+  });
+  await page.goto(pathToFileURL(path.join(pageDir, "index.html")).href, { waitUntil: "load" });
+  await page.waitForFunction(() => window.covgamePlayground && window.covgamePlayground.ready && window.covgamePlayground.snapshot,
+                             null, { timeout: 20000 });
+  const widths = await page.evaluate(() => [document.documentElement.scrollWidth, window.innerWidth]);
+  check(widths[0] <= widths[1], `page is ${widths[0]} px wide in a ${widths[1]} px window (horizontal scrollbar)`);
+  const snapshot = () => page.evaluate(() => window.covgamePlayground.snapshot);
+  const canvasHash = async () => createHash("sha256")
+    .update(await page.evaluate(() => document.getElementById("map").toDataURL("image/png"))).digest("hex");
+  const waitIdle = () => page.waitForFunction(() => !window.covgamePlayground.running, null, { timeout: 10000 });
+  const choosePreset = async (file) => {
+    const index = await page.evaluate((f) => window.COVGAME_PRESETS.findIndex((p) => p.file === f), file);
+    check(index >= 0, `preset ${file} is not in presets.js`);
+    await page.selectOption("#preset", String(index));
+    await page.waitForFunction((f) => window.covgamePlayground.snapshot.state.source === f && window.covgamePlayground.snapshot.state.t === 0,
+                               file, { timeout: 10000 });
+  };
+  const shoot = async (name) => {
+    if (!screenshots) return;
+    mkdirSync(screenshots, { recursive: true });
+    await page.waitForTimeout(100);
+    await page.screenshot({ path: path.join(screenshots, name) });
+  };
+
+  // ---- the gamma = 1 preset: H on the limit cycle ----
+  const first = await snapshot();
+  check(first.state.source === "paper_3v3_gamma1.toml", `the page starts with ${first.state.source}, expected the gamma = 1 preset`);
+  await page.locator("#speed").focus();
+  await page.keyboard.press("End");  // the fastest speed
+  const started = Date.now();
+  await page.locator("#play").click();
+  await page.waitForFunction(() => window.covgamePlayground.snapshot.state.t >= 40, null, { timeout: 20000 });
+  const frames0 = await page.evaluate(() => [window.covgamePlayground.frames, performance.now()]);
+  await page.waitForTimeout(1000);
+  const frames1 = await page.evaluate(() => [window.covgamePlayground.frames, performance.now()]);
+  measured.fps3v3 = 1000 * (frames1[0] - frames0[0]) / (frames1[1] - frames0[1]);
+  measured.stepMs3v3 = await page.evaluate(() => { const s = window.covgamePlayground.stepMs; return s.reduce((a, b) => a + b, 0) / s.length; });
+  await page.waitForFunction(() => window.covgamePlayground.snapshot.state.t >= 600, null, { timeout: 60000 });
+  await page.locator("#play").click();
+  await waitIdle();
+  measured.run600Seconds = (Date.now() - started) / 1000;
+  const history = await page.evaluate(() => window.covgamePlayground.history);
+  const tail = history.filter((q) => q.t >= 450 && q.t <= 600).map((q) => q.H);
+  const run = path.join(scratch, "gamma1");
+  cli(["simulate", path.join(sourceDir, "examples", "paper_3v3_gamma1.toml"), "--out", run, "--quiet"]);
+  const cycle = JSON.parse(readFileSync(path.join(run, "summary.json"), "utf8"));
+  check(cycle.status === "periodic", `covgame simulate on the gamma = 1 example: status ${cycle.status}, expected periodic`);
+  const hMin = Math.min(...tail), hMax = Math.max(...tail);
+  // The page samples H once per time slice (~3 time units at this speed),
+  // the CLI every 0.5 over one period: an extremum of H ~ A cos(2 pi t / T)
+  // (A ~ 23, T = 80.2) is missed by at most A (pi dt / T)^2 / 2 ~ 0.3. The
+  // trajectories themselves agree far better (rtol 1e-8).
+  const kRangeSlack = 0.5;
+  if (check(tail.length > 20 && cycle.cycle !== null, `too few H samples in t in [450, 600] (${tail.length}) or no H range from the CLI`)) {
+    check(hMin >= cycle.cycle.H_min - kRangeSlack && hMax <= cycle.cycle.H_max + kRangeSlack,
+          `H over t in [450, 600] is in [${hMin}, ${hMax}], outside the cycle's [${cycle.cycle.H_min}, ${cycle.cycle.H_max}] (+- ${kRangeSlack})`);
+    check(hMin <= cycle.cycle.H_min + kRangeSlack && hMax >= cycle.cycle.H_max - kRangeSlack,
+          `H over t in [450, 600] spans [${hMin}, ${hMax}], not the cycle's [${cycle.cycle.H_min}, ${cycle.cycle.H_max}]: no oscillation`);
+  }
+  measured.hRange = [hMin, hMax, cycle.cycle.H_min, cycle.cycle.H_max];
+  await shoot("preset_3v3_gamma1.png");
+
+  // ---- Export TOML: the CLI reproduces the page's H ----
+  await page.locator("#export").click();
+  await page.waitForFunction(() => document.getElementById("toml").value.includes("[agents]"), null, { timeout: 10000 });
+  const exported = await page.locator("#toml").inputValue();
+  const shownH = (await snapshot()).evaluation.H;
+  const exportedFile = path.join(scratch, "exported.toml");
+  writeFileSync(exportedFile, exported);
+  const evalExported = JSON.parse(cli(["eval", exportedFile]));
+  // Same evaluation in two builds (see playground_engine_test.mjs): 1e-13.
+  check(relative(shownH, evalExported.H) <= 1e-13, `exported TOML: covgame eval gives H = ${evalExported.H}, the page shows ${shownH}`);
+
+  // ---- drag an adversary, then an agent ----
+  const before = await snapshot();
+  const hashBefore = await canvasHash();
+  const [sx, sy] = before.state.s[0];
+  const target = [sx + 25, sy + 20];
+  const from = await page.evaluate(([x, y]) => window.covgamePlayground.toClient(x, y), [sx, sy]);
+  const to = await page.evaluate(([x, y]) => window.covgamePlayground.toClient(x, y), target);
+  await page.mouse.move(from[0], from[1]);
+  await page.mouse.down();
+  for (let k = 1; k <= 10; k++) await page.mouse.move(from[0] + (to[0] - from[0]) * k / 10, from[1] + (to[1] - from[1]) * k / 10);
+  await page.mouse.up();
+  await page.waitForFunction(([x, y]) => {
+    const s = window.covgamePlayground.snapshot.state.s[0];
+    return Math.hypot(s[0] - x, s[1] - y) < 1.0;
+  }, target, { timeout: 10000 }).catch(() => {});
+  const afterAdversary = await snapshot();
+  const moved = Math.hypot(afterAdversary.state.s[0][0] - target[0], afterAdversary.state.s[0][1] - target[1]);
+  // One canvas pixel is 150 / 688 ~ 0.22 domain units.
+  check(moved < 1.0, `dragging adversary 1 to (${target}) left it at (${afterAdversary.state.s[0]})`);
+  const massChange = Math.max(...afterAdversary.evaluation.agents.map((a, i) => Math.abs(a.mass - before.evaluation.agents[i].mass)));
+  check(massChange > 1e-3, `dragging an adversary did not change the cells' masses (largest change ${massChange})`);
+  await page.waitForTimeout(100);
+  check((await canvasHash()) !== hashBefore, "dragging an adversary did not change the drawn map");
+  const [px, py] = afterAdversary.state.p[0];
+  const fromAgent = await page.evaluate(([x, y]) => window.covgamePlayground.toClient(x, y), [px, py]);
+  const toAgent = await page.evaluate(([x, y]) => window.covgamePlayground.toClient(x, y), [px + 20, py + 15]);
+  await page.mouse.move(fromAgent[0], fromAgent[1]);
+  await page.mouse.down();
+  for (let k = 1; k <= 10; k++) await page.mouse.move(fromAgent[0] + (toAgent[0] - fromAgent[0]) * k / 10, fromAgent[1] + (toAgent[1] - fromAgent[1]) * k / 10);
+  await page.mouse.up();
+  await page.waitForFunction((p0) => window.covgamePlayground.snapshot.state.p[0][0] > p0 + 15, px, { timeout: 10000 }).catch(() => {});
+  const afterAgent = await snapshot();
+  check(JSON.stringify(afterAgent.evaluation.agents[0].cell) !== JSON.stringify(afterAdversary.evaluation.agents[0].cell),
+        "dragging an agent did not change its Voronoi cell");
+
+  // ---- the gamma slider and its numeric field ----
+  const ks = afterAgent.state.k_s;
+  await page.locator("#gamma-num").fill("2.5");
+  await page.locator("#gamma-num").press("Enter");
+  await page.waitForFunction((k) => Math.abs(window.covgamePlayground.snapshot.state.k_p - 2.5 * k) < 1e-12, ks, { timeout: 10000 }).catch(() => {});
+  const afterGamma = await snapshot();
+  check(Math.abs(afterGamma.state.k_p - 2.5 * ks) < 1e-12, `gamma field 2.5: k_p = ${afterGamma.state.k_p}, expected ${2.5 * ks}`);
+  await page.locator("#gamma").focus();
+  await page.keyboard.press("Home");
+  await page.waitForFunction((k) => Math.abs(window.covgamePlayground.snapshot.state.k_p - 0.1 * k) < 1e-12, ks, { timeout: 10000 }).catch(() => {});
+  check(Math.abs((await snapshot()).state.k_p - 0.1 * ks) < 1e-12, "gamma slider Home did not set gamma = 0.1");
+  check(Math.abs(+(await page.locator("#gamma-num").inputValue()) - 0.1) < 1e-9, "the gamma field does not follow the slider");
+
+  // ---- Analyze on the gamma = 3 preset against covgame analyze ----
+  await choosePreset("paper_3v3_gamma3.toml");
+  await page.locator("#analyze").click();
+  await page.waitForFunction(() => window.covgamePlayground.analysis, null, { timeout: 60000 });
+  const analysis = await page.evaluate(() => window.covgamePlayground.analysis);
+  measured.analyzeSeconds = analysis.compute_ms / 1000;
+  await page.locator("#export").click();
+  await page.waitForFunction(() => document.getElementById("toml").value.includes("gain = 3.0"), null, { timeout: 10000 });
+  writeFileSync(exportedFile, await page.locator("#toml").inputValue());
+  const analysisDir = path.join(scratch, "analysis");
+  cli(["analyze", exportedFile, "--out", analysisDir, "--quiet"]);
+  const native = JSON.parse(readFileSync(path.join(analysisDir, "analysis.json"), "utf8"));
+  const nativeBoundary = native.bifurcations.filter((b) => b.type === "hopf" && (b.unstable_above === 0 || b.unstable_below === 0));
+  if (check(analysis.converged && nativeBoundary.length > 0 && analysis.hopf_gamma !== null,
+            `Analyze: converged ${analysis.converged}, page Hopf gamma ${analysis.hopf_gamma}, CLI stability-boundary Hopf crossings ${nativeBoundary.length}`)) {
+    // The crossing is bracketed to 1e-10 in gamma (stability.h) by both
+    // builds from equilibria that agree to Newton's residual; 1e-8 leaves
+    // two digits for the brackets' different last iterates.
+    check(Math.abs(analysis.hopf_gamma - nativeBoundary[0].gamma) <= 1e-8,
+          `Analyze: Hopf gamma ${analysis.hopf_gamma}, covgame analyze ${nativeBoundary[0].gamma}`);
+    check(analysis.crossings.length === native.bifurcations.length,
+          `Analyze: ${analysis.crossings.length} crossings, covgame analyze ${native.bifurcations.length}`);
+    check(analysis.nash.class === native.nash, `Analyze: Nash class ${analysis.nash.class}, covgame analyze ${native.nash}`);
+  }
+  const markShown = await page.evaluate(() => getComputedStyle(document.getElementById("hopf-mark")).display !== "none");
+  check(markShown, "Analyze did not mark the Hopf gamma on the slider");
+  await shoot("preset_3v3_gamma3.png");
+  for (const preset of ["paper_3v1_sigma20.toml", "paper_3v1_sigma60.toml"]) {
+    if (!screenshots) break;
+    await choosePreset(preset);
+    await page.locator("#play").click();
+    await page.waitForFunction(() => window.covgamePlayground.snapshot.state.t >= 150 || !window.covgamePlayground.running, null, { timeout: 30000 });
+    if (await page.evaluate(() => window.covgamePlayground.running)) await page.locator("#play").click();
+    await shoot(`preset_${preset.replace("paper_", "").replace(".toml", "")}.png`);
+  }
+
+  // ---- speed: the 3v3 field in the worker, and frames/s at (100, 10) ----
+  await choosePreset("paper_3v3_gamma3.toml");
+  const timing = await page.evaluate(() => window.covgamePlayground.call("timeField", { calls: 3000 }));
+  measured.field3v3Us = timing.seconds_per_call * 1e6;
+  {
+    // 100 agents on a jittered grid and 10 adversaries in the paper's square,
+    // sigma = 20 sqrt(3 / 10) as bench/eval_bench.cc's large cases.
+    const agents = [], adversaries = [];
+    for (let k = 0; k < 100; k++) agents.push([7.5 + 15 * (k % 10) + 3 * Math.sin(k), 7.5 + 15 * Math.floor(k / 10) + 3 * Math.cos(1.7 * k)]);
+    for (let k = 0; k < 10; k++) adversaries.push([20 + 11 * k, 75 + 50 * Math.sin(k)]);
+    const text = `[domain]\nvertices = [[0.0, 0.0], [150.0, 0.0], [150.0, 150.0], [0.0, 150.0]]\n` +
+      `[agents]\npositions = ${JSON.stringify(agents)}\ngain = 3.0\n` +
+      `[adversaries]\npositions = ${JSON.stringify(adversaries)}\ngain = 1.0\nsigma = ${20 * Math.sqrt(0.3)}\n`;
+    const file = path.join(scratch, "large_100v10.toml");
+    writeFileSync(file, text);
+    await page.setInputFiles("#import", file);
+    await page.waitForFunction(() => window.covgamePlayground.snapshot.state.p.length === 100, null, { timeout: 20000 });
+    await page.locator("#speed").focus();
+    await page.keyboard.press("Home");
+    await page.locator("#play").click();
+    await page.waitForFunction(() => window.covgamePlayground.slices >= 5, null, { timeout: 30000 }).catch(() => {});
+    const f0 = await page.evaluate(() => [window.covgamePlayground.frames, window.covgamePlayground.slices, performance.now()]);
+    await page.waitForTimeout(2000);
+    const f1 = await page.evaluate(() => [window.covgamePlayground.frames, window.covgamePlayground.slices, performance.now()]);
+    measured.fps100v10 = 1000 * (f1[0] - f0[0]) / (f1[2] - f0[2]);
+    measured.slices100v10 = 1000 * (f1[1] - f0[1]) / (f1[2] - f0[2]);
+    measured.stepMs100v10 = await page.evaluate(() => { const s = window.covgamePlayground.stepMs.slice(-20); return s.reduce((a, b) => a + b, 0) / s.length; });
+    if (await page.evaluate(() => window.covgamePlayground.running)) await page.locator("#play").click();
+    check((f1[1] - f0[1]) > 0, "the (100, 10) game did not advance while running");
+    await shoot("large_100v10.png");
+  }
+
+  check(consoleErrors.length === 0, `console errors: ${consoleErrors.join(" | ")}`);
+  check(externalRequests.length === 0, `network requests outside file:, data:, blob:: ${externalRequests.join(", ")}`);
+} catch (error) {
+  failures.push(`exception: ${error.stack || error}`);
+} finally {
+  if (browser) await browser.close();
+  rmSync(scratch, { recursive: true, force: true });
+}
+
+const fmt = (v, d = 1) => (typeof v === "number" ? v.toFixed(d) : String(v));
+console.log(`playground_browser_test: measured: 3v3 ${fmt(measured.fps3v3)} frames/s (slice ${fmt(measured.stepMs3v3, 2)} ms), ` +
+            `(100, 10) ${fmt(measured.fps100v10)} frames/s (${fmt(measured.slices100v10)} slices/s, slice ${fmt(measured.stepMs100v10, 1)} ms), ` +
+            `3v3 field ${fmt(measured.field3v3Us, 2)} us in the worker, t = 0..600 at the fastest speed in ${fmt(measured.run600Seconds)} s, ` +
+            `Analyze ${fmt(measured.analyzeSeconds, 2)} s; H over t in [450, 600] ${JSON.stringify(measured.hRange)}`);
+if (failures.length > 0) {
+  for (const failure of failures) console.error(`playground_browser_test: FAIL: ${failure}`);
+  process.exit(1);
+}
+console.log("playground_browser_test: all checks passed");

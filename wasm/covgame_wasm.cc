@@ -1,0 +1,558 @@
+// JavaScript bindings (embind) of the playground module, docs/playground/covgame.js:
+// a scenario held in memory, evaluated, integrated by time slices and
+// analysed by the library. This file only maps JavaScript values to the
+// library's types and back; every number comes from the library.
+//
+// Errors: no C++ exception reaches JavaScript. A method that fails returns
+// {error: "one-line message"}; the page (docs/playground/worker.js) turns
+// that into a JavaScript Error.
+#include <emscripten/bind.h>
+#include <emscripten/val.h>
+
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "covgame/analysis/equilibrium.h"
+#include "covgame/analysis/pipeline.h"
+#include "covgame/analysis/stability.h"
+#include "covgame/common/threads.h"
+#include "covgame/dynamics/autonomous_system.h"
+#include "covgame/dynamics/ode_integrator.h"
+#include "covgame/game/game.h"
+#include "covgame/game/reduced_game.h"
+#include "covgame/io/scenario.h"
+#include "covgame/io/scenario_writer.h"
+
+namespace covgame::wasm {
+namespace {
+
+using emscripten::val;
+
+val Array() { return val::array(); }
+
+val Point(const Vec2& q) {
+  val out = Array();
+  out.call<void>("push", q.x(), q.y());
+  return out;
+}
+
+val PointArray(const Points& points) {
+  val out = Array();
+  for (const Vec2& q : points) out.call<void>("push", Point(q));
+  return out;
+}
+
+val NumberArray(const std::vector<double>& values) {
+  val out = Array();
+  for (double v : values) out.call<void>("push", v);
+  return out;
+}
+
+val NumberArray(const Eigen::VectorXd& values) {
+  val out = Array();
+  for (Eigen::Index k = 0; k < values.size(); ++k) out.call<void>("push", values[k]);
+  return out;
+}
+
+// [[re, im], ...]
+val ComplexArray(const Eigen::VectorXcd& values) {
+  val out = Array();
+  for (Eigen::Index k = 0; k < values.size(); ++k) {
+    out.call<void>("push", Point(Vec2(values[k].real(), values[k].imag())));
+  }
+  return out;
+}
+
+val Matrix2(const Eigen::Matrix2d& m) {
+  val out = Array();
+  out.call<void>("push", Point(Vec2(m(0, 0), m(0, 1))));
+  out.call<void>("push", Point(Vec2(m(1, 0), m(1, 1))));
+  return out;
+}
+
+val Error(const std::string& message) {
+  val out = val::object();
+  out.set("error", message);
+  return out;
+}
+
+// Runs `body`, returning its value, or {error} for any exception.
+template <class Body>
+val Guard(Body&& body) {
+  try {
+    return body();
+  } catch (const std::exception& error) {
+    return Error(error.what());
+  } catch (...) {
+    return Error("unknown error");
+  }
+}
+
+// [x, y] from JavaScript: two finite numbers, else std::invalid_argument
+// naming `what`.
+Vec2 ReadPoint(const val& value, const std::string& what) {
+  const bool is_array = value.isArray();
+  if (!is_array || value["length"].as<int>() != 2) {
+    throw std::invalid_argument(what + ": expected a point [x, y]");
+  }
+  const val x = value[0];
+  const val y = value[1];
+  if (!x.isNumber() || !y.isNumber()) {
+    throw std::invalid_argument(what + ": expected a point [x, y] of two numbers");
+  }
+  return Vec2(x.as<double>(), y.as<double>());
+}
+
+Points ReadPoints(const val& value, const std::string& what) {
+  if (!value.isArray()) throw std::invalid_argument(what + ": expected a list of points");
+  Points points;
+  const int n = value["length"].as<int>();
+  for (int k = 0; k < n; ++k) {
+    points.push_back(ReadPoint(value[k], what + "[" + std::to_string(k) + "]"));
+  }
+  return points;
+}
+
+val EvaluationObject(const GameState& state, const GameEvaluation& evaluation) {
+  val out = val::object();
+  out.set("H", evaluation.H);
+  // +inf stays +inf (JavaScript has Infinity; the CLI's JSON writes null).
+  out.set("lyapunov_ratio", evaluation.lyapunov_ratio);
+  out.set("dHdt_agents", evaluation.dHdt_agents);
+  out.set("dHdt_adversaries", evaluation.dHdt_adversaries);
+  out.set("underflow_cells", evaluation.underflow_cells);
+  val agents = Array();
+  for (int i = 0; i < state.M(); ++i) {
+    val agent = val::object();
+    agent.set("position", Point(state.p[i]));
+    agent.set("mass", evaluation.mass_p[i]);
+    agent.set("centroid", Point(evaluation.centroid_p[i]));
+    agent.set("velocity", Point(evaluation.velocity_p[i]));
+    agent.set("cell", PointArray(evaluation.cells[i].vertices));
+    agents.call<void>("push", agent);
+  }
+  out.set("agents", agents);
+  val adversaries = Array();
+  for (int j = 0; j < state.N(); ++j) {
+    val adversary = val::object();
+    adversary.set("position", Point(state.s[j]));
+    adversary.set("weighted_mass", evaluation.weighted_mass_s[j]);
+    adversary.set("centroid", Point(evaluation.centroid_s[j]));
+    adversary.set("velocity", Point(evaluation.velocity_s[j]));
+    adversaries.call<void>("push", adversary);
+  }
+  out.set("adversaries", adversaries);
+  return out;
+}
+
+val BifurcationObject(const Bifurcation& b) {
+  val out = val::object();
+  out.set("type", b.type);
+  out.set("gamma", b.gamma);
+  out.set("omega", b.omega);
+  out.set("real_part", b.real_part);
+  out.set("unstable_below", b.unstable_below);
+  out.set("unstable_above", b.unstable_above);
+  out.set("direction", b.direction);
+  return out;
+}
+
+// One scenario in memory: its parameters, the current state x(t) and the
+// integrator's step size, carried from one time slice to the next.
+class Playground {
+ public:
+  Playground() { SetThreadCount(1); }  // a Web Worker has one thread
+
+  // Replaces the scenario by the TOML text (read as a scenario file named
+  // `source`); the clock restarts at t = 0.
+  val Load(const std::string& text, const std::string& source) {
+    return Guard([&] {
+      scenario_ = ParseScenario(text, source);
+      source_ = source;
+      t_ = 0.0;
+      step_ = 0.0;
+      return Ok();
+    });
+  }
+
+  bool loaded() const { return scenario_.has_value(); }
+
+  // {t, domain, p, s, k_p, k_s, sigma, simulation: {...}}.
+  val State() const {
+    return Guard([&] {
+      RequireLoaded();
+      val out = val::object();
+      out.set("t", t_);
+      out.set("source", source_);
+      out.set("domain", PointArray(scenario_->params.domain.vertices()));
+      out.set("p", PointArray(scenario_->initial.p));
+      out.set("s", PointArray(scenario_->initial.s));
+      out.set("k_p", scenario_->params.k_p);
+      out.set("k_s", scenario_->params.k_s);
+      out.set("sigma", NumberArray(scenario_->params.sigma));
+      val simulation = val::object();
+      simulation.set("t_end", scenario_->simulation.t_end);
+      simulation.set("output_dt", scenario_->simulation.output_dt);
+      simulation.set("rtol", scenario_->simulation.rtol);
+      simulation.set("atol", scenario_->simulation.atol);
+      simulation.set("converge_tol", scenario_->simulation.convergence_tol);
+      out.set("simulation", simulation);
+      return out;
+    });
+  }
+
+  // EvaluateGame at the current state: the fields of `covgame eval` plus
+  // each agent's clipped Voronoi cell.
+  val Evaluate() const {
+    return Guard([&] {
+      RequireLoaded();
+      return EvaluationObject(scenario_->initial,
+                              EvaluateGame(scenario_->params, scenario_->initial));
+    });
+  }
+
+  // Edits of the game. Each builds the new parameters and state and accepts
+  // them only if they pass the scenario reader's checks (the same as a
+  // file's: inside the domain, distinct agents, sigma and gain ranges), so
+  // the state can always be exported. On error nothing changes.
+  val MoveAgent(int i, double x, double y) {
+    return Guard([&] {
+      GameState state = scenario_->initial;
+      CheckIndex(i, state.M(), "agent");
+      state.p[i] = Vec2(x, y);
+      return Commit(scenario_->params, std::move(state));
+    });
+  }
+  val MoveAdversary(int j, double x, double y) {
+    return Guard([&] {
+      GameState state = scenario_->initial;
+      CheckIndex(j, state.N(), "adversary");
+      state.s[j] = Vec2(x, y);
+      return Commit(scenario_->params, std::move(state));
+    });
+  }
+  val AddAgent(double x, double y) {
+    return Guard([&] {
+      RequireLoaded();
+      GameState state = scenario_->initial;
+      state.p.push_back(Vec2(x, y));
+      return Commit(scenario_->params, std::move(state));
+    });
+  }
+  val RemoveAgent(int i) {
+    return Guard([&] {
+      GameState state = scenario_->initial;
+      CheckIndex(i, state.M(), "agent");
+      if (state.M() == 1) throw std::invalid_argument("the game needs at least one agent");
+      state.p.erase(state.p.begin() + i);
+      return Commit(scenario_->params, std::move(state));
+    });
+  }
+  // The new adversary gets the last adversary's sigma.
+  val AddAdversary(double x, double y) {
+    return Guard([&] {
+      RequireLoaded();
+      GameState state = scenario_->initial;
+      GameParameters params = scenario_->params;
+      state.s.push_back(Vec2(x, y));
+      params.sigma.push_back(params.sigma.back());
+      return Commit(std::move(params), std::move(state));
+    });
+  }
+  val RemoveAdversary(int j) {
+    return Guard([&] {
+      GameState state = scenario_->initial;
+      GameParameters params = scenario_->params;
+      CheckIndex(j, state.N(), "adversary");
+      if (state.N() == 1) throw std::invalid_argument("the game needs at least one adversary");
+      state.s.erase(state.s.begin() + j);
+      params.sigma.erase(params.sigma.begin() + j);
+      return Commit(std::move(params), std::move(state));
+    });
+  }
+  // Replaces both teams at once: p and s are lists of [x, y]; sigma keeps
+  // its per-adversary values when N is unchanged, else every adversary gets
+  // the first adversary's sigma.
+  val SetPositions(const val& p, const val& s) {
+    return Guard([&] {
+      RequireLoaded();
+      GameState state;
+      state.p = ReadPoints(p, "agents");
+      state.s = ReadPoints(s, "adversaries");
+      GameParameters params = scenario_->params;
+      if (state.N() != scenario_->initial.N()) {
+        params.sigma.assign(state.s.size(), params.sigma.front());
+      }
+      return Commit(std::move(params), std::move(state));
+    });
+  }
+  val SetGains(double k_p, double k_s) {
+    return Guard([&] {
+      RequireLoaded();
+      GameParameters params = scenario_->params;
+      params.k_p = k_p;
+      params.k_s = k_s;
+      return Commit(std::move(params), scenario_->initial);
+    });
+  }
+  // One sigma for every adversary.
+  val SetSigma(double sigma) {
+    return Guard([&] {
+      RequireLoaded();
+      GameParameters params = scenario_->params;
+      params.sigma.assign(params.sigma.size(), sigma);
+      return Commit(std::move(params), scenario_->initial);
+    });
+  }
+
+  // Integrates the dynamics (eqs. up, us) from the current (t, x) to t + dt
+  // with the library's Dormand-Prince integrator (IntegrateDormandPrince)
+  // under the scenario's rtol, atol and converge_tol. The integrator
+  // restarts at each slice but keeps its step size: the next slice's first
+  // trial step is the last step the controller chose before the one that
+  // was shortened to land on t + dt. Returns {status, reason, t, steps,
+  // field_evaluations}; status "converged" (||f||_inf < converge_tol; the
+  // state stays), "t_end" (the slice is done) or "failed" (the state is the
+  // last valid one, e.g. before an agent left the domain).
+  val Step(double dt) {
+    return Guard([&] {
+      RequireLoaded();
+      if (!(dt > 0.0) || !std::isfinite(dt)) {
+        throw std::invalid_argument("step: the time slice must be a positive number");
+      }
+      const int M = scenario_->initial.M();
+      const int N = scenario_->initial.N();
+      const AutonomousSystem system = MakeGameSystem(scenario_->params, M, N);
+      const OdeField field = [&system](double, const OdeVector& x, OdeVector& dxdt) {
+        const Eigen::VectorXd f =
+            system.field(Eigen::Map<const Eigen::VectorXd>(x.data(), x.size()));
+        std::copy(f.data(), f.data() + f.size(), dxdt.begin());
+      };
+      OdeOptions options;
+      options.t_start = t_;
+      options.t_end = t_ + dt;
+      options.output_dt = dt;
+      options.rtol = scenario_->simulation.rtol;
+      options.atol = scenario_->simulation.atol;
+      options.convergence_tol = scenario_->simulation.convergence_tol;
+      options.initial_dt = step_;
+      std::vector<double> steps;
+      double last_t = t_;
+      const OdeStepObserver on_step = [&](double t) {
+        steps.push_back(t - last_t);
+        last_t = t;
+        return false;
+      };
+      const Eigen::VectorXd x0 = scenario_->initial.Flatten();
+      const OdeSummary summary = IntegrateDormandPrince(
+          field,
+          OdeVector(x0.data(), x0.data() + x0.size()),
+          options,
+          [](double, const OdeVector&) {},
+          on_step);
+      if (steps.size() >= 2) step_ = steps[steps.size() - 2];
+      if (step_ == 0.0 && !steps.empty()) step_ = steps.back();
+      t_ = summary.t_final;
+      scenario_->initial = GameState::Unflatten(
+          Eigen::Map<const Eigen::VectorXd>(summary.x_final.data(), summary.x_final.size()), M, N);
+      val out = val::object();
+      out.set("status", std::string(ToString(summary.status)));
+      out.set("reason", summary.reason);
+      out.set("t", t_);
+      out.set("steps", static_cast<double>(summary.steps_accepted));
+      out.set("field_evaluations", static_cast<double>(summary.field_evaluations));
+      return out;
+    });
+  }
+
+  // The `covgame analyze` pipeline (AnalyzeGame) from the current state:
+  // simulation towards the equilibrium, Newton, the Nash test, the
+  // eigenvalues at the current gains and the gamma scan over
+  // [gamma_lo, gamma_hi] (`points` log-spaced). The state is not changed.
+  val Analyze(double gamma_lo, double gamma_hi, int points) {
+    return Guard([&] {
+      RequireLoaded();
+      AnalysisOptions options;
+      options.gamma_lo = gamma_lo;
+      options.gamma_hi = gamma_hi;
+      options.gamma_points = points;
+      const AnalysisResult result = AnalyzeGame(
+          scenario_->params, scenario_->initial, scenario_->simulation, std::nullopt, options);
+      val out = val::object();
+      out.set("start", result.start_description);
+      val newton = val::object();
+      newton.set("status", std::string(ToString(result.newton.status)));
+      newton.set("reason", result.newton.reason);
+      newton.set("iterations", result.newton.iterations);
+      newton.set("residual", result.newton.residual);
+      out.set("newton", newton);
+      out.set("gamma", result.gamma);
+      out.set("converged", result.newton.status == NewtonStatus::kConverged);
+      if (result.newton.status != NewtonStatus::kConverged) return out;
+      val equilibrium = val::object();
+      equilibrium.set("p", PointArray(result.newton.state.p));
+      equilibrium.set("s", PointArray(result.newton.state.s));
+      equilibrium.set("H", result.evaluation->H);
+      out.set("equilibrium", equilibrium);
+      val nash = val::object();
+      nash.set("class", std::string(ToString(result.nash->nash)));
+      nash.set("pp_eigenvalues", NumberArray(result.nash->pp_eigenvalues));
+      nash.set("ss_eigenvalues", NumberArray(result.nash->ss_eigenvalues));
+      out.set("nash", nash);
+      out.set("eigenvalues", ComplexArray(result.eigenvalues));
+      out.set("stable", result.stable);
+      val crossings = Array();
+      for (const Bifurcation& b : result.scan.bifurcations) {
+        crossings.call<void>("push", BifurcationObject(b));
+      }
+      out.set("crossings", crossings);  // increasing gamma
+      return out;
+    });
+  }
+
+  // The current state and parameters as a scenario file (ScenarioToToml).
+  val ExportToml(const std::string& comment) const {
+    return Guard([&] {
+      RequireLoaded();
+      val out = val::object();
+      out.set("toml", ScenarioToToml(*scenario_, comment));
+      return out;
+    });
+  }
+
+  // Wall time of one GameField call at the current state, averaged over
+  // `calls` calls (the speed comparison with the native build).
+  val TimeField(int calls) const {
+    return Guard([&] {
+      RequireLoaded();
+      if (calls < 1) throw std::invalid_argument("timeField: calls must be >= 1");
+      double checksum = 0.0;
+      const auto t0 = std::chrono::steady_clock::now();
+      for (int k = 0; k < calls; ++k) {
+        checksum += GameField(scenario_->params, scenario_->initial)[0];
+      }
+      const double seconds =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      val out = val::object();
+      out.set("seconds_per_call", seconds / calls);
+      out.set("checksum", checksum);
+      return out;
+    });
+  }
+
+ private:
+  static val Ok() {
+    val out = val::object();
+    out.set("ok", true);
+    return out;
+  }
+
+  void RequireLoaded() const {
+    if (!loaded()) throw std::invalid_argument("no scenario loaded; call load(text, name) first");
+  }
+
+  void CheckIndex(int k, int size, const char* what) const {
+    RequireLoaded();
+    if (k < 0 || k >= size) {
+      throw std::invalid_argument(std::string("no ") + what + " number " + std::to_string(k) +
+                                  " (there are " + std::to_string(size) + ")");
+    }
+  }
+
+  // Accepts (params, state) when the scenario reader accepts them, so the
+  // edited game is exactly one that a scenario file can hold.
+  val Commit(GameParameters params, GameState state) {
+    const std::string text = ScenarioToToml(params, state, scenario_->simulation);
+    Scenario checked = ParseScenario(text, source_);
+    scenario_->params = std::move(checked.params);
+    scenario_->initial = std::move(checked.initial);
+    step_ = 0.0;  // a new field: let the integrator choose its first step again
+    return Ok();
+  }
+
+  std::optional<Scenario> scenario_;  // empty until the first Load
+  std::string source_;
+  double t_ = 0.0;
+  double step_ = 0.0;  // the integrator's step size carried between slices
+};
+
+// The reduced 1-D game's closed forms at the midpoint (AnalyzeReducedGame).
+val ReducedMidpoint(double a, double b, double sigma, double k_p, double k_s) {
+  return Guard([&] {
+    const ReducedGameMidpoint r = AnalyzeReducedGame(a, b, sigma, k_p, k_s);
+    val out = val::object();
+    out.set("epsilon", r.epsilon);
+    out.set("mu0", r.mu0);
+    out.set("mu2", r.mu2);
+    out.set("mu4", r.mu4);
+    out.set("epsilon_c", r.epsilon_c);
+    out.set("gamma", r.gamma);
+    out.set("gamma_hopf", r.gamma_hopf);
+    out.set("hessian", Matrix2(r.hessian));
+    out.set("det_hessian", r.det_hessian);
+    out.set("jacobian", Matrix2(r.jacobian));
+    out.set("trace", r.trace);
+    out.set("det_factor", r.det_factor);
+    out.set("det", r.det);
+    out.set("local_nash", r.local_nash);
+    out.set("hopf_angular_frequency",
+            r.hopf_angular_frequency ? val(*r.hopf_angular_frequency) : val::null());
+    return out;
+  });
+}
+
+// The reduced game at an arbitrary (p, s) (EvaluateReducedGame).
+val ReducedEvaluate(double a, double b, double sigma, double k_p, double k_s, double p, double s) {
+  return Guard([&] {
+    const ReducedGameEvaluation r = EvaluateReducedGame(a, b, sigma, k_p, k_s, p, s);
+    val out = val::object();
+    out.set("H", r.H);
+    out.set("mass", r.mass);
+    out.set("centroid_p", r.centroid_p);
+    out.set("mass_hat", r.mass_hat);
+    out.set("centroid_s", r.centroid_s);
+    out.set("gradient", Point(r.gradient));
+    out.set("field", Point(r.field));
+    out.set("jacobian", Matrix2(r.jacobian));
+    out.set("hessian", Matrix2(r.hessian));
+    return out;
+  });
+}
+
+val EpsilonCriticalValue() {
+  return Guard([] { return val(EpsilonCritical()); });
+}
+
+}  // namespace
+}  // namespace covgame::wasm
+
+EMSCRIPTEN_BINDINGS(covgame) {
+  using covgame::wasm::Playground;
+  emscripten::class_<Playground>("Playground")
+      .constructor<>()
+      .function("load", &Playground::Load)
+      .function("loaded", &Playground::loaded)
+      .function("state", &Playground::State)
+      .function("evaluate", &Playground::Evaluate)
+      .function("moveAgent", &Playground::MoveAgent)
+      .function("moveAdversary", &Playground::MoveAdversary)
+      .function("addAgent", &Playground::AddAgent)
+      .function("removeAgent", &Playground::RemoveAgent)
+      .function("addAdversary", &Playground::AddAdversary)
+      .function("removeAdversary", &Playground::RemoveAdversary)
+      .function("setPositions", &Playground::SetPositions)
+      .function("setGains", &Playground::SetGains)
+      .function("setSigma", &Playground::SetSigma)
+      .function("step", &Playground::Step)
+      .function("analyze", &Playground::Analyze)
+      .function("exportToml", &Playground::ExportToml)
+      .function("timeField", &Playground::TimeField);
+  emscripten::function("reducedMidpoint", &covgame::wasm::ReducedMidpoint);
+  emscripten::function("reducedEvaluate", &covgame::wasm::ReducedEvaluate);
+  emscripten::function("epsilonCritical", &covgame::wasm::EpsilonCriticalValue);
+}
