@@ -9,6 +9,7 @@
 #include <emscripten/bind.h>
 #include <emscripten/val.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <exception>
@@ -316,9 +317,13 @@ class Playground {
   // restarts at each slice but keeps its step size: the next slice's first
   // trial step is the last step the controller chose before the one that
   // was shortened to land on t + dt. Returns {status, reason, t, steps,
-  // field_evaluations}; status "converged" (||f||_inf < converge_tol; the
-  // state stays), "t_end" (the slice is done) or "failed" (the state is the
-  // last valid one, e.g. before an agent left the domain).
+  // field_evaluations, samples}; status "converged" (||f||_inf <
+  // converge_tol; the state stays), "t_end" (the slice is done) or "failed"
+  // (the state is the last valid one, e.g. before an agent left the domain).
+  // samples: the dense-output states inside the slice, every
+  // min(dt, output_dt) before its end, each {t, H, lyapunov_ratio, p, s}
+  // (EvaluateGame there), so that H(t) and the trails do not depend on the
+  // slice length.
   val Step(double dt) {
     return Guard([&] {
       RequireLoaded();
@@ -336,7 +341,7 @@ class Playground {
       OdeOptions options;
       options.t_start = t_;
       options.t_end = t_ + dt;
-      options.output_dt = dt;
+      options.output_dt = std::min(dt, scenario_->simulation.output_dt);
       options.rtol = scenario_->simulation.rtol;
       options.atol = scenario_->simulation.atol;
       options.convergence_tol = scenario_->simulation.convergence_tol;
@@ -348,13 +353,37 @@ class Playground {
         last_t = t;
         return false;
       };
+      std::vector<std::pair<double, OdeVector>> dense;
+      const double t_start = t_;
+      const OdeSampleObserver on_sample = [&](double t, const OdeVector& x) {
+        if (t != t_start) dense.emplace_back(t, x);  // t_start: the previous slice's end
+      };
       const Eigen::VectorXd x0 = scenario_->initial.Flatten();
       const OdeSummary summary = IntegrateDormandPrince(
-          field,
-          OdeVector(x0.data(), x0.data() + x0.size()),
-          options,
-          [](double, const OdeVector&) {},
-          on_step);
+          field, OdeVector(x0.data(), x0.data() + x0.size()), options, on_sample, on_step);
+      // The slice's end is evaluated by the caller's next evaluate(), so the
+      // samples stop before it. A dense-output state where the game is not
+      // defined (between two valid steps, an agent just outside the domain)
+      // ends the samples.
+      val samples = Array();
+      for (const auto& [t, x] : dense) {
+        if (t >= summary.t_final) break;
+        const GameState state =
+            GameState::Unflatten(Eigen::Map<const Eigen::VectorXd>(x.data(), x.size()), M, N);
+        GameEvaluation evaluation;
+        try {
+          evaluation = EvaluateGame(scenario_->params, state);
+        } catch (const std::invalid_argument&) {
+          break;
+        }
+        val sample = val::object();
+        sample.set("t", t);
+        sample.set("H", evaluation.H);
+        sample.set("lyapunov_ratio", evaluation.lyapunov_ratio);
+        sample.set("p", PointArray(state.p));
+        sample.set("s", PointArray(state.s));
+        samples.call<void>("push", sample);
+      }
       if (steps.size() >= 2) step_ = steps[steps.size() - 2];
       if (step_ == 0.0 && !steps.empty()) step_ = steps.back();
       t_ = summary.t_final;
@@ -366,6 +395,7 @@ class Playground {
       out.set("t", t_);
       out.set("steps", static_cast<double>(summary.steps_accepted));
       out.set("field_evaluations", static_cast<double>(summary.field_evaluations));
+      out.set("samples", samples);
       return out;
     });
   }

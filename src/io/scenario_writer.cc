@@ -47,7 +47,11 @@ std::string PointList(const Points& points, const char* what) {
   std::string out = "[";
   for (std::size_t k = 0; k < points.size(); ++k) {
     if (k > 0) out += ", ";
-    out += "[" + TomlNumber(points[k].x(), what) + ", " + TomlNumber(points[k].y(), what) + "]";
+    out += '[';
+    out += TomlNumber(points[k].x(), what);
+    out += ", ";
+    out += TomlNumber(points[k].y(), what);
+    out += ']';
   }
   return out + "]";
 }

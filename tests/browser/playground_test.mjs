@@ -126,16 +126,17 @@ try {
   // ---- the gamma = 1 preset: H on the limit cycle ----
   const first = await snapshot();
   check(first.state.source === "paper_3v3_gamma1.toml", `the page starts with ${first.state.source}, expected the gamma = 1 preset`);
-  await page.locator("#speed").focus();
-  await page.keyboard.press("End");  // the fastest speed
+  // Frames/s at the default speed, then the fastest speed up to t = 600.
   const started = Date.now();
   await page.locator("#play").click();
-  await page.waitForFunction(() => window.covgamePlayground.snapshot.state.t >= 40, null, { timeout: 20000 });
+  await page.waitForFunction(() => window.covgamePlayground.slices >= 10, null, { timeout: 20000 });
   const frames0 = await page.evaluate(() => [window.covgamePlayground.frames, performance.now()]);
-  await page.waitForTimeout(1000);
+  await page.waitForTimeout(1500);
   const frames1 = await page.evaluate(() => [window.covgamePlayground.frames, performance.now()]);
   measured.fps3v3 = 1000 * (frames1[0] - frames0[0]) / (frames1[1] - frames0[1]);
-  measured.stepMs3v3 = await page.evaluate(() => { const s = window.covgamePlayground.stepMs; return s.reduce((a, b) => a + b, 0) / s.length; });
+  measured.stepMs3v3 = await page.evaluate(() => { const s = window.covgamePlayground.stepMs.slice(-60); return s.reduce((a, b) => a + b, 0) / s.length; });
+  await page.locator("#speed").focus();
+  await page.keyboard.press("End");  // the fastest speed
   await page.waitForFunction(() => window.covgamePlayground.snapshot.state.t >= 600, null, { timeout: 60000 });
   await page.locator("#play").click();
   await waitIdle();
@@ -147,12 +148,12 @@ try {
   const cycle = JSON.parse(readFileSync(path.join(run, "summary.json"), "utf8"));
   check(cycle.status === "periodic", `covgame simulate on the gamma = 1 example: status ${cycle.status}, expected periodic`);
   const hMin = Math.min(...tail), hMax = Math.max(...tail);
-  // The page samples H once per time slice (~3 time units at this speed),
-  // the CLI every 0.5 over one period: an extremum of H ~ A cos(2 pi t / T)
-  // (A ~ 23, T = 80.2) is missed by at most A (pi dt / T)^2 / 2 ~ 0.3. The
-  // trajectories themselves agree far better (rtol 1e-8).
+  // Both sample H every output_dt = 0.5, on grids shifted by up to 0.5: an
+  // extremum of H ~ A cos(2 pi t / T) (A ~ 23, T = 80.2) is missed by at most
+  // A (pi 0.5 / T)^2 / 2 ~ 0.005; 0.5 leaves room for sharper peaks than a
+  // cosine's. The trajectories themselves agree far better (rtol 1e-8).
   const kRangeSlack = 0.5;
-  if (check(tail.length > 20 && cycle.cycle !== null, `too few H samples in t in [450, 600] (${tail.length}) or no H range from the CLI`)) {
+  if (check(tail.length > 200 && cycle.cycle !== null, `too few H samples in t in [450, 600] (${tail.length}) or no H range from the CLI`)) {
     check(hMin >= cycle.cycle.H_min - kRangeSlack && hMax <= cycle.cycle.H_max + kRangeSlack,
           `H over t in [450, 600] is in [${hMin}, ${hMax}], outside the cycle's [${cycle.cycle.H_min}, ${cycle.cycle.H_max}] (+- ${kRangeSlack})`);
     check(hMin <= cycle.cycle.H_min + kRangeSlack && hMax >= cycle.cycle.H_max - kRangeSlack,
@@ -274,7 +275,7 @@ try {
     await page.setInputFiles("#import", file);
     await page.waitForFunction(() => window.covgamePlayground.snapshot.state.p.length === 100, null, { timeout: 20000 });
     await page.locator("#speed").focus();
-    await page.keyboard.press("Home");
+    for (let k = 0; k < 55; k++) await page.keyboard.press("ArrowLeft");  // back to the default speed
     await page.locator("#play").click();
     await page.waitForFunction(() => window.covgamePlayground.slices >= 5, null, { timeout: 30000 }).catch(() => {});
     const f0 = await page.evaluate(() => [window.covgamePlayground.frames, window.covgamePlayground.slices, performance.now()]);
