@@ -116,11 +116,12 @@ try {
     await page.waitForFunction((f) => window.covgamePlayground.snapshot.state.source === f && window.covgamePlayground.snapshot.state.t === 0,
                                file, { timeout: 10000 });
   };
-  const shoot = async (name) => {
+  const shoot = async (name, fullPage = false) => {
     if (!screenshots) return;
     mkdirSync(screenshots, { recursive: true });
-    await page.waitForTimeout(100);
-    await page.screenshot({ path: path.join(screenshots, name) });
+    await page.evaluate(() => window.scrollTo(0, 0));
+    await page.waitForTimeout(150);
+    await page.screenshot({ path: path.join(screenshots, name), fullPage });
   };
 
   // ---- the gamma = 1 preset: H on the limit cycle ----
@@ -135,6 +136,7 @@ try {
   const frames1 = await page.evaluate(() => [window.covgamePlayground.frames, performance.now()]);
   measured.fps3v3 = 1000 * (frames1[0] - frames0[0]) / (frames1[1] - frames0[1]);
   measured.stepMs3v3 = await page.evaluate(() => { const s = window.covgamePlayground.stepMs.slice(-60); return s.reduce((a, b) => a + b, 0) / s.length; });
+  measured.drawMs3v3 = await page.evaluate(() => { const s = window.covgamePlayground.drawMs.slice(-60); return s.reduce((a, b) => a + b, 0) / s.length; });
   await page.locator("#speed").focus();
   await page.keyboard.press("End");  // the fastest speed
   await page.waitForFunction(() => window.covgamePlayground.snapshot.state.t >= 600, null, { timeout: 60000 });
@@ -247,7 +249,7 @@ try {
   }
   const markShown = await page.evaluate(() => getComputedStyle(document.getElementById("hopf-mark")).display !== "none");
   check(markShown, "Analyze did not mark the Hopf gamma on the slider");
-  await shoot("preset_3v3_gamma3.png");
+  await shoot("preset_3v3_gamma3.png", true);
   for (const preset of ["paper_3v1_sigma20.toml", "paper_3v1_sigma60.toml"]) {
     if (!screenshots) break;
     await choosePreset(preset);
@@ -284,6 +286,7 @@ try {
     measured.fps100v10 = 1000 * (f1[0] - f0[0]) / (f1[2] - f0[2]);
     measured.slices100v10 = 1000 * (f1[1] - f0[1]) / (f1[2] - f0[2]);
     measured.stepMs100v10 = await page.evaluate(() => { const s = window.covgamePlayground.stepMs.slice(-20); return s.reduce((a, b) => a + b, 0) / s.length; });
+    measured.drawMs100v10 = await page.evaluate(() => { const s = window.covgamePlayground.drawMs.slice(-20); return s.reduce((a, b) => a + b, 0) / s.length; });
     if (await page.evaluate(() => window.covgamePlayground.running)) await page.locator("#play").click();
     check((f1[1] - f0[1]) > 0, "the (100, 10) game did not advance while running");
     await shoot("large_100v10.png");
@@ -299,8 +302,8 @@ try {
 }
 
 const fmt = (v, d = 1) => (typeof v === "number" ? v.toFixed(d) : String(v));
-console.log(`playground_browser_test: measured: 3v3 ${fmt(measured.fps3v3)} frames/s (slice ${fmt(measured.stepMs3v3, 2)} ms), ` +
-            `(100, 10) ${fmt(measured.fps100v10)} frames/s (${fmt(measured.slices100v10)} slices/s, slice ${fmt(measured.stepMs100v10, 1)} ms), ` +
+console.log(`playground_browser_test: measured: 3v3 ${fmt(measured.fps3v3)} frames/s (slice ${fmt(measured.stepMs3v3, 2)} ms, draw ${fmt(measured.drawMs3v3, 2)} ms), ` +
+            `(100, 10) ${fmt(measured.fps100v10)} frames/s (${fmt(measured.slices100v10)} slices/s, slice ${fmt(measured.stepMs100v10, 1)} ms, draw ${fmt(measured.drawMs100v10, 1)} ms), ` +
             `3v3 field ${fmt(measured.field3v3Us, 2)} us in the worker, t = 0..600 at the fastest speed in ${fmt(measured.run600Seconds)} s, ` +
             `Analyze ${fmt(measured.analyzeSeconds, 2)} s; H over t in [450, 600] ${JSON.stringify(measured.hRange)}`);
 if (failures.length > 0) {
