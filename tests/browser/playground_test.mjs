@@ -150,10 +150,12 @@ try {
   const cycle = JSON.parse(readFileSync(path.join(run, "summary.json"), "utf8"));
   check(cycle.status === "periodic", `covgame simulate on the gamma = 1 example: status ${cycle.status}, expected periodic`);
   const hMin = Math.min(...tail), hMax = Math.max(...tail);
-  // Both sample H every output_dt = 0.5, on grids shifted by up to 0.5: an
-  // extremum of H ~ A cos(2 pi t / T) (A ~ 23, T = 80.2) is missed by at most
-  // A (pi 0.5 / T)^2 / 2 ~ 0.005; 0.5 leaves room for sharper peaks than a
-  // cosine's. The trajectories themselves agree far better (rtol 1e-8).
+  // Both sample H every output_dt = 0.5. On this cycle H peaks about 12 times
+  // per period (80.2: three chases around four corners), so the page's
+  // extremes over t in [450, 600] (~22 peaks, sampled at varying phases) and
+  // the CLI's over one period both come close to the true extremes (measured:
+  // within 0.02 of each other). 0.5 is 1% of the peak-to-peak range 46.6: a
+  // trajectory off the cycle, or H not oscillating, misses it by far more.
   const kRangeSlack = 0.5;
   if (check(tail.length > 200 && cycle.cycle !== null, `too few H samples in t in [450, 600] (${tail.length}) or no H range from the CLI`)) {
     check(hMin >= cycle.cycle.H_min - kRangeSlack && hMax <= cycle.cycle.H_max + kRangeSlack,
