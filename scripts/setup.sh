@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian packages covgame needs (only those missing) and builds
-# everything into build/ with CMake + Ninja.
+# everything into build/ with CMake + Ninja, and the browser playground
+# (docs/playground) into build-wasm/ with emscripten (scripts/build-wasm.sh).
 #
 # Usage: bash scripts/setup.sh [--packages-only]
 #   --packages-only  install the missing packages and stop (no npm, no build)
