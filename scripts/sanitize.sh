@@ -3,10 +3,10 @@
 # targets built with clang, ASan + UBSan (undefined behaviour is fatal) and
 # libFuzzer coverage at -O1 in build-asan; the tests run under the
 # sanitizers, then the CI fuzz targets for FUZZ_SECONDS each, two at a time.
-# Not run under the sanitizers: the browser test (Chromium is not
-# sanitized), the format check, the Python package and notebook (the
-# interpreter is not sanitized) and the CMake package consumer (it links with
-# g++). LeakSanitizer ignores only Open MPI's own leaks (tests/sanitizers/lsan.supp).
+# Not run under the sanitizers: the browser tests and the playground's
+# (Chromium and the WebAssembly engine are not sanitized), the format check,
+# the Python package and notebook (the interpreter is not sanitized) and the
+# CMake package consumer (it links with g++). LeakSanitizer ignores only Open MPI's own leaks (tests/sanitizers/lsan.supp).
 #
 # Usage: bash scripts/sanitize.sh      (after scripts/setup.sh has installed clang)
 # Environment: FUZZ_SECONDS (default 60), JOBS (default 2).
@@ -31,7 +31,7 @@ cmake --build build-asan -j"${JOBS:-2}"
 #    (the gcc build passes it); the cause is not yet found, so it is listed
 #    here rather than loosened.
 ctest --test-dir build-asan --output-on-failure -j"${JOBS:-2}" \
-  -E '^(viewer_browser_test|clang_format_check|cmake_package_consumer|sweep_mpi_matches_threads|EvaluateReducedGame.DerivativesMatchCentralDifferences)$'
+  -E '^(viewer_browser_test|playground_wasm_build|playground_engine_test|playground_browser_test|clang_format_check|cmake_package_consumer|sweep_mpi_matches_threads|EvaluateReducedGame.DerivativesMatchCentralDifferences)$'
 ASAN_OPTIONS="${ASAN_OPTIONS}:detect_leaks=0" \
   ctest --test-dir build-asan --output-on-failure -R '^sweep_mpi_matches_threads$'
 
