@@ -57,6 +57,13 @@ def _value_text(value: Any) -> str:
     return str(value)
 
 
+def _gain_text(gain: Any) -> str:
+    """A gain: one number, or one per member (a list of numbers)."""
+    if np.ndim(gain) == 0:
+        return _value_text(float(gain))
+    return _value_text([float(g) for g in np.asarray(gain, dtype=float).tolist()])
+
+
 def _points_toml(points: Any, name: str) -> str:
     array = np.asarray(points, dtype=float)
     if array.ndim != 2 or array.shape[1] != 2:
@@ -71,6 +78,9 @@ class Scenario:
     sigma=..., k_p=..., k_s=...)``, or from a file with :func:`load_scenario`.
     ``with_(overrides)`` returns a copy with ``--set`` style overrides, e.g.
     ``sc.with_({"agents.gain": 2.0})`` or ``sc.with_(agents__gain=2.0)``.
+    ``k_p`` and ``k_s`` take one gain per member as well; the other keys
+    (``agents.max_speed``, ``agents.positions``, ``agents.count``,
+    ``importance.uniform``, ...) go through ``with_`` or a scenario file.
     """
 
     def __init__(
@@ -92,9 +102,9 @@ class Scenario:
             _text = (
                 f"[domain]\nvertices = {_points_toml(domain, 'domain')}\n"
                 f"[agents]\npositions = {_points_toml(agents, 'agents')}\n"
-                f"gain = {_value_text(float(k_p))}\n"
+                f"gain = {_gain_text(k_p)}\n"
                 f"[adversaries]\npositions = {_points_toml(adversaries, 'adversaries')}\n"
-                f"gain = {_value_text(float(k_s))}\nsigma = {_value_text(sigma)}\n"
+                f"gain = {_gain_text(k_s)}\nsigma = {_value_text(sigma)}\n"
             )
         self._text = _text
         self._path = _path

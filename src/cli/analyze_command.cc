@@ -27,12 +27,21 @@ struct AnalyzeArguments {
   std::string gamma_range = "0.1:10";
   int gamma_points = 400;
   std::string from_state;
+  std::optional<double> at;
   std::vector<std::string> set;
   bool quiet = false;
 };
 
-void PrintSummary(const AnalysisResult& result, const std::string& out_dir, double wall_seconds) {
+void PrintSummary(const Scenario& scenario,
+                  const AnalysisResult& result,
+                  const std::string& out_dir,
+                  double wall_seconds) {
   std::printf("start:       %s\n", result.start_description.c_str());
+  const GameParameters& params = scenario.params;
+  if (!params.agent_gain_weight.empty() || !params.adversary_gain_weight.empty()) {
+    std::printf("gains:       per member; %s\n", kGammaScalesAgentGainsNote);
+  }
+  if (params.HasSpeedLimit()) std::printf("speed limit: %s\n", kSpeedLimitInactiveNote);
   std::printf("newton:      %s after %d iterations, residual %.3g\n",
               ToString(result.newton.status),
               result.newton.iterations,
@@ -97,19 +106,12 @@ void RunAnalyze(const AnalyzeArguments& arguments) {
       ParseRange("--gamma-range", arguments.gamma_range, "0.5:5");
   if (arguments.gamma_points < 2) throw UserError("--gamma-points: need at least 2");
   options.gamma_points = arguments.gamma_points;
+  if (arguments.at && arguments.from_state.empty()) {
+    throw UserError("--at: selects a row of --from-state FILE; give --from-state too");
+  }
   std::optional<GameState> start;
   if (!arguments.from_state.empty()) {
-    try {
-      start = LoadStartState(arguments.from_state);
-    } catch (const RunDirError& error) {
-      throw UserError(std::string("--from-state ") + error.what());
-    }
-    if (start->M() != scenario.initial.M() || start->N() != scenario.initial.N()) {
-      throw UserError("--from-state " + arguments.from_state + ": has " +
-                      std::to_string(start->M()) + " agents and " + std::to_string(start->N()) +
-                      " adversaries; the scenario has " + std::to_string(scenario.initial.M()) +
-                      " and " + std::to_string(scenario.initial.N()));
-    }
+    start = LoadStartStateFor(scenario, arguments.from_state, arguments.at);
   }
   const auto t0 = std::chrono::steady_clock::now();
   const AnalysisResult result =
@@ -118,7 +120,7 @@ void RunAnalyze(const AnalyzeArguments& arguments) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   WriteAnalysisOutputs(arguments.out_dir, scenario, result);
-  if (!arguments.quiet) PrintSummary(result, arguments.out_dir, wall_seconds);
+  if (!arguments.quiet) PrintSummary(scenario, result, arguments.out_dir, wall_seconds);
 }
 
 }  // namespace
@@ -144,8 +146,11 @@ void AddAnalyzeCommand(CLI::App& app) {
       ->add_option("--from-state",
                    arguments->from_state,
                    "Newton start instead of a simulation: JSON with \"p\" and \"s\" arrays, "
-                   "a simulate summary.json, or an analysis.json")
+                   "a simulate summary.json, an analysis.json, or a trajectory.csv (its last "
+                   "row, or the row at --at)")
       ->type_name("FILE");
+  command->add_option("--at", arguments->at, "Time of the trajectory.csv row to start from")
+      ->type_name("T");
   AddSetOption(*command, arguments->set);
   command->add_flag("-q,--quiet", arguments->quiet, "No summary on stdout");
   command->footer(

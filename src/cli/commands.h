@@ -13,6 +13,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -37,6 +38,15 @@ ScenarioOverrides ParseSetArguments(const std::vector<std::string>& arguments);
 
 // Adds the repeatable "--set KEY=VALUE" option to `command`.
 void AddSetOption(CLI::App& command, std::vector<std::string>& arguments);
+
+// The start state of `--from-state FILE [--at T]` (LoadStartState,
+// analysis_directory.h) for `scenario`: throws UserError naming
+// "--from-state FILE" when the file cannot be read, when its team sizes
+// differ from the scenario's, or when the game is not defined there (an
+// agent outside the domain, coincident agents).
+GameState LoadStartStateFor(const Scenario& scenario,
+                            const std::string& path,
+                            const std::optional<double>& at);
 
 // The interval "LO:HI" given to option `flag`, with 0 < LO < HI < inf.
 // Throws UserError "FLAG TEXT: expected LO:HI with 0 < LO < HI, e.g.

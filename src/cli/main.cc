@@ -7,10 +7,15 @@
 #include <exception>
 #include <iostream>
 #include <memory>
+#include <optional>
+#include <stdexcept>
 #include <string>
 
 #include "commands.h"
+#include "covgame/game/game.h"
+#include "covgame/io/analysis_directory.h"
 #include "covgame/io/atomic_write.h"
+#include "covgame/io/run_directory.h"
 #include "covgame/io/scenario.h"
 
 namespace covgame::cli {
@@ -48,12 +53,40 @@ ScenarioOverrides ParseSetArguments(const std::vector<std::string>& arguments) {
   return overrides;
 }
 
+GameState LoadStartStateFor(const Scenario& scenario,
+                            const std::string& path,
+                            const std::optional<double>& at) {
+  const std::string flag = "--from-state " + path;
+  GameState start;
+  try {
+    start = LoadStartState(path, at);
+  } catch (const RunDirError& error) {
+    throw UserError("--from-state " + std::string(error.what()));
+  }
+  if (start.M() != scenario.initial.M() || start.N() != scenario.initial.N()) {
+    throw UserError(flag + ": has " + std::to_string(start.M()) + " agents and " +
+                    std::to_string(start.N()) + " adversaries; the scenario has " +
+                    std::to_string(scenario.initial.M()) + " and " +
+                    std::to_string(scenario.initial.N()) + "; give a state of the same game");
+  }
+  try {
+    EvaluateGame(scenario.params, start);
+  } catch (const std::invalid_argument& error) {
+    throw UserError(flag + ": the game is not defined at this state (" + error.what() +
+                    "); give a state inside the scenario's domain");
+  }
+  return start;
+}
+
 void AddSetOption(CLI::App& command, std::vector<std::string>& arguments) {
   command
       .add_option("--set",
                   arguments,
-                  "Override a scalar scenario key, e.g. --set adversaries.sigma=60 "
+                  "Override a scenario key, e.g. --set adversaries.sigma=60 "
                   "(repeatable; keys: agents.gain, adversaries.gain, adversaries.sigma, "
+                  "agents.max_speed, adversaries.max_speed, agents.positions, "
+                  "adversaries.positions (a list [[x, y], ...]), agents.count, agents.seed, "
+                  "adversaries.count, adversaries.seed, "
                   "simulation.t_end, simulation.output_dt, simulation.rtol, simulation.atol, "
                   "simulation.converge_tol)")
       ->type_name("KEY=VALUE")

@@ -17,6 +17,7 @@
 #include "commands.h"
 #include "covgame/dynamics/simulation.h"
 #include "covgame/game/game.h"
+#include "covgame/io/analysis_directory.h"
 #include "covgame/io/atomic_write.h"
 #include "covgame/io/run_directory.h"
 #include "covgame/io/scenario.h"
@@ -55,6 +56,8 @@ struct SimulateArguments {
   std::string scenario_path;
   std::string out_dir;
   std::vector<std::string> set;
+  std::string from_state;
+  std::optional<double> at;
   bool quiet = false;
   bool no_detect_cycles = false;
 };
@@ -88,7 +91,15 @@ void PrintSummary(const SimulateArguments& arguments,
 }
 
 void RunSimulate(const SimulateArguments& arguments) {
-  const Scenario scenario = LoadScenario(arguments.scenario_path, ParseSetArguments(arguments.set));
+  Scenario scenario = LoadScenario(arguments.scenario_path, ParseSetArguments(arguments.set));
+  if (arguments.at && arguments.from_state.empty()) {
+    throw UserError("--at: selects a row of --from-state FILE; give --from-state too");
+  }
+  if (!arguments.from_state.empty()) {
+    // The run starts there; summary.json records it as the scenario's
+    // initial positions, so the run replays from its own summary.
+    scenario.initial = LoadStartStateFor(scenario, arguments.from_state, arguments.at);
+  }
   if (arguments.out_dir.empty()) throw UserError("--out: empty directory name; give --out DIR");
   CheckOutputDirectory(arguments.out_dir);  // fail now, not after the integration
 
@@ -132,6 +143,15 @@ void AddSimulateCommand(CLI::App& app) {
       ->required()
       ->type_name("DIR");
   AddSetOption(*command, arguments->set);
+  command
+      ->add_option("--from-state",
+                   arguments->from_state,
+                   "Start from this state instead of the scenario's positions: a summary.json "
+                   "(its final state), a trajectory.csv (its last row, or the row at --at), "
+                   "an analysis.json or a JSON {\"p\": [[x, y], ...], \"s\": [...]}")
+      ->type_name("FILE");
+  command->add_option("--at", arguments->at, "Time of the trajectory.csv row to start from")
+      ->type_name("T");
   command->add_flag("-q,--quiet", arguments->quiet, "No progress indicator and no summary");
   command->add_flag("--no-detect-cycles",
                     arguments->no_detect_cycles,

@@ -1,6 +1,8 @@
 // The games as autonomous systems; see include/covgame/dynamics/autonomous_system.h.
 #include "covgame/dynamics/autonomous_system.h"
 
+#include <cmath>
+
 #include "covgame/game/derivatives.h"
 #include "covgame/game/reduced_game.h"
 
@@ -35,12 +37,26 @@ SystemFamily GameGammaFamily(const GameParameters& params, int M, int N) {
     GameParameters scaled = params;
     scaled.k_p = gamma * params.k_s;
     AutonomousSystem system = MakeGameSystem(scaled, M, N);
-    // F_p = gamma k_s (C^p - P): dF/dgamma = [F_p / gamma; 0].
+    // F_p = gamma k_s w^p_i (C^p - P) per agent: dF/dgamma = [F_p / gamma; 0].
+    // With a speed limit, a saturated velocity u_max (c - p) / |c - p| does
+    // not depend on gamma, so its rows of dF/dgamma are 0. Saturated rows are
+    // recognised by |F_i| reaching u_max (to rounding: the saturation writes
+    // (u_max / |u|) u, whose norm is u_max within a few ulps).
     const int agents = 2 * M;
-    system.parameter_derivative = [gamma, agents](const Eigen::VectorXd&,
-                                                  const Eigen::VectorXd& f) -> Eigen::VectorXd {
+    const double max_speed = params.agent_max_speed;
+    system.parameter_derivative = [gamma, agents, max_speed](
+                                      const Eigen::VectorXd&,
+                                      const Eigen::VectorXd& f) -> Eigen::VectorXd {
       Eigen::VectorXd d = Eigen::VectorXd::Zero(f.size());
       d.head(agents) = f.head(agents) / gamma;
+      if (std::isfinite(max_speed)) {
+        constexpr double kSaturatedToRounding = 1.0 - 1e-14;
+        for (int k = 0; k < agents; k += 2) {
+          if (f.segment<2>(k).norm() >= kSaturatedToRounding * max_speed) {
+            d.segment<2>(k).setZero();
+          }
+        }
+      }
       return d;
     };
     return system;

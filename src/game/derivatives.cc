@@ -31,6 +31,7 @@
 
 #include "covgame/integrals/gaussian_moments.h"
 #include "game/hessian_assembly.h"
+#include "game/importance.h"
 
 namespace covgame {
 namespace {
@@ -212,7 +213,45 @@ Assembly Assemble(const GameParameters& params, const GameState& state) {
     as.second_s[j] += pm.t4 - 2.0 * ThirdMomentAlong(mom.m3, a) + a.squaredNorm() * mom.m2;
     as.pairs.push_back(pm);
   }
+
+  // The static importance density: part of phibar in every cell's mass,
+  // first moment and Voronoi-edge integrals (it does not depend on S, so
+  // it enters no adversary sum).
+  if (!params.importance.empty()) {
+    for (int i = 0; i < M; ++i) {
+      const Points& v = ev.cells[i].vertices;
+      const Vec2& p = state.p[i];
+      const internal::ImportanceCellIntegrals imp =
+          internal::ImportanceOverCell(params.importance, v, p);
+      as.mass_p[i] += imp.m;
+      as.first_p[i] += imp.first_p;
+      int voronoi_edge = 0;
+      const int n_vertices = static_cast<int>(v.size());
+      for (int e = 0; e < n_vertices; ++e) {
+        if (ev.cells[i].edge_neighbor[e] == kDomainBoundary) continue;
+        VoronoiEdge& edge = as.edges[i][voronoi_edge++];
+        const internal::ImportanceEdgeIntegrals L =
+            internal::ImportanceAlongEdge(params.importance, v[e], v[(e + 1) % n_vertices], p);
+        edge.e0 += L.e0;
+        edge.e1 += L.e1;
+        edge.e2 += L.e2;
+      }
+    }
+  }
   return as;
+}
+
+// Chain rule through the speed limit: the rows [row, row + 2) of df/dx hold
+// du/dx for the unsaturated velocity u; sat(u) = u_max u / |u| beyond the
+// limit has d sat / du = (u_max / |u|) (I - uhat uhat^T), uhat = u / |u|, so
+// those rows are multiplied by it (inside the limit, sat = u: unchanged).
+void SaturateRows(Eigen::MatrixXd& jac, int row, const Vec2& u, double max_speed) {
+  const double speed = u.norm();
+  if (!(speed > max_speed)) return;
+  const Vec2 uhat = u / speed;
+  const Mat2 dsat = (max_speed / speed) * (Mat2::Identity() - uhat * uhat.transpose());
+  const Eigen::MatrixXd rows = jac.middleRows(row, 2);
+  jac.middleRows(row, 2) = dsat * rows;
 }
 
 int AgentIndex(int i) { return 2 * i; }
@@ -240,9 +279,10 @@ Eigen::MatrixXd FieldJacobian(const GameParameters& params, const GameState& sta
       J_cp_pi += outward / m_i;
       // (p_k - q) = d n - (q - p_i)
       const Mat2 J_cp_pk = ((edge.e1 - b * edge.e0) * edge.n.transpose() - outward) / m_i;
-      jac.block<2, 2>(AgentIndex(i), AgentIndex(edge.k)) += params.k_p * J_cp_pk;
+      jac.block<2, 2>(AgentIndex(i), AgentIndex(edge.k)) += params.AgentGain(i) * J_cp_pk;
     }
-    jac.block<2, 2>(AgentIndex(i), AgentIndex(i)) += params.k_p * (J_cp_pi - Mat2::Identity());
+    jac.block<2, 2>(AgentIndex(i), AgentIndex(i)) +=
+        params.AgentGain(i) * (J_cp_pi - Mat2::Identity());
   }
 
   // Pair terms: dc^p_i/ds_j and dc^s_j/dp_i.
@@ -256,7 +296,7 @@ Eigen::MatrixXd FieldJacobian(const GameParameters& params, const GameState& sta
     if (m_i > 0.0) {
       const Vec2 beta = a + offset_p[i];  // c^p_i - s_j
       const Mat2 J_cp_s = (mom.m2 - beta * mom.m1.transpose()) / (m_i * var);
-      jac.block<2, 2>(AgentIndex(i), AdversaryIndex(M, j)) += params.k_p * J_cp_s;
+      jac.block<2, 2>(AgentIndex(i), AdversaryIndex(M, j)) += params.AgentGain(i) * J_cp_s;
     }
     const double w_j = as.weighted_mass_s[j];
     if (w_j > 0.0) {
@@ -264,7 +304,8 @@ Eigen::MatrixXd FieldJacobian(const GameParameters& params, const GameState& sta
       // \int_{V_i} (w - gamma)(w - a)^T phi_j
       const Mat2 cross = mom.m2 - mom.m1 * a.transpose() - gamma * mom.m1.transpose() +
                          gamma * a.transpose() * mom.m0;
-      jac.block<2, 2>(AdversaryIndex(M, j), AgentIndex(i)) += params.k_s * (-2.0 / w_j) * cross;
+      jac.block<2, 2>(AdversaryIndex(M, j), AgentIndex(i)) +=
+          params.AdversaryGain(j) * (-2.0 / w_j) * cross;
     }
   }
 
@@ -276,7 +317,19 @@ Eigen::MatrixXd FieldJacobian(const GameParameters& params, const GameState& sta
     const Vec2& g = as.first_s[j];
     const Mat2 J_cs_s = (as.second_s[j] - g * g.transpose() / w_j) / (w_j * var);
     jac.block<2, 2>(AdversaryIndex(M, j), AdversaryIndex(M, j)) =
-        params.k_s * (J_cs_s - Mat2::Identity());
+        params.AdversaryGain(j) * (J_cs_s - Mat2::Identity());
+  }
+
+  if (params.HasSpeedLimit()) {
+    for (int i = 0; i < M; ++i) {
+      SaturateRows(jac, AgentIndex(i), params.AgentGain(i) * offset_p[i], params.agent_max_speed);
+    }
+    for (int j = 0; j < N; ++j) {
+      const double w_j = as.weighted_mass_s[j];
+      const Vec2 offset = w_j > 0.0 ? Vec2(as.first_s[j] / w_j) : Vec2::Zero();
+      SaturateRows(
+          jac, AdversaryIndex(M, j), params.AdversaryGain(j) * offset, params.adversary_max_speed);
+    }
   }
   return jac;
 }

@@ -34,6 +34,7 @@
 #include <utility>
 
 #include "covgame/integrals/gaussian_moments.h"
+#include "game/importance.h"
 #include "internal/kd_tree.h"
 #include "internal/number_format.h"
 #include "internal/parallel_for.h"
@@ -264,6 +265,28 @@ class EdgeCachePool {
 
 std::string FormatValue(double value) { return internal::FormatSignificant(value, 6); }
 
+// Gain weights: none, or one per member whose gain factor * weight lies in
+// [kMinGain, kMaxGain] (game.h says why).
+void CheckGainWeights(const std::vector<double>& weights,
+                      std::size_t members,
+                      double factor,
+                      const char* member) {
+  if (weights.empty()) return;
+  if (weights.size() != members) {
+    throw std::invalid_argument(std::string("there are ") + std::to_string(weights.size()) + " " +
+                                member + " gain weights for " + std::to_string(members) + " " +
+                                member + "s");
+  }
+  for (std::size_t k = 0; k < weights.size(); ++k) {
+    const double gain = factor * weights[k];
+    if (!(weights[k] > 0.0) || !(gain >= kMinGain && gain <= kMaxGain)) {
+      throw std::invalid_argument(std::string("the gain of ") + member + " " +
+                                  std::to_string(k + 1) + " is " + FormatValue(gain) +
+                                  ", outside the accepted range [1e-100, 1e100]");
+    }
+  }
+}
+
 void CheckSizes(const GameParameters& params, const GameState& state) {
   if (state.p.empty()) throw std::invalid_argument("the game needs at least one agent");
   if (state.s.empty()) throw std::invalid_argument("the game needs at least one adversary");
@@ -288,6 +311,16 @@ void CheckSizes(const GameParameters& params, const GameState& state) {
     if (!(gain >= kMinGain && gain <= kMaxGain)) {
       throw std::invalid_argument(std::string("the gain ") + name + " is " + FormatValue(gain) +
                                   ", outside the accepted range [1e-100, 1e100]");
+    }
+  }
+  internal::CheckImportance(params.importance, diameter);
+  CheckGainWeights(params.agent_gain_weight, state.p.size(), params.k_p, "agent");
+  CheckGainWeights(params.adversary_gain_weight, state.s.size(), params.k_s, "adversary");
+  for (const auto& [name, limit] : {std::pair{"agents", params.agent_max_speed},
+                                    std::pair{"adversaries", params.adversary_max_speed}}) {
+    if (!(limit > 0.0)) {
+      throw std::invalid_argument(std::string("the speed limit of the ") + name + " is " +
+                                  FormatValue(limit) + "; it must be > 0 (+inf for none)");
     }
   }
   for (const Vec2& v : state.s) {
@@ -326,6 +359,8 @@ struct Passes {
   std::vector<double> weighted_lower;               // Lhat_j = m_hat_{owner(j), j}
   double weighted_lower_min = 0.0;
   std::vector<std::vector<PairIntegrals>> per_cell;  // pass 2 lists, sorted by j
+  // Per cell, the integrals of the importance density (empty without one).
+  std::vector<internal::ImportanceCellIntegrals> importance;
 };
 
 // Pass 1: the nearest adversary of every cell and the nearest agent (the
@@ -484,7 +519,9 @@ void Reduce(const Passes& ps, GameEvaluation& ev) {
   ev.grad_H_s.assign(N, Vec2::Zero());
   std::vector<Vec2> first_s_hat(N, Vec2::Zero());
   double H = 0.0;
-  double agents_sum = 0.0;  // sum_i m_i |c^p_i - p_i|^2
+  double agents_sum = 0.0;        // sum_i w^p_i m_i |c^p_i - p_i|^2
+  double dHdt_agents = 0.0;       // sum_i dH/dp_i . u^p_i
+  double dHdt_adversaries = 0.0;  // sum_j dH/ds_j . u^s_j
   for (int i = 0; i < M; ++i) {
     double m_i = 0.0;
     Vec2 first_i = Vec2::Zero();
@@ -503,6 +540,14 @@ void Reduce(const Passes& ps, GameEvaluation& ev) {
           pr.m_hat > 0.0 ? Vec2(state.s[pr.j] + pr.first_s_hat / pr.m_hat) : Vec2(state.s[pr.j]);
       ev.pairs.push_back(q);
     }
+    if (!ps.importance.empty()) {
+      // phibar = sum_j phi_j + iota: the importance adds to the cell's mass,
+      // first moment and share of H (not to the adversaries' sums).
+      const internal::ImportanceCellIntegrals& imp = ps.importance[i];
+      m_i += imp.m;
+      first_i += imp.first_p;
+      H += imp.m_hat;
+    }
     ev.mass_p[i] = m_i;
     Vec2 offset = Vec2::Zero();
     if (m_i > 0.0) {
@@ -511,23 +556,34 @@ void Reduce(const Passes& ps, GameEvaluation& ev) {
       ++ev.underflow_cells;
     }
     ev.centroid_p[i] = state.p[i] + offset;
-    ev.velocity_p[i] = params.k_p * offset;
+    ev.velocity_p[i] = SaturateVelocity(params.AgentGain(i) * offset, params.agent_max_speed);
     ev.grad_H_p[i] = -2.0 * m_i * offset;
-    agents_sum += m_i * offset.squaredNorm();
+    const double weight = params.agent_gain_weight.empty() ? 1.0 : params.agent_gain_weight[i];
+    agents_sum += weight * m_i * offset.squaredNorm();
+    dHdt_agents += ev.grad_H_p[i].dot(ev.velocity_p[i]);
   }
-  double adversaries_sum = 0.0;  // sum_j Mhat_j |c^s_j - s_j|^2 / sigma_j^2
+  double adversaries_sum = 0.0;  // sum_j w^s_j Mhat_j |c^s_j - s_j|^2 / sigma_j^2
   for (int j = 0; j < N; ++j) {
     const double w = ev.weighted_mass_s[j];
     const Vec2 offset = w > 0.0 ? Vec2(first_s_hat[j] / w) : Vec2::Zero();
     const double inv_var = 1.0 / (params.sigma[j] * params.sigma[j]);
     ev.centroid_s[j] = state.s[j] + offset;
-    ev.velocity_s[j] = params.k_s * offset;
+    ev.velocity_s[j] =
+        SaturateVelocity(params.AdversaryGain(j) * offset, params.adversary_max_speed);
     ev.grad_H_s[j] = w * inv_var * offset;
-    adversaries_sum += w * inv_var * offset.squaredNorm();
+    const double weight =
+        params.adversary_gain_weight.empty() ? 1.0 : params.adversary_gain_weight[j];
+    adversaries_sum += weight * w * inv_var * offset.squaredNorm();
+    dHdt_adversaries += ev.grad_H_s[j].dot(ev.velocity_s[j]);
   }
   ev.H = H;
-  ev.dHdt_agents = -2.0 * params.k_p * agents_sum;
-  ev.dHdt_adversaries = params.k_s * adversaries_sum;
+  if (params.HasSpeedLimit()) {
+    ev.dHdt_agents = dHdt_agents;
+    ev.dHdt_adversaries = dHdt_adversaries;
+  } else {  // the closed forms, exact without a limit
+    ev.dHdt_agents = -2.0 * params.k_p * agents_sum;
+    ev.dHdt_adversaries = params.k_s * adversaries_sum;
+  }
   if (agents_sum > 0.0) {
     ev.lyapunov_ratio = adversaries_sum / (2.0 * agents_sum);
   } else {
@@ -536,6 +592,12 @@ void Reduce(const Passes& ps, GameEvaluation& ev) {
 }
 
 }  // namespace
+
+Vec2 SaturateVelocity(const Vec2& u, double max_speed) {
+  const double speed = u.norm();
+  if (!(speed > max_speed)) return u;
+  return (max_speed / speed) * u;
+}
 
 Eigen::VectorXd GameState::Flatten() const {
   Eigen::VectorXd x(2 * (p.size() + s.size()));
@@ -576,6 +638,15 @@ GameEvaluation EvaluateGame(const GameParameters& params, const GameState& state
   internal::ParallelFor(ps.M, shape.chunk, shape.min_items_per_thread, [&](int begin, int end) {
     for (int i = begin; i < end; ++i) ListCellPairs(ps, sigma_max, i, ps.per_cell[i]);
   });
+  if (!params.importance.empty()) {
+    ps.importance.resize(ps.M);
+    internal::ParallelFor(ps.M, shape.chunk, shape.min_items_per_thread, [&](int begin, int end) {
+      for (int i = begin; i < end; ++i) {
+        ps.importance[i] =
+            internal::ImportanceOverCell(params.importance, ev.cells[i].vertices, state.p[i]);
+      }
+    });
+  }
   IntegrateListedPairs(ps, caches);
   Reduce(ps, ev);
   return ev;

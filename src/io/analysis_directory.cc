@@ -205,8 +205,24 @@ std::string EigenvalueLociCsv(const std::vector<EigenvalueLociPoint>& loci) {
 void WriteAnalysisOutputs(const std::string& directory,
                           const Scenario& scenario,
                           const AnalysisResult& result) {
+  json analysis = AnalysisToJson(result);
+  const GameParameters& params = scenario.params;
+  if (!params.agent_gain_weight.empty() || !params.adversary_gain_weight.empty()) {
+    json agents = json::array();
+    for (int i = 0; i < scenario.initial.M(); ++i) agents.push_back(params.AgentGain(i));
+    json adversaries = json::array();
+    for (int j = 0; j < scenario.initial.N(); ++j) adversaries.push_back(params.AdversaryGain(j));
+    analysis["gains"] = {{"agents", std::move(agents)},
+                         {"adversaries", std::move(adversaries)},
+                         {"note", kGammaScalesAgentGainsNote}};
+  }
+  if (params.HasSpeedLimit()) {
+    analysis["speed_limit"] = {{"agents", internal::JsonNumber(params.agent_max_speed)},
+                               {"adversaries", internal::JsonNumber(params.adversary_max_speed)},
+                               {"note", kSpeedLimitInactiveNote}};
+  }
   std::vector<std::pair<std::string, std::string>> files = {
-      {kAnalysisFileName, AnalysisJson(result) + "\n"}};
+      {kAnalysisFileName, analysis.dump(2) + "\n"}};
   if (result.newton.status == NewtonStatus::kConverged) {
     files.emplace_back(kLociFileName, EigenvalueLociCsv(result.scan.loci));
   }
@@ -279,7 +295,12 @@ AnalysisData LoadAnalysisDir(const fs::path& dir) {
   return data;
 }
 
-GameState LoadStartState(const std::string& path) {
+GameState LoadStartState(const std::string& path, std::optional<double> at) {
+  const bool csv = path.size() >= 4 && path.compare(path.size() - 4, 4, ".csv") == 0;
+  if (csv) return LoadTrajectoryState(path, at);
+  if (at) {
+    throw RunDirError(path + ": --at selects a row of a trajectory.csv; this is not a .csv file");
+  }
   std::ifstream in(path);
   if (!in) throw RunDirError(path + ": cannot open the file");
   json document;
@@ -301,7 +322,7 @@ GameState LoadStartState(const std::string& path) {
   }
   throw RunDirError(path +
                     ": expected {\"p\": [...], \"s\": [...]}, a simulate summary.json with a "
-                    "non-null \"final\", or an analysis.json");
+                    "non-null \"final\", an analysis.json or a trajectory.csv");
 }
 
 }  // namespace covgame

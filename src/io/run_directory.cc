@@ -182,6 +182,66 @@ ConvexPolygon ReadDomain(const json& summary, const fs::path& file) {
   }
 }
 
+// A gain as ScenarioToJson writes it: one number (the common factor, no
+// weights), or a list of `members` per-member gains (the common factor 1 and
+// the gains as weights, as the scenario parser reads them).
+double ReadGain(const json& summary,
+                const std::string& key,
+                int members,
+                std::vector<double>& weights,
+                const fs::path& file) {
+  weights.clear();
+  const json* node = FindKey(summary, key);
+  if (node == nullptr || !node->is_array()) return NumberAt(summary, key, file);
+  for (const json& value : *node) {
+    if (!value.is_number() || !(value.get<double>() > 0.0)) {
+      throw RunDirError(file.string() + ": " + key + " must hold numbers > 0");
+    }
+    weights.push_back(value.get<double>());
+  }
+  if (static_cast<int>(weights.size()) != members) {
+    throw RunDirError(file.string() + ": " + key + " has " + std::to_string(weights.size()) +
+                      " values but trajectory.csv has " + std::to_string(members));
+  }
+  return 1.0;
+}
+
+// A speed limit: absent means none (+inf); present, a number > 0.
+double OptionalSpeedAt(const json& summary, const std::string& key, const fs::path& file) {
+  const json* node = FindKey(summary, key);
+  if (node == nullptr) return std::numeric_limits<double>::infinity();
+  if (!node->is_number() || !(node->get<double>() > 0.0)) {
+    throw RunDirError(file.string() + ": " + key + " must be a number > 0");
+  }
+  return node->get<double>();
+}
+
+// scenario.importance as ScenarioToJson writes it, or none when absent.
+ImportanceDensity ReadImportance(const json& summary, const fs::path& file) {
+  ImportanceDensity importance;
+  const json* node = FindKey(summary, "scenario.importance");
+  if (node == nullptr || node->is_null()) return importance;
+  const std::string malformed =
+      file.string() +
+      ": scenario.importance must have uniform >= 0 and lists positions, weights, sigma of one "
+      "size";
+  try {
+    importance.uniform = node->at("uniform").get<double>();
+    for (const json& q : node->at("positions")) {
+      importance.centers.emplace_back(q.at(0).get<double>(), q.at(1).get<double>());
+    }
+    for (const json& w : node->at("weights")) importance.weights.push_back(w.get<double>());
+    for (const json& value : node->at("sigma")) importance.sigma.push_back(value.get<double>());
+  } catch (const json::exception&) {
+    throw RunDirError(malformed);
+  }
+  if (!(importance.uniform >= 0.0) || importance.weights.size() != importance.centers.size() ||
+      importance.sigma.size() != importance.centers.size()) {
+    throw RunDirError(malformed);
+  }
+  return importance;
+}
+
 std::vector<double> ReadSigma(const json& summary, int N, const fs::path& file) {
   const std::string key = "scenario.adversaries.sigma";
   const json* node = FindKey(summary, key);
@@ -285,32 +345,59 @@ RunData LoadRunDir(const fs::path& run_dir) {
   const int N = trajectory.states.front().N();
 
   ConvexPolygon domain = ReadDomain(summary, summary_path);
-  const double k_p = NumberAt(summary, "scenario.agents.gain", summary_path);
-  const double k_s = NumberAt(summary, "scenario.adversaries.gain", summary_path);
+  std::vector<double> agent_weight;
+  std::vector<double> adversary_weight;
+  const double k_p = ReadGain(summary, "scenario.agents.gain", M, agent_weight, summary_path);
+  const double k_s =
+      ReadGain(summary, "scenario.adversaries.gain", N, adversary_weight, summary_path);
   if (!(k_p > 0.0 && k_s > 0.0)) {  // the writer writes validated gains
     throw RunDirError(summary_path.string() + ": scenario.agents.gain and " +
                       "scenario.adversaries.gain must be > 0");
   }
   std::vector<double> sigma = ReadSigma(summary, N, summary_path);
+  GameParameters params{
+      .domain = std::move(domain), .k_p = k_p, .k_s = k_s, .sigma = std::move(sigma)};
+  params.agent_gain_weight = std::move(agent_weight);
+  params.adversary_gain_weight = std::move(adversary_weight);
+  params.agent_max_speed = OptionalSpeedAt(summary, "scenario.agents.max_speed", summary_path);
+  params.adversary_max_speed =
+      OptionalSpeedAt(summary, "scenario.adversaries.max_speed", summary_path);
+  params.importance = ReadImportance(summary, summary_path);
   if (const json* agents = FindKey(summary, "final.agents");
       agents && agents->is_array() && static_cast<int>(agents->size()) != M) {
     throw RunDirError(summary_path.string() + ": final.agents has " +
                       std::to_string(agents->size()) + " entries but trajectory.csv has " +
                       std::to_string(M) + " agents");
   }
-  return RunData{
-      .run_dir = run_dir,
-      .status = StringAt(summary, "status"),
-      .reason = StringAt(summary, "reason"),
-      .params =
-          GameParameters{
-              .domain = std::move(domain), .k_p = k_p, .k_s = k_s, .sigma = std::move(sigma)},
-      .t = std::move(trajectory.t),
-      .H = std::move(trajectory.H),
-      .lyapunov_ratio = std::move(trajectory.lyapunov_ratio),
-      .states = std::move(trajectory.states),
-      .rtol = OptionalNumberAt(summary, "scenario.simulation.rtol"),
-      .atol = OptionalNumberAt(summary, "scenario.simulation.atol")};
+  return RunData{.run_dir = run_dir,
+                 .status = StringAt(summary, "status"),
+                 .reason = StringAt(summary, "reason"),
+                 .params = std::move(params),
+                 .t = std::move(trajectory.t),
+                 .H = std::move(trajectory.H),
+                 .lyapunov_ratio = std::move(trajectory.lyapunov_ratio),
+                 .states = std::move(trajectory.states),
+                 .rtol = OptionalNumberAt(summary, "scenario.simulation.rtol"),
+                 .atol = OptionalNumberAt(summary, "scenario.simulation.atol")};
+}
+
+GameState LoadTrajectoryState(const fs::path& csv_path, std::optional<double> at) {
+  const Trajectory trajectory = ReadTrajectory(csv_path);
+  if (!at) return trajectory.states.back();
+  const double t = *at;
+  // Rows are written with shortest round-trip times, so the time of a row
+  // typed back matches it exactly; the slack only absorbs a time typed with
+  // fewer digits (0.1 for 0.1000000000000000055).
+  const double slack = kTrajectoryTimeSlack * std::max(1.0, std::abs(t));
+  std::size_t nearest = 0;
+  for (std::size_t k = 0; k < trajectory.t.size(); ++k) {
+    if (std::abs(trajectory.t[k] - t) <= slack) return trajectory.states[k];
+    if (std::abs(trajectory.t[k] - t) < std::abs(trajectory.t[nearest] - t)) nearest = k;
+  }
+  throw RunDirError(csv_path.string() + ": no row at t = " + FormatShortest(t) +
+                    " (rows from t = " + FormatShortest(trajectory.t.front()) + " to " +
+                    FormatShortest(trajectory.t.back()) + "; the nearest is t = " +
+                    FormatShortest(trajectory.t[nearest]) + "); give --at the time of a row");
 }
 
 RunData MakeRunData(const Scenario& scenario, const SimulationResult& result) {

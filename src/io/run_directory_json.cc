@@ -76,20 +76,48 @@ json ScenarioToJson(const Scenario& scenario) {
   const SimulationOptions& sim = scenario.simulation;
   json sigma = json::array();
   for (double value : params.sigma) sigma.push_back(JsonNumber(value));
-  return {
-      {"source", scenario.source},
-      {"domain", {{"vertices", PointList(params.domain.vertices())}}},
-      {"agents", {{"positions", PointList(scenario.initial.p)}, {"gain", JsonNumber(params.k_p)}}},
-      {"adversaries",
-       {{"positions", PointList(scenario.initial.s)},
-        {"gain", JsonNumber(params.k_s)},
-        {"sigma", std::move(sigma)}}},
-      {"simulation",
-       {{"t_end", JsonNumber(sim.t_end)},
-        {"output_dt", JsonNumber(sim.output_dt)},
-        {"rtol", JsonNumber(sim.rtol)},
-        {"atol", JsonNumber(sim.atol)},
-        {"converge_tol", JsonNumber(sim.convergence_tol)}}}};
+  json agents = {{"positions", PointList(scenario.initial.p)}, {"gain", JsonNumber(params.k_p)}};
+  json adversaries = {{"positions", PointList(scenario.initial.s)},
+                      {"gain", JsonNumber(params.k_s)},
+                      {"sigma", std::move(sigma)}};
+  // Per-member gains: the list of gains k_p w^p_i (k_s w^s_j), which the
+  // scenario parser reads back as the same game (weights of the factor 1).
+  if (!params.agent_gain_weight.empty()) {
+    json gains = json::array();
+    for (int i = 0; i < scenario.initial.M(); ++i) gains.push_back(params.AgentGain(i));
+    agents["gain"] = std::move(gains);
+  }
+  if (!params.adversary_gain_weight.empty()) {
+    json gains = json::array();
+    for (int j = 0; j < scenario.initial.N(); ++j) gains.push_back(params.AdversaryGain(j));
+    adversaries["gain"] = std::move(gains);
+  }
+  if (std::isfinite(params.agent_max_speed)) agents["max_speed"] = params.agent_max_speed;
+  if (std::isfinite(params.adversary_max_speed)) {
+    adversaries["max_speed"] = params.adversary_max_speed;
+  }
+  json out = {{"source", scenario.source},
+              {"domain", {{"vertices", PointList(params.domain.vertices())}}},
+              {"agents", std::move(agents)},
+              {"adversaries", std::move(adversaries)},
+              {"simulation",
+               {{"t_end", JsonNumber(sim.t_end)},
+                {"output_dt", JsonNumber(sim.output_dt)},
+                {"rtol", JsonNumber(sim.rtol)},
+                {"atol", JsonNumber(sim.atol)},
+                {"converge_tol", JsonNumber(sim.convergence_tol)}}}};
+  const ImportanceDensity& importance = params.importance;
+  if (!importance.empty()) {
+    json weights = json::array();
+    for (double w : importance.weights) weights.push_back(w);
+    json sigmas = json::array();
+    for (double value : importance.sigma) sigmas.push_back(value);
+    out["importance"] = {{"uniform", importance.uniform},
+                         {"positions", PointList(importance.centers)},
+                         {"weights", std::move(weights)},
+                         {"sigma", std::move(sigmas)}};
+  }
+  return out;
 }
 
 json CycleToJson(const DetectedCycle& orbit) {

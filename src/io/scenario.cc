@@ -17,6 +17,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <optional>
 #include <set>
@@ -31,6 +32,7 @@
 #include "covgame/geometry/clipped_voronoi.h"
 #include "covgame/geometry/convex_polygon.h"
 #include "internal/kd_tree.h"
+#include "random_team.h"
 
 namespace covgame {
 namespace {
@@ -55,6 +57,9 @@ constexpr std::size_t kMaxEchoedKeyLength = 80;
 // with 17 digits); anything farther out is a user error.
 constexpr double kPointInDomainRelativeSlack = 1e-12;
 
+// Largest team drawn at random from a scenario's count (the sweeps' limit).
+constexpr std::int64_t kMaxRandomTeamSize = 10'000;
+
 // The keys a scenario may contain, per table, and whether each is required.
 struct KeySpec {
   const char* name;
@@ -66,12 +71,23 @@ const std::map<std::string, std::vector<KeySpec>>& Schema() {
   static const std::map<std::string, std::vector<KeySpec>> schema = {
       {"domain", {{"vertices", true, "polygon vertices [[x, y], ...]"}}},
       {"agents",
-       {{"positions", true, "agent positions [[x, y], ...]"},
-        {"gain", true, "agents' gain k_p > 0"}}},
+       {{"positions", true, "agent positions [[x, y], ...] (or count and seed)"},
+        {"count", false, "number of agents drawn at random (instead of positions)"},
+        {"seed", false, "seed of the random agents' positions (with count; default 1)"},
+        {"gain", true, "agents' gain k_p > 0, or one gain per agent"},
+        {"max_speed", false, "agents' speed limit > 0 (optional)"}}},
       {"adversaries",
-       {{"positions", true, "adversary positions [[x, y], ...]"},
-        {"gain", true, "adversaries' gain k_s > 0"},
+       {{"positions", true, "adversary positions [[x, y], ...] (or count and seed)"},
+        {"count", false, "number of adversaries drawn at random (instead of positions)"},
+        {"seed", false, "seed of the random adversaries' positions (with count; default 1)"},
+        {"gain", true, "adversaries' gain k_s > 0, or one gain per adversary"},
+        {"max_speed", false, "adversaries' speed limit > 0 (optional)"},
         {"sigma", true, "Gaussian spread sigma > 0, or one per adversary"}}},
+      {"importance",
+       {{"uniform", false, "uniform importance weight w0 >= 0 (per unit area)"},
+        {"positions", false, "centres of fixed importance Gaussians [[x, y], ...]"},
+        {"weights", false, "weight omega_l > 0 of each importance Gaussian"},
+        {"sigma", false, "spread sigma_l of each importance Gaussian, or one for all"}}},
       {"simulation",
        {{"t_end", false, "final time > 0"},
         {"output_dt", false, "sample interval in (0, t_end]"},
@@ -82,18 +98,39 @@ const std::map<std::string, std::vector<KeySpec>>& Schema() {
   return schema;
 }
 
-// Scalar keys that --set may override.
+// Keys that --set may override (numbers; the keys of ListKeys also take a
+// TOML array).
 const std::set<std::string>& OverridableKeys() {
   static const std::set<std::string> keys = {
       "agents.gain",
       "adversaries.gain",
       "adversaries.sigma",
+      "agents.max_speed",
+      "adversaries.max_speed",
+      "importance.uniform",
+      "agents.positions",
+      "adversaries.positions",
+      "agents.count",
+      "agents.seed",
+      "adversaries.count",
+      "adversaries.seed",
       "simulation.t_end",
       "simulation.output_dt",
       "simulation.rtol",
       "simulation.atol",
       "simulation.converge_tol",
   };
+  return keys;
+}
+
+// Keys whose --set value may be a TOML array: positions [[x, y], ...], and
+// one gain or sigma per member.
+const std::set<std::string>& ListKeys() {
+  static const std::set<std::string> keys = {"agents.positions",
+                                             "adversaries.positions",
+                                             "agents.gain",
+                                             "adversaries.gain",
+                                             "adversaries.sigma"};
   return keys;
 }
 
@@ -261,6 +298,109 @@ class Validator {
     return value;
   }
 
+  // `table.gain`: one number, the common factor (k_p or k_s) with no
+  // weights; or one gain per member, kept exactly as the weights of the
+  // common factor 1 (GameParameters), so gamma scans scale them all.
+  double Gains(const toml::table& root,
+               const std::string& table,
+               std::size_t members,
+               std::vector<double>& weights) const {
+    const std::string key = table + ".gain";
+    const toml::node& node = *Find(root, table, "gain", true);
+    weights.clear();
+    const toml::array* list = node.as_array();
+    if (list == nullptr) return Gain(node, key);
+    if (list->size() != members) {
+      Fail(key,
+           "has " + std::to_string(list->size()) + " values for " + std::to_string(members) + " " +
+               table,
+           "give one gain per member of [" + table + "], or a single number for all");
+    }
+    for (std::size_t k = 0; k < list->size(); ++k) {
+      weights.push_back(Gain(*list->get(k), key + "[" + std::to_string(k) + "]"));
+    }
+    return 1.0;
+  }
+
+  // The optional [importance] table: uniform w0 >= 0, and Gaussians given
+  // by positions (inside the domain), weights (> 0, one per position) and
+  // sigma (one, or one per position, in the accepted sigma range).
+  ImportanceDensity Importance(const toml::table& root, const ConvexPolygon& domain) const {
+    ImportanceDensity importance;
+    if (root.get("importance") == nullptr) return importance;
+    if (const toml::node* node = Find(root, "importance", "uniform", false)) {
+      importance.uniform = Number(*node, "importance.uniform");
+      if (importance.uniform < 0.0) {
+        Fail("importance.uniform",
+             "must be >= 0, got " + FormatNumber(importance.uniform),
+             "give a uniform importance weight >= 0 (0 for none)");
+      }
+    }
+    const toml::node* positions = Find(root, "importance", "positions", false);
+    const toml::node* weights = Find(root, "importance", "weights", false);
+    const toml::node* sigma = Find(root, "importance", "sigma", false);
+    if (positions == nullptr) {
+      if (weights != nullptr || sigma != nullptr) {
+        Fail(weights != nullptr ? "importance.weights" : "importance.sigma",
+             "given without importance.positions",
+             "give the Gaussians' positions [[x, y], ...] too, or remove the key");
+      }
+      return importance;
+    }
+    importance.centers = PointList(*positions, "importance.positions", "the Gaussians' centres");
+    const double slack = kPointInDomainRelativeSlack * domain.diameter();
+    for (std::size_t k = 0; k < importance.centers.size(); ++k) {
+      if (!domain.Contains(importance.centers[k], slack)) {
+        Fail("importance.positions[" + std::to_string(k) + "]",
+             "point is outside the domain",
+             "move it inside the polygon given by domain.vertices");
+      }
+    }
+    const std::size_t count = importance.centers.size();
+    if (weights == nullptr || sigma == nullptr) {
+      Fail(weights == nullptr ? "importance.weights" : "importance.sigma",
+           "missing",
+           "give one weight > 0 per importance position and a sigma (or one per position)");
+    }
+    const toml::array* list = weights->as_array();
+    if (list == nullptr || list->size() != count) {
+      Fail("importance.weights",
+           list == nullptr ? "expected a list of numbers, got " + TypeName(*weights)
+                           : "has " + std::to_string(list->size()) + " values for " +
+                                 std::to_string(count) + " positions",
+           "give one weight > 0 per importance position");
+    }
+    for (std::size_t k = 0; k < count; ++k) {
+      importance.weights.push_back(Positive(
+          *list->get(k), "importance.weights[" + std::to_string(k) + "]", "give a weight > 0"));
+    }
+    const double diameter = domain.diameter();
+    if (const toml::array* sigmas = sigma->as_array()) {
+      if (sigmas->size() != count) {
+        Fail("importance.sigma",
+             "has " + std::to_string(sigmas->size()) + " values for " + std::to_string(count) +
+                 " positions",
+             "give one sigma per importance position, or a single number for all");
+      }
+      for (std::size_t k = 0; k < count; ++k) {
+        importance.sigma.push_back(
+            SigmaValue(*sigmas->get(k), "importance.sigma[" + std::to_string(k) + "]", diameter));
+      }
+    } else {
+      importance.sigma.assign(count, SigmaValue(*sigma, "importance.sigma", diameter));
+    }
+    return importance;
+  }
+
+  // `table.max_speed`: absent means no limit (+inf).
+  double MaxSpeed(const toml::table& root, const std::string& table) const {
+    const toml::node* node = Find(root, table, "max_speed", false);
+    if (node == nullptr) return std::numeric_limits<double>::infinity();
+    return Positive(*node,
+                    table + ".max_speed",
+                    "give a speed limit > 0 (length per time unit), or remove the key");
+  }
+
   Vec2 Point(const toml::node& node, const std::string& key) const {
     const toml::array* pair = node.as_array();
     if (pair == nullptr || pair->size() != 2) {
@@ -294,6 +434,19 @@ class Validator {
               const ConvexPolygon& domain,
               bool distinct) const {
     const std::string key = table + ".positions";
+    const toml::node* count = Find(root, table, "count", false);
+    const toml::node* seed = Find(root, table, "seed", false);
+    if (count != nullptr) {
+      if (Find(root, table, "positions", false) != nullptr) {
+        Fail(table + ".count",
+             "given together with " + key,
+             "give either the positions or count (and seed) for random positions");
+      }
+      return RandomPositions(*count, seed, table, domain, distinct);
+    }
+    if (seed != nullptr) {
+      Fail(table + ".seed", "given without " + table + ".count", "add count = N, or remove seed");
+    }
     Points team = PointList(*Find(root, table, "positions", true), key, table + " positions");
     if (team.empty()) {
       Fail(key, "empty team", "give at least one position [x, y]");
@@ -331,6 +484,51 @@ class Validator {
       }
     }
     return team;
+  }
+
+  // An integer within [lo, hi] at `key`.
+  std::int64_t Integer(const toml::node& node,
+                       const std::string& key,
+                       std::int64_t lo,
+                       std::int64_t hi) const {
+    const toml::value<std::int64_t>* integer = node.as_integer();
+    if (integer == nullptr) {
+      Fail(key, "expected an integer, got " + TypeName(node), "write an integer such as 3");
+    }
+    const std::int64_t n = integer->get();
+    if (n < lo || n > hi) {
+      Fail(key,
+           "is " + std::to_string(n) + ", outside [" + std::to_string(lo) + ", " +
+               std::to_string(hi) + "]",
+           "give an integer in that range");
+    }
+    return n;
+  }
+
+  // `count` positions drawn uniformly in the domain from the stream of
+  // `seed` (default 1), by the generator of the sweeps' agents.count
+  // (random_team.h): the draw of sweep run 0 with that seed.
+  Points RandomPositions(const toml::node& count_node,
+                         const toml::node* seed_node,
+                         const std::string& table,
+                         const ConvexPolygon& domain,
+                         bool distinct) const {
+    const int count =
+        static_cast<int>(Integer(count_node, table + ".count", 1, kMaxRandomTeamSize));
+    const std::int64_t seed =
+        seed_node != nullptr
+            ? Integer(*seed_node, table + ".seed", 0, std::numeric_limits<std::int64_t>::max())
+            : 1;
+    const int team = table == "agents" ? 0 : 1;
+    try {
+      return internal::RandomTeam(domain,
+                                  count,
+                                  internal::RunSeed(static_cast<std::uint64_t>(seed), 0, team),
+                                  distinct,
+                                  table + ".count");
+    } catch (const ScenarioError& error) {
+      throw ScenarioError(source_ + ": " + OneLine(error.what()));
+    }
   }
 
   // A sigma within [kMinSigmaToDiameter, kMaxSigmaToDiameter] times the
@@ -442,15 +640,20 @@ class Validator {
     GameState initial;
     initial.p = Team(root, "agents", domain, /*distinct=*/true);
     initial.s = Team(root, "adversaries", domain, /*distinct=*/false);
-    const double k_p = Gain(*Find(root, "agents", "gain", true), "agents.gain");
-    const double k_s = Gain(*Find(root, "adversaries", "gain", true), "adversaries.gain");
+    std::vector<double> agent_weight;
+    std::vector<double> adversary_weight;
+    const double k_p = Gains(root, "agents", initial.p.size(), agent_weight);
+    const double k_s = Gains(root, "adversaries", initial.s.size(), adversary_weight);
     std::vector<double> sigma =
         Sigma(*Find(root, "adversaries", "sigma", true), initial.s.size(), domain.diameter());
     SimulationOptions simulation = Simulation(root);
-    return Scenario{source_,
-                    GameParameters{std::move(domain), k_p, k_s, std::move(sigma)},
-                    std::move(initial),
-                    simulation};
+    GameParameters params{std::move(domain), k_p, k_s, std::move(sigma)};
+    params.agent_gain_weight = std::move(agent_weight);
+    params.adversary_gain_weight = std::move(adversary_weight);
+    params.agent_max_speed = MaxSpeed(root, "agents");
+    params.adversary_max_speed = MaxSpeed(root, "adversaries");
+    params.importance = Importance(root, params.domain);
+    return Scenario{source_, std::move(params), std::move(initial), simulation};
   }
 
  private:
@@ -462,7 +665,7 @@ class Validator {
 // the node TOML gives so that the validator checks it exactly as if it were
 // in the file (range, integers beyond 2^53). The text is a value, never a
 // document: a newline would let it append tables and keys.
-std::optional<toml::table> ParseOverrideValue(const std::string& text) {
+std::optional<toml::table> ParseOverrideValue(const std::string& text, bool allow_array) {
   if (text.find_first_of("\n\r") != std::string::npos) return std::nullopt;
   toml::parse_result parsed;
 #if TOML_EXCEPTIONS
@@ -478,7 +681,8 @@ std::optional<toml::table> ParseOverrideValue(const std::string& text) {
   toml::table& parsed_table = parsed;
   toml::table table = std::move(parsed_table);
   const toml::node* node = table.get("x");
-  if (table.size() != 1 || node == nullptr || (!node->is_integer() && !node->is_floating_point())) {
+  if (table.size() != 1 || node == nullptr ||
+      (!node->is_integer() && !node->is_floating_point() && !(allow_array && node->is_array()))) {
     return std::nullopt;
   }
   return table;
@@ -495,10 +699,16 @@ void ApplyOverrides(toml::table& root,
       throw ScenarioError(source + ": " + flag + ": unknown or non-scalar key; --set accepts " +
                           Join(allowed));
     }
-    std::optional<toml::table> parsed = ParseOverrideValue(text);
+    const bool allow_array = ListKeys().count(key) > 0;
+    std::optional<toml::table> parsed = ParseOverrideValue(text, allow_array);
     if (!parsed) {
+      if (key.size() > 10 && key.compare(key.size() - 10, 10, ".positions") == 0) {
+        throw ScenarioError(source + ": " + flag + ": cannot parse value '" + EchoKey(text) +
+                            "' as a list of points; write " + key + "=[[x1, y1], [x2, y2]]");
+      }
       throw ScenarioError(source + ": " + flag + ": cannot parse value '" + EchoKey(text) +
-                          "' as one number; write KEY=NUMBER, e.g. " + key + "=1.5");
+                          "' as one number" + (allow_array ? " or a TOML array" : "") +
+                          "; write KEY=NUMBER, e.g. " + key + "=1.5");
     }
     const std::size_t dot = key.find('.');
     const std::string table_name = key.substr(0, dot);
@@ -509,9 +719,20 @@ void ApplyOverrides(toml::table& root,
       section = root.get(table_name);
     }
     if (!section->is_table()) continue;  // reported by the validator
-    // A scalar replaces whatever was there, including a per-adversary sigma list.
+    // A value replaces whatever was there, including a per-adversary sigma
+    // list; positions replace a random draw (count, seed) and a count
+    // replaces the positions.
+    toml::table& team = *section->as_table();
+    if (name == "positions") {
+      team.erase("count");
+      team.erase("seed");
+    } else if (name == "count") {
+      team.erase("positions");
+    }
     toml::node& value = *parsed->get("x");
-    if (value.is_integer()) {
+    if (value.is_array()) {
+      section->as_table()->insert_or_assign(name, *value.as_array());
+    } else if (value.is_integer()) {
       section->as_table()->insert_or_assign(name, *value.as_integer());
     } else {
       section->as_table()->insert_or_assign(name, *value.as_floating_point());

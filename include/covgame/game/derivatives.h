@@ -49,6 +49,12 @@ namespace covgame {
 //   dc^s_j/ds_j = (1/(W_j sigma_j^2)) sum_i \int_{V_i} |q-p_i|^2 (q - c^s_j)(q - s_j)^T phi_j,
 //   dc^s_j/ds_l = 0 (l != j),          W_j = sum_i m_hat_ij,
 // and df/dx = [k_p (dC^p/dP - I), k_p dC^p/dS; k_s dC^s/dP, k_s (dC^s/dS - I)].
+// With per-member gains the rows of agent i (adversary j) use k_p w^p_i
+// (k_s w^s_j); with a speed limit a saturated member's two rows are
+// multiplied by d sat / du = (u_max / |u|) (I - uhat uhat^T) at its
+// unsaturated velocity u (the identity at or inside the limit); with an
+// importance density phibar includes it in m_i, c^p_i and the edge integrals
+// (docs/derivations.md, sections 8-10).
 // Same errors as EvaluateGame.
 Eigen::MatrixXd FieldJacobian(const GameParameters& params, const GameState& state);
 

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <limits>
 #include <vector>
 
 #include "covgame/geometry/clipped_voronoi.h"
@@ -12,13 +13,61 @@
 
 namespace covgame {
 
+// A static importance density iota(q) = w0 + sum_l omega_l phi_l(q) on the
+// domain, phi_l the isotropic Gaussian of centre mu_l and spread sigma_l
+// (eq. phij's form). It does not move. The agents cover
+// phibar = sum_j phi_j + iota; the adversaries still ascend only their own
+// risk terms (docs/derivations.md, "Static importance density").
+struct ImportanceDensity {
+  double uniform = 0.0;         // w0 >= 0
+  Points centers;               // mu_l
+  std::vector<double> weights;  // omega_l > 0
+  std::vector<double> sigma;    // sigma_l, in the accepted sigma range of the domain
+
+  bool empty() const { return uniform == 0.0 && centers.empty(); }
+};
+
 // Parameters of the game that do not change along a trajectory.
 struct GameParameters {
   ConvexPolygon domain;
   double k_p = 1.0;           // agents' gain (eq. up)
   double k_s = 1.0;           // adversaries' gain (eq. us)
   std::vector<double> sigma;  // sigma_j, Sigma_j = sigma_j^2 I; one per adversary
+  // (The members below have default initialisers, so brace-initialising the
+  // four above leaves them at "none".)
+  // Per-agent and per-adversary gain weights w^p_i, w^s_j: agent i moves with
+  // gain k_p w^p_i and adversary j with k_s w^s_j. Empty means every weight
+  // is 1; otherwise one positive weight per agent (adversary). k_p and k_s
+  // stay the common factors, so gamma = k_p / k_s scans (analyze, bifurcate,
+  // sweeps) scale every agent's gain by the same factor.
+  std::vector<double> agent_gain_weight = {};
+  std::vector<double> adversary_gain_weight = {};
+  // Speed limits u^p_max, u^s_max: each velocity u is saturated to
+  // min(1, u_max / |u|) u. +inf (the default) means no limit.
+  double agent_max_speed = std::numeric_limits<double>::infinity();
+  double adversary_max_speed = std::numeric_limits<double>::infinity();
+  // The static importance density the agents cover with the threat (none by
+  // default).
+  ImportanceDensity importance = {};
+
+  // The gain of agent i, k_p w^p_i, and of adversary j, k_s w^s_j.
+  double AgentGain(int i) const {
+    return agent_gain_weight.empty() ? k_p : k_p * agent_gain_weight[static_cast<size_t>(i)];
+  }
+  double AdversaryGain(int j) const {
+    return adversary_gain_weight.empty() ? k_s
+                                         : k_s * adversary_gain_weight[static_cast<size_t>(j)];
+  }
+  bool HasSpeedLimit() const {
+    return agent_max_speed < std::numeric_limits<double>::infinity() ||
+           adversary_max_speed < std::numeric_limits<double>::infinity();
+  }
 };
+
+// The saturation of a velocity u to the speed limit u_max (eq. of the speed
+// limit in docs/derivations.md): min(1, u_max / |u|) u. Continuous in u,
+// with a kink (a jump of its derivative) on the sphere |u| = u_max.
+Vec2 SaturateVelocity(const Vec2& u, double max_speed);
 
 // The accepted range of sigma_j, relative to the domain's diameter D. The
 // closed forms (gaussian_moments.h) work in the frame z = (q - s) / sigma,
@@ -84,29 +133,41 @@ struct GameEvaluation {
   std::vector<PairQuantities> pairs;
   std::vector<double> weighted_mass_s;  // sum_i m_hat(i, j)
   Points centroid_s;                    // c^s_j (eq. csj)
-  Points velocity_p;                    // u^p_i = k_p (c^p_i - p_i)          (eq. up)
-  Points velocity_s;                    // u^s_j = k_s (c^s_j - s_j)          (eq. us)
-  Points grad_H_p;                      // dH/dp_i = -2 m_i (c^p_i - p_i)     (eq. gradH)
+  // With gains k_p w^p_i, k_s w^s_j and the speed limits (GameParameters),
+  //   u^p_i = sat(k_p w^p_i (c^p_i - p_i), u^p_max)                      (eq. up)
+  //   u^s_j = sat(k_s w^s_j (c^s_j - s_j), u^s_max)                      (eq. us)
+  // (sat = SaturateVelocity; without weights and limits u^p_i = k_p (c^p_i - p_i)).
+  Points velocity_p;
+  Points velocity_s;
+  Points grad_H_p;  // dH/dp_i = -2 m_i (c^p_i - p_i)                  (eq. gradH)
   Points grad_H_s;  // dH/ds_j = sum_i m_hat_ij (c^s_j - s_j) / sigma_j^2 (eq. gradHs3)
   // dH/dt = dHdt_agents + dHdt_adversaries along the field (eq. Hdots1):
-  //   dHdt_agents      = -2 k_p sum_i m_i |c^p_i - p_i|^2,
-  //   dHdt_adversaries =  k_s sum_j (sum_i m_hat_ij) |c^s_j - s_j|^2 / sigma_j^2.
+  //   dHdt_agents      = sum_i dH/dp_i . u^p_i = -2 k_p sum_i w^p_i m_i |c^p_i - p_i|^2,
+  //   dHdt_adversaries = sum_j dH/ds_j . u^s_j
+  //                    =  k_s sum_j w^s_j (sum_i m_hat_ij) |c^s_j - s_j|^2 / sigma_j^2,
+  // the second forms without speed limits (with them, the first forms hold).
   double dHdt_agents = 0.0;
   double dHdt_adversaries = 0.0;
-  // The gain ratio gamma = k_p / k_s at which dH/dt = 0 at this state:
-  //   sum_j (sum_i m_hat_ij)|c^s_j - s_j|^2/sigma_j^2 / (2 sum_i m_i |c^p_i - p_i|^2).
-  // (eq. gammac of the paper without its missing factor 2; docs/derivations.md.)
+  // The common-factor ratio gamma = k_p / k_s at which dH/dt = 0 at this
+  // state, for the unsaturated field (a speed limit is ignored here):
+  //   sum_j w^s_j (sum_i m_hat_ij)|c^s_j - s_j|^2/sigma_j^2
+  //     / (2 sum_i w^p_i m_i |c^p_i - p_i|^2).
+  // (eq. gammac of the paper without its missing factor 2, with the gain
+  // weights; docs/derivations.md.)
   // +inf when the agents are exactly centroidal and the adversaries are not;
   // NaN-free: 0 when both sums vanish.
   double lyapunov_ratio = 0.0;
   // Cells whose mass underflowed to 0 (every adversary farther than about
   // 38 sigma): their centroid is set to the site and their velocity to 0.
+  // Never with a uniform importance w0 > 0, where m_i >= w0 |V_i| > 0.
   int underflow_cells = 0;
 };
 
 // Evaluates the game. Throws std::invalid_argument for a state that has no
 // partition (an agent outside the domain, coincident agents, a NaN
-// coordinate), for M = 0 or N = 0, mismatched sizes (sigma.size() != N), a
+// coordinate), for M = 0 or N = 0, mismatched sizes (sigma.size() != N, a
+// non-empty gain weight list whose size is not M or N), a gain weight
+// outside [kMinGain, kMaxGain], a speed limit that is not > 0 (NaN), a
 // sigma_j outside [kMinSigmaToDiameter, kMaxSigmaToDiameter] D or a gain
 // outside [kMinGain, kMaxGain] (the messages give the range). Never returns
 // a non-finite H, mass, centroid or velocity.

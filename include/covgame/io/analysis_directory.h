@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -67,6 +68,18 @@ struct AnalysisData {
 // True when `dir` holds analysis.json and loci.csv.
 bool IsAnalysisDir(const std::filesystem::path& dir);
 
+// What analysis.json (and `covgame analyze`) say about per-member gains
+// and speed limits. With per-member gains analysis.json has "gains":
+// {"agents": [k_p w^p_i], "adversaries": [k_s w^s_j], "note"}; with a
+// speed limit "speed_limit": {"agents": u^p_max or null (none),
+// "adversaries": ..., "note"}.
+inline constexpr const char* kGammaScalesAgentGainsNote =
+    "gamma = k_p / k_s is the common factor of the agents' gains: the scan multiplies every "
+    "agent's gain by the same factor, keeping their ratios";
+inline constexpr const char* kSpeedLimitInactiveNote =
+    "the speed limit is inactive at an equilibrium (every velocity is 0 there), so the "
+    "Jacobian, the Nash test and the gamma scan are those of the unlimited game";
+
 // Reads DIR/analysis.json and DIR/loci.csv. Throws RunDirError naming the
 // file and what is wrong (missing file, no equilibrium in analysis.json,
 // malformed CSV row, a gamma with a different eigenvalue count).
@@ -75,8 +88,11 @@ AnalysisData LoadAnalysisDir(const std::filesystem::path& dir);
 // The state in a JSON file given as a Newton start: {"p": [[x, y], ...],
 // "s": [[x, y], ...]} (an entry may also be {"position": [x, y]}), a
 // summary.json (its "final"), an analysis.json (its "equilibrium"), or the
-// output of `covgame eval`. Throws RunDirError with a message that starts
-// with `path` (cannot open, not JSON, none of these forms).
-GameState LoadStartState(const std::string& path);
+// output of `covgame eval`; or, for a path ending in ".csv", a
+// trajectory.csv row (LoadTrajectoryState: the last row, or the row at time
+// `at`). `at` with a JSON file is an error. Throws RunDirError with a
+// message that starts with `path` (cannot open, not JSON, none of these
+// forms, no row at `at`).
+GameState LoadStartState(const std::string& path, std::optional<double> at = std::nullopt);
 
 }  // namespace covgame

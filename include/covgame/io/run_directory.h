@@ -130,6 +130,15 @@ struct RunData {
 // Throws RunDirError naming the file (and the line of a bad CSV row).
 RunData LoadRunDir(const std::filesystem::path& run_dir);
 
+// The state of one row of a trajectory.csv (as TrajectoryCsv writes it):
+// the last row, or with `at` the row whose t is within kTrajectoryTimeSlack
+// (relative to max(1, |at|)) of it. Throws RunDirError naming the file for
+// a malformed file or when no row has that time (the message gives the
+// range of t and the nearest row's time).
+inline constexpr double kTrajectoryTimeSlack = 1e-12;
+GameState LoadTrajectoryState(const std::filesystem::path& csv_path,
+                              std::optional<double> at = std::nullopt);
+
 // The RunData that LoadRunDir returns for the directory that
 // WriteSimulationOutputs(dir, scenario, result, ...) writes, without the
 // round trip through files (run_dir empty).
