@@ -62,9 +62,8 @@ TEST(SpeedLimitCycle, PaperGammaOneCycle) {
   }
 
   // Below the peaks (agents and adversaries at 60 % of theirs): a changed
-  // chase. No velocity exceeds the limit, and the run does not follow the
-  // free cycle: it either settles on a slower cycle (a longer period) or
-  // stops cycling altogether.
+  // chase. No velocity exceeds the limit, and the run settles on a slower
+  // cycle (a longer period).
   GameParameters below = scenario.params;
   below.agent_max_speed = 0.6 * peak.agents;
   below.adversary_max_speed = 0.6 * peak.adversaries;
@@ -78,10 +77,14 @@ TEST(SpeedLimitCycle, PaperGammaOneCycle) {
       ASSERT_LE(u.norm(), below.adversary_max_speed * (1 + 1e-14));
     }
   }
-  if (slow.status == SimulationStatus::kPeriodic) {
-    EXPECT_GT(slow.cycle->period, 1.05 * free.cycle->period)
-        << "free period " << free.cycle->period << ", limited " << slow.cycle->period;
-  }
+  // Measured: the free cycle's period is 80.2, the limited one's 98.8; the
+  // saturation is active on the limited cycle (its peak speeds are the limits).
+  ASSERT_EQ(slow.status, SimulationStatus::kPeriodic) << slow.reason;
+  EXPECT_GT(slow.cycle->period, 1.1 * free.cycle->period)
+      << "free period " << free.cycle->period << ", limited " << slow.cycle->period;
+  const Peak limited = PeakSpeeds(below, slow, M, N);
+  EXPECT_NEAR(limited.agents, below.agent_max_speed, 1e-12 * below.agent_max_speed);
+  EXPECT_NEAR(limited.adversaries, below.adversary_max_speed, 1e-12 * below.adversary_max_speed);
   RecordProperty("free_period", std::to_string(free.cycle->period));
   RecordProperty("limited_status", ToString(slow.status));
   if (slow.cycle) RecordProperty("limited_period", std::to_string(slow.cycle->period));

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -264,6 +265,12 @@ TEST(SpeedLimit, FieldJacobianMatchesFiniteDifferences) {
   EXPECT_GT(std::abs(el.dHdt_agents - ef.dHdt_agents), 1e-3 * std::abs(ef.dHdt_agents));
 }
 
+double MinSpeed(const Points& velocities) {
+  double speed = std::numeric_limits<double>::infinity();
+  for (const Vec2& u : velocities) speed = std::min(speed, u.norm());
+  return speed;
+}
+
 // Step control across the kink. The saturated field is Lipschitz but its
 // derivative jumps where |u| crosses u_max, so a Dormand-Prince step that
 // straddles the crossing has a local error of low order; the embedded error
@@ -277,8 +284,8 @@ TEST(SpeedLimit, StepControlAcrossTheKink) {
   GameParameters params = PaperParams(3.0, 1.0);
   const GameState st = PaperState();
   const GameEvaluation e0 = EvaluateGame(params, st);
-  params.agent_max_speed = 0.5 * MedianSpeed(e0.velocity_p);
-  params.adversary_max_speed = 0.5 * MedianSpeed(e0.velocity_s);
+  params.agent_max_speed = 0.5 * MinSpeed(e0.velocity_p);
+  params.adversary_max_speed = 0.5 * MinSpeed(e0.velocity_s);
   for (const Vec2& u : e0.velocity_p) ASSERT_GT(u.norm(), params.agent_max_speed);
   SimulationOptions options;
   options.t_end = 40.0;
