@@ -12,6 +12,7 @@
 #include "covgame/dynamics/simulation.h"
 #include "covgame/io/run_directory.h"
 #include "covgame/io/scenario.h"
+#include "covgame/io/sweep_file.h"
 #include "support/run_fixture.h"
 
 namespace covgame {
@@ -123,6 +124,26 @@ TEST(ScenarioModels, RandomPositionsFromCountAndSeed) {
   EXPECT_TRUE(Rejects(text, "agents.seed", {{"agents.seed", "-1"}}));
   // A per-agent gain list must match the drawn count.
   EXPECT_TRUE(Rejects(text, "agents.gain", {{"agents.gain", "[1, 2]"}}));
+}
+
+// The scenario's draw is the sweeps' generator: agents.count = 5 with seed 7
+// gives the positions of run 0 of a sweep with seed = 7 over agents.count.
+TEST(ScenarioModels, RandomPositionsAreTheSweepsDraw) {
+  const std::string examples = std::string(COVGAME_SOURCE_DIR) + "/examples";
+  const SweepSpec spec = ParseSweep(
+      "base = \"paper_3v3_gamma3.toml\"\nseed = 7\n[grid]\nagents.count = [5, 6]\n"
+      "adversaries.count = [4]\n",
+      "sweep.toml",
+      examples);
+  const Scenario run0 = BuildRunScenario(spec, 0);
+  ASSERT_EQ(run0.initial.M(), 5);
+  const Scenario own = LoadScenario(examples + "/paper_3v3_gamma3.toml",
+                                    {{"agents.count", "5"},
+                                     {"agents.seed", "7"},
+                                     {"adversaries.count", "4"},
+                                     {"adversaries.seed", "7"}});
+  EXPECT_EQ(own.initial.p, run0.initial.p);
+  EXPECT_EQ(own.initial.s, run0.initial.s);
 }
 
 TEST(ScenarioModels, SetPositions) {
