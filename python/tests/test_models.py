@@ -1,0 +1,45 @@
+"""Per-member gains, speed limits, positions and the importance density from
+Python: the keys go through the scenario parser, so the engine sees the same
+game as the CLI."""
+import json
+import os
+import pathlib
+import subprocess
+
+import numpy as np
+
+import covgame
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+EXAMPLES = ROOT / "examples"
+CLI = os.environ.get("COVGAME_CLI", str(ROOT / "build" / "bin" / "covgame"))
+
+
+def test_gain_lists_from_arrays_and_overrides():
+    square = [[0, 0], [150, 0], [150, 150], [0, 150]]
+    agents = [[33, 17], [45, 35], [54, 10]]
+    adversaries = [[100, 32], [45, 33], [69, 89]]
+    sc = covgame.Scenario(domain=square, agents=agents, adversaries=adversaries,
+                          sigma=20.0, k_p=[1.0, 2.0, 4.0], k_s=1.0)
+    plain = sc.with_({"agents.gain": 1.0})
+    u = covgame.evaluate(sc).velocity_p
+    v = covgame.evaluate(plain).velocity_p
+    # agent i moves with its own gain (rounding of k * b: a few ulps)
+    np.testing.assert_allclose(u, v * np.array([[1.0], [2.0], [4.0]]), rtol=1e-14, atol=0)
+    same = plain.with_({"agents.gain": [1, 2, 4]})
+    np.testing.assert_array_equal(covgame.evaluate(same).velocity_p, u)
+
+
+def test_new_keys_match_the_cli():
+    path = EXAMPLES / "speed_limit_3v3_gamma1.toml"
+    overrides = {"agents.positions": [[30.0, 20.0], [50.0, 40.0], [60.0, 15.0]],
+                 "importance.uniform": 1e-5}
+    sc = covgame.load_scenario(path, overrides)
+    args = ["eval", str(path), "--set", "agents.positions=[[30.0, 20.0], [50.0, 40.0], [60.0, 15.0]]",
+            "--set", "importance.uniform=1e-05"]
+    expected = subprocess.run([CLI, *args], capture_output=True, text=True, check=True).stdout
+    got = covgame.evaluate(sc)
+    assert got["json"].strip() == expected.strip()
+    speeds = np.hypot(got.velocity_p[:, 0], got.velocity_p[:, 1])
+    assert np.all(speeds <= 4.0 * (1 + 1e-15))
+    assert json.loads(expected)["agents"][0]["position"] == [30.0, 20.0]
