@@ -167,7 +167,9 @@ struct GameEvaluation {
 // partition (an agent outside the domain, coincident agents, a NaN
 // coordinate), for M = 0 or N = 0, mismatched sizes (sigma.size() != N, a
 // non-empty gain weight list whose size is not M or N), a gain weight
-// outside [kMinGain, kMaxGain], a speed limit that is not > 0 (NaN), a
+// outside [kMinGain, kMaxGain], a speed limit that is not > 0 (NaN), an
+// importance density with w0 < 0, mismatched sizes, a weight <= 0 or a
+// sigma_l outside the accepted range of sigma_j, a
 // sigma_j outside [kMinSigmaToDiameter, kMaxSigmaToDiameter] D or a gain
 // outside [kMinGain, kMaxGain] (the messages give the range). Never returns
 // a non-finite H, mass, centroid or velocity.
