@@ -72,6 +72,34 @@ std::string CommentLines(const std::string& comment) {
   return out;
 }
 
+// A list [a, b, ...] of numbers.
+std::string NumberList(const std::vector<double>& values, const std::string& what) {
+  std::string text = "[";
+  for (std::size_t k = 0; k < values.size(); ++k) {
+    if (k > 0) text += ", ";
+    text += TomlNumber(values[k], what);
+  }
+  return text + "]";
+}
+
+// A team's gain: the common factor k, or, with per-member weights, the list
+// of gains k w_i. The reader stores a list as k = 1 and weights equal to the
+// gains, so the gains k w_i (GameParameters::AgentGain) read back bit for
+// bit.
+std::string GainText(double k,
+                     const std::vector<double>& weights,
+                     int count,
+                     const std::string& team) {
+  if (weights.empty()) return TomlNumber(k, team + ".gain");
+  if (static_cast<int>(weights.size()) != count) {
+    throw std::invalid_argument("ScenarioToToml: " + std::to_string(weights.size()) + " " + team +
+                                " gain weights for " + std::to_string(count) + " " + team);
+  }
+  std::vector<double> gains;
+  for (double w : weights) gains.push_back(k * w);
+  return NumberList(gains, team + ".gain");
+}
+
 }  // namespace
 
 std::string ScenarioToToml(const GameParameters& params,
@@ -111,11 +139,31 @@ std::string ScenarioToToml(const GameParameters& params,
   out += "vertices = " + PointList(params.domain.vertices(), "a domain vertex") + "\n\n";
   out += "[agents]\n";
   out += "positions = " + PointList(state.p, "an agent position") + "\n";
-  out += "gain = " + TomlNumber(params.k_p, "k_p") + "\n\n";
-  out += "[adversaries]\n";
+  out += "gain = " + GainText(params.k_p, params.agent_gain_weight, state.M(), "agents") + "\n";
+  if (std::isfinite(params.agent_max_speed)) {
+    out += "max_speed = " + TomlNumber(params.agent_max_speed, "agents.max_speed") + "\n";
+  }
+  out += "\n[adversaries]\n";
   out += "positions = " + PointList(state.s, "an adversary position") + "\n";
-  out += "gain = " + TomlNumber(params.k_s, "k_s") + "\n";
+  out += "gain = " + GainText(params.k_s, params.adversary_gain_weight, state.N(), "adversaries") +
+         "\n";
+  if (std::isfinite(params.adversary_max_speed)) {
+    out += "max_speed = " + TomlNumber(params.adversary_max_speed, "adversaries.max_speed") + "\n";
+  }
   out += "sigma = " + sigma_text + "\n\n";
+  const ImportanceDensity& importance = params.importance;
+  if (!importance.empty()) {
+    out += "[importance]\n";
+    if (importance.uniform != 0.0) {
+      out += "uniform = " + TomlNumber(importance.uniform, "importance.uniform") + "\n";
+    }
+    if (!importance.centers.empty()) {
+      out += "positions = " + PointList(importance.centers, "an importance centre") + "\n";
+      out += "weights = " + NumberList(importance.weights, "importance.weights") + "\n";
+      out += "sigma = " + NumberList(importance.sigma, "importance.sigma") + "\n";
+    }
+    out += "\n";
+  }
   out += "[simulation]\n";
   out += "t_end = " + TomlNumber(simulation.t_end, "t_end") + "\n";
   out += "output_dt = " + TomlNumber(simulation.output_dt, "output_dt") + "\n";
