@@ -109,6 +109,17 @@ void ValidateOptions(const OdeOptions& options, const OdeVector& x0) {
     throw std::invalid_argument("ODE integration: convergence_tol must be finite and >= 0, got " +
                                 FormatTime(options.convergence_tol));
   }
+  if (!(options.max_dt > 0.0)) {
+    throw std::invalid_argument("ODE integration: max_dt must be positive, got " +
+                                FormatTime(options.max_dt));
+  }
+  for (std::size_t k = 0; k < options.breaking_points.size(); ++k) {
+    const double b = options.breaking_points[k];
+    if (!std::isfinite(b) || (k > 0 && !(b > options.breaking_points[k - 1]))) {
+      throw std::invalid_argument(
+          "ODE integration: the breaking points must be finite and increasing");
+    }
+  }
   if (!std::isfinite(options.initial_dt) || options.initial_dt < 0.0) {
     throw std::invalid_argument("ODE integration: initial_dt must be finite and >= 0, got " +
                                 FormatTime(options.initial_dt));
@@ -326,11 +337,14 @@ OdeSummary IntegrateDormandPrince(const OdeField& field,
   // error checker around the 5(4) pair, wrapped for dense output (FSAL
   // variant) -- with the stability-capped step adjuster in place of the
   // default one (make_dense_output cannot take a custom adjuster).
-  double step_cap = std::numeric_limits<double>::infinity();
+  // The user's bound max_dt holds for the landing steps too, which may
+  // stretch the cap by kLandingStretch.
+  const double max_cap = options.max_dt / kLandingStretch;
+  double step_cap = max_cap;
   double lipschitz_estimate = 0.0;
-  DenseDopri5 stepper(
-      ControlledDopri5(ErrorChecker(options.atol, options.rtol),
-                       StabilityCappedStepAdjuster(options.stability_cap ? &step_cap : nullptr)));
+  const bool capped = options.stability_cap || std::isfinite(max_cap);
+  DenseDopri5 stepper(ControlledDopri5(ErrorChecker(options.atol, options.rtol),
+                                       StabilityCappedStepAdjuster(capped ? &step_cap : nullptr)));
   double dt0 = options.initial_dt;
   if (dt0 == 0.0) {
     try {
@@ -341,7 +355,8 @@ OdeSummary IntegrateDormandPrince(const OdeField& field,
       dt0 = kStartTinyStep * (t_end - t_start);
     }
   }
-  stepper.initialize(x0, t_start, std::min(dt0, t_end - t_start));
+  stepper.initialize(x0, t_start, std::min({dt0, t_end - t_start, max_cap}));
+  std::size_t next_break = 0;  // first breaking point not yet reached
 
   double t_prev = t_start;
   OdeVector x_prev = x0;
@@ -355,8 +370,16 @@ OdeSummary IntegrateDormandPrince(const OdeField& field,
       finish(OdeStatus::kTEnd, t_end, x_prev);
       return counters();
     }
-    if (t + kLandingStretch * std::min(stepper.current_time_step(), step_cap) >= t_end) {
-      stepper.initialize(x_prev, t, t_end - t);
+    // Likewise land on the next breaking point (none for an ODE).
+    while (next_break < options.breaking_points.size() &&
+           options.breaking_points[next_break] <= t + time_tolerance) {
+      ++next_break;
+    }
+    const double target = next_break < options.breaking_points.size()
+                              ? std::min(t_end, options.breaking_points[next_break])
+                              : t_end;
+    if (t + kLandingStretch * std::min(stepper.current_time_step(), step_cap) >= target) {
+      stepper.initialize(x_prev, t, target - t);
     }
 
     try {
@@ -398,6 +421,13 @@ OdeSummary IntegrateDormandPrince(const OdeField& field,
              x_prev,
              "step size underflow at t = " + FormatTime(t_prev) + " (h = " + FormatTime(h) + ")");
       return counters();
+    }
+
+    if (options.on_dense_step) {
+      const OdeDenseOutput dense = [&stepper](double t_dense, OdeVector& x_out) {
+        stepper.calc_state(t_dense, x_out);
+      };
+      options.on_dense_step(stepper.previous_time(), stepper.current_time(), dense);
     }
 
     // Dense output for the grid times inside (t_prev, t_n].
@@ -446,11 +476,15 @@ OdeSummary IntegrateDormandPrince(const OdeField& field,
     // picks up the mode that moves the state; once a fast mode starts to be
     // amplified it dominates the secant).
     if (options.stability_cap) {
-      const double dx = Distance(x_n, x_prev);
+      double dx = Distance(x_n, x_prev);
+      if (options.other_argument_distance) {
+        dx = std::max(dx, options.other_argument_distance(t_prev, t_n));
+      }
       const double secant = dx > 0.0 ? Distance(f_n, f_prev) / dx : 0.0;
       lipschitz_estimate = std::max(secant, kLipschitzMemory * lipschitz_estimate);
       if (std::isfinite(lipschitz_estimate) && lipschitz_estimate > 0.0) {
-        step_cap = kStableStepFraction * kDopri5StabilityRadius / lipschitz_estimate;
+        step_cap =
+            std::min(max_cap, kStableStepFraction * kDopri5StabilityRadius / lipschitz_estimate);
       }
     }
     // 4. End time.

@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "covgame/dynamics/dde_integrator.h"
 #include "covgame/dynamics/ode_integrator.h"
 #include "covgame/game/reduced_game.h"
 #include "internal/progress_line.h"
@@ -114,11 +115,81 @@ SimulationOptions ReducedGameSimulationOptions() {
   return options;
 }
 
+namespace {
+
+// Runs one integration (ODE or DDE) with the given observers.
+using Integration =
+    std::function<OdeSummary(const OdeOptions&, const OdeSampleObserver&, const OdeStepObserver&)>;
+
+SimulationResult SimulateWith(const Integration& integrate,
+                              const PayoffFunction& payoff,
+                              const SimulationOptions& options,
+                              const std::function<bool()>& cancel);
+
+// F's value copied into dxdt, checking its size; a std::domain_error (a
+// state outside F's domain) becomes the integrator's failure channel.
+template <typename Evaluate>
+void CopyField(const Evaluate& evaluate, OdeVector& dxdt) {
+  Eigen::VectorXd f;
+  try {
+    f = evaluate();
+  } catch (const std::domain_error& error) {
+    throw std::invalid_argument(error.what());
+  }
+  if (f.size() != static_cast<Eigen::Index>(dxdt.size())) {
+    throw std::logic_error("the field returned a vector of size " + std::to_string(f.size()) +
+                           " for a state of size " + std::to_string(dxdt.size()));
+  }
+  std::copy(f.data(), f.data() + f.size(), dxdt.begin());
+}
+
+}  // namespace
+
+SimulationResult SimulateDelayedSystem(const DelayedSystemField& field,
+                                       const PayoffFunction& payoff,
+                                       const Eigen::VectorXd& x0,
+                                       const SimulationOptions& options,
+                                       const std::function<bool()>& cancel) {
+  const std::vector<double> delays = {options.tau_p, options.tau_s};
+  const DelayedOdeField dde = [&](double /*t*/,
+                                  const OdeVector& x,
+                                  const std::vector<OdeVector>& delayed,
+                                  OdeVector& dxdt) {
+    CopyField([&] { return field(ToEigen(x), ToEigen(delayed[0]), ToEigen(delayed[1])); }, dxdt);
+  };
+  const Integration integrate = [&](const OdeOptions& ode_options,
+                                    const OdeSampleObserver& on_sample,
+                                    const OdeStepObserver& on_step) {
+    return IntegrateDelayed(
+        dde, delays, OdeVector(x0.data(), x0.data() + x0.size()), ode_options, on_sample, on_step);
+  };
+  return SimulateWith(integrate, payoff, options, cancel);
+}
+
 SimulationResult SimulateSystem(const AutonomousSystem& system,
                                 const PayoffFunction& payoff,
                                 const Eigen::VectorXd& x0,
                                 const SimulationOptions& options,
                                 const std::function<bool()>& cancel) {
+  // x' = F(x), autonomous.
+  const OdeField field = [&](double /*t*/, const OdeVector& x, OdeVector& dxdt) {
+    CopyField([&] { return system.field(ToEigen(x)); }, dxdt);
+  };
+  const Integration integrate = [&](const OdeOptions& ode_options,
+                                    const OdeSampleObserver& on_sample,
+                                    const OdeStepObserver& on_step) {
+    return IntegrateDormandPrince(
+        field, OdeVector(x0.data(), x0.data() + x0.size()), ode_options, on_sample, on_step);
+  };
+  return SimulateWith(integrate, payoff, options, cancel);
+}
+
+namespace {
+
+SimulationResult SimulateWith(const Integration& integrate,
+                              const PayoffFunction& payoff,
+                              const SimulationOptions& options,
+                              const std::function<bool()>& cancel) {
   OdeOptions ode_options;
   ode_options.t_start = 0.0;
   ode_options.t_end = options.t_end;
@@ -126,22 +197,6 @@ SimulationResult SimulateSystem(const AutonomousSystem& system,
   ode_options.rtol = options.rtol;
   ode_options.atol = options.atol;
   ode_options.convergence_tol = options.convergence_tol;
-
-  // x' = F(x), autonomous. A state outside the field's domain is the
-  // integrator's failure channel (std::invalid_argument).
-  const OdeField field = [&](double /*t*/, const OdeVector& x, OdeVector& dxdt) {
-    Eigen::VectorXd f;
-    try {
-      f = system.field(ToEigen(x));
-    } catch (const std::domain_error& error) {
-      throw std::invalid_argument(error.what());
-    }
-    if (f.size() != static_cast<Eigen::Index>(dxdt.size())) {
-      throw std::logic_error("the field returned a vector of size " + std::to_string(f.size()) +
-                             " for a state of size " + std::to_string(dxdt.size()));
-    }
-    std::copy(f.data(), f.data() + f.size(), dxdt.begin());
-  };
 
   SimulationResult result;
   CycleDetector cycle_detector(options.cycle);
@@ -176,8 +231,7 @@ SimulationResult SimulateSystem(const AutonomousSystem& system,
     return cycle_confirmed || (cancel && cancel());
   };
 
-  const OdeSummary summary = IntegrateDormandPrince(
-      field, OdeVector(x0.data(), x0.data() + x0.size()), ode_options, on_sample, on_step);
+  const OdeSummary summary = integrate(ode_options, on_sample, on_step);
   progress.Clear();
 
   result.status = FromOdeStatus(summary.status);
@@ -201,6 +255,59 @@ SimulationResult SimulateSystem(const AutonomousSystem& system,
   return result;
 }
 
+}  // namespace
+
+DelayedSystemField DelayedGameField(const GameParameters& params, int M, int N) {
+  return [params, M, N](const Eigen::VectorXd& x,
+                        const Eigen::VectorXd& x_tau_p,
+                        const Eigen::VectorXd& x_tau_s) {
+    const Eigen::Index np = 2 * M;
+    const Eigen::Index ns = 2 * N;
+    // Agents: their own cells (P(t)) weighted by the adversaries' Gaussians
+    // as seen tau_p ago.
+    Eigen::VectorXd seen_by_agents = x;
+    seen_by_agents.tail(ns) = x_tau_p.tail(ns);
+    // Adversaries: their own Gaussians (S(t)) over the agents' cells as seen
+    // tau_s ago.
+    Eigen::VectorXd seen_by_adversaries = x;
+    seen_by_adversaries.head(np) = x_tau_s.head(np);
+    Eigen::VectorXd f(np + ns);
+    f.head(np) = GameField(params, GameState::Unflatten(seen_by_agents, M, N)).head(np);
+    f.tail(ns) = GameField(params, GameState::Unflatten(seen_by_adversaries, M, N)).tail(ns);
+    // The blocks' own-state terms -k (p - p), -k (s - s) are exact: the
+    // velocity k_p (c^p - p_i) is taken with p_i = P(t), and k_s (c^s - s_j)
+    // with s_j = S(t), as in seen_by_agents and seen_by_adversaries.
+    return f;
+  };
+}
+
+DelayedSystemField DelayedReducedGameField(const ReducedGameParameters& params) {
+  // Validates the parameters (throws std::invalid_argument).
+  (void)MakeReducedGameSystem(params.a, params.b, params.sigma, params.k_p, params.k_s);
+  return [params](const Eigen::VectorXd& x,
+                  const Eigen::VectorXd& x_tau_p,
+                  const Eigen::VectorXd& x_tau_s) {
+    // c^p depends on s only (seen tau_p ago); c^s on (p seen tau_s ago, s).
+    const double c_p =
+        EvaluateReducedGame(
+            params.a, params.b, params.sigma, params.k_p, params.k_s, x[0], x_tau_p[1])
+            .centroid_p;
+    const double c_s =
+        EvaluateReducedGame(
+            params.a, params.b, params.sigma, params.k_p, params.k_s, x_tau_s[0], x[1])
+            .centroid_s;
+    return Eigen::Vector2d(params.k_p * (c_p - x[0]), params.k_s * (c_s - x[1]));
+  };
+}
+
+namespace {
+
+bool HasDelay(const SimulationOptions& options) {
+  return options.tau_p != 0.0 || options.tau_s != 0.0;
+}
+
+}  // namespace
+
 SimulationResult Simulate(const GameParameters& params,
                           const GameState& initial,
                           const SimulationOptions& options,
@@ -213,7 +320,11 @@ SimulationResult Simulate(const GameParameters& params,
     return PayoffSample{evaluation.H, evaluation.lyapunov_ratio};
   };
   SimulationResult result =
-      SimulateSystem(MakeGameSystem(params, M, N), payoff, initial.Flatten(), options, cancel);
+      HasDelay(options)
+          ? SimulateDelayedSystem(
+                DelayedGameField(params, M, N), payoff, initial.Flatten(), options, cancel)
+          : SimulateSystem(
+                MakeGameSystem(params, M, N), payoff, initial.Flatten(), options, cancel);
   result.final_state = GameState::Unflatten(result.x_final, M, N);
   return result;
 }
@@ -236,6 +347,10 @@ SimulationResult Simulate(const ReducedGameParameters& params,
       throw std::invalid_argument(error.what());
     }
   };
+  if (HasDelay(options)) {
+    return SimulateDelayedSystem(
+        DelayedReducedGameField(params), payoff, Eigen::Vector2d(p0, s0), options, cancel);
+  }
   return SimulateSystem(system, payoff, Eigen::Vector2d(p0, s0), options, cancel);
 }
 

@@ -6,6 +6,7 @@
 #include <boost/math/tools/roots.hpp>
 #include <boost/math/tools/toms748_solve.hpp>
 #include <cmath>
+#include <complex>
 #include <cstdint>
 #include <limits>
 #include <numbers>
@@ -185,6 +186,74 @@ ReducedGameEvaluation EvaluateReducedGame(
       (sigma * sigma);
   out.hessian << h_pp, h_ps, h_ps, h_ss;
   return out;
+}
+
+ReducedDelayCrossings ReducedGameDelayCrossings(
+    double a, double b, double sigma, double k_p, double k_s, int count) {
+  if (count < 1) {
+    throw std::invalid_argument("ReducedGameDelayCrossings: count must be >= 1, got " +
+                                std::to_string(count));
+  }
+  const ReducedGameMidpoint midpoint = AnalyzeReducedGame(a, b, sigma, k_p, k_s);
+  ReducedDelayCrossings out;
+  out.gamma = midpoint.gamma;
+  out.delta = midpoint.gamma_hopf;
+  out.coupling = 2.0 * midpoint.mu2 / midpoint.mu0;
+  out.stable_without_delay = midpoint.trace < 0.0 && midpoint.det > 0.0;
+  const double delta = out.delta;
+  const double D = out.coupling;
+  if (std::abs(delta) < D) {
+    // u^2 + B u + C = 0 with C < 0: the positive root -2C / (B + sqrt(B^2 - 4C)),
+    // free of the cancellation in (-B + sqrt(B^2 - 4C)) / 2.
+    const double kp2 = k_p * k_p;
+    const double ksd = k_s * delta;
+    const double B = kp2 + ksd * ksd;
+    const double C = kp2 * k_s * k_s * (delta - D) * (delta + D);
+    const double u = -2.0 * C / (B + std::sqrt(B * B - 4.0 * C));
+    const double omega = std::sqrt(u);
+    const double scale = k_p * k_s * D;
+    const double cosine = (u + k_p * ksd) / scale;
+    const double sine = omega * (k_p - ksd) / scale;
+    const double two_pi = 2.0 * std::acos(-1.0);
+    double theta = std::atan2(sine, cosine);
+    if (theta < 0.0) theta += two_pi;
+    out.omega = omega;
+    out.theta = theta;
+    for (int n = 0; n < count; ++n) out.tau.push_back((theta + two_pi * n) / omega);
+  }
+  if (!out.stable_without_delay) {
+    out.critical_delay = 0.0;
+  } else if (out.omega) {
+    out.critical_delay = out.tau.front();
+  } else {
+    out.critical_delay = std::numeric_limits<double>::infinity();
+  }
+  return out;
+}
+
+int ReducedGameUnstableRoots(const ReducedDelayCrossings& crossings, double tau) {
+  int roots = crossings.stable_without_delay ? 0 : 2;
+  if (!crossings.omega) return roots;
+  const double period = 2.0 * std::acos(-1.0) / *crossings.omega;
+  // tau_n < tau  <=>  n < (tau - tau_0) / period.
+  const double tau_0 = crossings.theta / *crossings.omega;
+  if (tau > tau_0) roots += 2 * static_cast<int>(std::ceil((tau - tau_0) / period));
+  return roots;
+}
+
+std::complex<double> ReducedGameCharacteristic(const ReducedGameMidpoint& midpoint,
+                                               double k_p,
+                                               double k_s,
+                                               double tau,
+                                               std::complex<double> lambda,
+                                               std::complex<double>* derivative) {
+  const double delta = midpoint.gamma_hopf;
+  const double coupling = k_p * k_s * 2.0 * midpoint.mu2 / midpoint.mu0;
+  const std::complex<double> e = std::exp(-lambda * tau);
+  if (derivative != nullptr) {
+    *derivative = 2.0 * lambda + k_p - k_s * delta - tau * coupling * e;
+  }
+  return (lambda + k_p) * (lambda - k_s * delta) + coupling * e;
 }
 
 }  // namespace covgame

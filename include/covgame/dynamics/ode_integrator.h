@@ -16,6 +16,7 @@
 #pragma once
 
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -40,6 +41,16 @@ using OdeSampleObserver = std::function<void(double t, const OdeVector& x)>;
 // Called after each accepted step with the step's end time. Returning true
 // interrupts the run (OdeStatus::kInterrupted).
 using OdeStepObserver = std::function<bool(double t)>;
+
+// The continuous extension of one accepted step [t_old, t_new]: writes x(t)
+// for t in [t_old, t_new]. Valid only during the call that hands it out.
+using OdeDenseOutput = std::function<void(double t, OdeVector& x)>;
+
+// Called after each accepted step (before the output samples inside it and
+// before the stop checks 3-5) with the step's interval and its continuous
+// extension. The delay integrator (dde_integrator.h) keeps it as history.
+using OdeDenseStepObserver =
+    std::function<void(double t_old, double t_new, const OdeDenseOutput& dense)>;
 
 enum class OdeStatus {
   kConverged,    // ||f(t_n, x_n)||_inf < convergence_tol after an accepted step
@@ -79,6 +90,20 @@ struct OdeOptions {
   // (|x - x*| ~ atol + rtol |x|) instead of converging, so a convergence_tol
   // below that level is never met. Off only for tests of that effect.
   bool stability_cap = true;
+  // Upper bound on every step (including the landing steps on t_end and on
+  // the breaking points). Infinity: no bound (the ODE default).
+  double max_dt = std::numeric_limits<double>::infinity();
+  // Times in (t_start, t_end), increasing, on which steps must end: the
+  // derivative discontinuities of a delay equation. Empty for an ODE.
+  std::vector<double> breaking_points;
+  // See OdeDenseStepObserver; empty for an ODE.
+  OdeDenseStepObserver on_dense_step;
+  // For a field that also reads other arguments (a delay equation's delayed
+  // states): their 2-norm change between t_old and t_new. The stability
+  // cap's secant then divides |f_n - f_{n-1}| by the largest change of any
+  // argument, not by |x_n - x_{n-1}| alone, which would credit the change
+  // of f due to the delayed states to the Jacobian in x. Empty for an ODE.
+  std::function<double(double t_old, double t_new)> other_argument_distance;
 };
 
 struct OdeSummary {

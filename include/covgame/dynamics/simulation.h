@@ -48,6 +48,14 @@ struct SimulationOptions {
   // range, from H evaluated on the samples the detector reads. Everything
   // else (trajectory, status, period) is the same either way.
   bool sample_payoff = true;
+  // Information delays (docs/delay.md), >= 0, units of time: the agents see
+  // the adversaries tau_p late and the adversaries see the agents tau_s late,
+  //   p_i' = k_p (c^p_i(P(t), S(t - tau_p)) - p_i(t)),
+  //   s_j' = k_s (c^s_j(P(t - tau_s), S(t)) - s_j(t)),
+  // with the constant initial history x(t) = x0 for t <= 0. Both 0 (the
+  // default): the ODE of eqs. up, us, integrated exactly as without delays.
+  double tau_p = 0.0;
+  double tau_s = 0.0;
 };
 
 // The reduced game's defaults: its closed-form field is cheap, so a longer
@@ -97,6 +105,29 @@ SimulationResult SimulateSystem(const AutonomousSystem& system,
                                 const SimulationOptions& options,
                                 const std::function<bool()>& cancel = nullptr);
 
+// A field with delayed arguments, F(x(t), x(t - tau_p), x(t - tau_s)) (the
+// delays of SimulationOptions). Same exception contract as
+// AutonomousSystem::field.
+using DelayedSystemField = std::function<Eigen::VectorXd(
+    const Eigen::VectorXd& x, const Eigen::VectorXd& x_tau_p, const Eigen::VectorXd& x_tau_s)>;
+
+// SimulateSystem for a delay equation x' = F(x(t), x(t - tau_p), x(t - tau_s))
+// with the constant initial history x0 (IntegrateDelayed, dde_integrator.h):
+// same samples, stopping rules, cycle detection and errors. With
+// tau_p = tau_s = 0 it integrates x' = F(x, x, x) as an ODE. Throws
+// std::invalid_argument for a negative or non-finite delay.
+SimulationResult SimulateDelayedSystem(const DelayedSystemField& field,
+                                       const PayoffFunction& payoff,
+                                       const Eigen::VectorXd& x0,
+                                       const SimulationOptions& options,
+                                       const std::function<bool()>& cancel = nullptr);
+
+// The delayed fields of the two games (docs/derivations.md, "Delayed
+// information"): the agents' block is the undelayed field's at
+// (P(t), S(t - tau_p)), the adversaries' block at (P(t - tau_s), S(t)).
+DelayedSystemField DelayedGameField(const GameParameters& params, int M, int N);
+DelayedSystemField DelayedReducedGameField(const ReducedGameParameters& params);
+
 // The 2-D game from `initial` under `params`: F = GameField, H and
 // lyapunov_ratio from EvaluateGame. An agent leaving the domain or
 // coincident agents end the run with kFailed.
@@ -107,6 +138,9 @@ SimulationResult SimulateSystem(const AutonomousSystem& system,
 // coordinate, M = 0, N = 0, sigma or a gain outside the accepted ranges of
 // game.h) end the run with kFailed and a reason. kConverged, kTEnd and
 // kPeriodic carry finite samples only: a NaN field fails the run.
+// options.tau_p, tau_s > 0: the delayed game (SimulateDelayedSystem on
+// DelayedGameField); a negative or non-finite delay throws
+// std::invalid_argument.
 SimulationResult Simulate(const GameParameters& params,
                           const GameState& initial,
                           const SimulationOptions& options,
@@ -115,7 +149,8 @@ SimulationResult Simulate(const GameParameters& params,
 // The reduced 1-D game from (p0, s0): F = EvaluateReducedGame(...).field, H
 // its payoff. The Gaussian mass in [a, b] underflowing (s ~37 sigma outside)
 // ends the run with kFailed. Throws std::invalid_argument for invalid
-// parameters, before integrating.
+// parameters, before integrating. Delays as for the 2-D game
+// (DelayedReducedGameField).
 SimulationResult Simulate(const ReducedGameParameters& params,
                           double p0,
                           double s0,

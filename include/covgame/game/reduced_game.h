@@ -23,7 +23,9 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <complex>
 #include <optional>
+#include <vector>
 
 #include "covgame/integrals/interval_moments.h"
 
@@ -86,6 +88,65 @@ struct ReducedGameMidpoint {
 // Throws std::invalid_argument unless a < b (both finite), sigma > 0,
 // k_p > 0, k_s > 0 (all finite).
 ReducedGameMidpoint AnalyzeReducedGame(double a, double b, double sigma, double k_p, double k_s);
+
+// ---- Delayed information (docs/delay.md, docs/derivations.md) ----
+//
+// With p' = k_p (c^p(s(t - tau_p)) - p(t)) and
+// s' = k_s (c^s(p(t - tau_s), s(t)) - s(t)), the linearisation at the
+// midpoint splits the Jacobian J above by which state is delayed:
+//   A_0 = [[-k_p, 0], [0, k_s delta]],  A_p = [[0, k_p mu2/mu0], [0, 0]],
+//   A_s = [[0, 0], [-2 k_s, 0]],        delta = gamma_hopf,
+// and det(lambda I - A_0 - A_p e^{-lambda tau_p} - A_s e^{-lambda tau_s}) is
+// the quasi-polynomial
+//   Delta(lambda) = (lambda + k_p)(lambda - k_s delta) + k_p k_s D e^{-lambda tau},
+// D = 2 mu2/mu0, tau = tau_p + tau_s: only the total delay enters.
+// Delta(i omega) = 0 with omega > 0 (a Hopf crossing) needs
+//   |i omega + k_p|^2 |i omega - k_s delta|^2 = (k_p k_s D)^2   (frequency eq.)
+// i.e. omega^2 = u, u^2 + (k_p^2 + k_s^2 delta^2) u + k_p^2 k_s^2 (delta^2 - D^2) = 0,
+// which has one positive root iff |delta| < D, and then
+//   cos(omega tau) = (omega^2 + k_p k_s delta) / (k_p k_s D),
+//   sin(omega tau) = omega (k_p - k_s delta) / (k_p k_s D),
+// so tau_n = (theta + 2 pi n) / omega, theta in [0, 2 pi), n = 0, 1, ...
+// Every crossing moves a pair of roots into Re lambda > 0 (the derivative of
+// the frequency polynomial at u is 2u + k_p^2 + k_s^2 delta^2 > 0).
+struct ReducedDelayCrossings {
+  double gamma = 0.0;     // k_p / k_s
+  double delta = 0.0;     // gamma_hopf = mu4/mu2 - 1
+  double coupling = 0.0;  // D = 2 mu2/mu0
+  // Without delay: tr J < 0 and det J > 0 (gamma > gamma_hopf; det J > 0
+  // always).
+  bool stable_without_delay = false;
+  // Present iff |delta| < D: the crossing frequency (1/time) and phase
+  // theta = omega tau_0 in [0, 2 pi).
+  std::optional<double> omega;
+  double theta = 0.0;
+  // tau_0 < tau_1 < ...: the total delays tau_p + tau_s at which a pair of
+  // roots crosses the imaginary axis (as many as asked for; empty without
+  // omega).
+  std::vector<double> tau;
+  // The smallest total delay that destabilises: tau_0 when stable without
+  // delay and omega exists; +inf when stable for every delay; 0 when
+  // already unstable without delay.
+  double critical_delay = 0.0;
+};
+
+// The crossings above for the game on [a, b]; `count` >= 1 delays tau_n.
+// Throws std::invalid_argument as AnalyzeReducedGame, or for count < 1.
+ReducedDelayCrossings ReducedGameDelayCrossings(
+    double a, double b, double sigma, double k_p, double k_s, int count = 3);
+
+// Number of characteristic roots with Re lambda > 0 at total delay tau >= 0
+// (2 if unstable without delay, plus 2 per crossing tau_n < tau).
+int ReducedGameUnstableRoots(const ReducedDelayCrossings& crossings, double tau);
+
+// Delta(lambda) and Delta'(lambda) of the quasi-polynomial above at the
+// midpoint of `midpoint` (AnalyzeReducedGame), total delay tau.
+std::complex<double> ReducedGameCharacteristic(const ReducedGameMidpoint& midpoint,
+                                               double k_p,
+                                               double k_s,
+                                               double tau,
+                                               std::complex<double> lambda,
+                                               std::complex<double>* derivative = nullptr);
 
 // All game quantities at an arbitrary (p, s) (p and s may also lie outside
 // [a, b]; the integration domain is always [a, b]). Ordering is (p, s).

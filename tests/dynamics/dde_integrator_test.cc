@@ -1,0 +1,176 @@
+// Tests of the delay integrator (dde_integrator.h) on delay equations with
+// known solutions: the scalar x' = -a x(t - 1) solved by steps, the
+// observed order, tau -> 0 against the ODE, breaking points, bad delays.
+#include "covgame/dynamics/dde_integrator.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <stdexcept>
+#include <vector>
+
+namespace covgame {
+namespace {
+
+struct Sample {
+  double t;
+  double x;
+};
+
+// x' = -a x(t - tau), x = 1 for t <= 0.
+DelayedOdeField LinearDelayField(double a) {
+  return [a](double, const OdeVector&, const std::vector<OdeVector>& delayed, OdeVector& dxdt) {
+    dxdt[0] = -a * delayed[0][0];
+  };
+}
+
+// The solution by steps for tau = 1: on [n - 1, n],
+//   x(t) = sum_{k=0}^{n} (-a)^k (t - k + 1)^k / k!,
+// (each step integrates the previous polynomial shifted by 1; for k >= 1 the
+// term vanishes at t = k - 1, so the pieces join continuously).
+double LinearDelaySolution(double a, double t) {
+  if (t <= 0.0) return 1.0;
+  const int n = static_cast<int>(std::ceil(t));
+  double sum = 0.0;
+  double factorial = 1.0;
+  for (int k = 0; k <= n; ++k) {
+    if (k > 0) factorial *= k;
+    sum += std::pow(-a, k) * std::pow(t - k + 1.0, k) / factorial;
+  }
+  return sum;
+}
+
+std::vector<Sample> RunLinear(double a,
+                              double tau,
+                              double t_end,
+                              double tol,
+                              double output_dt = 0.25,
+                              double max_dt = std::numeric_limits<double>::infinity()) {
+  OdeOptions options;
+  options.t_end = t_end;
+  options.output_dt = output_dt;
+  options.rtol = tol;
+  options.atol = tol;
+  options.max_dt = max_dt;
+  std::vector<Sample> samples;
+  const OdeSummary summary = IntegrateDelayed(
+      LinearDelayField(a), {tau}, {1.0}, options, [&](double t, const OdeVector& x) {
+        samples.push_back({t, x[0]});
+      });
+  EXPECT_EQ(summary.status, OdeStatus::kTEnd) << summary.reason;
+  return samples;
+}
+
+double MaxError(double a, const std::vector<Sample>& samples) {
+  double error = 0.0;
+  for (const Sample& s : samples) {
+    error = std::max(error, std::abs(s.x - LinearDelaySolution(a, s.t)));
+  }
+  return error;
+}
+
+TEST(LinearDelaySolution, SatisfiesTheEquationByDifferences) {
+  // x'(t) = -a x(t - 1) by a central difference (h = 1e-5: truncation
+  // ~h^2 x''' ~ 1e-10, rounding ~eps/h ~ 1e-11), away from the integers.
+  const double a = 1.3;
+  const double h = 1e-5;
+  for (double t : {0.3, 1.7, 2.5, 4.2, 7.9}) {
+    const double derivative =
+        (LinearDelaySolution(a, t + h) - LinearDelaySolution(a, t - h)) / (2.0 * h);
+    EXPECT_NEAR(derivative, -a * LinearDelaySolution(a, t - 1.0), 1e-8) << t;
+  }
+}
+
+TEST(IntegrateDelayed, MatchesTheSolutionByStepsToTheTolerance) {
+  // Error control as for the ODE: the global error stays within a small
+  // multiple of the tolerance (here 1e-10 over 10 delays, where the
+  // solution is O(1)): 50 tol allows for the error accumulated over ~100
+  // steps, each controlled to tol.
+  const double a = 1.0;
+  const std::vector<Sample> samples = RunLinear(a, 1.0, 10.0, 1e-10);
+  ASSERT_EQ(samples.size(), 41u);
+  EXPECT_LT(MaxError(a, samples), 50 * 1e-10);
+}
+
+TEST(IntegrateDelayed, PolynomialPiecesAreExactBeforeDegreeSix) {
+  // On [0, 4] the solution is a polynomial of degree <= 4 on each interval
+  // between breaking points; DOPRI5 and its continuous extension (degree 5)
+  // reproduce it exactly, so only rounding remains, even with loose
+  // tolerances. Missing a breaking point would leave an O(h^2) error.
+  const double a = 2.0;
+  const std::vector<Sample> samples = RunLinear(a, 1.0, 4.0, 1e-3, 0.1);
+  EXPECT_LT(MaxError(a, samples), 1e-12);
+}
+
+TEST(IntegrateDelayed, ObservedOrderOfFixedSteps) {
+  // Steps bounded by h with tolerances that never reject: the largest
+  // error over t in [0, 20] (pieces of degree up to 20, so truncation
+  // errors are present) must fall like h^5, DOPRI5's order (the continuous
+  // extension is one order lower locally, which keeps the global order 5).
+  // Measured: 4.7 and 5.4 between h = 1/2, 1/4, 1/8; the steps are not
+  // exactly uniform next to the breaking points, hence the band.
+  const double a = 1.5;
+  std::vector<double> errors;
+  for (int m : {2, 4, 8}) {
+    const double h = 1.0 / m;
+    const std::vector<Sample> samples = RunLinear(a, 1.0, 20.0, 1e3, 0.5, h);
+    errors.push_back(MaxError(a, samples));
+  }
+  for (std::size_t k = 0; k + 1 < errors.size(); ++k) {
+    const double order = std::log2(errors[k] / errors[k + 1]);
+    EXPECT_GT(order, 4.5) << "h = 1/" << (4 << k) << " -> 1/" << (8 << k);
+    EXPECT_LT(order, 5.8);
+  }
+}
+
+TEST(IntegrateDelayed, ZeroDelayIsTheOdeRunBitForBit) {
+  OdeOptions options;
+  options.t_end = 5.0;
+  options.output_dt = 0.5;
+  std::vector<double> dde;
+  std::vector<double> ode;
+  IntegrateDelayed(LinearDelayField(0.7), {0.0}, {1.0}, options, [&](double, const OdeVector& x) {
+    dde.push_back(x[0]);
+  });
+  IntegrateDormandPrince([](double, const OdeVector& x, OdeVector& dxdt) { dxdt[0] = -0.7 * x[0]; },
+                         {1.0},
+                         options,
+                         [&](double, const OdeVector& x) { ode.push_back(x[0]); });
+  ASSERT_EQ(dde.size(), ode.size());
+  for (std::size_t k = 0; k < dde.size(); ++k) EXPECT_EQ(dde[k], ode[k]);
+}
+
+TEST(IntegrateDelayed, SmallDelaysConvergeToTheOdeAtFirstOrder) {
+  // x' = -x(t - tau): x(t; tau) = e^{-t} (1 + c(t) tau + O(tau^2)), so the
+  // difference to e^{-t} at t = 3 shrinks by 10 per decade of tau.
+  std::vector<double> differences;
+  for (double tau : {1e-2, 1e-3}) {
+    const std::vector<Sample> samples = RunLinear(1.0, tau, 3.0, 1e-12, 3.0);
+    differences.push_back(std::abs(samples.back().x - std::exp(-3.0)));
+  }
+  const double ratio = differences[0] / differences[1];
+  EXPECT_GT(ratio, 9.0);
+  EXPECT_LT(ratio, 11.0);
+}
+
+TEST(DelayBreakingPoints, SumsOfDelaysUpToTheOrder) {
+  const std::vector<double> points = DelayBreakingPoints({1.0, 1.5, 0.0}, 0.0, 4.2, 3);
+  // 1, 1.5, 2, 2.5, 3 (1+1+1 and 1.5+1.5), 3.5 (1+1+1.5), 4 (1+1.5+1.5);
+  // 4.5 is past t_end.
+  const std::vector<double> expected = {1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0};
+  ASSERT_EQ(points.size(), expected.size());
+  for (std::size_t k = 0; k < points.size(); ++k) EXPECT_DOUBLE_EQ(points[k], expected[k]);
+  EXPECT_TRUE(DelayBreakingPoints({0.0}, 0.0, 10.0).empty());
+}
+
+TEST(IntegrateDelayed, RejectsBadDelays) {
+  OdeOptions options;
+  const auto observer = [](double, const OdeVector&) {};
+  EXPECT_THROW(IntegrateDelayed(LinearDelayField(1.0), {-1.0}, {1.0}, options, observer),
+               std::invalid_argument);
+  EXPECT_THROW(IntegrateDelayed(LinearDelayField(1.0), {std::nan("")}, {1.0}, options, observer),
+               std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace covgame
