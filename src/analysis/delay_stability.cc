@@ -207,6 +207,10 @@ std::vector<CharacteristicRoot> RightmostCharacteristicRoots(const DelayBlocks& 
   std::vector<CharacteristicRoot> roots;
   for (std::size_t k = 0; k < candidates; ++k) {
     CharacteristicRoot root = Refine(blocks, tau_p, tau_s, eigenvalues[k], options);
+    // Newton from a far-left collocation eigenvalue (the spectrum's poorly
+    // resolved part) may wander off without converging: such a start
+    // approximates no root, and is dropped.
+    if (!root.converged) continue;
     if (root.lambda.imag() < 0.0) root.lambda = std::conj(root.lambda);
     const bool duplicate =
         std::any_of(roots.begin(), roots.end(), [&](const CharacteristicRoot& r) {

@@ -76,7 +76,7 @@ json ScenarioToJson(const Scenario& scenario) {
   const SimulationOptions& sim = scenario.simulation;
   json sigma = json::array();
   for (double value : params.sigma) sigma.push_back(JsonNumber(value));
-  return {
+  json out = {
       {"source", scenario.source},
       {"domain", {{"vertices", PointList(params.domain.vertices())}}},
       {"agents", {{"positions", PointList(scenario.initial.p)}, {"gain", JsonNumber(params.k_p)}}},
@@ -90,6 +90,11 @@ json ScenarioToJson(const Scenario& scenario) {
         {"rtol", JsonNumber(sim.rtol)},
         {"atol", JsonNumber(sim.atol)},
         {"converge_tol", JsonNumber(sim.convergence_tol)}}}};
+  // The delays only when set, so that undelayed runs write what they always
+  // did.
+  if (sim.tau_p != 0.0) out["agents"]["delay"] = JsonNumber(sim.tau_p);
+  if (sim.tau_s != 0.0) out["adversaries"]["delay"] = JsonNumber(sim.tau_s);
+  return out;
 }
 
 json CycleToJson(const DetectedCycle& orbit) {

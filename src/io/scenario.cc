@@ -67,11 +67,13 @@ const std::map<std::string, std::vector<KeySpec>>& Schema() {
       {"domain", {{"vertices", true, "polygon vertices [[x, y], ...]"}}},
       {"agents",
        {{"positions", true, "agent positions [[x, y], ...]"},
-        {"gain", true, "agents' gain k_p > 0"}}},
+        {"gain", true, "agents' gain k_p > 0"},
+        {"delay", false, "agents' sensing delay tau_p >= 0 (time units; default 0)"}}},
       {"adversaries",
        {{"positions", true, "adversary positions [[x, y], ...]"},
         {"gain", true, "adversaries' gain k_s > 0"},
-        {"sigma", true, "Gaussian spread sigma > 0, or one per adversary"}}},
+        {"sigma", true, "Gaussian spread sigma > 0, or one per adversary"},
+        {"delay", false, "adversaries' sensing delay tau_s >= 0 (time units; default 0)"}}},
       {"simulation",
        {{"t_end", false, "final time > 0"},
         {"output_dt", false, "sample interval in (0, t_end]"},
@@ -88,6 +90,8 @@ const std::set<std::string>& OverridableKeys() {
       "agents.gain",
       "adversaries.gain",
       "adversaries.sigma",
+      "agents.delay",
+      "adversaries.delay",
       "simulation.t_end",
       "simulation.output_dt",
       "simulation.rtol",
@@ -409,6 +413,20 @@ class Validator {
     return options;
   }
 
+  // agents.delay / adversaries.delay: optional, finite and >= 0.
+  double Delay(const toml::table& root, const char* table) const {
+    const toml::node* node = Find(root, table, "delay", false);
+    if (node == nullptr) return 0.0;
+    const std::string key = std::string(table) + ".delay";
+    const double value = Number(*node, key);
+    if (!std::isfinite(value) || value < 0.0) {
+      Fail(key,
+           "must be a finite delay >= 0, got " + FormatNumber(value),
+           "give the delay in time units, e.g. 0.5 (0 for none)");
+    }
+    return value;
+  }
+
   ConvexPolygon Domain(const toml::table& root) const {
     const std::string key = "domain.vertices";
     Points vertices = PointList(*Find(root, "domain", "vertices", true), key, "the vertices");
@@ -447,6 +465,8 @@ class Validator {
     std::vector<double> sigma =
         Sigma(*Find(root, "adversaries", "sigma", true), initial.s.size(), domain.diameter());
     SimulationOptions simulation = Simulation(root);
+    simulation.tau_p = Delay(root, "agents");
+    simulation.tau_s = Delay(root, "adversaries");
     return Scenario{source_,
                     GameParameters{std::move(domain), k_p, k_s, std::move(sigma)},
                     std::move(initial),

@@ -71,7 +71,9 @@ std::complex<double> CharacteristicDeterminant(const DelayBlocks& blocks,
                                                double tau_s,
                                                std::complex<double> lambda);
 
-// The rightmost roots with Im >= 0, by decreasing real part, distinct.
+// The rightmost roots with Im >= 0, by decreasing real part, distinct; only
+// roots where Newton converged are returned (a start that does not converge
+// approximates no root).
 // tau_p = tau_s = 0: the eigenvalues of A_0 + A_p + A_s, refined the same
 // way. Throws std::invalid_argument for negative or non-finite delays,
 // mismatched block sizes, chebyshev_degree < 2 or count < 1.
