@@ -227,4 +227,49 @@ std::vector<CharacteristicRoot> RightmostCharacteristicRoots(const DelayBlocks& 
   return roots;
 }
 
+DelayScan ScanTotalDelay(const DelayBlocks& blocks,
+                         double tau_lo,
+                         double tau_hi,
+                         int points,
+                         const DelayScanOptions& options) {
+  if (!std::isfinite(tau_lo) || !std::isfinite(tau_hi) || tau_lo < 0.0 || !(tau_hi > tau_lo)) {
+    throw std::invalid_argument("delay scan: need 0 <= tau_lo < tau_hi, both finite");
+  }
+  if (points < 2) throw std::invalid_argument("delay scan: need at least 2 points");
+  const auto rightmost = [&](double tau) {
+    const std::vector<CharacteristicRoot> roots =
+        RightmostCharacteristicRoots(blocks, tau, 0.0, options.roots);
+    if (roots.empty()) {
+      throw std::runtime_error("delay scan: no characteristic root converged at tau = " +
+                               std::to_string(tau));
+    }
+    return roots;
+  };
+  DelayScan scan;
+  for (int k = 0; k < points; ++k) {
+    const double tau = tau_lo + (tau_hi - tau_lo) * k / (points - 1);
+    scan.loci.push_back({tau, rightmost(tau)});
+  }
+  for (std::size_t k = 0; k + 1 < scan.loci.size(); ++k) {
+    double lo = scan.loci[k].tau;
+    double hi = scan.loci[k + 1].tau;
+    const double re_lo = scan.loci[k].roots.front().lambda.real();
+    const double re_hi = scan.loci[k + 1].roots.front().lambda.real();
+    if ((re_lo < 0.0) == (re_hi < 0.0)) continue;
+    Complex at_crossing = scan.loci[k + 1].roots.front().lambda;
+    while (hi - lo > options.tau_tol * (1.0 + hi)) {
+      const double mid = 0.5 * (lo + hi);
+      const Complex lambda = rightmost(mid).front().lambda;
+      if ((lambda.real() < 0.0) == (re_lo < 0.0)) {
+        lo = mid;
+      } else {
+        hi = mid;
+        at_crossing = lambda;
+      }
+    }
+    scan.crossings.push_back({0.5 * (lo + hi), at_crossing.imag(), re_lo < 0.0});
+  }
+  return scan;
+}
+
 }  // namespace covgame

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "commands.h"
+#include "covgame/analysis/delay_stability.h"
 #include "covgame/analysis/pipeline.h"
 #include "covgame/io/analysis_directory.h"
 #include "covgame/io/atomic_write.h"
@@ -29,7 +30,59 @@ struct AnalyzeArguments {
   std::string from_state;
   std::vector<std::string> set;
   bool quiet = false;
+  std::string delay_range;  // empty: no delay scan
+  int delay_points = 101;
 };
+
+constexpr const char* kDelayLociFileName = "delay_loci.csv";
+
+// The delayed stability of the equilibrium over the total delay
+// (delay_stability.h): DIR/delay_loci.csv and a summary.
+void AnalyzeDelay(const AnalyzeArguments& arguments,
+                  const Scenario& scenario,
+                  const AnalysisResult& result) {
+  const auto [tau_lo, tau_hi] = ParseRange("--delay-range", arguments.delay_range, "0:5");
+  if (!(tau_lo >= 0.0)) throw UserError("--delay-range: the delays must be >= 0, e.g. 0:5");
+  if (arguments.delay_points < 2) throw UserError("--delay-points: need at least 2");
+  if (result.newton.status != NewtonStatus::kConverged) {
+    std::printf("delay:       no equilibrium, no delay scan\n");
+    return;
+  }
+  const DelayBlocks blocks = GameDelayBlocks(scenario.params, result.newton.state);
+  const DelayScan scan = ScanTotalDelay(blocks, tau_lo, tau_hi, arguments.delay_points);
+  std::string csv = "tau,root,re,im\n";
+  char line[160];
+  for (const DelayLocus& locus : scan.loci) {
+    for (std::size_t k = 0; k < locus.roots.size(); ++k) {
+      std::snprintf(line,
+                    sizeof(line),
+                    "%.17g,%zu,%.17g,%.17g\n",
+                    locus.tau,
+                    k,
+                    locus.roots[k].lambda.real(),
+                    locus.roots[k].lambda.imag());
+      csv += line;
+    }
+  }
+  WriteFilesAtomically(arguments.out_dir, {{kDelayLociFileName, csv}});
+  if (arguments.quiet) return;
+  const double tau_now = scenario.simulation.tau_p + scenario.simulation.tau_s;
+  const double re_now = RightmostCharacteristicRoots(blocks, tau_now, 0.0).front().lambda.real();
+  std::printf("delay:       total delay tau_p + tau_s = %g: %s (max Re lambda = %.6g)\n",
+              tau_now,
+              re_now < 0.0 ? "stable" : "unstable",
+              re_now);
+  if (scan.crossings.empty()) {
+    std::printf("delay:       no crossing for tau in [%g, %g]\n", tau_lo, tau_hi);
+  }
+  for (const DelayCrossing& crossing : scan.crossings) {
+    std::printf("delay:       %s crossing at tau = %.10g, omega = %.6g\n",
+                crossing.destabilising ? "destabilising" : "stabilising",
+                crossing.tau,
+                crossing.omega);
+  }
+  std::printf("outputs:     %s/%s\n", arguments.out_dir.c_str(), kDelayLociFileName);
+}
 
 void PrintSummary(const AnalysisResult& result, const std::string& out_dir, double wall_seconds) {
   std::printf("start:       %s\n", result.start_description.c_str());
@@ -112,13 +165,19 @@ void RunAnalyze(const AnalyzeArguments& arguments) {
     }
   }
   const auto t0 = std::chrono::steady_clock::now();
+  // The equilibrium is the same with or without delays; it is found by the
+  // undelayed dynamics (the delay scan below asks about its stability).
+  SimulationOptions presolve = scenario.simulation;
+  presolve.tau_p = 0.0;
+  presolve.tau_s = 0.0;
   const AnalysisResult result =
-      AnalyzeGame(scenario.params, scenario.initial, scenario.simulation, start, options);
+      AnalyzeGame(scenario.params, scenario.initial, presolve, start, options);
   const double wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   WriteAnalysisOutputs(arguments.out_dir, scenario, result);
   if (!arguments.quiet) PrintSummary(result, arguments.out_dir, wall_seconds);
+  if (!arguments.delay_range.empty()) AnalyzeDelay(arguments, scenario, result);
 }
 
 }  // namespace
@@ -146,6 +205,14 @@ void AddAnalyzeCommand(CLI::App& app) {
                    "Newton start instead of a simulation: JSON with \"p\" and \"s\" arrays, "
                    "a simulate summary.json, or an analysis.json")
       ->type_name("FILE");
+  command
+      ->add_option("--delay-range",
+                   arguments->delay_range,
+                   "Also scan the rightmost characteristic roots of the delayed game over the "
+                   "total delay tau_p + tau_s in LO:HI; write DIR/delay_loci.csv")
+      ->type_name("LO:HI");
+  command->add_option(
+      "--delay-points", arguments->delay_points, "Grid points of the delay scan (default 101)");
   AddSetOption(*command, arguments->set);
   command->add_flag("-q,--quiet", arguments->quiet, "No summary on stdout");
   command->footer(

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "commands.h"
@@ -24,6 +25,9 @@ struct ReducedArguments {
   double k_s = 1.0;
   std::vector<double> simulate_from;  // P0 S0
   double t_end = 1000.0;
+  double tau_p = 0.0;  // delays (reduced_game.h, "Delayed information")
+  double tau_s = 0.0;
+  int crossings = 3;
 };
 
 nlohmann::json MatrixJson(const Eigen::Matrix2d& m) {
@@ -47,6 +51,15 @@ void RunReduced(const ReducedArguments& arguments) {
   const double k_p = arguments.k_p ? *arguments.k_p : gamma * arguments.k_s;
   if (!(k_p > 0.0) || !std::isfinite(k_p)) {
     throw UserError("--gamma / --kp: the agent's gain must be a positive number");
+  }
+  for (const auto& [flag, value] :
+       {std::pair{"--tau-p", arguments.tau_p}, std::pair{"--tau-s", arguments.tau_s}}) {
+    if (!std::isfinite(value) || value < 0.0) {
+      throw UserError(std::string(flag) + ": must be a finite delay >= 0");
+    }
+  }
+  if (arguments.crossings < 1 || arguments.crossings > 1000) {
+    throw UserError("--crossings: give a count in [1, 1000]");
   }
   const double a = arguments.interval[0];
   const double b = arguments.interval[1];
@@ -74,6 +87,23 @@ void RunReduced(const ReducedArguments& arguments) {
       {"stable", midpoint.trace < 0.0 && midpoint.det > 0.0},
       {"local_nash", midpoint.local_nash}};
 
+  // The Hopf crossings in the total delay tau_p + tau_s (closed form).
+  const ReducedDelayCrossings crossings =
+      ReducedGameDelayCrossings(a, b, arguments.sigma, k_p, arguments.k_s, arguments.crossings);
+  const double total_delay = arguments.tau_p + arguments.tau_s;
+  out["delay"] = {
+      {"tau_p", arguments.tau_p},
+      {"tau_s", arguments.tau_s},
+      {"coupling_D", crossings.coupling},
+      {"omega", crossings.omega ? nlohmann::json(*crossings.omega) : nlohmann::json(nullptr)},
+      {"theta", crossings.omega ? nlohmann::json(crossings.theta) : nlohmann::json(nullptr)},
+      {"crossing_delays", crossings.tau},
+      {"critical_delay",
+       std::isfinite(crossings.critical_delay) ? nlohmann::json(crossings.critical_delay)
+                                               : nlohmann::json("inf")},
+      {"unstable_roots", ReducedGameUnstableRoots(crossings, total_delay)},
+      {"stable", ReducedGameUnstableRoots(crossings, total_delay) == 0}};
+
   if (!arguments.simulate_from.empty()) {
     if (arguments.simulate_from.size() != 2) {
       throw UserError("--simulate-from: give two numbers P0 S0");
@@ -85,6 +115,8 @@ void RunReduced(const ReducedArguments& arguments) {
     // The cycle detector of Simulate, with the options a reduced sweep uses
     // (ReducedGameSimulationOptions), so both report `periodic` alike.
     options.detect_cycles = true;
+    options.tau_p = arguments.tau_p;
+    options.tau_s = arguments.tau_s;
     const SimulationResult run = Simulate({a, b, arguments.sigma, k_p, arguments.k_s},
                                           arguments.simulate_from[0],
                                           arguments.simulate_from[1],
@@ -133,9 +165,17 @@ void AddReducedCommand(CLI::App& app) {
       ->expected(2)
       ->type_name("P0 S0");
   command->add_option("--t-end", arguments->t_end, "End time of --simulate-from (default 1000)");
+  command->add_option(
+      "--tau-p", arguments->tau_p, "Agent's sensing delay (default 0): p reads s(t - tau_p)");
+  command->add_option(
+      "--tau-s", arguments->tau_s, "Adversary's sensing delay (default 0): s reads p(t - tau_s)");
+  command->add_option("--crossings",
+                      arguments->crossings,
+                      "Number of Hopf crossing delays tau_n to list (default 3)");
   command->footer(
       "Example:\n"
-      "  covgame reduced --interval 0 100 --sigma 20 --gamma 0.5 --simulate-from 40 60");
+      "  covgame reduced --interval 0 100 --sigma 20 --gamma 0.5 --simulate-from 40 60\n"
+      "  covgame reduced --interval 0 100 --sigma 20 --gamma 2 --tau-p 1.5 --simulate-from 49 50");
   command->callback([arguments] { RunReduced(*arguments); });
 }
 

@@ -82,4 +82,40 @@ std::vector<CharacteristicRoot> RightmostCharacteristicRoots(const DelayBlocks& 
                                                              double tau_s,
                                                              const DelayRootOptions& options = {});
 
+// ---- scan over the total delay ----
+
+struct DelayLocus {
+  double tau = 0.0;  // total delay tau_p + tau_s
+  std::vector<CharacteristicRoot> roots;
+};
+
+// A crossing of the rightmost root through Re lambda = 0 between two grid
+// points, located by bisection on tau to DelayScanOptions::tau_tol.
+struct DelayCrossing {
+  double tau = 0.0;
+  double omega = 0.0;         // Im lambda of the crossing root (0: a real root)
+  bool destabilising = true;  // Re lambda > 0 above tau
+};
+
+struct DelayScan {
+  std::vector<DelayLocus> loci;  // on the grid, increasing tau
+  std::vector<DelayCrossing> crossings;
+};
+
+struct DelayScanOptions {
+  DelayRootOptions roots;
+  double tau_tol = 1e-10;  // bisection width, relative to 1 + tau
+};
+
+// The rightmost roots at `points` >= 2 total delays evenly spaced over
+// [tau_lo, tau_hi] (0 <= tau_lo < tau_hi), computed with the whole delay on
+// the agents (tau_p = tau, tau_s = 0; the roots depend on the sum only), and
+// every sign change of the rightmost real part. Throws std::invalid_argument
+// for a bad range or point count.
+DelayScan ScanTotalDelay(const DelayBlocks& blocks,
+                         double tau_lo,
+                         double tau_hi,
+                         int points,
+                         const DelayScanOptions& options = {});
+
 }  // namespace covgame
