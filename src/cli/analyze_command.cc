@@ -41,8 +41,19 @@ constexpr const char* kDelayLociFileName = "delay_loci.csv";
 void AnalyzeDelay(const AnalyzeArguments& arguments,
                   const Scenario& scenario,
                   const AnalysisResult& result) {
-  const auto [tau_lo, tau_hi] = ParseRange("--delay-range", arguments.delay_range, "0:5");
-  if (!(tau_lo >= 0.0)) throw UserError("--delay-range: the delays must be >= 0, e.g. 0:5");
+  // "LO:HI" with 0 <= LO < HI (ParseRange wants LO > 0; a delay scan starts
+  // at 0).
+  const std::string& text = arguments.delay_range;
+  const std::string hint =
+      "--delay-range " + text + ": expected LO:HI with 0 <= LO < HI (time units), e.g. 0:5";
+  const std::size_t colon = text.find(':');
+  if (colon == std::string::npos) throw UserError(hint);
+  const bool zero_lo = text.substr(0, colon) == "0";
+  const auto [lo_parsed, tau_hi] =
+      ParseRange("--delay-range",
+                 (zero_lo ? std::string("1e-300") : text.substr(0, colon)) + text.substr(colon),
+                 "0:5");
+  const double tau_lo = zero_lo ? 0.0 : lo_parsed;
   if (arguments.delay_points < 2) throw UserError("--delay-points: need at least 2");
   if (result.newton.status != NewtonStatus::kConverged) {
     std::printf("delay:       no equilibrium, no delay scan\n");

@@ -411,5 +411,26 @@ TEST(ScenarioTest, RejectsSetWithOutOfRangeValue) {
   EXPECT_TRUE(RejectsText(kValid, "simulation.output_dt", {{"simulation.t_end", "0.1"}}));
 }
 
+TEST(ScenarioTest, DelaysAreOptionalAndParsed) {
+  const Scenario none = ParseScenario(kValid, kSource);
+  EXPECT_EQ(none.simulation.tau_p, 0.0);
+  EXPECT_EQ(none.simulation.tau_s, 0.0);
+  const Scenario both =
+      ParseScenario(Replace("gain = 1.0", "gain = 1.0\ndelay = 0.25")
+                        .replace(kValid.find("gain = 3.0"), 10, "gain = 3.0\ndelay = 2"),
+                    kSource);
+  EXPECT_EQ(both.simulation.tau_p, 2.0);
+  EXPECT_EQ(both.simulation.tau_s, 0.25);
+  const Scenario overridden = ParseScenario(kValid, kSource, {{"agents.delay", "0.5"}});
+  EXPECT_EQ(overridden.simulation.tau_p, 0.5);
+}
+
+TEST(ScenarioTest, RejectsBadDelays) {
+  EXPECT_TRUE(RejectsText(Replace("gain = 3.0", "gain = 3.0\ndelay = -0.1"), "agents.delay"));
+  EXPECT_TRUE(RejectsText(Replace("gain = 1.0", "gain = 1.0\ndelay = inf"), "adversaries.delay"));
+  EXPECT_TRUE(RejectsText(Replace("gain = 1.0", "gain = 1.0\ndelay = \"x\""), "adversaries.delay"));
+  EXPECT_TRUE(RejectsText(kValid, "agents.delay", {{"agents.delay", "-1"}}));
+}
+
 }  // namespace
 }  // namespace covgame
