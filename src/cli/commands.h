@@ -71,6 +71,9 @@ void AddAnalyzeCommand(CLI::App& app);
 // `covgame reduced --interval A B --sigma S [--gamma G]` (reduced_command.cc).
 void AddReducedCommand(CLI::App& app);
 
+// `covgame delay-chart SCENARIO --gamma LO:HI --tau LO:HI` (delay_chart_command.cc).
+void AddDelayChartCommand(CLI::App& app);
+
 // `covgame reproduce [--out DIR] [--examples DIR]` (reproduce_command.cc).
 void AddReproduceCommand(CLI::App& app);
 

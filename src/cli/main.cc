@@ -94,6 +94,7 @@ int Main(int argc, char** argv) {
   AddViewCommand(app);
   AddAnalyzeCommand(app);
   AddReducedCommand(app);
+  AddDelayChartCommand(app);
   AddSweepCommand(app);
   AddReproduceCommand(app);
   AddPhaseCommand(app);

@@ -160,6 +160,25 @@ TEST(RightmostCharacteristicRoots, CollocationConvergesSpectrally) {
   EXPECT_LT(std::abs(coarse.lambda - root.lambda), 1e-12);
 }
 
+TEST(ScanTotalDelay, LocatesTheClosedFormCrossings) {
+  // Bisection to 1e-10 relative against tau_0, tau_1 of the closed form;
+  // 1e-9 allows for the root's own 1e-12 error divided by the crossing speed
+  // d Re lambda / d tau (~0.5 here).
+  const ReducedGameMidpoint midpoint = AnalyzeReducedGame(kA, kB, kSigma, 1.0, kKs);
+  const double k_p = (midpoint.gamma_hopf + 0.5) * kKs;
+  const ReducedDelayCrossings crossings = ReducedGameDelayCrossings(kA, kB, kSigma, k_p, kKs, 2);
+  const DelayScan scan = ScanTotalDelay(ReducedBlocks(k_p), 0.0, 1.2 * crossings.tau[1], 25);
+  ASSERT_EQ(scan.loci.size(), 25u);
+  // The rightmost root crosses once: at tau_1 the second pair crosses to
+  // the right of the axis while the first is already there.
+  ASSERT_EQ(scan.crossings.size(), 1u);
+  EXPECT_TRUE(scan.crossings[0].destabilising);
+  EXPECT_NEAR(scan.crossings[0].tau, crossings.tau[0], 1e-9);
+  EXPECT_NEAR(scan.crossings[0].omega, *crossings.omega, 1e-8);
+  EXPECT_THROW(ScanTotalDelay(ReducedBlocks(k_p), 1.0, 0.5, 10), std::invalid_argument);
+  EXPECT_THROW(ScanTotalDelay(ReducedBlocks(k_p), 0.0, 1.0, 1), std::invalid_argument);
+}
+
 TEST(RightmostCharacteristicRoots, RejectsBadInput) {
   const DelayBlocks blocks = ReducedBlocks(1.0);
   EXPECT_THROW(RightmostCharacteristicRoots(blocks, -1.0, 0.0), std::invalid_argument);
