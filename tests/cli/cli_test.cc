@@ -228,6 +228,49 @@ TEST_F(CliTest, ReducedPrintsClosedForms) {
   EXPECT_EQ(bad.exit_code, 2);
 }
 
+// reduced --tau-p: the closed-form crossing delays; on either side of the
+// critical delay (0.168 at gamma = 2 here) the delayed simulation converges
+// or settles on a cycle.
+TEST_F(CliTest, ReducedReportsTheCriticalDelay) {
+  const RunResult result = Run("reduced --interval 0 100 --sigma 20 --gamma 2 --tau-p 0.1");
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  const nlohmann::json delay = nlohmann::json::parse(result.out)["delay"];
+  const double critical = delay["critical_delay"].get<double>();
+  EXPECT_NEAR(critical, 0.1676, 1e-4);
+  EXPECT_EQ(delay["stable"], true);
+  const RunResult below =
+      Run("reduced --interval 0 100 --sigma 20 --gamma 2 --tau-s 0.14 --simulate-from 49 50");
+  ASSERT_EQ(below.exit_code, 0) << below.err;
+  EXPECT_EQ(nlohmann::json::parse(below.out)["simulation"]["status"], "converged");
+  const RunResult above =
+      Run("reduced --interval 0 100 --sigma 20 --gamma 2 --tau-s 0.2 --simulate-from 49 50");
+  ASSERT_EQ(above.exit_code, 0) << above.err;
+  EXPECT_EQ(nlohmann::json::parse(above.out)["simulation"]["status"], "periodic");
+  for (const char* bad : {"--tau-p -1", "--tau-s nan", "--crossings 0"}) {
+    const RunResult rejected =
+        Run(std::string("reduced --interval 0 100 --sigma 20 --gamma 2 ") + bad);
+    EXPECT_EQ(rejected.exit_code, 2) << bad;
+    EXPECT_EQ(std::count(rejected.err.begin(), rejected.err.end(), '\n'), 1) << rejected.err;
+  }
+}
+
+// analyze --delay-range writes the tau loci and finds the 3-vs-3 critical
+// delay at gamma = 3 (docs/delay.md: 0.6823).
+TEST_F(CliTest, AnalyzeDelayRangeWritesTheLoci) {
+  const fs::path out_dir = scratch_ / "analyze_delay";
+  const RunResult result =
+      Run("analyze '" + Example("paper_3v3_gamma3.toml") + "' --out '" + out_dir.string() +
+          "' --gamma-points 10 --delay-range 0:1 --delay-points 5");
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  EXPECT_NE(result.out.find("destabilising crossing at tau = 0.68225"), std::string::npos)
+      << result.out;
+  const std::string loci = ReadFile(out_dir / "delay_loci.csv");
+  EXPECT_EQ(loci.rfind("tau,root,re,im\n", 0), 0u);
+  const RunResult bad = Run("analyze '" + Example("paper_3v3_gamma3.toml") + "' --out '" +
+                            out_dir.string() + "' --delay-range 1:0");
+  EXPECT_EQ(bad.exit_code, 2);
+}
+
 TEST_F(CliTest, VersionPrintsTheProjectVersion) {
   const RunResult result = Run("--version");
   ASSERT_EQ(result.exit_code, 0) << result.err;
