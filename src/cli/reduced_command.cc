@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "commands.h"
+#include "covgame/dynamics/dde_integrator.h"
 #include "covgame/dynamics/simulation.h"
 #include "covgame/game/reduced_game.h"
 
@@ -109,6 +110,13 @@ void RunReduced(const ReducedArguments& arguments) {
       throw UserError("--simulate-from: give two numbers P0 S0");
     }
     if (!(arguments.t_end > 0.0)) throw UserError("--t-end: must be positive");
+    for (double tau : {arguments.tau_p, arguments.tau_s}) {
+      if (tau > 0.0 && arguments.t_end / tau > kMaxDelaySteps) {
+        throw UserError(
+            "--tau-p / --tau-s: a delay below t_end / 1e7 needs more than 1e7 steps; use a "
+            "larger delay, or 0 for none");
+      }
+    }
     SimulationOptions options = ReducedGameSimulationOptions();
     options.t_end = arguments.t_end;
     options.sample_payoff = false;  // the summary needs no payoff

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <deque>
 #include <limits>
 #include <stdexcept>
@@ -181,6 +182,19 @@ OdeSummary IntegrateDelayed(const DelayedOdeField& field,
     return IntegrateDormandPrince(ode, x0, options, on_sample, on_step);
   }
 
+  // Steps are at most tau_min long: a delay that is tiny against the run
+  // would take more steps than any run can (and looks like a typo).
+  if ((options.t_end - options.t_start) / tau_min > kMaxDelaySteps) {
+    char text[256];
+    std::snprintf(text,
+                  sizeof(text),
+                  "delay integration: the delay %.10g needs more than %.0e steps over the run "
+                  "(steps are at most one delay long); use a delay >= %.10g, or 0 for none",
+                  tau_min,
+                  kMaxDelaySteps,
+                  (options.t_end - options.t_start) / kMaxDelaySteps);
+    throw std::invalid_argument(text);
+  }
   DenseHistory history(options.t_start, x0);
   OdeOptions dde_options = options;
   dde_options.max_dt = std::min(options.max_dt, tau_min);

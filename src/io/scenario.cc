@@ -27,6 +27,7 @@
 #include <utility>
 #include <vector>
 
+#include "covgame/dynamics/dde_integrator.h"
 #include "covgame/dynamics/ode_integrator.h"
 #include "covgame/geometry/clipped_voronoi.h"
 #include "covgame/geometry/convex_polygon.h"
@@ -467,6 +468,17 @@ class Validator {
     SimulationOptions simulation = Simulation(root);
     simulation.tau_p = Delay(root, "agents");
     simulation.tau_s = Delay(root, "adversaries");
+    for (const auto& [key, tau] : {std::pair{"agents.delay", simulation.tau_p},
+                                   std::pair{"adversaries.delay", simulation.tau_s}}) {
+      // The delayed run takes steps of at most one delay (dde_integrator.h).
+      if (tau > 0.0 && simulation.t_end / tau > kMaxDelaySteps) {
+        Fail(key,
+             "is " + FormatNumber(tau) +
+                 ", which needs more than 1e7 steps over t_end = " + FormatNumber(simulation.t_end),
+             "use a delay >= t_end / 1e7 = " + FormatNumber(simulation.t_end / kMaxDelaySteps) +
+                 ", or 0 for none");
+      }
+    }
     return Scenario{source_,
                     GameParameters{std::move(domain), k_p, k_s, std::move(sigma)},
                     std::move(initial),

@@ -38,6 +38,10 @@ namespace covgame {
 // at order q, and DOPRI5's local error involves derivatives up to order 6.
 inline constexpr int kDdeBreakingOrder = 5;
 
+// Most steps a delayed run may need, (t_end - t_start) / tau_min: 10^7
+// steps of the 3-vs-3 game take about an hour.
+inline constexpr double kMaxDelaySteps = 1e7;
+
 // f(t, x, delayed, dxdt): delayed[k] = x(t - tau_k) (the delays as given to
 // IntegrateDelayed, in order). Same exception contract as OdeField.
 using DelayedOdeField = std::function<void(
@@ -55,7 +59,8 @@ std::vector<double> DelayBreakingPoints(const std::vector<double>& delays,
 // for IntegrateDormandPrince; its max_dt is lowered to tau_min and its
 // breaking points replaced by DelayBreakingPoints (the on_dense_step hook is
 // taken). Throws std::invalid_argument for a negative or non-finite delay,
-// and as IntegrateDormandPrince for invalid options.
+// a positive delay below (t_end - t_start) / kMaxDelaySteps, and as
+// IntegrateDormandPrince for invalid options.
 OdeSummary IntegrateDelayed(const DelayedOdeField& field,
                             const std::vector<double>& delays,
                             const OdeVector& x0,
