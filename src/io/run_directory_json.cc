@@ -117,6 +117,10 @@ json ScenarioToJson(const Scenario& scenario) {
                          {"weights", std::move(weights)},
                          {"sigma", std::move(sigmas)}};
   }
+  // The delays only when set, so that undelayed runs write what they always
+  // did.
+  if (sim.tau_p != 0.0) out["agents"]["delay"] = JsonNumber(sim.tau_p);
+  if (sim.tau_s != 0.0) out["adversaries"]["delay"] = JsonNumber(sim.tau_s);
   return out;
 }
 

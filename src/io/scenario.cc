@@ -28,6 +28,7 @@
 #include <utility>
 #include <vector>
 
+#include "covgame/dynamics/dde_integrator.h"
 #include "covgame/dynamics/ode_integrator.h"
 #include "covgame/geometry/clipped_voronoi.h"
 #include "covgame/geometry/convex_polygon.h"
@@ -75,14 +76,16 @@ const std::map<std::string, std::vector<KeySpec>>& Schema() {
         {"count", false, "number of agents drawn at random (instead of positions)"},
         {"seed", false, "seed of the random agents' positions (with count; default 1)"},
         {"gain", true, "agents' gain k_p > 0, or one gain per agent"},
-        {"max_speed", false, "agents' speed limit > 0 (optional)"}}},
+        {"max_speed", false, "agents' speed limit > 0 (optional)"},
+        {"delay", false, "agents' sensing delay tau_p >= 0 (time units; default 0)"}}},
       {"adversaries",
        {{"positions", true, "adversary positions [[x, y], ...] (or count and seed)"},
         {"count", false, "number of adversaries drawn at random (instead of positions)"},
         {"seed", false, "seed of the random adversaries' positions (with count; default 1)"},
         {"gain", true, "adversaries' gain k_s > 0, or one gain per adversary"},
         {"max_speed", false, "adversaries' speed limit > 0 (optional)"},
-        {"sigma", true, "Gaussian spread sigma > 0, or one per adversary"}}},
+        {"sigma", true, "Gaussian spread sigma > 0, or one per adversary"},
+        {"delay", false, "adversaries' sensing delay tau_s >= 0 (time units; default 0)"}}},
       {"importance",
        {{"uniform", false, "uniform importance weight w0 >= 0 (per unit area)"},
         {"positions", false, "centres of fixed importance Gaussians [[x, y], ...]"},
@@ -114,6 +117,8 @@ const std::set<std::string>& OverridableKeys() {
       "agents.seed",
       "adversaries.count",
       "adversaries.seed",
+      "agents.delay",
+      "adversaries.delay",
       "simulation.t_end",
       "simulation.output_dt",
       "simulation.rtol",
@@ -607,6 +612,20 @@ class Validator {
     return options;
   }
 
+  // agents.delay / adversaries.delay: optional, finite and >= 0.
+  double Delay(const toml::table& root, const char* table) const {
+    const toml::node* node = Find(root, table, "delay", false);
+    if (node == nullptr) return 0.0;
+    const std::string key = std::string(table) + ".delay";
+    const double value = Number(*node, key);
+    if (!std::isfinite(value) || value < 0.0) {
+      Fail(key,
+           "must be a finite delay >= 0, got " + FormatNumber(value),
+           "give the delay in time units, e.g. 0.5 (0 for none)");
+    }
+    return value;
+  }
+
   ConvexPolygon Domain(const toml::table& root) const {
     const std::string key = "domain.vertices";
     Points vertices = PointList(*Find(root, "domain", "vertices", true), key, "the vertices");
@@ -647,6 +666,19 @@ class Validator {
     std::vector<double> sigma =
         Sigma(*Find(root, "adversaries", "sigma", true), initial.s.size(), domain.diameter());
     SimulationOptions simulation = Simulation(root);
+    simulation.tau_p = Delay(root, "agents");
+    simulation.tau_s = Delay(root, "adversaries");
+    for (const auto& [key, tau] : {std::pair{"agents.delay", simulation.tau_p},
+                                   std::pair{"adversaries.delay", simulation.tau_s}}) {
+      // The delayed run takes steps of at most one delay (dde_integrator.h).
+      if (tau > 0.0 && simulation.t_end / tau > kMaxDelaySteps) {
+        Fail(key,
+             "is " + FormatNumber(tau) +
+                 ", which needs more than 1e7 steps over t_end = " + FormatNumber(simulation.t_end),
+             "use a delay >= t_end / 1e7 = " + FormatNumber(simulation.t_end / kMaxDelaySteps) +
+                 ", or 0 for none");
+      }
+    }
     GameParameters params{std::move(domain), k_p, k_s, std::move(sigma)};
     params.agent_gain_weight = std::move(agent_weight);
     params.adversary_gain_weight = std::move(adversary_weight);
