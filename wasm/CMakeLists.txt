@@ -39,11 +39,11 @@ set(COVGAME_WASM_LIBRARY_SOURCES
   common/threads.cc
   geometry/convex_polygon.cc geometry/clipped_voronoi.cc
   integrals/gaussian_moments.cc integrals/interval_moments.cc
-  game/game.cc game/derivatives.cc game/reduced_game.cc
+  game/game.cc game/derivatives.cc game/reduced_game.cc game/importance.cc
   dynamics/autonomous_system.cc dynamics/cycle_detection.cc
-  dynamics/ode_integrator.cc dynamics/simulation.cc
+  dynamics/ode_integrator.cc dynamics/dde_integrator.cc dynamics/simulation.cc
   analysis/equilibrium.cc analysis/stability.cc analysis/pipeline.cc
-  io/scenario.cc io/scenario_writer.cc
+  io/scenario.cc io/scenario_writer.cc io/random_team.cc
   internal/csv.cc internal/kd_tree.cc
   internal/parallel_for.cc internal/progress_line.cc)
 list(TRANSFORM COVGAME_WASM_LIBRARY_SOURCES PREPEND ${COVGAME_ROOT}/src/)

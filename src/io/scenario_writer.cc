@@ -77,7 +77,7 @@ std::string NumberList(const std::vector<double>& values, const std::string& wha
   std::string text = "[";
   for (std::size_t k = 0; k < values.size(); ++k) {
     if (k > 0) text += ", ";
-    text += TomlNumber(values[k], what);
+    text += TomlNumber(values[k], what.c_str());
   }
   return text + "]";
 }
@@ -90,7 +90,7 @@ std::string GainText(double k,
                      const std::vector<double>& weights,
                      int count,
                      const std::string& team) {
-  if (weights.empty()) return TomlNumber(k, team + ".gain");
+  if (weights.empty()) return TomlNumber(k, (team + ".gain").c_str());
   if (static_cast<int>(weights.size()) != count) {
     throw std::invalid_argument("ScenarioToToml: " + std::to_string(weights.size()) + " " + team +
                                 " gain weights for " + std::to_string(count) + " " + team);
@@ -143,12 +143,18 @@ std::string ScenarioToToml(const GameParameters& params,
   if (std::isfinite(params.agent_max_speed)) {
     out += "max_speed = " + TomlNumber(params.agent_max_speed, "agents.max_speed") + "\n";
   }
+  if (simulation.tau_p != 0.0) {
+    out += "delay = " + TomlNumber(simulation.tau_p, "agents.delay") + "\n";
+  }
   out += "\n[adversaries]\n";
   out += "positions = " + PointList(state.s, "an adversary position") + "\n";
   out += "gain = " + GainText(params.k_s, params.adversary_gain_weight, state.N(), "adversaries") +
          "\n";
   if (std::isfinite(params.adversary_max_speed)) {
     out += "max_speed = " + TomlNumber(params.adversary_max_speed, "adversaries.max_speed") + "\n";
+  }
+  if (simulation.tau_s != 0.0) {
+    out += "delay = " + TomlNumber(simulation.tau_s, "adversaries.delay") + "\n";
   }
   out += "sigma = " + sigma_text + "\n\n";
   const ImportanceDensity& importance = params.importance;

@@ -8,7 +8,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <limits>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -35,18 +38,43 @@ void ExpectSameScenario(const Scenario& a, const Scenario& b) {
   EXPECT_EQ(a.simulation.rtol, b.simulation.rtol);
   EXPECT_EQ(a.simulation.atol, b.simulation.atol);
   EXPECT_EQ(a.simulation.convergence_tol, b.simulation.convergence_tol);
+  EXPECT_EQ(a.simulation.tau_p, b.simulation.tau_p);
+  EXPECT_EQ(a.simulation.tau_s, b.simulation.tau_s);
+  // Per-member gains: the gains themselves (a list is read back as weights
+  // of the factor 1), speed limits and the importance density.
+  for (int i = 0; i < a.initial.M(); ++i) EXPECT_EQ(a.params.AgentGain(i), b.params.AgentGain(i));
+  for (int j = 0; j < a.initial.N(); ++j) {
+    EXPECT_EQ(a.params.AdversaryGain(j), b.params.AdversaryGain(j));
+  }
+  EXPECT_EQ(a.params.agent_max_speed, b.params.agent_max_speed);
+  EXPECT_EQ(a.params.adversary_max_speed, b.params.adversary_max_speed);
+  EXPECT_EQ(a.params.importance.uniform, b.params.importance.uniform);
+  EXPECT_EQ(a.params.importance.centers, b.params.importance.centers);
+  EXPECT_EQ(a.params.importance.weights, b.params.importance.weights);
+  EXPECT_EQ(a.params.importance.sigma, b.params.importance.sigma);
 }
 
+// Every shipped scenario example (not the sweep files), so that a scenario
+// key added to the reader but not to the writer fails here.
 TEST(ScenarioWriterTest, ShippedExamplesRoundTrip) {
-  for (const char* name : {"paper_3v3_gamma1.toml",
-                           "paper_3v3_gamma3.toml",
-                           "paper_3v1_sigma20.toml",
-                           "paper_3v1_sigma60.toml"}) {
+  int examples = 0;
+  for (const auto& entry :
+       std::filesystem::directory_iterator(std::string(COVGAME_SOURCE_DIR) + "/examples")) {
+    if (entry.path().extension() != ".toml") continue;
+    std::ifstream file(entry.path());
+    std::stringstream text_in;
+    text_in << file.rdbuf();
+    if (text_in.str().find("[domain]") == std::string::npos) {
+      continue;  // a sweep file (docs/sweeps.md), not a scenario
+    }
+    const std::string name = entry.path().filename().string();
     SCOPED_TRACE(name);
-    const Scenario original = LoadScenario(std::string(COVGAME_SOURCE_DIR) + "/examples/" + name);
+    ++examples;
+    const Scenario original = LoadScenario(entry.path().string());
     const std::string text = ScenarioToToml(original, "written by the test");
     ExpectSameScenario(original, ParseScenario(text, "written.toml"));
   }
+  EXPECT_GE(examples, 8);
 }
 
 // A state reached by a simulation has full 17-digit coordinates; so do the

@@ -11,8 +11,10 @@
 namespace covgame {
 
 // The scenario file for `params`, the initial state `state` and the
-// simulation options (t_end, output_dt, rtol, atol, converge_tol; the other
-// SimulationOptions fields have no scenario key and are not written).
+// simulation options (t_end, output_dt, rtol, atol, converge_tol and the
+// delays tau_p, tau_s; the other SimulationOptions fields have no scenario
+// key and are not written). Per-member gains are written as lists of the
+// gains k w_i, speed limits, delays and the importance table only when set.
 //
 // Every number is written with the fewest significant digits (at most 17)
 // that read back to the same double, so ParseScenario(ScenarioToToml(...))
