@@ -6,6 +6,13 @@
 //   BM_SimulatePaper3v3Gamma3     target <= 0.5 s (t = 0 .. 300)
 // Random cases (the issue's): uniform random agents and adversaries in the
 // 1000 x 1000 square (seed 42), sigma = 10 for every adversary.
+// Anisotropic side by side (target <= 1.5x the isotropic case it mirrors):
+//   BM_EvaluatePaper3v3Anisotropic       vs BM_EvaluatePaper3v3
+//   BM_EvaluateRandomAnisotropic/1000/100 vs BM_EvaluateRandom/1000/100
+// Each covariance has the determinant of the isotropic sigma (standard
+// deviations 2 sigma and sigma / 2, aspect 4) and a seeded random orientation,
+// so the 1-sigma ellipses have the isotropic discs' area; the tail bounds use
+// the major deviation 2 sigma, so more pairs are integrated (counter "pairs").
 // BM_EvaluateDense/M/N is an extra, harder case that is not a target: the same
 // teams packed into the paper's 150 x 150 square with sigma = 20 sqrt(3 / N), so
 // that N sigma^2 is the paper's 3 x 20^2 and every Gaussian overlaps many cells.
@@ -41,6 +48,34 @@ double PeakRssMegabytes() {
   return usage.ru_maxrss / 1024.0;  // Linux reports kilobytes
 }
 
+// Covariances of the same determinant as sigma^2 I, aspect 4, random angles.
+std::vector<Eigen::Matrix2d> AnisotropicCovariances(int N, double sigma, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> angle(0.0, 3.14159265358979);
+  std::vector<Eigen::Matrix2d> out;
+  const double major = 4.0 * sigma * sigma, minor = sigma * sigma / 4.0;
+  for (int j = 0; j < N; ++j) {
+    const double t = angle(rng), c = std::cos(t), s = std::sin(t);
+    Eigen::Matrix2d m;
+    m(0, 0) = major * c * c + minor * s * s;
+    m(1, 1) = major * s * s + minor * c * c;
+    m(0, 1) = m(1, 0) = (major - minor) * c * s;
+    out.push_back(m);
+  }
+  return out;
+}
+
+void BM_EvaluatePaper3v3Anisotropic(benchmark::State& state) {
+  GameParameters params = SquareParams(3, 20.0);
+  params.covariance = AnisotropicCovariances(3, 20.0, 7);
+  const GameState st = PaperState();
+  for (auto _ : state) {
+    GameEvaluation ev = EvaluateGame(params, st);
+    benchmark::DoNotOptimize(ev.H);
+  }
+}
+BENCHMARK(BM_EvaluatePaper3v3Anisotropic)->Unit(benchmark::kMicrosecond);
+
 void BM_EvaluatePaper3v3(benchmark::State& state) {
   const GameParameters params = SquareParams(3, 20.0);
   const GameState st = PaperState();
@@ -52,9 +87,13 @@ void BM_EvaluatePaper3v3(benchmark::State& state) {
 BENCHMARK(BM_EvaluatePaper3v3)->Unit(benchmark::kMicrosecond);
 
 // Uniform random teams in a side x side square, seed 42.
-void EvaluateRandomTeams(benchmark::State& state, double side, double sigma) {
+void EvaluateRandomTeams(benchmark::State& state,
+                         double side,
+                         double sigma,
+                         bool anisotropic = false) {
   const int M = static_cast<int>(state.range(0)), N = static_cast<int>(state.range(1));
-  const GameParameters params = SquareParams(N, sigma, 3.0, side);
+  GameParameters params = SquareParams(N, sigma, 3.0, side);
+  if (anisotropic) params.covariance = AnisotropicCovariances(N, sigma, 7);
   std::mt19937 rng(42);
   std::uniform_real_distribution<double> u(0.0, side);
   GameState st;
@@ -76,6 +115,11 @@ BENCHMARK(BM_EvaluateRandom)
     ->Args({1000, 100})
     ->Args({10000, 1000})
     ->Unit(benchmark::kMillisecond);
+
+void BM_EvaluateRandomAnisotropic(benchmark::State& state) {
+  EvaluateRandomTeams(state, 1000.0, 10.0, true);
+}
+BENCHMARK(BM_EvaluateRandomAnisotropic)->Args({1000, 100})->Unit(benchmark::kMillisecond);
 
 void BM_EvaluateDense(benchmark::State& state) {
   EvaluateRandomTeams(state, 150.0, 20.0 * std::sqrt(3.0 / static_cast<double>(state.range(1))));

@@ -17,6 +17,17 @@
 //   \int_e (w.u) w w^T phi dl = sigma^2 ( u L1^T + L1 u^T - [w w^T phi]_A^B ),
 // and w.n = h_e is constant on the edge, so
 //   K_e = (\int (w.u) w w^T phi) u + h_e L2 n.
+// Anisotropic Sigma_j (docs/derivations.md, "Anisotropic covariances"): with
+// P = Sigma^{-1}, grad phi = -P w phi, so the same divergence-theorem step gives
+//   T = Sigma ( tr(M2) I + 2 M2 - sum_e n_e K_e^T ),
+// and along the edge d phi / dl = -(v.w) phi with v = P u, so
+//   \int_e (v.w) w w^T phi dl = u L1^T + L1 u^T - [w w^T phi]_A^B.
+// With w = t u + h_e n on the edge, t = (v.w - h_e v.n) / (v.u), hence
+//   K_e = (\int t w w^T phi) u + h_e L2 n,
+//   \int t w w^T phi = ( \int (v.w) w w^T phi - h_e (v.n) L2 ) / (u^T P u).
+// Isotropic P = I / sigma^2 gives back the formulas above. Every 1/sigma^2 of
+// the blocks becomes P: a factor P on the right of the integrals that come
+// from d phi_j / ds_j = phi_j P w, and H_ss = P Q P - W P.
 // Condition: T loses about sigma^2 / R^2 relative digits for a cell of radius
 // R small against sigma (the O(sigma^2 R^2 m) terms cancel to O(R^4 m)); for
 // R >= 1e-3 sigma this stays below 1e-9 relative, far below the accuracy the
@@ -29,6 +40,7 @@
 #include <cmath>
 #include <vector>
 
+#include "covgame/integrals/anisotropic_gaussian.h"
 #include "covgame/integrals/gaussian_moments.h"
 #include "game/hessian_assembly.h"
 
@@ -57,6 +69,12 @@ struct PairMoments {
   Mat2 t4 = Mat2::Zero();  // \int_{V_i} w w^T |w|^2 phi_j, w = q - s_j
 };
 
+// The density of adversary j: sigma_j, or Sigma_j when `cov` is not null.
+struct Density {
+  double sigma = 1.0;
+  const GaussianCovariance* cov = nullptr;
+};
+
 // Everything the blocks are assembled from.
 struct Assembly {
   std::vector<PairMoments> pairs;
@@ -66,11 +84,26 @@ struct Assembly {
   std::vector<double> weighted_mass_s;          // W_j = sum_i m_hat_ij
   std::vector<Vec2> first_s;                    // G_j = sum_i \int (q-s_j)|q-p_i|^2 phi_j
   std::vector<Mat2> second_s;                   // Q_j = sum_i \int |q-p_i|^2 w w^T phi_j
+  std::vector<GaussianCovariance> covariances;  // Sigma_j; empty: isotropic
+  // phi_j; the pointers into `covariances` stay valid because an Assembly is
+  // only ever moved (a moved vector keeps its buffer), never copied.
+  std::vector<Density> density;
 };
 
 double GaussianDensity(const Vec2& w, double sigma) {
   const double var = sigma * sigma;
   return std::exp(-0.5 * w.squaredNorm() / var) / (kTwoPi * var);
+}
+
+double GaussianDensity(const Vec2& w, const GaussianCovariance& cov) {
+  return std::exp(-0.5 * w.dot(cov.precision * w)) / (kTwoPi * cov.det_chol);
+}
+
+// X / (m sigma^2) when isotropic (the expression of the isotropic blocks, to
+// the bit), X Sigma^{-1} / m otherwise.
+Mat2 TimesPrecision(const Mat2& X, double m, const Density& density) {
+  if (density.cov == nullptr) return X / (m * (density.sigma * density.sigma));
+  return (X * density.cov->precision) / m;
 }
 
 // \int_{V} w w^T (w.a) phi from the third moments m3 = (xxx, xxy, xyy, yyy).
@@ -115,6 +148,20 @@ class RecordedEdges : public internal::EdgeTermSource {
     out.l2 = t.e2 * sigma;
     return out;
   }
+  // The same for an anisotropic density, whose recorded terms are those of
+  // the whitened cell (sigma = 1).
+  SegmentIntegrals Segment(
+      int e, const Vec2& A, const Vec2& B, const Vec2& s, const GaussianCovariance& cov) const {
+    if (!recorded_[static_cast<std::size_t>(e)]) {
+      return AnisotropicGaussianSegmentIntegrals(A, B, s, cov);
+    }
+    const internal::GaussianEdgeTerms& t = terms_[static_cast<std::size_t>(e)];
+    SegmentIntegrals standard;
+    standard.l0 = t.e0;
+    standard.l1 = t.e1;
+    standard.l2 = t.e2;
+    return internal::UnwhitenSegment(standard, A, B, cov);
+  }
 
  private:
   std::vector<bool> recorded_;
@@ -126,6 +173,18 @@ Assembly Assemble(const GameParameters& params, const GameState& state) {
   const int M = state.M();
   const int N = state.N();
   Assembly as;
+  as.covariances.reserve(params.covariance.size());
+  for (const Mat2& matrix : params.covariance) {
+    as.covariances.push_back(GaussianCovariance::FromMatrix(matrix));
+  }
+  as.density.resize(N);
+  for (int j = 0; j < N; ++j) {
+    if (as.covariances.empty()) {
+      as.density[j].sigma = params.sigma[j];
+    } else {
+      as.density[j].cov = &as.covariances[j];
+    }
+  }
   as.edges.resize(M);
   as.mass_p.assign(M, 0.0);
   as.first_p.assign(M, Vec2::Zero());
@@ -156,7 +215,9 @@ Assembly Assemble(const GameParameters& params, const GameState& state) {
     const Points& v = ev.cells[i].vertices;
     const std::vector<int>& neighbor = ev.cells[i].edge_neighbor;
     const Vec2& s = state.s[j];
-    const double sigma = params.sigma[j];
+    const Density& density = as.density[j];
+    const GaussianCovariance* cov = density.cov;
+    const double sigma = density.sigma;
     const double var = sigma * sigma;
     const Vec2 a = state.p[i] - s;  // p_i - s_j
 
@@ -164,7 +225,8 @@ Assembly Assemble(const GameParameters& params, const GameState& state) {
     pm.i = i;
     pm.j = j;
     recorded.Begin(static_cast<int>(v.size()));
-    pm.mom = internal::GaussianPolygonMoments(v, s, sigma, recorded);
+    pm.mom = cov == nullptr ? internal::GaussianPolygonMoments(v, s, sigma, recorded)
+                            : internal::AnisotropicGaussianPolygonMoments(v, s, *cov, recorded);
     const PolygonMoments& mom = pm.mom;
 
     // Orientation guard: the cells are documented CCW; the outward normal of
@@ -182,15 +244,26 @@ Assembly Assemble(const GameParameters& params, const GameState& state) {
       if (length == 0.0) continue;
       const Vec2 u = (B - A) / length;
       const Vec2 n = orientation * Vec2(u.y(), -u.x());
-      const SegmentIntegrals L = recorded.Segment(e, A, B, s, sigma);
+      const SegmentIntegrals L =
+          cov == nullptr ? recorded.Segment(e, A, B, s, sigma) : recorded.Segment(e, A, B, s, *cov);
       // Third line moments by parts along the edge.
       const Vec2 w_a = A - s;
       const Vec2 w_b = B - s;
-      const Mat2 ends = w_b * w_b.transpose() * GaussianDensity(w_b, sigma) -
-                        w_a * w_a.transpose() * GaussianDensity(w_a, sigma);
-      const Mat2 along_u = var * (u * L.l1.transpose() + L.l1 * u.transpose() - ends);
       const double h = n.dot(w_a);
-      const Vec2 k_e = along_u * u + h * (L.l2 * n);
+      Vec2 k_e;
+      if (cov == nullptr) {
+        const Mat2 ends = w_b * w_b.transpose() * GaussianDensity(w_b, sigma) -
+                          w_a * w_a.transpose() * GaussianDensity(w_a, sigma);
+        const Mat2 along_u = var * (u * L.l1.transpose() + L.l1 * u.transpose() - ends);
+        k_e = along_u * u + h * (L.l2 * n);
+      } else {
+        const Mat2 ends = w_b * w_b.transpose() * GaussianDensity(w_b, *cov) -
+                          w_a * w_a.transpose() * GaussianDensity(w_a, *cov);
+        const Vec2 v_dir = cov->precision * u;  // v = P u
+        const Mat2 along_v = u * L.l1.transpose() + L.l1 * u.transpose() - ends;
+        const Mat2 along_u = (along_v - h * v_dir.dot(n) * L.l2) / v_dir.dot(u);
+        k_e = along_u * u + h * (L.l2 * n);
+      }
       boundary += n * k_e.transpose();
       if (edge != nullptr) {
         // Shift from s_j to p_i: q - p_i = w - a.
@@ -199,7 +272,8 @@ Assembly Assemble(const GameParameters& params, const GameState& state) {
         edge->e2 += L.l2 - L.l1 * a.transpose() - a * L.l1.transpose() + a * a.transpose() * L.l0;
       }
     }
-    pm.t4 = var * (mom.m2.trace() * Mat2::Identity() + 2.0 * mom.m2 - boundary);
+    const Mat2 bracket = mom.m2.trace() * Mat2::Identity() + 2.0 * mom.m2 - boundary;
+    pm.t4 = cov == nullptr ? Mat2(var * bracket) : Mat2(cov->sigma * bracket);
     pm.t4 = 0.5 * (pm.t4 + pm.t4.transpose()).eval();
 
     // Cell and adversary sums (same shifted forms as game.cc).
@@ -250,12 +324,11 @@ Eigen::MatrixXd FieldJacobian(const GameParameters& params, const GameState& sta
     const int i = pm.i;
     const int j = pm.j;
     const PolygonMoments& mom = pm.mom;
-    const double var = params.sigma[j] * params.sigma[j];
     const Vec2 a = state.p[i] - state.s[j];
     const double m_i = as.mass_p[i];
     if (m_i > 0.0) {
       const Vec2 beta = a + offset_p[i];  // c^p_i - s_j
-      const Mat2 J_cp_s = (mom.m2 - beta * mom.m1.transpose()) / (m_i * var);
+      const Mat2 J_cp_s = TimesPrecision(mom.m2 - beta * mom.m1.transpose(), m_i, as.density[j]);
       jac.block<2, 2>(AgentIndex(i), AdversaryIndex(M, j)) += params.k_p * J_cp_s;
     }
     const double w_j = as.weighted_mass_s[j];
@@ -272,9 +345,9 @@ Eigen::MatrixXd FieldJacobian(const GameParameters& params, const GameState& sta
   for (int j = 0; j < N; ++j) {
     const double w_j = as.weighted_mass_s[j];
     if (!(w_j > 0.0)) continue;
-    const double var = params.sigma[j] * params.sigma[j];
     const Vec2& g = as.first_s[j];
-    const Mat2 J_cs_s = (as.second_s[j] - g * g.transpose() / w_j) / (w_j * var);
+    const Mat2 J_cs_s =
+        TimesPrecision(as.second_s[j] - g * g.transpose() / w_j, w_j, as.density[j]);
     jac.block<2, 2>(AdversaryIndex(M, j), AdversaryIndex(M, j)) =
         params.k_s * (J_cs_s - Mat2::Identity());
   }
@@ -304,18 +377,30 @@ Eigen::MatrixXd internal::UnsymmetrisedHessianH(const GameParameters& params,
   for (const PairMoments& pm : as.pairs) {
     const int i = pm.i;
     const int j = pm.j;
-    const double var = params.sigma[j] * params.sigma[j];
     const Vec2 a = state.p[i] - state.s[j];
-    const Mat2 H_pi_sj = (-2.0 / var) * (pm.mom.m2 - a * pm.mom.m1.transpose());
+    const Density& density = as.density[j];
+    const Mat2 H_pi_sj =
+        density.cov == nullptr
+            ? Mat2((-2.0 / (density.sigma * density.sigma)) *
+                   (pm.mom.m2 - a * pm.mom.m1.transpose()))
+            : Mat2(-2.0 * (pm.mom.m2 - a * pm.mom.m1.transpose()) * density.cov->precision);
     hess.block<2, 2>(AgentIndex(i), AdversaryIndex(M, j)) += H_pi_sj;
     hess.block<2, 2>(AdversaryIndex(M, j), AgentIndex(i)) += H_pi_sj.transpose();
   }
 
   // H_ss: block diagonal.
   for (int j = 0; j < N; ++j) {
-    const double var = params.sigma[j] * params.sigma[j];
-    hess.block<2, 2>(AdversaryIndex(M, j), AdversaryIndex(M, j)) =
-        (as.second_s[j] / var - as.weighted_mass_s[j] * Mat2::Identity()) / var;
+    const Density& density = as.density[j];
+    if (density.cov == nullptr) {
+      const double var = density.sigma * density.sigma;
+      hess.block<2, 2>(AdversaryIndex(M, j), AdversaryIndex(M, j)) =
+          (as.second_s[j] / var - as.weighted_mass_s[j] * Mat2::Identity()) / var;
+    } else {
+      // P Q_j P - W_j P
+      const Mat2& P = density.cov->precision;
+      hess.block<2, 2>(AdversaryIndex(M, j), AdversaryIndex(M, j)) =
+          P * as.second_s[j] * P - as.weighted_mass_s[j] * P;
+    }
   }
   return hess;
 }

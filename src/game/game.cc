@@ -19,6 +19,13 @@
 // contains s_j. Pair (i, j) is skipped when both upper bounds are below
 // kPairSkipRatio times L_i and Lhat_j respectively, so every skipped pair
 // changes m_i and sum_i m_hat_ij by less than kPairSkipRatio relative.
+//
+// Anisotropic covariances. With Sigma_j given, the pair moments are the
+// whitened closed forms (anisotropic_gaussian.h); every formula above holds
+// with sigma_j replaced by sqrt(lambda_max(Sigma_j)) in the tail bounds, since
+// (q - s)^T Sigma^{-1} (q - s) >= |q - s|^2 / lambda_max, and the polygon
+// bound is the half-plane bound in the whitened frame. Without covariances
+// the isotropic path is unchanged.
 
 #include "covgame/game/game.h"
 
@@ -33,6 +40,7 @@
 #include <string>
 #include <utility>
 
+#include "covgame/integrals/anisotropic_gaussian.h"
 #include "covgame/integrals/gaussian_moments.h"
 #include "internal/kd_tree.h"
 #include "internal/number_format.h"
@@ -51,13 +59,23 @@ struct PairIntegrals {
   bool integrated = true;           // false: listed, to be integrated in pass 3
 };
 
+// The density phi_j of one adversary: isotropic with sigma, or the
+// covariance `cov` when it is not null.
+struct AdversaryDensity {
+  double sigma = 1.0;
+  const GaussianCovariance* cov = nullptr;
+};
+
 PairIntegrals IntegratePair(const Points& cell,
                             const Vec2& p,
                             const Vec2& s,
-                            double sigma,
+                            const AdversaryDensity& density,
                             int j,
                             internal::EdgeTermSource& source) {
-  const PolygonMoments mom = internal::GaussianPolygonMoments(cell, s, sigma, source);
+  const PolygonMoments mom =
+      density.cov == nullptr
+          ? internal::GaussianPolygonMoments(cell, s, density.sigma, source)
+          : internal::AnisotropicGaussianPolygonMoments(cell, s, *density.cov, source);
   // With w = q - s and r = p - s:
   //   \int (q - p) phi        = M1 - r M0
   //   \int |q - p|^2 phi      = tr M2 - 2 r.M1 + |r|^2 M0
@@ -267,7 +285,13 @@ std::string FormatValue(double value) { return internal::FormatSignificant(value
 void CheckSizes(const GameParameters& params, const GameState& state) {
   if (state.p.empty()) throw std::invalid_argument("the game needs at least one agent");
   if (state.s.empty()) throw std::invalid_argument("the game needs at least one adversary");
-  if (params.sigma.size() != state.s.size()) {
+  const bool anisotropic = !params.covariance.empty();
+  if (anisotropic && params.covariance.size() != state.s.size()) {
+    throw std::invalid_argument("covariance has " + std::to_string(params.covariance.size()) +
+                                " entries but there are " + std::to_string(state.s.size()) +
+                                " adversaries");
+  }
+  if (!anisotropic && params.sigma.size() != state.s.size()) {
     throw std::invalid_argument("sigma has " + std::to_string(params.sigma.size()) +
                                 " entries but there are " + std::to_string(state.s.size()) +
                                 " adversaries");
@@ -275,7 +299,26 @@ void CheckSizes(const GameParameters& params, const GameState& state) {
   const double diameter = params.domain.diameter();
   const double sigma_lo = kMinSigmaToDiameter * diameter;
   const double sigma_hi = kMaxSigmaToDiameter * diameter;
-  for (size_t j = 0; j < params.sigma.size(); ++j) {
+  for (size_t j = 0; j < params.covariance.size(); ++j) {
+    GaussianCovariance cov;
+    try {
+      cov = GaussianCovariance::FromMatrix(params.covariance[j]);
+    } catch (const std::invalid_argument& error) {
+      throw std::invalid_argument("the covariance of adversary " + std::to_string(j + 1) + " " +
+                                  error.what());
+    }
+    const double lo = std::sqrt(cov.lambda_min);
+    const double hi = std::sqrt(cov.lambda_max);
+    if (!(lo >= sigma_lo && hi <= sigma_hi)) {
+      throw std::invalid_argument(
+          "the covariance of adversary " + std::to_string(j + 1) +
+          " has standard deviations (square roots of its eigenvalues) " + FormatValue(lo) +
+          " and " + FormatValue(hi) + ", outside the accepted range [" + FormatValue(sigma_lo) +
+          ", " + FormatValue(sigma_hi) +
+          "] (1e-4 to 1e4 times the domain diameter, where the closed forms are accurate)");
+    }
+  }
+  for (size_t j = 0; j < (anisotropic ? 0 : params.sigma.size()); ++j) {
     const double sigma = params.sigma[j];
     if (!(sigma >= sigma_lo && sigma <= sigma_hi)) {
       throw std::invalid_argument(
@@ -307,7 +350,23 @@ struct Passes {
         N(state_in.N()),
         agent_tree(state_in.p),
         adversary_tree(state_in.s),
-        edge_table(BuildEdgeTable(cells_in)) {}
+        edge_table(BuildEdgeTable(cells_in)) {
+    covariances.reserve(params_in.covariance.size());
+    for (const Eigen::Matrix2d& matrix : params_in.covariance) {
+      covariances.push_back(GaussianCovariance::FromMatrix(matrix));
+    }
+    density.resize(N);
+    tail_sigma.resize(N);
+    for (int j = 0; j < N; ++j) {
+      if (covariances.empty()) {
+        density[j].sigma = params_in.sigma[j];
+        tail_sigma[j] = params_in.sigma[j];
+      } else {
+        density[j].cov = &covariances[j];
+        tail_sigma[j] = std::sqrt(covariances[j].lambda_max);
+      }
+    }
+  }
 
   const GameParameters& params;
   const GameState& state;
@@ -317,6 +376,10 @@ struct Passes {
   const internal::KdTree agent_tree;
   const internal::KdTree adversary_tree;
   const EdgeTable edge_table;
+  std::vector<GaussianCovariance> covariances;  // empty: isotropic
+  std::vector<AdversaryDensity> density;        // phi_j
+  // The sigma of the tail bounds: sigma_j, or sqrt(lambda_max(Sigma_j)).
+  std::vector<double> tail_sigma;
   std::vector<double> reach;                        // R_i = max_{q in V_i} |q - p_i|
   std::vector<int> owner;                           // cell containing s_j (nearest agent)
   std::vector<int> nearest;                         // adversary nearest to p_i
@@ -366,7 +429,7 @@ void IntegrateFirstPairs(Passes& ps, EdgeCachePool& caches) {
       for (int i : first_cells[j]) {
         cache.BeginCell(i);
         const PairIntegrals pr = IntegratePair(
-            ps.cells[i].vertices, ps.state.p[i], ps.state.s[j], ps.params.sigma[j], j, cache);
+            ps.cells[i].vertices, ps.state.p[i], ps.state.s[j], ps.density[j], j, cache);
         if (ps.nearest[i] == j) ps.first_pair[i] = pr;
         if (ps.owner[j] == i) ps.owner_pair[j] = pr;
       }
@@ -409,10 +472,14 @@ void ListCellPairs(const Passes& ps, double sigma_max, int i, std::vector<PairIn
     // exp(-x^2/2)/2 for x = (|s_j - p_i| - R_i)/sigma_j. A pair this
     // rejects is rejected by the polygon bound as well.
     const Vec2& s = ps.state.s[j];
-    const double sigma = ps.params.sigma[j];
+    const double sigma = ps.tail_sigma[j];
     const double x = ((s - p).norm() - reach) / sigma;
     if (x > 0.0 && negligible(0.5 * std::exp(-0.5 * x * x))) return;
-    if (negligible(GaussianMassUpperBound(cell, s, sigma))) return;
+    const AdversaryDensity& density = ps.density[j];
+    const double bound = density.cov == nullptr
+                             ? GaussianMassUpperBound(cell, s, sigma)
+                             : AnisotropicGaussianMassUpperBound(cell, s, *density.cov);
+    if (negligible(bound)) return;
     PairIntegrals pending;
     pending.j = j;
     pending.integrated = false;
@@ -458,7 +525,7 @@ void IntegrateListedPairs(Passes& ps, EdgeCachePool& caches) {
       for (const auto& [i, slot] : by_adversary[j]) {
         cache.BeginCell(i);
         ps.per_cell[i][slot] = IntegratePair(
-            ps.cells[i].vertices, ps.state.p[i], ps.state.s[j], ps.params.sigma[j], j, cache);
+            ps.cells[i].vertices, ps.state.p[i], ps.state.s[j], ps.density[j], j, cache);
       }
     }
   });
@@ -515,15 +582,21 @@ void Reduce(const Passes& ps, GameEvaluation& ev) {
     ev.grad_H_p[i] = -2.0 * m_i * offset;
     agents_sum += m_i * offset.squaredNorm();
   }
-  double adversaries_sum = 0.0;  // sum_j Mhat_j |c^s_j - s_j|^2 / sigma_j^2
+  double adversaries_sum = 0.0;  // sum_j Mhat_j |c^s_j - s_j|^2_{Sigma_j^{-1}}
   for (int j = 0; j < N; ++j) {
     const double w = ev.weighted_mass_s[j];
     const Vec2 offset = w > 0.0 ? Vec2(first_s_hat[j] / w) : Vec2::Zero();
-    const double inv_var = 1.0 / (params.sigma[j] * params.sigma[j]);
     ev.centroid_s[j] = state.s[j] + offset;
     ev.velocity_s[j] = params.k_s * offset;
-    ev.grad_H_s[j] = w * inv_var * offset;
-    adversaries_sum += w * inv_var * offset.squaredNorm();
+    if (ps.covariances.empty()) {
+      const double inv_var = 1.0 / (params.sigma[j] * params.sigma[j]);
+      ev.grad_H_s[j] = w * inv_var * offset;
+      adversaries_sum += w * inv_var * offset.squaredNorm();
+    } else {
+      const Vec2 scaled = ps.covariances[j].precision * offset;  // Sigma_j^{-1} (c^s_j - s_j)
+      ev.grad_H_s[j] = w * scaled;
+      adversaries_sum += w * offset.dot(scaled);
+    }
   }
   ev.H = H;
   ev.dHdt_agents = -2.0 * params.k_p * agents_sum;
@@ -570,7 +643,7 @@ GameEvaluation EvaluateGame(const GameParameters& params, const GameState& state
   Passes ps(params, state, ev.cells);
   EdgeCachePool caches(ps.edge_table);
   IntegrateFirstPairs(ps, caches);
-  const double sigma_max = *std::max_element(params.sigma.begin(), params.sigma.end());
+  const double sigma_max = *std::max_element(ps.tail_sigma.begin(), ps.tail_sigma.end());
   ps.per_cell.resize(ps.M);
   const PassShape shape = ShapeOf(ps.M, ps.M);
   internal::ParallelFor(ps.M, shape.chunk, shape.min_items_per_thread, [&](int begin, int end) {

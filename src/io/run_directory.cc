@@ -182,6 +182,32 @@ ConvexPolygon ReadDomain(const json& summary, const fs::path& file) {
   }
 }
 
+// scenario.adversaries.covariance when present (runs with full covariances):
+// one [[a, b], [b, c]] per adversary; empty when absent.
+std::vector<Eigen::Matrix2d> ReadCovariance(const json& summary, int N, const fs::path& file) {
+  const std::string key = "scenario.adversaries.covariance";
+  const json* node = FindKey(summary, key);
+  if (node == nullptr) return {};
+  const std::string malformed = file.string() + ": " + key + " must be a list of " +
+                                std::to_string(N) + " matrices [[a, b], [b, c]], one per adversary";
+  if (!node->is_array() || static_cast<int>(node->size()) != N) throw RunDirError(malformed);
+  std::vector<Eigen::Matrix2d> covariance;
+  for (const json& matrix : *node) {
+    Eigen::Matrix2d m;
+    if (!matrix.is_array() || matrix.size() != 2) throw RunDirError(malformed);
+    for (int r = 0; r < 2; ++r) {
+      const json& row = matrix[r];
+      if (!row.is_array() || row.size() != 2 || !row[0].is_number() || !row[1].is_number()) {
+        throw RunDirError(malformed);
+      }
+      m(r, 0) = row[0].get<double>();
+      m(r, 1) = row[1].get<double>();
+    }
+    covariance.push_back(m);
+  }
+  return covariance;
+}
+
 std::vector<double> ReadSigma(const json& summary, int N, const fs::path& file) {
   const std::string key = "scenario.adversaries.sigma";
   const json* node = FindKey(summary, key);
@@ -292,25 +318,27 @@ RunData LoadRunDir(const fs::path& run_dir) {
                       "scenario.adversaries.gain must be > 0");
   }
   std::vector<double> sigma = ReadSigma(summary, N, summary_path);
+  std::vector<Eigen::Matrix2d> covariance = ReadCovariance(summary, N, summary_path);
   if (const json* agents = FindKey(summary, "final.agents");
       agents && agents->is_array() && static_cast<int>(agents->size()) != M) {
     throw RunDirError(summary_path.string() + ": final.agents has " +
                       std::to_string(agents->size()) + " entries but trajectory.csv has " +
                       std::to_string(M) + " agents");
   }
-  return RunData{
-      .run_dir = run_dir,
-      .status = StringAt(summary, "status"),
-      .reason = StringAt(summary, "reason"),
-      .params =
-          GameParameters{
-              .domain = std::move(domain), .k_p = k_p, .k_s = k_s, .sigma = std::move(sigma)},
-      .t = std::move(trajectory.t),
-      .H = std::move(trajectory.H),
-      .lyapunov_ratio = std::move(trajectory.lyapunov_ratio),
-      .states = std::move(trajectory.states),
-      .rtol = OptionalNumberAt(summary, "scenario.simulation.rtol"),
-      .atol = OptionalNumberAt(summary, "scenario.simulation.atol")};
+  return RunData{.run_dir = run_dir,
+                 .status = StringAt(summary, "status"),
+                 .reason = StringAt(summary, "reason"),
+                 .params = GameParameters{.domain = std::move(domain),
+                                          .k_p = k_p,
+                                          .k_s = k_s,
+                                          .sigma = std::move(sigma),
+                                          .covariance = std::move(covariance)},
+                 .t = std::move(trajectory.t),
+                 .H = std::move(trajectory.H),
+                 .lyapunov_ratio = std::move(trajectory.lyapunov_ratio),
+                 .states = std::move(trajectory.states),
+                 .rtol = OptionalNumberAt(summary, "scenario.simulation.rtol"),
+                 .atol = OptionalNumberAt(summary, "scenario.simulation.atol")};
 }
 
 RunData MakeRunData(const Scenario& scenario, const SimulationResult& result) {

@@ -76,14 +76,24 @@ json ScenarioToJson(const Scenario& scenario) {
   const SimulationOptions& sim = scenario.simulation;
   json sigma = json::array();
   for (double value : params.sigma) sigma.push_back(JsonNumber(value));
+  json adversaries = {{"positions", PointList(scenario.initial.s)},
+                      {"gain", JsonNumber(params.k_s)},
+                      {"sigma", std::move(sigma)}};
+  // With full covariances, sigma is their display scale (det Sigma_j)^{1/4}
+  // and the covariances [[a, b], [b, c]] are what the game used.
+  if (!params.covariance.empty()) {
+    json covariance = json::array();
+    for (const Eigen::Matrix2d& m : params.covariance) {
+      covariance.push_back(json::array({json::array({JsonNumber(m(0, 0)), JsonNumber(m(0, 1))}),
+                                        json::array({JsonNumber(m(1, 0)), JsonNumber(m(1, 1))})}));
+    }
+    adversaries["covariance"] = std::move(covariance);
+  }
   return {
       {"source", scenario.source},
       {"domain", {{"vertices", PointList(params.domain.vertices())}}},
       {"agents", {{"positions", PointList(scenario.initial.p)}, {"gain", JsonNumber(params.k_p)}}},
-      {"adversaries",
-       {{"positions", PointList(scenario.initial.s)},
-        {"gain", JsonNumber(params.k_s)},
-        {"sigma", std::move(sigma)}}},
+      {"adversaries", std::move(adversaries)},
       {"simulation",
        {{"t_end", JsonNumber(sim.t_end)},
         {"output_dt", JsonNumber(sim.output_dt)},

@@ -30,6 +30,7 @@
 #include "covgame/dynamics/ode_integrator.h"
 #include "covgame/geometry/clipped_voronoi.h"
 #include "covgame/geometry/convex_polygon.h"
+#include "covgame/integrals/anisotropic_gaussian.h"
 #include "internal/kd_tree.h"
 
 namespace covgame {
@@ -71,7 +72,10 @@ const std::map<std::string, std::vector<KeySpec>>& Schema() {
       {"adversaries",
        {{"positions", true, "adversary positions [[x, y], ...]"},
         {"gain", true, "adversaries' gain k_s > 0"},
-        {"sigma", true, "Gaussian spread sigma > 0, or one per adversary"}}},
+        {"sigma", false, "Gaussian spread sigma > 0, or one per adversary"},
+        {"covariance",
+         false,
+         "covariance [[a, b], [b, c]] (SPD), or one per adversary, instead of sigma"}}},
       {"simulation",
        {{"t_end", false, "final time > 0"},
         {"output_dt", false, "sample interval in (0, t_end]"},
@@ -369,6 +373,78 @@ class Validator {
     return std::vector<double>(num_adversaries, SigmaValue(node, key, diameter));
   }
 
+  // One covariance [[a, b], [b, c]]: symmetric positive definite, condition
+  // number <= kMaxCovarianceCondition, standard deviations (square roots of
+  // the eigenvalues) in the sigma range.
+  Eigen::Matrix2d CovarianceValue(const toml::node& node,
+                                  const std::string& key,
+                                  double diameter) const {
+    const std::string fix =
+        "give a symmetric positive definite matrix [[a, b], [b, c]] with a > 0 and a c > b^2";
+    const toml::array* rows = node.as_array();
+    if (rows == nullptr || rows->size() != 2) {
+      Fail(key, "expected a 2x2 matrix [[a, b], [b, c]], got " + TypeName(node), fix);
+    }
+    Eigen::Matrix2d matrix;
+    for (int r = 0; r < 2; ++r) {
+      const std::string row_key = key + "[" + std::to_string(r) + "]";
+      const toml::array* row = rows->get(r)->as_array();
+      if (row == nullptr || row->size() != 2) {
+        Fail(row_key, "expected a matrix row [x, y], got " + TypeName(*rows->get(r)), fix);
+      }
+      for (int c = 0; c < 2; ++c) {
+        matrix(r, c) = Number(*row->get(c), row_key + "[" + std::to_string(c) + "]");
+      }
+    }
+    GaussianCovariance cov;
+    try {
+      cov = GaussianCovariance::FromMatrix(matrix);
+    } catch (const std::invalid_argument& error) {
+      Fail(key, OneLine(error.what()), fix);
+    }
+    const double lo = kMinSigmaToDiameter * diameter;
+    const double hi = kMaxSigmaToDiameter * diameter;
+    const double sd_min = std::sqrt(cov.lambda_min);
+    const double sd_max = std::sqrt(cov.lambda_max);
+    if (sd_min < lo || sd_max > hi) {
+      Fail(key,
+           "has standard deviations (square roots of its eigenvalues) " + FormatNumber(sd_min) +
+               " and " + FormatNumber(sd_max) + ", outside [" + FormatNumber(lo) + ", " +
+               FormatNumber(hi) + "] (1e-4 to 1e4 times the domain diameter " +
+               FormatNumber(diameter) + ", the range where the Gaussian closed forms are accurate)",
+           "give a covariance in that range, or rescale the domain");
+    }
+    return matrix;
+  }
+
+  // adversaries.covariance: one matrix for all adversaries, or a list with
+  // one per adversary.
+  std::vector<Eigen::Matrix2d> Covariance(const toml::node& node,
+                                          std::size_t num_adversaries,
+                                          double diameter) const {
+    const std::string key = "adversaries.covariance";
+    const toml::array* list = node.as_array();
+    // A single matrix is an array of two arrays of numbers.
+    const bool single = list != nullptr && list->size() == 2 && list->get(0)->is_array() &&
+                        list->get(0)->as_array()->size() == 2 &&
+                        !list->get(0)->as_array()->get(0)->is_array();
+    if (list == nullptr || single) {
+      return std::vector<Eigen::Matrix2d>(num_adversaries, CovarianceValue(node, key, diameter));
+    }
+    if (list->size() != num_adversaries) {
+      Fail(key,
+           "has " + std::to_string(list->size()) + " matrices for " +
+               std::to_string(num_adversaries) + " adversaries",
+           "give one covariance [[a, b], [b, c]] per adversary, or a single one for all");
+    }
+    std::vector<Eigen::Matrix2d> covariance;
+    for (std::size_t k = 0; k < list->size(); ++k) {
+      covariance.push_back(
+          CovarianceValue(*list->get(k), key + "[" + std::to_string(k) + "]", diameter));
+    }
+    return covariance;
+  }
+
   SimulationOptions Simulation(const toml::table& root) const {
     SimulationOptions options;
     auto read = [&](const char* name, double& field, bool allow_zero, const std::string& fix) {
@@ -444,19 +520,70 @@ class Validator {
     initial.s = Team(root, "adversaries", domain, /*distinct=*/false);
     const double k_p = Gain(*Find(root, "agents", "gain", true), "agents.gain");
     const double k_s = Gain(*Find(root, "adversaries", "gain", true), "adversaries.gain");
-    std::vector<double> sigma =
-        Sigma(*Find(root, "adversaries", "sigma", true), initial.s.size(), domain.diameter());
+    const toml::node* sigma_node = Find(root, "adversaries", "sigma", false);
+    const toml::node* covariance_node = Find(root, "adversaries", "covariance", false);
+    if (sigma_node != nullptr && covariance_node != nullptr) {
+      Fail("adversaries.covariance",
+           "given together with adversaries.sigma",
+           "give either sigma (isotropic, Sigma = sigma^2 I) or covariance, not both");
+    }
+    std::vector<double> sigma;
+    std::vector<Eigen::Matrix2d> covariance;
+    if (covariance_node != nullptr) {
+      covariance = Covariance(*covariance_node, initial.s.size(), domain.diameter());
+      // The display scale of GameParameters::sigma: (det Sigma_j)^{1/4}.
+      for (const Eigen::Matrix2d& matrix : covariance) {
+        sigma.push_back(std::sqrt(GaussianCovariance::FromMatrix(matrix).det_chol));
+      }
+    } else {
+      sigma = Sigma(*Find(root, "adversaries", "sigma", true), initial.s.size(), domain.diameter());
+    }
     SimulationOptions simulation = Simulation(root);
-    return Scenario{source_,
-                    GameParameters{std::move(domain), k_p, k_s, std::move(sigma)},
-                    std::move(initial),
-                    simulation};
+    GameParameters params{std::move(domain), k_p, k_s, std::move(sigma)};
+    params.covariance = std::move(covariance);
+    return Scenario{source_, std::move(params), std::move(initial), simulation};
   }
 
  private:
   std::string source_;
   std::set<std::string> overridden_;
 };
+
+// Keys whose --set value is a TOML array (a covariance matrix or a list of
+// them) rather than one number.
+const std::set<std::string>& ArrayOverridableKeys() {
+  static const std::set<std::string> keys = {"adversaries.covariance"};
+  return keys;
+}
+
+// The keys a --set of `key` displaces: sigma and covariance are alternatives,
+// so setting one removes the other from the file's [adversaries].
+std::string DisplacedKey(const std::string& key) {
+  if (key == "adversaries.sigma") return "covariance";
+  if (key == "adversaries.covariance") return "sigma";
+  return "";
+}
+
+// Parses a --set value for an array key: one TOML array, nothing else.
+std::optional<toml::table> ParseArrayOverrideValue(const std::string& text) {
+  if (text.find_first_of("\n\r") != std::string::npos) return std::nullopt;
+  toml::parse_result parsed;
+#if TOML_EXCEPTIONS
+  try {
+    parsed = toml::parse("x = " + text);
+  } catch (const toml::parse_error&) {
+    return std::nullopt;
+  }
+#else
+  parsed = toml::parse("x = " + text);
+  if (!parsed) return std::nullopt;
+#endif
+  toml::table& parsed_table = parsed;
+  toml::table table = std::move(parsed_table);
+  const toml::node* node = table.get("x");
+  if (table.size() != 1 || node == nullptr || !node->is_array()) return std::nullopt;
+  return table;
+}
 
 // Parses a --set value: one TOML number (integer, float, inf, nan), kept as
 // the node TOML gives so that the validator checks it exactly as if it were
@@ -488,12 +615,34 @@ void ApplyOverrides(toml::table& root,
                     const ScenarioOverrides& overrides,
                     const std::string& source) {
   const auto& keys = OverridableKeys();
+  const auto& array_keys = ArrayOverridableKeys();
   for (const auto& [key, text] : overrides) {
     const std::string flag = "--set " + EchoKey(key);
-    if (keys.count(key) == 0) {
+    const bool is_array = array_keys.count(key) != 0;
+    if (keys.count(key) == 0 && !is_array) {
       std::vector<std::string> allowed(keys.begin(), keys.end());
+      allowed.insert(allowed.end(), array_keys.begin(), array_keys.end());
       throw ScenarioError(source + ": " + flag + ": unknown or non-scalar key; --set accepts " +
                           Join(allowed));
+    }
+    if (is_array) {
+      std::optional<toml::table> parsed = ParseArrayOverrideValue(text);
+      if (!parsed) {
+        throw ScenarioError(source + ": " + flag + ": cannot parse value '" + EchoKey(text) +
+                            "' as one TOML array; write e.g. " + key +
+                            "=[[400, 100], [100, 100]] (one matrix for all adversaries)");
+      }
+      const std::size_t dot = key.find('.');
+      const std::string table_name = key.substr(0, dot);
+      toml::node* section = root.get(table_name);
+      if (section == nullptr) {
+        root.insert_or_assign(table_name, toml::table{});
+        section = root.get(table_name);
+      }
+      if (!section->is_table()) continue;  // reported by the validator
+      section->as_table()->erase(DisplacedKey(key));
+      section->as_table()->insert_or_assign(key.substr(dot + 1), *parsed->get("x")->as_array());
+      continue;
     }
     std::optional<toml::table> parsed = ParseOverrideValue(text);
     if (!parsed) {
@@ -509,7 +658,9 @@ void ApplyOverrides(toml::table& root,
       section = root.get(table_name);
     }
     if (!section->is_table()) continue;  // reported by the validator
-    // A scalar replaces whatever was there, including a per-adversary sigma list.
+    // A scalar replaces whatever was there, including a per-adversary sigma
+    // list, and sigma replaces a covariance.
+    if (!DisplacedKey(key).empty()) section->as_table()->erase(DisplacedKey(key));
     toml::node& value = *parsed->get("x");
     if (value.is_integer()) {
       section->as_table()->insert_or_assign(name, *value.as_integer());

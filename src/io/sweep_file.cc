@@ -15,6 +15,7 @@
 #include <stdexcept>
 
 #include "covgame/geometry/clipped_voronoi.h"
+#include "covgame/integrals/anisotropic_gaussian.h"
 #include "internal/number_format.h"
 #include "sweep_text.h"
 
@@ -24,6 +25,18 @@ namespace {
 
 constexpr const char* kAgentsCount = "agents.count";
 constexpr const char* kAdversariesCount = "adversaries.count";
+// Shape axes of the adversaries' covariances (README, "Anisotropic
+// covariances"): every adversary gets
+//   Sigma_j = R(angle) diag(sigma_j^2 aspect, sigma_j^2 / aspect) R(angle)^T,
+// with sigma_j = (det Sigma_j)^{1/4} of the base scenario (its sigma when it
+// is isotropic), so the 1-sigma ellipse keeps its area; angle in degrees,
+// counter-clockwise from the x axis to the major axis; aspect >= 1 the ratio
+// of the major to the minor standard deviation. A key that is not swept
+// keeps the base covariance's value (angle 0 and aspect 1 when isotropic).
+constexpr const char* kCovarianceAngle = "adversaries.covariance_angle";
+constexpr const char* kCovarianceAspect = "adversaries.covariance_aspect";
+// The largest aspect: condition number aspect^2 <= kMaxCovarianceCondition.
+constexpr double kMaxCovarianceAspect = 1e4;
 // Largest sweep accepted: a grid this large is almost certainly a typo
 // (and its value table would not fit comfortably in memory).
 constexpr long kMaxRuns = 10'000'000;
@@ -215,6 +228,69 @@ void Flatten(const toml::table& table,
 }
 
 bool IsCountKey(const std::string& key) { return key == kAgentsCount || key == kAdversariesCount; }
+bool IsCovarianceShapeKey(const std::string& key) {
+  return key == kCovarianceAngle || key == kCovarianceAspect;
+}
+
+// A swept or fixed value (a TOML number as text) of a covariance shape key.
+double ShapeValue(const std::string& key, const std::string& text) {
+  double value = 0.0;
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (error != std::errc() || end != text.data() + text.size() || !std::isfinite(value)) {
+    throw ScenarioError(key + ": value " + text + " is not a finite number; give a number");
+  }
+  if (key == kCovarianceAspect && !(value >= 1.0 && value <= kMaxCovarianceAspect)) {
+    throw ScenarioError(key + ": value " + text +
+                        " is outside [1, 1e4] (the ratio of the major to the minor standard "
+                        "deviation; its square is the condition number, at most 1e8)");
+  }
+  return value;
+}
+
+// Replaces every adversary's covariance by the shape (angle in degrees,
+// aspect) at its equal-area scale; a shape value that is NaN keeps the base
+// covariance's own. The resulting matrices are checked as the scenario's are.
+void ApplyCovarianceShape(Scenario& scenario, double angle_degrees, double aspect) {
+  GameParameters& params = scenario.params;
+  const std::size_t N = scenario.initial.s.size();
+  std::vector<Eigen::Matrix2d> covariance;
+  for (std::size_t j = 0; j < N; ++j) {
+    Eigen::Matrix2d base =
+        params.covariance.empty()
+            ? Eigen::Matrix2d(params.sigma[j] * params.sigma[j] * Eigen::Matrix2d::Identity())
+            : params.covariance[j];
+    const GaussianCovariance cov = GaussianCovariance::FromMatrix(base);
+    const double scale2 = std::sqrt(cov.lambda_min * cov.lambda_max);  // sigma_j^2
+    // The base's own angle of the major axis and aspect.
+    const double base_angle = 0.5 * std::atan2(2.0 * base(0, 1), base(0, 0) - base(1, 1));
+    const double base_aspect = std::sqrt(cov.lambda_max / cov.lambda_min);
+    const double theta = std::isnan(angle_degrees) ? base_angle : angle_degrees * M_PI / 180.0;
+    const double ratio = std::isnan(aspect) ? base_aspect : aspect;
+    const double major = scale2 * ratio;
+    const double minor = scale2 / ratio;
+    const double c = std::cos(theta), s = std::sin(theta);
+    Eigen::Matrix2d m;
+    m(0, 0) = major * c * c + minor * s * s;
+    m(1, 1) = major * s * s + minor * c * c;
+    m(0, 1) = (major - minor) * c * s;
+    m(1, 0) = m(0, 1);
+    covariance.push_back(m);
+  }
+  params.covariance = std::move(covariance);
+  const double diameter = params.domain.diameter();
+  for (std::size_t j = 0; j < N; ++j) {
+    const GaussianCovariance cov = GaussianCovariance::FromMatrix(params.covariance[j]);
+    const double lo = kMinSigmaToDiameter * diameter, hi = kMaxSigmaToDiameter * diameter;
+    if (std::sqrt(cov.lambda_min) < lo || std::sqrt(cov.lambda_max) > hi) {
+      throw ScenarioError(std::string(kCovarianceAspect) + ": adversary " + std::to_string(j + 1) +
+                          " gets standard deviations " +
+                          internal::FormatSignificant(std::sqrt(cov.lambda_min), 6) + " and " +
+                          internal::FormatSignificant(std::sqrt(cov.lambda_max), 6) +
+                          ", outside 1e-4 to 1e4 times the domain diameter; lower the aspect");
+    }
+    params.sigma[j] = std::sqrt(std::sqrt(cov.lambda_min * cov.lambda_max));
+  }
+}
 
 // Splits one CSV line (no trailing newline) into fields; double-quoted fields
 // The runs of [grid] (the Cartesian product of its value lists) or of
@@ -449,13 +525,28 @@ Scenario BuildRunScenario(const SweepSpec& spec, int index) {
                         ": task = \"reduced\" runs the 1-D game, which has no "
                         "planar scenario");
   }
-  ScenarioOverrides overrides = spec.fixed;
+  ScenarioOverrides overrides;
   int agents = 0;
   int adversaries = 0;
+  double angle = std::nan("");   // NaN: not set
+  double aspect = std::nan("");  // NaN: not set
+  for (const auto& [key, value] : spec.fixed) {
+    if (key == kCovarianceAngle) {
+      angle = ShapeValue(key, value);
+    } else if (key == kCovarianceAspect) {
+      aspect = ShapeValue(key, value);
+    } else {
+      overrides.emplace_back(key, value);
+    }
+  }
   for (std::size_t k = 0; k < spec.keys.size(); ++k) {
     const std::string& key = spec.keys[k];
     const std::string& value = spec.values[static_cast<std::size_t>(index)][k];
-    if (key == kAgentsCount) {
+    if (key == kCovarianceAngle) {
+      angle = ShapeValue(key, value);
+    } else if (key == kCovarianceAspect) {
+      aspect = ShapeValue(key, value);
+    } else if (key == kAgentsCount) {
       agents = std::stoi(value);
     } else if (key == kAdversariesCount) {
       adversaries = std::stoi(value);
@@ -479,9 +570,21 @@ Scenario BuildRunScenario(const SweepSpec& spec, int index) {
                           "adversaries.sigma (in the base or in [set]) to sweep the count");
     }
     sigma.assign(static_cast<std::size_t>(adversaries), sigma.front());
+    std::vector<Eigen::Matrix2d>& covariance = scenario.params.covariance;
+    if (!covariance.empty()) {
+      if (!std::all_of(covariance.begin(), covariance.end(), [&](const Eigen::Matrix2d& m) {
+            return m == covariance.front();
+          })) {
+        throw ScenarioError(std::string(kAdversariesCount) +
+                            ": the base scenario gives one covariance per adversary; give a "
+                            "single adversaries.covariance matrix to sweep the count");
+      }
+      covariance.assign(static_cast<std::size_t>(adversaries), Eigen::Matrix2d(covariance.front()));
+    }
     scenario.initial.s =
         RandomTeam(domain, adversaries, RunSeed(spec.seed, index, 1), false, kAdversariesCount);
   }
+  if (!std::isnan(angle) || !std::isnan(aspect)) ApplyCovarianceShape(scenario, angle, aspect);
   return scenario;
 }
 

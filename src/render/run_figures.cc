@@ -1,6 +1,7 @@
 // Figures of a finished run (covgame/render/run_figures.h).
 #include "covgame/render/run_figures.h"
 
+#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -359,6 +360,13 @@ DensityGrid RiskDensityGrid(const GameParameters& params, const Points& s, int n
       if (!params.domain.Contains(q)) continue;
       double phibar = 0.0;
       for (size_t j = 0; j < s.size(); ++j) {
+        if (!params.covariance.empty()) {  // eq. phij with the full Sigma_j
+          const Eigen::Matrix2d& cov = params.covariance[j];
+          const Vec2 w = q - s[j];
+          phibar += std::exp(-0.5 * w.dot(cov.inverse() * w)) /
+                    (2.0 * std::numbers::pi * std::sqrt(cov.determinant()));
+          continue;
+        }
         const double sigma2 = params.sigma[j] * params.sigma[j];
         phibar += std::exp(-(q - s[j]).squaredNorm() / (2.0 * sigma2)) /
                   (2.0 * std::numbers::pi * sigma2);

@@ -49,6 +49,9 @@ namespace covgame {
 //   dc^s_j/ds_j = (1/(W_j sigma_j^2)) sum_i \int_{V_i} |q-p_i|^2 (q - c^s_j)(q - s_j)^T phi_j,
 //   dc^s_j/ds_l = 0 (l != j),          W_j = sum_i m_hat_ij,
 // and df/dx = [k_p (dC^p/dP - I), k_p dC^p/dS; k_s dC^s/dP, k_s (dC^s/dS - I)].
+// With a covariance Sigma_j (GameParameters::covariance) every 1/sigma_j^2
+// becomes Sigma_j^{-1}, multiplied on the right of the integral
+// (docs/derivations.md, "Anisotropic covariances").
 // Same errors as EvaluateGame.
 Eigen::MatrixXd FieldJacobian(const GameParameters& params, const GameState& state);
 
@@ -59,6 +62,9 @@ Eigen::MatrixXd FieldJacobian(const GameParameters& params, const GameState& sta
 //   [H_ss]_jj = (1/sigma_j^2) ( sum_i \int_{V_i} |q-p_i|^2 (q-s_j)(q-s_j)^T phi_j / sigma_j^2
 //                               - W_j I ),
 //   [H_ss]_jl = 0 (l != j).
+// With a covariance Sigma_j, P = Sigma_j^{-1}:
+//   [H_ps]_ij = -2 \int_{V_i} (q - p_i)(q - s_j)^T phi_j P,
+//   [H_ss]_jj = P (sum_i \int_{V_i} |q-p_i|^2 (q-s_j)(q-s_j)^T phi_j) P - W_j P.
 // Same errors as EvaluateGame.
 Eigen::MatrixXd HessianH(const GameParameters& params, const GameState& state);
 

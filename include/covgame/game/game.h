@@ -18,6 +18,12 @@ struct GameParameters {
   double k_p = 1.0;           // agents' gain (eq. up)
   double k_s = 1.0;           // adversaries' gain (eq. us)
   std::vector<double> sigma;  // sigma_j, Sigma_j = sigma_j^2 I; one per adversary
+  // Optional full covariances Sigma_j (eq. phij), one SPD 2x2 matrix per
+  // adversary. Empty: Sigma_j = sigma_j^2 I, computed exactly as without this
+  // field. Non-empty: the game uses Sigma_j and not sigma (which then holds
+  // only a display scale, by convention (det Sigma_j)^{1/4}, and may be
+  // empty); the checks of EvaluateGame apply to the eigenvalues of Sigma_j.
+  std::vector<Eigen::Matrix2d> covariance = {};
 };
 
 // The accepted range of sigma_j, relative to the domain's diameter D. The
@@ -33,6 +39,9 @@ struct GameParameters {
 // sigma ~ 0.1 D.
 inline constexpr double kMinSigmaToDiameter = 1e-4;
 inline constexpr double kMaxSigmaToDiameter = 1e4;
+// A covariance Sigma_j must have sqrt(lambda_min) and sqrt(lambda_max) in the
+// same range, and a condition number at most kMaxCovarianceCondition
+// (anisotropic_gaussian.h).
 
 // The accepted range of the gains k_p and k_s. The gains only scale the
 // field, its Jacobian and dH/dt (which is k m |c - p|^2, up to N D^2 k),
@@ -87,14 +96,15 @@ struct GameEvaluation {
   Points velocity_p;                    // u^p_i = k_p (c^p_i - p_i)          (eq. up)
   Points velocity_s;                    // u^s_j = k_s (c^s_j - s_j)          (eq. us)
   Points grad_H_p;                      // dH/dp_i = -2 m_i (c^p_i - p_i)     (eq. gradH)
-  Points grad_H_s;  // dH/ds_j = sum_i m_hat_ij (c^s_j - s_j) / sigma_j^2 (eq. gradHs3)
+  Points grad_H_s;  // dH/ds_j = Sigma_j^{-1} sum_i m_hat_ij (c^s_j - s_j)  (eq. gradHs3)
   // dH/dt = dHdt_agents + dHdt_adversaries along the field (eq. Hdots1):
   //   dHdt_agents      = -2 k_p sum_i m_i |c^p_i - p_i|^2,
-  //   dHdt_adversaries =  k_s sum_j (sum_i m_hat_ij) |c^s_j - s_j|^2 / sigma_j^2.
+  //   dHdt_adversaries =  k_s sum_j (sum_i m_hat_ij) |c^s_j - s_j|^2_{Sigma_j^{-1}},
+  // |x|^2_{Sigma^{-1}} = x^T Sigma^{-1} x (|x|^2 / sigma_j^2 when isotropic).
   double dHdt_agents = 0.0;
   double dHdt_adversaries = 0.0;
   // The gain ratio gamma = k_p / k_s at which dH/dt = 0 at this state:
-  //   sum_j (sum_i m_hat_ij)|c^s_j - s_j|^2/sigma_j^2 / (2 sum_i m_i |c^p_i - p_i|^2).
+  //   sum_j (sum_i m_hat_ij)|c^s_j - s_j|^2_{Sigma_j^{-1}} / (2 sum_i m_i |c^p_i - p_i|^2).
   // (eq. gammac of the paper without its missing factor 2; docs/derivations.md.)
   // +inf when the agents are exactly centroidal and the adversaries are not;
   // NaN-free: 0 when both sums vanish.
@@ -106,10 +116,12 @@ struct GameEvaluation {
 
 // Evaluates the game. Throws std::invalid_argument for a state that has no
 // partition (an agent outside the domain, coincident agents, a NaN
-// coordinate), for M = 0 or N = 0, mismatched sizes (sigma.size() != N), a
-// sigma_j outside [kMinSigmaToDiameter, kMaxSigmaToDiameter] D or a gain
-// outside [kMinGain, kMaxGain] (the messages give the range). Never returns
-// a non-finite H, mass, centroid or velocity.
+// coordinate), for M = 0 or N = 0, mismatched sizes (sigma.size() != N, or
+// covariance neither empty nor of size N), a covariance that is not SPD or
+// too ill-conditioned (GaussianCovariance::FromMatrix), a
+// sigma_j (or sqrt of an eigenvalue of Sigma_j) outside [kMinSigmaToDiameter, kMaxSigmaToDiameter]
+// D or a gain outside [kMinGain, kMaxGain] (the messages give the range). Never returns a
+// non-finite H, mass, centroid or velocity.
 GameEvaluation EvaluateGame(const GameParameters& params, const GameState& state);
 
 // The closed-loop field f(x) = [k_p (C^p - P); k_s (C^s - S)] in the flat

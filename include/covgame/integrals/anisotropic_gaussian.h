@@ -1,0 +1,106 @@
+// Exact moments of an anisotropic Gaussian over a convex polygon and along a
+// segment (paper, eq. phij with a general covariance Sigma), by whitening.
+//
+//   phi(q) = exp(-(q - s)^T Sigma^{-1} (q - s) / 2) / (2 pi sqrt(det Sigma)).
+//
+// With Sigma = L L^T (Cholesky, L lower triangular with a positive diagonal)
+// and q - s = L z, dq = det L dz and phi(q) dq = psi2(z) dz, psi2 the standard
+// bivariate normal. So for any g,
+//   \int_V g(q - s) phi(q) dq = \int_{V'} g(L z) psi2(z) dz,  V' = L^{-1}(V - s),
+// and the moments over V are those of psi2 over the convex polygon V' (the
+// isotropic closed forms of gaussian_moments.h with sigma = 1) mapped back:
+//   M_0 = K_0,  M_1 = L K_1,  M_2 = L K_2 L^T,  M_3 = K_3 x_1 L x_2 L x_3 L.
+// Along a segment A -> B, dl = |B - A| / |L^{-1}(B - A)| dl_z and
+// phi = psi2 / det L. L^{-1} has det > 0, so orientation is kept and the
+// edge numbering of a counter-clockwise polygon carries over to V'.
+// See docs/derivations.md, "Anisotropic covariances".
+#pragma once
+
+#include <Eigen/Core>
+
+#include "covgame/geometry/types.h"
+#include "covgame/integrals/gaussian_moments.h"
+
+namespace covgame {
+
+// Largest accepted condition number lambda_max / lambda_min of a covariance.
+// The whitening map L^{-1} stretches lengths by up to sqrt(condition) in one
+// direction relative to the other; the accuracy test covers eigenvalue
+// ratios up to 1e4 at <= 1e-12 relative, and the Cholesky factor (computed
+// from an fma-accurate determinant) keeps about eps * condition relative
+// accuracy in its smaller diagonal entry, so 1e8 still leaves 1e-8 on the
+// second-order quantities of the most elongated density, and beyond it the
+// matrix is numerically close to singular.
+inline constexpr double kMaxCovarianceCondition = 1e8;
+
+// A symmetric positive definite 2x2 covariance with its derived factors.
+struct GaussianCovariance {
+  Eigen::Matrix2d sigma = Eigen::Matrix2d::Identity();      // Sigma
+  Eigen::Matrix2d chol = Eigen::Matrix2d::Identity();       // L, Sigma = L L^T
+  Eigen::Matrix2d chol_inv = Eigen::Matrix2d::Identity();   // L^{-1}
+  Eigen::Matrix2d precision = Eigen::Matrix2d::Identity();  // Sigma^{-1}
+  double det_chol = 1.0;                                    // det L = sqrt(det Sigma)
+  double lambda_min = 1.0;                                  // eigenvalues of Sigma
+  double lambda_max = 1.0;
+
+  // Factors `matrix`. Throws std::invalid_argument (message without a
+  // prefix, to be prefixed with the adversary by the caller) if an entry is
+  // not finite, the matrix is not symmetric, not positive definite (which
+  // includes singular), or its condition number exceeds
+  // kMaxCovarianceCondition.
+  static GaussianCovariance FromMatrix(const Eigen::Matrix2d& matrix);
+};
+
+// Moments of orders 0..3 of phi over the convex polygon, central about s
+// (same layout as GaussianPolygonMoments). Accuracy: <= 1e-12 relative to
+// the size of each order, over eigenvalue ratios up to 1e4 and every
+// orientation (tests/integrals/anisotropic_gaussian_test.cc, against a
+// 30-digit reference).
+PolygonMoments AnisotropicGaussianPolygonMoments(const Points& polygon,
+                                                 const Vec2& s,
+                                                 const GaussianCovariance& cov);
+
+// Rigorous upper bound on m0 = \int_V phi: the half-plane bound
+// Q(d') = erfc(d' / sqrt 2) / 2 in the whitened frame, d' the distance from
+// the origin to V' (1 when s lies in V). Never below the true mass.
+double AnisotropicGaussianMassUpperBound(const Points& polygon,
+                                         const Vec2& s,
+                                         const GaussianCovariance& cov);
+
+// Line integrals of (q - s)^alpha phi(q) dl along the segment from a to b
+// (arc length), |alpha| <= 2.
+SegmentIntegrals AnisotropicGaussianSegmentIntegrals(const Vec2& a,
+                                                     const Vec2& b,
+                                                     const Vec2& s,
+                                                     const GaussianCovariance& cov);
+
+namespace internal {
+
+// z = L^{-1} w by forward substitution.
+Vec2 Whiten(const Vec2& w, const GaussianCovariance& cov);
+
+// The whitened vertices L^{-1}(v - s) of a polygon.
+Points WhitenPolygon(const Points& polygon, const Vec2& s, const GaussianCovariance& cov);
+
+// Moments over V from the standard moments K of psi2 over V' (the result of
+// GaussianPolygonMoments(V', 0, 1)).
+PolygonMoments UnwhitenMoments(const PolygonMoments& standard, const GaussianCovariance& cov);
+
+// Segment integrals along A -> B from the standard ones (sigma = 1, s = 0)
+// along L^{-1}(A - s) -> L^{-1}(B - s).
+SegmentIntegrals UnwhitenSegment(const SegmentIntegrals& standard,
+                                 const Vec2& a,
+                                 const Vec2& b,
+                                 const GaussianCovariance& cov);
+
+// AnisotropicGaussianPolygonMoments with the whitened edge terms taken from
+// `source` (see internal::GaussianPolygonMoments: the edge indices are those
+// of `polygon` when it is counter-clockwise).
+PolygonMoments AnisotropicGaussianPolygonMoments(const Points& polygon,
+                                                 const Vec2& s,
+                                                 const GaussianCovariance& cov,
+                                                 EdgeTermSource& source);
+
+}  // namespace internal
+
+}  // namespace covgame

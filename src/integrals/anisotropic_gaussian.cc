@@ -1,0 +1,176 @@
+// Anisotropic Gaussian moments by whitening (derivation in
+// docs/derivations.md, "Anisotropic covariances").
+//
+// Accuracy. The whitened polygon V' is computed vertex by vertex,
+// z_k = L^{-1}(v_k - s), with a relative error of a few eps in each vertex;
+// the isotropic closed forms then keep their accuracy (gaussian_moments.cc),
+// and mapping back multiplies by L once per order, which adds a few eps of
+// the order's size. The Cholesky factor is computed from an fma-accurate
+// determinant, so a nearly singular Sigma does not lose its smaller factor
+// to the cancellation in a c - b^2.
+
+#include "covgame/integrals/anisotropic_gaussian.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "internal/number_format.h"
+
+namespace covgame {
+namespace {
+
+std::string Format(double value) { return internal::FormatSignificant(value, 6); }
+
+// a c - b^2 with one rounding (Kahan's fma algorithm for 2x2 determinants).
+double AccurateDeterminant(double a, double b, double c) {
+  const double bb = b * b;
+  const double bb_error = std::fma(-b, b, bb);  // bb - b^2 exactly
+  const double ac_minus_bb = std::fma(a, c, -bb);
+  return ac_minus_bb + bb_error;
+}
+
+// Third-moment index (xxx, xxy, xyy, yyy) of the product of three axes.
+int ThirdIndex(int a, int b, int c) { return a + b + c; }
+
+}  // namespace
+
+GaussianCovariance GaussianCovariance::FromMatrix(const Eigen::Matrix2d& matrix) {
+  if (!matrix.allFinite()) throw std::invalid_argument("has an entry that is not finite");
+  if (matrix(0, 1) != matrix(1, 0)) {
+    throw std::invalid_argument("is not symmetric (off-diagonal entries " + Format(matrix(0, 1)) +
+                                " and " + Format(matrix(1, 0)) + " differ)");
+  }
+  const double a = matrix(0, 0);
+  const double b = matrix(0, 1);
+  const double c = matrix(1, 1);
+  const double det = AccurateDeterminant(a, b, c);
+  if (!(a > 0.0) || !(c > 0.0) || !(det > 0.0)) {
+    throw std::invalid_argument("is not positive definite (diagonal " + Format(a) + ", " +
+                                Format(c) + ", determinant " + Format(det) +
+                                "; a covariance needs a > 0 and a c - b^2 > 0)");
+  }
+  GaussianCovariance cov;
+  cov.sigma = matrix;
+  const double mean = 0.5 * (a + c);
+  const double radius = std::hypot(0.5 * (a - c), b);
+  cov.lambda_max = mean + radius;
+  cov.lambda_min = det / cov.lambda_max;  // no cancellation, unlike mean - radius
+  const double condition = cov.lambda_max / cov.lambda_min;
+  if (!(condition <= kMaxCovarianceCondition)) {
+    throw std::invalid_argument("is ill-conditioned (eigenvalues " + Format(cov.lambda_min) +
+                                " and " + Format(cov.lambda_max) + ", condition number " +
+                                Format(condition) +
+                                " > 1e8, numerically too close to singular for the "
+                                "whitened closed forms)");
+  }
+  const double l00 = std::sqrt(a);
+  const double l10 = b / l00;
+  const double l11 = std::sqrt(det / a);  // c - l10^2 without cancellation
+  cov.chol << l00, 0.0, l10, l11;
+  cov.chol_inv << 1.0 / l00, 0.0, -l10 / (l00 * l11), 1.0 / l11;
+  cov.precision << c / det, -b / det, -b / det, a / det;
+  cov.det_chol = l00 * l11;
+  return cov;
+}
+
+namespace internal {
+
+Vec2 Whiten(const Vec2& w, const GaussianCovariance& cov) {
+  // Forward substitution L z = w (divisions, not the product with L^{-1}):
+  // for a diagonal Sigma = sigma^2 I this is (q - s) / sigma to the bit, the
+  // isotropic standardisation, since sqrt(fl(sigma^2)) = sigma.
+  const double zx = w.x() / cov.chol(0, 0);
+  return Vec2(zx, (w.y() - cov.chol(1, 0) * zx) / cov.chol(1, 1));
+}
+
+Points WhitenPolygon(const Points& polygon, const Vec2& s, const GaussianCovariance& cov) {
+  Points z(polygon.size());
+  for (std::size_t k = 0; k < polygon.size(); ++k) z[k] = Whiten(polygon[k] - s, cov);
+  return z;
+}
+
+PolygonMoments UnwhitenMoments(const PolygonMoments& k, const GaussianCovariance& cov) {
+  const Eigen::Matrix2d& L = cov.chol;
+  PolygonMoments out;
+  out.m0 = k.m0;
+  out.m1 = L * k.m1;
+  out.m2 = L * k.m2 * L.transpose();
+  out.m2(1, 0) = out.m2(0, 1);  // exactly symmetric, as the isotropic moments are
+  // M_abc = sum_{d,e,f} L_ad L_be L_cf K_def; output index by the number of y's.
+  constexpr std::array<std::array<int, 3>, 4> kAxes = {
+      {{0, 0, 0}, {0, 0, 1}, {0, 1, 1}, {1, 1, 1}}};
+  for (int out_index = 0; out_index < 4; ++out_index) {
+    const auto& [a, b, c] = kAxes[out_index];
+    double sum = 0.0;
+    for (int d = 0; d < 2; ++d) {
+      if (L(a, d) == 0.0) continue;
+      for (int e = 0; e < 2; ++e) {
+        if (L(b, e) == 0.0) continue;
+        for (int f = 0; f < 2; ++f) {
+          sum += L(a, d) * L(b, e) * L(c, f) * k.m3[ThirdIndex(d, e, f)];
+        }
+      }
+    }
+    out.m3[out_index] = sum;
+  }
+  return out;
+}
+
+SegmentIntegrals UnwhitenSegment(const SegmentIntegrals& standard,
+                                 const Vec2& a,
+                                 const Vec2& b,
+                                 const GaussianCovariance& cov) {
+  SegmentIntegrals out;
+  const Vec2 d = b - a;
+  const double length = d.norm();
+  if (length == 0.0) return out;
+  const double length_z = (cov.chol_inv * d).norm();
+  // dl = (length / length_z) dl_z and phi = psi2 / det L.
+  const double scale = length / (length_z * cov.det_chol);
+  const Eigen::Matrix2d& L = cov.chol;
+  out.l0 = scale * standard.l0;
+  out.l1 = scale * (L * standard.l1);
+  out.l2 = scale * (L * standard.l2 * L.transpose());
+  out.l2(1, 0) = out.l2(0, 1);
+  return out;
+}
+
+PolygonMoments AnisotropicGaussianPolygonMoments(const Points& polygon,
+                                                 const Vec2& s,
+                                                 const GaussianCovariance& cov,
+                                                 EdgeTermSource& source) {
+  const Points z = WhitenPolygon(polygon, s, cov);
+  // s = 0 and sigma = 1: the isotropic code's (z - 0) / 1 is z to the bit,
+  // so a caching source sees the same end points for a shared edge.
+  const PolygonMoments standard = GaussianPolygonMoments(z, Vec2::Zero(), 1.0, source);
+  return UnwhitenMoments(standard, cov);
+}
+
+}  // namespace internal
+
+PolygonMoments AnisotropicGaussianPolygonMoments(const Points& polygon,
+                                                 const Vec2& s,
+                                                 const GaussianCovariance& cov) {
+  internal::EdgeTermSource plain;
+  return internal::AnisotropicGaussianPolygonMoments(polygon, s, cov, plain);
+}
+
+double AnisotropicGaussianMassUpperBound(const Points& polygon,
+                                         const Vec2& s,
+                                         const GaussianCovariance& cov) {
+  return GaussianMassUpperBound(internal::WhitenPolygon(polygon, s, cov), Vec2::Zero(), 1.0);
+}
+
+SegmentIntegrals AnisotropicGaussianSegmentIntegrals(const Vec2& a,
+                                                     const Vec2& b,
+                                                     const Vec2& s,
+                                                     const GaussianCovariance& cov) {
+  const SegmentIntegrals standard = GaussianSegmentIntegrals(
+      internal::Whiten(a - s, cov), internal::Whiten(b - s, cov), Vec2::Zero(), 1.0);
+  return internal::UnwhitenSegment(standard, a, b, cov);
+}
+
+}  // namespace covgame

@@ -1,0 +1,212 @@
+// Anisotropic Gaussian moments by whitening (covgame/integrals/anisotropic_gaussian.h)
+// against a 30-digit reference table, and the covariance checks.
+#include "covgame/integrals/anisotropic_gaussian.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/LU>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "covgame/integrals/gaussian_moments.h"
+
+namespace covgame {
+namespace {
+
+// kMomentTolerance: the accuracy the closed forms promise (anisotropic_gaussian.h),
+//   error of each order relative to the largest entry of that order in the
+//   reference; the reference has 25 significant digits, so all of the
+//   difference is the library's.
+constexpr double kMomentTolerance = 1e-12;
+// kIsotropicAgreement: sigma^2 I through the whitening path against the
+//   isotropic closed forms; the two differ only in z = (1/sigma)(q - s)
+//   against (q - s)/sigma and in mapping back by multiplication, a few ulps.
+constexpr double kIsotropicAgreement = 1e-14;
+
+struct ReferenceRow {
+  Points polygon;
+  Vec2 s;
+  Eigen::Matrix2d sigma;
+  std::array<double, 10> moments;
+};
+
+std::vector<ReferenceRow> ReadReference() {
+  std::ifstream in(std::string(COVGAME_SOURCE_DIR) +
+                   "/tests/data/anisotropic_moments_reference.csv");
+  std::vector<ReferenceRow> rows;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream fields(line);
+    int n = 0;
+    fields >> n;
+    ReferenceRow row;
+    for (int k = 0; k < n; ++k) {
+      double x = 0, y = 0;
+      fields >> x >> y;
+      row.polygon.emplace_back(x, y);
+    }
+    double a = 0, b = 0, c = 0;
+    fields >> row.s.x() >> row.s.y() >> a >> b >> c;
+    row.sigma << a, b, b, c;
+    for (double& m : row.moments) fields >> m;
+    if (fields) rows.push_back(row);
+  }
+  return rows;
+}
+
+std::array<double, 10> Flat(const PolygonMoments& m) {
+  return {m.m0,
+          m.m1.x(),
+          m.m1.y(),
+          m.m2(0, 0),
+          m.m2(0, 1),
+          m.m2(1, 1),
+          m.m3[0],
+          m.m3[1],
+          m.m3[2],
+          m.m3[3]};
+}
+
+// Largest error of each order (0..3) relative to that order's largest
+// reference entry.
+std::array<double, 4> OrderErrors(const std::array<double, 10>& actual,
+                                  const std::array<double, 10>& expected) {
+  constexpr std::array<std::pair<int, int>, 4> kRanges = {{{0, 1}, {1, 3}, {3, 6}, {6, 10}}};
+  std::array<double, 4> out{};
+  for (int order = 0; order < 4; ++order) {
+    double scale = 0.0, err = 0.0;
+    for (int k = kRanges[order].first; k < kRanges[order].second; ++k) {
+      scale = std::max(scale, std::abs(expected[k]));
+      err = std::max(err, std::abs(actual[k] - expected[k]));
+    }
+    out[order] = scale > 0.0 ? err / scale : err;
+  }
+  return out;
+}
+
+TEST(AnisotropicGaussianTest, MomentsMatchHighPrecisionReference) {
+  const std::vector<ReferenceRow> rows = ReadReference();
+  ASSERT_GE(rows.size(), 80u) << "tests/data/anisotropic_moments_reference.csv missing or short";
+  double worst = 0.0;
+  double largest_ratio = 0.0;
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    const ReferenceRow& row = rows[r];
+    const GaussianCovariance cov = GaussianCovariance::FromMatrix(row.sigma);
+    largest_ratio = std::max(largest_ratio, cov.lambda_max / cov.lambda_min);
+    const std::array<double, 4> err =
+        OrderErrors(Flat(AnisotropicGaussianPolygonMoments(row.polygon, row.s, cov)), row.moments);
+    for (int order = 0; order < 4; ++order) {
+      worst = std::max(worst, err[order]);
+      EXPECT_LE(err[order], kMomentTolerance) << "row " << r << " order " << order;
+    }
+    // The rigorous mass bound never falls below the mass.
+    EXPECT_GE(AnisotropicGaussianMassUpperBound(row.polygon, row.s, cov), row.moments[0]) << r;
+  }
+  // The table spans eigenvalue ratios up to 1e4 (the accuracy promise).
+  EXPECT_GE(largest_ratio, 0.99e4);
+  RecordProperty("worst_relative_error", std::to_string(worst));
+}
+
+TEST(AnisotropicGaussianTest, IsotropicCovarianceMatchesIsotropicClosedForms) {
+  const Points polygon = {{10, 5}, {60, 12}, {70, 55}, {30, 70}, {5, 40}};
+  for (const double sigma : {3.0, 20.0, 150.0}) {
+    for (const Vec2& s : {Vec2(35, 35), Vec2(75, 20), Vec2(-40, 90)}) {
+      Eigen::Matrix2d matrix = sigma * sigma * Eigen::Matrix2d::Identity();
+      const GaussianCovariance cov = GaussianCovariance::FromMatrix(matrix);
+      const std::array<double, 10> iso = Flat(GaussianPolygonMoments(polygon, s, sigma));
+      const std::array<double, 4> err =
+          OrderErrors(Flat(AnisotropicGaussianPolygonMoments(polygon, s, cov)), iso);
+      for (int order = 0; order < 4; ++order) {
+        EXPECT_LE(err[order], kIsotropicAgreement) << sigma << " order " << order;
+      }
+      const SegmentIntegrals a = GaussianSegmentIntegrals(polygon[0], polygon[2], s, sigma);
+      const SegmentIntegrals b =
+          AnisotropicGaussianSegmentIntegrals(polygon[0], polygon[2], s, cov);
+      EXPECT_NEAR(b.l0, a.l0, kIsotropicAgreement * a.l0);
+      EXPECT_LE((b.l1 - a.l1).norm(), kIsotropicAgreement * a.l1.norm());
+      EXPECT_LE((b.l2 - a.l2).norm(), kIsotropicAgreement * a.l2.norm());
+    }
+  }
+}
+
+// Line integrals against composite Gauss-Legendre on the segment (the
+// integrand is smooth, so 200 panels of 8 points converge to rounding).
+TEST(AnisotropicGaussianTest, SegmentIntegralsMatchQuadrature) {
+  // kSegmentQuadrature: 1600 nodes over a segment a few sigma long resolve
+  //   the integrand to ~1e-15; the sums add 1e-15 relative rounding.
+  constexpr double kSegmentQuadrature = 1e-12;
+  Eigen::Matrix2d matrix;
+  matrix << 400.0, -150.0, -150.0, 90.0;
+  const GaussianCovariance cov = GaussianCovariance::FromMatrix(matrix);
+  const Vec2 s(20, 30), a(-10, 5), b(45, 60);
+  const SegmentIntegrals got = AnisotropicGaussianSegmentIntegrals(a, b, s, cov);
+  // Gauss-Legendre 8-point nodes and weights on [-1, 1].
+  const std::array<double, 4> x = {
+      0.1834346424956498, 0.5255324099163290, 0.7966664774136267, 0.9602898564975363};
+  const std::array<double, 4> w = {
+      0.3626837833783620, 0.3137066458778873, 0.2223810344533745, 0.1012285362903763};
+  const int panels = 200;
+  const double length = (b - a).norm();
+  double l0 = 0.0;
+  Vec2 l1 = Vec2::Zero();
+  Eigen::Matrix2d l2 = Eigen::Matrix2d::Zero();
+  for (int p = 0; p < panels; ++p) {
+    const double mid = (p + 0.5) / panels, half = 0.5 / panels;
+    for (int k = 0; k < 8; ++k) {
+      const double t = mid + half * (k < 4 ? -x[k] : x[k - 4]);
+      const double weight = half * w[k % 4] * length;
+      const Vec2 q = a + t * (b - a);
+      const Vec2 d = q - s;
+      const double phi = std::exp(-0.5 * d.dot(cov.precision * d)) / (2 * M_PI * cov.det_chol);
+      l0 += weight * phi;
+      l1 += weight * phi * d;
+      l2 += weight * phi * d * d.transpose();
+    }
+  }
+  EXPECT_NEAR(got.l0, l0, kSegmentQuadrature * l0);
+  EXPECT_LE((got.l1 - l1).norm(), kSegmentQuadrature * l1.norm());
+  EXPECT_LE((got.l2 - l2).norm(), kSegmentQuadrature * l2.norm());
+}
+
+TEST(AnisotropicGaussianTest, FactorsAreConsistent) {
+  Eigen::Matrix2d matrix;
+  matrix << 900.0, 299.85, 299.85, 100.0;  // condition ~ 1e4 (nearly singular)
+  const GaussianCovariance cov = GaussianCovariance::FromMatrix(matrix);
+  // kFactorRounding: products of two or three factors, each a few ulps off,
+  //   relative to the matrix scale times the condition number (whose square
+  //   root each factor's small entry carries).
+  const double tol = 1e-15 * (cov.lambda_max / cov.lambda_min);
+  EXPECT_LE((cov.chol * cov.chol.transpose() - matrix).norm(), tol * matrix.norm());
+  EXPECT_LE((cov.chol * cov.chol_inv - Eigen::Matrix2d::Identity()).norm(), tol);
+  EXPECT_LE((cov.precision * matrix - Eigen::Matrix2d::Identity()).norm(), tol);
+  EXPECT_NEAR(cov.lambda_min * cov.lambda_max, matrix.determinant(), tol * matrix.squaredNorm());
+}
+
+TEST(AnisotropicGaussianTest, RejectsMatricesThatAreNotCovariances) {
+  auto message = [](double a, double b, double c, double d) {
+    Eigen::Matrix2d m;
+    m << a, b, c, d;
+    try {
+      GaussianCovariance::FromMatrix(m);
+    } catch (const std::invalid_argument& error) {
+      return std::string(error.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_NE(message(1, 2, 2, 1).find("not positive definite"), std::string::npos);
+  EXPECT_NE(message(1, 1, 1, 1).find("not positive definite"), std::string::npos);  // singular
+  EXPECT_NE(message(-1, 0, 0, -1).find("not positive definite"), std::string::npos);
+  EXPECT_NE(message(1, 0.5, 0.4, 1).find("not symmetric"), std::string::npos);
+  EXPECT_NE(message(1, 0, 0, 1e-9).find("ill-conditioned"), std::string::npos);
+  EXPECT_NE(message(1, 0, 0, NAN).find("not finite"), std::string::npos);
+  EXPECT_EQ(message(1, 0, 0, 1e-7), "accepted");  // condition 1e7 <= 1e8
+}
+
+}  // namespace
+}  // namespace covgame
