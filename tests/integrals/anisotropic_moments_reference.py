@@ -25,7 +25,15 @@ EXPONENTS = [(0, 0), (1, 0), (0, 1), (2, 0), (1, 1), (0, 2), (3, 0), (2, 1), (1,
 
 def truncated(lo, hi, nmax):
     """I_b = int_lo^hi t^b exp(-t^2/2) dt, b = 0..nmax."""
-    out = [mp.sqrt(mp.pi / 2) * (mp.erf(hi / mp.sqrt(2)) - mp.erf(lo / mp.sqrt(2)))]
+    r2 = mp.sqrt(2)
+    # erfc in the tails: erf(hi) - erf(lo) would cancel to 0 for a far strip.
+    if lo > 0:
+        mass = mp.erfc(lo / r2) - mp.erfc(hi / r2)
+    elif hi < 0:
+        mass = mp.erfc(-hi / r2) - mp.erfc(-lo / r2)
+    else:
+        mass = mp.erf(hi / r2) - mp.erf(lo / r2)
+    out = [mp.sqrt(mp.pi / 2) * mass]
     el, eh = mp.exp(-lo * lo / 2), mp.exp(-hi * hi / 2)
     out.append(el - eh)
     for b in range(2, nmax + 1):
@@ -73,12 +81,33 @@ def moments(poly, s, cov):
         x = k * sdx
         if xs[0] < x < xs[-1]:
             cuts.add(x)
+    # Where the conditional mean line y = -P_xy x / P_yy crosses an edge, the
+    # inner integral changes from ~0 to ~its full value over an x width of
+    # about one conditional deviation over the slope difference: cut there.
+    slope = -pxy / pyy
+    sdy = 1 / mp.sqrt(pyy)
+    for (x0, y0), (x1, y1) in edges:
+        if x0 == x1:
+            continue
+        edge_slope = (y1 - y0) / (x1 - x0)
+        if edge_slope == slope:
+            continue
+        x = (y0 - edge_slope * x0) / (slope - edge_slope)
+        width = sdy / abs(slope - edge_slope)
+        for k in (0, 0.5, 1, 2, 4, 8, 16, 32):
+            for xc in (x - k * width, x + k * width):
+                if xs[0] < xc < xs[-1]:
+                    cuts.add(xc)
     cuts = sorted(cuts)
     out = []
     for ax, by in EXPONENTS:
         total = mp.mpf(0)
         for lo, hi in zip(cuts[:-1], cuts[1:]):
-            total += mp.quad(lambda x: inner(x, ax, by), [lo, hi])
+            # 40 equal panels per strip at degree 8: far, thin densities make
+            # the integrand peaked, and one tanh-sinh panel does not converge
+            # there (seen as changes of 1e-5 between refinements).
+            panels = [lo + (hi - lo) * k / 40 for k in range(41)]
+            total += mp.quad(lambda x: inner(x, ax, by), panels, maxdegree=8)
         out.append(total)
     return out
 
@@ -145,5 +174,26 @@ def main():
             out.flush()
 
 
+def recompute(rows_to_fix):
+    """Recomputes the given data rows of the table in place."""
+    path = "tests/data/anisotropic_moments_reference.csv"
+    lines = open(path).read().splitlines()
+    data = [k for k, line in enumerate(lines) if not line.startswith("#")]
+    for r in rows_to_fix:
+        f = lines[data[r]].split()
+        n = int(f[0])
+        poly = [(float(f[1 + 2 * k]), float(f[2 + 2 * k])) for k in range(n)]
+        s = (float(f[1 + 2 * n]), float(f[2 + 2 * n]))
+        cov = [[float(f[3 + 2 * n]), float(f[4 + 2 * n])], [float(f[4 + 2 * n]), float(f[5 + 2 * n])]]
+        ref = moments(poly, s, cov)
+        lines[data[r]] = " ".join(f[: 6 + 2 * n] + [mp.nstr(v, 25, min_fixed=1, max_fixed=0) for v in ref])
+        print(r, f[6 + 2 * n], "->", mp.nstr(ref[0], 25), flush=True)
+    open(path, "w").write("\n".join(lines) + "\n")
+
+
 if __name__ == "__main__":
-    main()
+    import sys
+    if len(sys.argv) > 1:
+        recompute([int(a) for a in sys.argv[1:]])
+    else:
+        main()
