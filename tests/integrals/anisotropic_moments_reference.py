@@ -188,7 +188,7 @@ def recompute(rows_to_fix):
         ref = moments(poly, s, cov)
         lines[data[r]] = " ".join(f[: 6 + 2 * n] + [mp.nstr(v, 25, min_fixed=1, max_fixed=0) for v in ref])
         print(r, f[6 + 2 * n], "->", mp.nstr(ref[0], 25), flush=True)
-    open(path, "w").write("\n".join(lines) + "\n")
+        open(path, "w").write("\n".join(lines) + "\n")
 
 
 if __name__ == "__main__":
