@@ -242,6 +242,32 @@ ImportanceDensity ReadImportance(const json& summary, const fs::path& file) {
   return importance;
 }
 
+// scenario.adversaries.covariance when present (runs with full covariances):
+// one [[a, b], [b, c]] per adversary; empty when absent.
+std::vector<Eigen::Matrix2d> ReadCovariance(const json& summary, int N, const fs::path& file) {
+  const std::string key = "scenario.adversaries.covariance";
+  const json* node = FindKey(summary, key);
+  if (node == nullptr) return {};
+  const std::string malformed = file.string() + ": " + key + " must be a list of " +
+                                std::to_string(N) + " matrices [[a, b], [b, c]], one per adversary";
+  if (!node->is_array() || static_cast<int>(node->size()) != N) throw RunDirError(malformed);
+  std::vector<Eigen::Matrix2d> covariance;
+  for (const json& matrix : *node) {
+    Eigen::Matrix2d m;
+    if (!matrix.is_array() || matrix.size() != 2) throw RunDirError(malformed);
+    for (int r = 0; r < 2; ++r) {
+      const json& row = matrix[r];
+      if (!row.is_array() || row.size() != 2 || !row[0].is_number() || !row[1].is_number()) {
+        throw RunDirError(malformed);
+      }
+      m(r, 0) = row[0].get<double>();
+      m(r, 1) = row[1].get<double>();
+    }
+    covariance.push_back(m);
+  }
+  return covariance;
+}
+
 std::vector<double> ReadSigma(const json& summary, int N, const fs::path& file) {
   const std::string key = "scenario.adversaries.sigma";
   const json* node = FindKey(summary, key);
@@ -363,6 +389,7 @@ RunData LoadRunDir(const fs::path& run_dir) {
   params.adversary_max_speed =
       OptionalSpeedAt(summary, "scenario.adversaries.max_speed", summary_path);
   params.importance = ReadImportance(summary, summary_path);
+  params.covariance = ReadCovariance(summary, N, summary_path);
   if (const json* agents = FindKey(summary, "final.agents");
       agents && agents->is_array() && static_cast<int>(agents->size()) != M) {
     throw RunDirError(summary_path.string() + ": final.agents has " +

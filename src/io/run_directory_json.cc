@@ -96,6 +96,16 @@ json ScenarioToJson(const Scenario& scenario) {
   if (std::isfinite(params.adversary_max_speed)) {
     adversaries["max_speed"] = params.adversary_max_speed;
   }
+  // With full covariances, sigma is their display scale (det Sigma_j)^{1/4}
+  // and the covariances [[a, b], [b, c]] are what the game used.
+  if (!params.covariance.empty()) {
+    json covariance = json::array();
+    for (const Eigen::Matrix2d& m : params.covariance) {
+      covariance.push_back(json::array({json::array({JsonNumber(m(0, 0)), JsonNumber(m(0, 1))}),
+                                        json::array({JsonNumber(m(1, 0)), JsonNumber(m(1, 1))})}));
+    }
+    adversaries["covariance"] = std::move(covariance);
+  }
   json out = {{"source", scenario.source},
               {"domain", {{"vertices", PointList(params.domain.vertices())}}},
               {"agents", std::move(agents)},

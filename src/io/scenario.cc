@@ -32,6 +32,7 @@
 #include "covgame/dynamics/ode_integrator.h"
 #include "covgame/geometry/clipped_voronoi.h"
 #include "covgame/geometry/convex_polygon.h"
+#include "covgame/integrals/anisotropic_gaussian.h"
 #include "internal/kd_tree.h"
 #include "random_team.h"
 
@@ -84,7 +85,10 @@ const std::map<std::string, std::vector<KeySpec>>& Schema() {
         {"seed", false, "seed of the random adversaries' positions (with count; default 1)"},
         {"gain", true, "adversaries' gain k_s > 0, or one gain per adversary"},
         {"max_speed", false, "adversaries' speed limit > 0 (optional)"},
-        {"sigma", true, "Gaussian spread sigma > 0, or one per adversary"},
+        {"sigma", false, "Gaussian spread sigma > 0, or one per adversary"},
+        {"covariance",
+         false,
+         "covariance [[a, b], [b, c]] (SPD), or one per adversary, instead of sigma"},
         {"delay", false, "adversaries' sensing delay tau_s >= 0 (time units; default 0)"}}},
       {"importance",
        {{"uniform", false, "uniform importance weight w0 >= 0 (per unit area)"},
@@ -572,6 +576,78 @@ class Validator {
     return std::vector<double>(num_adversaries, SigmaValue(node, key, diameter));
   }
 
+  // One covariance [[a, b], [b, c]]: symmetric positive definite, condition
+  // number <= kMaxCovarianceCondition, standard deviations (square roots of
+  // the eigenvalues) in the sigma range.
+  Eigen::Matrix2d CovarianceValue(const toml::node& node,
+                                  const std::string& key,
+                                  double diameter) const {
+    const std::string fix =
+        "give a symmetric positive definite matrix [[a, b], [b, c]] with a > 0 and a c > b^2";
+    const toml::array* rows = node.as_array();
+    if (rows == nullptr || rows->size() != 2) {
+      Fail(key, "expected a 2x2 matrix [[a, b], [b, c]], got " + TypeName(node), fix);
+    }
+    Eigen::Matrix2d matrix;
+    for (int r = 0; r < 2; ++r) {
+      const std::string row_key = key + "[" + std::to_string(r) + "]";
+      const toml::array* row = rows->get(r)->as_array();
+      if (row == nullptr || row->size() != 2) {
+        Fail(row_key, "expected a matrix row [x, y], got " + TypeName(*rows->get(r)), fix);
+      }
+      for (int c = 0; c < 2; ++c) {
+        matrix(r, c) = Number(*row->get(c), row_key + "[" + std::to_string(c) + "]");
+      }
+    }
+    GaussianCovariance cov;
+    try {
+      cov = GaussianCovariance::FromMatrix(matrix);
+    } catch (const std::invalid_argument& error) {
+      Fail(key, OneLine(error.what()), fix);
+    }
+    const double lo = kMinSigmaToDiameter * diameter;
+    const double hi = kMaxSigmaToDiameter * diameter;
+    const double sd_min = std::sqrt(cov.lambda_min);
+    const double sd_max = std::sqrt(cov.lambda_max);
+    if (sd_min < lo || sd_max > hi) {
+      Fail(key,
+           "has standard deviations (square roots of its eigenvalues) " + FormatNumber(sd_min) +
+               " and " + FormatNumber(sd_max) + ", outside [" + FormatNumber(lo) + ", " +
+               FormatNumber(hi) + "] (1e-4 to 1e4 times the domain diameter " +
+               FormatNumber(diameter) + ", the range where the Gaussian closed forms are accurate)",
+           "give a covariance in that range, or rescale the domain");
+    }
+    return matrix;
+  }
+
+  // adversaries.covariance: one matrix for all adversaries, or a list with
+  // one per adversary.
+  std::vector<Eigen::Matrix2d> Covariance(const toml::node& node,
+                                          std::size_t num_adversaries,
+                                          double diameter) const {
+    const std::string key = "adversaries.covariance";
+    const toml::array* list = node.as_array();
+    // A single matrix is an array of two arrays of numbers.
+    const bool single = list != nullptr && list->size() == 2 && list->get(0)->is_array() &&
+                        list->get(0)->as_array()->size() == 2 &&
+                        !list->get(0)->as_array()->get(0)->is_array();
+    if (list == nullptr || single) {
+      return std::vector<Eigen::Matrix2d>(num_adversaries, CovarianceValue(node, key, diameter));
+    }
+    if (list->size() != num_adversaries) {
+      Fail(key,
+           "has " + std::to_string(list->size()) + " matrices for " +
+               std::to_string(num_adversaries) + " adversaries",
+           "give one covariance [[a, b], [b, c]] per adversary, or a single one for all");
+    }
+    std::vector<Eigen::Matrix2d> covariance;
+    for (std::size_t k = 0; k < list->size(); ++k) {
+      covariance.push_back(
+          CovarianceValue(*list->get(k), key + "[" + std::to_string(k) + "]", diameter));
+    }
+    return covariance;
+  }
+
   SimulationOptions Simulation(const toml::table& root) const {
     SimulationOptions options;
     auto read = [&](const char* name, double& field, bool allow_zero, const std::string& fix) {
@@ -663,8 +739,24 @@ class Validator {
     std::vector<double> adversary_weight;
     const double k_p = Gains(root, "agents", initial.p.size(), agent_weight);
     const double k_s = Gains(root, "adversaries", initial.s.size(), adversary_weight);
-    std::vector<double> sigma =
-        Sigma(*Find(root, "adversaries", "sigma", true), initial.s.size(), domain.diameter());
+    const toml::node* sigma_node = Find(root, "adversaries", "sigma", false);
+    const toml::node* covariance_node = Find(root, "adversaries", "covariance", false);
+    if (sigma_node != nullptr && covariance_node != nullptr) {
+      Fail("adversaries.covariance",
+           "given together with adversaries.sigma",
+           "give either sigma (isotropic, Sigma = sigma^2 I) or covariance, not both");
+    }
+    std::vector<double> sigma;
+    std::vector<Eigen::Matrix2d> covariance;
+    if (covariance_node != nullptr) {
+      covariance = Covariance(*covariance_node, initial.s.size(), domain.diameter());
+      // The display scale of GameParameters::sigma: (det Sigma_j)^{1/4}.
+      for (const Eigen::Matrix2d& matrix : covariance) {
+        sigma.push_back(std::sqrt(GaussianCovariance::FromMatrix(matrix).det_chol));
+      }
+    } else {
+      sigma = Sigma(*Find(root, "adversaries", "sigma", true), initial.s.size(), domain.diameter());
+    }
     SimulationOptions simulation = Simulation(root);
     simulation.tau_p = Delay(root, "agents");
     simulation.tau_s = Delay(root, "adversaries");
@@ -680,6 +772,7 @@ class Validator {
       }
     }
     GameParameters params{std::move(domain), k_p, k_s, std::move(sigma)};
+    params.covariance = std::move(covariance);
     params.agent_gain_weight = std::move(agent_weight);
     params.adversary_gain_weight = std::move(adversary_weight);
     params.agent_max_speed = MaxSpeed(root, "agents");
@@ -692,6 +785,21 @@ class Validator {
   std::string source_;
   std::set<std::string> overridden_;
 };
+
+// Keys whose --set value is a TOML array (a covariance matrix or a list of
+// them) rather than one number.
+const std::set<std::string>& ArrayOverridableKeys() {
+  static const std::set<std::string> keys = {"adversaries.covariance"};
+  return keys;
+}
+
+// The keys a --set of `key` displaces: sigma and covariance are alternatives,
+// so setting one removes the other from the file's [adversaries].
+std::string DisplacedKey(const std::string& key) {
+  if (key == "adversaries.sigma") return "covariance";
+  if (key == "adversaries.covariance") return "sigma";
+  return "";
+}
 
 // Parses a --set value: one TOML number (integer, float, inf, nan), kept as
 // the node TOML gives so that the validator checks it exactly as if it were
@@ -724,12 +832,34 @@ void ApplyOverrides(toml::table& root,
                     const ScenarioOverrides& overrides,
                     const std::string& source) {
   const auto& keys = OverridableKeys();
+  const auto& array_keys = ArrayOverridableKeys();
   for (const auto& [key, text] : overrides) {
     const std::string flag = "--set " + EchoKey(key);
-    if (keys.count(key) == 0) {
+    const bool is_array = array_keys.count(key) != 0;
+    if (keys.count(key) == 0 && !is_array) {
       std::vector<std::string> allowed(keys.begin(), keys.end());
+      allowed.insert(allowed.end(), array_keys.begin(), array_keys.end());
       throw ScenarioError(source + ": " + flag + ": unknown or non-scalar key; --set accepts " +
                           Join(allowed));
+    }
+    if (is_array) {
+      std::optional<toml::table> parsed = ParseOverrideValue(text, true);
+      if (!parsed || !parsed->get("x")->is_array()) {
+        throw ScenarioError(source + ": " + flag + ": cannot parse value '" + EchoKey(text) +
+                            "' as one TOML array; write e.g. " + key +
+                            "=[[400, 100], [100, 100]] (one matrix for all adversaries)");
+      }
+      const std::size_t dot = key.find('.');
+      const std::string table_name = key.substr(0, dot);
+      toml::node* section = root.get(table_name);
+      if (section == nullptr) {
+        root.insert_or_assign(table_name, toml::table{});
+        section = root.get(table_name);
+      }
+      if (!section->is_table()) continue;  // reported by the validator
+      section->as_table()->erase(DisplacedKey(key));
+      section->as_table()->insert_or_assign(key.substr(dot + 1), *parsed->get("x")->as_array());
+      continue;
     }
     const bool allow_array = ListKeys().count(key) > 0;
     std::optional<toml::table> parsed = ParseOverrideValue(text, allow_array);
@@ -761,6 +891,8 @@ void ApplyOverrides(toml::table& root,
     } else if (name == "count") {
       team.erase("positions");
     }
+    // sigma and covariance are alternatives: setting one removes the other.
+    if (!DisplacedKey(key).empty()) team.erase(DisplacedKey(key));
     toml::node& value = *parsed->get("x");
     if (value.is_array()) {
       section->as_table()->insert_or_assign(name, *value.as_array());

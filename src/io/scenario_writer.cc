@@ -111,7 +111,7 @@ std::string ScenarioToToml(const GameParameters& params,
         "ScenarioToToml: a scenario needs at least one agent and one adversary, got M = " +
         std::to_string(state.M()) + ", N = " + std::to_string(state.N()));
   }
-  if (static_cast<int>(params.sigma.size()) != state.N()) {
+  if (params.covariance.empty() && static_cast<int>(params.sigma.size()) != state.N()) {
     throw std::invalid_argument("ScenarioToToml: " + std::to_string(params.sigma.size()) +
                                 " sigma values for " + std::to_string(state.N()) +
                                 " adversaries; give one per adversary");
@@ -119,7 +119,7 @@ std::string ScenarioToToml(const GameParameters& params,
   if (params.domain.size() < 3) {
     throw std::invalid_argument("ScenarioToToml: the domain has fewer than 3 vertices");
   }
-  bool common_sigma = true;
+  bool common_sigma = !params.sigma.empty();
   for (double sigma : params.sigma) common_sigma = common_sigma && sigma == params.sigma.front();
   std::string sigma_text;
   if (common_sigma) {
@@ -156,7 +156,22 @@ std::string ScenarioToToml(const GameParameters& params,
   if (simulation.tau_s != 0.0) {
     out += "delay = " + TomlNumber(simulation.tau_s, "adversaries.delay") + "\n";
   }
-  out += "sigma = " + sigma_text + "\n\n";
+  if (params.covariance.empty()) {
+    out += "sigma = " + sigma_text + "\n\n";
+  } else {
+    // The full covariances replace sigma (which then holds only a display
+    // scale, GameParameters::covariance).
+    std::string matrices = "[";
+    for (std::size_t j = 0; j < params.covariance.size(); ++j) {
+      const Eigen::Matrix2d& m = params.covariance[j];
+      matrices += std::string(j > 0 ? ", " : "") + "[[" +
+                  TomlNumber(m(0, 0), "adversaries.covariance") + ", " +
+                  TomlNumber(m(0, 1), "adversaries.covariance") + "], [" +
+                  TomlNumber(m(1, 0), "adversaries.covariance") + ", " +
+                  TomlNumber(m(1, 1), "adversaries.covariance") + "]]";
+    }
+    out += "covariance = " + matrices + "]\n\n";
+  }
   const ImportanceDensity& importance = params.importance;
   if (!importance.empty()) {
     out += "[importance]\n";

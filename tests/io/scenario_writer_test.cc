@@ -52,6 +52,10 @@ void ExpectSameScenario(const Scenario& a, const Scenario& b) {
   EXPECT_EQ(a.params.importance.centers, b.params.importance.centers);
   EXPECT_EQ(a.params.importance.weights, b.params.importance.weights);
   EXPECT_EQ(a.params.importance.sigma, b.params.importance.sigma);
+  ASSERT_EQ(a.params.covariance.size(), b.params.covariance.size());
+  for (std::size_t j = 0; j < a.params.covariance.size(); ++j) {
+    EXPECT_EQ(a.params.covariance[j], b.params.covariance[j]) << "covariance " << j;
+  }
 }
 
 // Every shipped scenario example (not the sweep files), so that a scenario
@@ -74,7 +78,7 @@ TEST(ScenarioWriterTest, ShippedExamplesRoundTrip) {
     const std::string text = ScenarioToToml(original, "written by the test");
     ExpectSameScenario(original, ParseScenario(text, "written.toml"));
   }
-  EXPECT_GE(examples, 8);
+  EXPECT_GE(examples, 9);
 }
 
 // A state reached by a simulation has full 17-digit coordinates; so do the

@@ -55,6 +55,9 @@ namespace covgame {
 // unsaturated velocity u (the identity at or inside the limit); with an
 // importance density phibar includes it in m_i, c^p_i and the edge integrals
 // (docs/derivations.md, sections 8-10).
+// With a covariance Sigma_j (GameParameters::covariance) every 1/sigma_j^2
+// becomes Sigma_j^{-1}, multiplied on the right of the integral
+// (docs/derivations.md, "Anisotropic covariances").
 // Same errors as EvaluateGame.
 Eigen::MatrixXd FieldJacobian(const GameParameters& params, const GameState& state);
 
@@ -65,6 +68,9 @@ Eigen::MatrixXd FieldJacobian(const GameParameters& params, const GameState& sta
 //   [H_ss]_jj = (1/sigma_j^2) ( sum_i \int_{V_i} |q-p_i|^2 (q-s_j)(q-s_j)^T phi_j / sigma_j^2
 //                               - W_j I ),
 //   [H_ss]_jl = 0 (l != j).
+// With a covariance Sigma_j, P = Sigma_j^{-1}:
+//   [H_ps]_ij = -2 \int_{V_i} (q - p_i)(q - s_j)^T phi_j P,
+//   [H_ss]_jj = P (sum_i \int_{V_i} |q-p_i|^2 (q-s_j)(q-s_j)^T phi_j) P - W_j P.
 // Same errors as EvaluateGame.
 Eigen::MatrixXd HessianH(const GameParameters& params, const GameState& state);
 

@@ -50,6 +50,13 @@ struct GameParameters {
   // default).
   ImportanceDensity importance = {};
 
+  // Optional full covariances Sigma_j (eq. phij), one SPD 2x2 matrix per
+  // adversary. Empty: Sigma_j = sigma_j^2 I, computed exactly as without this
+  // field. Non-empty: the game uses Sigma_j and not sigma (which then holds
+  // only a display scale, by convention (det Sigma_j)^{1/4}, and may be
+  // empty); the checks of EvaluateGame apply to the eigenvalues of Sigma_j.
+  std::vector<Eigen::Matrix2d> covariance = {};
+
   // The gain of agent i, k_p w^p_i, and of adversary j, k_s w^s_j.
   double AgentGain(int i) const {
     return agent_gain_weight.empty() ? k_p : k_p * agent_gain_weight[static_cast<size_t>(i)];
@@ -82,6 +89,9 @@ Vec2 SaturateVelocity(const Vec2& u, double max_speed);
 // sigma ~ 0.1 D.
 inline constexpr double kMinSigmaToDiameter = 1e-4;
 inline constexpr double kMaxSigmaToDiameter = 1e4;
+// A covariance Sigma_j must have sqrt(lambda_min) and sqrt(lambda_max) in the
+// same range, and a condition number at most kMaxCovarianceCondition
+// (anisotropic_gaussian.h).
 
 // The accepted range of the gains k_p and k_s. The gains only scale the
 // field, its Jacobian and dH/dt (which is k m |c - p|^2, up to N D^2 k),
@@ -139,18 +149,19 @@ struct GameEvaluation {
   // (sat = SaturateVelocity; without weights and limits u^p_i = k_p (c^p_i - p_i)).
   Points velocity_p;
   Points velocity_s;
-  Points grad_H_p;  // dH/dp_i = -2 m_i (c^p_i - p_i)                  (eq. gradH)
-  Points grad_H_s;  // dH/ds_j = sum_i m_hat_ij (c^s_j - s_j) / sigma_j^2 (eq. gradHs3)
+  Points grad_H_p;  // dH/dp_i = -2 m_i (c^p_i - p_i)                       (eq. gradH)
+  Points grad_H_s;  // dH/ds_j = Sigma_j^{-1} sum_i m_hat_ij (c^s_j - s_j)  (eq. gradHs3)
   // dH/dt = dHdt_agents + dHdt_adversaries along the field (eq. Hdots1):
   //   dHdt_agents      = sum_i dH/dp_i . u^p_i = -2 k_p sum_i w^p_i m_i |c^p_i - p_i|^2,
   //   dHdt_adversaries = sum_j dH/ds_j . u^s_j
-  //                    =  k_s sum_j w^s_j (sum_i m_hat_ij) |c^s_j - s_j|^2 / sigma_j^2,
-  // the second forms without speed limits (with them, the first forms hold).
+  //                    =  k_s sum_j w^s_j (sum_i m_hat_ij) |c^s_j - s_j|^2_{Sigma_j^{-1}},
+  // the second forms without speed limits (with them, the first forms hold);
+  // |x|^2_{Sigma^{-1}} = x^T Sigma^{-1} x (|x|^2 / sigma_j^2 when isotropic).
   double dHdt_agents = 0.0;
   double dHdt_adversaries = 0.0;
   // The common-factor ratio gamma = k_p / k_s at which dH/dt = 0 at this
   // state, for the unsaturated field (a speed limit is ignored here):
-  //   sum_j w^s_j (sum_i m_hat_ij)|c^s_j - s_j|^2/sigma_j^2
+  //   sum_j w^s_j (sum_i m_hat_ij)|c^s_j - s_j|^2_{Sigma_j^{-1}}
   //     / (2 sum_i w^p_i m_i |c^p_i - p_i|^2).
   // (eq. gammac of the paper without its missing factor 2, with the gain
   // weights; docs/derivations.md.)
@@ -165,14 +176,16 @@ struct GameEvaluation {
 
 // Evaluates the game. Throws std::invalid_argument for a state that has no
 // partition (an agent outside the domain, coincident agents, a NaN
-// coordinate), for M = 0 or N = 0, mismatched sizes (sigma.size() != N, a
-// non-empty gain weight list whose size is not M or N), a gain weight
-// outside [kMinGain, kMaxGain], a speed limit that is not > 0 (NaN), an
-// importance density with w0 < 0, mismatched sizes, a weight <= 0 or a
-// sigma_l outside the accepted range of sigma_j, a
-// sigma_j outside [kMinSigmaToDiameter, kMaxSigmaToDiameter] D or a gain
-// outside [kMinGain, kMaxGain] (the messages give the range). Never returns
-// a non-finite H, mass, centroid or velocity.
+// coordinate), for M = 0 or N = 0, mismatched sizes (sigma.size() != N,
+// covariance neither empty nor of size N, a non-empty gain weight list whose
+// size is not M or N), a covariance that is not SPD or too ill-conditioned
+// (GaussianCovariance::FromMatrix), a gain weight outside [kMinGain,
+// kMaxGain], a speed limit that is not > 0 (NaN), an importance density with
+// w0 < 0, mismatched sizes, a weight <= 0 or a sigma_l outside the accepted
+// range of sigma_j, a sigma_j (or sqrt of an eigenvalue of Sigma_j) outside
+// [kMinSigmaToDiameter, kMaxSigmaToDiameter] D or a gain outside [kMinGain,
+// kMaxGain] (the messages give the range). Never returns a non-finite H,
+// mass, centroid or velocity.
 GameEvaluation EvaluateGame(const GameParameters& params, const GameState& state);
 
 // The closed-loop field f(x) = [k_p (C^p - P); k_s (C^s - S)] in the flat
