@@ -20,38 +20,13 @@
 //   - a screenshot of the page is not blank (many distinct colours).
 import { createHash } from "node:crypto";
 import { execFileSync } from "node:child_process";
-import { accessSync, constants, mkdtempSync, readFileSync, rmSync, statSync } from "node:fs";
+import { mkdtempSync, readFileSync, rmSync } from "node:fs";
 import { tmpdir } from "node:os";
 import path from "node:path";
 import { pathToFileURL } from "node:url";
+import { argument, checker, findExecutable } from "./support.mjs";
 
-const failures = [];
-function check(condition, message) {
-  if (!condition) failures.push(message);
-  return condition;
-}
-function die(message) {
-  console.error(`viewer_browser_test: FAIL: ${message}`);
-  process.exit(1);
-}
-
-function argument(name) {
-  const at = process.argv.indexOf(name);
-  return at >= 0 && at + 1 < process.argv.length ? process.argv[at + 1] : undefined;
-}
-
-function findExecutable(names) {
-  for (const name of names) {
-    if (name.includes("/")) {
-      try { accessSync(name, constants.X_OK); return name; } catch { continue; }
-    }
-    for (const dir of (process.env.PATH || "").split(":")) {
-      const candidate = path.join(dir || ".", name);
-      try { accessSync(candidate, constants.X_OK); if (statSync(candidate).isFile()) return candidate; } catch { /* next */ }
-    }
-  }
-  return undefined;
-}
+const { failures, check, die } = checker("viewer_browser_test");
 
 const covgame = argument("--covgame");
 const sourceDir = argument("--source-dir");

@@ -120,32 +120,11 @@ double StepFor(const Case& c, double fraction) {
 
 ::testing::AssertionResult CompareBlocks(
     const Eigen::MatrixXd& actual, const Eigen::MatrixXd& expected, int M, int N, double tol) {
-  const double floor = kFdFloor * expected.cwiseAbs().maxCoeff();
-  const int offsets[2] = {0, 2 * M};
-  const int sizes[2] = {2 * M, 2 * N};
-  const char* names[2] = {"p", "s"};
-  for (int r = 0; r < 2; ++r) {
-    for (int c = 0; c < 2; ++c) {
-      auto result = CompareMatrices(actual.block(offsets[r], offsets[c], sizes[r], sizes[c]),
-                                    expected.block(offsets[r], offsets[c], sizes[r], sizes[c]),
-                                    tol,
-                                    Mode::kRelative,
-                                    floor);
-      if (!result) {
-        return ::testing::AssertionFailure()
-               << "block " << names[r] << names[c] << ": " << result.message();
-      }
-    }
-  }
-  return ::testing::AssertionSuccess();
+  return testing::CompareGameBlocks(actual, expected, M, N, tol, kFdFloor);
 }
 
 Eigen::VectorXd Gradient(const GameParameters& params, const GameState& state) {
-  const GameEvaluation ev = EvaluateGame(params, state);
-  Eigen::VectorXd g(2 * (state.M() + state.N()));
-  for (int i = 0; i < state.M(); ++i) g.segment<2>(2 * i) = ev.grad_H_p[i];
-  for (int j = 0; j < state.N(); ++j) g.segment<2>(2 * (state.M() + j)) = ev.grad_H_s[j];
-  return g;
+  return testing::GameGradient(params, state);
 }
 
 Eigen::VectorXd Stack(const Points& a) {

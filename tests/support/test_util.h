@@ -9,6 +9,8 @@
 #include <sstream>
 #include <string>
 
+#include "covgame/game/game.h"
+
 namespace covgame::testing {
 
 // Tolerances used across the suite, each with its reason.
@@ -57,6 +59,44 @@ inline ::testing::AssertionResult CompareMatrices(const Eigen::MatrixXd& actual,
     }
   }
   return ::testing::AssertionSuccess();
+}
+
+// Compares two square (2M+2N) matrices of the game block by block (pp, ps,
+// sp, ss), each block relative to its own largest entry, with an absolute
+// floor of floor_fraction times the whole matrix's largest entry.
+inline ::testing::AssertionResult CompareGameBlocks(const Eigen::MatrixXd& actual,
+                                                    const Eigen::MatrixXd& expected,
+                                                    int M,
+                                                    int N,
+                                                    double tol,
+                                                    double floor_fraction) {
+  const double floor = floor_fraction * expected.cwiseAbs().maxCoeff();
+  const int offsets[2] = {0, 2 * M};
+  const int sizes[2] = {2 * M, 2 * N};
+  const char* names[2] = {"p", "s"};
+  for (int r = 0; r < 2; ++r) {
+    for (int c = 0; c < 2; ++c) {
+      auto result = CompareMatrices(actual.block(offsets[r], offsets[c], sizes[r], sizes[c]),
+                                    expected.block(offsets[r], offsets[c], sizes[r], sizes[c]),
+                                    tol,
+                                    Mode::kRelative,
+                                    floor);
+      if (!result) {
+        return ::testing::AssertionFailure()
+               << "block " << names[r] << names[c] << ": " << result.message();
+      }
+    }
+  }
+  return ::testing::AssertionSuccess();
+}
+
+// dH/dx = [dH/dp_1; ...; dH/ds_N] from EvaluateGame, in the flat layout.
+inline Eigen::VectorXd GameGradient(const GameParameters& params, const GameState& state) {
+  const GameEvaluation ev = EvaluateGame(params, state);
+  Eigen::VectorXd g(2 * (state.M() + state.N()));
+  for (int i = 0; i < state.M(); ++i) g.segment<2>(2 * i) = ev.grad_H_p[i];
+  for (int j = 0; j < state.N(); ++j) g.segment<2>(2 * (state.M() + j)) = ev.grad_H_s[j];
+  return g;
 }
 
 }  // namespace covgame::testing
