@@ -84,6 +84,8 @@ void AddSetOption(CLI::App& command, std::vector<std::string>& arguments) {
                   arguments,
                   "Override a scenario key, e.g. --set adversaries.sigma=60 "
                   "(repeatable; keys: agents.gain, adversaries.gain, adversaries.sigma, "
+                  "adversaries.covariance (a matrix [[a, b], [b, c]] or a list of them), "
+                  "agents.delay, adversaries.delay, importance.uniform, "
                   "agents.max_speed, adversaries.max_speed, agents.positions, "
                   "adversaries.positions (a list [[x, y], ...]), agents.count, agents.seed, "
                   "adversaries.count, adversaries.seed, "
