@@ -39,6 +39,7 @@ set(COVGAME_WASM_LIBRARY_SOURCES
   common/threads.cc
   geometry/convex_polygon.cc geometry/clipped_voronoi.cc
   integrals/gaussian_moments.cc integrals/interval_moments.cc integrals/anisotropic_gaussian.cc
+  integrals/moments_about_point.cc
   game/game.cc game/derivatives.cc game/reduced_game.cc game/importance.cc
   dynamics/autonomous_system.cc dynamics/cycle_detection.cc
   dynamics/ode_integrator.cc dynamics/dde_integrator.cc dynamics/simulation.cc

@@ -36,6 +36,7 @@
 #include <deque>
 #include <limits>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -73,22 +74,50 @@ PairIntegrals IntegratePair(const Points& cell,
                             const AdversaryDensity& density,
                             int j,
                             internal::EdgeTermSource& source) {
-  const PolygonMoments mom =
+  const PolygonMoments central =
       density.cov == nullptr
           ? internal::GaussianPolygonMoments(cell, s, density.sigma, source)
           : internal::AnisotropicGaussianPolygonMoments(cell, s, *density.cov, source);
-  // With w = q - s and r = p - s:
-  //   \int (q - p) phi        = M1 - r M0
-  //   \int |q - p|^2 phi      = tr M2 - 2 r.M1 + |r|^2 M0
-  //   \int w |w - r|^2 phi    = \int w |w|^2 - 2 M2 r + |r|^2 M1
+  // The pair integrals from the central moments when that is well
+  // conditioned, else from the moments about the site computed directly in
+  // the nearest-point frame (moments_about_point.cc), so that every pair
+  // keeps its relative accuracy however far s lies from the cell.
   const Vec2 r = p - s;
-  const Vec2 w_w2(mom.m3(0) + mom.m3(2), mom.m3(1) + mom.m3(3));
+  double kappa = 1.0;
+  SitePairIntegrals pair = internal::SitePairFromCentral(central, r, kappa);
+  const double scale = density.cov == nullptr ? density.sigma : std::sqrt(density.cov->lambda_min);
+  if (internal::PreferMomentsAboutPoint(kappa, cell, s, scale)) {
+    // Coordinates relative to the cell's vertex nearest to s keep their
+    // relative precision (see moments_about_point.cc).
+    const Vec2 anchor = internal::NearestVertex(cell, s);
+    Points v(cell.size());
+    std::optional<PolygonMoments> about;
+    if (density.cov == nullptr) {
+      const double sg = density.sigma;
+      for (std::size_t k = 0; k < cell.size(); ++k) v[k] = (cell[k] - anchor) / sg;
+      about = internal::StandardMomentsAboutPoint(v, (s - anchor) / sg, (p - anchor) / sg);
+      if (about) {
+        about->m1 *= sg;
+        about->m2 *= sg * sg;
+        about->m3 *= sg * sg * sg;
+      }
+    } else {
+      for (std::size_t k = 0; k < cell.size(); ++k) {
+        v[k] = internal::Whiten(cell[k] - anchor, *density.cov);
+      }
+      about = internal::StandardMomentsAboutPoint(v,
+                                                  internal::Whiten(s - anchor, *density.cov),
+                                                  internal::Whiten(p - anchor, *density.cov));
+      if (about) about = internal::UnwhitenMoments(*about, *density.cov);
+    }
+    if (about) pair = internal::SitePairFromAbout(*about, r);
+  }
   PairIntegrals out;
   out.j = j;
-  out.m = mom.m0;
-  out.first_p = mom.m1 - r * mom.m0;
-  out.m_hat = mom.m2.trace() - 2.0 * r.dot(mom.m1) + r.squaredNorm() * mom.m0;
-  out.first_s_hat = w_w2 - 2.0 * mom.m2 * r + r.squaredNorm() * mom.m1;
+  out.m = pair.m;
+  out.first_p = pair.first_p;
+  out.m_hat = pair.m_hat;
+  out.first_s_hat = pair.first_s_hat;
   return out;
 }
 

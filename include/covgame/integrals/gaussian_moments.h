@@ -11,6 +11,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <optional>
 
 #include "covgame/geometry/types.h"
 
@@ -93,6 +94,95 @@ PolygonMoments GaussianPolygonMoments(const Points& polygon,
                                       double sigma,
                                       EdgeTermSource& source);
 
+// Moments of the standard bivariate normal psi2 about a point c over a
+// convex polygon (either orientation), in standardised coordinates relative
+// to an anchor near the polygon (NearestVertex): `v` the vertices, `o` the
+// Gaussian's centre and `c` the expansion point. Returns N_alpha = \int (x - c)^alpha psi2 in the
+// layout of PolygonMoments, by the nearest-point frame quadrature of moments_about_point.cc, which
+// keeps ~1e-14 relative accuracy however far the centre lies from the polygon (where shifting
+// central moments would cancel). Returns nullopt when the centre is inside or on the polygon (there
+// the central moments are well conditioned) or the polygon is degenerate; moments that underflow
+// are returned as 0.
+std::optional<PolygonMoments> StandardMomentsAboutPoint(const Points& v,
+                                                        const Vec2& o,
+                                                        const Vec2& c);
+
+// Whether the pair integrals should come from moments about the site
+// (StandardMomentsAboutPoint) rather than from central moments: when the
+// shift's condition number kappa exceeds kShiftConditionLimit, or when the
+// central route's rounding of the standardised vertices z_k = (q_k - s) /
+// scale (absolute error ~eps |z_k|) would move a far cell's mass, which
+// varies as e^{-d^2/2}, by more than ~eps d max|z_k| >
+// eps kCentralRoundingLimit (d is bounded above by the nearest vertex's
+// distance). `scale` is sigma, or sqrt(lambda_min) of an anisotropic
+// covariance.
+bool PreferMomentsAboutPoint(double kappa, const Points& polygon, const Vec2& s, double scale);
+
+// The vertex of `polygon` nearest to s (the anchor of the local coordinates
+// above: differences from it keep their relative precision).
+Vec2 NearestVertex(const Points& polygon, const Vec2& s);
+
+// Moments about c = s + r from the central moments about s (binomial shift),
+// and the shift's condition number for the second order,
+//   kappa = (tr M2 + 2 |r.M1| + |r|^2 M0) / |\int |q - c|^2 phi|
+// (infinity when that integral rounds to 0 or below). The shifted moments
+// carry about kappa times the central moments' relative error.
+PolygonMoments ShiftMoments(const PolygonMoments& central, const Vec2& r, double& kappa);
+
 }  // namespace internal
+
+// The four integrals of a (cell, Gaussian) pair of the game for a site p
+// (paper, eqs. mij, cpi, mhat, chat), with r = p - s.
+struct SitePairIntegrals {
+  double m = 0.0;                   // \int phi
+  Vec2 first_p = Vec2::Zero();      // \int (q - p) phi
+  double m_hat = 0.0;               // \int |q - p|^2 phi
+  Vec2 first_s_hat = Vec2::Zero();  // \int (q - s) |q - p|^2 phi
+};
+
+namespace internal {
+
+// The pair integrals from central moments about s, each in the form that is
+// well conditioned when s is inside or near the cell:
+//   first_p = M1 - r M0,  m_hat = tr M2 - 2 r.M1 + |r|^2 M0,
+//   first_s_hat = \int w |w|^2 - 2 M2 r + |r|^2 M1   (w = q - s),
+// with kappa the condition number of m_hat (ShiftMoments).
+SitePairIntegrals SitePairFromCentral(const PolygonMoments& central, const Vec2& r, double& kappa);
+
+// The pair integrals from moments N about the site (u = q - p): the form
+// that is well conditioned when s is far from the cell,
+//   first_p = N1,  m_hat = tr N2,  first_s_hat = \int u |u|^2 + r m_hat.
+SitePairIntegrals SitePairFromAbout(const PolygonMoments& about, const Vec2& r);
+
+}  // namespace internal
+
+// Moments of phi about the point c (orders 0..3),
+//   N_alpha = \int_V (q - c)^alpha phi(q) dq,
+// in the layout of PolygonMoments. Shifted from the central moments when
+// that is well conditioned, else computed in the nearest-point frame, so
+// they keep ~1e-13 relative accuracy for s anywhere outside V (checked to
+// 40 sigma in tests/integrals/moments_about_point_test.cc).
+PolygonMoments GaussianPolygonMomentsAbout(const Points& polygon,
+                                           const Vec2& s,
+                                           double sigma,
+                                           const Vec2& c);
+
+// The pair integrals for a site p, to ~1e-13 relative for s anywhere (inside
+// the cell or up to where they underflow): from the central moments when
+// their condition number is at most kShiftConditionLimit, else from the
+// moments about p in the nearest-point frame.
+SitePairIntegrals GaussianSitePairIntegrals(const Points& polygon,
+                                            const Vec2& s,
+                                            double sigma,
+                                            const Vec2& p);
+
+// Largest shift condition number (internal::ShiftMoments) accepted before
+// the moments about a point are recomputed directly. The central moments
+// are accurate to about 4e-15 relative in the far regime (measured against
+// the long-double reference), so 32 keeps the shifted ones within ~1e-13.
+inline constexpr double kShiftConditionLimit = 32.0;
+// Largest d * max|z_k| (sigma units) for which the central route's vertex
+// rounding is accepted: 500 eps ~ 6e-14 relative.
+inline constexpr double kCentralRoundingLimit = 500.0;
 
 }  // namespace covgame

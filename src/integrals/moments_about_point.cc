@@ -1,0 +1,432 @@
+// Moments of the standard bivariate normal about a point c, over a convex
+// polygon that does not contain the Gaussian's centre: the nearest-point
+// frame quadrature (docs/derivations.md, "Pair integrals about the site").
+//
+// Why. The game needs \int_V (q - p)^alpha phi for a site p inside its cell.
+// Forming them from the central moments about s, e.g.
+//   \int |q - p|^2 phi = tr M2 - 2 r.M1 + |r|^2 M0,   r = p - s,
+// cancels when s lies far outside the cell: the terms are ~|r|^2 M0 while the
+// result is ~|q - p|^2 M0. The condition number is
+//   kappa = (tr M2 + 2 |r.M1| + |r|^2 M0) / \int |q - p|^2 phi,
+// which reaches 1e3 for a cell of one sigma at 10 sigma, and 1e7 for a cell of
+// 0.01 sigma at 2 sigma (measured errors 6e-12 and 3e-7 relative).
+//
+// The frame. With the centre at the origin (sigma = 1), let q0 be the point of
+// V nearest to it, d = |q0| > 0, n = q0 / d and t = n rotated by +90 degrees.
+// In the coordinates z = q0 + xi n + eta t, V lies in xi >= 0 (q0 is the
+// nearest point of a convex set) and exactly
+//   |z|^2 / 2 = d^2 / 2 + (d xi + xi^2 / 2) + eta^2 / 2,
+// so psi2(z) = e^{-d^2/2} / (2 pi) * e^{-(d xi + xi^2/2)} * e^{-eta^2/2},
+// a product of factors that are at most 1 on V. Then with U = xi - xi_c,
+// W = eta - eta_c (c in the same coordinates)
+//   N_ab = \int_V U^a W^b psi2 = e^{-d^2/2}/(2 pi)
+//          \int_0^{xi_max} e^{-(d xi + xi^2/2)} U^a I_b(xi) dxi,
+//   I_b(xi) = \int_{lo(xi)}^{hi(xi)} W^b e^{-eta^2/2} deta,
+// where [lo, hi] is the chord of V at xi, linear in xi between the xi of
+// consecutive vertices. Every integrand is a product of non-negative weights
+// and powers of coordinates measured from c, so nothing of size |r| is ever
+// subtracted: the result keeps the relative accuracy of its terms.
+//
+// Quadrature. The outer integral is split at every vertex xi (where the chord
+// bends) and into panels over which the exponent d xi + xi^2/2 grows by at
+// most kPanelEfolds and each chord end moves by at most kPanelChordMove;
+// each panel takes 15-point Gauss-Legendre. On such a panel the integrand is
+// entire, and on the Bernstein ellipse rho = 4 it grows by at most
+// e^{kPanelEfolds (rho + 1/rho) / 4} ~ 25 over its smallest value on the
+// panel times the chord factor's e^{(kPanelChordMove b_rho / 2)^2 / 2} ~ 2,
+// so the error bound w (64/15) M rho^-30 / (rho^2 - 1) is ~1e-16 of the
+// panel's value. The inner integral is closed-form (erf/erfc on the side of
+// the tail, and the recurrences below) unless the chord is short compared
+// with the Gaussian's local scale (hi - lo < min(1, 2 / |mid|)), where those
+// forms cancel; there 8-point Gauss-Legendre in the shifted variable is
+// exact to double rounding (the integrand e^{-mid x - x^2/2} has
+// |mid| (hi - lo) / 2 <= 1). The region where the exponent exceeds kCut is
+// dropped: there psi2 < e^{-kCut} times its value at q0, and kCut grows with
+// the polygon's size so that the dropped part stays below 1e-20 of the
+// result (see the derivation).
+#include <algorithm>
+#include <array>
+#include <boost/container/small_vector.hpp>
+#include <boost/math/constants/constants.hpp>
+#include <boost/math/quadrature/gauss.hpp>
+#include <cmath>
+#include <limits>
+#include <optional>
+
+#include "covgame/integrals/gaussian_moments.h"
+
+namespace covgame::internal {
+namespace {
+
+constexpr double kPi = boost::math::constants::pi<double>();
+constexpr double kSqrt2 = boost::math::constants::root_two<double>();
+constexpr double kSqrtHalfPi = 1.2533141373155002512;  // sqrt(pi / 2)
+
+constexpr double kPanelEfolds = 3.0;
+constexpr double kPanelChordMove = 1.0;
+constexpr std::size_t kInline = 16;
+
+// Inner moments I_b = \int_lo^hi (eta - eta_c)^b e^{-eta^2/2} deta, b = 0..3.
+std::array<double, 4> ChordMoments(double lo, double hi, double eta_c) {
+  std::array<double, 4> out{};
+  const double len = hi - lo;
+  const double mid = 0.5 * (lo + hi);
+  if (len < std::min(1.0, 2.0 / std::max(1.0, std::abs(mid)))) {
+    using Gauss = boost::math::quadrature::gauss<double, 8>;
+    const auto& x = Gauss::abscissa();
+    const auto& w = Gauss::weights();
+    const double h = 0.5 * len;
+    auto add = [&](double xi, double weight) {
+      const double eta = mid + h * xi;
+      const double g = weight * std::exp(-0.5 * eta * eta);
+      const double v = eta - eta_c;
+      out[0] += g;
+      out[1] += g * v;
+      out[2] += g * v * v;
+      out[3] += g * v * v * v;
+    };
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      if (x[i] == 0.0) {
+        add(0.0, w[i]);
+      } else {
+        add(x[i], w[i]);
+        add(-x[i], w[i]);
+      }
+    }
+    for (double& v : out) v *= h;
+    return out;
+  }
+  // J_j = \int_lo^hi eta^j e^{-eta^2/2}: J0 by erfc on the tail side, then
+  // J1 = e_lo - e_hi, J2 = lo e_lo - hi e_hi + J0, J3 = lo^2 e_lo - hi^2 e_hi + 2 J1.
+  double j0;
+  if (lo >= 0.0) {
+    j0 = kSqrtHalfPi * (std::erfc(lo / kSqrt2) - std::erfc(hi / kSqrt2));
+  } else if (hi <= 0.0) {
+    j0 = kSqrtHalfPi * (std::erfc(-hi / kSqrt2) - std::erfc(-lo / kSqrt2));
+  } else {
+    j0 = kSqrtHalfPi * (std::erf(hi / kSqrt2) - std::erf(lo / kSqrt2));
+  }
+  const double e_lo = std::exp(-0.5 * lo * lo), e_hi = std::exp(-0.5 * hi * hi);
+  const double j1 = e_lo - e_hi;
+  const double j2 = lo * e_lo - hi * e_hi + j0;
+  const double j3 = lo * lo * e_lo - hi * hi * e_hi + 2.0 * j1;
+  // (eta - c)^b = sum_j C(b, j) eta^j (-c)^(b-j).
+  const double c = -eta_c;
+  out[0] = j0;
+  out[1] = j1 + c * j0;
+  out[2] = j2 + 2.0 * c * j1 + c * c * j0;
+  out[3] = j3 + 3.0 * c * j2 + 3.0 * c * c * j1 + c * c * c * j0;
+  return out;
+}
+
+// Chord [lo, hi] of the convex polygon (xi, eta) at abscissa x; false when
+// the line misses it.
+bool ChordAt(const boost::container::small_vector<Vec2, kInline>& v,
+             double x,
+             double& lo,
+             double& hi) {
+  lo = std::numeric_limits<double>::infinity();
+  hi = -lo;
+  const int n = static_cast<int>(v.size());
+  for (int e = 0; e < n; ++e) {
+    const Vec2& a = v[e];
+    const Vec2& b = v[(e + 1) % n];
+    const double xa = a.x(), xb = b.x();
+    if (x < std::min(xa, xb) || x > std::max(xa, xb)) continue;
+    if (xa == xb) {
+      lo = std::min({lo, a.y(), b.y()});
+      hi = std::max({hi, a.y(), b.y()});
+      continue;
+    }
+    const double t = std::clamp((x - xa) / (xb - xa), 0.0, 1.0);
+    const double y = a.y() + t * (b.y() - a.y());
+    lo = std::min(lo, y);
+    hi = std::max(hi, y);
+  }
+  return hi >= lo;
+}
+
+}  // namespace
+
+std::optional<PolygonMoments> StandardMomentsAboutPoint(const Points& v_in,
+                                                        const Vec2& o,
+                                                        const Vec2& c) {
+  // Coordinates relative to an anchor near the cell (a vertex): they keep
+  // the cell's shape, the centre's offset and the expansion point to their
+  // own precision; forming z_k = q_k - s instead would round a cell of width
+  // w at distance D to D eps / w.
+  const int n = static_cast<int>(v_in.size());
+  if (n < 3) return std::nullopt;
+  double twice_area = 0.0;
+  for (int k = 0; k < n; ++k) {
+    const Vec2& a = v_in[k];
+    const Vec2& b = v_in[(k + 1) % n];
+    twice_area += a.x() * b.y() - a.y() * b.x();
+  }
+  if (!(std::abs(twice_area) > 0.0)) return std::nullopt;
+  const double orient = twice_area > 0.0 ? 1.0 : -1.0;
+  // Nearest point q0 and whether o is outside.
+  bool inside = true;
+  double best = std::numeric_limits<double>::infinity();
+  Vec2 q0 = Vec2::Zero(), nrm = Vec2::Zero();
+  double d = 0.0;
+  for (int e = 0; e < n; ++e) {
+    const Vec2& a = v_in[e];
+    const Vec2 ed = v_in[(e + 1) % n] - a;
+    const Vec2 ao = o - a;
+    const double cross = ed.x() * ao.y() - ed.y() * ao.x();
+    if (orient * cross < 0.0) inside = false;
+    const double len2 = ed.squaredNorm();
+    if (!(len2 > 0.0)) continue;
+    const double t = ao.dot(ed) / len2;
+    if (t > 0.0 && t < 1.0) {
+      // Foot inside the edge: the distance from the cross product keeps its
+      // relative precision; the frame's normal is the edge's.
+      const double len = std::sqrt(len2);
+      const double dist = std::abs(cross) / len;
+      if (dist * dist < best) {
+        best = dist * dist;
+        d = dist;
+        q0 = a + t * ed;
+        nrm = -std::copysign(1.0, cross) * Vec2(-ed.y(), ed.x()) / len;  // away from o
+      }
+    } else {
+      const Vec2& q = t <= 0.0 ? a : v_in[(e + 1) % n];
+      const double dist2 = (q - o).squaredNorm();
+      if (dist2 < best) {
+        best = dist2;
+        d = std::sqrt(dist2);
+        q0 = q;
+        nrm = (q - o) / d;
+      }
+    }
+  }
+  if (inside || !(d > 0.0) || !std::isfinite(d)) return std::nullopt;
+  const Vec2 tan(-nrm.y(), nrm.x());
+
+  PolygonMoments out;
+  const double scale = std::exp(-0.5 * d * d) / (2.0 * kPi);
+  if (scale == 0.0) return out;  // every moment underflows
+
+  boost::container::small_vector<Vec2, kInline> v(v_in.size());
+  double xi_max = 0.0, reach = 0.0;
+  for (int k = 0; k < n; ++k) {
+    const Vec2 w = v_in[k] - q0;
+    v[k] = Vec2(std::max(0.0, w.dot(nrm)), w.dot(tan));
+    xi_max = std::max(xi_max, v[k].x());
+    reach = std::max(reach, (v_in[k] - c).norm());
+  }
+  const double xi_c = (c - q0).dot(nrm), eta_c = (c - q0).dot(tan);
+  // Dropped region: psi2 / psi2(q0) < e^{-cut} there, times at most the
+  // polygon's area and |u|^3 <= reach^3; cut keeps that below 1e-20 of the
+  // value at q0's neighbourhood (derivation: the result is at least
+  // e^{-1} * min(1, 1/d) * min(1, width) * ... of that value).
+  const double cut = 60.0 + 3.0 * std::log1p(reach) + std::log1p(std::abs(twice_area));
+  const double eta_cut = std::sqrt(2.0 * cut);
+  const double xi_cut = -d + std::sqrt(d * d + 2.0 * cut);
+  const double xi_end = std::min(xi_max, xi_cut);
+
+  boost::container::small_vector<double, kInline + 2> breaks;
+  breaks.push_back(0.0);
+  for (const Vec2& p : v) {
+    if (p.x() > 0.0 && p.x() < xi_end) breaks.push_back(p.x());
+  }
+  breaks.push_back(xi_end);
+  std::sort(breaks.begin(), breaks.end());
+
+  using Gauss = boost::math::quadrature::gauss<double, 15>;
+  const auto& gx = Gauss::abscissa();
+  const auto& gw = Gauss::weights();
+  // acc[a][b] = \int U^a W^b ..., a + b <= 3.
+  std::array<std::array<double, 4>, 4> acc{};
+  auto exponent = [d](double x) { return x * (d + 0.5 * x); };
+  for (std::size_t k = 0; k + 1 < breaks.size(); ++k) {
+    const double a = breaks[k], b = breaks[k + 1];
+    if (!(b > a)) continue;
+    double lo_a, hi_a, lo_b, hi_b;
+    if (!ChordAt(v, a, lo_a, hi_a) || !ChordAt(v, b, lo_b, hi_b)) continue;
+    auto clip = [eta_cut](double y) { return std::clamp(y, -eta_cut, eta_cut); };
+    const double move =
+        std::max(std::abs(clip(lo_b) - clip(lo_a)), std::abs(clip(hi_b) - clip(hi_a)));
+    const int panels =
+        std::max(1,
+                 static_cast<int>(std::ceil(std::max((exponent(b) - exponent(a)) / kPanelEfolds,
+                                                     move / kPanelChordMove))));
+    const double step = (b - a) / panels;
+    for (int pnl = 0; pnl < panels; ++pnl) {
+      const double pa = a + pnl * step;
+      const double pb = pnl + 1 == panels ? b : pa + step;
+      const double m = 0.5 * (pa + pb), h = 0.5 * (pb - pa);
+      auto node = [&](double x, double weight) {
+        const double t = (x - a) / (b - a);
+        const double lo = std::max(lo_a + t * (lo_b - lo_a), -eta_cut);
+        const double hi = std::min(hi_a + t * (hi_b - hi_a), eta_cut);
+        if (!(hi > lo)) return;
+        const double g = weight * std::exp(-exponent(x));
+        const std::array<double, 4> inner = ChordMoments(lo, hi, eta_c);
+        const double u = x - xi_c;
+        double upow = g;
+        for (int ia = 0; ia <= 3; ++ia) {
+          for (int ib = 0; ia + ib <= 3; ++ib) acc[ia][ib] += upow * inner[ib];
+          upow *= u;
+        }
+      };
+      for (std::size_t i = 0; i < gx.size(); ++i) {
+        if (gx[i] == 0.0) {
+          node(m, gw[i] * h);
+        } else {
+          node(m + h * gx[i], gw[i] * h);
+          node(m - h * gx[i], gw[i] * h);
+        }
+      }
+    }
+  }
+  for (auto& row : acc) {
+    for (double& x : row) x *= scale;
+  }
+  // Back to the frame of z: u = U n + W t.
+  const double nx = nrm.x(), ny = nrm.y(), tx = tan.x(), ty = tan.y();
+  out.m0 = acc[0][0];
+  out.m1 = Vec2(nx * acc[1][0] + tx * acc[0][1], ny * acc[1][0] + ty * acc[0][1]);
+  // Second order: u_i u_j = sum R_ia R_jb (U, W)_a (U, W)_b, R = [n t].
+  const Eigen::Matrix2d R = (Eigen::Matrix2d() << nx, tx, ny, ty).finished();
+  Eigen::Matrix2d s2;
+  s2 << acc[2][0], acc[1][1], acc[1][1], acc[0][2];
+  out.m2 = R * s2 * R.transpose();
+  out.m2(1, 0) = out.m2(0, 1);
+  // Third order, indexed by the number of y's (xxx, xxy, xyy, yyy).
+  auto s3 = [&](int i, int j, int k) {  // moment of (U,W)_i (U,W)_j (U,W)_k
+    const int w = i + j + k;            // number of W factors
+    return acc[3 - w][w];
+  };
+  constexpr std::array<std::array<int, 3>, 4> kAxes = {
+      {{0, 0, 0}, {0, 0, 1}, {0, 1, 1}, {1, 1, 1}}};
+  for (int o = 0; o < 4; ++o) {
+    const auto& [p, q, r] = kAxes[o];
+    double sum = 0.0;
+    for (int i = 0; i < 2; ++i) {
+      for (int j = 0; j < 2; ++j) {
+        for (int k = 0; k < 2; ++k) sum += R(p, i) * R(q, j) * R(r, k) * s3(i, j, k);
+      }
+    }
+    out.m3[o] = sum;
+  }
+  return out;
+}
+
+PolygonMoments ShiftMoments(const PolygonMoments& m, const Vec2& r, double& kappa) {
+  // With w = q - s and u = q - c = w - r.
+  PolygonMoments out;
+  out.m0 = m.m0;
+  out.m1 = m.m1 - r * m.m0;
+  out.m2 = m.m2 - m.m1 * r.transpose() - r * m.m1.transpose() + (r * r.transpose()) * m.m0;
+  out.m2(1, 0) = out.m2(0, 1);
+  auto m2 = [&](int a, int b) { return m.m2(a, b); };
+  auto m3 = [&](int a, int b, int c) { return m.m3[a + b + c]; };
+  constexpr std::array<std::array<int, 3>, 4> kAxes = {
+      {{0, 0, 0}, {0, 0, 1}, {0, 1, 1}, {1, 1, 1}}};
+  for (int o = 0; o < 4; ++o) {
+    const auto& [a, b, c] = kAxes[o];
+    out.m3[o] = m3(a, b, c) - (r[a] * m2(b, c) + r[b] * m2(a, c) + r[c] * m2(a, b)) +
+                (r[a] * r[b] * m.m1[c] + r[a] * r[c] * m.m1[b] + r[b] * r[c] * m.m1[a]) -
+                r[a] * r[b] * r[c] * m.m0;
+  }
+  const double second = out.m2.trace();
+  const double terms = m.m2.trace() + 2.0 * std::abs(r.dot(m.m1)) + r.squaredNorm() * m.m0;
+  kappa =
+      second > 0.0 ? terms / second : (terms > 0.0 ? std::numeric_limits<double>::infinity() : 1.0);
+  return out;
+}
+
+Vec2 NearestVertex(const Points& polygon, const Vec2& s) {
+  Vec2 best = polygon.empty() ? s : polygon[0];
+  for (const Vec2& q : polygon) {
+    if ((q - s).squaredNorm() < (best - s).squaredNorm()) best = q;
+  }
+  return best;
+}
+
+bool PreferMomentsAboutPoint(double kappa, const Points& polygon, const Vec2& s, double scale) {
+  if (kappa > kShiftConditionLimit) return true;
+  double nearest2 = std::numeric_limits<double>::infinity(), reach2 = 0.0;
+  for (const Vec2& q : polygon) {
+    const double r2 = (q - s).squaredNorm();
+    nearest2 = std::min(nearest2, r2);
+    reach2 = std::max(reach2, r2);
+  }
+  return std::sqrt(nearest2 * reach2) > kCentralRoundingLimit * scale * scale;
+}
+
+SitePairIntegrals SitePairFromCentral(const PolygonMoments& m, const Vec2& r, double& kappa) {
+  SitePairIntegrals out;
+  out.m = m.m0;
+  out.first_p = m.m1 - r * m.m0;
+  out.m_hat = m.m2.trace() - 2.0 * r.dot(m.m1) + r.squaredNorm() * m.m0;
+  const Vec2 w_w2(m.m3(0) + m.m3(2), m.m3(1) + m.m3(3));
+  out.first_s_hat = w_w2 - 2.0 * m.m2 * r + r.squaredNorm() * m.m1;
+  const double terms = m.m2.trace() + 2.0 * std::abs(r.dot(m.m1)) + r.squaredNorm() * m.m0;
+  kappa = out.m_hat > 0.0 ? terms / out.m_hat
+                          : (terms > 0.0 ? std::numeric_limits<double>::infinity() : 1.0);
+  return out;
+}
+
+SitePairIntegrals SitePairFromAbout(const PolygonMoments& n, const Vec2& r) {
+  SitePairIntegrals out;
+  out.m = n.m0;
+  out.first_p = n.m1;
+  out.m_hat = n.m2.trace();
+  out.first_s_hat = Vec2(n.m3(0) + n.m3(2), n.m3(1) + n.m3(3)) + r * out.m_hat;
+  return out;
+}
+
+}  // namespace covgame::internal
+
+namespace covgame {
+namespace {
+
+// Moments about c of the isotropic Gaussian at s, in the nearest-point frame,
+// with coordinates relative to the cell's vertex nearest to s.
+std::optional<PolygonMoments> DirectAbout(const Points& polygon,
+                                          const Vec2& s,
+                                          double sigma,
+                                          const Vec2& c) {
+  const Vec2 anchor = internal::NearestVertex(polygon, s);
+  Points v(polygon.size());
+  for (std::size_t k = 0; k < polygon.size(); ++k) v[k] = (polygon[k] - anchor) / sigma;
+  std::optional<PolygonMoments> out =
+      internal::StandardMomentsAboutPoint(v, (s - anchor) / sigma, (c - anchor) / sigma);
+  if (out) {
+    out->m1 *= sigma;
+    out->m2 *= sigma * sigma;
+    out->m3 *= sigma * sigma * sigma;
+  }
+  return out;
+}
+
+}  // namespace
+
+PolygonMoments GaussianPolygonMomentsAbout(const Points& polygon,
+                                           const Vec2& s,
+                                           double sigma,
+                                           const Vec2& c) {
+  double kappa = 1.0;
+  const PolygonMoments shifted =
+      internal::ShiftMoments(GaussianPolygonMoments(polygon, s, sigma), c - s, kappa);
+  if (kappa <= kShiftConditionLimit) return shifted;
+  const std::optional<PolygonMoments> direct = DirectAbout(polygon, s, sigma, c);
+  return direct ? *direct : shifted;
+}
+
+SitePairIntegrals GaussianSitePairIntegrals(const Points& polygon,
+                                            const Vec2& s,
+                                            double sigma,
+                                            const Vec2& p) {
+  double kappa = 1.0;
+  const SitePairIntegrals central =
+      internal::SitePairFromCentral(GaussianPolygonMoments(polygon, s, sigma), p - s, kappa);
+  if (!internal::PreferMomentsAboutPoint(kappa, polygon, s, sigma)) return central;
+  const std::optional<PolygonMoments> direct = DirectAbout(polygon, s, sigma, p);
+  return direct ? internal::SitePairFromAbout(*direct, p - s) : central;
+}
+
+}  // namespace covgame
