@@ -6,3 +6,8 @@ foreach(bench_file ${COVGAME_BENCHES})
   target_link_libraries(${bench_name} PRIVATE covgame::covgame benchmark::benchmark)
   target_compile_definitions(${bench_name} PRIVATE COVGAME_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
+
+# Instruction counts per evaluation (bench/callgrind.sh): a plain driver, no
+# Google Benchmark loop, so that callgrind sees exactly K evaluations.
+add_executable(eval_driver eval_driver.cc)
+target_link_libraries(eval_driver PRIVATE covgame::covgame)

@@ -24,23 +24,14 @@
 
 #include "covgame/dynamics/simulation.h"
 #include "covgame/game/game.h"
+#include "eval_cases.h"
 
 namespace covgame {
 namespace {
 
-GameParameters SquareParams(int N, double sigma, double k_p = 3.0, double side = 150.0) {
-  return GameParameters{ConvexPolygon({Vec2(0, 0), Vec2(side, 0), Vec2(side, side), Vec2(0, side)}),
-                        k_p,
-                        1.0,
-                        std::vector<double>(N, sigma)};
-}
-
-GameState PaperState() {
-  GameState st;
-  st.p = {Vec2(33, 17), Vec2(45, 35), Vec2(54, 10)};
-  st.s = {Vec2(100, 32), Vec2(45, 33), Vec2(69, 89)};
-  return st;
-}
+using bench::PaperState;
+using bench::RandomTeams;
+using bench::SquareParams;
 
 double PeakRssMegabytes() {
   rusage usage{};
@@ -94,11 +85,7 @@ void EvaluateRandomTeams(benchmark::State& state,
   const int M = static_cast<int>(state.range(0)), N = static_cast<int>(state.range(1));
   GameParameters params = SquareParams(N, sigma, 3.0, side);
   if (anisotropic) params.covariance = AnisotropicCovariances(N, sigma, 7);
-  std::mt19937 rng(42);
-  std::uniform_real_distribution<double> u(0.0, side);
-  GameState st;
-  for (int i = 0; i < M; ++i) st.p.emplace_back(u(rng), u(rng));
-  for (int j = 0; j < N; ++j) st.s.emplace_back(u(rng), u(rng));
+  const GameState st = RandomTeams(M, N, side);
   std::size_t pairs = 0;
   for (auto _ : state) {
     GameEvaluation ev = EvaluateGame(params, st);
