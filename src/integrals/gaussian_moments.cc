@@ -152,9 +152,9 @@ double FanTriangleMass(double h, double tau_a, double tau_b) {
 }
 
 // Quadrature of the beyond-edge integrand (see BeyondEdgeMass)
-//   g(tau) = exp(-(tau^2 - lo^2)/2) / (h^2 + tau^2),   tau in [lo, upper],
-// by 15-point Gauss-Legendre panels with an a priori error bound, bisecting
-// a panel until the bound is below kQuadratureTolerance of its value.
+//   g(tau) = exp(-(tau^2 - lo^2)/2) / (h^2 + tau^2),   tau in [lo, hi],
+// by Gauss-Legendre panels whose order n comes from an a priori error bound,
+// bisecting a panel when no order up to 15 certifies it.
 // Bound (Trefethen, Approximation Theory and Approximation Practice, Thm
 // 19.3): if g is analytic in the Bernstein ellipse E_rho of the panel
 // [m - w, m + w] and |g| <= M there, the n-point Gauss error is at most
@@ -164,54 +164,147 @@ double FanTriangleMass(double h, double tau_a, double tau_b) {
 //   |exp(-(tau^2 - lo^2)/2)| <= exp(-(X0^2 - (wb)^2 - lo^2)/2),
 //   |h^2 + tau^2| >= h^2 + X0^2 - (wb)^2   (when positive: the poles +-ih
 //                                            stay outside the ellipse),
-// which gives M. A few rho are tried, and the first that meets the
-// tolerance accepts the panel.
+// which gives M. The panel's value is at least w g(m), since g > 0 decreases
+// on tau >= 0 (both factors do) and lo <= m - w; so the order n certifies the
+// panel to kQuadratureTolerance relative when
+//   (64/15) rho^(-2n) / (rho^2 - 1) * M / g(m) <= kQuadratureTolerance,
+// with w cancelled. With q = M / g(m) >= 1 the test reads
+//   ln q <= ln(kQuadratureTolerance (rho^2 - 1) 15 / 64) + 2 n ln rho,
+//   ln q = ((m - X0)(m + X0) + (wb)^2) / 2 + ln((h^2 + m^2) / (h^2 + X0^2 - (wb)^2)).
+// g(m) is the middle node of every (odd) order, so the choice costs no extra
+// exp. A few rho are tried, and the smallest certified n over them is used.
 constexpr double kQuadratureTolerance = 1e-15;
-// A safety net, not a working limit: panels are accepted unchecked once an
-// integral has used this many. Measured on the M = 10^4 benchmark: 99.4 % of
-// the 7e5 integrals take one panel, none more than 8.
+// A safety net, not a working limit: panels are accepted unchecked (at the
+// highest order) once an integral has used this many. Measured on the
+// M = 10^4 benchmark: 99.4 % of the 7e5 integrals take one panel, none more
+// than 8.
 constexpr int kQuadraturePanelBudget = 2048;
 
-double BeyondEdgeQuadrature(double h2, double lo, double a, double b, int& panels) {
-  using Gauss = boost::math::quadrature::gauss<double, 15>;
+// The orders chosen from: odd, so that the middle of the panel is a node.
+constexpr std::array<int, 5> kGaussOrders = {7, 9, 11, 13, 15};
+constexpr int kMaxGaussHalf = 8;  // (15 + 1) / 2 nodes stored per rule
+
+// A Gauss-Legendre rule on [-1, 1], by its nonnegative nodes x[0] = 0 <
+// x[1] < ... < x[half - 1] and their weights (the rule is symmetric).
+struct GaussRule {
+  int half = 0;
+  std::array<double, kMaxGaussHalf> x{}, w{};
+};
+
+// Boost's nodes and weights, computed in long double (Newton on the Legendre
+// polynomial for the orders Boost does not tabulate) and rounded to double.
+template <int n>
+GaussRule MakeGaussRule() {
+  using Gauss = boost::math::quadrature::gauss<long double, n>;
   const auto& x = Gauss::abscissa();
-  const auto& wt = Gauss::weights();
-  const double m = 0.5 * (a + b), w = 0.5 * (b - a);
-  const double lo2 = lo * lo;
-  auto g = [&](double tau) {
-    const double d2 = (tau - lo) * (tau + lo);  // tau^2 - lo^2, accurate
-    return std::exp(-0.5 * d2) / (h2 + lo2 + d2);
-  };
-  double value = g(m) * wt[0];
-  for (std::size_t i = 1; i < x.size(); ++i) value += (g(m + w * x[i]) + g(m - w * x[i])) * wt[i];
-  value *= w;
-  // Ellipses from the widest down; the first that certifies the panel wins.
-  // Each row: semi-axes a, b and (64/15) rho^(-30) / (rho^2 - 1).
-  struct Ellipse {
-    double semi_a, semi_b, factor;
-  };
-  static const std::array<Ellipse, 6> kEllipses = [] {
-    std::array<Ellipse, 6> table{};
-    const double rhos[6] = {10.0, 6.0, 4.0, 3.0, 2.0, 1.5};
-    for (int k = 0; k < 6; ++k) {
-      const double rho = rhos[k];
-      table[k] = {0.5 * (rho + 1.0 / rho),
-                  0.5 * (rho - 1.0 / rho),
-                  (64.0 / 15.0) * std::pow(rho, -30.0) / (rho * rho - 1.0)};
+  const auto& w = Gauss::weights();
+  static_assert(n % 2 == 1 && (n + 1) / 2 <= kMaxGaussHalf, "odd orders up to 15");
+  GaussRule rule;
+  rule.half = (n + 1) / 2;
+  for (int i = 0; i < rule.half; ++i) {
+    rule.x[i] = static_cast<double>(x[i]);
+    rule.w[i] = static_cast<double>(w[i]);
+  }
+  return rule;
+}
+
+const std::array<GaussRule, kGaussOrders.size()>& GaussRules() {
+  static const std::array<GaussRule, kGaussOrders.size()> rules = {
+      MakeGaussRule<kGaussOrders[0]>(),
+      MakeGaussRule<kGaussOrders[1]>(),
+      MakeGaussRule<kGaussOrders[2]>(),
+      MakeGaussRule<kGaussOrders[3]>(),
+      MakeGaussRule<kGaussOrders[4]>()};
+  return rules;
+}
+
+// The ellipses tried, widest first. rho = 10 certifies n = 7 for q <= 2.3;
+// smaller rho keep the poles +-ih outside for panels closer to them, but
+// need larger n (rho = 3.5 certifies only n = 15, for q <= 57).
+constexpr std::array<double, 5> kEllipseRhos = {10.0, 7.0, 5.0, 4.0, 3.5};
+
+struct Ellipse {
+  double semi_a = 0.0, semi_b = 0.0;
+  // log_q_max[j]: the largest ln q that order kGaussOrders[j] certifies
+  // (increasing in j; negative when that order can never certify, q >= 1).
+  std::array<double, kGaussOrders.size()> log_q_max{};
+  int first_order = 0;  // index of the smallest order with log_q_max >= 0
+};
+
+const std::array<Ellipse, kEllipseRhos.size()>& Ellipses() {
+  static const std::array<Ellipse, kEllipseRhos.size()> table = [] {
+    std::array<Ellipse, kEllipseRhos.size()> out{};
+    for (std::size_t k = 0; k < kEllipseRhos.size(); ++k) {
+      const double rho = kEllipseRhos[k];
+      Ellipse& e = out[k];
+      e.semi_a = 0.5 * (rho + 1.0 / rho);
+      e.semi_b = 0.5 * (rho - 1.0 / rho);
+      const double base = std::log(kQuadratureTolerance * (rho * rho - 1.0) * 15.0 / 64.0);
+      e.first_order = static_cast<int>(kGaussOrders.size());
+      for (int j = static_cast<int>(kGaussOrders.size()) - 1; j >= 0; --j) {
+        e.log_q_max[j] = base + 2.0 * kGaussOrders[j] * std::log(rho);
+        if (e.log_q_max[j] >= 0.0) e.first_order = j;
+      }
     }
-    return table;
+    return out;
   }();
-  if (++panels >= kQuadraturePanelBudget) return value;
-  for (const Ellipse& e : kEllipses) {
-    const double x_lo = m - w * e.semi_a;
-    const double x0 = x_lo > 0.0 ? x_lo : 0.0;  // m + w a > 0 always
+  return table;
+}
+
+// Index into kGaussOrders of the smallest order that certifies the panel
+// [m - w, m + w] (see above), or -1 when none does. The panel is given by its
+// offsets from lo: m = lo + m_offset.
+int CertifiedGaussOrder(double h2, double lo, double m_offset, double w) {
+  const double m = lo + m_offset;
+  const double hm2 = h2 + m * m;
+  int best = static_cast<int>(kGaussOrders.size());
+  for (const Ellipse& e : Ellipses()) {
+    if (best <= e.first_order) break;  // this and smaller rho cannot do better
+    const double reach_left = w * e.semi_a;
+    // m - X0 and m + X0, with X0 = max(m - w a, 0) (m + w a > 0 always).
+    const double m_minus_x0 = std::min(reach_left, m);
+    const double m_plus_x0 = 2.0 * m - m_minus_x0;
+    const double x0 = m - m_minus_x0;
     const double y2 = (w * e.semi_b) * (w * e.semi_b);
     const double denominator = h2 + x0 * x0 - y2;
     if (!(denominator > 0.0)) continue;  // a pole +-ih may be inside
-    const double max_g = std::exp(-0.5 * ((x0 - lo) * (x0 + lo) - y2)) / denominator;
-    if (w * e.factor * max_g <= kQuadratureTolerance * value) return value;
+    // ln((h^2 + m^2) / denominator), ratio >= 1: ln r <= r - 1, close enough
+    // below 2 (costs at most a factor 1.4 in q) and saves the log there.
+    const double ratio = hm2 / denominator;
+    const double log_ratio = ratio <= 2.0 ? ratio - 1.0 : std::log(ratio);
+    const double log_q = 0.5 * (m_minus_x0 * m_plus_x0 + y2) + log_ratio;
+    for (int j = e.first_order; j < best; ++j) {
+      if (log_q <= e.log_q_max[j]) {
+        best = j;
+        break;
+      }
+    }
   }
-  return BeyondEdgeQuadrature(h2, lo, a, m, panels) + BeyondEdgeQuadrature(h2, lo, m, b, panels);
+  return best < static_cast<int>(kGaussOrders.size()) ? best : -1;
+}
+
+// \int g over the panel [lo + a, lo + b], 0 <= a < b. The nodes are formed
+// as offsets d = tau - lo, so that tau^2 - lo^2 = d (d + 2 lo) carries the
+// rounding of d (relative) and not that of tau (relative to lo, which would
+// perturb exp(-(tau^2 - lo^2)/2) by ~lo^2 eps).
+double BeyondEdgeQuadrature(double h2, double lo, double a, double b, int& panels) {
+  const double m = 0.5 * (a + b), w = 0.5 * (b - a);
+  const double h2_lo2 = h2 + lo * lo, two_lo = 2.0 * lo;
+  auto g = [&](double d) {
+    const double d2 = d * (d + two_lo);  // tau^2 - lo^2
+    return std::exp(-0.5 * d2) / (h2_lo2 + d2);
+  };
+  int order = CertifiedGaussOrder(h2, lo, m, w);
+  if (++panels >= kQuadraturePanelBudget) order = static_cast<int>(kGaussOrders.size()) - 1;
+  if (order < 0) {
+    return BeyondEdgeQuadrature(h2, lo, a, m, panels) + BeyondEdgeQuadrature(h2, lo, m, b, panels);
+  }
+  const GaussRule& rule = GaussRules()[order];
+  double value = g(m) * rule.w[0];
+  for (int i = 1; i < rule.half; ++i) {
+    value += (g(m + w * rule.x[i]) + g(m - w * rule.x[i])) * rule.w[i];
+  }
+  return w * value;
 }
 
 // B(h, tau_a, tau_b) = T(h, tau_b/h) - T(h, tau_a/h), h > 0, tau_a < tau_b.
@@ -244,9 +337,9 @@ double BeyondEdgeMass(double h, double tau_a, double tau_b) {
   // d = min(40 / lo, 9) g is below e^{-40} of its value at lo: the interval
   // is capped there (the cut-off part is < 1e-17 of the total).
   const double reach = lo > 40.0 / 9.0 ? 40.0 / lo : 9.0;
-  const double upper = std::min(hi, lo + reach);
+  const double length = std::min(hi - lo, reach);
   int panels = 0;
-  return scale * BeyondEdgeQuadrature(h * h, lo, lo, upper, panels);
+  return scale * BeyondEdgeQuadrature(h * h, lo, 0.0, length, panels);
 }
 
 // \int_{ta}^{tb} tau^k exp(-tau^2/2) dtau for k = 0, 1, 2.
