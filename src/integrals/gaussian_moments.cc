@@ -218,10 +218,12 @@ const std::array<GaussRule, kGaussOrders.size()>& GaussRules() {
   return rules;
 }
 
-// The ellipses tried, widest first. rho = 10 certifies n = 7 for q <= 2.3;
-// smaller rho keep the poles +-ih outside for panels closer to them, but
-// need larger n (rho = 3.5 certifies only n = 15, for q <= 57).
-constexpr std::array<double, 5> kEllipseRhos = {10.0, 7.0, 5.0, 4.0, 3.5};
+// The ellipses tried, widest first. rho = 20 certifies n = 7 for q up to
+// 1.5e5 and suits nearly flat panels; smaller rho suit panels where g varies
+// faster (its growth on E_rho, about exp(m w (rho + 1/rho) / 2), is smaller)
+// or that are closer to the poles +-ih, but need larger n (rho = 3.5
+// certifies only n = 15, for q <= 57).
+constexpr std::array<double, 7> kEllipseRhos = {20.0, 14.0, 10.0, 7.0, 5.0, 4.0, 3.5};
 
 struct Ellipse {
   double semi_a = 0.0, semi_b = 0.0;
@@ -251,12 +253,36 @@ const std::array<Ellipse, kEllipseRhos.size()>& Ellipses() {
   return table;
 }
 
+// ln upper bound of ln r for r >= 1: r - 1 up to r = 2 (within 0.31 of ln r
+// there), std::log above.
+double LogUpperBound(double r) { return r <= 2.0 ? r - 1.0 : std::log(r); }
+
+// A lower bound of ln(value / (w g(m))) >= 0 for the panel [m - w, m + w],
+// 0 <= m - w (absolute positions). With tau = m + t, |t| <= w:
+//   tau^2 - lo^2 <= m^2 - lo^2 + 2 m t + w^2  and  h^2 + tau^2 <= h^2 + (m + w)^2,
+// so g(tau) >= g(m) e^{-w^2/2} e^{-m t} (h^2 + m^2) / (h^2 + (m + w)^2) and,
+// integrating e^{-m t} over [-w, w] to w 2 sinh(x) / x with x = m w,
+//   ln(value / (w g(m))) >= psi(x) - w^2/2 - ln((h^2 + (m + w)^2) / (h^2 + m^2)),
+// psi(x) = ln(2 sinh(x) / x) >= ln 2, and for x >= 1
+//   psi(x) = x - ln x + ln(1 - e^{-2x}) >= x - (x - 1)/sqrt(x) - 0.1455
+// (ln x <= (x - 1)/sqrt(x) for x >= 1, ln(1 - e^{-2}) = -0.14541...).
+// The panel's value is also >= w g(m) itself (g decreases), hence the max.
+double LogValueOverMidpoint(double h2, double m, double w) {
+  constexpr double kLn2 = 0.69314718055994531;
+  const double x = m * w;
+  const double psi = x >= 1.0 ? x - (x - 1.0) / std::sqrt(x) - 0.1455 : kLn2;
+  const double b = m + w;
+  const double denominator_growth = LogUpperBound((h2 + b * b) / (h2 + m * m));
+  return std::max(0.0, psi - 0.5 * w * w - denominator_growth);
+}
+
 // Index into kGaussOrders of the smallest order that certifies the panel
 // [m - w, m + w] (see above), or -1 when none does. The panel is given by its
 // offsets from lo: m = lo + m_offset.
 int CertifiedGaussOrder(double h2, double lo, double m_offset, double w) {
   const double m = lo + m_offset;
   const double hm2 = h2 + m * m;
+  const double gain = LogValueOverMidpoint(h2, m, w);
   int best = static_cast<int>(kGaussOrders.size());
   for (const Ellipse& e : Ellipses()) {
     if (best <= e.first_order) break;  // this and smaller rho cannot do better
@@ -267,12 +293,9 @@ int CertifiedGaussOrder(double h2, double lo, double m_offset, double w) {
     const double x0 = m - m_minus_x0;
     const double y2 = (w * e.semi_b) * (w * e.semi_b);
     const double denominator = h2 + x0 * x0 - y2;
-    if (!(denominator > 0.0)) continue;  // a pole +-ih may be inside
-    // ln((h^2 + m^2) / denominator), ratio >= 1: ln r <= r - 1, close enough
-    // below 2 (costs at most a factor 1.4 in q) and saves the log there.
-    const double ratio = hm2 / denominator;
-    const double log_ratio = ratio <= 2.0 ? ratio - 1.0 : std::log(ratio);
-    const double log_q = 0.5 * (m_minus_x0 * m_plus_x0 + y2) + log_ratio;
+    if (!(denominator > 0.0)) continue;                         // a pole +-ih may be inside
+    const double log_ratio = LogUpperBound(hm2 / denominator);  // ratio >= 1
+    const double log_q = 0.5 * (m_minus_x0 * m_plus_x0 + y2) + log_ratio - gain;
     for (int j = e.first_order; j < best; ++j) {
       if (log_q <= e.log_q_max[j]) {
         best = j;
