@@ -154,7 +154,8 @@ double FanTriangleMass(double h, double tau_a, double tau_b) {
 // Quadrature of the beyond-edge integrand (see BeyondEdgeMass)
 //   g(tau) = exp(-(tau^2 - lo^2)/2) / (h^2 + tau^2),   tau in [lo, hi],
 // by Gauss-Legendre panels whose order n comes from an a priori error bound,
-// bisecting a panel when no order up to 15 certifies it.
+// bisecting a panel when no order up to 15 certifies it, to
+// kQuadratureTolerance relative to the integral.
 // Bound (Trefethen, Approximation Theory and Approximation Practice, Thm
 // 19.3): if g is analytic in the Bernstein ellipse E_rho of the panel
 // [m - w, m + w] and |g| <= M there, the n-point Gauss error is at most
@@ -166,11 +167,14 @@ double FanTriangleMass(double h, double tau_a, double tau_b) {
 //                                            stay outside the ellipse),
 // which gives M. The panel's value is at least w g(m), since g > 0 decreases
 // on tau >= 0 (both factors do) and lo <= m - w; so the order n certifies the
-// panel to kQuadratureTolerance relative when
-//   (64/15) rho^(-2n) / (rho^2 - 1) * M / g(m) <= kQuadratureTolerance,
+// panel to kQuadratureTolerance relative to a reference R >= w g(m) when
+//   (64/15) rho^(-2n) / (rho^2 - 1) * M / g(m) <= kQuadratureTolerance R / (w g(m)),
 // with w cancelled. With q = M / g(m) >= 1 the test reads
-//   ln q <= ln(kQuadratureTolerance (rho^2 - 1) 15 / 64) + 2 n ln rho,
+//   ln q - ln(R / (w g(m))) <= ln(kQuadratureTolerance (rho^2 - 1) 15 / 64) + 2 n ln rho,
 //   ln q = ((m - X0)(m + X0) + (wb)^2) / 2 + ln((h^2 + m^2) / (h^2 + X0^2 - (wb)^2)).
+// R is a lower bound of the panel's value (LogValueOverMidpoint), or for a
+// sub-panel its share of a lower bound of the whole integral (see
+// CertifiedGaussOrder).
 // g(m) is the middle node of every (odd) order, so the choice costs no extra
 // exp. A few rho are tried, and the smallest certified n over them is used.
 constexpr double kQuadratureTolerance = 1e-15;
@@ -276,13 +280,51 @@ double LogValueOverMidpoint(double h2, double m, double w) {
   return std::max(0.0, psi - 0.5 * w * w - denominator_growth);
 }
 
+// One beyond-edge integral \int_0^length g(lo + d) dd: its integrand's
+// parameters, the panels used so far, and once it has been bisected
+// log_share = ln(L / length), with L <= the integral (see ShareOfBudget).
+struct BeyondEdgeIntegral {
+  double h2 = 0.0, lo = 0.0, length = 0.0;
+  int panels = 0;
+  bool has_share = false;
+  double log_share = 0.0;
+};
+
+// ln(L / length) for L = delta g(lo + delta) <= \int_0^delta g(lo + d) dd
+// <= the integral (g decreases), delta = min(length, 1 / (1 + lo), h): about
+// where g has fallen by e (its decay rate is lo + O(1), and h is the width of
+// its peak when lo is small), so L is within a factor of a few of the
+// integral.
+double ShareOfBudget(const BeyondEdgeIntegral& integral) {
+  const double h = std::sqrt(integral.h2), lo = integral.lo;
+  const double delta = std::min({integral.length, 1.0 / (1.0 + lo), h});
+  const double tau = lo + delta;
+  return std::log(delta / integral.length) - 0.5 * delta * (delta + 2.0 * lo) -
+         std::log(integral.h2 + tau * tau);
+}
+
 // Index into kGaussOrders of the smallest order that certifies the panel
 // [m - w, m + w] (see above), or -1 when none does. The panel is given by its
-// offsets from lo: m = lo + m_offset.
-int CertifiedGaussOrder(double h2, double lo, double m_offset, double w) {
+// offset from lo: m = lo + m_offset. A sub-panel of a bisected integral is
+// certified to half the tolerance, relative to the larger of its own lower
+// bound and its share w / length of the integral's lower bound L: the sum of
+// the panels' errors is then at most (tolerance / 2)(integral + L), within
+// the tolerance. An integral of one panel is certified to the tolerance
+// relative to that panel's lower bound.
+int CertifiedGaussOrder(const BeyondEdgeIntegral& integral, double m_offset, double w) {
+  constexpr double kLn2 = 0.69314718055994531;
+  const double h2 = integral.h2, lo = integral.lo;
   const double m = lo + m_offset;
   const double hm2 = h2 + m * m;
-  const double gain = LogValueOverMidpoint(h2, m, w);
+  // ln(reference / (w g(m))), reference the value the error is relative to.
+  double gain = LogValueOverMidpoint(h2, m, w);
+  double slack = 0.0;
+  if (integral.has_share) {
+    // ln(w exp(log_share) / (w g(m))), ln g(m) = -m_offset (m_offset + 2 lo) / 2 - ln(h^2 + m^2).
+    gain =
+        std::max(gain, integral.log_share + 0.5 * m_offset * (m_offset + 2.0 * lo) + std::log(hm2));
+    slack = kLn2;
+  }
   int best = static_cast<int>(kGaussOrders.size());
   for (const Ellipse& e : Ellipses()) {
     if (best <= e.first_order) break;  // this and smaller rho cannot do better
@@ -295,7 +337,7 @@ int CertifiedGaussOrder(double h2, double lo, double m_offset, double w) {
     const double denominator = h2 + x0 * x0 - y2;
     if (!(denominator > 0.0)) continue;                         // a pole +-ih may be inside
     const double log_ratio = LogUpperBound(hm2 / denominator);  // ratio >= 1
-    const double log_q = 0.5 * (m_minus_x0 * m_plus_x0 + y2) + log_ratio - gain;
+    const double log_q = 0.5 * (m_minus_x0 * m_plus_x0 + y2) + log_ratio - gain + slack;
     for (int j = e.first_order; j < best; ++j) {
       if (log_q <= e.log_q_max[j]) {
         best = j;
@@ -310,18 +352,24 @@ int CertifiedGaussOrder(double h2, double lo, double m_offset, double w) {
 // as offsets d = tau - lo, so that tau^2 - lo^2 = d (d + 2 lo) carries the
 // rounding of d (relative) and not that of tau (relative to lo, which would
 // perturb exp(-(tau^2 - lo^2)/2) by ~lo^2 eps).
-double BeyondEdgeQuadrature(double h2, double lo, double a, double b, int& panels) {
+double BeyondEdgeQuadrature(BeyondEdgeIntegral& integral, double a, double b) {
   const double m = 0.5 * (a + b), w = 0.5 * (b - a);
-  const double h2_lo2 = h2 + lo * lo, two_lo = 2.0 * lo;
+  int order = CertifiedGaussOrder(integral, m, w);
+  if (++integral.panels >= kQuadraturePanelBudget) {
+    order = static_cast<int>(kGaussOrders.size()) - 1;
+  }
+  if (order < 0) {
+    if (!integral.has_share) {
+      integral.log_share = ShareOfBudget(integral);
+      integral.has_share = true;
+    }
+    return BeyondEdgeQuadrature(integral, a, m) + BeyondEdgeQuadrature(integral, m, b);
+  }
+  const double h2_lo2 = integral.h2 + integral.lo * integral.lo, two_lo = 2.0 * integral.lo;
   auto g = [&](double d) {
     const double d2 = d * (d + two_lo);  // tau^2 - lo^2
     return std::exp(-0.5 * d2) / (h2_lo2 + d2);
   };
-  int order = CertifiedGaussOrder(h2, lo, m, w);
-  if (++panels >= kQuadraturePanelBudget) order = static_cast<int>(kGaussOrders.size()) - 1;
-  if (order < 0) {
-    return BeyondEdgeQuadrature(h2, lo, a, m, panels) + BeyondEdgeQuadrature(h2, lo, m, b, panels);
-  }
   const GaussRule& rule = GaussRules()[order];
   double value = g(m) * rule.w[0];
   for (int i = 1; i < rule.half; ++i) {
@@ -360,9 +408,11 @@ double BeyondEdgeMass(double h, double tau_a, double tau_b) {
   // d = min(40 / lo, 9) g is below e^{-40} of its value at lo: the interval
   // is capped there (the cut-off part is < 1e-17 of the total).
   const double reach = lo > 40.0 / 9.0 ? 40.0 / lo : 9.0;
-  const double length = std::min(hi - lo, reach);
-  int panels = 0;
-  return scale * BeyondEdgeQuadrature(h * h, lo, 0.0, length, panels);
+  BeyondEdgeIntegral integral;
+  integral.h2 = h * h;
+  integral.lo = lo;
+  integral.length = std::min(hi - lo, reach);
+  return scale * BeyondEdgeQuadrature(integral, 0.0, integral.length);
 }
 
 // \int_{ta}^{tb} tau^k exp(-tau^2/2) dtau for k = 0, 1, 2.
