@@ -225,9 +225,12 @@ const std::array<GaussRule, kGaussOrders.size()>& GaussRules() {
 // The ellipses tried, widest first. rho = 20 certifies n = 7 for q up to
 // 1.5e5 and suits nearly flat panels; smaller rho suit panels where g varies
 // faster (its growth on E_rho, about exp(m w (rho + 1/rho) / 2), is smaller)
-// or that are closer to the poles +-ih, but need larger n (rho = 3.5
-// certifies only n = 15, for q <= 57).
-constexpr std::array<double, 7> kEllipseRhos = {20.0, 14.0, 10.0, 7.0, 5.0, 4.0, 3.5};
+// or that are closer to the poles +-ih, but need larger n (rho = 8 certifies
+// n = 9 for q <= 265, rho = 4 n = 13 for q <= 16). Measured on the
+// M = 1000 benchmark: sets of two to seven ellipses give within 2 % of the
+// same instruction count; each extra ellipse costs about as much in the test
+// as it saves in nodes.
+constexpr std::array<double, 3> kEllipseRhos = {20.0, 8.0, 4.0};
 
 struct Ellipse {
   double semi_a = 0.0, semi_b = 0.0;
