@@ -310,10 +310,10 @@ double ShareOfBudget(const BeyondEdgeIntegral& integral) {
 // [m - w, m + w] (see above), or -1 when none does. The panel is given by its
 // offset from lo: m = lo + m_offset. A sub-panel of a bisected integral is
 // certified to half the tolerance, relative to the larger of its own lower
-// bound and its share w / length of the integral's lower bound L: the sum of
-// the panels' errors is then at most (tolerance / 2)(integral + L), within
-// the tolerance. An integral of one panel is certified to the tolerance
-// relative to that panel's lower bound.
+// bound and w / length of the integral's lower bound L (w the half-width,
+// so these shares add up to L / 2): the sum of the panels' errors is then at
+// most (tolerance / 2)(integral + L / 2), within the tolerance. An integral of one panel is
+// certified to the tolerance relative to that panel's lower bound.
 int CertifiedGaussOrder(const BeyondEdgeIntegral& integral, double m_offset, double w) {
   constexpr double kLn2 = 0.69314718055994531;
   const double h2 = integral.h2, lo = integral.lo;
