@@ -21,7 +21,7 @@
 //       B = (1/2pi) \int_{tau_A}^{tau_B} h exp(-(h^2+tau^2)/2) / (h^2+tau^2) dtau,
 //     evaluated from T values when that loses at most a factor 2 to
 //     cancellation, and otherwise by Gauss-Legendre panels of the positive
-//     integrand with an a priori error bound (1e-15 relative per panel).
+//     integrand with an a priori error bound (1e-15 relative to the integral).
 // Higher moments (divergence theorem with grad psi2 = -z psi2):
 //   K_a   = -sum_e n_a E0_e,
 //   K_ab  = delta_ab K_0 - sum_e n_b E1_{e,a},
@@ -180,8 +180,7 @@ double FanTriangleMass(double h, double tau_a, double tau_b) {
 constexpr double kQuadratureTolerance = 1e-15;
 // A safety net, not a working limit: panels are accepted unchecked (at the
 // highest order) once an integral has used this many. Measured on the
-// M = 10^4 benchmark: 99.4 % of the 7e5 integrals take one panel, none more
-// than 8.
+// M = 10^4 benchmark: 99.2 % of the 7.3e5 integrals take one panel.
 constexpr int kQuadraturePanelBudget = 2048;
 
 // The orders chosen from: odd, so that the middle of the panel is a node.
