@@ -477,14 +477,17 @@ TauIntegrals GaussTauIntegrals(double ta, double tb) {
     g.g0 = kSqrtHalfPi * (Erf(tb / kSqrt2) + Erf(-ta / kSqrt2));
   }
   // g1 = e^{-ta^2/2} - e^{-tb^2/2}, with the difference of squares formed as
-  // a product to avoid cancellation.
+  // a product to avoid cancellation. Each exp is evaluated once: the C
+  // library's exp may set errno, so the compiler does not merge repeated
+  // calls.
+  const double ea = std::exp(-0.5 * ta * ta), eb = std::exp(-0.5 * tb * tb);
   const double diff_sq = (tb - ta) * (tb + ta);  // tb^2 - ta^2
   if (diff_sq >= 0.0) {
-    g.g1 = std::exp(-0.5 * ta * ta) * -std::expm1(-0.5 * diff_sq);
+    g.g1 = ea * -std::expm1(-0.5 * diff_sq);
   } else {
-    g.g1 = -std::exp(-0.5 * tb * tb) * -std::expm1(0.5 * diff_sq);
+    g.g1 = -eb * -std::expm1(0.5 * diff_sq);
   }
-  g.g2 = ta * std::exp(-0.5 * ta * ta) - tb * std::exp(-0.5 * tb * tb) + g.g0;
+  g.g2 = ta * ea - tb * eb + g.g0;
   return g;
 }
 
