@@ -10,8 +10,8 @@
 # pairs listed (GameEvaluation::pairs), Ir per pair.
 #
 # Usage: bash bench/callgrind.sh [--large] [--build DIR] [--keep DIR]
-#   --large      also the M = 10^4, N = 10^3 case (about 4 minutes under
-#                callgrind on a 2-core machine)
+#   --large      also the M = 10^4, N = 10^3 case (about 1.5 minutes under
+#                callgrind, against 15 seconds for the other two)
 #   --build DIR  the CMake build directory (default build); configured as
 #                Release when absent, and eval_driver is built in it
 #   --keep DIR   keep the 2K runs' callgrind.out files there, for
@@ -46,7 +46,7 @@ done
 
 if ! command -v valgrind >/dev/null 2>&1; then
   if [[ $(id -u) -eq 0 ]]; then
-    apt-get install -y valgrind >/dev/null
+    apt-get install -y valgrind >/dev/null || { apt-get update >/dev/null && apt-get install -y valgrind >/dev/null; }
   else
     echo "callgrind.sh: valgrind is missing; install it with 'apt-get install valgrind' (as root)" >&2
     exit 1
