@@ -174,9 +174,9 @@ double FanTriangleMass(double h, double tau_a, double tau_b) {
 //   ln q = ((m - X0)(m + X0) + (wb)^2) / 2 + ln((h^2 + m^2) / (h^2 + X0^2 - (wb)^2)).
 // R is a lower bound of the panel's value (LogValueOverMidpoint), or for a
 // sub-panel its share of a lower bound of the whole integral (see
-// CertifiedGaussOrder).
-// g(m) is the middle node of every (odd) order, so the choice costs no extra
-// exp. A few rho are tried, and the smallest certified n over them is used.
+// CertifiedGaussOrder). The test needs only ratios to g(m), no exp; g(m)
+// itself, the middle node of every (odd) order, is then evaluated with the
+// rule. A few rho are tried, and the smallest certified n over them is used.
 constexpr double kQuadratureTolerance = 1e-15;
 // A safety net, not a working limit: panels are accepted unchecked (at the
 // highest order) once an integral has used this many. Measured on the
@@ -233,10 +233,13 @@ constexpr std::array<double, 3> kEllipseRhos = {20.0, 8.0, 4.0};
 
 struct Ellipse {
   double semi_a = 0.0, semi_b = 0.0;
-  // log_q_max[j]: the largest ln q that order kGaussOrders[j] certifies
-  // (increasing in j; negative when that order can never certify, q >= 1).
+  // log_q_max[j]: the largest ln q - ln(R / (w g(m))) that order
+  // kGaussOrders[j] certifies (increasing in j, and for each j in rho).
   std::array<double, kGaussOrders.size()> log_q_max{};
-  int first_order = 0;  // index of the smallest order with log_q_max >= 0
+  // The smallest order with log_q_max >= 0, the only ones tried: a lower
+  // order would need R well above w g(m), which is rare enough that testing
+  // for it cost more than it saved (measured on the M = 1000 benchmark).
+  int first_order = 0;
 };
 
 const std::array<Ellipse, kEllipseRhos.size()>& Ellipses() {
@@ -311,8 +314,9 @@ double ShareOfBudget(const BeyondEdgeIntegral& integral) {
 // certified to half the tolerance, relative to the larger of its own lower
 // bound and w / length of the integral's lower bound L (w the half-width,
 // so these shares add up to L / 2): the sum of the panels' errors is then at
-// most (tolerance / 2)(integral + L / 2), within the tolerance. An integral of one panel is
-// certified to the tolerance relative to that panel's lower bound.
+// most (tolerance / 2)(integral + L / 2), within the tolerance. An integral
+// of one panel is certified to the tolerance relative to that panel's lower
+// bound.
 int CertifiedGaussOrder(const BeyondEdgeIntegral& integral, double m_offset, double w) {
   constexpr double kLn2 = 0.69314718055994531;
   const double h2 = integral.h2, lo = integral.lo;
@@ -329,7 +333,7 @@ int CertifiedGaussOrder(const BeyondEdgeIntegral& integral, double m_offset, dou
   }
   int best = static_cast<int>(kGaussOrders.size());
   for (const Ellipse& e : Ellipses()) {
-    if (best <= e.first_order) break;  // this and smaller rho cannot do better
+    if (best <= e.first_order) break;  // no smaller rho tries a lower order
     const double reach_left = w * e.semi_a;
     // m - X0 and m + X0, with X0 = max(m - w a, 0) (m + w a > 0 always).
     const double m_minus_x0 = std::min(reach_left, m);
