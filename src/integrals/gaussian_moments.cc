@@ -21,7 +21,7 @@
 //       B = (1/2pi) \int_{tau_A}^{tau_B} h exp(-(h^2+tau^2)/2) / (h^2+tau^2) dtau,
 //     evaluated from T values when that loses at most a factor 2 to
 //     cancellation, and otherwise by Gauss-Legendre panels of the positive
-//     integrand with an a priori error bound (1e-15 relative per panel).
+//     integrand with an a priori error bound (1e-15 relative to the integral).
 // Higher moments (divergence theorem with grad psi2 = -z psi2):
 //   K_a   = -sum_e n_a E0_e,
 //   K_ab  = delta_ab K_0 - sum_e n_b E1_{e,a},
@@ -152,9 +152,10 @@ double FanTriangleMass(double h, double tau_a, double tau_b) {
 }
 
 // Quadrature of the beyond-edge integrand (see BeyondEdgeMass)
-//   g(tau) = exp(-(tau^2 - lo^2)/2) / (h^2 + tau^2),   tau in [lo, upper],
-// by 15-point Gauss-Legendre panels with an a priori error bound, bisecting
-// a panel until the bound is below kQuadratureTolerance of its value.
+//   g(tau) = exp(-(tau^2 - lo^2)/2) / (h^2 + tau^2),   tau in [lo, hi],
+// by Gauss-Legendre panels whose order n comes from an a priori error bound,
+// bisecting a panel when no order up to 15 certifies it, to
+// kQuadratureTolerance relative to the integral.
 // Bound (Trefethen, Approximation Theory and Approximation Practice, Thm
 // 19.3): if g is analytic in the Bernstein ellipse E_rho of the panel
 // [m - w, m + w] and |g| <= M there, the n-point Gauss error is at most
@@ -164,54 +165,223 @@ double FanTriangleMass(double h, double tau_a, double tau_b) {
 //   |exp(-(tau^2 - lo^2)/2)| <= exp(-(X0^2 - (wb)^2 - lo^2)/2),
 //   |h^2 + tau^2| >= h^2 + X0^2 - (wb)^2   (when positive: the poles +-ih
 //                                            stay outside the ellipse),
-// which gives M. A few rho are tried, and the first that meets the
-// tolerance accepts the panel.
+// which gives M. The panel's value is at least w g(m), since g > 0 decreases
+// on tau >= 0 (both factors do) and lo <= m - w; so the order n certifies the
+// panel to kQuadratureTolerance relative to a reference R >= w g(m) when
+//   (64/15) rho^(-2n) / (rho^2 - 1) * M / g(m) <= kQuadratureTolerance R / (w g(m)),
+// with w cancelled. With q = M / g(m) >= 1 the test reads
+//   ln q - ln(R / (w g(m))) <= ln(kQuadratureTolerance (rho^2 - 1) 15 / 64) + 2 n ln rho,
+//   ln q = ((m - X0)(m + X0) + (wb)^2) / 2 + ln((h^2 + m^2) / (h^2 + X0^2 - (wb)^2)).
+// R is a lower bound of the panel's value (LogValueOverMidpoint), or for a
+// sub-panel its share of a lower bound of the whole integral (see
+// CertifiedGaussOrder). The test needs only ratios to g(m), no exp; g(m)
+// itself, the middle node of every (odd) order, is then evaluated with the
+// rule. A few rho are tried, and the smallest certified n over them is used.
 constexpr double kQuadratureTolerance = 1e-15;
-// A safety net, not a working limit: panels are accepted unchecked once an
-// integral has used this many. Measured on the M = 10^4 benchmark: 99.4 % of
-// the 7e5 integrals take one panel, none more than 8.
+// A safety net, not a working limit: panels are accepted unchecked (at the
+// highest order) once an integral has used this many. Measured on the
+// M = 10^4 benchmark: 99.2 % of the 7.3e5 integrals take one panel.
 constexpr int kQuadraturePanelBudget = 2048;
 
-double BeyondEdgeQuadrature(double h2, double lo, double a, double b, int& panels) {
-  using Gauss = boost::math::quadrature::gauss<double, 15>;
+// The orders chosen from: odd, so that the middle of the panel is a node.
+constexpr std::array<int, 5> kGaussOrders = {7, 9, 11, 13, 15};
+constexpr int kMaxGaussHalf = 8;  // (15 + 1) / 2 nodes stored per rule
+
+// A Gauss-Legendre rule on [-1, 1], by its nonnegative nodes x[0] = 0 <
+// x[1] < ... < x[half - 1] and their weights (the rule is symmetric).
+struct GaussRule {
+  int half = 0;
+  std::array<double, kMaxGaussHalf> x{}, w{};
+};
+
+// Boost's nodes and weights, computed in long double (Newton on the Legendre
+// polynomial for the orders Boost does not tabulate) and rounded to double.
+template <int n>
+GaussRule MakeGaussRule() {
+  using Gauss = boost::math::quadrature::gauss<long double, n>;
   const auto& x = Gauss::abscissa();
-  const auto& wt = Gauss::weights();
-  const double m = 0.5 * (a + b), w = 0.5 * (b - a);
-  const double lo2 = lo * lo;
-  auto g = [&](double tau) {
-    const double d2 = (tau - lo) * (tau + lo);  // tau^2 - lo^2, accurate
-    return std::exp(-0.5 * d2) / (h2 + lo2 + d2);
-  };
-  double value = g(m) * wt[0];
-  for (std::size_t i = 1; i < x.size(); ++i) value += (g(m + w * x[i]) + g(m - w * x[i])) * wt[i];
-  value *= w;
-  // Ellipses from the widest down; the first that certifies the panel wins.
-  // Each row: semi-axes a, b and (64/15) rho^(-30) / (rho^2 - 1).
-  struct Ellipse {
-    double semi_a, semi_b, factor;
-  };
-  static const std::array<Ellipse, 6> kEllipses = [] {
-    std::array<Ellipse, 6> table{};
-    const double rhos[6] = {10.0, 6.0, 4.0, 3.0, 2.0, 1.5};
-    for (int k = 0; k < 6; ++k) {
-      const double rho = rhos[k];
-      table[k] = {0.5 * (rho + 1.0 / rho),
-                  0.5 * (rho - 1.0 / rho),
-                  (64.0 / 15.0) * std::pow(rho, -30.0) / (rho * rho - 1.0)};
+  const auto& w = Gauss::weights();
+  static_assert(n % 2 == 1 && (n + 1) / 2 <= kMaxGaussHalf, "odd orders up to 15");
+  GaussRule rule;
+  rule.half = (n + 1) / 2;
+  for (int i = 0; i < rule.half; ++i) {
+    rule.x[i] = static_cast<double>(x[i]);
+    rule.w[i] = static_cast<double>(w[i]);
+  }
+  return rule;
+}
+
+const std::array<GaussRule, kGaussOrders.size()>& GaussRules() {
+  static const std::array<GaussRule, kGaussOrders.size()> rules = {
+      MakeGaussRule<kGaussOrders[0]>(),
+      MakeGaussRule<kGaussOrders[1]>(),
+      MakeGaussRule<kGaussOrders[2]>(),
+      MakeGaussRule<kGaussOrders[3]>(),
+      MakeGaussRule<kGaussOrders[4]>()};
+  return rules;
+}
+
+// The ellipses tried, widest first. rho = 20 certifies n = 7 for q up to
+// 1.5e5 and suits nearly flat panels; smaller rho suit panels where g varies
+// faster (its growth on E_rho, about exp(m w (rho + 1/rho) / 2), is smaller)
+// or that are closer to the poles +-ih, but need larger n (rho = 8 certifies
+// n = 9 for q <= 265, rho = 4 n = 13 for q <= 16). Measured on the
+// M = 1000 benchmark: sets of two to seven ellipses give within 2 % of the
+// same instruction count; each extra ellipse costs about as much in the test
+// as it saves in nodes.
+constexpr std::array<double, 3> kEllipseRhos = {20.0, 8.0, 4.0};
+
+struct Ellipse {
+  double semi_a = 0.0, semi_b = 0.0;
+  // log_q_max[j]: the largest ln q - ln(R / (w g(m))) that order
+  // kGaussOrders[j] certifies (increasing in j, and for each j in rho).
+  std::array<double, kGaussOrders.size()> log_q_max{};
+  // The smallest order with log_q_max >= 0, the only ones tried: a lower
+  // order would need R well above w g(m), which is rare enough that testing
+  // for it cost more than it saved (measured on the M = 1000 benchmark).
+  int first_order = 0;
+};
+
+const std::array<Ellipse, kEllipseRhos.size()>& Ellipses() {
+  static const std::array<Ellipse, kEllipseRhos.size()> table = [] {
+    std::array<Ellipse, kEllipseRhos.size()> out{};
+    for (std::size_t k = 0; k < kEllipseRhos.size(); ++k) {
+      const double rho = kEllipseRhos[k];
+      Ellipse& e = out[k];
+      e.semi_a = 0.5 * (rho + 1.0 / rho);
+      e.semi_b = 0.5 * (rho - 1.0 / rho);
+      const double base = std::log(kQuadratureTolerance * (rho * rho - 1.0) * 15.0 / 64.0);
+      e.first_order = static_cast<int>(kGaussOrders.size());
+      for (int j = static_cast<int>(kGaussOrders.size()) - 1; j >= 0; --j) {
+        e.log_q_max[j] = base + 2.0 * kGaussOrders[j] * std::log(rho);
+        if (e.log_q_max[j] >= 0.0) e.first_order = j;
+      }
     }
-    return table;
+    return out;
   }();
-  if (++panels >= kQuadraturePanelBudget) return value;
-  for (const Ellipse& e : kEllipses) {
-    const double x_lo = m - w * e.semi_a;
-    const double x0 = x_lo > 0.0 ? x_lo : 0.0;  // m + w a > 0 always
+  return table;
+}
+
+// ln upper bound of ln r for r >= 1: r - 1 up to r = 2 (within 0.31 of ln r
+// there), std::log above.
+double LogUpperBound(double r) { return r <= 2.0 ? r - 1.0 : std::log(r); }
+
+// A lower bound of ln(value / (w g(m))) >= 0 for the panel [m - w, m + w],
+// 0 <= m - w (absolute positions). With tau = m + t, |t| <= w:
+//   tau^2 - lo^2 <= m^2 - lo^2 + 2 m t + w^2  and  h^2 + tau^2 <= h^2 + (m + w)^2,
+// so g(tau) >= g(m) e^{-w^2/2} e^{-m t} (h^2 + m^2) / (h^2 + (m + w)^2) and,
+// integrating e^{-m t} over [-w, w] to w 2 sinh(x) / x with x = m w,
+//   ln(value / (w g(m))) >= psi(x) - w^2/2 - ln((h^2 + (m + w)^2) / (h^2 + m^2)),
+// psi(x) = ln(2 sinh(x) / x) >= ln 2, and for x >= 1
+//   psi(x) = x - ln x + ln(1 - e^{-2x}) >= x - (x - 1)/sqrt(x) - 0.1455
+// (ln x <= (x - 1)/sqrt(x) for x >= 1, ln(1 - e^{-2}) = -0.14541...).
+// The panel's value is also >= w g(m) itself (g decreases), hence the max.
+double LogValueOverMidpoint(double h2, double m, double w) {
+  constexpr double kLn2 = 0.69314718055994531;
+  const double x = m * w;
+  const double psi = x >= 1.0 ? x - (x - 1.0) / std::sqrt(x) - 0.1455 : kLn2;
+  const double b = m + w;
+  const double denominator_growth = LogUpperBound((h2 + b * b) / (h2 + m * m));
+  return std::max(0.0, psi - 0.5 * w * w - denominator_growth);
+}
+
+// One beyond-edge integral \int_0^length g(lo + d) dd: its integrand's
+// parameters, the panels used so far, and once it has been bisected
+// log_share = ln(L / length), with L <= the integral (see ShareOfBudget).
+struct BeyondEdgeIntegral {
+  double h2 = 0.0, lo = 0.0, length = 0.0;
+  int panels = 0;
+  bool has_share = false;
+  double log_share = 0.0;
+};
+
+// ln(L / length) for L = delta g(lo + delta) <= \int_0^delta g(lo + d) dd
+// <= the integral (g decreases), delta = min(length, 1 / (1 + lo), h): about
+// where g has fallen by e (its decay rate is lo + O(1), and h is the width of
+// its peak when lo is small), so L is within a factor of a few of the
+// integral.
+double ShareOfBudget(const BeyondEdgeIntegral& integral) {
+  const double h = std::sqrt(integral.h2), lo = integral.lo;
+  const double delta = std::min({integral.length, 1.0 / (1.0 + lo), h});
+  const double tau = lo + delta;
+  return std::log(delta / integral.length) - 0.5 * delta * (delta + 2.0 * lo) -
+         std::log(integral.h2 + tau * tau);
+}
+
+// Index into kGaussOrders of the smallest order that certifies the panel
+// [m - w, m + w] (see above), or -1 when none does. The panel is given by its
+// offset from lo: m = lo + m_offset. A sub-panel of a bisected integral is
+// certified to half the tolerance, relative to the larger of its own lower
+// bound and w / length of the integral's lower bound L (w the half-width,
+// so these shares add up to L / 2): the sum of the panels' errors is then at
+// most (tolerance / 2)(integral + L / 2), within the tolerance. An integral
+// of one panel is certified to the tolerance relative to that panel's lower
+// bound.
+int CertifiedGaussOrder(const BeyondEdgeIntegral& integral, double m_offset, double w) {
+  constexpr double kLn2 = 0.69314718055994531;
+  const double h2 = integral.h2, lo = integral.lo;
+  const double m = lo + m_offset;
+  const double hm2 = h2 + m * m;
+  // ln(reference / (w g(m))), reference the value the error is relative to.
+  double gain = LogValueOverMidpoint(h2, m, w);
+  double slack = 0.0;
+  if (integral.has_share) {
+    // ln(w exp(log_share) / (w g(m))), ln g(m) = -m_offset (m_offset + 2 lo) / 2 - ln(h^2 + m^2).
+    gain =
+        std::max(gain, integral.log_share + 0.5 * m_offset * (m_offset + 2.0 * lo) + std::log(hm2));
+    slack = kLn2;
+  }
+  int best = static_cast<int>(kGaussOrders.size());
+  for (const Ellipse& e : Ellipses()) {
+    if (best <= e.first_order) break;  // no smaller rho tries a lower order
+    const double reach_left = w * e.semi_a;
+    // m - X0 and m + X0, with X0 = max(m - w a, 0) (m + w a > 0 always).
+    const double m_minus_x0 = std::min(reach_left, m);
+    const double m_plus_x0 = 2.0 * m - m_minus_x0;
+    const double x0 = m - m_minus_x0;
     const double y2 = (w * e.semi_b) * (w * e.semi_b);
     const double denominator = h2 + x0 * x0 - y2;
-    if (!(denominator > 0.0)) continue;  // a pole +-ih may be inside
-    const double max_g = std::exp(-0.5 * ((x0 - lo) * (x0 + lo) - y2)) / denominator;
-    if (w * e.factor * max_g <= kQuadratureTolerance * value) return value;
+    if (!(denominator > 0.0)) continue;                         // a pole +-ih may be inside
+    const double log_ratio = LogUpperBound(hm2 / denominator);  // ratio >= 1
+    const double log_q = 0.5 * (m_minus_x0 * m_plus_x0 + y2) + log_ratio - gain + slack;
+    for (int j = e.first_order; j < best; ++j) {
+      if (log_q <= e.log_q_max[j]) {
+        best = j;
+        break;
+      }
+    }
   }
-  return BeyondEdgeQuadrature(h2, lo, a, m, panels) + BeyondEdgeQuadrature(h2, lo, m, b, panels);
+  return best < static_cast<int>(kGaussOrders.size()) ? best : -1;
+}
+
+// \int g over the panel [lo + a, lo + b], 0 <= a < b. The nodes are formed
+// as offsets d = tau - lo, so that tau^2 - lo^2 = d (d + 2 lo) carries the
+// rounding of d (relative) and not that of tau (relative to lo, which would
+// perturb exp(-(tau^2 - lo^2)/2) by ~lo^2 eps).
+double BeyondEdgeQuadrature(BeyondEdgeIntegral& integral, double a, double b) {
+  const double m = 0.5 * (a + b), w = 0.5 * (b - a);
+  int order = CertifiedGaussOrder(integral, m, w);
+  if (++integral.panels >= kQuadraturePanelBudget) {
+    order = static_cast<int>(kGaussOrders.size()) - 1;
+  }
+  if (order < 0) {
+    if (!integral.has_share) {
+      integral.log_share = ShareOfBudget(integral);
+      integral.has_share = true;
+    }
+    return BeyondEdgeQuadrature(integral, a, m) + BeyondEdgeQuadrature(integral, m, b);
+  }
+  const double h2_lo2 = integral.h2 + integral.lo * integral.lo, two_lo = 2.0 * integral.lo;
+  auto g = [&](double d) {
+    const double d2 = d * (d + two_lo);  // tau^2 - lo^2
+    return std::exp(-0.5 * d2) / (h2_lo2 + d2);
+  };
+  const GaussRule& rule = GaussRules()[order];
+  double value = g(m) * rule.w[0];
+  for (int i = 1; i < rule.half; ++i) {
+    value += (g(m + w * rule.x[i]) + g(m - w * rule.x[i])) * rule.w[i];
+  }
+  return w * value;
 }
 
 // B(h, tau_a, tau_b) = T(h, tau_b/h) - T(h, tau_a/h), h > 0, tau_a < tau_b.
@@ -244,9 +414,11 @@ double BeyondEdgeMass(double h, double tau_a, double tau_b) {
   // d = min(40 / lo, 9) g is below e^{-40} of its value at lo: the interval
   // is capped there (the cut-off part is < 1e-17 of the total).
   const double reach = lo > 40.0 / 9.0 ? 40.0 / lo : 9.0;
-  const double upper = std::min(hi, lo + reach);
-  int panels = 0;
-  return scale * BeyondEdgeQuadrature(h * h, lo, lo, upper, panels);
+  BeyondEdgeIntegral integral;
+  integral.h2 = h * h;
+  integral.lo = lo;
+  integral.length = std::min(hi - lo, reach);
+  return scale * BeyondEdgeQuadrature(integral, 0.0, integral.length);
 }
 
 // \int_{ta}^{tb} tau^k exp(-tau^2/2) dtau for k = 0, 1, 2.
@@ -309,14 +481,17 @@ TauIntegrals GaussTauIntegrals(double ta, double tb) {
     g.g0 = kSqrtHalfPi * (Erf(tb / kSqrt2) + Erf(-ta / kSqrt2));
   }
   // g1 = e^{-ta^2/2} - e^{-tb^2/2}, with the difference of squares formed as
-  // a product to avoid cancellation.
+  // a product to avoid cancellation. Each exp is evaluated once: the C
+  // library's exp may set errno, so the compiler does not merge repeated
+  // calls.
+  const double ea = std::exp(-0.5 * ta * ta), eb = std::exp(-0.5 * tb * tb);
   const double diff_sq = (tb - ta) * (tb + ta);  // tb^2 - ta^2
   if (diff_sq >= 0.0) {
-    g.g1 = std::exp(-0.5 * ta * ta) * -std::expm1(-0.5 * diff_sq);
+    g.g1 = ea * -std::expm1(-0.5 * diff_sq);
   } else {
-    g.g1 = -std::exp(-0.5 * tb * tb) * -std::expm1(0.5 * diff_sq);
+    g.g1 = -eb * -std::expm1(0.5 * diff_sq);
   }
-  g.g2 = ta * std::exp(-0.5 * ta * ta) - tb * std::exp(-0.5 * tb * tb) + g.g0;
+  g.g2 = ta * ea - tb * eb + g.g0;
   return g;
 }
 
