@@ -177,10 +177,11 @@ SitePairIntegrals GaussianSitePairIntegrals(const Points& polygon,
                                             const Vec2& p);
 
 // Largest shift condition number (internal::ShiftMoments) accepted before
-// the moments about a point are recomputed directly. The central moments
-// are accurate to about 4e-15 relative in the far regime (measured against
-// the long-double reference), so 32 keeps the shifted ones within ~1e-13.
-inline constexpr double kShiftConditionLimit = 32.0;
+// the moments about a point are recomputed directly. The shifted integrals
+// carry about kappa * 2e-15 relative error in the far regime (measured
+// against the long-double reference: 6.1e-12 at kappa = 2.9e3), so 200
+// keeps them within ~4e-13 of the 1e-12 contract.
+inline constexpr double kShiftConditionLimit = 200.0;
 // Largest d * max|z_k| (sigma units) for which the central route's vertex
 // rounding is accepted: 500 eps ~ 6e-14 relative.
 inline constexpr double kCentralRoundingLimit = 500.0;
