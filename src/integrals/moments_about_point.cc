@@ -28,22 +28,24 @@
 // subtracted: the result keeps the relative accuracy of its terms.
 //
 // Quadrature. The outer integral is split at every vertex xi (where the chord
-// bends) and into panels over which the exponent d xi + xi^2/2 grows by at
-// most kPanelEfolds and each chord end moves by at most kPanelChordMove;
-// each panel takes 15-point Gauss-Legendre. On such a panel the integrand is
-// entire, and on the Bernstein ellipse rho = 4 it grows by at most
-// e^{kPanelEfolds (rho + 1/rho) / 4} ~ 25 over its smallest value on the
-// panel times the chord factor's e^{(kPanelChordMove b_rho / 2)^2 / 2} ~ 2,
-// so the error bound w (64/15) M rho^-30 / (rho^2 - 1) is ~1e-16 of the
-// panel's value. The inner integral is closed-form (erf/erfc on the side of
-// the tail, and the recurrences below) unless the chord is short compared
-// with the Gaussian's local scale (hi - lo < min(1, 2 / |mid|)), where those
-// forms cancel; there 8-point Gauss-Legendre in the shifted variable is
-// exact to double rounding (the integrand e^{-mid x - x^2/2} has
-// |mid| (hi - lo) / 2 <= 1). The region where the exponent exceeds kCut is
-// dropped: there psi2 < e^{-kCut} times its value at q0, and kCut grows with
-// the polygon's size so that the dropped part stays below 1e-20 of the
-// result (see the derivation).
+// bends). A piece over which the exponent d xi + xi^2/2 grows by at most
+// kShortPieceEfolds and each chord end moves by at most kShortPieceChordMove
+// takes 8-point Gauss-Legendre whole; any other is cut into panels over which
+// the growth is at most kPanelEfolds and the move at most kPanelChordMove,
+// each taking 15 points. For the exponential factor e^{beta x} on the
+// reference panel [-1, 1] the n-point error is
+//   2^{2n+1} (n!)^4 / ((2n+1) ((2n)!)^3) beta^{2n} e^{beta xi}
+// relative: with beta = 0.75 (n = 8) about 2e-20 and with beta = 3 (n = 15)
+// about 2e-24; the chord ends move by at most a quarter or one sigma, where
+// e^{-eta^2/2} is just as smooth. The inner integral is closed-form
+// (erf/erfc on the side of the tail, and the recurrences below) unless the
+// chord is short compared with the Gaussian's local scale
+// (hi - lo < min(1, 2 / |mid|)), where those forms cancel; there 8-point
+// Gauss-Legendre in the shifted variable is exact to double rounding (the
+// integrand e^{-mid x - x^2/2} has |mid| (hi - lo) / 2 <= 1). The region
+// where the exponent exceeds the cut is dropped: there psi2 < e^{-cut} times
+// its value at q0, and the cut grows with the polygon's size so that the
+// dropped part stays below 1e-20 of the result (docs/derivations.md).
 #include <algorithm>
 #include <array>
 #include <boost/container/small_vector.hpp>
@@ -62,8 +64,11 @@ constexpr double kPi = boost::math::constants::pi<double>();
 constexpr double kSqrt2 = boost::math::constants::root_two<double>();
 constexpr double kSqrtHalfPi = 1.2533141373155002512;  // sqrt(pi / 2)
 
-constexpr double kPanelEfolds = 3.0;
+// Panels of the 15-point rule, and a piece that the 8-point rule takes whole.
+constexpr double kPanelEfolds = 6.0;
 constexpr double kPanelChordMove = 1.0;
+constexpr double kShortPieceEfolds = 1.5;
+constexpr double kShortPieceChordMove = 0.25;
 constexpr std::size_t kInline = 16;
 
 // Inner moments I_b = \int_lo^hi (eta - eta_c)^b e^{-eta^2/2} deta, b = 0..3.
@@ -234,9 +239,8 @@ std::optional<PolygonMoments> StandardMomentsAboutPoint(const Points& v_in,
   breaks.push_back(xi_end);
   std::sort(breaks.begin(), breaks.end());
 
-  using Gauss = boost::math::quadrature::gauss<double, 15>;
-  const auto& gx = Gauss::abscissa();
-  const auto& gw = Gauss::weights();
+  using Gauss15 = boost::math::quadrature::gauss<double, 15>;
+  using Gauss8 = boost::math::quadrature::gauss<double, 8>;
   // acc[a][b] = \int U^a W^b ..., a + b <= 3.
   std::array<std::array<double, 4>, 4> acc{};
   auto exponent = [d](double x) { return x * (d + 0.5 * x); };
@@ -248,10 +252,15 @@ std::optional<PolygonMoments> StandardMomentsAboutPoint(const Points& v_in,
     auto clip = [eta_cut](double y) { return std::clamp(y, -eta_cut, eta_cut); };
     const double move =
         std::max(std::abs(clip(lo_b) - clip(lo_a)), std::abs(clip(hi_b) - clip(hi_a)));
-    const int panels =
-        std::max(1,
-                 static_cast<int>(std::ceil(std::max((exponent(b) - exponent(a)) / kPanelEfolds,
-                                                     move / kPanelChordMove))));
+    const double growth = exponent(b) - exponent(a);
+    const bool short_piece = growth <= kShortPieceEfolds && move <= kShortPieceChordMove;
+    const double* gx = short_piece ? Gauss8::abscissa().data() : Gauss15::abscissa().data();
+    const double* gw = short_piece ? Gauss8::weights().data() : Gauss15::weights().data();
+    const std::size_t gn = short_piece ? Gauss8::abscissa().size() : Gauss15::abscissa().size();
+    const int panels = short_piece ? 1
+                                   : std::max(1,
+                                              static_cast<int>(std::ceil(std::max(
+                                                  growth / kPanelEfolds, move / kPanelChordMove))));
     const double step = (b - a) / panels;
     for (int pnl = 0; pnl < panels; ++pnl) {
       const double pa = a + pnl * step;
@@ -271,7 +280,7 @@ std::optional<PolygonMoments> StandardMomentsAboutPoint(const Points& v_in,
           upow *= u;
         }
       };
-      for (std::size_t i = 0; i < gx.size(); ++i) {
+      for (std::size_t i = 0; i < gn; ++i) {
         if (gx[i] == 0.0) {
           node(m, gw[i] * h);
         } else {
