@@ -87,29 +87,9 @@ PairIntegrals IntegratePair(const Points& cell,
   SitePairIntegrals pair = internal::SitePairFromCentral(central, r, kappa);
   const double scale = density.cov == nullptr ? density.sigma : std::sqrt(density.cov->lambda_min);
   if (internal::PreferMomentsAboutPoint(kappa, cell, s, scale)) {
-    // Coordinates relative to the cell's vertex nearest to s keep their
-    // relative precision (see moments_about_point.cc).
-    const Vec2 anchor = internal::NearestVertex(cell, s);
-    Points v(cell.size());
-    std::optional<PolygonMoments> about;
-    if (density.cov == nullptr) {
-      const double sg = density.sigma;
-      for (std::size_t k = 0; k < cell.size(); ++k) v[k] = (cell[k] - anchor) / sg;
-      about = internal::StandardMomentsAboutPoint(v, (s - anchor) / sg, (p - anchor) / sg);
-      if (about) {
-        about->m1 *= sg;
-        about->m2 *= sg * sg;
-        about->m3 *= sg * sg * sg;
-      }
-    } else {
-      for (std::size_t k = 0; k < cell.size(); ++k) {
-        v[k] = internal::Whiten(cell[k] - anchor, *density.cov);
-      }
-      about = internal::StandardMomentsAboutPoint(v,
-                                                  internal::Whiten(s - anchor, *density.cov),
-                                                  internal::Whiten(p - anchor, *density.cov));
-      if (about) about = internal::UnwhitenMoments(*about, *density.cov);
-    }
+    const std::optional<PolygonMoments> about =
+        density.cov == nullptr ? internal::IsotropicMomentsAboutPoint(cell, s, density.sigma, p)
+                               : internal::AnisotropicMomentsAboutPoint(cell, s, *density.cov, p);
     if (about) pair = internal::SitePairFromAbout(*about, r);
   }
   PairIntegrals out;

@@ -55,6 +55,7 @@
 #include <limits>
 #include <optional>
 
+#include "covgame/integrals/anisotropic_gaussian.h"
 #include "covgame/integrals/gaussian_moments.h"
 
 namespace covgame::internal {
@@ -391,19 +392,18 @@ SitePairIntegrals SitePairFromAbout(const PolygonMoments& n, const Vec2& r) {
 }  // namespace covgame::internal
 
 namespace covgame {
-namespace {
 
-// Moments about c of the isotropic Gaussian at s, in the nearest-point frame,
-// with coordinates relative to the cell's vertex nearest to s.
-std::optional<PolygonMoments> DirectAbout(const Points& polygon,
-                                          const Vec2& s,
-                                          double sigma,
-                                          const Vec2& c) {
-  const Vec2 anchor = internal::NearestVertex(polygon, s);
+namespace internal {
+
+std::optional<PolygonMoments> IsotropicMomentsAboutPoint(const Points& polygon,
+                                                         const Vec2& s,
+                                                         double sigma,
+                                                         const Vec2& c) {
+  const Vec2 anchor = NearestVertex(polygon, s);
   Points v(polygon.size());
   for (std::size_t k = 0; k < polygon.size(); ++k) v[k] = (polygon[k] - anchor) / sigma;
   std::optional<PolygonMoments> out =
-      internal::StandardMomentsAboutPoint(v, (s - anchor) / sigma, (c - anchor) / sigma);
+      StandardMomentsAboutPoint(v, (s - anchor) / sigma, (c - anchor) / sigma);
   if (out) {
     out->m1 *= sigma;
     out->m2 *= sigma * sigma;
@@ -412,7 +412,20 @@ std::optional<PolygonMoments> DirectAbout(const Points& polygon,
   return out;
 }
 
-}  // namespace
+std::optional<PolygonMoments> AnisotropicMomentsAboutPoint(const Points& polygon,
+                                                           const Vec2& s,
+                                                           const GaussianCovariance& cov,
+                                                           const Vec2& c) {
+  const Vec2 anchor = NearestVertex(polygon, s);
+  Points v(polygon.size());
+  for (std::size_t k = 0; k < polygon.size(); ++k) v[k] = Whiten(polygon[k] - anchor, cov);
+  std::optional<PolygonMoments> out =
+      StandardMomentsAboutPoint(v, Whiten(s - anchor, cov), Whiten(c - anchor, cov));
+  if (out) out = UnwhitenMoments(*out, cov);
+  return out;
+}
+
+}  // namespace internal
 
 PolygonMoments GaussianPolygonMomentsAbout(const Points& polygon,
                                            const Vec2& s,
@@ -422,7 +435,8 @@ PolygonMoments GaussianPolygonMomentsAbout(const Points& polygon,
   const PolygonMoments shifted =
       internal::ShiftMoments(GaussianPolygonMoments(polygon, s, sigma), c - s, kappa);
   if (kappa <= kShiftConditionLimit) return shifted;
-  const std::optional<PolygonMoments> direct = DirectAbout(polygon, s, sigma, c);
+  const std::optional<PolygonMoments> direct =
+      internal::IsotropicMomentsAboutPoint(polygon, s, sigma, c);
   return direct ? *direct : shifted;
 }
 
@@ -434,7 +448,8 @@ SitePairIntegrals GaussianSitePairIntegrals(const Points& polygon,
   const SitePairIntegrals central =
       internal::SitePairFromCentral(GaussianPolygonMoments(polygon, s, sigma), p - s, kappa);
   if (!internal::PreferMomentsAboutPoint(kappa, polygon, s, sigma)) return central;
-  const std::optional<PolygonMoments> direct = DirectAbout(polygon, s, sigma, p);
+  const std::optional<PolygonMoments> direct =
+      internal::IsotropicMomentsAboutPoint(polygon, s, sigma, p);
   return direct ? internal::SitePairFromAbout(*direct, p - s) : central;
 }
 

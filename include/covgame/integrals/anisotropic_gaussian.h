@@ -17,6 +17,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <optional>
 
 #include "covgame/geometry/types.h"
 #include "covgame/integrals/gaussian_moments.h"
@@ -85,6 +86,15 @@ Points WhitenPolygon(const Points& polygon, const Vec2& s, const GaussianCovaria
 // Moments over V from the standard moments K of psi2 over V' (the result of
 // GaussianPolygonMoments(V', 0, 1)).
 PolygonMoments UnwhitenMoments(const PolygonMoments& standard, const GaussianCovariance& cov);
+
+// Moments about c of the Gaussian with covariance `cov` at s, in the
+// nearest-point frame of the whitened polygon (StandardMomentsAboutPoint),
+// with coordinates relative to the vertex nearest to s; nullopt when s is
+// inside the polygon.
+std::optional<PolygonMoments> AnisotropicMomentsAboutPoint(const Points& polygon,
+                                                           const Vec2& s,
+                                                           const GaussianCovariance& cov,
+                                                           const Vec2& c);
 
 // Segment integrals along A -> B from the standard ones (sigma = 1, s = 0)
 // along L^{-1}(A - s) -> L^{-1}(B - s).

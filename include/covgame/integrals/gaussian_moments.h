@@ -118,6 +118,14 @@ std::optional<PolygonMoments> StandardMomentsAboutPoint(const Points& v,
 // covariance.
 bool PreferMomentsAboutPoint(double kappa, const Points& polygon, const Vec2& s, double scale);
 
+// Moments about c of the isotropic Gaussian at s, in the nearest-point frame
+// with coordinates relative to the vertex nearest to s; nullopt when s is
+// inside the polygon.
+std::optional<PolygonMoments> IsotropicMomentsAboutPoint(const Points& polygon,
+                                                         const Vec2& s,
+                                                         double sigma,
+                                                         const Vec2& c);
+
 // The vertex of `polygon` nearest to s (the anchor of the local coordinates
 // above: differences from it keep their relative precision).
 Vec2 NearestVertex(const Points& polygon, const Vec2& s);
