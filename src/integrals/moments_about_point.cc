@@ -32,15 +32,16 @@
 // kShortPieceEfolds and each chord end moves by at most kShortPieceChordMove
 // takes 8-point Gauss-Legendre whole; any other is cut into panels over which
 // the growth is at most kPanelEfolds and the move at most kPanelChordMove,
-// each taking 15 points. For the exponential factor e^{beta x} on the
-// reference panel [-1, 1] the n-point error is
+// each taking 15 points; a piece with growth <= kMediumPieceEfolds and move
+// <= kMediumPieceChordMove takes 11 points whole (beta = 2: about 3e-21). For the exponential
+// factor e^{beta x} on the reference panel [-1, 1] the n-point error is
 //   2^{2n+1} (n!)^4 / ((2n+1) ((2n)!)^3) beta^{2n} e^{beta xi}
 // relative: with beta = 0.75 (n = 8) about 2e-20 and with beta = 3 (n = 15)
 // about 2e-24; the chord ends move by at most a quarter or one sigma, where
 // e^{-eta^2/2} is just as smooth. The inner integral is closed-form
 // (erf/erfc on the side of the tail, and the recurrences below) unless the
-// chord is short compared with the Gaussian's local scale
-// (hi - lo < min(1, 2 / |mid|)), where those forms cancel; there 8-point
+// chord is short (hi - lo < min(kShortChord, kShortChordTail / |mid|)),
+// where those forms cancel; there 8-point
 // Gauss-Legendre in the shifted variable is exact to double rounding (the
 // integrand e^{-mid x - x^2/2} has |mid| (hi - lo) / 2 <= 1). The region
 // where the exponent exceeds the cut is dropped: there psi2 < e^{-cut} times
@@ -70,6 +71,14 @@ constexpr double kPanelEfolds = 6.0;
 constexpr double kPanelChordMove = 1.0;
 constexpr double kShortPieceEfolds = 1.5;
 constexpr double kShortPieceChordMove = 0.25;
+constexpr double kMediumPieceEfolds = 4.0;
+constexpr double kMediumPieceChordMove = 0.5;
+// Chords shorter than min(kShortChord, kShortChordTail / |mid|) take the
+// 8-point rule; longer ones the closed forms, whose recurrences lose at
+// most eps / len^3 (near the centre, len >= 1/4: 7e-15) or a factor
+// 1 / (1 - e^{-|mid| len}) (in a tail, |mid| len >= 1/2: 2.5).
+constexpr double kShortChord = 0.25;
+constexpr double kShortChordTail = 0.5;
 constexpr std::size_t kInline = 16;
 
 // Inner moments I_b = \int_lo^hi (eta - eta_c)^b e^{-eta^2/2} deta, b = 0..3.
@@ -77,7 +86,7 @@ std::array<double, 4> ChordMoments(double lo, double hi, double eta_c) {
   std::array<double, 4> out{};
   const double len = hi - lo;
   const double mid = 0.5 * (lo + hi);
-  if (len < std::min(1.0, 2.0 / std::max(1.0, std::abs(mid)))) {
+  if (len < std::min(kShortChord, kShortChordTail / std::abs(mid))) {
     using Gauss = boost::math::quadrature::gauss<double, 8>;
     const auto& x = Gauss::abscissa();
     const auto& w = Gauss::weights();
@@ -241,6 +250,7 @@ std::optional<PolygonMoments> StandardMomentsAboutPoint(const Points& v_in,
   std::sort(breaks.begin(), breaks.end());
 
   using Gauss15 = boost::math::quadrature::gauss<double, 15>;
+  using Gauss11 = boost::math::quadrature::gauss<double, 11>;
   using Gauss8 = boost::math::quadrature::gauss<double, 8>;
   // acc[a][b] = \int U^a W^b ..., a + b <= 3.
   std::array<std::array<double, 4>, 4> acc{};
@@ -255,13 +265,21 @@ std::optional<PolygonMoments> StandardMomentsAboutPoint(const Points& v_in,
         std::max(std::abs(clip(lo_b) - clip(lo_a)), std::abs(clip(hi_b) - clip(hi_a)));
     const double growth = exponent(b) - exponent(a);
     const bool short_piece = growth <= kShortPieceEfolds && move <= kShortPieceChordMove;
-    const double* gx = short_piece ? Gauss8::abscissa().data() : Gauss15::abscissa().data();
-    const double* gw = short_piece ? Gauss8::weights().data() : Gauss15::weights().data();
-    const std::size_t gn = short_piece ? Gauss8::abscissa().size() : Gauss15::abscissa().size();
-    const int panels = short_piece ? 1
-                                   : std::max(1,
-                                              static_cast<int>(std::ceil(std::max(
-                                                  growth / kPanelEfolds, move / kPanelChordMove))));
+    const bool medium_piece = growth <= kMediumPieceEfolds && move <= kMediumPieceChordMove;
+    const double* gx = short_piece    ? Gauss8::abscissa().data()
+                       : medium_piece ? Gauss11::abscissa().data()
+                                      : Gauss15::abscissa().data();
+    const double* gw = short_piece    ? Gauss8::weights().data()
+                       : medium_piece ? Gauss11::weights().data()
+                                      : Gauss15::weights().data();
+    const std::size_t gn = short_piece    ? Gauss8::abscissa().size()
+                           : medium_piece ? Gauss11::abscissa().size()
+                                          : Gauss15::abscissa().size();
+    const int panels = short_piece || medium_piece
+                           ? 1
+                           : std::max(1,
+                                      static_cast<int>(std::ceil(std::max(
+                                          growth / kPanelEfolds, move / kPanelChordMove))));
     const double step = (b - a) / panels;
     for (int pnl = 0; pnl < panels; ++pnl) {
       const double pa = a + pnl * step;
