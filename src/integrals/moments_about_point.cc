@@ -55,6 +55,7 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <utility>
 
 #include "covgame/integrals/anisotropic_gaussian.h"
 #include "covgame/integrals/gaussian_moments.h"
@@ -241,13 +242,30 @@ std::optional<PolygonMoments> StandardMomentsAboutPoint(const Points& v_in,
   const double xi_cut = -d + std::sqrt(d * d + 2.0 * cut);
   const double xi_end = std::min(xi_max, xi_cut);
 
-  boost::container::small_vector<double, kInline + 2> breaks;
+  boost::container::small_vector<double, 4 * kInline + 2> breaks;
   breaks.push_back(0.0);
   for (const Vec2& p : v) {
     if (p.x() > 0.0 && p.x() < xi_end) breaks.push_back(p.x());
   }
   breaks.push_back(xi_end);
   std::sort(breaks.begin(), breaks.end());
+  // Where a chord end crosses +-eta_cut its clipped value kinks: break there
+  // too, so that on every piece each clipped end is linear or constant.
+  {
+    const std::size_t count = breaks.size();
+    for (std::size_t k = 0; k + 1 < count; ++k) {
+      const double a = breaks[k], b = breaks[k + 1];
+      double lo_a, hi_a, lo_b, hi_b;
+      if (!(b > a) || !ChordAt(v, a, lo_a, hi_a) || !ChordAt(v, b, lo_b, hi_b)) continue;
+      for (const auto& [ya, yb] : {std::pair{lo_a, lo_b}, std::pair{hi_a, hi_b}}) {
+        for (double level : {-eta_cut, eta_cut}) {
+          if ((ya - level) * (yb - level) < 0.0)
+            breaks.push_back(a + (level - ya) / (yb - ya) * (b - a));
+        }
+      }
+    }
+    std::sort(breaks.begin(), breaks.end());
+  }
 
   using Gauss15 = boost::math::quadrature::gauss<double, 15>;
   using Gauss11 = boost::math::quadrature::gauss<double, 11>;

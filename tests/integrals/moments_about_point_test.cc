@@ -291,5 +291,24 @@ TEST(MomentsAboutPoint, PairIntegralsMatchReferenceAtEveryDistanceAndWidth) {
   }
 }
 
+// A Voronoi cell 260 sigma long and 2 sigma high whose nearest point to s
+// is a vertex, so that the frame is turned against the long edge and that
+// edge's chord end sweeps the whole Gaussian within 0.04 sigma of depth
+// (found by the scenario fuzz target through the cells' mass partition).
+TEST(MomentsAboutPoint, LongThinCellTurnedAgainstTheFrame) {
+  const Points cell = {Vec2(41.857142857143117, 0.0),
+                       Vec2(710.60000000000036, 0.0),
+                       Vec2(2860.0100000000007, 22.5),
+                       Vec2(45.071428571428442, 22.5)};
+  const Vec2 s(45.0, 45.0), p(54.0, 10.0);
+  const double sigma = 11.0;
+  const SitePairIntegrals got = GaussianSitePairIntegrals(cell, s, sigma, p);
+  const Quantities ref = Reference(cell, s, sigma, p);
+  EXPECT_LE(RelativeError(got.m, ref[0]), kExact) << "mass";
+  EXPECT_LE(RelativeError(got.first_p, ref[1], ref[2]), kExact) << "first moment about p";
+  EXPECT_LE(RelativeError(got.m_hat, ref[3]), kExact) << "weighted mass";
+  EXPECT_LE(RelativeError(got.first_s_hat, ref[4], ref[5]), kExact) << "weighted first moment";
+}
+
 }  // namespace
 }  // namespace covgame
