@@ -26,9 +26,24 @@ if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
   set(COVGAME_TOP_LEVEL ON)
 endif()
 
+# Precompiled headers for the library, the CLI and the tests: the heavy
+# headers (Eigen, CLI11, nlohmann/json, toml++, GoogleTest) are parsed once
+# per target instead of once per file, which shortens a clean build.
+option(COVGAME_PRECOMPILE_HEADERS "Precompile the common headers of the library, CLI and tests" ON)
+
 function(covgame_warnings target)
   if(COVGAME_TOP_LEVEL)
     target_compile_options(${target} PRIVATE -Wall -Wextra -Wshadow)
+  endif()
+  if(COVGAME_PRECOMPILE_HEADERS AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    # g++ 12 reports libstdc++'s own std::string operator+ as overflowing or
+    # overlapping (a known false positive of its -O2 flow analysis) once
+    # <string> comes from a precompiled header, where it no longer counts as
+    # a system header.
+    # -Winvalid-pch: say so when a precompiled header cannot be used, instead
+    # of silently parsing the headers again.
+    target_compile_options(${target} PRIVATE -Winvalid-pch -Wno-stringop-overflow -Wno-array-bounds
+                           -Wno-restrict)
   endif()
   if(COVGAME_SANITIZE OR COVGAME_BUILD_FUZZERS)
     # -fno-sanitize-recover: undefined behaviour aborts, so a test or a fuzz
@@ -55,6 +70,10 @@ foreach(group ${COVGAME_GROUPS} internal)
 endforeach()
 add_library(covgame ${COVGAME_LIB_SOURCES})
 add_library(covgame::covgame ALIAS covgame)
+if(COVGAME_PRECOMPILE_HEADERS)
+  target_precompile_headers(covgame PRIVATE <algorithm> <cmath> <filesystem> <functional>
+                            <optional> <string> <vector> <Eigen/Core>)
+endif()
 # Position-independent, so that shared objects (the Python module, a
 # consumer's plugin) can link the static library.
 set_target_properties(covgame PROPERTIES POSITION_INDEPENDENT_CODE ON)
@@ -75,6 +94,11 @@ target_link_libraries(covgame
   PUBLIC Eigen3::Eigen Boost::headers
   PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json nanoflann::nanoflann Threads::Threads)
 covgame_warnings(covgame)
+if(COVGAME_SANITIZE OR COVGAME_BUILD_FUZZERS)
+  # An instrumented static library needs the sanitizer runtimes wherever it
+  # is linked, so every target that links it (a consumer, too) links them.
+  target_link_options(covgame INTERFACE $<BUILD_INTERFACE:-fsanitize=address,undefined>)
+endif()
 
 # ---- optional MPI: `mpirun -np K covgame sweep ...` (src/experiments/sweep_mpi.cc) ----
 find_package(MPI COMPONENTS CXX QUIET)
@@ -95,6 +119,10 @@ set_target_properties(covgame_cli PROPERTIES OUTPUT_NAME covgame
 target_link_libraries(covgame_cli PRIVATE covgame::covgame CLI11::CLI11
                       nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
 covgame_warnings(covgame_cli)
+if(COVGAME_PRECOMPILE_HEADERS)
+  target_precompile_headers(covgame_cli PRIVATE <filesystem> <string> <vector> <CLI/CLI.hpp>
+                            <nlohmann/json.hpp> <covgame/io/scenario.h>)
+endif()
 target_compile_definitions(covgame_cli PRIVATE COVGAME_VERSION="${PROJECT_VERSION}")
 
 # ---- Python module covgame._covgame (python/; pybind11 + numpy) ----

@@ -16,10 +16,13 @@ cd "$(dirname "${BASH_SOURCE[0]}")/.."
 export LSAN_OPTIONS="suppressions=$PWD/tests/sanitizers/lsan.supp:print_suppressions=0"
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
-cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -gline-tables-only" -DCMAKE_CXX_COMPILER=clang++-14 \
-  -DCOVGAME_SANITIZE=ON -DCOVGAME_BUILD_FUZZERS=ON -DCOVGAME_BUILD_BENCHMARKS=OFF \
-  -DCOVGAME_PYTHON=OFF >/dev/null
+# The build goes through tests/package/subproject, a project that adds covgame
+# with add_subdirectory: so the subproject's consumer is built and run here
+# too (add_subdirectory_consumer), at no extra compile cost.
+cmake -S tests/package/subproject -B build-asan -G Ninja -DCOVGAME_SOURCE_DIR="$PWD" \
+  -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -gline-tables-only" \
+  -DCMAKE_CXX_COMPILER=clang++-14 -DCOVGAME_SANITIZE=ON -DCOVGAME_BUILD_FUZZERS=ON \
+  -DCOVGAME_BUILD_TESTS=ON -DCOVGAME_BUILD_BENCHMARKS=OFF -DCOVGAME_PYTHON=OFF >/dev/null
 cmake --build build-asan -j"${JOBS:-2}"
 # Excluded here, run below or by the gcc build:
 #  - sweep_mpi_matches_threads runs below with leak detection off: Open MPI

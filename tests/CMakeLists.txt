@@ -1,17 +1,38 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# The settings every module test shares; one precompiled header serves them
+# all, so they must agree on every flag.
+function(covgame_test_settings target)
+  target_link_libraries(${target} PRIVATE covgame::covgame GTest::gtest nlohmann_json::nlohmann_json)
+  # Tests may include internal helpers (src/internal) to test them directly.
+  target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
+  target_compile_definitions(${target} PRIVATE
+    COVGAME_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    COVGAME_CLI_PATH="$<TARGET_FILE:covgame_cli>")
+  covgame_warnings(${target})
+endfunction()
+
+# The headers most tests include, parsed once (about 5 s of each test's
+# compile; COVGAME_PRECOMPILE_HEADERS in the top-level CMakeLists.txt).
+if(COVGAME_PRECOMPILE_HEADERS)
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/test_pch.cc "// Owner of the tests' precompiled header.\n")
+  add_library(covgame_test_pch OBJECT ${CMAKE_CURRENT_BINARY_DIR}/test_pch.cc)
+  covgame_test_settings(covgame_test_pch)
+  target_precompile_headers(covgame_test_pch PRIVATE
+    <algorithm> <cmath> <filesystem> <fstream> <sstream> <string> <vector>
+    <gtest/gtest.h> <nlohmann/json.hpp> <Eigen/Core>
+    <covgame/game/game.h> <covgame/io/scenario.h> <covgame/dynamics/simulation.h>)
+endif()
+
 # One line per module test: covgame_test(name file) builds tests/<group>/name.cc.
 function(covgame_test name file)
   add_executable(${name} ${file})
-  target_link_libraries(${name} PRIVATE covgame::covgame GTest::gtest GTest::gtest_main
-                        nlohmann_json::nlohmann_json)
-  # Tests may include internal helpers (src/internal) to test them directly.
-  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
-  target_compile_definitions(${name} PRIVATE
-    COVGAME_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    COVGAME_CLI_PATH="$<TARGET_FILE:covgame_cli>")
-  covgame_warnings(${name})
+  covgame_test_settings(${name})
+  target_link_libraries(${name} PRIVATE GTest::gtest_main)
+  if(COVGAME_PRECOMPILE_HEADERS)
+    target_precompile_headers(${name} REUSE_FROM covgame_test_pch)
+  endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 

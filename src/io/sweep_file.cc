@@ -164,9 +164,6 @@ void Flatten(const toml::table& table,
 }
 
 bool IsCountKey(const std::string& key) { return key == kAgentsCount || key == kAdversariesCount; }
-bool IsCovarianceShapeKey(const std::string& key) {
-  return key == kCovarianceAngle || key == kCovarianceAspect;
-}
 
 // A swept or fixed value (a TOML number as text) of a covariance shape key.
 double ShapeValue(const std::string& key, const std::string& text) {

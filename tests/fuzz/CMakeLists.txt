@@ -16,6 +16,8 @@ foreach(fuzzer_file ${COVGAME_FUZZERS})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
   covgame_warnings(${name})
   target_link_options(${name} PRIVATE -fsanitize=fuzzer)
-  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/fuzz)
+  # In the top-level build tree, so that scripts/fuzz.sh finds them also when
+  # covgame is a subproject (the sanitizer job builds it that way).
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz)
   add_dependencies(fuzzers ${name})
 endforeach()

@@ -4,9 +4,10 @@
 #     (tests/package/consumer) finds it with find_package(covgame 0.1),
 #     builds and runs;
 #  2. a project that adds covgame with add_subdirectory configures without
-#     covgame's tests and benchmarks and gets the covgame::covgame target
-#     (configured only: building the library a second time would double the
-#     test time, and step 1 already links and runs the same consumer code).
+#     covgame's tests and benchmarks and gets the covgame::covgame target.
+#     Configured only here, since building the library a second time would
+#     double the build; the sanitizer job (scripts/sanitize.sh) builds its
+#     whole tree through the same project and runs its consumer there.
 # Usage: package_test.sh BUILD_DIR SOURCE_DIR
 set -euo pipefail
 build=$(realpath "$1")
