@@ -74,6 +74,26 @@ PairIntegrals IntegratePair(const Points& cell,
                             const AdversaryDensity& density,
                             int j,
                             internal::EdgeTermSource& source) {
+  const Vec2 r = p - s;
+  PairIntegrals out;
+  out.j = j;
+  auto take = [&out](const SitePairIntegrals& pair) {
+    out.m = pair.m;
+    out.first_p = pair.first_p;
+    out.m_hat = pair.m_hat;
+    out.first_s_hat = pair.first_s_hat;
+    return out;
+  };
+  // A pair whose shift is predicted ill-conditioned goes straight to the
+  // direct route (exact for any s outside the cell), saving the central
+  // moments it would discard; it returns nullopt when s is inside.
+  if (density.cov == nullptr &&
+      internal::PredictedShiftCondition(cell, s, p) > kShiftConditionLimit) {
+    if (const std::optional<PolygonMoments> about =
+            internal::IsotropicMomentsAboutPoint(cell, s, density.sigma, p)) {
+      return take(internal::SitePairFromAbout(*about, r));
+    }
+  }
   const PolygonMoments central =
       density.cov == nullptr
           ? internal::GaussianPolygonMoments(cell, s, density.sigma, source)
@@ -82,7 +102,6 @@ PairIntegrals IntegratePair(const Points& cell,
   // conditioned, else from the moments about the site computed directly in
   // the nearest-point frame (moments_about_point.cc), so that every pair
   // keeps its relative accuracy however far s lies from the cell.
-  const Vec2 r = p - s;
   double kappa = 1.0;
   SitePairIntegrals pair = internal::SitePairFromCentral(central, r, kappa);
   const double scale = density.cov == nullptr ? density.sigma : std::sqrt(density.cov->lambda_min);
@@ -92,13 +111,7 @@ PairIntegrals IntegratePair(const Points& cell,
                                : internal::AnisotropicMomentsAboutPoint(cell, s, *density.cov, p);
     if (about) pair = internal::SitePairFromAbout(*about, r);
   }
-  PairIntegrals out;
-  out.j = j;
-  out.m = pair.m;
-  out.first_p = pair.first_p;
-  out.m_hat = pair.m_hat;
-  out.first_s_hat = pair.first_s_hat;
-  return out;
+  return take(pair);
 }
 
 // Shared edges. Two neighbouring cells list their common edge with bitwise

@@ -92,31 +92,34 @@ Points WhitenPolygon(const Points& polygon, const Vec2& s, const GaussianCovaria
   return z;
 }
 
-PolygonMoments UnwhitenMoments(const PolygonMoments& k, const GaussianCovariance& cov) {
-  const Eigen::Matrix2d& L = cov.chol;
+PolygonMoments MapMoments(const PolygonMoments& k, const Eigen::Matrix2d& A) {
   PolygonMoments out;
   out.m0 = k.m0;
-  out.m1 = L * k.m1;
-  out.m2 = L * k.m2 * L.transpose();
+  out.m1 = A * k.m1;
+  out.m2 = A * k.m2 * A.transpose();
   out.m2(1, 0) = out.m2(0, 1);  // exactly symmetric, as the isotropic moments are
-  // M_abc = sum_{d,e,f} L_ad L_be L_cf K_def; output index by the number of y's.
+  // M_abc = sum_{d,e,f} A_ad A_be A_cf K_def; output index by the number of y's.
   constexpr std::array<std::array<int, 3>, 4> kAxes = {
       {{0, 0, 0}, {0, 0, 1}, {0, 1, 1}, {1, 1, 1}}};
   for (int out_index = 0; out_index < 4; ++out_index) {
     const auto& [a, b, c] = kAxes[out_index];
     double sum = 0.0;
     for (int d = 0; d < 2; ++d) {
-      if (L(a, d) == 0.0) continue;
+      if (A(a, d) == 0.0) continue;
       for (int e = 0; e < 2; ++e) {
-        if (L(b, e) == 0.0) continue;
+        if (A(b, e) == 0.0) continue;
         for (int f = 0; f < 2; ++f) {
-          sum += L(a, d) * L(b, e) * L(c, f) * k.m3[ThirdIndex(d, e, f)];
+          sum += A(a, d) * A(b, e) * A(c, f) * k.m3[ThirdIndex(d, e, f)];
         }
       }
     }
     out.m3[out_index] = sum;
   }
   return out;
+}
+
+PolygonMoments UnwhitenMoments(const PolygonMoments& k, const GaussianCovariance& cov) {
+  return MapMoments(k, cov.chol);
 }
 
 SegmentIntegrals UnwhitenSegment(const SegmentIntegrals& standard,

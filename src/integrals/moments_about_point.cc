@@ -330,34 +330,15 @@ std::optional<PolygonMoments> StandardMomentsAboutPoint(const Points& v_in,
   for (auto& row : acc) {
     for (double& x : row) x *= scale;
   }
-  // Back to the frame of z: u = U n + W t.
-  const double nx = nrm.x(), ny = nrm.y(), tx = tan.x(), ty = tan.y();
-  out.m0 = acc[0][0];
-  out.m1 = Vec2(nx * acc[1][0] + tx * acc[0][1], ny * acc[1][0] + ty * acc[0][1]);
-  // Second order: u_i u_j = sum R_ia R_jb (U, W)_a (U, W)_b, R = [n t].
-  const Eigen::Matrix2d R = (Eigen::Matrix2d() << nx, tx, ny, ty).finished();
-  Eigen::Matrix2d s2;
-  s2 << acc[2][0], acc[1][1], acc[1][1], acc[0][2];
-  out.m2 = R * s2 * R.transpose();
-  out.m2(1, 0) = out.m2(0, 1);
-  // Third order, indexed by the number of y's (xxx, xxy, xyy, yyy).
-  auto s3 = [&](int i, int j, int k) {  // moment of (U,W)_i (U,W)_j (U,W)_k
-    const int w = i + j + k;            // number of W factors
-    return acc[3 - w][w];
-  };
-  constexpr std::array<std::array<int, 3>, 4> kAxes = {
-      {{0, 0, 0}, {0, 0, 1}, {0, 1, 1}, {1, 1, 1}}};
-  for (int o = 0; o < 4; ++o) {
-    const auto& [p, q, r] = kAxes[o];
-    double sum = 0.0;
-    for (int i = 0; i < 2; ++i) {
-      for (int j = 0; j < 2; ++j) {
-        for (int k = 0; k < 2; ++k) sum += R(p, i) * R(q, j) * R(r, k) * s3(i, j, k);
-      }
-    }
-    out.m3[o] = sum;
-  }
-  return out;
+  // Back to the frame of z: u = R (U, W) with R = [n t]; the accumulators,
+  // indexed [number of U factors][number of W factors], are the moments of
+  // (U, W).
+  PolygonMoments frame;
+  frame.m0 = acc[0][0];
+  frame.m1 = Vec2(acc[1][0], acc[0][1]);
+  frame.m2 << acc[2][0], acc[1][1], acc[1][1], acc[0][2];
+  frame.m3 = Eigen::Vector4d(acc[3][0], acc[2][1], acc[1][2], acc[0][3]);
+  return MapMoments(frame, (Eigen::Matrix2d() << nrm.x(), tan.x(), nrm.y(), tan.y()).finished());
 }
 
 PolygonMoments ShiftMoments(const PolygonMoments& m, const Vec2& r, double& kappa) {
@@ -401,6 +382,28 @@ bool PreferMomentsAboutPoint(double kappa, const Points& polygon, const Vec2& s,
     reach2 = std::max(reach2, r2);
   }
   return std::sqrt(nearest2 * reach2) > kCentralRoundingLimit * scale * scale;
+}
+
+double PredictedShiftCondition(const Points& polygon, const Vec2& s, const Vec2& p) {
+  const std::size_t n = polygon.size();
+  if (n == 0) return 1.0;
+  double nearest2 = std::numeric_limits<double>::infinity();
+  Vec2 q0 = polygon[0];
+  for (std::size_t k = 0; k < n; ++k) {
+    const Vec2& a = polygon[k];
+    const Vec2 e = polygon[(k + 1) % n] - a;
+    const double e2 = e.squaredNorm();
+    const double t = e2 > 0.0 ? std::clamp((s - a).dot(e) / e2, 0.0, 1.0) : 0.0;
+    const Vec2 q = a + t * e;
+    const double r2 = (q - s).squaredNorm();
+    if (r2 < nearest2) {
+      nearest2 = r2;
+      q0 = q;
+    }
+  }
+  const double near2 = (p - q0).squaredNorm();
+  const double far2 = (p - s).squaredNorm();
+  return near2 > 0.0 ? far2 / near2 : std::numeric_limits<double>::infinity();
 }
 
 SitePairIntegrals SitePairFromCentral(const PolygonMoments& m, const Vec2& r, double& kappa) {
@@ -480,6 +483,13 @@ SitePairIntegrals GaussianSitePairIntegrals(const Points& polygon,
                                             const Vec2& s,
                                             double sigma,
                                             const Vec2& p) {
+  // The same choice of route as the game's (game.cc, IntegratePair).
+  if (internal::PredictedShiftCondition(polygon, s, p) > kShiftConditionLimit) {
+    if (const std::optional<PolygonMoments> direct =
+            internal::IsotropicMomentsAboutPoint(polygon, s, sigma, p)) {
+      return internal::SitePairFromAbout(*direct, p - s);
+    }
+  }
   double kappa = 1.0;
   const SitePairIntegrals central =
       internal::SitePairFromCentral(GaussianPolygonMoments(polygon, s, sigma), p - s, kappa);

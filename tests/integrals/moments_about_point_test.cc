@@ -10,6 +10,7 @@
 #include <array>
 #include <boost/math/quadrature/gauss.hpp>
 #include <cmath>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -289,6 +290,32 @@ TEST(MomentsAboutPoint, PairIntegralsMatchReferenceAtEveryDistanceAndWidth) {
     EXPECT_LE(RelativeError(got.m_hat, ref[3]), kExact) << "weighted mass";
     EXPECT_LE(RelativeError(got.first_s_hat, ref[4], ref[5]), kExact) << "weighted first moment";
   }
+}
+
+// The direct route alone, for every centre outside the cell: it is exact to
+// kExact at any distance and width, so sending a pair to it without first
+// forming the central moments (the game does so when the pair is predicted
+// ill-conditioned, game.cc) changes the cost, never the accuracy.
+TEST(MomentsAboutPoint, DirectRouteAloneIsExactForEveryOutsideCentre) {
+  int checked = 0;
+  for (const Case& c : Cases()) {
+    if (c.distance <= 0.0) continue;  // s inside or on the cell: central route only
+    SCOPED_TRACE(Name(c));
+    const Points hex = Hexagon(c.width);
+    const Vec2 p(0.05 * c.width, -0.1 * c.width);
+    const Vec2 s = CentreFor(c, hex);
+    const std::optional<PolygonMoments> about =
+        internal::IsotropicMomentsAboutPoint(hex, s, 1.0, p);
+    ASSERT_TRUE(about.has_value());
+    const SitePairIntegrals got = internal::SitePairFromAbout(*about, p - s);
+    const Quantities ref = Reference(hex, s, 1.0, p);
+    EXPECT_LE(RelativeError(got.m, ref[0]), kExact) << "mass";
+    EXPECT_LE(RelativeError(got.first_p, ref[1], ref[2]), kExact) << "first moment about p";
+    EXPECT_LE(RelativeError(got.m_hat, ref[3]), kExact) << "weighted mass";
+    EXPECT_LE(RelativeError(got.first_s_hat, ref[4], ref[5]), kExact) << "weighted first moment";
+    ++checked;
+  }
+  EXPECT_EQ(checked, 6 * 9);  // six widths; seven distances beyond an edge, two beyond a vertex
 }
 
 // A Voronoi cell 260 sigma long and 2 sigma high whose nearest point to s

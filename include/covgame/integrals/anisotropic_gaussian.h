@@ -83,8 +83,14 @@ Vec2 Whiten(const Vec2& w, const GaussianCovariance& cov);
 // The whitened vertices L^{-1}(v - s) of a polygon.
 Points WhitenPolygon(const Points& polygon, const Vec2& s, const GaussianCovariance& cov);
 
+// The moments of u = A u' from the moments K of u' (the same density and
+// region, in coordinates u' = A^{-1} u): M0 = K0, M1 = A K1, M2 = A K2 A^T and
+// M_abc = sum A_ad A_be A_cf K_def. A rotation takes moments from a local
+// frame back to the plane; A = L unwhitens.
+PolygonMoments MapMoments(const PolygonMoments& standard, const Eigen::Matrix2d& A);
+
 // Moments over V from the standard moments K of psi2 over V' (the result of
-// GaussianPolygonMoments(V', 0, 1)).
+// GaussianPolygonMoments(V', 0, 1)): MapMoments(K, L).
 PolygonMoments UnwhitenMoments(const PolygonMoments& standard, const GaussianCovariance& cov);
 
 // Moments about c of the Gaussian with covariance `cov` at s, in the

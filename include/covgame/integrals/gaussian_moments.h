@@ -118,6 +118,16 @@ std::optional<PolygonMoments> StandardMomentsAboutPoint(const Points& v,
 // covariance.
 bool PreferMomentsAboutPoint(double kappa, const Points& polygon, const Vec2& s, double scale);
 
+// A prediction, from the geometry alone, of the shift condition number kappa
+// of the pair (polygon, s) for the site p: |p - s|^2 / |p - q0|^2, with q0
+// the point of the polygon's boundary nearest to s. A Gaussian far from the
+// cell puts its mass within ~sigma^2 / d of q0, so that m_hat ~ |p - q0|^2 m
+// while the shift's terms are ~|p - s|^2 m. The game uses it only to choose
+// the cheaper route: a pair predicted above kShiftConditionLimit goes to the
+// direct route (exact for any centre outside the cell) without the central
+// moments first; any other pair still checks the measured kappa.
+double PredictedShiftCondition(const Points& polygon, const Vec2& s, const Vec2& p);
+
 // Moments about c of the isotropic Gaussian at s, in the nearest-point frame
 // with coordinates relative to the vertex nearest to s; nullopt when s is
 // inside the polygon.
