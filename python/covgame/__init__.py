@@ -38,6 +38,14 @@ __all__ = [
     "reduced_bifurcate",
     "sweep",
     "set_threads",
+    "delay_blocks",
+    "split_jacobian",
+    "characteristic_determinant",
+    "characteristic_roots",
+    "delay_scan",
+    "delay_chart",
+    "reduced_delay",
+    "reduced_characteristic",
     "EPSILON_CRITICAL",
 ]
 __version__ = "0.1.0"
@@ -126,12 +134,19 @@ class Scenario:
     domain = property(lambda self: self._core.domain, doc="(K, 2) vertices, counter-clockwise")
     agents = property(lambda self: self._core.agents, doc="(M, 2) initial agent positions")
     adversaries = property(lambda self: self._core.adversaries, doc="(N, 2) initial adversaries")
-    sigma = property(lambda self: self._core.sigma, doc="(N,) Gaussian widths sigma_j")
-    k_p = property(lambda self: self._core.k_p, doc="agents' gain")
-    k_s = property(lambda self: self._core.k_s, doc="adversaries' gain")
-    M = property(lambda self: self._core.M)
-    N = property(lambda self: self._core.N)
-    simulation = property(lambda self: self._core.simulation, doc="simulation options")
+    sigma = property(lambda self: self._core.sigma, doc="(N,) Gaussian widths sigma_j (eq. phij)")
+    k_p = property(lambda self: self._core.k_p, doc="agents' gain k_p (eq. up)")
+    k_s = property(lambda self: self._core.k_s, doc="adversaries' gain k_s (eq. us)")
+    covariance = property(
+        lambda self: self._core.covariance,
+        doc="(N, 2, 2) full covariances Sigma_j (eq. phij), or None when Sigma_j = sigma_j^2 I",
+    )
+    M = property(lambda self: self._core.M, doc="number of agents M")
+    N = property(lambda self: self._core.N, doc="number of adversaries N")
+    simulation = property(
+        lambda self: self._core.simulation,
+        doc="simulation options (t_end, output_dt, rtol, atol, converge_tol, tau_p, tau_s)",
+    )
 
     def __repr__(self) -> str:
         source = self._path or "arrays"
@@ -139,7 +154,13 @@ class Scenario:
 
 
 def load_scenario(path: str, overrides: Optional[Mapping[str, Any]] = None) -> Scenario:
-    """Parses and validates a scenario file (TOML), with optional overrides."""
+    """Parses and validates a scenario file (TOML), with optional overrides.
+
+    The scenario fixes the game of the paper: the domain Omega, the agents p_i
+    and adversaries s_j, the Gaussians phi_j of width sigma_j or covariance
+    Sigma_j (eq. phij), the gains k_p, k_s (eqs. up, us) and the optional
+    delays ``agents.delay`` (tau_p) and ``adversaries.delay`` (tau_s).
+    """
     pairs = [(k, _value_text(v)) for k, v in (overrides or {}).items()]
     return Scenario(_path=str(path), _overrides=pairs)
 
@@ -147,11 +168,12 @@ def load_scenario(path: str, overrides: Optional[Mapping[str, Any]] = None) -> S
 def evaluate(scenario: Scenario, P: Any = None, S: Any = None) -> "_covgame.Evaluation":
     """The game at a state (default: the scenario's initial one).
 
-    Returns H (eq. H), masses m_i, centroids c^p_i, weighted_masses
+    Returns H (eq. H) over the clipped Voronoi cells (eq. Voronoi), masses m_i, centroids c^p_i, weighted_masses
     sum_i m_hat_ij, adversary_centroids c^s_j, velocity_p/velocity_s
     (eqs. up, us), grad_H_p/grad_H_s, lyapunov_ratio (eq. gammac, corrected),
     cells (a list of (k, 2) vertex arrays) and json (the text ``covgame eval``
-    prints). Read them as ``game["H"]`` or ``game.H``; ``game.to_dict()``
+    prints; with full covariances Sigma_j each adversary also has its
+    "covariance"). Read them as ``game["H"]`` or ``game.H``; ``game.to_dict()``
     gives a dict. Arrays are made when a field is read, so an evaluation
     costs little more than the library call.
     """
@@ -159,22 +181,42 @@ def evaluate(scenario: Scenario, P: Any = None, S: Any = None) -> "_covgame.Eval
 
 
 def field(scenario: Scenario, x: Any) -> np.ndarray:
-    """f(x) for x = [p_1; ...; p_M; s_1; ...; s_N] (shape (2M + 2N,))."""
+    """The closed-loop field f(x) = [k_p (C^p - P); k_s (C^s - S)] (eqs. up, us).
+
+    x = [p_1; ...; p_M; s_1; ...; s_N], shape (2M + 2N,); so is the result.
+    """
     return _covgame.field(scenario._core, np.asarray(x, dtype=float))
 
 
 def jacobian(scenario: Scenario, x: Any) -> np.ndarray:
-    """df/dx (analytic), shape (2M + 2N, 2M + 2N)."""
+    """df/dx of the field (eqs. up, us), analytic, shape (2M + 2N, 2M + 2N).
+
+    The paper's Appendix B (appendixB), re-derived in
+    docs/derivations-jacobian.md; for the 1-D game it reduces to eqs.
+    Jacobian1, Jacobian2.
+    """
     return _covgame.jacobian(scenario._core, np.asarray(x, dtype=float))
 
 
 def hessian(scenario: Scenario, x: Any) -> np.ndarray:
-    """d^2 H / dx^2 (analytic), shape (2M + 2N, 2M + 2N)."""
+    """d^2 H / dx^2 of the payoff (eq. H), analytic, shape (2M + 2N, 2M + 2N).
+
+    The paper's eq. hessian (Appendix C), re-derived in
+    docs/derivations-jacobian.md.
+    """
     return _covgame.hessian(scenario._core, np.asarray(x, dtype=float))
 
 
 def simulate(scenario: Scenario, P: Any = None, S: Any = None, detect_cycles: bool = True) -> dict:
-    """Integrates the dynamics (Dormand-Prince 5(4), the scenario's tolerances).
+    """Integrates the dynamics x' = f(x) (eqs. up, us; eq. 2d).
+
+    Dormand-Prince 5(4) at the scenario's tolerances. With the scenario's
+    delays tau_p, tau_s > 0 (``agents.delay``, ``adversaries.delay``) it
+    integrates the delayed game p_i' = k_p (c^p_i(P(t), S(t - tau_p)) - p_i),
+    s_j' = k_s (c^s_j(P(t - tau_s), S(t)) - s_j) by the method of steps with
+    dense output, from the constant initial history (docs/derivations.md,
+    "Delayed information"); e.g. ``simulate(sc.with_({"agents.delay": 0.5}))``.
+    lyapunov_ratio is eq. gammac without its missing factor 2.
 
     Returns t (T,), P (T, M, 2), S (T, N, 2), H (T,), lyapunov_ratio (T,),
     status ("converged", "periodic", "t_end", "failed"), reason, cycle
@@ -194,6 +236,11 @@ def analyze(
 ) -> dict:
     """Equilibrium (simulation + Newton), Nash class, eigenvalue loci in gamma.
 
+    The equilibrium f(x) = 0 (eq. equilibrium), the local Nash test on the
+    Hessian blocks H_pp, H_ss (eq. "Nash condition"), and the Jacobian's
+    eigenvalues (eq. eigenvalues) along gamma = k_p / k_s with their Hopf
+    crossings (proposition "imaginary roots").
+
     Returns newton_status, P/S at the equilibrium, nash (class and the
     eigenvalues of H_pp and H_ss), eigenvalues at the scenario's gamma,
     stable, loci_gamma (G,), loci_eigenvalues (G, 2M + 2N) complex, crossings
@@ -204,14 +251,24 @@ def analyze(
 
 
 def reduced(a: float, b: float, sigma: float, k_p: float = 1.0, k_s: float = 1.0) -> dict:
-    """Closed forms of the 1-D game at its midpoint (paper Section 4)."""
+    """Closed forms of the 1-D game at its midpoint (paper Section 4).
+
+    epsilon = (b - a) / (2 sigma), mu_0, mu_2, mu_4 (eqs. muk, mu2, mu4), the
+    Hessian (eq. HessianH2), the Jacobian (eqs. Jacobian1, Jacobian2), its
+    trace and determinant (eqs. trJ, detJ), gamma_hopf = mu4/mu2 - 1
+    (corrected; docs/derivations.md section 6) and the local Nash flag.
+    """
     return _covgame.reduced(a, b, sigma, k_p, k_s)
 
 
 def reduced_evaluate(
     a: float, b: float, sigma: float, k_p: float, k_s: float, p: float, s: float
 ) -> dict:
-    """The 1-D game's quantities at any (p, s): H, centroids, field, Jacobian, Hessian."""
+    """The 1-D game's quantities at any (p, s).
+
+    H (eq. H2d), the masses and centroids, the field (eq. 2d), the gradient
+    (eq. gradH2d1), the Jacobian and the Hessian (eq. HessianH).
+    """
     return _covgame.reduced_evaluate(a, b, sigma, k_p, k_s, p, s)
 
 
@@ -233,6 +290,9 @@ def bifurcate(
     cycle_rtol: float = 1e-9,
 ) -> dict:
     """Bifurcation diagram in gamma = k_p / k_s (as ``covgame bifurcate SCENARIO``).
+
+    Equilibria are eq. equilibrium, eigenvalues eq. eigenvalues, Hopf points
+    proposition "imaginary roots".
 
     The equilibrium (simulation + Newton), its eigenvalues along a log-spaced
     gamma grid, the Hopf points (gamma_H, omega, first Lyapunov coefficient
@@ -292,6 +352,8 @@ def _column(values: list) -> Any:
 def sweep(path: str, out: Optional[str] = None, resume: bool = False) -> dict:
     """Runs a sweep file (as ``covgame sweep PATH --out OUT``) on the thread pool.
 
+    Each run simulates the dynamics (eqs. up, us) of one scenario of the grid.
+
     Writes OUT/results.csv (a temporary directory when ``out`` is None) and
     returns total/skipped/completed, wall_seconds, directory, and columns:
     the results table by column name, numeric columns as float arrays.
@@ -306,5 +368,172 @@ def sweep(path: str, out: Optional[str] = None, resume: bool = False) -> dict:
 
 
 def set_threads(count: int) -> None:
-    """Threads for the Voronoi partition and sweeps (0: the default, COVGAME_THREADS)."""
+    """Threads for the Voronoi partition (eq. Voronoi) and sweeps (0: the default, COVGAME_THREADS)."""
     _covgame.set_threads(count)
+
+
+# ---- delayed information (docs/delay.md; docs/derivations.md, "Delayed information") ----
+
+
+def _flat_state(scenario: Scenario, x: Any) -> np.ndarray:
+    """x as a flat float array; None: the scenario's initial state."""
+    if x is None:
+        return np.concatenate([scenario.agents.ravel(), scenario.adversaries.ravel()])
+    return np.asarray(x, dtype=float)
+
+
+def _range(name: str, values: Sequence[float]) -> tuple[float, float]:
+    if len(values) != 2:
+        raise ValueError(f"{name}: need (lo, hi), got {len(values)} values")
+    return float(values[0]), float(values[1])
+
+
+def delay_blocks(scenario: Scenario, x: Any = None, gamma: Optional[float] = None) -> tuple:
+    """(A0, Ap, As): the Jacobian at x split by which state each block reads late.
+
+    With J = df/dx = [[J_pp, J_ps], [J_sp, J_ss]] (eqs. up, us; Appendix B):
+    A0 = [[J_pp, 0], [0, J_ss]], Ap = [[0, J_ps], [0, 0]] (the agents read
+    the adversaries tau_p late), As = [[0, 0], [J_sp, 0]] (the adversaries
+    read the agents tau_s late), so A0 + Ap + As = J. x defaults to the
+    scenario's initial state (use an equilibrium, e.g. from
+    :func:`delay_scan`); ``gamma`` sets k_p = gamma k_s.
+    """
+    return _covgame.delay_blocks(
+        scenario._core, _flat_state(scenario, x), 0.0 if gamma is None else float(gamma)
+    )
+
+
+def split_jacobian(J: Any, agent_dims: int) -> tuple:
+    """(A0, Ap, As) of a Jacobian whose first ``agent_dims`` coordinates are the agents'.
+
+    agent_dims is 2M for the 2-D game and 1 for the 1-D game (whose Jacobian,
+    eqs. Jacobian1, Jacobian2, is ``reduced(...)["jacobian"]``).
+    """
+    return _covgame.split_jacobian(np.asarray(J, dtype=float), int(agent_dims))
+
+
+def characteristic_determinant(
+    blocks: Sequence[Any], tau_p: float, tau_s: float, lam: complex
+) -> complex:
+    """det Delta(lambda), Delta(lambda) = lambda I - A0 - Ap e^(-lambda tau_p) - As e^(-lambda tau_s).
+
+    The characteristic function of the delayed linearisation (the delayed
+    form of eq. eigenvalues); ``blocks`` is (A0, Ap, As).
+    """
+    A0, Ap, As = (np.asarray(b, dtype=float) for b in blocks)
+    return _covgame.characteristic_determinant(A0, Ap, As, float(tau_p), float(tau_s), complex(lam))
+
+
+def characteristic_roots(
+    blocks: Sequence[Any],
+    tau_p: float = 0.0,
+    tau_s: float = 0.0,
+    count: int = 6,
+    chebyshev_degree: int = 20,
+) -> dict:
+    """The rightmost roots of det Delta(lambda) = 0 at delays (tau_p, tau_s).
+
+    ``blocks`` is (A0, Ap, As) from :func:`delay_blocks` or
+    :func:`split_jacobian`. Method: pseudospectral collocation of the
+    infinitesimal generator (Breda, Maset and Vermiglio) at Chebyshev degree
+    ``chebyshev_degree``, then Newton on det Delta to a relative step of
+    1e-12. Returns roots (K,) complex (Im >= 0, by decreasing real part, only
+    those where Newton converged), generator_estimate (K,), newton_step (K,),
+    converged (K,) bool, tau_p and tau_s. The roots depend on tau_p + tau_s
+    alone (docs/derivations.md, "Delayed information"). The equilibrium is
+    stable iff roots[0].real < 0.
+    """
+    A0, Ap, As = (np.asarray(b, dtype=float) for b in blocks)
+    return _covgame.characteristic_roots(
+        A0, Ap, As, float(tau_p), float(tau_s), int(count), int(chebyshev_degree)
+    )
+
+
+def delay_scan(
+    scenario: Scenario,
+    tau: Sequence[float] = (0.0, 5.0),
+    points: int = 101,
+    P: Any = None,
+    S: Any = None,
+    count: int = 6,
+    chebyshev_degree: int = 20,
+) -> dict:
+    """Stability of the equilibrium versus the total delay tau = tau_p + tau_s.
+
+    As ``covgame analyze SCENARIO --delay-range LO:HI --delay-points N``: the
+    equilibrium f(x) = 0 (eq. equilibrium), found by the undelayed dynamics
+    and Newton from the scenario's state (or P, S), then the rightmost
+    characteristic roots (see :func:`characteristic_roots`) at ``points``
+    delays evenly spaced over ``tau`` = (lo, hi), and every sign change of
+    the rightmost real part, located by bisection to 1e-10 (1 + tau).
+
+    Returns P, S (the equilibrium), blocks (A0, Ap, As there), tau (T,),
+    roots (T, K) complex (NaN where fewer than K roots converged),
+    root_count (T,), crossings (list of dicts: tau, omega, destabilising),
+    tau_now / re_now / stable_now (at the scenario's own total delay), and
+    csv: the text of the CLI's delay_loci.csv, byte for byte. ValueError
+    when no equilibrium is found. Ctrl-C raises KeyboardInterrupt.
+    """
+    lo, hi = _range("tau", tau)
+    return _covgame.delay_scan(
+        scenario._core, P, S, lo, hi, int(points), int(count), int(chebyshev_degree)
+    )
+
+
+def delay_chart(
+    scenario: Scenario,
+    gamma: Sequence[float],
+    tau: Sequence[float],
+    gamma_points: int = 16,
+    tau_points: int = 21,
+    P: Any = None,
+    S: Any = None,
+) -> dict:
+    """The (gamma, tau) stability chart (as ``covgame delay-chart SCENARIO``).
+
+    For each of ``gamma_points`` gains gamma = k_p / k_s evenly spaced over
+    ``gamma`` = (lo, hi) (k_s fixed; the equilibrium, eq. equilibrium, does
+    not depend on the gains), the critical total delay tau_p + tau_s at which
+    the equilibrium first loses stability: the first destabilising crossing
+    of the rightmost characteristic root over ``tau_points`` delays in
+    ``tau`` = (lo, hi), refined by bisection. At tau = 0 the boundary meets
+    the Hopf point gamma_H of :func:`analyze`.
+
+    Returns P, S, gamma (G,), re_without_delay (G,) (max Re lambda at tau =
+    0), critical_tau (G,) (inf: stable over the range; 0: unstable without
+    delay), omega (G,) (the crossing frequency; NaN without a crossing),
+    crossings (per gamma, a list of dicts) and csv: the CLI's
+    delay_chart.csv, byte for byte. Ctrl-C raises KeyboardInterrupt.
+    """
+    g_lo, g_hi = _range("gamma", gamma)
+    t_lo, t_hi = _range("tau", tau)
+    if int(gamma_points) < 2:
+        raise ValueError("gamma_points: give a count >= 2")
+    n = int(gamma_points)
+    # The CLI's grid: lo + (hi - lo) k / (n - 1), in that order of operations.
+    gammas = [g_lo + (g_hi - g_lo) * k / (n - 1) for k in range(n)]
+    return _covgame.delay_chart(scenario._core, gammas, t_lo, t_hi, int(tau_points), P, S)
+
+
+def reduced_delay(
+    a: float, b: float, sigma: float, k_p: float = 1.0, k_s: float = 1.0, count: int = 3
+) -> dict:
+    """The 1-D game's delayed midpoint in closed form.
+
+    Delta(lambda) = (lambda + k_p)(lambda - k_s delta) + k_p k_s D e^(-lambda tau),
+    delta = gamma_hopf = mu4/mu2 - 1, D = 2 mu2/mu0 (eqs. mu, mu2, mu4;
+    docs/derivations.md, "Delayed information"). Returns gamma, delta,
+    coupling (D), stable_without_delay, omega (the crossing frequency, from
+    (omega^2 + k_p^2)(omega^2 + k_s^2 delta^2) = (k_p k_s D)^2; None when
+    |delta| >= D), theta, tau (the crossing delays tau_n = (theta + 2 pi n) /
+    omega, n < count) and critical_delay (inf: stable for every delay; 0:
+    unstable without delay).
+    """
+    return _covgame.reduced_delay(a, b, sigma, k_p, k_s, int(count))
+
+
+def reduced_characteristic(
+    a: float, b: float, sigma: float, k_p: float, k_s: float, tau: float, lam: complex
+) -> tuple:
+    """(Delta(lambda), dDelta/dlambda) of the 1-D game's quasi-polynomial (see :func:`reduced_delay`)."""
+    return _covgame.reduced_characteristic(a, b, sigma, k_p, k_s, float(tau), complex(lam))

@@ -15,13 +15,18 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
+#include <complex>
 #include <functional>
+#include <limits>
 #include <mutex>
 #include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "covgame/analysis/delay_chart.h"
+#include "covgame/analysis/delay_stability.h"
 #include "covgame/analysis/pipeline.h"
 #include "covgame/common/threads.h"
 #include "covgame/experiments/sweep.h"
@@ -104,6 +109,7 @@ GameState FlatState(const Scenario& scenario, const Eigen::VectorXd& x) {
 struct Evaluation {
   GameState state;
   GameEvaluation e;
+  const Scenario* scenario = nullptr;  // kept alive by the binding (keep_alive)
 };
 
 using EvaluationField = std::function<py::object(const Evaluation&)>;
@@ -131,9 +137,38 @@ const std::vector<std::pair<const char*, EvaluationField>>& EvaluationFields() {
          for (const VoronoiCell& cell : v.e.cells) cells.append(ToArray(cell.vertices));
          return py::object(cells);
        }},
-      {"json", [](const Evaluation& v) { return py::cast(EvalJson(v.state, v.e)); }},
+      {"json",
+       [](const Evaluation& v) { return py::cast(EvalJson(v.scenario->params, v.state, v.e)); }},
   };
   return fields;
+}
+
+// The docstring of each Evaluation field (paper equation labels).
+const char* EvaluationFieldDoc(const std::string& name) {
+  static const std::vector<std::pair<const char*, const char*>> docs = {
+      {"H", "H = sum_i int_{V_i} |q - p_i|^2 phibar (eq. H)."},
+      {"masses", "(M,) m_i = int_{V_i} phibar over the cells V_i (eq. Voronoi)."},
+      {"centroids", "(M, 2) c^p_i = int_{V_i} q phibar / m_i (eq. up's target)."},
+      {"weighted_masses", "(N,) sum_i m_hat_ij, m_hat_ij = int_{V_i} |q - p_i|^2 phi_j (eq. csj)."},
+      {"adversary_centroids", "(N, 2) c^s_j (eq. csj)."},
+      {"velocity_p", "(M, 2) u^p_i = k_p (c^p_i - p_i) (eq. up; saturated with a speed limit)."},
+      {"velocity_s", "(N, 2) u^s_j = k_s (c^s_j - s_j) (eq. us; saturated with a speed limit)."},
+      {"grad_H_p", "(M, 2) dH/dp_i = -2 m_i (c^p_i - p_i) (eq. gradH)."},
+      {"grad_H_s", "(N, 2) dH/ds_j = Sigma_j^-1 sum_i m_hat_ij (c^s_j - s_j) (eq. gradHs3)."},
+      {"dHdt_agents", "The agents' part of dH/dt along the field (eq. Hdots1)."},
+      {"dHdt_adversaries", "The adversaries' part of dH/dt along the field (eq. Hdots1)."},
+      {"lyapunov_ratio",
+       "The gamma at which dH/dt = 0: B / (2 A) (eq. gammac without its missing factor 2; "
+       "docs/derivations.md section 2); inf when A = 0 < B."},
+      {"underflow_cells", "Cells whose mass m_i underflowed to 0 (their velocity is 0)."},
+      {"cells", "The clipped Voronoi cells V_i (eq. Voronoi), a list of (k, 2) vertex arrays."},
+      {"json",
+       "`covgame eval`'s JSON text (with each adversary's covariance when Sigma_j is full)."},
+  };
+  for (const auto& [key, doc] : docs) {
+    if (name == key) return doc;
+  }
+  return "";
 }
 
 py::object EvaluationItem(const Evaluation& v, const std::string& key) {
@@ -146,7 +181,7 @@ py::object EvaluationItem(const Evaluation& v, const std::string& key) {
 Evaluation PyEvaluate(const Scenario& scenario,
                       const std::optional<Array>& P,
                       const std::optional<Array>& S) {
-  Evaluation result{StateOf(scenario, P, S), {}};
+  Evaluation result{StateOf(scenario, P, S), {}, &scenario};
   py::gil_scoped_release release;
   result.e = EvaluateGame(scenario.params, result.state);
   return result;
@@ -523,6 +558,262 @@ class SignalPoll {
   std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
 };
 
+// ---- delayed information (covgame/analysis/delay_stability.h, delay_chart.h) ----
+
+// The library's options for the rightmost roots.
+DelayRootOptions RootOptions(int count, int chebyshev_degree) {
+  DelayRootOptions options;
+  options.count = count;
+  options.chebyshev_degree = chebyshev_degree;
+  return options;
+}
+
+// The blocks A_0, A_p, A_s as given from Python: square, of one size.
+DelayBlocks BlocksOf(const Eigen::MatrixXd& A0,
+                     const Eigen::MatrixXd& Ap,
+                     const Eigen::MatrixXd& As) {
+  const Eigen::Index n = A0.rows();
+  for (const auto& [name, A] :
+       {std::pair<const char*, const Eigen::MatrixXd*>{"A0", &A0}, {"Ap", &Ap}, {"As", &As}}) {
+    if (A->rows() != n || A->cols() != n) {
+      throw std::invalid_argument(
+          std::string(name) + ": A0, Ap and As must be square and of one size, got " +
+          std::to_string(A->rows()) + " x " + std::to_string(A->cols()) + " with A0 " +
+          std::to_string(n) + " x " + std::to_string(A0.cols()));
+    }
+  }
+  return {A0, Ap, As};
+}
+
+py::tuple BlocksTuple(const DelayBlocks& blocks) {
+  return py::make_tuple(blocks.A0, blocks.Ap, blocks.As);
+}
+
+// The game's parameters at gamma = k_p / k_s (k_s fixed), as GameDelayChart
+// sets them; gamma <= 0: the scenario's own gains.
+GameParameters ParamsAtGamma(const Scenario& scenario, double gamma) {
+  GameParameters params = scenario.params;
+  if (gamma > 0.0) {
+    params.k_p = gamma * params.k_s;
+  } else if (gamma != 0.0 || std::isnan(gamma)) {
+    throw std::invalid_argument("gamma: must be positive and finite (or omitted), got " +
+                                std::to_string(gamma));
+  }
+  return params;
+}
+
+py::dict RootsDict(const std::vector<CharacteristicRoot>& roots) {
+  const auto K = static_cast<py::ssize_t>(roots.size());
+  py::array_t<std::complex<double>> lambda(K), estimate(K);
+  Array step(K);
+  py::array_t<bool> converged(K);
+  for (py::ssize_t k = 0; k < K; ++k) {
+    lambda.mutable_data()[k] = roots[k].lambda;
+    estimate.mutable_data()[k] = roots[k].generator_estimate;
+    step.mutable_data()[k] = roots[k].newton_step;
+    converged.mutable_data()[k] = roots[k].converged;
+  }
+  py::dict d;
+  d["roots"] = lambda;
+  d["generator_estimate"] = estimate;
+  d["newton_step"] = step;
+  d["converged"] = converged;
+  return d;
+}
+
+py::dict PyCharacteristicRoots(const Eigen::MatrixXd& A0,
+                               const Eigen::MatrixXd& Ap,
+                               const Eigen::MatrixXd& As,
+                               double tau_p,
+                               double tau_s,
+                               int count,
+                               int chebyshev_degree) {
+  const DelayBlocks blocks = BlocksOf(A0, Ap, As);
+  std::vector<CharacteristicRoot> roots;
+  {
+    py::gil_scoped_release release;
+    roots =
+        RightmostCharacteristicRoots(blocks, tau_p, tau_s, RootOptions(count, chebyshev_degree));
+  }
+  py::dict d = RootsDict(roots);
+  d["tau_p"] = tau_p;
+  d["tau_s"] = tau_s;
+  return d;
+}
+
+py::list CrossingsList(const std::vector<DelayCrossing>& crossings) {
+  py::list list;
+  for (const DelayCrossing& c : crossings) {
+    py::dict d;
+    d["tau"] = c.tau;
+    d["omega"] = c.omega;
+    d["destabilising"] = c.destabilising;
+    list.append(d);
+  }
+  return list;
+}
+
+// The equilibrium that `covgame analyze` and `covgame delay-chart` find: the
+// undelayed dynamics (presimulation) and Newton, from `start` or the
+// scenario's state. ValueError when Newton does not converge.
+GameState DelayEquilibrium(const Scenario& scenario, const std::optional<GameState>& start) {
+  SimulationOptions presolve = scenario.simulation;
+  presolve.tau_p = 0.0;
+  presolve.tau_s = 0.0;
+  AnalysisOptions options;
+  options.gamma_points = 2;  // the equilibrium does not depend on the gamma scan
+  AnalysisResult analysis;
+  {
+    py::gil_scoped_release release;
+    analysis = AnalyzeGame(scenario.params, scenario.initial, presolve, start, options);
+  }
+  if (analysis.newton.status != NewtonStatus::kConverged) {
+    throw std::invalid_argument(
+        scenario.source + ": no equilibrium found (" + analysis.start_description + ", Newton " +
+        ToString(analysis.newton.status) + "); give a scenario or start state that converges");
+  }
+  return analysis.newton.state;
+}
+
+void AddEquilibrium(py::dict& d, const GameState& x) {
+  d["P"] = ToArray(x.p);
+  d["S"] = ToArray(x.s);
+}
+
+py::dict PyDelayScan(const Scenario& scenario,
+                     const std::optional<Array>& P,
+                     const std::optional<Array>& S,
+                     double tau_lo,
+                     double tau_hi,
+                     int points,
+                     int count,
+                     int chebyshev_degree) {
+  std::optional<GameState> start;
+  if (P || S) start = StateOf(scenario, P, S);
+  const GameState equilibrium = DelayEquilibrium(scenario, start);
+  const DelayBlocks blocks = GameDelayBlocks(scenario.params, equilibrium);
+  SignalPoll poll;
+  DelayScanOptions options;
+  options.roots = RootOptions(count, chebyshev_degree);
+  options.cancel = [&poll] { return poll(); };
+  DelayScan scan;
+  std::vector<CharacteristicRoot> now;
+  const double tau_now = scenario.simulation.tau_p + scenario.simulation.tau_s;
+  {
+    py::gil_scoped_release release;
+    scan = ScanTotalDelay(blocks, tau_lo, tau_hi, points, options);
+    if (!scan.cancelled) now = RightmostCharacteristicRoots(blocks, tau_now, 0.0, options.roots);
+  }
+  if (poll.cancelled()) throw py::error_already_set();  // the KeyboardInterrupt
+
+  const auto T = static_cast<py::ssize_t>(scan.loci.size());
+  py::ssize_t K = 0;
+  for (const DelayLocus& locus : scan.loci) {
+    K = std::max(K, static_cast<py::ssize_t>(locus.roots.size()));
+  }
+  Array tau(T);
+  py::array_t<std::complex<double>> roots({T, K});
+  py::array_t<int> root_count(T);
+  const std::complex<double> missing(std::nan(""), std::nan(""));
+  for (py::ssize_t k = 0; k < T; ++k) {
+    const DelayLocus& locus = scan.loci[static_cast<std::size_t>(k)];
+    tau.mutable_data()[k] = locus.tau;
+    root_count.mutable_data()[k] = static_cast<int>(locus.roots.size());
+    for (py::ssize_t r = 0; r < K; ++r) {
+      roots.mutable_data()[k * K + r] =
+          r < static_cast<py::ssize_t>(locus.roots.size()) ? locus.roots[r].lambda : missing;
+    }
+  }
+  py::dict d;
+  AddEquilibrium(d, equilibrium);
+  d["blocks"] = BlocksTuple(blocks);
+  d["tau"] = tau;
+  d["roots"] = roots;
+  d["root_count"] = root_count;
+  d["crossings"] = CrossingsList(scan.crossings);
+  d["tau_now"] = tau_now;
+  d["re_now"] = now.empty() ? std::nan("") : now.front().lambda.real();
+  d["stable_now"] = !now.empty() && now.front().lambda.real() < 0.0;
+  d["csv"] = DelayLociCsv(scan);
+  return d;
+}
+
+py::dict PyDelayChart(const Scenario& scenario,
+                      const std::vector<double>& gammas,
+                      double tau_lo,
+                      double tau_hi,
+                      int tau_points,
+                      const std::optional<Array>& P,
+                      const std::optional<Array>& S) {
+  std::optional<GameState> start;
+  if (P || S) start = StateOf(scenario, P, S);
+  const GameState equilibrium = DelayEquilibrium(scenario, start);
+  SignalPoll poll;
+  DelayScanOptions options;
+  options.cancel = [&poll] { return poll(); };
+  std::vector<DelayChartColumn> chart;
+  {
+    py::gil_scoped_release release;
+    chart =
+        GameDelayChart(scenario.params, equilibrium, gammas, tau_lo, tau_hi, tau_points, options);
+  }
+  if (poll.cancelled()) throw py::error_already_set();
+
+  const auto G = static_cast<py::ssize_t>(chart.size());
+  Array gamma(G), re0(G), critical(G), omega(G);
+  py::list crossings;
+  for (py::ssize_t g = 0; g < G; ++g) {
+    const DelayChartColumn& column = chart[static_cast<std::size_t>(g)];
+    gamma.mutable_data()[g] = column.gamma;
+    re0.mutable_data()[g] = column.re_without_delay;
+    // As delay_chart.csv: +inf when stable over the range, 0 when unstable
+    // without delay.
+    critical.mutable_data()[g] = column.critical ? column.critical->tau
+                                 : column.re_without_delay < 0.0
+                                     ? std::numeric_limits<double>::infinity()
+                                     : 0.0;
+    omega.mutable_data()[g] = column.critical ? column.critical->omega : std::nan("");
+    crossings.append(CrossingsList(column.crossings));
+  }
+  py::dict d;
+  AddEquilibrium(d, equilibrium);
+  d["gamma"] = gamma;
+  d["re_without_delay"] = re0;
+  d["critical_tau"] = critical;
+  d["omega"] = omega;
+  d["crossings"] = crossings;
+  d["csv"] = DelayChartCsv(chart);
+  return d;
+}
+
+py::dict PyReducedDelay(double a, double b, double sigma, double k_p, double k_s, int count) {
+  const ReducedDelayCrossings c = ReducedGameDelayCrossings(a, b, sigma, k_p, k_s, count);
+  py::dict d;
+  d["gamma"] = c.gamma;
+  d["delta"] = c.delta;
+  d["coupling"] = c.coupling;
+  d["stable_without_delay"] = c.stable_without_delay;
+  d["omega"] = c.omega ? py::cast(*c.omega) : py::none();
+  d["theta"] = c.theta;
+  d["tau"] = ToArray(c.tau);
+  d["critical_delay"] = c.critical_delay;
+  return d;
+}
+
+py::tuple PyReducedCharacteristic(double a,
+                                  double b,
+                                  double sigma,
+                                  double k_p,
+                                  double k_s,
+                                  double tau,
+                                  std::complex<double> lambda) {
+  const ReducedGameMidpoint midpoint = AnalyzeReducedGame(a, b, sigma, k_p, k_s);
+  std::complex<double> derivative;
+  const std::complex<double> value =
+      ReducedGameCharacteristic(midpoint, k_p, k_s, tau, lambda, &derivative);
+  return py::make_tuple(value, derivative);
+}
+
 // Runs the sweep file `path` into `directory` (results.csv and the sweep
 // copy, as `covgame sweep` writes them) and returns the summary and the
 // table's columns as strings (the package converts numeric ones).
@@ -577,7 +868,10 @@ double MedianSecondsPerCall(int repeats, int rounds, const Call& call) {
 PYBIND11_MODULE(_covgame, m) {
   using namespace covgame;
   using namespace covgame::python;
-  m.doc() = "The covgame engine (C++), bound for Python; use the covgame package.";
+  m.doc() =
+      "The covgame engine (C++), bound for Python; use the covgame package. Equation labels "
+      "(eq. H, ...) are the paper's LaTeX labels; docs/derivations.md says where the code "
+      "departs from the paper.";
   py::register_exception_translator([](std::exception_ptr error) {
     try {
       if (error) std::rethrow_exception(error);
@@ -590,42 +884,96 @@ PYBIND11_MODULE(_covgame, m) {
     }
   });
 
-  py::class_<Scenario>(m, "Scenario")
-      .def_readonly("source", &Scenario::source)
-      .def_property_readonly("domain",
-                             [](const Scenario& s) { return ToArray(s.params.domain.vertices()); })
-      .def_property_readonly("agents", [](const Scenario& s) { return ToArray(s.initial.p); })
-      .def_property_readonly("adversaries", [](const Scenario& s) { return ToArray(s.initial.s); })
-      .def_property_readonly("sigma", [](const Scenario& s) { return ToArray(s.params.sigma); })
-      .def_property_readonly("k_p", [](const Scenario& s) { return s.params.k_p; })
-      .def_property_readonly("k_s", [](const Scenario& s) { return s.params.k_s; })
-      .def_property_readonly("M", [](const Scenario& s) { return s.initial.M(); })
-      .def_property_readonly("N", [](const Scenario& s) { return s.initial.N(); })
-      .def_property_readonly("simulation", [](const Scenario& s) {
-        py::dict d;
-        d["t_end"] = s.simulation.t_end;
-        d["output_dt"] = s.simulation.output_dt;
-        d["rtol"] = s.simulation.rtol;
-        d["atol"] = s.simulation.atol;
-        d["converge_tol"] = s.simulation.convergence_tol;
-        return d;
-      });
+  py::class_<Scenario>(m,
+                       "Scenario",
+                       "A validated scenario: the domain Omega, the agents p_i and adversaries "
+                       "s_j at t = 0, the gains k_p (eq. up) and k_s (eq. us), the widths sigma_j "
+                       "or covariances Sigma_j of the adversaries' Gaussians (eq. phij), the "
+                       "delays and the simulation options.")
+      .def_readonly("source", &Scenario::source, "The file (or name) it was read from.")
+      .def_property_readonly(
+          "domain",
+          [](const Scenario& s) { return ToArray(s.params.domain.vertices()); },
+          "(K, 2) vertices of the convex domain Omega, counter-clockwise.")
+      .def_property_readonly(
+          "agents",
+          [](const Scenario& s) { return ToArray(s.initial.p); },
+          "(M, 2) initial agent positions p_i.")
+      .def_property_readonly(
+          "adversaries",
+          [](const Scenario& s) { return ToArray(s.initial.s); },
+          "(N, 2) initial adversary positions s_j.")
+      .def_property_readonly(
+          "sigma",
+          [](const Scenario& s) { return ToArray(s.params.sigma); },
+          "(N,) widths sigma_j, Sigma_j = sigma_j^2 I (eq. phij); with full covariances the "
+          "display scale (det Sigma_j)^(1/4).")
+      .def_property_readonly(
+          "covariance",
+          [](const Scenario& s) -> py::object {
+            if (s.params.covariance.empty()) return py::none();
+            const auto N = static_cast<py::ssize_t>(s.params.covariance.size());
+            Array out({N, py::ssize_t{2}, py::ssize_t{2}});
+            auto view = out.mutable_unchecked<3>();
+            for (py::ssize_t j = 0; j < N; ++j) {
+              for (int r = 0; r < 2; ++r) {
+                for (int c = 0; c < 2; ++c) view(j, r, c) = s.params.covariance[j](r, c);
+              }
+            }
+            return out;
+          },
+          "(N, 2, 2) full covariances Sigma_j (eq. phij), or None when Sigma_j = sigma_j^2 I.")
+      .def_property_readonly(
+          "k_p", [](const Scenario& s) { return s.params.k_p; }, "Agents' gain k_p (eq. up).")
+      .def_property_readonly(
+          "k_s", [](const Scenario& s) { return s.params.k_s; }, "Adversaries' gain k_s (eq. us).")
+      .def_property_readonly(
+          "M", [](const Scenario& s) { return s.initial.M(); }, "Number of agents M.")
+      .def_property_readonly(
+          "N", [](const Scenario& s) { return s.initial.N(); }, "Number of adversaries N.")
+      .def_property_readonly(
+          "simulation",
+          [](const Scenario& s) {
+            py::dict d;
+            d["t_end"] = s.simulation.t_end;
+            d["output_dt"] = s.simulation.output_dt;
+            d["rtol"] = s.simulation.rtol;
+            d["atol"] = s.simulation.atol;
+            d["converge_tol"] = s.simulation.convergence_tol;
+            d["tau_p"] = s.simulation.tau_p;
+            d["tau_s"] = s.simulation.tau_s;
+            return d;
+          },
+          "Simulation options: t_end, output_dt, rtol, atol, converge_tol, and the delays "
+          "tau_p (agents.delay) and tau_s (adversaries.delay).");
 
-  py::class_<Evaluation> evaluation(m, "Evaluation");
-  evaluation.def("__getitem__", &EvaluationItem)
-      .def("keys",
-           [](const Evaluation&) {
-             py::list keys;
-             for (const auto& field : EvaluationFields()) keys.append(field.first);
-             return keys;
-           })
-      .def("to_dict", [](const Evaluation& v) {
-        py::dict d;
-        for (const auto& [name, field] : EvaluationFields()) d[name] = field(v);
-        return d;
-      });
+  py::class_<Evaluation> evaluation(
+      m,
+      "Evaluation",
+      "The game at one state (EvaluateGame): H (eq. H), m_i and c^p_i of the cells V_i (eq. "
+      "Voronoi), sum_i m_hat_ij and c^s_j (eq. csj), the velocities (eqs. up, us), the "
+      "gradients (eqs. gradH, gradHs3), dH/dt split by team (eq. Hdots1) and lyapunov_ratio "
+      "(eq. gammac without its missing factor 2). Fields are converted to numpy when read.");
+  evaluation
+      .def("__getitem__", &EvaluationItem, py::arg("key"), "The field named `key`; KeyError else.")
+      .def(
+          "keys",
+          [](const Evaluation&) {
+            py::list keys;
+            for (const auto& field : EvaluationFields()) keys.append(field.first);
+            return keys;
+          },
+          "The field names.")
+      .def(
+          "to_dict",
+          [](const Evaluation& v) {
+            py::dict d;
+            for (const auto& [name, field] : EvaluationFields()) d[name] = field(v);
+            return d;
+          },
+          "Every field, as a dict.");
   for (const auto& [name, field] : EvaluationFields()) {
-    evaluation.def_property_readonly(name, field);
+    evaluation.def_property_readonly(name, field, EvaluationFieldDoc(name));
   }
 
   m.def("load_scenario",
@@ -645,7 +993,10 @@ PYBIND11_MODULE(_covgame, m) {
         py::arg("scenario"),
         py::arg("P") = py::none(),
         py::arg("S") = py::none(),
-        "The game at a state (paper eqs. H, csj, up, us, gammac).");
+        py::keep_alive<0, 1>(),
+        "The game at a state (default the scenario's): H (eq. H) over the clipped Voronoi "
+        "cells (eq. Voronoi), c^s_j (eq. csj), the velocities (eqs. up, us), lyapunov_ratio "
+        "(eq. gammac, corrected); json is `covgame eval`'s output.");
   m.def(
       "field",
       [](const Scenario& s, const Eigen::VectorXd& x) {
@@ -653,7 +1004,8 @@ PYBIND11_MODULE(_covgame, m) {
       },
       py::arg("scenario"),
       py::arg("x"),
-      "The closed-loop field f(x) = [k_p (C^p - P); k_s (C^s - S)] (eqs. up, us).");
+      "The closed-loop field f(x) = [k_p (C^p - P); k_s (C^s - S)] (eqs. up, us), x = [p_1; "
+      "...; p_M; s_1; ...; s_N].");
   m.def(
       "jacobian",
       [](const Scenario& s, const Eigen::VectorXd& x) {
@@ -661,7 +1013,8 @@ PYBIND11_MODULE(_covgame, m) {
       },
       py::arg("scenario"),
       py::arg("x"),
-      "df/dx, analytic (eq. Jacobian).");
+      "df/dx of the field (eqs. up, us), analytic (paper Appendix B, appendixB, re-derived in "
+      "docs/derivations-jacobian.md; the 1-D case is eqs. Jacobian1, Jacobian2).");
   m.def(
       "hessian",
       [](const Scenario& s, const Eigen::VectorXd& x) {
@@ -669,13 +1022,19 @@ PYBIND11_MODULE(_covgame, m) {
       },
       py::arg("scenario"),
       py::arg("x"),
-      "d^2 H / dx^2, analytic (eq. Hessian).");
+      "d^2 H / dx^2 of the payoff (eq. H), analytic (eq. hessian, paper Appendix C, "
+      "re-derived in docs/derivations-jacobian.md).");
   m.def("simulate",
         &PySimulate,
         py::arg("scenario"),
         py::arg("P") = py::none(),
         py::arg("S") = py::none(),
-        py::arg("detect_cycles") = true);
+        py::arg("detect_cycles") = true,
+        "Integrates the dynamics x' = f(x) (eqs. up, us; eq. 2d) by Dormand-Prince 5(4), or, "
+        "with the scenario's delays tau_p, tau_s > 0, the delayed game (docs/derivations.md, "
+        "'Delayed information') by the method of steps; arrays t, P, S, H, lyapunov_ratio "
+        "(eq. gammac, corrected), status, cycle and summary_json (summary.json). Releases the "
+        "GIL; Ctrl-C raises KeyboardInterrupt.");
   m.def("analyze",
         &PyAnalyze,
         py::arg("scenario"),
@@ -683,14 +1042,22 @@ PYBIND11_MODULE(_covgame, m) {
         py::arg("S") = py::none(),
         py::arg("gamma_lo") = AnalysisOptions{}.gamma_lo,
         py::arg("gamma_hi") = AnalysisOptions{}.gamma_hi,
-        py::arg("gamma_points") = AnalysisOptions{}.gamma_points);
+        py::arg("gamma_points") = AnalysisOptions{}.gamma_points,
+        "The equilibrium f(x) = 0 (eq. equilibrium) by simulation and Newton, the local Nash "
+        "test on the Hessian blocks (eq. 'Nash condition'), the Jacobian's eigenvalues (eq. "
+        "eigenvalues) along gamma = k_p / k_s and their Hopf and real crossings; json is "
+        "analysis.json. Releases the GIL.");
   m.def("reduced",
         &PyReduced,
         py::arg("a"),
         py::arg("b"),
         py::arg("sigma"),
         py::arg("k_p"),
-        py::arg("k_s"));
+        py::arg("k_s"),
+        "Closed forms of the 1-D game at its midpoint (paper Section 4): epsilon, mu_0, mu_2, "
+        "mu_4 (eqs. muk, mu2, mu4), the Hessian (eq. HessianH2), the Jacobian (eqs. Jacobian1, "
+        "Jacobian2), its trace and determinant (eqs. trJ, detJ) and gamma_hopf = mu4/mu2 - 1 "
+        "(corrected; docs/derivations.md section 6).");
   m.def("reduced_evaluate",
         &PyReducedEvaluate,
         py::arg("a"),
@@ -699,7 +1066,9 @@ PYBIND11_MODULE(_covgame, m) {
         py::arg("k_p"),
         py::arg("k_s"),
         py::arg("p"),
-        py::arg("s"));
+        py::arg("s"),
+        "The 1-D game at any (p, s): H (eq. H2d), the masses and centroids, the field (eq. 2d), "
+        "the gradient (eq. gradH2d1), the Jacobian and the Hessian (eq. HessianH).");
   m.def("bifurcate",
         &PyBifurcate,
         py::arg("scenario"),
@@ -711,7 +1080,11 @@ PYBIND11_MODULE(_covgame, m) {
         py::arg("cycle_max_period") = BifurcationStudyOptions{}.cycle_max_period,
         py::arg("seed_gamma") = 0.0,
         py::arg("seed_points") = BifurcationStudyOptions{}.seed_points,
-        py::arg("cycle_rtol") = BifurcationStudyOptions{}.cycle_rtol);
+        py::arg("cycle_rtol") = BifurcationStudyOptions{}.cycle_rtol,
+        "Bifurcation diagram in gamma = k_p / k_s: the equilibrium branch (eq. equilibrium) "
+        "and its eigenvalues (eq. eigenvalues), the Hopf points (proposition 'imaginary "
+        "roots') with their first Lyapunov coefficient, and the cycle branches; csv holds "
+        "the files `covgame bifurcate` writes. Releases the GIL.");
   m.def("reduced_bifurcate",
         &PyReducedBifurcate,
         py::arg("a"),
@@ -723,10 +1096,130 @@ PYBIND11_MODULE(_covgame, m) {
         py::arg("points") = BifurcationStudyOptions{}.gamma_points,
         py::arg("cycle_steps") = BifurcationStudyOptions{}.cycle_steps,
         py::arg("cycle_span") = BifurcationStudyOptions{}.cycle_span,
-        py::arg("cycle_max_period") = BifurcationStudyOptions{}.cycle_max_period);
+        py::arg("cycle_max_period") = BifurcationStudyOptions{}.cycle_max_period,
+        "The 1-D game's bifurcation diagram (eq. 2d), as bifurcate; gamma_hopf_closed_form = "
+        "mu4/mu2 - 1 (eqs. mu2, mu4; corrected). Releases the GIL.");
   m.attr("epsilon_critical") = EpsilonCritical();
-  m.def("sweep", &PySweep, py::arg("path"), py::arg("directory"), py::arg("resume") = false);
-  m.def("set_threads", &SetThreadCount, py::arg("count"), "Threads for the Voronoi and sweeps.");
+  m.def("sweep",
+        &PySweep,
+        py::arg("path"),
+        py::arg("directory"),
+        py::arg("resume") = false,
+        "Runs the sweep file `path` into `directory` (results.csv, as `covgame sweep`); each "
+        "run simulates the dynamics (eqs. up, us). Releases the GIL; Ctrl-C raises "
+        "KeyboardInterrupt and finished runs stay recorded.");
+  m.def("set_threads",
+        &SetThreadCount,
+        py::arg("count"),
+        "Threads for the Voronoi partition (eq. Voronoi) and sweeps (0: the default).");
+
+  // ---- delayed information ----
+  m.def(
+      "delay_blocks",
+      [](const Scenario& s, const Eigen::VectorXd& x, double gamma) {
+        return BlocksTuple(GameDelayBlocks(ParamsAtGamma(s, gamma), FlatState(s, x)));
+      },
+      py::arg("scenario"),
+      py::arg("x"),
+      py::arg("gamma") = 0.0,
+      "(A0, Ap, As): the Jacobian df/dx at x (paper Appendix B) split by which state each "
+      "block reads late (docs/derivations.md, 'Delayed information'): A0 = [[J_pp, 0], [0, "
+      "J_ss]], Ap = [[0, J_ps], [0, 0]] (read tau_p late), As = [[0, 0], [J_sp, 0]] (tau_s "
+      "late). gamma > 0 sets k_p = gamma k_s; 0 keeps the scenario's gains.");
+  m.def(
+      "split_jacobian",
+      [](const Eigen::MatrixXd& J, int agent_dims) {
+        return BlocksTuple(SplitJacobianByDelay(J, agent_dims));
+      },
+      py::arg("J"),
+      py::arg("agent_dims"),
+      "(A0, Ap, As) of a Jacobian whose first `agent_dims` coordinates are the agents' (2M "
+      "for the 2-D game, 1 for the 1-D game's eqs. Jacobian1, Jacobian2).");
+  m.def(
+      "characteristic_determinant",
+      [](const Eigen::MatrixXd& A0,
+         const Eigen::MatrixXd& Ap,
+         const Eigen::MatrixXd& As,
+         double tau_p,
+         double tau_s,
+         std::complex<double> lambda) {
+        return CharacteristicDeterminant(BlocksOf(A0, Ap, As), tau_p, tau_s, lambda);
+      },
+      py::arg("A0"),
+      py::arg("Ap"),
+      py::arg("As"),
+      py::arg("tau_p"),
+      py::arg("tau_s"),
+      py::arg("lam"),
+      "det Delta(lambda), Delta(lambda) = lambda I - A0 - Ap e^(-lambda tau_p) - As "
+      "e^(-lambda tau_s): the characteristic function of the delayed game's linearisation "
+      "(delayed form of eq. eigenvalues; docs/derivations.md, 'Delayed information').");
+  m.def("characteristic_roots",
+        &PyCharacteristicRoots,
+        py::arg("A0"),
+        py::arg("Ap"),
+        py::arg("As"),
+        py::arg("tau_p"),
+        py::arg("tau_s"),
+        py::arg("count") = DelayRootOptions{}.count,
+        py::arg("chebyshev_degree") = DelayRootOptions{}.chebyshev_degree,
+        "The rightmost roots (Im >= 0, by decreasing real part) of det Delta(lambda) = 0 "
+        "(delayed eq. eigenvalues): pseudospectral collocation of the infinitesimal "
+        "generator (Breda, Maset, Vermiglio), each root refined by Newton to 1e-12; roots, "
+        "generator_estimate, newton_step, converged. Releases the GIL.");
+  m.def("delay_scan",
+        &PyDelayScan,
+        py::arg("scenario"),
+        py::arg("P") = py::none(),
+        py::arg("S") = py::none(),
+        py::arg("tau_lo") = 0.0,
+        py::arg("tau_hi") = 5.0,
+        py::arg("points") = 101,
+        py::arg("count") = DelayRootOptions{}.count,
+        py::arg("chebyshev_degree") = DelayRootOptions{}.chebyshev_degree,
+        "The equilibrium (eq. equilibrium, found without delay) and the rightmost "
+        "characteristic roots of the delayed game over the total delay tau = tau_p + tau_s "
+        "(delayed eq. eigenvalues), with every crossing of Re lambda = 0 located by bisection; "
+        "csv is `covgame analyze --delay-range`'s delay_loci.csv. Releases the GIL; Ctrl-C "
+        "raises KeyboardInterrupt.");
+  m.def("delay_chart",
+        &PyDelayChart,
+        py::arg("scenario"),
+        py::arg("gammas"),
+        py::arg("tau_lo"),
+        py::arg("tau_hi"),
+        py::arg("tau_points") = 21,
+        py::arg("P") = py::none(),
+        py::arg("S") = py::none(),
+        "The (gamma, tau) stability chart: for each gamma = k_p / k_s (k_s fixed) the "
+        "critical total delay tau_p + tau_s at which the equilibrium (eq. equilibrium) first "
+        "loses stability, and the crossing frequency omega; csv is `covgame delay-chart`'s "
+        "delay_chart.csv. Releases the GIL; Ctrl-C raises KeyboardInterrupt.");
+  m.def("reduced_delay",
+        &PyReducedDelay,
+        py::arg("a"),
+        py::arg("b"),
+        py::arg("sigma"),
+        py::arg("k_p"),
+        py::arg("k_s"),
+        py::arg("count") = 3,
+        "The 1-D game's delayed midpoint in closed form (docs/derivations.md, 'Delayed "
+        "information'): Delta(lambda) = (lambda + k_p)(lambda - k_s delta) + k_p k_s D "
+        "e^(-lambda tau), delta = gamma_hopf, D = 2 mu2/mu0 (eqs. mu, mu2); the crossing "
+        "frequency omega, the phase theta, the crossing delays tau_n = (theta + 2 pi n) / "
+        "omega and the critical delay.");
+  m.def("reduced_characteristic",
+        &PyReducedCharacteristic,
+        py::arg("a"),
+        py::arg("b"),
+        py::arg("sigma"),
+        py::arg("k_p"),
+        py::arg("k_s"),
+        py::arg("tau"),
+        py::arg("lam"),
+        "(Delta(lambda), Delta'(lambda)) of the 1-D game's quasi-polynomial at total delay "
+        "tau (see reduced_delay).");
+
   m.def(
       "_cpp_seconds_per_evaluate",
       [](const Scenario& s, int repeats, int rounds) {
@@ -735,7 +1228,8 @@ PYBIND11_MODULE(_covgame, m) {
       },
       py::arg("scenario"),
       py::arg("repeats"),
-      py::arg("rounds"));
+      py::arg("rounds"),
+      "Benchmark reference: seconds per EvaluateGame call, measured in C++.");
   m.def(
       "_cpp_seconds_per_simulate",
       [](const Scenario& s, int rounds) {
@@ -746,5 +1240,6 @@ PYBIND11_MODULE(_covgame, m) {
             1, rounds, [&] { covgame::Simulate(s.params, s.initial, options); });
       },
       py::arg("scenario"),
-      py::arg("rounds"));
+      py::arg("rounds"),
+      "Benchmark reference: seconds per Simulate call, measured in C++.");
 }

@@ -43,3 +43,24 @@ def test_new_keys_match_the_cli():
     speeds = np.hypot(got.velocity_p[:, 0], got.velocity_p[:, 1])
     assert np.all(speeds <= 4.0 * (1 + 1e-15))
     assert json.loads(expected)["agents"][0]["position"] == [30.0, 20.0]
+
+
+def test_eval_json_describes_the_covariances_evaluated():
+    path = EXAMPLES / "anisotropic_3v3.toml"
+    # One matrix for the second adversary changed by --set: the output must
+    # carry the covariances the engine used, not the file's.
+    cov = "[[[1600.0, 0.0], [0.0, 100.0]], [[900.0, 0.0], [0.0, 400.0]], [[475.0, -649.5190528383290], [-649.5190528383290, 1225.0]]]"
+    expected = subprocess.run([CLI, "eval", str(path), "--set", f"adversaries.covariance={cov}"],
+                              capture_output=True, text=True, check=True).stdout
+    sc = covgame.load_scenario(path, {"adversaries.covariance": json.loads(cov)})
+    assert covgame.evaluate(sc)["json"].strip() == expected.strip()
+    adversaries = json.loads(expected)["adversaries"]
+    assert sc.covariance.shape == (3, 2, 2)
+    np.testing.assert_array_equal([a["covariance"] for a in adversaries], sc.covariance)
+    assert adversaries[1]["covariance"] == [[900.0, 0.0], [0.0, 400.0]]
+    # The rest of the object is unchanged: the other keys as without covariances.
+    assert set(adversaries[0]) == {"position", "centroid", "weighted_mass", "velocity", "covariance"}
+    # Isotropic adversaries: no covariance key (sigma_j^2 I is the scenario's sigma).
+    plain = json.loads(covgame.evaluate(covgame.load_scenario(EXAMPLES / "paper_3v3_gamma3.toml"))["json"])
+    assert all("covariance" not in a for a in plain["adversaries"])
+    assert covgame.load_scenario(EXAMPLES / "paper_3v3_gamma3.toml").covariance is None

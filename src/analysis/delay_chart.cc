@@ -27,6 +27,7 @@ std::vector<DelayChartColumn> GameDelayChart(const GameParameters& params,
     column.re_without_delay =
         RightmostCharacteristicRoots(blocks, 0.0, 0.0, options.roots).front().lambda.real();
     const DelayScan scan = ScanTotalDelay(blocks, tau_lo, tau_hi, tau_points, options);
+    if (scan.cancelled) break;
     column.crossings = scan.crossings;
     const bool stable_at_lo = scan.loci.front().roots.front().lambda.real() < 0.0;
     if (stable_at_lo && !scan.crossings.empty() && scan.crossings.front().destabilising) {

@@ -246,7 +246,12 @@ DelayScan ScanTotalDelay(const DelayBlocks& blocks,
     return roots;
   };
   DelayScan scan;
+  const auto cancelled = [&] {
+    if (options.cancel && options.cancel()) scan.cancelled = true;
+    return scan.cancelled;
+  };
   for (int k = 0; k < points; ++k) {
+    if (cancelled()) return scan;
     const double tau = tau_lo + (tau_hi - tau_lo) * k / (points - 1);
     scan.loci.push_back({tau, rightmost(tau)});
   }
@@ -258,6 +263,7 @@ DelayScan ScanTotalDelay(const DelayBlocks& blocks,
     if ((re_lo < 0.0) == (re_hi < 0.0)) continue;
     Complex at_crossing = scan.loci[k + 1].roots.front().lambda;
     while (hi - lo > options.tau_tol * (1.0 + hi)) {
+      if (cancelled()) return scan;
       const double mid = 0.5 * (lo + hi);
       const Complex lambda = rightmost(mid).front().lambda;
       if ((lambda.real() < 0.0) == (re_lo < 0.0)) {

@@ -35,8 +35,6 @@ struct AnalyzeArguments {
   int delay_points = 101;
 };
 
-constexpr const char* kDelayLociFileName = "delay_loci.csv";
-
 // The delayed stability of the equilibrium over the total delay
 // (delay_stability.h): DIR/delay_loci.csv and a summary.
 void AnalyzeDelay(const AnalyzeArguments& arguments,
@@ -55,21 +53,7 @@ void AnalyzeDelay(const AnalyzeArguments& arguments,
   }
   const DelayBlocks blocks = GameDelayBlocks(scenario.params, result.newton.state);
   const DelayScan scan = ScanTotalDelay(blocks, tau_lo, tau_hi, arguments.delay_points);
-  std::string csv = "tau,root,re,im\n";
-  char line[160];
-  for (const DelayLocus& locus : scan.loci) {
-    for (std::size_t k = 0; k < locus.roots.size(); ++k) {
-      std::snprintf(line,
-                    sizeof(line),
-                    "%.17g,%zu,%.17g,%.17g\n",
-                    locus.tau,
-                    k,
-                    locus.roots[k].lambda.real(),
-                    locus.roots[k].lambda.imag());
-      csv += line;
-    }
-  }
-  WriteFilesAtomically(arguments.out_dir, {{kDelayLociFileName, csv}});
+  WriteFilesAtomically(arguments.out_dir, {{kDelayLociFileName, DelayLociCsv(scan)}});
   if (arguments.quiet) return;
   const double tau_now = scenario.simulation.tau_p + scenario.simulation.tau_s;
   const double re_now = RightmostCharacteristicRoots(blocks, tau_now, 0.0).front().lambda.real();

@@ -12,6 +12,7 @@
 #include "commands.h"
 #include "covgame/analysis/delay_chart.h"
 #include "covgame/analysis/pipeline.h"
+#include "covgame/io/analysis_directory.h"
 #include "covgame/io/atomic_write.h"
 #include "covgame/io/scenario.h"
 #include "covgame/render/gnuplot.h"
@@ -73,37 +74,19 @@ void RunDelayChart(const DelayChartArguments& arguments) {
   const std::vector<DelayChartColumn> chart = GameDelayChart(
       scenario.params, analysis.newton.state, gammas, tau_lo, tau_hi, arguments.tau_points);
 
-  std::string csv = "gamma,re_without_delay,critical_tau,omega\n";
   std::ostringstream dat;
   dat << "# gamma critical_tau omega\n";
-  char line[200];
   for (const DelayChartColumn& column : chart) {
     if (column.critical) {
-      std::snprintf(line,
-                    sizeof(line),
-                    "%.17g,%.17g,%.17g,%.17g\n",
-                    column.gamma,
-                    column.re_without_delay,
-                    column.critical->tau,
-                    column.critical->omega);
       dat << column.gamma << ' ' << column.critical->tau << ' ' << column.critical->omega << '\n';
-    } else {
-      // Unstable without delay (critical delay 0) or stable over the range.
-      std::snprintf(line,
-                    sizeof(line),
-                    "%.17g,%.17g,%s,\n",
-                    column.gamma,
-                    column.re_without_delay,
-                    column.re_without_delay < 0.0 ? "inf" : "0");
     }
-    csv += line;
     std::printf("gamma = %-10.6g critical total delay = %s\n",
                 column.gamma,
                 column.critical                 ? std::to_string(column.critical->tau).c_str()
                 : column.re_without_delay < 0.0 ? "> range"
                                                 : "0 (unstable without delay)");
   }
-  WriteFilesAtomically(arguments.out_dir, {{"delay_chart.csv", csv}});
+  WriteFilesAtomically(arguments.out_dir, {{kDelayChartFileName, DelayChartCsv(chart)}});
   std::printf("outputs:     %s/delay_chart.csv\n", arguments.out_dir.c_str());
 
   GnuplotFigure figure;

@@ -21,7 +21,7 @@ struct EvalArguments {
 void RunEval(const EvalArguments& arguments) {
   const Scenario scenario = LoadScenario(arguments.scenario_path, ParseSetArguments(arguments.set));
   const GameEvaluation evaluation = EvaluateGame(scenario.params, scenario.initial);
-  std::cout << EvalJson(scenario.initial, evaluation) << std::endl;
+  std::cout << EvalJson(scenario.params, scenario.initial, evaluation) << std::endl;
 }
 
 }  // namespace

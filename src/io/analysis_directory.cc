@@ -5,6 +5,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <limits>
@@ -198,6 +199,50 @@ std::string EigenvalueLociCsv(const std::vector<EigenvalueLociPoint>& loci) {
       csv += gamma + ',' + std::to_string(k) + ',' + FormatShortest(point.eigenvalues[k].real()) +
              ',' + FormatShortest(point.eigenvalues[k].imag()) + '\n';
     }
+  }
+  return csv;
+}
+
+std::string DelayLociCsv(const DelayScan& scan) {
+  std::string csv = "tau,root,re,im\n";
+  char line[160];
+  for (const DelayLocus& locus : scan.loci) {
+    for (std::size_t k = 0; k < locus.roots.size(); ++k) {
+      std::snprintf(line,
+                    sizeof(line),
+                    "%.17g,%zu,%.17g,%.17g\n",
+                    locus.tau,
+                    k,
+                    locus.roots[k].lambda.real(),
+                    locus.roots[k].lambda.imag());
+      csv += line;
+    }
+  }
+  return csv;
+}
+
+std::string DelayChartCsv(const std::vector<DelayChartColumn>& chart) {
+  std::string csv = "gamma,re_without_delay,critical_tau,omega\n";
+  char line[200];
+  for (const DelayChartColumn& column : chart) {
+    if (column.critical) {
+      std::snprintf(line,
+                    sizeof(line),
+                    "%.17g,%.17g,%.17g,%.17g\n",
+                    column.gamma,
+                    column.re_without_delay,
+                    column.critical->tau,
+                    column.critical->omega);
+    } else {
+      // Unstable without delay (critical delay 0) or stable over the range.
+      std::snprintf(line,
+                    sizeof(line),
+                    "%.17g,%.17g,%s,\n",
+                    column.gamma,
+                    column.re_without_delay,
+                    column.re_without_delay < 0.0 ? "inf" : "0");
+    }
+    csv += line;
   }
   return csv;
 }

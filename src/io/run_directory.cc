@@ -296,6 +296,12 @@ std::string EvalJson(const GameState& state, const GameEvaluation& evaluation) {
   return internal::EvalToJson(state, evaluation).dump(2);
 }
 
+std::string EvalJson(const GameParameters& params,
+                     const GameState& state,
+                     const GameEvaluation& evaluation) {
+  return internal::EvalToJson(params, state, evaluation).dump(2);
+}
+
 std::string TrajectoryCsv(const std::vector<TrajectorySample>& samples, int M, int N) {
   std::string csv = TrajectoryHeader(M, N) + '\n';
   const Eigen::Index state_size = 2 * (M + N);

@@ -71,6 +71,24 @@ json EvalToJson(const GameState& state, const GameEvaluation& evaluation) {
           {"adversaries", std::move(adversaries)}};
 }
 
+json EvalToJson(const GameParameters& params,
+                const GameState& state,
+                const GameEvaluation& evaluation) {
+  json out = EvalToJson(state, evaluation);
+  if (params.covariance.empty()) return out;
+  RequireSize(params.covariance.size(), state.s.size(), "covariance");
+  json& adversaries = out["adversaries"];
+  for (std::size_t j = 0; j < params.covariance.size(); ++j) {
+    adversaries[j]["covariance"] = CovarianceToJson(params.covariance[j]);
+  }
+  return out;
+}
+
+json CovarianceToJson(const Eigen::Matrix2d& m) {
+  return json::array({json::array({JsonNumber(m(0, 0)), JsonNumber(m(0, 1))}),
+                      json::array({JsonNumber(m(1, 0)), JsonNumber(m(1, 1))})});
+}
+
 json ScenarioToJson(const Scenario& scenario) {
   const GameParameters& params = scenario.params;
   const SimulationOptions& sim = scenario.simulation;
@@ -100,10 +118,7 @@ json ScenarioToJson(const Scenario& scenario) {
   // and the covariances [[a, b], [b, c]] are what the game used.
   if (!params.covariance.empty()) {
     json covariance = json::array();
-    for (const Eigen::Matrix2d& m : params.covariance) {
-      covariance.push_back(json::array({json::array({JsonNumber(m(0, 0)), JsonNumber(m(0, 1))}),
-                                        json::array({JsonNumber(m(1, 0)), JsonNumber(m(1, 1))})}));
-    }
+    for (const Eigen::Matrix2d& m : params.covariance) covariance.push_back(CovarianceToJson(m));
     adversaries["covariance"] = std::move(covariance);
   }
   json out = {{"source", scenario.source},

@@ -23,6 +23,15 @@ nlohmann::json JsonNumber(double value);
 // std::invalid_argument when the sizes of `evaluation` do not match `state`.
 nlohmann::json EvalToJson(const GameState& state, const GameEvaluation& evaluation);
 
+// EvalToJson, with each adversary's "covariance" when params has full
+// covariances (EvalJson(params, state, evaluation), run_directory.h).
+nlohmann::json EvalToJson(const GameParameters& params,
+                          const GameState& state,
+                          const GameEvaluation& evaluation);
+
+// [[a, b], [b, c]] of a covariance Sigma_j.
+nlohmann::json CovarianceToJson(const Eigen::Matrix2d& covariance);
+
 // summary.json's "scenario": the scenario parameters (run_directory.h,
 // SummaryJson).
 nlohmann::json ScenarioToJson(const Scenario& scenario);

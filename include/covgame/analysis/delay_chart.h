@@ -26,7 +26,9 @@ struct DelayChartColumn {
 
 // One column per gamma: ScanTotalDelay over [tau_lo, tau_hi] at tau_points
 // points with params.k_p = gamma params.k_s. Throws std::invalid_argument
-// for a non-positive gamma and as ScanTotalDelay / FieldJacobian.
+// for a non-positive gamma and as ScanTotalDelay / FieldJacobian. When
+// options.cancel stops a scan, returns the columns finished before it
+// (fewer than gammas.size()).
 std::vector<DelayChartColumn> GameDelayChart(const GameParameters& params,
                                              const GameState& equilibrium,
                                              const std::vector<double>& gammas,

@@ -28,6 +28,7 @@
 
 #include <Eigen/Core>
 #include <complex>
+#include <functional>
 #include <vector>
 
 #include "covgame/game/game.h"
@@ -100,11 +101,16 @@ struct DelayCrossing {
 struct DelayScan {
   std::vector<DelayLocus> loci;  // on the grid, increasing tau
   std::vector<DelayCrossing> crossings;
+  bool cancelled = false;  // DelayScanOptions::cancel stopped the scan; loci/crossings partial
 };
 
 struct DelayScanOptions {
   DelayRootOptions roots;
   double tau_tol = 1e-10;  // bisection width, relative to 1 + tau
+  // Polled before each root computation (e.g. for SIGINT); when it returns
+  // true the scan stops at once and returns what it has, with
+  // DelayScan::cancelled set. Empty: never cancelled.
+  std::function<bool()> cancel;
 };
 
 // The rightmost roots at `points` >= 2 total delays evenly spaced over

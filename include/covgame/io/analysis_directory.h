@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "covgame/analysis/delay_chart.h"
+#include "covgame/analysis/delay_stability.h"
 #include "covgame/analysis/pipeline.h"
 #include "covgame/game/game.h"
 #include "covgame/io/run_directory.h"
@@ -42,6 +44,23 @@ std::string AnalysisJson(const AnalysisResult& result);
 // loci.csv: header "gamma,index,re,im", then one row per eigenvalue per grid
 // point, in the order of `loci` and of each point's eigenvalues.
 std::string EigenvalueLociCsv(const std::vector<EigenvalueLociPoint>& loci);
+
+// ---- delayed information (docs/delay.md) ----
+
+inline constexpr const char* kDelayLociFileName = "delay_loci.csv";
+inline constexpr const char* kDelayChartFileName = "delay_chart.csv";
+
+// delay_loci.csv of `covgame analyze --delay-range`: header "tau,root,re,im",
+// then one row per rightmost characteristic root lambda (index `root`, by
+// decreasing real part) per total delay tau = tau_p + tau_s of the scan;
+// numbers as %.17g.
+std::string DelayLociCsv(const DelayScan& scan);
+
+// delay_chart.csv of `covgame delay-chart`: header
+// "gamma,re_without_delay,critical_tau,omega", one row per column; a column
+// without a critical delay has critical_tau "inf" (stable over the range)
+// or "0" (unstable without delay) and an empty omega; numbers as %.17g.
+std::string DelayChartCsv(const std::vector<DelayChartColumn>& chart);
 
 // Writes DIR/analysis.json, and DIR/loci.csv when Newton converged, with
 // WriteFilesAtomically; then, when the analysis ran a pre-simulation with

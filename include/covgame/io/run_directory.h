@@ -37,6 +37,17 @@ namespace covgame {
 // throws std::invalid_argument on mismatch).
 std::string EvalJson(const GameState& state, const GameEvaluation& evaluation);
 
+// The same, describing the model evaluated: when `params` has full
+// covariances Sigma_j (eq. phij; GameParameters::covariance), each
+// adversary's object also has "covariance": [[a, b], [b, c]], the Sigma_j
+// the game used (sigma_j is then only a display scale). Isotropic
+// adversaries: equal to EvalJson(state, evaluation). Throws
+// std::invalid_argument as above, or when the covariances are not one per
+// adversary.
+std::string EvalJson(const GameParameters& params,
+                     const GameState& state,
+                     const GameEvaluation& evaluation);
+
 // trajectory.csv: header "t,H,lyapunov_ratio,p1x,p1y,...,pMx,pMy,s1x,s1y,...,sNx,sNy",
 // then one row per sample. Throws std::invalid_argument when a sample's
 // state size is not 2(M + N).
