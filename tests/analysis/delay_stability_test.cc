@@ -179,6 +179,33 @@ TEST(ScanTotalDelay, LocatesTheClosedFormCrossings) {
   EXPECT_THROW(ScanTotalDelay(ReducedBlocks(k_p), 0.0, 1.0, 1), std::invalid_argument);
 }
 
+TEST(ScanTotalDelay, CancelStopsTheScanAndSaysSo) {
+  const ReducedGameMidpoint midpoint = AnalyzeReducedGame(kA, kB, kSigma, 1.0, kKs);
+  const double k_p = (midpoint.gamma_hopf + 0.5) * kKs;
+  const ReducedDelayCrossings crossings = ReducedGameDelayCrossings(kA, kB, kSigma, k_p, kKs, 2);
+  DelayScanOptions options;
+  int polls = 0;
+  options.cancel = [&polls] { return ++polls > 5; };  // five roots, then stop
+  const DelayScan cancelled =
+      ScanTotalDelay(ReducedBlocks(k_p), 0.0, 1.2 * crossings.tau[1], 25, options);
+  EXPECT_TRUE(cancelled.cancelled);
+  EXPECT_EQ(cancelled.loci.size(), 5u);
+  EXPECT_TRUE(cancelled.crossings.empty());
+  // Cancelled during the bisection: the grid is whole, the crossing not found.
+  polls = 0;
+  options.cancel = [&polls] { return ++polls > 27; };  // 25 grid roots, 2 bisection steps
+  const DelayScan in_bisection =
+      ScanTotalDelay(ReducedBlocks(k_p), 0.0, 1.2 * crossings.tau[1], 25, options);
+  EXPECT_TRUE(in_bisection.cancelled);
+  EXPECT_EQ(in_bisection.loci.size(), 25u);
+  EXPECT_TRUE(in_bisection.crossings.empty());
+  options.cancel = [] { return false; };
+  const DelayScan whole =
+      ScanTotalDelay(ReducedBlocks(k_p), 0.0, 1.2 * crossings.tau[1], 25, options);
+  EXPECT_FALSE(whole.cancelled);
+  EXPECT_EQ(whole.crossings.size(), 1u);
+}
+
 TEST(RightmostCharacteristicRoots, RejectsBadInput) {
   const DelayBlocks blocks = ReducedBlocks(1.0);
   EXPECT_THROW(RightmostCharacteristicRoots(blocks, -1.0, 0.0), std::invalid_argument);

@@ -201,5 +201,23 @@ TEST(LoadStartStateTest, ErrorsStartWithThePath) {
   }
 }
 
+TEST(AnalysisDirectoryTest, DelayCsvsHoldEveryRootAndColumn) {
+  DelayScan scan;
+  scan.loci.push_back({0.0, {{{-0.5, 0.25}}, {{-1.0, 0.0}}}});
+  scan.loci.push_back({0.5, {{{0.125, 0.75}}}});
+  EXPECT_EQ(DelayLociCsv(scan), "tau,root,re,im\n0,0,-0.5,0.25\n0,1,-1,0\n0.5,0,0.125,0.75\n");
+  std::vector<DelayChartColumn> chart(3);
+  chart[0].gamma = 1.0;
+  chart[0].re_without_delay = 0.5;  // unstable without delay: critical 0
+  chart[1].gamma = 2.0;
+  chart[1].re_without_delay = -0.5;  // stable over the range: inf
+  chart[2].gamma = 3.0;
+  chart[2].re_without_delay = -0.25;
+  chart[2].critical = DelayCrossing{0.1, 1.0 / 3.0, true};
+  EXPECT_EQ(DelayChartCsv(chart),
+            "gamma,re_without_delay,critical_tau,omega\n1,0.5,0,\n2,-0.5,inf,\n"
+            "3,-0.25,0.10000000000000001,0.33333333333333331\n");
+}
+
 }  // namespace
 }  // namespace covgame

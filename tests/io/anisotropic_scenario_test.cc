@@ -3,9 +3,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
 #include <string>
 
+#include "covgame/game/game.h"
 #include "covgame/integrals/anisotropic_gaussian.h"
+#include "covgame/io/run_directory.h"
 #include "covgame/io/scenario.h"
 #include "covgame/io/sweep_file.h"
 #include "io/run_directory_json.h"
@@ -131,6 +135,34 @@ TEST(AnisotropicSweep, ShapeAxesSetAngleAndAspectAtEqualArea) {
     EXPECT_NE(std::string(error.what()).find("adversaries.covariance_aspect"), std::string::npos)
         << error.what();
   }
+}
+
+TEST(AnisotropicScenario, EvalJsonCarriesTheCovariancesEvaluated) {
+  // `covgame eval` describes the model: each adversary's Sigma_j, as given
+  // (after --set), and otherwise the same object as without covariances.
+  const Scenario scenario = ParseScenario(
+      Scenario2("covariance = [[[400, 100], [100, 200]], [[900, 0], [0, 100]]]"),
+      "s.toml",
+      {{"adversaries.covariance", "[[[400, 100], [100, 200]], [[900, 0], [0, 400]]]"}});
+  const GameEvaluation evaluation = EvaluateGame(scenario.params, scenario.initial);
+  nlohmann::json with =
+      nlohmann::json::parse(EvalJson(scenario.params, scenario.initial, evaluation));
+  const nlohmann::json without = nlohmann::json::parse(EvalJson(scenario.initial, evaluation));
+  ASSERT_EQ(with["adversaries"].size(), 2u);
+  EXPECT_EQ(with["adversaries"][0]["covariance"],
+            nlohmann::json::parse("[[400, 100], [100, 200]]"));
+  EXPECT_EQ(with["adversaries"][1]["covariance"], nlohmann::json::parse("[[900, 0], [0, 400]]"));
+  for (nlohmann::json& adversary : with["adversaries"]) adversary.erase("covariance");
+  EXPECT_EQ(with, without);
+  // Isotropic: the same text as EvalJson(state, evaluation).
+  const Scenario isotropic = ParseScenario(Scenario2("sigma = 20"), "s.toml");
+  const GameEvaluation plain = EvaluateGame(isotropic.params, isotropic.initial);
+  EXPECT_EQ(EvalJson(isotropic.params, isotropic.initial, plain),
+            EvalJson(isotropic.initial, plain));
+  // A covariance list that does not match the adversaries is refused.
+  GameParameters wrong = scenario.params;
+  wrong.covariance.pop_back();
+  EXPECT_THROW(EvalJson(wrong, scenario.initial, evaluation), std::invalid_argument);
 }
 
 }  // namespace
