@@ -211,12 +211,12 @@ TEST(AnalysisDirectoryTest, DelayCsvsHoldEveryRootAndColumn) {
   chart[0].re_without_delay = 0.5;  // unstable without delay: critical 0
   chart[1].gamma = 2.0;
   chart[1].re_without_delay = -0.5;  // stable over the range: inf
-  chart[2].gamma = 3.0;
+  chart[2].gamma = 0.1 + 0.2;        // 0.30000000000000004: round-trip digits
   chart[2].re_without_delay = -0.25;
   chart[2].critical = DelayCrossing{0.1, 1.0 / 3.0, true};
   EXPECT_EQ(DelayChartCsv(chart),
             "gamma,re_without_delay,critical_tau,omega\n1,0.5,0,\n2,-0.5,inf,\n"
-            "3,-0.25,0.10000000000000001,0.33333333333333331\n");
+            "0.30000000000000004,-0.25,0.10000000000000001,0.33333333333333331\n");
 }
 
 }  // namespace
