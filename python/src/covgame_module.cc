@@ -592,13 +592,12 @@ py::tuple BlocksTuple(const DelayBlocks& blocks) {
 // The game's parameters at gamma = k_p / k_s (k_s fixed), as GameDelayChart
 // sets them; gamma <= 0: the scenario's own gains.
 GameParameters ParamsAtGamma(const Scenario& scenario, double gamma) {
-  GameParameters params = scenario.params;
-  if (gamma > 0.0) {
-    params.k_p = gamma * params.k_s;
-  } else if (gamma != 0.0 || std::isnan(gamma)) {
+  if (!std::isfinite(gamma) || gamma < 0.0) {
     throw std::invalid_argument("gamma: must be positive and finite (or omitted), got " +
                                 std::to_string(gamma));
   }
+  GameParameters params = scenario.params;
+  if (gamma > 0.0) params.k_p = gamma * params.k_s;
   return params;
 }
 
