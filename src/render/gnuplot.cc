@@ -11,6 +11,7 @@
 
 #include "covgame/io/atomic_write.h"
 #include "external_tools.h"
+#include "internal/number_format.h"
 #include "internal/scratch_files.h"
 
 namespace covgame {
@@ -52,6 +53,21 @@ void RunGnuplot(const fs::path& gnuplot,
 
 }  // namespace internal
 
+namespace {
+
+std::string GnuplotNumber(double value) { return internal::FormatGnuplot(value); }
+
+}  // namespace
+
+// One division, so the scales print as the short decimals they are.
+double PngPointScale() {
+  return kSvgMarkerPerPointSize * kFigureWidthPx / (kSvgWidth * kCairoMarkerPerPointSize);
+}
+
+double PdfPointScale() {
+  return kSvgMarkerPerPointSize * kPdfWidthPt / (kSvgWidth * kCairoMarkerPerPointSize);
+}
+
 std::string GnuplotFigureScript(const std::string& name,
                                 const std::string& description,
                                 const std::string& settings,
@@ -74,19 +90,24 @@ std::string GnuplotFigureScript(const std::string& name,
      << settings << "\n";
   if (!title.empty()) gp << "set title \"" << title << "\" offset 0,-0.6\n";
   // The plot command is emitted once (PNG) and replayed on the vector
-  // terminals that `formats` names.
+  // terminals that `formats` names. Markers take the same fraction of the
+  // width on every terminal (FigureTerminals in gnuplot.h derives the point
+  // scales).
   gp << "set terminal pngcairo size " << kFigureWidthPx << "," << kFigureHeightPx
-     << " enhanced font 'DejaVu Sans,22' linewidth 2\n"
+     << " enhanced font 'DejaVu Sans,22' linewidth " << GnuplotNumber(kPngLineWidth)
+     << " pointscale " << GnuplotNumber(PngPointScale()) << "\n"
      << "set output '" << name << ".png'\n"
      << plot_command << "\n"
      << "if (strstrt(formats, 'svg')) {\n"
-     << "  set terminal svg size 700,520 enhanced font 'DejaVu Sans,15' linewidth 1.4 background "
-        "'#ffffff'\n"
+     << "  set terminal svg size " << kSvgWidth << "," << kSvgHeight
+     << " enhanced font 'DejaVu Sans," << GnuplotNumber(kSvgFontSize) << "' linewidth "
+     << GnuplotNumber(kSvgLineWidth) << " background '#ffffff'\n"
      << "  set output '" << name << ".svg'\n"
      << "  replot\n"
      << "}\n"
      << "if (strstrt(formats, 'pdf')) {\n"
-     << "  set terminal pdfcairo size 3.5in,2.6in enhanced font 'DejaVu Sans,7.5' linewidth 0.7\n"
+     << "  set terminal pdfcairo size 3.5in,2.6in enhanced font 'DejaVu Sans,7.5' linewidth "
+     << GnuplotNumber(kPdfLineWidth) << " pointscale " << GnuplotNumber(PdfPointScale()) << "\n"
      << "  set output '" << name << ".pdf'\n"
      << "  replot\n"
      << "}\n"

@@ -5,8 +5,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
+#include <regex>
 #include <string>
 #include <vector>
 
@@ -42,6 +44,62 @@ TEST(GnuplotFigureScriptTest, TitleGoesBeforeTheFirstTerminal) {
   EXPECT_EQ(titled.substr(title + title_line.size()), plain.substr(title));
   EXPECT_NE(plain.find("set output 'f.png'"), std::string::npos);
   EXPECT_NE(plain.find("set output 'f.svg'"), std::string::npos);
+}
+
+// A marker and a line take the same fraction of the figure's width in the
+// PNG as in the SVG (the pngcairo terminal used to draw markers 2.8 times
+// smaller). Measured on the images: the PNG's dark pixels across a filled
+// square (pt 5) and across a horizontal line, against the square's scale and
+// the line's stroke width in the SVG markup.
+TEST(GnuplotFigureScriptTest, MarkersAndLinesMatchBetweenPngAndSvg) {
+  ASSERT_TRUE(Installed("gnuplot", "gnuplot-nox"));
+  ASSERT_TRUE(Installed("ffmpeg", "ffmpeg"));
+  GnuplotFigure figure;
+  figure.name = "marker";
+  figure.data_files.emplace_back("marker.dat", "0.5 0.75\n");
+  figure.script = GnuplotFigureScript(
+      "marker",
+      "one marker and one line",
+      "unset border\nunset tics\nunset grid\nunset key\nset xrange [0:1]\nset yrange [0:1]\n"
+      "set margins 0,0,0,0\n",
+      "plot 'marker.dat' using 1:2 with points pt 5 ps 4 lc rgb 'black', "
+      "0.25 with lines lw 8 lc rgb 'black'");
+  ScratchDir scratch;
+  RenderGnuplotFigures({figure}, scratch.path());
+  const testing::RgbImage png = testing::ReadRgb(scratch.path() / "marker.png", scratch.path());
+  ASSERT_EQ(png.width, kFigureWidthPx);
+  // Coverage (darkness) summed along a row through the marker and along a
+  // column through the line: exact widths up to the anti-aliasing.
+  auto darkness = [&](int x, int y) { return (255.0 - png.At(x, y)[0]) / 255.0; };
+  double marker_px = 0.0, line_px = 0.0;
+  const int marker_row = static_cast<int>(std::lround(0.25 * png.height));
+  for (int x = 0; x < png.width; ++x) marker_px += darkness(x, marker_row);
+  for (int y = png.height / 2; y < png.height; ++y) line_px += darkness(png.width / 4, y);
+
+  const std::string svg = ReadFile(scratch.path() / "marker.svg");
+  std::smatch use, stroke;
+  ASSERT_TRUE(std::regex_search(
+      svg,
+      use,
+      std::regex("href='#gpPt4' transform='translate\\([0-9.,]+\\) scale\\(([0-9.]+)\\)'")))
+      << svg;
+  // gpPt4 is a square of side 2 with a stroke 0.178 wide (in its own units).
+  const double marker_svg = 2.178 * std::stod(use[1].str());
+  double line_svg = 0.0;
+  const std::regex width_re("stroke-width=\"([0-9.]+)\"");
+  for (auto it = std::sregex_iterator(svg.begin(), svg.end(), width_re);
+       it != std::sregex_iterator();
+       ++it)
+    line_svg = std::max(line_svg, std::stod((*it)[1].str()));
+
+  const double marker_ratio = (marker_px / kFigureWidthPx) / (marker_svg / kSvgWidth);
+  const double line_ratio = (line_px / kFigureWidthPx) / (line_svg / kSvgWidth);
+  // 10% for markers: the outlines differ (the SVG's scales with the marker,
+  // 9% of its side; cairo's is a line width, 3% here), so the expected ratio
+  // is 0.95. 3% for lines: the summed coverage is the width to well under a
+  // pixel of the 17 drawn.
+  EXPECT_NEAR(marker_ratio, 1.0, 0.10) << marker_px << " px vs " << marker_svg << " units";
+  EXPECT_NEAR(line_ratio, 1.0, 0.03) << line_px << " px vs " << line_svg << " units";
 }
 
 TEST(RenderGnuplotFiguresTest, WritesImagesScriptsAndDataOfEveryFigure) {

@@ -27,6 +27,8 @@ namespace fs = std::filesystem;
 using testing::Installed;
 using testing::PngSize;
 using testing::ReadFile;
+using testing::ReadRgb;
+using testing::RgbImage;
 using testing::ScratchDir;
 using testing::SharedRunDir;
 
@@ -147,35 +149,6 @@ TEST(TrajectoriesFigureTest, NameAndTitleAreTheFigures) {
   EXPECT_NE(named.script.find("set output 'nash_a.png'"), std::string::npos);
   EXPECT_EQ(named.script.find("trajectories."), std::string::npos);
   EXPECT_EQ(named.script.find("trajectories_"), std::string::npos);
-}
-
-// The pixels of a PNG as rows of RGB bytes, decoded by ffmpeg (which the
-// animation tests need anyway); empty when ffmpeg fails.
-struct RgbImage {
-  int width = 0, height = 0;
-  std::string rgb;  // width * height * 3 bytes, top row first
-  std::array<int, 3> At(int x, int y) const {
-    const size_t at = (static_cast<size_t>(y) * static_cast<size_t>(width) + x) * 3;
-    return {static_cast<unsigned char>(rgb[at]),
-            static_cast<unsigned char>(rgb[at + 1]),
-            static_cast<unsigned char>(rgb[at + 2])};
-  }
-};
-
-RgbImage ReadRgb(const fs::path& png, const fs::path& scratch) {
-  RgbImage image;
-  const std::array<int, 2> size = PngSize(png);
-  const fs::path raw = scratch / "pixels.rgb";
-  const testing::CommandResult decoded =
-      testing::RunShell("ffmpeg -v error -y -i " + testing::Quoted(png) +
-                        " -f rawvideo -pix_fmt rgb24 " + testing::Quoted(raw));
-  if (decoded.exit_code != 0) return image;
-  image.rgb = ReadFile(raw);
-  if (image.rgb.size() != static_cast<size_t>(size[0]) * static_cast<size_t>(size[1]) * 3u)
-    return RgbImage{};
-  image.width = size[0];
-  image.height = size[1];
-  return image;
 }
 
 // The colour of kDensityPalette (figure_style.h: white, #deebf7, #9ecae1,

@@ -160,4 +160,32 @@ class NamedScratchDirTest : public ::testing::Test {
   fs::path dir_;
 };
 
+// The pixels of a PNG as rows of RGB bytes, decoded by ffmpeg (which the
+// animation tests need anyway); empty when ffmpeg fails.
+struct RgbImage {
+  int width = 0, height = 0;
+  std::string rgb;  // width * height * 3 bytes, top row first
+  std::array<int, 3> At(int x, int y) const {
+    const size_t at = (static_cast<size_t>(y) * static_cast<size_t>(width) + x) * 3;
+    return {static_cast<unsigned char>(rgb[at]),
+            static_cast<unsigned char>(rgb[at + 1]),
+            static_cast<unsigned char>(rgb[at + 2])};
+  }
+};
+
+inline RgbImage ReadRgb(const fs::path& png, const fs::path& scratch) {
+  RgbImage image;
+  const std::array<int, 2> size = PngSize(png);
+  const fs::path raw = scratch / "pixels.rgb";
+  const testing::CommandResult decoded = RunShell("ffmpeg -v error -y -i " + Quoted(png) +
+                                                  " -f rawvideo -pix_fmt rgb24 " + Quoted(raw));
+  if (decoded.exit_code != 0) return image;
+  image.rgb = ReadFile(raw);
+  if (image.rgb.size() != static_cast<size_t>(size[0]) * static_cast<size_t>(size[1]) * 3u)
+    return RgbImage{};
+  image.width = size[0];
+  image.height = size[1];
+  return image;
+}
+
 }  // namespace covgame::testing

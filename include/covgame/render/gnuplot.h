@@ -24,6 +24,31 @@ class ExternalToolError : public std::runtime_error {
 inline constexpr int kFigureWidthPx = 1050;
 inline constexpr int kFigureHeightPx = 780;
 
+// The vector terminals: SVG at 700 x 520 user units, font 15; PDF at
+// 3.5in x 2.6in = 252 x 187.2 pt. Marker sizes and line widths are matched
+// to the SVG's as fractions of the figure width (fonts are not: the PDF's
+// are set for a printed column). What each terminal draws, measured on
+// gnuplot 5.4 (tests/render/gnuplot_test.cc checks the result):
+//   - svg: a marker of pointsize ps is 0.75 * font * ps units across, a line
+//     of lw is lw * linewidth units wide;
+//   - pngcairo / pdfcairo: a marker is 6 * pointscale * ps px (pt) across;
+//     a line is lw * linewidth px in a PNG and 0.5 * lw * linewidth pt in a
+//     PDF.
+// So PNG pointscale = (0.75 * 15 / 700) * 1050 / 6 = 2.8125, PDF pointscale
+// = (0.75 * 15 / 700) * 252 / 6 = 0.675, PNG linewidth = 1.4 / 700 * 1050 =
+// 2.1, PDF linewidth = 2 * 1.4 / 700 * 252 = 1.008.
+inline constexpr int kSvgWidth = 700;
+inline constexpr int kSvgHeight = 520;
+inline constexpr double kSvgFontSize = 15.0;
+inline constexpr double kSvgLineWidth = 1.4;
+inline constexpr double kPdfWidthPt = 252.0;
+inline constexpr double kSvgMarkerPerPointSize = 0.75 * kSvgFontSize;
+inline constexpr double kCairoMarkerPerPointSize = 6.0;
+inline constexpr double kPngLineWidth = kSvgLineWidth / kSvgWidth * kFigureWidthPx;
+inline constexpr double kPdfLineWidth = 2.0 * kSvgLineWidth / kSvgWidth * kPdfWidthPt;
+double PngPointScale();
+double PdfPointScale();
+
 // One gnuplot figure before rendering: a script and the data files it reads,
 // all named relative to the output directory (no absolute paths, so a user
 // can move the directory and re-run `gnuplot NAME.gp`). The script must write
