@@ -69,15 +69,21 @@ GnuplotFigure DistanceComparisonFigure(const RunData& run1, const RunData& run3)
            << FormatGnuplot(hi * 20.0) << "]\n"
            << "set ylabel 'distance to centroid' offset 0.8,0\n"
            << "set key top right opaque box lc rgb '#cccccc' samplen 1.5 font ',17'\n";
+  const std::string c_p = GnuplotCentroidSymbol("p", "i");
+  const std::string c_s = GnuplotCentroidSymbol("s", "j");
   std::ostringstream plot;
   plot << "plot 'distance_gamma1.dat' using 1:2 with lines lw 1.5 lc rgb '#e66101' title 'max_i "
-          "‖{/:Italic c}@^p_i−{/:Italic p}_i‖, {/:Italic γ}=1', \\\n"
+          "‖" +
+              c_p + "−{/:Italic p}_i‖, {/:Italic γ}=1', \\\n"
        << "     'distance_gamma1.dat' using 1:3 with lines lw 1.5 dt (5,3) lc rgb '#1a9850' title "
-          "'max_j ‖{/:Italic c}@^s_j−{/:Italic s}_j‖, {/:Italic γ}=1', \\\n"
+          "'max_j ‖" +
+              c_s + "−{/:Italic s}_j‖, {/:Italic γ}=1', \\\n"
        << "     'distance_gamma3.dat' using 1:2 with lines lw 2 lc rgb '#7f2704' title 'max_i "
-          "‖{/:Italic c}@^p_i−{/:Italic p}_i‖, {/:Italic γ}=3', \\\n"
+          "‖" +
+              c_p + "−{/:Italic p}_i‖, {/:Italic γ}=3', \\\n"
        << "     'distance_gamma3.dat' using 1:3 with lines lw 2 dt (5,3) lc rgb '#00441b' title "
-          "'max_j ‖{/:Italic c}@^s_j−{/:Italic s}_j‖, {/:Italic γ}=3'";
+          "'max_j ‖" +
+              c_s + "−{/:Italic s}_j‖, {/:Italic γ}=3'";
   if (floor > 0.0) {
     plot << ", \\\n     " << FormatGnuplot(floor)
          << " with lines lw 1 dt (2,3) lc rgb '#888888' title 'integration tolerance'";

@@ -68,6 +68,10 @@ double PdfPointScale() {
   return kSvgMarkerPerPointSize * kPdfWidthPt / (kSvgWidth * kCairoMarkerPerPointSize);
 }
 
+std::string GnuplotCentroidSymbol(const std::string& team, const std::string& index) {
+  return "{/:Italic c}@^{/*0.6 ^{/*1.666 {/:Italic " + team + "}}}_{" + index + "}";
+}
+
 std::string GnuplotFigureScript(const std::string& name,
                                 const std::string& description,
                                 const std::string& settings,

@@ -159,7 +159,7 @@ GnuplotFigure TrajectoriesFigure(const RunData& run,
            << GnuplotNumber(NiceStep(span, 3)) << "\n"
            << "set size ratio -1\n"
            << "unset grid\n"
-           << "set xlabel '{/:Italic x}' offset 0,0.4\nset ylabel '{/:Italic y}' offset 0.8,0\n"
+           << "set xlabel '{/:Italic x}' offset 0,1.0\nset ylabel '{/:Italic y}' offset 1.6,0\n"
            << kDensityPalette << "set cbrange [0:" << GnuplotNumber(density_top / density_unit)
            << "]\n"
            << "set cbtics " << GnuplotNumber(cb_step) << "\n"
@@ -167,8 +167,13 @@ GnuplotFigure TrajectoriesFigure(const RunData& run,
            << "set colorbox user origin graph 1.04, graph 0 size character 1.2, graph 0.36\n"
            << "set label 10 '{/:Italic φ̄} [10^{" << density_exponent
            << "}]' at graph 1.02, graph 0.43 left\n"
-           << "set key outside right top Left reverse width -1 samplen 1.8\n"
-           << "set rmargin at screen 0.64\n";
+           << "set key at screen 0.705, screen 0.975 left top Left reverse width -2 samplen 1.6\n"
+           // The square map takes the canvas' height (its ticks and x label
+           // below, a title above when there is one); the key and colour
+           // box fill the column to its right.
+           << "set lmargin at screen 0.125\nset rmargin at screen 0.70\n"
+           << "set bmargin at screen 0.15\nset tmargin at screen "
+           << (title.empty() ? "0.975" : "0.91") << "\n";
   std::ostringstream plot;
   plot << "plot " << DensityImageClause(grid, name + "_density.bin", "density_unit") << ", \\\n"
        << "     '" << name << "_cells.dat' using 1:2 with lines lc rgb '#303030' lw 1 notitle, \\\n"
@@ -181,16 +186,16 @@ GnuplotFigure TrajectoriesFigure(const RunData& run,
        << " lc rgb adversary_color lw 1.5 dt (5,3) title (j == 0 ? 'adversaries {/:Italic "
           "s}_{/:Italic j}' : ''), \\\n"
        << "     '" << name
-       << "_markers.dat' index 0 using 1:2 with points pt 8 ps 1.6 lc rgb agent_color title "
+       << "_markers.dat' index 0 using 1:2 with points pt 8 ps 1.0 lc rgb agent_color title "
           "'{/:Italic p}_{/:Italic i} start', \\\n"
        << "     '" << name
-       << "_markers.dat' index 1 using 1:2 with points pt 9 ps 1.8 lc rgb agent_color title "
+       << "_markers.dat' index 1 using 1:2 with points pt 9 ps 1.1 lc rgb agent_color title "
           "'{/:Italic p}_{/:Italic i} end', \\\n"
        << "     '" << name
-       << "_markers.dat' index 2 using 1:2 with points pt 6 ps 1.4 lc rgb adversary_color title "
+       << "_markers.dat' index 2 using 1:2 with points pt 6 ps 0.9 lc rgb adversary_color title "
           "'{/:Italic s}_{/:Italic j} start', \\\n"
        << "     '" << name
-       << "_markers.dat' index 3 using 1:2 with points pt 7 ps 1.0 lc rgb adversary_color title "
+       << "_markers.dat' index 3 using 1:2 with points pt 7 ps 0.7 lc rgb adversary_color title "
           "'{/:Italic s}_{/:Italic j} end'";
   figure.script =
       GnuplotFigureScript(name,
@@ -252,25 +257,39 @@ GnuplotFigure DistanceFigure(const RunData& run, const PlotOptions& options) {
   // shows the whole approach, a linear one only the first moments.
   const bool log_scale = WantsLogScale(all);
   const auto [lo, hi] = PositiveRange(all);
+  // One key entry per curve, outside the data on the right, while every
+  // curve has a shade of its own; beyond that the shades repeat and one
+  // entry per team says which is which.
+  const bool per_curve =
+      M <= static_cast<int>(kAgentShades.size()) && N <= static_cast<int>(kAdversaryShades.size());
   std::ostringstream settings;
   settings << "M = " << M << "   # agents: columns 2..M+1\nN = " << N
            << "   # adversaries: columns M+2..M+N+1\n"
            << shade_array("agent_shade", kAgentShades)
            << shade_array("adversary_shade", kAdversaryShades) << TimeAxisSettings(run)
            << "set ylabel 'distance to centroid'\n"
-           << "set key top right opaque box lc rgb '#cccccc'\n"
+           << (per_curve
+                   ? "set rmargin at screen 0.70\nset key at screen 0.71, graph 1 left top Left "
+                     "reverse samplen 1.6\n"
+                   : "set key top right opaque box lc rgb '#cccccc'\n")
            << (log_scale ? LogAxisSettings('y', lo, hi) : "set yrange [0:*]\n");
+  const std::string agent_title =
+      per_curve ? "sprintf('‖" + GnuplotCentroidSymbol("p", "%d") + " − {/:Italic p}_{%d}‖', i, i)"
+                : "(i == 1 ? '‖" + GnuplotCentroidSymbol("p", "{/:Italic i}") +
+                      " − {/:Italic p}_{/:Italic i}‖' : '')";
+  const std::string adversary_title =
+      per_curve ? "sprintf('‖" + GnuplotCentroidSymbol("s", "%d") + " − {/:Italic s}_{%d}‖', j, j)"
+                : "(j == 1 ? '‖" + GnuplotCentroidSymbol("s", "{/:Italic j}") +
+                      " − {/:Italic s}_{/:Italic j}‖' : '')";
   std::ostringstream plot;
   plot << "plot for [i=1:M] '" << name << ".dat' using 1:(column(i+1)) with lines lw 1.5 dt solid"
-       << " lc rgb agent_shade[(i-1)%|agent_shade|+1]"
-       << " title (i == 1 ? '‖{/:Italic c}@^{p}_{/:Italic i} − {/:Italic p}_{/:Italic i}‖' : ''), "
-          "\\\n"
+       << " lc rgb agent_shade[(i-1)%|agent_shade|+1] title " << agent_title << ", \\\n"
        << "     for [j=1:N] '" << name << ".dat' using 1:(column(M+j+1)) with lines lw 1.5 dt (5,3)"
-       << " lc rgb adversary_shade[(j-1)%|adversary_shade|+1]"
-       << " title (j == 1 ? '‖{/:Italic c}@^{s}_{/:Italic j} − {/:Italic s}_{/:Italic j}‖' : '')";
+       << " lc rgb adversary_shade[(j-1)%|adversary_shade|+1] title " << adversary_title;
   if (floor > 0.0) {
     plot << ", \\\n     " << GnuplotNumber(floor)
-         << " with lines lw 1 dt (2,3) lc rgb '#888888' title 'integration tolerance'";
+         << " with lines lw 1 dt (2,3) lc rgb '#888888' title "
+         << (per_curve ? "'integration tol.'" : "'integration tolerance'");
   }
   if (distances.t.empty()) plot.str("plot 0 notitle");
   figure.script = GnuplotFigureScript(

@@ -102,6 +102,61 @@ TEST(GnuplotFigureScriptTest, MarkersAndLinesMatchBetweenPngAndSvg) {
   EXPECT_NEAR(line_ratio, 1.0, 0.03) << line_px << " px vs " << line_svg << " units";
 }
 
+// The superscript of c^p_i clears its subscript: right of the c, the dark
+// rows of the drawn symbol form separate bands (the p above, the i's dot
+// and stem below) with blank rows between the p and the dot. (`c@^p_i` put the p's descender on the
+// i's dot.)
+TEST(GnuplotCentroidSymbolTest, SuperscriptClearsTheSubscript) {
+  ASSERT_TRUE(Installed("gnuplot", "gnuplot-nox"));
+  ASSERT_TRUE(Installed("ffmpeg", "ffmpeg"));
+  ScratchDir scratch;
+  auto draw = [&](const std::string& name, const std::string& text) {
+    GnuplotFigure figure;
+    figure.name = name;
+    figure.script = GnuplotFigureScript(
+        name,
+        "one label",
+        "unset border\nunset tics\nunset grid\nunset key\nset label 1 \"{/=80 " + text +
+            "}\" at screen 0.3, screen 0.5\n",
+        "plot [0:1][0:1] NaN");
+    RenderGnuplotFigures({figure}, scratch.path(), {"png"});
+    return testing::ReadRgb(scratch.path() / (name + ".png"), scratch.path());
+  };
+  auto dark = [](const testing::RgbImage& image, int x, int y) { return image.At(x, y)[0] < 200; };
+  for (const char* team : {"p", "s"}) {
+    SCOPED_TRACE(team);
+    const testing::RgbImage c = draw("c", "{/:Italic c}");
+    const testing::RgbImage symbol = draw(
+        "symbol",
+        GnuplotCentroidSymbol(team, team == std::string("p") ? "{/:Italic i}" : "{/:Italic j}"));
+    ASSERT_EQ(symbol.width, kFigureWidthPx);
+    int c_right = -1;
+    for (int x = 0; x < c.width; ++x)
+      for (int y = 0; y < c.height; ++y)
+        if (dark(c, x, y)) c_right = std::max(c_right, x);
+    ASSERT_GT(c_right, 0);
+    // Rows with ink right of the c (2 px clear of its anti-aliased edge).
+    std::vector<int> rows;
+    for (int y = 0; y < symbol.height; ++y) {
+      bool ink = false;
+      for (int x = c_right + 2; x < symbol.width && !ink; ++x) ink = dark(symbol, x, y);
+      if (ink) rows.push_back(y);
+    }
+    ASSERT_FALSE(rows.empty());
+    // Three bands: the superscript, then the subscript's dot and its stem
+    // (an italic i or j has both); the first gap is the clearance.
+    int bands = 1, first_gap = 0;
+    for (size_t k = 1; k < rows.size(); ++k) {
+      if (rows[k] > rows[k - 1] + 1) {
+        if (++bands == 2) first_gap = rows[k] - rows[k - 1] - 1;
+      }
+    }
+    EXPECT_EQ(bands, 3);
+    // At 80 pt, a gap of 3 px or more stays visible at the figures' 15-22 pt.
+    EXPECT_GE(first_gap, 3);
+  }
+}
+
 TEST(RenderGnuplotFiguresTest, WritesImagesScriptsAndDataOfEveryFigure) {
   ASSERT_TRUE(Installed("gnuplot", "gnuplot-nox"));
   ScratchDir scratch;

@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "render/figure_style.h"
 #include "support/run_fixture.h"
 
 namespace covgame {
@@ -110,7 +111,7 @@ TEST(DistanceFigureTest, CutsDistancesBelowTheIntegrationTolerance) {
   const auto distance = std::find_if(
       figures.begin(), figures.end(), [](const GnuplotFigure& f) { return f.name == "distance"; });
   ASSERT_NE(distance, figures.end());
-  EXPECT_NE(distance->script.find("title 'integration tolerance'"), std::string::npos);
+  EXPECT_NE(distance->script.find("title 'integration tol.'"), std::string::npos);
   std::istringstream lines(distance->data_files.at(0).second);
   int cut = 0, kept = 0;
   for (std::string line; std::getline(lines, line);) {
@@ -331,6 +332,104 @@ TEST(WritePlotsTest, WritesPngSvgScriptsAndData) {
   int columns = 0;
   for (std::string field; fields >> field;) ++columns;
   EXPECT_EQ(columns, 1 + run.M() + run.N());
+}
+
+// The plot frame as seen in the pixels: the rows and columns that are dark
+// (every channel < 100) over more than 30% of the image width (height) are
+// the border's lines; their extremes bound the plot area. Grid lines
+// (#dddddd), the density palette (blue channel >= 156) and the team colours
+// are not dark.
+struct Frame {
+  int left = -1, right = -1, top = -1, bottom = -1;
+  double Fraction(const RgbImage& image) const {
+    return static_cast<double>(right - left) * (bottom - top) /
+           (static_cast<double>(image.width) * image.height);
+  }
+};
+
+Frame PlotFrame(const RgbImage& image) {
+  auto dark = [&](int x, int y) {
+    const std::array<int, 3> rgb = image.At(x, y);
+    return std::max({rgb[0], rgb[1], rgb[2]}) < 100;
+  };
+  Frame frame;
+  for (int y = 0; y < image.height; ++y) {
+    int count = 0;
+    for (int x = 0; x < image.width; ++x) count += dark(x, y);
+    if (count <= 0.3 * image.width) continue;
+    if (frame.top < 0) frame.top = y;
+    frame.bottom = y;
+  }
+  for (int x = 0; x < image.width; ++x) {
+    int count = 0;
+    for (int y = 0; y < image.height; ++y) count += dark(x, y);
+    if (count <= 0.3 * image.height) continue;
+    if (frame.left < 0) frame.left = x;
+    frame.right = x;
+  }
+  return frame;
+}
+
+// The data fill the canvas: the plot frame's share of the PNG, measured from
+// its pixels. The map of a square domain can take at most the canvas height
+// squared, 780^2 / (1050 x 780) = 0.74, less the tick labels and the key's
+// column (it took 0.31 with gnuplot's automatic margins); the time series
+// keep their automatic margins (0.63), the distance figure gives a column to
+// its per-curve key.
+TEST(WritePlotsTest, PlotAreaFillsTheCanvas) {
+  ASSERT_TRUE(Installed("gnuplot", "gnuplot-nox"));
+  ASSERT_TRUE(Installed("ffmpeg", "ffmpeg"));
+  ScratchDir scratch;
+  const RunData run = LoadRunDir(SharedRunDir());
+  PlotOptions options;
+  options.out_dir = scratch.path() / "figures";
+  WritePlots(run, options);
+  const std::vector<std::pair<std::string, double>> least = {
+      {"trajectories", 0.42}, {"distance", 0.40}, {"payoff", 0.55}, {"lyapunov_ratio", 0.55}};
+  for (const auto& [name, fraction] : least) {
+    SCOPED_TRACE(name);
+    const RgbImage image = ReadRgb(options.out_dir / (name + ".png"), scratch.path());
+    ASSERT_EQ(image.width, kFigureWidthPx);
+    const Frame frame = PlotFrame(image);
+    ASSERT_GE(frame.left, 0);
+    ASSERT_GE(frame.top, 0);
+    EXPECT_GE(frame.Fraction(image), fraction) << "frame x " << frame.left << ".." << frame.right
+                                               << ", y " << frame.top << ".." << frame.bottom;
+  }
+}
+
+// The distance figure names every curve in a key outside the data: right of
+// the plot frame, a sample of each agent's and each adversary's shade.
+TEST(WritePlotsTest, DistanceKeyNamesEveryCurveOutsideTheData) {
+  ASSERT_TRUE(Installed("gnuplot", "gnuplot-nox"));
+  ASSERT_TRUE(Installed("ffmpeg", "ffmpeg"));
+  ScratchDir scratch;
+  const RunData run = LoadRunDir(SharedRunDir());
+  PlotOptions options;
+  options.out_dir = scratch.path() / "figures";
+  WritePlots(run, options);
+  const RgbImage image = ReadRgb(options.out_dir / "distance.png", scratch.path());
+  ASSERT_EQ(image.width, kFigureWidthPx);
+  const Frame frame = PlotFrame(image);
+  ASSERT_GT(frame.right, 0);
+  auto present_right_of_frame = [&](const std::string& hex) {
+    const int r = std::stoi(hex.substr(1, 2), nullptr, 16);
+    const int g = std::stoi(hex.substr(3, 2), nullptr, 16);
+    const int b = std::stoi(hex.substr(5, 2), nullptr, 16);
+    int count = 0;
+    for (int y = 0; y < image.height; ++y)
+      for (int x = frame.right + 3; x < image.width; ++x)
+        count += image.At(x, y) == std::array<int, 3>{r, g, b};
+    return count;
+  };
+  // A key sample is a line 1.6 characters long: well over 20 pixels of the
+  // exact shade (anti-aliasing leaves the line's centre untouched).
+  for (int i = 0; i < run.M(); ++i)
+    EXPECT_GT(present_right_of_frame(internal::kAgentShades[static_cast<size_t>(i)]), 20)
+        << "agent " << i + 1;
+  for (int j = 0; j < run.N(); ++j)
+    EXPECT_GT(present_right_of_frame(internal::kAdversaryShades[static_cast<size_t>(j)]), 20)
+        << "adversary " << j + 1;
 }
 
 // Every number of the data files reads back as the value it was computed

@@ -59,6 +59,14 @@ struct GnuplotFigure {
   std::vector<std::pair<std::string, std::string>> data_files;  // (file name, contents)
 };
 
+// The paper's centroid c^team_index (team "p" or "s") in gnuplot enhanced
+// text, italic, the superscript stacked over the subscript. A plain
+// `c@^p_i` puts the superscript's descender on the subscript's dot: the
+// superscript is raised a little more (a nested superscript of a smaller
+// font, scaled back to the usual size) to clear it.
+// `index` is enhanced text itself (e.g. "{/:Italic i}" or "1").
+std::string GnuplotCentroidSymbol(const std::string& team, const std::string& index);
+
 // The house style around a plot command: a comment naming the figure, common
 // settings (UTF-8, "NaN" as missing data, outward tics, light grid), then
 // `settings`, then, when `title` is not empty, `set title "TITLE"` (gnuplot
