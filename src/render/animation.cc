@@ -270,9 +270,8 @@ std::string FrameLoop(const RunData& run,
      << "  unset logscale\n  set size ratio -1\n  unset key\n  unset grid\n"
      << "  set colorbox user horizontal origin screen 0.68, screen 0.075 size screen 0.27, screen "
         "0.028\n"
-     << "  set cbrange [0:" << GnuplotNumber(density_top / density_unit) << "]\n  set cbtics "
-     << GnuplotNumber(internal::NiceStep(density_top / density_unit, 3))
-     << " out nomirror\n  set format cb '%g'\n"
+     << "  set cbrange [0:" << GnuplotNumber(density_top / density_unit) << "]\n  "
+     << internal::ColourBoxTics(density_top / density_unit, 3) << "  set cbtics out nomirror\n"
      << "  set label 4 '{/:Italic φ̄} [10^{" << density_exponent
      << "}]' at screen 0.66, screen 0.089 right font ',15'\n"
      << "  set xrange [" << GnuplotNumber(box.x_min) << ":" << GnuplotNumber(box.x_max) << "]\n"

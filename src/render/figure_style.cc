@@ -78,6 +78,16 @@ std::string LogAxisSettings(char axis, double lo, double hi) {
   return gp.str();
 }
 
+std::string ColourBoxTics(double top, int target) {
+  const double step = NiceStep(top, target);
+  std::ostringstream gp;
+  gp << "set cbtics (";
+  for (int k = 0; k * step <= top - 0.35 * step; ++k)
+    gp << "'" << FormatSignificant(k * step, 6) << "' " << GnuplotNumber(k * step) << ", ";
+  gp << "'" << FormatSignificant(top, 3) << "' " << GnuplotNumber(top) << ")\n";
+  return gp.str();
+}
+
 Box BoundingBox(const ConvexPolygon& domain) {
   Box box{std::numeric_limits<double>::infinity(),
           -std::numeric_limits<double>::infinity(),

@@ -51,6 +51,13 @@ bool WantsLogScale(const std::vector<double>& series);
 // under a decade, as H(t) often is), so every log axis has labelled ticks.
 std::string LogAxisSettings(char axis, double lo, double hi);
 
+// Colour-box ticks for a linear scale [0, top] (top > 0): `set cbtics`
+// with an explicit list that labels both ends, 0 and top (the top to 3
+// significant digits), and the multiples of NiceStep(top, target) between
+// them that are at least 0.35 of a step below the top (closer, their labels
+// would touch the top's).
+std::string ColourBoxTics(double top, int target);
+
 struct Box {
   double x_min, x_max, y_min, y_max;
 };

@@ -136,15 +136,8 @@ GnuplotFigure TrajectoriesFigure(const RunData& run,
   const double density_top = density_max > 0.0 ? density_max : 1.0;
   const int density_exponent = static_cast<int>(std::floor(std::log10(density_top)));
   const double density_unit = std::pow(10.0, density_exponent);
-  // The top of the colour box (the maximum) gets its own label unless a
-  // regular tick is within 35% of a step of it (the labels would touch).
+  // Both ends of the colour box are labelled (ColourBoxTics).
   const double cb_top = density_top / density_unit;
-  const double cb_step = NiceStep(cb_top, 2);
-  const double last_tick = std::floor(cb_top / cb_step + 1e-9) * cb_step;
-  const std::string top_tick = cb_top - last_tick >= 0.35 * cb_step
-                                   ? "set cbtics add ('" + internal::FormatSignificant(cb_top, 2) +
-                                         "' " + GnuplotNumber(cb_top) + ")\n"
-                                   : "";
   const Box box = BoundingBox(domain);
   const double span = std::max(box.x_max - box.x_min, box.y_max - box.y_min);
   std::ostringstream settings;
@@ -160,10 +153,8 @@ GnuplotFigure TrajectoriesFigure(const RunData& run,
            << "set size ratio -1\n"
            << "unset grid\n"
            << "set xlabel '{/:Italic x}' offset 0,1.0\nset ylabel '{/:Italic y}' offset 1.6,0\n"
-           << kDensityPalette << "set cbrange [0:" << GnuplotNumber(density_top / density_unit)
-           << "]\n"
-           << "set cbtics " << GnuplotNumber(cb_step) << "\n"
-           << top_tick << "set format cb '%g'\n"
+           << kDensityPalette << "set cbrange [0:" << GnuplotNumber(cb_top) << "]\n"
+           << internal::ColourBoxTics(cb_top, 2)
            << "set colorbox user origin graph 1.04, graph 0 size character 1.2, graph 0.36\n"
            << "set label 10 '{/:Italic φ̄} [10^{" << density_exponent
            << "}]' at graph 1.02, graph 0.43 left\n"

@@ -265,29 +265,46 @@ output_dt = 0.5
   EXPECT_LT(image.At(sx, sy)[0], 60);
 }
 
-// The colour box labels its top (the density maximum) when no regular tick
-// is near it: the shared 3v3 run's maximum is ~3.98e-4, ticks every 2e-4.
-TEST(TrajectoriesFigureTest, ColourBoxLabelsItsTop) {
+// The colour box labels both ends, 0 and its top (the density maximum),
+// and its other ticks are regular steps at least 0.35 of a step below the
+// top. The shared 3v3 run's maximum is ~3.98e-4 with steps of 2e-4; the
+// 3-vs-1 runs' tops (and made-up ones) exercise the other cases, a regular
+// tick near the top among them.
+std::vector<double> ColourBoxTickValues(const std::string& script) {
+  std::smatch list;
+  EXPECT_TRUE(std::regex_search(script, list, std::regex("set cbtics \\(([^)]*)\\)"))) << script;
+  std::vector<double> values;
+  const std::string text = list[1].str();
+  const std::regex entry("'[^']*' ([0-9.e+-]+)");
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), entry);
+       it != std::sregex_iterator();
+       ++it)
+    values.push_back(std::stod((*it)[1].str()));
+  return values;
+}
+
+TEST(TrajectoriesFigureTest, ColourBoxLabelsBothEnds) {
   const RunData run = LoadRunDir(SharedRunDir());
   const std::string script = TrajectoriesFigure(run, 200).script;
-  std::smatch range, add;
+  std::smatch range;
   ASSERT_TRUE(std::regex_search(script, range, std::regex("set cbrange \\[0:([0-9.e+-]+)\\]")));
   const double top = std::stod(range[1].str());
-  const std::regex step_re("set cbtics ([0-9.e+-]+)\n");
-  std::smatch step;
-  ASSERT_TRUE(std::regex_search(script, step, step_re));
-  const double tick = std::stod(step[1].str());
-  const double last = std::floor(top / tick + 1e-9) * tick;
-  if (top - last >= 0.35 * tick) {
-    ASSERT_TRUE(
-        std::regex_search(script, add, std::regex("set cbtics add \\('[^']+' ([0-9.e+-]+)\\)")))
-        << script;
-    EXPECT_DOUBLE_EQ(std::stod(add[1].str()), top);
-  } else {
-    EXPECT_EQ(script.find("set cbtics add"), std::string::npos);
+  const std::vector<double> ticks = ColourBoxTickValues(script);
+  ASSERT_GE(ticks.size(), 2u);
+  EXPECT_EQ(ticks.front(), 0.0);
+  EXPECT_EQ(ticks.back(), top);
+  for (double top_value : {3.98, 2.1, 2.0, 4.0, 1.05, 9.99, 1.0}) {
+    SCOPED_TRACE(top_value);
+    const std::vector<double> made_up = ColourBoxTickValues(internal::ColourBoxTics(top_value, 2));
+    const double step = internal::NiceStep(top_value, 2);
+    ASSERT_GE(made_up.size(), 2u);
+    EXPECT_EQ(made_up.front(), 0.0);
+    EXPECT_EQ(made_up.back(), top_value);
+    for (size_t k = 0; k + 1 < made_up.size(); ++k) {
+      EXPECT_NEAR(made_up[k], k * step, 1e-12 * top_value);
+      EXPECT_LE(made_up[k], top_value - 0.35 * step + 1e-12);
+    }
   }
-  // The shared run is a case with a gap at the top (so the test checks the label).
-  EXPECT_GE(top - last, 0.35 * tick) << "top " << top << ", step " << tick;
 }
 
 TEST(WritePlotsTest, WritesPngSvgScriptsAndData) {
