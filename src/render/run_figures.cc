@@ -4,6 +4,7 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <numbers>
 #include <sstream>
@@ -74,6 +75,53 @@ std::string DensityImageClause(const DensityGrid& grid,
   return clause.str();
 }
 
+// The importance layer's purple (#7b3294) and its opacity at the maximum.
+constexpr float kImportanceRgb[3] = {123.0f, 50.0f, 148.0f};
+constexpr double kImportanceAlpha = 0.6;
+
+// A colour bar for the importance layer, drawn as screen rectangles (gnuplot
+// has one colour box per plot, the threat's): white to the layer's colour
+// over white at full opacity, with 0 and the maximum labelled in units of
+// the maximum's decade, at the height of the threat's colour box and to its
+// right.
+std::string ImportanceColourBar(double importance_max) {
+  const int exponent = static_cast<int>(std::floor(std::log10(importance_max)));
+  const double unit = std::pow(10.0, exponent);
+  constexpr int kSteps = 24;
+  // Screen geometry (the map's rmargin is at screen 0.70; the threat's box
+  // spans graph 0 to 0.36 of the map's height).
+  const double x0 = 0.885, x1 = 0.91, y0 = 0.15, y1 = 0.15 + 0.36 * (0.975 - 0.15);
+  std::ostringstream gp;
+  for (int k = 0; k < kSteps; ++k) {
+    const double u = (k + 0.5) / kSteps;
+    const double a = kImportanceAlpha * u;
+    const auto mix = [a](float c) {
+      return static_cast<int>(std::lround(255.0 * (1.0 - a) + c * a));
+    };
+    char color[8];
+    std::snprintf(color,
+                  sizeof color,
+                  "#%02x%02x%02x",
+                  mix(kImportanceRgb[0]),
+                  mix(kImportanceRgb[1]),
+                  mix(kImportanceRgb[2]));
+    gp << "set object " << 100 + k << " rectangle from screen " << GnuplotNumber(x0) << ", screen "
+       << GnuplotNumber(y0 + (y1 - y0) * k / kSteps) << " to screen " << GnuplotNumber(x1)
+       << ", screen " << GnuplotNumber(y0 + (y1 - y0) * (k + 1) / kSteps)
+       << " front fillstyle solid 1.0 noborder fillcolor rgb '" << color << "'\n";
+  }
+  gp << "set object " << 100 + kSteps << " rectangle from screen " << GnuplotNumber(x0)
+     << ", screen " << GnuplotNumber(y0) << " to screen " << GnuplotNumber(x1) << ", screen "
+     << GnuplotNumber(y1) << " front fillstyle empty border lc rgb 'black' lw 1\n"
+     << "set label 11 '0' at screen " << GnuplotNumber(x1 + 0.01) << ", screen "
+     << GnuplotNumber(y0) << " left\n"
+     << "set label 12 '" << internal::FormatSignificant(importance_max / unit, 3) << "' at screen "
+     << GnuplotNumber(x1 + 0.01) << ", screen " << GnuplotNumber(y1) << " left\n"
+     << "set label 13 \"importance\\n{/:Italic ι} [10^{" << exponent << "}]\" at screen "
+     << "0.99, screen " << GnuplotNumber(y1 + 0.11) << " right\n";
+  return gp.str();
+}
+
 }  // namespace
 
 GnuplotFigure TrajectoriesFigure(const RunData& run,
@@ -101,6 +149,28 @@ GnuplotFigure TrajectoriesFigure(const RunData& run,
   const DensityGrid grid = RiskDensityGrid(run.params, final_state.s, density_grid, density_grid);
   double density_max = 0.0;
   figure.data_files.emplace_back(name + "_density.bin", DensityData(grid, density_max));
+
+  // The static importance density, when it varies (Gaussians): RGBA pixels
+  // of one purple whose opacity grows with iota up to kImportanceAlpha at its
+  // maximum, so the threat's blue stays visible under it.
+  const bool importance = !run.params.importance.centers.empty();
+  double importance_max = 0.0;
+  if (importance) {
+    const DensityGrid iota = ImportanceDensityGrid(run.params, density_grid, density_grid);
+    for (double v : iota.value)
+      if (std::isfinite(v)) importance_max = std::max(importance_max, v);
+    std::vector<float> rgba;
+    rgba.reserve(4 * iota.value.size());
+    for (double v : iota.value) {
+      const double alpha = std::isfinite(v) ? kImportanceAlpha * v / importance_max : 0.0;
+      for (float channel : {kImportanceRgb[0], kImportanceRgb[1], kImportanceRgb[2]})
+        rgba.push_back(channel);
+      rgba.push_back(static_cast<float>(255.0 * alpha));
+    }
+    figure.data_files.emplace_back(
+        name + "_importance.bin",
+        std::string(reinterpret_cast<const char*>(rgba.data()), rgba.size() * sizeof(float)));
+  }
 
   // Trajectories, one index block per agent / adversary.
   const std::vector<int> rows = SubsampleIndices(run.size(), 20000);
@@ -156,8 +226,11 @@ GnuplotFigure TrajectoriesFigure(const RunData& run,
            << kDensityPalette << "set cbrange [0:" << GnuplotNumber(cb_top) << "]\n"
            << internal::ColourBoxTics(cb_top, 2)
            << "set colorbox user origin graph 1.04, graph 0 size character 1.2, graph 0.36\n"
-           << "set label 10 '{/:Italic φ̄} [10^{" << density_exponent
-           << "}]' at graph 1.02, graph 0.43 left\n"
+           << "set label 10 \""
+           << (importance ? "threat\\n{/:Italic Σφ}_{/:Italic j}" : "{/:Italic φ̄}") << " [10^{"
+           << density_exponent << "}]\" at graph 1.02, graph " << (importance ? "0.5" : "0.43")
+           << " left\n"
+           << (importance ? ImportanceColourBar(importance_max) : "")
            << "set key at screen 0.705, screen 0.975 left top Left reverse width -2 samplen 1.6\n"
            // The square map takes the canvas' height (its ticks and x label
            // below, a title above when there is one); the key and colour
@@ -166,8 +239,14 @@ GnuplotFigure TrajectoriesFigure(const RunData& run,
            << "set bmargin at screen 0.15\nset tmargin at screen "
            << (title.empty() ? "0.975" : "0.91") << "\n";
   std::ostringstream plot;
-  plot << "plot " << DensityImageClause(grid, name + "_density.bin", "density_unit") << ", \\\n"
-       << "     '" << name << "_cells.dat' using 1:2 with lines lc rgb '#303030' lw 1 notitle, \\\n"
+  plot << "plot " << DensityImageClause(grid, name + "_density.bin", "density_unit") << ", \\\n";
+  if (importance) {
+    plot << "     '" << name << "_importance.bin' binary array=(" << grid.nx << "," << grid.ny
+         << ") format='%4float32' origin=(" << GnuplotNumber(grid.x_min + 0.5 * grid.dx) << ","
+         << GnuplotNumber(grid.y_min + 0.5 * grid.dy) << ") dx=" << GnuplotNumber(grid.dx)
+         << " dy=" << GnuplotNumber(grid.dy) << " using 1:2:3:4 with rgbalpha notitle, \\\n";
+  }
+  plot << "     '" << name << "_cells.dat' using 1:2 with lines lc rgb '#303030' lw 1 notitle, \\\n"
        << "     '" << name
        << "_domain.dat' using 1:2 with lines lc rgb 'black' lw 1.5 notitle, \\\n"
        << "     for [i=0:M-1] '" << name
@@ -382,6 +461,25 @@ DensityGrid RiskDensityGrid(const GameParameters& params, const Points& s, int n
                   (2.0 * std::numbers::pi * sigma2);
       }
       grid.value[static_cast<size_t>(iy * nx + ix)] = phibar;
+    }
+  }
+  return grid;
+}
+
+DensityGrid ImportanceDensityGrid(const GameParameters& params, int nx, int ny) {
+  DensityGrid grid = RiskDensityGrid(params, {}, nx, ny);
+  const ImportanceDensity& iota = params.importance;
+  for (int iy = 0; iy < ny; ++iy) {
+    for (int ix = 0; ix < nx; ++ix) {
+      double& value = grid.value[static_cast<size_t>(iy * nx + ix)];
+      if (std::isnan(value)) continue;
+      const Vec2 q(grid.x_min + (ix + 0.5) * grid.dx, grid.y_min + (iy + 0.5) * grid.dy);
+      value = iota.uniform;
+      for (size_t l = 0; l < iota.centers.size(); ++l) {
+        const double sigma2 = iota.sigma[l] * iota.sigma[l];
+        value += iota.weights[l] * std::exp(-(q - iota.centers[l]).squaredNorm() / (2.0 * sigma2)) /
+                 (2.0 * std::numbers::pi * sigma2);
+      }
     }
   }
   return grid;

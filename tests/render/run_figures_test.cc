@@ -307,6 +307,94 @@ TEST(TrajectoriesFigureTest, ColourBoxLabelsBothEnds) {
   }
 }
 
+// The importance density's grid integrates to its mass over the square:
+// w0 |Q| plus each Gaussian's weight times its mass inside, the product of
+// the two axes' normal probabilities of [0, 150]. 1e-4: the midpoint rule at
+// h = sigma / 10 errs by ~1e-5 of a smooth integrand's mass, the cells cut
+// by nothing (a square's grid is exact at its edges).
+TEST(ImportanceDensityGridTest, IntegratesToItsMass) {
+  GameParameters params{ConvexPolygon({{0, 0}, {150, 0}, {150, 150}, {0, 150}}), 1.0, 1.0, {10.0}};
+  params.importance.uniform = 2e-5;
+  params.importance.centers = {Vec2(110, 110), Vec2(40, 100)};
+  params.importance.weights = {0.5, 0.25};
+  params.importance.sigma = {15.0, 10.0};
+  const DensityGrid grid = ImportanceDensityGrid(params, 150, 150);
+  double integral = 0.0;
+  for (double v : grid.value) integral += v * grid.dx * grid.dy;
+  auto inside = [](double mu, double sigma) {
+    return 0.5 * (std::erf((150.0 - mu) / (sigma * std::sqrt(2.0))) +
+                  std::erf(mu / (sigma * std::sqrt(2.0))));
+  };
+  const double mass = 2e-5 * 150.0 * 150.0 + 0.5 * inside(110, 15) * inside(110, 15) +
+                      0.25 * inside(40, 10) * inside(100, 10);
+  EXPECT_NEAR(integral, mass, 1e-4);
+}
+
+// `covgame plot` shades the importance density over the threat: at the
+// importance Gaussian's centre, far from every adversary, the map is the
+// layer's purple at its full opacity over white; far from both it stays
+// white; and the figure has a second colour bar named "importance".
+TEST(TrajectoriesFigureTest, ShadesTheImportanceDensity) {
+  ASSERT_TRUE(Installed("gnuplot", "gnuplot-nox"));
+  ASSERT_TRUE(Installed("ffmpeg", "ffmpeg"));
+  const char* scenario = R"(
+[domain]
+vertices = [[0.0, 0.0], [150.0, 0.0], [150.0, 150.0], [0.0, 150.0]]
+[agents]
+positions = [[20.0, 130.0]]
+gain = 1e-4
+[adversaries]
+positions = [[30.0, 30.0]]
+gain = 1e-4
+sigma = 10.0
+[importance]
+positions = [[110.0, 110.0]]
+weights = [0.5]
+sigma = [15.0]
+[simulation]
+t_end = 1.0
+output_dt = 0.5
+)";
+  ScratchDir scratch;
+  testing::WriteRunDir(scratch.path() / "run", scenario);
+  const RunData run = LoadRunDir(scratch.path() / "run");
+  ASSERT_EQ(run.params.importance.centers.size(), 1u);
+  GnuplotFigure figure = TrajectoriesFigure(run, 150);
+  EXPECT_NE(figure.script.find("importance\\n{/:Italic ι}"), std::string::npos);
+  EXPECT_NE(figure.script.find("threat\\n"), std::string::npos);
+  const fs::path bounds = scratch.path() / "bounds.txt";
+  const size_t svg = figure.script.find("if (strstrt(formats, 'svg'))");
+  ASSERT_NE(svg, std::string::npos);
+  figure.script.insert(svg,
+                       "set print '" + bounds.string() +
+                           "'\nprint GPVAL_TERM_XMIN, GPVAL_TERM_XMAX, GPVAL_TERM_YMIN, "
+                           "GPVAL_TERM_YMAX, GPVAL_X_MIN, GPVAL_X_MAX, GPVAL_Y_MIN, "
+                           "GPVAL_Y_MAX\nunset print\n");
+  RenderGnuplotFigures({figure}, scratch.path() / "figures", {"png"});
+  std::ifstream bounds_in(bounds);
+  double term_x0, term_x1, term_y0, term_y1, x0, x1, y0, y1;
+  ASSERT_TRUE(bounds_in >> term_x0 >> term_x1 >> term_y0 >> term_y1 >> x0 >> x1 >> y0 >> y1);
+  const RgbImage image = ReadRgb(scratch.path() / "figures" / "trajectories.png", scratch.path());
+  ASSERT_EQ(image.width, kFigureWidthPx);
+  auto at = [&](double x, double y) {
+    const double px = term_x0 + (x - x0) / (x1 - x0) * (term_x1 - term_x0);
+    const double py = term_y0 + (y - y0) / (y1 - y0) * (term_y1 - term_y0);
+    return image.At(static_cast<int>(std::lround(px)),
+                    static_cast<int>(std::lround(image.height - py)));
+  };
+  // #7b3294 at opacity 0.6 over white (the threat there is exp(-80^2/200)
+  // of its peak: white): (176, 132, 191); 12 of 255 for the grid cell the
+  // pixel falls in (iota drops by 0.2% over one cell at the peak) and the
+  // PNG's rounding.
+  const std::array<int, 3> peak = at(110.0, 110.0);
+  const std::array<int, 3> expected = {176, 132, 191};
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(peak[c], expected[c], 12) << "channel " << c;
+  // Far from both densities (6.7 sigma_l from the importance, 11 sigma from
+  // the adversary): white.
+  const std::array<int, 3> far = at(145.0, 15.0);
+  EXPECT_GE(std::min({far[0], far[1], far[2]}), 240);
+}
+
 TEST(WritePlotsTest, WritesPngSvgScriptsAndData) {
   ASSERT_TRUE(Installed("gnuplot", "gnuplot-nox"));
   ScratchDir scratch;

@@ -34,6 +34,12 @@ struct DensityGrid {
 };
 DensityGrid RiskDensityGrid(const GameParameters& params, const Points& s, int nx, int ny);
 
+// The static importance density iota(q) = w0 + sum_l omega_l phi_l(q)
+// (GameParameters::importance) on the same grid as RiskDensityGrid; NaN
+// outside the domain, 0 inside when there is none. Display only. Same
+// std::invalid_argument.
+DensityGrid ImportanceDensityGrid(const GameParameters& params, int nx, int ny);
+
 // The smallest distance to a centroid that the run resolves: the integrator
 // keeps each coordinate's error per step below atol + rtol |x|, and |x| is
 // at most L, the domain's largest vertex coordinate; the centroids are
@@ -74,6 +80,11 @@ struct PlotOptions {
 // NAME_density.bin (density_grid^2 native float32, x fastest, NaN outside
 // the domain, read by gnuplot as `binary array`);
 // `title` (gnuplot enhanced text) above the plot when not empty.
+// When the scenario has an importance density with Gaussians
+// (GameParameters::importance), it is shaded over the threat in purple with
+// opacity proportional to iota (NAME_importance.bin, RGBA float32 as read by
+// `with rgbalpha`) and gets its own colour bar, "importance ι", next to the
+// threat's, "threat Σφ_j".
 GnuplotFigure TrajectoriesFigure(const RunData& run,
                                  int density_grid,
                                  const std::string& name = "trajectories",
