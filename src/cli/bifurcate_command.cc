@@ -40,6 +40,7 @@ struct BifurcateArguments {
   double k_s = 1.0;
   std::string gamma_range;
   std::string out_dir = "bifurcation";
+  std::string format = "png,svg";
   int gamma_points = 200;
   int cycle_steps = 60;
   double cycle_span = 0.5;
@@ -115,6 +116,7 @@ void PrintSeed(const BifurcationStudy& study, double seed_gamma) {
 }
 
 void Run(const BifurcateArguments& args) {
+  const std::vector<std::string> formats = FigureFormats(args.format);
   const auto [gamma_lo, gamma_hi] = ParseRange("--gamma", args.gamma_range, "0.3:3");
   if (!(args.cycle_max_period > 1.0)) throw UserError("--cycle-max-period must be > 1");
   if (args.seed_points < 1) throw UserError("--seed-points must be >= 1");
@@ -206,9 +208,10 @@ void Run(const BifurcateArguments& args) {
             << "/{equilibrium_branch,hopf_points,cycle_branch,seed_branch}.csv\n";
   if (!args.no_plots) {
     try {
-      RenderGnuplotFigures(BifurcationFigures(diagram, csvs, !seed_points.empty()), args.out_dir);
+      RenderGnuplotFigures(
+          BifurcationFigures(diagram, csvs, !seed_points.empty()), args.out_dir, formats);
       std::cout << "figures:     " << args.out_dir
-                << "/{equilibrium_branch,cycle_amplitude,cycle_period}.{png,svg}\n";
+                << "/{equilibrium_branch,cycle_amplitude,cycle_period}.{" << args.format << "}\n";
     } catch (const ExternalToolError& error) {
       throw UserError(std::string("figures not written: ") + error.what() +
                       " (the CSVs are written; use --no-plots to skip figures)");
@@ -231,6 +234,7 @@ void AddBifurcateCommand(CLI::App& app) {
   command->add_option("--ks", args->k_s, "Adversary gain k_s of the 1-D game (default 1)");
   command->add_option("--gamma", args->gamma_range, "gamma range LO:HI")->required();
   command->add_option("--out", args->out_dir, "Output directory (default: bifurcation)");
+  AddFormatOption(*command, args->format);
   command->add_option("--points", args->gamma_points, "Equilibrium-branch samples (default 200)");
   command->add_option("--cycle-steps",
                       args->cycle_steps,

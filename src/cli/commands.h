@@ -48,6 +48,14 @@ GameState LoadStartStateFor(const Scenario& scenario,
                             const std::string& path,
                             const std::optional<double>& at);
 
+// Adds "--format LIST" to a command that writes figures: a comma list of
+// png, svg, pdf (default "png,svg"), stored in `formats`.
+void AddFormatOption(CLI::App& command, std::string& formats);
+
+// The image formats of "--format LIST" (ParseFigureFormats, gnuplot.h).
+// Throws UserError "--format: ..." naming the format that is not one.
+std::vector<std::string> FigureFormats(const std::string& formats);
+
 // The interval "LO:HI" given to option `flag`, with 0 < LO < HI < inf.
 // Throws UserError "FLAG TEXT: expected LO:HI with 0 < LO < HI, e.g.
 // EXAMPLE" otherwise.

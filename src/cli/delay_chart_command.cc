@@ -22,6 +22,7 @@ namespace {
 struct DelayChartArguments {
   std::string scenario_path;
   std::string out_dir = "delay_chart";
+  std::string format = "png,svg";
   std::string gamma_range;
   std::string tau_range;
   int gamma_points = 16;
@@ -39,6 +40,7 @@ std::pair<double, double> ParseDelayRange(const std::string& flag, const std::st
 }
 
 void RunDelayChart(const DelayChartArguments& arguments) {
+  const std::vector<std::string> formats = FigureFormats(arguments.format);
   const Scenario scenario = LoadScenario(arguments.scenario_path, ParseSetArguments(arguments.set));
   if (arguments.out_dir.empty()) throw UserError("--out: empty directory name; give --out DIR");
   const auto [gamma_lo, gamma_hi] = ParseRange("--gamma", arguments.gamma_range, "1:5");
@@ -122,7 +124,7 @@ void RunDelayChart(const DelayChartArguments& arguments) {
       "plot 'delay_chart.dat' using 1:2 with linespoints pt 7 ps 0.6 lw 2 lc rgb '#2c7bb6' "
       "title 'Hopf boundary (stable below)'");
   try {
-    for (const auto& image : RenderGnuplotFigures({figure}, arguments.out_dir)) {
+    for (const auto& image : RenderGnuplotFigures({figure}, arguments.out_dir, formats)) {
       std::printf("figure:      %s\n", image.string().c_str());
     }
   } catch (const ExternalToolError& error) {
@@ -149,6 +151,7 @@ void AddDelayChartCommand(CLI::App& app) {
   command->add_option("--tau-points", arguments->tau_points, "Delay grid (default 21)");
   command->add_option("--out", arguments->out_dir, "Output directory (default: delay_chart)")
       ->type_name("DIR");
+  AddFormatOption(*command, arguments->format);
   AddSetOption(*command, arguments->set);
   command->footer(
       "Example:\n"

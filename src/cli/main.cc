@@ -17,6 +17,7 @@
 #include "covgame/io/atomic_write.h"
 #include "covgame/io/run_directory.h"
 #include "covgame/io/scenario.h"
+#include "covgame/render/gnuplot.h"
 
 namespace covgame::cli {
 namespace {
@@ -76,6 +77,23 @@ GameState LoadStartStateFor(const Scenario& scenario,
                     "); give a state inside the scenario's domain");
   }
   return start;
+}
+
+void AddFormatOption(CLI::App& command, std::string& formats) {
+  command
+      .add_option("--format",
+                  formats,
+                  "Image formats, a comma list of png, svg, pdf (pdf: vector, 3.5in x 2.6in)")
+      ->type_name("LIST")
+      ->capture_default_str();
+}
+
+std::vector<std::string> FigureFormats(const std::string& formats) {
+  try {
+    return ParseFigureFormats(formats);
+  } catch (const std::invalid_argument& error) {
+    throw UserError(std::string("--format: ") + error.what());
+  }
 }
 
 void AddSetOption(CLI::App& command, std::vector<std::string>& arguments) {

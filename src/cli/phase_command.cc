@@ -18,9 +18,11 @@ struct PhaseArguments {
   std::string out_dir;
   std::string x_key;  // empty: the default of LoadPhaseData
   std::string y_key;
+  std::string format = "png,svg";
 };
 
 void RunPhase(const PhaseArguments& arguments) {
+  const std::vector<std::string> formats = FigureFormats(arguments.format);
   const std::filesystem::path sweep_dir = arguments.sweep_dir;
   const std::filesystem::path out_dir =
       arguments.out_dir.empty() ? sweep_dir / "phase" : std::filesystem::path(arguments.out_dir);
@@ -28,7 +30,8 @@ void RunPhase(const PhaseArguments& arguments) {
     const PhaseData data = LoadPhaseData(sweep_dir, arguments.x_key, arguments.y_key);
     for (const std::string& warning : data.warnings)
       std::cerr << "covgame: warning: " << warning << '\n';
-    for (const auto& image : WritePhaseDiagram(data, out_dir)) std::cout << image.string() << '\n';
+    for (const auto& image : WritePhaseDiagram(data, out_dir, formats))
+      std::cout << image.string() << '\n';
     for (int r = 0; r < kPhaseRegimeCount; ++r) {
       std::cout << ToString(static_cast<PhaseRegime>(r)) << ": " << data.count[r] << " runs\n";
     }
@@ -54,6 +57,7 @@ void AddPhaseCommand(CLI::App& app) {
       ->required();
   command->add_option("--out", arguments->out_dir, "Output directory (default SWEEP_DIR/phase)")
       ->type_name("DIR");
+  AddFormatOption(*command, arguments->format);
   command
       ->add_option("--x",
                    arguments->x_key,

@@ -28,12 +28,7 @@ struct PlotArguments {
 
 void RunPlot(const PlotArguments& arguments) {
   if (arguments.max_samples < 2) throw UserError("--max-samples: must be at least 2");
-  std::vector<std::string> formats;
-  try {
-    formats = ParseFigureFormats(arguments.format);
-  } catch (const std::invalid_argument& error) {
-    throw UserError(std::string("--format: ") + error.what());
-  }
+  const std::vector<std::string> formats = FigureFormats(arguments.format);
   try {
     const std::filesystem::path run_dir = arguments.run_dir;
     PlotOptions options;
@@ -82,12 +77,7 @@ void AddPlotCommand(CLI::App& app) {
                       "left)");
   command->add_option(
       "--im-range", arguments->im_range, "Im(lambda) range LO:HI of the eigenvalue-loci figure");
-  command
-      ->add_option("--format",
-                   arguments->format,
-                   "Image formats, a comma list of png, svg, pdf (pdf: vector, 3.5in x 2.6in)")
-      ->type_name("LIST")
-      ->capture_default_str();
+  AddFormatOption(*command, arguments->format);
   command->footer(
       "Example:\n"
       "  covgame simulate examples/paper_3v3_gamma1.toml --out out/gamma1\n"

@@ -17,6 +17,7 @@ struct ReproduceArguments {
   std::string examples_dir = "examples";
   bool no_figures = false;
   bool quiet = false;
+  std::string format = "png,svg";
 };
 
 void RunReproduce(const ReproduceArguments& arguments) {
@@ -25,6 +26,7 @@ void RunReproduce(const ReproduceArguments& arguments) {
   options.out_dir = arguments.out_dir;
   options.examples_dir = arguments.examples_dir;
   options.figures = !arguments.no_figures;
+  options.formats = FigureFormats(arguments.format);
   options.progress = !arguments.quiet;
   ReproduceResult result;
   try {
@@ -58,6 +60,7 @@ void AddReproduceCommand(CLI::App& app) {
       "against covgame's computed values");
   command->add_option("--out", arguments->out_dir, "Output directory (default: reproduce)")
       ->type_name("DIR");
+  AddFormatOption(*command, arguments->format);
   command
       ->add_option("--examples",
                    arguments->examples_dir,

@@ -490,7 +490,8 @@ ReproduceResult Reproduce(const ReproduceOptions& options) {
 
   if (options.figures) {
     Progress(options, "rendering figures with gnuplot");
-    result.images = RenderGnuplotFigures(Figures(runs, eig, nash3v1), options.out_dir);
+    result.images =
+        RenderGnuplotFigures(Figures(runs, eig, nash3v1), options.out_dir, options.formats);
     result.seconds = elapsed();
   }
   WriteFilesAtomically(options.out_dir.string(),

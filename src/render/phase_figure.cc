@@ -469,8 +469,10 @@ GnuplotFigure PhaseFigure(const PhaseData& data) {
   return figure;
 }
 
-std::vector<fs::path> WritePhaseDiagram(const PhaseData& data, const fs::path& out_dir) {
-  return RenderGnuplotFigures({PhaseFigure(data)}, out_dir);
+std::vector<fs::path> WritePhaseDiagram(const PhaseData& data,
+                                        const fs::path& out_dir,
+                                        const std::vector<std::string>& formats) {
+  return RenderGnuplotFigures({PhaseFigure(data)}, out_dir, formats);
 }
 
 }  // namespace covgame

@@ -69,6 +69,17 @@ adversaries.sigma = [15.0, 20.0, 25.0]
   // The scripts name files relative to their directory only.
   EXPECT_EQ(ReadFile(out / "phase.gp").find(dir_.string()), std::string::npos);
 
+  // --format: only the images asked for (a PDF for a paper), script and data.
+  const fs::path pdf_out = dir_ / "pdf";
+  const CommandResult pdf =
+      RunShell(std::string(COVGAME_CLI_PATH) + " phase " + Quoted(dir_ / "sweep") + " --out " +
+               Quoted(pdf_out) + " --format pdf");
+  ASSERT_EQ(pdf.exit_code, 0) << pdf.output;
+  EXPECT_EQ(ReadFile(pdf_out / "phase.pdf").rfind("%PDF", 0), 0u);
+  EXPECT_FALSE(fs::exists(pdf_out / "phase.png"));
+  EXPECT_FALSE(fs::exists(pdf_out / "phase.svg"));
+  EXPECT_TRUE(fs::exists(pdf_out / "phase.gp"));
+
   // Bad input: one line naming the file, exit 2.
   const CommandResult bad =
       RunShell(std::string(COVGAME_CLI_PATH) + " phase " + Quoted(dir_ / "nowhere"));

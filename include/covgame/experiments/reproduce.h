@@ -24,6 +24,8 @@ struct ReproduceOptions {
   std::filesystem::path examples_dir = "examples";
   bool figures = true;    // false: report.md only (no gnuplot)
   bool progress = false;  // one line per stage on stderr
+  // Image formats of the figures (RenderGnuplotFigures: png, svg, pdf).
+  std::vector<std::string> formats = {"png", "svg"};
 };
 
 // One row of the report.

@@ -90,8 +90,11 @@ PhaseData LoadPhaseData(const std::filesystem::path& sweep_dir,
 inline constexpr int kPhaseOverlaySamples = 400;
 GnuplotFigure PhaseFigure(const PhaseData& data);
 
-// RenderGnuplotFigures({PhaseFigure(data)}, out_dir): phase.{png,svg,gp,dat}.
+// RenderGnuplotFigures({PhaseFigure(data)}, out_dir, formats):
+// phase.{gp,dat} and the images asked for (default png, svg).
 std::vector<std::filesystem::path> WritePhaseDiagram(const PhaseData& data,
-                                                     const std::filesystem::path& out_dir);
+                                                     const std::filesystem::path& out_dir,
+                                                     const std::vector<std::string>& formats = {
+                                                         "png", "svg"});
 
 }  // namespace covgame
