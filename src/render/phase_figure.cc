@@ -403,8 +403,10 @@ GnuplotFigure PhaseFigure(const PhaseData& data) {
            << "set yrange [" << FormatGnuplot(*y_lo - half_height) << ":"
            << FormatGnuplot(*y_hi + half_height) << "]\n"
            << "set style fill solid 1.0 noborder\n"
-           << "set key outside below center horizontal font ',16' samplen 1.5 width 1\n"
-           << "set bmargin 7\n"
+           // The key in the terminal's font, as in every other figure; below
+           // the plot, three entries a row at most (gnuplot makes room).
+           << "set key outside below center horizontal Left reverse samplen 1.2 width 1 maxcols "
+              "3\n"
            << "unset grid\n";
   std::string plot = "plot";
   bool first = true;

@@ -68,6 +68,14 @@ TEST_F(PhaseDirTest, LoadsSyntheticRowsAndComputesGamma) {
   const GnuplotFigure figure = PhaseFigure(data);
   EXPECT_NE(figure.script.find("local Nash (1)"), std::string::npos);
   EXPECT_EQ(figure.script.find("not analysed"), std::string::npos);
+  // The key is set in the terminal's font like every other figure's (it was
+  // ',16' against the 22 of the axes, too small to read).
+  const size_t key = figure.script.rfind("\nset key ");  // the figure's own, after the house one
+  ASSERT_NE(key, std::string::npos);
+  const std::string key_line =
+      figure.script.substr(key + 1, figure.script.find('\n', key + 1) - key - 1);
+  EXPECT_EQ(key_line.find("font"), std::string::npos) << key_line;
+  EXPECT_NE(key_line.find("outside below"), std::string::npos) << key_line;
 }
 
 TEST_F(PhaseDirTest, BadInputThrowsRunDirErrorNamingTheFile) {
