@@ -46,6 +46,7 @@ inline constexpr double kSvgMarkerPerPointSize = 0.75 * kSvgFontSize;
 inline constexpr double kCairoMarkerPerPointSize = 6.0;
 inline constexpr double kPngLineWidth = kSvgLineWidth / kSvgWidth * kFigureWidthPx;
 inline constexpr double kPdfLineWidth = 2.0 * kSvgLineWidth / kSvgWidth * kPdfWidthPt;
+// The pointscale options of the PNG (2.8125) and PDF (0.675) terminals.
 double PngPointScale();
 double PdfPointScale();
 
@@ -72,7 +73,8 @@ std::string GnuplotCentroidSymbol(const std::string& team, const std::string& in
 // `settings`, then, when `title` is not empty, `set title "TITLE"` (gnuplot
 // enhanced text), then `plot_command` rendered to NAME.png (pngcairo,
 // kFigureWidthPx x kFigureHeightPx) and replotted to NAME.svg and NAME.pdf
-// (pdfcairo, 3.5in x 2.6in) when the gnuplot variable `formats` names them
+// (pdfcairo, 3.5in x 2.6in), markers and lines scaled alike on all three
+// (kPngLineWidth, PngPointScale and the PDF's), when the gnuplot variable `formats` names them
 // (default "png svg").
 std::string GnuplotFigureScript(const std::string& name,
                                 const std::string& description,
