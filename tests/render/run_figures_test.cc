@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "render/figure_style.h"
 #include "support/run_fixture.h"
 
 namespace covgame {
@@ -27,6 +28,8 @@ namespace fs = std::filesystem;
 using testing::Installed;
 using testing::PngSize;
 using testing::ReadFile;
+using testing::ReadRgb;
+using testing::RgbImage;
 using testing::ScratchDir;
 using testing::SharedRunDir;
 
@@ -108,7 +111,7 @@ TEST(DistanceFigureTest, CutsDistancesBelowTheIntegrationTolerance) {
   const auto distance = std::find_if(
       figures.begin(), figures.end(), [](const GnuplotFigure& f) { return f.name == "distance"; });
   ASSERT_NE(distance, figures.end());
-  EXPECT_NE(distance->script.find("title 'integration tolerance'"), std::string::npos);
+  EXPECT_NE(distance->script.find("title 'integration tol.'"), std::string::npos);
   std::istringstream lines(distance->data_files.at(0).second);
   int cut = 0, kept = 0;
   for (std::string line; std::getline(lines, line);) {
@@ -147,35 +150,6 @@ TEST(TrajectoriesFigureTest, NameAndTitleAreTheFigures) {
   EXPECT_NE(named.script.find("set output 'nash_a.png'"), std::string::npos);
   EXPECT_EQ(named.script.find("trajectories."), std::string::npos);
   EXPECT_EQ(named.script.find("trajectories_"), std::string::npos);
-}
-
-// The pixels of a PNG as rows of RGB bytes, decoded by ffmpeg (which the
-// animation tests need anyway); empty when ffmpeg fails.
-struct RgbImage {
-  int width = 0, height = 0;
-  std::string rgb;  // width * height * 3 bytes, top row first
-  std::array<int, 3> At(int x, int y) const {
-    const size_t at = (static_cast<size_t>(y) * static_cast<size_t>(width) + x) * 3;
-    return {static_cast<unsigned char>(rgb[at]),
-            static_cast<unsigned char>(rgb[at + 1]),
-            static_cast<unsigned char>(rgb[at + 2])};
-  }
-};
-
-RgbImage ReadRgb(const fs::path& png, const fs::path& scratch) {
-  RgbImage image;
-  const std::array<int, 2> size = PngSize(png);
-  const fs::path raw = scratch / "pixels.rgb";
-  const testing::CommandResult decoded =
-      testing::RunShell("ffmpeg -v error -y -i " + testing::Quoted(png) +
-                        " -f rawvideo -pix_fmt rgb24 " + testing::Quoted(raw));
-  if (decoded.exit_code != 0) return image;
-  image.rgb = ReadFile(raw);
-  if (image.rgb.size() != static_cast<size_t>(size[0]) * static_cast<size_t>(size[1]) * 3u)
-    return RgbImage{};
-  image.width = size[0];
-  image.height = size[1];
-  return image;
 }
 
 // The colour of kDensityPalette (figure_style.h: white, #deebf7, #9ecae1,
@@ -291,29 +265,134 @@ output_dt = 0.5
   EXPECT_LT(image.At(sx, sy)[0], 60);
 }
 
-// The colour box labels its top (the density maximum) when no regular tick
-// is near it: the shared 3v3 run's maximum is ~3.98e-4, ticks every 2e-4.
-TEST(TrajectoriesFigureTest, ColourBoxLabelsItsTop) {
+// The colour box labels both ends, 0 and its top (the density maximum),
+// and its other ticks are regular steps at least 0.35 of a step below the
+// top. The shared 3v3 run's maximum is ~3.98e-4 with steps of 2e-4; the
+// 3-vs-1 runs' tops (and made-up ones) exercise the other cases, a regular
+// tick near the top among them.
+std::vector<double> ColourBoxTickValues(const std::string& script) {
+  std::smatch list;
+  EXPECT_TRUE(std::regex_search(script, list, std::regex("set cbtics \\(([^)]*)\\)"))) << script;
+  std::vector<double> values;
+  const std::string text = list[1].str();
+  const std::regex entry("'[^']*' ([0-9.e+-]+)");
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), entry);
+       it != std::sregex_iterator();
+       ++it)
+    values.push_back(std::stod((*it)[1].str()));
+  return values;
+}
+
+TEST(TrajectoriesFigureTest, ColourBoxLabelsBothEnds) {
   const RunData run = LoadRunDir(SharedRunDir());
   const std::string script = TrajectoriesFigure(run, 200).script;
-  std::smatch range, add;
+  std::smatch range;
   ASSERT_TRUE(std::regex_search(script, range, std::regex("set cbrange \\[0:([0-9.e+-]+)\\]")));
   const double top = std::stod(range[1].str());
-  const std::regex step_re("set cbtics ([0-9.e+-]+)\n");
-  std::smatch step;
-  ASSERT_TRUE(std::regex_search(script, step, step_re));
-  const double tick = std::stod(step[1].str());
-  const double last = std::floor(top / tick + 1e-9) * tick;
-  if (top - last >= 0.35 * tick) {
-    ASSERT_TRUE(
-        std::regex_search(script, add, std::regex("set cbtics add \\('[^']+' ([0-9.e+-]+)\\)")))
-        << script;
-    EXPECT_DOUBLE_EQ(std::stod(add[1].str()), top);
-  } else {
-    EXPECT_EQ(script.find("set cbtics add"), std::string::npos);
+  const std::vector<double> ticks = ColourBoxTickValues(script);
+  ASSERT_GE(ticks.size(), 2u);
+  EXPECT_EQ(ticks.front(), 0.0);
+  EXPECT_EQ(ticks.back(), top);
+  for (double top_value : {3.98, 2.1, 2.0, 4.0, 1.05, 9.99, 1.0}) {
+    SCOPED_TRACE(top_value);
+    const std::vector<double> made_up = ColourBoxTickValues(internal::ColourBoxTics(top_value, 2));
+    const double step = internal::NiceStep(top_value, 2);
+    ASSERT_GE(made_up.size(), 2u);
+    EXPECT_EQ(made_up.front(), 0.0);
+    EXPECT_EQ(made_up.back(), top_value);
+    for (size_t k = 0; k + 1 < made_up.size(); ++k) {
+      EXPECT_NEAR(made_up[k], k * step, 1e-12 * top_value);
+      EXPECT_LE(made_up[k], top_value - 0.35 * step + 1e-12);
+    }
   }
-  // The shared run is a case with a gap at the top (so the test checks the label).
-  EXPECT_GE(top - last, 0.35 * tick) << "top " << top << ", step " << tick;
+}
+
+// The importance density's grid integrates to its mass over the square:
+// w0 |Q| plus each Gaussian's weight times its mass inside, the product of
+// the two axes' normal probabilities of [0, 150]. 1e-4: the midpoint rule at
+// h = sigma / 10 errs by ~1e-5 of a smooth integrand's mass, the cells cut
+// by nothing (a square's grid is exact at its edges).
+TEST(ImportanceDensityGridTest, IntegratesToItsMass) {
+  GameParameters params{ConvexPolygon({{0, 0}, {150, 0}, {150, 150}, {0, 150}}), 1.0, 1.0, {10.0}};
+  params.importance.uniform = 2e-5;
+  params.importance.centers = {Vec2(110, 110), Vec2(40, 100)};
+  params.importance.weights = {0.5, 0.25};
+  params.importance.sigma = {15.0, 10.0};
+  const DensityGrid grid = ImportanceDensityGrid(params, 150, 150);
+  double integral = 0.0;
+  for (double v : grid.value) integral += v * grid.dx * grid.dy;
+  auto inside = [](double mu, double sigma) {
+    return 0.5 * (std::erf((150.0 - mu) / (sigma * std::sqrt(2.0))) +
+                  std::erf(mu / (sigma * std::sqrt(2.0))));
+  };
+  const double mass = 2e-5 * 150.0 * 150.0 + 0.5 * inside(110, 15) * inside(110, 15) +
+                      0.25 * inside(40, 10) * inside(100, 10);
+  EXPECT_NEAR(integral, mass, 1e-4);
+}
+
+// `covgame plot` shades the importance density over the threat: at the
+// importance Gaussian's centre, far from every adversary, the map is the
+// layer's purple at its full opacity over white; far from both it stays
+// white; and the figure has a second colour bar named "importance".
+TEST(TrajectoriesFigureTest, ShadesTheImportanceDensity) {
+  ASSERT_TRUE(Installed("gnuplot", "gnuplot-nox"));
+  ASSERT_TRUE(Installed("ffmpeg", "ffmpeg"));
+  const char* scenario = R"(
+[domain]
+vertices = [[0.0, 0.0], [150.0, 0.0], [150.0, 150.0], [0.0, 150.0]]
+[agents]
+positions = [[20.0, 130.0]]
+gain = 1e-4
+[adversaries]
+positions = [[30.0, 30.0]]
+gain = 1e-4
+sigma = 10.0
+[importance]
+positions = [[110.0, 110.0]]
+weights = [0.5]
+sigma = [15.0]
+[simulation]
+t_end = 1.0
+output_dt = 0.5
+)";
+  ScratchDir scratch;
+  testing::WriteRunDir(scratch.path() / "run", scenario);
+  const RunData run = LoadRunDir(scratch.path() / "run");
+  ASSERT_EQ(run.params.importance.centers.size(), 1u);
+  GnuplotFigure figure = TrajectoriesFigure(run, 150);
+  EXPECT_NE(figure.script.find("importance\\n{/:Italic ι}"), std::string::npos);
+  EXPECT_NE(figure.script.find("threat\\n"), std::string::npos);
+  const fs::path bounds = scratch.path() / "bounds.txt";
+  const size_t svg = figure.script.find("if (strstrt(formats, 'svg'))");
+  ASSERT_NE(svg, std::string::npos);
+  figure.script.insert(svg,
+                       "set print '" + bounds.string() +
+                           "'\nprint GPVAL_TERM_XMIN, GPVAL_TERM_XMAX, GPVAL_TERM_YMIN, "
+                           "GPVAL_TERM_YMAX, GPVAL_X_MIN, GPVAL_X_MAX, GPVAL_Y_MIN, "
+                           "GPVAL_Y_MAX\nunset print\n");
+  RenderGnuplotFigures({figure}, scratch.path() / "figures", {"png"});
+  std::ifstream bounds_in(bounds);
+  double term_x0, term_x1, term_y0, term_y1, x0, x1, y0, y1;
+  ASSERT_TRUE(bounds_in >> term_x0 >> term_x1 >> term_y0 >> term_y1 >> x0 >> x1 >> y0 >> y1);
+  const RgbImage image = ReadRgb(scratch.path() / "figures" / "trajectories.png", scratch.path());
+  ASSERT_EQ(image.width, kFigureWidthPx);
+  auto at = [&](double x, double y) {
+    const double px = term_x0 + (x - x0) / (x1 - x0) * (term_x1 - term_x0);
+    const double py = term_y0 + (y - y0) / (y1 - y0) * (term_y1 - term_y0);
+    return image.At(static_cast<int>(std::lround(px)),
+                    static_cast<int>(std::lround(image.height - py)));
+  };
+  // #7b3294 at opacity 0.6 over white (the threat there is exp(-80^2/200)
+  // of its peak: white): (176, 132, 191); 12 of 255 for the grid cell the
+  // pixel falls in (iota drops by 0.2% over one cell at the peak) and the
+  // PNG's rounding.
+  const std::array<int, 3> peak = at(110.0, 110.0);
+  const std::array<int, 3> expected = {176, 132, 191};
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(peak[c], expected[c], 12) << "channel " << c;
+  // Far from both densities (6.7 sigma_l from the importance, 11 sigma from
+  // the adversary): white.
+  const std::array<int, 3> far = at(145.0, 15.0);
+  EXPECT_GE(std::min({far[0], far[1], far[2]}), 240);
 }
 
 TEST(WritePlotsTest, WritesPngSvgScriptsAndData) {
@@ -358,6 +437,104 @@ TEST(WritePlotsTest, WritesPngSvgScriptsAndData) {
   int columns = 0;
   for (std::string field; fields >> field;) ++columns;
   EXPECT_EQ(columns, 1 + run.M() + run.N());
+}
+
+// The plot frame as seen in the pixels: the rows and columns that are dark
+// (every channel < 100) over more than 30% of the image width (height) are
+// the border's lines; their extremes bound the plot area. Grid lines
+// (#dddddd), the density palette (blue channel >= 156) and the team colours
+// are not dark.
+struct Frame {
+  int left = -1, right = -1, top = -1, bottom = -1;
+  double Fraction(const RgbImage& image) const {
+    return static_cast<double>(right - left) * (bottom - top) /
+           (static_cast<double>(image.width) * image.height);
+  }
+};
+
+Frame PlotFrame(const RgbImage& image) {
+  auto dark = [&](int x, int y) {
+    const std::array<int, 3> rgb = image.At(x, y);
+    return std::max({rgb[0], rgb[1], rgb[2]}) < 100;
+  };
+  Frame frame;
+  for (int y = 0; y < image.height; ++y) {
+    int count = 0;
+    for (int x = 0; x < image.width; ++x) count += dark(x, y);
+    if (count <= 0.3 * image.width) continue;
+    if (frame.top < 0) frame.top = y;
+    frame.bottom = y;
+  }
+  for (int x = 0; x < image.width; ++x) {
+    int count = 0;
+    for (int y = 0; y < image.height; ++y) count += dark(x, y);
+    if (count <= 0.3 * image.height) continue;
+    if (frame.left < 0) frame.left = x;
+    frame.right = x;
+  }
+  return frame;
+}
+
+// The data fill the canvas: the plot frame's share of the PNG, measured from
+// its pixels. The map of a square domain can take at most the canvas height
+// squared, 780^2 / (1050 x 780) = 0.74, less the tick labels and the key's
+// column (it took 0.31 with gnuplot's automatic margins); the time series
+// keep their automatic margins (0.63), the distance figure gives a column to
+// its per-curve key.
+TEST(WritePlotsTest, PlotAreaFillsTheCanvas) {
+  ASSERT_TRUE(Installed("gnuplot", "gnuplot-nox"));
+  ASSERT_TRUE(Installed("ffmpeg", "ffmpeg"));
+  ScratchDir scratch;
+  const RunData run = LoadRunDir(SharedRunDir());
+  PlotOptions options;
+  options.out_dir = scratch.path() / "figures";
+  WritePlots(run, options);
+  const std::vector<std::pair<std::string, double>> least = {
+      {"trajectories", 0.42}, {"distance", 0.40}, {"payoff", 0.55}, {"lyapunov_ratio", 0.55}};
+  for (const auto& [name, fraction] : least) {
+    SCOPED_TRACE(name);
+    const RgbImage image = ReadRgb(options.out_dir / (name + ".png"), scratch.path());
+    ASSERT_EQ(image.width, kFigureWidthPx);
+    const Frame frame = PlotFrame(image);
+    ASSERT_GE(frame.left, 0);
+    ASSERT_GE(frame.top, 0);
+    EXPECT_GE(frame.Fraction(image), fraction) << "frame x " << frame.left << ".." << frame.right
+                                               << ", y " << frame.top << ".." << frame.bottom;
+  }
+}
+
+// The distance figure names every curve in a key outside the data: right of
+// the plot frame, a sample of each agent's and each adversary's shade.
+TEST(WritePlotsTest, DistanceKeyNamesEveryCurveOutsideTheData) {
+  ASSERT_TRUE(Installed("gnuplot", "gnuplot-nox"));
+  ASSERT_TRUE(Installed("ffmpeg", "ffmpeg"));
+  ScratchDir scratch;
+  const RunData run = LoadRunDir(SharedRunDir());
+  PlotOptions options;
+  options.out_dir = scratch.path() / "figures";
+  WritePlots(run, options);
+  const RgbImage image = ReadRgb(options.out_dir / "distance.png", scratch.path());
+  ASSERT_EQ(image.width, kFigureWidthPx);
+  const Frame frame = PlotFrame(image);
+  ASSERT_GT(frame.right, 0);
+  auto present_right_of_frame = [&](const std::string& hex) {
+    const int r = std::stoi(hex.substr(1, 2), nullptr, 16);
+    const int g = std::stoi(hex.substr(3, 2), nullptr, 16);
+    const int b = std::stoi(hex.substr(5, 2), nullptr, 16);
+    int count = 0;
+    for (int y = 0; y < image.height; ++y)
+      for (int x = frame.right + 3; x < image.width; ++x)
+        count += image.At(x, y) == std::array<int, 3>{r, g, b};
+    return count;
+  };
+  // A key sample is a line 1.6 characters long: well over 20 pixels of the
+  // exact shade (anti-aliasing leaves the line's centre untouched).
+  for (int i = 0; i < run.M(); ++i)
+    EXPECT_GT(present_right_of_frame(internal::kAgentShades[static_cast<size_t>(i)]), 20)
+        << "agent " << i + 1;
+  for (int j = 0; j < run.N(); ++j)
+    EXPECT_GT(present_right_of_frame(internal::kAdversaryShades[static_cast<size_t>(j)]), 20)
+        << "adversary " << j + 1;
 }
 
 // Every number of the data files reads back as the value it was computed
