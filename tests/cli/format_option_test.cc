@@ -28,15 +28,16 @@ TEST(FormatOptionTest, EveryFigureCommandTakesFormat) {
 }
 
 // A bad format is refused before the command does anything else (the
-// arguments other than --format are valid, and would start a computation).
+// arguments other than --format are valid, and would start a computation;
+// the paths do not exist, so that a command that ran anyway could write nothing).
 TEST(FormatOptionTest, BadFormatIsOneLineNamingTheFlag) {
   const std::string scenario = kExamples + "/paper_3v3_gamma1.toml";
   const std::vector<std::string> commands = {
-      "plot nowhere",
-      "phase nowhere",
-      "bifurcate " + scenario + " --gamma 0.5:2 --out nowhere",
-      "delay-chart " + scenario + " --gamma 1:2 --tau 0.1:1 --out nowhere",
-      "reproduce --out nowhere --examples " + kExamples};
+      "plot /nonexistent/covgame-run",
+      "phase /nonexistent/covgame-sweep",
+      "bifurcate " + scenario + " --gamma 0.5:2 --out /nonexistent/covgame-out",
+      "delay-chart " + scenario + " --gamma 1:2 --tau 0.1:1 --out /nonexistent/covgame-out",
+      "reproduce --out /nonexistent/covgame-out --examples " + kExamples};
   for (const std::string& command : commands) {
     SCOPED_TRACE(command);
     const CommandResult run =
