@@ -27,9 +27,9 @@ TEST(FormatOptionTest, EveryFigureCommandTakesFormat) {
   }
 }
 
-// A bad format is refused before the command does anything else (the
-// arguments other than --format are valid, and would start a computation;
-// the paths do not exist, so that a command that ran anyway could write nothing).
+// A bad format is refused before the command does anything else: before it
+// reads its inputs or checks its output directory (these paths cannot exist,
+// so a command that ran anyway would write nothing).
 TEST(FormatOptionTest, BadFormatIsOneLineNamingTheFlag) {
   const std::string scenario = kExamples + "/paper_3v3_gamma1.toml";
   const std::vector<std::string> commands = {
