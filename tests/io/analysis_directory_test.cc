@@ -202,9 +202,14 @@ TEST(LoadStartStateTest, ErrorsStartWithThePath) {
 }
 
 TEST(AnalysisDirectoryTest, DelayCsvsHoldEveryRootAndColumn) {
+  auto root = [](double re, double im) {
+    CharacteristicRoot r;
+    r.lambda = {re, im};
+    return r;
+  };
   DelayScan scan;
-  scan.loci.push_back({0.0, {{{-0.5, 0.25}}, {{-1.0, 0.0}}}});
-  scan.loci.push_back({0.5, {{{0.125, 0.75}}}});
+  scan.loci.push_back({0.0, {root(-0.5, 0.25), root(-1.0, 0.0)}});
+  scan.loci.push_back({0.5, {root(0.125, 0.75)}});
   EXPECT_EQ(DelayLociCsv(scan), "tau,root,re,im\n0,0,-0.5,0.25\n0,1,-1,0\n0.5,0,0.125,0.75\n");
   std::vector<DelayChartColumn> chart(3);
   chart[0].gamma = 1.0;
