@@ -93,6 +93,53 @@ double Erfc(double x) { return std::erfc(x); }
 
 double Cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
 
+// a x b to a few ulp of the result (Kahan's fma algorithm: the products are
+// split exactly into value and rounding error). Cross(a, b) errs by
+// eps |a| |b|, which is eps |a| in the distance Cross(a, b) / |b - a| of the
+// origin from the line ab: for a long edge passing near the origin, whose ends
+// are R sigma away, that is eps R, more than a thin cell's width.
+double AccurateCross(const Vec2& a, const Vec2& b) {
+  const double q = a.y() * b.x();
+  const double q_error = std::fma(a.y(), b.x(), -q);  // a.y b.x - q, exactly
+  const double p_minus_q = std::fma(a.x(), b.y(), -q);
+  return p_minus_q - q_error;
+}
+
+// Signed distance n . a of the origin from the line of edge a -> b (unit
+// normal n, length |b - a|). n . a errs by ~eps |a|; when the line passes
+// much closer to the origin than a (|h| < |a| / 4), the accurate cross
+// product, ~3 ulp of h, is used instead.
+double EdgeLineOffset(const Vec2& a, const Vec2& b, const Vec2& normal, double length) {
+  const double h = normal.dot(a);
+  return 16.0 * h * h < a.squaredNorm() ? AccurateCross(a, b) / length : h;
+}
+
+// Twice the signed area of the polygon z, with its sign right even when the
+// area is far below the rounding of the shoelace terms (a sliver R sigma
+// long: the terms are ~R^2 and their rounding eps R^2): each product is split
+// exactly into value and error with fma, and the 4n parts are added with
+// Neumaier's compensation, so the error is ~eps |area| + n eps^2 R^2.
+template <class Polygon>
+double TwiceSignedArea(const Polygon& z) {
+  const std::size_t n = z.size();
+  double sum = 0.0, compensation = 0.0;
+  auto add = [&](double x) {
+    const double t = sum + x;
+    compensation += std::abs(sum) >= std::abs(x) ? (sum - t) + x : (x - t) + sum;
+    sum = t;
+  };
+  for (std::size_t k = 0; k < n; ++k) {
+    const Vec2& a = z[k];
+    const Vec2& b = z[(k + 1) % n];
+    const double p = a.x() * b.y(), q = a.y() * b.x();
+    add(p);
+    add(std::fma(a.x(), b.y(), -p));
+    add(-q);
+    add(-std::fma(a.y(), b.x(), -q));
+  }
+  return sum + compensation;
+}
+
 // V(h, a) for h > 0, |a| <= 1 and x = h^2/2 small: Owen's series
 //   V = (1/2pi) sum_j (-1)^j a^{2j+1} / (2j+1) P(j+1, x),
 // with P the regularised lower incomplete gamma function, computed top-down
@@ -511,7 +558,13 @@ EdgeIntegrals StandardEdgeIntegrals(const Vec2& a, const Vec2& b) {
   const Vec2 u = d / length;
   const double ta = u.dot(a);
   const double tb = ta + length;
-  const Vec2 foot = a - ta * u;  // projection of the origin on the line
+  // Projection of the origin on the line; a - ta u errs by eps |a|, so when
+  // the line passes much closer to the origin than a, it is formed from the
+  // accurate signed distance (EdgeLineOffset).
+  Vec2 foot = a - ta * u;
+  if (16.0 * foot.squaredNorm() < a.squaredNorm()) {
+    foot = (AccurateCross(a, b) / length) * Vec2(u.y(), -u.x());
+  }
   const double h2 = foot.squaredNorm();
   const double pref = std::exp(-0.5 * h2) / kTwoPi;
   if (pref == 0.0) return out;
@@ -603,7 +656,7 @@ GaussianEdgeTerms ComputeGaussianEdgeTerms(const Vec2& za, const Vec2& zb, MassF
   if (length == 0.0) return out;
   const Vec2 u = d / length;
   const Vec2 normal(u.y(), -u.x());  // outward for a counter-clockwise polygon
-  const double h = normal.dot(za);   // > 0: the origin is on the inner side
+  const double h = EdgeLineOffset(za, zb, normal, length);  // > 0: the origin is on the inner side
   const double ta = u.dot(za);
   const double tb = ta + length;
   // Mass share: the fan triangle (O, A, B) or minus the mass beyond the edge,
@@ -632,8 +685,7 @@ PolygonMoments GaussianPolygonMoments(const Points& polygon,
   // Standardised, counter-clockwise vertices (on the stack for usual cells).
   boost::container::small_vector<Vec2, kInlineVertices> z(polygon.size());
   for (int k = 0; k < n; ++k) z[k] = (polygon[k] - s) / sigma;
-  double twice_area = 0.0;
-  for (int k = 0; k < n; ++k) twice_area += Cross(z[k], z[(k + 1) % n]);
+  const double twice_area = TwiceSignedArea(z);
   if (twice_area == 0.0) return out;
   EdgeTermSource plain;
   EdgeTermSource& edge_source = twice_area < 0.0 ? plain : source;
@@ -658,7 +710,7 @@ PolygonMoments GaussianPolygonMoments(const Points& polygon,
       if (length == 0.0) continue;
       const Vec2 u = d / length;
       normals[e] = Vec2(u.y(), -u.x());
-      const double h = normals[e].dot(a);
+      const double h = EdgeLineOffset(a, z[(e + 1) % n], normals[e], length);
       if (h < 0.0) inside = false;
       const double ta = u.dot(a);
       const double t = std::clamp(0.0, ta, ta + length);

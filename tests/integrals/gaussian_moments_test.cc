@@ -10,6 +10,7 @@
 #include <boost/math/quadrature/gauss_kronrod.hpp>
 #include <cmath>
 #include <functional>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -367,6 +368,40 @@ TEST(PolygonMoments, MassUpperBoundHolds) {
       EXPECT_LE(m, GaussianMassUpperBound(poly, c.s, sigma) * (1 + 1e-14)) << c.name;
     }
   }
+}
+
+// Triangles up to 1e6 sigma long and 1e-10..1e-18 of that wide, lying across
+// or near the centre, in random directions and at offsets up to 1e6 sigma
+// from the origin. Their second moments are >= 0 and at most ~ the width, so
+// an error of eps times the length (the rounding of an edge's distance from
+// the centre computed as a - (u . a) u, with |a| ~ the length) made them
+// negative for about 2 % of them; an area summed without compensation got the
+// orientation of a few wrong. The moments are sums of O(1) edge terms exact to
+// a few ulp, so 1e-14 (~50 ulp) bounds their rounding.
+TEST(PolygonMoments, SliverSecondMomentsAreNonNegative) {
+  constexpr double kSliverRounding = 1e-14;
+  std::mt19937_64 rng(1);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  int checked = 0;
+  for (int it = 0; it < 3000; ++it) {
+    const double length = std::pow(10.0, 6.0 * unit(rng));
+    const double width = length * std::pow(10.0, -10.0 - 8.0 * unit(rng));
+    const double offset = std::pow(10.0, 7.0 * unit(rng) - 1.0);
+    const Vec2 o(offset * (2 * unit(rng) - 1), offset * (2 * unit(rng) - 1));
+    const double angle = 6.28 * unit(rng);
+    const Vec2 e(std::cos(angle), std::sin(angle)), n(-e.y(), e.x());
+    const Points triangle = {o, o + length * e, o + 0.5 * length * e + width * n};
+    Vec2 s = o + unit(rng) * length * e + 3.0 * (unit(rng) - 0.5) * width * n;
+    if (unit(rng) < 0.3) s += 3.0 * unit(rng) * n;
+    for (const Points& polygon : {triangle, Points(triangle.rbegin(), triangle.rend())}) {
+      const PolygonMoments m = GaussianPolygonMoments(polygon, s, 1.0);
+      ASSERT_GE(m.m2(0, 0), -kSliverRounding) << "triangle " << it;
+      ASSERT_GE(m.m2(1, 1), -kSliverRounding) << "triangle " << it;
+      ASSERT_GE(m.m0, 0.0);
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, 6000);
 }
 
 TEST(PolygonMoments, RejectsBadSigma) {
