@@ -424,35 +424,53 @@ bool InsertEdge(VoronoiCell& cell,
 void RepairLabelSymmetry(std::vector<VoronoiCell>& cells, double diameter) {
   const double max_repair = kLabelRepairTolerance * diameter;
   const double merge_length = kClipTolerance * diameter;
-  // Each repair can only drop sliver edges elsewhere; a few passes settle it.
-  constexpr int kMaxPasses = 4;
-  for (int pass = 0; pass < kMaxPasses; ++pass) {
-    bool changed = false;
+  // Calls f(i, e, k) for each edge e of cell i labelled k whose cell k has no
+  // edge labelled i; f returns whether it removed edge e.
+  const auto for_each_unmatched = [&](const auto& f) {
     for (std::size_t i = 0; i < cells.size(); ++i) {
-      VoronoiCell& cell = cells[i];
-      for (std::size_t e = 0; e < cell.vertices.size();) {
-        const int k = cell.edge_neighbor[e];
-        if (k < 0 || HasNeighbor(cells[k], static_cast<int>(i))) {
-          ++e;
-          continue;
-        }
-        changed = true;
-        const Vec2 a = cell.vertices[e];
-        const Vec2 b = cell.vertices[(e + 1) % cell.vertices.size()];
-        // Cell k runs along the shared edge the other way, from b to a.
-        if (InsertEdge(cells[k], b, a, static_cast<int>(i), max_repair, merge_length)) {
-          ++e;
-          continue;
-        }
-        if ((b - a).norm() > max_repair || cell.vertices.size() <= 3) {
-          throw std::logic_error("ComputeClippedVoronoi: internal error, cell " +
-                                 std::to_string(i) + " borders cell " + std::to_string(k) +
-                                 " but not conversely");
-        }
-        RemoveEdge(cell, e);
+      for (std::size_t e = 0; e < cells[i].vertices.size();) {
+        const int k = cells[i].edge_neighbor[e];
+        if (k >= 0 && !HasNeighbor(cells[k], static_cast<int>(i)) && f(i, e, k)) continue;
+        ++e;
       }
     }
-    if (!changed) return;
+  };
+  // Insertions first, until none applies; only then are the unmatched edges
+  // left over removed (or reported). An edge of cell i labelled k may be
+  // matched by no edge of k yet be covered by the edges that other cells j
+  // insert into cell i later: next to a cluster of sites closer than the
+  // clipping tolerance resolves at i's distance, the bisectors of i with the
+  // cluster's sites are one line to within that tolerance along the whole
+  // edge, and cell i's clipping may name any of them. Removing such an edge
+  // before the insertions cover it would leave a long unmatched edge.
+  // Each pass can only add matches or drop sliver edges; a few settle it.
+  constexpr int kMaxPasses = 8;
+  for (int pass = 0; pass < kMaxPasses; ++pass) {
+    bool inserted = false;
+    for_each_unmatched([&](std::size_t i, std::size_t e, int k) {
+      const VoronoiCell& cell = cells[i];
+      const Vec2 a = cell.vertices[e];
+      const Vec2 b = cell.vertices[(e + 1) % cell.vertices.size()];
+      // Cell k runs along the shared edge the other way, from b to a.
+      inserted =
+          InsertEdge(cells[k], b, a, static_cast<int>(i), max_repair, merge_length) || inserted;
+      return false;
+    });
+    if (inserted) continue;
+    bool removed = false;
+    for_each_unmatched([&](std::size_t i, std::size_t e, int k) {
+      VoronoiCell& cell = cells[i];
+      const Vec2& a = cell.vertices[e];
+      const Vec2& b = cell.vertices[(e + 1) % cell.vertices.size()];
+      if ((b - a).norm() > max_repair || cell.vertices.size() <= 3) {
+        throw std::logic_error("ComputeClippedVoronoi: internal error, cell " + std::to_string(i) +
+                               " borders cell " + std::to_string(k) + " but not conversely");
+      }
+      RemoveEdge(cell, e);
+      removed = true;
+      return true;
+    });
+    if (!removed) return;
   }
 }
 
