@@ -423,6 +423,34 @@ TEST(ClippedVoronoi, NearlyCoincidentSites) {
   }
 }
 
+// A cluster of nearly collinear sites about 1e-10 diameters apart (0 and 3
+// are just beyond the coincidence tolerance), seen from a site 0.2 diameters
+// away: from there the bisectors with the cluster's sites are one line to
+// within the clipping tolerance, and cell 5 labelled part of its boundary 1
+// where cells 3, 8 and 2 each border it. The label repair once removed or
+// reported that edge before the insertions of cells 8 and 2 covered it, and
+// threw "cell 5 borders cell 1 but not conversely" (a fuzzer's input).
+TEST(ClippedVoronoi, NearlyCollinearClusterSeenFromAfar) {
+  const ConvexPolygon domain({{0.015568449044359767, -0.099999999999905637},
+                              {0.025568449044359766, -0.099999999999905637},
+                              {0.025568449044359766, -0.089999999999905642},
+                              {0.015568449044359767, -0.089999999999905642}});
+  const Points sites = {{0.023246209321280856, -0.097677760276826717},
+                        {0.023246209322694871, -0.097677760276802944},
+                        {0.023246209324108886, -0.097677760276779171},
+                        {0.023246209321294998, -0.097677760276826481},
+                        {0.023246223464245326, -0.097677760038994726},
+                        {0.021122339418400339, -0.099751888420821208},
+                        {0.015568449044359767, -0.099999999999905637},
+                        {0.022664992876668694, -0.089999999999905642},
+                        {0.023246209322507042, -0.097677760276806108}};
+  for (NeighborSearch search : {NeighborSearch::kBruteForce, NeighborSearch::kKdTree}) {
+    std::vector<VoronoiCell> cells;
+    ASSERT_NO_THROW(cells = Compute(domain, sites, search));
+    ExpectValidPartition(domain, sites, cells);
+  }
+}
+
 TEST(ClippedVoronoi, LatticeSubsetsWithManyCocircularSites) {
   // Random subsets of an integer lattice, boundary included: Voronoi vertices
   // shared by four or more cells everywhere.
