@@ -39,6 +39,22 @@ constexpr double kExact = 1e-12;
 // relative to the matrix's largest entry; 1e-8 is a 100-500x margin.
 constexpr double kFdRelativeStep = 1e-5;
 constexpr double kFiniteDifference = 1e-8;
+// That rounding estimate takes |f| ~ |f'| L. Where the domain is offset from
+// the origin it is not: on [10, 10.5] with sigma = 2 the centroids are ~10.4
+// while their Jacobian's largest entry is 0.016 and L = 0.5, so a central
+// difference with h = 1e-5 L rounds to ~ eps |f| / h = 4.6e-10, 2.8e-8 of the
+// largest entry (measured: 3.4e-8 in the clang -O1 build, while gcc's
+// rounding happened to land within 1e-8). The full Jacobians are therefore
+// checked by Richardson extrapolation, D = (4 D(h/2) - D(h)) / 3 of central
+// differences D, whose truncation is h^4 |f^(5)| / 480, with the larger step
+// h = kRichardsonRelativeStep L. Truncation: (h/L)^4 / 480 = 2e-15 times
+// |f^(5)| L^4 / |f'|, which is up to ~2e4 here (measured: the error was
+// 2.7e-9 at h = 3e-3 L), so <= 4e-11. Rounding: 3 delta / h for f rounded by
+// delta <= 4 eps |f|, i.e. 12 eps |f| / (1e-3 L), 3.4e-9 of the largest entry
+// at the worst |f| / (L max|f'|) = 1300 above. Measured over all points: below
+// 2e-10, so kFiniteDifference keeps a margin of 3x over the bound and 50x over
+// the measurement, and a 1e-7 relative error in one entry (dc^s/dp) fails it.
+constexpr double kRichardsonRelativeStep = 1e-3;
 
 // ---- matrix comparison (relative to the largest entry, or absolute) ------
 enum class Compare { kAbsolute, kRelativeToMax };
@@ -91,6 +107,18 @@ Eigen::Matrix<double, Rows, 2> CentralDifferenceJacobian(
     jacobian.col(j) = (f(forward) - f(backward)) / (2.0 * h);
   }
   return jacobian;
+}
+
+// Richardson extrapolation of CentralDifferenceJacobian: (4 D(h/2) - D(h)) / 3
+// cancels the h^2 term of the central difference's truncation.
+template <int Rows>
+Eigen::Matrix<double, Rows, 2> RichardsonJacobian(
+    const std::function<Eigen::Matrix<double, Rows, 1>(const Eigen::Vector2d&)>& f,
+    const Eigen::Vector2d& x,
+    double h) {
+  return (4.0 * CentralDifferenceJacobian<Rows>(f, x, 0.5 * h) -
+          CentralDifferenceJacobian<Rows>(f, x, h)) /
+         3.0;
 }
 
 double CentralDifference(const std::function<double(double)>& f, double x, double h) {
@@ -333,7 +361,7 @@ TEST(EvaluateReducedGame, MatchesQuadratureOfTheDefinitions) {
 
 TEST(EvaluateReducedGame, DerivativesMatchCentralDifferences) {
   for (const Domain& dom : kDomains) {
-    const double h = kFdRelativeStep * std::min(dom.sigma, dom.b - dom.a);
+    const double h = kRichardsonRelativeStep * std::min(dom.sigma, dom.b - dom.a);
     const auto eval = [&](const Eigen::Vector2d& x) {
       return EvaluateReducedGame(dom.a, dom.b, dom.sigma, kP, kS, x[0], x[1]);
     };
@@ -353,24 +381,24 @@ TEST(EvaluateReducedGame, DerivativesMatchCentralDifferences) {
     for (const Eigen::Vector2d& x : points) {
       const ReducedGameEvaluation ev = eval(x);
       EXPECT_TRUE(MatricesNear(ev.gradient.transpose(),
-                               CentralDifferenceJacobian<1>(h_of, x, h),
+                               RichardsonJacobian<1>(h_of, x, h),
                                kFiniteDifference,
                                Compare::kRelativeToMax))
           << "gradient at " << x.transpose();
       EXPECT_TRUE(MatricesNear(ev.hessian,
-                               CentralDifferenceJacobian<2>(gradient_of, x, h),
+                               RichardsonJacobian<2>(gradient_of, x, h),
                                kFiniteDifference,
                                Compare::kRelativeToMax))
           << "Hessian at " << x.transpose();
       EXPECT_TRUE(MatricesNear(ev.jacobian,
-                               CentralDifferenceJacobian<2>(field_of, x, h),
+                               RichardsonJacobian<2>(field_of, x, h),
                                kFiniteDifference,
                                Compare::kRelativeToMax))
           << "field Jacobian at " << x.transpose();
       Eigen::Matrix2d centroid_jacobian;
       centroid_jacobian << ev.dcp_dp, ev.dcp_ds, ev.dcs_dp, ev.dcs_ds;
       EXPECT_TRUE(MatricesNear(centroid_jacobian,
-                               CentralDifferenceJacobian<2>(centroids_of, x, h),
+                               RichardsonJacobian<2>(centroids_of, x, h),
                                kFiniteDifference,
                                Compare::kRelativeToMax))
           << "centroid Jacobian at " << x.transpose();
