@@ -26,19 +26,14 @@ cmake --build build-asan -j"${JOBS:-2}"
 #    unloads its dlopen'ed components before LeakSanitizer reports, so their
 #    allocations show as "<unknown module>" and no suppression can name them
 #    (ASan and UBSan still check the run).
-#  - EvaluateReducedGame.DerivativesMatchCentralDifferences misses its 1e-8
-#    finite-difference tolerance by a factor 3.4 in the clang -O1 build only
-#    (the gcc build passes it); the cause is not yet found, so it is listed
-#    here rather than loosened.
 ctest --test-dir build-asan --output-on-failure -j"${JOBS:-2}" \
-  -E '^(viewer_browser_test|playground_wasm_build|playground_engine_test|playground_browser_test|clang_format_check|cmake_package_consumer|sweep_mpi_matches_threads|EvaluateReducedGame.DerivativesMatchCentralDifferences)$'
+  -E '^(viewer_browser_test|playground_wasm_build|playground_engine_test|playground_browser_test|clang_format_check|cmake_package_consumer|sweep_mpi_matches_threads)$'
 ASAN_OPTIONS="${ASAN_OPTIONS}:detect_leaks=0" \
   ctest --test-dir build-asan --output-on-failure -R '^sweep_mpi_matches_threads$'
 
-# The fuzz targets whose long runs were clean. moments and voronoi still
-# have open findings (docs/architecture.md, "Testing"), so they run only by
-# hand (bash scripts/fuzz.sh moments 600) until those are fixed.
-ci_targets=(scenario sweep run_dir analysis_dir sweep_results)
+# The fuzz targets whose long runs were clean (docs/architecture.md,
+# "Testing"): all seven.
+ci_targets=(scenario sweep run_dir analysis_dir sweep_results moments voronoi)
 status=0
 for ((k = 0; k < ${#ci_targets[@]}; k += 2)); do
   pids=()
