@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
 
 #include "covgame/game/game.h"
@@ -98,12 +99,32 @@ void CheckScenario(const Scenario& scenario, const ScenarioOverrides& overrides)
       {"simulation.output_dt", &sim.output_dt},
       {"simulation.rtol", &sim.rtol},
       {"simulation.atol", &sim.atol},
-      {"simulation.converge_tol", &sim.convergence_tol}};
+      {"simulation.converge_tol", &sim.convergence_tol},
+      {"agents.delay", &sim.tau_p},
+      {"adversaries.delay", &sim.tau_s}};
+  // Keys --set accepts whose effect is not one number of the scenario: the
+  // speed limits, the importance density's uniform part and the random
+  // teams' seeds are checked by their own tests (tests/io), not here.
+  const std::set<std::string> unchecked = {"agents.max_speed",
+                                           "adversaries.max_speed",
+                                           "importance.uniform",
+                                           "agents.seed",
+                                           "adversaries.seed"};
   for (const auto& [key, value] : last) {
     if (key == "adversaries.sigma") {
       for (double sigma : params.sigma) FUZZ_CHECK(sigma == value, "override of " + key);
       continue;
     }
+    // A count draws a random team of that size in place of the positions.
+    if (key == "agents.count") {
+      FUZZ_CHECK(state.M() == value, "override of " + key);
+      continue;
+    }
+    if (key == "adversaries.count") {
+      FUZZ_CHECK(state.N() == value, "override of " + key);
+      continue;
+    }
+    if (unchecked.count(key) > 0) continue;
     const auto field = fields.find(key);
     FUZZ_CHECK(field != fields.end(), "accepted an override of an unknown key " + key);
     FUZZ_CHECK(*field->second == value, "override of " + key);
