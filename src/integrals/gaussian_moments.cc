@@ -119,9 +119,24 @@ double EdgeLineOffset(const Vec2& a, const Vec2& b, const Vec2& normal, double l
 // long: the terms are ~R^2 and their rounding eps R^2): each product is split
 // exactly into value and error with fma, and the 4n parts are added with
 // Neumaier's compensation, so the error is ~eps |area| + n eps^2 R^2.
+// The plain shoelace sum is used when it is certainly far from 0: its
+// rounding is at most (n + 2) eps sum |p| + |q| (each product, each
+// difference and n additions), so beyond 4 n eps times that sum its sign is
+// right, and only the sign and zero-ness are used. Only slivers pay for the
+// compensated sum (std::fma is a library call on baseline x86-64).
 template <class Polygon>
 double TwiceSignedArea(const Polygon& z) {
   const std::size_t n = z.size();
+  double plain = 0.0, magnitude = 0.0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const Vec2& a = z[k];
+    const Vec2& b = z[(k + 1) % n];
+    const double p = a.x() * b.y(), q = a.y() * b.x();
+    plain += p - q;
+    magnitude += std::abs(p) + std::abs(q);
+  }
+  constexpr double kEps = std::numeric_limits<double>::epsilon();
+  if (std::abs(plain) > 4.0 * static_cast<double>(n) * kEps * magnitude) return plain;
   double sum = 0.0, compensation = 0.0;
   auto add = [&](double x) {
     const double t = sum + x;
