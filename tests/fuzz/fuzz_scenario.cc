@@ -44,6 +44,13 @@ constexpr double kMassPartitionRel = 1e-10;
 constexpr double kSigmaMinRel = 1e-6;
 constexpr double kSigmaMaxRel = 1e6;
 
+// Largest team product M N whose game is evaluated. `count` overrides draw
+// random teams of up to 10^4 members; one evaluation of such a game takes
+// seconds under the sanitizers at -O1, which starved the target (6,024
+// executions in 60 s) and would trip libFuzzer's 10 s timeout. Larger games
+// are evaluated by the game's own tests; their scenarios are still checked.
+constexpr int kMaxEvaluatedPairs = 4096;
+
 // The value an override should leave in the scenario.
 bool OverrideValue(const std::string& text, double& value) {
   try {
@@ -135,6 +142,7 @@ void CheckScenario(const Scenario& scenario, const ScenarioOverrides& overrides)
       return;
     }
   }
+  if (static_cast<long long>(state.M()) * state.N() > kMaxEvaluatedPairs) return;
   // A valid scenario has a partition (the reader rejects coincident agents).
   const GameEvaluation ev = EvaluateGame(params, state);
   FUZZ_CHECK(std::isfinite(ev.H), "H not finite");
