@@ -9,7 +9,7 @@
 # CMake package consumer (it links with g++). LeakSanitizer ignores only Open MPI's own leaks (tests/sanitizers/lsan.supp).
 #
 # Usage: bash scripts/sanitize.sh      (after scripts/setup.sh has installed clang)
-# Environment: FUZZ_SECONDS (default 60), JOBS (default 2).
+# Environment: FUZZ_SECONDS (default 45), JOBS (default 2).
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
@@ -34,18 +34,15 @@ ctest --test-dir build-asan --output-on-failure -j"${JOBS:-2}" \
 ASAN_OPTIONS="${ASAN_OPTIONS}:detect_leaks=0" \
   ctest --test-dir build-asan --output-on-failure -R '^sweep_mpi_matches_threads$'
 
-# The fuzz targets whose long runs were clean (docs/architecture.md,
-# "Testing"). voronoi and moments have open findings, whose inputs are in
-# tests/fuzz/open_findings/ (a label-symmetry error of the clipped Voronoi
-# next to nearly degenerate site clusters; a mass above its half-plane bound
-# on a far, nearly flat quadrilateral), so they run only by hand
-# (bash scripts/fuzz.sh voronoi 600) until those are fixed.
-ci_targets=(scenario sweep run_dir analysis_dir sweep_results)
+# Every fuzz target, two at a time (the machine has two cores), for
+# FUZZ_SECONDS each: 45 s keeps the seven of them within three minutes of
+# CI; the long runs are by hand (docs/architecture.md, "Testing").
+ci_targets=(voronoi moments scenario sweep run_dir analysis_dir sweep_results)
 status=0
 for ((k = 0; k < ${#ci_targets[@]}; k += 2)); do
   pids=()
   for t in "${ci_targets[@]:k:2}"; do
-    BUILD_DIR=build-asan bash scripts/fuzz.sh "$t" "${FUZZ_SECONDS:-60}" &
+    BUILD_DIR=build-asan bash scripts/fuzz.sh "$t" "${FUZZ_SECONDS:-45}" &
     pids+=($!)
   done
   for pid in "${pids[@]}"; do wait "$pid" || status=1; done

@@ -414,14 +414,50 @@ bool InsertEdge(VoronoiCell& cell,
   return true;
 }
 
+// A site j other than `skip` that borders cell i in both cells' labels and
+// is as near as p_i, to within `tolerance`, to both ends of segment a-b: the
+// segment lies on the bisector of p_i and p_j up to that tolerance. -1 if
+// none.
+int EquidistantMatchedNeighbor(const std::vector<VoronoiCell>& cells,
+                               const Points& sites,
+                               int i,
+                               int skip,
+                               const Vec2& a,
+                               const Vec2& b,
+                               double tolerance) {
+  const Vec2& p = sites[static_cast<std::size_t>(i)];
+  int best = -1;
+  double best_gap = tolerance;
+  for (int j : cells[static_cast<std::size_t>(i)].edge_neighbor) {
+    if (j < 0 || j == skip || !HasNeighbor(cells[static_cast<std::size_t>(j)], i)) continue;
+    const Vec2& q = sites[static_cast<std::size_t>(j)];
+    const double gap = std::max(std::abs((a - p).norm() - (a - q).norm()),
+                                std::abs((b - p).norm() - (b - q).norm()));
+    if (gap <= best_gap) {
+      best = j;
+      best_gap = gap;
+    }
+  }
+  return best;
+}
+
 // Enforces label symmetry: cell i has an edge labelled k iff cell k has one
 // labelled i. The half-plane tolerance can make two cells decide differently
 // about a sliver at a nearly degenerate vertex: four nearly cocircular sites,
 // or two nearly coincident sites whose bisectors with a third are almost the
 // same line. Then cell k's boundary passes within the tolerance of the
 // unmatched edge, and the edge is inserted into cell k; failing that, a short
-// unmatched edge is removed. Anything else is a bug.
-void RepairLabelSymmetry(std::vector<VoronoiCell>& cells, double diameter) {
+// unmatched edge is removed.
+//
+// Sites nearly collinear and closer together than the rounding of their
+// bisectors' directions resolves (a few 1e-11 diameters) have strip-shaped
+// cells whose far ends no cell can place consistently: cell i may see the
+// strip of k reach it while cell k's own clipping ends the strip early. Such
+// an edge is equidistant, to within the repair tolerance, from p_i and from a
+// cluster site j that borders i in both labels, and it is relabelled j: the
+// cell keeps its shape, and the boundary between i and the cluster keeps a
+// label symmetric pair. Anything else is a bug.
+void RepairLabelSymmetry(std::vector<VoronoiCell>& cells, const Points& sites, double diameter) {
   const double max_repair = kLabelRepairTolerance * diameter;
   const double merge_length = kClipTolerance * diameter;
   // Calls f(i, e, k) for each edge e of cell i labelled k whose cell k has no
@@ -443,7 +479,8 @@ void RepairLabelSymmetry(std::vector<VoronoiCell>& cells, double diameter) {
   // cluster's sites are one line to within that tolerance along the whole
   // edge, and cell i's clipping may name any of them. Removing such an edge
   // before the insertions cover it would leave a long unmatched edge.
-  // Each pass can only add matches or drop sliver edges; a few settle it.
+  // Each pass can only add matches, relabel or drop sliver edges; a few
+  // settle it.
   constexpr int kMaxPasses = 8;
   for (int pass = 0; pass < kMaxPasses; ++pass) {
     bool inserted = false;
@@ -457,20 +494,27 @@ void RepairLabelSymmetry(std::vector<VoronoiCell>& cells, double diameter) {
       return false;
     });
     if (inserted) continue;
-    bool removed = false;
+    bool changed = false;
     for_each_unmatched([&](std::size_t i, std::size_t e, int k) {
       VoronoiCell& cell = cells[i];
       const Vec2& a = cell.vertices[e];
       const Vec2& b = cell.vertices[(e + 1) % cell.vertices.size()];
       if ((b - a).norm() > max_repair || cell.vertices.size() <= 3) {
+        const int j = EquidistantMatchedNeighbor(cells, sites, static_cast<int>(i), k, a, b,
+                                                 max_repair);
+        if (j >= 0) {
+          cell.edge_neighbor[e] = j;
+          changed = true;
+          return false;
+        }
         throw std::logic_error("ComputeClippedVoronoi: internal error, cell " + std::to_string(i) +
                                " borders cell " + std::to_string(k) + " but not conversely");
       }
       RemoveEdge(cell, e);
-      removed = true;
+      changed = true;
       return true;
     });
-    if (!removed) return;
+    if (!changed) return;
   }
 }
 
@@ -533,7 +577,7 @@ std::vector<VoronoiCell> ComputeClippedVoronoi(const ConvexPolygon& domain,
     }
   });
 
-  RepairLabelSymmetry(cells, frame.diameter);
+  RepairLabelSymmetry(cells, sites, frame.diameter);
   return cells;
 }
 

@@ -782,8 +782,13 @@ PolygonMoments GaussianPolygonMoments(const Points& polygon, const Vec2& s, doub
 double GaussianMassUpperBound(const Points& polygon, const Vec2& s, double sigma) {
   const int n = static_cast<int>(polygon.size());
   if (n < 3) return 0.0;
+  // The orientation from the shoelace about a vertex: about the origin, its
+  // products of absolute coordinates round to eps |v|^2, which flips the sign
+  // of a sliver far from the origin and with it the inside test below.
   double twice_area = 0.0;
-  for (int k = 0; k < n; ++k) twice_area += Cross(polygon[k], polygon[(k + 1) % n]);
+  for (int k = 1; k + 1 < n; ++k) {
+    twice_area += Cross(polygon[k] - polygon[0], polygon[k + 1] - polygon[0]);
+  }
   const double orient = twice_area >= 0.0 ? 1.0 : -1.0;
   // Inside -> bound 1. Otherwise the polygon lies beyond a supporting line at
   // distance >= d (the distance to the polygon), whose half-plane has mass

@@ -36,6 +36,12 @@ constexpr double kVertexRelFloor = 1e-9;
 // the vertex rounding above can open or overlap along each edge (vertex error
 // times the total edge length).
 constexpr double kAreaRel = 1e-12;
+// The cells come back in absolute coordinates, each vertex rounded to its
+// ulp (eps |v|), and the checks below form their distances there too: for a
+// domain a few 1e-6 wide at |v| ~ 100, that rounding (1e-14) exceeds the
+// relative bounds above. Four ulps cover a vertex and the differences taken
+// from it.
+constexpr double kRoundingPerCoordinate = 4.0 * std::numeric_limits<double>::epsilon();
 
 double Cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
 
@@ -84,8 +90,11 @@ void CheckPartition(const ConvexPolygon& domain,
   const int m = static_cast<int>(sites.size());
   const double diam = domain.diameter();
   const double separation = std::min(MinSeparation(sites), diam);
+  double magnitude = 0.0;
+  for (const Vec2& v : domain.vertices()) magnitude = std::max(magnitude, v.cwiseAbs().maxCoeff());
   const double vertex_tol =
-      std::max(kVertexRelFloor, kVertexRelPerSeparation * diam / separation) * diam;
+      std::max(kVertexRelFloor, kVertexRelPerSeparation * diam / separation) * diam +
+      kRoundingPerCoordinate * magnitude;
   FUZZ_CHECK(static_cast<int>(cells.size()) == m, "one cell per site");
   double total_area = 0.0;
   double total_length = 0.0;

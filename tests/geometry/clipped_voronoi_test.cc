@@ -451,6 +451,67 @@ TEST(ClippedVoronoi, NearlyCollinearClusterSeenFromAfar) {
   }
 }
 
+// The same kind of cluster in a domain 1e-6 wide, at 1e-6 from the origin:
+// sites 1, 7, 8 and 2 lie on a line about 4e-11 diameters apart, so their
+// cells are strips whose bisectors the rounding of the sites (1e-21 against
+// separations of 1e-16) turns by ~1e-5. Cell 6, 0.3 diameters away, sees the
+// strip of 8 reach it (an edge 5e-5 diameters long, 7e-11 diameters from
+// the bisector of 6 and 7), while cell 8's own clipping ends its strip at the
+// cluster. Neither insertion nor removal applies, and the repair threw "cell
+// 6 borders cell 8 but not conversely" (a fuzzer's input); the edge is now
+// relabelled with the cluster site it is equidistant from. The cluster's
+// strips are not resolved at that distance, so shared edges need not match
+// point for point (ExpectValidPartition asks that to 1e-9 diameters); what
+// holds is the labels' symmetry, each cell containing its site, the tiling
+// of the domain's area, and every vertex being on the bisector it names to
+// within the repair tolerance.
+TEST(ClippedVoronoi, StripOfACollinearClusterEndingEarly) {
+  const ConvexPolygon domain({{-9.9999999999999991e-06, -6.6406249999905645e-06},
+                              {-8.9999999999999985e-06, -6.6406249999905645e-06},
+                              {-8.9999999999999985e-06, -5.6406249999905648e-06},
+                              {-9.9999999999999991e-06, -5.6406249999905648e-06}});
+  const Points sites = {{-9.2322239723078893e-06, -6.4084010276826729e-06},
+                        {-9.2322239721664873e-06, -6.4084010276802953e-06},
+                        {-9.2322239720250853e-06, -6.4084010276779177e-06},
+                        {-9.2322239723064748e-06, -6.4084010276826729e-06},
+                        {-9.2322225580091625e-06, -6.4084010040354011e-06},
+                        {-9.7901000976560341e-06, -6.430725097647029e-06},
+                        {-9.1602738566327127e-06, -5.6406249999905648e-06},
+                        {-9.2322239721071967e-06, -6.4084010276792983e-06},
+                        {-9.2322239721852694e-06, -6.4084010276806112e-06}};
+  const double diam = domain.diameter();
+  for (NeighborSearch search : {NeighborSearch::kBruteForce, NeighborSearch::kKdTree}) {
+    std::vector<VoronoiCell> cells;
+    ASSERT_NO_THROW(cells = Compute(domain, sites, search));
+    ASSERT_EQ(cells.size(), sites.size());
+    double total_area = 0.0;
+    double worst_gap = 0.0;
+    for (int i = 0; i < static_cast<int>(cells.size()); ++i) {
+      const VoronoiCell& cell = cells[i];
+      const int n = static_cast<int>(cell.vertices.size());
+      ASSERT_GE(n, 3) << "cell " << i;
+      EXPECT_GT(SignedArea(cell.vertices), 0.0) << "cell " << i;
+      total_area += SignedArea(cell.vertices);
+      EXPECT_TRUE(CellContains(cell, sites[i], kVertexRel * diam)) << "cell " << i;
+      for (int e = 0; e < n; ++e) {
+        const int k = cell.edge_neighbor[e];
+        if (k == kDomainBoundary) continue;
+        EXPECT_NE(std::find(cells[k].edge_neighbor.begin(), cells[k].edge_neighbor.end(), i),
+                  cells[k].edge_neighbor.end())
+            << "cell " << i << " borders " << k << " but not conversely";
+        for (const Vec2& v : {cell.vertices[e], cell.vertices[(e + 1) % n]}) {
+          worst_gap = std::max(worst_gap,
+                               std::abs((v - sites[i]).norm() - (v - sites[k]).norm()));
+        }
+      }
+    }
+    EXPECT_NEAR(total_area, domain.area(), kAreaRel * domain.area());
+    // The relabelled edge lies within the repair tolerance (1e-10
+    // diameters) of its new bisector; measured 1.7e-14.
+    EXPECT_LE(worst_gap, 1e-10 * diam);
+  }
+}
+
 TEST(ClippedVoronoi, LatticeSubsetsWithManyCocircularSites) {
   // Random subsets of an integer lattice, boundary included: Voronoi vertices
   // shared by four or more cells everywhere.

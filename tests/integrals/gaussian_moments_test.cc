@@ -370,6 +370,25 @@ TEST(PolygonMoments, MassUpperBoundHolds) {
   }
 }
 
+// A sliver 1.1 long and 3e-6 wide at 1.3e6 from the origin, containing its
+// centre (sigma = 1.1e-6): its shoelace about the origin rounds to the wrong
+// sign (products of 1e6-sized coordinates err by ~1e-4, the area is 1.6e-6),
+// which once made the bound take the centre for outside and drop to 0.23
+// while the mass is 0.58.
+TEST(PolygonMoments, MassUpperBoundHoldsForAFarSliver) {
+  const Points poly = {{-817361.13367558492, -998804.19564522337},
+                       {-817361.17319365044, -998804.18937444},
+                       {-817362.02595498087, -998804.05406578735},
+                       {-817362.26619984885, -998804.01594886475}};
+  const Vec2 s(-817361.76845501852, -998804.09492464154);
+  const double sigma = 1.146693635536303e-06;
+  const double m = GaussianPolygonMoments(poly, s, sigma).m0;
+  EXPECT_GT(m, 0.5);
+  EXPECT_LE(m, GaussianMassUpperBound(poly, s, sigma));
+  const Points reversed(poly.rbegin(), poly.rend());
+  EXPECT_EQ(GaussianMassUpperBound(reversed, s, sigma), GaussianMassUpperBound(poly, s, sigma));
+}
+
 // Triangles up to 1e6 sigma long and 1e-10..1e-18 of that wide, lying across
 // or near the centre, in random directions and at offsets up to 1e6 sigma
 // from the origin. Their second moments are >= 0 and at most ~ the width, so
