@@ -202,6 +202,7 @@ OdeSummary IntegrateDelayed(const DelayedOdeField& field,
   dde_options.on_dense_step = [&](double t_old, double t_new, const OdeDenseOutput& dense) {
     // Kept: everything from t_old - tau_max on (the secant above reads it).
     history.Add(t_old, t_new, dense, t_old - tau_max);
+    if (options.on_dense_step) options.on_dense_step(t_old, t_new, dense);
   };
   std::vector<OdeVector> before(delays.size());
   std::vector<OdeVector> after(delays.size());

@@ -41,6 +41,125 @@ Eigen::VectorXd ToEigen(const OdeVector& x) {
 // equal those of a run with sample_payoff (tests/experiments/sweep_test.cc checks this).
 constexpr double kUnsetPayoff = std::numeric_limits<double>::quiet_NaN();
 
+// The drawn path (SimulationOptions::path_tolerance): points offered in time
+// order -- every step's end and, inside a step, the halving points where the
+// solution bends away from the chord -- are thinned greedily. A run of
+// offered points is replaced by the chord from the last kept point (the
+// anchor) to the newest one while every point in between stays within the
+// tolerance of it; otherwise the point before the newest is kept.
+class PathRecorder {
+ public:
+  PathRecorder(double tolerance, std::vector<TrajectorySample>& path)
+      : tolerance_(tolerance), path_(path) {}
+
+  // The path's first point: the run's first sample.
+  void Start(double t, const Eigen::VectorXd& x) {
+    dim_ = x.size();
+    Keep(t, x);
+  }
+
+  void Step(double t_old, double t_new, const OdeDenseOutput& dense) {
+    if (path_.empty()) return;  // Start comes with the first sample, before any step
+    OdeVector x(static_cast<std::size_t>(dim_));
+    dense(t_old, x);
+    const Eigen::VectorXd a = ToEigen(x);
+    dense(t_new, x);
+    const Eigen::VectorXd b = ToEigen(x);
+    Refine(t_old, a, t_new, b, 0, dense);
+    Offer(t_new, b);
+  }
+
+  // Ends the path at the run's last state (t_final may lie inside the last
+  // step, when the run stopped at a sample); a run without steps has the
+  // path from its first sample to its last.
+  void Finish(const TrajectorySample& first, double t_final, const Eigen::VectorXd& x_final) {
+    if (path_.empty()) Start(first.t, first.x);
+    if (x_final.size() != dim_) return;
+    while (!pending_.empty() && pending_.back().t > t_final) pending_.pop_back();
+    while (path_.size() > 1 && path_.back().t > t_final) path_.pop_back();
+    Offer(t_final, x_final);
+    if (!pending_.empty()) Keep(pending_.back().t, pending_.back().x);
+  }
+
+ private:
+  // Halving past this depth stops (2^6 pieces a step): the integrator's
+  // steps already follow the solution's curvature, so deeper cuts are never
+  // needed at its tolerances; the bound only caps the work of a pathological
+  // step.
+  static constexpr int kMaxDepth = 6;
+  // Points held since the anchor: beyond this many the newest-but-one is
+  // kept, which bounds the thinning's work per point.
+  static constexpr std::size_t kMaxPending = 64;
+
+  static TrajectorySample Sample(double t, const Eigen::VectorXd& x) {
+    TrajectorySample sample;
+    sample.t = t;
+    sample.x = x;
+    sample.H = kUnsetPayoff;
+    return sample;
+  }
+
+  // Largest distance of a 2-D point of q from its chord a -> b.
+  static double Deviation(const Eigen::VectorXd& a,
+                          const Eigen::VectorXd& b,
+                          const Eigen::VectorXd& q) {
+    double worst = 0.0;
+    for (Eigen::Index k = 0; k + 1 < q.size(); k += 2) {
+      const Eigen::Vector2d u(a[k], a[k + 1]);
+      const Eigen::Vector2d d = Eigen::Vector2d(b[k], b[k + 1]) - u;
+      const Eigen::Vector2d w = Eigen::Vector2d(q[k], q[k + 1]) - u;
+      const double length2 = d.squaredNorm();
+      const double s = length2 > 0.0 ? std::clamp(w.dot(d) / length2, 0.0, 1.0) : 0.0;
+      worst = std::max(worst, (w - s * d).norm());
+    }
+    return worst;
+  }
+
+  // Offers the halving points inside [ta, tb] where the solution leaves the
+  // chord by more than a quarter of the tolerance, in time order.
+  void Refine(double ta,
+              const Eigen::VectorXd& a,
+              double tb,
+              const Eigen::VectorXd& b,
+              int depth,
+              const OdeDenseOutput& dense) {
+    const double tm = 0.5 * (ta + tb);
+    OdeVector x(static_cast<std::size_t>(dim_));
+    dense(tm, x);
+    const Eigen::VectorXd m = ToEigen(x);
+    if (depth < kMaxDepth && Deviation(a, b, m) > 0.25 * tolerance_) {
+      Refine(ta, a, tm, m, depth + 1, dense);
+      Offer(tm, m);
+      Refine(tm, m, tb, b, depth + 1, dense);
+    } else {
+      Offer(tm, m);
+    }
+  }
+
+  void Keep(double t, const Eigen::VectorXd& x) {
+    path_.push_back(Sample(t, x));
+    pending_.clear();
+  }
+
+  void Offer(double t, const Eigen::VectorXd& x) {
+    if (t <= (pending_.empty() ? path_.back().t : pending_.back().t)) return;
+    bool fits = pending_.size() < kMaxPending;
+    for (std::size_t k = 0; fits && k < pending_.size(); ++k) {
+      fits = Deviation(path_.back().x, x, pending_[k].x) <= tolerance_;
+    }
+    if (!fits) {
+      const TrajectorySample last = pending_.back();
+      Keep(last.t, last.x);
+    }
+    pending_.push_back(Sample(t, x));
+  }
+
+  double tolerance_;
+  std::vector<TrajectorySample>& path_;
+  std::vector<TrajectorySample> pending_;  // offered since the anchor path_.back()
+  Eigen::Index dim_ = 0;
+};
+
 // The orbit confirmed by the detector when it had received the first
 // `added` samples, with H evaluated where DetectCycle uses it.
 std::optional<DetectedCycle> OrbitWithPayoff(const PayoffFunction& payoff,
@@ -199,6 +318,15 @@ SimulationResult SimulateWith(const Integration& integrate,
   ode_options.convergence_tol = options.convergence_tol;
 
   SimulationResult result;
+  if (!(options.path_tolerance >= 0.0) || !std::isfinite(options.path_tolerance)) {
+    throw std::invalid_argument("simulation: path_tolerance must be >= 0 and finite");
+  }
+  PathRecorder path(options.path_tolerance, result.path);
+  if (options.path_tolerance > 0.0) {
+    ode_options.on_dense_step = [&path](double t_old, double t_new, const OdeDenseOutput& dense) {
+      path.Step(t_old, t_new, dense);
+    };
+  }
   CycleDetector cycle_detector(options.cycle);
   bool cycle_confirmed = false;
   std::size_t confirmed_after = 0;  // samples the detector had when it confirmed
@@ -206,6 +334,7 @@ SimulationResult SimulateWith(const Integration& integrate,
     TrajectorySample sample;
     sample.t = t;
     sample.x = ToEigen(x);
+    if (result.samples.empty() && options.path_tolerance > 0.0) path.Start(t, sample.x);
     if (options.sample_payoff) {
       const PayoffSample evaluation = payoff(sample.x);
       sample.H = evaluation.H;
@@ -250,6 +379,9 @@ SimulationResult SimulateWith(const Integration& integrate,
   result.reason = summary.reason;
   result.t_final = summary.t_final;
   result.x_final = ToEigen(summary.x_final);
+  if (options.path_tolerance > 0.0 && !result.samples.empty()) {
+    path.Finish(result.samples.front(), result.t_final, result.x_final);
+  }
   result.field_evaluations = summary.field_evaluations;
   result.steps_accepted = summary.steps_accepted;
   return result;

@@ -98,6 +98,7 @@ std::optional<SweepRunResult> RunReducedRun(const SweepSpec& spec,
   }
   const ReducedGameParameters& params = run.params;
   SimulationOptions options = run.simulation;
+  options.path_tolerance = 0.0;  // a sweep row keeps no trajectory to draw
   options.progress = false;
   options.detect_cycles = spec.detect_cycles;
   options.sample_payoff = false;  // H only where the cycle detector reads it

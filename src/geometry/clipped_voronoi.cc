@@ -500,8 +500,8 @@ void RepairLabelSymmetry(std::vector<VoronoiCell>& cells, const Points& sites, d
       const Vec2& a = cell.vertices[e];
       const Vec2& b = cell.vertices[(e + 1) % cell.vertices.size()];
       if ((b - a).norm() > max_repair || cell.vertices.size() <= 3) {
-        const int j = EquidistantMatchedNeighbor(cells, sites, static_cast<int>(i), k, a, b,
-                                                 max_repair);
+        const int j =
+            EquidistantMatchedNeighbor(cells, sites, static_cast<int>(i), k, a, b, max_repair);
         if (j >= 0) {
           cell.edge_neighbor[e] = j;
           changed = true;

@@ -25,6 +25,7 @@ using nlohmann::json;
 
 constexpr const char* kTrajectoryFile = "trajectory.csv";
 constexpr const char* kSummaryFile = "summary.json";
+constexpr const char* kPathFile = "path.csv";
 
 // The header line of trajectory.csv (without its line break).
 std::string TrajectoryHeader(int M, int N) {
@@ -36,6 +37,12 @@ std::string TrajectoryHeader(int M, int N) {
     header += ",s" + std::to_string(j) + "x,s" + std::to_string(j) + "y";
   }
   return header;
+}
+
+// The header line of path.csv: trajectory.csv's without H and
+// lyapunov_ratio, which the path's points do not evaluate.
+std::string PathHeader(int M, int N) {
+  return "t" + TrajectoryHeader(M, N).substr(std::string("t,H,lyapunov_ratio").size());
 }
 
 // ---- reading ----
@@ -80,7 +87,9 @@ struct Trajectory {
   std::vector<GameState> states;
 };
 
-Trajectory ReadTrajectory(const fs::path& csv_path) {
+// trajectory.csv, or with `path` a path.csv (no H and lyapunov_ratio
+// columns; may have no rows).
+Trajectory ReadTrajectory(const fs::path& csv_path, bool path = false) {
   std::ifstream csv(csv_path);
   if (!csv)
     throw RunDirError(csv_path.string() +
@@ -92,10 +101,11 @@ Trajectory ReadTrajectory(const fs::path& csv_path) {
   const bool parsed = internal::ParseCsvRecord(line, header);
   const int M = parsed ? CountMembers(header, 'p') : 0;
   const int N = parsed ? CountMembers(header, 's') : 0;
-  if (M < 1 || N < 1 || internal::CsvRecord(header) != TrajectoryHeader(M, N)) {
-    throw RunDirError(csv_path.string() +
-                      ": header must be t,H,lyapunov_ratio,p1x,p1y,...,pMx,pMy,s1x,s1y,...,sNx,sNy "
-                      "with M >= 1 and N >= 1");
+  if (M < 1 || N < 1 ||
+      internal::CsvRecord(header) != (path ? PathHeader(M, N) : TrajectoryHeader(M, N))) {
+    throw RunDirError(csv_path.string() + ": header must be " +
+                      (path ? "t" : "t,H,lyapunov_ratio") +
+                      ",p1x,p1y,...,pMx,pMy,s1x,s1y,...,sNx,sNy with M >= 1 and N >= 1");
   }
   const std::size_t columns = header.size();
 
@@ -118,15 +128,18 @@ Trajectory ReadTrajectory(const fs::path& csv_path) {
       throw RunDirError(csv_path.string() + ":" + std::to_string(line_number) + ": t decreases");
     }
     trajectory.t.push_back(t);
-    trajectory.H.push_back(get(1));
-    trajectory.lyapunov_ratio.push_back(get(2));
+    std::size_t column = 1;
+    if (!path) {
+      trajectory.H.push_back(get(1));
+      trajectory.lyapunov_ratio.push_back(get(2));
+      column = 3;
+    }
     GameState state;
-    std::size_t column = 3;
     for (int i = 0; i < M; ++i, column += 2) state.p.emplace_back(get(column), get(column + 1));
     for (int j = 0; j < N; ++j, column += 2) state.s.emplace_back(get(column), get(column + 1));
     trajectory.states.push_back(std::move(state));
   }
-  if (trajectory.t.empty()) throw RunDirError(csv_path.string() + ": no data rows");
+  if (trajectory.t.empty() && !path) throw RunDirError(csv_path.string() + ": no data rows");
   return trajectory;
 }
 
@@ -320,6 +333,22 @@ std::string TrajectoryCsv(const std::vector<TrajectorySample>& samples, int M, i
   return csv;
 }
 
+std::string PathCsv(const std::vector<TrajectorySample>& path, int M, int N) {
+  std::string csv = PathHeader(M, N) + '\n';
+  const Eigen::Index state_size = 2 * (M + N);
+  for (const TrajectorySample& point : path) {
+    if (point.x.size() != state_size) {
+      throw std::invalid_argument("PathCsv: point at t = " + FormatShortest(point.t) + " has " +
+                                  std::to_string(point.x.size()) + " state entries, expected " +
+                                  std::to_string(state_size));
+    }
+    csv += FormatShortest(point.t);
+    for (Eigen::Index k = 0; k < state_size; ++k) csv += ',' + FormatShortest(point.x[k]);
+    csv += '\n';
+  }
+  return csv;
+}
+
 double LyapunovRatioMaxTail(const std::vector<TrajectorySample>& samples) {
   if (samples.empty()) return std::numeric_limits<double>::quiet_NaN();
   const std::size_t n = samples.size();
@@ -352,6 +381,7 @@ void WriteSimulationOutputs(const std::string& directory,
   const int N = scenario.initial.N();
   WriteFilesAtomically(directory,
                        {{kTrajectoryFile, TrajectoryCsv(result.samples, M, N)},
+                        {kPathFile, PathCsv(result.path, M, N)},
                         {kSummaryFile, SummaryJson(scenario, result, final_evaluation) + "\n"}});
 }
 
@@ -402,6 +432,18 @@ RunData LoadRunDir(const fs::path& run_dir) {
                       std::to_string(agents->size()) + " entries but trajectory.csv has " +
                       std::to_string(M) + " agents");
   }
+  // path.csv is optional (a run without a drawn path, or written by hand).
+  Trajectory path;
+  if (fs::exists(run_dir / kPathFile)) {
+    path = ReadTrajectory(run_dir / kPathFile, /*path=*/true);
+    if (!path.states.empty() && (path.states.front().M() != M || path.states.front().N() != N)) {
+      throw RunDirError((run_dir / kPathFile).string() + ": has " +
+                        std::to_string(path.states.front().M()) + " agents and " +
+                        std::to_string(path.states.front().N()) +
+                        " adversaries but trajectory.csv has " + std::to_string(M) + " and " +
+                        std::to_string(N) + "; remove the stale path.csv");
+    }
+  }
   return RunData{.run_dir = run_dir,
                  .status = StringAt(summary, "status"),
                  .reason = StringAt(summary, "reason"),
@@ -410,6 +452,8 @@ RunData LoadRunDir(const fs::path& run_dir) {
                  .H = std::move(trajectory.H),
                  .lyapunov_ratio = std::move(trajectory.lyapunov_ratio),
                  .states = std::move(trajectory.states),
+                 .path_t = std::move(path.t),
+                 .path_states = std::move(path.states),
                  .rtol = OptionalNumberAt(summary, "scenario.simulation.rtol"),
                  .atol = OptionalNumberAt(summary, "scenario.simulation.atol")};
 }

@@ -130,7 +130,8 @@ json ScenarioToJson(const Scenario& scenario) {
                 {"output_dt", JsonNumber(sim.output_dt)},
                 {"rtol", JsonNumber(sim.rtol)},
                 {"atol", JsonNumber(sim.atol)},
-                {"converge_tol", JsonNumber(sim.convergence_tol)}}}};
+                {"converge_tol", JsonNumber(sim.convergence_tol)},
+                {"path_tolerance", JsonNumber(sim.path_tolerance)}}}};
   const ImportanceDensity& importance = params.importance;
   if (!importance.empty()) {
     json weights = json::array();

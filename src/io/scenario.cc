@@ -100,7 +100,11 @@ const std::map<std::string, std::vector<KeySpec>>& Schema() {
         {"output_dt", false, "sample interval in (0, t_end]"},
         {"rtol", false, "relative tolerance > 0"},
         {"atol", false, "absolute tolerance > 0"},
-        {"converge_tol", false, "field max-norm stopping threshold >= 0"}}},
+        {"converge_tol", false, "field max-norm stopping threshold >= 0"},
+        {"path_tolerance",
+         false,
+         "drawn path's deviation >= 0 (length units; default 1e-5 of the domain's diameter; 0: "
+         "no path)"}}},
   };
   return schema;
 }
@@ -128,6 +132,7 @@ const std::set<std::string>& OverridableKeys() {
       "simulation.rtol",
       "simulation.atol",
       "simulation.converge_tol",
+      "simulation.path_tolerance",
   };
   return keys;
 }
@@ -671,6 +676,16 @@ class Validator {
          options.convergence_tol,
          true,
          "give a threshold >= 0 (0 disables the convergence test)");
+    options.path_tolerance = -1.0;  // not given: Build sets the default
+    read("path_tolerance",
+         options.path_tolerance,
+         true,
+         "give the drawn path's tolerance >= 0 in length units (0: no path.csv)");
+    if (!std::isfinite(options.path_tolerance)) {
+      Fail("simulation.path_tolerance",
+           "must be finite, got " + FormatNumber(options.path_tolerance),
+           "give the drawn path's tolerance >= 0 in length units (0: no path.csv)");
+    }
     if (options.output_dt > options.t_end) {
       Fail("simulation.output_dt",
            "is " + FormatNumber(options.output_dt) +
@@ -758,6 +773,9 @@ class Validator {
       sigma = Sigma(*Find(root, "adversaries", "sigma", true), initial.s.size(), domain.diameter());
     }
     SimulationOptions simulation = Simulation(root);
+    if (simulation.path_tolerance < 0.0) {
+      simulation.path_tolerance = kDefaultPathToleranceRel * domain.diameter();
+    }
     simulation.tau_p = Delay(root, "agents");
     simulation.tau_s = Delay(root, "adversaries");
     for (const auto& [key, tau] : {std::pair{"agents.delay", simulation.tau_p},

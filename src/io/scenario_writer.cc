@@ -191,6 +191,11 @@ std::string ScenarioToToml(const GameParameters& params,
   out += "rtol = " + TomlNumber(simulation.rtol, "rtol") + "\n";
   out += "atol = " + TomlNumber(simulation.atol, "atol") + "\n";
   out += "converge_tol = " + TomlNumber(simulation.convergence_tol, "converge_tol") + "\n";
+  // 0 (no path: SimulationOptions' default) is left out, so a scenario
+  // read back draws the default path, which only adds path.csv to a run.
+  if (simulation.path_tolerance > 0.0) {
+    out += "path_tolerance = " + TomlNumber(simulation.path_tolerance, "path_tolerance") + "\n";
+  }
   return out;
 }
 

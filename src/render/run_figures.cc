@@ -172,16 +172,21 @@ GnuplotFigure TrajectoriesFigure(const RunData& run,
         std::string(reinterpret_cast<const char*>(rgba.data()), rgba.size() * sizeof(float)));
   }
 
-  // Trajectories, one index block per agent / adversary.
-  const std::vector<int> rows = SubsampleIndices(run.size(), 20000);
+  // Trajectories, one index block per agent / adversary: the drawn path
+  // (path.csv, within simulation.path_tolerance of the solution) when the
+  // run has one, else the output samples.
+  const bool use_path = !run.path_states.empty();
+  const std::vector<double>& times = use_path ? run.path_t : run.t;
+  const std::vector<GameState>& states = use_path ? run.path_states : run.states;
+  const std::vector<int> rows = SubsampleIndices(static_cast<int>(states.size()), 20000);
   auto paths = [&](int count, bool agents) {
     std::ostringstream out;
     out << "# t x y: one block (index) per " << (agents ? "agent p_i" : "adversary s_j") << "\n";
     for (int k = 0; k < count; ++k) {
       for (int row : rows) {
-        const Vec2& q = agents ? run.states[static_cast<size_t>(row)].p[static_cast<size_t>(k)]
-                               : run.states[static_cast<size_t>(row)].s[static_cast<size_t>(k)];
-        out << GnuplotNumber(run.t[static_cast<size_t>(row)]) << ' ' << GnuplotNumber(q.x()) << ' '
+        const GameState& state = states[static_cast<size_t>(row)];
+        const Vec2& q = agents ? state.p[static_cast<size_t>(k)] : state.s[static_cast<size_t>(k)];
+        out << GnuplotNumber(times[static_cast<size_t>(row)]) << ' ' << GnuplotNumber(q.x()) << ' '
             << GnuplotNumber(q.y()) << '\n';
       }
       out << "\n\n";

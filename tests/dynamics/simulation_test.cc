@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -132,6 +133,86 @@ TEST(SimulateStatus, ToStringNamesEveryStatus) {
 }
 
 // ---- trajectory statistics ----
+
+// ---- the drawn path ----
+
+// Largest distance of a 2-D point of x from its chord a -> b.
+double ChordDistance(const Eigen::VectorXd& a, const Eigen::VectorXd& b, const Eigen::VectorXd& x) {
+  double worst = 0.0;
+  for (Eigen::Index k = 0; k + 1 < x.size(); k += 2) {
+    const Vec2 u(a[k], a[k + 1]);
+    const Vec2 d = Vec2(b[k], b[k + 1]) - u;
+    const Vec2 w = Vec2(x[k], x[k + 1]) - u;
+    const double s = d.squaredNorm() > 0.0 ? std::clamp(w.dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
+    worst = std::max(worst, (w - s * d).norm());
+  }
+  return worst;
+}
+
+// The paper's 3-vs-3 start at gamma = 3, whose trajectories bend sharply in
+// the first time units (docs/img/trajectories_3v3.png).
+GameParameters PaperSquare() {
+  return GameParameters{ConvexPolygon({Vec2(0, 0), Vec2(150, 0), Vec2(150, 150), Vec2(0, 150)}),
+                        3.0,
+                        1.0,
+                        {20.0, 20.0, 20.0}};
+}
+GameState PaperStart() {
+  GameState state;
+  state.p = {Vec2(33, 17), Vec2(45, 35), Vec2(54, 10)};
+  state.s = {Vec2(45, 33), Vec2(69, 89), Vec2(100, 32)};
+  return state;
+}
+
+// Every output sample of a run (a dense grid, 0.01 apart) lies within the
+// tolerance of the path's polyline: between consecutive path points each 2-D
+// point of the state stays near its chord. The path checks the chord at the
+// steps' ends and at halving points whose own chords are within a quarter of
+// the tolerance, so a point between check points can be up to 1.25 times
+// the tolerance away; the path has far fewer points than the samples.
+TEST(SimulationPath, EverySampleLiesWithinTheToleranceOfThePath) {
+  SimulationOptions options;
+  options.t_end = 30.0;
+  options.output_dt = 0.01;
+  options.sample_payoff = false;
+  options.path_tolerance = 0.01;
+  const SimulationResult run = Simulate(PaperSquare(), PaperStart(), options);
+  ASSERT_EQ(run.status, SimulationStatus::kTEnd) << run.reason;
+  ASSERT_GE(run.path.size(), 2u);
+  EXPECT_EQ(run.path.front().t, 0.0);
+  EXPECT_EQ(run.path.front().x, PaperStart().Flatten());
+  EXPECT_EQ(run.path.back().t, run.t_final);
+  EXPECT_EQ(run.path.back().x, run.x_final);
+  EXPECT_LT(run.path.size(), run.samples.size() / 10);
+  std::size_t k = 0;
+  double worst = 0.0;
+  for (const TrajectorySample& sample : run.samples) {
+    while (k + 2 < run.path.size() && run.path[k + 1].t < sample.t) ++k;
+    ASSERT_LT(k + 1, run.path.size());
+    ASSERT_LE(run.path[k].t, sample.t);
+    worst = std::max(worst, ChordDistance(run.path[k].x, run.path[k + 1].x, sample.x));
+  }
+  EXPECT_LE(worst, 1.25 * options.path_tolerance);
+  // Times increase strictly.
+  for (std::size_t i = 1; i < run.path.size(); ++i) EXPECT_GT(run.path[i].t, run.path[i - 1].t);
+}
+
+// A delayed run draws its path too (the delay integrator passes its steps
+// on), and a run without a tolerance keeps none.
+TEST(SimulationPath, DelayedRunsHaveAPathAndZeroToleranceNone) {
+  SimulationOptions options;
+  options.t_end = 10.0;
+  options.path_tolerance = 0.01;
+  options.tau_s = 0.5;
+  const SimulationResult delayed = Simulate(PaperSquare(), PaperStart(), options);
+  ASSERT_EQ(delayed.status, SimulationStatus::kTEnd) << delayed.reason;
+  ASSERT_GE(delayed.path.size(), 3u);
+  EXPECT_EQ(delayed.path.back().x, delayed.x_final);
+  options.path_tolerance = 0.0;
+  EXPECT_TRUE(Simulate(PaperSquare(), PaperStart(), options).path.empty());
+  options.path_tolerance = -1.0;
+  EXPECT_THROW(Simulate(PaperSquare(), PaperStart(), options), std::invalid_argument);
+}
 
 TEST(TrajectoryTailMean, AveragesTheLastFractionOfTheSamples) {
   std::vector<TrajectorySample> samples;

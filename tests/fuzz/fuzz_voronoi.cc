@@ -73,6 +73,48 @@ Vec2 ConsumeSite(FuzzedDataProvider& in, const ConvexPolygon& domain, const Poin
   }
 }
 
+// Site i's exact cell, by clipping the domain with the bisector half-plane
+// of every other site in long double (an independent reference): its area
+// and perimeter, in the frame of site i.
+struct ReferenceCell {
+  long double area = 0.0L;
+  long double perimeter = 0.0L;
+};
+
+ReferenceCell ExactCell(const ConvexPolygon& domain, const Points& sites, int i) {
+  using P = std::pair<long double, long double>;
+  const long double px = sites[i].x(), py = sites[i].y();
+  std::vector<P> poly;
+  for (const Vec2& v : domain.vertices()) poly.emplace_back(v.x() - px, v.y() - py);
+  for (int k = 0; k < static_cast<int>(sites.size()) && !poly.empty(); ++k) {
+    if (k == i) continue;
+    // Keep q with q . d <= |d|^2 / 2, d = p_k - p_i (closer to p_i).
+    const long double dx = sites[k].x() - px, dy = sites[k].y() - py;
+    const long double half = 0.5L * (dx * dx + dy * dy);
+    std::vector<P> out;
+    for (std::size_t a = 0; a < poly.size(); ++a) {
+      const P& u = poly[a];
+      const P& w = poly[(a + 1) % poly.size()];
+      const long double fu = u.first * dx + u.second * dy - half;
+      const long double fw = w.first * dx + w.second * dy - half;
+      if (fu <= 0.0L) out.push_back(u);
+      if ((fu < 0.0L && fw > 0.0L) || (fu > 0.0L && fw < 0.0L)) {
+        const long double s = fu / (fu - fw);
+        out.emplace_back(u.first + s * (w.first - u.first), u.second + s * (w.second - u.second));
+      }
+    }
+    poly = std::move(out);
+  }
+  ReferenceCell cell;
+  for (std::size_t a = 0; a < poly.size(); ++a) {
+    const P& u = poly[a];
+    const P& w = poly[(a + 1) % poly.size()];
+    cell.area += 0.5L * (u.first * w.second - u.second * w.first);
+    cell.perimeter += std::hypot(w.first - u.first, w.second - u.second);
+  }
+  return cell;
+}
+
 void CheckRejection(const ConvexPolygon& domain, const Points& sites, const std::string& what) {
   const double diam = domain.diameter();
   for (const Vec2& p : sites) {
@@ -106,6 +148,18 @@ void CheckPartition(const ConvexPolygon& domain,
     // inside, but the part of the domain nearest to it may be empty (e.g. two
     // sites 1e-10 diameters beyond a vertex, next to a site on it).
     if (n == 0 && !domain.Contains(sites[i])) continue;
+    // A cell narrower than the vertices' rounding everywhere (a site at the
+    // tip of a needle-shaped domain, next to sites a few 1e-10 diameters
+    // away) may collapse to fewer than 3 vertices: its exact area is then
+    // below its perimeter times the rounding.
+    if (n < 3) {
+      const ReferenceCell exact = ExactCell(domain, sites, i);
+      FUZZ_CHECK(exact.area <= vertex_tol * exact.perimeter,
+                 name + std::to_string(n) + " vertices, but its exact cell has area " +
+                     fuzz::Num(static_cast<double>(exact.area)) + " and perimeter " +
+                     fuzz::Num(static_cast<double>(exact.perimeter)));
+      continue;
+    }
     FUZZ_CHECK(n >= 3, name + "fewer than 3 vertices");
     FUZZ_CHECK(cell.edge_neighbor.size() == cell.vertices.size() &&
                    cell.edge_domain_side.size() == cell.vertices.size(),

@@ -500,8 +500,7 @@ TEST(ClippedVoronoi, StripOfACollinearClusterEndingEarly) {
                   cells[k].edge_neighbor.end())
             << "cell " << i << " borders " << k << " but not conversely";
         for (const Vec2& v : {cell.vertices[e], cell.vertices[(e + 1) % n]}) {
-          worst_gap = std::max(worst_gap,
-                               std::abs((v - sites[i]).norm() - (v - sites[k]).norm()));
+          worst_gap = std::max(worst_gap, std::abs((v - sites[i]).norm() - (v - sites[k]).norm()));
         }
       }
     }

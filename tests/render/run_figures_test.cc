@@ -538,7 +538,8 @@ TEST(WritePlotsTest, DistanceKeyNamesEveryCurveOutsideTheData) {
 }
 
 // Every number of the data files reads back as the value it was computed
-// from: the first trajectory row is the initial state, exactly.
+// from: the first row is the initial state, exactly; the trajectories are
+// drawn from the run's path (path.csv).
 TEST(WritePlotsTest, DataFilesHoldFullPrecision) {
   const RunData run = LoadRunDir(SharedRunDir());
   const GnuplotFigure figure = TrajectoriesFigure(run, 10);
@@ -556,13 +557,14 @@ TEST(WritePlotsTest, DataFilesHoldFullPrecision) {
   fields >> t >> x >> y;
   EXPECT_EQ(t, run.t[0]);
   EXPECT_EQ(Vec2(x, y), run.states[0].p[0]);
-  // The third row is at t = 1 (output_dt 0.5): an interior, computed state.
+  // The third row is the path's third point: an interior, computed state.
+  ASSERT_GE(run.path_t.size(), 3u);
   std::getline(lines, line);
   std::getline(lines, line);
   std::istringstream third(line);
   third >> t >> x >> y;
-  EXPECT_EQ(t, run.t[2]);
-  EXPECT_EQ(Vec2(x, y), run.states[2].p[0]);
+  EXPECT_EQ(t, run.path_t[2]);
+  EXPECT_EQ(Vec2(x, y), run.path_states[2].p[0]);
 }
 
 }  // namespace

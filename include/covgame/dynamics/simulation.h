@@ -56,6 +56,13 @@ struct SimulationOptions {
   // default): the ODE of eqs. up, us, integrated exactly as without delays.
   double tau_p = 0.0;
   double tau_s = 0.0;
+  // The drawn path (SimulationResult::path), for a state of 2-D points
+  // (x, y pairs: the game's agents and adversaries). When > 0, in length
+  // units: the path is a polyline through the solution, taken from the
+  // integrator's dense output, whose every point's chord deviates from the
+  // solution by at most this much -- dense where the trajectories bend,
+  // sparse where they run straight or rest. 0 (the default): no path.
+  double path_tolerance = 0.0;
 };
 
 // The reduced game's defaults: its closed-form field is cheap, so a longer
@@ -82,6 +89,12 @@ struct SimulationResult {
   // Set when status is kPeriodic: the detected orbit (period, amplitudes,
   // H range over the last period).
   std::optional<DetectedCycle> cycle;
+  // With SimulationOptions::path_tolerance > 0: the drawn path, from t = 0
+  // to t_final (t and x only; H is NaN). Every point of the solution lies
+  // within path_tolerance of the polyline: between consecutive path points
+  // each 2-D point of the state stays that close to its chord, checked at
+  // the integrator's steps and, by halving, inside them. Empty otherwise.
+  std::vector<TrajectorySample> path;
 };
 
 // The payoff at a flat state, for TrajectorySample::H and lyapunov_ratio.

@@ -31,6 +31,10 @@ struct VoronoiCell {
 // std::invalid_argument otherwise). Two sites closer than
 // kCoincidentSiteTolerance * domain.diameter() are coincident: the partition
 // is then undefined and std::invalid_argument names both indices.
+// A cell narrower everywhere than the clipping's resolution (1e-14
+// diameters: a site at the tip of a needle-shaped domain, crowded by sites
+// a few 1e-10 diameters away) may come back with fewer than 3 vertices; it
+// has no area, and the game gives it zero mass.
 // Cost: O(M log M) expected, with nearest neighbours from a k-d tree and
 // security-radius clipping. Large partitions are built on several threads
 // (covgame::SetThreadCount); the result does not depend on their number.

@@ -53,6 +53,10 @@ std::string EvalJson(const GameParameters& params,
 // state size is not 2(M + N).
 std::string TrajectoryCsv(const std::vector<TrajectorySample>& samples, int M, int N);
 
+// path.csv: the header t,p1x,p1y,...,sNx,sNy, then one row per point of
+// SimulationResult::path (none when the run kept no path).
+std::string PathCsv(const std::vector<TrajectorySample>& path, int M, int N);
+
 // The tail of a trajectory for lyapunov_ratio_max_tail: the last
 // ceil(n / kLyapunovTailDivisor) of the n output samples (the last 10%, at
 // least one; integer arithmetic, so 30 samples give exactly 3). With the
@@ -93,7 +97,8 @@ std::string SummaryJson(const Scenario& scenario,
 std::optional<GameEvaluation> FinalEvaluation(const GameParameters& params,
                                               const SimulationResult& result);
 
-// Writes DIR/trajectory.csv and DIR/summary.json with WriteFilesAtomically
+// Writes DIR/trajectory.csv, DIR/path.csv and DIR/summary.json together with
+// WriteFilesAtomically
 // (atomic_write.h; throws OutputError).
 void WriteSimulationOutputs(const std::string& directory,
                             const Scenario& scenario,
@@ -122,6 +127,11 @@ struct RunData {
   std::vector<double> H;               // H(t) as written by the simulator
   std::vector<double> lyapunov_ratio;  // as written (may hold inf)
   std::vector<GameState> states;       // (P, S) at each sample
+  // The drawn path (path.csv, SimulationResult::path): times and states of
+  // a polyline within the run's simulation.path_tolerance of the solution.
+  // Empty when the run has none.
+  std::vector<double> path_t;
+  std::vector<GameState> path_states;
   // The integrator tolerances of the run (summary.json scenario.simulation
   // rtol and atol), 0 when the summary does not record them.
   double rtol = 0.0;

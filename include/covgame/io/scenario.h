@@ -18,6 +18,15 @@ class ScenarioError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// simulation.path_tolerance when the scenario does not give it, times the
+// domain's diameter. A deviation bound alone leaves corners: a bend of
+// radius R drawn within d has chords of length sqrt(8 R d), which turn by
+// sqrt(8 d / R). At 1e-5 the paper's gamma = 3 run draws 118 path points
+// (trajectory.csv has 7574 rows) whose segments longer than 1/300 of the
+// domain turn by at most 1.7 degrees; at 1e-3 (25 points) by up to 111,
+// and the curves looked polygonal.
+inline constexpr double kDefaultPathToleranceRel = 1e-5;
+
 struct Scenario {
   std::string source;  // file name as given by the user
   GameParameters params;
