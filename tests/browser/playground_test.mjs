@@ -18,6 +18,11 @@
 //     both ends of it;
 //   - dragging an adversary with the mouse moves it and changes the cells'
 //     masses and the drawn density; dragging an agent changes the cells;
+//   - the keyboard: on the focused map ] and [ choose a site, the arrow keys
+//     move it by 1 % of the domain's extent (Shift: 10 %), exactly, through
+//     the same edit as a drag; the labelled "Selected site" list chooses one
+//     too; the aria-live line announces the site and its new position;
+//     Delete removes the selected site;
 //   - Analyze on the gamma = 3 preset finds the Hopf gamma of
 //     `covgame analyze` to 1e-8;
 //   - Export TOML: `covgame eval` on the exported text reproduces the page's
@@ -188,6 +193,68 @@ try {
   const afterAgent = await snapshot();
   check(JSON.stringify(afterAgent.evaluation.agents[0].cell) !== JSON.stringify(afterAdversary.evaluation.agents[0].cell),
         "dragging an agent did not change its Voronoi cell");
+
+  // ---- the keyboard: choose a site, move it with the arrow keys, remove it ----
+  {
+    const start = await snapshot();
+    const M = start.state.p.length, N = start.state.s.length;
+    const xs = start.state.domain.map((v) => v[0]), ys = start.state.domain.map((v) => v[1]);
+    const box = [Math.min(...xs), Math.max(...xs), Math.min(...ys), Math.max(...ys)];
+    const h = Math.max(box[1] - box[0], box[3] - box[2]) / 100;   // the documented step
+    // The adversary farthest from the bounding box's sides, so that no move
+    // below is clamped to the box.
+    const room = (q) => Math.min(q[0] - box[0], box[1] - q[0], q[1] - box[2], box[3] - q[1]);
+    let j = 0;
+    start.state.s.forEach((q, k) => { if (room(q) > room(start.state.s[j])) j = k; });
+    check(room(start.state.s[j]) > 12 * h, `no adversary has room for the keyboard moves (${room(start.state.s[j])})`);
+    await page.locator("#map").focus();
+    check(await page.evaluate(() => document.activeElement.id === "map"), "the map does not take the keyboard focus");
+    // The drags above selected agent p1; Escape clears the selection, and
+    // ] then runs p1, ..., pM, s1, ...
+    await page.keyboard.press("Escape");
+    check(await page.evaluate(() => window.covgamePlayground.selected === null), "Escape did not clear the selection");
+    check((await page.locator("#site-live").textContent()) === "no site selected", "the aria-live line does not announce the cleared selection");
+    for (let k = 0; k < M + j + 1; k++) await page.keyboard.press("]");
+    const chosen = await page.evaluate(() => window.covgamePlayground.selected);
+    check(chosen && chosen.kind === "s" && chosen.index === j, `${M + j + 1} presses of ] selected ${JSON.stringify(chosen)}, expected adversary ${j + 1}`);
+    check((await page.locator("#site").inputValue()) === `s${j}`, "the Selected site list does not follow ]");
+    check((await page.locator("#site-live").textContent()).startsWith(`adversary s${j + 1} at (`), "the aria-live line does not announce the selected adversary");
+    // 3 right, 1 left, 1 Shift+up, pressed faster than the worker answers.
+    for (const key of ["ArrowRight", "ArrowRight", "ArrowRight", "ArrowLeft", "Shift+ArrowUp"]) await page.keyboard.press(key);
+    const expected = [start.state.s[j][0] + 2 * h, start.state.s[j][1] + 10 * h];
+    await page.waitForFunction(([k, x, y]) => {
+      const q = window.covgamePlayground.snapshot.state.s[k];
+      return Math.abs(q[0] - x) < 1e-9 && Math.abs(q[1] - y) < 1e-9;
+    }, [j, ...expected], { timeout: 10000 }).catch(() => {});
+    const keyed = await snapshot();
+    // The page adds steps of h to the position in doubles; 1e-9 is far below
+    // one step (1.5) and far above the rounding of five additions.
+    check(Math.abs(keyed.state.s[j][0] - expected[0]) < 1e-9 && Math.abs(keyed.state.s[j][1] - expected[1]) < 1e-9,
+          `arrow keys moved adversary ${j + 1} from (${start.state.s[j]}) to (${keyed.state.s[j]}), expected (${expected})`);
+    check(JSON.stringify(keyed.state.p) === JSON.stringify(start.state.p), "moving an adversary with the keys moved an agent");
+    const keyMassChange = Math.max(...keyed.evaluation.agents.map((a, i) => Math.abs(a.mass - start.evaluation.agents[i].mass)));
+    check(keyMassChange > 1e-3, `moving an adversary with the keys did not change the cells' masses (largest change ${keyMassChange})`);
+    const live = await page.locator("#site-live").textContent();
+    check(live === `adversary s${j + 1} at (${expected[0].toFixed(2)}, ${expected[1].toFixed(2)})`, `aria-live after the moves: "${live}"`);
+    // An agent chosen in the labelled list, moved down by one step.
+    await page.selectOption("#site", `p${M - 1}`);
+    await page.locator("#map").focus();
+    await page.keyboard.press("ArrowDown");
+    const agentTarget = start.state.p[M - 1][1] - h;
+    await page.waitForFunction(([i, y]) => Math.abs(window.covgamePlayground.snapshot.state.p[i][1] - y) < 1e-9, [M - 1, agentTarget], { timeout: 10000 }).catch(() => {});
+    const agentKeyed = await snapshot();
+    check(Math.abs(agentKeyed.state.p[M - 1][1] - agentTarget) < 1e-9 && agentKeyed.state.p[M - 1][0] === start.state.p[M - 1][0],
+          `ArrowDown moved agent ${M} from (${start.state.p[M - 1]}) to (${agentKeyed.state.p[M - 1]}), expected y = ${agentTarget}`);
+    check(JSON.stringify(agentKeyed.evaluation.agents[M - 1].cell) !== JSON.stringify(keyed.evaluation.agents[M - 1].cell),
+          "moving an agent with the keys did not change its Voronoi cell");
+    // Delete removes the selected site (the last agent).
+    await page.keyboard.press("Delete");
+    await page.waitForFunction((m) => window.covgamePlayground.snapshot.state.p.length === m - 1, M, { timeout: 10000 }).catch(() => {});
+    const afterDelete = await snapshot();
+    check(afterDelete.state.p.length === M - 1 && afterDelete.state.s.length === N,
+          `Delete on agent ${M}: ${afterDelete.state.p.length} agents and ${afterDelete.state.s.length} adversaries, expected ${M - 1} and ${N}`);
+    check((await page.locator("#site-live").textContent()).startsWith(`removed agent p${M}`), "the aria-live line does not announce the removal");
+  }
 
   // ---- the gamma slider and its numeric field ----
   const ks = afterAgent.state.k_s;
