@@ -103,6 +103,14 @@ std::string RenderHtmlViewer(const RunData& run,
   data["k_p"] = run.params.k_p;
   data["k_s"] = run.params.k_s;
   data["sigma"] = run.params.sigma;
+  // The full Sigma_j (eq. phij) as [a, b, c] for [[a, b], [b, c]]; absent for sigma_j^2 I.
+  if (!run.params.covariance.empty()) {
+    json covariance = json::array();
+    for (const Eigen::Matrix2d& m : run.params.covariance) {
+      covariance.push_back({m(0, 0), m(0, 1), m(1, 1)});
+    }
+    data["covariance"] = covariance;
+  }
   data["rows"] = run.size();
   data["subsampled"] = static_cast<int>(rows.size()) < run.size();
   json domain_json = json::array();

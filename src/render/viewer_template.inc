@@ -119,12 +119,19 @@ R"covgame_html(<!DOCTYPE html>
     return true;
   }
 
-  // ---- risk density (display only): phibar(q) = sum_j exp(-|q-s_j|^2 / (2 sigma_j^2)) / (2 pi sigma_j^2) ----
+  // ---- risk density (display only, eq. phij): phibar(q) = sum_j exp(-d^T Sigma_j^-1 d / 2) / (2 pi sqrt(det Sigma_j)),
+  // d = q - s_j; Sigma_j = [[a, b], [b, c]] from D.covariance, else sigma_j^2 I. Sigma^-1 = [[c, -b], [-b, a]] / det. ----
+  const SIGMA = [];
+  for (let j = 0; j < N; j++) {
+    const [a, b, c] = D.covariance ? D.covariance[j] : [D.sigma[j] * D.sigma[j], 0, D.sigma[j] * D.sigma[j]];
+    const det = a * c - b * b;
+    SIGMA.push({ a: a / det, b: b / det, c: c / det, norm: 1 / (2 * Math.PI * Math.sqrt(det)) });
+  }
   function phibar(f, x, y) {
     let sum = 0;
     for (let j = 0; j < N; j++) {
-      const dx = x - D.s[f][2 * j], dy = y - D.s[f][2 * j + 1], s2 = D.sigma[j] * D.sigma[j];
-      sum += Math.exp(-(dx * dx + dy * dy) / (2 * s2)) / (2 * Math.PI * s2);
+      const dx = x - D.s[f][2 * j], dy = y - D.s[f][2 * j + 1], w = SIGMA[j];
+      sum += Math.exp(-0.5 * (w.c * dx * dx - 2 * w.b * dx * dy + w.a * dy * dy)) * w.norm;
     }
     return sum;
   }

@@ -1,7 +1,7 @@
 // Browser test of the page written by `covgame view`: a real headless
 // Chromium (Debian's `chromium`), driven by playwright-core.
 //
-// Usage: node viewer_test.mjs --covgame PATH/TO/covgame --source-dir REPO
+// Usage: node viewer_test.mjs --covgame PATH/TO/covgame --source-dir REPO [--screenshots DIR]
 // (ctest runs it as viewer_browser_test). Exits 0 when every check passes,
 // 1 with one line per failed check otherwise. It never skips: a missing
 // Chromium, playwright-core or covgame executable is a failure with a message
@@ -17,10 +17,18 @@
 //     per second;
 //   - the map has axis ticks, a density colour bar and agent labels, and fits
 //     the window at 1280 x 900 and 1280 x 720;
-//   - a screenshot of the page is not blank (many distinct colours).
+//   - a screenshot of the page is not blank (many distinct colours);
+//   - the density heat map uses each adversary's full covariance Sigma_j
+//     when the run has one: around one adversary with a rotated, elongated
+//     Sigma the map is darker (denser) along the major axis than along the
+//     minor axis or the mirrored direction at the same distance, and every
+//     probed pixel has the palette colour of
+//     phi(q) = exp(-d^T Sigma^-1 d / 2) / (2 pi sqrt(det Sigma)); an
+//     isotropic run of the same det Sigma is round and has the colours of
+//     sigma^2 I, with no covariance in the page's data.
 import { createHash } from "node:crypto";
 import { execFileSync } from "node:child_process";
-import { mkdtempSync, readFileSync, rmSync } from "node:fs";
+import { mkdtempSync, readFileSync, rmSync, writeFileSync } from "node:fs";
 import { tmpdir } from "node:os";
 import path from "node:path";
 import { pathToFileURL } from "node:url";
@@ -30,6 +38,7 @@ const { failures, check, die } = checker("viewer_browser_test");
 
 const covgame = argument("--covgame");
 const sourceDir = argument("--source-dir");
+const screenshots = argument("--screenshots");
 if (!covgame || !sourceDir) die("usage: node viewer_test.mjs --covgame PATH --source-dir REPO");
 if (!findExecutable([covgame])) die(`covgame executable not found at ${covgame}; build the covgame_cli target first`);
 const chromiumPath = findExecutable([process.env.CHROMIUM, "chromium", "chromium-browser"].filter(Boolean));
@@ -180,9 +189,97 @@ try {
   }, png.toString("base64"));
   check(colours > 200, `screenshot looks blank: ${colours} distinct colours`);
 
+  // ---- the density of an anisotropic Sigma, against an isotropic one ----
+  // One adversary at the centre, three agents in the corners (so that no
+  // marker covers a probe), frame 0 (t = 0: the adversary exactly at s).
+  // Sigma = R(30 deg) diag(30^2, 8^2) R(30 deg)^T; the isotropic run has
+  // sigma^2 = 30 * 8, the same det Sigma and so the same peak density.
+  const theta = Math.PI / 6, lambda = [900, 64];
+  const sigmaAniso = [[691.0, 361.99861878189535], [361.99861878189535, 273.0]];
+  const PALETTE = [[255, 255, 255], [222, 235, 247], [158, 202, 225], [66, 146, 198], [8, 81, 156]];
+  const paletteRed = (u) => {   // the viewer's colour(u), red channel
+    u = Math.max(0, Math.min(1, u)) * (PALETTE.length - 1);
+    const k = Math.min(PALETTE.length - 2, Math.floor(u)), w = u - k;
+    return PALETTE[k][0] + w * (PALETTE[k + 1][0] - PALETTE[k][0]);
+  };
+  let densityDeviation = 0;
+  const densityProbe = async (name, adversaryLines, inverse) => {
+    const scenario = path.join(scratch, `${name}.toml`);
+    writeFileSync(scenario, `[domain]\nvertices = [[0.0, 0.0], [150.0, 0.0], [150.0, 150.0], [0.0, 150.0]]\n` +
+      `[agents]\npositions = [[12.0, 12.0], [138.0, 12.0], [12.0, 138.0]]\ngain = 1.0\n` +
+      `[adversaries]\npositions = [[75.0, 75.0]]\ngain = 1.0\n${adversaryLines}\n` +
+      `[simulation]\nt_end = 2.0\noutput_dt = 0.5\n`);
+    const dir = path.join(scratch, name), html = path.join(scratch, `${name}.html`);
+    execFileSync(covgame, ["simulate", scenario, "--out", dir, "-q"], { stdio: ["ignore", "ignore", "inherit"] });
+    execFileSync(covgame, ["view", dir, "--out", html], { stdio: ["ignore", "ignore", "inherit"] });
+    await page.goto(pathToFileURL(html).href, { waitUntil: "load" });
+    await page.waitForFunction(() => window.covgameViewer && window.covgameViewer.frames > 1, null, { timeout: 10000 });
+    for (const box of ["#show-cells", "#show-trails", "#show-centroids", "#show-labels"]) await page.locator(box).uncheck();
+    await page.evaluate(() => window.covgameViewer.setFrame(0));
+    const d = 20;
+    const directions = { major: theta, minor: theta + Math.PI / 2, mirrored: -theta, x: 0, y: Math.PI / 2 };
+    const probes = [];
+    for (const [label, angle] of Object.entries(directions)) {
+      for (const sign of [1, -1]) probes.push({ label, sign, q: [75 + sign * d * Math.cos(angle), 75 + sign * d * Math.sin(angle)] });
+    }
+    const sampled = await page.evaluate((points) => {
+      const map = document.getElementById("map"), ctx = map.getContext("2d"), dpr = window.devicePixelRatio || 1;
+      const r = map.getBoundingClientRect();
+      return {
+        covariance: JSON.parse(document.getElementById("covgame-data").textContent).covariance,
+        red: points.map(([x, y]) => {
+          const c = window.covgameViewer.toClient(x, y);
+          return ctx.getImageData(Math.round((c.x - r.left) * dpr), Math.round((c.y - r.top) * dpr), 1, 1).data[0];
+        }),
+      };
+    }, probes.map((p) => p.q));
+    const red = {};
+    probes.forEach((p, k) => {
+      red[`${p.label}${p.sign > 0 ? "+" : "-"}`] = sampled.red[k];
+      // Relative density exp(-d^T Sigma^-1 d / 2) (the page divides by the
+      // peak, 1 / (2 pi sqrt(det Sigma)) with one adversary).
+      const dx = p.q[0] - 75, dy = p.q[1] - 75;
+      const expected = paletteRed(Math.exp(-0.5 * (inverse[0][0] * dx * dx + 2 * inverse[0][1] * dx * dy + inverse[1][1] * dy * dy)));
+      densityDeviation = Math.max(densityDeviation, Math.abs(sampled.red[k] - expected));
+      // 6 of 255 levels: the heat map is a 160 x 160 grid (0.94 domain units
+      // a cell) drawn smoothed, so a pixel is an interpolation of cell
+      // centres up to half a cell away; over 0.5 units the colour changes by
+      // at most ~5 levels at these distances (largest slope of the red
+      // channel along the minor axis; measured: at most 2.8 levels).
+      check(Math.abs(sampled.red[k] - expected) <= 6,
+            `${name}: density pixel ${p.label} ${p.sign > 0 ? "+" : "-"}${d} at (${p.q.map((v) => v.toFixed(2))}) has red ${sampled.red[k]}, ` +
+            `the formula's colour has ${expected.toFixed(1)}`);
+    });
+    return { red, covariance: sampled.covariance };
+  };
+  const det = sigmaAniso[0][0] * sigmaAniso[1][1] - sigmaAniso[0][1] ** 2;
+  const inverseAniso = [[sigmaAniso[1][1] / det, -sigmaAniso[0][1] / det], [-sigmaAniso[0][1] / det, sigmaAniso[0][0] / det]];
+  const aniso = await densityProbe("anisotropic", `covariance = ${JSON.stringify(sigmaAniso)}`, inverseAniso);
+  check(Array.isArray(aniso.covariance) && aniso.covariance.length === 1, "anisotropic run: the page's data carries no covariance");
+  // Darker = denser (the palette's red falls from 255 to 8). At d = 20 the
+  // relative density is exp(-200/900) = 0.80 along the major axis, 0.044
+  // along the minor axis and 0.090 in the mirrored direction (60 deg off the
+  // major axis): 100 levels apart is far beyond any interpolation error.
+  for (const sign of ["+", "-"]) {
+    check(aniso.red[`major${sign}`] + 100 < aniso.red[`minor${sign}`],
+          `anisotropic run: major-axis pixel (red ${aniso.red[`major${sign}`]}) is not much denser than the minor-axis one (${aniso.red[`minor${sign}`]})`);
+    check(aniso.red[`major${sign}`] + 100 < aniso.red[`mirrored${sign}`],
+          `anisotropic run: major-axis pixel (red ${aniso.red[`major${sign}`]}) is not much denser than the mirrored direction (${aniso.red[`mirrored${sign}`]}): the rotation's sign is lost`);
+  }
+  const sigma2 = Math.sqrt(lambda[0] * lambda[1]);
+  const iso = await densityProbe("isotropic", `sigma = ${Math.sqrt(sigma2)}`, [[1 / sigma2, 0], [0, 1 / sigma2]]);
+  check(iso.covariance === undefined, "isotropic run: the page's data has a covariance");
+  const isoReds = Object.values(iso.red);
+  check(Math.max(...isoReds) - Math.min(...isoReds) <= 2, `isotropic run: the density is not round (red ${JSON.stringify(iso.red)})`);
+  if (screenshots) {
+    await page.goto(pathToFileURL(path.join(scratch, "anisotropic.html")).href, { waitUntil: "load" });
+    await page.screenshot({ path: path.join(screenshots, "viewer_anisotropic.png") });
+  }
+
   check(consoleErrors.length === 0, `console errors: ${consoleErrors.join(" | ")}`);
   check(externalRequests.length === 0, `page requested the network: ${externalRequests.join(", ")}`);
   console.log(`viewer_browser_test: ${frames} frames, screenshot ${png.length} bytes with ${colours} colours, ` +
+              `density pixels within ${densityDeviation.toFixed(1)} levels of the formula, ` +
               `${failures.length} failed check(s) (Chromium at ${chromiumPath})`);
 } catch (error) {
   failures.push(`unexpected error: ${error && error.message ? error.message.split("\n")[0] : error}`);
