@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cmath>
 #include <exception>
+#include <memory>
 #include <optional>
 #include <string>
 #include <utility>
@@ -164,7 +165,8 @@ val BifurcationObject(const Bifurcation& b) {
 }
 
 // One scenario in memory: its parameters, the current state x(t) and the
-// integrator's step size, carried from one time slice to the next.
+// integrator (OdeSliceIntegrator), carried from one time slice to the next
+// until an edit.
 class Playground {
  public:
   Playground() { SetThreadCount(1); }  // a Web Worker has one thread
@@ -176,7 +178,7 @@ class Playground {
       scenario_ = ParseScenario(text, source);
       source_ = source;
       t_ = 0.0;
-      step_ = 0.0;
+      integrator_.reset();
       return Ok();
     });
   }
@@ -312,18 +314,18 @@ class Playground {
   }
 
   // Integrates the dynamics (eqs. up, us) from the current (t, x) to t + dt
-  // with the library's Dormand-Prince integrator (IntegrateDormandPrince)
-  // under the scenario's rtol, atol and converge_tol. The integrator
-  // restarts at each slice but keeps its step size: the next slice's first
-  // trial step is the last step the controller chose before the one that
-  // was shortened to land on t + dt. Returns {status, reason, t, steps,
-  // field_evaluations, samples}; status "converged" (||f||_inf <
-  // converge_tol; the state stays), "t_end" (the slice is done) or "failed"
-  // (the state is the last valid one, e.g. before an agent left the domain).
-  // samples: the dense-output states inside the slice, every
-  // min(dt, output_dt) before its end, each {t, H, lyapunov_ratio, p, s}
-  // (EvaluateGame there), so that H(t) and the trails do not depend on the
-  // slice length.
+  // with the library's Dormand-Prince integrator by slices
+  // (OdeSliceIntegrator) under the scenario's rtol, atol and converge_tol.
+  // The integrator persists between slices (step size, FSAL derivative,
+  // stability cap), so consecutive slices take the steps of one
+  // uninterrupted run; an edit (Commit, Load) starts a new one. Returns
+  // {status, reason, t, steps, field_evaluations, samples}; status
+  // "converged" (||f||_inf < converge_tol; the state stays), "t_end" (the
+  // slice is done) or "failed" (the state is the last valid one, e.g. before
+  // an agent left the domain). samples: the dense-output states inside the
+  // slice, every min(dt, output_dt) before its end, each {t, H,
+  // lyapunov_ratio, p, s} (EvaluateGame there), so that H(t) and the trails
+  // do not depend on the slice length.
   val Step(double dt) {
     return Guard([&] {
       RequireLoaded();
@@ -332,35 +334,28 @@ class Playground {
       }
       const int M = scenario_->initial.M();
       const int N = scenario_->initial.N();
-      const AutonomousSystem system = MakeGameSystem(scenario_->params, M, N);
-      const OdeField field = [&system](double, const OdeVector& x, OdeVector& dxdt) {
-        const Eigen::VectorXd f =
-            system.field(Eigen::Map<const Eigen::VectorXd>(x.data(), x.size()));
-        std::copy(f.data(), f.data() + f.size(), dxdt.begin());
-      };
-      OdeOptions options;
-      options.t_start = t_;
-      options.t_end = t_ + dt;
-      options.output_dt = std::min(dt, scenario_->simulation.output_dt);
-      options.rtol = scenario_->simulation.rtol;
-      options.atol = scenario_->simulation.atol;
-      options.convergence_tol = scenario_->simulation.convergence_tol;
-      options.initial_dt = step_;
-      std::vector<double> steps;
-      double last_t = t_;
-      const OdeStepObserver on_step = [&](double t) {
-        steps.push_back(t - last_t);
-        last_t = t;
-        return false;
-      };
+      if (!integrator_) {
+        const auto system =
+            std::make_shared<const AutonomousSystem>(MakeGameSystem(scenario_->params, M, N));
+        const OdeField field = [system](double, const OdeVector& x, OdeVector& dxdt) {
+          const Eigen::VectorXd f =
+              system->field(Eigen::Map<const Eigen::VectorXd>(x.data(), x.size()));
+          std::copy(f.data(), f.data() + f.size(), dxdt.begin());
+        };
+        OdeOptions options;
+        options.rtol = scenario_->simulation.rtol;
+        options.atol = scenario_->simulation.atol;
+        options.convergence_tol = scenario_->simulation.convergence_tol;
+        const Eigen::VectorXd x0 = scenario_->initial.Flatten();
+        integrator_ = std::make_unique<OdeSliceIntegrator>(
+            field, t_, OdeVector(x0.data(), x0.data() + x0.size()), options);
+      }
       std::vector<std::pair<double, OdeVector>> dense;
-      const double t_start = t_;
       const OdeSampleObserver on_sample = [&](double t, const OdeVector& x) {
-        if (t != t_start) dense.emplace_back(t, x);  // t_start: the previous slice's end
+        dense.emplace_back(t, x);
       };
-      const Eigen::VectorXd x0 = scenario_->initial.Flatten();
-      const OdeSummary summary = IntegrateDormandPrince(
-          field, OdeVector(x0.data(), x0.data() + x0.size()), options, on_sample, on_step);
+      const OdeSummary summary =
+          integrator_->Advance(t_ + dt, std::min(dt, scenario_->simulation.output_dt), on_sample);
       // The slice's end is evaluated by the caller's next evaluate(), so the
       // samples stop before it. A dense-output state where the game is not
       // defined (between two valid steps, an agent just outside the domain)
@@ -384,8 +379,6 @@ class Playground {
         sample.set("s", PointArray(state.s));
         samples.call<void>("push", sample);
       }
-      if (steps.size() >= 2) step_ = steps[steps.size() - 2];
-      if (step_ == 0.0 && !steps.empty()) step_ = steps.back();
       t_ = summary.t_final;
       scenario_->initial = GameState::Unflatten(
           Eigen::Map<const Eigen::VectorXd>(summary.x_final.data(), summary.x_final.size()), M, N);
@@ -501,14 +494,14 @@ class Playground {
     Scenario checked = ParseScenario(text, source_);
     scenario_->params = std::move(checked.params);
     scenario_->initial = std::move(checked.initial);
-    step_ = 0.0;  // a new field: let the integrator choose its first step again
+    integrator_.reset();  // a new field or state: the next slice starts afresh
     return Ok();
   }
 
   std::optional<Scenario> scenario_;  // empty until the first Load
   std::string source_;
   double t_ = 0.0;
-  double step_ = 0.0;  // the integrator's step size carried between slices
+  std::unique_ptr<OdeSliceIntegrator> integrator_;  // empty until a slice, and after an edit
 };
 
 // The reduced 1-D game's closed forms at the midpoint (AnalyzeReducedGame).

@@ -503,6 +503,227 @@ OdeSummary IntegrateDormandPrince(const OdeField& field,
   }
 }
 
+// ---- OdeSliceIntegrator ----
+
+struct OdeSliceIntegrator::Impl {
+  Impl(OdeField f, const OdeOptions& o)
+      : field(std::move(f)),
+        options(o),
+        max_cap(o.max_dt / kLandingStretch),
+        step_cap(max_cap),
+        stepper(ControlledDopri5(
+            ErrorChecker(o.atol, o.rtol),
+            StabilityCappedStepAdjuster(o.stability_cap || std::isfinite(max_cap) ? &step_cap
+                                                                                  : nullptr))) {
+    record.field = &field;
+  }
+
+  OdeField field;
+  OdeOptions options;
+  FieldRecord record;  // points to `field`; Impl never moves (held by unique_ptr)
+  const double max_cap;
+  double step_cap;  // read by the stepper's adjuster
+  double lipschitz_estimate = 0.0;
+  DenseDopri5 stepper;
+  bool started = false;    // the stepper holds the step ending at (t_n, x_n)
+  bool converged = false;  // a later Advance() returns kConverged at once
+  double initial_dt = 0.0;
+  double t = 0.0;  // the caller's state: the last slice's end
+  OdeVector x;
+  double t_n = 0.0;  // the last accepted step's end (== stepper.current_time())
+  OdeVector x_n, f_n;
+  double last_step = 0.0;
+
+  CountingSystem System() { return CountingSystem{&record}; }
+};
+
+OdeSliceIntegrator::OdeSliceIntegrator(OdeField field,
+                                       double t0,
+                                       const OdeVector& x0,
+                                       const OdeOptions& options) {
+  OdeOptions checked = options;
+  checked.t_start = std::isfinite(t0) ? t0 : 0.0;
+  checked.t_end = checked.t_start + 1.0;
+  checked.output_dt = 1.0;
+  ValidateOptions(checked, x0);
+  impl_ = std::make_unique<Impl>(std::move(field), options);
+  Reset(t0, x0, options.initial_dt);
+}
+
+OdeSliceIntegrator::~OdeSliceIntegrator() = default;
+
+void OdeSliceIntegrator::Reset(double t, const OdeVector& x, double initial_dt) {
+  if (!std::isfinite(t) || x.empty() || !AllFinite(x) || !std::isfinite(initial_dt) ||
+      initial_dt < 0.0) {
+    throw std::invalid_argument(
+        "ODE integration: a restart needs a finite time, a non-empty finite state and "
+        "initial_dt >= 0");
+  }
+  Impl& m = *impl_;
+  m.t = t;
+  m.x = x;
+  m.initial_dt = initial_dt;
+  m.started = false;
+  m.converged = false;
+  m.lipschitz_estimate = 0.0;
+  m.step_cap = m.max_cap;
+}
+
+double OdeSliceIntegrator::t() const { return impl_->t; }
+const OdeVector& OdeSliceIntegrator::x() const { return impl_->x; }
+double OdeSliceIntegrator::step_size() const { return impl_->last_step; }
+long OdeSliceIntegrator::field_evaluations() const { return impl_->record.evaluations; }
+
+// The step loop of IntegrateDormandPrince, with the slice's end taken from
+// dense output instead of a landing step; see that function for the checks.
+OdeSummary OdeSliceIntegrator::Advance(double t_end,
+                                       double output_dt,
+                                       const OdeSampleObserver& on_sample) {
+  Impl& m = *impl_;
+  if (!std::isfinite(t_end) || !(t_end > m.t)) {
+    throw std::invalid_argument("ODE integration: a slice must end after t = " + FormatTime(m.t) +
+                                ", got t_end = " + FormatTime(t_end));
+  }
+  if (!(std::isfinite(output_dt) && output_dt > 0.0) ||
+      (t_end - m.t) / output_dt >= kMaxOutputSamples) {
+    throw std::invalid_argument("ODE integration: output_dt = " + FormatTime(output_dt) +
+                                " must be positive, with fewer than " +
+                                FormatTime(kMaxOutputSamples) + " samples in the slice");
+  }
+  const CountingSystem system = m.System();
+  const long evaluations_before = m.record.evaluations;
+  const double t_slice = m.t;
+  const double time_tolerance = kStepUnderflowUlps * std::numeric_limits<double>::epsilon() *
+                                std::max(std::abs(t_slice), std::abs(t_end));
+  OdeSummary summary;
+  auto end = [&](OdeStatus status, double t, const OdeVector& x, std::string reason = {}) {
+    summary.status = status;
+    summary.reason = std::move(reason);
+    summary.t_final = m.t = t;
+    summary.x_final = m.x = x;
+    summary.field_evaluations = m.record.evaluations - evaluations_before;
+    if (status == OdeStatus::kFailed) m.started = false;  // the next slice restarts at (t, x)
+    if (status == OdeStatus::kConverged) m.converged = true;
+    return summary;
+  };
+  if (m.converged) return end(OdeStatus::kConverged, m.t, m.x);
+
+  if (!m.started) {
+    OdeVector f0(m.x.size());
+    try {
+      system(m.x, f0, m.t);
+    } catch (const std::invalid_argument& e) {
+      return end(OdeStatus::kFailed,
+                 m.t,
+                 m.x,
+                 "the field is undefined at t = " + FormatTime(m.t) + ": " + e.what());
+    }
+    if (!AllFinite(f0)) {
+      return end(OdeStatus::kFailed, m.t, m.x, "the field is not finite at t = " + FormatTime(m.t));
+    }
+    if (m.options.convergence_tol > 0.0 && MaxNorm(f0) < m.options.convergence_tol) {
+      return end(OdeStatus::kConverged, m.t, m.x);
+    }
+    double dt0 = m.initial_dt;
+    if (dt0 == 0.0) {
+      try {
+        dt0 = StartingStep(system, m.t, m.x, f0, m.options);
+      } catch (const std::invalid_argument&) {
+        dt0 = kStartTinyStep * (t_end - m.t);
+      }
+    }
+    m.stepper.initialize(m.x, m.t, std::min(dt0, m.max_cap));
+    m.t_n = m.t;
+    m.x_n = m.x;
+    m.f_n = std::move(f0);
+    m.started = true;
+  }
+
+  long next_sample = 1;
+  OdeVector x_dense(m.x.size());
+  const auto grid_time = [&](long k) { return t_slice + static_cast<double>(k) * output_dt; };
+  // The grid times below t_end up to `limit`, inside the stepper's last
+  // step [previous_time, t_n] (none before the first step: t_n = t_slice).
+  const auto samples_until = [&](double limit) {
+    for (double t_k = grid_time(next_sample); t_k < t_end - time_tolerance && t_k <= limit;
+         t_k = grid_time(++next_sample)) {
+      m.stepper.calc_state(t_k, x_dense);
+      if (on_sample) on_sample(t_k, x_dense);
+    }
+  };
+  while (true) {
+    if (m.t_n >= t_end - time_tolerance) {
+      samples_until(t_end);
+      if (std::abs(m.t_n - t_end) <= time_tolerance) {
+        x_dense = m.x_n;
+      } else {
+        m.stepper.calc_state(t_end, x_dense);
+      }
+      if (on_sample) on_sample(t_end, x_dense);
+      return end(OdeStatus::kTEnd, t_end, x_dense);
+    }
+    samples_until(m.t_n);
+    try {
+      m.stepper.do_step(system);
+    } catch (const std::invalid_argument& e) {
+      return end(OdeStatus::kFailed,
+                 m.t_n,
+                 m.x_n,
+                 "the field is undefined at t = " + FormatTime(m.record.last_t) +
+                     " (in the step from t = " + FormatTime(m.t_n) + "): " + e.what());
+    } catch (const odeint::step_adjustment_error& e) {
+      return end(OdeStatus::kFailed,
+                 m.t_n,
+                 m.x_n,
+                 "step size adjustment failed at t = " + FormatTime(m.t_n) + ": " + e.what());
+    }
+    ++summary.steps_accepted;
+    const OdeVector& x_new = m.stepper.current_state();
+    const double t_new = m.stepper.current_time();
+    if (!AllFinite(x_new)) {
+      return end(OdeStatus::kFailed,
+                 m.t_n,
+                 m.x_n,
+                 "the state became non-finite in the step from t = " + FormatTime(m.t_n) +
+                     " to t = " + FormatTime(t_new));
+    }
+    if (!(t_new - m.t_n > time_tolerance)) {
+      return end(OdeStatus::kFailed,
+                 m.t_n,
+                 m.x_n,
+                 "step size underflow at t = " + FormatTime(m.t_n) +
+                     " (h = " + FormatTime(t_new - m.t_n) + ")");
+    }
+    OdeVector f_new;
+    try {
+      f_new = FieldAt(system, t_new, x_new);  // the FSAL stage: free
+    } catch (const std::invalid_argument& e) {
+      return end(OdeStatus::kFailed,
+                 m.t_n,
+                 m.x_n,
+                 "the field is undefined at t = " + FormatTime(t_new) + ": " + e.what());
+    }
+    if (m.options.convergence_tol > 0.0 && MaxNorm(f_new) < m.options.convergence_tol) {
+      samples_until(t_new);
+      m.last_step = t_new - m.t_n;
+      return end(OdeStatus::kConverged, t_new, x_new);
+    }
+    if (m.options.stability_cap) {
+      const double dx = Distance(x_new, m.x_n);
+      const double secant = dx > 0.0 ? Distance(f_new, m.f_n) / dx : 0.0;
+      m.lipschitz_estimate = std::max(secant, kLipschitzMemory * m.lipschitz_estimate);
+      if (std::isfinite(m.lipschitz_estimate) && m.lipschitz_estimate > 0.0) {
+        m.step_cap = std::min(m.max_cap,
+                              kStableStepFraction * kDopri5StabilityRadius / m.lipschitz_estimate);
+      }
+    }
+    m.last_step = t_new - m.t_n;
+    m.t_n = t_new;
+    m.x_n = x_new;
+    m.f_n = std::move(f_new);
+  }
+}
+
 OdeVector IntegrateDormandPrinceFixedStep(
     const OdeField& field, OdeVector x0, double t0, double h, int n_steps) {
   if (!(std::isfinite(h) && h > 0.0) || n_steps < 0) {

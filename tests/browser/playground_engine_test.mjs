@@ -13,9 +13,11 @@
 //   - exportToml() after edits (a moved agent, a moved adversary, new gains
 //     and sigma, an added agent) reads back in the CLI: `covgame eval` on the
 //     exported file reproduces the engine's evaluation to 1e-13;
-//   - one time slice step(10) from t = 0 lands on the state of
-//     `covgame simulate --set simulation.t_end=10` (same integrator, same
-//     first step) to 1e-10;
+//   - time slices take the steps of one run: ten step(1) from t = 0 give
+//     the state and the accepted steps of one step(10) to rounding, and the
+//     row t = 10 of `covgame simulate --set simulation.t_end=20` (the same
+//     steps, dense output there) to 1e-10; a slice costs no restart: ten
+//     slices evaluate the field as often as one;
 //   - the 1-D closed forms equal `covgame reduced`;
 //   - bad input (TOML syntax, an agent moved outside the domain, a zero
 //     gain) gives {error} with a message naming the key, and leaves the
@@ -167,23 +169,44 @@ try {
   }
 
   // ---- one slice of the dynamics against `covgame simulate` ----
-  // Both start at t = 0 with the integrator's own first step and take the
-  // same accepted steps, so the states agree to the rounding of the two
-  // builds amplified by the ten time units of dynamics; 1e-10 relative to the
-  // positions (~100) leaves three digits over the 1e-13 of one evaluation.
+  // All start at t = 0 with the integrator's own first step and take the
+  // same accepted steps; the slices' ends and the CLI's rows are dense
+  // output inside the same steps. So ten slices and one agree to rounding
+  // (1e-13 relative, as one evaluation), and the CLI to the rounding of the
+  // two builds amplified by ten time units of dynamics: 1e-10 relative to
+  // the positions (~100) leaves three digits over the 1e-13 of one
+  // evaluation.
   {
-    const game = new engine.Playground();
-    ok(game.load(readFileSync(example("paper_3v3_gamma1.toml"), "utf8"), "paper_3v3_gamma1.toml"), "load");
-    const slice = ok(game.step(10.0), "step");
-    check(slice.status === "t_end" && slice.t === 10, `step(10): status ${slice.status}, t ${slice.t}`);
-    const state = ok(game.state(), "state");
+    const text = readFileSync(example("paper_3v3_gamma1.toml"), "utf8");
+    const sliced = new engine.Playground(), whole = new engine.Playground();
+    ok(sliced.load(text, "paper_3v3_gamma1.toml"), "load");
+    ok(whole.load(text, "paper_3v3_gamma1.toml"), "load");
+    let steps = 0, evaluations = 0;
+    for (let k = 1; k <= 10; k++) {
+      const slice = ok(sliced.step(1.0), "step");
+      check(slice.status === "t_end" && slice.t === k, `step(1) number ${k}: status ${slice.status}, t ${slice.t}`);
+      steps += slice.steps;
+      evaluations += slice.field_evaluations;
+    }
+    const one = ok(whole.step(10.0), "step");
+    check(one.status === "t_end" && one.t === 10, `step(10): status ${one.status}, t ${one.t}`);
+    check(steps === one.steps && evaluations === one.field_evaluations,
+          `ten step(1): ${steps} accepted steps and ${evaluations} field evaluations, one step(10): ${one.steps} and ${one.field_evaluations}`);
+    const state = ok(sliced.state(), "state"), stateOne = ok(whole.state(), "state");
+    state.p.forEach((q, i) => closePoints(q, stateOne.p[i], kEvalTolerance, `ten step(1) vs step(10): agent ${i}`));
+    state.s.forEach((q, j) => closePoints(q, stateOne.s[j], kEvalTolerance, `ten step(1) vs step(10): adversary ${j}`));
     const run = path.join(scratch, "run");
-    cli(["simulate", example("paper_3v3_gamma1.toml"), "--out", run, "--set", "simulation.t_end=10", "--quiet"]);
-    const summary = JSON.parse(readFileSync(path.join(run, "summary.json"), "utf8"));
-    summary.final.agents.forEach((a, i) => closePoints(state.p[i], a.position, 1e-10, `step(10): agent ${i}`));
-    summary.final.adversaries.forEach((a, j) => closePoints(state.s[j], a.position, 1e-10, `step(10): adversary ${j}`));
-    check(slice.steps === summary.steps_accepted, `step(10): ${slice.steps} accepted steps, CLI ${summary.steps_accepted}`);
-    game.delete();
+    cli(["simulate", example("paper_3v3_gamma1.toml"), "--out", run, "--set", "simulation.t_end=20", "--quiet"]);
+    const lines = readFileSync(path.join(run, "trajectory.csv"), "utf8").trim().split("\n");
+    const header = lines[0].split(",");
+    const row = lines.slice(1).map((line) => line.split(",").map(Number)).find((r) => r[0] === 10);
+    if (check(row !== undefined, "covgame simulate wrote no row at t = 10")) {
+      const at = (name) => row[header.indexOf(name)];
+      state.p.forEach((q, i) => closePoints(q, [at(`p${i + 1}x`), at(`p${i + 1}y`)], 1e-10, `step(1) x 10 vs covgame simulate: agent ${i}`));
+      state.s.forEach((q, j) => closePoints(q, [at(`s${j + 1}x`), at(`s${j + 1}y`)], 1e-10, `step(1) x 10 vs covgame simulate: adversary ${j}`));
+    }
+    sliced.delete();
+    whole.delete();
   }
 
   // ---- the 1-D closed forms ----

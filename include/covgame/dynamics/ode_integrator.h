@@ -17,6 +17,7 @@
 
 #include <functional>
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -166,6 +167,72 @@ OdeSummary IntegrateDormandPrince(const OdeField& field,
                                   const OdeOptions& options,
                                   const OdeSampleObserver& on_sample,
                                   const OdeStepObserver& on_step = nullptr);
+
+// ---- by time slices: the browser playground's integrator ----
+
+// IntegrateDormandPrince's integration advanced slice by slice by a caller
+// that shows the state as it goes: the stepper and its controller state --
+// the step size, the FSAL derivative f(t_n, x_n), the stability cap and its
+// Lipschitz estimate -- persist from one Advance() to the next, and no step
+// is shortened to land on a slice's end: the state there is the step's dense
+// output (the order-4 continuous extension), and the next slice goes on from
+// the step's end, not from that interpolated state. So N slices take exactly
+// the steps of one Advance() to their last end time, and the field is
+// evaluated six times per accepted step plus once per rejected step, with no
+// restart cost per slice. Against IntegrateDormandPrince over the same
+// interval the steps are the same but the last (which that function
+// shortens to land on t_end), so the states agree at every output time to
+// rounding except within the last step, where both are within the
+// integrator's tolerance of the solution.
+//
+// Options used: rtol, atol, convergence_tol, stability_cap, max_dt,
+// initial_dt (the first trial step after construction or Reset; 0: the
+// Hairer-Norsett-Wanner heuristic, as IntegrateDormandPrince); the other
+// fields are ignored. Only autonomous fields should be sliced this way: the
+// field is evaluated up to one step beyond a slice's end.
+class OdeSliceIntegrator {
+ public:
+  // Starts at (t0, x0). Throws std::invalid_argument for invalid options,
+  // an empty or non-finite x0 or a non-finite t0.
+  OdeSliceIntegrator(OdeField field, double t0, const OdeVector& x0, const OdeOptions& options);
+  ~OdeSliceIntegrator();
+  OdeSliceIntegrator(const OdeSliceIntegrator&) = delete;
+  OdeSliceIntegrator& operator=(const OdeSliceIntegrator&) = delete;
+
+  // Restarts from (t, x), an edited state: the next Advance() evaluates the
+  // field there and starts from the trial step `initial_dt` (0: the
+  // heuristic); the stability cap's estimate starts again. Same throws as
+  // the constructor.
+  void Reset(double t, const OdeVector& x, double initial_dt = 0.0);
+
+  // Integrates from t() to t_end > t(). on_sample (may be empty) receives
+  // the dense-output states at t() + k output_dt, k = 1, 2, ..., below
+  // t_end, and the state at t_end last. Returns the slice's summary
+  // (field_evaluations and steps_accepted count this slice only):
+  //   kTEnd      t() = t_end, x() the state there;
+  //   kConverged ||f(t_n, x_n)||_inf < convergence_tol after an accepted step
+  //              (or at the starting state): t() = t_n, which may lie up to
+  //              one step beyond t_end, as in one uninterrupted run; later
+  //              calls return kConverged at once;
+  //   kFailed    the field threw std::invalid_argument, the state became
+  //              non-finite, or the step size underflowed: t(), x() are the
+  //              last accepted step's end (no later than t_end), and the next
+  //              Advance() restarts from there as after Reset.
+  // Throws std::invalid_argument when t_end <= t(), t_end is not finite or
+  // output_dt is not positive and finite.
+  OdeSummary Advance(double t_end, double output_dt, const OdeSampleObserver& on_sample);
+
+  double t() const;
+  const OdeVector& x() const;
+  // The last accepted step's size (0 before the first step).
+  double step_size() const;
+  // Field evaluations since construction.
+  long field_evaluations() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 // n_steps fixed steps of size h with the Dormand-Prince 5th-order solution
 // (no error control, no dense output), starting from (t0, x0); returns
