@@ -321,7 +321,7 @@ py::dict PyAnalyze(const Scenario& scenario,
     crossings.append(c);
   }
   d["crossings"] = crossings;
-  d["json"] = AnalysisJson(result);
+  d["json"] = AnalysisJson(scenario.params, result);
   return d;
 }
 

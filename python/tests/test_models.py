@@ -64,3 +64,33 @@ def test_eval_json_describes_the_covariances_evaluated():
     plain = json.loads(covgame.evaluate(covgame.load_scenario(EXAMPLES / "paper_3v3_gamma3.toml"))["json"])
     assert all("covariance" not in a for a in plain["adversaries"])
     assert covgame.load_scenario(EXAMPLES / "paper_3v3_gamma3.toml").covariance is None
+
+
+def test_state_outputs_describe_the_covariances_and_start_only_their_game(tmp_path):
+    path = EXAMPLES / "anisotropic_3v3.toml"
+    sc = covgame.load_scenario(path, {"simulation.t_end": 5})
+    run = covgame.simulate(sc)
+    cli_run = tmp_path / "run"
+    subprocess.run([CLI, "simulate", str(path), "--out", str(cli_run), "-q", "--set",
+                    "simulation.t_end=5"], check=True)
+    assert run["summary_json"].strip() == (cli_run / "summary.json").read_text().strip()
+    final = json.loads(run["summary_json"])["final"]
+    np.testing.assert_array_equal([a["covariance"] for a in final["adversaries"]], sc.covariance)
+    # analyze: the equilibrium object is the one analysis.json holds, with
+    # each adversary's covariance (Newton from the run's final state).
+    cli_analysis = tmp_path / "analysis"
+    subprocess.run([CLI, "analyze", str(path), "--out", str(cli_analysis), "-q", "--gamma-points",
+                    "4", "--from-state", str(cli_run / "summary.json")], check=True)
+    expected = json.loads((cli_analysis / "analysis.json").read_text())["equilibrium"]
+    P = np.array([a["position"] for a in final["agents"]])
+    S = np.array([a["position"] for a in final["adversaries"]])
+    got = covgame.analyze(sc, P=P, S=S, gamma_points=4)
+    assert got["newton_status"] == "converged"
+    assert json.loads(got["json"])["equilibrium"] == expected
+    np.testing.assert_array_equal([a["covariance"] for a in expected["adversaries"]], sc.covariance)
+    # The CLI refuses that state in a game with another covariance.
+    other = subprocess.run([CLI, "simulate", str(path), "--out", str(tmp_path / "never"), "-q",
+                            "--set", "adversaries.covariance=[[400, 0], [0, 400]]", "--from-state",
+                            str(cli_analysis / "analysis.json")], capture_output=True, text=True)
+    assert other.returncode == 2 and len(other.stderr.splitlines()) == 1
+    assert "equilibrium.adversaries[0].covariance" in other.stderr and "adversary 1" in other.stderr

@@ -41,7 +41,8 @@ void AddSetOption(CLI::App& command, std::vector<std::string>& arguments);
 
 // The start state of `--from-state FILE [--at T]` (LoadStartState,
 // analysis_directory.h) for `scenario`: throws UserError naming
-// "--from-state FILE" when the file cannot be read, when its team sizes
+// "--from-state FILE" when the file cannot be read, when it lists an
+// adversary covariance other than the scenario's, when its team sizes
 // differ from the scenario's, or when the game is not defined there (an
 // agent outside the domain, coincident agents).
 GameState LoadStartStateFor(const Scenario& scenario,

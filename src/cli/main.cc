@@ -60,7 +60,7 @@ GameState LoadStartStateFor(const Scenario& scenario,
   const std::string flag = "--from-state " + path;
   GameState start;
   try {
-    start = LoadStartState(path, at);
+    start = LoadStartState(path, scenario.params, at);
   } catch (const RunDirError& error) {
     throw UserError("--from-state " + std::string(error.what()));
   }

@@ -42,14 +42,19 @@ json ComplexJson(const Eigen::VectorXcd& v) {
   return out;
 }
 
-json AnalysisToJson(const AnalysisResult& result) {
+// `params` null: the equilibrium without covariances (AnalysisJson(result)).
+json AnalysisToJson(const GameParameters* params, const AnalysisResult& result) {
   const bool converged = result.newton.status == NewtonStatus::kConverged;
   json out;
   out["start"] = result.start_description;
   out["newton_status"] = ToString(result.newton.status);
   out["newton_reason"] = result.newton.reason;
-  out["equilibrium"] =
-      converged ? internal::EvalToJson(result.newton.state, *result.evaluation) : json(nullptr);
+  out["equilibrium"] = nullptr;
+  if (converged) {
+    out["equilibrium"] =
+        params != nullptr ? internal::EvalToJson(*params, result.newton.state, *result.evaluation)
+                          : internal::EvalToJson(result.newton.state, *result.evaluation);
+  }
   out["residual"] = internal::JsonNumber(result.newton.residual);
   out["newton_iterations"] = result.newton.iterations;
   out["residual_history"] = json::array();
@@ -185,11 +190,118 @@ Points ReadPoints(const json& array, const std::string& where) {
   return points;
 }
 
+// [[a, b], [b, c]] as text, for messages.
+std::string MatrixText(const Eigen::Matrix2d& m) {
+  return "[[" + FormatShortest(m(0, 0)) + ", " + FormatShortest(m(0, 1)) + "], [" +
+         FormatShortest(m(1, 0)) + ", " + FormatShortest(m(1, 1)) + "]]";
+}
+
+// The adversaries' entries of a state object: `entries` is its list of
+// adversaries (the EvalJson "adversaries", or {"p", "s"}'s "s") and `key`
+// that list's name in the file, for the messages. Every entry that lists a
+// "covariance" must list the scenario's Sigma_j (LoadStartState(path,
+// params, at), analysis_directory.h).
+void CheckStateCovariances(const json& entries,
+                           const GameParameters& params,
+                           const std::string& path,
+                           const std::string& key) {
+  const std::size_t N = params.sigma.size();
+  if (!entries.is_array() || entries.size() != N) return;  // sizes: the caller's check
+  if (!params.covariance.empty() && params.covariance.size() != N) return;
+  for (std::size_t j = 0; j < N; ++j) {
+    const json& entry = entries[j];
+    if (!entry.is_object() || !entry.contains("covariance")) continue;
+    const std::string where = key + "[" + std::to_string(j) + "].covariance";
+    const json& rows = entry["covariance"];
+    Eigen::Matrix2d given;
+    bool well_formed = rows.is_array() && rows.size() == 2;
+    for (int r = 0; well_formed && r < 2; ++r) {
+      const json& row = rows[r];
+      well_formed = row.is_array() && row.size() == 2 && row[0].is_number() && row[1].is_number();
+      if (well_formed) given.row(r) << row[0].get<double>(), row[1].get<double>();
+    }
+    if (!well_formed) {
+      throw RunDirError(path + ": " + where + " must be a matrix [[a, b], [b, c]] of numbers");
+    }
+    const Eigen::Matrix2d expected =
+        params.covariance.empty()
+            ? Eigen::Matrix2d(params.sigma[j] * params.sigma[j] * Eigen::Matrix2d::Identity())
+            : params.covariance[j];
+    const double scale = expected.cwiseAbs().maxCoeff();
+    if (!((given - expected).cwiseAbs().maxCoeff() <= kStateCovarianceSlack * scale)) {
+      throw RunDirError(path + ": " + where + " " + MatrixText(given) +
+                        " is not the scenario's covariance of adversary " + std::to_string(j + 1) +
+                        ", " + MatrixText(expected) +
+                        ": the state is from another game; give the scenario that covariance, "
+                        "or start from a state without covariances ({\"p\": ..., \"s\": ...} "
+                        "or a trajectory.csv row)");
+    }
+  }
+}
+
+// The state of a JSON document as LoadStartState reads it; with `params`,
+// its covariances checked (CheckStateCovariances).
+GameState StateOfDocument(const json& document,
+                          const std::string& path,
+                          const GameParameters* params) {
+  if (document.is_object() && document.contains("p") && document.contains("s")) {
+    GameState state{ReadPoints(document["p"], path + ": p"),
+                    ReadPoints(document["s"], path + ": s")};
+    if (params != nullptr) CheckStateCovariances(document["s"], *params, path, "s");
+    return state;
+  }
+  const json* eval = &document;
+  std::string key = "adversaries";
+  if (document.is_object() && document.contains("final")) {
+    eval = &document["final"];
+    key = "final.adversaries";
+  }
+  if (document.is_object() && document.contains("equilibrium")) {
+    eval = &document["equilibrium"];
+    key = "equilibrium.adversaries";
+  }
+  if (eval->is_object() && eval->contains("agents") && eval->contains("adversaries")) {
+    GameState state{ReadPoints((*eval)["agents"], path + ": agents"),
+                    ReadPoints((*eval)["adversaries"], path + ": adversaries")};
+    if (params != nullptr) CheckStateCovariances((*eval)["adversaries"], *params, path, key);
+    return state;
+  }
+  throw RunDirError(path +
+                    ": expected {\"p\": [...], \"s\": [...]}, a simulate summary.json with a "
+                    "non-null \"final\", an analysis.json or a trajectory.csv");
+}
+
+// LoadStartState with or without the game's parameters.
+GameState LoadStartStateChecked(const std::string& path,
+                                std::optional<double> at,
+                                const GameParameters* params) {
+  const bool csv = path.size() >= 4 && path.compare(path.size() - 4, 4, ".csv") == 0;
+  if (csv) return LoadTrajectoryState(path, at);
+  if (at) {
+    throw RunDirError(path + ": --at selects a row of a trajectory.csv; this is not a .csv file");
+  }
+  std::ifstream in(path);
+  if (!in) throw RunDirError(path + ": cannot open the file");
+  json document;
+  try {
+    in >> document;
+  } catch (const json::exception& error) {
+    throw RunDirError(path + ": not valid JSON (" + error.what() + ")");
+  }
+  return StateOfDocument(document, path, params);
+}
+
 }  // namespace
 
 // ---- writing ----
 
-std::string AnalysisJson(const AnalysisResult& result) { return AnalysisToJson(result).dump(2); }
+std::string AnalysisJson(const AnalysisResult& result) {
+  return AnalysisToJson(nullptr, result).dump(2);
+}
+
+std::string AnalysisJson(const GameParameters& params, const AnalysisResult& result) {
+  return AnalysisToJson(&params, result).dump(2);
+}
 
 std::string EigenvalueLociCsv(const std::vector<EigenvalueLociPoint>& loci) {
   std::string csv = std::string(kLociHeader) + "\n";
@@ -250,8 +362,8 @@ std::string DelayChartCsv(const std::vector<DelayChartColumn>& chart) {
 void WriteAnalysisOutputs(const std::string& directory,
                           const Scenario& scenario,
                           const AnalysisResult& result) {
-  json analysis = AnalysisToJson(result);
   const GameParameters& params = scenario.params;
+  json analysis = AnalysisToJson(&params, result);
   if (!params.agent_gain_weight.empty() || !params.adversary_gain_weight.empty()) {
     json agents = json::array();
     for (int i = 0; i < scenario.initial.M(); ++i) agents.push_back(params.AgentGain(i));
@@ -341,33 +453,13 @@ AnalysisData LoadAnalysisDir(const fs::path& dir) {
 }
 
 GameState LoadStartState(const std::string& path, std::optional<double> at) {
-  const bool csv = path.size() >= 4 && path.compare(path.size() - 4, 4, ".csv") == 0;
-  if (csv) return LoadTrajectoryState(path, at);
-  if (at) {
-    throw RunDirError(path + ": --at selects a row of a trajectory.csv; this is not a .csv file");
-  }
-  std::ifstream in(path);
-  if (!in) throw RunDirError(path + ": cannot open the file");
-  json document;
-  try {
-    in >> document;
-  } catch (const json::exception& error) {
-    throw RunDirError(path + ": not valid JSON (" + error.what() + ")");
-  }
-  if (document.is_object() && document.contains("p") && document.contains("s")) {
-    return GameState{ReadPoints(document["p"], path + ": p"),
-                     ReadPoints(document["s"], path + ": s")};
-  }
-  const json* eval = &document;
-  if (document.is_object() && document.contains("final")) eval = &document["final"];
-  if (document.is_object() && document.contains("equilibrium")) eval = &document["equilibrium"];
-  if (eval->is_object() && eval->contains("agents") && eval->contains("adversaries")) {
-    return GameState{ReadPoints((*eval)["agents"], path + ": agents"),
-                     ReadPoints((*eval)["adversaries"], path + ": adversaries")};
-  }
-  throw RunDirError(path +
-                    ": expected {\"p\": [...], \"s\": [...]}, a simulate summary.json with a "
-                    "non-null \"final\", an analysis.json or a trajectory.csv");
+  return LoadStartStateChecked(path, at, nullptr);
+}
+
+GameState LoadStartState(const std::string& path,
+                         const GameParameters& params,
+                         std::optional<double> at) {
+  return LoadStartStateChecked(path, at, &params);
 }
 
 }  // namespace covgame

@@ -179,8 +179,9 @@ json SummaryToJson(const Scenario& scenario,
       {"lyapunov_ratio_max_tail",
        result.samples.empty() ? json(nullptr) : JsonNumber(LyapunovRatioMaxTail(result.samples))},
       {"final",
-       final_evaluation != nullptr ? EvalToJson(result.final_state, *final_evaluation)
-                                   : json(nullptr)},
+       final_evaluation != nullptr
+           ? EvalToJson(scenario.params, result.final_state, *final_evaluation)
+           : json(nullptr)},
       {"scenario", ScenarioToJson(scenario)}};
 }
 

@@ -252,4 +252,40 @@ TEST_F(StartStateTest, AnalyzeNamesGainsAndSpeedLimit) {
   EXPECT_EQ(summary["scenario"]["agents"]["max_speed"], 0.5);
 }
 
+// With full covariances the state files describe their game: summary.json's
+// "final" and analysis.json's "equilibrium" list each Sigma_j, --from-state
+// takes them back in that game, and refuses them in another with one line
+// naming the file and the adversary.
+TEST_F(StartStateTest, StatesWithCovariancesStartOnlyTheirOwnGame) {
+  std::string text = kScenario;
+  const std::string from = "sigma = 20.0";
+  text.replace(text.find(from),
+               from.size(),
+               "covariance = [[[1600, 0], [0, 100]], [[475, 649.519052838329], "
+               "[649.519052838329, 1225]], [[400, 0], [0, 400]]]");
+  scenario_ = Write("anisotropic.toml", text);
+  const fs::path first = Simulate("first");
+  const json expected = json::parse("[[475.0, 649.519052838329], [649.519052838329, 1225.0]]");
+  EXPECT_EQ(ReadJson(first / "summary.json")["final"]["adversaries"][1]["covariance"], expected);
+  const fs::path summary = first / "summary.json";
+  const RunResult r =
+      Run("analyze '" + scenario_.string() + "' --out '" + (scratch_ / "analysis").string() +
+          "' --gamma-points 4 -q --from-state '" + summary.string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const fs::path analysis = scratch_ / "analysis" / "analysis.json";
+  EXPECT_EQ(ReadJson(analysis)["equilibrium"]["adversaries"][1]["covariance"], expected);
+  Simulate("second", "--from-state '" + analysis.string() + "'");
+
+  const std::string sim = "simulate '" + scenario_.string() + "' --out '" +
+                          (scratch_ / "never").string() +
+                          "' -q --set 'adversaries.covariance=[[900, 0], [0, 400]]' ";
+  ExpectUserError(sim + "--from-state '" + summary.string() + "'",
+                  "--from-state " + summary.string() +
+                      ": final.adversaries[0].covariance [[1600, 0], [0, 100]] is not the "
+                      "scenario's covariance of adversary 1, [[900, 0], [0, 400]]");
+  ExpectUserError(sim + "--from-state '" + analysis.string() + "'",
+                  analysis.string() + ": equilibrium.adversaries[0].covariance");
+  EXPECT_FALSE(fs::exists(scratch_ / "never"));
+}
+
 }  // namespace

@@ -41,6 +41,11 @@ inline constexpr const char* kLociFileName = "loci.csv";
 // gamma_range is absent).
 std::string AnalysisJson(const AnalysisResult& result);
 
+// The same, describing the game analysed: the equilibrium is the
+// EvalJson(params, ...) object, so with full covariances each adversary
+// also has its "covariance" (what WriteAnalysisOutputs writes).
+std::string AnalysisJson(const GameParameters& params, const AnalysisResult& result);
+
 // loci.csv: header "gamma,index,re,im", then one row per eigenvalue per grid
 // point, in the order of `loci` and of each point's eigenvalues.
 std::string EigenvalueLociCsv(const std::vector<EigenvalueLociPoint>& loci);
@@ -113,5 +118,28 @@ AnalysisData LoadAnalysisDir(const std::filesystem::path& dir);
 // message that starts with `path` (cannot open, not JSON, none of these
 // forms, no row at `at`).
 GameState LoadStartState(const std::string& path, std::optional<double> at = std::nullopt);
+
+// LoadStartState for a start in the game of `params` (what --from-state
+// reads): a state object that lists an adversary's "covariance" (the
+// EvalJson layout: summary.json's "final", analysis.json's "equilibrium",
+// `covgame eval`; or an "s" entry {"position": [x, y], "covariance": [[a,
+// b], [b, c]]}) comes from a game, and that game must be this one. Each
+// listed covariance must equal the Sigma_j of `params` (its
+// params.covariance[j], or sigma_j^2 I when isotropic) to within
+// kStateCovarianceSlack of its largest entry; otherwise RunDirError
+// "PATH: KEY[j].covariance [[..]] is not the scenario's covariance of
+// adversary j+1, [[..]]: ...", and nothing is started. Entries without a
+// covariance carry no claim and are accepted (a {"p", "s"} state, a
+// trajectory.csv row, files of isotropic runs or of older versions). The
+// check applies when the state has the scenario's number of adversaries
+// (team sizes are the caller's check, as for LoadStartState).
+//
+// Why a slack of 1e-12 and not 0: files written by covgame hold the
+// shortest round-trip decimals, so they match bit for bit; the slack only
+// absorbs a covariance retyped with 12 or more significant digits.
+inline constexpr double kStateCovarianceSlack = 1e-12;
+GameState LoadStartState(const std::string& path,
+                         const GameParameters& params,
+                         std::optional<double> at = std::nullopt);
 
 }  // namespace covgame

@@ -76,7 +76,9 @@ double LyapunovRatioMaxTail(const std::vector<TrajectorySample>& samples);
 //  "reason", "t_final", "field_evaluations", "steps_accepted", "samples",
 //  "lyapunov_ratio_max_tail": LyapunovRatioMaxTail(samples) (null = +inf, or
 //           no samples),
-//  "final": the EvalJson object at result.final_state, or null when
+//  "final": the EvalJson(scenario.params, ...) object at
+//           result.final_state (so each adversary has its "covariance"
+//           when the scenario has full covariances), or null when
 //           `final_evaluation` is null (the final state has no evaluation,
 //           e.g. after a failure),
 //  "scenario": {"source", "domain": {"vertices"}, "agents": {"positions",
