@@ -245,7 +245,7 @@ def analyze(
     eigenvalues of H_pp and H_ss), eigenvalues at the scenario's gamma,
     stable, loci_gamma (G,), loci_eigenvalues (G, 2M + 2N) complex, crossings
     (Hopf and real, with gamma and omega) and json (``covgame analyze``'s
-    analysis.json).
+    analysis.json). Releases the GIL; Ctrl-C raises KeyboardInterrupt.
     """
     return _covgame.analyze(scenario._core, P, S, gamma_lo, gamma_hi, gamma_points)
 
@@ -472,7 +472,8 @@ def delay_scan(
     root_count (T,), crossings (list of dicts: tau, omega, destabilising),
     tau_now / re_now / stable_now (at the scenario's own total delay), and
     csv: the text of the CLI's delay_loci.csv, byte for byte. ValueError
-    when no equilibrium is found. Ctrl-C raises KeyboardInterrupt.
+    when no equilibrium is found. Releases the GIL throughout; Ctrl-C raises
+    KeyboardInterrupt, also while the equilibrium is being found.
     """
     lo, hi = _range("tau", tau)
     return _covgame.delay_scan(
@@ -503,7 +504,8 @@ def delay_chart(
     0), critical_tau (G,) (inf: stable over the range; 0: unstable without
     delay), omega (G,) (the crossing frequency; NaN without a crossing),
     crossings (per gamma, a list of dicts) and csv: the CLI's
-    delay_chart.csv, byte for byte. Ctrl-C raises KeyboardInterrupt.
+    delay_chart.csv, byte for byte. Releases the GIL throughout; Ctrl-C
+    raises KeyboardInterrupt, also while the equilibrium is being found.
     """
     g_lo, g_hi = _range("gamma", gamma)
     t_lo, t_hi = _range("tau", tau)

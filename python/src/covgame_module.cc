@@ -5,7 +5,8 @@
 // Errors: covgame::ScenarioError, SweepResultsError and std::invalid_argument
 // / domain_error become ValueError, OutputError OSError, other
 // std::runtime_error RuntimeError, each with the library's one-line message. Long calls release the
-// GIL; simulate() polls for signals every kSignalPollSeconds and raises KeyboardInterrupt.
+// GIL; simulate(), analyze(), sweep() and the delay scans (their equilibrium phase too) poll for
+// signals every kSignalPollSeconds and raise KeyboardInterrupt.
 #include <pybind11/complex.h>
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
@@ -262,6 +263,29 @@ py::dict PySimulate(const Scenario& scenario,
   return d;
 }
 
+// Polls for Python signals at most every kSignalPollSeconds, from any thread
+// (sweep workers too); once a signal handler raised, stays cancelled and
+// keeps the exception set for the caller to rethrow.
+class SignalPoll {
+ public:
+  bool operator()() {
+    if (cancelled_.load()) return true;
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto now = std::chrono::steady_clock::now();
+    if (std::chrono::duration<double>(now - last_).count() < kSignalPollSeconds) return false;
+    last_ = now;
+    py::gil_scoped_acquire acquire;
+    if (PyErr_CheckSignals() != 0) cancelled_.store(true);
+    return cancelled_.load();
+  }
+  bool cancelled() const { return cancelled_.load(); }
+
+ private:
+  std::atomic<bool> cancelled_{false};
+  std::mutex mutex_;
+  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
+};
+
 py::dict PyAnalyze(const Scenario& scenario,
                    const std::optional<Array>& P,
                    const std::optional<Array>& S,
@@ -274,11 +298,14 @@ py::dict PyAnalyze(const Scenario& scenario,
   options.gamma_lo = gamma_lo;
   options.gamma_hi = gamma_hi;
   options.gamma_points = gamma_points;
+  SignalPoll poll;
+  options.cancel = [&poll] { return poll(); };
   AnalysisResult result;
   {
     py::gil_scoped_release release;
     result = AnalyzeGame(scenario.params, scenario.initial, scenario.simulation, start, options);
   }
+  if (result.cancelled || poll.cancelled()) throw py::error_already_set();  // KeyboardInterrupt
   py::dict d;
   d["start"] = result.start_description;
   d["newton_status"] = ToString(result.newton.status);
@@ -535,29 +562,6 @@ py::dict PyReducedBifurcate(double a,
   return d;
 }
 
-// Polls for Python signals at most every kSignalPollSeconds, from any thread
-// (sweep workers too); once a signal handler raised, stays cancelled and
-// keeps the exception set for the caller to rethrow.
-class SignalPoll {
- public:
-  bool operator()() {
-    if (cancelled_.load()) return true;
-    std::lock_guard<std::mutex> lock(mutex_);
-    const auto now = std::chrono::steady_clock::now();
-    if (std::chrono::duration<double>(now - last_).count() < kSignalPollSeconds) return false;
-    last_ = now;
-    py::gil_scoped_acquire acquire;
-    if (PyErr_CheckSignals() != 0) cancelled_.store(true);
-    return cancelled_.load();
-  }
-  bool cancelled() const { return cancelled_.load(); }
-
- private:
-  std::atomic<bool> cancelled_{false};
-  std::mutex mutex_;
-  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
-};
-
 // ---- delayed information (covgame/analysis/delay_stability.h, delay_chart.h) ----
 
 // The library's options for the rightmost roots.
@@ -654,18 +658,24 @@ py::list CrossingsList(const std::vector<DelayCrossing>& crossings) {
 
 // The equilibrium that `covgame analyze` and `covgame delay-chart` find: the
 // undelayed dynamics (presimulation) and Newton, from `start` or the
-// scenario's state. ValueError when Newton does not converge.
-GameState DelayEquilibrium(const Scenario& scenario, const std::optional<GameState>& start) {
+// scenario's state, without the GIL and polling `poll` (the caller's Ctrl-C
+// check, shared with the scan that follows). ValueError when Newton does not
+// converge; the KeyboardInterrupt when `poll` cancelled it.
+GameState DelayEquilibrium(const Scenario& scenario,
+                           const std::optional<GameState>& start,
+                           SignalPoll& poll) {
   SimulationOptions presolve = scenario.simulation;
   presolve.tau_p = 0.0;
   presolve.tau_s = 0.0;
   AnalysisOptions options;
   options.gamma_points = 2;  // the equilibrium does not depend on the gamma scan
+  options.cancel = [&poll] { return poll(); };
   AnalysisResult analysis;
   {
     py::gil_scoped_release release;
     analysis = AnalyzeGame(scenario.params, scenario.initial, presolve, start, options);
   }
+  if (analysis.cancelled || poll.cancelled()) throw py::error_already_set();
   if (analysis.newton.status != NewtonStatus::kConverged) {
     throw std::invalid_argument(
         scenario.source + ": no equilibrium found (" + analysis.start_description + ", Newton " +
@@ -689,17 +699,18 @@ py::dict PyDelayScan(const Scenario& scenario,
                      int chebyshev_degree) {
   std::optional<GameState> start;
   if (P || S) start = StateOf(scenario, P, S);
-  const GameState equilibrium = DelayEquilibrium(scenario, start);
-  const DelayBlocks blocks = GameDelayBlocks(scenario.params, equilibrium);
   SignalPoll poll;
+  const GameState equilibrium = DelayEquilibrium(scenario, start, poll);
   DelayScanOptions options;
   options.roots = RootOptions(count, chebyshev_degree);
   options.cancel = [&poll] { return poll(); };
+  DelayBlocks blocks;
   DelayScan scan;
   std::vector<CharacteristicRoot> now;
   const double tau_now = scenario.simulation.tau_p + scenario.simulation.tau_s;
   {
     py::gil_scoped_release release;
+    blocks = GameDelayBlocks(scenario.params, equilibrium);
     scan = ScanTotalDelay(blocks, tau_lo, tau_hi, points, options);
     if (!scan.cancelled) now = RightmostCharacteristicRoots(blocks, tau_now, 0.0, options.roots);
   }
@@ -746,8 +757,8 @@ py::dict PyDelayChart(const Scenario& scenario,
                       const std::optional<Array>& S) {
   std::optional<GameState> start;
   if (P || S) start = StateOf(scenario, P, S);
-  const GameState equilibrium = DelayEquilibrium(scenario, start);
   SignalPoll poll;
+  const GameState equilibrium = DelayEquilibrium(scenario, start, poll);
   DelayScanOptions options;
   options.cancel = [&poll] { return poll(); };
   std::vector<DelayChartColumn> chart;

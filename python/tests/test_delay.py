@@ -242,3 +242,33 @@ def test_ctrl_c_interrupts_the_delay_chart_and_the_interpreter_stays_usable():
     # each a few ms for 3-vs-3 (plus the equilibrium, found before the poll).
     assert time.monotonic() - started < 1.5
     assert covgame.evaluate(sc)["H"] > 0
+
+
+@pytest.mark.parametrize("call", [
+    lambda sc: covgame.delay_scan(sc, tau=(0.0, 1.0), points=2),
+    lambda sc: covgame.delay_chart(sc, gamma=(1.15, 2.0), tau=(0.0, 1.0), gamma_points=2,
+                                   tau_points=2),
+], ids=["delay_scan", "delay_chart"])
+def test_ctrl_c_interrupts_the_equilibrium_phase(call):
+    # Just above the Hopf point gamma_H ~ 1.146 the spiral towards the
+    # equilibrium is slow: the pre-simulation alone runs for several seconds
+    # (~2.5 s to t = 3000 on a loaded 2-core machine; t_end = 6000 here), so
+    # a signal that only the scan after it sees fails the time bound.
+    sc = covgame.load_scenario(PAPER_3V3).with_({"agents.gain": 1.15, "simulation.t_end": 6000})
+    fired = []
+
+    def interrupt():
+        fired.append(time.monotonic())
+        os.kill(os.getpid(), signal.SIGINT)
+
+    timer = threading.Timer(0.2, interrupt)
+    started = time.monotonic()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        call(sc)
+    # Within 1.5 s: the pre-simulation polls after every step and Newton
+    # before every step and line-search trial (ms each), at most every 0.05 s.
+    assert time.monotonic() - started < 1.5
+    # The timer thread ran on time: the equilibrium phase does not hold the GIL.
+    assert fired and fired[0] - started < 0.2 + 0.3
+    assert covgame.evaluate(sc)["H"] > 0

@@ -50,6 +50,8 @@ const char* ToString(NewtonStatus status) {
       return "left_domain";
     case NewtonStatus::kLineSearchFailed:
       return "line_search_failed";
+    case NewtonStatus::kCancelled:
+      return "cancelled";
   }
   return "unknown";
 }
@@ -92,12 +94,20 @@ NewtonResult SolveEquilibrium(const GameParameters& params,
   }
   result.residual = f->lpNorm<Eigen::Infinity>();
   result.residual_history.push_back(result.residual);
+  const auto cancelled = [&] {
+    if (!options.cancel || !options.cancel()) return false;
+    result.status = NewtonStatus::kCancelled;
+    result.reason = "cancelled after " + std::to_string(result.iterations) +
+                    " iterations (residual " + FormatDouble(result.residual) + ")";
+    return true;
+  };
 
   while (true) {
     if (result.residual <= options.residual_tol) {
       result.status = NewtonStatus::kConverged;
       return result;
     }
+    if (cancelled()) return result;
     if (result.iterations >= options.max_iterations) {
       result.status = NewtonStatus::kMaxIterations;
       result.reason = "no convergence in " + std::to_string(options.max_iterations) +
@@ -119,6 +129,7 @@ NewtonResult SolveEquilibrium(const GameParameters& params,
     bool any_inside = false;
     bool accepted = false;
     while (t >= options.min_step_length) {
+      if (cancelled()) return result;
       const Eigen::VectorXd trial = x + t * d;
       const std::optional<Eigen::VectorXd> f_trial = TryField(params, trial, M, N);
       if (f_trial) {

@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -57,6 +58,8 @@ AnalysisResult AnalyzeGame(const GameParameters& params,
   const std::vector<double> grid =
       LogGammaGrid(options.gamma_lo, options.gamma_hi, options.gamma_points);
   AnalysisResult result;
+  NewtonOptions newton_options = options.newton;
+  if (options.cancel) newton_options.cancel = options.cancel;
   if (start) {
     if (start->M() != initial.M() || start->N() != initial.N()) {
       throw std::invalid_argument("AnalyzeGame: the start state has " + std::to_string(start->M()) +
@@ -67,20 +70,29 @@ AnalysisResult AnalyzeGame(const GameParameters& params,
     result.start_kind = StartKind::kGivenState;
     result.start = *start;
     result.start_description = "Newton from the given state";
-    result.newton = SolveEquilibrium(params, result.start, options.newton);
+    result.newton = SolveEquilibrium(params, result.start, newton_options);
   } else {
     SimulationOptions presolve = simulation;
     presolve.convergence_tol = options.presolve_tol;
     presolve.progress = false;
-    SimulationResult run = Simulate(params, initial, presolve);
+    SimulationResult run = Simulate(params, initial, presolve, options.cancel);
     const std::string run_line =
         std::string("simulation ") + ToString(run.status) + " at t = " + FormatDouble(run.t_final);
-    if (run.status == SimulationStatus::kConverged) {
+    if (run.status == SimulationStatus::kInterrupted) {
+      // Cancelled during the pre-simulation: no Newton.
+      result.start_kind = StartKind::kSimulationNotConverged;
+      result.start = run.final_state;
+      result.start_description = run_line + "; cancelled before Newton";
+      result.newton.status = NewtonStatus::kCancelled;
+      result.newton.reason = "cancelled during the pre-simulation";
+      result.newton.state = run.final_state;
+      result.newton.residual = std::numeric_limits<double>::infinity();
+    } else if (run.status == SimulationStatus::kConverged) {
       result.start_kind = StartKind::kSimulationConverged;
       result.start = run.final_state;
       result.start_description = run_line + " (||f|| < " + FormatDouble(options.presolve_tol) +
                                  "); Newton from its final state";
-      result.newton = SolveEquilibrium(params, result.start, options.newton);
+      result.newton = SolveEquilibrium(params, result.start, newton_options);
     } else {
       // Not converged: the trajectory cycles, is slow, or failed. Newton from
       // the centre of the tail, then from the last state.
@@ -93,14 +105,17 @@ AnalysisResult AnalyzeGame(const GameParameters& params,
           run_line +
           ", not converged (cycle or slow transient); Newton from the average over "
           "the last quarter of the trajectory";
-      result.newton = SolveEquilibrium(params, result.start, options.newton);
-      if (result.newton.status != NewtonStatus::kConverged) {
-        NewtonResult from_last = SolveEquilibrium(params, run.final_state, options.newton);
+      result.newton = SolveEquilibrium(params, result.start, newton_options);
+      if (result.newton.status != NewtonStatus::kConverged &&
+          result.newton.status != NewtonStatus::kCancelled) {
+        NewtonResult from_last = SolveEquilibrium(params, run.final_state, newton_options);
         if (from_last.status == NewtonStatus::kConverged) {
           result.start = run.final_state;
           result.start_description =
               run_line + ", not converged; Newton from the tail average failed (" +
               ToString(result.newton.status) + "), from the last state it converged";
+          result.newton = std::move(from_last);
+        } else if (from_last.status == NewtonStatus::kCancelled) {
           result.newton = std::move(from_last);
         }
       }
@@ -110,6 +125,7 @@ AnalysisResult AnalyzeGame(const GameParameters& params,
     result.simulation = std::move(run);
   }
   result.gamma = params.k_p / params.k_s;
+  result.cancelled = result.newton.status == NewtonStatus::kCancelled;
   if (result.newton.status != NewtonStatus::kConverged) return result;
 
   const GameState& equilibrium = result.newton.state;

@@ -63,6 +63,46 @@ TEST(SolveEquilibrium, ReportsOutcomesAsStatuses) {
   EXPECT_LT(limited.residual_history[1], limited.residual_history[0]);  // Armijo
 }
 
+// NewtonOptions::cancel is polled before every step and every line-search
+// trial: a request ends the solve at the next poll with kCancelled and the
+// last accepted iterate, which is the iterate of the uncancelled solve after
+// as many steps.
+TEST(SolveEquilibrium, CancelStopsAtTheNextPollWithTheLastIterate) {
+  const Scenario scenario = PaperScenario("paper_3v3_gamma3.toml");
+  const NewtonResult full = SolveEquilibrium(scenario.params, scenario.initial);
+  ASSERT_EQ(full.status, NewtonStatus::kConverged) << full.reason;
+  ASSERT_GE(full.iterations, 3);
+  for (int stop_at : {1, 2, 4}) {
+    SCOPED_TRACE(stop_at);
+    int polls = 0;
+    NewtonOptions options;
+    options.cancel = [&] { return ++polls >= stop_at; };
+    const NewtonResult cut = SolveEquilibrium(scenario.params, scenario.initial, options);
+    EXPECT_EQ(cut.status, NewtonStatus::kCancelled);
+    EXPECT_STREQ(ToString(cut.status), "cancelled");
+    EXPECT_FALSE(cut.reason.empty());
+    EXPECT_EQ(polls, stop_at);  // nothing polled (or computed) after the request
+    EXPECT_LT(cut.iterations, full.iterations);
+    ASSERT_EQ(cut.residual_history.size(), static_cast<std::size_t>(cut.iterations) + 1);
+    NewtonOptions steps;
+    steps.max_iterations = cut.iterations;
+    const NewtonResult same = SolveEquilibrium(scenario.params, scenario.initial, steps);
+    EXPECT_EQ(cut.state.Flatten(), same.state.Flatten());
+  }
+  // The first poll is before the first step: the start is returned.
+  NewtonOptions at_once;
+  at_once.cancel = [] { return true; };
+  const NewtonResult none = SolveEquilibrium(scenario.params, scenario.initial, at_once);
+  EXPECT_EQ(none.iterations, 0);
+  EXPECT_EQ(none.state.Flatten(), scenario.initial.Flatten());
+  // A cancel that never fires changes nothing.
+  NewtonOptions never;
+  never.cancel = [] { return false; };
+  const NewtonResult same = SolveEquilibrium(scenario.params, scenario.initial, never);
+  EXPECT_EQ(same.status, NewtonStatus::kConverged);
+  EXPECT_EQ(same.state.Flatten(), full.state.Flatten());
+}
+
 // ---- Nash classification (paper, Section 5, Fig. "3v1 NE") ----
 
 TEST(ClassifyNash, PaperThreeVersusOneSigma60IsLocalNash) {

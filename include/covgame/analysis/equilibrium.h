@@ -11,6 +11,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -29,10 +30,11 @@ enum class NewtonStatus {
                       // partition: an agent outside Omega or coincident agents
                       // (also a NaN start, or parameters EvaluateGame rejects)
   kLineSearchFailed,  // no step length >= min_step_length decreased ||f||^2
+  kCancelled,         // NewtonOptions::cancel returned true (e.g. Ctrl-C)
 };
 
 // "converged", "max_iterations", "singular_jacobian", "left_domain",
-// "line_search_failed".
+// "line_search_failed", "cancelled".
 const char* ToString(NewtonStatus status);
 
 // A Jacobian whose reciprocal condition number (1-norm estimate of LU) is
@@ -56,6 +58,11 @@ struct NewtonOptions {
   double armijo = 1e-4;
   // Backtracking halves t; it gives up below this step length.
   double min_step_length = 1e-10;
+  // Polled before every Newton step (one Jacobian and its LU) and every
+  // trial point of the line search (one field evaluation), so a request is
+  // seen within one of those (~1 ms for 3-vs-3); true ends the solve with
+  // kCancelled and the last accepted iterate. Empty: never cancelled.
+  std::function<bool()> cancel;
 };
 
 struct NewtonResult {

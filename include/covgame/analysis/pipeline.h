@@ -29,6 +29,10 @@ struct AnalysisOptions {
   // needed for 1e-9.
   double presolve_tol = 1e-3;
   NewtonOptions newton;
+  // Polled by the pre-simulation (Simulate's cancel, after every step) and
+  // by Newton (NewtonOptions::cancel, which it replaces when set); true
+  // stops the analysis with AnalysisResult::cancelled. Empty: never.
+  std::function<bool()> cancel;
 };
 
 // Fraction of the pre-simulation's samples, at its end, averaged into the
@@ -61,6 +65,10 @@ struct AnalysisResult {
   Eigen::VectorXcd eigenvalues;  // of J at the scenario's gains
   bool stable = false;           // all Re < 0
   GammaScan scan;
+  // AnalysisOptions::cancel stopped the analysis: the pre-simulation was
+  // interrupted (Newton not run, newton.status kCancelled) or Newton was
+  // cancelled; nothing after it was computed.
+  bool cancelled = false;
 };
 
 // The whole `covgame analyze` pipeline: pre-simulation (unless `start` is
