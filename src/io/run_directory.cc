@@ -486,6 +486,8 @@ RunData MakeRunData(const Scenario& scenario, const SimulationResult& result) {
               .H = {},
               .lyapunov_ratio = {},
               .states = {},
+              .path_t = {},
+              .path_states = {},
               .rtol = scenario.simulation.rtol,
               .atol = scenario.simulation.atol};
   for (const TrajectorySample& sample : result.samples) {
@@ -494,6 +496,11 @@ RunData MakeRunData(const Scenario& scenario, const SimulationResult& result) {
     run.lyapunov_ratio.push_back(sample.lyapunov_ratio);
     run.states.push_back(
         GameState::Unflatten(sample.x, scenario.initial.M(), scenario.initial.N()));
+  }
+  for (const TrajectorySample& point : result.path) {
+    run.path_t.push_back(point.t);
+    run.path_states.push_back(
+        GameState::Unflatten(point.x, scenario.initial.M(), scenario.initial.N()));
   }
   return run;
 }
