@@ -239,6 +239,23 @@ const char* ToString(OdeStatus status) {
   return "unknown";
 }
 
+namespace {
+
+// The stability cap after an accepted step that moved the arguments by dx
+// and the field by df: the secant L = df / dx, remembered with decay
+// kLipschitzMemory, caps the step at kStableStepFraction of DOPRI5's
+// stability radius over L (never above max_cap).
+void UpdateStepCap(
+    double df, double dx, double max_cap, double& lipschitz_estimate, double& step_cap) {
+  const double secant = dx > 0.0 ? df / dx : 0.0;
+  lipschitz_estimate = std::max(secant, kLipschitzMemory * lipschitz_estimate);
+  if (std::isfinite(lipschitz_estimate) && lipschitz_estimate > 0.0) {
+    step_cap = std::min(max_cap, kStableStepFraction * kDopri5StabilityRadius / lipschitz_estimate);
+  }
+}
+
+}  // namespace
+
 // One function on purpose: the step loop and its five stop checks (non-finite
 // state, step underflow, convergence, end time, cancel) share the stepper,
 // the output-grid bookkeeping and the `finish` closure that delivers the
@@ -480,12 +497,7 @@ OdeSummary IntegrateDormandPrince(const OdeField& field,
       if (options.other_argument_distance) {
         dx = std::max(dx, options.other_argument_distance(t_prev, t_n));
       }
-      const double secant = dx > 0.0 ? Distance(f_n, f_prev) / dx : 0.0;
-      lipschitz_estimate = std::max(secant, kLipschitzMemory * lipschitz_estimate);
-      if (std::isfinite(lipschitz_estimate) && lipschitz_estimate > 0.0) {
-        step_cap =
-            std::min(max_cap, kStableStepFraction * kDopri5StabilityRadius / lipschitz_estimate);
-      }
+      UpdateStepCap(Distance(f_n, f_prev), dx, max_cap, lipschitz_estimate, step_cap);
     }
     // 4. End time.
     if (landed) {
@@ -709,13 +721,11 @@ OdeSummary OdeSliceIntegrator::Advance(double t_end,
       return end(OdeStatus::kConverged, t_new, x_new);
     }
     if (m.options.stability_cap) {
-      const double dx = Distance(x_new, m.x_n);
-      const double secant = dx > 0.0 ? Distance(f_new, m.f_n) / dx : 0.0;
-      m.lipschitz_estimate = std::max(secant, kLipschitzMemory * m.lipschitz_estimate);
-      if (std::isfinite(m.lipschitz_estimate) && m.lipschitz_estimate > 0.0) {
-        m.step_cap = std::min(m.max_cap,
-                              kStableStepFraction * kDopri5StabilityRadius / m.lipschitz_estimate);
-      }
+      UpdateStepCap(Distance(f_new, m.f_n),
+                    Distance(x_new, m.x_n),
+                    m.max_cap,
+                    m.lipschitz_estimate,
+                    m.step_cap);
     }
     m.last_step = t_new - m.t_n;
     m.t_n = t_new;
