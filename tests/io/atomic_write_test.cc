@@ -26,8 +26,13 @@ namespace fs = std::filesystem;
 
 using FileSet = std::vector<std::pair<std::string, std::string>>;
 
-const FileSet kOld = {{"trajectory.csv", "old trajectory\n"}, {"summary.json", "{\"old\": 1}\n"}};
-const FileSet kNew = {{"trajectory.csv", "new trajectory\n"}, {"summary.json", "{\"new\": 2}\n"}};
+// The three files of a run directory.
+const FileSet kOld = {{"trajectory.csv", "old trajectory\n"},
+                      {"path.csv", "old path\n"},
+                      {"summary.json", "{\"old\": 1}\n"}};
+const FileSet kNew = {{"trajectory.csv", "new trajectory\n"},
+                      {"path.csv", "new path\n"},
+                      {"summary.json", "{\"new\": 2}\n"}};
 
 std::string ReadFile(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
@@ -100,7 +105,7 @@ class AtomicWriteTest : public ::testing::Test {
 };
 
 TEST_F(AtomicWriteTest, FailedRenameRestoresThePreviousSet) {
-  for (int failing = 1; failing <= 2; ++failing) {
+  for (int failing = 1; failing <= static_cast<int>(kNew.size()); ++failing) {
     SCOPED_TRACE(failing);
     int calls = 0;
     internal::SetRenameFunctionForTesting([&](const char* from, const char* to) {
@@ -118,7 +123,7 @@ TEST_F(AtomicWriteTest, FailedRenameRestoresThePreviousSet) {
 }
 
 TEST_F(AtomicWriteTest, KillBetweenRenamesLosesNothing) {
-  for (int killed_at = 1; killed_at <= 2; ++killed_at) {
+  for (int killed_at = 1; killed_at <= static_cast<int>(kNew.size()); ++killed_at) {
     SCOPED_TRACE(killed_at);
     const int status = WriteInChild(killed_at, [] { ::kill(::getpid(), SIGKILL); });
     ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL);
