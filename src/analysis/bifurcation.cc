@@ -251,6 +251,7 @@ SimulationResult SimulateSeedCycle(const GameParameters& params,
   }
   SimulationOptions options = simulation;
   options.detect_cycles = true;
+  options.path_tolerance = 0.0;  // the seed's orbit is read from the samples
   options.t_end = std::max(options.t_end, kSeedSimulationMinDuration);
   GameParameters seeded = params;
   seeded.k_p = gamma_seed * params.k_s;

@@ -75,6 +75,7 @@ AnalysisResult AnalyzeGame(const GameParameters& params,
     SimulationOptions presolve = simulation;
     presolve.convergence_tol = options.presolve_tol;
     presolve.progress = false;
+    presolve.path_tolerance = 0.0;  // nothing draws the presolve
     SimulationResult run = Simulate(params, initial, presolve, options.cancel);
     const std::string run_line =
         std::string("simulation ") + ToString(run.status) + " at t = " + FormatDouble(run.t_final);
