@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -102,6 +103,7 @@ struct Frame {
   Points domain;
   Points sites;
   double diameter = 0.0;
+  double coincident = 0.0;      // CoincidentSiteDistance, a length
   double clip_tolerance = 0.0;  // a length
   double vertex_slack = 0.0;    // a length, see CrossingPoint
 };
@@ -272,7 +274,7 @@ bool ClipByCandidates(const Frame& frame,
                       Workspace& ws,
                       double& radius2) {
   const Vec2& p_i = frame.sites[i];
-  const double coincident2 = std::pow(kCoincidentSiteTolerance * frame.diameter, 2);
+  const double coincident2 = frame.coincident * frame.coincident;
   for (std::size_t c = begin; c < end; ++c) {
     const auto [d2, k] = candidate(c);
     if (k == i) continue;
@@ -522,6 +524,7 @@ Frame MakeFrame(const ConvexPolygon& domain, const Points& sites) {
   Frame frame;
   frame.origin = domain.centroid();
   frame.diameter = domain.diameter();
+  frame.coincident = CoincidentSiteDistance(domain);
   frame.clip_tolerance = kClipTolerance * frame.diameter;
   frame.vertex_slack = kVertexSlack * frame.diameter;
   for (const Vec2& v : domain.vertices()) frame.domain.push_back(v - frame.origin);
@@ -582,6 +585,13 @@ std::vector<VoronoiCell> ComputeClippedVoronoi(const ConvexPolygon& domain,
 }
 
 }  // namespace internal
+
+double CoincidentSiteDistance(const ConvexPolygon& domain) {
+  double magnitude = 0.0;
+  for (const Vec2& v : domain.vertices()) magnitude = std::max(magnitude, v.cwiseAbs().maxCoeff());
+  return std::max(kCoincidentSiteTolerance * domain.diameter(),
+                  kCoincidentSiteUlps * std::numeric_limits<double>::epsilon() * magnitude);
+}
 
 std::vector<VoronoiCell> ComputeClippedVoronoi(const ConvexPolygon& domain, const Points& sites) {
   return internal::ComputeClippedVoronoi(domain, sites, internal::VoronoiOptions{});

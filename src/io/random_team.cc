@@ -53,7 +53,7 @@ Points RandomTeam(const ConvexPolygon& domain,
     hi = hi.cwiseMax(v);
   }
   // Keep random sites clear of coincidence: the scenario validator's gap.
-  const double min_gap = kCoincidentSiteTolerance * domain.diameter();
+  const double min_gap = CoincidentSiteDistance(domain);
   SplitMix64 rng(seed);
   Points team;
   for (int k = 0; k < count; ++k) {

@@ -478,7 +478,7 @@ class Validator {
       // Coincident agents have no Voronoi partition (clipped_voronoi.h).
       // The first pair (a, b), a < b, in lexicographic order, found by
       // radius queries on the k-d tree: O(M log M) instead of all pairs.
-      const double min_gap = kCoincidentSiteTolerance * domain.diameter();
+      const double min_gap = CoincidentSiteDistance(domain);
       const internal::KdTree tree(team);
       std::vector<std::pair<std::uint32_t, double>> near;
       // The query is strict (< radius^2); the slack makes it include the

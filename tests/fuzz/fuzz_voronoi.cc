@@ -5,7 +5,7 @@
 //
 // Either the call throws std::invalid_argument and the sites justify it (a
 // non-finite site, a site outside the domain, two sites closer than
-// kCoincidentSiteTolerance diameters), or it returns one cell per site and
+// CoincidentSiteDistance), or it returns one cell per site and
 // the cells tile the domain: every cell is a counter-clockwise polygon that
 // contains its site, boundary edges lie on the domain side they name, every
 // vertex of cell i is no closer to another site than to p_i, and the cell
@@ -122,7 +122,7 @@ void CheckRejection(const ConvexPolygon& domain, const Points& sites, const std:
   }
   // The implementation compares squared distances in a shifted frame: allow
   // that rounding (relative 1e-6 of the tolerance) at the threshold.
-  FUZZ_CHECK(MinSeparation(sites) < (1.0 + 1e-6) * kCoincidentSiteTolerance * diam,
+  FUZZ_CHECK(MinSeparation(sites) < (1.0 + 1e-6) * CoincidentSiteDistance(domain),
              "rejected valid sites: " + what);
 }
 

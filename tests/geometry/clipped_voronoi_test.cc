@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <random>
 #include <stdexcept>
@@ -573,6 +574,35 @@ TEST(ClippedVoronoi, CoincidentSitesThrowNamingBoth) {
   Points many = RandomSites(domain, 100, 8);
   many[57] = many[12] + Vec2(0.1 * kCoincidentSiteTolerance * domain.diameter(), 0.0);
   EXPECT_TRUE(ThrowsInvalidArgumentWith(domain, many, {"sites 12 and 57"}));
+}
+
+// Far from the origin, sites a few roundings of their coordinates apart
+// are coincident too: a sliver domain 1.24 long at 8e5 from the origin, and
+// a cluster of sites 1e-10 to 6e-10 apart at its vertex (one rounding is
+// 1.2e-10; 4e-10 diameters, well above kCoincidentSiteTolerance). Their cells
+// once came back with a negative area (a fuzzer's input); now they are
+// rejected naming two of them, while sites 100 roundings apart are fine.
+TEST(ClippedVoronoi, SitesWithinAFewRoundingsOfTheirCoordinatesAreCoincident) {
+  const ConvexPolygon domain({{-513182.5122622801, -804748.80073946586},
+                              {-513182.51270406146, -804747.80612772517},
+                              {-513182.51224447216, -804749.04452549887},
+                              {-513182.51224447216, -804749.04450660269}});
+  const double rounding = std::numeric_limits<double>::epsilon() * 804749.04452549887;
+  EXPECT_DOUBLE_EQ(CoincidentSiteDistance(domain), kCoincidentSiteUlps * rounding);
+  const Points cluster = {{-513182.5122622801, -804748.80073946586},
+                          {-513182.51226227952, -804748.8007394647},
+                          {-513182.51226227969, -804748.80073946505},
+                          {-513182.51226227958, -804748.80073946505},
+                          {-513182.51224447216, -804749.04450660269}};
+  EXPECT_TRUE(ThrowsInvalidArgumentWith(domain, cluster, {"coincide"}));
+  const Vec2 tip = cluster[0];
+  const Vec2 inward = (Vec2(-513182.51224447216, -804749.04452549887) - tip).normalized();
+  const Points spaced = {tip, tip + 100 * rounding * inward, tip + 0.1 * inward};
+  std::vector<VoronoiCell> cells;
+  ASSERT_NO_THROW(cells = ComputeClippedVoronoi(domain, spaced));
+  for (const VoronoiCell& cell : cells) {
+    if (cell.vertices.size() >= 3) EXPECT_GT(SignedArea(cell.vertices), 0.0);
+  }
 }
 
 TEST(ClippedVoronoi, SitesOutsideOrNonFiniteThrowNamingTheIndex) {

@@ -29,7 +29,7 @@ struct VoronoiCell {
 //
 // Preconditions: every site lies in the closed domain (checked; throws
 // std::invalid_argument otherwise). Two sites closer than
-// kCoincidentSiteTolerance * domain.diameter() are coincident: the partition
+// CoincidentSiteDistance(domain) are coincident: the partition
 // is then undefined and std::invalid_argument names both indices.
 // A cell narrower everywhere than the clipping's resolution (1e-14
 // diameters: a site at the tip of a needle-shaped domain, crowded by sites
@@ -43,6 +43,20 @@ std::vector<VoronoiCell> ComputeClippedVoronoi(const ConvexPolygon& domain, cons
 // Relative distance (times the domain diameter) below which two sites count as
 // coincident.
 inline constexpr double kCoincidentSiteTolerance = 1e-12;
+
+// Roundings of the domain's largest coordinate below which two sites count
+// as coincident too. The cells come back in absolute coordinates, each
+// vertex rounded to eps |v|, and the cells of sites closer than a few such
+// roundings cannot be represented: their vertices round across each other
+// (sites 5e-10 apart at |v| = 8e5, one rounding 1.2e-10, gave a cell of
+// negative area). At 64 roundings a cell's vertices err by under 1 % of its
+// size.
+inline constexpr double kCoincidentSiteUlps = 64.0;
+
+// The distance below which two sites in `domain` are coincident:
+// kCoincidentSiteTolerance diameters or kCoincidentSiteUlps roundings of
+// the domain's largest coordinate, whichever is larger.
+double CoincidentSiteDistance(const ConvexPolygon& domain);
 
 // Relative distance (times the domain diameter) a site may lie outside the
 // domain and still count as inside: absorbs rounding of sites placed on the
