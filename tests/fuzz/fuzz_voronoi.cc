@@ -120,9 +120,15 @@ void CheckRejection(const ConvexPolygon& domain, const Points& sites, const std:
   for (const Vec2& p : sites) {
     if (!p.allFinite() || !domain.Contains(p, kSiteOutsideTolerance * diam)) return;
   }
-  // The implementation compares squared distances in a shifted frame: allow
-  // that rounding (relative 1e-6 of the tolerance) at the threshold.
-  FUZZ_CHECK(MinSeparation(sites) < (1.0 + 1e-6) * CoincidentSiteDistance(domain),
+  // The implementation compares distances in a frame shifted to the
+  // domain's centroid: each shifted coordinate rounds by up to eps of the
+  // coordinates' magnitude (1.4e-17 for sites 1.4e-13 apart at |p| ~ 1, 1e-4
+  // of that tolerance), so allow kRoundingPerCoordinate of it at the
+  // threshold, and 1e-6 relative for the squared comparison.
+  double magnitude = 0.0;
+  for (const Vec2& v : domain.vertices()) magnitude = std::max(magnitude, v.cwiseAbs().maxCoeff());
+  FUZZ_CHECK(MinSeparation(sites) <
+                 (1.0 + 1e-6) * CoincidentSiteDistance(domain) + kRoundingPerCoordinate * magnitude,
              "rejected valid sites: " + what);
 }
 
