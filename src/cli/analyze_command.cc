@@ -18,6 +18,7 @@
 #include "covgame/io/atomic_write.h"
 #include "covgame/io/run_directory.h"
 #include "covgame/io/scenario.h"
+#include "interrupt.h"
 
 namespace covgame::cli {
 namespace {
@@ -160,14 +161,30 @@ void RunAnalyze(const AnalyzeArguments& arguments) {
   SimulationOptions presolve = scenario.simulation;
   presolve.tau_p = 0.0;
   presolve.tau_s = 0.0;
+  // Ctrl-C reaches the pre-simulation and Newton. An interrupted analysis
+  // has no equilibrium to report, so it writes nothing; once Newton is done
+  // the guard lets the outputs finish and only the exit status records it.
+  InterruptGuard guard;
+  options.cancel = InterruptRequested;
   const AnalysisResult result =
       AnalyzeGame(scenario.params, scenario.initial, presolve, start, options);
   const double wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (result.cancelled) {
+    std::fprintf(stderr,
+                 "covgame analyze: interrupted (%s); nothing written to %s\n",
+                 result.newton.reason.empty() ? "during Newton" : result.newton.reason.c_str(),
+                 arguments.out_dir.c_str());
+    SetExitCode(kInterruptedExit);
+    return;
+  }
 
   WriteAnalysisOutputs(arguments.out_dir, scenario, result);
   if (!arguments.quiet) PrintSummary(scenario, result, arguments.out_dir, wall_seconds);
-  if (!arguments.delay_range.empty()) AnalyzeDelay(arguments, scenario, result);
+  if (!arguments.delay_range.empty() && !InterruptRequested()) {
+    AnalyzeDelay(arguments, scenario, result);
+  }
+  if (InterruptRequested()) SetExitCode(kInterruptedExit);
 }
 
 }  // namespace

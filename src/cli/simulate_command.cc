@@ -6,7 +6,6 @@
 #include <unistd.h>
 
 #include <chrono>
-#include <csignal>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -21,36 +20,14 @@
 #include "covgame/io/atomic_write.h"
 #include "covgame/io/run_directory.h"
 #include "covgame/io/scenario.h"
+#include "interrupt.h"
 
 namespace covgame::cli {
 namespace {
 
-// Conventional exit statuses: 128 + SIGINT after an interrupt; 3 when the
-// integration failed (outputs written, reason in summary.json).
-constexpr int kInterruptedExit = 130;
+// Exit status 3 when the integration failed (outputs written, reason in
+// summary.json); 130 after an interrupt (interrupt.h).
 constexpr int kSimulationFailedExit = 3;
-
-volatile std::sig_atomic_t interrupt_requested = 0;
-
-extern "C" void OnInterrupt(int /*signal*/) {
-  interrupt_requested = 1;
-  std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C terminates immediately
-}
-
-// Installs OnInterrupt for SIGINT for the lifetime of the object.
-class InterruptGuard {
- public:
-  InterruptGuard() {
-    interrupt_requested = 0;
-    previous_ = std::signal(SIGINT, OnInterrupt);
-  }
-  ~InterruptGuard() { std::signal(SIGINT, previous_ == SIG_ERR ? SIG_DFL : previous_); }
-  InterruptGuard(const InterruptGuard&) = delete;
-  InterruptGuard& operator=(const InterruptGuard&) = delete;
-
- private:
-  void (*previous_)(int) = SIG_DFL;
-};
 
 struct SimulateArguments {
   std::string scenario_path;
@@ -84,7 +61,8 @@ void PrintSummary(const SimulateArguments& arguments,
               result.steps_accepted,
               result.field_evaluations);
   std::printf("wall time:   %.3f s\n", wall_seconds);
-  std::printf("outputs:     %s/trajectory.csv, %s/summary.json\n",
+  std::printf("outputs:     %s/trajectory.csv, %s/path.csv, %s/summary.json\n",
+              arguments.out_dir.c_str(),
               arguments.out_dir.c_str(),
               arguments.out_dir.c_str());
   std::fflush(stdout);
@@ -112,7 +90,7 @@ void RunSimulate(const SimulateArguments& arguments) {
   // sets the exit status, and the outputs are complete.
   InterruptGuard guard;
   const SimulationResult result =
-      Simulate(scenario.params, scenario.initial, options, [] { return interrupt_requested != 0; });
+      Simulate(scenario.params, scenario.initial, options, InterruptRequested);
   const double wall_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
@@ -124,7 +102,7 @@ void RunSimulate(const SimulateArguments& arguments) {
   WriteSimulationOutputs(arguments.out_dir, scenario, result, final_pointer);
   if (!arguments.quiet) PrintSummary(arguments, result, final_pointer, wall_seconds);
 
-  if (result.status == SimulationStatus::kInterrupted || interrupt_requested != 0) {
+  if (result.status == SimulationStatus::kInterrupted || InterruptRequested()) {
     SetExitCode(kInterruptedExit);
   }
   if (result.status == SimulationStatus::kFailed) SetExitCode(kSimulationFailedExit);

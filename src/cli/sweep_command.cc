@@ -6,7 +6,6 @@
 // an interrupt.
 #include <unistd.h>
 
-#include <csignal>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -14,20 +13,13 @@
 #include "commands.h"
 #include "covgame/common/threads.h"
 #include "covgame/experiments/sweep.h"
+#include "interrupt.h"
 
 namespace covgame::cli {
 namespace {
 
-constexpr int kInterruptedExit = 130;
 // SetThreadCount's upper bound (covgame/common/threads.h).
 constexpr int kMaxThreads = 1024;
-
-volatile std::sig_atomic_t sweep_interrupt_requested = 0;
-
-extern "C" void OnSweepInterrupt(int /*signal*/) {
-  sweep_interrupt_requested = 1;
-  std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C terminates immediately
-}
 
 struct SweepArguments {
   std::string sweep_path;
@@ -49,10 +41,9 @@ void RunSweepCommand(const SweepArguments& arguments) {
   SweepOptions options;
   options.resume = arguments.resume;
   options.progress = !arguments.quiet;
-  options.cancel = [] { return sweep_interrupt_requested != 0; };
+  options.cancel = InterruptRequested;
 
-  sweep_interrupt_requested = 0;
-  const auto previous = std::signal(SIGINT, OnSweepInterrupt);
+  InterruptGuard guard;
   SweepSummary summary;
   bool writer = true;
   if (LaunchedUnderMpi() && SweepMpiAvailable()) {
@@ -60,7 +51,6 @@ void RunSweepCommand(const SweepArguments& arguments) {
   } else {
     summary = RunSweep(spec, arguments.out_dir, options);
   }
-  std::signal(SIGINT, previous == SIG_ERR ? SIG_DFL : previous);
   if (!writer) return;
 
   if (!arguments.quiet) {
@@ -77,7 +67,7 @@ void RunSweepCommand(const SweepArguments& arguments) {
                                : "incomplete, completion order; rerun with --resume");
     std::fflush(stdout);
   }
-  if (summary.interrupted || sweep_interrupt_requested != 0) SetExitCode(kInterruptedExit);
+  if (summary.interrupted || InterruptRequested()) SetExitCode(kInterruptedExit);
 }
 
 }  // namespace

@@ -254,6 +254,68 @@ void UpdateStepCap(
   }
 }
 
+// The first trial step from (t, x) with f = f(t, x): `initial_dt`, or when it
+// is 0 the Hairer-Norsett-Wanner heuristic; if its Euler predictor leaves the
+// field's domain, a small fraction of `span` (the controller and the failure
+// handling deal with the rest).
+double FirstTrialStep(CountingSystem system,
+                      double t,
+                      const OdeVector& x,
+                      const OdeVector& f,
+                      const OdeOptions& options,
+                      double initial_dt,
+                      double span) {
+  if (initial_dt != 0.0) return initial_dt;
+  try {
+    return StartingStep(system, t, x, f, options);
+  } catch (const std::invalid_argument&) {
+    return kStartTinyStep * span;
+  }
+}
+
+// One step of `stepper` from t_prev and the checks that every accepted step
+// of IntegrateDormandPrince and OdeSliceIntegrator passes: the field defined
+// at every stage, a step-size adjustment that succeeds, then rule 1 (a finite
+// state) and rule 2 (no step-size underflow). A step ending within
+// time_tolerance of `t_snap` is taken to end exactly there (the landing on
+// t_end; NaN: never). `accepted` says whether the stepper took the step
+// (it may still fail rules 1 and 2); `failure` is empty when every check
+// passed.
+struct CheckedStep {
+  bool accepted = false;
+  double t_n = 0.0;
+  std::string failure;
+};
+
+CheckedStep TakeCheckedStep(DenseDopri5& stepper,
+                            CountingSystem system,
+                            double t_prev,
+                            double t_snap,
+                            double time_tolerance) {
+  CheckedStep step;
+  try {
+    stepper.do_step(system);
+  } catch (const std::invalid_argument& e) {
+    step.failure = "the field is undefined at t = " + FormatTime(system.record->last_t) +
+                   " (in the step from t = " + FormatTime(t_prev) + "): " + e.what();
+    return step;
+  } catch (const odeint::step_adjustment_error& e) {
+    step.failure = "step size adjustment failed at t = " + FormatTime(t_prev) + ": " + e.what();
+    return step;
+  }
+  step.accepted = true;
+  const double t_new = stepper.current_time();
+  step.t_n = std::abs(t_new - t_snap) <= time_tolerance ? t_snap : t_new;
+  if (!AllFinite(stepper.current_state())) {
+    step.failure = "the state became non-finite in the step from t = " + FormatTime(t_prev) +
+                   " to t = " + FormatTime(step.t_n);
+  } else if (const double h = step.t_n - t_prev; !(h > time_tolerance)) {
+    step.failure =
+        "step size underflow at t = " + FormatTime(t_prev) + " (h = " + FormatTime(h) + ")";
+  }
+  return step;
+}
+
 }  // namespace
 
 // One function on purpose: the step loop and its five stop checks (non-finite
@@ -362,16 +424,8 @@ OdeSummary IntegrateDormandPrince(const OdeField& field,
   const bool capped = options.stability_cap || std::isfinite(max_cap);
   DenseDopri5 stepper(ControlledDopri5(ErrorChecker(options.atol, options.rtol),
                                        StabilityCappedStepAdjuster(capped ? &step_cap : nullptr)));
-  double dt0 = options.initial_dt;
-  if (dt0 == 0.0) {
-    try {
-      dt0 = StartingStep(system, t_start, x0, f0, options);
-    } catch (const std::invalid_argument&) {
-      // The Euler predictor left the field's domain: fall back to a small
-      // step and let the controller (and the failure handling) deal with it.
-      dt0 = kStartTinyStep * (t_end - t_start);
-    }
-  }
+  const double dt0 =
+      FirstTrialStep(system, t_start, x0, f0, options, options.initial_dt, t_end - t_start);
   stepper.initialize(x0, t_start, std::min({dt0, t_end - t_start, max_cap}));
   std::size_t next_break = 0;  // first breaking point not yet reached
 
@@ -399,46 +453,16 @@ OdeSummary IntegrateDormandPrince(const OdeField& field,
       stepper.initialize(x_prev, t, target - t);
     }
 
-    try {
-      stepper.do_step(system);
-    } catch (const std::invalid_argument& e) {
-      finish(OdeStatus::kFailed,
-             t_prev,
-             x_prev,
-             "the field is undefined at t = " + FormatTime(record.last_t) +
-                 " (in the step from t = " + FormatTime(t_prev) + "): " + e.what());
-      return counters();
-    } catch (const odeint::step_adjustment_error& e) {
-      finish(OdeStatus::kFailed,
-             t_prev,
-             x_prev,
-             "step size adjustment failed at t = " + FormatTime(t_prev) + ": " + e.what());
+    // The step, and rules 1 (non-finite state) and 2 (step size underflow).
+    const CheckedStep step = TakeCheckedStep(stepper, system, t_prev, t_end, time_tolerance);
+    if (step.accepted) ++summary.steps_accepted;
+    if (!step.failure.empty()) {
+      finish(OdeStatus::kFailed, t_prev, x_prev, step.failure);
       return counters();
     }
-    ++summary.steps_accepted;
-
     const OdeVector& x_n = stepper.current_state();
-    const bool landed = std::abs(stepper.current_time() - t_end) <= time_tolerance;
-    const double t_n = landed ? t_end : stepper.current_time();
-
-    // 1. Non-finite state.
-    if (!AllFinite(x_n)) {
-      finish(OdeStatus::kFailed,
-             t_prev,
-             x_prev,
-             "the state became non-finite in the step from t = " + FormatTime(t_prev) +
-                 " to t = " + FormatTime(t_n));
-      return counters();
-    }
-    // 2. Step size underflow.
-    const double h = t_n - t_prev;
-    if (!(h > time_tolerance)) {
-      finish(OdeStatus::kFailed,
-             t_prev,
-             x_prev,
-             "step size underflow at t = " + FormatTime(t_prev) + " (h = " + FormatTime(h) + ")");
-      return counters();
-    }
+    const double t_n = step.t_n;
+    const bool landed = t_n == t_end;
 
     if (options.on_dense_step) {
       const OdeDenseOutput dense = [&stepper](double t_dense, OdeVector& x_out) {
@@ -636,14 +660,7 @@ OdeSummary OdeSliceIntegrator::Advance(double t_end,
     if (m.options.convergence_tol > 0.0 && MaxNorm(f0) < m.options.convergence_tol) {
       return end(OdeStatus::kConverged, m.t, m.x);
     }
-    double dt0 = m.initial_dt;
-    if (dt0 == 0.0) {
-      try {
-        dt0 = StartingStep(system, m.t, m.x, f0, m.options);
-      } catch (const std::invalid_argument&) {
-        dt0 = kStartTinyStep * (t_end - m.t);
-      }
-    }
+    const double dt0 = FirstTrialStep(system, m.t, m.x, f0, m.options, m.initial_dt, t_end - m.t);
     m.stepper.initialize(m.x, m.t, std::min(dt0, m.max_cap));
     m.t_n = m.t;
     m.x_n = m.x;
@@ -675,37 +692,12 @@ OdeSummary OdeSliceIntegrator::Advance(double t_end,
       return end(OdeStatus::kTEnd, t_end, x_dense);
     }
     samples_until(m.t_n);
-    try {
-      m.stepper.do_step(system);
-    } catch (const std::invalid_argument& e) {
-      return end(OdeStatus::kFailed,
-                 m.t_n,
-                 m.x_n,
-                 "the field is undefined at t = " + FormatTime(m.record.last_t) +
-                     " (in the step from t = " + FormatTime(m.t_n) + "): " + e.what());
-    } catch (const odeint::step_adjustment_error& e) {
-      return end(OdeStatus::kFailed,
-                 m.t_n,
-                 m.x_n,
-                 "step size adjustment failed at t = " + FormatTime(m.t_n) + ": " + e.what());
-    }
-    ++summary.steps_accepted;
+    // No landing: a slice's end comes from dense output.
+    const CheckedStep step = TakeCheckedStep(m.stepper, system, m.t_n, NAN, time_tolerance);
+    if (step.accepted) ++summary.steps_accepted;
+    if (!step.failure.empty()) return end(OdeStatus::kFailed, m.t_n, m.x_n, step.failure);
     const OdeVector& x_new = m.stepper.current_state();
-    const double t_new = m.stepper.current_time();
-    if (!AllFinite(x_new)) {
-      return end(OdeStatus::kFailed,
-                 m.t_n,
-                 m.x_n,
-                 "the state became non-finite in the step from t = " + FormatTime(m.t_n) +
-                     " to t = " + FormatTime(t_new));
-    }
-    if (!(t_new - m.t_n > time_tolerance)) {
-      return end(OdeStatus::kFailed,
-                 m.t_n,
-                 m.x_n,
-                 "step size underflow at t = " + FormatTime(m.t_n) +
-                     " (h = " + FormatTime(t_new - m.t_n) + ")");
-    }
+    const double t_new = step.t_n;
     OdeVector f_new;
     try {
       f_new = FieldAt(system, t_new, x_new);  // the FSAL stage: free

@@ -546,7 +546,9 @@ const std::vector<std::string> kReducedSweepKeys = {"domain.a",
                                                     "simulation.output_dt",
                                                     "simulation.rtol",
                                                     "simulation.atol",
-                                                    "simulation.converge_tol"};
+                                                    "simulation.converge_tol",
+                                                    "agents.delay",
+                                                    "adversaries.delay"};
 
 const char* ToString(SweepTask task) {
   switch (task) {
@@ -630,6 +632,14 @@ ReducedRun BuildReducedRun(const SweepSpec& spec, int index) {
   if (!(sim.convergence_tol >= 0.0)) {
     throw ScenarioError("simulation.converge_tol: must be >= 0 (0 disables the test)");
   }
+  // The delays of the delayed 1-D game (simulation.h), as in a scenario.
+  const auto delay = [&](const char* key) {
+    const double tau = get(key, 0.0);
+    if (!(tau >= 0.0)) throw ScenarioError(std::string(key) + ": must be >= 0 (time units)");
+    return tau;
+  };
+  sim.tau_p = delay("agents.delay");
+  sim.tau_s = delay("adversaries.delay");
   return run;
 }
 

@@ -24,6 +24,8 @@ namespace {
 using internal::FormatGnuplot;
 
 constexpr const char* kAgentsGain = "agents.gain";
+constexpr const char* kAgentsDelay = "agents.delay";
+constexpr const char* kAdversariesDelay = "adversaries.delay";
 constexpr const char* kAdversariesGain = "adversaries.gain";
 constexpr const char* kAdversariesSigma = "adversaries.sigma";
 
@@ -120,6 +122,8 @@ std::string AxisLabel(const std::string& key) {
   if (key == kEpsilonKey) return "{/:Italic ε} = ({/:Italic b} − {/:Italic a}) / (2{/:Italic σ})";
   if (key == kAgentsGain) return "{/:Italic k_p}";
   if (key == kAdversariesGain) return "{/:Italic k_s}";
+  if (key == kAgentsDelay) return "agents’ delay {/:Italic τ_p}";
+  if (key == kAdversariesDelay) return "adversaries’ delay {/:Italic τ_s}";
   std::string escaped;  // enhanced text: '_' would start a subscript
   for (char c : key) {
     if (c == '_') escaped += '\\';
@@ -190,8 +194,14 @@ PhaseData LoadReducedPhaseData(const fs::path& sweep_dir,
     if (key == "simulation.output_dt") return run.simulation.output_dt;
     if (key == "simulation.rtol") return run.simulation.rtol;
     if (key == "simulation.atol") return run.simulation.atol;
+    if (key == kAgentsDelay) return run.simulation.tau_p;
+    if (key == kAdversariesDelay) return run.simulation.tau_s;
     return run.simulation.convergence_tol;  // simulation.converge_tol
   };
+  // The runs' common interval, sigma, k_s and delays (PhaseData::reduced_common).
+  bool first_run = true;
+  bool common = true, common_tau_p = true, common_tau_s = true;
+  ReducedPhaseCommon shared;
 
   PhaseData data;
   data.x_key = x_key;
@@ -215,6 +225,19 @@ PhaseData LoadReducedPhaseData(const fs::path& sweep_dir,
       }
     }
     const ReducedRun run = BuildReducedRun(spec, point.index);
+    if (first_run) {
+      first_run = false;
+      shared = {run.params.a,
+                run.params.b,
+                run.params.sigma,
+                run.params.k_s,
+                run.simulation.tau_p,
+                run.simulation.tau_s};
+    }
+    common = common && run.params.a == shared.a && run.params.b == shared.b &&
+             run.params.sigma == shared.sigma && run.params.k_s == shared.k_s;
+    common_tau_p = common_tau_p && run.simulation.tau_p == shared.tau_p;
+    common_tau_s = common_tau_s && run.simulation.tau_s == shared.tau_s;
     const auto value = [&](const std::string& key) {
       const auto it = column.find(key);
       if (it == column.end()) return derived(run, key);
@@ -232,6 +255,11 @@ PhaseData LoadReducedPhaseData(const fs::path& sweep_dir,
   std::sort(data.points.begin(), data.points.end(), [](const PhasePoint& a, const PhasePoint& b) {
     return a.index < b.index;
   });
+  if (common) {
+    if (!common_tau_p) shared.tau_p = NAN;
+    if (!common_tau_s) shared.tau_s = NAN;
+    data.reduced_common = shared;
+  }
   return data;
 }
 
@@ -465,6 +493,95 @@ GnuplotFigure PhaseFigure(const PhaseData& data) {
     }
     figure.data_files.emplace_back("phase_overlay.dat", overlay.str());
     plot += overlay_plot;
+  }
+  // The delayed 1-D game's crossing delays, in the (gamma, tau) plane.
+  const auto is_delay = [](const std::string& key) {
+    return key == kAgentsDelay || key == kAdversariesDelay;
+  };
+  const bool tau_y = data.x_key == kGammaKey && is_delay(data.y_key);
+  const bool tau_x = data.y_key == kGammaKey && is_delay(data.x_key);
+  if (data.reduced && data.reduced_common && (tau_x || tau_y)) {
+    const ReducedPhaseCommon& c = *data.reduced_common;
+    const std::string& tau_key = tau_y ? data.y_key : data.x_key;
+    // Only the total delay enters; the axis shows one part, the other is fixed.
+    const double other = tau_key == kAgentsDelay ? c.tau_s : c.tau_p;
+    if (std::isfinite(other)) {
+      const double gamma_lo = tau_y ? *x_lo - half_width : *y_lo - half_height;
+      const double gamma_hi = tau_y ? *x_hi + half_width : *y_hi + half_height;
+      const double tau_lo = tau_y ? *y_lo - half_height : *x_lo - half_width;
+      const double tau_hi = tau_y ? *y_hi + half_height : *x_hi + half_width;
+      // gamma_H depends on epsilon only; above it the midpoint is stable without delay
+      // and the crossings tau_0 < tau_1 < ... are continuous in gamma (theta in (0, pi)).
+      const double gamma_h = AnalyzeReducedGame(c.a, c.b, c.sigma, c.k_s, c.k_s).gamma_hopf;
+      std::ostringstream overlay;
+      overlay << "# delayed 1-D game (reduced_game.h, ReducedGameDelayCrossings) on ["
+              << FormatGnuplot(c.a) << ", " << FormatGnuplot(c.b)
+              << "], sigma = " << FormatGnuplot(c.sigma) << ", k_s = " << FormatGnuplot(c.k_s)
+              << "\n"
+              << "# block 0: gamma and the crossing delays tau_n - " << FormatGnuplot(other)
+              << " (the fixed other delay), n = 0.." << kPhaseDelayCrossings - 1
+              << ", for gamma > gamma_H; block 1: the line gamma = gamma_H = "
+              << FormatGnuplot(gamma_h) << "\n";
+      std::string overlay_plot;
+      const auto using_column = [&](int n) {
+        const std::string tau_column = std::to_string(n + 2);
+        return tau_y ? "1:" + tau_column : tau_column + ":1";
+      };
+      const double from = std::max(gamma_lo, gamma_h);
+      bool crossings_exist = false;
+      // Per crossing, whether it enters the plotted delays (only those are drawn).
+      std::vector<bool> in_range(kPhaseDelayCrossings, false);
+      if (gamma_hi > from) {
+        for (int k = 0; k < kPhaseOverlaySamples; ++k) {
+          // The first sample just above gamma_H, where tau_0 -> 0.
+          const double gamma =
+              from + (gamma_hi - from) * (k + (k == 0 ? 1e-9 : 0.0)) / (kPhaseOverlaySamples - 1.0);
+          const ReducedDelayCrossings crossings = ReducedGameDelayCrossings(
+              c.a, c.b, c.sigma, gamma * c.k_s, c.k_s, kPhaseDelayCrossings);
+          if (!crossings.omega) break;  // |delta| >= D: no crossing at any gamma
+          crossings_exist = true;
+          overlay << FormatGnuplot(gamma);
+          for (int n = 0; n < kPhaseDelayCrossings; ++n) {
+            const double tau = crossings.tau[n] - other;
+            overlay << ' ' << FormatGnuplot(tau);
+            if (tau >= tau_lo && tau <= tau_hi) in_range[n] = true;
+          }
+          overlay << '\n';
+        }
+      }
+      if (!crossings_exist) {
+        overlay
+            << "# (no crossing in the gamma range: stable for every delay, or gamma < gamma_H)\n"
+            << FormatGnuplot(gamma_lo);
+        for (int n = 0; n < kPhaseDelayCrossings; ++n) overlay << " NaN";
+        overlay << '\n';
+      } else {
+        overlay_plot +=
+            ", \\\n     'phase_overlay.dat' index 0 using " + using_column(0) +
+            " with lines lw 3 lc rgb '#000000' title 'critical delay {/:Italic τ_0}({/:Italic γ})'";
+        bool titled = false;
+        for (int n = 1; n < kPhaseDelayCrossings; ++n) {
+          if (!in_range[n]) continue;
+          overlay_plot +=
+              ", \\\n     'phase_overlay.dat' index 0 using " + using_column(n) +
+              " with lines lw 2 dt 2 lc rgb '#000000' " +
+              (titled ? "notitle" : "title 'further crossings {/:Italic τ_n}({/:Italic γ})'");
+          titled = true;
+        }
+      }
+      overlay << "\n\n";
+      overlay << FormatGnuplot(gamma_h) << ' ' << FormatGnuplot(tau_lo) << '\n'
+              << FormatGnuplot(gamma_h) << ' ' << FormatGnuplot(tau_hi) << '\n';
+      if (gamma_h > gamma_lo && gamma_h < gamma_hi) {
+        char label[64];
+        std::snprintf(label, sizeof(label), "%.4f", gamma_h);
+        overlay_plot +=
+            ", \\\n     'phase_overlay.dat' index 1 using " + std::string(tau_y ? "1:2" : "2:1") +
+            " with lines lw 3 dt 3 lc rgb '#000000' title '{/:Italic γ_H} = " + label + "'";
+      }
+      figure.data_files.emplace_back("phase_overlay.dat", overlay.str());
+      plot += overlay_plot;
+    }
   }
   figure.script = GnuplotFigureScript(
       figure.name, "phase diagram of a sweep, coloured by regime", settings.str(), plot);

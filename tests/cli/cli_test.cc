@@ -363,6 +363,19 @@ TEST_F(CliTest, SimulatePrintsHumanSummary) {
   for (const char* field : {"status:", "t_final:", "final H:", "steps:", "wall time:"}) {
     EXPECT_NE(result.out.find(field), std::string::npos) << field << " in\n" << result.out;
   }
+  // The outputs line names every file the run wrote.
+  const std::size_t outputs = result.out.find("outputs:");
+  ASSERT_NE(outputs, std::string::npos) << result.out;
+  const std::string outputs_line =
+      result.out.substr(outputs, result.out.find('\n', outputs) - outputs);
+  int files = 0;
+  for (const auto& entry : fs::directory_iterator(scratch_ / "out")) {
+    ++files;
+    EXPECT_NE(outputs_line.find(entry.path().filename().string()), std::string::npos)
+        << entry.path().filename() << " in\n"
+        << outputs_line;
+  }
+  EXPECT_EQ(files, 3);
 }
 
 TEST_F(CliTest, BadScenarioExitsWithTwoAndWritesNothing) {
@@ -500,6 +513,53 @@ TEST_F(CliTest, SigintWritesOutputsAndExits130) {
   const nlohmann::json summary = nlohmann::json::parse(ReadFile(out_dir / "summary.json"));
   EXPECT_EQ(summary["status"], "interrupted");
   EXPECT_GT(Lines(ReadFile(out_dir / "trajectory.csv")).size(), 1u);
+}
+
+// Ctrl-C during an analysis stops its pre-simulation (or Newton) at the next
+// poll: exit status 130, one line on stderr, and no analysis directory.
+TEST_F(CliTest, SigintStopsAnalyzeAndWritesNothing) {
+  const fs::path out_dir = scratch_ / "analysis";
+  const fs::path err_file = scratch_ / "analyze.err";
+  const std::string scenario = Example("paper_3v3_gamma1.toml");
+  const std::string out_arg = out_dir.string();
+  const std::string err_arg = err_file.string();
+  const auto started = std::chrono::steady_clock::now();
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    std::freopen("/dev/null", "w", stdout);
+    std::freopen(err_arg.c_str(), "w", stderr);
+    // Just above the Hopf point (gamma_H ~ 1.146) the spiral into the
+    // equilibrium is slow: the pre-simulation to t = 10^5 takes far longer
+    // than the signal's delay (about 2.5 s to t = 3000).
+    execl(COVGAME_CLI_PATH,
+          COVGAME_CLI_PATH,
+          "analyze",
+          scenario.c_str(),
+          "--out",
+          out_arg.c_str(),
+          "--set",
+          "agents.gain=1.15",
+          "--set",
+          "simulation.t_end=1e5",
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  ASSERT_EQ(kill(child, SIGINT), 0);
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << WTERMSIG(status);
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  // The pre-simulation polls after every step (ms each): well within 10 s
+  // of the signal even under a sanitizer, far below the uninterrupted run.
+  EXPECT_LT(seconds, 10.0);
+  const std::string err = ReadFile(err_file);
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  EXPECT_NE(err.find("interrupted"), std::string::npos) << err;
+  EXPECT_TRUE(!fs::exists(out_dir) || fs::is_empty(out_dir)) << out_dir;
 }
 
 // ---------------------------------------------------------------------------

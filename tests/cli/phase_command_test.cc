@@ -189,5 +189,118 @@ gamma = [0.2, 0.5, 1.5, 2.5]
   EXPECT_EQ(PhaseFigure(planar).data_files.size(), 1u);
 }
 
+// A delayed reduced sweep in the (gamma, tau_p) plane: phase overlays the
+// closed-form crossing delays tau_n(gamma) - tau_s (only the total delay
+// enters) and the line gamma = gamma_H. The overlay is checked against
+// ReducedGameDelayCrossings on a rescaled interval, and the simulated
+// regimes against the critical delay tau_0(gamma).
+TEST_F(PhaseDirTest, DelayedReducedSweepDrawsTheCrossingDelays) {
+  constexpr double kTauS = 0.05;  // fixed adversaries' delay
+  const SweepSpec spec = ParseSweep(R"(
+task = "reduced"
+[set]
+epsilon = 2.0
+adversaries.delay = 0.05
+simulation.t_end = 400.0
+[grid]
+gamma = [0.5, 1.5, 3.0, 5.0]
+agents.delay = [0.0, 0.1, 0.6, 1.0]
+)",
+                                    "reduced_delay.toml",
+                                    kExamples);
+  SweepOptions options;
+  SetThreadCount(2);
+  ASSERT_TRUE(RunSweep(spec, (dir_ / "sweep").string(), options).sorted);
+
+  const PhaseData data = LoadPhaseData(dir_ / "sweep", kGammaKey, "agents.delay");
+  ASSERT_EQ(data.points.size(), 16u);
+  ASSERT_TRUE(data.reduced_common.has_value());
+  EXPECT_EQ(data.reduced_common->tau_s, kTauS);
+  EXPECT_TRUE(std::isnan(data.reduced_common->tau_p));  // swept
+  // [-1, 1] at epsilon 2: sigma 0.5, k_s 1.
+  const double gamma_h = AnalyzeReducedGame(-1.0, 1.0, 0.5, 1.0, 1.0).gamma_hopf;
+  int checked = 0;
+  for (const PhasePoint& point : data.points) {
+    SCOPED_TRACE("gamma " + std::to_string(point.x) + " tau_p " + std::to_string(point.y));
+    const double tau = point.y + kTauS;
+    if (point.x < gamma_h) {
+      EXPECT_EQ(point.regime, PhaseRegime::kPeriodic);  // unstable at every delay
+      ++checked;
+      continue;
+    }
+    const double tau_0 = ReducedGameDelayCrossings(-1.0, 1.0, 0.5, point.x, 1.0, 1).critical_delay;
+    if (tau < 0.8 * tau_0) {
+      EXPECT_EQ(point.regime, PhaseRegime::kConvergedNotNash);  // epsilon > epsilon_c
+      ++checked;
+    } else if (tau > 1.2 * tau_0) {
+      EXPECT_EQ(point.regime, PhaseRegime::kPeriodic);
+      ++checked;
+    }
+  }
+  EXPECT_GE(checked, 14);
+
+  const fs::path out = dir_ / "figures";
+  const CommandResult run =
+      RunShell(std::string(COVGAME_CLI_PATH) + " phase " + Quoted(dir_ / "sweep") + " --out " +
+               Quoted(out) + " --x gamma --y agents.delay");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_EQ(PngSize(out / "phase.png"), (std::array<int, 2>{kFigureWidthPx, kFigureHeightPx}));
+  const std::string script = ReadFile(out / "phase.gp");
+  EXPECT_NE(script.find("phase_overlay.dat' index 0 using 1:2"), std::string::npos) << script;
+  EXPECT_NE(script.find("phase_overlay.dat' index 1"), std::string::npos) << script;
+  // tau_1 ~ 6 lies above the plotted delays: not drawn, not in the legend.
+  EXPECT_EQ(script.find("using 1:3"), std::string::npos) << script;
+  EXPECT_EQ(script.find("further crossings"), std::string::npos) << script;
+  PhaseData taller = data;
+  taller.points.back().y = 8.0;  // the plotted delays now reach tau_1 and tau_2 (above 5.6)
+  const std::string tall_script = PhaseFigure(taller).script;
+  EXPECT_NE(tall_script.find("using 1:3"), std::string::npos) << tall_script;
+  EXPECT_NE(tall_script.find("further crossings"), std::string::npos) << tall_script;
+
+  // Block 0: gamma tau_0 tau_1 tau_2 (each minus tau_s) from gamma_H to the
+  // plot's right edge 5 + 0.5 (half the smallest spacing, 1.5 - 0.5).
+  std::istringstream overlay(ReadFile(out / "phase_overlay.dat"));
+  std::vector<std::vector<std::vector<double>>> blocks(1);
+  int blank = 0;
+  for (std::string line; std::getline(overlay, line);) {
+    if (line.empty()) {
+      if (++blank == 2 && !blocks.back().empty()) blocks.emplace_back();
+      continue;
+    }
+    blank = 0;
+    if (line[0] == '#') continue;
+    std::istringstream fields(line);
+    std::vector<double> row;
+    for (double v; fields >> v;) row.push_back(v);
+    blocks.back().push_back(row);
+  }
+  ASSERT_EQ(blocks.size(), 2u);
+  ASSERT_EQ(blocks[0].size(), static_cast<std::size_t>(kPhaseOverlaySamples));
+  EXPECT_NEAR(blocks[0].front()[0], gamma_h, 1e-8);
+  EXPECT_NEAR(blocks[0].front()[1], -kTauS, 1e-6);  // tau_0 -> 0 as gamma -> gamma_H
+  EXPECT_NEAR(blocks[0].back()[0], 5.5, 1e-12);
+  for (const std::size_t k : {std::size_t{1}, std::size_t{150}, blocks[0].size() - 1}) {
+    const double gamma = blocks[0][k][0];
+    ASSERT_EQ(blocks[0][k].size(), 1u + kPhaseDelayCrossings);
+    // The same epsilon on [0, 100] (sigma 25): the delays depend on epsilon,
+    // gamma and k_s only (to rounding of the moments: 1e-12).
+    const ReducedDelayCrossings c =
+        ReducedGameDelayCrossings(0.0, 100.0, 25.0, gamma, 1.0, kPhaseDelayCrossings);
+    for (int n = 0; n < kPhaseDelayCrossings; ++n) {
+      EXPECT_NEAR(blocks[0][k][1 + n] + kTauS, c.tau[n], 1e-12 * std::max(1.0, c.tau[n]))
+          << gamma << " " << n;
+    }
+  }
+  ASSERT_EQ(blocks[1].size(), 2u);
+  EXPECT_NEAR(blocks[1][0][0], gamma_h, 1e-12);
+
+  // No overlay when the other delay varies too, or epsilon does.
+  PhaseData varied = data;
+  varied.reduced_common->tau_s = NAN;
+  EXPECT_EQ(PhaseFigure(varied).data_files.size(), 1u);
+  varied.reduced_common.reset();
+  EXPECT_EQ(PhaseFigure(varied).data_files.size(), 1u);
+}
+
 }  // namespace
 }  // namespace covgame

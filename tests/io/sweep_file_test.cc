@@ -164,9 +164,11 @@ task = "reduced"
 domain.a = 0.0
 domain.b = 100.0
 adversaries.gain = 2.0
+adversaries.delay = 0.125
 [[runs]]
 adversaries.sigma = 25.0
 agents.gain = 1.0
+agents.delay = 0.5
 )",
                                      "reduced.toml",
                                      kExamples);
@@ -175,6 +177,19 @@ agents.gain = 1.0
   EXPECT_DOUBLE_EQ(r.gamma(), 0.5);
   EXPECT_DOUBLE_EQ(r.p0, 40.0);
   EXPECT_DOUBLE_EQ(r.s0, 60.0);
+  EXPECT_EQ(r.simulation.tau_p, 0.5);
+  EXPECT_EQ(r.simulation.tau_s, 0.125);
+  EXPECT_EQ(run.simulation.tau_p, 0.0);  // no delay unless given
+  EXPECT_EQ(run.simulation.tau_s, 0.0);
+
+  // The shipped (gamma, tau_p) example: 20 x 21 runs, tau_s = 0.
+  const SweepSpec chart = LoadSweep(kExamples + "/sweep_reduced_gamma_tau.toml");
+  ASSERT_EQ(chart.size(), 420);
+  EXPECT_EQ(chart.keys, (std::vector<std::string>{"agents.delay", "gamma"}));
+  const ReducedRun last = BuildReducedRun(chart, 419);
+  EXPECT_DOUBLE_EQ(last.simulation.tau_p, 1.0);
+  EXPECT_DOUBLE_EQ(last.gamma(), 5.0);
+  EXPECT_DOUBLE_EQ(last.epsilon(), 2.0);
 }
 
 TEST(SweepReducedTest, RejectsBadReducedFiles) {
@@ -197,6 +212,13 @@ TEST(SweepReducedTest, RejectsBadReducedFiles) {
       ScenarioError);
   EXPECT_THROW(ParseSweep(head + "[grid]\nepsilon = [1]\ngamma = [1, 0]\n", "t.toml", kExamples),
                ScenarioError);
+  // A negative delay, named.
+  try {
+    ParseSweep(head + "[grid]\nepsilon = [1]\nagents.delay = [0, -0.5]\n", "t.toml", kExamples);
+    FAIL() << "no error";
+  } catch (const ScenarioError& error) {
+    EXPECT_NE(std::string(error.what()).find("agents.delay"), std::string::npos) << error.what();
+  }
   try {
     ParseSweep(head + "[grid]\nepsilon = [1]\nsimulation.bogus = [1]\n", "t.toml", kExamples);
     FAIL() << "no error";

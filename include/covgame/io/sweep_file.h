@@ -89,6 +89,8 @@ Scenario BuildRunScenario(const SweepSpec& spec, int index);
 //   adversaries.position      s(0) (default a + 0.6 (b - a))
 //   simulation.t_end, simulation.output_dt, simulation.rtol, simulation.atol,
 //   simulation.converge_tol   (defaults of ReducedGameSimulationOptions())
+//   agents.delay              tau_p >= 0 } the delayed 1-D game (simulation.h);
+//   adversaries.delay         tau_s >= 0 } default 0 (no delay)
 //
 // The keys, in this order.
 extern const std::vector<std::string> kReducedSweepKeys;

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -48,10 +49,20 @@ struct PhasePoint {
   PhaseRegime regime = PhaseRegime::kOther;
 };
 
+// What the runs of a reduced sweep share, for the closed-form delay
+// crossings (reduced_game.h), which depend on the interval, sigma, k_s, gamma
+// and the total delay only. A delay that differs between runs is NaN.
+struct ReducedPhaseCommon {
+  double a = 0.0, b = 0.0, sigma = 0.0, k_s = 0.0;
+  double tau_p = 0.0, tau_s = 0.0;
+};
+
 struct PhaseData {
   std::string x_key, y_key;
   // The sweep ran the reduced 1-D game (task = "reduced" in SWEEP_DIR/sweep.toml).
   bool reduced = false;
+  // A reduced sweep whose runs share a, b, sigma and k_s; empty otherwise.
+  std::optional<ReducedPhaseCommon> reduced_common;
   std::vector<PhasePoint> points;     // by run index
   int count[kPhaseRegimeCount] = {};  // runs per regime
   // One line per axis on which every run has the same value (not swept).
@@ -87,7 +98,19 @@ PhaseData LoadPhaseData(const std::filesystem::path& sweep_dir,
 // (EpsilonCritical()), both from reduced_game.h's closed forms. Data file
 // phase_overlay.dat: block 0 "epsilon gamma_hopf", block 1 the two end
 // points "epsilon_c gamma" of the line (gnuplot `index 0` / `index 1`).
+//
+// Delay overlay: for a reduced sweep drawn in the (gamma, tau) plane, tau an
+// agents.delay or adversaries.delay axis (either orientation), whose runs
+// share a, b, sigma, k_s and the other delay, the first kPhaseDelayCrossings
+// crossing delays tau_n(gamma) of ReducedGameDelayCrossings for gamma above
+// gamma_H (where the midpoint is stable without delay), minus the fixed other
+// delay (only the total delay enters), and the line gamma = gamma_H; the
+// plot draws tau_0 always and a further tau_n only where it enters the
+// plotted delay range. Data
+// file phase_overlay.dat: block 0 "gamma tau_0 tau_1 ...", block 1 the two
+// end points "gamma_H tau" of the line.
 inline constexpr int kPhaseOverlaySamples = 400;
+inline constexpr int kPhaseDelayCrossings = 3;
 GnuplotFigure PhaseFigure(const PhaseData& data);
 
 // RenderGnuplotFigures({PhaseFigure(data)}, out_dir, formats):
