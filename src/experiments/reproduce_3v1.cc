@@ -68,6 +68,16 @@ std::string Definiteness(const Eigen::VectorXd& eigenvalues, double tolerance) {
   return "negative semi-definite";
 }
 
+// Definiteness() as a figure title writes it: "≻ 0", "≺ 0", "≽ 0", "≼ 0" or
+// "indefinite".
+std::string DefinitenessSymbol(const std::string& definiteness) {
+  if (definiteness == "positive definite") return "≻ 0";
+  if (definiteness == "negative definite") return "≺ 0";
+  if (definiteness == "positive semi-definite") return "≽ 0";
+  if (definiteness == "negative semi-definite") return "≼ 0";
+  return definiteness;
+}
+
 std::string EigenRange(const Eigen::VectorXd& eigenvalues) {
   return "eig in [" + Fmt(eigenvalues.minCoeff()) + ", " + Fmt(eigenvalues.maxCoeff()) + "]";
 }
@@ -382,7 +392,10 @@ Nash3v1 NashRows3v1(const ReproduceOptions& options, std::vector<ClaimRow>& rows
                                 : nash.nash == NashClass::kNotNash ? "not Nash"
                                                                    : "degenerate";
     out.hessian_series.push_back({"σ = " + run.sigma, nash.pp_eigenvalues, nash.ss_eigenvalues});
-    out.titles.push_back("σ = " + run.sigma + ": " + verdict + " (H_{pp} " + pp + ")");
+    out.titles.push_back("σ = " + run.sigma + ": " + verdict + " ({/:Italic H}_{pp} " +
+                         DefinitenessSymbol(pp) + ", {/:Italic H}_{ss} " +
+                         DefinitenessSymbol(Definiteness(nash.ss_eigenvalues, nash.ss_tolerance)) +
+                         ")");
   }
   return out;
 }

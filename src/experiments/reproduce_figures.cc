@@ -61,29 +61,31 @@ GnuplotFigure DistanceComparisonFigure(const RunData& run1, const RunData& run3)
     ++index;
   }
   const double t_end = std::max(run1.t.back(), run3.t.back());
+  const std::string c_p = GnuplotCentroidSymbol("p", "i");
+  const std::string c_s = GnuplotCentroidSymbol("s", "j");
   std::ostringstream settings;
   settings << "set xrange [0:" << FormatGnuplot(t_end)
            << "]\nset xlabel '{/:Italic t}' offset 0,0.4\n"
            << "set logscale y\nset format y '10^{%T}'\n"
            << "set yrange [" << FormatGnuplot(std::max(lo, hi * 1e-14) / 2.0) << ":"
-           << FormatGnuplot(hi * 20.0) << "]\n"
-           << "set ylabel 'distance to centroid' offset 0.8,0\n"
-           << "set key top right opaque box lc rgb '#cccccc' samplen 1.5 font ',17'\n";
-  const std::string c_p = GnuplotCentroidSymbol("p", "i");
-  const std::string c_s = GnuplotCentroidSymbol("s", "j");
+           << FormatGnuplot(hi * 20.0)
+           << "]\n"
+           // The quantities in the axis label, the runs in the key, which
+           // sits below the plot, so that no curve runs under it.
+           << "set ylabel 'max_i ‖" << c_p << "−{/:Italic p}_i‖,  max_j ‖" << c_s
+           << "−{/:Italic s}_j‖' offset 0.8,0\n"
+           // Centred on the canvas, not the graph: three columns need its width.
+           << "set key at screen 0.5, screen 0.01 center bottom vertical Left reverse maxrows 2 "
+              "samplen 1.2 width -3 font ',19'\nset bmargin 5.5\n";
   std::ostringstream plot;
-  plot << "plot 'distance_gamma1.dat' using 1:2 with lines lw 1.5 lc rgb '#e66101' title 'max_i "
-          "‖" +
-              c_p + "−{/:Italic p}_i‖, {/:Italic γ}=1', \\\n"
+  plot << "plot 'distance_gamma1.dat' using 1:2 with lines lw 1.5 lc rgb '#e66101' title 'agents, "
+          "{/:Italic γ} = 1', \\\n"
        << "     'distance_gamma1.dat' using 1:3 with lines lw 1.5 dt (5,3) lc rgb '#1a9850' title "
-          "'max_j ‖" +
-              c_s + "−{/:Italic s}_j‖, {/:Italic γ}=1', \\\n"
-       << "     'distance_gamma3.dat' using 1:2 with lines lw 2 lc rgb '#7f2704' title 'max_i "
-          "‖" +
-              c_p + "−{/:Italic p}_i‖, {/:Italic γ}=3', \\\n"
+          "'adversaries, {/:Italic γ} = 1', \\\n"
+       << "     'distance_gamma3.dat' using 1:2 with lines lw 2 lc rgb '#7f2704' title 'agents, "
+          "{/:Italic γ} = 3', \\\n"
        << "     'distance_gamma3.dat' using 1:3 with lines lw 2 dt (5,3) lc rgb '#00441b' title "
-          "'max_j ‖" +
-              c_s + "−{/:Italic s}_j‖, {/:Italic γ}=3'";
+          "'adversaries, {/:Italic γ} = 3'";
   if (floor > 0.0) {
     plot << ", \\\n     " << FormatGnuplot(floor)
          << " with lines lw 1 dt (2,3) lc rgb '#888888' title 'integration tolerance'";

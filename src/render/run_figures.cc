@@ -236,10 +236,12 @@ GnuplotFigure TrajectoriesFigure(const RunData& run,
            << density_exponent << "}]\" at graph 1.02, graph " << (importance ? "0.5" : "0.43")
            << " left\n"
            << (importance ? ImportanceColourBar(importance_max) : "")
-           << "set key at screen 0.705, screen 0.975 left top Left reverse width -2 samplen 1.6\n"
            // The square map takes the canvas' height (its ticks and x label
            // below, a title above when there is one); the key and colour
-           // box fill the column to its right.
+           // box fill the column to its right, the key from the map's top,
+           // so that a title wider than the map runs on above it.
+           << "set key at screen 0.705, screen " << (title.empty() ? "0.975" : "0.91")
+           << " left top Left reverse width -2 samplen 1.6\n"
            << "set lmargin at screen 0.125\nset rmargin at screen 0.70\n"
            << "set bmargin at screen 0.15\nset tmargin at screen "
            << (title.empty() ? "0.975" : "0.91") << "\n";

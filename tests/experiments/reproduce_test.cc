@@ -67,6 +67,29 @@ TEST(Reproduce, WritesEveryFigureAndTheReport) {
     EXPECT_EQ(PngSize(png), std::make_pair(kFigureWidthPx, kFigureHeightPx)) << name;
     EXPECT_GT(fs::file_size(png), 20000u) << name << ": nearly blank image";
   }
+  const auto script = [&](const char* name) {
+    std::ifstream gp(options.out_dir / (std::string(name) + ".gp"));
+    std::stringstream text;
+    text << gp.rdbuf();
+    return text.str();
+  };
+  // No key over the data: the distance figure's key sits below the graph
+  // (the gamma = 1 cycle runs under the top right corner), and the 3-vs-1
+  // maps' keys start at the map's top, below the title, which is wider than
+  // the map and would otherwise run into the key's first row.
+  const std::string distance = script("distance");
+  EXPECT_NE(distance.find("set key at screen 0.5, screen 0.01 center bottom"), std::string::npos);
+  EXPECT_EQ(distance.find("set key top"), std::string::npos);
+  for (const char* name : {"nash_3v1_a", "nash_3v1_b", "trajectories_a"}) {
+    const std::string map = script(name);
+    EXPECT_NE(map.find("set title"), std::string::npos) << name;
+    EXPECT_NE(map.find("set tmargin at screen 0.91"), std::string::npos) << name;
+    EXPECT_NE(map.find("set key at screen 0.705, screen 0.91 "), std::string::npos) << name;
+  }
+  // The 3-vs-1 titles name both blocks' definiteness (H_pp and H_ss).
+  EXPECT_NE(script("nash_3v1_b").find("local Nash ({/:Italic H}_{pp} ≻ 0, {/:Italic H}_{ss} ≺ 0)"),
+            std::string::npos)
+      << script("nash_3v1_b");
   std::ifstream in(options.out_dir / "report.md");
   std::stringstream report;
   report << in.rdbuf();
