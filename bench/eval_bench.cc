@@ -113,6 +113,24 @@ void BM_EvaluateDense(benchmark::State& state) {
 }
 BENCHMARK(BM_EvaluateDense)->Args({1000, 100})->Args({10000, 1000})->Unit(benchmark::kMillisecond);
 
+// Constant density: M agents and N = M/10 adversaries (sigma = 10) in a
+// square whose area grows with M (side 1000 at M = 1000, so the same density
+// as BM_EvaluateRandom's (1000, 100) case at every M). The cost should grow
+// linearly in M; peak_rss_MB is the process's peak so far, so run one M at a
+// time (--benchmark_filter=ConstantDensity/100000) for its own peak.
+void BM_EvaluateConstantDensity(benchmark::State& state) {
+  const double M = static_cast<double>(state.range(0));
+  EvaluateRandomTeams(state, 1000.0 * std::sqrt(M / 1000.0), 10.0);
+  state.counters["time_per_agent"] =
+      benchmark::Counter(M * static_cast<double>(state.iterations()),
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_EvaluateConstantDensity)
+    ->Args({1000, 100})
+    ->Args({10000, 1000})
+    ->Args({100000, 10000})
+    ->Unit(benchmark::kMillisecond);
+
 void BM_SimulatePaper3v3Gamma3(benchmark::State& state) {
   const GameParameters params = SquareParams(3, 20.0, 3.0);
   SimulationOptions options;
