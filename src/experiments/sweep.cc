@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <mutex>
 #include <stdexcept>
 
@@ -145,9 +146,19 @@ std::optional<SweepRunResult> RunReducedRun(const SweepSpec& spec,
 
 }  // namespace
 
+std::string SweepRunDirectory(const std::string& sweep_directory,
+                              const SweepSpec& spec,
+                              int index) {
+  const std::string last = std::to_string(std::max(0, spec.size() - 1));
+  std::string name = std::to_string(index);
+  if (name.size() < last.size()) name.insert(0, last.size() - name.size(), '0');
+  return (std::filesystem::path(sweep_directory) / "runs" / name).string();
+}
+
 std::optional<SweepRunResult> RunSweepRun(const SweepSpec& spec,
                                           int index,
-                                          const std::function<bool()>& cancel) {
+                                          const std::function<bool()>& cancel,
+                                          const std::string& run_directory) {
   if (spec.task == SweepTask::kReduced) return RunReducedRun(spec, index, cancel);
   SweepRunResult result;
   result.index = index;
@@ -163,9 +174,23 @@ std::optional<SweepRunResult> RunSweepRun(const SweepSpec& spec,
   SimulationOptions options = scenario.simulation;
   options.progress = false;
   options.detect_cycles = spec.detect_cycles;
-  options.sample_payoff = false;  // rows need H only on a detected cycle
+  const bool keep = spec.keep_runs && !run_directory.empty();
+  if (!keep) {
+    options.sample_payoff = false;  // rows need H only on a detected cycle
+    options.path_tolerance = 0.0;   // and no drawn path
+  }
   const SimulationResult run = Simulate(scenario.params, scenario.initial, options, cancel);
   if (run.status == SimulationStatus::kInterrupted) return std::nullopt;
+  std::optional<GameEvaluation> final_evaluation;
+  try {
+    final_evaluation = EvaluateGame(scenario.params, run.final_state);
+  } catch (const std::invalid_argument&) {
+    // no evaluation at the final state, e.g. it left the domain (status failed)
+  }
+  if (keep) {
+    WriteSimulationOutputs(
+        run_directory, scenario, run, final_evaluation ? &*final_evaluation : nullptr);
+  }
   result.status = ToString(run.status);
   result.reason = run.reason;
   result.t_final = run.t_final;
@@ -176,11 +201,7 @@ std::optional<SweepRunResult> RunSweepRun(const SweepSpec& spec,
     result.H_min = run.cycle->H_min;
     result.H_max = run.cycle->H_max;
   }
-  try {
-    result.final_H = EvaluateGame(scenario.params, run.final_state).H;
-  } catch (const std::invalid_argument&) {
-    result.final_H.reset();  // e.g. the state left the domain (status failed)
-  }
+  if (final_evaluation) result.final_H = final_evaluation->H;
   if (spec.task == SweepTask::kAnalyze) AnalyzeRun(scenario, run, result);
   return result;
 }
@@ -223,7 +244,9 @@ SweepSummary RunSweep(const SweepSpec& spec,
   internal::ParallelFor(static_cast<int>(pending.size()), 1, 1, [&](int begin, int end) {
     for (int slot = begin; slot < end && !cancelled(); ++slot) {
       try {
-        const std::optional<SweepRunResult> result = RunSweepRun(spec, pending[slot], cancelled);
+        const int index = pending[slot];
+        const std::optional<SweepRunResult> result =
+            RunSweepRun(spec, index, cancelled, SweepRunDirectory(directory, spec, index));
         if (!result) return;  // cancelled mid-run: not recorded
         const std::string row = SweepCsvRow(spec, *result);
         std::lock_guard<std::mutex> lock(mutex);

@@ -139,14 +139,15 @@ SweepSummary Master(const SweepSpec& spec,
   return summary;
 }
 
-void Worker(const SweepSpec& spec, const SweepOptions& options) {
+void Worker(const SweepSpec& spec, const std::string& directory, const SweepOptions& options) {
   MPI_Send(nullptr, 0, MPI_CHAR, 0, kReady, MPI_COMM_WORLD);
   while (true) {
     int index = -1;
     MPI_Status status;
     MPI_Recv(&index, 1, MPI_INT, 0, MPI_ANY_TAG, MPI_COMM_WORLD, &status);
     if (status.MPI_TAG == kStop) return;
-    const std::optional<SweepRunResult> result = RunSweepRun(spec, index, options.cancel);
+    const std::optional<SweepRunResult> result =
+        RunSweepRun(spec, index, options.cancel, SweepRunDirectory(directory, spec, index));
     if (!result) {
       MPI_Send(nullptr, 0, MPI_CHAR, 0, kQuit, MPI_COMM_WORLD);
       return;
@@ -172,7 +173,7 @@ SweepSummary RunSweepMpi(const SweepSpec& spec,
   if (is_writer != nullptr) *is_writer = rank == 0;
   if (world_size == 1) return RunSweep(spec, directory, options);
   if (rank != 0) {
-    Worker(spec, options);
+    Worker(spec, directory, options);
     return SweepSummary{};
   }
   try {

@@ -339,13 +339,14 @@ SweepSpec ParseSweep(const std::string& toml_text,
                         OneLine(std::string(error.description())) + "; fix the TOML syntax there");
   }
   static const std::set<std::string> kTopKeys = {
-      "base", "task", "detect_cycles", "seed", "set", "grid", "runs"};
+      "base", "task", "detect_cycles", "keep_runs", "seed", "set", "grid", "runs"};
   for (auto&& [key, node] : root) {
     if (kTopKeys.count(std::string(key.str())) == 0) {
       Fail(source,
            std::string(key.str()),
            "unknown key",
-           "a sweep file has base, task, detect_cycles, seed, [set], [grid] or [[runs]]");
+           "a sweep file has base, task, detect_cycles, keep_runs, seed, [set], [grid] or "
+           "[[runs]]");
     }
   }
 
@@ -393,6 +394,16 @@ SweepSpec ParseSweep(const std::string& toml_text,
     if (!detect->is_boolean())
       Fail(source, "detect_cycles", "not a boolean", "write true or false");
     spec.detect_cycles = *detect->value<bool>();
+  }
+  if (const toml::node* keep = root.get("keep_runs")) {
+    if (!keep->is_boolean()) Fail(source, "keep_runs", "not a boolean", "write true or false");
+    spec.keep_runs = *keep->value<bool>();
+    if (spec.keep_runs && reduced) {
+      Fail(source,
+           "keep_runs",
+           "a run directory holds a planar game; task = \"reduced\" runs the 1-D game",
+           "remove keep_runs (simulate one 1-D run with covgame reduced --simulate-from)");
+    }
   }
   if (const toml::node* seed = root.get("seed")) {
     if (!seed->is_integer() || *seed->value<std::int64_t>() < 0) {

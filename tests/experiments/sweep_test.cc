@@ -231,6 +231,50 @@ adversaries.sigma = 12.0
   EXPECT_EQ(statuses, (std::set<std::string>{"periodic", "converged", "t_end"}));
 }
 
+// keep_runs = true: each run also writes its run directory, DIR/runs/<index>
+// zero-padded, holding the same simulation as the row (same end time,
+// evaluations and final H), readable by LoadRunDir (so plot, animate and
+// view open it); without it there is no runs/ directory. Both the rows and
+// the kept runs are those of the plain simulation of the run's scenario.
+TEST_F(SweepDirTest, KeepRunsWritesEveryRunDirectory) {
+  const char* text = R"(
+base = "paper_3v3_gamma1.toml"
+keep_runs = true
+[set]
+simulation.t_end = 30.0
+[grid]
+agents.gain = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0, 11.0]
+)";
+  const SweepSpec spec = ParseSweep(text, "keep.toml", kExamples);
+  ASSERT_TRUE(spec.keep_runs);
+  SweepOptions options;
+  SetThreadCount(2);
+  ASSERT_TRUE(RunSweep(spec, (dir_ / "kept").string(), options).sorted);
+  EXPECT_EQ(SweepRunDirectory("d", spec, 3), (fs::path("d") / "runs" / "03").string());
+  const std::string results = ReadFile(dir_ / "kept" / "results.csv");
+  for (int i = 0; i < spec.size(); ++i) {
+    SCOPED_TRACE("run " + std::to_string(i));
+    const fs::path run_dir = SweepRunDirectory((dir_ / "kept").string(), spec, i);
+    for (const char* name : {"trajectory.csv", "path.csv", "summary.json"}) {
+      EXPECT_TRUE(fs::exists(run_dir / name)) << run_dir / name;
+    }
+    const RunData data = LoadRunDir(run_dir);
+    const SweepRunResult row = *RunSweepRun(spec, i);
+    EXPECT_EQ(data.t.back(), row.t_final);
+    EXPECT_EQ(data.H.back(), *row.final_H);
+    EXPECT_FALSE(data.path_t.empty());
+    EXPECT_DOUBLE_EQ(data.params.k_p, 1.0 + i);
+    // The row in results.csv is the row of the run that was kept.
+    EXPECT_NE(results.find("\n" + SweepCsvRow(spec, row)), std::string::npos);
+  }
+  // Without keep_runs, nothing but the results.
+  SweepSpec plain = spec;
+  plain.keep_runs = false;
+  ASSERT_TRUE(RunSweep(plain, (dir_ / "plain").string(), options).sorted);
+  EXPECT_FALSE(fs::exists(dir_ / "plain" / "runs"));
+  EXPECT_EQ(ReadFile(dir_ / "plain" / "results.csv"), results);
+}
+
 // ------------------------------------------------------ task = "reduced" --
 
 // The 1-D game on [-1, 1]: at epsilon = 2 the Hopf threshold is

@@ -212,6 +212,15 @@ TEST(SweepReducedTest, RejectsBadReducedFiles) {
       ScenarioError);
   EXPECT_THROW(ParseSweep(head + "[grid]\nepsilon = [1]\ngamma = [1, 0]\n", "t.toml", kExamples),
                ScenarioError);
+  // keep_runs: a planar run directory, so not for the 1-D game; a boolean.
+  for (const char* bad : {"keep_runs = true\n", "keep_runs = 1\n"}) {
+    try {
+      ParseSweep(head + bad + "[grid]\nepsilon = [1]\n", "t.toml", kExamples);
+      FAIL() << "no error for " << bad;
+    } catch (const ScenarioError& error) {
+      EXPECT_NE(std::string(error.what()).find("keep_runs"), std::string::npos) << error.what();
+    }
+  }
   // A negative delay, named.
   try {
     ParseSweep(head + "[grid]\nepsilon = [1]\nagents.delay = [0, -0.5]\n", "t.toml", kExamples);

@@ -31,9 +31,19 @@ namespace covgame {
 // Runs run `index` of the sweep. Never throws for an outcome of the run (an
 // invalid value gives status "invalid"). `cancel` is polled by the
 // integrator; a cancelled run returns nullopt and must not be recorded.
+// With spec.keep_runs and a non-empty `run_directory`, the run's simulation
+// is also written there as a run directory (WriteSimulationOutputs,
+// run_directory.h: atomic, so an interrupted sweep leaves whole directories
+// only); writing it may throw OutputError. An invalid run writes none.
 std::optional<SweepRunResult> RunSweepRun(const SweepSpec& spec,
                                           int index,
-                                          const std::function<bool()>& cancel = nullptr);
+                                          const std::function<bool()>& cancel = nullptr,
+                                          const std::string& run_directory = {});
+
+// Where run `index` of a keep_runs sweep writing into `sweep_directory`
+// keeps its run: sweep_directory/runs/<index>, the index zero-padded to the
+// width of the sweep's last index, so that the directories sort by index.
+std::string SweepRunDirectory(const std::string& sweep_directory, const SweepSpec& spec, int index);
 
 // Runs go ThreadCount() at a time (covgame/common/threads.h), each one
 // single-threaded inside; results do not depend on the count.

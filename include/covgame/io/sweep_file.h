@@ -40,6 +40,10 @@ struct SweepSpec {
                           // (empty for task = reduced, which has no base)
   SweepTask task = SweepTask::kSimulate;
   bool detect_cycles = true;
+  // keep_runs = true: every run also writes its run directory (trajectory.csv,
+  // path.csv, summary.json) as DIR/runs/<index> (SweepRunDirectory), so
+  // that any row can be plotted, animated or replayed. Planar tasks only.
+  bool keep_runs = false;
   std::uint64_t seed = 0;   // for random initial positions
   ScenarioOverrides fixed;  // [set]: applied to every run
   // Swept keys, in column order, and the value of each key for each run:
