@@ -14,6 +14,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -158,7 +160,31 @@ PolygonMoments AnisotropicGaussianPolygonMoments(const Points& polygon,
                                                  const Vec2& s,
                                                  const GaussianCovariance& cov) {
   internal::EdgeTermSource plain;
-  return internal::AnisotropicGaussianPolygonMoments(polygon, s, cov, plain);
+  const PolygonMoments central =
+      internal::AnisotropicGaussianPolygonMoments(polygon, s, cov, plain);
+  if (!(central.m0 < kAnisotropicFarTailMass) || polygon.size() < 3) return central;
+  // A far tail: the whitened central moments keep ~1e-13 of their own size,
+  // but mapping back by L amplifies that by up to cond(L) = sqrt(lambda_max /
+  // lambda_min) in the smaller components (measured 4.5e-11 at ratio 1e4
+  // against the polar-coordinate reference). Instead: the moments N about a
+  // point p of the cell, in the nearest-point frame (accurate however far s
+  // is, ~1e-14), mapped back, then shifted to s. The shift's dominant terms
+  // (p - s)^k N0 are formed in the original frame and the mapped N enter
+  // only as the smaller corrections, so the amplification no longer reaches
+  // the result.
+  // p: the vertex nearest to s in the Mahalanobis metric, near where the
+  // tail's mass sits, so that the corrections are small.
+  Vec2 p = polygon.front();
+  double nearest = std::numeric_limits<double>::infinity();
+  for (const Vec2& v : polygon) {
+    const double d = internal::Whiten(v - s, cov).squaredNorm();
+    if (d < nearest) nearest = d, p = v;
+  }
+  const std::optional<PolygonMoments> about =
+      internal::AnisotropicMomentsAboutPoint(polygon, s, cov, p);
+  if (!about) return central;  // s on or inside the polygon: central is well conditioned
+  double kappa = 1.0;
+  return internal::ShiftMoments(*about, s - p, kappa);
 }
 
 double AnisotropicGaussianMassUpperBound(const Points& polygon,

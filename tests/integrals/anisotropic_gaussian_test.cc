@@ -100,6 +100,9 @@ std::array<double, 4> OrderErrors(const std::array<double, 10>& actual,
 // actually weighs (centre inside, near, or a few deviations away); the rows
 // below it are far tails (masses 1e-11 down to 1e-110).
 constexpr double kFarMass = 1e-6;
+// A reference below the double range is written as 0; the library's moments
+// must then be at most this (0 or subnormal).
+constexpr double kUnderflowed = 1e-300;
 
 // Checks the rows with mass >= kFarMass (near = true) or below it.
 void CheckReferenceRows(bool near) {
@@ -107,6 +110,7 @@ void CheckReferenceRows(bool near) {
   ASSERT_GE(rows.size(), 90u) << "tests/data/anisotropic_moments_reference.csv missing or short";
   double largest_ratio = 0.0;
   int checked = 0;
+  int underflowed = 0;
   for (std::size_t r = 0; r < rows.size(); ++r) {
     const ReferenceRow& row = rows[r];
     const GaussianCovariance cov = GaussianCovariance::FromMatrix(row.sigma);
@@ -115,12 +119,23 @@ void CheckReferenceRows(bool near) {
     if ((row.moments[0] >= kFarMass) != near) continue;
     ++checked;
     largest_ratio = std::max(largest_ratio, cov.lambda_max / cov.lambda_min);
-    const std::array<double, 4> err =
-        OrderErrors(Flat(AnisotropicGaussianPolygonMoments(row.polygon, row.s, cov)), row.moments);
+    const std::array<double, 10> actual =
+        Flat(AnisotropicGaussianPolygonMoments(row.polygon, row.s, cov));
+    if (row.moments[0] == 0.0) {
+      // Below the double range (the reference writes 0): the moments must
+      // underflow, not come out as digits of rounding noise or garbage.
+      for (int k = 0; k < 10; ++k) EXPECT_LE(std::abs(actual[k]), kUnderflowed) << r << " " << k;
+      ++underflowed;
+      continue;
+    }
+    const std::array<double, 4> err = OrderErrors(actual, row.moments);
     for (int order = 0; order < 4; ++order) {
       EXPECT_LE(err[order], kMomentTolerance) << "row " << r << " order " << order;
     }
   }
+  // The far rows reach past the double range (masses 1e-25 .. 1e-110 with
+  // digits, then 0), the near rows never.
+  EXPECT_EQ(underflowed > 0, !near);
   EXPECT_GE(checked, 20);
   // The rows span eigenvalue ratios up to 1e4 (the accuracy promise).
   EXPECT_GE(largest_ratio, 0.99e4);
@@ -128,12 +143,12 @@ void CheckReferenceRows(bool near) {
 
 TEST(AnisotropicGaussianTest, MomentsMatchHighPrecisionReference) { CheckReferenceRows(true); }
 
-// Far tails. Not yet verified at 1e-12: there the reference quadrature had
-// not converged (refining it moved some rows by up to 4e-5), and of the rows
-// recomputed with the panelled quadrature one agrees to 1e-12 and one is off
-// by 5.5e-12 in its third moments. Run with --gtest_also_run_disabled_tests
-// after recomputing the far rows (anisotropic_moments_reference.py ROW...).
-TEST(AnisotropicGaussianTest, DISABLED_FarTailMomentsMatchHighPrecisionReference) {
+// Far tails (mass below kFarMass, the centre outside the cell): the
+// reference rows come from the polar-coordinate route of
+// anisotropic_moments_reference.py (--far), which agrees with the strip
+// quadrature to 1e-25 wherever that converges; the strip quadrature alone was
+// off by up to 4e-5 here.
+TEST(AnisotropicGaussianTest, FarTailMomentsMatchHighPrecisionReference) {
   CheckReferenceRows(false);
 }
 

@@ -9,7 +9,14 @@ strip the inner integral over y is the closed form of a truncated normal
 outer integral over x is mpmath's tanh-sinh quadrature at 30 digits, split
 also at the centre and at +-1, 2, 4, 8 standard deviations of x.
 
+Far rows (mass below 1e-6, the centre outside the cell) are then recomputed
+by a second method, moments_polar (polar coordinates about the centre,
+closed-form radial tails), which agrees with the strip quadrature to 1e-25
+on the rows where both converge; below 1e-300 (out of double range) they are
+written as 0.
+
 Run: /usr/bin/python3 tests/integrals/anisotropic_moments_reference.py
+     /usr/bin/python3 tests/integrals/anisotropic_moments_reference.py --far
 """
 import math
 import random
@@ -112,6 +119,103 @@ def moments(poly, s, cov):
     return out
 
 
+def upper_gamma(k2, x):
+    """Gamma(k2 / 2, x), the upper incomplete gamma at half-integer or integer k2 / 2 = 1 .. 5/2."""
+    if k2 == 2:
+        return mp.exp(-x)
+    if k2 == 4:
+        return (1 + x) * mp.exp(-x)
+    half = mp.sqrt(mp.pi) * mp.erfc(mp.sqrt(x))
+    g3 = mp.sqrt(x) * mp.exp(-x) + half / 2
+    if k2 == 3:
+        return g3
+    return x * mp.sqrt(x) * mp.exp(-x) + 3 * g3 / 2  # k2 == 5
+
+
+def moments_polar(poly, s, cov, degree=5):
+    """The same moments by a second, independent route, for a centre s outside the polygon
+    (the far tails, where the strip quadrature above does not converge).
+
+    In polar coordinates about s, q - s = r u(t), u = (cos t, sin t), the moment
+    int (q-s)^alpha phi is a signed sum over the edges of the triangles (s, v_k, v_k+1):
+    int dt cos^a sin^b norm int_0^R(t) r^(n) exp(-Q(t) r^2 / 2) dr, n = a + b + 1,
+    Q = u^T Sigma^-1 u, R(t) the distance to the edge along u. The radial integral is
+    (1/2) (2/Q)^((n+1)/2) [Gamma((n+1)/2) - Gamma((n+1)/2, Q R^2 / 2)]; with s outside,
+    the signed angular ranges cancel, so the Gamma((n+1)/2) parts sum to zero and only the
+    upper incomplete gammas (no cancellation: each is a positive tail) remain. The angle
+    integral is Gauss-Legendre (mpmath nodes) on panels graded around the direction of the
+    edge's Mahalanobis-nearest point, where the tail is peaked. Returns the moments and
+    the largest change from `degree` to `degree + 1` (twice the nodes), relative per entry.
+    """
+    a, b, c = (mp.mpf(v) for v in (cov[0][0], cov[0][1], cov[1][1]))
+    det = a * c - b * b
+    pxx, pxy, pyy = c / det, -b / det, a / det
+    norm = 1 / (2 * mp.pi * mp.sqrt(det))
+    w = [(mp.mpf(x) - mp.mpf(s[0]), mp.mpf(y) - mp.mpf(s[1])) for x, y in poly]
+    n = len(w)
+    winding = mp.mpf(0)
+    gl = mp.calculus.quadrature.GaussLegendre(mp.mp)
+
+    def integrate(deg):
+        nodes = gl.calc_nodes(deg, mp.mp.prec)
+        total = [mp.mpf(0)] * len(EXPONENTS)
+        wind = mp.mpf(0)
+        for k in range(n):
+            (x0, y0), (x1, y1) = w[k], w[(k + 1) % n]
+            t0 = mp.atan2(y0, x0)
+            dt = mp.atan2(x0 * y1 - y0 * x1, x0 * x1 + y0 * y1)  # signed angle, |dt| < pi
+            wind += dt
+            if dt == 0:
+                continue
+            # The edge's line nhat . (q - s) = d.
+            ex, ey = x1 - x0, y1 - y0
+            length = mp.sqrt(ex * ex + ey * ey)
+            nx, ny = ey / length, -ex / length
+            d = nx * x0 + ny * y0
+            # Mahalanobis-nearest point of the line: (q - s) = d Sigma nhat / (nhat^T Sigma nhat).
+            sx, sy = a * nx + b * ny, b * nx + c * ny
+            tstar = mp.atan2(sy, sx) if d > 0 else mp.atan2(-sy, -sx)
+            dmaha = abs(d) / mp.sqrt(nx * sx + ny * sy)
+            # Panels: the ends, and t* +- 2^j / dmaha (the peak's angular width ~ 1/dmaha).
+            lo, hi = (t0, t0 + dt) if dt > 0 else (t0 + dt, t0)
+            ts = mp.mpf(tstar)
+            while ts < lo - mp.pi:
+                ts += 2 * mp.pi
+            while ts > hi + mp.pi:
+                ts -= 2 * mp.pi
+            cuts = {lo, hi}
+            for j in range(-6, 8):
+                for sign in (-1, 1):
+                    for shift in (0, 2 * mp.pi, -2 * mp.pi):
+                        tc = ts + shift + sign * mp.mpf(2) ** j / max(dmaha, mp.mpf(1))
+                        if lo < tc < hi:
+                            cuts.add(tc)
+                if lo < ts < hi:
+                    cuts.add(ts)
+            cuts = sorted(cuts)
+            for p_lo, p_hi in zip(cuts[:-1], cuts[1:]):
+                half = (p_hi - p_lo) / 2
+                mid = (p_hi + p_lo) / 2
+                for xn, wn in nodes:
+                    t = mid + half * xn
+                    ct, st = mp.cos(t), mp.sin(t)
+                    q = pxx * ct * ct + 2 * pxy * ct * st + pyy * st * st
+                    radius = d / (nx * ct + ny * st)
+                    x = q * radius * radius / 2
+                    weight = wn * half * (1 if dt > 0 else -1)
+                    tails = {k2: upper_gamma(k2, x) / 2 * (2 / q) ** (mp.mpf(k2) / 2) for k2 in (2, 3, 4, 5)}
+                    for e, (ax, by) in enumerate(EXPONENTS):
+                        total[e] -= weight * norm * ct ** ax * st ** by * tails[ax + by + 2]
+        return total, wind
+
+    first, wind = integrate(degree)
+    if abs(wind) > mp.mpf(10) ** -20:
+        raise ValueError("moments_polar: the centre must lie outside the polygon")
+    second, _ = integrate(degree + 1)
+    change = max(abs(u - v) / max(abs(v), mp.mpf(10) ** -300) for u, v in zip(first, second))
+    return second, change
+
+
 def convex_hull(points):
     pts = sorted(points)
     def cross(o, p, q):
@@ -191,9 +295,52 @@ def recompute(rows_to_fix):
         open(path, "w").write("\n".join(lines) + "\n")
 
 
+# Far rows: reference mass below this (the test's kFarMass) are recomputed by
+# moments_polar; below DOUBLE_RANGE their moments are written as 0, the value
+# a double can hold (the test then asks the library for underflow, not digits).
+FAR_MASS = 1e-6
+DOUBLE_RANGE = mp.mpf("1e-300")
+
+
+def recompute_far():
+    """Recomputes every far row (mass < FAR_MASS) of the table by moments_polar, in place.
+
+    Each row's polar moments must agree between 96 and 192 Gauss-Legendre nodes
+    per panel to 1e-20 of the largest entry of each order, else it stops.
+    """
+    path = "tests/data/anisotropic_moments_reference.csv"
+    lines = open(path).read().splitlines()
+    data = [k for k, line in enumerate(lines) if not line.startswith("#")]
+    orders = [(0, 1), (1, 3), (3, 6), (6, 10)]
+    for r, k in enumerate(data):
+        f = lines[k].split()
+        n = int(f[0])
+        if float(f[6 + 2 * n]) >= FAR_MASS:
+            continue
+        poly = [(float(f[1 + 2 * j]), float(f[2 + 2 * j])) for j in range(n)]
+        s = (float(f[1 + 2 * n]), float(f[2 + 2 * n]))
+        cov = [[float(f[3 + 2 * n]), float(f[4 + 2 * n])], [float(f[4 + 2 * n]), float(f[5 + 2 * n])]]
+        coarse, _ = moments_polar(poly, s, cov, degree=5)
+        ref, _ = moments_polar(poly, s, cov, degree=6)
+        if abs(ref[0]) < DOUBLE_RANGE:
+            values = ["0.0"] * len(EXPONENTS)
+        else:
+            for lo, hi in orders:
+                scale = max(abs(ref[e]) for e in range(lo, hi))
+                change = max(abs(ref[e] - coarse[e]) for e in range(lo, hi)) / scale
+                if change > mp.mpf("1e-20"):
+                    raise RuntimeError(f"row {r}: the polar quadrature moved by {mp.nstr(change, 3)}")
+            values = [mp.nstr(v, 25, min_fixed=1, max_fixed=0) for v in ref]
+        lines[k] = " ".join(f[: 6 + 2 * n] + values)
+        print(r, f[6 + 2 * n], "->", values[0], flush=True)
+    open(path, "w").write("\n".join(lines) + "\n")
+
+
 if __name__ == "__main__":
     import sys
-    if len(sys.argv) > 1:
+    if len(sys.argv) > 1 and sys.argv[1] == "--far":
+        recompute_far()
+    elif len(sys.argv) > 1:
         recompute([int(a) for a in sys.argv[1:]])
     else:
         main()

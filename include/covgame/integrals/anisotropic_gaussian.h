@@ -55,8 +55,12 @@ struct GaussianCovariance {
 // Moments of orders 0..3 of phi over the convex polygon, central about s
 // (same layout as GaussianPolygonMoments). Accuracy: <= 1e-12 relative to
 // the size of each order, over eigenvalue ratios up to 1e4 and every
-// orientation (tests/integrals/anisotropic_gaussian_test.cc, against a
-// 30-digit reference).
+// orientation, for cells near the Gaussian and in its far tail down to
+// where the moments underflow (tests/integrals/anisotropic_gaussian_test.cc,
+// against 25-digit references: strip quadrature, and polar coordinates
+// about s for the far rows). A cell with mass below kAnisotropicFarTailMass
+// takes the moments about one of its points, shifted to s (see the .cc).
+inline constexpr double kAnisotropicFarTailMass = 1e-6;
 PolygonMoments AnisotropicGaussianPolygonMoments(const Points& polygon,
                                                  const Vec2& s,
                                                  const GaussianCovariance& cov);
