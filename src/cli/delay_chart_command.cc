@@ -28,6 +28,7 @@ struct DelayChartArguments {
   std::string tau_range;
   int gamma_points = 16;
   int tau_points = 21;
+  int trace_refine = 8;
   std::vector<std::string> set;
 };
 
@@ -52,6 +53,9 @@ void RunDelayChart(const DelayChartArguments& arguments) {
   if (arguments.tau_points < 2 || arguments.tau_points > 10000) {
     throw UserError("--tau-points: give a count in [2, 10000]");
   }
+  if (arguments.trace_refine < 1 || arguments.trace_refine > 1000) {
+    throw UserError("--trace-refine: give a factor in [1, 1000]");
+  }
   CheckOutputDirectory(arguments.out_dir);
 
   // The equilibrium (the same for every gamma and delay), found as
@@ -69,15 +73,31 @@ void RunDelayChart(const DelayChartArguments& arguments) {
     throw UserError(arguments.scenario_path + ": no equilibrium found (" +
                     analysis.start_description + "); give a scenario that converges");
   }
-  std::vector<double> gammas;
-  for (int k = 0; k < arguments.gamma_points; ++k) {
-    gammas.push_back(gamma_lo + (gamma_hi - gamma_lo) * k / (arguments.gamma_points - 1));
-  }
-  const std::vector<DelayChartColumn> chart = GameDelayChart(
-      scenario.params, analysis.newton.state, gammas, tau_lo, tau_hi, arguments.tau_points);
+  // The scan's grid, and the continuation's: the scan's refined
+  // --trace-refine times (so it contains every scan gamma, the seeds).
+  const auto grid = [&](int points) {
+    std::vector<double> gammas;
+    for (int k = 0; k < points; ++k) {
+      gammas.push_back(k == points - 1 ? gamma_hi
+                                       : gamma_lo + (gamma_hi - gamma_lo) * k / (points - 1));
+    }
+    return gammas;
+  };
+  const std::vector<double> coarse = grid(arguments.gamma_points);
+  std::vector<double> fine = grid((arguments.gamma_points - 1) * arguments.trace_refine + 1);
+  for (std::size_t k = 0; k < coarse.size(); ++k) fine[k * arguments.trace_refine] = coarse[k];
+  std::vector<DelayChartColumn> chart;
+  const DelayBoundary boundary = GameDelayBoundary(scenario.params,
+                                                   analysis.newton.state,
+                                                   coarse,
+                                                   fine,
+                                                   tau_lo,
+                                                   tau_hi,
+                                                   arguments.tau_points,
+                                                   chart);
 
   std::ostringstream dat;
-  dat << "# gamma critical_tau omega\n";
+  dat << "# scan: gamma critical_tau omega\n";
   for (const DelayChartColumn& column : chart) {
     if (column.critical) {
       dat << column.gamma << ' ' << column.critical->tau << ' ' << column.critical->omega << '\n';
@@ -88,8 +108,32 @@ void RunDelayChart(const DelayChartArguments& arguments) {
                 : column.re_without_delay < 0.0 ? "> range"
                                                 : "0 (unstable without delay)");
   }
-  WriteFilesAtomically(arguments.out_dir, {{kDelayChartFileName, DelayChartCsv(chart)}});
-  std::printf("outputs:     %s/delay_chart.csv\n", arguments.out_dir.c_str());
+  dat << "\n\n# continuation: gamma critical_tau omega branch\n";
+  for (std::size_t k = 0; k < boundary.boundary.size(); ++k) {
+    const DelayBranchPoint& point = boundary.boundary[k];
+    dat << point.gamma << ' ' << point.tau << ' ' << point.omega << ' '
+        << boundary.boundary_branch[k] << '\n';
+    if (k > 0 && boundary.boundary_branch[k] != boundary.boundary_branch[k - 1]) {
+      const DelayBranchPoint& before = boundary.boundary[k - 1];
+      std::printf(
+          "corner:      a different pair becomes critical between gamma = %.6g (omega = "
+          "%.4g) and %.6g (omega = %.4g)\n",
+          before.gamma,
+          before.omega,
+          point.gamma,
+          point.omega);
+    }
+  }
+  WriteFilesAtomically(arguments.out_dir,
+                       {{kDelayChartFileName, DelayChartCsv(chart)},
+                        {kDelayBoundaryFileName, DelayBoundaryCsv(boundary)}});
+  std::printf("boundary:    %zu points on %zu branches (continuation over %zu gammas)\n",
+              boundary.boundary.size(),
+              boundary.branches.size(),
+              fine.size());
+  std::printf("outputs:     %s/delay_chart.csv, %s/delay_boundary.csv\n",
+              arguments.out_dir.c_str(),
+              arguments.out_dir.c_str());
 
   GnuplotFigure figure;
   figure.name = "delay_chart";
@@ -104,8 +148,10 @@ void RunDelayChart(const DelayChartArguments& arguments) {
       "delay_chart",
       "critical total delay of the equilibrium versus gamma: stable below the curve",
       settings.str(),
-      "plot 'delay_chart.dat' using 1:2 with linespoints pt 7 ps 0.6 lw 2 lc rgb '#2c7bb6' "
-      "title 'Hopf boundary (stable below)'");
+      "plot 'delay_chart.dat' index 1 using 1:2 with lines lw 2 lc rgb '#2c7bb6' "
+      "title 'Hopf boundary, continued (stable below)', \\\n"
+      "     'delay_chart.dat' index 0 using 1:2 with points pt 7 ps 0.8 lc rgb '#d7191c' "
+      "title 'scanned crossings'");
   try {
     for (const auto& image : RenderGnuplotFigures({figure}, arguments.out_dir, formats)) {
       std::printf("figure:      %s\n", image.string().c_str());
@@ -132,6 +178,10 @@ void AddDelayChartCommand(CLI::App& app) {
       ->type_name("LO:HI");
   command->add_option("--gamma-points", arguments->gamma_points, "Gamma grid (default 16)");
   command->add_option("--tau-points", arguments->tau_points, "Delay grid (default 21)");
+  command->add_option("--trace-refine",
+                      arguments->trace_refine,
+                      "Continue the crossings over the gamma grid refined this many times "
+                      "(default 8); write DIR/delay_boundary.csv");
   command->add_option("--out", arguments->out_dir, "Output directory (default: delay_chart)")
       ->type_name("DIR");
   AddFormatOption(*command, arguments->format);

@@ -333,6 +333,23 @@ std::string DelayLociCsv(const DelayScan& scan) {
   return csv;
 }
 
+std::string DelayBoundaryCsv(const DelayBoundary& boundary) {
+  std::string csv = "gamma,critical_tau,omega,branch\n";
+  char line[200];
+  for (std::size_t k = 0; k < boundary.boundary.size(); ++k) {
+    const DelayBranchPoint& point = boundary.boundary[k];
+    std::snprintf(line,
+                  sizeof(line),
+                  "%.17g,%.17g,%.17g,%d\n",
+                  point.gamma,
+                  point.tau,
+                  point.omega,
+                  boundary.boundary_branch[k]);
+    csv += line;
+  }
+  return csv;
+}
+
 std::string DelayChartCsv(const std::vector<DelayChartColumn>& chart) {
   std::string csv = "gamma,re_without_delay,critical_tau,omega\n";
   char line[200];

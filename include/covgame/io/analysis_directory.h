@@ -67,6 +67,13 @@ std::string DelayLociCsv(const DelayScan& scan);
 // or "0" (unstable without delay) and an empty omega; numbers as %.17g.
 std::string DelayChartCsv(const std::vector<DelayChartColumn>& chart);
 
+// delay_boundary.csv of `covgame delay-chart`: header
+// "gamma,critical_tau,omega,branch", one row per gamma of the continuation
+// grid where the boundary exists (DelayBoundary::boundary, branch the index
+// of the branch that gives it; a change of branch is a corner); %.17g.
+inline constexpr const char* kDelayBoundaryFileName = "delay_boundary.csv";
+std::string DelayBoundaryCsv(const DelayBoundary& boundary);
+
 // Writes DIR/analysis.json, and DIR/loci.csv when Newton converged, with
 // WriteFilesAtomically; then, when the analysis ran a pre-simulation with
 // samples, its run directory (WriteSimulationOutputs: trajectory.csv and
