@@ -5,6 +5,7 @@
 // exit status is 130. A second SIGINT kills the process.
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -19,6 +20,7 @@
 #include "covgame/game/game.h"
 #include "covgame/io/analysis_directory.h"
 #include "covgame/io/atomic_write.h"
+#include "covgame/io/history_file.h"
 #include "covgame/io/run_directory.h"
 #include "covgame/io/scenario.h"
 
@@ -57,6 +59,7 @@ struct SimulateArguments {
   std::string out_dir;
   std::vector<std::string> set;
   std::string from_state;
+  std::string history;
   std::optional<double> at;
   bool quiet = false;
   bool no_detect_cycles = false;
@@ -90,16 +93,59 @@ void PrintSummary(const SimulateArguments& arguments,
   std::fflush(stdout);
 }
 
+// --history FILE [--at T]: the run starts at the file's time T (its t = 0)
+// from the history's state there, with the file's past as the initial
+// history; summary.json records the file and T.
+void UseHistory(const SimulateArguments& arguments, Scenario& scenario) {
+  const std::string flag = "--history " + arguments.history;
+  const double reach = std::max(scenario.simulation.tau_p, scenario.simulation.tau_s);
+  HistoryFile history;
+  try {
+    history = LoadHistoryFile(arguments.history, arguments.at, reach);
+  } catch (const RunDirError& error) {
+    throw UserError("--history " + std::string(error.what()));
+  }
+  if (history.start.M() != scenario.initial.M() || history.start.N() != scenario.initial.N()) {
+    throw UserError(flag + ": " + history.file.string() + " has " +
+                    std::to_string(history.start.M()) + " agents and " +
+                    std::to_string(history.start.N()) + " adversaries; the scenario has " +
+                    std::to_string(scenario.initial.M()) + " and " +
+                    std::to_string(scenario.initial.N()) + "; give a history of the same game");
+  }
+  try {
+    EvaluateGame(scenario.params, history.start);
+  } catch (const std::invalid_argument& error) {
+    throw UserError(flag + ": the game is not defined at the history's start state (" +
+                    error.what() + "); give a history inside the scenario's domain");
+  }
+  if (reach == 0.0) {
+    std::cerr << "covgame: warning: " << flag
+              << ": the scenario has no delays, so only the history's state at its t0 is used\n";
+  }
+  scenario.initial = history.start;
+  scenario.simulation.history = std::move(history.history);
+  scenario.simulation.history_file = history.file.string();
+  scenario.simulation.history_t0 = history.t0;
+}
+
 void RunSimulate(const SimulateArguments& arguments) {
   Scenario scenario = LoadScenario(arguments.scenario_path, ParseSetArguments(arguments.set));
-  if (arguments.at && arguments.from_state.empty()) {
-    throw UserError("--at: selects a row of --from-state FILE; give --from-state too");
+  if (!arguments.history.empty() && !arguments.from_state.empty()) {
+    throw UserError(
+        "--history and --from-state: give one of them (--history FILE starts from "
+        "the history's state at --at T)");
+  }
+  if (arguments.at && arguments.from_state.empty() && arguments.history.empty()) {
+    throw UserError(
+        "--at: selects a row of --from-state FILE; give --from-state too (or --history FILE, "
+        "whose time it then selects)");
   }
   if (!arguments.from_state.empty()) {
     // The run starts there; summary.json records it as the scenario's
     // initial positions, so the run replays from its own summary.
     scenario.initial = LoadStartStateFor(scenario, arguments.from_state, arguments.at);
   }
+  if (!arguments.history.empty()) UseHistory(arguments, scenario);
   if (arguments.out_dir.empty()) throw UserError("--out: empty directory name; give --out DIR");
   CheckOutputDirectory(arguments.out_dir);  // fail now, not after the integration
 
@@ -150,7 +196,21 @@ void AddSimulateCommand(CLI::App& app) {
                    "(its final state), a trajectory.csv (its last row, or the row at --at), "
                    "an analysis.json or a JSON {\"p\": [[x, y], ...], \"s\": [...]}")
       ->type_name("FILE");
-  command->add_option("--at", arguments->at, "Time of the trajectory.csv row to start from")
+  command
+      ->add_option(
+          "--history",
+          arguments->history,
+          "Continue an earlier run: start at its time --at T (default its last) from its state "
+          "there, with its past as the initial history of the delays (a run directory, whose "
+          "path.csv is used when it has points, else its trajectory.csv; or one of those "
+          "files). The file must reach back max(agents.delay, adversaries.delay) from T; the "
+          "new run's t = 0 is the file's T. Without delays only the state at T is used")
+      ->type_name("FILE");
+  command
+      ->add_option("--at",
+                   arguments->at,
+                   "Time of the --from-state trajectory.csv row, or of the --history file, to "
+                   "start from")
       ->type_name("T");
   command->add_flag("-q,--quiet", arguments->quiet, "No progress indicator and no summary");
   command->add_flag("--no-detect-cycles",

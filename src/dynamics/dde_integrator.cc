@@ -47,11 +47,13 @@ struct HistorySegment {
   std::array<OdeVector, kHistoryNodes> x;
 };
 
-// x(t) for t <= the last accepted step's end: x0 before t_start, else the
-// continuous extension of the step containing t.
+// x(t) for t <= the last accepted step's end: the initial history before
+// t_start (x0, or the caller's function), else the continuous extension of
+// the step containing t.
 class DenseHistory {
  public:
-  DenseHistory(double t_start, OdeVector x0) : t_start_(t_start), x0_(std::move(x0)) {}
+  DenseHistory(double t_start, OdeVector x0, const DelayHistory* initial)
+      : t_start_(t_start), x0_(std::move(x0)), initial_(initial) {}
 
   void Add(double t_old, double t_new, const OdeDenseOutput& dense, double keep_after) {
     HistorySegment segment;
@@ -70,7 +72,18 @@ class DenseHistory {
 
   void Evaluate(double t, OdeVector& out) const {
     if (t <= t_start_ || segments_.empty()) {
-      out = x0_;
+      // Before the first step a t past t_start (rounding of t - tau) reads
+      // x(t_start) = x0.
+      if (initial_ != nullptr && t < t_start_) {
+        initial_->value(t, out);
+        if (out.size() != x0_.size()) {
+          throw std::logic_error(
+              "delay integration: the initial history at t = " + std::to_string(t) + " has size " +
+              std::to_string(out.size()) + ", the state " + std::to_string(x0_.size()));
+        }
+      } else {
+        out = x0_;
+      }
       return;
     }
     // The first segment with t_new >= t; a t past the last one (by rounding
@@ -116,20 +129,42 @@ class DenseHistory {
 
   double t_start_;
   OdeVector x0_;
+  const DelayHistory* initial_;  // nullptr: the constant x0
   std::deque<HistorySegment> segments_;
 };
+
+void CheckHistoryBreaks(const std::vector<double>& breaks, double t_start) {
+  for (double b : breaks) {
+    if (!std::isfinite(b) || b > t_start) {
+      throw std::invalid_argument(
+          "delay integration: a history break must be finite and <= " + std::string("t_start = ") +
+          std::to_string(t_start) + ", got " + std::to_string(b));
+    }
+  }
+}
 
 }  // namespace
 
 std::vector<double> DelayBreakingPoints(const std::vector<double>& delays,
                                         double t_start,
                                         double t_end,
-                                        int order) {
+                                        int order,
+                                        const std::vector<double>& history_breaks) {
+  CheckHistoryBreaks(history_breaks, t_start);
   std::vector<double> positive;
   for (double tau : delays) {
     if (tau > 0.0 && std::find(positive.begin(), positive.end(), tau) == positive.end()) {
       positive.push_back(tau);
     }
+  }
+  // The sources of jumps: t_start first (its points are pushed exactly as
+  // without a history), then the history's breaks that can reach past
+  // t_start, b + order tau_max > t_start.
+  const double tau_max =
+      positive.empty() ? 0.0 : *std::max_element(positive.begin(), positive.end());
+  std::vector<double> sources = {t_start};
+  for (double b : history_breaks) {
+    if (b + order * tau_max > t_start) sources.push_back(b);
   }
   // sums[q] = { sum_k n_k tau_k : sum_k n_k = q }, built level by level.
   std::vector<double> points;
@@ -141,7 +176,9 @@ std::vector<double> DelayBreakingPoints(const std::vector<double>& delays,
     }
     std::sort(next.begin(), next.end());
     next.erase(std::unique(next.begin(), next.end()), next.end());
-    for (double offset : next) points.push_back(t_start + offset);
+    for (double source : sources) {
+      for (double offset : next) points.push_back(source + offset);
+    }
     level = std::move(next);
   }
   std::sort(points.begin(), points.end());
@@ -156,12 +193,16 @@ std::vector<double> DelayBreakingPoints(const std::vector<double>& delays,
   return result;
 }
 
-OdeSummary IntegrateDelayed(const DelayedOdeField& field,
-                            const std::vector<double>& delays,
-                            const OdeVector& x0,
-                            const OdeOptions& options,
-                            const OdeSampleObserver& on_sample,
-                            const OdeStepObserver& on_step) {
+namespace {
+
+// Both IntegrateDelayed: `initial` nullptr for the constant history x0.
+OdeSummary IntegrateDelayedFrom(const DelayedOdeField& field,
+                                const std::vector<double>& delays,
+                                const OdeVector& x0,
+                                const DelayHistory* initial,
+                                const OdeOptions& options,
+                                const OdeSampleObserver& on_sample,
+                                const OdeStepObserver& on_step) {
   double tau_min = std::numeric_limits<double>::infinity();
   double tau_max = 0.0;
   for (std::size_t k = 0; k < delays.size(); ++k) {
@@ -195,10 +236,14 @@ OdeSummary IntegrateDelayed(const DelayedOdeField& field,
                   (options.t_end - options.t_start) / kMaxDelaySteps);
     throw std::invalid_argument(text);
   }
-  DenseHistory history(options.t_start, x0);
+  DenseHistory history(options.t_start, x0, initial);
   OdeOptions dde_options = options;
   dde_options.max_dt = std::min(options.max_dt, tau_min);
-  dde_options.breaking_points = DelayBreakingPoints(delays, options.t_start, options.t_end);
+  dde_options.breaking_points =
+      initial == nullptr
+          ? DelayBreakingPoints(delays, options.t_start, options.t_end)
+          : DelayBreakingPoints(
+                delays, options.t_start, options.t_end, kDdeBreakingOrder, initial->breaks);
   dde_options.on_dense_step = [&](double t_old, double t_new, const OdeDenseOutput& dense) {
     // Kept: everything from t_old - tau_max on (the secant above reads it).
     history.Add(t_old, t_new, dense, t_old - tau_max);
@@ -231,6 +276,32 @@ OdeSummary IntegrateDelayed(const DelayedOdeField& field,
     field(t, x, delayed, dxdt);
   };
   return IntegrateDormandPrince(dde, x0, dde_options, on_sample, on_step);
+}
+
+}  // namespace
+
+OdeSummary IntegrateDelayed(const DelayedOdeField& field,
+                            const std::vector<double>& delays,
+                            const OdeVector& x0,
+                            const OdeOptions& options,
+                            const OdeSampleObserver& on_sample,
+                            const OdeStepObserver& on_step) {
+  return IntegrateDelayedFrom(field, delays, x0, nullptr, options, on_sample, on_step);
+}
+
+OdeSummary IntegrateDelayed(const DelayedOdeField& field,
+                            const std::vector<double>& delays,
+                            const DelayHistory& history,
+                            const OdeOptions& options,
+                            const OdeSampleObserver& on_sample,
+                            const OdeStepObserver& on_step) {
+  if (!history) throw std::invalid_argument("delay integration: the history has no value function");
+  OdeVector x0;
+  history.value(options.t_start, x0);
+  if (x0.empty()) throw std::invalid_argument("delay integration: the history's state is empty");
+  // Checked before integrating, also for a run without delays.
+  CheckHistoryBreaks(history.breaks, options.t_start);
+  return IntegrateDelayedFrom(field, delays, x0, &history, options, on_sample, on_step);
 }
 
 }  // namespace covgame

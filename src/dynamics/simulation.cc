@@ -262,6 +262,21 @@ void CopyField(const Evaluate& evaluate, OdeVector& dxdt) {
   std::copy(f.data(), f.data() + f.size(), dxdt.begin());
 }
 
+// SimulationOptions::history's contract: the run's start state is the
+// history's value at t = 0.
+void CheckHistoryStart(const SimulationOptions& options, const Eigen::VectorXd& x0) {
+  if (!options.history) return;
+  OdeVector at_start;
+  options.history.value(0.0, at_start);
+  if (at_start.size() != static_cast<std::size_t>(x0.size()) ||
+      !std::equal(at_start.begin(), at_start.end(), x0.data())) {
+    throw std::invalid_argument(
+        "simulation: the start state is not the initial history's value at t = 0 (state size " +
+        std::to_string(x0.size()) + ", history size " + std::to_string(at_start.size()) +
+        "); start from history.value(0)");
+  }
+}
+
 }  // namespace
 
 SimulationResult SimulateDelayedSystem(const DelayedSystemField& field,
@@ -269,6 +284,7 @@ SimulationResult SimulateDelayedSystem(const DelayedSystemField& field,
                                        const Eigen::VectorXd& x0,
                                        const SimulationOptions& options,
                                        const std::function<bool()>& cancel) {
+  CheckHistoryStart(options, x0);
   const std::vector<double> delays = {options.tau_p, options.tau_s};
   const DelayedOdeField dde = [&](double /*t*/,
                                   const OdeVector& x,
@@ -279,6 +295,9 @@ SimulationResult SimulateDelayedSystem(const DelayedSystemField& field,
   const Integration integrate = [&](const OdeOptions& ode_options,
                                     const OdeSampleObserver& on_sample,
                                     const OdeStepObserver& on_step) {
+    if (options.history) {
+      return IntegrateDelayed(dde, delays, options.history, ode_options, on_sample, on_step);
+    }
     return IntegrateDelayed(
         dde, delays, OdeVector(x0.data(), x0.data() + x0.size()), ode_options, on_sample, on_step);
   };
@@ -451,6 +470,7 @@ SimulationResult Simulate(const GameParameters& params,
     const GameEvaluation evaluation = EvaluateGame(params, GameState::Unflatten(x, M, N));
     return PayoffSample{evaluation.H, evaluation.lyapunov_ratio};
   };
+  if (!HasDelay(options)) CheckHistoryStart(options, initial.Flatten());
   SimulationResult result =
       HasDelay(options)
           ? SimulateDelayedSystem(
@@ -483,6 +503,7 @@ SimulationResult Simulate(const ReducedGameParameters& params,
     return SimulateDelayedSystem(
         DelayedReducedGameField(params), payoff, Eigen::Vector2d(p0, s0), options, cancel);
   }
+  CheckHistoryStart(options, Eigen::Vector2d(p0, s0));
   return SimulateSystem(system, payoff, Eigen::Vector2d(p0, s0), options, cancel);
 }
 

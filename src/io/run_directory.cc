@@ -477,6 +477,18 @@ GameState LoadTrajectoryState(const fs::path& csv_path, std::optional<double> at
                     FormatShortest(trajectory.t[nearest]) + "); give --at the time of a row");
 }
 
+TrajectoryRows LoadTrajectoryRows(const fs::path& csv_path) {
+  // The header's second field decides the format; ReadTrajectory checks it.
+  std::ifstream csv(csv_path);
+  std::string line;
+  std::vector<std::string> header;
+  const bool is_path = std::getline(csv, line) && internal::ParseCsvRecord(line, header) &&
+                       header.size() > 1 && header[1] != "H";
+  Trajectory rows = ReadTrajectory(csv_path, is_path);
+  if (rows.t.empty()) throw RunDirError(csv_path.string() + ": no data rows");
+  return TrajectoryRows{.t = std::move(rows.t), .states = std::move(rows.states)};
+}
+
 RunData MakeRunData(const Scenario& scenario, const SimulationResult& result) {
   RunData run{.run_dir = {},
               .status = ToString(result.status),

@@ -147,6 +147,13 @@ json ScenarioToJson(const Scenario& scenario) {
   // did.
   if (sim.tau_p != 0.0) out["agents"]["delay"] = JsonNumber(sim.tau_p);
   if (sim.tau_s != 0.0) out["adversaries"]["delay"] = JsonNumber(sim.tau_s);
+  // A run from a given initial history says so: its start positions alone
+  // do not replay it.
+  if (sim.history) {
+    out["simulation"]["history"] = {
+        {"file", sim.history_file.empty() ? json(nullptr) : json(sim.history_file)},
+        {"t0", JsonNumber(sim.history_t0)}};
+  }
   return out;
 }
 

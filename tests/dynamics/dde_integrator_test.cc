@@ -5,7 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <vector>
 
@@ -173,6 +175,205 @@ TEST(IntegrateDelayed, RejectsBadDelays) {
   // A delay so small that the run would need more than 1e7 steps.
   options.t_end = 100.0;
   EXPECT_THROW(IntegrateDelayed(LinearDelayField(1.0), {1e-6}, {1.0}, options, observer),
+               std::invalid_argument);
+}
+
+// ---- a given initial history ----
+
+// x' = -x(t - 1) from the history phi for t <= 0, sampled on [0, t_end].
+std::vector<Sample> RunFromHistory(const DelayHistory& history,
+                                   double t_end,
+                                   double tol,
+                                   double output_dt = 0.25,
+                                   double max_dt = std::numeric_limits<double>::infinity(),
+                                   std::vector<double>* step_ends = nullptr) {
+  OdeOptions options;
+  options.t_end = t_end;
+  options.output_dt = output_dt;
+  options.rtol = tol;
+  options.atol = tol;
+  options.max_dt = max_dt;
+  if (step_ends != nullptr) {
+    options.on_dense_step = [step_ends](double, double t_new, const OdeDenseOutput&) {
+      step_ends->push_back(t_new);
+    };
+  }
+  std::vector<Sample> samples;
+  const OdeSummary summary = IntegrateDelayed(
+      LinearDelayField(1.0), {1.0}, history, options, [&](double t, const OdeVector& x) {
+        samples.push_back({t, x[0]});
+      });
+  EXPECT_EQ(summary.status, OdeStatus::kTEnd) << summary.reason;
+  return samples;
+}
+
+DelayHistory ScalarHistory(double (*phi)(double), std::vector<double> breaks = {}) {
+  DelayHistory history;
+  history.value = [phi](double t, OdeVector& x) { x.assign(1, phi(t)); };
+  history.breaks = std::move(breaks);
+  return history;
+}
+
+// The solutions by steps of x' = -x(t - 1) on [0, 2] (x(t) = phi(t), t <= 0):
+//  phi = t:       x = t - t^2 / 2 on [0, 1] (x' = 1 - t);
+//                 x = 1/2 - (t - 1)^2 / 2 + (t - 1)^3 / 6 on [1, 2].
+//  phi = cos t:   x = 1 - sin 1 - sin(t - 1) on [0, 1] (x' = -cos(t - 1));
+//                 x = 1 - sin 1 + (sin 1 - 1)(t - 1) + cos 1 - cos(t - 2) on [1, 2].
+double IdentityHistorySolution(double t) {
+  if (t <= 0.0) return t;
+  if (t <= 1.0) return t - 0.5 * t * t;
+  const double u = t - 1.0;
+  return 0.5 - 0.5 * u * u + u * u * u / 6.0;
+}
+double CosHistorySolution(double t) {
+  if (t <= 0.0) return std::cos(t);
+  const double x1 = 1.0 - std::sin(1.0);
+  if (t <= 1.0) return x1 - std::sin(t - 1.0);
+  return x1 + (std::sin(1.0) - 1.0) * (t - 1.0) + std::cos(1.0) - std::cos(t - 2.0);
+}
+
+double MaxHistoryError(double (*exact)(double), const std::vector<Sample>& samples) {
+  double error = 0.0;
+  for (const Sample& s : samples) error = std::max(error, std::abs(s.x - exact(s.t)));
+  return error;
+}
+
+TEST(HistorySolutions, SatisfyTheEquationByDifferences) {
+  // Central differences (h = 1e-5: truncation ~1e-10, rounding ~1e-11)
+  // away from the breaking points 0, 1, 2.
+  const double h = 1e-5;
+  for (double t : {0.3, 0.8, 1.2, 1.9}) {
+    EXPECT_NEAR((IdentityHistorySolution(t + h) - IdentityHistorySolution(t - h)) / (2.0 * h),
+                -IdentityHistorySolution(t - 1.0),
+                1e-8)
+        << t;
+    EXPECT_NEAR((CosHistorySolution(t + h) - CosHistorySolution(t - h)) / (2.0 * h),
+                -CosHistorySolution(t - 1.0),
+                1e-8)
+        << t;
+  }
+  // Continuous at the joins.
+  EXPECT_NEAR(CosHistorySolution(1.0 + 1e-12), CosHistorySolution(1.0), 1e-11);
+  EXPECT_NEAR(IdentityHistorySolution(1.0 + 1e-12), IdentityHistorySolution(1.0), 1e-11);
+}
+
+TEST(IntegrateDelayed, LinearHistoryGivesPolynomialPiecesExactly) {
+  // phi = t: the solution is a polynomial of degree <= 3 between the
+  // breaking points 0, 1, 2, which DOPRI5 reproduces up to rounding even at
+  // a loose tolerance; reading the constant x0 instead of phi, or missing
+  // the point 1, leaves an error of order one or h^2.
+  const std::vector<Sample> samples =
+      RunFromHistory(ScalarHistory([](double t) { return t; }), 2.0, 1e-3, 0.1);
+  ASSERT_EQ(samples.size(), 21u);
+  EXPECT_LT(MaxHistoryError(IdentityHistorySolution, samples), 1e-13);
+}
+
+TEST(IntegrateDelayed, SmoothHistoryMatchesTheSolutionToTheTolerance) {
+  // phi = cos t on [0, 2]: 20 steps or so at tol 1e-10; the global error
+  // stays within a small multiple of the tolerance, as for the constant
+  // history (MatchesTheSolutionByStepsToTheTolerance).
+  const double tol = 1e-10;
+  const std::vector<Sample> samples =
+      RunFromHistory(ScalarHistory([](double t) { return std::cos(t); }), 2.0, tol, 0.1);
+  EXPECT_LT(MaxHistoryError(CosHistorySolution, samples), 50 * tol);
+}
+
+TEST(IntegrateDelayed, SmoothHistoryObservedOrderOfFixedSteps) {
+  // Steps bounded by h with tolerances that never reject, phi = cos t:
+  // the error on [0, 2] falls at least like h^5 (measured: 6.8e-5, 5.0e-7,
+  // 7.0e-9 for h = 1, 1/2, 1/4, orders 7.1 and 6.2: still above the
+  // asymptotic 5, the leading error term of this smooth solution being
+  // small). At h = 1/8 the error (1.1e-9) no longer follows the order: the
+  // steps are cut unevenly around the breaking points, so the comparison
+  // stops at 1/4.
+  std::vector<double> errors;
+  for (int m : {1, 2, 4}) {
+    const std::vector<Sample> samples = RunFromHistory(
+        ScalarHistory([](double t) { return std::cos(t); }), 2.0, 1e3, 0.25, 1.0 / m);
+    errors.push_back(MaxHistoryError(CosHistorySolution, samples));
+  }
+  for (std::size_t k = 0; k + 1 < errors.size(); ++k) {
+    const double order = std::log2(errors[k] / errors[k + 1]);
+    EXPECT_GT(order, 4.5) << "h = 1/" << (1 << k) << " -> 1/" << (2 << k);
+    EXPECT_LT(order, 8.0);
+  }
+}
+
+// phi = |t + 1/2|, a kink at b = -1/2.
+double KinkedHistory(double t) { return std::abs(t + 0.5); }
+// By steps: x(0) = 1/2; on [0, 1/2] x' = t - 1/2, on [1/2, 1] x' = 1/2 - t.
+double KinkedHistorySolution(double t) {
+  if (t <= 0.0) return KinkedHistory(t);
+  if (t <= 0.5) return 0.5 - 0.5 * t + 0.5 * t * t;
+  return 0.375 + 0.5 * (t - 0.5) - 0.5 * (t * t - 0.25);
+}
+
+TEST(DelayBreakingPoints, HistoryBreaksShiftedBySumsOfDelays) {
+  // Sources t_start = 0 and b = -0.5: 1, 2 and 0.5, 1.5, 2.5 (order 3,
+  // t_end 3); b = -10 cannot reach past t_start (-10 + 3 < 0).
+  const std::vector<double> points = DelayBreakingPoints({1.0}, 0.0, 3.0, 3, {-0.5, -10.0});
+  const std::vector<double> expected = {0.5, 1.0, 1.5, 2.0, 2.5};
+  ASSERT_EQ(points.size(), expected.size());
+  for (std::size_t k = 0; k < points.size(); ++k) EXPECT_DOUBLE_EQ(points[k], expected[k]);
+  // No history breaks: the constant history's points, exactly.
+  EXPECT_EQ(DelayBreakingPoints({1.0, 1.5}, 0.0, 9.0, 5, {}),
+            DelayBreakingPoints({1.0, 1.5}, 0.0, 9.0));
+  EXPECT_THROW(DelayBreakingPoints({1.0}, 0.0, 3.0, 3, {0.5}), std::invalid_argument);
+  EXPECT_THROW(DelayBreakingPoints({1.0}, 0.0, 3.0, 3, {std::nan("")}), std::invalid_argument);
+}
+
+TEST(IntegrateDelayed, KinkedHistoryBreakIsAStepEnd) {
+  // x'' jumps at b + tau = 0.5: a step ends there, and the pieces (degree
+  // 2) are then exact at a loose tolerance. Without the break the step
+  // across 0.5 carries an O(h^2) error.
+  std::vector<double> step_ends;
+  const std::vector<Sample> samples =
+      RunFromHistory(ScalarHistory(KinkedHistory, {-0.5}), 1.0, 1e-3, 0.05, 0.3, &step_ends);
+  EXPECT_NE(std::find(step_ends.begin(), step_ends.end(), 0.5), step_ends.end());
+  EXPECT_LT(MaxHistoryError(KinkedHistorySolution, samples), 1e-13);
+  // Without the break the integrator steps across it (step ends near 0.5
+  // only by chance) and the error is far above rounding.
+  const std::vector<Sample> unbroken =
+      RunFromHistory(ScalarHistory(KinkedHistory), 1.0, 1e-3, 0.05, 0.3);
+  EXPECT_GT(MaxHistoryError(KinkedHistorySolution, unbroken), 1e-9);
+}
+
+TEST(IntegrateDelayed, ConstantHistoryIsTheDefaultBitForBit) {
+  // The history x0 with no breaks takes the same steps with the same
+  // values as the constant initial history.
+  OdeOptions options;
+  options.t_end = 6.0;
+  options.output_dt = 0.25;
+  options.rtol = options.atol = 1e-7;
+  std::vector<double> given;
+  std::vector<double> constant;
+  DelayHistory history;
+  history.value = [](double, OdeVector& x) { x.assign(1, 1.0); };
+  const OdeSummary a = IntegrateDelayed(
+      LinearDelayField(1.3), {1.0}, history, options, [&](double, const OdeVector& x) {
+        given.push_back(x[0]);
+      });
+  const OdeSummary b = IntegrateDelayed(
+      LinearDelayField(1.3), {1.0}, {1.0}, options, [&](double, const OdeVector& x) {
+        constant.push_back(x[0]);
+      });
+  EXPECT_EQ(a.steps_accepted, b.steps_accepted);
+  EXPECT_EQ(a.field_evaluations, b.field_evaluations);
+  ASSERT_EQ(given.size(), constant.size());
+  for (std::size_t k = 0; k < given.size(); ++k) EXPECT_EQ(given[k], constant[k]) << k;
+}
+
+TEST(IntegrateDelayed, RejectsBadHistories) {
+  OdeOptions options;
+  const auto observer = [](double, const OdeVector&) {};
+  EXPECT_THROW(IntegrateDelayed(LinearDelayField(1.0), {1.0}, DelayHistory{}, options, observer),
+               std::invalid_argument);
+  DelayHistory empty;
+  empty.value = [](double, OdeVector& x) { x.clear(); };
+  EXPECT_THROW(IntegrateDelayed(LinearDelayField(1.0), {1.0}, empty, options, observer),
+               std::invalid_argument);
+  DelayHistory late = ScalarHistory([](double t) { return t; }, {1.0});
+  EXPECT_THROW(IntegrateDelayed(LinearDelayField(1.0), {1.0}, late, options, observer),
                std::invalid_argument);
 }
 

@@ -1,9 +1,11 @@
 // Delay differential equations with constant delays,
 //
 //   x'(t) = f(t, x(t), x(t - tau_1), ..., x(t - tau_m)),   t > t_start,
-//   x(t)  = x0                                              for t <= t_start,
+//   x(t)  = phi(t)                                          for t <= t_start,
 //
-// by the method of steps on IntegrateDormandPrince (ode_integrator.h): the
+// with the initial history phi either the constant x0 (the default) or a
+// function given by the caller (DelayHistory), by the method of steps on
+// IntegrateDormandPrince (ode_integrator.h): the
 // same Dormand-Prince 5(4) pair, the same error control, stability cap,
 // output sampling and stopping rules. The delayed values come from the
 // integrator's own continuous extension (Boost.Odeint's dopri5 calc_state,
@@ -15,16 +17,34 @@
 //
 // Method of steps: every step is at most tau_min = min{tau_k > 0} long, so a
 // stage at t_n + c h <= t_n + tau_min needs x only at times <= t_n, already
-// in the history (no iteration). Breaking points: the constant initial
-// history has x'(t_start^-) = 0 != x'(t_start^+), and that jump reappears in
-// x^{(q+1)} at t_start + sum_k n_k tau_k, sum_k n_k = q. Steps end on every
-// such point with q <= kDdeBreakingOrder, so that no step of the fifth-order
-// method straddles a jump in a derivative of order <= 5 (Bellen and Zennaro,
-// "Numerical Methods for Delay Differential Equations", OUP 2003, Sec. 3.2
-// and 4.1; Hairer-Norsett-Wanner I, Sec. II.17).
+// in the history (no iteration).
+//
+// Breaking points (Bellen and Zennaro, "Numerical Methods for Delay
+// Differential Equations", OUP 2003, Sec. 3.2 and 4.1; Hairer-Norsett-Wanner
+// I, Sec. II.17). Say x^{(m)} jumps at a time b <= t_start (and the lower
+// derivatives are continuous there). For t > t_start, x'(t) = f(..., x(t -
+// tau_k), ...) is a smooth function of the delayed values, so x' inherits
+// the jump of x^{(m)} at b + tau_k: x^{(m+1)} jumps there. By induction a
+// jump of x^{(m)} at b reappears in x^{(m+q)} at b + sum_k n_k tau_k,
+// sum_k n_k = q >= 1. Two sources of such b:
+//  - t_start, with m = 1: phi'(t_start^-) differs from
+//    x'(t_start^+) = f(t_start, phi(t_start), phi(t_start - tau_k)...) in
+//    general (always for the constant history, whose slope is 0; a history
+//    taken from an earlier run of the same equation may match, which is not
+//    detected: the point is kept);
+//  - the breaks of a DelayHistory, where phi or a low derivative jumps
+//    (the knots of an interpolant: m = 2 for a C1 piecewise cubic).
+// Steps end on every b + sum_k n_k tau_k inside (t_start, t_end) with
+// 1 <= q <= kDdeBreakingOrder, for every source b. So no step of the
+// fifth-order method straddles a jump in a derivative of order <= 5 coming
+// from t_start, and of order <= kDdeBreakingOrder + m from a history break
+// (the same q for every source: conservative for m >= 2, and the constant
+// history then gives exactly the points it always had). A history break b
+// with b + kDdeBreakingOrder tau_max <= t_start adds no point.
 //
 // Delays equal to 0 are allowed and read x(t). With every delay 0 the call
-// is IntegrateDormandPrince on f(t, x, x, ..., x): the ODE run, bit for bit.
+// is IntegrateDormandPrince on f(t, x, x, ..., x): the ODE run, bit for bit
+// (the history then only gives x0 = phi(t_start)).
 #pragma once
 
 #include <functional>
@@ -47,13 +67,37 @@ inline constexpr double kMaxDelaySteps = 1e7;
 using DelayedOdeField = std::function<void(
     double t, const OdeVector& x, const std::vector<OdeVector>& delayed, OdeVector& dxdt)>;
 
-// The breaking points t_start + sum_k n_k tau_k, 1 <= sum_k n_k <= order,
-// inside (t_start, t_end), sorted and without duplicates (points closer than
-// kStepUnderflowUlps ulps of t_end are merged). Delays equal to 0 add none.
+// An initial history x(t) = phi(t) for t <= t_start that is not constant:
+// e.g. the past of an earlier run (SampledDelayHistory,
+// sampled_history.h), or a formation already moving.
+struct DelayHistory {
+  // phi(t, x): assigns phi(t) to x (resizing it) for any t <= t_start, and
+  // the integrator asks only for t in [t_start - tau_max, t_start]. The
+  // run starts from x(t_start) = phi(t_start). Must be deterministic; it may
+  // throw as an OdeField may (std::invalid_argument ends the run with
+  // kFailed).
+  std::function<void(double t, OdeVector& x)> value;
+  // The times b <= t_start where phi or one of its derivatives of order
+  // <= kDdeBreakingOrder jumps (the knots of an interpolant), in any order.
+  // Empty for a smooth phi.
+  std::vector<double> breaks;
+
+  // True when a history is given (value set).
+  explicit operator bool() const { return static_cast<bool>(value); }
+};
+
+// The breaking points b + sum_k n_k tau_k, 1 <= sum_k n_k <= order, for b
+// = t_start and each b in history_breaks (see above), inside (t_start,
+// t_end), sorted and without duplicates (points closer than
+// kStepUnderflowUlps ulps of max(|t_start|, |t_end|) are merged). Delays
+// equal to 0 add none. With no history breaks: the points of the constant
+// history. Throws std::invalid_argument for a history break that is not
+// finite or lies after t_start.
 std::vector<double> DelayBreakingPoints(const std::vector<double>& delays,
                                         double t_start,
                                         double t_end,
-                                        int order = kDdeBreakingOrder);
+                                        int order = kDdeBreakingOrder,
+                                        const std::vector<double>& history_breaks = {});
 
 // Integrates the DDE above with constant initial history x0. `options` as
 // for IntegrateDormandPrince; its max_dt is lowered to tau_min and its
@@ -64,6 +108,19 @@ std::vector<double> DelayBreakingPoints(const std::vector<double>& delays,
 OdeSummary IntegrateDelayed(const DelayedOdeField& field,
                             const std::vector<double>& delays,
                             const OdeVector& x0,
+                            const OdeOptions& options,
+                            const OdeSampleObserver& on_sample,
+                            const OdeStepObserver& on_step = nullptr);
+
+// The same from the history `history` (x(t) = history.value(t) for
+// t <= t_start, x0 = history.value(t_start)): the breaking points also
+// hold those of history.breaks (DelayBreakingPoints). The constant history
+// x0 with no breaks gives IntegrateDelayed(field, delays, x0, ...) bit for
+// bit. Throws std::invalid_argument as above, for an empty history.value,
+// a value of size 0 or of a size other than x0's, and for bad breaks.
+OdeSummary IntegrateDelayed(const DelayedOdeField& field,
+                            const std::vector<double>& delays,
+                            const DelayHistory& history,
                             const OdeOptions& options,
                             const OdeSampleObserver& on_sample,
                             const OdeStepObserver& on_step = nullptr);

@@ -13,6 +13,7 @@
 
 #include "covgame/dynamics/autonomous_system.h"
 #include "covgame/dynamics/cycle_detection.h"
+#include "covgame/dynamics/dde_integrator.h"
 #include "covgame/game/game.h"
 
 namespace covgame {
@@ -56,6 +57,19 @@ struct SimulationOptions {
   // default): the ODE of eqs. up, us, integrated exactly as without delays.
   double tau_p = 0.0;
   double tau_s = 0.0;
+  // The initial history of a delayed run (dde_integrator.h), when set:
+  // x(t) = history.value(t) for t <= 0 in place of the constant x0, e.g. the
+  // past of an earlier run (SampledDelayHistory, sampled_history.h). The run
+  // still starts from the x0 given to Simulate, which must equal
+  // history.value(0) exactly (build both from the same history; throws
+  // std::invalid_argument otherwise). Without delays only that start state
+  // matters: the ODE run is the same with or without the history.
+  DelayHistory history;
+  // Where `history` came from, for the record (summary.json
+  // scenario.simulation.history, io/run_directory.h): the file and its time
+  // that is the run's t = 0. Not read by the simulation.
+  std::string history_file;
+  double history_t0 = 0.0;
   // The drawn path (SimulationResult::path), for a state of 2-D points
   // (x, y pairs: the game's agents and adversaries). When > 0, in length
   // units: the path is a polyline through the solution, taken from the
@@ -125,10 +139,11 @@ using DelayedSystemField = std::function<Eigen::VectorXd(
     const Eigen::VectorXd& x, const Eigen::VectorXd& x_tau_p, const Eigen::VectorXd& x_tau_s)>;
 
 // SimulateSystem for a delay equation x' = F(x(t), x(t - tau_p), x(t - tau_s))
-// with the constant initial history x0 (IntegrateDelayed, dde_integrator.h):
-// same samples, stopping rules, cycle detection and errors. With
-// tau_p = tau_s = 0 it integrates x' = F(x, x, x) as an ODE. Throws
-// std::invalid_argument for a negative or non-finite delay.
+// with the constant initial history x0, or options.history when set
+// (IntegrateDelayed, dde_integrator.h): same samples, stopping rules, cycle
+// detection and errors. With tau_p = tau_s = 0 it integrates x' = F(x, x, x)
+// as an ODE. Throws std::invalid_argument for a negative or non-finite
+// delay, and for an options.history whose value at 0 is not x0.
 SimulationResult SimulateDelayedSystem(const DelayedSystemField& field,
                                        const PayoffFunction& payoff,
                                        const Eigen::VectorXd& x0,

@@ -88,7 +88,10 @@ double LyapunovRatioMaxTail(const std::vector<TrajectorySample>& samples);
 //  "scenario": {"source", "domain": {"vertices"}, "agents": {"positions",
 //               "gain"}, "adversaries": {"positions", "gain", "sigma": [one
 //               per adversary]}, "simulation": {"t_end", "output_dt",
-//               "rtol", "atol", "converge_tol"}}}.
+//               "rtol", "atol", "converge_tol", and for a run from a given
+//               initial history (SimulationOptions::history) "history":
+//               {"file": the file it was read from or null, "t0": that
+//               file's time at the run's t = 0}}}}.
 std::string SummaryJson(const Scenario& scenario,
                         const SimulationResult& result,
                         const GameEvaluation* final_evaluation);
@@ -161,6 +164,16 @@ RunData LoadRunDir(const std::filesystem::path& run_dir);
 inline constexpr double kTrajectoryTimeSlack = 1e-12;
 GameState LoadTrajectoryState(const std::filesystem::path& csv_path,
                               std::optional<double> at = std::nullopt);
+
+// The times and states of every row of a trajectory.csv or a path.csv (told
+// apart by the header: trajectory.csv's second column is H), as the writers
+// write them: t non-decreasing, at least one row. Throws RunDirError naming
+// the file (and the line of a bad row).
+struct TrajectoryRows {
+  std::vector<double> t;
+  std::vector<GameState> states;
+};
+TrajectoryRows LoadTrajectoryRows(const std::filesystem::path& csv_path);
 
 // The RunData that LoadRunDir returns for the directory that
 // WriteSimulationOutputs(dir, scenario, result, ...) writes, without the
