@@ -64,7 +64,9 @@ void CheckSamples(const std::vector<double>& t,
   const Eigen::Index dim = x.front().size();
   if (dim < 1) throw std::invalid_argument("history: the states are empty");
   for (std::size_t k = 0; k < t.size(); ++k) {
-    const std::string where = "sample " + std::to_string(k) + " (t = " + FormatShortest(t[k]) + ")";
+    // Numbered from 1, as the data rows of a file.
+    const std::string where =
+        "sample " + std::to_string(k + 1) + " (t = " + FormatShortest(t[k]) + ")";
     if (!std::isfinite(t[k]))
       throw std::invalid_argument("history: " + where + ": t is not finite");
     if (k > 0 && !(t[k] > t[k - 1])) {

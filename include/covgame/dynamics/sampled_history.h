@@ -42,7 +42,7 @@ namespace covgame {
 // starts from phi(0), which is x_k exactly when t0 = t_k. Outside the
 // samples the end pieces are continued (the integrator asks only inside,
 // up to rounding). Throws std::invalid_argument with a one-line message
-// (sample index and time) for anything else.
+// (the sample's number, from 1, and time) for anything else.
 DelayHistory SampledDelayHistory(const std::vector<double>& t,
                                  const std::vector<Eigen::VectorXd>& x,
                                  double t0,
