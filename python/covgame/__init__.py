@@ -16,6 +16,7 @@ raises KeyboardInterrupt.
 """
 from __future__ import annotations
 
+import os
 import tempfile
 from typing import Any, Mapping, Optional, Sequence
 
@@ -207,7 +208,14 @@ def hessian(scenario: Scenario, x: Any) -> np.ndarray:
     return _covgame.hessian(scenario._core, np.asarray(x, dtype=float))
 
 
-def simulate(scenario: Scenario, P: Any = None, S: Any = None, detect_cycles: bool = True) -> dict:
+def simulate(
+    scenario: Scenario,
+    P: Any = None,
+    S: Any = None,
+    detect_cycles: bool = True,
+    history: Any = None,
+    at: Optional[float] = None,
+) -> dict:
     """Integrates the dynamics x' = f(x) (eqs. up, us; eq. 2d).
 
     Dormand-Prince 5(4) at the scenario's tolerances. With the scenario's
@@ -222,8 +230,50 @@ def simulate(scenario: Scenario, P: Any = None, S: Any = None, detect_cycles: bo
     status ("converged", "periodic", "t_end", "failed"), reason, cycle
     (period, multiplicity, H_min, H_max, amplitude; or None) and summary_json
     (what ``covgame simulate`` writes as summary.json).
+
+    ``history`` continues an earlier run, delayed or not: the run starts at
+    the history's time ``at`` (default its last) from its state there, with
+    its past as the initial history x(t), t <= 0, of the delays (the new
+    run's t = 0 is that time). It is ``(t, states)``, t of shape (K,) strictly
+    increasing and states (K, 2M + 2N) flat rows [p_1; ...; p_M; s_1; ...;
+    s_N] (x, y pairs); or a dict returned by ``simulate`` (its t, P, S); or
+    a run directory or its trajectory.csv / path.csv (as ``covgame simulate
+    --history``). The samples must reach back max(tau_p, tau_s) from ``at``;
+    between them the history is a C1 cubic Hermite interpolant with
+    three-point slopes, error O(h^3) for samples h apart
+    (docs/derivations.md, "A sampled initial history"). Without delays only
+    the state at ``at`` is used. Not together with P, S.
     """
-    return _covgame.simulate(scenario._core, P, S, detect_cycles)
+    if history is None:
+        if at is not None:
+            raise ValueError("at: selects the start time of a history; give history too")
+        return _covgame.simulate(scenario._core, P, S, detect_cycles)
+    if P is not None or S is not None:
+        raise ValueError("history and P, S: give one of them (history starts from its state)")
+    if isinstance(history, (str, os.PathLike)):
+        return _covgame.simulate(
+            scenario._core, None, None, detect_cycles, None, None, os.fspath(history), at
+        )
+    if isinstance(history, Mapping):
+        t = np.asarray(history["t"], dtype=float)
+        K = t.shape[0]
+        states = np.concatenate(
+            [np.asarray(history["P"], dtype=float).reshape(K, -1),
+             np.asarray(history["S"], dtype=float).reshape(K, -1)],
+            axis=1,
+        )
+    else:
+        try:
+            t, states = history
+        except (TypeError, ValueError):
+            raise TypeError(
+                "history: give (t, states), a dict from simulate(), or a run directory path"
+            ) from None
+        t = np.asarray(t, dtype=float)
+        states = np.asarray(states, dtype=float)
+    if states.ndim != 2:
+        raise ValueError(f"history: states must be a (K, 2M + 2N) array, got shape {states.shape}")
+    return _covgame.simulate(scenario._core, None, None, detect_cycles, t, states, None, at)
 
 
 def analyze(

@@ -61,7 +61,9 @@ def jacobian(scenario: Scenario, x: np.ndarray) -> np.ndarray:
 def hessian(scenario: Scenario, x: np.ndarray) -> np.ndarray:
     """d^2 H / dx^2, analytic (eq. hessian)."""
 def simulate(scenario: Scenario, P: Optional[np.ndarray] = ..., S: Optional[np.ndarray] = ...,
-             detect_cycles: bool = ...) -> dict:
+             detect_cycles: bool = ..., history_t: Optional[np.ndarray] = ...,
+             history_x: Optional[np.ndarray] = ..., history_path: Optional[str] = ...,
+             at: Optional[float] = ...) -> dict:
     """Integrates x' = f(x) (eqs. up, us; eq. 2d), or the delayed game when tau_p, tau_s > 0."""
 def analyze(scenario: Scenario, P: Optional[np.ndarray] = ..., S: Optional[np.ndarray] = ...,
             gamma_lo: float = ..., gamma_hi: float = ..., gamma_points: int = ...) -> dict:

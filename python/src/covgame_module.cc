@@ -30,6 +30,7 @@
 #include "covgame/analysis/delay_stability.h"
 #include "covgame/analysis/pipeline.h"
 #include "covgame/common/threads.h"
+#include "covgame/dynamics/sampled_history.h"
 #include "covgame/experiments/sweep.h"
 #include "covgame/game/derivatives.h"
 #include "covgame/game/game.h"
@@ -37,6 +38,7 @@
 #include "covgame/io/analysis_directory.h"
 #include "covgame/io/atomic_write.h"
 #include "covgame/io/bifurcation_directory.h"
+#include "covgame/io/history_file.h"
 #include "covgame/io/run_directory.h"
 #include "covgame/io/scenario.h"
 
@@ -188,13 +190,80 @@ Evaluation PyEvaluate(const Scenario& scenario,
   return result;
 }
 
+// simulate(history=...): the initial history from samples (t, and the
+// flat states as rows) or from a run's output (a directory or CSV file), for
+// a run that starts at `at` (default the last sample); the run's start
+// positions become the history's value there.
+void UseHistory(const Scenario& scenario,
+                const std::optional<Array>& history_t,
+                const std::optional<Eigen::MatrixXd>& history_x,
+                const std::optional<std::string>& history_path,
+                std::optional<double> at,
+                Scenario& run_scenario) {
+  const double reach = std::max(scenario.simulation.tau_p, scenario.simulation.tau_s);
+  const int M = scenario.initial.M(), N = scenario.initial.N();
+  SimulationOptions& options = run_scenario.simulation;
+  if (history_path) {
+    HistoryFile file;
+    try {
+      file = LoadHistoryFile(*history_path, at, reach);
+    } catch (const RunDirError& error) {
+      throw py::value_error(std::string("history: ") + error.what());
+    }
+    if (file.start.M() != M || file.start.N() != N) {
+      throw py::value_error("history: " + file.file.string() + " has " +
+                            std::to_string(file.start.M()) + " agents and " +
+                            std::to_string(file.start.N()) + " adversaries; the scenario has " +
+                            std::to_string(M) + " and " + std::to_string(N));
+    }
+    run_scenario.initial = file.start;
+    options.history = std::move(file.history);
+    options.history_file = file.file.string();
+    options.history_t0 = file.t0;
+    return;
+  }
+  const Array& t_array = *history_t;
+  const Eigen::MatrixXd& rows = *history_x;
+  if (t_array.ndim() != 1 || static_cast<Eigen::Index>(t_array.size()) != rows.rows()) {
+    throw py::value_error("history: t must be 1-D with one entry per row of the states, got " +
+                          std::to_string(t_array.size()) + " times and " +
+                          std::to_string(rows.rows()) + " rows");
+  }
+  if (rows.cols() != 2 * (M + N)) {
+    throw py::value_error(
+        "history: the states must have 2(M + N) = " + std::to_string(2 * (M + N)) +
+        " columns [p_1; ...; p_M; s_1; ...; s_N], got " + std::to_string(rows.cols()));
+  }
+  std::vector<double> t(t_array.data(), t_array.data() + t_array.size());
+  std::vector<Eigen::VectorXd> x;
+  for (Eigen::Index k = 0; k < rows.rows(); ++k) x.push_back(rows.row(k).transpose());
+  const double t0 = at.value_or(t.empty() ? 0.0 : t.back());
+  options.history = SampledDelayHistory(t, x, t0, reach);  // std::invalid_argument: ValueError
+  options.history_t0 = t0;
+  OdeVector start;
+  options.history.value(0.0, start);
+  run_scenario.initial = GameState::Unflatten(
+      Eigen::Map<const Eigen::VectorXd>(start.data(), static_cast<Eigen::Index>(start.size())),
+      M,
+      N);
+}
+
 py::dict PySimulate(const Scenario& scenario,
                     const std::optional<Array>& P,
                     const std::optional<Array>& S,
-                    bool detect_cycles) {
+                    bool detect_cycles,
+                    const std::optional<Array>& history_t,
+                    const std::optional<Eigen::MatrixXd>& history_x,
+                    const std::optional<std::string>& history_path,
+                    std::optional<double> at) {
   Scenario run_scenario = scenario;
   run_scenario.initial = StateOf(scenario, P, S);
-  SimulationOptions options = scenario.simulation;
+  if (history_path || history_t) {
+    UseHistory(scenario, history_t, history_x, history_path, at, run_scenario);
+    // The game must be defined at the start (as for P, S).
+    EvaluateGame(run_scenario.params, run_scenario.initial);
+  }
+  SimulationOptions options = run_scenario.simulation;
   options.detect_cycles = detect_cycles;
   options.progress = false;
   bool interrupted = false;
@@ -1040,11 +1109,17 @@ PYBIND11_MODULE(_covgame, m) {
         py::arg("P") = py::none(),
         py::arg("S") = py::none(),
         py::arg("detect_cycles") = true,
+        py::arg("history_t") = py::none(),
+        py::arg("history_x") = py::none(),
+        py::arg("history_path") = py::none(),
+        py::arg("at") = py::none(),
         "Integrates the dynamics x' = f(x) (eqs. up, us; eq. 2d) by Dormand-Prince 5(4), or, "
         "with the scenario's delays tau_p, tau_s > 0, the delayed game (docs/derivations.md, "
         "'Delayed information') by the method of steps; arrays t, P, S, H, lyapunov_ratio "
         "(eq. gammac, corrected), status, cycle and summary_json (summary.json). Releases the "
-        "GIL; Ctrl-C raises KeyboardInterrupt.");
+        "GIL; Ctrl-C raises KeyboardInterrupt. With history_t, history_x (flat states as rows) "
+        "or history_path (a run's output), the delayed run continues from that initial "
+        "history at time `at` (dynamics/sampled_history.h).");
   m.def("analyze",
         &PyAnalyze,
         py::arg("scenario"),

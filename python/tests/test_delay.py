@@ -272,3 +272,63 @@ def test_ctrl_c_interrupts_the_equilibrium_phase(call):
     # The timer thread ran on time: the equilibrium phase does not hold the GIL.
     assert fired and fired[0] - started < 0.2 + 0.3
     assert covgame.evaluate(sc)["H"] > 0
+
+
+def test_simulate_continues_from_a_history(tmp_path):
+    # A delayed run to 6 at once, against a run to 3 continued for 3 more from
+    # its samples (every 0.1; the interpolant's bound h^3 M3 / 12 +
+    # h^4 M4 / 384 with M3 ~ 3.2, M4 ~ 2.4 is 2.7e-4) and from its run
+    # directory through the CLI (path.csv, closer): the same final states,
+    # and the library's answer equals the CLI's for the same history file.
+    sets = {"agents.delay": 0.5, "adversaries.delay": 0.3, "simulation.rtol": 1e-10,
+            "simulation.atol": 1e-10, "simulation.output_dt": 0.1}
+    sc = covgame.load_scenario(PAPER_3V3).with_({**sets, "simulation.t_end": 3.0})
+    straight = covgame.simulate(
+        sc.with_({"simulation.t_end": 6.0}), detect_cycles=False)
+    first = covgame.simulate(sc, detect_cycles=False)
+    K = first["t"].shape[0]
+    states = np.concatenate([first["P"].reshape(K, -1), first["S"].reshape(K, -1)], axis=1)
+    continued = covgame.simulate(sc, detect_cycles=False, history=(first["t"], states))
+    same = covgame.simulate(sc, detect_cycles=False, history=first)
+    assert np.array_equal(continued["P"], same["P"])
+    # The run starts at the history's last state, exactly.
+    assert np.array_equal(continued["P"][0], first["P"][-1])
+    assert np.array_equal(continued["S"][0], first["S"][-1])
+    gap = max(np.abs(continued["P"][-1] - straight["P"][-1]).max(),
+              np.abs(continued["S"][-1] - straight["S"][-1]).max())
+    assert gap < 2.7e-4
+    assert gap > 0.0
+    # From a run directory: as `covgame simulate --history DIR`.
+    run = tmp_path / "first"
+    cli("simulate", str(PAPER_3V3), "--out", str(run), "-q", "--no-detect-cycles",
+        *[a for k, v in {**sets, "simulation.t_end": 3.0}.items() for a in ("--set", f"{k}={v}")])
+    cli("simulate", str(PAPER_3V3), "--out", str(tmp_path / "cont"), "-q", "--no-detect-cycles",
+        "--history", str(run),
+        *[a for k, v in {**sets, "simulation.t_end": 3.0}.items() for a in ("--set", f"{k}={v}")])
+    from_dir = covgame.simulate(sc, detect_cycles=False, history=run)
+    assert from_dir["summary_json"].strip() == (tmp_path / "cont" / "summary.json").read_text().strip()
+    assert np.abs(from_dir["P"][-1] - straight["P"][-1]).max() < 1e-5
+    # --at: start at t = 2 of the first run.
+    later = covgame.simulate(sc.with_({"simulation.t_end": 1.0}), detect_cycles=False,
+                             history=first, at=2.0)
+    assert np.abs(later["P"][-1] - first["P"][-1]).max() < 1e-4
+
+
+def test_simulate_refuses_bad_histories():
+    sc = covgame.load_scenario(PAPER_3V3).with_(
+        {"agents.delay": 0.5, "simulation.t_end": 1.0})
+    first = covgame.simulate(sc, detect_cycles=False)
+    with pytest.raises(ValueError, match="needs"):
+        covgame.simulate(sc, history=first, at=0.2)
+    K = first["t"].shape[0]
+    states = np.concatenate([first["P"].reshape(K, -1), first["S"].reshape(K, -1)], axis=1)
+    with pytest.raises(ValueError, match="12 columns"):
+        covgame.simulate(sc, history=(first["t"], states[:, :10]))
+    bad = states.copy()
+    bad[1, 3] = np.nan
+    with pytest.raises(ValueError, match="not finite"):
+        covgame.simulate(sc, history=(first["t"], bad))
+    with pytest.raises(ValueError, match="history and P, S"):
+        covgame.simulate(sc, P=first["P"][0], history=first)
+    with pytest.raises(ValueError, match="run directory|cannot open"):
+        covgame.simulate(sc, history="/nonexistent/run")
