@@ -140,7 +140,7 @@ TEST(SampledDelayHistory, DelayedRunConvergesWithinTheHistoryBound) {
   // |e| <= 2 max |phi - cos| on [0, 2]: the bound of ThirdOrderWithinTheBound,
   // doubled. It is not sharp: e integrates phi - cos, and the slopes' h^3
   // terms cancel in pairs (a node's slope error enters its two pieces with
-  // weights of integral h / 12 and -h / 12), so the run's error is fourth
+  // weights of integral h^2 / 12 and -h^2 / 12), so the run's error is fourth
   // order. Measured 7.6e-6, 4.9e-7, 3.1e-8 for h = 1/8, 1/16, 1/32
   // (ratios 15.6, 15.8); the integrator's own error (tol 1e-12) is far below.
   std::vector<double> errors;
