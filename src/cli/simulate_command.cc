@@ -202,8 +202,8 @@ void AddSimulateCommand(CLI::App& app) {
           arguments->history,
           "Continue an earlier run: start at its time --at T (default its last) from its state "
           "there, with its past as the initial history of the delays (a run directory, whose "
-          "path.csv is used when it has points, else its trajectory.csv; or one of those "
-          "files). The file must reach back max(agents.delay, adversaries.delay) from T; the "
+          "path.csv is used when it has two points or more, else its trajectory.csv; or one of "
+          "those files). The file must reach back max(agents.delay, adversaries.delay) from T; the "
           "new run's t = 0 is the file's T. Without delays only the state at T is used")
       ->type_name("FILE");
   command

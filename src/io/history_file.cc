@@ -1,6 +1,7 @@
 #include "covgame/io/history_file.h"
 
 #include <Eigen/Core>
+#include <fstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -14,19 +15,18 @@ namespace {
 namespace fs = std::filesystem;
 
 // The file of `path` to read: itself, or a run directory's path.csv when it
-// has two rows or more, else its trajectory.csv.
+// has two rows or more (a run without a drawn path writes only its header),
+// else its trajectory.csv. A malformed path.csv is reported, not skipped.
 fs::path HistoryCsv(const fs::path& path) {
   std::error_code error;
   if (!fs::is_directory(path, error)) return path;
   const fs::path drawn = path / "path.csv";
-  if (fs::exists(drawn, error)) {
-    try {
-      if (LoadTrajectoryRows(drawn).t.size() >= 2) return drawn;
-    } catch (const RunDirError&) {
-      // An empty path.csv (a run without a drawn path): the samples then.
-    }
+  std::ifstream in(drawn);
+  int lines = 0;
+  for (std::string line; lines < 3 && std::getline(in, line);) {
+    if (!line.empty() && line != "\r") ++lines;
   }
-  return path / "trajectory.csv";
+  return lines >= 3 ? drawn : path / "trajectory.csv";
 }
 
 }  // namespace

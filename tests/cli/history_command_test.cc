@@ -187,6 +187,15 @@ TEST_F(HistoryCommandTest, AtPicksTheStartTime) {
   EXPECT_EQ(ReadJson(later / "summary.json")["scenario"]["simulation"]["history"]["t0"], 2.0);
 }
 
+TEST_F(HistoryCommandTest, RunWithoutAPathGivesItsSamples) {
+  // path_tolerance 0: path.csv has only its header, so the directory's
+  // history is its trajectory.csv.
+  const fs::path first = Simulate("first", "--set simulation.path_tolerance=0");
+  const fs::path next = Simulate("next", "--history '" + first.string() + "'");
+  const json history = ReadJson(next / "summary.json")["scenario"]["simulation"]["history"];
+  EXPECT_EQ(fs::path(history["file"].get<std::string>()).filename(), "trajectory.csv");
+}
+
 TEST_F(HistoryCommandTest, WithoutDelaysOnlyTheStateIsUsedWithAWarning) {
   const fs::path first = Simulate("first");
   const RunResult r = Run(SimulateArgs(
