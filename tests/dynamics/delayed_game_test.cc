@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -158,6 +159,36 @@ TEST(DelayedGame, ContinuingFromASampledHistoryAgreesWithTheStraightRun) {
     differences.push_back(difference);
   }
   EXPECT_GT(differences[0] / differences[1], 6.0);
+}
+
+TEST(DelayedGame, ConstantHistoryIsTheDefaultBitForBit) {
+  // options.history = the constant start state with no breaks: the same
+  // steps and samples as no history at all.
+  Scenario scenario = Paper3v3();
+  SimulationOptions options = scenario.simulation;
+  options.tau_p = 0.5;
+  options.tau_s = 0.3;
+  options.t_end = 5.0;
+  options.output_dt = 0.25;
+  const SimulationResult plain = Simulate(scenario.params, scenario.initial, options);
+  const Eigen::VectorXd x0 = scenario.initial.Flatten();
+  options.history.value = [x0](double, OdeVector& x) {
+    x.assign(x0.data(), x0.data() + x0.size());
+  };
+  const SimulationResult given = Simulate(scenario.params, scenario.initial, options);
+  EXPECT_EQ(given.steps_accepted, plain.steps_accepted);
+  ASSERT_EQ(given.samples.size(), plain.samples.size());
+  for (std::size_t k = 0; k < given.samples.size(); ++k) {
+    EXPECT_EQ(given.samples[k].x, plain.samples[k].x) << k;
+  }
+  // A start state other than the history's value at 0 is refused, with or
+  // without delays.
+  GameState moved = scenario.initial;
+  moved.p[0].x() += 1.0;
+  EXPECT_THROW(Simulate(scenario.params, moved, options), std::invalid_argument);
+  options.tau_p = options.tau_s = 0.0;
+  EXPECT_THROW(Simulate(scenario.params, moved, options), std::invalid_argument);
+  EXPECT_NO_THROW(Simulate(scenario.params, scenario.initial, options));
 }
 
 }  // namespace
