@@ -27,6 +27,7 @@
 #include "covgame/dynamics/ode_integrator.h"
 #include "covgame/game/game.h"
 #include "covgame/game/reduced_game.h"
+#include "covgame/integrals/anisotropic_gaussian.h"
 #include "covgame/io/scenario.h"
 #include "covgame/io/scenario_writer.h"
 
@@ -75,6 +76,13 @@ val Matrix2(const Eigen::Matrix2d& m) {
   out.call<void>("push", Point(Vec2(m(0, 0), m(0, 1))));
   out.call<void>("push", Point(Vec2(m(1, 0), m(1, 1))));
   return out;
+}
+
+// Sigma_j of adversary j: GameParameters::covariance, or sigma_j^2 I.
+Eigen::Matrix2d Covariance(const GameParameters& params, int j) {
+  if (!params.covariance.empty()) return params.covariance[static_cast<size_t>(j)];
+  const double sigma = params.sigma[static_cast<size_t>(j)];
+  return sigma * sigma * Eigen::Matrix2d::Identity();
 }
 
 val Error(const std::string& message) {
@@ -179,13 +187,18 @@ class Playground {
       source_ = source;
       t_ = 0.0;
       integrator_.reset();
+      step_chunk_ms_ = 0.0;
       return Ok();
     });
   }
 
   bool loaded() const { return scenario_.has_value(); }
 
-  // {t, domain, p, s, k_p, k_s, sigma, simulation: {...}}.
+  // {t, source, domain, p, s, k_p, k_s, sigma, anisotropic, covariance,
+  // simulation: {...}}. covariance: each adversary's Sigma_j as
+  // [[a, b], [b, c]], sigma_j^2 I for an isotropic scenario (anisotropic
+  // false); sigma: sigma_j, or with full covariances their display scale
+  // (det Sigma_j)^{1/4} (GameParameters::covariance).
   val State() const {
     return Guard([&] {
       RequireLoaded();
@@ -198,6 +211,12 @@ class Playground {
       out.set("k_p", scenario_->params.k_p);
       out.set("k_s", scenario_->params.k_s);
       out.set("sigma", NumberArray(scenario_->params.sigma));
+      out.set("anisotropic", !scenario_->params.covariance.empty());
+      val covariance = Array();
+      for (int j = 0; j < scenario_->initial.N(); ++j) {
+        covariance.call<void>("push", Matrix2(Covariance(scenario_->params, j)));
+      }
+      out.set("covariance", covariance);
       val simulation = val::object();
       simulation.set("t_end", scenario_->simulation.t_end);
       simulation.set("output_dt", scenario_->simulation.output_dt);
@@ -256,7 +275,7 @@ class Playground {
       return Commit(scenario_->params, std::move(state));
     });
   }
-  // The new adversary gets the last adversary's sigma.
+  // The new adversary gets the last adversary's sigma (and covariance).
   val AddAdversary(double x, double y) {
     return Guard([&] {
       RequireLoaded();
@@ -264,6 +283,7 @@ class Playground {
       GameParameters params = scenario_->params;
       state.s.push_back(Vec2(x, y));
       params.sigma.push_back(params.sigma.back());
+      if (!params.covariance.empty()) params.covariance.push_back(params.covariance.back());
       return Commit(std::move(params), std::move(state));
     });
   }
@@ -275,12 +295,13 @@ class Playground {
       if (state.N() == 1) throw std::invalid_argument("the game needs at least one adversary");
       state.s.erase(state.s.begin() + j);
       params.sigma.erase(params.sigma.begin() + j);
+      if (!params.covariance.empty()) params.covariance.erase(params.covariance.begin() + j);
       return Commit(std::move(params), std::move(state));
     });
   }
   // Replaces both teams at once: p and s are lists of [x, y]; sigma keeps
   // its per-adversary values when N is unchanged, else every adversary gets
-  // the first adversary's sigma.
+  // the first adversary's sigma (and covariance).
   val SetPositions(const val& p, const val& s) {
     return Guard([&] {
       RequireLoaded();
@@ -290,6 +311,9 @@ class Playground {
       GameParameters params = scenario_->params;
       if (state.N() != scenario_->initial.N()) {
         params.sigma.assign(state.s.size(), params.sigma.front());
+        if (!params.covariance.empty()) {
+          params.covariance.assign(state.s.size(), params.covariance.front());
+        }
       }
       return Commit(std::move(params), std::move(state));
     });
@@ -303,12 +327,22 @@ class Playground {
       return Commit(std::move(params), scenario_->initial);
     });
   }
-  // One sigma for every adversary.
+  // One sigma for every adversary. With full covariances, each Sigma_j is
+  // scaled to sqrt(det Sigma_j) = sigma^2, keeping its shape and
+  // orientation: the display scale (det Sigma_j)^{1/4} becomes sigma, the
+  // 1-sigma ellipse has the area of the disc of radius sigma, and an
+  // isotropic Sigma_j becomes sigma^2 I.
   val SetSigma(double sigma) {
     return Guard([&] {
       RequireLoaded();
+      if (!(sigma > 0.0) || !std::isfinite(sigma)) {
+        throw std::invalid_argument("setSigma: sigma must be a positive number");
+      }
       GameParameters params = scenario_->params;
-      params.sigma.assign(params.sigma.size(), sigma);
+      params.sigma.assign(scenario_->initial.N(), sigma);
+      for (Eigen::Matrix2d& matrix : params.covariance) {
+        matrix *= sigma * sigma / GaussianCovariance::FromMatrix(matrix).det_chol;
+      }
       return Commit(std::move(params), scenario_->initial);
     });
   }
@@ -318,20 +352,39 @@ class Playground {
   // (OdeSliceIntegrator) under the scenario's rtol, atol and converge_tol.
   // The integrator persists between slices (step size, FSAL derivative,
   // stability cap), so consecutive slices take the steps of one
-  // uninterrupted run; an edit (Commit, Load) starts a new one. Returns
-  // {status, reason, t, steps, field_evaluations, samples}; status
+  // uninterrupted run; an edit (Commit, Load) starts a new one.
+  //
+  // budget_ms > 0 bounds the slice's wall time: the slice advances in
+  // chunks of half the last step's size (cut at the sample times), so that
+  // about every other chunk takes a step and the others are dense output of
+  // the step taken, and ends after the chunk past which one more, at the
+  // cost of the last chunk that took a step, would exceed budget_ms; it
+  // always takes at least one chunk. A chunk's end is a slice end of the same run (dense output),
+  // so the steps are those of one run whatever the budget. budget_ms = 0: no bound, the slice
+  // reaches t + dt.
+  //
+  // Returns {status, reason, t, steps, field_evaluations, samples}; status
   // "converged" (||f||_inf < converge_tol; the state stays), "t_end" (the
-  // slice is done) or "failed" (the state is the last valid one, e.g. before
-  // an agent left the domain). samples: the dense-output states inside the
-  // slice, every min(dt, output_dt) before its end, each {t, H,
-  // lyapunov_ratio, p, s} (EvaluateGame there), so that H(t) and the trails
-  // do not depend on the slice length.
-  val Step(double dt) {
+  // slice reached t + dt), "budget" (the budget ended it at t < t + dt) or
+  // "failed" (the state is the last valid one, e.g. before an agent left the
+  // domain). samples: the states at t + k min(dt, output_dt), k = 1, 2, ...,
+  // before the slice's end, each {t, H, lyapunov_ratio, p, s} (EvaluateGame
+  // there), so that H(t) and the trails do not depend on the slice length.
+  val Step(double dt, double budget_ms) {
     return Guard([&] {
       RequireLoaded();
       if (!(dt > 0.0) || !std::isfinite(dt)) {
         throw std::invalid_argument("step: the time slice must be a positive number");
       }
+      if (!(budget_ms >= 0.0) || std::isnan(budget_ms)) {
+        throw std::invalid_argument(
+            "step: the time budget must be 0 (none) or a positive number of ms");
+      }
+      const auto started = std::chrono::steady_clock::now();
+      const auto elapsed_ms = [&] {
+        return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started)
+            .count();
+      };
       const int M = scenario_->initial.M();
       const int N = scenario_->initial.N();
       if (!integrator_) {
@@ -350,12 +403,51 @@ class Playground {
         integrator_ = std::make_unique<OdeSliceIntegrator>(
             field, t_, OdeVector(x0.data(), x0.data() + x0.size()), options);
       }
+      const double t_start = t_;
+      const double t_target = t_start + dt;
+      const double output_dt = std::min(dt, scenario_->simulation.output_dt);
+      // The sample times t_start + k output_dt below the slice's end.
       std::vector<std::pair<double, OdeVector>> dense;
-      const OdeSampleObserver on_sample = [&](double t, const OdeVector& x) {
-        dense.emplace_back(t, x);
-      };
-      const OdeSummary summary =
-          integrator_->Advance(t_ + dt, std::min(dt, scenario_->simulation.output_dt), on_sample);
+      OdeSummary summary;
+      if (budget_ms == 0.0) {
+        const OdeSampleObserver on_sample = [&](double t, const OdeVector& x) {
+          dense.emplace_back(t, x);
+        };
+        summary = integrator_->Advance(t_target, output_dt, on_sample);
+      } else {
+        summary.status = OdeStatus::kTEnd;
+        summary.t_final = t_start;
+        long k = 1;  // the next sample time is t_start + k output_dt
+        while (true) {
+          const double t_now = integrator_->t();
+          const double t_sample = t_start + static_cast<double>(k) * output_dt;
+          const double h = integrator_->step_size();
+          double t_next = std::min(t_target, t_sample);
+          // Before the first step, chunks of output_dt.
+          const double t_half = t_now + 0.5 * h;
+          if (h > 0.0 && t_half < t_next && t_half > t_now) t_next = t_half;
+          const double chunk_started = elapsed_ms();
+          const OdeSummary chunk =
+              integrator_->Advance(t_next, t_next - t_now, OdeSampleObserver());
+          summary.status = chunk.status;
+          summary.reason = chunk.reason;
+          summary.t_final = chunk.t_final;
+          summary.x_final = chunk.x_final;
+          summary.field_evaluations += chunk.field_evaluations;
+          summary.steps_accepted += chunk.steps_accepted;
+          if (chunk.status != OdeStatus::kTEnd || t_next >= t_target) break;
+          if (t_next == t_sample) {
+            dense.emplace_back(t_next, chunk.x_final);
+            ++k;
+          }
+          const double now = elapsed_ms();
+          if (chunk.steps_accepted > 0) step_chunk_ms_ = now - chunk_started;
+          if (now + step_chunk_ms_ > budget_ms) {
+            summary.status = OdeStatus::kInterrupted;
+            break;
+          }
+        }
+      }
       // The slice's end is evaluated by the caller's next evaluate(), so the
       // samples stop before it. A dense-output state where the game is not
       // defined (between two valid steps, an agent just outside the domain)
@@ -383,7 +475,9 @@ class Playground {
       scenario_->initial = GameState::Unflatten(
           Eigen::Map<const Eigen::VectorXd>(summary.x_final.data(), summary.x_final.size()), M, N);
       val out = val::object();
-      out.set("status", std::string(ToString(summary.status)));
+      out.set("status",
+              summary.status == OdeStatus::kInterrupted ? std::string("budget")
+                                                        : std::string(ToString(summary.status)));
       out.set("reason", summary.reason);
       out.set("t", t_);
       out.set("steps", static_cast<double>(summary.steps_accepted));
@@ -502,6 +596,7 @@ class Playground {
   std::string source_;
   double t_ = 0.0;
   std::unique_ptr<OdeSliceIntegrator> integrator_;  // empty until a slice, and after an edit
+  double step_chunk_ms_ = 0.0;  // wall time of the last budgeted chunk that took a step
 };
 
 // The reduced 1-D game's closed forms at the midpoint (AnalyzeReducedGame).

@@ -47,13 +47,16 @@ function covgameWorkerMain(scope, createCovgame) {
     removeAdversary: (a) => edit(game.removeAdversary(a.index)),
     setGains: (a) => edit(game.setGains(a.k_p, a.k_s)),
     setSigma: (a) => edit(game.setSigma(a.sigma)),
-    // One time slice of the dynamics, then the game at the new state.
+    // One time slice of the dynamics (within budget_ms of compute when
+    // given), then the game at the new state.
     step: (a) => {
       const started = performance.now();
-      const step = unwrap(game.step(a.dt));
+      const step = unwrap(game.step(a.dt, a.budget_ms || 0));
+      const stepped = performance.now();
       const result = snapshot();
       result.step = step;
       result.compute_ms = performance.now() - started;
+      result.step_ms = stepped - started;
       return result;
     },
     analyze: (a) => {
@@ -67,12 +70,17 @@ function covgameWorkerMain(scope, createCovgame) {
     reduced: (a) => unwrap(engine.reducedMidpoint(a.a, a.b, a.sigma, a.k_p, a.k_s)),
   };
 
+  // Wall clock shared with the page: the worker's and the page's
+  // performance.now() start at different origins.
+  const clock = () => performance.timeOrigin + performance.now();
   scope.onmessage = async (event) => {
     const { id, op, args } = event.data;
+    const received = clock();
     try {
       await ready;
       if (!Object.prototype.hasOwnProperty.call(ops, op)) throw new Error(`unknown operation ${op}`);
-      scope.postMessage({ id, result: ops[op](args || {}) });
+      const result = ops[op](args || {});
+      scope.postMessage({ id, result, received, posted: clock() });
     } catch (error) {
       scope.postMessage({ id, error: String(error && error.message ? error.message : error) });
     }

@@ -18,6 +18,14 @@
 //     row t = 10 of `covgame simulate --set simulation.t_end=20` (the same
 //     steps, dense output there) to 1e-10; a slice costs no restart: ten
 //     slices evaluate the field as often as one;
+//   - a wall-time budget (step(dt, budget_ms)) ends slices early on the same
+//     run: budgeted slices to t = 10 take the accepted steps and field
+//     evaluations of one step(10) and reach its state to rounding, with
+//     samples on each slice's output_dt grid;
+//   - anisotropic_3v3.toml: state() carries each Sigma_j (sigma^2 I for an
+//     isotropic scenario), setSigma scales every Sigma_j to
+//     (det Sigma_j)^(1/4) = sigma, and `covgame eval` of the export
+//     reproduces the engine's H;
 //   - the 1-D closed forms equal `covgame reduced`;
 //   - bad input (TOML syntax, an agent moved outside the domain, a zero
 //     gain) gives {error} with a message naming the key, and leaves the
@@ -137,7 +145,7 @@ try {
     ok(game.setGains(1.7, 0.9), "setGains");
     ok(game.setSigma(33.3), "setSigma");
     ok(game.addAgent(120.0, 120.0), "addAgent");
-    ok(game.step(3.0), "step");
+    ok(game.step(3.0, 0), "step");
     const mine = ok(game.evaluate(), "evaluate after edits");
     const toml = ok(game.exportToml("exported by the engine test"), "exportToml").toml;
     const file = path.join(scratch, "exported.toml");
@@ -158,7 +166,7 @@ try {
     const coincident = game.moveAgent(0, ...ok(game.state(), "state").p[1]);
     check(coincident && typeof coincident.error === "string" && coincident.error.includes("coincides"),
           `an agent moved onto another: expected an error, got ${JSON.stringify(coincident)}`);
-    const badSlice = game.step(-1);
+    const badSlice = game.step(-1, 0);
     check(badSlice && typeof badSlice.error === "string", `step(-1): expected an error, got ${JSON.stringify(badSlice)}`);
     check(JSON.stringify(ok(game.state(), "state")) === before, "a rejected edit changed the state");
     const syntax = game.load("[domain\nvertices = 1", "broken.toml");
@@ -183,12 +191,12 @@ try {
     ok(whole.load(text, "paper_3v3_gamma1.toml"), "load");
     let steps = 0, evaluations = 0;
     for (let k = 1; k <= 10; k++) {
-      const slice = ok(sliced.step(1.0), "step");
+      const slice = ok(sliced.step(1.0, 0), "step");
       check(slice.status === "t_end" && slice.t === k, `step(1) number ${k}: status ${slice.status}, t ${slice.t}`);
       steps += slice.steps;
       evaluations += slice.field_evaluations;
     }
-    const one = ok(whole.step(10.0), "step");
+    const one = ok(whole.step(10.0, 0), "step");
     check(one.status === "t_end" && one.t === 10, `step(10): status ${one.status}, t ${one.t}`);
     check(steps === one.steps && evaluations === one.field_evaluations,
           `ten step(1): ${steps} accepted steps and ${evaluations} field evaluations, one step(10): ${one.steps} and ${one.field_evaluations}`);
@@ -207,6 +215,79 @@ try {
     }
     sliced.delete();
     whole.delete();
+  }
+
+  // ---- a wall-time budget ends a slice early, on the same run ----
+  // Budgeted slices (budget_ms > 0; a budget of 1 ns ends every slice after
+  // its first chunk, half a step) from t = 0 until t = 10 against one
+  // step(10): the same accepted steps and field evaluations, the same state
+  // to rounding, every slice but the last "budget", and the samples on each
+  // slice's grid t0 + k output_dt.
+  {
+    const text = readFileSync(example("paper_3v3_gamma1.toml"), "utf8");
+    const budgeted = new engine.Playground(), whole = new engine.Playground();
+    ok(budgeted.load(text, "paper_3v3_gamma1.toml"), "load");
+    ok(whole.load(text, "paper_3v3_gamma1.toml"), "load");
+    const outputDt = ok(whole.state(), "state").simulation.output_dt;
+    let t = 0, steps = 0, evaluations = 0, slices = 0, free = 0, offGrid = [], statuses = [];
+    while (t < 10 && slices < 10000) {
+      const slice = ok(budgeted.step(10 - t, 1e-6), "step");
+      statuses.push(slice.status);
+      for (const q of slice.samples) {
+        const k = (q.t - t) / outputDt;
+        if (!(q.t > t && q.t < slice.t) || Math.abs(k - Math.round(k)) > 1e-9) offGrid.push([t, q.t, slice.t]);
+      }
+      t = slice.t;
+      steps += slice.steps;
+      evaluations += slice.field_evaluations;
+      if (slice.field_evaluations === 0) free++;
+      slices++;
+    }
+    const one = ok(whole.step(10.0, 0), "step");
+    check(t === 10 && statuses.slice(0, -1).every((st) => st === "budget") && statuses[statuses.length - 1] === "t_end",
+          `budgeted slices: ended at t = ${t} after ${slices} slices, statuses ${[...new Set(statuses)]}`);
+    // Half-step chunks: more slices than steps, some served by the dense
+    // output of the step before (no field evaluation).
+    check(slices > one.steps && free > 0, `budgeted slices: ${slices} slices (${free} without a field evaluation) for ${one.steps} steps`);
+    check(steps === one.steps && evaluations === one.field_evaluations,
+          `budgeted slices: ${steps} accepted steps and ${evaluations} field evaluations, one step(10): ${one.steps} and ${one.field_evaluations}`);
+    check(offGrid.length === 0, `budgeted slices: samples off the slice's output_dt grid: ${JSON.stringify(offGrid.slice(0, 3))}`);
+    const state = ok(budgeted.state(), "state"), stateOne = ok(whole.state(), "state");
+    state.p.forEach((q, i) => closePoints(q, stateOne.p[i], kEvalTolerance, `budgeted slices vs step(10): agent ${i}`));
+    state.s.forEach((q, j) => closePoints(q, stateOne.s[j], kEvalTolerance, `budgeted slices vs step(10): adversary ${j}`));
+    const badBudget = budgeted.step(1, -1);
+    check(badBudget && typeof badBudget.error === "string" && badBudget.error.includes("budget"),
+          `step(1, -1): expected an error naming the budget, got ${JSON.stringify(badBudget)}`);
+    budgeted.delete();
+    whole.delete();
+  }
+
+  // ---- anisotropic adversaries: the state's covariances, sigma scales them ----
+  {
+    const text = readFileSync(example("anisotropic_3v3.toml"), "utf8");
+    const game = new engine.Playground();
+    ok(game.load(text, "anisotropic_3v3.toml"), "load");
+    const before = ok(game.state(), "state");
+    check(before.anisotropic === true && before.covariance.length === 3 &&
+          JSON.stringify(before.covariance[1]) === JSON.stringify([[475.0, 649.5190528383290], [649.5190528383290, 1225.0]]),
+          `anisotropic_3v3.toml: state covariance ${JSON.stringify(before.covariance)}`);
+    ok(game.setSigma(10), "setSigma");
+    const after = ok(game.state(), "state");
+    // Each Sigma_j (sqrt(det) = 400) scaled by 10^2 / 400.
+    after.covariance.forEach((m, j) => {
+      [[0, 0], [0, 1], [1, 1]].forEach(([r, c]) => close(m[r][c], before.covariance[j][r][c] / 4, 1e-14, `setSigma(10) on anisotropic_3v3.toml: Sigma_${j + 1}[${r}][${c}]`));
+      close(after.sigma[j], 10, 1e-14, `setSigma(10) on anisotropic_3v3.toml: the display sigma_${j + 1}`);
+    });
+    const file = path.join(scratch, "anisotropic_sigma10.toml");
+    writeFileSync(file, ok(game.exportToml(""), "exportToml").toml);
+    close(ok(game.evaluate(), "evaluate").H, JSON.parse(cli(["eval", file])).H, kEvalTolerance, "setSigma(10) on anisotropic_3v3.toml: H against covgame eval of the export");
+    const iso = ok(new engine.Playground(), "Playground");
+    ok(iso.load(readFileSync(example("paper_3v3_gamma1.toml"), "utf8"), "paper_3v3_gamma1.toml"), "load");
+    const isoState = ok(iso.state(), "state");
+    check(isoState.anisotropic === false && JSON.stringify(isoState.covariance[0]) === JSON.stringify([[400, 0], [0, 400]]),
+          `paper_3v3_gamma1.toml: state covariance ${JSON.stringify(isoState.covariance)}, expected sigma^2 I`);
+    game.delete();
+    iso.delete();
   }
 
   // ---- the 1-D closed forms ----

@@ -27,10 +27,19 @@
 //     `covgame analyze` to 1e-8;
 //   - Export TOML: `covgame eval` on the exported text reproduces the page's
 //     H to 1e-13;
-//   - the gamma slider changes k_p, and its numeric field follows.
+//   - the gamma slider changes k_p, and its numeric field follows;
+//   - an anisotropic scenario (one adversary, Sigma with standard deviations
+//     30 and 8 rotated by 30 degrees): the state carries Sigma, the drawn
+//     density along the major and minor axes and their mirror images
+//     matches N(q; s, Sigma) (a flipped off-diagonal entry fails), the
+//     sigma field scales Sigma to (det Sigma)^(1/4) = sigma, an added
+//     adversary takes the last covariance, and `covgame eval` on the
+//     exported TOML reproduces the page's H to 1e-13;
+//   - at (100, 10), no slice returns more than one sample per output_dt.
 // Measured and printed (not checked: speed targets are benchmarks): frames
-// per second at 3v3 and at (100, 10), and the time of one 3v3 field
-// evaluation in the worker.
+// per second at 3v3 and at (100, 10) with the (100, 10) slices' round trip
+// broken down (window.covgamePlayground.trace), and the time of one 3v3
+// field evaluation in the worker.
 import { execFileSync } from "node:child_process";
 import { createHash } from "node:crypto";
 import { existsSync, mkdirSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from "node:fs";
@@ -162,22 +171,27 @@ try {
   // ---- drag an adversary, then an agent ----
   const before = await snapshot();
   const hashBefore = await canvasHash();
-  const [sx, sy] = before.state.s[0];
-  const target = [sx + 25, sy + 20];
+  // The adversary farthest from every agent, so that the press picks it
+  // (the run stops near t = 600 at a slice's end, wherever the chase is).
+  const clearance = (q) => Math.min(...before.state.p.map((p) => Math.hypot(p[0] - q[0], p[1] - q[1])));
+  let dragged = 0;
+  before.state.s.forEach((q, j) => { if (clearance(q) > clearance(before.state.s[dragged])) dragged = j; });
+  const [sx, sy] = before.state.s[dragged];
+  const target = [sx + (sx < 75 ? 25 : -25), sy + (sy < 75 ? 20 : -20)];   // towards the middle
   const from = await page.evaluate(([x, y]) => window.covgamePlayground.toClient(x, y), [sx, sy]);
   const to = await page.evaluate(([x, y]) => window.covgamePlayground.toClient(x, y), target);
   await page.mouse.move(from[0], from[1]);
   await page.mouse.down();
   for (let k = 1; k <= 10; k++) await page.mouse.move(from[0] + (to[0] - from[0]) * k / 10, from[1] + (to[1] - from[1]) * k / 10);
   await page.mouse.up();
-  await page.waitForFunction(([x, y]) => {
-    const s = window.covgamePlayground.snapshot.state.s[0];
+  await page.waitForFunction(([j, x, y]) => {
+    const s = window.covgamePlayground.snapshot.state.s[j];
     return Math.hypot(s[0] - x, s[1] - y) < 1.0;
-  }, target, { timeout: 10000 }).catch(() => {});
+  }, [dragged, ...target], { timeout: 10000 }).catch(() => {});
   const afterAdversary = await snapshot();
-  const moved = Math.hypot(afterAdversary.state.s[0][0] - target[0], afterAdversary.state.s[0][1] - target[1]);
+  const moved = Math.hypot(afterAdversary.state.s[dragged][0] - target[0], afterAdversary.state.s[dragged][1] - target[1]);
   // One canvas pixel is 150 / 688 ~ 0.22 domain units.
-  check(moved < 1.0, `dragging adversary 1 to (${target}) left it at (${afterAdversary.state.s[0]})`);
+  check(moved < 1.0, `dragging adversary ${dragged + 1} from (${[sx, sy]}) to (${target}) left it at (${afterAdversary.state.s[dragged]}) (nearest agent ${clearance([sx, sy])} away)`);
   const massChange = Math.max(...afterAdversary.evaluation.agents.map((a, i) => Math.abs(a.mass - before.evaluation.agents[i].mass)));
   check(massChange > 1e-3, `dragging an adversary did not change the cells' masses (largest change ${massChange})`);
   await page.waitForTimeout(100);
@@ -305,6 +319,97 @@ try {
     await shoot(`preset_${preset.replace("paper_", "").replace(".toml", "")}.png`);
   }
 
+  // ---- an anisotropic density: the full Sigma_j drawn, sigma scales it, export ----
+  {
+    // One adversary with standard deviations 30 and 8 along axes rotated by
+    // 30 degrees: Sigma = R diag(30^2, 8^2) R^T, b > 0.
+    const theta = Math.PI / 6, major = 30, minor = 8;
+    const [cs, sn] = [Math.cos(theta), Math.sin(theta)];
+    const sxx = major * major * cs * cs + minor * minor * sn * sn;
+    const sxy = (major * major - minor * minor) * cs * sn;
+    const syy = major * major * sn * sn + minor * minor * cs * cs;
+    const centre = [75, 75];
+    const text = `[domain]\nvertices = [[0.0, 0.0], [150.0, 0.0], [150.0, 150.0], [0.0, 150.0]]\n` +
+      `[agents]\npositions = [[10.0, 140.0], [25.0, 140.0], [140.0, 10.0]]\ngain = 1.0\n` +
+      `[adversaries]\npositions = [${JSON.stringify(centre)}]\ngain = 1.0\ncovariance = [[${sxx}, ${sxy}], [${sxy}, ${syy}]]\n`;
+    const file = path.join(scratch, "anisotropic.toml");
+    writeFileSync(file, text);
+    await page.setInputFiles("#import", file);
+    await page.waitForFunction(() => window.covgamePlayground.snapshot.state.source === "anisotropic.toml", null, { timeout: 20000 });
+    const loaded = await snapshot();
+    const cov = loaded.state.covariance;
+    check(loaded.state.anisotropic === true && cov.length === 1 &&
+          relative(cov[0][0][0], sxx) < 1e-15 && relative(cov[0][0][1], sxy) < 1e-15 && cov[0][1][0] === cov[0][0][1] && relative(cov[0][1][1], syy) < 1e-15,
+          `the state's covariance is ${JSON.stringify(cov)} (anisotropic ${loaded.state.anisotropic}), the file's [[${sxx}, ${sxy}], [${sxy}, ${syy}]]`);
+    // The density alone: cells, trails and centroids off.
+    for (const id of ["#show-cells", "#show-trails", "#show-centroids"]) await page.locator(id).uncheck();
+    await page.waitForTimeout(150);
+    // Probes at distance d from s along directions phi: the drawn colour's
+    // blue channel is 255 - 235 sqrt(u), u = phibar / max phibar (index.html),
+    // so u = ((255 - B) / 235)^2, against exp(-d^2 e^T Sigma^-1 e / 2). The
+    // directions: the major and minor axes (30 and 120 degrees) and their
+    // mirror images (-30 and 60 degrees), where a flipped off-diagonal
+    // entry would put the axes.
+    const det = sxx * syy - sxy * sxy;
+    const probes = [];
+    for (const degrees of [30, 120, -30, 60, 0, 90]) {
+      for (const d of [8, 16, 24]) {
+        const phi = degrees * Math.PI / 180, e = [Math.cos(phi), Math.sin(phi)];
+        const quad = (syy * e[0] * e[0] - 2 * sxy * e[0] * e[1] + sxx * e[1] * e[1]) / det;
+        probes.push({ degrees, d, at: [centre[0] + d * e[0], centre[1] + d * e[1]], expected: Math.exp(-0.5 * d * d * quad) });
+      }
+    }
+    const blue = await page.evaluate((points) => {
+      const map = document.getElementById("map"), rect = map.getBoundingClientRect(), ctx = map.getContext("2d");
+      return points.map(([x, y]) => {
+        const [cx, cy] = window.covgamePlayground.toClient(x, y);
+        const px = Math.round((cx - rect.left) * map.width / rect.width), py = Math.round((cy - rect.top) * map.height / rect.height);
+        return ctx.getImageData(px, py, 1, 1).data[2];
+      });
+    }, probes.map((q) => q.at));
+    // 0.04: the colour's rounding to bytes, the 1.25-unit display grid and
+    // its bilinear smoothing; along the minor axis a mirrored Sigma gives
+    // u off by 0.3 to 0.9.
+    let worstProbe = { error: 0 };
+    probes.forEach((q, k) => {
+      const u = Math.pow((255 - blue[k]) / 235, 2), error = Math.abs(u - q.expected);
+      if (error > worstProbe.error) worstProbe = { error, degrees: q.degrees, d: q.d, u, expected: q.expected };
+    });
+    measured.densityProbe = worstProbe.error;
+    check(worstProbe.error <= 0.04,
+          `anisotropic density: at ${worstProbe.d} from s along ${worstProbe.degrees} degrees the map shows u = ${worstProbe.u}, N(q; s, Sigma) gives ${worstProbe.expected}`);
+    for (const id of ["#show-cells", "#show-trails", "#show-centroids"]) await page.locator(id).check();
+    // The sigma field scales Sigma to (det Sigma)^(1/4) = sigma, shape and
+    // orientation kept.
+    await page.locator("#sigma-num").fill("20");
+    await page.locator("#sigma-num").press("Enter");
+    await page.waitForFunction(() => Math.abs(window.covgamePlayground.snapshot.state.sigma[0] - 20) < 1e-9, null, { timeout: 10000 }).catch(() => {});
+    const scaled = await snapshot();
+    const factor = 400 / (major * minor);
+    const [[a2, b2], [, c2]] = scaled.state.covariance[0];
+    check(scaled.state.anisotropic && relative(Math.pow(a2 * c2 - b2 * b2, 0.25), 20) < 1e-12 &&
+          relative(a2, factor * sxx) < 1e-12 && relative(b2, factor * sxy) < 1e-12 && relative(c2, factor * syy) < 1e-12,
+          `sigma = 20 on Sigma = [[${sxx}, ${sxy}], [${sxy}, ${syy}]] gave ${JSON.stringify(scaled.state.covariance[0])}, expected ${factor} times it`);
+    // A new adversary (Add adversary, then a click) takes the last one's covariance.
+    await page.locator("#mode-add-adversary").click();
+    const addAt = await page.evaluate(() => window.covgamePlayground.toClient(110, 40));
+    await page.mouse.click(addAt[0], addAt[1]);
+    await page.waitForFunction(() => window.covgamePlayground.snapshot.state.s.length === 2, null, { timeout: 10000 }).catch(() => {});
+    await page.locator("#mode-drag").click();
+    await page.locator("#export").click();
+    await page.waitForFunction(() => document.getElementById("toml").value.includes("covariance"), null, { timeout: 10000 }).catch(() => {});
+    const exportedAniso = await page.locator("#toml").inputValue();
+    const anisoFile = path.join(scratch, "anisotropic_exported.toml");
+    writeFileSync(anisoFile, exportedAniso);
+    const anisoCli = JSON.parse(cli(["eval", anisoFile]));
+    const anisoShown = (await snapshot()).evaluation.H;
+    check(exportedAniso.includes("covariance") && relative(anisoShown, anisoCli.H) <= 1e-13,
+          `anisotropic export: covgame eval gives H = ${anisoCli.H}, the page shows ${anisoShown} (covariance exported: ${exportedAniso.includes("covariance")})`);
+    const two = (await snapshot()).state.covariance;
+    check(two.length === 2 && JSON.stringify(two[1]) === JSON.stringify(two[0]), `the added adversary's covariance ${JSON.stringify(two[1])} is not the first's ${JSON.stringify(two[0])}`);
+    await shoot("anisotropic.png");
+  }
+
   // ---- speed: the 3v3 field in the worker, and frames/s at (100, 10) ----
   await choosePreset("paper_3v3_gamma3.toml");
   const timing = await page.evaluate(() => window.covgamePlayground.call("timeField", { calls: 3000 }));
@@ -326,15 +431,35 @@ try {
     for (let k = 0; k < 55; k++) await page.keyboard.press("ArrowLeft");  // back to the default speed
     await page.locator("#play").click();
     await page.waitForFunction(() => window.covgamePlayground.slices >= 5, null, { timeout: 30000 }).catch(() => {});
-    const f0 = await page.evaluate(() => [window.covgamePlayground.frames, window.covgamePlayground.slices, performance.now()]);
+    const counts = () => page.evaluate(() => [window.covgamePlayground.frames, window.covgamePlayground.slices, performance.now(), performance.timeOrigin + performance.now(),
+                                                 window.covgamePlayground.snapshot.state.t]);
+    const f0 = await counts();
     await page.waitForTimeout(2000);
-    const f1 = await page.evaluate(() => [window.covgamePlayground.frames, window.covgamePlayground.slices, performance.now()]);
+    const f1 = await counts();
     measured.fps100v10 = 1000 * (f1[0] - f0[0]) / (f1[2] - f0[2]);
     measured.slices100v10 = 1000 * (f1[1] - f0[1]) / (f1[2] - f0[2]);
-    measured.stepMs100v10 = await page.evaluate(() => { const s = window.covgamePlayground.stepMs.slice(-20); return s.reduce((a, b) => a + b, 0) / s.length; });
-    measured.drawMs100v10 = await page.evaluate(() => { const s = window.covgamePlayground.drawMs.slice(-20); return s.reduce((a, b) => a + b, 0) / s.length; });
+    // The round trips of the slices in the measured window
+    // (window.covgamePlayground.trace, wall-clock marks; index.html).
+    const trace = await page.evaluate(([from, to]) => window.covgamePlayground.trace.filter((q) => q.sent >= from && q.applied <= to), [f0[3], f1[3]]);
+    const drawn = trace.filter((q) => q.drawEnd !== undefined);
     if (await page.evaluate(() => window.covgamePlayground.running)) await page.locator("#play").click();
-    check((f1[1] - f0[1]) > 0, "the (100, 10) game did not advance while running");
+    check((f1[1] - f0[1]) > 0 && trace.length > 0, "the (100, 10) game did not advance while running");
+    const mean = (f) => trace.reduce((sum, q) => sum + f(q), 0) / Math.max(trace.length, 1);
+    measured.stepMs100v10 = mean((q) => q.compute_ms);
+    measured.drawMs100v10 = drawn.reduce((sum, q) => sum + q.drawEnd - q.drawStart, 0) / Math.max(drawn.length, 1);
+    measured.breakdown100v10 = {
+      to_worker: mean((q) => q.received - q.sent), step: mean((q) => q.step_ms), snapshot: mean((q) => q.compute_ms - q.step_ms),
+      to_page: mean((q) => q.arrived - q.posted), apply: mean((q) => q.applied - q.arrived),
+      next_request: trace.length > 1 ? trace.slice(1).reduce((sum, q, k) => sum + q.sent - trace[k].applied, 0) / (trace.length - 1) : NaN,
+      wait_frame: drawn.reduce((sum, q) => sum + q.drawStart - q.applied, 0) / Math.max(drawn.length, 1),
+      draw: measured.drawMs100v10, round_trip: trace.length > 1 ? (trace[trace.length - 1].sent - trace[0].sent) / (trace.length - 1) : NaN,
+      field_evaluations: mean((q) => q.field_evaluations), model_time_per_s: 1000 * (f1[4] - f0[4]) / (f1[2] - f0[2]),
+    };
+    // A slice returns at most one sample per output_dt of the time asked
+    // for (the page draws the trails and H(t) from them).
+    const outputDt = (await snapshot()).state.simulation.output_dt;
+    const oversized = trace.filter((q) => q.samples > Math.ceil(q.dt / outputDt) + 1);
+    check(oversized.length === 0, `(100, 10): ${oversized.length} slices returned more samples than one per output_dt (${JSON.stringify(oversized[0])})`);
     await shoot("large_100v10.png");
   }
 
@@ -351,7 +476,12 @@ const fmt = (v, d = 1) => (typeof v === "number" ? v.toFixed(d) : String(v));
 console.log(`playground_browser_test: measured: 3v3 ${fmt(measured.fps3v3)} frames/s (slice ${fmt(measured.stepMs3v3, 2)} ms, draw ${fmt(measured.drawMs3v3, 2)} ms), ` +
             `(100, 10) ${fmt(measured.fps100v10)} frames/s (${fmt(measured.slices100v10)} slices/s, slice ${fmt(measured.stepMs100v10, 1)} ms, draw ${fmt(measured.drawMs100v10, 1)} ms), ` +
             `3v3 field ${fmt(measured.field3v3Us, 2)} us in the worker, t = 0..600 at the fastest speed in ${fmt(measured.run600Seconds)} s, ` +
-            `Analyze ${fmt(measured.analyzeSeconds, 2)} s; H over t in [450, 600] ${JSON.stringify(measured.hRange)}`);
+            `Analyze ${fmt(measured.analyzeSeconds, 2)} s; H over t in [450, 600] ${JSON.stringify(measured.hRange)}; ` +
+            `anisotropic density probe: largest error ${fmt(measured.densityProbe, 4)}`);
+if (measured.breakdown100v10) {
+  console.log("playground_browser_test: measured: (100, 10) mean per slice, ms: " +
+              Object.entries(measured.breakdown100v10).map(([k, v]) => `${k} ${fmt(v, k === "model_time_per_s" ? 2 : 1)}`).join(", "));
+}
 if (failures.length > 0) {
   for (const failure of failures) console.error(`playground_browser_test: FAIL: ${failure}`);
   process.exit(1);
