@@ -222,7 +222,9 @@ try {
   // its first chunk, half a step) from t = 0 until t = 10 against one
   // step(10): the same accepted steps and field evaluations, the same state
   // to rounding, every slice but the last "budget", and the samples on each
-  // slice's grid t0 + k output_dt.
+  // slice's grid t0 + k output_dt (none here: a one-chunk slice ends at or
+  // before its first sample time); then a budget never reached gives the
+  // samples of an unbudgeted slice.
   {
     const text = readFileSync(example("paper_3v3_gamma1.toml"), "utf8");
     const budgeted = new engine.Playground(), whole = new engine.Playground();
@@ -255,6 +257,22 @@ try {
     const state = ok(budgeted.state(), "state"), stateOne = ok(whole.state(), "state");
     state.p.forEach((q, i) => closePoints(q, stateOne.p[i], kEvalTolerance, `budgeted slices vs step(10): agent ${i}`));
     state.s.forEach((q, j) => closePoints(q, stateOne.s[j], kEvalTolerance, `budgeted slices vs step(10): adversary ${j}`));
+    // A budget never reached: the chunked slice to t = 10 gives the samples
+    // of the one Advance to t = 10 (same times, same H to rounding).
+    const chunked = new engine.Playground(), plain = new engine.Playground();
+    ok(chunked.load(text, "paper_3v3_gamma1.toml"), "load");
+    ok(plain.load(text, "paper_3v3_gamma1.toml"), "load");
+    const long = ok(chunked.step(10.0, 1e9), "step"), short = ok(plain.step(10.0, 0), "step");
+    if (check(long.status === "t_end" && long.samples.length === short.samples.length && short.samples.length === 10 / outputDt - 1,
+              `step(10, 1e9): status ${long.status}, ${long.samples.length} samples; step(10, 0): ${short.samples.length}`)) {
+      long.samples.forEach((q, k) => {
+        check(Math.abs(q.t - short.samples[k].t) <= 1e-12, `step(10, 1e9) sample ${k} at t = ${q.t}, step(10, 0) at ${short.samples[k].t}`);
+        close(q.H, short.samples[k].H, kEvalTolerance, `step(10, 1e9) vs step(10, 0): H of sample ${k}`);
+      });
+    }
+    check(long.field_evaluations === short.field_evaluations, `step(10, 1e9): ${long.field_evaluations} field evaluations, step(10, 0): ${short.field_evaluations}`);
+    chunked.delete();
+    plain.delete();
     const badBudget = budgeted.step(1, -1);
     check(badBudget && typeof badBudget.error === "string" && badBudget.error.includes("budget"),
           `step(1, -1): expected an error naming the budget, got ${JSON.stringify(badBudget)}`);
