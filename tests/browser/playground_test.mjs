@@ -430,8 +430,10 @@ try {
     await page.waitForFunction(() => window.covgamePlayground.snapshot.state.p.length === 100, null, { timeout: 20000 });
     await page.locator("#speed").focus();
     for (let k = 0; k < 55; k++) await page.keyboard.press("ArrowLeft");  // back to the default speed
+    // Five slices of this game first (the count runs from the page's load).
+    const slicesBefore = await page.evaluate(() => window.covgamePlayground.slices);
     await page.locator("#play").click();
-    await page.waitForFunction(() => window.covgamePlayground.slices >= 5, null, { timeout: 30000 }).catch(() => {});
+    await page.waitForFunction((n) => window.covgamePlayground.slices >= n + 5, slicesBefore, { timeout: 30000 }).catch(() => {});
     const counts = () => page.evaluate(() => [window.covgamePlayground.frames, window.covgamePlayground.slices, performance.now(), performance.timeOrigin + performance.now(),
                                                  window.covgamePlayground.snapshot.state.t]);
     const f0 = await counts();
