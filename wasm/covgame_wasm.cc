@@ -355,13 +355,15 @@ class Playground {
   // uninterrupted run; an edit (Commit, Load) starts a new one.
   //
   // budget_ms > 0 bounds the slice's wall time: the slice advances in
-  // chunks of half the last step's size (cut at the sample times), so that
-  // about every other chunk takes a step and the others are dense output of
-  // the step taken, and ends after the chunk past which one more, at the
-  // cost of the last chunk that took a step, would exceed budget_ms; it
-  // always takes at least one chunk. A chunk's end is a slice end of the same run (dense output),
-  // so the steps are those of one run whatever the budget. budget_ms = 0: no bound, the slice
-  // reaches t + dt.
+  // chunks of the last step's size (cut at the sample times) and ends after
+  // the chunk past which one more, at the cost of the last chunk that took a
+  // step, would exceed budget_ms; it always takes at least one chunk. When
+  // a step costs more than budget_ms, the chunks are half the last step, so
+  // that about every other chunk takes a step and the others are dense
+  // output of the step taken (no field evaluation): two states shown per
+  // step. A chunk's end is a slice end of the same run (dense output), so
+  // the steps are those of one run whatever the budget. budget_ms = 0: no
+  // bound, the slice reaches t + dt.
   //
   // Returns {status, reason, t, steps, field_evaluations, samples}; status
   // "converged" (||f||_inf < converge_tol; the state stays), "t_end" (the
@@ -424,8 +426,8 @@ class Playground {
           const double h = integrator_->step_size();
           double t_next = std::min(t_target, t_sample);
           // Before the first step, chunks of output_dt.
-          const double t_half = t_now + 0.5 * h;
-          if (h > 0.0 && t_half < t_next && t_half > t_now) t_next = t_half;
+          const double t_chunk = t_now + (step_chunk_ms_ > budget_ms ? 0.5 : 1.0) * h;
+          if (h > 0.0 && t_chunk < t_next && t_chunk > t_now) t_next = t_chunk;
           const double chunk_started = elapsed_ms();
           const OdeSummary chunk =
               integrator_->Advance(t_next, t_next - t_now, OdeSampleObserver());
