@@ -33,25 +33,9 @@ namespace fs = std::filesystem;
 constexpr double kRoundTrip = 0.0;
 constexpr double kRounding = 1e-9;
 
-struct RunResult {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
-
-std::string ReadFile(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-std::vector<std::string> Lines(const std::string& text) {
-  std::vector<std::string> lines;
-  std::istringstream in(text);
-  for (std::string line; std::getline(in, line);) lines.push_back(line);
-  return lines;
-}
+using RunResult = covgame::testing::CliResult;
+using covgame::testing::Lines;
+using covgame::testing::ReadFile;
 
 std::vector<std::string> SplitCsv(const std::string& line) {
   std::vector<std::string> fields;
@@ -77,20 +61,7 @@ class CliTest : public ::testing::Test {
   void TearDown() override { fs::remove_all(scratch_); }
 
   // Runs `covgame ARGS` through the shell; ARGS must be shell-safe.
-  RunResult Run(const std::string& args) const {
-    const fs::path out = scratch_ / "stdout.txt";
-    const fs::path err = scratch_ / "stderr.txt";
-    const std::string command = std::string("'") + COVGAME_CLI_PATH + "' " + args + " >'" +
-                                out.string() + "' 2>'" + err.string() + "'";
-    const int status = std::system(command.c_str());
-    RunResult result;
-    result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    result.out = ReadFile(out);
-    result.err = ReadFile(err);
-    fs::remove(out);
-    fs::remove(err);
-    return result;
-  }
+  RunResult Run(const std::string& args) const { return covgame::testing::RunCli(args, scratch_); }
 
   fs::path WriteScenario(const std::string& name, const std::string& text) const {
     const fs::path path = scratch_ / name;

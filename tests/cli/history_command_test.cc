@@ -16,30 +16,16 @@
 #include <string>
 #include <vector>
 
+#include "support/run_fixture.h"
+
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-struct RunResult {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
-
-std::string ReadFile(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-std::vector<std::string> Lines(const std::string& text) {
-  std::vector<std::string> lines;
-  std::istringstream in(text);
-  for (std::string line; std::getline(in, line);) lines.push_back(line);
-  return lines;
-}
+using RunResult = covgame::testing::CliResult;
+using covgame::testing::Lines;
+using covgame::testing::ReadFile;
 
 // The paper's 3-vs-3 case at gamma = 3 with both delays, cut short.
 const char* const kScenario = R"(
@@ -74,18 +60,7 @@ class HistoryCommandTest : public ::testing::Test {
   void TearDown() override { fs::remove_all(scratch_); }
 
   // Runs `covgame ARGS` through the shell; ARGS must be shell-safe.
-  RunResult Run(const std::string& args) const {
-    const fs::path out = scratch_ / "stdout.txt";
-    const fs::path err = scratch_ / "stderr.txt";
-    const std::string command = std::string("'") + COVGAME_CLI_PATH + "' " + args + " >'" +
-                                out.string() + "' 2>'" + err.string() + "'";
-    const int status = std::system(command.c_str());
-    RunResult result;
-    result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    result.out = ReadFile(out);
-    result.err = ReadFile(err);
-    return result;
-  }
+  RunResult Run(const std::string& args) const { return covgame::testing::RunCli(args, scratch_); }
 
   fs::path Write(const std::string& name, const std::string& text) const {
     const fs::path path = scratch_ / name;

@@ -32,6 +32,27 @@ const std::string kExamples = std::string(COVGAME_SOURCE_DIR) + "/examples";
 
 using PhaseDirTest = testing::NamedScratchDirTest;
 
+// The data blocks of a gnuplot data file (separated by two blank lines;
+// comments skipped): blocks[b][row][column].
+std::vector<std::vector<std::vector<double>>> GnuplotBlocks(const fs::path& file) {
+  std::istringstream text(ReadFile(file));
+  std::vector<std::vector<std::vector<double>>> blocks(1);
+  int blank = 0;
+  for (std::string line; std::getline(text, line);) {
+    if (line.empty()) {
+      if (++blank == 2 && !blocks.back().empty()) blocks.emplace_back();
+      continue;
+    }
+    blank = 0;
+    if (line[0] == '#') continue;
+    std::istringstream fields(line);
+    std::vector<double> row;
+    for (double v; fields >> v;) row.push_back(v);
+    blocks.back().push_back(row);
+  }
+  return blocks;
+}
+
 // End to end: a 3 x 3 (gamma, sigma) sweep of the 3v3 case with short runs,
 // then `covgame phase`; adversaries.gain comes from the sweep copy.
 TEST_F(PhaseDirTest, PhaseCommandDrawsATinySweep) {
@@ -143,21 +164,7 @@ gamma = [0.2, 0.5, 1.5, 2.5]
 
   // phase_overlay.dat: block 0 (epsilon, gamma_H) from epsilon_c to the end
   // of the plotted epsilon range, block 1 the line epsilon = epsilon_c.
-  std::istringstream overlay(ReadFile(out / "phase_overlay.dat"));
-  std::vector<std::vector<std::array<double, 2>>> blocks(1);
-  int blank = 0;
-  for (std::string line; std::getline(overlay, line);) {
-    if (line.empty()) {
-      if (++blank == 2 && !blocks.back().empty()) blocks.emplace_back();
-      continue;
-    }
-    blank = 0;
-    if (line[0] == '#') continue;
-    std::istringstream fields(line);
-    std::array<double, 2> point{};
-    fields >> point[0] >> point[1];
-    blocks.back().push_back(point);
-  }
+  const auto blocks = GnuplotBlocks(out / "phase_overlay.dat");
   ASSERT_EQ(blocks.size(), 2u);
   ASSERT_EQ(blocks[0].size(), static_cast<std::size_t>(kPhaseOverlaySamples));
   EXPECT_NEAR(blocks[0].front()[0], eps_c, 1e-15);
@@ -259,21 +266,7 @@ agents.delay = [0.0, 0.1, 0.6, 1.0]
 
   // Block 0: gamma tau_0 tau_1 tau_2 (each minus tau_s) from gamma_H to the
   // plot's right edge 5 + 0.5 (half the smallest spacing, 1.5 - 0.5).
-  std::istringstream overlay(ReadFile(out / "phase_overlay.dat"));
-  std::vector<std::vector<std::vector<double>>> blocks(1);
-  int blank = 0;
-  for (std::string line; std::getline(overlay, line);) {
-    if (line.empty()) {
-      if (++blank == 2 && !blocks.back().empty()) blocks.emplace_back();
-      continue;
-    }
-    blank = 0;
-    if (line[0] == '#') continue;
-    std::istringstream fields(line);
-    std::vector<double> row;
-    for (double v; fields >> v;) row.push_back(v);
-    blocks.back().push_back(row);
-  }
+  const auto blocks = GnuplotBlocks(out / "phase_overlay.dat");
   ASSERT_EQ(blocks.size(), 2u);
   ASSERT_EQ(blocks[0].size(), static_cast<std::size_t>(kPhaseOverlaySamples));
   EXPECT_NEAR(blocks[0].front()[0], gamma_h, 1e-8);
