@@ -75,11 +75,11 @@ void RunDelayChart(const DelayChartArguments& arguments) {
   }
   // The scan's grid, and the continuation's: the scan's refined
   // --trace-refine times (so it contains every scan gamma, the seeds).
-  const auto grid = [&](int points) {
+  const double lo = gamma_lo, hi = gamma_hi;  // a lambda cannot capture a structured binding
+  const auto grid = [lo, hi](int points) {
     std::vector<double> gammas;
     for (int k = 0; k < points; ++k) {
-      gammas.push_back(k == points - 1 ? gamma_hi
-                                       : gamma_lo + (gamma_hi - gamma_lo) * k / (points - 1));
+      gammas.push_back(k == points - 1 ? hi : lo + (hi - lo) * k / (points - 1));
     }
     return gammas;
   };
