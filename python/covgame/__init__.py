@@ -539,6 +539,7 @@ def delay_chart(
     tau_points: int = 21,
     P: Any = None,
     S: Any = None,
+    trace_refine: Optional[int] = None,
 ) -> dict:
     """The (gamma, tau) stability chart (as ``covgame delay-chart SCENARIO``).
 
@@ -556,15 +557,34 @@ def delay_chart(
     crossings (per gamma, a list of dicts) and csv: the CLI's
     delay_chart.csv, byte for byte. Releases the GIL throughout; Ctrl-C
     raises KeyboardInterrupt, also while the equilibrium is being found.
+
+    With ``trace_refine`` = r (``--trace-refine``), also ``boundary``: the
+    Hopf boundary continued in (gamma, tau) over the gamma grid refined r
+    times (gamma, critical_tau, omega, branch arrays; branches, the count of
+    branches traced; csv, the CLI's delay_boundary.csv byte for byte).
     """
     g_lo, g_hi = _range("gamma", gamma)
     t_lo, t_hi = _range("tau", tau)
     if int(gamma_points) < 2:
         raise ValueError("gamma_points: give a count >= 2")
     n = int(gamma_points)
-    # The CLI's grid: lo + (hi - lo) k / (n - 1), in that order of operations.
-    gammas = [g_lo + (g_hi - g_lo) * k / (n - 1) for k in range(n)]
-    return _covgame.delay_chart(scenario._core, gammas, t_lo, t_hi, int(tau_points), P, S)
+
+    # The CLI's grids: lo + (hi - lo) k / (n - 1), in that order of operations,
+    # ending exactly at hi; the continuation's grid holds the scan's points.
+    def grid(points: int) -> list:
+        return [g_hi if k == points - 1 else g_lo + (g_hi - g_lo) * k / (points - 1)
+                for k in range(points)]
+
+    gammas = grid(n)
+    trace = None
+    if trace_refine is not None:
+        r = int(trace_refine)
+        if r < 1 or r > 1000:
+            raise ValueError("trace_refine: give a factor in [1, 1000]")
+        trace = grid((n - 1) * r + 1)
+        for k, g in enumerate(gammas):
+            trace[k * r] = g
+    return _covgame.delay_chart(scenario._core, gammas, t_lo, t_hi, int(tau_points), P, S, trace)
 
 
 def reduced_delay(

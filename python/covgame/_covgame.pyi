@@ -101,7 +101,8 @@ def delay_scan(scenario: Scenario, P: Optional[np.ndarray] = ..., S: Optional[np
     """Equilibrium (eq. equilibrium) and its rightmost characteristic roots over tau_p + tau_s."""
 def delay_chart(scenario: Scenario, gammas: Sequence[float], tau_lo: float, tau_hi: float,
                 tau_points: int = ..., P: Optional[np.ndarray] = ...,
-                S: Optional[np.ndarray] = ...) -> dict:
+                S: Optional[np.ndarray] = ...,
+                trace_gammas: Optional[Sequence[float]] = ...) -> dict:
     """The (gamma, tau) chart: the critical total delay of the equilibrium per gamma."""
 def reduced_delay(a: float, b: float, sigma: float, k_p: float, k_s: float, count: int = ...) -> dict:
     """The 1-D game's delayed midpoint in closed form (eqs. mu, mu2, mu4): omega, tau_n, critical delay."""

@@ -823,7 +823,8 @@ py::dict PyDelayChart(const Scenario& scenario,
                       double tau_hi,
                       int tau_points,
                       const std::optional<Array>& P,
-                      const std::optional<Array>& S) {
+                      const std::optional<Array>& S,
+                      const std::optional<std::vector<double>>& trace_gammas) {
   std::optional<GameState> start;
   if (P || S) start = StateOf(scenario, P, S);
   SignalPoll poll;
@@ -831,10 +832,23 @@ py::dict PyDelayChart(const Scenario& scenario,
   DelayScanOptions options;
   options.cancel = [&poll] { return poll(); };
   std::vector<DelayChartColumn> chart;
+  std::optional<DelayBoundary> boundary;
   {
     py::gil_scoped_release release;
-    chart =
-        GameDelayChart(scenario.params, equilibrium, gammas, tau_lo, tau_hi, tau_points, options);
+    if (trace_gammas) {
+      boundary = GameDelayBoundary(scenario.params,
+                                   equilibrium,
+                                   gammas,
+                                   *trace_gammas,
+                                   tau_lo,
+                                   tau_hi,
+                                   tau_points,
+                                   chart,
+                                   options);
+    } else {
+      chart =
+          GameDelayChart(scenario.params, equilibrium, gammas, tau_lo, tau_hi, tau_points, options);
+    }
   }
   if (poll.cancelled()) throw py::error_already_set();
 
@@ -862,6 +876,26 @@ py::dict PyDelayChart(const Scenario& scenario,
   d["omega"] = omega;
   d["crossings"] = crossings;
   d["csv"] = DelayChartCsv(chart);
+  if (boundary) {
+    const auto B = static_cast<py::ssize_t>(boundary->boundary.size());
+    Array b_gamma(B), b_tau(B), b_omega(B);
+    py::array_t<int> b_branch(B);
+    for (py::ssize_t k = 0; k < B; ++k) {
+      const DelayBranchPoint& point = boundary->boundary[static_cast<std::size_t>(k)];
+      b_gamma.mutable_data()[k] = point.gamma;
+      b_tau.mutable_data()[k] = point.tau;
+      b_omega.mutable_data()[k] = point.omega;
+      b_branch.mutable_data()[k] = boundary->boundary_branch[static_cast<std::size_t>(k)];
+    }
+    py::dict traced;
+    traced["gamma"] = b_gamma;
+    traced["critical_tau"] = b_tau;
+    traced["omega"] = b_omega;
+    traced["branch"] = b_branch;
+    traced["branches"] = static_cast<int>(boundary->branches.size());
+    traced["csv"] = DelayBoundaryCsv(*boundary);
+    d["boundary"] = traced;
+  }
   return d;
 }
 
@@ -1276,10 +1310,13 @@ PYBIND11_MODULE(_covgame, m) {
         py::arg("tau_points") = 21,
         py::arg("P") = py::none(),
         py::arg("S") = py::none(),
+        py::arg("trace_gammas") = py::none(),
         "The (gamma, tau) stability chart: for each gamma = k_p / k_s (k_s fixed) the "
         "critical total delay tau_p + tau_s at which the equilibrium (eq. equilibrium) first "
         "loses stability, and the crossing frequency omega; csv is `covgame delay-chart`'s "
-        "delay_chart.csv. Releases the GIL; Ctrl-C raises KeyboardInterrupt.");
+        "delay_chart.csv. With trace_gammas (a grid containing gammas), also the boundary "
+        "continued over it (GameDelayBoundary; boundary.csv is delay_boundary.csv). Releases "
+        "the GIL; Ctrl-C raises KeyboardInterrupt during the scan.");
   m.def("reduced_delay",
         &PyReducedDelay,
         py::arg("a"),

@@ -51,6 +51,32 @@ def test_delay_scan_equals_cli_delay_loci(tmp_path, scan):
     np.testing.assert_array_equal(first[:, 2], scan["roots"][:, 0].real)
 
 
+def test_delay_boundary_equals_cli_csv(tmp_path):
+    # The continued boundary (trace_refine) against `covgame delay-chart
+    # --trace-refine`: delay_boundary.csv byte for byte, and the scan's points
+    # on it. gamma in [1.5, 3.5] holds the corner near 2.83 (two branches).
+    cli("delay-chart", str(PAPER_3V3), "--gamma", "1.5:3.5", "--tau", "0:1.2", "--gamma-points",
+        "3", "--tau-points", "7", "--trace-refine", "4", "--out", str(tmp_path), check=False)
+    chart = covgame.delay_chart(covgame.load_scenario(PAPER_3V3), gamma=(1.5, 3.5), tau=(0.0, 1.2),
+                                gamma_points=3, tau_points=7, trace_refine=4)
+    boundary = chart["boundary"]
+    assert boundary["csv"] == (tmp_path / "delay_boundary.csv").read_text()
+    assert chart["csv"] == (tmp_path / "delay_chart.csv").read_text()
+    assert boundary["gamma"].shape == (9,) and boundary["branches"] == 2
+    assert set(boundary["branch"].tolist()) == {0, 1}
+    # The scan's bisected crossings lie on the continued boundary (1e-10 (1 + tau)
+    # bisection over a crossing speed of order 1).
+    for g, tau in zip(chart["gamma"], chart["critical_tau"]):
+        k = int(np.flatnonzero(boundary["gamma"] == g)[0])
+        assert abs(boundary["critical_tau"][k] - tau) < 1e-8
+    with pytest.raises(ValueError, match="trace_refine"):
+        covgame.delay_chart(covgame.load_scenario(PAPER_3V3), gamma=(1.5, 3.5), tau=(0.0, 1.2),
+                            trace_refine=0)
+    assert "boundary" not in covgame.delay_chart(covgame.load_scenario(PAPER_3V3),
+                                                 gamma=(1.5, 3.5), tau=(0.0, 1.2), gamma_points=2,
+                                                 tau_points=2)
+
+
 @pytest.mark.parametrize("path,gamma,tau", [
     # gamma = 1 < gamma_H ~ 1.146: unstable without delay ("0"); gamma = 1.2:
     # a critical delay ~ 0.05 inside [0, 0.1] (a bisection).
