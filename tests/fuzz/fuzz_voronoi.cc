@@ -156,30 +156,41 @@ void CheckPartition(const ConvexPolygon& domain,
     if (n == 0 && !domain.Contains(sites[i])) continue;
     // A cell narrower than the vertices' rounding everywhere (a site at the
     // tip of a needle-shaped domain, next to sites a few 1e-10 diameters
-    // away) may collapse to fewer than 3 vertices: its exact area is then
-    // below its perimeter times the rounding.
-    if (n < 3) {
+    // away, or a cluster of sites at a needle's tip where the domain is
+    // narrower than one rounding of its coordinates) may collapse to fewer
+    // than 3 vertices, or keep 3 or more whose rounded positions enclose no
+    // area: its exact area is then below its perimeter times the rounding.
+    const double area = n >= 3 ? SignedArea(cell.vertices) : 0.0;
+    if (n < 3 || !(area > 0.0)) {
       const ReferenceCell exact = ExactCell(domain, sites, i);
       FUZZ_CHECK(exact.area <= vertex_tol * exact.perimeter,
-                 name + std::to_string(n) + " vertices, but its exact cell has area " +
-                     fuzz::Num(static_cast<double>(exact.area)) + " and perimeter " +
-                     fuzz::Num(static_cast<double>(exact.perimeter)));
+                 name + std::to_string(n) + " vertices enclosing area " + fuzz::Num(area) +
+                     ", but its exact cell has area " + fuzz::Num(static_cast<double>(exact.area)) +
+                     " and perimeter " + fuzz::Num(static_cast<double>(exact.perimeter)));
+      // Its exact area is missing from the sum below: allow for it there.
+      total_length += static_cast<double>(exact.perimeter);
       continue;
     }
-    FUZZ_CHECK(n >= 3, name + "fewer than 3 vertices");
     FUZZ_CHECK(cell.edge_neighbor.size() == cell.vertices.size() &&
                    cell.edge_domain_side.size() == cell.vertices.size(),
                name + "edge labels");
-    const double area = SignedArea(cell.vertices);
-    FUZZ_CHECK(std::isfinite(area) && area > 0.0, name + "not counter-clockwise");
+    FUZZ_CHECK(std::isfinite(area), name + "area not finite");
     total_area += area;
     for (int e = 0; e < n; ++e) {
       const Vec2& a = cell.vertices[e];
       const Vec2& b = cell.vertices[(e + 1) % n];
       FUZZ_CHECK(a.allFinite(), name + "vertex not finite");
       total_length += (b - a).norm();
-      FUZZ_CHECK(Cross(b - a, sites[i] - a) >= -vertex_tol * (b - a).norm(),
-                 name + "does not contain its site");
+      // The site is on the inner side of the edge's line. With a and b each
+      // within vertex_tol (delta) of their exact positions, the cross product
+      // (b - a) x (p_i - a) moves by at most delta (|b - a| + 2 |p_i - a|) +
+      // 2 delta^2: on a short edge the rounding tilts its line, and the site
+      // lies |p_i - a| away from it.
+      const double cross_tol =
+          vertex_tol * ((b - a).norm() + 2.0 * (sites[i] - a).norm() + 2.0 * vertex_tol);
+      FUZZ_CHECK(Cross(b - a, sites[i] - a) >= -cross_tol,
+                 name + "does not contain its site: cross product " +
+                     fuzz::Num(Cross(b - a, sites[i] - a)) + ", tolerance " + fuzz::Num(cross_tol));
       const int k = cell.edge_neighbor[e];
       if (k == kDomainBoundary) {
         const int side = cell.edge_domain_side[e];
