@@ -83,6 +83,9 @@ run_one() {
   else
     echo "fuzz $t: FAILED (exit $status), ${runs:-?} executions; log $log, inputs in $artifacts" >&2
     grep -m 5 -E 'ERROR|runtime error|invariant broken|deadly signal' "$log" >&2 || true
+    # The failing input itself, so that a log from another machine is enough
+    # to replay it: base64 -d > FILE, then BUILD_DIR/fuzz/fuzz_TARGET FILE.
+    grep -a -m 2 -E '^(input: |Base64: )' "$log" | cut -c1-4000 >&2 || true
   fi
   return "$status"
 }

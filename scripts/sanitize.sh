@@ -9,7 +9,10 @@
 # CMake package consumer (it links with g++). LeakSanitizer ignores only Open MPI's own leaks (tests/sanitizers/lsan.supp).
 #
 # Usage: bash scripts/sanitize.sh      (after scripts/setup.sh has installed clang)
-# Environment: FUZZ_SECONDS (default 45), JOBS (default 2).
+# Environment: FUZZ_SECONDS (default 45), FUZZ_SEED (default 1), JOBS
+# (default 2). The fixed seed makes CI's fuzzing repeat the same input
+# sequence for the same code, so a red run replays; the long runs by hand
+# (scripts/fuzz.sh) draw a new seed each time and search further.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
@@ -42,7 +45,7 @@ status=0
 for ((k = 0; k < ${#ci_targets[@]}; k += 2)); do
   pids=()
   for t in "${ci_targets[@]:k:2}"; do
-    BUILD_DIR=build-asan bash scripts/fuzz.sh "$t" "${FUZZ_SECONDS:-45}" &
+    BUILD_DIR=build-asan bash scripts/fuzz.sh "$t" "${FUZZ_SECONDS:-45}" -seed="${FUZZ_SEED:-1}" &
     pids+=($!)
   done
   for pid in "${pids[@]}"; do wait "$pid" || status=1; done
