@@ -286,6 +286,8 @@ try {
 
   // ---- Analyze on the gamma = 3 preset against covgame analyze ----
   await choosePreset("paper_3v3_gamma3.toml");
+  const freshReadout = await page.locator("#readout").textContent();
+  check(!freshReadout.includes("last slice"), `after loading a preset the readout still reports the previous game's slice: "${freshReadout}"`);
   await page.locator("#analyze").click();
   await page.waitForFunction(() => window.covgamePlayground.analysis, null, { timeout: 60000 });
   const analysis = await page.evaluate(() => window.covgamePlayground.analysis);
