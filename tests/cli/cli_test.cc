@@ -49,27 +49,11 @@ std::string Example(const std::string& name) {
 }
 
 // A scratch directory per test, removed afterwards.
-class CliTest : public ::testing::Test {
+class CliTest : public covgame::testing::CliScratchTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    scratch_ = fs::temp_directory_path() /
-               ("covgame_cli_test_" + std::to_string(getpid()) + "_" + info->name());
-    fs::remove_all(scratch_);
-    fs::create_directories(scratch_);
-  }
-  void TearDown() override { fs::remove_all(scratch_); }
-
-  // Runs `covgame ARGS` through the shell; ARGS must be shell-safe.
-  RunResult Run(const std::string& args) const { return covgame::testing::RunCli(args, scratch_); }
-
   fs::path WriteScenario(const std::string& name, const std::string& text) const {
-    const fs::path path = scratch_ / name;
-    std::ofstream(path) << text;
-    return path;
+    return Write(name, text);
   }
-
-  fs::path scratch_;
 };
 
 ::testing::AssertionResult IsOneErrorLine(const RunResult& result) {

@@ -47,25 +47,11 @@ rtol = 1e-10
 atol = 1e-10
 )";
 
-class HistoryCommandTest : public ::testing::Test {
+class HistoryCommandTest : public covgame::testing::CliScratchTest {
  protected:
   void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    scratch_ = fs::temp_directory_path() /
-               ("covgame_history_test_" + std::to_string(getpid()) + "_" + info->name());
-    fs::remove_all(scratch_);
-    fs::create_directories(scratch_);
+    CliScratchTest::SetUp();
     scenario_ = Write("scenario.toml", kScenario);
-  }
-  void TearDown() override { fs::remove_all(scratch_); }
-
-  // Runs `covgame ARGS` through the shell; ARGS must be shell-safe.
-  RunResult Run(const std::string& args) const { return covgame::testing::RunCli(args, scratch_); }
-
-  fs::path Write(const std::string& name, const std::string& text) const {
-    const fs::path path = scratch_ / name;
-    std::ofstream(path) << text;
-    return path;
   }
 
   std::string SimulateArgs(const std::string& dir, const std::string& args) const {
@@ -93,7 +79,6 @@ class HistoryCommandTest : public ::testing::Test {
     EXPECT_FALSE(fs::exists(out)) << args;
   }
 
-  fs::path scratch_;
   fs::path scenario_;
 };
 

@@ -42,25 +42,11 @@ t_end = 6.0
 output_dt = 0.5
 )";
 
-class StartStateTest : public ::testing::Test {
+class StartStateTest : public covgame::testing::CliScratchTest {
  protected:
   void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    scratch_ = fs::temp_directory_path() /
-               ("covgame_start_state_test_" + std::to_string(getpid()) + "_" + info->name());
-    fs::remove_all(scratch_);
-    fs::create_directories(scratch_);
+    CliScratchTest::SetUp();
     scenario_ = Write("scenario.toml", kScenario);
-  }
-  void TearDown() override { fs::remove_all(scratch_); }
-
-  // Runs `covgame ARGS` through the shell; ARGS must be shell-safe.
-  RunResult Run(const std::string& args) const { return covgame::testing::RunCli(args, scratch_); }
-
-  fs::path Write(const std::string& name, const std::string& text) const {
-    const fs::path path = scratch_ / name;
-    std::ofstream(path) << text;
-    return path;
   }
 
   // `covgame simulate SCENARIO --out DIR ARGS -q`, expected to succeed.
@@ -82,7 +68,6 @@ class StartStateTest : public ::testing::Test {
     EXPECT_NE(lines[0].find(fragment), std::string::npos) << lines[0];
   }
 
-  fs::path scratch_;
   fs::path scenario_;
 };
 

@@ -172,6 +172,32 @@ inline CliResult RunCli(const std::string& args, const fs::path& scratch) {
   return result;
 }
 
+// A fixture for tests of the covgame command: scratch_, an empty directory
+// named after the test (created before it, removed afterwards), Run to call
+// the command there, and Write to put a file into it.
+class CliScratchTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    scratch_ = fs::temp_directory_path() / ("covgame_cli_" + std::string(info->test_suite_name()) +
+                                            "_" + std::to_string(::getpid()) + "_" + info->name());
+    fs::remove_all(scratch_);
+    fs::create_directories(scratch_);
+  }
+  void TearDown() override { fs::remove_all(scratch_); }
+
+  // Runs `covgame ARGS` through the shell; ARGS must be shell-safe.
+  CliResult Run(const std::string& args) const { return RunCli(args, scratch_); }
+
+  fs::path Write(const std::string& name, const std::string& text) const {
+    const fs::path path = scratch_ / name;
+    std::ofstream(path) << text;
+    return path;
+  }
+
+  fs::path scratch_;
+};
+
 // `path` in single quotes, for a shell command line.
 inline std::string Quoted(const fs::path& path) { return "'" + path.string() + "'"; }
 
