@@ -5,7 +5,8 @@
 # Runs build/bench/eval_driver under callgrind on the benchmark cases of
 # bench/eval_bench.cc, once with K and once with 2K evaluations, and takes
 # Ir per evaluation = (Ir(2K) - Ir(K)) / K, so that start-up, the state's
-# construction and first-call initialisation cancel. COVGAME_THREADS=1; Ir
+# construction and first-call initialisation cancel. The anisotropic cases
+# mirror the isotropic ones (eval_bench's side-by-side pairs). COVGAME_THREADS=1; Ir
 # are summed over every thread. Prints a table: case, Ir per evaluation,
 # pairs listed (GameEvaluation::pairs), Ir per pair.
 #
@@ -87,7 +88,8 @@ run_case() {
 }
 
 # case name, K, label
-cases=("3v3 200 3v3-field" "1000 4 M=1000,N=100")
+cases=("3v3 200 3v3-field" "1000 4 M=1000,N=100"
+  "3v3a 200 3v3-anisotropic" "1000a 4 M=1000,aniso")
 ((large)) && cases+=("10000 1 M=10^4,N=10^3")
 
 printf '| %-16s | %16s | %8s | %10s |\n' "case" "Ir / evaluation" "pairs" "Ir / pair"

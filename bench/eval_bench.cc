@@ -29,6 +29,7 @@
 namespace covgame {
 namespace {
 
+using bench::AnisotropicCovariances;
 using bench::PaperState;
 using bench::RandomTeams;
 using bench::SquareParams;
@@ -37,23 +38,6 @@ double PeakRssMegabytes() {
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
   return usage.ru_maxrss / 1024.0;  // Linux reports kilobytes
-}
-
-// Covariances of the same determinant as sigma^2 I, aspect 4, random angles.
-std::vector<Eigen::Matrix2d> AnisotropicCovariances(int N, double sigma, unsigned seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> angle(0.0, 3.14159265358979);
-  std::vector<Eigen::Matrix2d> out;
-  const double major = 4.0 * sigma * sigma, minor = sigma * sigma / 4.0;
-  for (int j = 0; j < N; ++j) {
-    const double t = angle(rng), c = std::cos(t), s = std::sin(t);
-    Eigen::Matrix2d m;
-    m(0, 0) = major * c * c + minor * s * s;
-    m(1, 1) = major * s * s + minor * c * c;
-    m(0, 1) = m(1, 0) = (major - minor) * c * s;
-    out.push_back(m);
-  }
-  return out;
 }
 
 void BM_EvaluatePaper3v3Anisotropic(benchmark::State& state) {

@@ -5,9 +5,12 @@
 //     sigma = 20.
 //   RandomTeams: M agents and N adversaries uniform in a side x side square
 //     (std::mt19937 seeded 42; agents drawn first, then adversaries).
+//   AnisotropicCovariances: N covariances of determinant sigma^4 (standard
+//     deviations 2 sigma and sigma / 2), orientations uniform (seed 7).
 #ifndef COVGAME_BENCH_EVAL_CASES_H_
 #define COVGAME_BENCH_EVAL_CASES_H_
 
+#include <cmath>
 #include <random>
 #include <vector>
 
@@ -21,6 +24,23 @@ inline GameParameters SquareParams(int N, double sigma, double k_p = 3.0, double
                         k_p,
                         1.0,
                         std::vector<double>(N, sigma)};
+}
+
+// Covariances of the same determinant as sigma^2 I, aspect 4, random angles.
+inline std::vector<Eigen::Matrix2d> AnisotropicCovariances(int N, double sigma, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> angle(0.0, 3.14159265358979);
+  std::vector<Eigen::Matrix2d> out;
+  const double major = 4.0 * sigma * sigma, minor = sigma * sigma / 4.0;
+  for (int j = 0; j < N; ++j) {
+    const double t = angle(rng), c = std::cos(t), s = std::sin(t);
+    Eigen::Matrix2d m;
+    m(0, 0) = major * c * c + minor * s * s;
+    m(1, 1) = major * s * s + minor * c * c;
+    m(0, 1) = m(1, 0) = (major - minor) * c * s;
+    out.push_back(m);
+  }
+  return out;
 }
 
 inline GameState PaperState() {

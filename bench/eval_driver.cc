@@ -8,6 +8,8 @@
 //   CASE  3v3    the paper's initial state (eval_bench's BM_EvaluatePaper3v3)
 //         1000   M = 1000, N = 100 in the 1000 x 1000 square, sigma = 10
 //         10000  M = 10^4, N = 10^3, same square and sigma
+//         3v3a, 1000a  the same with the anisotropic covariances of eval_bench
+//                (BM_EvaluatePaper3v3Anisotropic, BM_EvaluateRandomAnisotropic)
 //   K     number of evaluations, >= 1
 // Prints one line: "case=CASE evaluations=K pairs=P H=...".
 #include <cstdio>
@@ -21,8 +23,9 @@
 namespace {
 
 int Usage(const char* message) {
-  std::fprintf(
-      stderr, "eval_driver: %s (usage: eval_driver {3v3|1000|10000} K, K >= 1)\n", message);
+  std::fprintf(stderr,
+               "eval_driver: %s (usage: eval_driver {3v3|1000|10000|3v3a|1000a} K, K >= 1)\n",
+               message);
   return 2;
 }
 
@@ -33,11 +36,17 @@ struct Case {
 
 // The case named on the command line; throws std::invalid_argument otherwise.
 Case MakeCase(const std::string& name) {
+  using covgame::bench::AnisotropicCovariances;
   using covgame::bench::PaperState;
   using covgame::bench::RandomTeams;
   using covgame::bench::SquareParams;
   if (name == "3v3") return {SquareParams(3, 20.0), PaperState()};
   if (name == "1000") return {SquareParams(100, 10.0, 3.0, 1000.0), RandomTeams(1000, 100, 1000.0)};
+  if (name == "3v3a" || name == "1000a") {
+    Case c = MakeCase(name.substr(0, name.size() - 1));
+    c.params.covariance = AnisotropicCovariances(c.state.N(), c.params.sigma.front(), 7);
+    return c;
+  }
   if (name == "10000") {
     return {SquareParams(1000, 10.0, 3.0, 1000.0), RandomTeams(10000, 1000, 1000.0)};
   }
