@@ -16,7 +16,8 @@
 // with Q(x) = erfc(x / sqrt2) / 2 <= exp(-x^2/2) / 2. Lower bounds of the
 // totals come from pairs computed exactly first: L_i = m_{i j0} for the
 // adversary j0 nearest to p_i, and Lhat_j = m_hat_{i* j} for the cell i* that
-// contains s_j. Pair (i, j) is skipped when both upper bounds are below
+// contains s_j (with covariances, j0 is nearest to p_i in the Mahalanobis
+// metric of Sigma_j0). Pair (i, j) is skipped when both upper bounds are below
 // kPairSkipRatio times L_i and Lhat_j respectively, so every skipped pair
 // changes m_i and sum_i m_hat_ij by less than kPairSkipRatio relative.
 //
@@ -84,31 +85,30 @@ PairIntegrals IntegratePair(const Points& cell,
     out.first_s_hat = pair.first_s_hat;
     return out;
   };
+  // An anisotropic density: the same choice of routes in the whitened frame
+  // (internal::AnisotropicSitePairIntegrals).
+  if (density.cov != nullptr) {
+    return take(internal::AnisotropicSitePairIntegrals(cell, s, *density.cov, p, source));
+  }
   // A pair whose shift is predicted ill-conditioned goes straight to the
   // direct route (exact for any s outside the cell), saving the central
   // moments it would discard; it returns nullopt when s is inside.
-  if (density.cov == nullptr &&
-      internal::PredictedShiftCondition(cell, s, p) > kShiftConditionLimit) {
+  if (internal::PredictedShiftCondition(cell, s, p) > kShiftConditionLimit) {
     if (const std::optional<PolygonMoments> about =
             internal::IsotropicMomentsAboutPoint(cell, s, density.sigma, p)) {
       return take(internal::SitePairFromAbout(*about, r));
     }
   }
-  const PolygonMoments central =
-      density.cov == nullptr
-          ? internal::GaussianPolygonMoments(cell, s, density.sigma, source)
-          : internal::AnisotropicGaussianPolygonMoments(cell, s, *density.cov, source);
+  const PolygonMoments central = internal::GaussianPolygonMoments(cell, s, density.sigma, source);
   // The pair integrals from the central moments when that is well
   // conditioned, else from the moments about the site computed directly in
   // the nearest-point frame (moments_about_point.cc), so that every pair
   // keeps its relative accuracy however far s lies from the cell.
   double kappa = 1.0;
   SitePairIntegrals pair = internal::SitePairFromCentral(central, r, kappa);
-  const double scale = density.cov == nullptr ? density.sigma : std::sqrt(density.cov->lambda_min);
-  if (internal::PreferMomentsAboutPoint(kappa, cell, s, scale)) {
+  if (internal::PreferMomentsAboutPoint(kappa, cell, s, density.sigma)) {
     const std::optional<PolygonMoments> about =
-        density.cov == nullptr ? internal::IsotropicMomentsAboutPoint(cell, s, density.sigma, p)
-                               : internal::AnisotropicMomentsAboutPoint(cell, s, *density.cov, p);
+        internal::IsotropicMomentsAboutPoint(cell, s, density.sigma, p);
     if (about) pair = internal::SitePairFromAbout(*about, r);
   }
   return take(pair);
@@ -448,6 +448,40 @@ struct Passes {
   std::vector<internal::ImportanceCellIntegrals> importance;
 };
 
+// Anisotropic densities: nearest(i) becomes the adversary j that minimises
+// the Mahalanobis distance (p_i - s_j)^T Sigma_j^{-1} (p_i - s_j). Any j
+// gives a valid lower bound L_i = m_{i j}; the Euclidean nearest one can lie
+// across its minor axis from the cell while another, along its major axis,
+// puts far more mass there, and a small L_i lists pairs that are negligible
+// (at aspect 4, one pair in seven of the benchmark case). Since
+// (p - s)^T Sigma^{-1} (p - s) >= |p - s|^2 / lambda_max, every j that beats
+// the Euclidean nearest j0's distance D0 lies within
+// sqrt(max_j lambda_max(Sigma_j) D0) of p_i; ties go to the smaller j.
+void NearestInMahalanobisMetric(Passes& ps) {
+  double lambda_max = 0.0;
+  for (const GaussianCovariance& cov : ps.covariances) {
+    lambda_max = std::max(lambda_max, cov.lambda_max);
+  }
+  auto distance2 = [&ps](int i, int j) {
+    const Vec2 w = ps.state.p[i] - ps.state.s[j];
+    return w.dot(ps.covariances[j].precision * w);
+  };
+  std::vector<std::pair<std::uint32_t, double>> matches;
+  for (int i = 0; i < ps.M; ++i) {
+    int best = ps.nearest[i];
+    double best_d2 = distance2(i, best);
+    // Slightly widened so that rounding in the radius never drops a winner
+    // (an extra candidate only costs its distance).
+    ps.adversary_tree.WithinRadius(ps.state.p[i], 1.0001 * lambda_max * best_d2, matches);
+    for (const auto& match : matches) {
+      const int j = static_cast<int>(match.first);
+      const double d2 = distance2(i, j);
+      if (d2 < best_d2 || (d2 == best_d2 && j < best)) best = j, best_d2 = d2;
+    }
+    ps.nearest[i] = best;
+  }
+}
+
 // Pass 1: the nearest adversary of every cell and the nearest agent (the
 // owner cell) of every adversary. The exact pairs of these give the lower
 // bounds L_i = m_{i, nearest(i)} and Lhat_j = m_hat_{owner(j), j}. They are
@@ -466,6 +500,7 @@ void IntegrateFirstPairs(Passes& ps, EdgeCachePool& caches) {
   ps.nearest.assign(M, 0);
   for (int j = 0; j < N; ++j) ps.owner[j] = ps.agent_tree.Nearest(ps.state.s[j]);
   for (int i = 0; i < M; ++i) ps.nearest[i] = ps.adversary_tree.Nearest(ps.state.p[i]);
+  if (!ps.covariances.empty()) NearestInMahalanobisMetric(ps);
   std::vector<std::vector<int>> first_cells(N);  // sorted cell indices
   for (int i = 0; i < M; ++i) first_cells[ps.nearest[i]].push_back(i);
   for (int j = 0; j < N; ++j) {

@@ -72,6 +72,23 @@ double AnisotropicGaussianMassUpperBound(const Points& polygon,
                                          const Vec2& s,
                                          const GaussianCovariance& cov);
 
+// The pair integrals for a site p (SitePairIntegrals: \int phi,
+// \int (q - p) phi, \int |q - p|^2 phi, \int (q - s) |q - p|^2 phi), the
+// anisotropic counterpart of GaussianSitePairIntegrals and the game's route
+// (game.cc, IntegratePair): from the whitened central moments when the shift
+// to p is well conditioned (kappa <= kShiftConditionLimit) and the vertex
+// rounding is small (internal::AnisotropicPreferMomentsAboutPoint), else
+// from the moments about p in the whitened nearest-point frame
+// (internal::AnisotropicMomentsAboutPoint); a pair predicted ill-conditioned
+// from its geometry alone (internal::AnisotropicPredictedShiftCondition)
+// goes to the latter without the central moments. Either route keeps ~1e-13
+// relative (tests/integrals/anisotropic_gaussian_test.cc, against the
+// direct route and the 25-digit far-tail references).
+SitePairIntegrals AnisotropicGaussianSitePairIntegrals(const Points& polygon,
+                                                       const Vec2& s,
+                                                       const GaussianCovariance& cov,
+                                                       const Vec2& p);
+
 // Line integrals of (q - s)^alpha phi(q) dl along the segment from a to b
 // (arc length), |alpha| <= 2.
 SegmentIntegrals AnisotropicGaussianSegmentIntegrals(const Vec2& a,
@@ -112,6 +129,36 @@ SegmentIntegrals UnwhitenSegment(const SegmentIntegrals& standard,
                                  const Vec2& a,
                                  const Vec2& b,
                                  const GaussianCovariance& cov);
+
+// PredictedShiftCondition for an anisotropic density: |p - s|^2 / |p - q0|^2
+// with q0 the point of the polygon nearest to s in the Mahalanobis metric
+// (q0 = s + L z0, z0 the point of the whitened polygon `whitened` =
+// L^{-1}(V - s) nearest to the origin), near which a far Gaussian puts its
+// mass. Only chooses the cheaper route; for Sigma = sigma^2 I it is
+// PredictedShiftCondition up to rounding.
+double AnisotropicPredictedShiftCondition(const Points& whitened,
+                                          const Vec2& s,
+                                          const GaussianCovariance& cov,
+                                          const Vec2& p);
+
+// PreferMomentsAboutPoint for an anisotropic density, with the whitened
+// polygon `whitened` = L^{-1}(V - s): true when kappa > kShiftConditionLimit
+// or when min_k |z_k| * max_k |v_k - s| / sqrt(lambda_min) >
+// kCentralRoundingLimit (the .cc derives this bound on the central route's
+// vertex rounding).
+bool AnisotropicPreferMomentsAboutPoint(double kappa,
+                                        const Points& polygon,
+                                        const Points& whitened,
+                                        const Vec2& s,
+                                        const GaussianCovariance& cov);
+
+// AnisotropicGaussianSitePairIntegrals with the whitened edge terms of the
+// central route taken from `source` (as AnisotropicGaussianPolygonMoments).
+SitePairIntegrals AnisotropicSitePairIntegrals(const Points& polygon,
+                                               const Vec2& s,
+                                               const GaussianCovariance& cov,
+                                               const Vec2& p,
+                                               EdgeTermSource& source);
 
 // AnisotropicGaussianPolygonMoments with the whitened edge terms taken from
 // `source` (see internal::GaussianPolygonMoments: the edge indices are those
