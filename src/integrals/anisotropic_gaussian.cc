@@ -180,42 +180,13 @@ double AnisotropicPredictedShiftCondition(const Points& whitened,
   return near2 > 0.0 ? far2 / near2 : std::numeric_limits<double>::infinity();
 }
 
-bool AnisotropicPreferMomentsAboutPoint(double kappa,
-                                        const Points& polygon,
-                                        const Points& whitened,
-                                        const Vec2& s,
-                                        const GaussianCovariance& cov) {
-  if (kappa > kShiftConditionLimit) return true;
-  // The central route's vertex rounding (PreferMomentsAboutPoint, in the
-  // whitened frame). w_k = v_k - s rounds to eps |w_k|, and the forward
-  // substitution z = L^{-1} w adds a few eps of |w_x| / l00 and of
-  // (|w_y| + |l10 z_x|) / l11 <= (1 + |l10| / l00) |w| / l11; since
-  // l11 = sqrt(det / a) >= sqrt(lambda_min) (a <= lambda_max) and
-  // |l10| / (l00 l11) = |(L^{-1})_10| <= ||L^{-1}|| = 1 / sqrt(lambda_min),
-  // every whitened vertex is off by at most a few eps |w_k| / sqrt(lambda_min)
-  // in absolute terms. The mass of a far cell varies as e^{-d^2/2} with d the
-  // whitened distance, at most min_k |z_k|, so that rounding moves it by about
-  // eps d max_k |w_k| / sqrt(lambda_min) relative: the criterion is this
-  // product against kCentralRoundingLimit. (For Sigma = sigma^2 I it is the
-  // isotropic criterion; bounding d by min_k |w_k| / sqrt(lambda_min)
-  // instead, as PreferMomentsAboutPoint with scale sqrt(lambda_min) does,
-  // overstates it by up to sqrt(lambda_max / lambda_min).)
-  double nearest2 = std::numeric_limits<double>::infinity(), reach2 = 0.0;
-  for (std::size_t k = 0; k < polygon.size(); ++k) {
-    nearest2 = std::min(nearest2, whitened[k].squaredNorm());
-    reach2 = std::max(reach2, (polygon[k] - s).squaredNorm());
-  }
-  return std::sqrt(nearest2 * reach2 / cov.lambda_min) > kCentralRoundingLimit;
-}
-
 SitePairIntegrals AnisotropicSitePairIntegrals(const Points& polygon,
                                                const Vec2& s,
                                                const GaussianCovariance& cov,
                                                const Vec2& p,
                                                EdgeTermSource& source) {
   const Vec2 r = p - s;
-  // Whitened once: the prediction, the central route and the rounding
-  // criterion share the vertices.
+  // Whitened once: the prediction and the central route share the vertices.
   const Points z = WhitenPolygon(polygon, s, cov);
   if (AnisotropicPredictedShiftCondition(z, s, cov, p) > kShiftConditionLimit) {
     if (const std::optional<PolygonMoments> about =
@@ -228,7 +199,13 @@ SitePairIntegrals AnisotropicSitePairIntegrals(const Points& polygon,
       UnwhitenMoments(GaussianPolygonMoments(z, Vec2::Zero(), 1.0, source), cov);
   double kappa = 1.0;
   SitePairIntegrals pair = SitePairFromCentral(central, r, kappa);
-  if (AnisotropicPreferMomentsAboutPoint(kappa, polygon, z, s, cov)) {
+  // The vertex-rounding test in Euclidean distances over sqrt(lambda_min),
+  // not in whitened ones: besides the rounding of z_k, a far cell's whitened
+  // central moments keep only ~1e-13 of their size, and mapping back by L
+  // amplifies that by up to sqrt(lambda_max / lambda_min) (whitened
+  // distances sent a reference row at ratio 100, mass 5e-27, to this route
+  // with 5.6e-12 error in m_hat, against 1.2e-14 by the moments about p).
+  if (PreferMomentsAboutPoint(kappa, polygon, s, std::sqrt(cov.lambda_min))) {
     if (const std::optional<PolygonMoments> about =
             AnisotropicMomentsAboutPoint(polygon, s, cov, p)) {
       pair = SitePairFromAbout(*about, r);

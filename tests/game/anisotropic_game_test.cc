@@ -8,6 +8,7 @@
 #include <cmath>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "covgame/analysis/finite_difference.h"
 #include "covgame/game/derivatives.h"
@@ -290,6 +291,48 @@ TEST(AnisotropicGame, RotatedGameIsTheRotatedGame) {
 // with one adversary and Sigma elongated along x, the agents' cells carry
 // more of the risk along x, so the field differs from every isotropic one.
 // (Guards against a covariance that is accepted but ignored.)
+// Skipped pairs. Each cell's lower bound L_i comes from the adversary nearest
+// to p_i in its own Mahalanobis metric (game.cc), and pairs below
+// kPairSkipRatio of L_i (and of Lhat_j) are skipped; with eigenvalue ratios
+// up to 1e4 the Euclidean nearest adversary is often not that one. Every m_i
+// and sum_i m_hat_ij must still be the sum over all M N pairs.
+// kAllPairs: the pairs themselves take the same route in both sums (the
+//   game's shared edges differ from a cell's own by the orientation of the
+//   sum, ~1e-16 of the edge terms), the skipped ones add below N
+//   kPairSkipRatio = 1.2e-15, and summing N or M terms rounds by ~N eps;
+//   1e-13 leaves room for cancelling edge terms in a far cell's central
+//   moments. Skipping pairs up to 1e-8 of L_i and Lhat_j instead fails 28
+//   of its sums (6e-11 relative in the first).
+constexpr double kAllPairs = 1e-13;
+
+TEST(AnisotropicGame, SkippedPairsAreNegligible) {
+  for (const unsigned seed : {3u, 11u}) {
+    const Case c = RandomCase(40, 12, 0.5, 50.0, seed);
+    const GameEvaluation ev = EvaluateGame(c.params, c.state);
+    const int M = c.state.M(), N = c.state.N();
+    std::vector<GaussianCovariance> cov;
+    for (const Mat2& m : c.params.covariance) cov.push_back(GaussianCovariance::FromMatrix(m));
+    std::vector<double> mass(M, 0.0), weighted(N, 0.0);
+    for (int i = 0; i < M; ++i) {
+      for (int j = 0; j < N; ++j) {
+        const SitePairIntegrals pair = AnisotropicGaussianSitePairIntegrals(
+            ev.cells[i].vertices, c.state.s[j], cov[j], c.state.p[i]);
+        mass[i] += pair.m;
+        weighted[j] += pair.m_hat;
+      }
+    }
+    for (int i = 0; i < M; ++i) {
+      EXPECT_NEAR(ev.mass_p[i], mass[i], kAllPairs * mass[i]) << "seed " << seed << " cell " << i;
+    }
+    for (int j = 0; j < N; ++j) {
+      EXPECT_NEAR(ev.weighted_mass_s[j], weighted[j], kAllPairs * weighted[j])
+          << "seed " << seed << " adversary " << j;
+    }
+    // Some pairs are skipped (the check has something to check).
+    EXPECT_LT(ev.pairs.size(), static_cast<std::size_t>(M * N)) << "seed " << seed;
+  }
+}
+
 TEST(AnisotropicGame, CovarianceIsUsed) {
   GameParameters params{Square(), 1.0, 1.0, {20.0}};
   GameState state{{{40, 40}, {110, 40}, {75, 110}}, {{75, 70}}};

@@ -152,6 +152,97 @@ TEST(AnisotropicGaussianTest, FarTailMomentsMatchHighPrecisionReference) {
   CheckReferenceRows(false);
 }
 
+// The pair integrals for a site p (AnisotropicGaussianSitePairIntegrals, the
+// game's route) against the 25-digit reference moments shifted from s to p in
+// long double. The shift multiplies the reference's own error (25 digits)
+// and the long double rounding (1.1e-19 relative per operation, a few
+// operations) by its condition number kappa, so a row whose reference kappa
+// exceeds kReferenceKappa (1e-14 / 1e-18) is not a reference and is skipped.
+// kPairTolerance: measured worst 7.3e-12 (\int (q - s) |q - p|^2 phi) and
+//   2.2e-12 (m_hat) on the row at eigenvalue ratio 1e4, mass 2e-8, whose
+//   moments about p lose that much when mapped back by L (the same route and
+//   error as before the route choice moved to the whitened frame); 1e-11
+//   keeps that margin. Sending every pair to the central route fails it
+//   (9e-10 on a far row at ratio 100): the test sees the route choice.
+constexpr double kPairTolerance = 1e-11;
+constexpr long double kReferenceKappa = 1e4L;
+
+TEST(AnisotropicGaussianTest, SitePairIntegralsMatchShiftedReference) {
+  std::ifstream in(std::string(COVGAME_SOURCE_DIR) +
+                   "/tests/data/anisotropic_moments_reference.csv");
+  std::string line;
+  int checked = 0, ill_conditioned = 0, far = 0;
+  long double largest_kappa = 0.0L;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream fields(line);
+    int n = 0;
+    fields >> n;
+    Points polygon;
+    Vec2 centroid = Vec2::Zero();
+    for (int k = 0; k < n; ++k) {
+      double x = 0, y = 0;
+      fields >> x >> y;
+      polygon.emplace_back(x, y);
+      centroid += Vec2(x, y) / n;
+    }
+    double sx = 0, sy = 0, a = 0, b = 0, c = 0;
+    fields >> sx >> sy >> a >> b >> c;
+    std::array<long double, 10> m{};  // M0, M1 (x, y), M2 (xx, xy, yy), M3 (xxx, xxy, xyy, yyy)
+    for (long double& v : m) fields >> v;
+    if (!fields || m[0] == 0.0L) continue;  // no row, or below the double range
+    const Vec2 s(sx, sy);
+    const Vec2 p = centroid;  // a site inside the convex cell
+    Eigen::Matrix2d matrix;
+    matrix << a, b, b, c;
+    const GaussianCovariance cov = GaussianCovariance::FromMatrix(matrix);
+    // The shift to p, r = p - s, in long double (SitePairFromCentral's forms).
+    const long double rx = static_cast<long double>(p.x()) - sx;
+    const long double ry = static_cast<long double>(p.y()) - sy;
+    const long double r2 = rx * rx + ry * ry;
+    const long double ref_m = m[0];
+    const long double ref_fx = m[1] - rx * m[0], ref_fy = m[2] - ry * m[0];
+    const long double ref_hat = m[3] + m[5] - 2.0L * (rx * m[1] + ry * m[2]) + r2 * m[0];
+    const long double ref_sx =
+        m[6] + m[8] - 2.0L * (m[3] * rx + m[4] * ry) + r2 * m[1];  // \int w_x |q - p|^2 phi
+    const long double ref_sy = m[7] + m[9] - 2.0L * (m[4] * rx + m[5] * ry) + r2 * m[2];
+    const long double kappa =
+        (m[3] + m[5] + 2.0L * std::fabs(rx * m[1] + ry * m[2]) + r2 * m[0]) / ref_hat;
+    if (!(kappa <= kReferenceKappa)) {
+      ++ill_conditioned;
+      continue;
+    }
+    largest_kappa = std::max(largest_kappa, kappa);
+    if (ref_m < kFarMass) ++far;
+    ++checked;
+    const SitePairIntegrals got = AnisotropicGaussianSitePairIntegrals(polygon, s, cov, p);
+    // Each quantity relative to its own scale: m and m_hat themselves;
+    // \int (q - p) phi relative to sqrt(m m_hat) (Cauchy-Schwarz bound of its
+    // entries, finite where symmetry makes an entry vanish);
+    // \int (q - s) |q - p|^2 phi = \int u |u|^2 phi + r m_hat (u = q - p)
+    // relative to |r| m_hat + m_hat^{3/2} / sqrt(m) (the second term the
+    // Hoelder lower bound on \int |u|^3 phi, as for the third moments above).
+    const double sm = static_cast<double>(ref_m), shat = static_cast<double>(ref_hat);
+    const double first_scale = std::sqrt(sm * shat);
+    const double third_scale = (p - s).norm() * shat + shat * std::sqrt(shat / sm);
+    EXPECT_LE(std::abs(got.m - sm), kPairTolerance * sm) << line;
+    EXPECT_LE(std::abs(got.m_hat - shat), kPairTolerance * shat) << line;
+    EXPECT_LE((got.first_p - Vec2(static_cast<double>(ref_fx), static_cast<double>(ref_fy))).norm(),
+              kPairTolerance * first_scale)
+        << line;
+    EXPECT_LE(
+        (got.first_s_hat - Vec2(static_cast<double>(ref_sx), static_cast<double>(ref_sy))).norm(),
+        kPairTolerance * third_scale)
+        << line;
+  }
+  // Near and far rows, and shifts past kShiftConditionLimit (the direct
+  // route) among them.
+  EXPECT_GE(checked, 60);
+  EXPECT_GE(far, 10);
+  EXPECT_GT(largest_kappa, 2.0L * kShiftConditionLimit);
+  EXPECT_LE(ill_conditioned, 30);
+}
+
 TEST(AnisotropicGaussianTest, IsotropicCovarianceMatchesIsotropicClosedForms) {
   const Points polygon = {{10, 5}, {60, 12}, {70, 55}, {30, 70}, {5, 40}};
   for (const double sigma : {3.0, 20.0, 150.0}) {

@@ -75,10 +75,9 @@ double AnisotropicGaussianMassUpperBound(const Points& polygon,
 // The pair integrals for a site p (SitePairIntegrals: \int phi,
 // \int (q - p) phi, \int |q - p|^2 phi, \int (q - s) |q - p|^2 phi), the
 // anisotropic counterpart of GaussianSitePairIntegrals and the game's route
-// (game.cc, IntegratePair): from the whitened central moments when the shift
-// to p is well conditioned (kappa <= kShiftConditionLimit) and the vertex
-// rounding is small (internal::AnisotropicPreferMomentsAboutPoint), else
-// from the moments about p in the whitened nearest-point frame
+// (game.cc, IntegratePair): from the whitened central moments unless
+// PreferMomentsAboutPoint (with scale sqrt(lambda_min)) asks for the moments
+// about p in the whitened nearest-point frame
 // (internal::AnisotropicMomentsAboutPoint); a pair predicted ill-conditioned
 // from its geometry alone (internal::AnisotropicPredictedShiftCondition)
 // goes to the latter without the central moments. Either route keeps ~1e-13
@@ -140,17 +139,6 @@ double AnisotropicPredictedShiftCondition(const Points& whitened,
                                           const Vec2& s,
                                           const GaussianCovariance& cov,
                                           const Vec2& p);
-
-// PreferMomentsAboutPoint for an anisotropic density, with the whitened
-// polygon `whitened` = L^{-1}(V - s): true when kappa > kShiftConditionLimit
-// or when min_k |z_k| * max_k |v_k - s| / sqrt(lambda_min) >
-// kCentralRoundingLimit (the .cc derives this bound on the central route's
-// vertex rounding).
-bool AnisotropicPreferMomentsAboutPoint(double kappa,
-                                        const Points& polygon,
-                                        const Points& whitened,
-                                        const Vec2& s,
-                                        const GaussianCovariance& cov);
 
 // AnisotropicGaussianSitePairIntegrals with the whitened edge terms of the
 // central route taken from `source` (as AnisotropicGaussianPolygonMoments).
