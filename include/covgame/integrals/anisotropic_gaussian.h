@@ -80,9 +80,11 @@ double AnisotropicGaussianMassUpperBound(const Points& polygon,
 // about p in the whitened nearest-point frame
 // (internal::AnisotropicMomentsAboutPoint); a pair predicted ill-conditioned
 // from its geometry alone (internal::AnisotropicPredictedShiftCondition)
-// goes to the latter without the central moments. Either route keeps ~1e-13
-// relative (tests/integrals/anisotropic_gaussian_test.cc, against the
-// direct route and the 25-digit far-tail references).
+// goes to the latter without the central moments. Accuracy: <= 1e-11
+// relative to each quantity's scale against the 25-digit references shifted
+// to p (tests/integrals/anisotropic_gaussian_test.cc); the worst measured,
+// 7.3e-12, is a ratio-1e4 cell whose moments about p lose that much when
+// mapped back by L, most rows stay below 1e-13.
 SitePairIntegrals AnisotropicGaussianSitePairIntegrals(const Points& polygon,
                                                        const Vec2& s,
                                                        const GaussianCovariance& cov,
