@@ -175,9 +175,10 @@ double AnisotropicPredictedShiftCondition(const Points& whitened,
     }
   }
   const Vec2 r = p - s;
-  const double near2 = (r - cov.chol * z0).squaredNorm();  // |p - q0|^2
-  const double far2 = r.squaredNorm();
-  return near2 > 0.0 ? far2 / near2 : std::numeric_limits<double>::infinity();
+  const Vec2 q0 = cov.chol * z0;                // q0 - s
+  const double near2 = (r - q0).squaredNorm();  // |p - q0|^2
+  const double terms = r.norm() + q0.norm();
+  return near2 > 0.0 ? terms * terms / near2 : std::numeric_limits<double>::infinity();
 }
 
 SitePairIntegrals AnisotropicSitePairIntegrals(const Points& polygon,

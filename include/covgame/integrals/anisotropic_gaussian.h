@@ -131,12 +131,18 @@ SegmentIntegrals UnwhitenSegment(const SegmentIntegrals& standard,
                                  const Vec2& b,
                                  const GaussianCovariance& cov);
 
-// PredictedShiftCondition for an anisotropic density: |p - s|^2 / |p - q0|^2
-// with q0 the point of the polygon nearest to s in the Mahalanobis metric
-// (q0 = s + L z0, z0 the point of the whitened polygon `whitened` =
-// L^{-1}(V - s) nearest to the origin), near which a far Gaussian puts its
-// mass. Only chooses the cheaper route; for Sigma = sigma^2 I it is
-// PredictedShiftCondition up to rounding.
+// PredictedShiftCondition for an anisotropic density:
+// (|p - s| + |q0 - s|)^2 / |p - q0|^2 with q0 the point of the polygon
+// nearest to s in the Mahalanobis metric (q0 = s + L z0, z0 the point of the
+// whitened polygon `whitened` = L^{-1}(V - s) nearest to the origin), near
+// which a far Gaussian puts its mass: then M1 ~ (q0 - s) m, tr M2 ~
+// |q0 - s|^2 m and m_hat ~ |p - q0|^2 m, so the shift's terms
+// tr M2 + 2 |r.M1| + |r|^2 M0 are about (|r| + |q0 - s|)^2 m. (The
+// isotropic prediction keeps only |r|^2; a far anisotropic pair lies along
+// the major axis, where tr M2 is as large as |r|^2 M0: in the M = 1000
+// benchmark case |r|^2 alone predicts 187 of the 1839 pairs that end on the
+// direct route, this form 917, and 14 that would not.)
+// Only chooses the cheaper route.
 double AnisotropicPredictedShiftCondition(const Points& whitened,
                                           const Vec2& s,
                                           const GaussianCovariance& cov,
