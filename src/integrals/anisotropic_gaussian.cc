@@ -154,7 +154,76 @@ PolygonMoments AnisotropicGaussianPolygonMoments(const Points& polygon,
   return UnwhitenMoments(standard, cov);
 }
 
+double AnisotropicPredictedShiftCondition(const Points& whitened,
+                                          const Vec2& s,
+                                          const GaussianCovariance& cov,
+                                          const Vec2& p) {
+  const std::size_t n = whitened.size();
+  if (n == 0) return 1.0;
+  double nearest2 = std::numeric_limits<double>::infinity();
+  Vec2 z0 = whitened[0];
+  for (std::size_t k = 0; k < n; ++k) {
+    const Vec2& a = whitened[k];
+    const Vec2 e = whitened[(k + 1) % n] - a;
+    const double e2 = e.squaredNorm();
+    const double t = e2 > 0.0 ? std::clamp(-a.dot(e) / e2, 0.0, 1.0) : 0.0;
+    const Vec2 q = a + t * e;
+    const double r2 = q.squaredNorm();
+    if (r2 < nearest2) {
+      nearest2 = r2;
+      z0 = q;
+    }
+  }
+  const Vec2 r = p - s;
+  const Vec2 q0 = cov.chol * z0;                // q0 - s
+  const double near2 = (r - q0).squaredNorm();  // |p - q0|^2
+  const double terms = r.norm() + q0.norm();
+  return near2 > 0.0 ? terms * terms / near2 : std::numeric_limits<double>::infinity();
+}
+
+SitePairIntegrals AnisotropicSitePairIntegrals(const Points& polygon,
+                                               const Vec2& s,
+                                               const GaussianCovariance& cov,
+                                               const Vec2& p,
+                                               EdgeTermSource& source) {
+  const Vec2 r = p - s;
+  // Whitened once: the prediction and the central route share the vertices.
+  const Points z = WhitenPolygon(polygon, s, cov);
+  if (AnisotropicPredictedShiftCondition(z, s, cov, p) > kShiftConditionLimit) {
+    if (const std::optional<PolygonMoments> about =
+            AnisotropicMomentsAboutPoint(polygon, s, cov, p)) {
+      return SitePairFromAbout(*about, r);
+    }
+  }
+  // s = 0 and sigma = 1, as in AnisotropicGaussianPolygonMoments.
+  const PolygonMoments central =
+      UnwhitenMoments(GaussianPolygonMoments(z, Vec2::Zero(), 1.0, source), cov);
+  double kappa = 1.0;
+  SitePairIntegrals pair = SitePairFromCentral(central, r, kappa);
+  // The vertex-rounding test in Euclidean distances over sqrt(lambda_min),
+  // not in whitened ones: besides the rounding of z_k, a far cell's whitened
+  // central moments keep only ~1e-13 of their size, and mapping back by L
+  // amplifies that by up to sqrt(lambda_max / lambda_min) (whitened
+  // distances sent a reference row at ratio 100, mass 5e-27, to this route
+  // with 5.6e-12 error in m_hat, against 1.2e-14 by the moments about p).
+  if (PreferMomentsAboutPoint(kappa, polygon, s, std::sqrt(cov.lambda_min))) {
+    if (const std::optional<PolygonMoments> about =
+            AnisotropicMomentsAboutPoint(polygon, s, cov, p)) {
+      pair = SitePairFromAbout(*about, r);
+    }
+  }
+  return pair;
+}
+
 }  // namespace internal
+
+SitePairIntegrals AnisotropicGaussianSitePairIntegrals(const Points& polygon,
+                                                       const Vec2& s,
+                                                       const GaussianCovariance& cov,
+                                                       const Vec2& p) {
+  internal::EdgeTermSource plain;
+  return internal::AnisotropicSitePairIntegrals(polygon, s, cov, p, plain);
+}
 
 PolygonMoments AnisotropicGaussianPolygonMoments(const Points& polygon,
                                                  const Vec2& s,

@@ -72,6 +72,24 @@ double AnisotropicGaussianMassUpperBound(const Points& polygon,
                                          const Vec2& s,
                                          const GaussianCovariance& cov);
 
+// The pair integrals for a site p (SitePairIntegrals: \int phi,
+// \int (q - p) phi, \int |q - p|^2 phi, \int (q - s) |q - p|^2 phi), the
+// anisotropic counterpart of GaussianSitePairIntegrals and the game's route
+// (game.cc, IntegratePair): from the whitened central moments unless
+// PreferMomentsAboutPoint (with scale sqrt(lambda_min)) asks for the moments
+// about p in the whitened nearest-point frame
+// (internal::AnisotropicMomentsAboutPoint); a pair predicted ill-conditioned
+// from its geometry alone (internal::AnisotropicPredictedShiftCondition)
+// goes to the latter without the central moments. Accuracy: <= 1e-11
+// relative to each quantity's scale against the 25-digit references shifted
+// to p (tests/integrals/anisotropic_gaussian_test.cc); the worst measured,
+// 7.3e-12, is a ratio-1e4 cell whose moments about p lose that much when
+// mapped back by L, most rows stay below 1e-13.
+SitePairIntegrals AnisotropicGaussianSitePairIntegrals(const Points& polygon,
+                                                       const Vec2& s,
+                                                       const GaussianCovariance& cov,
+                                                       const Vec2& p);
+
 // Line integrals of (q - s)^alpha phi(q) dl along the segment from a to b
 // (arc length), |alpha| <= 2.
 SegmentIntegrals AnisotropicGaussianSegmentIntegrals(const Vec2& a,
@@ -112,6 +130,31 @@ SegmentIntegrals UnwhitenSegment(const SegmentIntegrals& standard,
                                  const Vec2& a,
                                  const Vec2& b,
                                  const GaussianCovariance& cov);
+
+// PredictedShiftCondition for an anisotropic density:
+// (|p - s| + |q0 - s|)^2 / |p - q0|^2 with q0 the point of the polygon
+// nearest to s in the Mahalanobis metric (q0 = s + L z0, z0 the point of the
+// whitened polygon `whitened` = L^{-1}(V - s) nearest to the origin), near
+// which a far Gaussian puts its mass: then M1 ~ (q0 - s) m, tr M2 ~
+// |q0 - s|^2 m and m_hat ~ |p - q0|^2 m, so the shift's terms
+// tr M2 + 2 |r.M1| + |r|^2 M0 are about (|r| + |q0 - s|)^2 m. (The
+// isotropic prediction keeps only |r|^2; a far anisotropic pair lies along
+// the major axis, where tr M2 is as large as |r|^2 M0: in the M = 1000
+// benchmark case |r|^2 alone predicts 187 of the 1839 pairs that end on the
+// direct route, this form 917, and 14 that would not.)
+// Only chooses the cheaper route.
+double AnisotropicPredictedShiftCondition(const Points& whitened,
+                                          const Vec2& s,
+                                          const GaussianCovariance& cov,
+                                          const Vec2& p);
+
+// AnisotropicGaussianSitePairIntegrals with the whitened edge terms of the
+// central route taken from `source` (as AnisotropicGaussianPolygonMoments).
+SitePairIntegrals AnisotropicSitePairIntegrals(const Points& polygon,
+                                               const Vec2& s,
+                                               const GaussianCovariance& cov,
+                                               const Vec2& p,
+                                               EdgeTermSource& source);
 
 // AnisotropicGaussianPolygonMoments with the whitened edge terms taken from
 // `source` (see internal::GaussianPolygonMoments: the edge indices are those
