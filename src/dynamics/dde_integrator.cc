@@ -12,6 +12,17 @@
 namespace covgame {
 namespace {
 
+// The stage nodes c_i of Dormand-Prince 5(4) (the seventh stage, FSAL, is
+// at c = 1 too).
+constexpr std::array<double, 6> kDopri5Nodes = {0.0, 0.2, 0.3, 0.8, 8.0 / 9.0, 1.0};
+
+// Per-step decay of the remembered contraction rate of the overlap
+// iteration (as for the stability cap's Lipschitz estimate in
+// ode_integrator.cc): a factor 10 takes ~230 accepted steps, so one large
+// early ratio does not set the rule for the rest of a long run, while every
+// step taken again measures it anew.
+constexpr double kContractionMemory = 0.99;
+
 // Nodes per stored step: the dopri5 continuous extension has degree 5 in
 // theta, so six nodes determine it.
 constexpr int kHistoryNodes = 6;
@@ -47,30 +58,67 @@ struct HistorySegment {
   std::array<OdeVector, kHistoryNodes> x;
 };
 
-// x(t) for t <= the last accepted step's end: the initial history before
-// t_start (x0, or the caller's function), else the continuous extension of
-// the step containing t.
+// The node values of the continuous extension `dense` of the step
+// [t_old, t_new].
+HistorySegment MakeSegment(double t_old, double t_new, const OdeDenseOutput& dense, std::size_t n) {
+  HistorySegment segment;
+  segment.t_old = t_old;
+  segment.t_new = t_new;
+  const LobattoNodes& nodes = Nodes();
+  for (int j = 0; j < kHistoryNodes; ++j) {
+    segment.x[j].resize(n);
+    const double t = j == kHistoryNodes - 1 ? t_new : t_old + nodes.theta[j] * (t_new - t_old);
+    dense(t, segment.x[j]);
+  }
+  return segment;
+}
+
+// x(t): for t up to the last accepted step's end, the initial history
+// before t_start (x0, or the caller's function), else the continuous
+// extension of the step containing t; past that end (a delayed argument
+// inside the step being taken), the current guess of that step: the
+// iterate set by SetGuess, or else the last accepted step's polynomial
+// continued beyond its end (the predictor).
 class DenseHistory {
  public:
   DenseHistory(double t_start, OdeVector x0, const DelayHistory* initial)
       : t_start_(t_start), x0_(std::move(x0)), initial_(initial) {}
 
   void Add(double t_old, double t_new, const OdeDenseOutput& dense, double keep_after) {
-    HistorySegment segment;
-    segment.t_old = t_old;
-    segment.t_new = t_new;
-    const LobattoNodes& nodes = Nodes();
-    for (int j = 0; j < kHistoryNodes; ++j) {
-      segment.x[j].resize(x0_.size());
-      const double t = j == kHistoryNodes - 1 ? t_new : t_old + nodes.theta[j] * (t_new - t_old);
-      dense(t, segment.x[j]);
-    }
-    segments_.push_back(std::move(segment));
+    segments_.push_back(MakeSegment(t_old, t_new, dense, x0_.size()));
+    has_guess_ = false;
     // Steps older than every delayed time still to be asked for.
     while (segments_.size() > 1 && segments_.front().t_new < keep_after) segments_.pop_front();
   }
 
+  // The current step's iterate: its continuous extension from the last pass.
+  void SetGuess(double t_old, double t_new, const OdeDenseOutput& dense) {
+    guess_ = MakeSegment(t_old, t_new, dense, x0_.size());
+    has_guess_ = true;
+  }
+  // Back to the predictor.
+  void ClearGuess() { has_guess_ = false; }
+
+  // Times up to this one are read from accepted steps (or the initial
+  // history): the last step's end, with a few roundings of slack for a
+  // t - tau that rounds past it.
+  double AcceptedEnd() const {
+    const double end = segments_.empty() ? t_start_ : segments_.back().t_new;
+    return end + 64.0 * std::numeric_limits<double>::epsilon() * std::abs(end);
+  }
+
   void Evaluate(double t, OdeVector& out) const {
+    if (t > AcceptedEnd()) {
+      if (has_guess_) {
+        Interpolate(guess_, (t - guess_.t_old) / (guess_.t_new - guess_.t_old), out);
+      } else if (!segments_.empty()) {
+        const HistorySegment& last = segments_.back();
+        Interpolate(last, (t - last.t_old) / (last.t_new - last.t_old), out);
+      } else {
+        out = x0_;
+      }
+      return;
+    }
     if (t <= t_start_ || segments_.empty()) {
       // Before the first step a t past t_start (rounding of t - tau) reads
       // x(t_start) = x0.
@@ -92,21 +140,14 @@ class DenseHistory {
         segments_.begin(), segments_.end(), t, [](const HistorySegment& segment, double time) {
           return segment.t_new < time;
         });
-    if (it == segments_.end()) {
-      const HistorySegment& last = segments_.back();
-      const double slack = 64.0 * std::numeric_limits<double>::epsilon() *
-                           std::max(std::abs(t), std::abs(last.t_new));
-      if (t - last.t_new > slack) {
-        throw std::logic_error("delay integration: x(" + std::to_string(t) +
-                               ") asked for beyond the history, which ends at " +
-                               std::to_string(last.t_new));
-      }
-      --it;
-    }
+    if (it == segments_.end()) --it;
     Interpolate(*it, (t - it->t_old) / (it->t_new - it->t_old), out);
   }
 
  private:
+  // The degree-5 polynomial through the segment's nodes at theta; for theta
+  // outside [0, 1] (the predictor) the same barycentric formula continues
+  // it (it is exact for polynomials everywhere).
   static void Interpolate(const HistorySegment& segment, double theta, OdeVector& out) {
     const LobattoNodes& nodes = Nodes();
     std::array<double, kHistoryNodes> c{};
@@ -131,6 +172,8 @@ class DenseHistory {
   OdeVector x0_;
   const DelayHistory* initial_;  // nullptr: the constant x0
   std::deque<HistorySegment> segments_;
+  HistorySegment guess_;
+  bool has_guess_ = false;
 };
 
 void CheckHistoryBreaks(const std::vector<double>& breaks, double t_start) {
@@ -223,14 +266,14 @@ OdeSummary IntegrateDelayedFrom(const DelayedOdeField& field,
     return IntegrateDormandPrince(ode, x0, options, on_sample, on_step);
   }
 
-  // Steps are at most tau_min long: a delay that is tiny against the run
-  // would take more steps than any run can (and looks like a typo).
+  // A delay that is tiny against the run looks like a typo (see
+  // kMaxDelaySteps).
   if ((options.t_end - options.t_start) / tau_min > kMaxDelaySteps) {
     char text[256];
     std::snprintf(text,
                   sizeof(text),
-                  "delay integration: the delay %.10g needs more than %.0e steps over the run "
-                  "(steps are at most one delay long); use a delay >= %.10g, or 0 for none",
+                  "delay integration: the delay %.10g is below (t_end - t_start) / %.0e; use a "
+                  "delay >= %.10g, or 0 for none",
                   tau_min,
                   kMaxDelaySteps,
                   (options.t_end - options.t_start) / kMaxDelaySteps);
@@ -238,7 +281,6 @@ OdeSummary IntegrateDelayedFrom(const DelayedOdeField& field,
   }
   DenseHistory history(options.t_start, x0, initial);
   OdeOptions dde_options = options;
-  dde_options.max_dt = std::min(options.max_dt, tau_min);
   dde_options.breaking_points =
       initial == nullptr
           ? DelayBreakingPoints(delays, options.t_start, options.t_end)
@@ -248,6 +290,76 @@ OdeSummary IntegrateDelayedFrom(const DelayedOdeField& field,
     // Kept: everything from t_old - tau_max on (the secant above reads it).
     history.Add(t_old, t_new, dense, t_old - tau_max);
     if (options.on_dense_step) options.on_dense_step(t_old, t_new, dense);
+  };
+  // Overlap: a stage at t_old + c_i h with c_i h > tau_k reads x inside the
+  // step itself, from the step's guess (DenseHistory): the predictor first,
+  // then the last pass's continuous extension. A pass is the map
+  // guess G -> extension D = Phi(G) of the fixed-point iteration; after
+  // each pass, `change` = |D - G| at the delayed stage times (scaled by
+  // atol + rtol |x|, max-norm). With rho the contraction of Phi, the
+  // extension's distance to the step's fixed point D* is at most
+  // q change, q = rho / (1 - rho) (|D - D*| <= rho |G - D*| <= rho (change
+  // + |D - D*|)). The step stands when q change <= kDdeFixedPointFraction,
+  // else it is taken again from the new guess D; after kDdeMaxStepPasses
+  // passes it is taken again from the predictor with half the step.
+  // rho is measured on the passes taken again: the extension's change over
+  // the whole step (its Lobatto nodes) against the previous pass's change
+  // of the guess, per unit of overlap h - tau_min (rho ~ L_tau (h - tau)
+  // for a field with Lipschitz constant L_tau in the delayed arguments);
+  // the largest rate seen is kept, decaying by kContractionMemory per
+  // accepted step. Until one is seen, or while rho >= 1/2, q = 1: the plain
+  // rule, the iterate's own change below the fraction. (On the paper's
+  // 3-vs-3 game with tau_p = 0.5 the measured rho / (h - tau) is mostly
+  // 0.15-0.25, so q ~ 0.1 there.)
+  int passes = 0;
+  double last_change = 0.0;        // the previous pass's change (passes > 0)
+  double contraction_rate = -1.0;  // largest rho / (h - tau_min) seen; < 0: none yet
+  OdeVector guessed(x0.size());
+  OdeVector computed(x0.size());
+  const auto scaled_difference = [&](double s, const OdeDenseOutput& dense) {
+    history.Evaluate(s, guessed);
+    dense(s, computed);
+    double difference = 0.0;
+    for (std::size_t i = 0; i < computed.size(); ++i) {
+      const double scale = options.atol + options.rtol * std::abs(computed[i]);
+      difference = std::max(difference, std::abs(computed[i] - guessed[i]) / scale);
+    }
+    return difference;
+  };
+  dde_options.step_check = [&](double t_old, double t_new, const OdeDenseOutput& dense) {
+    const double h = t_new - t_old;
+    const double accepted_end = history.AcceptedEnd();
+    double change = 0.0;
+    for (double tau : delays) {
+      if (tau == 0.0 || tau >= h) continue;
+      for (double c : kDopri5Nodes) {
+        const double s = t_old + c * h - tau;
+        if (s > accepted_end) change = std::max(change, scaled_difference(s, dense));
+      }
+    }
+    if (passes > 0 && last_change > 0.0 && h > tau_min) {
+      // The guess is the previous pass's extension over this same step.
+      double step_change = 0.0;
+      for (double theta : Nodes().theta) {
+        step_change = std::max(step_change, scaled_difference(t_old + theta * h, dense));
+      }
+      contraction_rate = std::max(contraction_rate, step_change / last_change / (h - tau_min));
+    }
+    const double rho = contraction_rate < 0.0 ? 1.0 : contraction_rate * std::max(0.0, h - tau_min);
+    const double q = rho < 0.5 ? rho / (1.0 - rho) : 1.0;
+    if (!(q * change > kDdeFixedPointFraction)) {
+      passes = 0;
+      contraction_rate *= kContractionMemory;
+      return OdeStepVerdict::kAccept;
+    }
+    if (++passes >= kDdeMaxStepPasses) {
+      passes = 0;
+      history.ClearGuess();
+      return OdeStepVerdict::kRetryShorter;
+    }
+    last_change = change;
+    history.SetGuess(t_old, t_new, dense);
+    return OdeStepVerdict::kRepeat;
   };
   std::vector<OdeVector> before(delays.size());
   std::vector<OdeVector> after(delays.size());

@@ -137,11 +137,25 @@ struct FieldRecord {
   double last_t = 0.0;
   OdeVector last_x;
   OdeVector last_f;
+  // A step taken again (OdeOptions::step_check) restarts the stepper, which
+  // asks for f at the step's start once more: the FSAL value held here is
+  // handed back instead (no evaluation).
+  bool replay = false;
+  double replay_t = 0.0;
+  OdeVector replay_x;
+  OdeVector replay_f;
 };
 
 struct CountingSystem {
   FieldRecord* record;
   void operator()(const OdeVector& x, OdeVector& dxdt, double t) const {
+    if (record->replay) {
+      record->replay = false;
+      if (t == record->replay_t && x == record->replay_x) {
+        dxdt = record->replay_f;
+        return;
+      }
+    }
     ++record->evaluations;
     record->last_t = t;
     (*record->field)(t, x, dxdt);
@@ -459,6 +473,25 @@ OdeSummary IntegrateDormandPrince(const OdeField& field,
     if (!step.failure.empty()) {
       finish(OdeStatus::kFailed, t_prev, x_prev, step.failure);
       return counters();
+    }
+    if (options.step_check) {
+      const OdeDenseOutput dense = [&stepper](double t_dense, OdeVector& x_out) {
+        stepper.calc_state(t_dense, x_out);
+      };
+      const OdeStepVerdict verdict =
+          options.step_check(stepper.previous_time(), stepper.current_time(), dense);
+      if (verdict != OdeStepVerdict::kAccept) {
+        // Not a step after all: start it again from (t_prev, x_prev), whose
+        // derivative f_prev the stepper asks for first.
+        --summary.steps_accepted;
+        const double h = stepper.current_time() - stepper.previous_time();
+        stepper.initialize(x_prev, t_prev, verdict == OdeStepVerdict::kRepeat ? h : 0.5 * h);
+        record.replay = true;
+        record.replay_t = t_prev;
+        record.replay_x = x_prev;
+        record.replay_f = f_prev;
+        continue;
+      }
     }
     const OdeVector& x_n = stepper.current_state();
     const double t_n = step.t_n;

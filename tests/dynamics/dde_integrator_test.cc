@@ -155,6 +155,67 @@ TEST(IntegrateDelayed, SmallDelaysConvergeToTheOdeAtFirstOrder) {
   EXPECT_LT(ratio, 11.0);
 }
 
+// x'(t) = B x(t - tau) in the plane with B = M e^{M tau}, M = [[alpha,
+// -omega], [omega, alpha]] (B commutes with M): from the history
+// x(t) = e^{M t} (1, 0) for t <= 0 the solution is that same spiral,
+// x(t) = e^{alpha t} (cos omega t, sin omega t), for all t.
+struct DelayedSpiral {
+  double alpha = -0.1;
+  double omega = 2.0;
+  double tau = 0.01;
+
+  OdeVector Exact(double t) const {
+    return {std::exp(alpha * t) * std::cos(omega * t), std::exp(alpha * t) * std::sin(omega * t)};
+  }
+  DelayedOdeField Field() const {
+    // B = e^{alpha tau} [[alpha c - omega s, -(alpha s + omega c)],
+    //                    [alpha s + omega c, alpha c - omega s]],
+    // c = cos omega tau, s = sin omega tau.
+    const double c = std::cos(omega * tau);
+    const double s = std::sin(omega * tau);
+    const double g = std::exp(alpha * tau);
+    const double b11 = g * (alpha * c - omega * s);
+    const double b21 = g * (alpha * s + omega * c);
+    return [b11, b21](
+               double, const OdeVector&, const std::vector<OdeVector>& delayed, OdeVector& dxdt) {
+      const OdeVector& y = delayed[0];
+      dxdt[0] = b11 * y[0] - b21 * y[1];
+      dxdt[1] = b21 * y[0] + b11 * y[1];
+    };
+  }
+  DelayHistory History() const {
+    DelayHistory history;
+    history.value = [*this](double t, OdeVector& x) { x = Exact(t); };
+    return history;
+  }
+};
+
+TEST(IntegrateDelayed, DelayFarBelowTheStepIsIteratedToTheTolerance) {
+  // tau = 0.01 while the smooth spiral allows steps of ~0.1-0.3 at tol
+  // 1e-10: almost every stage reads x inside its own step (overlap), so the
+  // step is iterated to its fixed point. Error control as for the ODE: the
+  // global error stays within 50 tol over the run (as for the solution by
+  // steps above: ~100 steps, each controlled to tol, on an O(1) solution
+  // that decays). A single pass from the predictor (the last step's
+  // polynomial continued) is off by far more than the tolerance.
+  const DelayedSpiral spiral;
+  OdeOptions options;
+  options.t_end = 10.0;
+  options.output_dt = 0.05;
+  options.rtol = options.atol = 1e-10;
+  double error = 0.0;
+  const OdeSummary summary = IntegrateDelayed(
+      spiral.Field(), {spiral.tau}, spiral.History(), options, [&](double t, const OdeVector& x) {
+        const OdeVector exact = spiral.Exact(t);
+        error = std::max({error, std::abs(x[0] - exact[0]), std::abs(x[1] - exact[1])});
+      });
+  ASSERT_EQ(summary.status, OdeStatus::kTEnd) << summary.reason;
+  EXPECT_LT(error, 50 * 1e-10);
+  // Steps of at most tau would be t_end / tau = 1000; the overlapping steps
+  // are about five times longer (measured: 191 steps).
+  EXPECT_LT(summary.steps_accepted, options.t_end / spiral.tau / 4);
+}
+
 TEST(DelayBreakingPoints, SumsOfDelaysUpToTheOrder) {
   const std::vector<double> points = DelayBreakingPoints({1.0, 1.5, 0.0}, 0.0, 4.2, 3);
   // 1, 1.5, 2, 2.5, 3 (1+1+1 and 1.5+1.5), 3.5 (1+1+1.5), 4 (1+1.5+1.5);

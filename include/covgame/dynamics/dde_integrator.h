@@ -15,9 +15,19 @@
 // them reproduces calc_state exactly up to rounding: the history is the
 // dense output itself, not a further approximation of it.
 //
-// Method of steps: every step is at most tau_min = min{tau_k > 0} long, so a
-// stage at t_n + c h <= t_n + tau_min needs x only at times <= t_n, already
-// in the history (no iteration).
+// Method of steps with overlap (Bellen and Zennaro, "Numerical Methods for
+// Delay Differential Equations", OUP 2003, the overlapping case): steps are
+// chosen by the error control as for the ODE, not bounded by the delays. A
+// stage at t_n + c h with c h <= tau_k reads x(t_n + c h - tau_k) from the
+// history (accepted steps only). When c h > tau_k the delayed time lies in
+// the step being taken, and the step is solved by fixed-point iteration:
+// the first pass reads those values from the predictor (the last accepted
+// step's polynomial continued past its end), each further pass from the
+// previous pass's continuous extension, until the step's extension is
+// within kDdeFixedPointFraction of the tolerance of its fixed point (see
+// there); a step that does not settle within kDdeMaxStepPasses passes is
+// taken again from the predictor with half the step. Steps shorter than
+// every delay need no iteration (one pass, as the plain method of steps).
 //
 // Breaking points (Bellen and Zennaro, "Numerical Methods for Delay
 // Differential Equations", OUP 2003, Sec. 3.2 and 4.1; Hairer-Norsett-Wanner
@@ -58,9 +68,21 @@ namespace covgame {
 // at order q, and DOPRI5's local error involves derivatives up to order 6.
 inline constexpr int kDdeBreakingOrder = 5;
 
-// Most steps a delayed run may need, (t_end - t_start) / tau_min: 10^7
-// steps of the 3-vs-3 game take about an hour.
+// A positive delay below (t_end - t_start) / kMaxDelaySteps is refused as a
+// typo (0 means no delay). Steps may be longer than a delay, but the
+// breaking points crowd within kDdeBreakingOrder tau of t_start and each
+// overlapping step is iterated.
 inline constexpr double kMaxDelaySteps = 1e7;
+
+// A step whose delayed arguments lie inside itself (overlap, see above)
+// stands when its continuous extension is within this fraction of the
+// tolerance atol + rtol |x| (max-norm) of the step's fixed point, by the
+// contraction estimate of dde_integrator.cc: the iteration then adds a small
+// fraction to the local error the 5(4) pair allows (up to one tolerance).
+inline constexpr double kDdeFixedPointFraction = 0.1;
+
+// Passes of one step before it is taken again with half the step size.
+inline constexpr int kDdeMaxStepPasses = 5;
 
 // f(t, x, delayed, dxdt): delayed[k] = x(t - tau_k) (the delays as given to
 // IntegrateDelayed, in order). Same exception contract as OdeField.
@@ -100,11 +122,11 @@ std::vector<double> DelayBreakingPoints(const std::vector<double>& delays,
                                         const std::vector<double>& history_breaks = {});
 
 // Integrates the DDE above with constant initial history x0. `options` as
-// for IntegrateDormandPrince; its max_dt is lowered to tau_min and its
-// breaking points replaced by DelayBreakingPoints (the on_dense_step hook is
-// taken). Throws std::invalid_argument for a negative or non-finite delay,
-// a positive delay below (t_end - t_start) / kMaxDelaySteps, and as
-// IntegrateDormandPrince for invalid options.
+// for IntegrateDormandPrince; its breaking points are replaced by
+// DelayBreakingPoints (the on_dense_step hook is taken, and step_check is
+// the overlap iteration above). field_evaluations counts every pass. Throws std::invalid_argument
+// for a negative or non-finite delay, a positive delay below (t_end - t_start) / kMaxDelaySteps,
+// and as IntegrateDormandPrince for invalid options.
 OdeSummary IntegrateDelayed(const DelayedOdeField& field,
                             const std::vector<double>& delays,
                             const OdeVector& x0,

@@ -47,6 +47,21 @@ using OdeStepObserver = std::function<bool(double t)>;
 // for t in [t_old, t_new]. Valid only during the call that hands it out.
 using OdeDenseOutput = std::function<void(double t, OdeVector& x)>;
 
+// What a step check (OdeOptions::step_check) makes of a step that passed the
+// error test.
+enum class OdeStepVerdict {
+  kAccept,        // the step stands
+  kRepeat,        // take the same step (same t_old and h) again
+  kRetryShorter,  // take it again from t_old with half the step size
+};
+
+// Called after the error test accepts a step and before anything else sees
+// it, with the step's interval and continuous extension (valid only during
+// the call). The delay integrator iterates a step whose delayed arguments
+// lie inside the step itself this way.
+using OdeStepCheck =
+    std::function<OdeStepVerdict(double t_old, double t_new, const OdeDenseOutput& dense)>;
+
 // Called after each accepted step (before the output samples inside it and
 // before the stop checks 3-5) with the step's interval and its continuous
 // extension. The delay integrator (dde_integrator.h) keeps it as history.
@@ -105,6 +120,11 @@ struct OdeOptions {
   // argument, not by |x_n - x_{n-1}| alone, which would credit the change
   // of f due to the delayed states to the Jacobian in x. Empty for an ODE.
   std::function<double(double t_old, double t_new)> other_argument_distance;
+  // See OdeStepCheck; empty for an ODE. A step taken again restarts the
+  // stepper at (t_old, x(t_old)), which costs one field evaluation (the
+  // derivative there) on top of the step's six. IntegrateDormandPrince only
+  // (OdeSliceIntegrator ignores it).
+  OdeStepCheck step_check;
 };
 
 struct OdeSummary {
