@@ -423,5 +423,73 @@ TEST(DormandPrinceOutput, NaNFieldIsNeverConverged) {
   EXPECT_NE(summary.reason.find("not finite"), std::string::npos) << summary.reason;
 }
 
+// ---- the step check (the delay integrator's overlap iteration) ----
+
+// x' = -x + sin t on [0, 5]: the steps, samples and evaluations of a plain run.
+struct CheckedRun {
+  std::vector<double> samples;
+  std::vector<double> step_ends;
+  OdeSummary summary;
+};
+
+CheckedRun RunWithCheck(const OdeStepCheck& check) {
+  OdeOptions options;
+  options.t_end = 5.0;
+  options.output_dt = 0.25;
+  options.rtol = options.atol = 1e-9;
+  options.step_check = check;
+  CheckedRun run;
+  options.on_dense_step = [&run](double, double t_new, const OdeDenseOutput&) {
+    run.step_ends.push_back(t_new);
+  };
+  const OdeField field = [](double t, const OdeVector& x, OdeVector& dxdt) {
+    dxdt[0] = -x[0] + std::sin(t);
+  };
+  run.summary = IntegrateDormandPrince(
+      field, {1.0}, options, [&run](double, const OdeVector& x) { run.samples.push_back(x[0]); });
+  EXPECT_EQ(run.summary.status, OdeStatus::kTEnd) << run.summary.reason;
+  return run;
+}
+
+TEST(DormandPrinceStepCheck, RepeatedStepsAreTheSameStepsAtSixEvaluationsEach) {
+  const CheckedRun plain = RunWithCheck(nullptr);
+  // Every step is taken twice. The field does not change between the
+  // passes, so the repeat is the same step up to rounding: its size is
+  // t_new - t_old, which may differ from the stepper's own h in the last
+  // bit. The error estimate, a difference of O(1) stage sums of size ~1e-9
+  // here, turns such a rounding into a relative change of up to ~1e-7 in
+  // it and of ~2e-8 in the next step size (h ~ err^{-1/5}), which adds up
+  // over the run's steps; the states, whose error changes only at fifth
+  // order in h, agree to 1e-14 (a few hundred roundings). Each repeat costs
+  // the six stages only: the derivative at the step's start is reused.
+  long repeats = 0;
+  bool repeated = false;
+  const CheckedRun twice = RunWithCheck([&](double, double, const OdeDenseOutput&) {
+    repeated = !repeated;
+    if (repeated) ++repeats;
+    return repeated ? OdeStepVerdict::kRepeat : OdeStepVerdict::kAccept;
+  });
+  EXPECT_EQ(twice.summary.steps_accepted, plain.summary.steps_accepted);
+  EXPECT_EQ(repeats, plain.summary.steps_accepted);
+  EXPECT_EQ(twice.summary.field_evaluations, plain.summary.field_evaluations + 6 * repeats);
+  ASSERT_EQ(twice.step_ends.size(), plain.step_ends.size());
+  ASSERT_EQ(twice.samples.size(), plain.samples.size());
+  for (std::size_t k = 0; k < plain.samples.size(); ++k) {
+    EXPECT_NEAR(twice.samples[k], plain.samples[k], 1e-14) << k;
+  }
+}
+
+TEST(DormandPrinceStepCheck, RetryShorterHalvesTheStep) {
+  // The first step is refused once: it is taken again with half its size.
+  std::vector<double> checked;
+  const CheckedRun run = RunWithCheck([&](double t_old, double t_new, const OdeDenseOutput&) {
+    checked.push_back(t_new - t_old);
+    return checked.size() == 1 ? OdeStepVerdict::kRetryShorter : OdeStepVerdict::kAccept;
+  });
+  ASSERT_GE(checked.size(), 2u);
+  EXPECT_DOUBLE_EQ(checked[1], 0.5 * checked[0]);
+  EXPECT_DOUBLE_EQ(run.step_ends.front(), checked[1]);
+}
+
 }  // namespace
 }  // namespace covgame
