@@ -349,7 +349,7 @@ OdeSummary IntegrateDelayedFrom(const DelayedOdeField& field,
     const double q = rho < 0.5 ? rho / (1.0 - rho) : 1.0;
     if (!(q * change > kDdeFixedPointFraction)) {
       passes = 0;
-      contraction_rate *= kContractionMemory;
+      if (contraction_rate > 0.0) contraction_rate *= kContractionMemory;
       return OdeStepVerdict::kAccept;
     }
     if (++passes >= kDdeMaxStepPasses) {
