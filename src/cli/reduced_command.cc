@@ -113,7 +113,7 @@ void RunReduced(const ReducedArguments& arguments) {
     for (double tau : {arguments.tau_p, arguments.tau_s}) {
       if (tau > 0.0 && arguments.t_end / tau > kMaxDelaySteps) {
         throw UserError(
-            "--tau-p / --tau-s: a delay below t_end / 1e7 needs more than 1e7 steps; use a "
+            "--tau-p / --tau-s: a delay below t_end / 1e7 is most likely a typo; use a "
             "larger delay, or 0 for none");
       }
     }

@@ -780,11 +780,12 @@ class Validator {
     simulation.tau_s = Delay(root, "adversaries");
     for (const auto& [key, tau] : {std::pair{"agents.delay", simulation.tau_p},
                                    std::pair{"adversaries.delay", simulation.tau_s}}) {
-      // The delayed run takes steps of at most one delay (dde_integrator.h).
+      // A delay that is tiny against the run is most likely a typo
+      // (kMaxDelaySteps, dde_integrator.h).
       if (tau > 0.0 && simulation.t_end / tau > kMaxDelaySteps) {
         Fail(key,
-             "is " + FormatNumber(tau) +
-                 ", which needs more than 1e7 steps over t_end = " + FormatNumber(simulation.t_end),
+             "is " + FormatNumber(tau) + ", below 1e-7 of t_end = " +
+                 FormatNumber(simulation.t_end) + " (most likely a typo)",
              "use a delay >= t_end / 1e7 = " + FormatNumber(simulation.t_end / kMaxDelaySteps) +
                  ", or 0 for none");
       }

@@ -233,7 +233,7 @@ TEST(IntegrateDelayed, RejectsBadDelays) {
                std::invalid_argument);
   EXPECT_THROW(IntegrateDelayed(LinearDelayField(1.0), {std::nan("")}, {1.0}, options, observer),
                std::invalid_argument);
-  // A delay so small that the run would need more than 1e7 steps.
+  // A delay below 1e-7 of the run (kMaxDelaySteps), most likely a typo.
   options.t_end = 100.0;
   EXPECT_THROW(IntegrateDelayed(LinearDelayField(1.0), {1e-6}, {1.0}, options, observer),
                std::invalid_argument);

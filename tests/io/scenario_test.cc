@@ -430,7 +430,7 @@ TEST(ScenarioTest, RejectsBadDelays) {
   EXPECT_TRUE(RejectsText(Replace("gain = 1.0", "gain = 1.0\ndelay = inf"), "adversaries.delay"));
   EXPECT_TRUE(RejectsText(Replace("gain = 1.0", "gain = 1.0\ndelay = \"x\""), "adversaries.delay"));
   EXPECT_TRUE(RejectsText(kValid, "agents.delay", {{"agents.delay", "-1"}}));
-  // t_end = 300: a delay below 3e-5 would need more than 1e7 steps.
+  // t_end = 300: a delay below 3e-5 is below 1e-7 of the run (a typo).
   EXPECT_TRUE(RejectsText(kValid, "adversaries.delay", {{"adversaries.delay", "1e-6"}}));
 }
 
