@@ -121,9 +121,10 @@ struct OdeOptions {
   // of f due to the delayed states to the Jacobian in x. Empty for an ODE.
   std::function<double(double t_old, double t_new)> other_argument_distance;
   // See OdeStepCheck; empty for an ODE. A step taken again restarts the
-  // stepper at (t_old, x(t_old)), which costs one field evaluation (the
-  // derivative there) on top of the step's six. IntegrateDormandPrince only
-  // (OdeSliceIntegrator ignores it).
+  // stepper at (t_old, x(t_old)) and costs the step's six field evaluations:
+  // the derivative at t_old is handed back from the first try, not
+  // evaluated again. IntegrateDormandPrince only (OdeSliceIntegrator ignores
+  // it).
   OdeStepCheck step_check;
 };
 
