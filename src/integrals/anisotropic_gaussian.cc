@@ -158,22 +158,9 @@ double AnisotropicPredictedShiftCondition(const Points& whitened,
                                           const Vec2& s,
                                           const GaussianCovariance& cov,
                                           const Vec2& p) {
-  const std::size_t n = whitened.size();
-  if (n == 0) return 1.0;
-  double nearest2 = std::numeric_limits<double>::infinity();
-  Vec2 z0 = whitened[0];
-  for (std::size_t k = 0; k < n; ++k) {
-    const Vec2& a = whitened[k];
-    const Vec2 e = whitened[(k + 1) % n] - a;
-    const double e2 = e.squaredNorm();
-    const double t = e2 > 0.0 ? std::clamp(-a.dot(e) / e2, 0.0, 1.0) : 0.0;
-    const Vec2 q = a + t * e;
-    const double r2 = q.squaredNorm();
-    if (r2 < nearest2) {
-      nearest2 = r2;
-      z0 = q;
-    }
-  }
+  if (whitened.empty()) return 1.0;
+  // The whitened Gaussian is centred at the origin.
+  const Vec2 z0 = NearestBoundaryPoint(whitened, Vec2::Zero());
   const Vec2 r = p - s;
   const Vec2 q0 = cov.chol * z0;                // q0 - s
   const double near2 = (r - q0).squaredNorm();  // |p - q0|^2

@@ -384,9 +384,8 @@ bool PreferMomentsAboutPoint(double kappa, const Points& polygon, const Vec2& s,
   return std::sqrt(nearest2 * reach2) > kCentralRoundingLimit * scale * scale;
 }
 
-double PredictedShiftCondition(const Points& polygon, const Vec2& s, const Vec2& p) {
+Vec2 NearestBoundaryPoint(const Points& polygon, const Vec2& s) {
   const std::size_t n = polygon.size();
-  if (n == 0) return 1.0;
   double nearest2 = std::numeric_limits<double>::infinity();
   Vec2 q0 = polygon[0];
   for (std::size_t k = 0; k < n; ++k) {
@@ -401,6 +400,12 @@ double PredictedShiftCondition(const Points& polygon, const Vec2& s, const Vec2&
       q0 = q;
     }
   }
+  return q0;
+}
+
+double PredictedShiftCondition(const Points& polygon, const Vec2& s, const Vec2& p) {
+  if (polygon.empty()) return 1.0;
+  const Vec2 q0 = NearestBoundaryPoint(polygon, s);
   const double near2 = (p - q0).squaredNorm();
   const double far2 = (p - s).squaredNorm();
   return near2 > 0.0 ? far2 / near2 : std::numeric_limits<double>::infinity();

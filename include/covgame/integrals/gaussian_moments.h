@@ -128,6 +128,10 @@ bool PreferMomentsAboutPoint(double kappa, const Points& polygon, const Vec2& s,
 // moments first; any other pair still checks the measured kappa.
 double PredictedShiftCondition(const Points& polygon, const Vec2& s, const Vec2& p);
 
+// The point of the polygon's boundary nearest to s (the first such point
+// in edge order); `polygon` must have a vertex.
+Vec2 NearestBoundaryPoint(const Points& polygon, const Vec2& s);
+
 // Moments about c of the isotropic Gaussian at s, in the nearest-point frame
 // with coordinates relative to the vertex nearest to s; nullopt when s is
 // inside the polygon.
