@@ -32,7 +32,12 @@ struct ReferenceRow {
   Points polygon;
   Vec2 s;
   Eigen::Matrix2d sigma;
+  // M0, M1 (x, y), M2 (xx, xy, yy), M3 (xxx, xxy, xyy, yyy): each field read
+  // as a double and, for shifts that need the reference's extra digits, as a
+  // long double.
   std::array<double, 10> moments;
+  std::array<long double, 10> precise;
+  std::string line;  // the row as written, for failure messages
 };
 
 std::vector<ReferenceRow> ReadReference() {
@@ -54,7 +59,13 @@ std::vector<ReferenceRow> ReadReference() {
     double a = 0, b = 0, c = 0;
     fields >> row.s.x() >> row.s.y() >> a >> b >> c;
     row.sigma << a, b, b, c;
-    for (double& m : row.moments) fields >> m;
+    for (std::size_t k = 0; k < row.moments.size(); ++k) {
+      std::string field;
+      fields >> field;
+      row.moments[k] = std::strtod(field.c_str(), nullptr);
+      row.precise[k] = std::strtold(field.c_str(), nullptr);
+    }
+    row.line = line;
     if (fields) rows.push_back(row);
   }
   return rows;
@@ -168,34 +179,19 @@ constexpr double kPairTolerance = 1e-11;
 constexpr long double kReferenceKappa = 1e4L;
 
 TEST(AnisotropicGaussianTest, SitePairIntegralsMatchShiftedReference) {
-  std::ifstream in(std::string(COVGAME_SOURCE_DIR) +
-                   "/tests/data/anisotropic_moments_reference.csv");
-  std::string line;
   int checked = 0, ill_conditioned = 0, far = 0;
   long double largest_kappa = 0.0L;
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    std::istringstream fields(line);
-    int n = 0;
-    fields >> n;
-    Points polygon;
+  for (const ReferenceRow& row : ReadReference()) {
+    const std::array<long double, 10>& m = row.precise;
+    if (m[0] == 0.0L) continue;  // below the double range
+    const Points& polygon = row.polygon;
     Vec2 centroid = Vec2::Zero();
-    for (int k = 0; k < n; ++k) {
-      double x = 0, y = 0;
-      fields >> x >> y;
-      polygon.emplace_back(x, y);
-      centroid += Vec2(x, y) / n;
-    }
-    double sx = 0, sy = 0, a = 0, b = 0, c = 0;
-    fields >> sx >> sy >> a >> b >> c;
-    std::array<long double, 10> m{};  // M0, M1 (x, y), M2 (xx, xy, yy), M3 (xxx, xxy, xyy, yyy)
-    for (long double& v : m) fields >> v;
-    if (!fields || m[0] == 0.0L) continue;  // no row, or below the double range
-    const Vec2 s(sx, sy);
+    for (const Vec2& v : polygon) centroid += v / static_cast<double>(polygon.size());
+    const Vec2 s = row.s;
+    const double sx = s.x(), sy = s.y();
     const Vec2 p = centroid;  // a site inside the convex cell
-    Eigen::Matrix2d matrix;
-    matrix << a, b, b, c;
-    const GaussianCovariance cov = GaussianCovariance::FromMatrix(matrix);
+    const GaussianCovariance cov = GaussianCovariance::FromMatrix(row.sigma);
+    const std::string& line = row.line;
     // The shift to p, r = p - s, in long double (SitePairFromCentral's forms).
     const long double rx = static_cast<long double>(p.x()) - sx;
     const long double ry = static_cast<long double>(p.y()) - sy;
