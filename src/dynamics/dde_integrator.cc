@@ -99,6 +99,12 @@ class DenseHistory {
   // Back to the predictor.
   void ClearGuess() { has_guess_ = false; }
 
+  // The last accepted step's length (infinity before the first).
+  double LastStepLength() const {
+    return segments_.empty() ? std::numeric_limits<double>::infinity()
+                             : segments_.back().t_new - segments_.back().t_old;
+  }
+
   // Times up to this one are read from accepted steps (or the initial
   // history): the last step's end, with a few roundings of slack for a
   // t - tau that rounds past it.
@@ -291,69 +297,140 @@ OdeSummary IntegrateDelayedFrom(const DelayedOdeField& field,
     history.Add(t_old, t_new, dense, t_old - tau_max);
     if (options.on_dense_step) options.on_dense_step(t_old, t_new, dense);
   };
-  // Overlap: a stage at t_old + c_i h with c_i h > tau_k reads x inside the
-  // step itself, from the step's guess (DenseHistory): the predictor first,
-  // then the last pass's continuous extension. A pass is the map
-  // guess G -> extension D = Phi(G) of the fixed-point iteration; after
-  // each pass, `change` = |D - G| at the delayed stage times (scaled by
-  // atol + rtol |x|, max-norm). With rho the contraction of Phi, the
-  // extension's distance to the step's fixed point D* is at most
-  // q change, q = rho / (1 - rho) (|D - D*| <= rho |G - D*| <= rho (change
-  // + |D - D*|)). The step stands when q change <= kDdeFixedPointFraction,
-  // else it is taken again from the new guess D; after kDdeMaxStepPasses
-  // passes it is taken again from the predictor with half the step.
-  // rho is measured on the passes taken again: the extension's change over
-  // the whole step (its Lobatto nodes) against the previous pass's change
-  // of the guess, per unit of overlap h - tau_min (rho ~ L_tau (h - tau)
-  // for a field with Lipschitz constant L_tau in the delayed arguments);
+  // Overlap: an attempt whose first trial h exceeds the smallest delay has
+  // stages whose delayed times t - tau_k lie in the step itself, after
+  // t_old, where x is known only as the step's guess X (DenseHistory: the
+  // predictor, the last accepted step's polynomial continued past its end,
+  // on the first pass; the previous pass's extension after). Two ways to
+  // read the delayed arguments (docs/delay.md, "Overlapping steps"), chosen
+  // per attempt so that all of its stages read alike:
+  //  - mixed (tau_min >= kDdeShiftedOverlap h): delayed_k = X(t - tau_k);
+  //  - shifted (tau_min < kDdeShiftedOverlap h): delayed_k = Y_i + (X(t -
+  //    tau_k) - X(t)) at the stage t = t_old + c_i h with state Y_i, so the
+  //    attempt is DOPRI5 applied to the ODE x' = f(x, x + Delta_k(t)),
+  //    Delta_k = X(t - tau_k) - X(t), whose solution is the DDE's.
+  // The mixed form gives some stages the extension's fourth-order values in
+  // the delayed arguments and the stage's own low-order Y_i in the first,
+  // which breaks the cancellations the 5(4) pair's order conditions rely
+  // on, the more the more stages overlap: on the paper's 3-vs-3 game with
+  // tau = 1e-4 it took 2.4 times the ODE's steps at a larger global error.
+  // The shifted form takes the ODE's steps there, but its offsets depend on
+  // the guess at every stage, so it needs more passes when the overlap is
+  // short.
+  // Either way the step is solved by fixed-point iteration on the guess.
+  // After each pass, `change` = the change, new extension D against guess
+  // G, of what the stages read from the guess: X(t - tau_k) where that lies
+  // after t_old (mixed), the offsets Delta_k at the stage times (shifted);
+  // scaled by atol + rtol |x|, max-norm. With rho the gain of the pass map
+  // from the read values to the extension, the extension's distance to the
+  // step's fixed point is at most q change, q = rho / (1 - rho). The step
+  // stands when q change <= kDdeFixedPointFraction, else it is taken again
+  // from the new guess D; after kDdeMaxStepPasses passes it is taken again
+  // from the predictor with half the step. rho is measured on the passes
+  // taken again: the extension's change over the whole step (its Lobatto
+  // nodes) against the previous pass's change of the read values, per unit
+  // of overlap (h - tau_min mixed, h shifted: rho ~ L_tau times that for a
+  // field with Lipschitz constant L_tau in the delayed arguments). It is the
+  // extension, not the read values, that must settle: a shifted pass moves
+  // the offsets by about tau / h of what it moves the solution. Per form
   // the largest rate seen is kept, decaying by kContractionMemory per
-  // accepted step. Until one is seen, or while rho >= 1/2, q = 1: the plain
-  // rule, the iterate's own change below the fraction. (On the paper's
-  // 3-vs-3 game with tau_p = 0.5 the measured rho / (h - tau) is mostly
-  // 0.15-0.25, so q ~ 0.1 there.)
+  // accepted step. Until one is seen, or while rho >= 1/2, q = 1: the read
+  // values' own change below the fraction.
+  // Attempts with h <= tau_min read accepted history only: the plain method
+  // of steps, one pass.
+  enum Form { kHistory, kMixed, kShifted };
+  Form form = kHistory;
   int passes = 0;
-  double last_change = 0.0;        // the previous pass's change (passes > 0)
-  double contraction_rate = -1.0;  // largest rho / (h - tau_min) seen; < 0: none yet
-  OdeVector guessed(x0.size());
-  OdeVector computed(x0.size());
-  const auto scaled_difference = [&](double s, const OdeDenseOutput& dense) {
-    history.Evaluate(s, guessed);
-    dense(s, computed);
-    double difference = 0.0;
-    for (std::size_t i = 0; i < computed.size(); ++i) {
-      const double scale = options.atol + options.rtol * std::abs(computed[i]);
-      difference = std::max(difference, std::abs(computed[i] - guessed[i]) / scale);
+  dde_options.on_step_start = [&](double /*t*/, double dt) {
+    // A pass taken again keeps its attempt's form (the iteration is for one
+    // map); a new attempt, or one retried shorter, chooses again.
+    if (passes > 0) return dt;
+    if (dt > tau_min && tau_min < kDdeShiftedOverlap * dt) {
+      // Every stage of a shifted attempt reads the guess, whose first pass
+      // continues the last step's polynomial: it is kept within
+      // kDdeShiftedReach of that step's length past its end.
+      dt = std::min(dt, kDdeShiftedReach * history.LastStepLength());
     }
-    return difference;
+    form = dt <= tau_min ? kHistory : (tau_min < kDdeShiftedOverlap * dt ? kShifted : kMixed);
+    return dt;
   };
+  double last_change = 0.0;  // the previous pass's change (passes > 0)
+  // Per form, the largest rho per unit of overlap seen; < 0: none yet.
+  std::array<double, 3> contraction_rate = {-1.0, -1.0, -1.0};
+  // Mixed passes taken again read the same accepted history at the stages
+  // whose delayed times precede t_old, so those stages repeat bit for bit:
+  // the field's results at them are kept for the attempt (`reused` counts
+  // the evaluations saved, which are not reported as evaluations).
+  struct StageCall {
+    double t = 0.0;
+    OdeVector x;
+    std::vector<OdeVector> delayed;
+    OdeVector dxdt;
+  };
+  std::vector<StageCall> attempt_calls;
+  long reused = 0;
+  OdeVector guess_at(x0.size());
+  OdeVector guess_back(x0.size());
+  OdeVector new_at(x0.size());
+  OdeVector new_back(x0.size());
   dde_options.step_check = [&](double t_old, double t_new, const OdeDenseOutput& dense) {
+    if (form == kHistory) return OdeStepVerdict::kAccept;
+    const bool shifted = form == kShifted;
     const double h = t_new - t_old;
+    const double overlap = shifted ? h : h - tau_min;
     const double accepted_end = history.AcceptedEnd();
     double change = 0.0;
-    for (double tau : delays) {
-      if (tau == 0.0 || tau >= h) continue;
-      for (double c : kDopri5Nodes) {
-        const double s = t_old + c * h - tau;
-        if (s > accepted_end) change = std::max(change, scaled_difference(s, dense));
+    for (double c : kDopri5Nodes) {
+      if (c == 0.0) continue;  // t_old: accepted
+      const double t = t_old + c * h;
+      if (shifted) {
+        history.Evaluate(t, guess_at);
+        dense(t, new_at);
+      }
+      for (double tau : delays) {
+        if (tau == 0.0) continue;
+        const double s = t - tau;
+        if (!shifted && s <= accepted_end) continue;
+        history.Evaluate(s, guess_back);
+        if (s > accepted_end) {
+          dense(s, new_back);
+        } else {
+          new_back = guess_back;
+        }
+        for (std::size_t i = 0; i < new_back.size(); ++i) {
+          const double moved = shifted ? (new_back[i] - new_at[i]) - (guess_back[i] - guess_at[i])
+                                       : new_back[i] - guess_back[i];
+          const double scale = options.atol + options.rtol * std::abs(new_back[i]);
+          change = std::max(change, std::abs(moved) / scale);
+        }
       }
     }
-    if (passes > 0 && last_change > 0.0 && h > tau_min) {
+    double& rate = contraction_rate[form];
+    if (passes > 0 && last_change > 0.0) {
       // The guess is the previous pass's extension over this same step.
       double step_change = 0.0;
       for (double theta : Nodes().theta) {
-        step_change = std::max(step_change, scaled_difference(t_old + theta * h, dense));
+        const double t = t_old + theta * h;
+        history.Evaluate(t, guess_at);
+        dense(t, new_at);
+        for (std::size_t i = 0; i < new_at.size(); ++i) {
+          const double scale = options.atol + options.rtol * std::abs(new_at[i]);
+          step_change = std::max(step_change, std::abs(new_at[i] - guess_at[i]) / scale);
+        }
       }
-      contraction_rate = std::max(contraction_rate, step_change / last_change / (h - tau_min));
+      rate = std::max(rate, step_change / last_change / overlap);
     }
-    const double rho = contraction_rate < 0.0 ? 1.0 : contraction_rate * std::max(0.0, h - tau_min);
+    const double rho = rate < 0.0 ? 1.0 : rate * overlap;
     const double q = rho < 0.5 ? rho / (1.0 - rho) : 1.0;
     if (!(q * change > kDdeFixedPointFraction)) {
       passes = 0;
-      if (contraction_rate > 0.0) contraction_rate *= kContractionMemory;
+      attempt_calls.clear();
+      if (rate > 0.0) rate *= kContractionMemory;
       return OdeStepVerdict::kAccept;
     }
     if (++passes >= kDdeMaxStepPasses) {
       passes = 0;
+      attempt_calls.clear();
       history.ClearGuess();
       return OdeStepVerdict::kRetryShorter;
     }
@@ -377,17 +454,37 @@ OdeSummary IntegrateDelayedFrom(const DelayedOdeField& field,
     }
     return distance;
   };
+  OdeVector extension_at(x0.size());
   const OdeField dde = [&](double t, const OdeVector& x, OdeVector& dxdt) {
+    const bool shifted = form == kShifted;
+    if (shifted) history.Evaluate(t, extension_at);
     for (std::size_t k = 0; k < delays.size(); ++k) {
       if (delays[k] == 0.0) {
         delayed[k] = x;
-      } else {
-        history.Evaluate(t - delays[k], delayed[k]);
+        continue;
+      }
+      history.Evaluate(t - delays[k], delayed[k]);
+      if (shifted) {
+        for (std::size_t i = 0; i < x.size(); ++i) delayed[k][i] += x[i] - extension_at[i];
+      }
+    }
+    if (form != kMixed) {
+      field(t, x, delayed, dxdt);
+      return;
+    }
+    for (const StageCall& call : attempt_calls) {
+      if (call.t == t && call.x == x && call.delayed == delayed) {
+        dxdt = call.dxdt;
+        ++reused;
+        return;
       }
     }
     field(t, x, delayed, dxdt);
+    attempt_calls.push_back({t, x, delayed, dxdt});
   };
-  return IntegrateDormandPrince(dde, x0, dde_options, on_sample, on_step);
+  OdeSummary summary = IntegrateDormandPrince(dde, x0, dde_options, on_sample, on_step);
+  summary.field_evaluations -= reused;
+  return summary;
 }
 
 }  // namespace

@@ -467,6 +467,18 @@ OdeSummary IntegrateDormandPrince(const OdeField& field,
       stepper.initialize(x_prev, t, target - t);
     }
 
+    if (options.on_step_start) {
+      const double dt = stepper.current_time_step();
+      const double limited = options.on_step_start(t, dt);
+      if (limited < dt) {
+        // A shorter first trial, from the same start and its FSAL derivative.
+        stepper.initialize(x_prev, t_prev, limited);
+        record.replay = true;
+        record.replay_t = t_prev;
+        record.replay_x = x_prev;
+        record.replay_f = f_prev;
+      }
+    }
     // The step, and rules 1 (non-finite state) and 2 (step size underflow).
     const CheckedStep step = TakeCheckedStep(stepper, system, t_prev, t_end, time_tolerance);
     if (step.accepted) ++summary.steps_accepted;

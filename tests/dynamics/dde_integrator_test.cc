@@ -9,6 +9,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 namespace covgame {
@@ -214,6 +215,79 @@ TEST(IntegrateDelayed, DelayFarBelowTheStepIsIteratedToTheTolerance) {
   // Steps of at most tau would be t_end / tau = 1000; the overlapping steps
   // are about five times longer (measured: 191 steps).
   EXPECT_LT(summary.steps_accepted, options.t_end / spiral.tau / 4);
+}
+
+// x'(t) = a x(t) + B x(t - tau) in the plane, with a real and B = (mu - a)
+// e^{mu tau} as a rotation-scaling matrix (mu = alpha + i omega): the spiral
+// x(t) = e^{alpha t} (cos omega t, sin omega t) solves it (mu e^{mu t} =
+// a e^{mu t} + (mu - a) e^{mu tau} e^{mu (t - tau)}), from that history. With
+// a = -5 the field depends on x(t) as strongly as on x(t - tau).
+struct CoupledDelayedSpiral {
+  double alpha = -0.1;
+  double omega = 2.0;
+  double a = -5.0;
+  double tau = 1e-3;
+
+  OdeVector Exact(double t) const {
+    return {std::exp(alpha * t) * std::cos(omega * t), std::exp(alpha * t) * std::sin(omega * t)};
+  }
+  // (mu - a) e^{mu tau} as (real, imaginary).
+  std::pair<double, double> B() const {
+    const double g = std::exp(alpha * tau);
+    const double c = g * std::cos(omega * tau);
+    const double s = g * std::sin(omega * tau);
+    const double re = alpha - a;
+    return {re * c - omega * s, re * s + omega * c};
+  }
+  DelayedOdeField Field() const {
+    const auto [br, bi] = B();
+    const double a_ = a;
+    return [a_, br, bi](
+               double, const OdeVector& x, const std::vector<OdeVector>& delayed, OdeVector& dxdt) {
+      const OdeVector& y = delayed[0];
+      dxdt[0] = a_ * x[0] + br * y[0] - bi * y[1];
+      dxdt[1] = a_ * x[1] + bi * y[0] + br * y[1];
+    };
+  }
+  DelayHistory History() const {
+    DelayHistory history;
+    history.value = [*this](double t, OdeVector& x) { x = Exact(t); };
+    return history;
+  }
+};
+
+TEST(IntegrateDelayed, TinyDelayTakesTheStepsOfTheOde) {
+  // With tau = 1e-3 against steps of ~0.1, every stage of a step reads its
+  // delayed argument inside the step. The shifted form (dde_integrator.cc)
+  // makes such a step DOPRI5 on an ODE, so it takes about the steps of the
+  // undelayed x' = (a + B) x, whose solution is as smooth. Reading the
+  // delayed values from the step's extension alone (the mixed form) took
+  // 2.4 times the ODE's steps on the paper's game at tau = 1e-4.
+  const CoupledDelayedSpiral spiral;
+  OdeOptions options;
+  options.t_end = 10.0;
+  options.output_dt = 0.05;
+  options.rtol = options.atol = 1e-10;
+  double error = 0.0;
+  const OdeSummary dde = IntegrateDelayed(
+      spiral.Field(), {spiral.tau}, spiral.History(), options, [&](double t, const OdeVector& x) {
+        const OdeVector exact = spiral.Exact(t);
+        error = std::max({error, std::abs(x[0] - exact[0]), std::abs(x[1] - exact[1])});
+      });
+  ASSERT_EQ(dde.status, OdeStatus::kTEnd) << dde.reason;
+  // Error control as for the ODE (see the test above).
+  EXPECT_LT(error, 50 * 1e-10);
+  const auto [br, bi] = spiral.B();
+  const double a = spiral.a;
+  const OdeField ode_field = [a, br, bi](double, const OdeVector& x, OdeVector& dxdt) {
+    dxdt[0] = (a + br) * x[0] - bi * x[1];
+    dxdt[1] = bi * x[0] + (a + br) * x[1];
+  };
+  const OdeSummary ode = IntegrateDormandPrince(
+      ode_field, spiral.Exact(0.0), options, [](double, const OdeVector&) {});
+  ASSERT_EQ(ode.status, OdeStatus::kTEnd) << ode.reason;
+  EXPECT_LT(dde.steps_accepted, 1.25 * ode.steps_accepted)
+      << "ODE steps " << ode.steps_accepted << ", delayed " << dde.steps_accepted;
 }
 
 TEST(DelayBreakingPoints, SumsOfDelaysUpToTheOrder) {

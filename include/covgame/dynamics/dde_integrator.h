@@ -18,16 +18,20 @@
 // Method of steps with overlap (Bellen and Zennaro, "Numerical Methods for
 // Delay Differential Equations", OUP 2003, the overlapping case): steps are
 // chosen by the error control as for the ODE, not bounded by the delays. A
-// stage at t_n + c h with c h <= tau_k reads x(t_n + c h - tau_k) from the
-// history (accepted steps only). When c h > tau_k the delayed time lies in
-// the step being taken, and the step is solved by fixed-point iteration:
-// the first pass reads those values from the predictor (the last accepted
-// step's polynomial continued past its end), each further pass from the
-// previous pass's continuous extension, until the step's extension is
-// within kDdeFixedPointFraction of the tolerance of its fixed point (see
+// step no longer than every delay reads x(t_n + c h - tau_k) from the
+// history (accepted steps only). A longer one has stages whose delayed time
+// lies in the step being taken; it is solved by fixed-point iteration of
+// the step: the first pass reads those values from the predictor (the last
+// accepted step's polynomial continued past its end), each further pass
+// from the previous pass's continuous extension, until the step's extension
+// is within kDdeFixedPointFraction of the tolerance of its fixed point (see
 // there); a step that does not settle within kDdeMaxStepPasses passes is
-// taken again from the predictor with half the step. Steps shorter than
-// every delay need no iteration (one pass, as the plain method of steps).
+// taken again from the predictor with half the step. How the stages read
+// the delayed values then depends on the overlap (kDdeShiftedOverlap): a
+// delay much shorter than the step is read as the stage's own state plus
+// the extension's increment over the delay (the shifted form), which keeps
+// the pair's error estimate as for the ODE; otherwise as the extension's
+// value (the mixed form).
 //
 // Breaking points (Bellen and Zennaro, "Numerical Methods for Delay
 // Differential Equations", OUP 2003, Sec. 3.2 and 4.1; Hairer-Norsett-Wanner
@@ -80,6 +84,23 @@ inline constexpr double kMaxDelaySteps = 1e7;
 // contraction estimate of dde_integrator.cc: the iteration then adds a small
 // fraction to the local error the 5(4) pair allows (up to one tolerance).
 inline constexpr double kDdeFixedPointFraction = 0.1;
+
+// An overlapping attempt (first trial h > tau_min) reads its delayed
+// arguments in the shifted form when tau_min < kDdeShiftedOverlap h, else in
+// the mixed form (dde_integrator.cc, docs/delay.md). Below c_2 h = 0.2 h
+// every stage after the first reads inside the step, so the shifted form's
+// offsets are increments of one polynomial; 0.1 leaves a margin. Larger
+// thresholds (0.2-1) cost up to 30% more field evaluations on the paper's
+// 3-vs-3 game at tau_p = 0.5 and 1.7-2.8x more steps on the delayed spiral
+// tests; with 0.1 no measured case costs more than the mixed form alone
+// (docs/delay.md has the table).
+inline constexpr double kDdeShiftedOverlap = 0.1;
+
+// A shifted attempt's first trial is at most this many times the last
+// accepted step: its first pass reads the predictor at every stage, and a
+// polynomial continued further than its own step is off by more than the
+// tolerance, which the error test would take for a local error.
+inline constexpr double kDdeShiftedReach = 2.0;
 
 // Passes of one step before it is taken again with half the step size.
 inline constexpr int kDdeMaxStepPasses = 5;

@@ -120,6 +120,15 @@ struct OdeOptions {
   // argument, not by |x_n - x_{n-1}| alone, which would credit the change
   // of f due to the delayed states to the Jacobian in x. Empty for an ODE.
   std::function<double(double t_old, double t_new)> other_argument_distance;
+  // Called before each step is attempted (also before a step taken again
+  // by step_check) with its start t and the first trial size dt; returns
+  // the first trial size to use, at most dt (a smaller value restarts the
+  // trial from t at no evaluation). The error control may shorten the trial
+  // within the attempt. The delay integrator chooses there how the attempt
+  // reads its delayed arguments, so that all stages of one attempt read them
+  // alike, and how far its guess may reach. Empty for an ODE.
+  // IntegrateDormandPrince only (OdeSliceIntegrator ignores it).
+  std::function<double(double t, double dt)> on_step_start;
   // See OdeStepCheck; empty for an ODE. A step taken again restarts the
   // stepper at (t_old, x(t_old)) and costs the step's six field evaluations:
   // the derivative at t_old is handed back from the first try, not
