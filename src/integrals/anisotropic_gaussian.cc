@@ -177,9 +177,9 @@ SitePairIntegrals AnisotropicSitePairIntegrals(const Points& polygon,
   // Whitened once: the prediction and the central route share the vertices.
   const Points z = WhitenPolygon(polygon, s, cov);
   if (AnisotropicPredictedShiftCondition(z, s, cov, p) > kShiftConditionLimit) {
-    if (const std::optional<PolygonMoments> about =
-            AnisotropicMomentsAboutPoint(polygon, s, cov, p)) {
-      return SitePairFromAbout(*about, r);
+    if (const std::optional<SitePairIntegrals> about =
+            AnisotropicSitePairAboutPoint(polygon, s, cov, p)) {
+      return *about;
     }
   }
   // s = 0 and sigma = 1, as in AnisotropicGaussianPolygonMoments.
@@ -194,9 +194,9 @@ SitePairIntegrals AnisotropicSitePairIntegrals(const Points& polygon,
   // distances sent a reference row at ratio 100, mass 5e-27, to this route
   // with 5.6e-12 error in m_hat, against 1.2e-14 by the moments about p).
   if (PreferMomentsAboutPoint(kappa, polygon, s, std::sqrt(cov.lambda_min))) {
-    if (const std::optional<PolygonMoments> about =
-            AnisotropicMomentsAboutPoint(polygon, s, cov, p)) {
-      pair = SitePairFromAbout(*about, r);
+    if (const std::optional<SitePairIntegrals> about =
+            AnisotropicSitePairAboutPoint(polygon, s, cov, p)) {
+      pair = *about;
     }
   }
   return pair;

@@ -162,11 +162,27 @@ bool ChordAt(const boost::container::small_vector<Vec2, kInline>& v,
   return hi >= lo;
 }
 
-}  // namespace
+// The nearest-point frame of a polygon and a centre outside it, in the
+// coordinates of the input: q0 + xi nrm + eta tan; (xi_c, eta_c) is the
+// expansion point c.
+struct NearestFrame {
+  Vec2 nrm = Vec2::Zero();
+  Vec2 tan = Vec2::Zero();
+  double xi_c = 0.0;
+  double eta_c = 0.0;
+};
 
-std::optional<PolygonMoments> StandardMomentsAboutPoint(const Points& v_in,
-                                                        const Vec2& o,
-                                                        const Vec2& c) {
+// The quadrature of StandardMomentsAboutPoint, shared by the moments about c
+// and the pair integrals about c in an unwhitened frame: begin(frame) once the
+// frame is known, then node(g, u, lo, hi) at every outer node, with g the
+// node's weight times e^{-(d xi + xi^2/2)}, u = xi - xi_c and [lo, hi] the
+// clipped chord; the caller integrates its inner weights over the chord and
+// accumulates. Returns the factor e^{-d^2/2} / (2 pi) every accumulated sum
+// takes (0 when it underflows: then no node is visited), or nullopt when the
+// centre is inside or on the polygon or the polygon is degenerate.
+template <class Begin, class Node>
+std::optional<double> NearestPointQuadrature(
+    const Points& v_in, const Vec2& o, const Vec2& c, Begin&& begin, Node&& node_visit) {
   // Coordinates relative to an anchor near the cell (a vertex): they keep
   // the cell's shape, the centre's offset and the expansion point to their
   // own precision; forming z_k = q_k - s instead would round a cell of width
@@ -220,9 +236,8 @@ std::optional<PolygonMoments> StandardMomentsAboutPoint(const Points& v_in,
   if (inside || !(d > 0.0) || !std::isfinite(d)) return std::nullopt;
   const Vec2 tan(-nrm.y(), nrm.x());
 
-  PolygonMoments out;
   const double scale = std::exp(-0.5 * d * d) / (2.0 * kPi);
-  if (scale == 0.0) return out;  // every moment underflows
+  if (scale == 0.0) return 0.0;  // every moment underflows
 
   boost::container::small_vector<Vec2, kInline> v(v_in.size());
   double xi_max = 0.0, reach = 0.0;
@@ -233,6 +248,7 @@ std::optional<PolygonMoments> StandardMomentsAboutPoint(const Points& v_in,
     reach = std::max(reach, (v_in[k] - c).norm());
   }
   const double xi_c = (c - q0).dot(nrm), eta_c = (c - q0).dot(tan);
+  begin(NearestFrame{nrm, tan, xi_c, eta_c});
   // Dropped region: psi2 / psi2(q0) < e^{-cut} there, times at most the
   // polygon's area and |u|^3 <= reach^3; cut keeps that below 1e-20 of the
   // value at q0's neighbourhood (derivation: the result is at least
@@ -270,8 +286,6 @@ std::optional<PolygonMoments> StandardMomentsAboutPoint(const Points& v_in,
   using Gauss15 = boost::math::quadrature::gauss<double, 15>;
   using Gauss11 = boost::math::quadrature::gauss<double, 11>;
   using Gauss8 = boost::math::quadrature::gauss<double, 8>;
-  // acc[a][b] = \int U^a W^b ..., a + b <= 3.
-  std::array<std::array<double, 4>, 4> acc{};
   auto exponent = [d](double x) { return x * (d + 0.5 * x); };
   for (std::size_t k = 0; k + 1 < breaks.size(); ++k) {
     const double a = breaks[k], b = breaks[k + 1];
@@ -308,14 +322,7 @@ std::optional<PolygonMoments> StandardMomentsAboutPoint(const Points& v_in,
         const double lo = std::max(lo_a + t * (lo_b - lo_a), -eta_cut);
         const double hi = std::min(hi_a + t * (hi_b - hi_a), eta_cut);
         if (!(hi > lo)) return;
-        const double g = weight * std::exp(-exponent(x));
-        const std::array<double, 4> inner = ChordMoments(lo, hi, eta_c);
-        const double u = x - xi_c;
-        double upow = g;
-        for (int ia = 0; ia <= 3; ++ia) {
-          for (int ib = 0; ia + ib <= 3; ++ib) acc[ia][ib] += upow * inner[ib];
-          upow *= u;
-        }
+        node_visit(weight * std::exp(-exponent(x)), x - xi_c, lo, hi);
       };
       for (std::size_t i = 0; i < gn; ++i) {
         if (gx[i] == 0.0) {
@@ -327,8 +334,36 @@ std::optional<PolygonMoments> StandardMomentsAboutPoint(const Points& v_in,
       }
     }
   }
+  return scale;
+}
+
+}  // namespace
+
+std::optional<PolygonMoments> StandardMomentsAboutPoint(const Points& v_in,
+                                                        const Vec2& o,
+                                                        const Vec2& c) {
+  // acc[a][b] = \int U^a W^b ..., a + b <= 3.
+  std::array<std::array<double, 4>, 4> acc{};
+  NearestFrame frame_of;
+  const std::optional<double> scale = NearestPointQuadrature(
+      v_in,
+      o,
+      c,
+      [&](const NearestFrame& f) { frame_of = f; },
+      [&](double g, double u, double lo, double hi) {
+        const std::array<double, 4> inner = ChordMoments(lo, hi, frame_of.eta_c);
+        double upow = g;
+        for (int ia = 0; ia <= 3; ++ia) {
+          for (int ib = 0; ia + ib <= 3; ++ib) acc[ia][ib] += upow * inner[ib];
+          upow *= u;
+        }
+      });
+  if (!scale) return std::nullopt;
+  if (*scale == 0.0) return PolygonMoments{};  // every moment underflows
+  const Vec2& nrm = frame_of.nrm;
+  const Vec2& tan = frame_of.tan;
   for (auto& row : acc) {
-    for (double& x : row) x *= scale;
+    for (double& x : row) x *= *scale;
   }
   // Back to the frame of z: u = R (U, W) with R = [n t]; the accumulators,
   // indexed [number of U factors][number of W factors], are the moments of
@@ -339,6 +374,72 @@ std::optional<PolygonMoments> StandardMomentsAboutPoint(const Points& v_in,
   frame.m2 << acc[2][0], acc[1][1], acc[1][1], acc[0][2];
   frame.m3 = Eigen::Vector4d(acc[3][0], acc[2][1], acc[1][2], acc[0][3]);
   return MapMoments(frame, (Eigen::Matrix2d() << nrm.x(), tan.x(), nrm.y(), tan.y()).finished());
+}
+
+std::optional<SitePairIntegrals> StandardSitePairAboutPoint(
+    const Points& v_in, const Vec2& o, const Vec2& c, const Eigen::Matrix2d& map, const Vec2& r) {
+  // In the frame, q - p = map (U nrm + W tan) = U a1 + W a2 with a1 = map nrm,
+  // a2 = map tan. At fixed U the weight |q - p|^2 is a quadratic in W; with
+  // a1 = a1_perp + k a2 (a1_perp orthogonal to a2, k = a1.a2 / |a2|^2) and
+  // W' = W + k U, the distance along the chord from its point W* = -k U
+  // nearest to p,
+  //   q - p = U a1_perp + W' a2,   |q - p|^2 = U^2 |a1_perp|^2 + W'^2 |a2|^2,
+  // a sum of two non-negative terms (eq. pair-square of docs/derivations.md).
+  // a1_perp = det(A) / |a2|^2 (a2_y, -a2_x) with A = map [nrm tan], whose
+  // determinant det(map) det[nrm tan] has no cancellation (map lower
+  // triangular: l00 l11), so |a1_perp|^2 = det(A)^2 / |a2|^2 keeps its
+  // relative precision however elongated the map is, where a1 - k a2 would
+  // cancel. The chord moments I'_b about W* (ChordMoments about
+  // eta* = eta_c + W*) then give every pair integral as sums of products of
+  // non-negative weights and powers of (U, W') with the constant vectors
+  // a1_perp and a2: nothing is mapped back through the nearly rank-one second
+  // moments of an elongated cell (which lost cond(Sigma) eps).
+  Vec2 a1_perp = Vec2::Zero(), a2 = Vec2::Zero();
+  double k = 0.0, perp2 = 0.0, par2 = 0.0, eta_c = 0.0;
+  // acc[0] = \int psi2, then \int U, \int W', \int U^2, \int W'^2,
+  // \int U^3, \int U W'^2, \int U^2 W', \int W'^3 (each times psi2).
+  std::array<double, 9> acc{};
+  const std::optional<double> scale = NearestPointQuadrature(
+      v_in,
+      o,
+      c,
+      [&](const NearestFrame& f) {
+        const Vec2 a1 = map * f.nrm;
+        a2 = map * f.tan;
+        par2 = a2.squaredNorm();
+        const double det = (map(0, 0) * map(1, 1) - map(0, 1) * map(1, 0)) *
+                           (f.nrm.x() * f.tan.y() - f.nrm.y() * f.tan.x());
+        a1_perp = (det / par2) * Vec2(a2.y(), -a2.x());
+        perp2 = det * (det / par2);
+        k = a1.dot(a2) / par2;
+        eta_c = f.eta_c;
+      },
+      [&](double g, double u, double lo, double hi) {
+        const std::array<double, 4> inner = ChordMoments(lo, hi, eta_c - k * u);
+        const double g0 = g * inner[0], g1 = g * inner[1], g2 = g * inner[2];
+        acc[0] += g0;
+        acc[1] += u * g0;
+        acc[2] += g1;
+        acc[3] += u * (u * g0);
+        acc[4] += g2;
+        acc[5] += u * (u * (u * g0));
+        acc[6] += u * g2;
+        acc[7] += u * (u * g1);
+        acc[8] += g * inner[3];
+      });
+  if (!scale) return std::nullopt;
+  SitePairIntegrals out;
+  if (*scale == 0.0) return out;  // every integral underflows
+  for (double& x : acc) x *= *scale;
+  out.m = acc[0];
+  out.first_p = a1_perp * acc[1] + a2 * acc[2];
+  out.m_hat = perp2 * acc[3] + par2 * acc[4];
+  // \int (q - p) |q - p|^2 phi = a1_perp \int U (U^2 |a1_perp|^2 + W'^2 |a2|^2)
+  //                          + a2 \int W' (U^2 |a1_perp|^2 + W'^2 |a2|^2).
+  const Vec2 third =
+      a1_perp * (perp2 * acc[5] + par2 * acc[6]) + a2 * (perp2 * acc[7] + par2 * acc[8]);
+  out.first_s_hat = third + r * out.m_hat;
+  return out;
 }
 
 PolygonMoments ShiftMoments(const PolygonMoments& m, const Vec2& r, double& kappa) {
@@ -467,6 +568,17 @@ std::optional<PolygonMoments> AnisotropicMomentsAboutPoint(const Points& polygon
       StandardMomentsAboutPoint(v, Whiten(s - anchor, cov), Whiten(c - anchor, cov));
   if (out) out = UnwhitenMoments(*out, cov);
   return out;
+}
+
+std::optional<SitePairIntegrals> AnisotropicSitePairAboutPoint(const Points& polygon,
+                                                               const Vec2& s,
+                                                               const GaussianCovariance& cov,
+                                                               const Vec2& p) {
+  const Vec2 anchor = NearestVertex(polygon, s);
+  Points v(polygon.size());
+  for (std::size_t k = 0; k < polygon.size(); ++k) v[k] = Whiten(polygon[k] - anchor, cov);
+  return StandardSitePairAboutPoint(
+      v, Whiten(s - anchor, cov), Whiten(p - anchor, cov), cov.chol, p - s);
 }
 
 }  // namespace internal

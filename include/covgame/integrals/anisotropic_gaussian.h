@@ -124,6 +124,18 @@ std::optional<PolygonMoments> AnisotropicMomentsAboutPoint(const Points& polygon
                                                            const GaussianCovariance& cov,
                                                            const Vec2& c);
 
+// The pair integrals for the site p by the same quadrature, with |q - p|^2
+// and (q - p) |q - p|^2 integrated in the original frame node by node
+// (internal::StandardSitePairAboutPoint with map = L) rather than from
+// AnisotropicMomentsAboutPoint mapped back by L, whose contraction of an
+// elongated cell's nearly rank-one second moments with L L^T loses up to
+// cond(Sigma) eps (measured 7.3e-12 at eigenvalue ratio 1e4); nullopt when s
+// is inside the polygon.
+std::optional<SitePairIntegrals> AnisotropicSitePairAboutPoint(const Points& polygon,
+                                                               const Vec2& s,
+                                                               const GaussianCovariance& cov,
+                                                               const Vec2& p);
+
 // Segment integrals along A -> B from the standard ones (sigma = 1, s = 0)
 // along L^{-1}(A - s) -> L^{-1}(B - s).
 SegmentIntegrals UnwhitenSegment(const SegmentIntegrals& standard,

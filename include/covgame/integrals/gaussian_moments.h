@@ -176,6 +176,18 @@ SitePairIntegrals SitePairFromCentral(const PolygonMoments& central, const Vec2&
 //   first_p = N1,  m_hat = tr N2,  first_s_hat = \int u |u|^2 + r m_hat.
 SitePairIntegrals SitePairFromAbout(const PolygonMoments& about, const Vec2& r);
 
+// The pair integrals for the site p = c of a Gaussian whose density over the
+// plane is that of psi2 over `v` under q - anchor = map z (map = L, the
+// Cholesky factor, for an anisotropic covariance): `v`, `o` and `c` as for
+// StandardMomentsAboutPoint (standardised, relative to the anchor), and
+// r = p - s in the plane. The quadrature of StandardMomentsAboutPoint, with
+// the weights |q - p|^2 and (q - p) |q - p|^2 integrated in the plane node by
+// node (the square completed along each chord, moments_about_point.cc)
+// instead of mapping the moments about c back by `map`, which loses up to
+// cond(map)^2 eps for an elongated map. nullopt as StandardMomentsAboutPoint.
+std::optional<SitePairIntegrals> StandardSitePairAboutPoint(
+    const Points& v, const Vec2& o, const Vec2& c, const Eigen::Matrix2d& map, const Vec2& r);
+
 }  // namespace internal
 
 // Moments of phi about the point c (orders 0..3),
