@@ -37,6 +37,52 @@ double AccurateDeterminant(double a, double b, double c) {
 // Third-moment index (xxx, xxy, xyy, yyy) of the product of three axes.
 int ThirdIndex(int a, int b, int c) { return a + b + c; }
 
+// Above this UnwhitenedPairCondition a pair with s outside its cell takes the
+// pair integrals about p. A cost and accuracy trade, measured: on the reference
+// rows at eigenvalue ratios 1e2..1e4 it takes the game's route from 6.3e-9
+// (central route, shift kappa 9, unwhitened condition 1.2e4) down to 1.4e-11
+// (the worst left, unwhitened condition 377), at +0.2% instructions on the M =
+// 1000 anisotropic benchmark and +0.4% on the 3v3 one (bench/callgrind.sh,
+// against the same code without it). On that benchmark's pairs (ratio
+// 16) the central route's error against the pair integrals about p stays below
+// 2.3e-14 times this condition. The shift's limit (kShiftConditionLimit = 200)
+// here would leave 6.6e-13 on those rows and 1.8e-12 among the benchmark's
+// pairs, at +13% instructions there and +41% on the 3v3 anisotropic case (one
+// of its nine pairs, whose central route is already within 7e-14).
+constexpr double kUnwhitenedConditionLimit = 2000.0;
+
+// The condition number of the central route's pair integrals, counting the
+// unwhitening: the whitened central moments K carry errors of some eps
+// relative to each order's size, mapping back by L multiplies an order-k
+// entry by at most |L|^k = lambda_max^{k/2}, and the shift to p adds terms
+// of up to |r|^j times those. So each pair quantity carries about eps times
+//   first:  (l |K1| + |r| K0) / sqrt(m m_hat),
+//   second: (l^2 tr K2 + 2 |r| l |K1| + |r|^2 K0) / m_hat,
+//   third:  (l^3 sum|K3| + 2 |r| l^2 |K2| + |r|^2 l |K1|) / (|r| m_hat + m_hat^{3/2} / sqrt(m)),
+// l = sqrt(lambda_max), relative to its scale (those of the contract); the
+// largest of the three. For lambda_max = lambda_min it is about the shift's
+// kappa; for an elongated Sigma it exceeds kappa by up to cond(Sigma)^{3/2}
+// (the contraction of K with L, not the shift, then cancels).
+
+double UnwhitenedPairCondition(const PolygonMoments& k,
+                               const Vec2& r,
+                               const GaussianCovariance& cov,
+                               const SitePairIntegrals& pair) {
+  const double l = std::sqrt(cov.lambda_max);
+  const double rn = r.norm();
+  const double k1 = k.m1.norm();
+  const double k3 = std::abs(k.m3[0]) + std::abs(k.m3[1]) + std::abs(k.m3[2]) + std::abs(k.m3[3]);
+  const double first = l * k1 + rn * k.m0;
+  const double second = l * l * k.m2.trace() + 2.0 * rn * l * k1 + rn * rn * k.m0;
+  const double third = l * l * l * k3 + 2.0 * rn * l * l * k.m2.norm() + rn * rn * l * k1;
+  if (!(pair.m > 0.0 && pair.m_hat > 0.0)) {
+    return second > 0.0 ? std::numeric_limits<double>::infinity() : 1.0;
+  }
+  const double third_scale = rn * pair.m_hat + pair.m_hat * std::sqrt(pair.m_hat / pair.m);
+  return std::max(
+      {first / std::sqrt(pair.m * pair.m_hat), second / pair.m_hat, third / third_scale});
+}
+
 }  // namespace
 
 GaussianCovariance GaussianCovariance::FromMatrix(const Eigen::Matrix2d& matrix) {
@@ -183,10 +229,15 @@ SitePairIntegrals AnisotropicSitePairIntegrals(const Points& polygon,
     }
   }
   // s = 0 and sigma = 1, as in AnisotropicGaussianPolygonMoments.
-  const PolygonMoments central =
-      UnwhitenMoments(GaussianPolygonMoments(z, Vec2::Zero(), 1.0, source), cov);
+  const PolygonMoments standard = GaussianPolygonMoments(z, Vec2::Zero(), 1.0, source);
+  const PolygonMoments central = UnwhitenMoments(standard, cov);
   double kappa = 1.0;
   SitePairIntegrals pair = SitePairFromCentral(central, r, kappa);
+  // A pair whose central route the unwhitening makes ill-conditioned takes
+  // the moments about p too (kUnwhitenedConditionLimit).
+  if (UnwhitenedPairCondition(standard, r, cov, pair) > kUnwhitenedConditionLimit) {
+    kappa = std::numeric_limits<double>::infinity();
+  }
   // The vertex-rounding test in Euclidean distances over sqrt(lambda_min),
   // not in whitened ones: besides the rounding of z_k, a far cell's whitened
   // central moments keep only ~1e-13 of their size, and mapping back by L

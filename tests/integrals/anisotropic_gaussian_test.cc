@@ -9,6 +9,7 @@
 #include <array>
 #include <cmath>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -163,23 +164,44 @@ TEST(AnisotropicGaussianTest, FarTailMomentsMatchHighPrecisionReference) {
   CheckReferenceRows(false);
 }
 
+// The largest error of the four pair integrals, each relative to its scale
+// (those of SitePairIntegralsMatchShiftedReference): m and m_hat themselves,
+// sqrt(m m_hat) for \int (q - p) phi, |r| m_hat + m_hat^{3/2} / sqrt(m) for
+// \int (q - s) |q - p|^2 phi.
+double PairError(const SitePairIntegrals& got, const std::array<double, 6>& ref, const Vec2& r) {
+  const double m = ref[0], hat = ref[3];
+  const double first_scale = std::sqrt(m * hat);
+  const double third_scale = r.norm() * hat + hat * std::sqrt(hat / m);
+  return std::max({std::abs(got.m - m) / m,
+                   (got.first_p - Vec2(ref[1], ref[2])).norm() / first_scale,
+                   std::abs(got.m_hat - hat) / hat,
+                   (got.first_s_hat - Vec2(ref[4], ref[5])).norm() / third_scale});
+}
+
 // The pair integrals for a site p (AnisotropicGaussianSitePairIntegrals, the
 // game's route) against the 25-digit reference moments shifted from s to p in
 // long double. The shift multiplies the reference's own error (25 digits)
 // and the long double rounding (1.1e-19 relative per operation, a few
 // operations) by its condition number kappa, so a row whose reference kappa
 // exceeds kReferenceKappa (1e-14 / 1e-18) is not a reference and is skipped.
-// kPairTolerance: measured worst 7.3e-12 (\int (q - s) |q - p|^2 phi) and
-//   2.2e-12 (m_hat) on the row at eigenvalue ratio 1e4, mass 2e-8, whose
-//   moments about p lose that much when mapped back by L (the same route and
-//   error as before the route choice moved to the whitened frame); 1e-11
-//   keeps that margin. Sending every pair to the central route fails it
-//   (9e-10 on a far row at ratio 100): the test sees the route choice.
-constexpr double kPairTolerance = 1e-11;
+// kDirectPairTolerance: the contract of the moments about p
+//   (internal::AnisotropicSitePairAboutPoint), checked on every row with s
+//   outside the cell; measured worst 2.2e-13 here (4.7e-14 on the rows of
+//   SitePairIntegralsMatchDirectReference). Mapping the whitened moments
+//   about p back by L instead (as before the pointwise form) measured 7.3e-12
+//   (\int (q - s) |q - p|^2 phi, eigenvalue ratio 1e4, mass 2e-8) and fails it.
+// kPairTolerance: the game's route; measured worst 1.3e-12, the third-order
+//   quantity of a cell containing s at ratio 100 (the central route, the only
+//   one with s inside: the whitened closed forms' third moments mapped back
+//   by L; the same as before the pointwise form), 2e-12 keeps that margin.
+//   Sending every pair to the central route fails it (9e-10 on a far row at
+//   ratio 100): the test sees the route choice.
+constexpr double kDirectPairTolerance = 1e-12;
+constexpr double kPairTolerance = 2e-12;
 constexpr long double kReferenceKappa = 1e4L;
 
 TEST(AnisotropicGaussianTest, SitePairIntegralsMatchShiftedReference) {
-  int checked = 0, ill_conditioned = 0, far = 0;
+  int checked = 0, ill_conditioned = 0, far = 0, outside = 0;
   long double largest_kappa = 0.0L;
   for (const ReferenceRow& row : ReadReference()) {
     const std::array<long double, 10>& m = row.precise;
@@ -221,6 +243,17 @@ TEST(AnisotropicGaussianTest, SitePairIntegralsMatchShiftedReference) {
     const double sm = static_cast<double>(ref_m), shat = static_cast<double>(ref_hat);
     const double first_scale = std::sqrt(sm * shat);
     const double third_scale = (p - s).norm() * shat + shat * std::sqrt(shat / sm);
+    if (const std::optional<SitePairIntegrals> about =
+            internal::AnisotropicSitePairAboutPoint(polygon, s, cov, p)) {
+      const std::array<double, 6> ref = {sm,
+                                         static_cast<double>(ref_fx),
+                                         static_cast<double>(ref_fy),
+                                         shat,
+                                         static_cast<double>(ref_sx),
+                                         static_cast<double>(ref_sy)};
+      EXPECT_LE(PairError(*about, ref, p - s), kDirectPairTolerance) << line;
+      ++outside;
+    }
     EXPECT_LE(std::abs(got.m - sm), kPairTolerance * sm) << line;
     EXPECT_LE(std::abs(got.m_hat - shat), kPairTolerance * shat) << line;
     EXPECT_LE((got.first_p - Vec2(static_cast<double>(ref_fx), static_cast<double>(ref_fy))).norm(),
@@ -235,8 +268,125 @@ TEST(AnisotropicGaussianTest, SitePairIntegralsMatchShiftedReference) {
   // route) among them.
   EXPECT_GE(checked, 60);
   EXPECT_GE(far, 10);
+  EXPECT_GE(outside, 40);
   EXPECT_GT(largest_kappa, 2.0L * kShiftConditionLimit);
   EXPECT_LE(ill_conditioned, 30);
+}
+
+// One row of tests/data/anisotropic_pair_reference.csv: a cell outside the
+// centre, a site p in it and the four pair integrals about p, from the
+// polar-coordinate moments of anisotropic_moments_reference.py shifted to p in
+// 40-digit arithmetic (anisotropic_pair_reference.py), so that rows whose
+// shift from s is ill-conditioned (kappa up to ~1e5, the direct route's
+// pairs) have references too.
+struct PairReferenceRow {
+  Points polygon;
+  Vec2 s, p;
+  Eigen::Matrix2d sigma;
+  std::array<double, 6> pair;  // m, first_p (x, y), m_hat, first_s_hat (x, y)
+  std::string line;
+};
+
+std::vector<PairReferenceRow> ReadPairReference() {
+  std::ifstream in(std::string(COVGAME_SOURCE_DIR) + "/tests/data/anisotropic_pair_reference.csv");
+  std::vector<PairReferenceRow> rows;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream fields(line);
+    int n = 0;
+    fields >> n;
+    PairReferenceRow row;
+    for (int k = 0; k < n; ++k) {
+      double x = 0, y = 0;
+      fields >> x >> y;
+      row.polygon.emplace_back(x, y);
+    }
+    double a = 0, b = 0, c = 0;
+    fields >> row.s.x() >> row.s.y() >> a >> b >> c >> row.p.x() >> row.p.y();
+    row.sigma << a, b, b, c;
+    for (double& v : row.pair) fields >> v;
+    row.line = line;
+    if (fields) rows.push_back(row);
+  }
+  return rows;
+}
+
+// Cells far along the major and the minor axis of Gaussians with eigenvalue
+// ratios 1e2, 1e3 and 1e4 in four orientations, at Mahalanobis distances 3
+// and 10, and cells placed diagonally (along L (1, +-1) in the eigenframe, at
+// distance 3 or 6), with the site at the centroid or 5% of the way from the
+// cell's Mahalanobis-nearest point to it (where the shift from s is worst
+// conditioned): pairs whose whitened cells are strongly elongated.
+// The moments about p within kDirectPairTolerance: measured worst 4.7e-14
+// (mapped back by L instead, 6.7e-13 here; the shifted reference's ratio-1e4
+// row is the one that fails that). The game's route within
+// kElongatedPairTolerance: measured worst 1.4e-11, the central route of a
+// ratio-1e3 cell at Mahalanobis distance 3 (m = 6e-6, shift kappa 2.2,
+// unwhitened condition 377, below kUnwhitenedConditionLimit = 2000: the
+// whitened closed forms' third moments, mapped back by L); 2e-11 keeps that
+// margin. Without the unwhitened condition in the route choice the central
+// route measured 6.3e-9 here.
+constexpr double kElongatedPairTolerance = 2e-11;
+
+TEST(AnisotropicGaussianTest, SitePairIntegralsMatchDirectReference) {
+  const std::vector<PairReferenceRow> rows = ReadPairReference();
+  ASSERT_GE(rows.size(), 140u) << "tests/data/anisotropic_pair_reference.csv missing or short";
+  int direct = 0;
+  double largest_ratio = 0.0;
+  for (const PairReferenceRow& row : rows) {
+    const GaussianCovariance cov = GaussianCovariance::FromMatrix(row.sigma);
+    largest_ratio = std::max(largest_ratio, cov.lambda_max / cov.lambda_min);
+    const SitePairIntegrals got =
+        AnisotropicGaussianSitePairIntegrals(row.polygon, row.s, cov, row.p);
+    EXPECT_LE(PairError(got, row.pair, row.p - row.s), kElongatedPairTolerance) << row.line;
+    // The direct route on its own (the game's route for most of these pairs).
+    const std::optional<SitePairIntegrals> about =
+        internal::AnisotropicSitePairAboutPoint(row.polygon, row.s, cov, row.p);
+    ASSERT_TRUE(about.has_value()) << row.line;
+    EXPECT_LE(PairError(*about, row.pair, row.p - row.s), kDirectPairTolerance) << row.line;
+    const Points z = internal::WhitenPolygon(row.polygon, row.s, cov);
+    if (internal::AnisotropicPredictedShiftCondition(z, row.s, cov, row.p) > kShiftConditionLimit)
+      ++direct;
+  }
+  EXPECT_GE(largest_ratio, 0.99e4);
+  EXPECT_GE(direct, 30);  // the game sends these pairs to the direct route
+}
+
+// For Sigma = sigma^2 I the direct route of the anisotropic pair integrals
+// sees the same whitened cell, frame and chords as the isotropic one
+// (Whiten divides by sigma exactly as the isotropic standardisation does) and
+// differs only in forming |q - p|^2 from the completed square instead of
+// from the rotated moments: kIsotropicAgreement (a few ulps of each
+// quantity's scale).
+TEST(AnisotropicGaussianTest, IsotropicCovarianceSitePairMatchesIsotropicRoute) {
+  const Points polygon = {{10, 5}, {60, 12}, {70, 55}, {30, 70}, {5, 40}};
+  int checked = 0;
+  for (const double sigma : {3.0, 20.0, 150.0}) {
+    const GaussianCovariance cov =
+        GaussianCovariance::FromMatrix(sigma * sigma * Eigen::Matrix2d::Identity());
+    for (const Vec2& s : {Vec2(75, 20), Vec2(-40, 90), Vec2(35, -60), Vec2(200, 200)}) {
+      for (const Vec2& p : {Vec2(35, 35), Vec2(58, 20), Vec2(12, 38)}) {
+        const std::optional<PolygonMoments> iso =
+            internal::IsotropicMomentsAboutPoint(polygon, s, sigma, p);
+        const std::optional<SitePairIntegrals> aniso =
+            internal::AnisotropicSitePairAboutPoint(polygon, s, cov, p);
+        ASSERT_TRUE(iso.has_value() && aniso.has_value());
+        const SitePairIntegrals want = internal::SitePairFromAbout(*iso, p - s);
+        if (want.m == 0.0) continue;  // underflowed
+        const std::array<double, 6> ref = {want.m,
+                                           want.first_p.x(),
+                                           want.first_p.y(),
+                                           want.m_hat,
+                                           want.first_s_hat.x(),
+                                           want.first_s_hat.y()};
+        EXPECT_LE(PairError(*aniso, ref, p - s), kIsotropicAgreement)
+            << sigma << " " << s.transpose();
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GE(checked, 30);
 }
 
 TEST(AnisotropicGaussianTest, IsotropicCovarianceMatchesIsotropicClosedForms) {

@@ -76,15 +76,21 @@ double AnisotropicGaussianMassUpperBound(const Points& polygon,
 // \int (q - p) phi, \int |q - p|^2 phi, \int (q - s) |q - p|^2 phi), the
 // anisotropic counterpart of GaussianSitePairIntegrals and the game's route
 // (game.cc, IntegratePair): from the whitened central moments unless
-// PreferMomentsAboutPoint (with scale sqrt(lambda_min)) asks for the moments
-// about p in the whitened nearest-point frame
-// (internal::AnisotropicMomentsAboutPoint); a pair predicted ill-conditioned
-// from its geometry alone (internal::AnisotropicPredictedShiftCondition)
-// goes to the latter without the central moments. Accuracy: <= 1e-11
-// relative to each quantity's scale against the 25-digit references shifted
-// to p (tests/integrals/anisotropic_gaussian_test.cc); the worst measured,
-// 7.3e-12, is a ratio-1e4 cell whose moments about p lose that much when
-// mapped back by L, most rows stay below 1e-13.
+// PreferMomentsAboutPoint (with scale sqrt(lambda_min)) or the central
+// route's condition number counting the unwhitening (anisotropic_gaussian.cc,
+// UnwhitenedPairCondition) asks for the pair integrals about p in the
+// whitened nearest-point frame (internal::AnisotropicSitePairAboutPoint); a
+// pair predicted ill-conditioned from its geometry alone
+// (internal::AnisotropicPredictedShiftCondition) goes to the latter without
+// the central moments. Accuracy, relative to each quantity's scale
+// (tests/integrals/anisotropic_gaussian_test.cc), over eigenvalue ratios up
+// to 1e4: the route about p <= 1e-12 against the 25-digit references shifted
+// to p and the 40-digit references about p (measured worst 2.2e-13); the
+// game's route <= 2e-12 on the shifted references (worst 1.3e-12: a cell
+// containing s, where only the central route applies, its third-order
+// quantity from the whitened closed forms mapped back by L) and <= 2e-11 on
+// the cells far along the axes of ratio 1e2..1e4 Gaussians (worst 1.4e-11,
+// the central route of a pair below the unwhitened condition limit).
 SitePairIntegrals AnisotropicGaussianSitePairIntegrals(const Points& polygon,
                                                        const Vec2& s,
                                                        const GaussianCovariance& cov,
