@@ -393,7 +393,12 @@ std::optional<SitePairIntegrals> StandardSitePairAboutPoint(
   // eta* = eta_c + W*) then give every pair integral as sums of products of
   // non-negative weights and powers of (U, W') with the constant vectors
   // a1_perp and a2: nothing is mapped back through the nearly rank-one second
-  // moments of an elongated cell (which lost cond(Sigma) eps).
+  // moments of an elongated cell (which lost cond(Sigma) eps). The cut
+  // bounds the dropped region against the whitened weights |u|^k; in the
+  // plane sigma_min^k |u|^k <= |q - p|^k <= sigma_max^k |u|^k (the singular
+  // values of map), so the dropped part may grow relative to the result by
+  // (sigma_max / sigma_min)^3 <= 1e6 at eigenvalue ratio 1e4: still below
+  // 1e-14.
   Vec2 a1_perp = Vec2::Zero(), a2 = Vec2::Zero();
   double k = 0.0, perp2 = 0.0, par2 = 0.0, eta_c = 0.0;
   // acc[0] = \int psi2, then \int U, \int W', \int U^2, \int W'^2,
