@@ -6,7 +6,10 @@
 # bench/eval_bench.cc, once with K and once with 2K evaluations, and takes
 # Ir per evaluation = (Ir(2K) - Ir(K)) / K, so that start-up, the state's
 # construction and first-call initialisation cancel. The anisotropic cases
-# mirror the isotropic ones (eval_bench's side-by-side pairs). COVGAME_THREADS=1; Ir
+# mirror the isotropic ones (eval_bench's side-by-side pairs). The "reused"
+# rows evaluate through one GameEvaluator into one GameEvaluation (as the
+# ODE field does, GameField), the others through EvaluateGame, which
+# returns a new GameEvaluation each time. COVGAME_THREADS=1; Ir
 # are summed over every thread. Prints a table: case, Ir per evaluation,
 # pairs listed (GameEvaluation::pairs), Ir per pair.
 #
@@ -69,11 +72,12 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 [[ -n "$keep" ]] && mkdir -p "$keep"
 
-# Total Ir of one callgrind run of K evaluations of a case; sets pairs.
+# Total Ir of one callgrind run of K evaluations of a case (mode: "" or
+# reuse); sets pairs.
 run_case() {
-  local name=$1 evaluations=$2 out="$work/callgrind.out.$1.$2"
+  local name=$1 evaluations=$2 mode=$3 out="$work/callgrind.out.$1$3.$2"
   COVGAME_THREADS=1 valgrind --tool=callgrind --callgrind-out-file="$out" \
-    "$driver" "$name" "$evaluations" >"$work/stdout" 2>"$work/stderr" || {
+    "$driver" "$name" "$evaluations" $mode >"$work/stdout" 2>"$work/stderr" || {
     echo "callgrind.sh: eval_driver $name $evaluations failed:" >&2
     cat "$work/stderr" >&2
     exit 1
@@ -87,21 +91,22 @@ run_case() {
   fi
 }
 
-# case name, K, label
+# case name, K, label, mode (optional: reuse)
 cases=("3v3 200 3v3-field" "1000 4 M=1000,N=100"
-  "3v3a 200 3v3-anisotropic" "1000a 4 M=1000,aniso")
+  "3v3a 200 3v3-anisotropic" "1000a 4 M=1000,aniso"
+  "3v3 200 3v3-field-reused reuse" "3v3a 200 3v3-aniso-reused reuse")
 ((large)) && cases+=("10000 1 M=10^4,N=10^3")
 
-printf '| %-16s | %16s | %8s | %10s |\n' "case" "Ir / evaluation" "pairs" "Ir / pair"
-printf '|%s|%s|%s|%s|\n' "------------------" "------------------" "----------" "------------"
+printf '| %-22s | %16s | %8s | %10s |\n' "case" "Ir / evaluation" "pairs" "Ir / pair"
+printf '|%s|%s|%s|%s|\n' "------------------------" "------------------" "----------" "------------"
 for entry in "${cases[@]}"; do
-  read -r name K label <<<"$entry"
-  run_case "$name" "$K"
+  read -r name K label mode <<<"$entry"
+  run_case "$name" "$K" "$mode"
   ir_k=$ir_total
-  run_case "$name" $((2 * K))
+  run_case "$name" $((2 * K)) "$mode"
   ir_2k=$ir_total
-  [[ -n "$keep" ]] && cp "$work/callgrind.out.$name.$((2 * K))" "$keep/"
+  [[ -n "$keep" ]] && cp "$work/callgrind.out.$name$mode.$((2 * K))" "$keep/"
   per_eval=$(((ir_2k - ir_k) / K))
   per_pair=$((per_eval / pairs))
-  printf '| %-16s | %16s | %8s | %10s |\n' "$label" "$per_eval" "$pairs" "$per_pair"
+  printf '| %-22s | %16s | %8s | %10s |\n' "$label" "$per_eval" "$pairs" "$per_pair"
 done

@@ -1,5 +1,8 @@
 // Game evaluation and simulation: the core engine's speed.
 //   BM_EvaluatePaper3v3        target <= 20 us
+//   BM_EvaluatePaper3v3Reused  report only: the same through one
+//     GameEvaluator into one GameEvaluation (the ODE field's repeated
+//     evaluation, GameField), without the new GameEvaluation of each call
 //   BM_EvaluateRandom/100/10      report only
 //   BM_EvaluateRandom/1000/100    target <= 5 ms
 //   BM_EvaluateRandom/10000/1000  target <= 100 ms, peak RSS <= 200 MB
@@ -60,6 +63,18 @@ void BM_EvaluatePaper3v3(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_EvaluatePaper3v3)->Unit(benchmark::kMicrosecond);
+
+void BM_EvaluatePaper3v3Reused(benchmark::State& state) {
+  const GameParameters params = SquareParams(3, 20.0);
+  const GameState st = PaperState();
+  GameEvaluator evaluator;
+  GameEvaluation ev;
+  for (auto _ : state) {
+    evaluator.Evaluate(params, st, ev);
+    benchmark::DoNotOptimize(ev.H);
+  }
+}
+BENCHMARK(BM_EvaluatePaper3v3Reused)->Unit(benchmark::kMicrosecond);
 
 // Uniform random teams in a side x side square, seed 42.
 void EvaluateRandomTeams(benchmark::State& state,

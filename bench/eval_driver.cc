@@ -4,13 +4,16 @@
 // difference over K as the cost of one evaluation, so that process start-up,
 // the state's construction and first-call initialisation cancel.
 //
-// Usage: eval_driver CASE K
+// Usage: eval_driver CASE K [reuse]
 //   CASE  3v3    the paper's initial state (eval_bench's BM_EvaluatePaper3v3)
 //         1000   M = 1000, N = 100 in the 1000 x 1000 square, sigma = 10
 //         10000  M = 10^4, N = 10^3, same square and sigma
 //         3v3a, 1000a  the same with the anisotropic covariances of eval_bench
 //                (BM_EvaluatePaper3v3Anisotropic, BM_EvaluateRandomAnisotropic)
 //   K     number of evaluations, >= 1
+//   reuse  evaluate through one GameEvaluator into one GameEvaluation (the
+//          repeated evaluation of the ODE field, GameField) instead of
+//          EvaluateGame, which returns a new GameEvaluation each time
 // Prints one line: "case=CASE evaluations=K pairs=P H=...".
 #include <cstdio>
 #include <cstdlib>
@@ -24,7 +27,8 @@ namespace {
 
 int Usage(const char* message) {
   std::fprintf(stderr,
-               "eval_driver: %s (usage: eval_driver {3v3|1000|10000|3v3a|1000a} K, K >= 1)\n",
+               "eval_driver: %s (usage: eval_driver {3v3|1000|10000|3v3a|1000a} K [reuse], K >= "
+               "1)\n",
                message);
   return 2;
 }
@@ -56,7 +60,9 @@ Case MakeCase(const std::string& name) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 3) return Usage("expected two arguments");
+  if (argc != 3 && argc != 4) return Usage("expected two or three arguments");
+  const bool reuse = argc == 4 && std::string(argv[3]) == "reuse";
+  if (argc == 4 && !reuse) return Usage("the third argument can only be 'reuse'");
   const std::string name = argv[1];
   char* end = nullptr;
   const long K = std::strtol(argv[2], &end, 10);
@@ -65,10 +71,18 @@ int main(int argc, char** argv) {
     const Case c = MakeCase(name);
     std::size_t pairs = 0;
     double H = 0.0;
+    covgame::GameEvaluator evaluator;
+    covgame::GameEvaluation out;
     for (long k = 0; k < K; ++k) {
-      const covgame::GameEvaluation ev = covgame::EvaluateGame(c.params, c.state);
-      pairs = ev.pairs.size();
-      H += ev.H;
+      if (reuse) {
+        evaluator.Evaluate(c.params, c.state, out);
+        pairs = out.pairs.size();
+        H += out.H;
+      } else {
+        const covgame::GameEvaluation ev = covgame::EvaluateGame(c.params, c.state);
+        pairs = ev.pairs.size();
+        H += ev.H;
+      }
     }
     std::printf("case=%s evaluations=%ld pairs=%zu H=%.17g\n", name.c_str(), K, pairs, H / K);
   } catch (const std::invalid_argument& e) {

@@ -125,8 +125,8 @@ struct EdgeTable {
   std::vector<int> twin;
 };
 
-EdgeTable BuildEdgeTable(const std::vector<VoronoiCell>& cells) {
-  EdgeTable table;
+// Fills `table` for `cells` (its vectors keep their capacity).
+void BuildEdgeTable(const std::vector<VoronoiCell>& cells, EdgeTable& table) {
   const int M = static_cast<int>(cells.size());
   table.offset.assign(M + 1, 0);
   for (int i = 0; i < M; ++i) {
@@ -152,18 +152,26 @@ EdgeTable BuildEdgeTable(const std::vector<VoronoiCell>& cells) {
       }
     }
   }
-  return table;
 }
 
 // Edge terms of one adversary's pairs, cached per shared edge. A shared edge
 // is always computed in the orientation of its lower-numbered copy, so the
 // value does not depend on which cell asks first: results are the same for
-// any processing order and thread count.
+// any processing order and thread count. A cache outlives its evaluation
+// (GameEvaluator): Prepare() fits it to the current table, and entries of
+// slot_of_ left from an earlier evaluation or adversary are harmless, since
+// an entry counts only when edge_of_ points back to it, which only the
+// current adversary's edges do.
 class SharedEdgeCache : public internal::EdgeTermSource {
  public:
-  explicit SharedEdgeCache(const EdgeTable& table) : table_(table), slot_of_(table.twin.size(), 0) {
+  explicit SharedEdgeCache(const EdgeTable& table) : table_(table) {
     slots_.reserve(256);
     edge_of_.reserve(256);
+  }
+
+  // Fits slot_of_ to the current edge table.
+  void Prepare() {
+    if (slot_of_.size() < table_.twin.size()) slot_of_.resize(table_.twin.size(), 0);
   }
 
   struct Slot {
@@ -184,12 +192,10 @@ class SharedEdgeCache : public internal::EdgeTermSource {
       edge_of_.push_back(canonical);
     }
   }
-  // The edges cached since BeginAdversary.
-  Saved Save() const {
-    Saved saved;
-    saved.reserve(slots_.size());
+  // The edges cached since BeginAdversary, written over `saved`.
+  void SaveTo(Saved& saved) const {
+    saved.clear();
     for (std::size_t k = 0; k < slots_.size(); ++k) saved.emplace_back(edge_of_[k], slots_[k]);
-    return saved;
   }
   void BeginCell(int i) { first_edge_ = table_.offset[i]; }
 
@@ -263,17 +269,17 @@ PassShape ShapeOf(int n, int M) {
   return shape;
 }
 
-// The edge caches of one evaluation, one per chunk running at a time: a
-// chunk leases one for its adversaries and gives it back at its end. The
-// caches' contents never reach a result (SharedEdgeCache), so which chunk
-// gets which cache does not matter.
+// The edge caches, one per chunk running at a time: a chunk leases one for
+// its adversaries and gives it back at its end. The caches' contents never
+// reach a result (SharedEdgeCache), so which chunk gets which cache, and
+// what an earlier evaluation left in it, does not matter.
 class EdgeCachePool {
  public:
   explicit EdgeCachePool(const EdgeTable& table) : table_(table) {}
 
   class Lease {
    public:
-    explicit Lease(EdgeCachePool& pool) : pool_(pool), cache_(pool.Acquire()) {}
+    explicit Lease(EdgeCachePool& pool) : pool_(pool), cache_(pool.Acquire()) { cache_->Prepare(); }
     ~Lease() { pool_.Release(cache_); }
     Lease(const Lease&) = delete;
     Lease& operator=(const Lease&) = delete;
@@ -393,25 +399,120 @@ void CheckSizes(const GameParameters& params, const GameState& state) {
   }
 }
 
-// Inputs and intermediate results of one evaluation, shared by its passes.
+// The buffers of the passes, kept from one evaluation to the next by a
+// GameEvaluator: every pass overwrites what it uses (assign, clear), so the
+// vectors keep their capacity and nothing an earlier evaluation left
+// reaches a result.
+struct PassBuffers {
+  internal::VoronoiWorkspace voronoi;
+  EdgeTable edge_table;
+  EdgeCachePool caches{edge_table};
+  std::vector<GaussianCovariance> covariances;
+  std::vector<AdversaryDensity> density;
+  std::vector<double> tail_sigma;
+  std::vector<double> reach;
+  std::vector<int> owner;
+  std::vector<int> nearest;
+  std::vector<SharedEdgeCache::Saved> saved_edges;
+  std::vector<PairIntegrals> first_pair;
+  std::vector<PairIntegrals> owner_pair;
+  std::vector<double> weighted_lower;
+  std::vector<std::vector<PairIntegrals>> per_cell;
+  std::vector<internal::ImportanceCellIntegrals> importance;
+  std::vector<std::vector<int>> first_cells;                   // pass 1, per adversary
+  std::vector<std::vector<std::pair<int, int>>> by_adversary;  // pass 3, per adversary
+  std::vector<Vec2> first_s_hat;                               // Reduce, per adversary
+  std::vector<std::pair<std::uint32_t, double>> matches;       // neighbour queries
+  std::vector<int> candidates;                                 // pass 2 on one thread
+};
+
+// Small games: with at most kKdTreeLeafSize agents and adversaries, a k-d
+// tree is a single leaf, which nanoflann scans in index order, keeping the
+// first of equally near points (KNNResultSet inserts only strictly nearer
+// points), with squared distances summed as (0 + dx^2) + dy^2. The scans
+// below do the same, so they pick the same points as the trees, without
+// building them (and allocating their nodes) on every evaluation.
+bool ScanWithoutTrees(int M, int N) {
+  return M <= internal::kKdTreeLeafSize && N <= internal::kKdTreeLeafSize;
+}
+
+// Squared distance from q to point k, in nanoflann's order of operations.
+double TreeDistance2(const Points& points, std::size_t k, const Vec2& q) {
+  double d2 = 0.0;
+  const double dx = q.x() - points[k].x();
+  d2 += dx * dx;
+  const double dy = q.y() - points[k].y();
+  d2 += dy * dy;
+  return d2;
+}
+
+// internal::KdTree::Nearest of a single-leaf tree over `points`.
+int NearestByScan(const Points& points, const Vec2& q) {
+  int best = 0;
+  double best_d2 = std::numeric_limits<double>::max();
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    const double d2 = TreeDistance2(points, k, q);
+    if (d2 < best_d2) best = static_cast<int>(k), best_d2 = d2;
+  }
+  return best;
+}
+
+// internal::KdTree::WithinRadius of a single-leaf tree over `points`
+// (strictly inside), in index order.
+void WithinRadiusByScan(const Points& points,
+                        const Vec2& q,
+                        double radius2,
+                        std::vector<std::pair<std::uint32_t, double>>& matches) {
+  matches.clear();
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    const double d2 = TreeDistance2(points, k, q);
+    if (d2 < radius2) matches.emplace_back(static_cast<std::uint32_t>(k), d2);
+  }
+}
+
+// Inputs and intermediate results of one evaluation, shared by its passes;
+// the intermediate results live in the PassBuffers.
 struct Passes {
   Passes(const GameParameters& params_in,
          const GameState& state_in,
-         const std::vector<VoronoiCell>& cells_in)
+         const std::vector<VoronoiCell>& cells_in,
+         PassBuffers& buffers)
       : params(params_in),
         state(state_in),
         cells(cells_in),
         M(state_in.M()),
         N(state_in.N()),
-        agent_tree(state_in.p),
-        adversary_tree(state_in.s),
-        edge_table(BuildEdgeTable(cells_in)) {
-    covariances.reserve(params_in.covariance.size());
+        scan(ScanWithoutTrees(M, N)),
+        edge_table(buffers.edge_table),
+        caches(buffers.caches),
+        covariances(buffers.covariances),
+        density(buffers.density),
+        tail_sigma(buffers.tail_sigma),
+        reach(buffers.reach),
+        owner(buffers.owner),
+        nearest(buffers.nearest),
+        saved_edges(buffers.saved_edges),
+        first_pair(buffers.first_pair),
+        owner_pair(buffers.owner_pair),
+        weighted_lower(buffers.weighted_lower),
+        per_cell(buffers.per_cell),
+        importance(buffers.importance),
+        first_cells(buffers.first_cells),
+        by_adversary(buffers.by_adversary),
+        first_s_hat(buffers.first_s_hat),
+        matches(buffers.matches),
+        candidates(buffers.candidates) {
+    if (!scan) {
+      agent_tree.emplace(state_in.p);
+      adversary_tree.emplace(state_in.s);
+    }
+    BuildEdgeTable(cells_in, edge_table);
+    covariances.clear();
     for (const Eigen::Matrix2d& matrix : params_in.covariance) {
       covariances.push_back(GaussianCovariance::FromMatrix(matrix));
     }
-    density.resize(N);
-    tail_sigma.resize(N);
+    density.assign(N, AdversaryDensity{});
+    tail_sigma.assign(N, 0.0);
     for (int j = 0; j < N; ++j) {
       if (covariances.empty()) {
         density[j].sigma = params_in.sigma[j];
@@ -423,30 +524,71 @@ struct Passes {
     }
   }
 
+  // The agent nearest to q (the owner of an adversary at q).
+  int NearestAgent(const Vec2& q) const {
+    return scan ? NearestByScan(state.p, q) : agent_tree->Nearest(q);
+  }
+  // The adversary nearest to q.
+  int NearestAdversary(const Vec2& q) const {
+    return scan ? NearestByScan(state.s, q) : adversary_tree->Nearest(q);
+  }
+  // The adversaries strictly within sqrt(radius2) of q, into `out`.
+  void AdversariesWithin(const Vec2& q,
+                         double radius2,
+                         std::vector<std::pair<std::uint32_t, double>>& out) const {
+    if (scan) {
+      WithinRadiusByScan(state.s, q, radius2, out);
+    } else {
+      adversary_tree->WithinRadius(q, radius2, out);
+    }
+  }
+
   const GameParameters& params;
   const GameState& state;
   const std::vector<VoronoiCell>& cells;
   const int M;
   const int N;
-  const internal::KdTree agent_tree;
-  const internal::KdTree adversary_tree;
-  const EdgeTable edge_table;
-  std::vector<GaussianCovariance> covariances;  // empty: isotropic
-  std::vector<AdversaryDensity> density;        // phi_j
+  const bool scan;  // ScanWithoutTrees: no k-d trees
+  std::optional<internal::KdTree> agent_tree;
+  std::optional<internal::KdTree> adversary_tree;
+  EdgeTable& edge_table;
+  EdgeCachePool& caches;
+  std::vector<GaussianCovariance>& covariances;  // empty: isotropic
+  std::vector<AdversaryDensity>& density;        // phi_j
   // The sigma of the tail bounds: sigma_j, or sqrt(lambda_max(Sigma_j)).
-  std::vector<double> tail_sigma;
-  std::vector<double> reach;                        // R_i = max_{q in V_i} |q - p_i|
-  std::vector<int> owner;                           // cell containing s_j (nearest agent)
-  std::vector<int> nearest;                         // adversary nearest to p_i
-  std::vector<SharedEdgeCache::Saved> saved_edges;  // per adversary, from pass 1
-  std::vector<PairIntegrals> first_pair;            // (i, nearest(i))
-  std::vector<PairIntegrals> owner_pair;            // (owner(j), j)
-  std::vector<double> weighted_lower;               // Lhat_j = m_hat_{owner(j), j}
+  std::vector<double>& tail_sigma;
+  std::vector<double>& reach;                        // R_i = max_{q in V_i} |q - p_i|
+  std::vector<int>& owner;                           // cell containing s_j (nearest agent)
+  std::vector<int>& nearest;                         // adversary nearest to p_i
+  std::vector<SharedEdgeCache::Saved>& saved_edges;  // per adversary, from pass 1
+  std::vector<PairIntegrals>& first_pair;            // (i, nearest(i))
+  std::vector<PairIntegrals>& owner_pair;            // (owner(j), j)
+  std::vector<double>& weighted_lower;               // Lhat_j = m_hat_{owner(j), j}
   double weighted_lower_min = 0.0;
-  std::vector<std::vector<PairIntegrals>> per_cell;  // pass 2 lists, sorted by j
+  std::vector<std::vector<PairIntegrals>>& per_cell;  // pass 2 lists, sorted by j
   // Per cell, the integrals of the importance density (empty without one).
-  std::vector<internal::ImportanceCellIntegrals> importance;
+  std::vector<internal::ImportanceCellIntegrals>& importance;
+  std::vector<std::vector<int>>& first_cells;
+  std::vector<std::vector<std::pair<int, int>>>& by_adversary;
+  std::vector<Vec2>& first_s_hat;
+  // Scratch of the neighbour queries made on this thread.
+  std::vector<std::pair<std::uint32_t, double>>& matches;
+  std::vector<int>& candidates;
 };
+
+// Runs body(begin, end) over [0, n) as internal::ParallelFor(n, shape.chunk,
+// shape.min_items_per_thread, body) does. A pass of one chunk is the one
+// call body(0, n) on this thread there too; it is made directly, without
+// wrapping the body in a std::function (which allocates for a lambda of
+// more than two captures).
+template <class Body>
+void RunPass(int n, const PassShape& shape, const Body& body) {
+  if (shape.chunk >= n) {
+    body(0, n);
+    return;
+  }
+  internal::ParallelFor(n, shape.chunk, shape.min_items_per_thread, body);
+}
 
 // Anisotropic densities: nearest(i) becomes the adversary j that minimises
 // the Mahalanobis distance (p_i - s_j)^T Sigma_j^{-1} (p_i - s_j). Any j
@@ -466,14 +608,13 @@ void NearestInMahalanobisMetric(Passes& ps) {
     const Vec2 w = ps.state.p[i] - ps.state.s[j];
     return w.dot(ps.covariances[j].precision * w);
   };
-  std::vector<std::pair<std::uint32_t, double>> matches;
   for (int i = 0; i < ps.M; ++i) {
     int best = ps.nearest[i];
     double best_d2 = distance2(i, best);
     // Slightly widened so that rounding in the radius never drops a winner
     // (an extra candidate only costs its distance).
-    ps.adversary_tree.WithinRadius(ps.state.p[i], 1.0001 * lambda_max * best_d2, matches);
-    for (const auto& match : matches) {
+    ps.AdversariesWithin(ps.state.p[i], 1.0001 * lambda_max * best_d2, ps.matches);
+    for (const auto& match : ps.matches) {
       const int j = static_cast<int>(match.first);
       const double d2 = distance2(i, j);
       if (d2 < best_d2 || (d2 == best_d2 && j < best)) best = j, best_d2 = d2;
@@ -487,7 +628,7 @@ void NearestInMahalanobisMetric(Passes& ps) {
 // bounds L_i = m_{i, nearest(i)} and Lhat_j = m_hat_{owner(j), j}. They are
 // grouped by adversary and integrated with shared edges; each adversary's
 // cached edges are kept for pass 3.
-void IntegrateFirstPairs(Passes& ps, EdgeCachePool& caches) {
+void IntegrateFirstPairs(Passes& ps) {
   const int M = ps.M;
   const int N = ps.N;
   ps.reach.assign(M, 0.0);
@@ -498,10 +639,12 @@ void IntegrateFirstPairs(Passes& ps, EdgeCachePool& caches) {
   }
   ps.owner.assign(N, 0);
   ps.nearest.assign(M, 0);
-  for (int j = 0; j < N; ++j) ps.owner[j] = ps.agent_tree.Nearest(ps.state.s[j]);
-  for (int i = 0; i < M; ++i) ps.nearest[i] = ps.adversary_tree.Nearest(ps.state.p[i]);
+  for (int j = 0; j < N; ++j) ps.owner[j] = ps.NearestAgent(ps.state.s[j]);
+  for (int i = 0; i < M; ++i) ps.nearest[i] = ps.NearestAdversary(ps.state.p[i]);
   if (!ps.covariances.empty()) NearestInMahalanobisMetric(ps);
-  std::vector<std::vector<int>> first_cells(N);  // sorted cell indices
+  std::vector<std::vector<int>>& first_cells = ps.first_cells;  // sorted cell indices
+  first_cells.resize(N);
+  for (std::vector<int>& cells : first_cells) cells.clear();
   for (int i = 0; i < M; ++i) first_cells[ps.nearest[i]].push_back(i);
   for (int j = 0; j < N; ++j) {
     std::vector<int>& cells = first_cells[j];
@@ -509,12 +652,12 @@ void IntegrateFirstPairs(Passes& ps, EdgeCachePool& caches) {
       cells.insert(std::upper_bound(cells.begin(), cells.end(), ps.owner[j]), ps.owner[j]);
     }
   }
-  ps.saved_edges.assign(N, {});
+  ps.saved_edges.resize(N);  // each one overwritten below
   ps.first_pair.assign(M, {});
   ps.owner_pair.assign(N, {});
   const PassShape shape = ShapeOf(N, M);
-  internal::ParallelFor(N, shape.chunk, shape.min_items_per_thread, [&](int begin, int end) {
-    EdgeCachePool::Lease lease(caches);
+  RunPass(N, shape, [&](int begin, int end) {
+    EdgeCachePool::Lease lease(ps.caches);
     SharedEdgeCache& cache = lease.cache();
     for (int j = begin; j < end; ++j) {
       cache.BeginAdversary();
@@ -525,7 +668,7 @@ void IntegrateFirstPairs(Passes& ps, EdgeCachePool& caches) {
         if (ps.nearest[i] == j) ps.first_pair[i] = pr;
         if (ps.owner[j] == i) ps.owner_pair[j] = pr;
       }
-      ps.saved_edges[j] = cache.Save();
+      cache.SaveTo(ps.saved_edges[j]);
     }
   });
   ps.weighted_lower.assign(N, 0.0);
@@ -534,9 +677,16 @@ void IntegrateFirstPairs(Passes& ps, EdgeCachePool& caches) {
 }
 
 // Pass 2 for cell i: the pairs that are not provably negligible, sorted by
-// j. Pairs already integrated (nearest, owner) are stored; the others are
-// marked for pass 3.
-void ListCellPairs(const Passes& ps, double sigma_max, int i, std::vector<PairIntegrals>& out) {
+// j, written over `out`. Pairs already integrated (nearest, owner) are
+// stored; the others are marked for pass 3. `matches` and `candidates` are
+// scratch.
+void ListCellPairs(const Passes& ps,
+                   double sigma_max,
+                   int i,
+                   std::vector<PairIntegrals>& out,
+                   std::vector<std::pair<std::uint32_t, double>>& matches,
+                   std::vector<int>& candidates) {
+  out.clear();
   const Points& cell = ps.cells[i].vertices;
   const Vec2& p = ps.state.p[i];
   const double reach = ps.reach[i];
@@ -583,24 +733,23 @@ void ListCellPairs(const Passes& ps, double sigma_max, int i, std::vector<PairIn
     for (int j = 0; j < ps.N; ++j) consider(j);
     return;
   }
-  std::vector<std::pair<std::uint32_t, double>> matches;
-  ps.adversary_tree.WithinRadius(p, radius * radius, matches);
-  std::vector<int> candidates;
-  candidates.reserve(matches.size() + 1);
+  ps.AdversariesWithin(p, radius * radius, matches);
+  candidates.clear();
   for (const auto& match : matches) candidates.push_back(static_cast<int>(match.first));
   if (std::find(candidates.begin(), candidates.end(), ps.nearest[i]) == candidates.end()) {
     candidates.push_back(ps.nearest[i]);
   }
   std::sort(candidates.begin(), candidates.end());
-  out.reserve(candidates.size());
   for (int j : candidates) consider(j);
 }
 
 // Pass 3, per adversary: the listed pairs, cells in increasing order, with
 // the terms of each shared edge computed once (SharedEdgeCache, seeded with
 // the edges of the adversary's first pairs).
-void IntegrateListedPairs(Passes& ps, EdgeCachePool& caches) {
-  std::vector<std::vector<std::pair<int, int>>> by_adversary(ps.N);  // (cell, slot)
+void IntegrateListedPairs(Passes& ps) {
+  std::vector<std::vector<std::pair<int, int>>>& by_adversary = ps.by_adversary;  // (cell, slot)
+  by_adversary.resize(ps.N);
+  for (auto& listed : by_adversary) listed.clear();
   for (int i = 0; i < ps.M; ++i) {
     for (int slot = 0; slot < static_cast<int>(ps.per_cell[i].size()); ++slot) {
       const PairIntegrals& pr = ps.per_cell[i][slot];
@@ -608,8 +757,8 @@ void IntegrateListedPairs(Passes& ps, EdgeCachePool& caches) {
     }
   }
   const PassShape shape = ShapeOf(ps.N, ps.M);
-  internal::ParallelFor(ps.N, shape.chunk, shape.min_items_per_thread, [&](int begin, int end) {
-    EdgeCachePool::Lease lease(caches);
+  RunPass(ps.N, shape, [&](int begin, int end) {
+    EdgeCachePool::Lease lease(ps.caches);
     SharedEdgeCache& cache = lease.cache();
     for (int j = begin; j < end; ++j) {
       if (by_adversary[j].empty()) continue;
@@ -631,8 +780,10 @@ void Reduce(const Passes& ps, GameEvaluation& ev) {
   const int M = ps.M;
   const int N = ps.N;
   std::size_t total_pairs = 0;
-  for (const auto& pairs : ps.per_cell) total_pairs += pairs.size();
+  for (int i = 0; i < M; ++i) total_pairs += ps.per_cell[i].size();
+  ev.pairs.clear();
   ev.pairs.reserve(total_pairs);
+  ev.underflow_cells = 0;
   ev.mass_p.assign(M, 0.0);
   ev.centroid_p.assign(M, Vec2::Zero());
   ev.velocity_p.assign(M, Vec2::Zero());
@@ -641,7 +792,8 @@ void Reduce(const Passes& ps, GameEvaluation& ev) {
   ev.centroid_s.assign(N, Vec2::Zero());
   ev.velocity_s.assign(N, Vec2::Zero());
   ev.grad_H_s.assign(N, Vec2::Zero());
-  std::vector<Vec2> first_s_hat(N, Vec2::Zero());
+  std::vector<Vec2>& first_s_hat = ps.first_s_hat;
+  first_s_hat.assign(N, Vec2::Zero());
   double H = 0.0;
   double agents_sum = 0.0;        // sum_i w^p_i m_i |c^p_i - p_i|^2
   double dHdt_agents = 0.0;       // sum_i dH/dp_i . u^p_i
@@ -755,41 +907,111 @@ GameState GameState::Unflatten(const Eigen::VectorXd& x, int M, int N) {
   return state;
 }
 
-GameEvaluation EvaluateGame(const GameParameters& params, const GameState& state) {
+struct GameEvaluator::Workspace {
+  PassBuffers buffers;
+};
+
+GameEvaluator::GameEvaluator() : workspace_(std::make_unique<Workspace>()) {}
+GameEvaluator::~GameEvaluator() = default;
+GameEvaluator::GameEvaluator(GameEvaluator&&) noexcept = default;
+GameEvaluator& GameEvaluator::operator=(GameEvaluator&&) noexcept = default;
+
+void GameEvaluator::Evaluate(const GameParameters& params,
+                             const GameState& state,
+                             GameEvaluation& ev) {
   CheckSizes(params, state);
-  GameEvaluation ev;
-  ev.cells = ComputeClippedVoronoi(params.domain, state.p);
-  Passes ps(params, state, ev.cells);
-  EdgeCachePool caches(ps.edge_table);
-  IntegrateFirstPairs(ps, caches);
+  PassBuffers& buffers = workspace_->buffers;
+  internal::ComputeClippedVoronoi(
+      params.domain, state.p, internal::VoronoiOptions{}, buffers.voronoi, ev.cells);
+  Passes ps(params, state, ev.cells, buffers);
+  IntegrateFirstPairs(ps);
   const double sigma_max = *std::max_element(ps.tail_sigma.begin(), ps.tail_sigma.end());
-  ps.per_cell.resize(ps.M);
+  ps.per_cell.resize(ps.M);  // each list overwritten by ListCellPairs
   const PassShape shape = ShapeOf(ps.M, ps.M);
-  internal::ParallelFor(ps.M, shape.chunk, shape.min_items_per_thread, [&](int begin, int end) {
-    for (int i = begin; i < end; ++i) ListCellPairs(ps, sigma_max, i, ps.per_cell[i]);
+  const bool one_chunk = shape.chunk >= ps.M;  // on this thread only (RunPass)
+  RunPass(ps.M, shape, [&](int begin, int end) {
+    if (one_chunk) {
+      for (int i = begin; i < end; ++i) {
+        ListCellPairs(ps, sigma_max, i, ps.per_cell[i], ps.matches, ps.candidates);
+      }
+      return;
+    }
+    std::vector<std::pair<std::uint32_t, double>> matches;
+    std::vector<int> candidates;
+    for (int i = begin; i < end; ++i) {
+      ListCellPairs(ps, sigma_max, i, ps.per_cell[i], matches, candidates);
+    }
   });
   if (!params.importance.empty()) {
     ps.importance.resize(ps.M);
-    internal::ParallelFor(ps.M, shape.chunk, shape.min_items_per_thread, [&](int begin, int end) {
+    RunPass(ps.M, shape, [&](int begin, int end) {
       for (int i = begin; i < end; ++i) {
         ps.importance[i] =
             internal::ImportanceOverCell(params.importance, ev.cells[i].vertices, state.p[i]);
       }
     });
+  } else {
+    ps.importance.clear();  // Reduce adds the importance only when present
   }
-  IntegrateListedPairs(ps, caches);
+  IntegrateListedPairs(ps);
   Reduce(ps, ev);
+}
+
+GameEvaluation GameEvaluator::Evaluate(const GameParameters& params, const GameState& state) {
+  GameEvaluation ev;
+  Evaluate(params, state, ev);
   return ev;
 }
 
+namespace {
+
+// The evaluator of the calling thread, and a GameEvaluation to evaluate
+// into, for EvaluateGame and GameField. A call made while the thread's
+// evaluator is in use (a nested evaluation) gets a fresh one.
+struct ThreadEvaluator {
+  GameEvaluator evaluator;
+  GameEvaluation scratch;
+  bool busy = false;
+};
+
+template <class F>
+auto WithThreadEvaluator(const F& f) {
+  thread_local ThreadEvaluator mine;
+  if (mine.busy) {
+    ThreadEvaluator fresh;
+    return f(fresh);
+  }
+  struct Busy {
+    explicit Busy(bool& flag) : flag_(flag) { flag_ = true; }
+    ~Busy() { flag_ = false; }
+    Busy(const Busy&) = delete;
+    Busy& operator=(const Busy&) = delete;
+    bool& flag_;
+  } busy(mine.busy);
+  return f(mine);
+}
+
+}  // namespace
+
+GameEvaluation EvaluateGame(const GameParameters& params, const GameState& state) {
+  return WithThreadEvaluator([&](ThreadEvaluator& thread) {
+    GameEvaluation ev;
+    thread.evaluator.Evaluate(params, state, ev);
+    return ev;
+  });
+}
+
 Eigen::VectorXd GameField(const GameParameters& params, const GameState& state) {
-  const GameEvaluation ev = EvaluateGame(params, state);
-  const int M = state.M();
-  const int N = state.N();
-  Eigen::VectorXd f(2 * (M + N));
-  for (int i = 0; i < M; ++i) f.segment<2>(2 * i) = ev.velocity_p[i];
-  for (int j = 0; j < N; ++j) f.segment<2>(2 * (M + j)) = ev.velocity_s[j];
-  return f;
+  return WithThreadEvaluator([&](ThreadEvaluator& thread) {
+    GameEvaluation& ev = thread.scratch;
+    thread.evaluator.Evaluate(params, state, ev);
+    const int M = state.M();
+    const int N = state.N();
+    Eigen::VectorXd f(2 * (M + N));
+    for (int i = 0; i < M; ++i) f.segment<2>(2 * i) = ev.velocity_p[i];
+    for (int j = 0; j < N; ++j) f.segment<2>(2 * (M + j)) = ev.velocity_s[j];
+    return f;
+  });
 }
 
 }  // namespace covgame

@@ -327,13 +327,13 @@ void BuildCellKdTree(const Frame& frame, const internal::KdTree& tree, int i, Wo
   }
 }
 
-VoronoiCell ToOutput(const WorkCell& cell, const Vec2& origin) {
-  VoronoiCell out;
-  out.vertices.reserve(cell.vertices.size());
+// Writes `cell`, moved back to absolute coordinates, over `out` (whose
+// vectors keep their capacity).
+void ToOutput(const WorkCell& cell, const Vec2& origin, VoronoiCell& out) {
+  out.vertices.clear();
   for (const Vec2& v : cell.vertices) out.vertices.push_back(v + origin);
-  out.edge_neighbor = cell.neighbor;
-  out.edge_domain_side = cell.domain_side;
-  return out;
+  out.edge_neighbor.assign(cell.neighbor.begin(), cell.neighbor.end());
+  out.edge_domain_side.assign(cell.domain_side.begin(), cell.domain_side.end());
 }
 
 // Removes edge e of `cell` (its end vertex merges into its start vertex).
@@ -520,8 +520,10 @@ void RepairLabelSymmetry(std::vector<VoronoiCell>& cells, const Points& sites, d
   }
 }
 
-Frame MakeFrame(const ConvexPolygon& domain, const Points& sites) {
-  Frame frame;
+// Fills `frame` (its vectors keep their capacity).
+void MakeFrame(const ConvexPolygon& domain, const Points& sites, Frame& frame) {
+  frame.domain.clear();
+  frame.sites.clear();
   frame.origin = domain.centroid();
   frame.diameter = domain.diameter();
   frame.coincident = CoincidentSiteDistance(domain);
@@ -543,20 +545,32 @@ Frame MakeFrame(const ConvexPolygon& domain, const Points& sites) {
     }
     frame.sites.push_back(p - frame.origin);
   }
-  return frame;
 }
 
 }  // namespace
 
 namespace internal {
 
-std::vector<VoronoiCell> ComputeClippedVoronoi(const ConvexPolygon& domain,
-                                               const Points& sites,
-                                               const VoronoiOptions& options) {
-  const Frame frame = MakeFrame(domain, sites);
+struct VoronoiWorkspace::Buffers {
+  Frame frame;
+  Workspace cells;  // the scratch of a partition built in one chunk
+};
+
+VoronoiWorkspace::VoronoiWorkspace() : buffers(std::make_unique<Buffers>()) {}
+VoronoiWorkspace::~VoronoiWorkspace() = default;
+VoronoiWorkspace::VoronoiWorkspace(VoronoiWorkspace&&) noexcept = default;
+VoronoiWorkspace& VoronoiWorkspace::operator=(VoronoiWorkspace&&) noexcept = default;
+
+void ComputeClippedVoronoi(const ConvexPolygon& domain,
+                           const Points& sites,
+                           const VoronoiOptions& options,
+                           VoronoiWorkspace& workspace,
+                           std::vector<VoronoiCell>& cells) {
+  Frame& frame = workspace.buffers->frame;
+  MakeFrame(domain, sites, frame);
   const std::size_t m = frame.sites.size();
-  std::vector<VoronoiCell> cells(m);
-  if (m == 0) return cells;
+  cells.resize(m);
+  if (m == 0) return;
 
   const bool brute_force = options.search == NeighborSearch::kBruteForce ||
                            (options.search == NeighborSearch::kAuto && m <= kBruteForceMaxSites);
@@ -568,19 +582,36 @@ std::vector<VoronoiCell> ComputeClippedVoronoi(const ConvexPolygon& domain,
   // lowest-numbered failing cell, as in a serial loop (ParallelFor).
   const int count = static_cast<int>(m);
   const int chunk = count <= kMinSitesPerThread ? count : kMinSitesPerThread / kChunksPerThread;
-  internal::ParallelFor(count, chunk, kMinSitesPerThread, [&](int begin, int end) {
-    Workspace ws;
+  const auto build = [&](int begin, int end, Workspace& ws) {
     for (int i = begin; i < end; ++i) {
       if (brute_force) {
         BuildCellBruteForce(frame, i, ws);
       } else {
         BuildCellKdTree(frame, *tree, i, ws);
       }
-      cells[static_cast<std::size_t>(i)] = ToOutput(ws.cell, frame.origin);
+      ToOutput(ws.cell, frame.origin, cells[static_cast<std::size_t>(i)]);
     }
-  });
+  };
+  if (chunk >= count) {
+    // One chunk: ParallelFor would make the one call build(0, count) on
+    // this thread; made directly, it reuses the workspace's scratch.
+    build(0, count, workspace.buffers->cells);
+  } else {
+    internal::ParallelFor(count, chunk, kMinSitesPerThread, [&](int begin, int end) {
+      Workspace ws;
+      build(begin, end, ws);
+    });
+  }
 
   RepairLabelSymmetry(cells, sites, frame.diameter);
+}
+
+std::vector<VoronoiCell> ComputeClippedVoronoi(const ConvexPolygon& domain,
+                                               const Points& sites,
+                                               const VoronoiOptions& options) {
+  VoronoiWorkspace workspace;
+  std::vector<VoronoiCell> cells;
+  ComputeClippedVoronoi(domain, sites, options, workspace, cells);
   return cells;
 }
 

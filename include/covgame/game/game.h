@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <limits>
+#include <memory>
 #include <vector>
 
 #include "covgame/geometry/clipped_voronoi.h"
@@ -186,10 +187,49 @@ struct GameEvaluation {
 // [kMinSigmaToDiameter, kMaxSigmaToDiameter] D or a gain outside [kMinGain,
 // kMaxGain] (the messages give the range). Never returns a non-finite H,
 // mass, centroid or velocity.
+//
+// EvaluateGame evaluates through a GameEvaluator of the calling thread (one
+// per thread, created on the thread's first call, its buffers kept until
+// the thread ends and as large as the largest game evaluated there), so
+// that repeated calls reuse its buffers; only the returned GameEvaluation
+// is allocated anew.
 GameEvaluation EvaluateGame(const GameParameters& params, const GameState& state);
 
+// Repeated evaluation of the game without per-evaluation allocations: the
+// evaluator keeps the buffers of every pass (Voronoi scratch, shared-edge
+// table and caches, pair lists) from one evaluation to the next, and
+// Evaluate(params, state, out) overwrites every field of `out` in place, so
+// that its vectors keep their capacity too. For a game whose sizes do not
+// grow, a repeated evaluation allocates only inside the pair integrals that
+// need scratch polygons (an adversary with a covariance; a pair sent to the
+// moments about the site, moments_about_point.h) and for games beyond one
+// thread's work or beyond kKdTreeLeafSize agents or adversaries (k-d
+// trees).
+//
+// Results are bitwise those of EvaluateGame, for any history of the
+// evaluator and any thread count; errors are the same (after an error, `out`
+// holds partial results and the evaluator stays usable). One evaluator must
+// not be used by two threads at once.
+class GameEvaluator {
+ public:
+  GameEvaluator();
+  ~GameEvaluator();
+  GameEvaluator(GameEvaluator&&) noexcept;
+  GameEvaluator& operator=(GameEvaluator&&) noexcept;
+
+  void Evaluate(const GameParameters& params, const GameState& state, GameEvaluation& out);
+  GameEvaluation Evaluate(const GameParameters& params, const GameState& state);
+
+ private:
+  struct Workspace;
+  std::unique_ptr<Workspace> workspace_;
+};
+
 // The closed-loop field f(x) = [k_p (C^p - P); k_s (C^s - S)] in the flat
-// layout of GameState::Flatten(). Same errors as EvaluateGame.
+// layout of GameState::Flatten(). Same errors as EvaluateGame. Evaluates
+// into a GameEvaluation kept, with a GameEvaluator, per thread (the ODE
+// integrators, Newton's method and the sweeps call it once per field
+// evaluation), so a repeated call allocates only the returned vector.
 Eigen::VectorXd GameField(const GameParameters& params, const GameState& state);
 
 }  // namespace covgame

@@ -3,6 +3,7 @@
 //   V_i = { q in Omega : |q - p_i| <= |q - p_k| for all k != i }.
 #pragma once
 
+#include <memory>
 #include <vector>
 
 #include "covgame/geometry/convex_polygon.h"
@@ -80,6 +81,33 @@ struct VoronoiOptions {
 std::vector<VoronoiCell> ComputeClippedVoronoi(const ConvexPolygon& domain,
                                                const Points& sites,
                                                const VoronoiOptions& options);
+
+// The scratch space of ComputeClippedVoronoi (the problem in centred
+// coordinates, the cell under construction and its neighbour lists), kept
+// between calls by a caller that partitions again and again (GameEvaluator).
+class VoronoiWorkspace {
+ public:
+  VoronoiWorkspace();
+  ~VoronoiWorkspace();
+  VoronoiWorkspace(VoronoiWorkspace&&) noexcept;
+  VoronoiWorkspace& operator=(VoronoiWorkspace&&) noexcept;
+
+  struct Buffers;
+  std::unique_ptr<Buffers> buffers;
+};
+
+// ComputeClippedVoronoi into `cells`, resized to one cell per site; the
+// cells it already holds are overwritten in place, so their vectors keep
+// their capacity. The cells are bitwise those of ComputeClippedVoronoi, the
+// errors the same (on an error `cells` is left partly written). A call
+// that searches by brute force (kAuto: up to 16 sites), into cells of
+// sufficient capacity and without a label repair (nearly degenerate
+// vertices), allocates nothing.
+void ComputeClippedVoronoi(const ConvexPolygon& domain,
+                           const Points& sites,
+                           const VoronoiOptions& options,
+                           VoronoiWorkspace& workspace,
+                           std::vector<VoronoiCell>& cells);
 
 }  // namespace internal
 
