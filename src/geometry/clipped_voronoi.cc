@@ -331,6 +331,7 @@ void BuildCellKdTree(const Frame& frame, const internal::KdTree& tree, int i, Wo
 // vectors keep their capacity).
 void ToOutput(const WorkCell& cell, const Vec2& origin, VoronoiCell& out) {
   out.vertices.clear();
+  out.vertices.reserve(cell.vertices.size());
   for (const Vec2& v : cell.vertices) out.vertices.push_back(v + origin);
   out.edge_neighbor.assign(cell.neighbor.begin(), cell.neighbor.end());
   out.edge_domain_side.assign(cell.domain_side.begin(), cell.domain_side.end());

@@ -200,11 +200,11 @@ GameEvaluation EvaluateGame(const GameParameters& params, const GameState& state
 // table and caches, pair lists) from one evaluation to the next, and
 // Evaluate(params, state, out) overwrites every field of `out` in place, so
 // that its vectors keep their capacity too. For a game whose sizes do not
-// grow, a repeated evaluation allocates only inside the pair integrals that
-// need scratch polygons (an adversary with a covariance; a pair sent to the
-// moments about the site, moments_about_point.h) and for games beyond one
-// thread's work or beyond kKdTreeLeafSize agents or adversaries (k-d
-// trees).
+// grow, a repeated evaluation allocates only: inside the pair integrals
+// that build scratch polygons (an adversary with a covariance; a pair sent
+// to the moments about the site, moments_about_point.h); for more than 10
+// agents or adversaries (k-d trees; from 17 agents the Voronoi's too); and
+// for passes split over threads (M > 128).
 //
 // Results are bitwise those of EvaluateGame, for any history of the
 // evaluator and any thread count; errors are the same (after an error, `out`
