@@ -974,9 +974,14 @@ struct ThreadEvaluator {
   bool busy = false;
 };
 
+ThreadEvaluator& ThisThreadEvaluator() {
+  thread_local ThreadEvaluator mine;
+  return mine;
+}
+
 template <class F>
 auto WithThreadEvaluator(const F& f) {
-  thread_local ThreadEvaluator mine;
+  ThreadEvaluator& mine = ThisThreadEvaluator();
   if (mine.busy) {
     ThreadEvaluator fresh;
     return f(fresh);
