@@ -240,7 +240,8 @@ struct CoupledDelayedSpiral {
     return {re * c - omega * s, re * s + omega * c};
   }
   DelayedOdeField Field() const {
-    const auto [br, bi] = B();
+    const double br = B().first;
+    const double bi = B().second;
     const double a_ = a;
     return [a_, br, bi](
                double, const OdeVector& x, const std::vector<OdeVector>& delayed, OdeVector& dxdt) {
@@ -277,7 +278,8 @@ TEST(IntegrateDelayed, TinyDelayTakesTheStepsOfTheOde) {
   ASSERT_EQ(dde.status, OdeStatus::kTEnd) << dde.reason;
   // Error control as for the ODE (see the test above).
   EXPECT_LT(error, 50 * 1e-10);
-  const auto [br, bi] = spiral.B();
+  const double br = spiral.B().first;
+  const double bi = spiral.B().second;
   const double a = spiral.a;
   const OdeField ode_field = [a, br, bi](double, const OdeVector& x, OdeVector& dxdt) {
     dxdt[0] = (a + br) * x[0] - bi * x[1];
