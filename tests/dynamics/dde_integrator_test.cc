@@ -191,6 +191,27 @@ struct DelayedSpiral {
   }
 };
 
+// The run of a spiral test on t in [0, 10] at tol 1e-10 from its exact
+// history, with the largest error against its exact solution at the
+// output samples.
+template <typename Spiral>
+OdeSummary RunSpiral(const Spiral& spiral, const OdeOptions& options, double& error) {
+  error = 0.0;
+  return IntegrateDelayed(
+      spiral.Field(), {spiral.tau}, spiral.History(), options, [&](double t, const OdeVector& x) {
+        const OdeVector exact = spiral.Exact(t);
+        error = std::max({error, std::abs(x[0] - exact[0]), std::abs(x[1] - exact[1])});
+      });
+}
+
+OdeOptions SpiralOptions() {
+  OdeOptions options;
+  options.t_end = 10.0;
+  options.output_dt = 0.05;
+  options.rtol = options.atol = 1e-10;
+  return options;
+}
+
 TEST(IntegrateDelayed, DelayFarBelowTheStepIsIteratedToTheTolerance) {
   // tau = 0.01 while the smooth spiral allows steps of ~0.1-0.3 at tol
   // 1e-10: almost every stage reads x inside its own step (overlap), so the
@@ -200,16 +221,9 @@ TEST(IntegrateDelayed, DelayFarBelowTheStepIsIteratedToTheTolerance) {
   // that decays). A single pass from the predictor (the last step's
   // polynomial continued) is off by far more than the tolerance.
   const DelayedSpiral spiral;
-  OdeOptions options;
-  options.t_end = 10.0;
-  options.output_dt = 0.05;
-  options.rtol = options.atol = 1e-10;
+  const OdeOptions options = SpiralOptions();
   double error = 0.0;
-  const OdeSummary summary = IntegrateDelayed(
-      spiral.Field(), {spiral.tau}, spiral.History(), options, [&](double t, const OdeVector& x) {
-        const OdeVector exact = spiral.Exact(t);
-        error = std::max({error, std::abs(x[0] - exact[0]), std::abs(x[1] - exact[1])});
-      });
+  const OdeSummary summary = RunSpiral(spiral, options, error);
   ASSERT_EQ(summary.status, OdeStatus::kTEnd) << summary.reason;
   EXPECT_LT(error, 50 * 1e-10);
   // Steps of at most tau would be t_end / tau = 1000; the overlapping steps
@@ -265,16 +279,9 @@ TEST(IntegrateDelayed, TinyDelayTakesTheStepsOfTheOde) {
   // delayed values from the step's extension alone (the mixed form) took
   // 2.4 times the ODE's steps on the paper's game at tau = 1e-4.
   const CoupledDelayedSpiral spiral;
-  OdeOptions options;
-  options.t_end = 10.0;
-  options.output_dt = 0.05;
-  options.rtol = options.atol = 1e-10;
+  const OdeOptions options = SpiralOptions();
   double error = 0.0;
-  const OdeSummary dde = IntegrateDelayed(
-      spiral.Field(), {spiral.tau}, spiral.History(), options, [&](double t, const OdeVector& x) {
-        const OdeVector exact = spiral.Exact(t);
-        error = std::max({error, std::abs(x[0] - exact[0]), std::abs(x[1] - exact[1])});
-      });
+  const OdeSummary dde = RunSpiral(spiral, options, error);
   ASSERT_EQ(dde.status, OdeStatus::kTEnd) << dde.reason;
   // Error control as for the ODE (see the test above).
   EXPECT_LT(error, 50 * 1e-10);

@@ -41,6 +41,21 @@ struct ReferenceRow {
   std::string line;  // the row as written, for failure messages
 };
 
+// The leading fields of a reference row: n, the n vertices, s and the
+// covariance (a, b, c for [[a, b], [b, c]]).
+void ReadCellAndGaussian(std::istream& fields, Points& polygon, Vec2& s, Eigen::Matrix2d& sigma) {
+  int n = 0;
+  fields >> n;
+  for (int k = 0; k < n; ++k) {
+    double x = 0, y = 0;
+    fields >> x >> y;
+    polygon.emplace_back(x, y);
+  }
+  double a = 0, b = 0, c = 0;
+  fields >> s.x() >> s.y() >> a >> b >> c;
+  sigma << a, b, b, c;
+}
+
 std::vector<ReferenceRow> ReadReference() {
   std::ifstream in(std::string(COVGAME_SOURCE_DIR) +
                    "/tests/data/anisotropic_moments_reference.csv");
@@ -49,17 +64,8 @@ std::vector<ReferenceRow> ReadReference() {
   while (std::getline(in, line)) {
     if (line.empty() || line[0] == '#') continue;
     std::istringstream fields(line);
-    int n = 0;
-    fields >> n;
     ReferenceRow row;
-    for (int k = 0; k < n; ++k) {
-      double x = 0, y = 0;
-      fields >> x >> y;
-      row.polygon.emplace_back(x, y);
-    }
-    double a = 0, b = 0, c = 0;
-    fields >> row.s.x() >> row.s.y() >> a >> b >> c;
-    row.sigma << a, b, b, c;
+    ReadCellAndGaussian(fields, row.polygon, row.s, row.sigma);
     for (std::size_t k = 0; k < row.moments.size(); ++k) {
       std::string field;
       fields >> field;
@@ -294,17 +300,9 @@ std::vector<PairReferenceRow> ReadPairReference() {
   while (std::getline(in, line)) {
     if (line.empty() || line[0] == '#') continue;
     std::istringstream fields(line);
-    int n = 0;
-    fields >> n;
     PairReferenceRow row;
-    for (int k = 0; k < n; ++k) {
-      double x = 0, y = 0;
-      fields >> x >> y;
-      row.polygon.emplace_back(x, y);
-    }
-    double a = 0, b = 0, c = 0;
-    fields >> row.s.x() >> row.s.y() >> a >> b >> c >> row.p.x() >> row.p.y();
-    row.sigma << a, b, b, c;
+    ReadCellAndGaussian(fields, row.polygon, row.s, row.sigma);
+    fields >> row.p.x() >> row.p.y();
     for (double& v : row.pair) fields >> v;
     row.line = line;
     if (fields) rows.push_back(row);
