@@ -1,7 +1,7 @@
 // Delayed information (docs/delay.md) on the paper's 3v3 case,
 // examples/paper_3v3_gamma3.toml, and the reduced game:
-//   - the delayed run to t = 300 (tau_p = 0.5, below the critical delay)
-//     next to the undelayed one; target: at most 2x;
+//   - the delayed runs to t = 300 (tau_p = 0.5, below the critical delay,
+//     and tau_p = 0.01) next to the undelayed one; target: at most 2x;
 //   - the rightmost characteristic roots at one (gamma, tau) (collocation
 //     degree 20, Newton to 1e-12); target: <= 50 ms;
 //   - a 64 x 64 (gamma, tau) stability chart of the reduced game from the
@@ -43,6 +43,11 @@ BENCHMARK(BM_Undelayed3v3To300)->Unit(benchmark::kMillisecond);
 
 void BM_Delayed3v3To300(benchmark::State& bench) { RunTo300(bench, 0.5); }
 BENCHMARK(BM_Delayed3v3To300)->Unit(benchmark::kMillisecond);
+
+// A delay far below the steps (they reach ~1): the overlapping steps' shifted
+// form (docs/delay.md); target: at most 2x as well.
+void BM_ShortDelay3v3To300(benchmark::State& bench) { RunTo300(bench, 0.01); }
+BENCHMARK(BM_ShortDelay3v3To300)->Unit(benchmark::kMillisecond);
 
 void BM_RightmostRoots3v3(benchmark::State& bench) {
   const Scenario scenario = Paper3v3();
