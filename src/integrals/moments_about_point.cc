@@ -562,13 +562,28 @@ std::optional<PolygonMoments> IsotropicMomentsAboutPoint(const Points& polygon,
   return out;
 }
 
+namespace {
+
+// The polygon whitened about its vertex nearest to s, L^{-1}(v - anchor):
+// the frame of both anisotropic routes about a point.
+Points WhitenedAboutNearestVertex(const Points& polygon,
+                                  const Vec2& s,
+                                  const GaussianCovariance& cov,
+                                  Vec2& anchor) {
+  anchor = NearestVertex(polygon, s);
+  Points v(polygon.size());
+  for (std::size_t k = 0; k < polygon.size(); ++k) v[k] = Whiten(polygon[k] - anchor, cov);
+  return v;
+}
+
+}  // namespace
+
 std::optional<PolygonMoments> AnisotropicMomentsAboutPoint(const Points& polygon,
                                                            const Vec2& s,
                                                            const GaussianCovariance& cov,
                                                            const Vec2& c) {
-  const Vec2 anchor = NearestVertex(polygon, s);
-  Points v(polygon.size());
-  for (std::size_t k = 0; k < polygon.size(); ++k) v[k] = Whiten(polygon[k] - anchor, cov);
+  Vec2 anchor;
+  const Points v = WhitenedAboutNearestVertex(polygon, s, cov, anchor);
   std::optional<PolygonMoments> out =
       StandardMomentsAboutPoint(v, Whiten(s - anchor, cov), Whiten(c - anchor, cov));
   if (out) out = UnwhitenMoments(*out, cov);
@@ -579,9 +594,8 @@ std::optional<SitePairIntegrals> AnisotropicSitePairAboutPoint(const Points& pol
                                                                const Vec2& s,
                                                                const GaussianCovariance& cov,
                                                                const Vec2& p) {
-  const Vec2 anchor = NearestVertex(polygon, s);
-  Points v(polygon.size());
-  for (std::size_t k = 0; k < polygon.size(); ++k) v[k] = Whiten(polygon[k] - anchor, cov);
+  Vec2 anchor;
+  const Points v = WhitenedAboutNearestVertex(polygon, s, cov, anchor);
   return StandardSitePairAboutPoint(
       v, Whiten(s - anchor, cov), Whiten(p - anchor, cov), cov.chol, p - s);
 }

@@ -14,6 +14,7 @@
 
 #include "covgame/common/threads.h"
 #include "covgame/game/game.h"
+#include "support/test_util.h"
 
 namespace {
 
@@ -71,27 +72,14 @@ void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::f
 namespace covgame {
 namespace {
 
+using testing::PaperState;
+using testing::RandomState;
+
 GameParameters Square(double side, std::vector<double> sigma) {
   return GameParameters{ConvexPolygon({Vec2(0, 0), Vec2(side, 0), Vec2(side, side), Vec2(0, side)}),
                         3.0,
                         1.0,
                         std::move(sigma)};
-}
-
-GameState RandomState(int M, int N, double side, std::mt19937& rng) {
-  std::uniform_real_distribution<double> u(0.02 * side, 0.98 * side);
-  GameState st;
-  for (int i = 0; i < M; ++i) st.p.emplace_back(u(rng), u(rng));
-  for (int j = 0; j < N; ++j) st.s.emplace_back(u(rng), u(rng));
-  return st;
-}
-
-// The paper's 3-vs-3 initial state (Section 5.1), sigma = 20.
-GameState PaperState() {
-  GameState st;
-  st.p = {Vec2(33, 17), Vec2(45, 35), Vec2(54, 10)};
-  st.s = {Vec2(100, 32), Vec2(45, 33), Vec2(69, 89)};
-  return st;
 }
 
 // Every field of two evaluations is equal (==, so to the bit but for the

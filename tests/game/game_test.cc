@@ -18,6 +18,9 @@
 namespace covgame {
 namespace {
 
+using testing::PaperState;
+using testing::RandomState;
+
 using Real = long double;
 
 GameParameters Square(double side, std::vector<double> sigma, double k_p = 3.0, double k_s = 1.0) {
@@ -31,21 +34,6 @@ GameParameters Square(double side, std::vector<double> sigma, double k_p = 3.0, 
 GameParameters PaperParams(double k_p = 3.0, double k_s = 1.0) {
   return Square(150.0, {20.0, 20.0, 20.0}, k_p, k_s);
 }
-GameState PaperState() {
-  GameState st;
-  st.p = {Vec2(33, 17), Vec2(45, 35), Vec2(54, 10)};
-  st.s = {Vec2(100, 32), Vec2(45, 33), Vec2(69, 89)};
-  return st;
-}
-
-GameState RandomState(int M, int N, double side, std::mt19937& rng) {
-  std::uniform_real_distribution<double> u(0.02 * side, 0.98 * side);
-  GameState st;
-  for (int i = 0; i < M; ++i) st.p.emplace_back(u(rng), u(rng));
-  for (int j = 0; j < N; ++j) st.s.emplace_back(u(rng), u(rng));
-  return st;
-}
-
 double Payoff(const GameParameters& params, const Eigen::VectorXd& x, int M, int N) {
   return EvaluateGame(params, GameState::Unflatten(x, M, N)).H;
 }

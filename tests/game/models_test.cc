@@ -22,6 +22,8 @@
 namespace covgame {
 namespace {
 
+using testing::PaperState;
+
 using covgame::testing::CompareMatrices;
 using covgame::testing::Mode;
 
@@ -39,14 +41,6 @@ constexpr double kFdFloor = 1e-9;
 constexpr double kRounding = 1e-15;
 
 ConvexPolygon Square() { return ConvexPolygon({{0, 0}, {kSide, 0}, {kSide, kSide}, {0, kSide}}); }
-
-// The paper's 3-vs-3 initial state (Section 5.1), sigma = 20.
-GameState PaperState() {
-  GameState st;
-  st.p = {Vec2(33, 17), Vec2(45, 35), Vec2(54, 10)};
-  st.s = {Vec2(100, 32), Vec2(45, 33), Vec2(69, 89)};
-  return st;
-}
 
 GameParameters PaperParams(double k_p = 1.0, double k_s = 1.0) {
   return GameParameters{Square(), k_p, k_s, {20.0, 20.0, 20.0}};

@@ -6,12 +6,30 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <random>
 #include <sstream>
 #include <string>
 
 #include "covgame/game/game.h"
 
 namespace covgame::testing {
+
+// The paper's 3-vs-3 initial state (Section 5.1).
+inline GameState PaperState() {
+  GameState st;
+  st.p = {Vec2(33, 17), Vec2(45, 35), Vec2(54, 10)};
+  st.s = {Vec2(100, 32), Vec2(45, 33), Vec2(69, 89)};
+  return st;
+}
+
+// M agents and N adversaries uniform in [0.02, 0.98] side squared.
+inline GameState RandomState(int M, int N, double side, std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(0.02 * side, 0.98 * side);
+  GameState st;
+  for (int i = 0; i < M; ++i) st.p.emplace_back(u(rng), u(rng));
+  for (int j = 0; j < N; ++j) st.s.emplace_back(u(rng), u(rng));
+  return st;
+}
 
 // Tolerances used across the suite, each with its reason.
 // kExact: closed-form results against an independent reference computed in
