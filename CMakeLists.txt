@@ -94,6 +94,38 @@ target_link_libraries(covgame
   PUBLIC Eigen3::Eigen Boost::headers
   PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json nanoflann::nanoflann Threads::Threads)
 covgame_warnings(covgame)
+
+# ---- vector special functions (src/internal/vector_math.h) ----
+# glibc's libmvec AVX2 exp/erf/erfc, chosen at run time on CPUs with AVX2
+# and FMA; the scalar path (std::exp, ...) is always built and is the only
+# one where libmvec is missing (another libc, WebAssembly) or the option is
+# off. Only src/internal/vector_math_avx2.cc is compiled for AVX2.
+include(CheckCXXSourceCompiles)
+set(COVGAME_LIBMVEC_DEFAULT OFF)
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$" AND NOT EMSCRIPTEN)
+  set(CMAKE_REQUIRED_LIBRARIES mvec)
+  set(CMAKE_REQUIRED_FLAGS "-mavx2 -mfma")
+  check_cxx_source_compiles([=[
+    #include <immintrin.h>
+    extern "C" __m256d _ZGVdN4v_exp(__m256d);
+    int main() { double y[4]; _mm256_storeu_pd(y, _ZGVdN4v_exp(_mm256_set1_pd(1.0))); return y[0] > 2.0 ? 0 : 1; }
+  ]=] COVGAME_HAVE_LIBMVEC_AVX2)
+  unset(CMAKE_REQUIRED_LIBRARIES)
+  unset(CMAKE_REQUIRED_FLAGS)
+  set(COVGAME_LIBMVEC_DEFAULT ${COVGAME_HAVE_LIBMVEC_AVX2})
+endif()
+option(COVGAME_VECTOR_MATH "Batched exp/erf/erfc from glibc's libmvec (AVX2, chosen at run time)"
+       ${COVGAME_LIBMVEC_DEFAULT})
+if(COVGAME_VECTOR_MATH)
+  if(NOT COVGAME_HAVE_LIBMVEC_AVX2)
+    message(FATAL_ERROR "COVGAME_VECTOR_MATH is ON but glibc's libmvec (AVX2) was not found; pass -DCOVGAME_VECTOR_MATH=OFF")
+  endif()
+  target_compile_definitions(covgame PRIVATE COVGAME_HAVE_LIBMVEC)
+  set_source_files_properties(${PROJECT_SOURCE_DIR}/src/internal/vector_math_avx2.cc
+                              PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma" SKIP_PRECOMPILE_HEADERS ON)
+  target_link_libraries(covgame PRIVATE mvec)
+endif()
+
 if(COVGAME_SANITIZE OR COVGAME_BUILD_FUZZERS)
   # An instrumented static library needs the sanitizer runtimes wherever it
   # is linked, so every target that links it (a consumer, too) links them.
