@@ -46,7 +46,7 @@ set(COVGAME_WASM_LIBRARY_SOURCES
   analysis/equilibrium.cc analysis/stability.cc analysis/pipeline.cc
   io/scenario.cc io/scenario_writer.cc io/random_team.cc
   internal/csv.cc internal/kd_tree.cc
-  internal/parallel_for.cc internal/progress_line.cc)
+  internal/parallel_for.cc internal/progress_line.cc internal/vector_math.cc)
 list(TRANSFORM COVGAME_WASM_LIBRARY_SOURCES PREPEND ${COVGAME_ROOT}/src/)
 
 # number_format_wasm.cc replaces src/internal/number_format.cc, which needs
