@@ -54,6 +54,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "internal/vector_math.h"
+
 namespace covgame {
 namespace {
 
@@ -201,7 +203,9 @@ double RightTriangleMass(double h, double a) {
       // a h overflowed: the triangle is the half-strip 0 < x < h, y > 0.
       return 0.25 * Erf(h / kSqrt2);
     }
-    return 0.25 * Erf(h / kSqrt2) * Erf(t / kSqrt2) - RightTriangleMass(t, 1.0 / a);
+    std::array<double, 2> x = {h / kSqrt2, t / kSqrt2};
+    internal::ErfBatch(x.data(), x.data(), 2);
+    return 0.25 * x[0] * x[1] - RightTriangleMass(t, 1.0 / a);
   }
   if (0.5 * h * h < kVSeriesMaxX) return VSeries(h, a);
   return std::atan(a) / kTwoPi - OwensT(h, a);
@@ -433,16 +437,23 @@ double BeyondEdgeQuadrature(BeyondEdgeIntegral& integral, double a, double b) {
     }
     return BeyondEdgeQuadrature(integral, a, m) + BeyondEdgeQuadrature(integral, m, b);
   }
+  // g at the nodes m, m + w x_i, m - w x_i (i >= 1), in that order: the
+  // exponents first, then every exp in one batch.
   const double h2_lo2 = integral.h2 + integral.lo * integral.lo, two_lo = 2.0 * integral.lo;
-  auto g = [&](double d) {
-    const double d2 = d * (d + two_lo);  // tau^2 - lo^2
-    return std::exp(-0.5 * d2) / (h2_lo2 + d2);
-  };
   const GaussRule& rule = GaussRules()[order];
-  double value = g(m) * rule.w[0];
+  const int nodes = 2 * rule.half - 1;
+  std::array<double, 2 * kMaxGaussHalf - 1> d2{}, g{};
+  auto offset_square = [two_lo](double d) { return d * (d + two_lo); };  // tau^2 - lo^2
+  d2[0] = offset_square(m);
   for (int i = 1; i < rule.half; ++i) {
-    value += (g(m + w * rule.x[i]) + g(m - w * rule.x[i])) * rule.w[i];
+    d2[2 * i - 1] = offset_square(m + w * rule.x[i]);
+    d2[2 * i] = offset_square(m - w * rule.x[i]);
   }
+  for (int k = 0; k < nodes; ++k) g[k] = -0.5 * d2[k];
+  internal::ExpBatch(g.data(), g.data(), static_cast<std::size_t>(nodes));
+  for (int k = 0; k < nodes; ++k) g[k] /= h2_lo2 + d2[k];
+  double value = g[0] * rule.w[0];
+  for (int i = 1; i < rule.half; ++i) value += (g[2 * i - 1] + g[2 * i]) * rule.w[i];
   return w * value;
 }
 
@@ -497,7 +508,8 @@ struct TauIntegrals {
 // for w <= 1/4; the loop stops once a term is below 1e-17 of the sum.
 constexpr double kShortHalfWidth = 0.25;
 
-TauIntegrals ShortTauIntegrals(double c, double w) {
+// e = exp(-c^2/2), evaluated by the caller with its other exps.
+TauIntegrals ShortTauIntegrals(double c, double w, double e) {
   // i[m] = \int_{-w}^{w} t^m exp(-ct - t^2/2) dt / 1  (times exp(-c^2/2) later)
   double i0 = 0.0, i1 = 0.0, i2 = 0.0;
   double he_prev = 0.0, he = 1.0;  // He_{n-1}, He_n (He_{-1} enters times 0)
@@ -523,7 +535,6 @@ TauIntegrals ShortTauIntegrals(double c, double w) {
     inv_fact /= (n + 1);
     w_pow *= w;
   }
-  const double e = std::exp(-0.5 * c * c);
   TauIntegrals g{};
   g.g0 = e * i0;
   g.g1 = e * (c * i0 + i1);
@@ -531,22 +542,35 @@ TauIntegrals ShortTauIntegrals(double c, double w) {
   return g;
 }
 
-TauIntegrals GaussTauIntegrals(double ta, double tb) {
+// Whether [ta, tb] takes the short-interval series (ShortTauIntegrals).
+bool IsShortTauInterval(double ta, double tb) {
   const double c = 0.5 * (ta + tb), w = 0.5 * (tb - ta);
-  if (w <= kShortHalfWidth && std::abs(c) * w <= kShortHalfWidth) return ShortTauIntegrals(c, w);
+  return w <= kShortHalfWidth && std::abs(c) * w <= kShortHalfWidth;
+}
+
+// The closed forms, for an interval that is not short; ea = exp(-ta^2/2) and
+// eb = exp(-tb^2/2) come from the caller (evaluated in one batch with the
+// edge's other exps).
+TauIntegrals GaussTauIntegrals(double ta, double tb, double ea, double eb) {
   TauIntegrals g{};
+  // g0 from the pair erfc(x0) - erfc(x1) on the tail side, or erf(x0) +
+  // erf(x1) across 0, both values in one batch.
+  std::array<double, 2> x{};
   if (ta >= 0.0) {
-    g.g0 = kSqrtHalfPi * (Erfc(ta / kSqrt2) - Erfc(tb / kSqrt2));
+    x = {ta / kSqrt2, tb / kSqrt2};
+    internal::ErfcBatch(x.data(), x.data(), 2);
+    g.g0 = kSqrtHalfPi * (x[0] - x[1]);
   } else if (tb <= 0.0) {
-    g.g0 = kSqrtHalfPi * (Erfc(-tb / kSqrt2) - Erfc(-ta / kSqrt2));
+    x = {-tb / kSqrt2, -ta / kSqrt2};
+    internal::ErfcBatch(x.data(), x.data(), 2);
+    g.g0 = kSqrtHalfPi * (x[0] - x[1]);
   } else {
-    g.g0 = kSqrtHalfPi * (Erf(tb / kSqrt2) + Erf(-ta / kSqrt2));
+    x = {tb / kSqrt2, -ta / kSqrt2};
+    internal::ErfBatch(x.data(), x.data(), 2);
+    g.g0 = kSqrtHalfPi * (x[0] + x[1]);
   }
   // g1 = e^{-ta^2/2} - e^{-tb^2/2}, with the difference of squares formed as
-  // a product to avoid cancellation. Each exp is evaluated once: the C
-  // library's exp may set errno, so the compiler does not merge repeated
-  // calls.
-  const double ea = std::exp(-0.5 * ta * ta), eb = std::exp(-0.5 * tb * tb);
+  // a product to avoid cancellation.
   const double diff_sq = (tb - ta) * (tb + ta);  // tb^2 - ta^2
   if (diff_sq >= 0.0) {
     g.g1 = ea * -std::expm1(-0.5 * diff_sq);
@@ -581,9 +605,17 @@ EdgeIntegrals StandardEdgeIntegrals(const Vec2& a, const Vec2& b) {
     foot = (AccurateCross(a, b) / length) * Vec2(u.y(), -u.x());
   }
   const double h2 = foot.squaredNorm();
-  const double pref = std::exp(-0.5 * h2) / kTwoPi;
+  // The edge's exps in one batch: exp(-h^2/2), then exp(-c^2/2) for a short
+  // interval (c its midpoint), or exp(-ta^2/2) and exp(-tb^2/2).
+  const bool short_interval = IsShortTauInterval(ta, tb);
+  const double c = 0.5 * (ta + tb);
+  std::array<double, 3> e = {
+      -0.5 * h2, short_interval ? -0.5 * c * c : -0.5 * ta * ta, -0.5 * tb * tb};
+  internal::ExpBatch(e.data(), e.data(), short_interval ? 2 : 3);
+  const double pref = e[0] / kTwoPi;
   if (pref == 0.0) return out;
-  const TauIntegrals g = GaussTauIntegrals(ta, tb);
+  const TauIntegrals g = short_interval ? ShortTauIntegrals(c, 0.5 * (tb - ta), e[1])
+                                        : GaussTauIntegrals(ta, tb, e[1], e[2]);
   out.e0 = pref * g.g0;
   out.e1 = pref * (foot * g.g0 + u * g.g1);
   out.e2 = pref * (foot * foot.transpose() * g.g0 +
