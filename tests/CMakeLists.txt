@@ -43,6 +43,21 @@ foreach(test_file ${COVGAME_TESTS})
   covgame_test(${test_name} ${test_file})
 endforeach()
 
+# The moment accuracy suites once more on the scalar path of the batched
+# special functions (internal/vector_math.h), which the build uses where the
+# CPU lacks AVX2: both paths must meet the same bounds. The two suites whose
+# time goes into their long-double reference rather than into the engine run
+# on the default path only.
+if(COVGAME_VECTOR_MATH)
+  foreach(suite gaussian_moments_test beyond_edge_mass_test moments_about_point_test)
+    add_test(NAME ${suite}_scalar_math
+             COMMAND ${suite}
+                     --gtest_filter=-PolygonMoments.CentralMomentsMatchReference:SigmaRange/PolygonMomentsAccuracy.MatchesAdaptiveReference/0.001)
+    set_tests_properties(${suite}_scalar_math PROPERTIES
+      ENVIRONMENT COVGAME_SCALAR_MATH=1 TIMEOUT 600)
+  endforeach()
+endif()
+
 # A 2-rank MPI sweep on localhost must write the same results.csv as the
 # threaded sweep (tests/experiments/sweep_mpi_test.sh).
 if(COVGAME_MPI)
