@@ -190,6 +190,8 @@ double VSeries(double h, double a) {
   return sum / kTwoPi;
 }
 
+double OwensTInRightTriangle(double h, double a);
+
 // V(h, a): standard-normal mass of the right triangle (0,0), (h,0), (h, a h),
 // for h >= 0 (odd in a).
 double RightTriangleMass(double h, double a) {
@@ -208,7 +210,7 @@ double RightTriangleMass(double h, double a) {
     return 0.25 * x[0] * x[1] - RightTriangleMass(t, 1.0 / a);
   }
   if (0.5 * h * h < kVSeriesMaxX) return VSeries(h, a);
-  return std::atan(a) / kTwoPi - OwensT(h, a);
+  return std::atan(a) / kTwoPi - OwensTInRightTriangle(h, a);
 }
 
 // Signed mass of triangle (O, F + tau_a u, F + tau_b u) with |F| = h >= 0.
@@ -285,6 +287,86 @@ const std::array<GaussRule, kGaussOrders.size()>& GaussRules() {
       MakeGaussRule<kGaussOrders[3]>(),
       MakeGaussRule<kGaussOrders[4]>()};
   return rules;
+}
+
+// Owen's T inside V(h, a) = atan(a)/2pi - T(h, a), for h >= 1 and
+// 0 < a <= 1 (the only arguments RightTriangleMass passes). There T is
+// needed only to an absolute error small beside atan(a)/2pi, not relative
+// to T itself, which is at most e^{-h^2/2} of it: so it is taken by one
+// Gauss-Legendre panel of
+//   T(h, a) = e^{-h^2/2} / (2 pi) J,   J = \int_0^a f,   f(x) = e^{-h^2 x^2/2} / (1 + x^2),
+// when an a priori bound certifies
+//   |T error| <= kOwensTAbsoluteTolerance atan(a) / (2 pi),
+// and by Boost's owens_t (good to about an ulp of T) otherwise.
+// Bound (as for the beyond-edge panels, Trefethen Thm 19.3): on the
+// Bernstein ellipse E_rho of [0, a] (half-width w = a/2) |Im x| <= w b,
+// b = (rho - 1/rho)/2, so with y = (w b)^2 < 1
+//   |f| <= e^{h^2 y/2} / (1 - y) =: M,
+// and the n-point error is at most w (64/15) M rho^(-2n) / (rho^2 - 1). With
+// atan(a) >= (pi/4) a on [0, 1], w / atan(a) <= 2/pi, so it suffices that
+//   ln(128 / (15 pi)) - ln(rho^2 - 1) - ln(tol) + y/(1 - y) + h^2 (y - 1)/2 <= 2 n ln rho
+// (-ln(1 - y) <= y/(1 - y)): no exp or log at run time. tol = 1e-16, half an
+// ulp of atan(a)/2pi; V >= (1 - e^{-1/2}) atan(a)/2pi for h >= 1, so this
+// adds at most 2.6e-16 relative to V. The rounding of J (a positive sum of
+// at most 15 terms) adds ~15 eps of T, below eps of V for h >= 1.
+constexpr double kOwensTAbsoluteTolerance = 1e-16;
+constexpr std::array<double, 4> kOwensTRhos = {12.0, 6.0, 4.0, 3.0};
+
+struct OwensTEllipse {
+  double wb_over_a = 0.0;  // w b / a = (rho - 1/rho) / 4
+  double constant = 0.0;   // ln(128 / (15 pi)) - ln(rho^2 - 1) - ln(tol)
+  double two_log_rho = 0.0;
+};
+
+const std::array<OwensTEllipse, kOwensTRhos.size()>& OwensTEllipses() {
+  static const std::array<OwensTEllipse, kOwensTRhos.size()> table = [] {
+    std::array<OwensTEllipse, kOwensTRhos.size()> out{};
+    for (std::size_t k = 0; k < kOwensTRhos.size(); ++k) {
+      const double rho = kOwensTRhos[k];
+      out[k].wb_over_a = 0.25 * (rho - 1.0 / rho);
+      out[k].constant = std::log(128.0 / (15.0 * kPi)) - std::log(rho * rho - 1.0) -
+                        std::log(kOwensTAbsoluteTolerance);
+      out[k].two_log_rho = 2.0 * std::log(rho);
+    }
+    return out;
+  }();
+  return table;
+}
+
+double OwensTInRightTriangle(double h, double a) {
+  // The smallest certified order over the ellipses (index into kGaussOrders).
+  int best = static_cast<int>(kGaussOrders.size());
+  for (const OwensTEllipse& e : OwensTEllipses()) {
+    const double wb = e.wb_over_a * a;
+    const double y = wb * wb;
+    if (!(y < 0.9)) continue;  // the poles +-i too close (or inside)
+    const double need = e.constant + y / (1.0 - y) + 0.5 * h * h * (y - 1.0);
+    for (int j = 0; j < best; ++j) {
+      if (need <= e.two_log_rho * kGaussOrders[j]) {
+        best = j;
+        break;
+      }
+    }
+  }
+  if (best == static_cast<int>(kGaussOrders.size())) return OwensT(h, a);
+  const GaussRule& rule = GaussRules()[best];
+  const int nodes = 2 * rule.half - 1;
+  const double m = 0.5 * a;  // the panel [0, a] = [m - m, m + m]
+  std::array<double, 2 * kMaxGaussHalf - 1> x2{}, f{};
+  x2[0] = m * m;
+  for (int i = 1; i < rule.half; ++i) {
+    const double up = m + m * rule.x[i], down = m - m * rule.x[i];
+    x2[2 * i - 1] = up * up;
+    x2[2 * i] = down * down;
+  }
+  // e^{-h^2/2} e^{-h^2 x^2/2} as one exp: e^{-h^2 (1 + x^2)/2}.
+  const double half_h2 = 0.5 * h * h;
+  for (int k = 0; k < nodes; ++k) f[k] = -half_h2 * (1.0 + x2[k]);
+  internal::ExpBatch(f.data(), f.data(), static_cast<std::size_t>(nodes));
+  for (int k = 0; k < nodes; ++k) f[k] /= 1.0 + x2[k];
+  double value = f[0] * rule.w[0];
+  for (int i = 1; i < rule.half; ++i) value += (f[2 * i - 1] + f[2 * i]) * rule.w[i];
+  return m * value / kTwoPi;
 }
 
 // The ellipses tried, widest first. rho = 20 certifies n = 7 for q up to

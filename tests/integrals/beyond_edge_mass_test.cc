@@ -2,6 +2,8 @@
 // internal::ComputeGaussianEdgeTerms), against a long-double reference, over
 // distances, edge positions and lengths where it is computed by certified
 // Gauss-Legendre panels (and, for edges that reach past 2 lo, by Owen's T).
+// Also the near-regime fan triangle, whose Owen's T is taken to an absolute
+// tolerance.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -100,6 +102,53 @@ TEST(BeyondEdgeMass, MatchesLongDoubleReference) {
   }
   EXPECT_LE(quadrature.error, kQuadratureBound) << quadrature.where;
   EXPECT_LE(any.error, kExact) << any.where;
+}
+
+// The near-regime mass term: the fan triangle (O, (ta, -h), (tb, -h)), whose
+// mass is the wedge's angle at O over 2 pi minus the mass beyond the edge.
+// The library forms it as V(h, tb/h) - V(h, ta/h) with
+// V(h, a) = atan(a)/2pi - T(h, a) for h >= 1, taking T to an absolute
+// error below 1e-16 of atan(a)/2pi. Its error is therefore measured
+// against the scale those terms have, S = (atan(|ta|/h) + atan(|tb|/h))/2pi:
+// the atans and the subtractions round to an ulp or two of S each and the
+// T values add at most 1e-16 S (2e-16 for both ends), so 1e-15 S
+// (measured: 3.1e-16 S, 3.8e-16 S on the scalar path; 9.1e-14 S when T is
+// taken to 1e-12 instead).
+double LibraryFanTriangleMass(double h, double ta, double tb) {
+  const internal::GaussianEdgeTerms terms =
+      internal::ComputeGaussianEdgeTerms(Vec2(ta, -h), Vec2(tb, -h), internal::MassFormula::kFan);
+  return terms.mass_term;
+}
+
+TEST(FanTriangleMass, MatchesLongDoubleReference) {
+  constexpr Real kTwoPi = 2 * boost::math::constants::pi<Real>();
+  Worst worst;
+  const double kHs[] = {1.0, 1.25, 1.75, 2.5, 3.5, 5.0, 7.0, 9.0};
+  const double kEnds[] = {-24.0, -6.0, -2.0, -1.0, -0.25, 0.0, 0.125, 0.5, 1.5, 3.0, 8.0, 20.0};
+  for (double h : kHs) {
+    for (double ta : kEnds) {
+      for (double tb : kEnds) {
+        if (!(tb > ta)) continue;
+        const Real hl = h;
+        const Real angle = std::atan2(hl * (Real(tb) - ta), hl * hl + Real(ta) * tb);
+        Real beyond;
+        if (ta < 0.0 && tb > 0.0) {
+          beyond = ReferenceBeyondEdgeMass(h, 0, tb) + ReferenceBeyondEdgeMass(h, 0, -ta);
+        } else if (ta >= 0.0) {
+          beyond = ReferenceBeyondEdgeMass(h, ta, tb);
+        } else {
+          beyond = ReferenceBeyondEdgeMass(h, -tb, -ta);
+        }
+        const Real ref = angle / kTwoPi - beyond;
+        const double scale =
+            (std::atan(std::abs(ta) / h) + std::atan(std::abs(tb) / h)) / (2.0 * std::acos(-1.0));
+        const double err =
+            static_cast<double>(std::abs(LibraryFanTriangleMass(h, ta, tb) - ref)) / scale;
+        worst.Add(err, h, ta, tb - ta, 1);
+      }
+    }
+  }
+  EXPECT_LE(worst.error, 1e-15) << worst.where;
 }
 
 }  // namespace
