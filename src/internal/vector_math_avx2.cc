@@ -16,18 +16,21 @@ namespace covgame::internal {
 namespace {
 
 // Applies f to four lanes at a time; the last 1-3 elements go through a
-// padded copy, so that every element is computed by the same vector
-// function whatever its position (vector_math.h, "Determinism"). The pad
-// value 0 is in every function's domain.
+// masked load and store, so that every element is computed by the same
+// vector function whatever its position (vector_math.h, "Determinism"). The
+// masked lanes read 0, which is in every function's domain, and are never
+// stored. The masks for a tail of 1, 2 or 3 elements (all bits set = used):
+alignas(32) constexpr long long kTailMasks[3][4] = {{-1, 0, 0, 0}, {-1, -1, 0, 0}, {-1, -1, -1, 0}};
+
 template <__m256d (*f)(__m256d)>
 void Apply(const double* x, double* y, std::size_t n) {
   std::size_t k = 0;
   for (; k + 4 <= n; k += 4) _mm256_storeu_pd(y + k, f(_mm256_loadu_pd(x + k)));
   if (k == n) return;
-  alignas(32) double lanes[4] = {0.0, 0.0, 0.0, 0.0};
-  for (std::size_t i = k; i < n; ++i) lanes[i - k] = x[i];
-  _mm256_store_pd(lanes, f(_mm256_load_pd(lanes)));
-  for (std::size_t i = k; i < n; ++i) y[i] = lanes[i - k];
+  // The tail by a masked load (unused lanes read as 0, whatever lies beyond
+  // x + n) and a masked store: each value depends on its argument only.
+  const __m256i mask = _mm256_load_si256(reinterpret_cast<const __m256i*>(kTailMasks[n - k - 1]));
+  _mm256_maskstore_pd(y + k, mask, f(_mm256_maskload_pd(x + k, mask)));
 }
 
 }  // namespace
