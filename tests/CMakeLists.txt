@@ -43,6 +43,15 @@ foreach(test_file ${COVGAME_TESTS})
   covgame_test(${test_name} ${test_file})
 endforeach()
 
+# The accuracy suites of the anisotropic routes once more on the scalar path
+# of the batched special functions (internal/vector_math.h): the tests above
+# run the path chosen at start-up (the vector one where the CPU has it).
+foreach(name moments_about_point_test anisotropic_gaussian_test anisotropic_game_test)
+  add_test(NAME ${name}_scalar_math COMMAND ${name})
+  set_tests_properties(${name}_scalar_math PROPERTIES TIMEOUT 600
+                       ENVIRONMENT COVGAME_SCALAR_MATH=1)
+endforeach()
+
 # A 2-rank MPI sweep on localhost must write the same results.csv as the
 # threaded sweep (tests/experiments/sweep_mpi_test.sh).
 if(COVGAME_MPI)

@@ -53,12 +53,14 @@
 #include <boost/math/constants/constants.hpp>
 #include <boost/math/quadrature/gauss.hpp>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <optional>
 #include <utility>
 
 #include "covgame/integrals/anisotropic_gaussian.h"
 #include "covgame/integrals/gaussian_moments.h"
+#include "internal/vector_math.h"
 
 namespace covgame::internal {
 namespace {
@@ -82,58 +84,159 @@ constexpr double kShortChord = 0.25;
 constexpr double kShortChordTail = 0.5;
 constexpr std::size_t kInline = 16;
 
-// Inner moments I_b = \int_lo^hi (eta - eta_c)^b e^{-eta^2/2} deta, b = 0..3.
-std::array<double, 4> ChordMoments(double lo, double hi, double eta_c) {
-  std::array<double, 4> out{};
-  const double len = hi - lo;
-  const double mid = 0.5 * (lo + hi);
-  if (len < std::min(kShortChord, kShortChordTail / std::abs(mid))) {
-    using Gauss = boost::math::quadrature::gauss<double, 8>;
-    const auto& x = Gauss::abscissa();
-    const auto& w = Gauss::weights();
+// The outer nodes of a polygon's quadrature, queued so that the special
+// functions of all of them are evaluated together: one ExpBatch for every
+// node's e^{-(d xi + xi^2/2)}, the chord ends' e^{-lo^2/2}, e^{-hi^2/2} and the
+// short chords' 8 Gauss-Legendre exponentials, one ErfcBatch for the chords in
+// a tail and one ErfBatch for those that straddle eta = 0
+// (internal/vector_math.h). The formulas are those of the scalar evaluation,
+// node by node, and the nodes are visited in the order they were added, so the
+// sums are those of a node-by-node loop: with the scalar path bit for bit.
+class NodeBatch {
+ public:
+  // Nodes held before the batch is evaluated (a polygon's quadrature has up to
+  // a few hundred: the caller flushes a full batch and goes on).
+  static constexpr std::size_t kCapacity = 128;
+
+  bool full() const { return count_ == kCapacity; }
+
+  // A node with quadrature weight `weight` at outer exponent `exponent`
+  // (its factor is weight e^{-exponent}), u = xi - xi_c, chord [lo, hi].
+  void Add(double weight, double exponent, double u, double lo, double hi) {
+    const std::size_t i = count_++;
+    weight_[i] = weight;
+    u_[i] = u;
+    lo_[i] = lo;
+    hi_[i] = hi;
+    exp_at_[i] = static_cast<std::uint16_t>(exps_);
+    exp_[exps_++] = -exponent;
+    const double len = hi - lo;
+    const double mid = 0.5 * (lo + hi);
+    if (len < std::min(kShortChord, kShortChordTail / std::abs(mid))) {
+      form_[i] = ChordForm::kShort;
+      const double h = 0.5 * len;
+      ForEachShortChordPoint([&](double x, double) {
+        const double eta = mid + h * x;
+        exp_[exps_++] = -0.5 * eta * eta;
+      });
+      return;
+    }
+    exp_[exps_++] = -0.5 * lo * lo;
+    exp_[exps_++] = -0.5 * hi * hi;
+    if (lo >= 0.0) {
+      form_[i] = ChordForm::kErfc;
+      erf_at_[i] = static_cast<std::uint16_t>(erfcs_);
+      erfc_[erfcs_++] = lo / kSqrt2;
+      erfc_[erfcs_++] = hi / kSqrt2;
+    } else if (hi <= 0.0) {
+      form_[i] = ChordForm::kErfc;
+      erf_at_[i] = static_cast<std::uint16_t>(erfcs_);
+      erfc_[erfcs_++] = -hi / kSqrt2;
+      erfc_[erfcs_++] = -lo / kSqrt2;
+    } else {
+      form_[i] = ChordForm::kErf;
+      erf_at_[i] = static_cast<std::uint16_t>(erfs_);
+      erf_[erfs_++] = hi / kSqrt2;
+      erf_[erfs_++] = lo / kSqrt2;
+    }
+  }
+
+  // Evaluates the special functions of every queued node, then calls
+  // visit(g, u, I) node by node in the order added, with g the node's weight
+  // times e^{-exponent} and I_b = \int_lo^hi (eta - eta_c)^b e^{-eta^2/2} deta
+  // (b = 0..3) for eta_c = centre(u); empties the batch.
+  template <class Centre, class Visit>
+  void Flush(Centre&& centre, Visit&& visit) {
+    if (count_ == 0) return;
+    ExpBatch(exp_.data(), exp_.data(), exps_);
+    if (erfcs_ > 0) ErfcBatch(erfc_.data(), erfc_.data(), erfcs_);
+    if (erfs_ > 0) ErfBatch(erf_.data(), erf_.data(), erfs_);
+    for (std::size_t i = 0; i < count_; ++i) {
+      const double* e = exp_.data() + exp_at_[i];
+      const double g = weight_[i] * e[0];
+      const double u = u_[i];
+      const double eta_c = centre(u);
+      visit(g,
+            u,
+            form_[i] == ChordForm::kShort ? ShortChord(i, eta_c, e + 1)
+                                          : ClosedChord(i, eta_c, e + 1));
+    }
+    count_ = exps_ = erfcs_ = erfs_ = 0;
+  }
+
+ private:
+  using ChordGauss = boost::math::quadrature::gauss<double, 8>;
+  static constexpr std::size_t kShortPoints = 8;
+  enum class ChordForm : unsigned char { kShort, kErfc, kErf };
+
+  // f(x, w) for the points of the short chords' rule on [-1, 1], in the order
+  // their exponentials are queued.
+  template <class F>
+  static void ForEachShortChordPoint(F&& f) {
+    const auto& x = ChordGauss::abscissa();
+    const auto& w = ChordGauss::weights();
+    for (std::size_t k = 0; k < x.size(); ++k) {
+      if (x[k] == 0.0) {
+        f(0.0, w[k]);
+      } else {
+        f(x[k], w[k]);
+        f(-x[k], w[k]);
+      }
+    }
+  }
+
+  // A chord shorter than min(kShortChord, kShortChordTail / |mid|), where the
+  // closed forms cancel: 8-point Gauss-Legendre in the shifted variable,
+  // exact to double rounding (the integrand e^{-mid x - x^2/2} has
+  // |mid| (hi - lo) / 2 <= 1); e holds e^{-eta^2/2} at its points.
+  std::array<double, 4> ShortChord(std::size_t i, double eta_c, const double* e) const {
+    std::array<double, 4> out{};
+    const double lo = lo_[i], hi = hi_[i];
+    const double len = hi - lo;
+    const double mid = 0.5 * (lo + hi);
     const double h = 0.5 * len;
-    auto add = [&](double xi, double weight) {
-      const double eta = mid + h * xi;
-      const double g = weight * std::exp(-0.5 * eta * eta);
+    ForEachShortChordPoint([&](double x, double weight) {
+      const double eta = mid + h * x;
+      const double g = weight * *e++;
       const double v = eta - eta_c;
       out[0] += g;
       out[1] += g * v;
       out[2] += g * v * v;
       out[3] += g * v * v * v;
-    };
-    for (std::size_t i = 0; i < x.size(); ++i) {
-      if (x[i] == 0.0) {
-        add(0.0, w[i]);
-      } else {
-        add(x[i], w[i]);
-        add(-x[i], w[i]);
-      }
-    }
+    });
     for (double& v : out) v *= h;
     return out;
   }
-  // J_j = \int_lo^hi eta^j e^{-eta^2/2}: J0 by erfc on the tail side, then
-  // J1 = e_lo - e_hi, J2 = lo e_lo - hi e_hi + J0, J3 = lo^2 e_lo - hi^2 e_hi + 2 J1.
-  double j0;
-  if (lo >= 0.0) {
-    j0 = kSqrtHalfPi * (std::erfc(lo / kSqrt2) - std::erfc(hi / kSqrt2));
-  } else if (hi <= 0.0) {
-    j0 = kSqrtHalfPi * (std::erfc(-hi / kSqrt2) - std::erfc(-lo / kSqrt2));
-  } else {
-    j0 = kSqrtHalfPi * (std::erf(hi / kSqrt2) - std::erf(lo / kSqrt2));
+
+  // The closed forms: J_j = \int_lo^hi eta^j e^{-eta^2/2}, J0 by erfc on the
+  // tail side (erf when the chord straddles 0), then J1 = e_lo - e_hi,
+  // J2 = lo e_lo - hi e_hi + J0, J3 = lo^2 e_lo - hi^2 e_hi + 2 J1; e holds
+  // e_lo, e_hi.
+  std::array<double, 4> ClosedChord(std::size_t i, double eta_c, const double* e) const {
+    const double lo = lo_[i], hi = hi_[i];
+    const double* f = (form_[i] == ChordForm::kErfc ? erfc_.data() : erf_.data()) + erf_at_[i];
+    const double j0 = kSqrtHalfPi * (f[0] - f[1]);
+    const double e_lo = e[0], e_hi = e[1];
+    const double j1 = e_lo - e_hi;
+    const double j2 = lo * e_lo - hi * e_hi + j0;
+    const double j3 = lo * lo * e_lo - hi * hi * e_hi + 2.0 * j1;
+    // (eta - c)^b = sum_j C(b, j) eta^j (-c)^(b-j).
+    const double c = -eta_c;
+    std::array<double, 4> out;
+    out[0] = j0;
+    out[1] = j1 + c * j0;
+    out[2] = j2 + 2.0 * c * j1 + c * c * j0;
+    out[3] = j3 + 3.0 * c * j2 + 3.0 * c * c * j1 + c * c * c * j0;
+    return out;
   }
-  const double e_lo = std::exp(-0.5 * lo * lo), e_hi = std::exp(-0.5 * hi * hi);
-  const double j1 = e_lo - e_hi;
-  const double j2 = lo * e_lo - hi * e_hi + j0;
-  const double j3 = lo * lo * e_lo - hi * hi * e_hi + 2.0 * j1;
-  // (eta - c)^b = sum_j C(b, j) eta^j (-c)^(b-j).
-  const double c = -eta_c;
-  out[0] = j0;
-  out[1] = j1 + c * j0;
-  out[2] = j2 + 2.0 * c * j1 + c * c * j0;
-  out[3] = j3 + 3.0 * c * j2 + 3.0 * c * c * j1 + c * c * c * j0;
-  return out;
-}
+
+  std::size_t count_ = 0, exps_ = 0, erfcs_ = 0, erfs_ = 0;
+  std::array<double, kCapacity> weight_, u_, lo_, hi_;
+  std::array<ChordForm, kCapacity> form_;
+  std::array<std::uint16_t, kCapacity> exp_at_, erf_at_;
+  std::array<double, kCapacity*(1 + kShortPoints)> exp_;
+  std::array<double, 2 * kCapacity> erfc_, erf_;
+};
 
 // Chord [lo, hi] of the convex polygon (xi, eta) at abscissa x; false when
 // the line misses it.
@@ -174,15 +277,22 @@ struct NearestFrame {
 
 // The quadrature of StandardMomentsAboutPoint, shared by the moments about c
 // and the pair integrals about c in an unwhitened frame: begin(frame) once the
-// frame is known, then node(g, u, lo, hi) at every outer node, with g the
-// node's weight times e^{-(d xi + xi^2/2)}, u = xi - xi_c and [lo, hi] the
-// clipped chord; the caller integrates its inner weights over the chord and
-// accumulates. Returns the factor e^{-d^2/2} / (2 pi) every accumulated sum
-// takes (0 when it underflows: then no node is visited), or nullopt when the
-// centre is inside or on the polygon or the polygon is degenerate.
-template <class Begin, class Node>
-std::optional<double> NearestPointQuadrature(
-    const Points& v_in, const Vec2& o, const Vec2& c, Begin&& begin, Node&& node_visit) {
+// frame is known, then node(g, u, I) at every outer node, with g the node's
+// weight times e^{-(d xi + xi^2/2)}, u = xi - xi_c and I_b the moments
+// \int_lo^hi (eta - eta_c)^b e^{-eta^2/2} deta (b = 0..3) over the node's
+// clipped chord [lo, hi] about eta_c = centre(u); the caller accumulates.
+// The nodes are visited in order, their special functions evaluated in
+// batches (NodeBatch). Returns the factor e^{-d^2/2} / (2 pi) every
+// accumulated sum takes (0 when it underflows: then no node is visited), or
+// nullopt when the centre is inside or on the polygon or the polygon is
+// degenerate.
+template <class Begin, class Centre, class Node>
+std::optional<double> NearestPointQuadrature(const Points& v_in,
+                                             const Vec2& o,
+                                             const Vec2& c,
+                                             Begin&& begin,
+                                             Centre&& centre,
+                                             Node&& node_visit) {
   // Coordinates relative to an anchor near the cell (a vertex): they keep
   // the cell's shape, the centre's offset and the expansion point to their
   // own precision; forming z_k = q_k - s instead would round a cell of width
@@ -287,6 +397,7 @@ std::optional<double> NearestPointQuadrature(
   using Gauss11 = boost::math::quadrature::gauss<double, 11>;
   using Gauss8 = boost::math::quadrature::gauss<double, 8>;
   auto exponent = [d](double x) { return x * (d + 0.5 * x); };
+  NodeBatch batch;
   for (std::size_t k = 0; k + 1 < breaks.size(); ++k) {
     const double a = breaks[k], b = breaks[k + 1];
     if (!(b > a)) continue;
@@ -322,7 +433,8 @@ std::optional<double> NearestPointQuadrature(
         const double lo = std::max(lo_a + t * (lo_b - lo_a), -eta_cut);
         const double hi = std::min(hi_a + t * (hi_b - hi_a), eta_cut);
         if (!(hi > lo)) return;
-        node_visit(weight * std::exp(-exponent(x)), x - xi_c, lo, hi);
+        batch.Add(weight, exponent(x), x - xi_c, lo, hi);
+        if (batch.full()) batch.Flush(centre, node_visit);
       };
       for (std::size_t i = 0; i < gn; ++i) {
         if (gx[i] == 0.0) {
@@ -334,6 +446,7 @@ std::optional<double> NearestPointQuadrature(
       }
     }
   }
+  batch.Flush(centre, node_visit);
   return scale;
 }
 
@@ -350,8 +463,8 @@ std::optional<PolygonMoments> StandardMomentsAboutPoint(const Points& v_in,
       o,
       c,
       [&](const NearestFrame& f) { frame_of = f; },
-      [&](double g, double u, double lo, double hi) {
-        const std::array<double, 4> inner = ChordMoments(lo, hi, frame_of.eta_c);
+      [&](double) { return frame_of.eta_c; },
+      [&](double g, double u, const std::array<double, 4>& inner) {
         double upow = g;
         for (int ia = 0; ia <= 3; ++ia) {
           for (int ib = 0; ia + ib <= 3; ++ib) acc[ia][ib] += upow * inner[ib];
@@ -419,8 +532,8 @@ std::optional<SitePairIntegrals> StandardSitePairAboutPoint(
         k = a1.dot(a2) / par2;
         eta_c = f.eta_c;
       },
-      [&](double g, double u, double lo, double hi) {
-        const std::array<double, 4> inner = ChordMoments(lo, hi, eta_c - k * u);
+      [&](double u) { return eta_c - k * u; },
+      [&](double g, double u, const std::array<double, 4>& inner) {
         const double g0 = g * inner[0], g1 = g * inner[1], g2 = g * inner[2];
         acc[0] += g0;
         acc[1] += u * g0;
