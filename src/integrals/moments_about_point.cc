@@ -85,13 +85,14 @@ constexpr double kShortChordTail = 0.5;
 constexpr std::size_t kInline = 16;
 
 // The outer nodes of a polygon's quadrature, queued so that the special
-// functions of all of them are evaluated together: one ExpBatch for every
-// node's e^{-(d xi + xi^2/2)}, the chord ends' e^{-lo^2/2}, e^{-hi^2/2} and the
-// short chords' 8 Gauss-Legendre exponentials, one ErfcBatch for the chords in
-// a tail and one ErfBatch for those that straddle eta = 0
-// (internal/vector_math.h). The formulas are those of the scalar evaluation,
-// node by node, and the nodes are visited in the order they were added, so the
-// sums are those of a node-by-node loop: with the scalar path bit for bit.
+// functions of all of them are evaluated together: ExpBatch for every node's
+// e^{-(d xi + xi^2/2)}, for the chord ends' e^{-lo^2/2} and e^{-hi^2/2} and
+// for the short chords' 8 Gauss-Legendre exponentials, one ErfcBatch for the
+// chords in a tail and one ErfBatch for those that straddle eta = 0
+// (internal/vector_math.h); the closed forms are then finished for all nodes
+// in loops over arrays. The formulas are those of a node-by-node evaluation and
+// the caller accumulates the nodes in the order they were added, so its sums
+// are those of a node-by-node loop: with the scalar path bit for bit.
 class NodeBatch {
  public:
   // Nodes held before the batch is evaluated (a polygon's quadrature has up to
@@ -108,66 +109,120 @@ class NodeBatch {
     u_[i] = u;
     lo_[i] = lo;
     hi_[i] = hi;
-    exp_at_[i] = static_cast<std::uint16_t>(exps_);
-    exp_[exps_++] = -exponent;
+    g_[i] = -exponent;
+    e_lo_[i] = -0.5 * lo * lo;
+    e_hi_[i] = -0.5 * hi * hi;
     const double len = hi - lo;
     const double mid = 0.5 * (lo + hi);
     if (len < std::min(kShortChord, kShortChordTail / std::abs(mid))) {
-      form_[i] = ChordForm::kShort;
+      // The closed forms are not used: their values are replaced below.
+      f0_[i] = f1_[i] = 0.0;
+      short_[shorts_++] = static_cast<std::uint8_t>(i);
       const double h = 0.5 * len;
       ForEachShortChordPoint([&](double x, double) {
         const double eta = mid + h * x;
-        exp_[exps_++] = -0.5 * eta * eta;
+        short_exp_[short_exps_++] = -0.5 * eta * eta;
       });
-      return;
-    }
-    exp_[exps_++] = -0.5 * lo * lo;
-    exp_[exps_++] = -0.5 * hi * hi;
-    if (lo >= 0.0) {
-      form_[i] = ChordForm::kErfc;
-      erf_at_[i] = static_cast<std::uint16_t>(erfcs_);
-      erfc_[erfcs_++] = lo / kSqrt2;
-      erfc_[erfcs_++] = hi / kSqrt2;
+    } else if (lo >= 0.0) {
+      erfc_[erfcs_] = static_cast<std::uint8_t>(i);
+      erfc_arg_[2 * erfcs_] = lo / kSqrt2;
+      erfc_arg_[2 * erfcs_ + 1] = hi / kSqrt2;
+      ++erfcs_;
     } else if (hi <= 0.0) {
-      form_[i] = ChordForm::kErfc;
-      erf_at_[i] = static_cast<std::uint16_t>(erfcs_);
-      erfc_[erfcs_++] = -hi / kSqrt2;
-      erfc_[erfcs_++] = -lo / kSqrt2;
+      erfc_[erfcs_] = static_cast<std::uint8_t>(i);
+      erfc_arg_[2 * erfcs_] = -hi / kSqrt2;
+      erfc_arg_[2 * erfcs_ + 1] = -lo / kSqrt2;
+      ++erfcs_;
     } else {
-      form_[i] = ChordForm::kErf;
-      erf_at_[i] = static_cast<std::uint16_t>(erfs_);
-      erf_[erfs_++] = hi / kSqrt2;
-      erf_[erfs_++] = lo / kSqrt2;
+      erf_[erfs_] = static_cast<std::uint8_t>(i);
+      erf_arg_[2 * erfs_] = hi / kSqrt2;
+      erf_arg_[2 * erfs_ + 1] = lo / kSqrt2;
+      ++erfs_;
     }
   }
 
-  // Evaluates the special functions of every queued node, then calls
-  // visit(g, u, I) node by node in the order added, with g the node's weight
-  // times e^{-exponent} and I_b = \int_lo^hi (eta - eta_c)^b e^{-eta^2/2} deta
-  // (b = 0..3) for eta_c = centre(u); empties the batch.
+  // Evaluates the queued nodes and calls visit(n, g, u, I) once for all n of
+  // them, with g[k] the k-th node's weight times e^{-exponent}, u[k] its u and
+  // I[b][k] = \int_lo^hi (eta - eta_c)^b e^{-eta^2/2} deta (b = 0..3) over its
+  // chord for eta_c = centre(u[k]); the caller accumulates them in order of k.
+  // Empties the batch.
   template <class Centre, class Visit>
   void Flush(Centre&& centre, Visit&& visit) {
-    if (count_ == 0) return;
-    ExpBatch(exp_.data(), exp_.data(), exps_);
-    if (erfcs_ > 0) ErfcBatch(erfc_.data(), erfc_.data(), erfcs_);
-    if (erfs_ > 0) ErfBatch(erf_.data(), erf_.data(), erfs_);
-    for (std::size_t i = 0; i < count_; ++i) {
-      const double* e = exp_.data() + exp_at_[i];
-      const double g = weight_[i] * e[0];
-      const double u = u_[i];
-      const double eta_c = centre(u);
-      visit(g,
-            u,
-            form_[i] == ChordForm::kShort ? ShortChord(i, eta_c, e + 1)
-                                          : ClosedChord(i, eta_c, e + 1));
+    const std::size_t n = count_;
+    if (n == 0) return;
+    ExpBatch(g_.data(), g_.data(), n);
+    ExpBatch(e_lo_.data(), e_lo_.data(), n);
+    ExpBatch(e_hi_.data(), e_hi_.data(), n);
+    if (erfcs_ > 0) {
+      ErfcBatch(erfc_arg_.data(), erfc_arg_.data(), 2 * erfcs_);
+      for (std::size_t k = 0; k < erfcs_; ++k) {
+        f0_[erfc_[k]] = erfc_arg_[2 * k];
+        f1_[erfc_[k]] = erfc_arg_[2 * k + 1];
+      }
     }
-    count_ = exps_ = erfcs_ = erfs_ = 0;
+    if (erfs_ > 0) {
+      ErfBatch(erf_arg_.data(), erf_arg_.data(), 2 * erfs_);
+      for (std::size_t k = 0; k < erfs_; ++k) {
+        f0_[erf_[k]] = erf_arg_[2 * k];
+        f1_[erf_[k]] = erf_arg_[2 * k + 1];
+      }
+    }
+    if (short_exps_ > 0) ExpBatch(short_exp_.data(), short_exp_.data(), short_exps_);
+    for (std::size_t i = 0; i < n; ++i) {
+      g_[i] *= weight_[i];
+      eta_c_[i] = centre(u_[i]);
+    }
+    // The closed forms: J_j = \int_lo^hi eta^j e^{-eta^2/2}, J0 by erfc on
+    // the tail side (erf when the chord straddles 0), then J1 = e_lo - e_hi,
+    // J2 = lo e_lo - hi e_hi + J0, J3 = lo^2 e_lo - hi^2 e_hi + 2 J1, and
+    // (eta - c)^b = sum_j C(b, j) eta^j (-c)^(b-j).
+    for (std::size_t i = 0; i < n; ++i) {
+      const double lo = lo_[i], hi = hi_[i];
+      const double j0 = kSqrtHalfPi * (f0_[i] - f1_[i]);
+      const double e_lo = e_lo_[i], e_hi = e_hi_[i];
+      const double j1 = e_lo - e_hi;
+      const double j2 = lo * e_lo - hi * e_hi + j0;
+      const double j3 = lo * lo * e_lo - hi * hi * e_hi + 2.0 * j1;
+      const double c = -eta_c_[i];
+      inner_[0][i] = j0;
+      inner_[1][i] = j1 + c * j0;
+      inner_[2][i] = j2 + 2.0 * c * j1 + c * c * j0;
+      inner_[3][i] = j3 + 3.0 * c * j2 + 3.0 * c * c * j1 + c * c * c * j0;
+    }
+    // Chords shorter than min(kShortChord, kShortChordTail / |mid|), where
+    // the closed forms cancel: 8-point Gauss-Legendre in the shifted
+    // variable, exact to double rounding (the integrand e^{-mid x - x^2/2}
+    // has |mid| (hi - lo) / 2 <= 1).
+    const double* e = short_exp_.data();
+    for (std::size_t k = 0; k < shorts_; ++k) {
+      const std::size_t i = short_[k];
+      const double lo = lo_[i], hi = hi_[i];
+      const double eta_c = eta_c_[i];
+      const double len = hi - lo;
+      const double mid = 0.5 * (lo + hi);
+      const double h = 0.5 * len;
+      std::array<double, 4> out{};
+      ForEachShortChordPoint([&](double x, double weight) {
+        const double eta = mid + h * x;
+        const double g = weight * *e++;
+        const double v = eta - eta_c;
+        out[0] += g;
+        out[1] += g * v;
+        out[2] += g * v * v;
+        out[3] += g * v * v * v;
+      });
+      for (int b = 0; b < 4; ++b) inner_[b][i] = out[b] * h;
+    }
+    const std::array<const double*, 4> inner = {
+        inner_[0].data(), inner_[1].data(), inner_[2].data(), inner_[3].data()};
+    visit(n, g_.data(), u_.data(), inner);
+    count_ = shorts_ = short_exps_ = erfcs_ = erfs_ = 0;
   }
 
  private:
   using ChordGauss = boost::math::quadrature::gauss<double, 8>;
   static constexpr std::size_t kShortPoints = 8;
-  enum class ChordForm : unsigned char { kShort, kErfc, kErf };
+  static_assert(kCapacity <= 256, "node indices are held in 8 bits");
 
   // f(x, w) for the points of the short chords' rule on [-1, 1], in the order
   // their exponentials are queued.
@@ -185,57 +240,16 @@ class NodeBatch {
     }
   }
 
-  // A chord shorter than min(kShortChord, kShortChordTail / |mid|), where the
-  // closed forms cancel: 8-point Gauss-Legendre in the shifted variable,
-  // exact to double rounding (the integrand e^{-mid x - x^2/2} has
-  // |mid| (hi - lo) / 2 <= 1); e holds e^{-eta^2/2} at its points.
-  std::array<double, 4> ShortChord(std::size_t i, double eta_c, const double* e) const {
-    std::array<double, 4> out{};
-    const double lo = lo_[i], hi = hi_[i];
-    const double len = hi - lo;
-    const double mid = 0.5 * (lo + hi);
-    const double h = 0.5 * len;
-    ForEachShortChordPoint([&](double x, double weight) {
-      const double eta = mid + h * x;
-      const double g = weight * *e++;
-      const double v = eta - eta_c;
-      out[0] += g;
-      out[1] += g * v;
-      out[2] += g * v * v;
-      out[3] += g * v * v * v;
-    });
-    for (double& v : out) v *= h;
-    return out;
-  }
-
-  // The closed forms: J_j = \int_lo^hi eta^j e^{-eta^2/2}, J0 by erfc on the
-  // tail side (erf when the chord straddles 0), then J1 = e_lo - e_hi,
-  // J2 = lo e_lo - hi e_hi + J0, J3 = lo^2 e_lo - hi^2 e_hi + 2 J1; e holds
-  // e_lo, e_hi.
-  std::array<double, 4> ClosedChord(std::size_t i, double eta_c, const double* e) const {
-    const double lo = lo_[i], hi = hi_[i];
-    const double* f = (form_[i] == ChordForm::kErfc ? erfc_.data() : erf_.data()) + erf_at_[i];
-    const double j0 = kSqrtHalfPi * (f[0] - f[1]);
-    const double e_lo = e[0], e_hi = e[1];
-    const double j1 = e_lo - e_hi;
-    const double j2 = lo * e_lo - hi * e_hi + j0;
-    const double j3 = lo * lo * e_lo - hi * hi * e_hi + 2.0 * j1;
-    // (eta - c)^b = sum_j C(b, j) eta^j (-c)^(b-j).
-    const double c = -eta_c;
-    std::array<double, 4> out;
-    out[0] = j0;
-    out[1] = j1 + c * j0;
-    out[2] = j2 + 2.0 * c * j1 + c * c * j0;
-    out[3] = j3 + 3.0 * c * j2 + 3.0 * c * c * j1 + c * c * c * j0;
-    return out;
-  }
-
-  std::size_t count_ = 0, exps_ = 0, erfcs_ = 0, erfs_ = 0;
-  std::array<double, kCapacity> weight_, u_, lo_, hi_;
-  std::array<ChordForm, kCapacity> form_;
-  std::array<std::uint16_t, kCapacity> exp_at_, erf_at_;
-  std::array<double, kCapacity*(1 + kShortPoints)> exp_;
-  std::array<double, 2 * kCapacity> erfc_, erf_;
+  std::size_t count_ = 0, shorts_ = 0, short_exps_ = 0, erfcs_ = 0, erfs_ = 0;
+  // Per node: weight, u, chord, then e^{-exponent} (times the weight after
+  // the flush), e^{-lo^2/2}, e^{-hi^2/2}, the two erf or erfc values of J0
+  // and the chord centre.
+  std::array<double, kCapacity> weight_, u_, lo_, hi_, g_, e_lo_, e_hi_, f0_, f1_, eta_c_;
+  std::array<std::array<double, kCapacity>, 4> inner_;
+  // The nodes of each kind of chord, and their arguments.
+  std::array<std::uint8_t, kCapacity> short_, erfc_, erf_;
+  std::array<double, kCapacity * kShortPoints> short_exp_;
+  std::array<double, 2 * kCapacity> erfc_arg_, erf_arg_;
 };
 
 // Chord [lo, hi] of the convex polygon (xi, eta) at abscissa x; false when
@@ -277,15 +291,14 @@ struct NearestFrame {
 
 // The quadrature of StandardMomentsAboutPoint, shared by the moments about c
 // and the pair integrals about c in an unwhitened frame: begin(frame) once the
-// frame is known, then node(g, u, I) at every outer node, with g the node's
-// weight times e^{-(d xi + xi^2/2)}, u = xi - xi_c and I_b the moments
-// \int_lo^hi (eta - eta_c)^b e^{-eta^2/2} deta (b = 0..3) over the node's
-// clipped chord [lo, hi] about eta_c = centre(u); the caller accumulates.
-// The nodes are visited in order, their special functions evaluated in
-// batches (NodeBatch). Returns the factor e^{-d^2/2} / (2 pi) every
-// accumulated sum takes (0 when it underflows: then no node is visited), or
-// nullopt when the centre is inside or on the polygon or the polygon is
-// degenerate.
+// frame is known, then node(n, g, u, I) for the outer nodes, n at a time in
+// the order of the quadrature (NodeBatch::Flush), with g[k] the k-th node's
+// weight times e^{-(d xi + xi^2/2)}, u[k] = xi - xi_c and I[b][k] the moments
+// \int_lo^hi (eta - eta_c)^b e^{-eta^2/2} deta (b = 0..3) over its clipped
+// chord [lo, hi] about eta_c = centre(u[k]); the caller accumulates them in
+// order. Returns the factor e^{-d^2/2} / (2 pi) every accumulated sum takes
+// (0 when it underflows: then no node is visited), or nullopt when the centre
+// is inside or on the polygon or the polygon is degenerate.
 template <class Begin, class Centre, class Node>
 std::optional<double> NearestPointQuadrature(const Points& v_in,
                                              const Vec2& o,
@@ -464,12 +477,19 @@ std::optional<PolygonMoments> StandardMomentsAboutPoint(const Points& v_in,
       c,
       [&](const NearestFrame& f) { frame_of = f; },
       [&](double) { return frame_of.eta_c; },
-      [&](double g, double u, const std::array<double, 4>& inner) {
-        double upow = g;
-        for (int ia = 0; ia <= 3; ++ia) {
-          for (int ib = 0; ia + ib <= 3; ++ib) acc[ia][ib] += upow * inner[ib];
-          upow *= u;
+      [&](std::size_t count,
+          const double* g,
+          const double* u,
+          const std::array<const double*, 4>& inner) {
+        std::array<std::array<double, 4>, 4> sum = acc;
+        for (std::size_t i = 0; i < count; ++i) {
+          double upow = g[i];
+          for (int ia = 0; ia <= 3; ++ia) {
+            for (int ib = 0; ia + ib <= 3; ++ib) sum[ia][ib] += upow * inner[ib][i];
+            upow *= u[i];
+          }
         }
+        acc = sum;
       });
   if (!scale) return std::nullopt;
   if (*scale == 0.0) return PolygonMoments{};  // every moment underflows
@@ -533,17 +553,26 @@ std::optional<SitePairIntegrals> StandardSitePairAboutPoint(
         eta_c = f.eta_c;
       },
       [&](double u) { return eta_c - k * u; },
-      [&](double g, double u, const std::array<double, 4>& inner) {
-        const double g0 = g * inner[0], g1 = g * inner[1], g2 = g * inner[2];
-        acc[0] += g0;
-        acc[1] += u * g0;
-        acc[2] += g1;
-        acc[3] += u * (u * g0);
-        acc[4] += g2;
-        acc[5] += u * (u * (u * g0));
-        acc[6] += u * g2;
-        acc[7] += u * (u * g1);
-        acc[8] += g * inner[3];
+      [&](std::size_t count,
+          const double* g_of,
+          const double* u_of,
+          const std::array<const double*, 4>& inner) {
+        double s0 = acc[0], s1 = acc[1], s2 = acc[2], s3 = acc[3], s4 = acc[4], s5 = acc[5],
+               s6 = acc[6], s7 = acc[7], s8 = acc[8];
+        for (std::size_t i = 0; i < count; ++i) {
+          const double g = g_of[i], u = u_of[i];
+          const double g0 = g * inner[0][i], g1 = g * inner[1][i], g2 = g * inner[2][i];
+          s0 += g0;
+          s1 += u * g0;
+          s2 += g1;
+          s3 += u * (u * g0);
+          s4 += g2;
+          s5 += u * (u * (u * g0));
+          s6 += u * g2;
+          s7 += u * (u * g1);
+          s8 += g * inner[3][i];
+        }
+        acc = {s0, s1, s2, s3, s4, s5, s6, s7, s8};
       });
   if (!scale) return std::nullopt;
   SitePairIntegrals out;
