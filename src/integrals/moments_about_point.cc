@@ -96,10 +96,10 @@ constexpr std::size_t kInline = 16;
 class NodeBatch {
  public:
   // Nodes held before the batch is evaluated (a polygon's quadrature has up to
-  // a few hundred: the caller flushes a full batch and goes on).
+  // a few hundred: the caller flushes before a panel would overflow it).
   static constexpr std::size_t kCapacity = 128;
 
-  bool full() const { return count_ == kCapacity; }
+  std::size_t size() const { return count_; }
 
   // A node with quadrature weight `weight` at outer exponent `exponent`
   // (its factor is weight e^{-exponent}), u = xi - xi_c, chord [lo, hi].
@@ -279,6 +279,42 @@ bool ChordAt(const boost::container::small_vector<Vec2, kInline>& v,
   return hi >= lo;
 }
 
+// A Gauss-Legendre rule on [-1, 1] with its points in the order the panels
+// visit them: the middle point, if any, then each +x before -x.
+struct PanelRule {
+  static constexpr std::size_t kMaxSize = 15;
+  std::size_t size = 0;
+  std::array<double, kMaxSize> x{}, w{};
+};
+
+template <std::size_t N>
+PanelRule MakePanelRule() {
+  static_assert(N <= PanelRule::kMaxSize);
+  using Gauss = boost::math::quadrature::gauss<double, N>;
+  PanelRule rule;
+  const auto& x = Gauss::abscissa();
+  const auto& w = Gauss::weights();
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    if (x[i] == 0.0) {
+      rule.x[rule.size] = 0.0;
+      rule.w[rule.size++] = w[i];
+    } else {
+      rule.x[rule.size] = x[i];
+      rule.w[rule.size++] = w[i];
+      rule.x[rule.size] = -x[i];
+      rule.w[rule.size++] = w[i];
+    }
+  }
+  return rule;
+}
+
+// The 8-, 11- and 15-point rules of the outer quadrature.
+const std::array<PanelRule, 3>& PanelRules() {
+  static const std::array<PanelRule, 3> rules = {
+      MakePanelRule<8>(), MakePanelRule<11>(), MakePanelRule<15>()};
+  return rules;
+}
+
 // The nearest-point frame of a polygon and a centre outside it, in the
 // coordinates of the input: q0 + xi nrm + eta tan; (xi_c, eta_c) is the
 // expansion point c.
@@ -406,31 +442,28 @@ std::optional<double> NearestPointQuadrature(const Points& v_in,
     std::sort(breaks.begin(), breaks.end());
   }
 
-  using Gauss15 = boost::math::quadrature::gauss<double, 15>;
-  using Gauss11 = boost::math::quadrature::gauss<double, 11>;
-  using Gauss8 = boost::math::quadrature::gauss<double, 8>;
   auto exponent = [d](double x) { return x * (d + 0.5 * x); };
+  // The chord at every break, once.
+  const std::size_t nb = breaks.size();
+  boost::container::small_vector<double, 4 * kInline + 2> lo_at(nb), hi_at(nb);
+  boost::container::small_vector<bool, 4 * kInline + 2> has_chord(nb);
+  for (std::size_t k = 0; k < nb; ++k) has_chord[k] = ChordAt(v, breaks[k], lo_at[k], hi_at[k]);
   NodeBatch batch;
-  for (std::size_t k = 0; k + 1 < breaks.size(); ++k) {
+  for (std::size_t k = 0; k + 1 < nb; ++k) {
     const double a = breaks[k], b = breaks[k + 1];
     if (!(b > a)) continue;
-    double lo_a, hi_a, lo_b, hi_b;
-    if (!ChordAt(v, a, lo_a, hi_a) || !ChordAt(v, b, lo_b, hi_b)) continue;
+    if (!has_chord[k] || !has_chord[k + 1]) continue;
+    const double lo_a = lo_at[k], hi_a = hi_at[k], lo_b = lo_at[k + 1], hi_b = hi_at[k + 1];
     auto clip = [eta_cut](double y) { return std::clamp(y, -eta_cut, eta_cut); };
     const double move =
         std::max(std::abs(clip(lo_b) - clip(lo_a)), std::abs(clip(hi_b) - clip(hi_a)));
     const double growth = exponent(b) - exponent(a);
     const bool short_piece = growth <= kShortPieceEfolds && move <= kShortPieceChordMove;
     const bool medium_piece = growth <= kMediumPieceEfolds && move <= kMediumPieceChordMove;
-    const double* gx = short_piece    ? Gauss8::abscissa().data()
-                       : medium_piece ? Gauss11::abscissa().data()
-                                      : Gauss15::abscissa().data();
-    const double* gw = short_piece    ? Gauss8::weights().data()
-                       : medium_piece ? Gauss11::weights().data()
-                                      : Gauss15::weights().data();
-    const std::size_t gn = short_piece    ? Gauss8::abscissa().size()
-                           : medium_piece ? Gauss11::abscissa().size()
-                                          : Gauss15::abscissa().size();
+    const PanelRule& rule = short_piece    ? PanelRules()[0]
+                            : medium_piece ? PanelRules()[1]
+                                           : PanelRules()[2];
+    const std::size_t gn = rule.size;
     const int panels = short_piece || medium_piece
                            ? 1
                            : std::max(1,
@@ -441,21 +474,21 @@ std::optional<double> NearestPointQuadrature(const Points& v_in,
       const double pa = a + pnl * step;
       const double pb = pnl + 1 == panels ? b : pa + step;
       const double m = 0.5 * (pa + pb), h = 0.5 * (pb - pa);
-      auto node = [&](double x, double weight) {
-        const double t = (x - a) / (b - a);
-        const double lo = std::max(lo_a + t * (lo_b - lo_a), -eta_cut);
-        const double hi = std::min(hi_a + t * (hi_b - hi_a), eta_cut);
-        if (!(hi > lo)) return;
-        batch.Add(weight, exponent(x), x - xi_c, lo, hi);
-        if (batch.full()) batch.Flush(centre, node_visit);
-      };
+      // The panel's nodes, then their clipped chords (linear in xi on the
+      // piece), in loops over arrays.
+      std::array<double, PanelRule::kMaxSize> x, w, lo, hi;
       for (std::size_t i = 0; i < gn; ++i) {
-        if (gx[i] == 0.0) {
-          node(m, gw[i] * h);
-        } else {
-          node(m + h * gx[i], gw[i] * h);
-          node(m - h * gx[i], gw[i] * h);
-        }
+        x[i] = m + h * rule.x[i];
+        w[i] = rule.w[i] * h;
+      }
+      for (std::size_t i = 0; i < gn; ++i) {
+        const double t = (x[i] - a) / (b - a);
+        lo[i] = std::max(lo_a + t * (lo_b - lo_a), -eta_cut);
+        hi[i] = std::min(hi_a + t * (hi_b - hi_a), eta_cut);
+      }
+      if (batch.size() + gn > NodeBatch::kCapacity) batch.Flush(centre, node_visit);
+      for (std::size_t i = 0; i < gn; ++i) {
+        if (hi[i] > lo[i]) batch.Add(w[i], exponent(x[i]), x[i] - xi_c, lo[i], hi[i]);
       }
     }
   }
