@@ -222,7 +222,23 @@ SitePairIntegrals AnisotropicSitePairIntegrals(const Points& polygon,
   const Vec2 r = p - s;
   // Whitened once: the prediction and the central route share the vertices.
   const Points z = WhitenPolygon(polygon, s, cov);
-  if (AnisotropicPredictedShiftCondition(z, s, cov, p) > kShiftConditionLimit) {
+  // The pair integrals about p come first for a pair predicted above
+  // kShiftConditionLimit, and for one that meets the vertex-rounding test of
+  // PreferMomentsAboutPoint (with kappa = 1, under the limit, it is that test
+  // alone): it does not depend on the central moments, so such a pair would
+  // take the moments about p whatever kappa is, and its central route is not
+  // computed. Without moments about p (s on or inside the polygon) the pair
+  // takes the central route, as it would after it too.
+  // The vertex-rounding test in Euclidean distances over sqrt(lambda_min),
+  // not in whitened ones: besides the rounding of z_k, a far cell's whitened
+  // central moments keep only ~1e-13 of their size, and mapping back by L
+  // amplifies that by up to sqrt(lambda_max / lambda_min) (whitened
+  // distances sent a reference row at ratio 100, mass 5e-27, to this route
+  // with 5.6e-12 error in m_hat, against 1.2e-14 by the moments about p).
+  const double scale = std::sqrt(cov.lambda_min);
+  const bool predicted = AnisotropicPredictedShiftCondition(z, s, cov, p) > kShiftConditionLimit;
+  const bool rounding = !predicted && PreferMomentsAboutPoint(1.0, polygon, s, scale);
+  if (predicted || rounding) {
     if (const std::optional<SitePairIntegrals> about =
             AnisotropicSitePairAboutPoint(polygon, s, cov, p)) {
       return *about;
@@ -238,13 +254,10 @@ SitePairIntegrals AnisotropicSitePairIntegrals(const Points& polygon,
   if (UnwhitenedPairCondition(standard, r, cov, pair) > kUnwhitenedConditionLimit) {
     kappa = std::numeric_limits<double>::infinity();
   }
-  // The vertex-rounding test in Euclidean distances over sqrt(lambda_min),
-  // not in whitened ones: besides the rounding of z_k, a far cell's whitened
-  // central moments keep only ~1e-13 of their size, and mapping back by L
-  // amplifies that by up to sqrt(lambda_max / lambda_min) (whitened
-  // distances sent a reference row at ratio 100, mass 5e-27, to this route
-  // with 5.6e-12 error in m_hat, against 1.2e-14 by the moments about p).
-  if (PreferMomentsAboutPoint(kappa, polygon, s, std::sqrt(cov.lambda_min))) {
+  // The other test of PreferMomentsAboutPoint(kappa, polygon, s, scale): the
+  // shift's condition (a pair sent by the prediction or the rounding test has
+  // tried the moments about p already).
+  if (!predicted && !rounding && kappa > kShiftConditionLimit) {
     if (const std::optional<SitePairIntegrals> about =
             AnisotropicSitePairAboutPoint(polygon, s, cov, p)) {
       pair = *about;
