@@ -428,10 +428,15 @@ std::optional<double> NearestPointQuadrature(const Points& v_in,
   // too, so that on every piece each clipped end is linear or constant.
   {
     const std::size_t count = breaks.size();
+    boost::container::small_vector<double, kInline + 2> lo_at(count), hi_at(count);
+    boost::container::small_vector<bool, kInline + 2> has_chord(count);
+    for (std::size_t k = 0; k < count; ++k) {
+      has_chord[k] = ChordAt(v, breaks[k], lo_at[k], hi_at[k]);
+    }
     for (std::size_t k = 0; k + 1 < count; ++k) {
       const double a = breaks[k], b = breaks[k + 1];
-      double lo_a, hi_a, lo_b, hi_b;
-      if (!(b > a) || !ChordAt(v, a, lo_a, hi_a) || !ChordAt(v, b, lo_b, hi_b)) continue;
+      if (!(b > a) || !has_chord[k] || !has_chord[k + 1]) continue;
+      const double lo_a = lo_at[k], hi_a = hi_at[k], lo_b = lo_at[k + 1], hi_b = hi_at[k + 1];
       for (const auto& [ya, yb] : {std::pair{lo_a, lo_b}, std::pair{hi_a, hi_b}}) {
         for (double level : {-eta_cut, eta_cut}) {
           if ((ya - level) * (yb - level) < 0.0)
