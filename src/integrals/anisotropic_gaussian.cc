@@ -310,7 +310,13 @@ PolygonMoments AnisotropicGaussianPolygonMoments(const Points& polygon,
 double AnisotropicGaussianMassUpperBound(const Points& polygon,
                                          const Vec2& s,
                                          const GaussianCovariance& cov) {
-  return GaussianMassUpperBound(internal::WhitenPolygon(polygon, s, cov), Vec2::Zero(), 1.0);
+  // The whitened vertices in a buffer kept per thread: the pair listing asks
+  // this for every candidate pair, and a new vector each time cost more than
+  // the whitening.
+  thread_local Points z;
+  z.resize(polygon.size());
+  for (std::size_t k = 0; k < polygon.size(); ++k) z[k] = internal::Whiten(polygon[k] - s, cov);
+  return GaussianMassUpperBound(z, Vec2::Zero(), 1.0);
 }
 
 SegmentIntegrals AnisotropicGaussianSegmentIntegrals(const Vec2& a,
