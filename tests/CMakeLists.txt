@@ -45,11 +45,13 @@ endforeach()
 
 # The moment accuracy suites once more on the scalar path of the batched
 # special functions (internal/vector_math.h), which the build uses where the
-# CPU lacks AVX2: both paths must meet the same bounds. The two suites whose
-# time goes into their long-double reference rather than into the engine run
-# on the default path only.
+# CPU lacks AVX2: both paths must meet the same bounds (the tests above run
+# the path chosen at start-up, the vector one where the CPU has it). The two
+# suites whose time goes into their long-double reference rather than into
+# the engine run on the default path only.
 if(COVGAME_VECTOR_MATH)
-  foreach(suite gaussian_moments_test beyond_edge_mass_test moments_about_point_test)
+  foreach(suite gaussian_moments_test beyond_edge_mass_test moments_about_point_test
+                anisotropic_gaussian_test anisotropic_game_test)
     add_test(NAME ${suite}_scalar_math
              COMMAND ${suite}
                      --gtest_filter=-PolygonMoments.CentralMomentsMatchReference:SigmaRange/PolygonMomentsAccuracy.MatchesAdaptiveReference/0.001)

@@ -53,12 +53,14 @@
 #include <boost/math/constants/constants.hpp>
 #include <boost/math/quadrature/gauss.hpp>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <optional>
 #include <utility>
 
 #include "covgame/integrals/anisotropic_gaussian.h"
 #include "covgame/integrals/gaussian_moments.h"
+#include "internal/vector_math.h"
 
 namespace covgame::internal {
 namespace {
@@ -82,58 +84,173 @@ constexpr double kShortChord = 0.25;
 constexpr double kShortChordTail = 0.5;
 constexpr std::size_t kInline = 16;
 
-// Inner moments I_b = \int_lo^hi (eta - eta_c)^b e^{-eta^2/2} deta, b = 0..3.
-std::array<double, 4> ChordMoments(double lo, double hi, double eta_c) {
-  std::array<double, 4> out{};
-  const double len = hi - lo;
-  const double mid = 0.5 * (lo + hi);
-  if (len < std::min(kShortChord, kShortChordTail / std::abs(mid))) {
-    using Gauss = boost::math::quadrature::gauss<double, 8>;
-    const auto& x = Gauss::abscissa();
-    const auto& w = Gauss::weights();
-    const double h = 0.5 * len;
-    auto add = [&](double xi, double weight) {
-      const double eta = mid + h * xi;
-      const double g = weight * std::exp(-0.5 * eta * eta);
-      const double v = eta - eta_c;
-      out[0] += g;
-      out[1] += g * v;
-      out[2] += g * v * v;
-      out[3] += g * v * v * v;
-    };
-    for (std::size_t i = 0; i < x.size(); ++i) {
-      if (x[i] == 0.0) {
-        add(0.0, w[i]);
-      } else {
-        add(x[i], w[i]);
-        add(-x[i], w[i]);
+// The outer nodes of a polygon's quadrature, queued so that the special
+// functions of all of them are evaluated together: ExpBatch for every node's
+// e^{-(d xi + xi^2/2)}, for the chord ends' e^{-lo^2/2} and e^{-hi^2/2} and
+// for the short chords' 8 Gauss-Legendre exponentials, one ErfcBatch for the
+// chords in a tail and one ErfBatch for those that straddle eta = 0
+// (internal/vector_math.h); the closed forms are then finished for all nodes
+// in loops over arrays. The formulas are those of a node-by-node evaluation and
+// the caller accumulates the nodes in the order they were added, so its sums
+// are those of a node-by-node loop: with the scalar path bit for bit.
+class NodeBatch {
+ public:
+  // Nodes held before the batch is evaluated (a polygon's quadrature has up to
+  // a few hundred: the caller flushes before a panel would overflow it).
+  static constexpr std::size_t kCapacity = 128;
+
+  std::size_t size() const { return count_; }
+
+  // A node with quadrature weight `weight` at outer exponent `exponent`
+  // (its factor is weight e^{-exponent}), u = xi - xi_c, chord [lo, hi].
+  void Add(double weight, double exponent, double u, double lo, double hi) {
+    const std::size_t i = count_++;
+    weight_[i] = weight;
+    u_[i] = u;
+    lo_[i] = lo;
+    hi_[i] = hi;
+    g_[i] = -exponent;
+    e_lo_[i] = -0.5 * lo * lo;
+    e_hi_[i] = -0.5 * hi * hi;
+    const double len = hi - lo;
+    const double mid = 0.5 * (lo + hi);
+    if (len < std::min(kShortChord, kShortChordTail / std::abs(mid))) {
+      // The closed forms are not used: their values are replaced below.
+      f0_[i] = f1_[i] = 0.0;
+      short_[shorts_++] = static_cast<std::uint8_t>(i);
+      const double h = 0.5 * len;
+      ForEachShortChordPoint([&](double x, double) {
+        const double eta = mid + h * x;
+        short_exp_[short_exps_++] = -0.5 * eta * eta;
+      });
+    } else if (lo >= 0.0) {
+      erfc_[erfcs_] = static_cast<std::uint8_t>(i);
+      erfc_arg_[2 * erfcs_] = lo / kSqrt2;
+      erfc_arg_[2 * erfcs_ + 1] = hi / kSqrt2;
+      ++erfcs_;
+    } else if (hi <= 0.0) {
+      erfc_[erfcs_] = static_cast<std::uint8_t>(i);
+      erfc_arg_[2 * erfcs_] = -hi / kSqrt2;
+      erfc_arg_[2 * erfcs_ + 1] = -lo / kSqrt2;
+      ++erfcs_;
+    } else {
+      erf_[erfs_] = static_cast<std::uint8_t>(i);
+      erf_arg_[2 * erfs_] = hi / kSqrt2;
+      erf_arg_[2 * erfs_ + 1] = lo / kSqrt2;
+      ++erfs_;
+    }
+  }
+
+  // Evaluates the queued nodes and calls visit(n, g, u, I) once for all n of
+  // them, with g[k] the k-th node's weight times e^{-exponent}, u[k] its u and
+  // I[b][k] = \int_lo^hi (eta - eta_c)^b e^{-eta^2/2} deta (b = 0..3) over its
+  // chord for eta_c = centre(u[k]); the caller accumulates them in order of k.
+  // Empties the batch.
+  template <class Centre, class Visit>
+  void Flush(Centre&& centre, Visit&& visit) {
+    const std::size_t n = count_;
+    if (n == 0) return;
+    ExpBatch(g_.data(), g_.data(), n);
+    ExpBatch(e_lo_.data(), e_lo_.data(), n);
+    ExpBatch(e_hi_.data(), e_hi_.data(), n);
+    if (erfcs_ > 0) {
+      ErfcBatch(erfc_arg_.data(), erfc_arg_.data(), 2 * erfcs_);
+      for (std::size_t k = 0; k < erfcs_; ++k) {
+        f0_[erfc_[k]] = erfc_arg_[2 * k];
+        f1_[erfc_[k]] = erfc_arg_[2 * k + 1];
       }
     }
-    for (double& v : out) v *= h;
-    return out;
+    if (erfs_ > 0) {
+      ErfBatch(erf_arg_.data(), erf_arg_.data(), 2 * erfs_);
+      for (std::size_t k = 0; k < erfs_; ++k) {
+        f0_[erf_[k]] = erf_arg_[2 * k];
+        f1_[erf_[k]] = erf_arg_[2 * k + 1];
+      }
+    }
+    if (short_exps_ > 0) ExpBatch(short_exp_.data(), short_exp_.data(), short_exps_);
+    for (std::size_t i = 0; i < n; ++i) {
+      g_[i] *= weight_[i];
+      eta_c_[i] = centre(u_[i]);
+    }
+    // The closed forms: J_j = \int_lo^hi eta^j e^{-eta^2/2}, J0 by erfc on
+    // the tail side (erf when the chord straddles 0), then J1 = e_lo - e_hi,
+    // J2 = lo e_lo - hi e_hi + J0, J3 = lo^2 e_lo - hi^2 e_hi + 2 J1, and
+    // (eta - c)^b = sum_j C(b, j) eta^j (-c)^(b-j).
+    for (std::size_t i = 0; i < n; ++i) {
+      const double lo = lo_[i], hi = hi_[i];
+      const double j0 = kSqrtHalfPi * (f0_[i] - f1_[i]);
+      const double e_lo = e_lo_[i], e_hi = e_hi_[i];
+      const double j1 = e_lo - e_hi;
+      const double j2 = lo * e_lo - hi * e_hi + j0;
+      const double j3 = lo * lo * e_lo - hi * hi * e_hi + 2.0 * j1;
+      const double c = -eta_c_[i];
+      inner_[0][i] = j0;
+      inner_[1][i] = j1 + c * j0;
+      inner_[2][i] = j2 + 2.0 * c * j1 + c * c * j0;
+      inner_[3][i] = j3 + 3.0 * c * j2 + 3.0 * c * c * j1 + c * c * c * j0;
+    }
+    // Chords shorter than min(kShortChord, kShortChordTail / |mid|), where
+    // the closed forms cancel: 8-point Gauss-Legendre in the shifted
+    // variable, exact to double rounding (the integrand e^{-mid x - x^2/2}
+    // has |mid| (hi - lo) / 2 <= 1).
+    const double* e = short_exp_.data();
+    for (std::size_t k = 0; k < shorts_; ++k) {
+      const std::size_t i = short_[k];
+      const double lo = lo_[i], hi = hi_[i];
+      const double eta_c = eta_c_[i];
+      const double len = hi - lo;
+      const double mid = 0.5 * (lo + hi);
+      const double h = 0.5 * len;
+      std::array<double, 4> out{};
+      ForEachShortChordPoint([&](double x, double weight) {
+        const double eta = mid + h * x;
+        const double g = weight * *e++;
+        const double v = eta - eta_c;
+        out[0] += g;
+        out[1] += g * v;
+        out[2] += g * v * v;
+        out[3] += g * v * v * v;
+      });
+      for (int b = 0; b < 4; ++b) inner_[b][i] = out[b] * h;
+    }
+    const std::array<const double*, 4> inner = {
+        inner_[0].data(), inner_[1].data(), inner_[2].data(), inner_[3].data()};
+    visit(n, g_.data(), u_.data(), inner);
+    count_ = shorts_ = short_exps_ = erfcs_ = erfs_ = 0;
   }
-  // J_j = \int_lo^hi eta^j e^{-eta^2/2}: J0 by erfc on the tail side, then
-  // J1 = e_lo - e_hi, J2 = lo e_lo - hi e_hi + J0, J3 = lo^2 e_lo - hi^2 e_hi + 2 J1.
-  double j0;
-  if (lo >= 0.0) {
-    j0 = kSqrtHalfPi * (std::erfc(lo / kSqrt2) - std::erfc(hi / kSqrt2));
-  } else if (hi <= 0.0) {
-    j0 = kSqrtHalfPi * (std::erfc(-hi / kSqrt2) - std::erfc(-lo / kSqrt2));
-  } else {
-    j0 = kSqrtHalfPi * (std::erf(hi / kSqrt2) - std::erf(lo / kSqrt2));
+
+ private:
+  using ChordGauss = boost::math::quadrature::gauss<double, 8>;
+  static constexpr std::size_t kShortPoints = 8;
+  static_assert(kCapacity <= 256, "node indices are held in 8 bits");
+
+  // f(x, w) for the points of the short chords' rule on [-1, 1], in the order
+  // their exponentials are queued.
+  template <class F>
+  static void ForEachShortChordPoint(F&& f) {
+    const auto& x = ChordGauss::abscissa();
+    const auto& w = ChordGauss::weights();
+    for (std::size_t k = 0; k < x.size(); ++k) {
+      if (x[k] == 0.0) {
+        f(0.0, w[k]);
+      } else {
+        f(x[k], w[k]);
+        f(-x[k], w[k]);
+      }
+    }
   }
-  const double e_lo = std::exp(-0.5 * lo * lo), e_hi = std::exp(-0.5 * hi * hi);
-  const double j1 = e_lo - e_hi;
-  const double j2 = lo * e_lo - hi * e_hi + j0;
-  const double j3 = lo * lo * e_lo - hi * hi * e_hi + 2.0 * j1;
-  // (eta - c)^b = sum_j C(b, j) eta^j (-c)^(b-j).
-  const double c = -eta_c;
-  out[0] = j0;
-  out[1] = j1 + c * j0;
-  out[2] = j2 + 2.0 * c * j1 + c * c * j0;
-  out[3] = j3 + 3.0 * c * j2 + 3.0 * c * c * j1 + c * c * c * j0;
-  return out;
-}
+
+  std::size_t count_ = 0, shorts_ = 0, short_exps_ = 0, erfcs_ = 0, erfs_ = 0;
+  // Per node: weight, u, chord, then e^{-exponent} (times the weight after
+  // the flush), e^{-lo^2/2}, e^{-hi^2/2}, the two erf or erfc values of J0
+  // and the chord centre.
+  std::array<double, kCapacity> weight_, u_, lo_, hi_, g_, e_lo_, e_hi_, f0_, f1_, eta_c_;
+  std::array<std::array<double, kCapacity>, 4> inner_;
+  // The nodes of each kind of chord, and their arguments.
+  std::array<std::uint8_t, kCapacity> short_, erfc_, erf_;
+  std::array<double, kCapacity * kShortPoints> short_exp_;
+  std::array<double, 2 * kCapacity> erfc_arg_, erf_arg_;
+};
 
 // Chord [lo, hi] of the convex polygon (xi, eta) at abscissa x; false when
 // the line misses it.
@@ -162,6 +279,42 @@ bool ChordAt(const boost::container::small_vector<Vec2, kInline>& v,
   return hi >= lo;
 }
 
+// A Gauss-Legendre rule on [-1, 1] with its points in the order the panels
+// visit them: the middle point, if any, then each +x before -x.
+struct PanelRule {
+  static constexpr std::size_t kMaxSize = 15;
+  std::size_t size = 0;
+  std::array<double, kMaxSize> x{}, w{};
+};
+
+template <std::size_t N>
+PanelRule MakePanelRule() {
+  static_assert(N <= PanelRule::kMaxSize);
+  using Gauss = boost::math::quadrature::gauss<double, N>;
+  PanelRule rule;
+  const auto& x = Gauss::abscissa();
+  const auto& w = Gauss::weights();
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    if (x[i] == 0.0) {
+      rule.x[rule.size] = 0.0;
+      rule.w[rule.size++] = w[i];
+    } else {
+      rule.x[rule.size] = x[i];
+      rule.w[rule.size++] = w[i];
+      rule.x[rule.size] = -x[i];
+      rule.w[rule.size++] = w[i];
+    }
+  }
+  return rule;
+}
+
+// The 8-, 11- and 15-point rules of the outer quadrature.
+const std::array<PanelRule, 3>& PanelRules() {
+  static const std::array<PanelRule, 3> rules = {
+      MakePanelRule<8>(), MakePanelRule<11>(), MakePanelRule<15>()};
+  return rules;
+}
+
 // The nearest-point frame of a polygon and a centre outside it, in the
 // coordinates of the input: q0 + xi nrm + eta tan; (xi_c, eta_c) is the
 // expansion point c.
@@ -174,15 +327,21 @@ struct NearestFrame {
 
 // The quadrature of StandardMomentsAboutPoint, shared by the moments about c
 // and the pair integrals about c in an unwhitened frame: begin(frame) once the
-// frame is known, then node(g, u, lo, hi) at every outer node, with g the
-// node's weight times e^{-(d xi + xi^2/2)}, u = xi - xi_c and [lo, hi] the
-// clipped chord; the caller integrates its inner weights over the chord and
-// accumulates. Returns the factor e^{-d^2/2} / (2 pi) every accumulated sum
-// takes (0 when it underflows: then no node is visited), or nullopt when the
-// centre is inside or on the polygon or the polygon is degenerate.
-template <class Begin, class Node>
-std::optional<double> NearestPointQuadrature(
-    const Points& v_in, const Vec2& o, const Vec2& c, Begin&& begin, Node&& node_visit) {
+// frame is known, then node(n, g, u, I) for the outer nodes, n at a time in
+// the order of the quadrature (NodeBatch::Flush), with g[k] the k-th node's
+// weight times e^{-(d xi + xi^2/2)}, u[k] = xi - xi_c and I[b][k] the moments
+// \int_lo^hi (eta - eta_c)^b e^{-eta^2/2} deta (b = 0..3) over its clipped
+// chord [lo, hi] about eta_c = centre(u[k]); the caller accumulates them in
+// order. Returns the factor e^{-d^2/2} / (2 pi) every accumulated sum takes
+// (0 when it underflows: then no node is visited), or nullopt when the centre
+// is inside or on the polygon or the polygon is degenerate.
+template <class Begin, class Centre, class Node>
+std::optional<double> NearestPointQuadrature(const Points& v_in,
+                                             const Vec2& o,
+                                             const Vec2& c,
+                                             Begin&& begin,
+                                             Centre&& centre,
+                                             Node&& node_visit) {
   // Coordinates relative to an anchor near the cell (a vertex): they keep
   // the cell's shape, the centre's offset and the expansion point to their
   // own precision; forming z_k = q_k - s instead would round a cell of width
@@ -269,10 +428,15 @@ std::optional<double> NearestPointQuadrature(
   // too, so that on every piece each clipped end is linear or constant.
   {
     const std::size_t count = breaks.size();
+    boost::container::small_vector<double, kInline + 2> lo_at(count), hi_at(count);
+    boost::container::small_vector<bool, kInline + 2> has_chord(count);
+    for (std::size_t k = 0; k < count; ++k) {
+      has_chord[k] = ChordAt(v, breaks[k], lo_at[k], hi_at[k]);
+    }
     for (std::size_t k = 0; k + 1 < count; ++k) {
       const double a = breaks[k], b = breaks[k + 1];
-      double lo_a, hi_a, lo_b, hi_b;
-      if (!(b > a) || !ChordAt(v, a, lo_a, hi_a) || !ChordAt(v, b, lo_b, hi_b)) continue;
+      if (!(b > a) || !has_chord[k] || !has_chord[k + 1]) continue;
+      const double lo_a = lo_at[k], hi_a = hi_at[k], lo_b = lo_at[k + 1], hi_b = hi_at[k + 1];
       for (const auto& [ya, yb] : {std::pair{lo_a, lo_b}, std::pair{hi_a, hi_b}}) {
         for (double level : {-eta_cut, eta_cut}) {
           if ((ya - level) * (yb - level) < 0.0)
@@ -283,30 +447,28 @@ std::optional<double> NearestPointQuadrature(
     std::sort(breaks.begin(), breaks.end());
   }
 
-  using Gauss15 = boost::math::quadrature::gauss<double, 15>;
-  using Gauss11 = boost::math::quadrature::gauss<double, 11>;
-  using Gauss8 = boost::math::quadrature::gauss<double, 8>;
   auto exponent = [d](double x) { return x * (d + 0.5 * x); };
-  for (std::size_t k = 0; k + 1 < breaks.size(); ++k) {
+  // The chord at every break, once.
+  const std::size_t nb = breaks.size();
+  boost::container::small_vector<double, 4 * kInline + 2> lo_at(nb), hi_at(nb);
+  boost::container::small_vector<bool, 4 * kInline + 2> has_chord(nb);
+  for (std::size_t k = 0; k < nb; ++k) has_chord[k] = ChordAt(v, breaks[k], lo_at[k], hi_at[k]);
+  NodeBatch batch;
+  for (std::size_t k = 0; k + 1 < nb; ++k) {
     const double a = breaks[k], b = breaks[k + 1];
     if (!(b > a)) continue;
-    double lo_a, hi_a, lo_b, hi_b;
-    if (!ChordAt(v, a, lo_a, hi_a) || !ChordAt(v, b, lo_b, hi_b)) continue;
+    if (!has_chord[k] || !has_chord[k + 1]) continue;
+    const double lo_a = lo_at[k], hi_a = hi_at[k], lo_b = lo_at[k + 1], hi_b = hi_at[k + 1];
     auto clip = [eta_cut](double y) { return std::clamp(y, -eta_cut, eta_cut); };
     const double move =
         std::max(std::abs(clip(lo_b) - clip(lo_a)), std::abs(clip(hi_b) - clip(hi_a)));
     const double growth = exponent(b) - exponent(a);
     const bool short_piece = growth <= kShortPieceEfolds && move <= kShortPieceChordMove;
     const bool medium_piece = growth <= kMediumPieceEfolds && move <= kMediumPieceChordMove;
-    const double* gx = short_piece    ? Gauss8::abscissa().data()
-                       : medium_piece ? Gauss11::abscissa().data()
-                                      : Gauss15::abscissa().data();
-    const double* gw = short_piece    ? Gauss8::weights().data()
-                       : medium_piece ? Gauss11::weights().data()
-                                      : Gauss15::weights().data();
-    const std::size_t gn = short_piece    ? Gauss8::abscissa().size()
-                           : medium_piece ? Gauss11::abscissa().size()
-                                          : Gauss15::abscissa().size();
+    const PanelRule& rule = short_piece    ? PanelRules()[0]
+                            : medium_piece ? PanelRules()[1]
+                                           : PanelRules()[2];
+    const std::size_t gn = rule.size;
     const int panels = short_piece || medium_piece
                            ? 1
                            : std::max(1,
@@ -317,23 +479,25 @@ std::optional<double> NearestPointQuadrature(
       const double pa = a + pnl * step;
       const double pb = pnl + 1 == panels ? b : pa + step;
       const double m = 0.5 * (pa + pb), h = 0.5 * (pb - pa);
-      auto node = [&](double x, double weight) {
-        const double t = (x - a) / (b - a);
-        const double lo = std::max(lo_a + t * (lo_b - lo_a), -eta_cut);
-        const double hi = std::min(hi_a + t * (hi_b - hi_a), eta_cut);
-        if (!(hi > lo)) return;
-        node_visit(weight * std::exp(-exponent(x)), x - xi_c, lo, hi);
-      };
+      // The panel's nodes, then their clipped chords (linear in xi on the
+      // piece), in loops over arrays.
+      std::array<double, PanelRule::kMaxSize> x, w, lo, hi;
       for (std::size_t i = 0; i < gn; ++i) {
-        if (gx[i] == 0.0) {
-          node(m, gw[i] * h);
-        } else {
-          node(m + h * gx[i], gw[i] * h);
-          node(m - h * gx[i], gw[i] * h);
-        }
+        x[i] = m + h * rule.x[i];
+        w[i] = rule.w[i] * h;
+      }
+      for (std::size_t i = 0; i < gn; ++i) {
+        const double t = (x[i] - a) / (b - a);
+        lo[i] = std::max(lo_a + t * (lo_b - lo_a), -eta_cut);
+        hi[i] = std::min(hi_a + t * (hi_b - hi_a), eta_cut);
+      }
+      if (batch.size() + gn > NodeBatch::kCapacity) batch.Flush(centre, node_visit);
+      for (std::size_t i = 0; i < gn; ++i) {
+        if (hi[i] > lo[i]) batch.Add(w[i], exponent(x[i]), x[i] - xi_c, lo[i], hi[i]);
       }
     }
   }
+  batch.Flush(centre, node_visit);
   return scale;
 }
 
@@ -350,13 +514,20 @@ std::optional<PolygonMoments> StandardMomentsAboutPoint(const Points& v_in,
       o,
       c,
       [&](const NearestFrame& f) { frame_of = f; },
-      [&](double g, double u, double lo, double hi) {
-        const std::array<double, 4> inner = ChordMoments(lo, hi, frame_of.eta_c);
-        double upow = g;
-        for (int ia = 0; ia <= 3; ++ia) {
-          for (int ib = 0; ia + ib <= 3; ++ib) acc[ia][ib] += upow * inner[ib];
-          upow *= u;
+      [&](double) { return frame_of.eta_c; },
+      [&](std::size_t count,
+          const double* g,
+          const double* u,
+          const std::array<const double*, 4>& inner) {
+        std::array<std::array<double, 4>, 4> sum = acc;
+        for (std::size_t i = 0; i < count; ++i) {
+          double upow = g[i];
+          for (int ia = 0; ia <= 3; ++ia) {
+            for (int ib = 0; ia + ib <= 3; ++ib) sum[ia][ib] += upow * inner[ib][i];
+            upow *= u[i];
+          }
         }
+        acc = sum;
       });
   if (!scale) return std::nullopt;
   if (*scale == 0.0) return PolygonMoments{};  // every moment underflows
@@ -419,18 +590,27 @@ std::optional<SitePairIntegrals> StandardSitePairAboutPoint(
         k = a1.dot(a2) / par2;
         eta_c = f.eta_c;
       },
-      [&](double g, double u, double lo, double hi) {
-        const std::array<double, 4> inner = ChordMoments(lo, hi, eta_c - k * u);
-        const double g0 = g * inner[0], g1 = g * inner[1], g2 = g * inner[2];
-        acc[0] += g0;
-        acc[1] += u * g0;
-        acc[2] += g1;
-        acc[3] += u * (u * g0);
-        acc[4] += g2;
-        acc[5] += u * (u * (u * g0));
-        acc[6] += u * g2;
-        acc[7] += u * (u * g1);
-        acc[8] += g * inner[3];
+      [&](double u) { return eta_c - k * u; },
+      [&](std::size_t count,
+          const double* g_of,
+          const double* u_of,
+          const std::array<const double*, 4>& inner) {
+        double s0 = acc[0], s1 = acc[1], s2 = acc[2], s3 = acc[3], s4 = acc[4], s5 = acc[5],
+               s6 = acc[6], s7 = acc[7], s8 = acc[8];
+        for (std::size_t i = 0; i < count; ++i) {
+          const double g = g_of[i], u = u_of[i];
+          const double g0 = g * inner[0][i], g1 = g * inner[1][i], g2 = g * inner[2][i];
+          s0 += g0;
+          s1 += u * g0;
+          s2 += g1;
+          s3 += u * (u * g0);
+          s4 += g2;
+          s5 += u * (u * (u * g0));
+          s6 += u * g2;
+          s7 += u * (u * g1);
+          s8 += g * inner[3][i];
+        }
+        acc = {s0, s1, s2, s3, s4, s5, s6, s7, s8};
       });
   if (!scale) return std::nullopt;
   SitePairIntegrals out;
