@@ -29,16 +29,20 @@
 //
 // Quadrature. The outer integral is split at every vertex xi (where the chord
 // bends). A piece over which the exponent d xi + xi^2/2 grows by at most
-// kShortPieceEfolds and each chord end moves by at most kShortPieceChordMove
-// takes 8-point Gauss-Legendre whole; any other is cut into panels over which
-// the growth is at most kPanelEfolds and the move at most kPanelChordMove,
-// each taking 15 points; a piece with growth <= kMediumPieceEfolds and move
-// <= kMediumPieceChordMove takes 11 points whole (beta = 2: about 3e-21). For the exponential
-// factor e^{beta x} on the reference panel [-1, 1] the n-point error is
-//   2^{2n+1} (n!)^4 / ((2n+1) ((2n)!)^3) beta^{2n} e^{beta xi}
-// relative: with beta = 0.75 (n = 8) about 2e-20 and with beta = 3 (n = 15)
-// about 2e-24; the chord ends move by at most a quarter or one sigma, where
-// e^{-eta^2/2} is just as smooth. The inner integral is closed-form
+// kShortPieceEfolds, each chord end moves by at most kShortPieceChordMove and
+// whose width is at most kShortPieceWidth takes 8-point Gauss-Legendre whole;
+// one with growth <= kMediumPieceEfolds, move <= kMediumPieceChordMove and
+// width <= kMediumPieceWidth takes 11 points whole; any other is cut into
+// panels over which the growth is at most kPanelEfolds and the move at most
+// kPanelChordMove, each taking 15 points. These limits are not a proof: the
+// errors below were measured in 40-digit arithmetic (mpmath) for the worst
+// piece each rule accepts, e^{-(d xi + xi^2/2)} times a chord factor
+// \int_{-inf}^{hi(xi)} e^{-eta^2/2} whose end moves by the full limit, over
+// d in [0, 64], starting offsets 0..2 and chord ends -6..3 sigma: 8 points
+// 3.2e-16, 11 points 3.7e-17, 15 points 1e-18 relative to the piece. (The
+// linear factor e^{beta x} alone would give 2e-20 for n = 8 at beta = 0.75; the
+// quadratic term is what sets the widths: without them the 8-point rule
+// measured 3.2e-13 at d = 0.) The inner integral is closed-form
 // (erf/erfc on the side of the tail, and the recurrences below) unless the
 // chord is short (hi - lo < min(kShortChord, kShortChordTail / |mid|)),
 // where those forms cancel; there 8-point
@@ -76,6 +80,12 @@ constexpr double kShortPieceEfolds = 1.5;
 constexpr double kShortPieceChordMove = 0.25;
 constexpr double kMediumPieceEfolds = 4.0;
 constexpr double kMediumPieceChordMove = 0.5;
+// And the widths (in xi) up to which those rules take a piece whole: the
+// exponent's quadratic term xi^2/2, which the growth alone does not bound
+// where d is small (a piece 1.7 wide at d = 0 grows by only 1.5 e-folds, yet
+// the 8-point rule errs there by 3e-13 relative).
+constexpr double kShortPieceWidth = 0.75;
+constexpr double kMediumPieceWidth = 1.5;
 // Chords shorter than min(kShortChord, kShortChordTail / |mid|) take the
 // 8-point rule; longer ones the closed forms, whose recurrences lose at
 // most eps / len^3 (near the centre, len >= 1/4: 7e-15) or a factor
@@ -463,8 +473,11 @@ std::optional<double> NearestPointQuadrature(const Points& v_in,
     const double move =
         std::max(std::abs(clip(lo_b) - clip(lo_a)), std::abs(clip(hi_b) - clip(hi_a)));
     const double growth = exponent(b) - exponent(a);
-    const bool short_piece = growth <= kShortPieceEfolds && move <= kShortPieceChordMove;
-    const bool medium_piece = growth <= kMediumPieceEfolds && move <= kMediumPieceChordMove;
+    const double width = b - a;
+    const bool short_piece =
+        growth <= kShortPieceEfolds && move <= kShortPieceChordMove && width <= kShortPieceWidth;
+    const bool medium_piece =
+        growth <= kMediumPieceEfolds && move <= kMediumPieceChordMove && width <= kMediumPieceWidth;
     const PanelRule& rule = short_piece    ? PanelRules()[0]
                             : medium_piece ? PanelRules()[1]
                                            : PanelRules()[2];

@@ -318,6 +318,82 @@ TEST(MomentsAboutPoint, DirectRouteAloneIsExactForEveryOutsideCentre) {
   EXPECT_EQ(checked, 6 * 9);  // six widths; seven distances beyond an edge, two beyond a vertex
 }
 
+// Rectangles just beyond the centre's side, where the exponent d xi + xi^2/2
+// of the nearest-point frame is mostly quadratic (d small) and the chords do
+// not move: the moments about the rectangle's centre are products of 1-D
+// moments, closed forms in erfc and exp, evaluated in long double. The frame
+// quadrature's rule choice must bound the quadratic term too: by growth and
+// chord move alone, the 8-point rule took a piece 1.7 sigma wide at
+// d = 0.001 (measured 1.1e-11 of the scale in m2xx). Tolerance: the
+// quadrature's truncation is below 1e-15 here, so what remains is rounding:
+// the chord recurrences lose up to 7e-15 on chords of at least kShortChord
+// (moments_about_point.cc), the rest are erf and exp values and sums of about
+// 50 terms. So 1e-14 of each order's scale (measured 1.2e-15 on the vector
+// path, in m1x; 2.9e-15 on the scalar path, in m2yy of the 0.5 x 0.5 square).
+Real OneDimensionalMoment(int k, Real t0, Real t1, Real delta) {
+  // \int_t0^t1 (t - delta)^k phi(t) dt, phi the standard normal density, t0 >= 0.
+  const Real root2 = std::sqrt(Real(2)), root2pi = std::sqrt(2 * std::acos(Real(-1)));
+  const Real f0 = std::exp(-t0 * t0 / 2) / root2pi, f1 = std::exp(-t1 * t1 / 2) / root2pi;
+  const Real j0 = (std::erfc(t0 / root2) - std::erfc(t1 / root2)) / 2;
+  const Real j1 = f0 - f1;
+  const Real j2 = t0 * f0 - t1 * f1 + j0;
+  const Real j3 = t0 * t0 * f0 - t1 * t1 * f1 + 2 * j1;
+  const std::array<Real, 4> j = {j0, j1, j2, j3};
+  const std::array<std::array<Real, 4>, 4> binomial = {
+      {{1, 0, 0, 0}, {1, 1, 0, 0}, {1, 2, 1, 0}, {1, 3, 3, 1}}};
+  Real sum = 0;
+  for (int i = 0; i <= k; ++i) sum += binomial[k][i] * j[i] * std::pow(-delta, k - i);
+  return sum;
+}
+
+TEST(MomentsAboutPoint, RectangleBesideTheCentreMatchesClosedForm) {
+  double worst = 0.0;
+  std::string where;
+  for (const double d : {1e-3, 0.01, 0.1, 0.3, 1.0}) {
+    for (const double width : {0.5, 1.0, 1.7, 2.5, 3.4, 6.0}) {
+      for (const double height : {0.5, 2.0, 8.0}) {
+        const Points rect = {Vec2(d, -0.5 * height),
+                             Vec2(d + width, -0.5 * height),
+                             Vec2(d + width, 0.5 * height),
+                             Vec2(d, 0.5 * height)};
+        const Vec2 p(d + 0.5 * width, 0.0);
+        const std::optional<PolygonMoments> got =
+            internal::IsotropicMomentsAboutPoint(rect, Vec2::Zero(), 1.0, p);
+        ASSERT_TRUE(got.has_value());
+        std::array<Real, 4> a{}, b{};
+        for (int k = 0; k < 4; ++k) {
+          a[k] = OneDimensionalMoment(k, d, d + width, p.x());
+          // y: the interval [-height/2, height/2] about 0, by symmetry twice
+          // its half (odd moments vanish).
+          b[k] = k % 2 == 1 ? 0 : 2 * OneDimensionalMoment(k, 0, 0.5 * height, 0);
+        }
+        const Real m0 = a[0] * b[0];
+        const Real spread = (a[2] * b[0] + a[0] * b[2]) / m0;  // E|q - p|^2
+        auto check = [&](double value, Real ref, int order, const char* name) {
+          const Real scale = m0 * std::pow(spread, Real(order) / 2);
+          const double err = static_cast<double>(std::abs(value - ref) / scale);
+          if (err > worst) {
+            worst = err;
+            where = std::string(name) + " d=" + std::to_string(d) +
+                    " width=" + std::to_string(width) + " height=" + std::to_string(height);
+          }
+        };
+        check(got->m0, m0, 0, "m0");
+        check(got->m1.x(), a[1] * b[0], 1, "m1x");
+        check(got->m1.y(), a[0] * b[1], 1, "m1y");
+        check(got->m2(0, 0), a[2] * b[0], 2, "m2xx");
+        check(got->m2(0, 1), a[1] * b[1], 2, "m2xy");
+        check(got->m2(1, 1), a[0] * b[2], 2, "m2yy");
+        check(got->m3[0], a[3] * b[0], 3, "m3xxx");
+        check(got->m3[1], a[2] * b[1], 3, "m3xxy");
+        check(got->m3[2], a[1] * b[2], 3, "m3xyy");
+        check(got->m3[3], a[0] * b[3], 3, "m3yyy");
+      }
+    }
+  }
+  EXPECT_LE(worst, 1e-14) << where;
+}
+
 // A Voronoi cell 260 sigma long and 2 sigma high whose nearest point to s
 // is a vertex, so that the frame is turned against the long edge and that
 // edge's chord end sweeps the whole Gaussian within 0.04 sigma of depth
