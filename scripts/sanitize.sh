@@ -6,7 +6,11 @@
 # Not run under the sanitizers: the browser tests and the playground's
 # (Chromium and the WebAssembly engine are not sanitized), the format check,
 # the Python package and notebook (the interpreter is not sanitized) and the
-# CMake package consumer (it links with g++). LeakSanitizer ignores only Open MPI's own leaks (tests/sanitizers/lsan.supp).
+# CMake package consumer (it links with g++), and the second runs of the moment
+# suites on the scalar special functions (*_scalar_math: the code around the
+# special functions is that of the first runs, and the scalar path is a loop
+# over the C library's functions). LeakSanitizer ignores only Open MPI's own
+# leaks (tests/sanitizers/lsan.supp).
 #
 # Usage: bash scripts/sanitize.sh      (after scripts/setup.sh has installed clang)
 # Environment: FUZZ_SECONDS (default 45), FUZZ_SEED (default 1), JOBS
@@ -33,7 +37,7 @@ cmake --build build-asan -j"${JOBS:-2}"
 #    allocations show as "<unknown module>" and no suppression can name them
 #    (ASan and UBSan still check the run).
 ctest --test-dir build-asan --output-on-failure -j"${JOBS:-2}" \
-  -E '^(viewer_browser_test|playground_wasm_build|playground_engine_test|playground_browser_test|clang_format_check|cmake_package_consumer|sweep_mpi_matches_threads)$'
+  -E '^(viewer_browser_test|playground_wasm_build|playground_engine_test|playground_browser_test|clang_format_check|cmake_package_consumer|sweep_mpi_matches_threads|[a-z_]+_scalar_math)$'
 ASAN_OPTIONS="${ASAN_OPTIONS}:detect_leaks=0" \
   ctest --test-dir build-asan --output-on-failure -R '^sweep_mpi_matches_threads$'
 

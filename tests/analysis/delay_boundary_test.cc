@@ -95,15 +95,32 @@ TEST(TraceDelayBoundary, HasNoBoundaryWhereUnstableWithoutDelay) {
   }
 }
 
+// Whether this build runs under AddressSanitizer (scripts/sanitize.sh, at
+// -O1), where the continuation below takes about 4.5 minutes instead of 8 s.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kUnderAddressSanitizer = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr bool kUnderAddressSanitizer = true;
+#else
+constexpr bool kUnderAddressSanitizer = false;
+#endif
+#else
+constexpr bool kUnderAddressSanitizer = false;
+#endif
+
 // The paper's 3-vs-3 equilibrium: the continued boundary passes through the
 // bisected critical delays of the coarse scan (tau_tol 1e-10 relative) at
-// every coarse gamma, and gives tau_c(3) = 0.6823 (docs/delay.md).
+// every coarse gamma, and gives tau_c(3) = 0.6823 (docs/delay.md). Under the
+// sanitizers one coarse gamma and five fine ones run the same code paths.
 TEST(GameDelayBoundary, PassesThroughTheScannedCrossingsOf3v3) {
   const Scenario scenario = testing::PaperScenario("paper_3v3_gamma3.toml");
   const NewtonResult equilibrium = testing::PaperEquilibrium(scenario);
   ASSERT_EQ(equilibrium.status, NewtonStatus::kConverged);
-  const std::vector<double> coarse = {2.0, 3.0, 4.0};
-  const std::vector<double> fine = Grid(2.0, 4.0, 9);  // step 0.25: contains the coarse gammas
+  const std::vector<double> coarse =
+      kUnderAddressSanitizer ? std::vector<double>{3.0} : std::vector<double>{2.0, 3.0, 4.0};
+  // Step 0.25: contains the coarse gammas.
+  const std::vector<double> fine = kUnderAddressSanitizer ? Grid(2.5, 3.5, 5) : Grid(2.0, 4.0, 9);
   std::vector<DelayChartColumn> chart;
   const DelayBoundary boundary =
       GameDelayBoundary(scenario.params, equilibrium.state, coarse, fine, 0.0, 1.5, 11, chart);
