@@ -38,43 +38,52 @@ double AccurateDeterminant(double a, double b, double c) {
 int ThirdIndex(int a, int b, int c) { return a + b + c; }
 
 // Above this UnwhitenedPairCondition a pair with s outside its cell takes the
-// pair integrals about p. A cost and accuracy trade, measured: on the reference
-// rows at eigenvalue ratios 1e2..1e4 it takes the game's route from 6.3e-9
-// (central route, shift kappa 9, unwhitened condition 1.2e4) down to 1.4e-11
-// (the worst left, unwhitened condition 377), at +0.2% instructions on the M =
-// 1000 anisotropic benchmark and +0.4% on the 3v3 one (bench/callgrind.sh,
-// against the same code without it). On that benchmark's pairs (ratio
-// 16) the central route's error against the pair integrals about p stays below
-// 2.3e-14 times this condition. The shift's limit (kShiftConditionLimit = 200)
-// here would leave 6.6e-13 on those rows and 1.8e-12 among the benchmark's
-// pairs, at +13% instructions there and +41% on the 3v3 anisotropic case (one
-// of its nine pairs, whose central route is already within 7e-14).
-constexpr double kUnwhitenedConditionLimit = 2000.0;
+// pair integrals about p. The central route's error, measured against the
+// pair integrals about p, stays below 2.6e-15 times the condition: 2.5e-15 on
+// the 4055 pairs of the M = 1000 anisotropic benchmark (eigenvalue ratio 16),
+// 1.4e-15 on the reference rows (ratios 1..1e4; anisotropic_gaussian_test.cc).
+// The limit keeps it within half the pair contract (1e-12 of each quantity's
+// scale): 200 x 2.6e-15 = 5.2e-13, the shift's own limit kShiftConditionLimit.
+// Measuring the whitened moments by their own sizes instead of their edge
+// sums' underestimated the condition of far and thin cells, whose edge terms
+// cancel: the error per unit of condition then reached 3.7e-14, and the
+// former limit of 2000 left 1.4e-11 on the reference rows and 1.55e-11 on
+// benchmark-like pairs (AnisotropicGame.EveryPairRouteMeetsThePairContract).
+constexpr double kUnwhitenedConditionLimit = kShiftConditionLimit;
 
 // The condition number of the central route's pair integrals, counting the
 // unwhitening: the whitened central moments K carry errors of some eps
-// relative to each order's size, mapping back by L multiplies an order-k
-// entry by at most |L|^k = lambda_max^{k/2}, and the shift to p adds terms
-// of up to |r|^j times those. So each pair quantity carries about eps times
-//   first:  (l |K1| + |r| K0) / sqrt(m m_hat),
-//   second: (l^2 tr K2 + 2 |r| l |K1| + |r|^2 K0) / m_hat,
-//   third:  (l^3 sum|K3| + 2 |r| l^2 |K2| + |r|^2 l |K1|) / (|r| m_hat + m_hat^{3/2} / sqrt(m)),
-// l = sqrt(lambda_max), relative to its scale (those of the contract); the
-// largest of the three. For lambda_max = lambda_min it is about the shift's
-// kappa; for an elongated Sigma it exceeds kappa by up to cond(Sigma)^{3/2}
-// (the contraction of K with L, not the shift, then cancels).
+// relative to the sizes S_k of the sums that form them (EdgeSumSizes: the
+// edge terms' norms, which exceed |K_k| where they cancel), mapping back by
+// L multiplies an order-k entry by at most |L|^k = lambda_max^{k/2}, and the
+// shift to p adds terms of up to |r|^j times those. So each pair quantity
+// carries about eps times
+//   first:  (l S1 + |r| S0) / sqrt(m m_hat),
+//   second: (l^2 S2 + 2 |r| l S1 + |r|^2 S0) / m_hat,
+//   third:  (l^3 S3 + 2 |r| l^2 S2 + |r|^2 l S1) / (|r| m_hat + m_hat^{3/2} / sqrt(m)),
+// l = sqrt(lambda_max), S_k = max(S_k, |K_k|) (tr K2 and |K2| for S2, sum|K3|
+// for S3), relative to its scale (those of the contract); the largest of
+// the three. For lambda_max = lambda_min it is about the shift's kappa; for
+// an elongated Sigma it exceeds kappa by up to cond(Sigma)^{3/2} (the
+// contraction of K with L, not the shift, then cancels).
 
 double UnwhitenedPairCondition(const PolygonMoments& k,
+                               const internal::EdgeSumSizes& sizes,
                                const Vec2& r,
                                const GaussianCovariance& cov,
                                const SitePairIntegrals& pair) {
   const double l = std::sqrt(cov.lambda_max);
   const double rn = r.norm();
-  const double k1 = k.m1.norm();
-  const double k3 = std::abs(k.m3[0]) + std::abs(k.m3[1]) + std::abs(k.m3[2]) + std::abs(k.m3[3]);
-  const double first = l * k1 + rn * k.m0;
-  const double second = l * l * k.m2.trace() + 2.0 * rn * l * k1 + rn * rn * k.m0;
-  const double third = l * l * l * k3 + 2.0 * rn * l * l * k.m2.norm() + rn * rn * l * k1;
+  const std::array<double, 4>& size = sizes.order;
+  const double k0 = std::max(k.m0, size[0]);
+  const double k1 = std::max(k.m1.norm(), size[1]);
+  const double k2t = std::max(k.m2.trace(), size[2]);
+  const double k2n = std::max(k.m2.norm(), size[2]);
+  const double k3 = std::max(
+      std::abs(k.m3[0]) + std::abs(k.m3[1]) + std::abs(k.m3[2]) + std::abs(k.m3[3]), size[3]);
+  const double first = l * k1 + rn * k0;
+  const double second = l * l * k2t + 2.0 * rn * l * k1 + rn * rn * k0;
+  const double third = l * l * l * k3 + 2.0 * rn * l * l * k2n + rn * rn * l * k1;
   if (!(pair.m > 0.0 && pair.m_hat > 0.0)) {
     return second > 0.0 ? std::numeric_limits<double>::infinity() : 1.0;
   }
@@ -245,13 +254,14 @@ SitePairIntegrals AnisotropicSitePairIntegrals(const Points& polygon,
     }
   }
   // s = 0 and sigma = 1, as in AnisotropicGaussianPolygonMoments.
-  const PolygonMoments standard = GaussianPolygonMoments(z, Vec2::Zero(), 1.0, source);
+  EdgeSumSizes sizes;
+  const PolygonMoments standard = GaussianPolygonMoments(z, Vec2::Zero(), 1.0, source, sizes);
   const PolygonMoments central = UnwhitenMoments(standard, cov);
   double kappa = 1.0;
   SitePairIntegrals pair = SitePairFromCentral(central, r, kappa);
   // A pair whose central route the unwhitening makes ill-conditioned takes
   // the moments about p too (kUnwhitenedConditionLimit).
-  if (UnwhitenedPairCondition(standard, r, cov, pair) > kUnwhitenedConditionLimit) {
+  if (UnwhitenedPairCondition(standard, sizes, r, cov, pair) > kUnwhitenedConditionLimit) {
     kappa = std::numeric_limits<double>::infinity();
   }
   // The other test of PreferMomentsAboutPoint(kappa, polygon, s, scale): the

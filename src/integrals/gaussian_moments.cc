@@ -800,10 +800,16 @@ GaussianEdgeTerms ComputeGaussianEdgeTerms(const Vec2& za, const Vec2& zb, MassF
   return out;
 }
 
-PolygonMoments GaussianPolygonMoments(const Points& polygon,
-                                      const Vec2& s,
-                                      double sigma,
-                                      EdgeTermSource& source) {
+namespace {
+
+// GaussianPolygonMoments, with the EdgeSumSizes when kWithSizes (a template
+// argument, so that the isotropic route's loop carries no test of it).
+template <bool kWithSizes>
+PolygonMoments PolygonMomentsWithSizes(const Points& polygon,
+                                       const Vec2& s,
+                                       double sigma,
+                                       EdgeTermSource& source,
+                                       EdgeSumSizes* sizes) {
   if (!(sigma > 0.0) || !std::isfinite(sigma)) {
     throw std::invalid_argument("GaussianPolygonMoments: sigma must be positive and finite");
   }
@@ -854,6 +860,8 @@ PolygonMoments GaussianPolygonMoments(const Points& polygon,
     Eigen::Matrix2d second_edges = Eigen::Matrix2d::Zero();  // -sum_e E1 n^T
     // third[c](a, b) accumulates -sum_e n_c E2_ab.
     std::array<Eigen::Matrix2d, 2> third = {Eigen::Matrix2d::Zero(), Eigen::Matrix2d::Zero()};
+    // |n_e| = 1, so the contributions' norms are |E0|, |E1| and |E2|.
+    std::array<double, 4> size{};
     for (int e = 0; e < n; ++e) {
       const GaussianEdgeTerms t = edge_source.Terms(e, z[e], z[(e + 1) % n], formula);
       const Vec2& nv = normals[e];
@@ -862,6 +870,16 @@ PolygonMoments GaussianPolygonMoments(const Points& polygon,
       second_edges -= t.e1 * nv.transpose();  // (a, b): -E1_a n_b
       third[0] -= nv.x() * t.e2;
       third[1] -= nv.y() * t.e2;
+      if constexpr (kWithSizes) {
+        size[0] += std::abs(t.mass_term);
+        size[1] += std::abs(t.e0);
+        size[2] += t.e1.norm();
+        size[3] += t.e2.norm();
+      }
+    }
+    if constexpr (kWithSizes) {
+      // K_2 = K_0 I - sum_e E1 n^T and K_abc = delta_ac K_b + delta_bc K_a - ...
+      sizes->order = {size[0], size[1], size[0] + size[2], 2.0 * size[1] + size[3]};
     }
     mass = std::max(mass, 0.0);  // a positive quantity; rounding may dip below 0
     const Eigen::Matrix2d second = mass * Eigen::Matrix2d::Identity() + second_edges;
@@ -878,12 +896,36 @@ PolygonMoments GaussianPolygonMoments(const Points& polygon,
     k[9] = 2.0 * first.y() + third[1](1, 1);  // yyy
   }
 
+  if (kWithSizes && r_max <= kTaylorRadius) {
+    sizes->order = {std::abs(k[0]),
+                    std::hypot(k[1], k[2]),
+                    std::abs(k[3]) + 2.0 * std::abs(k[4]) + std::abs(k[5]),
+                    std::abs(k[6]) + std::abs(k[7]) + std::abs(k[8]) + std::abs(k[9])};
+  }
   const double s1 = sigma, s2 = sigma * sigma, s3 = s2 * sigma;
   out.m0 = k[0];
   out.m1 = Vec2(s1 * k[1], s1 * k[2]);
   out.m2 << s2 * k[3], s2 * k[4], s2 * k[4], s2 * k[5];
   out.m3 << s3 * k[6], s3 * k[7], s3 * k[8], s3 * k[9];
   return out;
+}
+
+}  // namespace
+
+PolygonMoments GaussianPolygonMoments(const Points& polygon,
+                                      const Vec2& s,
+                                      double sigma,
+                                      EdgeTermSource& source) {
+  return PolygonMomentsWithSizes<false>(polygon, s, sigma, source, nullptr);
+}
+
+PolygonMoments GaussianPolygonMoments(const Points& polygon,
+                                      const Vec2& s,
+                                      double sigma,
+                                      EdgeTermSource& source,
+                                      EdgeSumSizes& sizes) {
+  sizes = EdgeSumSizes{};
+  return PolygonMomentsWithSizes<true>(polygon, s, sigma, source, &sizes);
 }
 
 }  // namespace internal

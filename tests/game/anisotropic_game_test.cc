@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -331,6 +332,56 @@ TEST(AnisotropicGame, SkippedPairsAreNegligible) {
     // Some pairs are skipped (the check has something to check).
     EXPECT_LT(ev.pairs.size(), static_cast<std::size_t>(M * N)) << "seed " << seed;
   }
+}
+
+// The game's route for each listed pair (central moments when well
+// conditioned, else the moments about the site) against the moments about the
+// site alone, on a partition like the M = 1000 benchmark's (400 cells about
+// one sigma wide, 40 aspect-4 Gaussians at random orientations), for every
+// listed pair with s outside its cell. The moments about the site are accurate to ~5e-14 there
+// (anisotropic_gaussian_test.cc), so kRouteAgreement is the per-pair contract
+// of GameEvaluation::pairs (1e-12 of each quantity's scale). Routing by the
+// unwhitened condition without the edge sums' sizes (limit 2000) measured
+// 1.55e-11 on these pairs (15 of them above the contract), and the test
+// fails on it.
+constexpr double kRouteAgreement = 1e-12;
+
+TEST(AnisotropicGame, EveryPairRouteMeetsThePairContract) {
+  std::mt19937 rng(5);
+  constexpr double kWide = 632.0, kSigma = 10.0;
+  std::uniform_real_distribution<double> coord(0.0, kWide);
+  std::uniform_real_distribution<double> angle(0.0, M_PI);
+  GameParameters params{
+      ConvexPolygon({{0, 0}, {kWide, 0}, {kWide, kWide}, {0, kWide}}), 3.0, 1.0, {}};
+  GameState state;
+  for (int i = 0; i < 400; ++i) state.p.emplace_back(coord(rng), coord(rng));
+  for (int j = 0; j < 40; ++j) {
+    state.s.emplace_back(coord(rng), coord(rng));
+    params.covariance.push_back(Covariance(2.0 * kSigma, 0.5 * kSigma, angle(rng)));
+    params.sigma.push_back(kSigma);
+  }
+  const GameEvaluation ev = EvaluateGame(params, state);
+  int compared = 0;
+  for (const PairQuantities& listed : ev.pairs) {
+    const Points& cell = ev.cells[listed.i].vertices;
+    const Vec2& s = state.s[listed.j];
+    const Vec2& p = state.p[listed.i];
+    const GaussianCovariance cov = GaussianCovariance::FromMatrix(params.covariance[listed.j]);
+    const std::optional<SitePairIntegrals> about =
+        internal::AnisotropicSitePairAboutPoint(cell, s, cov, p);
+    if (!about) continue;  // s inside the cell: the central route is the only one
+    const SitePairIntegrals got = AnisotropicGaussianSitePairIntegrals(cell, s, cov, p);
+    const double m = about->m, hat = about->m_hat;
+    const double r = (p - s).norm();
+    const double error = std::max(
+        {std::abs(got.m - m) / m,
+         (got.first_p - about->first_p).norm() / std::sqrt(m * hat),
+         std::abs(got.m_hat - hat) / hat,
+         (got.first_s_hat - about->first_s_hat).norm() / (r * hat + hat * std::sqrt(hat / m))});
+    EXPECT_LE(error, kRouteAgreement) << "cell " << listed.i << " adversary " << listed.j;
+    ++compared;
+  }
+  EXPECT_GE(compared, 1000);  // measured: 1469 pairs, worst 3.3e-13
 }
 
 TEST(AnisotropicGame, CovarianceIsUsed) {

@@ -196,10 +196,12 @@ double PairError(const SitePairIntegrals& got, const std::array<double, 6>& ref,
 //   SitePairIntegralsMatchDirectReference). Mapping the whitened moments
 //   about p back by L instead (as before the pointwise form) measured 7.3e-12
 //   (\int (q - s) |q - p|^2 phi, eigenvalue ratio 1e4, mass 2e-8) and fails it.
-// kPairTolerance: the game's route; measured worst 1.3e-12, the third-order
-//   quantity of a cell containing s at ratio 100 (the central route, the only
-//   one with s inside: the whitened closed forms' third moments mapped back
-//   by L; the same as before the pointwise form), 2e-12 keeps that margin.
+// kPairTolerance: the game's route; measured worst 5.0e-13 (1.3e-12 on the
+//   scalar path, COVGAME_SCALAR_MATH=1): the third-order quantity of a cell
+//   containing s at ratio 100, where the central route is the only one (the
+//   whitened closed forms' third moments mapped back by L), so 2e-12. The
+//   other rows are within 1e-12, the pair contract, since the route choice
+//   counts the edge sums' sizes (SitePairIntegralsMatchDirectReference).
 //   Sending every pair to the central route fails it (9e-10 on a far row at
 //   ratio 100): the test sees the route choice.
 constexpr double kDirectPairTolerance = 1e-12;
@@ -319,13 +321,13 @@ std::vector<PairReferenceRow> ReadPairReference() {
 // The moments about p within kDirectPairTolerance: measured worst 4.7e-14
 // (mapped back by L instead, 6.7e-13 here; the shifted reference's ratio-1e4
 // row is the one that fails that). The game's route within
-// kElongatedPairTolerance: measured worst 1.4e-11, the central route of a
-// ratio-1e3 cell at Mahalanobis distance 3 (m = 6e-6, shift kappa 2.2,
-// unwhitened condition 377, below kUnwhitenedConditionLimit = 2000: the
-// whitened closed forms' third moments, mapped back by L); 2e-11 keeps that
-// margin. Without the unwhitened condition in the route choice the central
-// route measured 6.3e-9 here.
-constexpr double kElongatedPairTolerance = 2e-11;
+// kElongatedPairTolerance, the pair contract: measured worst 5.1e-14. When
+// the route choice measured the whitened moments by their own sizes instead
+// of the sizes of their edge sums, the central route of a ratio-1e3 cell at
+// Mahalanobis distance 3 (m = 6e-6, shift kappa 2.2) passed it with an
+// unwhitened condition of 377 and erred by 1.4e-11, and this test failed;
+// without the unwhitened condition at all, 6.3e-9.
+constexpr double kElongatedPairTolerance = 1e-12;
 
 TEST(AnisotropicGaussianTest, SitePairIntegralsMatchDirectReference) {
   const std::vector<PairReferenceRow> rows = ReadPairReference();

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <optional>
 
 #include "covgame/geometry/types.h"
@@ -93,6 +94,24 @@ PolygonMoments GaussianPolygonMoments(const Points& polygon,
                                       const Vec2& s,
                                       double sigma,
                                       EdgeTermSource& source);
+
+// The sizes of the sums that form the standardised moments K of
+// GaussianPolygonMoments, order by order: sum_e |mass_term| for K_0 and, for
+// orders 1..3, the sums over edges of the norms of their contributions (with
+// K_0's share in K_2 and K_1's in K_3). A sum's rounding, and its terms'
+// relative errors, move K_k by about eps times its size, which exceeds |K_k|
+// where the edge terms cancel (a far or thin cell). For a cell taken by the
+// Taylor series the sizes are those of the K themselves. In standardised units.
+struct EdgeSumSizes {
+  std::array<double, 4> order{};
+};
+
+// GaussianPolygonMoments that also reports the EdgeSumSizes (same results).
+PolygonMoments GaussianPolygonMoments(const Points& polygon,
+                                      const Vec2& s,
+                                      double sigma,
+                                      EdgeTermSource& source,
+                                      EdgeSumSizes& sizes);
 
 // Moments of the standard bivariate normal psi2 about a point c over a
 // convex polygon (either orientation), in standardised coordinates relative
