@@ -51,9 +51,11 @@ constexpr double kVertexSlack = 1e-12;
 constexpr std::size_t kBruteForceMaxSites = 16;
 
 // Neighbours requested from the k-d tree in the first query of a cell (the
-// site itself included). About 20 neighbours lie inside the security radius of
-// a typical cell; this covers most cells with one query.
-constexpr std::size_t kInitialNeighborCount = 32;
+// site itself included); a cell whose security radius is not reached asks
+// again for twice as many. Measured by bench/callgrind.sh on the M = 1000
+// case (Ir per evaluation): 12 -> 86.5 M, 16 -> 85.7 M, 20 -> 85.7 M,
+// 24 -> 86.1 M, 32 -> 88.0 M; the cells are the same for any count.
+constexpr std::size_t kInitialNeighborCount = 20;
 
 // Below this many sites per thread, threads do not pay for their wake-up
 // and the cache traffic of sharing the output.
