@@ -61,11 +61,11 @@ constexpr double kUnwhitenedConditionLimit = kShiftConditionLimit;
 //   first:  (l S1 + |r| S0) / sqrt(m m_hat),
 //   second: (l^2 S2 + 2 |r| l S1 + |r|^2 S0) / m_hat,
 //   third:  (l^3 S3 + 2 |r| l^2 S2 + |r|^2 l S1) / (|r| m_hat + m_hat^{3/2} / sqrt(m)),
-// l = sqrt(lambda_max), S_k = max(S_k, |K_k|) (tr K2 and |K2| for S2, sum|K3|
-// for S3), relative to its scale (those of the contract); the largest of
-// the three. For lambda_max = lambda_min it is about the shift's kappa; for
-// an elongated Sigma it exceeds kappa by up to cond(Sigma)^{3/2} (the
-// contraction of K with L, not the shift, then cancels).
+// l = sqrt(lambda_max), S_k the larger of the edge sum's size and |K_k|
+// (tr K2 and |K2| for S2, sum|K3| for S3), relative to its scale (those of
+// the contract); the largest of the three. For lambda_max = lambda_min it is about the shift's
+// kappa; for an elongated Sigma it exceeds kappa by up to cond(Sigma)^{3/2} (the contraction of K
+// with L, not the shift, then cancels).
 
 double UnwhitenedPairCondition(const PolygonMoments& k,
                                const internal::EdgeSumSizes& sizes,

@@ -423,6 +423,43 @@ TEST(PolygonMoments, SliverSecondMomentsAreNonNegative) {
   EXPECT_EQ(checked, 6000);
 }
 
+// EdgeSumSizes: the moments are the same with and without them (bit for
+// bit); each size bounds its order's moments (triangle inequality over the
+// edge sums); near the centre the edge terms do not cancel, so the sizes stay
+// within a small factor of the moments; for a small cell far from the centre
+// they cancel, and the sizes exceed the moments by orders of magnitude (what
+// the anisotropic route choice counts, anisotropic_gaussian.cc).
+TEST(PolygonMoments, EdgeSumSizesBoundTheMomentsAndShowCancellation) {
+  auto sizes_of = [](const Points& polygon, const Vec2& s, PolygonMoments& moments) {
+    internal::EdgeTermSource plain;
+    internal::EdgeSumSizes sizes;
+    moments = internal::GaussianPolygonMoments(polygon, s, 1.0, plain, sizes);
+    const PolygonMoments alone = GaussianPolygonMoments(polygon, s, 1.0);
+    EXPECT_EQ(moments.m0, alone.m0);
+    EXPECT_EQ(moments.m1, alone.m1);
+    EXPECT_EQ(moments.m2, alone.m2);
+    EXPECT_EQ(moments.m3, alone.m3);
+    EXPECT_GE(sizes.order[0], moments.m0);
+    EXPECT_GE(sizes.order[1], moments.m1.norm());
+    EXPECT_GE(sizes.order[2], moments.m2.norm());
+    EXPECT_GE(sizes.order[3], moments.m3.norm() / 2.0);  // m3 holds 4 of the 8 entries
+    return sizes;
+  };
+  PolygonMoments m;
+  const Points around = {{-1.5, -1.0}, {2.0, -1.2}, {1.8, 1.6}, {-1.2, 1.4}};
+  const internal::EdgeSumSizes near = sizes_of(around, Vec2(0.1, 0.2), m);
+  EXPECT_LE(near.order[0], 4.0 * m.m0);
+  // A square of side 0.003 at distance 4: opposite edges see nearly the
+  // same density (4 x 0.003 = 0.012 e-folds apart), and the sums keep
+  // 1/167 (order 0) to 1/375 (order 3) of their sizes.
+  const Points far_cell = {{4.0, 0.0}, {4.003, 0.0}, {4.003, 0.003}, {4.0, 0.003}};
+  const internal::EdgeSumSizes far = sizes_of(far_cell, Vec2::Zero(), m);
+  EXPECT_GE(far.order[0], 100.0 * m.m0);
+  EXPECT_GE(far.order[1], 100.0 * m.m1.norm());
+  EXPECT_GE(far.order[2], 100.0 * m.m2.norm());
+  EXPECT_GE(far.order[3], 100.0 * m.m3.norm());
+}
+
 TEST(PolygonMoments, RejectsBadSigma) {
   EXPECT_THROW(GaussianPolygonMoments(Pentagon(), Vec2(0, 0), 0.0), std::invalid_argument);
   EXPECT_THROW(GaussianPolygonMoments(Pentagon(), Vec2(0, 0), -1.0), std::invalid_argument);
