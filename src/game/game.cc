@@ -75,7 +75,6 @@ PairIntegrals IntegratePair(const Points& cell,
                             const AdversaryDensity& density,
                             int j,
                             internal::EdgeTermSource& source) {
-  const Vec2 r = p - s;
   PairIntegrals out;
   out.j = j;
   auto take = [&out](const SitePairIntegrals& pair) {
@@ -90,28 +89,11 @@ PairIntegrals IntegratePair(const Points& cell,
   if (density.cov != nullptr) {
     return take(internal::AnisotropicSitePairIntegrals(cell, s, *density.cov, p, source));
   }
-  // A pair whose shift is predicted ill-conditioned goes straight to the
-  // direct route (exact for any s outside the cell), saving the central
-  // moments it would discard; it returns nullopt when s is inside.
-  if (internal::PredictedShiftCondition(cell, s, p) > kShiftConditionLimit) {
-    if (const std::optional<PolygonMoments> about =
-            internal::IsotropicMomentsAboutPoint(cell, s, density.sigma, p)) {
-      return take(internal::SitePairFromAbout(*about, r));
-    }
-  }
-  const PolygonMoments central = internal::GaussianPolygonMoments(cell, s, density.sigma, source);
-  // The pair integrals from the central moments when that is well
-  // conditioned, else from the moments about the site computed directly in
-  // the nearest-point frame (moments_about_point.cc), so that every pair
-  // keeps its relative accuracy however far s lies from the cell.
-  double kappa = 1.0;
-  SitePairIntegrals pair = internal::SitePairFromCentral(central, r, kappa);
-  if (internal::PreferMomentsAboutPoint(kappa, cell, s, density.sigma)) {
-    const std::optional<PolygonMoments> about =
-        internal::IsotropicMomentsAboutPoint(cell, s, density.sigma, p);
-    if (about) pair = internal::SitePairFromAbout(*about, r);
-  }
-  return take(pair);
+  // The central moments when well conditioned, else the moments about the
+  // site computed directly in the nearest-point frame (moments_about_point.cc),
+  // so that every pair keeps its relative accuracy however far s lies from
+  // the cell.
+  return take(internal::IsotropicSitePairIntegrals(cell, s, density.sigma, p, source));
 }
 
 // Shared edges. Two neighbouring cells list their common edge with bitwise

@@ -37,7 +37,8 @@ double AccurateDeterminant(double a, double b, double c) {
 // Third-moment index (xxx, xxy, xyy, yyy) of the product of three axes.
 int ThirdIndex(int a, int b, int c) { return a + b + c; }
 
-// Above this UnwhitenedPairCondition a pair with s outside its cell takes the
+// Above this condition (internal::CentralRouteCondition with l = sqrt(lambda_max))
+// a pair with s outside its cell takes the
 // pair integrals about p. The central route's error, measured against the
 // pair integrals about p, stays below 2.6e-15 times the condition: 2.5e-15 on
 // the 4055 pairs of the M = 1000 anisotropic benchmark (eigenvalue ratio 16),
@@ -50,47 +51,6 @@ int ThirdIndex(int a, int b, int c) { return a + b + c; }
 // former limit of 2000 left 1.4e-11 on the reference rows and 1.55e-11 on
 // benchmark-like pairs (AnisotropicGame.EveryPairRouteMeetsThePairContract).
 constexpr double kUnwhitenedConditionLimit = kShiftConditionLimit;
-
-// The condition number of the central route's pair integrals, counting the
-// unwhitening: the whitened central moments K carry errors of some eps
-// relative to the sizes S_k of the sums that form them (EdgeSumSizes: the
-// edge terms' norms, which exceed |K_k| where they cancel), mapping back by
-// L multiplies an order-k entry by at most |L|^k = lambda_max^{k/2}, and the
-// shift to p adds terms of up to |r|^j times those. So each pair quantity
-// carries about eps times
-//   first:  (l S1 + |r| S0) / sqrt(m m_hat),
-//   second: (l^2 S2 + 2 |r| l S1 + |r|^2 S0) / m_hat,
-//   third:  (l^3 S3 + 2 |r| l^2 S2 + |r|^2 l S1) / (|r| m_hat + m_hat^{3/2} / sqrt(m)),
-// l = sqrt(lambda_max), S_k the larger of the edge sum's size and |K_k|
-// (tr K2 and |K2| for S2, sum|K3| for S3), relative to its scale (those of
-// the contract); the largest of the three. For lambda_max = lambda_min it is about the shift's
-// kappa; for an elongated Sigma it exceeds kappa by up to cond(Sigma)^{3/2} (the contraction of K
-// with L, not the shift, then cancels).
-
-double UnwhitenedPairCondition(const PolygonMoments& k,
-                               const internal::EdgeSumSizes& sizes,
-                               const Vec2& r,
-                               const GaussianCovariance& cov,
-                               const SitePairIntegrals& pair) {
-  const double l = std::sqrt(cov.lambda_max);
-  const double rn = r.norm();
-  const std::array<double, 4>& size = sizes.order;
-  const double k0 = std::max(k.m0, size[0]);
-  const double k1 = std::max(k.m1.norm(), size[1]);
-  const double k2t = std::max(k.m2.trace(), size[2]);
-  const double k2n = std::max(k.m2.norm(), size[2]);
-  const double k3 = std::max(
-      std::abs(k.m3[0]) + std::abs(k.m3[1]) + std::abs(k.m3[2]) + std::abs(k.m3[3]), size[3]);
-  const double first = l * k1 + rn * k0;
-  const double second = l * l * k2t + 2.0 * rn * l * k1 + rn * rn * k0;
-  const double third = l * l * l * k3 + 2.0 * rn * l * l * k2n + rn * rn * l * k1;
-  if (!(pair.m > 0.0 && pair.m_hat > 0.0)) {
-    return second > 0.0 ? std::numeric_limits<double>::infinity() : 1.0;
-  }
-  const double third_scale = rn * pair.m_hat + pair.m_hat * std::sqrt(pair.m_hat / pair.m);
-  return std::max(
-      {first / std::sqrt(pair.m * pair.m_hat), second / pair.m_hat, third / third_scale});
-}
 
 }  // namespace
 
@@ -261,7 +221,8 @@ SitePairIntegrals AnisotropicSitePairIntegrals(const Points& polygon,
   SitePairIntegrals pair = SitePairFromCentral(central, r, kappa);
   // A pair whose central route the unwhitening makes ill-conditioned takes
   // the moments about p too (kUnwhitenedConditionLimit).
-  if (UnwhitenedPairCondition(standard, sizes, r, cov, pair) > kUnwhitenedConditionLimit) {
+  if (CentralRouteCondition(standard, sizes, r, std::sqrt(cov.lambda_max), pair) >
+      kUnwhitenedConditionLimit) {
     kappa = std::numeric_limits<double>::infinity();
   }
   // The other test of PreferMomentsAboutPoint(kappa, polygon, s, scale): the

@@ -732,6 +732,31 @@ SitePairIntegrals SitePairFromAbout(const PolygonMoments& n, const Vec2& r) {
   return out;
 }
 
+double CentralRouteCondition(const PolygonMoments& standard,
+                             const EdgeSumSizes& sizes,
+                             const Vec2& r,
+                             double l,
+                             const SitePairIntegrals& pair) {
+  const PolygonMoments& k = standard;
+  const double rn = r.norm();
+  const std::array<double, 4>& size = sizes.order;
+  const double k0 = std::max(k.m0, size[0]);
+  const double k1 = std::max(k.m1.norm(), size[1]);
+  const double k2t = std::max(k.m2.trace(), size[2]);
+  const double k2n = std::max(k.m2.norm(), size[2]);
+  const double k3 = std::max(
+      std::abs(k.m3[0]) + std::abs(k.m3[1]) + std::abs(k.m3[2]) + std::abs(k.m3[3]), size[3]);
+  const double first = l * k1 + rn * k0;
+  const double second = l * l * k2t + 2.0 * rn * l * k1 + rn * rn * k0;
+  const double third = l * l * l * k3 + 2.0 * rn * l * l * k2n + rn * rn * l * k1;
+  if (!(pair.m > 0.0 && pair.m_hat > 0.0)) {
+    return second > 0.0 ? std::numeric_limits<double>::infinity() : 1.0;
+  }
+  const double third_scale = rn * pair.m_hat + pair.m_hat * std::sqrt(pair.m_hat / pair.m);
+  return std::max(
+      {first / std::sqrt(pair.m * pair.m_hat), second / pair.m_hat, third / third_scale});
+}
+
 }  // namespace covgame::internal
 
 namespace covgame {
@@ -808,24 +833,36 @@ PolygonMoments GaussianPolygonMomentsAbout(const Points& polygon,
   return direct ? *direct : shifted;
 }
 
+namespace internal {
+
+SitePairIntegrals IsotropicSitePairIntegrals(
+    const Points& polygon, const Vec2& s, double sigma, const Vec2& p, EdgeTermSource& source) {
+  const Vec2 r = p - s;
+  // A pair whose shift is predicted ill-conditioned goes straight to the
+  // moments about p (exact for any s outside the cell), saving the central
+  // moments it would discard; they return nullopt when s is inside.
+  if (PredictedShiftCondition(polygon, s, p) > kShiftConditionLimit) {
+    if (const std::optional<PolygonMoments> about =
+            IsotropicMomentsAboutPoint(polygon, s, sigma, p)) {
+      return SitePairFromAbout(*about, r);
+    }
+  }
+  const PolygonMoments central = GaussianPolygonMoments(polygon, s, sigma, source);
+  double kappa = 1.0;
+  const SitePairIntegrals pair = SitePairFromCentral(central, r, kappa);
+  if (!PreferMomentsAboutPoint(kappa, polygon, s, sigma)) return pair;
+  const std::optional<PolygonMoments> about = IsotropicMomentsAboutPoint(polygon, s, sigma, p);
+  return about ? SitePairFromAbout(*about, r) : pair;
+}
+
+}  // namespace internal
+
 SitePairIntegrals GaussianSitePairIntegrals(const Points& polygon,
                                             const Vec2& s,
                                             double sigma,
                                             const Vec2& p) {
-  // The same choice of route as the game's (game.cc, IntegratePair).
-  if (internal::PredictedShiftCondition(polygon, s, p) > kShiftConditionLimit) {
-    if (const std::optional<PolygonMoments> direct =
-            internal::IsotropicMomentsAboutPoint(polygon, s, sigma, p)) {
-      return internal::SitePairFromAbout(*direct, p - s);
-    }
-  }
-  double kappa = 1.0;
-  const SitePairIntegrals central =
-      internal::SitePairFromCentral(GaussianPolygonMoments(polygon, s, sigma), p - s, kappa);
-  if (!internal::PreferMomentsAboutPoint(kappa, polygon, s, sigma)) return central;
-  const std::optional<PolygonMoments> direct =
-      internal::IsotropicMomentsAboutPoint(polygon, s, sigma, p);
-  return direct ? internal::SitePairFromAbout(*direct, p - s) : central;
+  internal::EdgeTermSource plain;
+  return internal::IsotropicSitePairIntegrals(polygon, s, sigma, p, plain);
 }
 
 }  // namespace covgame

@@ -190,6 +190,37 @@ namespace internal {
 // with kappa the condition number of m_hat (ShiftMoments).
 SitePairIntegrals SitePairFromCentral(const PolygonMoments& central, const Vec2& r, double& kappa);
 
+// The condition number of the pair integrals formed from central moments by
+// SitePairFromCentral, counting the moments' own rounding: `standard` the
+// standardised moments K (GaussianPolygonMoments with sigma = 1, s = 0) and
+// `sizes` their EdgeSumSizes, mapped back to the plane by a linear map of
+// norm at most l (sigma, or sqrt(lambda_max) of an anisotropic covariance),
+// r = p - s and `pair` the pair integrals they gave. K_k carries errors of
+// some eps times S_k = max(size_k, |K_k|), the map multiplies an order-k entry
+// by at most l^k and the shift to p adds terms of up to |r|^j times those, so
+// each pair quantity carries about eps times
+//   first:  (l S1 + |r| S0) / sqrt(m m_hat),
+//   second: (l^2 S2 + 2 |r| l S1 + |r|^2 S0) / m_hat,
+//   third:  (l^3 S3 + 2 |r| l^2 S2 + |r|^2 l S1) / (|r| m_hat + m_hat^{3/2} / sqrt(m)),
+// relative to its scale (those of the pair contract); returns the largest of
+// the three (S2 as tr K2 in the second, |K2| in the third; S3 as sum|K3|).
+// Without the sizes (|K_k| alone) it would be about the shift's kappa, which
+// runs low by up to ~15x where the edge terms cancel (far or thin cells).
+double CentralRouteCondition(const PolygonMoments& standard,
+                             const EdgeSumSizes& sizes,
+                             const Vec2& r,
+                             double l,
+                             const SitePairIntegrals& pair);
+
+// The pair integrals for the site p of the isotropic Gaussian (s, sigma)
+// over `polygon`: the moments about p (IsotropicMomentsAboutPoint) for a
+// pair predicted above kShiftConditionLimit, else the central moments (edge
+// terms from `source`) unless PreferMomentsAboutPoint sends the pair to the
+// moments about p after all. The game's route (game.cc) and
+// GaussianSitePairIntegrals'.
+SitePairIntegrals IsotropicSitePairIntegrals(
+    const Points& polygon, const Vec2& s, double sigma, const Vec2& p, EdgeTermSource& source);
+
 // The pair integrals from moments N about the site (u = q - p): the form
 // that is well conditioned when s is far from the cell,
 //   first_p = N1,  m_hat = tr N2,  first_s_hat = \int u |u|^2 + r m_hat.
@@ -233,7 +264,13 @@ SitePairIntegrals GaussianSitePairIntegrals(const Points& polygon,
 // the moments about a point are recomputed directly. The shifted integrals
 // carry about kappa * 2e-15 relative error in the far regime (measured
 // against the long-double reference: 6.1e-12 at kappa = 2.9e3), so 200
-// keeps them within ~4e-13 of the 1e-12 contract.
+// keeps them within ~4e-13 of the 1e-12 contract. Not everywhere: on the
+// M = 1000 benchmark's pairs (cells ~3 sigma wide, bench/eval_cases.h),
+// against the moments about the site, the central route's error reaches
+// 8.7e-15 kappa, and 1.4e-12 to 1.6e-12 on a few pairs with kappa in
+// 100..200 and in CentralRouteCondition 200..1000; the isotropic route does
+// not use that condition (it does not tighten the isotropic error per unit
+// of condition, unlike the anisotropic one, and costs +26 % on the 3v3 case).
 inline constexpr double kShiftConditionLimit = 200.0;
 // Largest d * max|z_k| (sigma units) for which the central route's vertex
 // rounding is accepted: 500 eps ~ 6e-14 relative.
