@@ -260,6 +260,24 @@ constexpr int kMaxGaussHalf = 8;  // (15 + 1) / 2 nodes stored per rule
 struct GaussRule {
   int half = 0;
   std::array<double, kMaxGaussHalf> x{}, w{};
+
+  int nodes() const { return 2 * half - 1; }
+  // out[k] = f(node k) on the panel [m - w, m + w], the nodes in the order
+  // m, m + w x_1, m - w x_1, m + w x_2, ... that Sum reads.
+  template <class F>
+  void LayOut(double m, double w_half, double* out, F&& f) const {
+    out[0] = f(m);
+    for (int i = 1; i < half; ++i) {
+      out[2 * i - 1] = f(m + w_half * x[i]);
+      out[2 * i] = f(m - w_half * x[i]);
+    }
+  }
+  // sum_k w_k values[k] over the nodes laid out by LayOut (per unit half-width).
+  double Sum(const double* values) const {
+    double value = values[0] * w[0];
+    for (int i = 1; i < half; ++i) value += (values[2 * i - 1] + values[2 * i]) * w[i];
+    return value;
+  }
 };
 
 // Boost's nodes and weights, computed in long double (Newton on the Legendre
@@ -350,23 +368,16 @@ double OwensTInRightTriangle(double h, double a) {
   }
   if (best == static_cast<int>(kGaussOrders.size())) return OwensT(h, a);
   const GaussRule& rule = GaussRules()[best];
-  const int nodes = 2 * rule.half - 1;
+  const int nodes = rule.nodes();
   const double m = 0.5 * a;  // the panel [0, a] = [m - m, m + m]
   std::array<double, 2 * kMaxGaussHalf - 1> x2{}, f{};
-  x2[0] = m * m;
-  for (int i = 1; i < rule.half; ++i) {
-    const double up = m + m * rule.x[i], down = m - m * rule.x[i];
-    x2[2 * i - 1] = up * up;
-    x2[2 * i] = down * down;
-  }
+  rule.LayOut(m, m, x2.data(), [](double x) { return x * x; });
   // e^{-h^2/2} e^{-h^2 x^2/2} as one exp: e^{-h^2 (1 + x^2)/2}.
   const double half_h2 = 0.5 * h * h;
   for (int k = 0; k < nodes; ++k) f[k] = -half_h2 * (1.0 + x2[k]);
   internal::ExpBatch(f.data(), f.data(), static_cast<std::size_t>(nodes));
   for (int k = 0; k < nodes; ++k) f[k] /= 1.0 + x2[k];
-  double value = f[0] * rule.w[0];
-  for (int i = 1; i < rule.half; ++i) value += (f[2 * i - 1] + f[2 * i]) * rule.w[i];
-  return m * value / kTwoPi;
+  return m * rule.Sum(f.data()) / kTwoPi;
 }
 
 // The ellipses tried, widest first. rho = 20 certifies n = 7 for q up to
@@ -523,20 +534,14 @@ double BeyondEdgeQuadrature(BeyondEdgeIntegral& integral, double a, double b) {
   // exponents first, then every exp in one batch.
   const double h2_lo2 = integral.h2 + integral.lo * integral.lo, two_lo = 2.0 * integral.lo;
   const GaussRule& rule = GaussRules()[order];
-  const int nodes = 2 * rule.half - 1;
+  const int nodes = rule.nodes();
   std::array<double, 2 * kMaxGaussHalf - 1> d2{}, g{};
-  auto offset_square = [two_lo](double d) { return d * (d + two_lo); };  // tau^2 - lo^2
-  d2[0] = offset_square(m);
-  for (int i = 1; i < rule.half; ++i) {
-    d2[2 * i - 1] = offset_square(m + w * rule.x[i]);
-    d2[2 * i] = offset_square(m - w * rule.x[i]);
-  }
+  // tau^2 - lo^2 at the offset d = tau - lo.
+  rule.LayOut(m, w, d2.data(), [two_lo](double d) { return d * (d + two_lo); });
   for (int k = 0; k < nodes; ++k) g[k] = -0.5 * d2[k];
   internal::ExpBatch(g.data(), g.data(), static_cast<std::size_t>(nodes));
   for (int k = 0; k < nodes; ++k) g[k] /= h2_lo2 + d2[k];
-  double value = g[0] * rule.w[0];
-  for (int i = 1; i < rule.half; ++i) value += (g[2 * i - 1] + g[2 * i]) * rule.w[i];
-  return w * value;
+  return w * rule.Sum(g.data());
 }
 
 // B(h, tau_a, tau_b) = T(h, tau_b/h) - T(h, tau_a/h), h > 0, tau_a < tau_b.
@@ -861,7 +866,7 @@ PolygonMoments PolygonMomentsWithSizes(const Points& polygon,
     // third[c](a, b) accumulates -sum_e n_c E2_ab.
     std::array<Eigen::Matrix2d, 2> third = {Eigen::Matrix2d::Zero(), Eigen::Matrix2d::Zero()};
     // |n_e| = 1, so the contributions' norms are |E0|, |E1| and |E2|.
-    std::array<double, 4> size{};
+    [[maybe_unused]] std::array<double, 4> size{};
     for (int e = 0; e < n; ++e) {
       const GaussianEdgeTerms t = edge_source.Terms(e, z[e], z[(e + 1) % n], formula);
       const Vec2& nv = normals[e];
